@@ -1,0 +1,1 @@
+/* placeholder: the Plot3D reader is being written here */
