@@ -299,6 +299,11 @@ typedef struct dvr_render_desc {
                                       transparency falls below this; 0:
                                       1/1024 (the error it allows is below
                                       a quarter of an 8-bit step); < 0: never */
+    /* Optional: called from the calling thread with the fraction done (0..1)
+       every few scanlines and once at the end; a nonzero return stops the
+       render with DVR_ERROR_CANCELLED (the image then holds what was done). */
+    int (*progress)(double fraction_done, void *user);
+    void *progress_user;
 } dvr_render_desc;
 
 typedef struct dvr_render_stats {
