@@ -337,6 +337,7 @@ DVR_API dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
 #define DVR__IMPLEMENTED
 
 /* ---- >>impl-config ----------------------------------------------------- */
+#include <errno.h>
 #include <float.h>
 #include <limits.h>
 #include <math.h>
@@ -563,6 +564,7 @@ struct dvr__frame {
     double pixels_per_unit;      /* orthographic: s*h_s/d */
     int has_box;
     float box_screen[8][3];      /* the restrict box's corners on screen */
+    double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
 
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
     dvr__tf tf;
@@ -888,9 +890,9 @@ static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err)
     return DVR_OK;
 }
 
-/* World to screen, eq. (2); x, y in image pixels (origin at the lower left
-   corner). Returns 0 for a point at or behind the near plane. */
-static int dvr__view_project(const dvr__frame *f, const double p[3], float out[3])
+/* World to screen, eq. (2), in double; x, y in image pixels (origin at
+   the lower left corner). Returns 0 for a point at or behind the near plane. */
+static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3])
 {
     double a = p[0] - f->c[0], b = p[1] - f->c[1], c = p[2] - f->c[2];
     double xv = f->R[0] * a + f->R[1] * b + f->R[2] * c;
@@ -898,22 +900,32 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], float out[3
     double zv = f->R[6] * a + f->R[7] * b + f->R[8] * c;
     if (f->ortho) {
         double m = f->pixels_per_unit;
-        out[0] = (float)(0.5 * f->W + m * (xv + f->t[0]));
-        out[1] = (float)(0.5 * f->H + m * (yv + f->t[1]));
-        out[2] = (float)(m * zv);
+        out[0] = 0.5 * f->W + m * (xv + f->t[0]);
+        out[1] = 0.5 * f->H + m * (yv + f->t[1]);
+        out[2] = m * zv;
     } else {
         double w = f->A - zv;                                /* depth in front of the eye */
         double inv;
         if (!(w > f->near_w)) {
-            out[0] = out[1] = out[2] = (float)NAN;
+            out[0] = out[1] = out[2] = NAN;
             return 0;
         }
         inv = f->es / w;
-        out[0] = (float)(0.5 * f->W + (xv + f->t[0]) * inv);
-        out[1] = (float)(0.5 * f->H + (yv + f->t[1]) * inv);
-        out[2] = (float)(f->K * zv / w);
+        out[0] = 0.5 * f->W + (xv + f->t[0]) * inv;
+        out[1] = 0.5 * f->H + (yv + f->t[1]) * inv;
+        out[2] = f->K * zv / w;
     }
     return 1;
+}
+
+/* The same, stored in floats (the per-vertex array). */
+static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
+{
+    double d[3];
+    dvr__view_project(f, p, d);
+    out[0] = (float)d[0];
+    out[1] = (float)d[1];
+    out[2] = (float)d[2];
 }
 
 /* Step 1: every vertex of every grid, and the restrict box's corners. */
@@ -930,7 +942,7 @@ static void dvr__view_transform(dvr__frame *f)
             if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
                 out[3 * v] = out[3 * v + 1] = out[3 * v + 2] = (float)NAN;
             else
-                dvr__view_project(f, p, out + 3 * v);
+                dvr__view_project_f(f, p, out + 3 * v);
         }
     }
     if (f->has_box) {
@@ -940,7 +952,11 @@ static void dvr__view_transform(dvr__frame *f)
             p[0] = f->vbb[(c & 1) ? 3 : 0];
             p[1] = f->vbb[(c & 2) ? 4 : 1];
             p[2] = f->vbb[(c & 4) ? 5 : 2];
-            dvr__view_project(f, p, f->box_screen[c]);
+            dvr__view_project_f(f, p, f->box_screen[c]);
+            if (c == 0 || f->box_screen[c][0] < f->box_rect[0]) f->box_rect[0] = f->box_screen[c][0];
+            if (c == 0 || f->box_screen[c][1] < f->box_rect[1]) f->box_rect[1] = f->box_screen[c][1];
+            if (c == 0 || f->box_screen[c][0] > f->box_rect[2]) f->box_rect[2] = f->box_screen[c][0];
+            if (c == 0 || f->box_screen[c][1] > f->box_rect[3]) f->box_rect[3] = f->box_screen[c][1];
         }
     }
 }
@@ -957,7 +973,10 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
    scanline whose pixel centre it covers. Pass 1 counts per scanline, the
    counts become offsets into one array, and pass 2 recomputes each
    triangle's scanline and stores its ID: recomputing is cheaper than
-   storing a scanline per polygon. A triangle is dropped when its bounding
+   storing a scanline per polygon. The per-vertex screen positions are
+   floats (12 bytes a vertex); a y-active's set-up projects its three
+   vertices again in double, so coverage and depths have double precision
+   while the array stays small. A triangle is dropped when its bounding
    box holds no pixel centre of the image, when it lies outside the restrict
    box, or when a vertex is at or behind the near plane (counted). */
 
@@ -976,6 +995,12 @@ static int dvr__triangle_rows(const dvr__frame *f, const float *a, const float *
     if (b[1] > ymax) ymax = b[1];
     if (c[1] < ymin) ymin = c[1];
     if (c[1] > ymax) ymax = c[1];
+    /* widened by more than the floats' rounding, so that no row the exact
+       triangle covers is missed */
+    xmin -= 1e-6 * (1 + fabs(xmin));
+    ymin -= 1e-6 * (1 + fabs(ymin));
+    xmax += 1e-6 * (1 + fabs(xmax));
+    ymax += 1e-6 * (1 + fabs(ymax));
     /* pixel centre X = x + 0.5 is in [xmin, xmax) */
     lo = ceil(xmin - 0.5);
     hi = ceil(xmax - 0.5) - 1;
@@ -1012,6 +1037,14 @@ static int dvr__triangle_outside_box(const dvr__frame *f, const dvr_grid *g, con
     return 0;
 }
 
+/* With a restrict box, nothing outside its screen rectangle is drawn. */
+static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const float *b, const float *c)
+{
+    const double *r = f->box_rect;
+    return (a[0] < r[0] && b[0] < r[0] && c[0] < r[0]) || (a[0] > r[2] && b[0] > r[2] && c[0] > r[2])
+        || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
+}
+
 /* One pass over every polygon: pass 1 counts into ybucket_start[y + 1],
    pass 2 stores IDs at the running offsets in `fill`. */
 static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
@@ -1033,9 +1066,11 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
             for (ijk[1] = 0; ijk[1] < (a == 1 ? n[1] : n[1] - 1); ijk[1]++)
             for (ijk[0] = 0; ijk[0] < (a == 0 ? n[0] : n[0] - 1); ijk[0]++) {
                 size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
-                int half;
+                int half, sides;
                 (void)u; (void)w;
-                if (G->bad_cell && !dvr__face_sides(G, a, ijk)) continue;
+                if (G->bad_cell) sides = dvr__face_sides(G, a, ijk);
+                else sides = (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
+                if (!sides) continue;
                 for (half = 0; half < 2; half++) {
                     size_t v[3];
                     const float *p0, *p1, *p2;
@@ -1049,7 +1084,13 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
                         continue;
                     }
                     if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
-                    if (f->has_box && dvr__triangle_outside_box(f, g, v)) continue;
+                    /* Outside the restrict box, interior faces can go; boundary
+                       faces must stay wherever the box is on screen, since they
+                       tell whether the sight line is inside the grid where it
+                       enters the box. */
+                    if (f->has_box && (dvr__triangle_off_box(f, p0, p1, p2)
+                                       || (sides == 3 && dvr__triangle_outside_box(f, g, v))))
+                        continue;
                     if (pass == 1)
                         f->ybucket_start[y0 + 1]++;
                     else
@@ -1134,13 +1175,18 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     const double *lo, *mid, *hi;
     int k;
     dvr__polygon_decode(scene, id, &p);
-    for (k = 0; k < 3; k++) {
-        const float *q = dvr__screen_vertex(f, p.grid, p.v[k]);
-        P[k][0] = q[0];
-        P[k][1] = q[1];
-        P[k][2] = q[2];
-        s[k] = (size_t)p.grid < scene->grid_count
-                   ? dvr__grid_scalar(&scene->grids[p.grid].g, p.v[k]) : 0.0;
+    for (k = 0; k < 3; k++) {         /* in double, from world (see >>impl-ybuckets) */
+        double w[3];
+        if ((size_t)p.grid == scene->grid_count) {
+            w[0] = f->vbb[(p.v[k] & 1) ? 3 : 0];
+            w[1] = f->vbb[(p.v[k] & 2) ? 4 : 1];
+            w[2] = f->vbb[(p.v[k] & 4) ? 5 : 2];
+            s[k] = 0.0;
+        } else {
+            dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
+            s[k] = dvr__grid_scalar(&scene->grids[p.grid].g, p.v[k]);
+        }
+        if (!dvr__view_project(f, w, P[k])) return 0;
     }
     for (k = 0; k < 3; k++) {
         e1[k] = P[1][k] - P[0][k];
@@ -1224,7 +1270,8 @@ static dvr_result dvr__yactives_update(dvr__frame *f, int y, dvr_error *err)
     if (!dvr__frame_grow(f, (void **)&f->ya, &f->ya_cap, keep + (last - first), sizeof *f->ya))
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-actives");
     for (b = first; b < last; b++)                     /* add this scanline's bucket */
-        if (dvr__yactive_setup(f, f->ybucket_ids[b], &f->ya[f->ya_count]))
+        if (dvr__yactive_setup(f, f->ybucket_ids[b], &f->ya[f->ya_count])
+            && f->ya[f->ya_count].ylast >= y)
             f->ya_count++;
     return DVR_OK;
 }
@@ -1522,7 +1569,7 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     for (b = 0; b < tf->bins; b++) {
         double start = tf->v0 + b / tf->inv_bin;
         if (tf->inv_bin == 0) start = tf->v0;
-        while (i + 1 < tf->n && tf->p[i + 1].value <= start) i++;
+        while (i + 2 < tf->n && tf->p[i + 1].value <= start) i++;
         tf->bin_first[b] = (int)i;
     }
     return DVR_OK;
@@ -1534,28 +1581,22 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
 {
     const dvr_tf_point *p = tf->p;
     size_t n = tf->n, i;
-    int b;
     double t;
-    if (!(v > p[0].value)) {
-        if (v != v || n == 1 || v < p[0].value) i = 0;
-        else { /* v == p[0].value: the last point with that value */
-            i = 0;
-            while (i + 1 < n && p[i + 1].value <= v) i++;
-        }
-        if (v != v || i == n - 1 || p[i + 1].value <= v) {
-            out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
-            if (v != v) out[3] = 0;
-            return;
-        }
-    } else if (v >= p[n - 1].value) {
-        i = n - 1;
+    if (v != v) {                               /* NaN: nothing */
+        out[0] = out[1] = out[2] = out[3] = 0;
+        return;
+    }
+    if (v < p[0].value || v >= p[n - 1].value) {
+        i = v < p[0].value ? 0 : n - 1;
         out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
         return;
-    } else {
-        b = (int)((v - tf->v0) * tf->inv_bin);
+    }
+    {   /* p[0].value <= v < p[n-1].value: find p[i].value <= v < p[i+1].value */
+        int b = (int)((v - tf->v0) * tf->inv_bin);
         if (b >= tf->bins) b = tf->bins - 1;
         if (b < 0) b = 0;
         i = (size_t)tf->bin_first[b];
+        while (i > 0 && p[i].value > v) i--;    /* rounding of the bin edges */
         while (p[i + 1].value <= v) i++;
     }
     t = (v - p[i].value) / (p[i + 1].value - p[i].value);

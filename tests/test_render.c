@@ -1,0 +1,955 @@
+/* Closed-form tests of the scanline renderer: every expected value here is
+   computed from geometry (chord lengths, the segment rule summed by hand),
+   never from the renderer. */
+#define DVR_IMPLEMENTATION
+#include "../dvr.h"
+#include "test.h"
+#include <string.h>
+
+/* ---- the view contract, evaluated independently in long double ---------- */
+typedef struct { long double o[3], d[3]; } ray;
+
+/* The world-space sight line of pixel (px, py) for a view over Vbb `vbb`
+   (paper §6: rotate X, Y, Z; eye at (0, 0, e_o) after rotation; eq. (1)). */
+static ray pixel_ray(const dvr_view *v, const double vbb[6], int W, int H, int px, int py)
+{
+    long double c[3], d = 0, R[9], xs, ys, s = v->scale ? v->scale : 1;
+    long double rx = v->rotate[0] * 3.14159265358979323846L / 180, ry = v->rotate[1] * 3.14159265358979323846L / 180,
+                rz = v->rotate[2] * 3.14159265358979323846L / 180;
+    long double Rx[9] = { 1, 0, 0, 0, cosl(rx), -sinl(rx), 0, sinl(rx), cosl(rx) };
+    long double Ry[9] = { cosl(ry), 0, sinl(ry), 0, 1, 0, -sinl(ry), 0, cosl(ry) };
+    long double Rz[9] = { cosl(rz), -sinl(rz), 0, sinl(rz), cosl(rz), 0, 0, 0, 1 };
+    long double T[9], pv[3], dv[3];
+    ray r;
+    int i, j, k;
+    for (i = 0; i < 3; i++) {
+        c[i] = 0.5L * ((long double)vbb[i] + vbb[i + 3]);
+        d += ((long double)vbb[i + 3] - vbb[i]) * ((long double)vbb[i + 3] - vbb[i]);
+    }
+    d = sqrtl(d);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            T[3 * i + j] = 0;
+            for (k = 0; k < 3; k++) T[3 * i + j] += Ry[3 * i + k] * Rx[3 * k + j];
+        }
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            R[3 * i + j] = 0;
+            for (k = 0; k < 3; k++) R[3 * i + j] += Rz[3 * i + k] * T[3 * k + j];
+        }
+    xs = px + 0.5L - W / 2.0L;
+    ys = py + 0.5L - H / 2.0L;
+    if (v->projection == DVR_PROJECTION_ORTHOGRAPHIC) {
+        long double m = s * H / d;
+        pv[0] = xs / m - v->translate[0];
+        pv[1] = ys / m - v->translate[1];
+        pv[2] = 10 * d;
+        dv[0] = 0; dv[1] = 0; dv[2] = -1;
+    } else {
+        long double eo = v->eye_distance ? v->eye_distance : 2 * d;
+        long double es = eo * s * H / d;
+        pv[0] = -v->translate[0];
+        pv[1] = -v->translate[1];
+        pv[2] = eo - v->translate[2];
+        dv[0] = xs / es; dv[1] = ys / es; dv[2] = -1;
+    }
+    for (i = 0; i < 3; i++) {            /* world = c + R^T v */
+        r.o[i] = c[i];
+        r.d[i] = 0;
+        for (k = 0; k < 3; k++) {
+            r.o[i] += R[3 * k + i] * pv[k];
+            r.d[i] += R[3 * k + i] * dv[k];
+        }
+    }
+    {
+        long double n = sqrtl(r.d[0] * r.d[0] + r.d[1] * r.d[1] + r.d[2] * r.d[2]);
+        for (i = 0; i < 3; i++) r.d[i] /= n;
+    }
+    return r;
+}
+
+/* Parameter interval of the ray inside an axis-aligned box (slab method). */
+static int box_interval(const ray *r, const double b[6], long double *t0, long double *t1)
+{
+    long double lo = -1e30L, hi = 1e30L;
+    int i;
+    for (i = 0; i < 3; i++) {
+        if (fabsl(r->d[i]) < 1e-30L) {
+            if (r->o[i] < b[i] || r->o[i] > b[i + 3]) return 0;
+        } else {
+            long double a = (b[i] - r->o[i]) / r->d[i], c = (b[i + 3] - r->o[i]) / r->d[i];
+            if (a > c) { long double t = a; a = c; c = t; }
+            if (a > lo) lo = a;
+            if (c < hi) hi = c;
+        }
+    }
+    *t0 = lo;
+    *t1 = hi;
+    return hi > lo;
+}
+
+static long double box_chord(const ray *r, const double b[6])
+{
+    long double t0, t1;
+    return box_interval(r, b, &t0, &t1) ? t1 - t0 : 0;
+}
+
+/* Distance from the ray to the nearest edge of the box's silhouette is hard
+   to get in closed form; instead a pixel is "near an edge" when nudging its
+   ray by 1e-3 pixel changes whether it hits the box at all. */
+static int ray_grazes(const dvr_view *v, const double vbb[6], int W, int H, int px, int py,
+                      const double box[6])
+{
+    /* compare chords at the four diagonal nudges */
+    ray r = pixel_ray(v, vbb, W, H, px, py);
+    long double base = box_chord(&r, box);
+    int hit = base > 0, k;
+    (void)hit;
+    for (k = 0; k < 3; k++) {
+        long double l;
+        ray q = r;
+        /* perpendicular-ish nudge in world units */
+        q.o[k] += 1e-4L * (vbb[3] - vbb[0] + vbb[4] - vbb[1] + vbb[5] - vbb[2]);
+        l = box_chord(&q, box);
+        if ((l > 0) != (base > 0)) return 1;
+        q.o[k] -= 2e-4L * (vbb[3] - vbb[0] + vbb[4] - vbb[1] + vbb[5] - vbb[2]);
+        l = box_chord(&q, box);
+        if ((l > 0) != (base > 0)) return 1;
+    }
+    return 0;
+}
+
+/* ---- grids built in code ----------------------------------------------- */
+typedef struct {
+    int ni, nj, nk;
+    double *x, *y, *z, *s;
+    int *iblank;
+    dvr_grid g;
+} grid_buf;
+
+static void grid_alloc(grid_buf *b, int ni, int nj, int nk)
+{
+    size_t n = (size_t)ni * nj * nk;
+    b->ni = ni; b->nj = nj; b->nk = nk;
+    b->x = (double *)calloc(n, sizeof(double));
+    b->y = (double *)calloc(n, sizeof(double));
+    b->z = (double *)calloc(n, sizeof(double));
+    b->s = (double *)calloc(n, sizeof(double));
+    b->iblank = NULL;
+    memset(&b->g, 0, sizeof b->g);
+    b->g.kind = DVR_GRID_CURVILINEAR;
+    b->g.type = DVR_TYPE_FLOAT64;
+    b->g.ni = ni; b->g.nj = nj; b->g.nk = nk;
+    b->g.x = b->x; b->g.y = b->y; b->g.z = b->z; b->g.scalar = b->s;
+}
+
+static void grid_free(grid_buf *b)
+{
+    free(b->x); free(b->y); free(b->z); free(b->s); free(b->iblank);
+}
+
+/* Box [lo, hi]^3 as an n^3 lattice, scalar 1; `warp` moves interior
+   vertices by up to warp*spacing (boundary unchanged). */
+static void make_cube(grid_buf *b, int n, double lo, double hi, double warp, unsigned seed)
+{
+    int i, j, k;
+    grid_alloc(b, n, n, n);
+    for (k = 0; k < n; k++)
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) {
+                size_t v = (size_t)i + (size_t)n * ((size_t)j + (size_t)n * k);
+                double h = (hi - lo) / (n - 1);
+                double p[3];
+                int ijk[3], a;
+                ijk[0] = i; ijk[1] = j; ijk[2] = k;
+                for (a = 0; a < 3; a++) {
+                    p[a] = lo + h * ijk[a];
+                    if (warp > 0 && ijk[0] > 0 && ijk[0] < n - 1 && ijk[1] > 0 && ijk[1] < n - 1
+                        && ijk[2] > 0 && ijk[2] < n - 1) {
+                        seed = seed * 1103515245u + 12345u;
+                        p[a] += warp * h * (((seed >> 8) & 0xffff) / 65535.0 - 0.5);
+                    }
+                }
+                b->x[v] = p[0]; b->y[v] = p[1]; b->z[v] = p[2];
+                b->s[v] = 1.0;
+            }
+}
+
+static dvr_scene *scene_of(const dvr_grid *g, size_t count)
+{
+    dvr_scene *s = NULL;
+    dvr_error err;
+    dvr_scene_desc d;
+    memset(&d, 0, sizeof d);
+    d.grids = g;
+    d.grid_count = count;
+    if (dvr_scene_create(&d, &s, &err) != DVR_OK) fprintf(stderr, "scene: %s\n", err.message);
+    return s;
+}
+
+static float *render(const dvr_scene *s, const dvr_view *v, const dvr_tf_point *tf, size_t ntf,
+                     int W, int H, dvr_render_stats *st)
+{
+    float *rgba = (float *)calloc((size_t)W * H * 4, sizeof(float));
+    dvr_image im;
+    dvr_render_desc rd;
+    dvr_error err;
+    memset(&rd, 0, sizeof rd);
+    rd.view = *v;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.transparency_epsilon = -1;
+    im.width = W; im.height = H; im.rgba = rgba;
+    if (dvr_render(s, &rd, &im, st, &err) != DVR_OK) {
+        fprintf(stderr, "render: %s\n", err.message);
+        free(rgba);
+        return NULL;
+    }
+    return rgba;
+}
+
+static const dvr_tf_point tf_const[1] = { { 1.0, 0.2, 0.6, 1.0, 1.3 } };
+
+/* ---- 1. one hexahedral cell against analytic chord lengths -------------- */
+static void test_cube_chords(void)
+{
+    static const double rot[][3] = { { 0, 0, 0 }, { 30, 20, 0 }, { -65, 10, 35 }, { 90, 45, 12 } };
+    grid_buf b;
+    dvr_scene *s;
+    int r, ortho, W = 48, H = 40;
+    double box[6] = { -0.5, -0.5, -0.5, 0.5, 0.5, 0.5 };
+    make_cube(&b, 2, -0.5, 0.5, 0, 1);
+    s = scene_of(&b.g, 1);
+    CHECK(s != NULL);
+    for (ortho = 0; ortho < 2; ortho++)
+        for (r = 0; r < (int)(sizeof rot / sizeof rot[0]); r++) {
+            dvr_view v;
+            float *img;
+            int px, py, bad = 0, checked = 0;
+            double worst = 0;
+            memset(&v, 0, sizeof v);
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+            v.projection = ortho ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
+            v.scale = 1.4;
+            v.translate[0] = 0.03;
+            img = render(s, &v, tf_const, 1, W, H, NULL);
+            CHECK(img != NULL);
+            if (!img) continue;
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    ray ry = pixel_ray(&v, box, W, H, px, py);
+                    long double L = box_chord(&ry, box);
+                    double want = -expm1(-(double)(tf_const[0].tau * L));
+                    const float *p = img + 4 * ((size_t)py * W + px);
+                    double err;
+                    if (ray_grazes(&v, box, W, H, px, py, box)) continue;
+                    checked++;
+                    err = fabs(p[3] - want) / (want > 1e-2 ? want : 1e-2);
+                    if (err > worst) worst = err;
+                    if (err > 1e-5) bad++;
+                    /* premultiplied colour */
+                    if (fabs(p[0] - tf_const[0].r * want) > 1e-6 || fabs(p[2] - tf_const[0].b * want) > 1e-6) bad++;
+                }
+            CHECK_MSG(bad == 0, "%s rotation (%g,%g,%g): %d of %d pixels off, worst relative %.3g",
+                      ortho ? "ortho" : "persp", rot[r][0], rot[r][1], rot[r][2], bad, checked, worst);
+            CHECK(checked > W * H / 4);
+            free(img);
+        }
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+/* ---- 2. no cracks, no double hits ------------------------------------- */
+static void test_no_cracks(void)
+{
+    static const double rot[][3] = { { 0, 0, 0 }, { 30, 20, 0 }, { -65, 10, 35 }, { 45, 45, 0 } };
+    grid_buf one, many, warped;
+    dvr_scene *s1, *s2, *s3;
+    int r, W = 64, H = 64;
+    make_cube(&one, 2, 0, 1, 0, 1);
+    make_cube(&many, 17, 0, 1, 0, 1);
+    make_cube(&warped, 17, 0, 1, 0.6, 7);
+    s1 = scene_of(&one.g, 1);
+    s2 = scene_of(&many.g, 1);
+    s3 = scene_of(&warped.g, 1);
+    CHECK(s1 && s2 && s3);
+    for (r = 0; r < (int)(sizeof rot / sizeof rot[0]) + 1; r++) {
+        dvr_view v;
+        float *a, *b, *c;
+        dvr_render_stats st;
+        size_t i, n = (size_t)W * H * 4;
+        double worst = 0, worst3 = 0;
+        memset(&v, 0, sizeof v);
+        v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+        if (r < (int)(sizeof rot / sizeof rot[0])) {
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+        } else {
+            /* the lattice lines of the 16^3 grid exactly on pixel centres:
+               16 pixels per unit, shifted half a pixel */
+            v.scale = 16.0 * sqrt(3.0) / H;
+            v.translate[0] = v.translate[1] = 0.5 / 16;
+        }
+        a = render(s1, &v, tf_const, 1, W, H, NULL);
+        b = render(s2, &v, tf_const, 1, W, H, &st);
+        c = render(s3, &v, tf_const, 1, W, H, NULL);
+        CHECK(a && b && c);
+        if (!a || !b || !c) continue;
+        for (i = 0; i < n; i++) {
+            if (fabs(a[i] - b[i]) > worst) worst = fabs(a[i] - b[i]);
+            if (fabs(a[i] - c[i]) > worst3) worst3 = fabs(a[i] - c[i]);
+        }
+        CHECK_MSG(worst <= 1e-5, "view %d: 1 cell vs 16^3 differ by %.3g", r, worst);
+        CHECK_MSG(worst3 <= 1e-5, "view %d: 1 cell vs warped 16^3 differ by %.3g", r, worst3);
+        if (r == (int)(sizeof rot / sizeof rot[0])) {
+            /* looking along z, every covered pixel crosses exactly the 17
+               k-faces; the square [0,1]^2 covers 16 x 16 pixel centres
+               with the half-open fill rule */
+            CHECK_MSG(st.fragments == 16u * 16u * 17u, "fragments %llu, expected %u",
+                      (unsigned long long)st.fragments, 16u * 16u * 17u);
+        }
+        free(a); free(b); free(c);
+    }
+    dvr_scene_destroy(s1); dvr_scene_destroy(s2); dvr_scene_destroy(s3);
+    grid_free(&one); grid_free(&many); grid_free(&warped);
+}
+
+/* A thin slab whose interior vertices are warped in x and y, seen along z:
+   every pixel centre in the square is covered by exactly one top and one
+   bottom triangle, including centres on edges and vertices (the lattice
+   and the warped vertices sit on pixel centres). */
+static void test_fill_rule_slab(void)
+{
+    int n = 9, i, j, k, W = 48, H = 48;
+    grid_buf b;
+    dvr_scene *s;
+    dvr_view v;
+    dvr_render_stats st;
+    float *img;
+    unsigned seed = 3;
+    grid_alloc(&b, n, n, 2);
+    for (k = 0; k < 2; k++)
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) {
+                size_t idx = (size_t)i + (size_t)n * ((size_t)j + (size_t)n * k);
+                int di = 0, dj = 0;
+                if (i > 0 && i < n - 1 && j > 0 && j < n - 1) {   /* same for both layers */
+                    unsigned h = seed * 2654435761u ^ (unsigned)(i * 73856093) ^ (unsigned)(j * 19349663);
+                    h *= 2246822519u;
+                    di = (int)((h >> 10) % 3) - 1;
+                    dj = (int)((h >> 20) % 3) - 1;
+                }
+                /* 4 pixels per lattice step, moved by whole pixels (at
+                   most 1, so no cell folds over) */
+                b.x[idx] = (4.0 * i + di) / 32.0;
+                b.y[idx] = (4.0 * j + dj) / 32.0;
+                b.z[idx] = k ? 1e-3 : 0;
+                b.s[idx] = 1;
+            }
+    s = scene_of(&b.g, 1);
+    CHECK(s != NULL);
+    memset(&v, 0, sizeof v);
+    v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+    /* Vbb diagonal d = sqrt(1 + 1 + 1e-6); 32 pixels per unit */
+    v.scale = 32.0 * sqrt(2.0 + 1e-6) / H;
+    v.translate[0] = v.translate[1] = 0.5 / 32;
+    img = render(s, &v, tf_const, 1, W, H, &st);
+    CHECK(img != NULL);
+    if (img) {
+        int px, py, bad = 0;
+        double want = -expm1(-tf_const[0].tau * 1e-3);
+        for (py = 0; py < H; py++)
+            for (px = 0; px < W; px++) {
+                /* world x of the pixel centre */
+                int inside = px >= 8 && px < 40 && py >= 8 && py < 40;
+                double a = img[4 * (py * W + px) + 3];
+                if (fabs(a - (inside ? want : 0)) > 1e-6 * want) bad++;
+            }
+        CHECK_MSG(bad == 0, "%d pixels of the slab wrong", bad);
+        CHECK_MSG(st.fragments == 2u * 32u * 32u, "fragments %llu, expected %u",
+                  (unsigned long long)st.fragments, 2u * 32u * 32u);
+        free(img);
+    }
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+/* ---- 3. non-convex: an O-grid annulus and an IBLANK hole --------------- */
+/* Length of the ray inside the prism {polygon ring} x [0, h]: the xy path is
+   clipped against the ring by sorting its crossings with the polygon edges
+   and testing each piece's midpoint. */
+static int point_in_poly(const double *px, const double *py, int n, long double x, long double y)
+{
+    int i, j, in = 0;
+    for (i = 0, j = n - 1; i < n; j = i++)
+        if (((py[i] > y) != (py[j] > y)) && (x < (px[j] - px[i]) * (y - py[i]) / (py[j] - py[i]) + px[i]))
+            in = !in;
+    return in;
+}
+
+static long double ring_chord(const ray *r, const double *ox, const double *oy, const double *ix,
+                              const double *iy, int n, double h)
+{
+    long double t0 = -1e30L, t1 = 1e30L, ts[256], L = 0;
+    int nt = 0, i, j, pass;
+    /* z slab */
+    if (fabsl(r->d[2]) > 1e-30L) {
+        long double a = (0 - r->o[2]) / r->d[2], b = (h - r->o[2]) / r->d[2];
+        if (a > b) { long double t = a; a = b; b = t; }
+        t0 = a; t1 = b;
+    } else if (r->o[2] < 0 || r->o[2] > h) return 0;
+    ts[nt++] = t0;
+    ts[nt++] = t1;
+    for (pass = 0; pass < 2; pass++) {
+        const double *px = pass ? ix : ox, *py = pass ? iy : oy;
+        for (i = 0; i < n; i++) {
+            int k = (i + 1) % n;
+            long double ex = px[k] - px[i], ey = py[k] - py[i];
+            long double den = r->d[0] * ey - r->d[1] * ex;
+            long double t, u;
+            if (fabsl(den) < 1e-30L) continue;
+            t = ((px[i] - r->o[0]) * ey - (py[i] - r->o[1]) * ex) / den;
+            u = ((px[i] - r->o[0]) * r->d[1] - (py[i] - r->o[1]) * r->d[0]) / den;
+            if (u >= 0 && u <= 1 && t > t0 && t < t1 && nt < 256) ts[nt++] = t;
+        }
+    }
+    for (i = 1; i < nt; i++)
+        for (j = i; j > 0 && ts[j] < ts[j - 1]; j--) {
+            long double t = ts[j]; ts[j] = ts[j - 1]; ts[j - 1] = t;
+        }
+    for (i = 0; i + 1 < nt; i++) {
+        long double a = ts[i] < t0 ? t0 : ts[i], b = ts[i + 1] > t1 ? t1 : ts[i + 1], m;
+        if (b <= a) continue;
+        m = 0.5L * (a + b);
+        if (point_in_poly(ox, oy, n, r->o[0] + m * r->d[0], r->o[1] + m * r->d[1])
+            && !point_in_poly(ix, iy, n, r->o[0] + m * r->d[0], r->o[1] + m * r->d[1]))
+            L += b - a;
+    }
+    return L;
+}
+
+static void test_annulus(void)
+{
+    enum { NJ = 33, NI = 5, NK = 3 };      /* radial, around (with a seam), axial */
+    double ox[NJ - 1], oy[NJ - 1], ix[NJ - 1], iy[NJ - 1], h = 0.8;
+    static const double rot[][3] = { { 0, 0, 0 }, { 90, 0, 0 }, { 70, 20, 10 }, { 20, 30, 0 } };
+    grid_buf b;
+    dvr_scene *s;
+    int i, j, k, r, ortho;
+    grid_alloc(&b, NI, NJ, NK);
+    for (k = 0; k < NK; k++)
+        for (j = 0; j < NJ; j++)
+            for (i = 0; i < NI; i++) {
+                size_t v = (size_t)i + NI * ((size_t)j + NJ * (size_t)k);
+                double rad = 0.5 + 1.0 * i / (NI - 1), th = 2 * 3.14159265358979323846 * (j % (NJ - 1)) / (NJ - 1);
+                b.x[v] = rad * cos(th);
+                b.y[v] = rad * sin(th);
+                b.z[v] = h * k / (NK - 1);
+                b.s[v] = 1;
+            }
+    for (j = 0; j < NJ - 1; j++) {
+        double th = 2 * 3.14159265358979323846 * j / (NJ - 1);
+        ox[j] = 1.5 * cos(th); oy[j] = 1.5 * sin(th);
+        ix[j] = 0.5 * cos(th); iy[j] = 0.5 * sin(th);
+    }
+    s = scene_of(&b.g, 1);
+    CHECK(s != NULL);
+    for (ortho = 0; ortho < 2; ortho++)
+        for (r = 0; r < (int)(sizeof rot / sizeof rot[0]); r++) {
+            dvr_view v;
+            dvr_scene_info in;
+            float *img;
+            int px, py, bad = 0, checked = 0, W = 56, H = 56;
+            double worst = 0;
+            memset(&v, 0, sizeof v);
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+            v.projection = ortho ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
+            v.scale = 1.7;
+            dvr_scene_get_info(s, &in);
+            img = render(s, &v, tf_const, 1, W, H, NULL);
+            CHECK(img != NULL);
+            if (!img) continue;
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    ray ry = pixel_ray(&v, in.bounds, W, H, px, py);
+                    long double L = ring_chord(&ry, ox, oy, ix, iy, NJ - 1, h), Ln;
+                    double want = -expm1(-(double)(tf_const[0].tau * L)), err;
+                    int q, graze = 0;
+                    /* skip centres within ~1e-3 pixel of a silhouette (the
+                       chord jumps there) */
+                    for (q = 0; q < 4 && !graze; q++) {
+                        ray rn = ry;
+                        rn.o[q & 1] += (q & 2 ? -1 : 1) * 1e-4L;
+                        Ln = ring_chord(&rn, ox, oy, ix, iy, NJ - 1, h);
+                        if (fabsl(Ln - L) > 1e-3L) graze = 1;
+                    }
+                    if (graze) continue;
+                    checked++;
+                    err = fabs(img[4 * (py * W + px) + 3] - want) / (want > 1e-2 ? want : 1e-2);
+                    if (err > worst) worst = err;
+                    if (err > 1e-5) bad++;
+                }
+            CHECK_MSG(bad == 0, "annulus %s rot (%g,%g,%g): %d of %d pixels off, worst %.3g",
+                      ortho ? "ortho" : "persp", rot[r][0], rot[r][1], rot[r][2], bad, checked, worst);
+            free(img);
+        }
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+static void test_iblank_hole(void)
+{
+    grid_buf b;
+    dvr_scene *s;
+    dvr_scene_info in;
+    int n = 9, r, ortho;
+    double cube[6] = { 0, 0, 0, 1, 1, 1 }, hole[6] = { 3 / 8.0, 3 / 8.0, 3 / 8.0, 5 / 8.0, 5 / 8.0, 5 / 8.0 };
+    static const double rot[][3] = { { 0, 0, 0 }, { 30, 20, 0 }, { -50, 35, 15 } };
+    make_cube(&b, n, 0, 1, 0, 1);
+    b.iblank = (int *)malloc(sizeof(int) * n * n * n);
+    for (r = 0; r < n * n * n; r++) b.iblank[r] = 1;
+    b.iblank[4 + n * (4 + n * 4)] = 0;     /* the 8 cells around the centre vertex */
+    b.g.iblank = b.iblank;
+    s = scene_of(&b.g, 1);
+    CHECK(s != NULL);
+    dvr_scene_get_info(s, &in);
+    CHECK(in.hole_cell_count == 8);
+    for (ortho = 0; ortho < 2; ortho++)
+        for (r = 0; r < 3; r++) {
+            dvr_view v;
+            float *img;
+            int px, py, bad = 0, W = 48, H = 48, hits = 0;
+            memset(&v, 0, sizeof v);
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+            v.projection = ortho ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
+            v.scale = 1.3;
+            img = render(s, &v, tf_const, 1, W, H, NULL);
+            CHECK(img != NULL);
+            if (!img) continue;
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    ray ry = pixel_ray(&v, cube, W, H, px, py);
+                    long double L = box_chord(&ry, cube) - box_chord(&ry, hole);
+                    double want = -expm1(-(double)(tf_const[0].tau * L));
+                    double a = img[4 * (py * W + px) + 3];
+                    if (ray_grazes(&v, cube, W, H, px, py, cube) || ray_grazes(&v, cube, W, H, px, py, hole))
+                        continue;
+                    if (box_chord(&ry, hole) > 0) hits++;
+                    if (fabs(a - want) > 1e-5 * (want > 1e-2 ? want : 1e-2)) bad++;
+                }
+            CHECK_MSG(bad == 0, "iblank %s rot %d: %d pixels off", ortho ? "ortho" : "persp", r, bad);
+            CHECK(hits > 20);
+            free(img);
+        }
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+/* ---- 4. the segment rule on a linear field through a slab ------------- */
+static void test_linear_slab(void)
+{
+    /* s = z on [0,1]^3 with n layers; seen along z (orthographic), every
+       pixel's sight line is cut into n segments of length 1/n whose mean
+       values are (m + 0.5)/n; the TF's colour and tau are linear in s. */
+    static const dvr_tf_point tf[2] = { { 0.0, 1.0, 0.0, 0.0, 0.2 }, { 1.0, 0.0, 0.5, 1.0, 3.0 } };
+    int layers[3] = { 1, 4, 7 }, t;
+    for (t = 0; t < 3; t++) {
+        int n = layers[t] + 1, i, j, k, m, W = 20, H = 20;
+        grid_buf b;
+        dvr_scene *s;
+        dvr_view v;
+        float *img;
+        double T = 1, C[3] = { 0, 0, 0 };
+        grid_alloc(&b, 3, 3, n);
+        for (k = 0; k < n; k++)
+            for (j = 0; j < 3; j++)
+                for (i = 0; i < 3; i++) {
+                    size_t idx = (size_t)i + 3 * ((size_t)j + 3 * (size_t)k);
+                    b.x[idx] = i / 2.0;
+                    b.y[idx] = j / 2.0;
+                    b.z[idx] = (double)k / (n - 1);
+                    b.s[idx] = b.z[idx];
+                }
+        for (m = 0; m < n - 1; m++) {      /* front (z = 1) to back */
+            double val = 1 - (m + 0.5) / (n - 1), tau = 0.2 + 2.8 * val, alpha = -expm1(-tau / (n - 1));
+            C[0] += T * (1 - val) * alpha;
+            C[1] += T * 0.5 * val * alpha;
+            C[2] += T * val * alpha;
+            T *= 1 - alpha;
+        }
+        s = scene_of(&b.g, 1);
+        memset(&v, 0, sizeof v);
+        v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+        img = render(s, &v, tf, 2, W, H, NULL);
+        CHECK(img != NULL);
+        if (img) {
+            const float *p = img + 4 * (10 * W + 10);
+            CHECK_NEAR(p[0], C[0], 2e-6);
+            CHECK_NEAR(p[1], C[1], 2e-6);
+            CHECK_NEAR(p[2], C[2], 2e-6);
+            CHECK_NEAR(p[3], 1 - T, 2e-6);
+            free(img);
+        }
+        dvr_scene_destroy(s);
+        grid_free(&b);
+    }
+}
+
+/* ---- 5. rectilinear and curvilinear descriptions agree ---------------- */
+static void test_rectilinear(void)
+{
+    double ax[5] = { 0, 0.1, 0.35, 0.7, 1.0 }, ay[4] = { -1, -0.2, 0.3, 1.1 }, az[3] = { 2, 2.5, 4 };
+    double sc[60], cx[60], cy[60], cz[60];
+    dvr_grid gr, gc;
+    dvr_scene *sr, *scv;
+    dvr_view v;
+    static const dvr_tf_point tf[3] = { { 0, 0, 0, 1, 0.1 }, { 1, 0, 1, 0, 1.0 }, { 2.5, 1, 0, 0, 2.0 } };
+    int i, j, k;
+    for (k = 0; k < 3; k++)
+        for (j = 0; j < 4; j++)
+            for (i = 0; i < 5; i++) {
+                int idx = i + 5 * (j + 4 * k);
+                cx[idx] = ax[i]; cy[idx] = ay[j]; cz[idx] = az[k];
+                sc[idx] = sin(3 * ax[i]) + ay[j] * ay[j] + 0.3 * az[k];
+            }
+    memset(&gr, 0, sizeof gr);
+    gr.kind = DVR_GRID_RECTILINEAR; gr.type = DVR_TYPE_FLOAT64;
+    gr.ni = 5; gr.nj = 4; gr.nk = 3; gr.x = ax; gr.y = ay; gr.z = az; gr.scalar = sc;
+    gc = gr;
+    gc.kind = DVR_GRID_CURVILINEAR; gc.x = cx; gc.y = cy; gc.z = cz;
+    sr = scene_of(&gr, 1);
+    scv = scene_of(&gc, 1);
+    CHECK(sr && scv);
+    memset(&v, 0, sizeof v);
+    v.rotate[0] = 25; v.rotate[1] = -40;
+    {
+        float *a = render(sr, &v, tf, 3, 40, 30, NULL), *b = render(scv, &v, tf, 3, 40, 30, NULL);
+        size_t n;
+        int same = 1, lit = 0;
+        CHECK(a && b);
+        for (n = 0; a && b && n < 40 * 30 * 4; n++) {
+            if (a[n] != b[n]) same = 0;
+            if (n % 4 == 3 && a[n] > 0.01) lit++;
+        }
+        CHECK(same);
+        CHECK(lit > 100);
+        free(a); free(b);
+    }
+    dvr_scene_destroy(sr);
+    dvr_scene_destroy(scv);
+}
+
+/* ---- 6. restrict box, early termination ------------------------------- */
+static void test_restrict_box(void)
+{
+    grid_buf b;
+    dvr_scene *s;
+    double cube[6] = { 0, 0, 0, 1, 1, 1 }, rb[6] = { 0.2, -1, 0.1, 0.7, 0.6, 2 };
+    double vbb[6] = { 0.2, 0, 0.1, 0.7, 0.6, 1 };
+    static const double rot[][3] = { { 0, 0, 0 }, { 30, 20, 0 }, { -50, 35, 15 } };
+    int r, ortho;
+    make_cube(&b, 5, 0, 1, 0.3, 11);
+    s = scene_of(&b.g, 1);
+    for (ortho = 0; ortho < 2; ortho++)
+        for (r = 0; r < 3; r++) {
+            dvr_view v;
+            float *img;
+            int px, py, bad = 0, W = 40, H = 40, lit = 0;
+            memset(&v, 0, sizeof v);
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+            v.projection = ortho ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
+            v.has_restrict_box = 1;
+            memcpy(v.restrict_box, rb, sizeof rb);
+            img = render(s, &v, tf_const, 1, W, H, NULL);
+            CHECK(img != NULL);
+            if (!img) continue;
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    ray ry = pixel_ray(&v, vbb, W, H, px, py);
+                    long double L = box_chord(&ry, vbb);
+                    double want = -expm1(-(double)(tf_const[0].tau * L));
+                    double a = img[4 * (py * W + px) + 3];
+                    if (ray_grazes(&v, vbb, W, H, px, py, vbb)) continue;
+                    if (want > 0) lit++;
+                    if (fabs(a - want) > 1e-5 * (want > 1e-2 ? want : 1e-2)) {
+                        if (bad++ < 5 && getenv("DVR_TEST_VERBOSE"))
+                            fprintf(stderr, "  pixel %d %d: alpha %.7f want %.7f (L %.6Lf)\n", px, py, a, want, L);
+                    }
+                }
+            CHECK_MSG(bad == 0, "restrict box %s rot %d: %d pixels off", ortho ? "ortho" : "persp", r, bad);
+            CHECK(lit > 100);
+            free(img);
+        }
+    (void)cube;
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+static void test_early_termination(void)
+{
+    grid_buf b;
+    dvr_scene *s;
+    dvr_view v;
+    static const dvr_tf_point tf[2] = { { 0, 1, 1, 1, 2.0 }, { 1, 1, 0.2, 0.1, 9.0 } };
+    dvr_render_desc rd;
+    dvr_image im;
+    dvr_render_stats st;
+    dvr_error err;
+    float *a, *c;
+    size_t i, n = 64 * 64 * 4;
+    double worst = 0;
+    int k;
+    make_cube(&b, 12, 0, 1, 0.4, 5);
+    for (k = 0; k < 12 * 12 * 12; k++) b.s[k] = b.x[k] * b.y[k] + b.z[k] * 0.5;
+    s = scene_of(&b.g, 1);
+    memset(&v, 0, sizeof v);
+    v.rotate[0] = 20; v.rotate[1] = 30;
+    a = render(s, &v, tf, 2, 64, 64, NULL);      /* never stops */
+    c = (float *)calloc(n, sizeof(float));
+    memset(&rd, 0, sizeof rd);
+    rd.view = v;
+    rd.tf.points = tf;
+    rd.tf.point_count = 2;
+    im.width = 64; im.height = 64; im.rgba = c;
+    CHECK(dvr_render(s, &rd, &im, &st, &err) == DVR_OK);   /* default epsilon */
+    CHECK(st.pixels_terminated > 100);
+    for (i = 0; a && i < n; i++)
+        if (fabs(a[i] - c[i]) > worst) worst = fabs(a[i] - c[i]);
+    CHECK_MSG(worst <= 1.0 / 1024, "early termination changed a channel by %.3g", worst);
+    CHECK(worst > 0);
+    free(a); free(c);
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
+/* ---- 7. the view: eqs. (2)-(4) against long double -------------------- */
+static void test_view_precision(void)
+{
+    /* A large volume far from the origin; two points 1e-4 apart on one sight
+       line at the far side: the segment length from screen depths (eq. 3,
+       4, in floats as stored) against the exact world distance. */
+    dvr__frame f;
+    dvr_render_desc rd;
+    dvr_scene sc;
+    int t, bad = 0;
+    double worst = 0;
+    memset(&f, 0, sizeof f);
+    memset(&rd, 0, sizeof rd);
+    memset(&sc, 0, sizeof sc);
+    sc.info.bounds[0] = 1000; sc.info.bounds[1] = -3000; sc.info.bounds[2] = 5000;
+    sc.info.bounds[3] = 1100; sc.info.bounds[4] = -2900; sc.info.bounds[5] = 5100;
+    f.scene = &sc;
+    f.desc = &rd;
+    f.W = 500; f.H = 500;
+    rd.view.rotate[0] = 17; rd.view.rotate[1] = -33; rd.view.rotate[2] = 8;
+    rd.view.scale = 2;
+    CHECK(dvr__view_setup(&f, NULL) == DVR_OK);
+    for (t = 0; t < 200; t++) {
+        /* a point near the far side, and one 1e-4 further along its sight line */
+        double u = (t % 10) / 10.0, w = (t / 10 % 10) / 10.0;
+        double p[3], q[3], dir[3], nrm;
+        double sp[3], sq[3];
+        long double L, Ldvr, xs, ys, secant, eye[3];
+        int i;
+        p[0] = 1000 + 100 * u; p[1] = -3000 + 100 * w; p[2] = 5000 + 10 * (t % 7);
+        /* eye position in world: c + R^T (0, 0, eo) */
+        for (i = 0; i < 3; i++)
+            eye[i] = f.c[i] + (long double)f.R[6 + i] * f.eo;
+        for (i = 0; i < 3; i++) dir[i] = (double)(p[i] - eye[i]);
+        nrm = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+        for (i = 0; i < 3; i++) q[i] = p[i] + 1e-4 * dir[i] / nrm;
+        CHECK(dvr__view_project(&f, p, sp));
+        CHECK(dvr__view_project(&f, q, sq));
+        L = 0;
+        for (i = 0; i < 3; i++) L += ((long double)q[i] - p[i]) * ((long double)q[i] - p[i]);
+        L = sqrtl(L);
+        xs = sp[0] - 0.5L * f.W;
+        ys = sp[1] - 0.5L * f.H;
+        secant = sqrtl(1 + (xs * xs + ys * ys) / ((long double)f.es * f.es));
+        Ldvr = dvr__segment_length(&f, sp[2], sq[2], (double)secant);
+        if (fabsl(Ldvr - L) / L > worst) worst = (double)(fabsl(Ldvr - L) / L);
+        if (fabsl(Ldvr - L) > 1e-7L * L) bad++;
+    }
+    CHECK_MSG(bad == 0, "%d segment lengths off by more than 1e-7 relative; worst %.3g", bad, worst);
+
+    /* eq. (2) in floats against long double, all over the volume */
+    worst = 0;
+    for (t = 0; t < 1000; t++) {
+        double p[3];
+        double sp[3];
+        long double a[3], v[3], wv, x, y, z, A = (long double)f.eo - f.t[2], K;
+        int i, k;
+        p[0] = 1000 + 100 * ((t * 37) % 101) / 100.0;
+        p[1] = -3000 + 100 * ((t * 53) % 103) / 102.0;
+        p[2] = 5000 + 100 * ((t * 71) % 107) / 106.0;
+        for (i = 0; i < 3; i++) a[i] = (long double)p[i] - f.c[i];
+        for (i = 0; i < 3; i++) {
+            v[i] = 0;
+            for (k = 0; k < 3; k++) v[i] += (long double)f.R[3 * i + k] * a[k];
+        }
+        wv = A - v[2];
+        K = (long double)f.es * f.eo / A;
+        x = 250 + f.es * (v[0] + f.t[0]) / wv;
+        y = 250 + f.es * (v[1] + f.t[1]) / wv;
+        z = (long double)f.es * v[2] * f.eo / (A * wv);
+        (void)K;
+        dvr__view_project(&f, p, sp);
+        if (fabsl(sp[0] - x) > 1e-9L || fabsl(sp[1] - y) > 1e-9L
+            || fabsl(sp[2] - z) > 1e-9L)
+            bad++;
+    }
+    CHECK_MSG(bad == 0, "%d projected points off", bad);
+}
+
+/* ---- 8. bad input: errors with messages, never a crash ---------------- */
+static void test_bad_input(void)
+{
+    grid_buf b;
+    dvr_scene *s = NULL;
+    dvr_scene_desc d;
+    dvr_error err;
+    dvr_grid g;
+    dvr_render_desc rd;
+    dvr_image im;
+    float px[16];
+    dvr_tf_point bad_tf[2] = { { 1, 0, 0, 0, 1 }, { 0, 0, 0, 0, 1 } };
+    make_cube(&b, 3, 0, 1, 0, 1);
+    memset(&d, 0, sizeof d);
+    CHECK(dvr_scene_create(NULL, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && err.message[0]);
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && err.message[0]);
+    CHECK(dvr_scene_create(&d, NULL, NULL) == DVR_ERROR_INVALID_ARGUMENT);
+    g = b.g; g.ni = 1; d.grids = &g; d.grid_count = 1;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "1 x 3 x 3"));
+    g = b.g; g.scalar = NULL;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    g = b.g; g.kind = (dvr_grid_kind)99;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    g = b.g; g.type = (dvr_type)7;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    g = b.g; g.ni = g.nj = g.nk = 2000000;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_LIMIT && err.message[0]);
+    g = b.g; g.ni = -5;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    {
+        double ax[3] = { 0, 1, 1 };
+        g = b.g; g.kind = DVR_GRID_RECTILINEAR; g.x = ax; g.y = ax; g.z = ax;
+        CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "monotonic"));
+    }
+    d.allocator.alloc = NULL;
+    d.allocator.free = (void (*)(void *, void *))free;
+    g = b.g;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    d.allocator.free = NULL;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK && s);
+
+    memset(&rd, 0, sizeof rd);
+    rd.tf.points = tf_const; rd.tf.point_count = 1;
+    im.width = 2; im.height = 2; im.rgba = px;
+    CHECK(dvr_render(NULL, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    CHECK(dvr_render(s, NULL, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    CHECK(dvr_render(s, &rd, NULL, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    im.width = 0;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "0 x 2"));
+    im.width = 2;
+    rd.tf.point_count = 0;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    rd.tf.points = bad_tf; rd.tf.point_count = 2;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "decrease"));
+    rd.tf.points = tf_const; rd.tf.point_count = 1;
+    rd.view.scale = -1;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    rd.view.scale = NAN;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    rd.view.scale = 1;
+    rd.view.translate[2] = 100;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "eye"));
+    rd.view.translate[2] = 0;
+    rd.view.has_restrict_box = 1;
+    rd.view.restrict_box[0] = 5; rd.view.restrict_box[3] = 6;
+    rd.view.restrict_box[1] = 0; rd.view.restrict_box[4] = 1;
+    rd.view.restrict_box[2] = 0; rd.view.restrict_box[5] = 1;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "does not meet"));
+    rd.view.has_restrict_box = 0;
+    rd.segment_rule = (dvr_segment_rule)42;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    rd.segment_rule = DVR_SEGMENT_RULE_DEFAULT;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+    dvr_scene_destroy(s);
+    dvr_scene_destroy(NULL);
+
+    /* NaN coordinates: those cells are skipped and counted */
+    b.x[13] = NAN;               /* the centre vertex of the 3^3 cube */
+    d.allocator.free = NULL;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
+    if (s) {
+        dvr_scene_info in;
+        dvr_scene_get_info(s, &in);
+        CHECK(in.invalid_cell_count == 8);
+        CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+        dvr_scene_destroy(s);
+    }
+    grid_free(&b);
+}
+
+static void test_tf_parse(void)
+{
+    dvr_tf_point p[4];
+    size_t n;
+    dvr_error err;
+    const char *ok = "# value r g b tau\n0 0 0 1 0.5\n\n 1.5, 1 0 0 2  # red\n";
+    CHECK(dvr_tf_parse(ok, strlen(ok), p, 4, &n, &err) == DVR_OK && n == 2);
+    CHECK(p[1].value == 1.5 && p[1].r == 1 && p[1].tau == 2);
+    CHECK(dvr_tf_parse(ok, strlen(ok), NULL, 0, &n, &err) == DVR_OK && n == 2);
+    CHECK(dvr_tf_parse("0 1 1 1\n", 8, p, 4, &n, &err) == DVR_ERROR_FORMAT && strstr(err.message, "line 1"));
+    CHECK(dvr_tf_parse("1 1 1 1 1\n0 1 1 1 1\n", 20, p, 4, &n, &err) == DVR_ERROR_FORMAT && strstr(err.message, "line 2"));
+    CHECK(dvr_tf_parse("0 1 x 1 1\n", 10, p, 4, &n, &err) == DVR_ERROR_FORMAT);
+    CHECK(dvr_tf_parse("0 1 1 1 -1\n", 11, p, 4, &n, &err) == DVR_ERROR_FORMAT);
+    CHECK(dvr_tf_parse("# nothing\n", 10, p, 4, &n, &err) == DVR_ERROR_FORMAT);
+    CHECK(dvr_tf_parse("0 1 1 1 1 1\n", 12, p, 4, &n, &err) == DVR_ERROR_FORMAT);
+}
+
+/* The TF lookup against direct evaluation, steps included. */
+static void test_tf_lookup(void)
+{
+    static const dvr_tf_point tf[5] = { { 0, 0, 0, 0, 0 }, { 1, 1, 0, 0, 1 }, { 1, 0, 1, 0, 5 },
+                                        { 1.25, 0, 0, 1, 2 }, { 3, 1, 1, 1, 0 } };
+    dvr__frame f;
+    dvr_render_desc rd;
+    int k, bad = 0;
+    memset(&f, 0, sizeof f);
+    memset(&rd, 0, sizeof rd);
+    rd.tf.points = tf;
+    rd.tf.point_count = 5;
+    f.desc = &rd;
+    f.user_alloc = NULL;
+    CHECK(dvr__tf_prepare(&f, NULL) == DVR_OK);
+    for (k = -100; k <= 400; k++) {
+        double v = k / 100.0, out[4], want;
+        dvr__tf_lookup(&f.tf, v, out);
+        if (v <= 0) want = 0;
+        else if (v < 1) want = v;
+        else if (v < 1.25) want = 5 + (v - 1) / 0.25 * (2 - 5);
+        else if (v < 3) want = 2 + (v - 1.25) / 1.75 * (0 - 2);
+        else want = 0;
+        if (fabs(out[3] - want) > 1e-12) bad++;
+    }
+    CHECK_MSG(bad == 0, "%d TF lookups wrong", bad);
+    dvr__frame_release(&f, f.tf.bin_first);
+}
+
+int main(void)
+{
+    test_cube_chords();
+    test_no_cracks();
+    test_fill_rule_slab();
+    test_annulus();
+    test_iblank_hole();
+    test_linear_slab();
+    test_rectilinear();
+    test_restrict_box();
+    test_early_termination();
+    test_view_precision();
+    test_bad_input();
+    test_tf_parse();
+    test_tf_lookup();
+    return test_summary();
+}
