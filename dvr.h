@@ -1017,16 +1017,32 @@ static int dvr__triangle_rows(const dvr__frame *f, const float *a, const float *
     return 1;
 }
 
-/* With a restrict box, a triangle whose world bounding box misses the Vbb
-   is dropped. */
-static int dvr__triangle_outside_box(const dvr__frame *f, const dvr_grid *g, const size_t v[3])
+/* With a restrict box, an interior face can be dropped when neither of its
+   cells reaches into the Vbb: then no sight line needs it, neither to be
+   inside the box nor to interpolate the value where it enters the box
+   (which takes the faces of the cell it enters in). The test: the bounding
+   box of the face and of the far faces of its two cells. */
+static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
+    size_t stride[3], su, sv, corner[12];
     double lo[3], hi[3], p[3];
     int i, k;
-    dvr__grid_point(g, v[0], lo);
+    stride[0] = 1;
+    stride[1] = (size_t)g->ni;
+    stride[2] = (size_t)g->ni * (size_t)g->nj;
+    su = stride[dvr__axis_u[a]];
+    sv = stride[dvr__axis_v[a]];
+    for (k = 0; k < 3; k++) {                 /* an interior face has both cells */
+        size_t b = k == 0 ? base : k == 1 ? base + stride[a] : base - stride[a];
+        corner[4 * k] = b;
+        corner[4 * k + 1] = b + su;
+        corner[4 * k + 2] = b + su + sv;
+        corner[4 * k + 3] = b + sv;
+    }
+    dvr__grid_point(g, corner[0], lo);
     memcpy(hi, lo, sizeof hi);
-    for (k = 1; k < 3; k++) {
-        dvr__grid_point(g, v[k], p);
+    for (k = 1; k < 12; k++) {
+        dvr__grid_point(g, corner[k], p);
         for (i = 0; i < 3; i++) {
             if (p[i] < lo[i]) lo[i] = p[i];
             if (p[i] > hi[i]) hi[i] = p[i];
@@ -1071,6 +1087,10 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
                 if (G->bad_cell) sides = dvr__face_sides(G, a, ijk);
                 else sides = (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
                 if (!sides) continue;
+                if (f->has_box && sides == 3 && dvr__face_outside_box(f, g, a, base)) {
+                    if (pass == 1) f->stats.polygons_total += 2;
+                    continue;
+                }
                 for (half = 0; half < 2; half++) {
                     size_t v[3];
                     const float *p0, *p1, *p2;
@@ -1084,13 +1104,10 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
                         continue;
                     }
                     if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
-                    /* Outside the restrict box, interior faces can go; boundary
-                       faces must stay wherever the box is on screen, since they
+                    /* Boundary faces stay wherever the box is on screen: they
                        tell whether the sight line is inside the grid where it
                        enters the box. */
-                    if (f->has_box && (dvr__triangle_off_box(f, p0, p1, p2)
-                                       || (sides == 3 && dvr__triangle_outside_box(f, g, v))))
-                        continue;
+                    if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) continue;
                     if (pass == 1)
                         f->ybucket_start[y0 + 1]++;
                     else
@@ -1786,7 +1803,7 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "scene: allocator needs both alloc and free, or neither");
     for (i = 0; i < desc->grid_count; i++) {
-        size_t n;
+        size_t n = 0;
         if ((r = dvr__grid_check(&desc->grids[i], i, &n, err)) != DVR_OK) return r;
         if (offset > SIZE_MAX / 16 - n)
             return dvr__fail(err, DVR_ERROR_LIMIT, "scene: too many vertices in all");

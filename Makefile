@@ -1,0 +1,84 @@
+# dvr - build, test, demo, bench. Plain GNU make; every knob is a variable:
+#   make CC=clang   make CFLAGS="-O3 -march=native"   make LDFLAGS=-static
+CC       ?= cc
+CXX      ?= c++
+CFLAGS   ?= -O2 -g
+LDFLAGS  ?=
+STB_DIR  ?= /usr/include/stb
+DVR_CFLAGS = -std=c99 -Wall -Wextra -Wpedantic -D_POSIX_C_SOURCE=200809L
+LDLIBS   = -lm -lpthread
+SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+B        = build
+
+TESTS    = test_render test_plot3d test_reference test_vs_reference
+TOOLS    = $(B)/dvr
+EXAMPLES = $(B)/01_cube $(B)/02_plot3d
+
+.PHONY: all test test-asan check-header demo bench pictures clean stb
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
+
+$(B):
+	@mkdir -p $(B) $(B)/asan
+
+# stb_image_write.h (Debian: libstb-dev) is used by the tools and examples
+# only; dvr.h needs no third-party header.
+stb: $(STB_DIR)/stb_image_write.h
+$(STB_DIR)/stb_image_write.h:
+	@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo "installing libstb-dev (stb_image_write.h)"; \
+	  (apt-get install -y -qq libstb-dev || (apt-get update -qq && apt-get install -y -qq libstb-dev)) >/dev/null; \
+	else echo "dvr: stb_image_write.h not found in $(STB_DIR): run 'sudo apt-get install libstb-dev' or set STB_DIR=..."; exit 1; fi
+
+HDR = dvr.h $(wildcard tools/wip_plot3d*.h)
+
+$(B)/dvr: tools/dvr_render.c tools/demo_scene.h $(HDR) | $(B) stb
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/%: examples/%.c $(HDR) | $(B) stb
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
+	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+# The header on its own: warnings are errors, C++ for the public part, and
+# DVR_STATIC twice in one program.
+check-header: | $(B)
+	$(CC) $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h
+	printf '#define DVR_IMPLEMENTATION\n#include "dvr.h"\nint main(void){return dvr_result_string(DVR_OK)[0] != 111;}\n' > $(B)/hdr_impl.c
+	$(CC) $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl $(LDLIBS) && $(B)/hdr_impl
+	printf '#include "dvr.h"\nint f(void){ dvr_error e; dvr_scene *s = 0; return (int)dvr_scene_create(0, &s, &e); }\n' > $(B)/hdr_cxx.cc
+	$(CXX) -std=c++11 -Wall -Wextra -Wpedantic -Werror -I. -fsyntax-only $(B)/hdr_cxx.cc
+	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\nconst char *g(void){return dvr_result_string(DVR_ERROR_IO);}\n' > $(B)/hdr_s1.c
+	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\n#include "dvr.h"\nconst char *g(void);\nint main(void){return dvr_result_string(DVR_ERROR_IO) == g() ? 1 : 0;}\n' > $(B)/hdr_s2.c
+	$(CC) $(DVR_CFLAGS) -Werror -Wno-unused-function -I. $(B)/hdr_s1.c $(B)/hdr_s2.c -o $(B)/hdr_static $(LDLIBS) && $(B)/hdr_static
+	@if command -v clang >/dev/null; then clang $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h && \
+	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
+
+# make test: every test, then every test again under ASan+UBSan.
+test: all $(addprefix $(B)/asan/,$(TESTS))
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) "sh tests/test_cli.sh $(B)/dvr"
+
+test-asan: $(addprefix $(B)/asan/,$(TESTS))
+	@sh tests/run.sh $(addprefix $(B)/asan/,$(TESTS))
+
+demo: $(B)/dvr
+	$(B)/dvr --demo --out $(B)/demo.png
+	@echo "demo image: $(B)/demo.png"
+
+# The README's picture of the blunt fin.
+pictures: $(B)/dvr
+	$(B)/dvr --xyz ../shared/data/bluntfin/bluntfinxyz.bin --q ../shared/data/bluntfin/bluntfinq.bin \
+	  --rotate -90,-10,0 --size 500x500 --out examples/bluntfin.png --quiet
+	@echo "wrote examples/bluntfin.png"
+
+bench: $(B)/dvr_bench
+	$(B)/dvr_bench
+
+$(B)/dvr_bench: tools/dvr_bench.c $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+clean:
+	rm -rf $(B)

@@ -1,0 +1,166 @@
+/* The scanline renderer against the independent brute-force ray caster
+   (tools/raycast_ref.h: double precision, per-pixel ray-triangle
+   intersection of the same triangles, hits sorted, the same segment rule)
+   on real data: the NASA blunt fin and the oxygen post (an O-grid with
+   IBLANK), perspective and orthographic, with and without a restrict box.
+   Agreement: 2e-3 per channel at every pixel whose centre is not within
+   a hair of a polygon edge of the silhouette (where the two renderers may
+   legitimately decide coverage differently); the count of such pixels is
+   bounded too. */
+#define DVR_IMPLEMENTATION
+#include "../dvr.h"
+#include "test.h"
+#include "../tools/raycast_ref.h"
+#include <string.h>
+
+typedef struct {
+    dvr_plot3d *xyz, *q;
+    float *scalar;
+    dvr_grid grid;
+} dataset;
+
+static int load(dataset *d, const char *xyz, const char *q, dvr_plot3d_function fn)
+{
+    char px[512], pq[512];
+    dvr_error err;
+    size_t n;
+    memset(d, 0, sizeof *d);
+    snprintf(px, sizeof px, "%s/%s", test_data_dir(), xyz);
+    snprintf(pq, sizeof pq, "%s/%s", test_data_dir(), q);
+    if (dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &d->xyz, &err) != DVR_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 0;
+    }
+    if (dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &d->q, &err) != DVR_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        return 0;
+    }
+    {
+        const dvr_plot3d_block *b = &d->xyz->blocks[0];
+        n = (size_t)b->ni * b->nj * b->nk;
+        d->scalar = (float *)malloc(n * sizeof(float));
+        if (dvr_plot3d_derive(d->q, 0, fn, 0, DVR_TYPE_FLOAT32, d->scalar, &err) != DVR_OK) {
+            fprintf(stderr, "%s\n", err.message);
+            return 0;
+        }
+        memset(&d->grid, 0, sizeof d->grid);
+        d->grid.kind = DVR_GRID_CURVILINEAR;
+        d->grid.type = b->type;
+        d->grid.ni = b->ni; d->grid.nj = b->nj; d->grid.nk = b->nk;
+        d->grid.x = b->x; d->grid.y = b->y; d->grid.z = b->z;
+        d->grid.iblank = b->iblank;
+        if (b->type != DVR_TYPE_FLOAT32) return 0;
+        d->grid.scalar = d->scalar;
+    }
+    return 1;
+}
+
+static void unload(dataset *d)
+{
+    dvr_plot3d_free(d->xyz);
+    dvr_plot3d_free(d->q);
+    free(d->scalar);
+}
+
+static void compare(const char *name, const dvr_grid *g, const dvr_view *v, const dvr_tf_point *tf,
+                    size_t ntf, int W, int H)
+{
+    dvr_scene *s = NULL;
+    dvr_error err;
+    dvr_scene_desc sd;
+    dvr_render_desc rd;
+    dvr_image im;
+    float *a = (float *)calloc((size_t)W * H * 4, sizeof(float));
+    double *r = (double *)calloc((size_t)W * H * 4, sizeof(double));
+    char msg[256];
+    int i, off = 0, lit = 0;
+    double worst = 0;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = g;
+    sd.grid_count = 1;
+    CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+    memset(&rd, 0, sizeof rd);
+    rd.view = *v;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.transparency_epsilon = -1;          /* the reference never stops early */
+    im.width = W; im.height = H; im.rgba = a;
+    CHECK(s && dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+    CHECK_MSG(ref_render(g, 1, v, tf, ntf, W, H, r, msg, sizeof msg) == 0, "%s", msg);
+    for (i = 0; i < W * H; i++) {
+        int c, bad = 0;
+        for (c = 0; c < 4; c++) {
+            double d = fabs(a[4 * i + c] - r[4 * i + c]);
+            if (d > worst) worst = d;
+            if (d > 2e-3) bad = 1;
+        }
+        if (r[4 * i + 3] > 0.01) lit++;
+        off += bad;
+    }
+    /* A pixel may differ only where a sight line grazes a silhouette edge;
+       allow at most 0.2% of the pixels. */
+    CHECK_MSG(off <= W * H / 500, "%s: %d of %d pixels differ by more than 2e-3 (worst %.3g)",
+              name, off, W * H, worst);
+    CHECK_MSG(lit > W * H / 20, "%s: only %d pixels lit: the comparison would mean little", name, lit);
+    printf("%s: %dx%d, %d lit, %d pixels beyond 2e-3, worst channel difference %.2g\n", name, W, H,
+           lit, off, worst);
+    dvr_scene_destroy(s);
+    free(a);
+    free(r);
+}
+
+int main(void)
+{
+    char probe[512];
+    FILE *f;
+    dataset fin, post;
+    snprintf(probe, sizeof probe, "%s/bluntfin/bluntfinxyz.bin", test_data_dir());
+    f = fopen(probe, "rb");
+    if (!f) {
+        SKIP("../shared/data is absent (set DVR_DATA): no comparison with the reference on real data");
+        return test_summary();
+    }
+    fclose(f);
+
+    if (load(&fin, "bluntfin/bluntfinxyz.bin", "bluntfin/bluntfinq.bin", DVR_P3D_DENSITY)) {
+        dvr_scene *s;
+        dvr_scene_desc sd;
+        dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+        dvr_view v;
+        dvr_error err;
+        memset(&sd, 0, sizeof sd);
+        sd.grids = &fin.grid;
+        sd.grid_count = 1;
+        CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+        dvr_tf_default(s, tf);
+        dvr_scene_destroy(s);
+        memset(&v, 0, sizeof v);
+        v.rotate[0] = -90; v.rotate[1] = -10;
+        compare("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+        v.rotate[0] = 30; v.rotate[1] = 50; v.scale = 1.6;
+        v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+        compare("blunt fin, orthographic (30,50,0) scale 1.6", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
+        v.projection = DVR_PROJECTION_PERSPECTIVE;
+        v.has_restrict_box = 1;
+        v.restrict_box[0] = -3; v.restrict_box[1] = 0.5; v.restrict_box[2] = -1;
+        v.restrict_box[3] = 6; v.restrict_box[4] = 5; v.restrict_box[5] = 4;
+        compare("blunt fin, restrict box", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
+    } else CHECK(!"blunt fin did not load");
+    unload(&fin);
+
+    if (load(&post, "oxygen_post/postxyz.bin", "oxygen_post/postq.bin", DVR_P3D_VELOCITY_MAGNITUDE)) {
+        /* a TF over the velocity magnitude; the post's hole (r < 0.5) and
+           the space outside r = 15 must stay empty */
+        static const dvr_tf_point tf[4] = { { 0.0, 0.1, 0.2, 0.9, 0.00 }, { 0.4, 0.1, 0.8, 0.6, 0.05 },
+                                            { 0.9, 1.0, 0.8, 0.1, 0.15 }, { 1.4, 1.0, 0.1, 0.1, 0.40 } };
+        dvr_view v;
+        memset(&v, 0, sizeof v);
+        v.rotate[0] = -60; v.rotate[1] = 20;
+        compare("oxygen post, perspective (-60,20,0)", &post.grid, &v, tf, 4, 80, 80);
+        v.rotate[0] = 0; v.rotate[1] = 0; v.scale = 2.5;
+        v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+        compare("oxygen post, along the axis, scale 2.5", &post.grid, &v, tf, 4, 72, 72);
+    } else CHECK(!"oxygen post did not load");
+    unload(&post);
+    return test_summary();
+}
