@@ -567,6 +567,7 @@ struct dvr__frame {
     double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
 
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
+    int band_count;              /* scanline bands (>>impl-yactives) */
     dvr__tf tf;
     double eps;                  /* transparency_epsilon */
 
@@ -574,7 +575,13 @@ struct dvr__frame {
     size_t *ybucket_start;       /* H + 1 */
     uint64_t *ybucket_ids;
 
-    /* scanline state (>>impl-yactives, >>impl-xactives, >>impl-pixel) */
+};
+
+/* The state of one band of scanlines (>>impl-yactives, >>impl-xactives,
+   >>impl-pixel). A band reads the frame and writes only itself and its
+   rows of the image, so bands can run side by side. */
+typedef struct dvr__band {
+    dvr__frame *f;
     dvr__active *ya;
     size_t ya_count, ya_cap;
     int *xbucket_start;          /* W + 1 */
@@ -583,7 +590,8 @@ struct dvr__frame {
     dvr__xactive *xa;
     size_t xa_count, xa_cap;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
-};
+    uint64_t fragments, segments, pixels_terminated;
+} dvr__band;
 
 static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 {
@@ -635,11 +643,15 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->tf.bin_first);
     dvr__frame_release(f, f->ybucket_start);
     dvr__frame_release(f, f->ybucket_ids);
-    dvr__frame_release(f, f->ya);
-    dvr__frame_release(f, f->xbucket_start);
-    dvr__frame_release(f, f->xbucket_items);
-    dvr__frame_release(f, f->xa);
-    dvr__frame_release(f, f->inside);
+}
+
+static void dvr__band_free(dvr__band *b)
+{
+    dvr__frame_release(b->f, b->ya);
+    dvr__frame_release(b->f, b->xbucket_start);
+    dvr__frame_release(b->f, b->xbucket_items);
+    dvr__frame_release(b->f, b->xa);
+    dvr__frame_release(b->f, b->inside);
 }
 
 static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
@@ -1277,19 +1289,20 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 }
 
 /* Step 4a. */
-static dvr_result dvr__yactives_update(dvr__frame *f, int y, dvr_error *err)
+static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
 {
-    size_t i, keep = 0, b;
+    dvr__frame *f = b->f;
+    size_t i, keep = 0, k;
     size_t first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
-    for (i = 0; i < f->ya_count; i++)                 /* drop the finished */
-        if (f->ya[i].ylast >= y) f->ya[keep++] = f->ya[i];
-    f->ya_count = keep;
-    if (!dvr__frame_grow(f, (void **)&f->ya, &f->ya_cap, keep + (last - first), sizeof *f->ya))
+    for (i = 0; i < b->ya_count; i++)                 /* drop the finished */
+        if (b->ya[i].ylast >= y) b->ya[keep++] = b->ya[i];
+    b->ya_count = keep;
+    if (!dvr__frame_grow(f, (void **)&b->ya, &b->ya_cap, keep + (last - first), sizeof *b->ya))
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-actives");
-    for (b = first; b < last; b++)                     /* add this scanline's bucket */
-        if (dvr__yactive_setup(f, f->ybucket_ids[b], &f->ya[f->ya_count])
-            && f->ya[f->ya_count].ylast >= y)
-            f->ya_count++;
+    for (k = first; k < last; k++)                     /* add this scanline's bucket */
+        if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count])
+            && b->ya[b->ya_count].ylast >= y)
+            b->ya_count++;
     return DVR_OK;
 }
 
@@ -1303,16 +1316,17 @@ static dvr_result dvr__yactives_update(dvr__frame *f, int y, dvr_error *err)
    front-to-back order: larger z_s first, ties by polygon ID. */
 
 /* Step 4b: spans and x-buckets. */
-static dvr_result dvr__xbuckets_build(dvr__frame *f, int y, dvr_error *err)
+static dvr_result dvr__xbuckets_build(dvr__band *b, int y, dvr_error *err)
 {
+    dvr__frame *f = b->f;
     double Y = y + 0.5;
     size_t i;
-    int x, *count = f->xbucket_start;
+    int x, *count = b->xbucket_start;
     memset(count, 0, ((size_t)f->W + 1) * sizeof(int));
-    if (!dvr__frame_grow(f, (void **)&f->xbucket_items, &f->xbucket_cap, f->ya_count, sizeof(int)))
+    if (!dvr__frame_grow(f, (void **)&b->xbucket_items, &b->xbucket_cap, b->ya_count, sizeof(int)))
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the x-buckets");
-    for (i = 0; i < f->ya_count; i++) {
-        dvr__active *a = &f->ya[i];
+    for (i = 0; i < b->ya_count; i++) {
+        dvr__active *a = &b->ya[i];
         int e = Y < a->ymid ? 1 : 2;
         double xa = a->ex[0] + (Y - a->ey[0]) * a->es[0];
         double xb = a->ex[e] + (Y - a->ey[e]) * a->es[e];
@@ -1332,9 +1346,9 @@ static dvr_result dvr__xbuckets_build(dvr__frame *f, int y, dvr_error *err)
         count[a->xfirst + 1]++;
     }
     for (x = 0; x < f->W; x++) count[x + 1] += count[x];
-    for (i = 0; i < f->ya_count; i++) {
-        const dvr__active *a = &f->ya[i];
-        if (a->xfirst <= a->xlast) f->xbucket_items[count[a->xfirst]++] = (int)i;
+    for (i = 0; i < b->ya_count; i++) {
+        const dvr__active *a = &b->ya[i];
+        if (a->xfirst <= a->xlast) b->xbucket_items[count[a->xfirst]++] = (int)i;
     }
     /* count[x] now holds the end of bucket x; shift back to starts */
     for (x = f->W; x > 0; x--) count[x] = count[x - 1];
@@ -1342,9 +1356,9 @@ static dvr_result dvr__xbuckets_build(dvr__frame *f, int y, dvr_error *err)
     return DVR_OK;
 }
 
-static void dvr__xactive_eval(const dvr__frame *f, dvr__xactive *e, double X)
+static void dvr__xactive_eval(const dvr__band *b, dvr__xactive *e, double X)
 {
-    const dvr__active *a = &f->ya[e->a];
+    const dvr__active *a = &b->ya[e->a];
     double z = a->zrow + a->zx * X;
     if (z < a->zlo) z = a->zlo;          /* a plane evaluated outside the triangle's */
     if (z > a->zhi) z = a->zhi;          /* vertices (rounding) stays in their range */
@@ -1358,33 +1372,33 @@ static int dvr__xactive_before(const dvr__xactive *a, const dvr__xactive *b)
 }
 
 /* Step 4d, first half: the x-actives for pixel x. */
-static void dvr__xactives_update(dvr__frame *f, int x)
+static void dvr__xactives_update(dvr__band *b, int x)
 {
     double X = x + 0.5;
     size_t i, keep = 0;
-    int b;
-    for (i = 0; i < f->xa_count; i++) {             /* drop the ended, move the rest */
-        dvr__xactive e = f->xa[i];
-        if (f->ya[e.a].xlast < x) continue;
-        dvr__xactive_eval(f, &e, X);
-        f->xa[keep++] = e;
+    int k;
+    for (i = 0; i < b->xa_count; i++) {             /* drop the ended, move the rest */
+        dvr__xactive e = b->xa[i];
+        if (b->ya[e.a].xlast < x) continue;
+        dvr__xactive_eval(b, &e, X);
+        b->xa[keep++] = e;
     }
-    for (b = f->xbucket_start[x]; b < f->xbucket_start[x + 1]; b++) {  /* add the new */
+    for (k = b->xbucket_start[x]; k < b->xbucket_start[x + 1]; k++) {  /* add the new */
         dvr__xactive e;
-        e.a = f->xbucket_items[b];
-        e.id = f->ya[e.a].id;
-        dvr__xactive_eval(f, &e, X);
-        f->xa[keep++] = e;
+        e.a = b->xbucket_items[k];
+        e.id = b->ya[e.a].id;
+        dvr__xactive_eval(b, &e, X);
+        b->xa[keep++] = e;
     }
-    f->xa_count = keep;
+    b->xa_count = keep;
     for (i = 1; i < keep; i++) {                      /* insertion sort, front first */
-        dvr__xactive e = f->xa[i];
+        dvr__xactive e = b->xa[i];
         size_t j = i;
-        while (j > 0 && dvr__xactive_before(&e, &f->xa[j - 1])) {
-            f->xa[j] = f->xa[j - 1];
+        while (j > 0 && dvr__xactive_before(&e, &b->xa[j - 1])) {
+            b->xa[j] = b->xa[j - 1];
             j--;
         }
-        f->xa[j] = e;
+        b->xa[j] = e;
     }
 }
 
@@ -1404,9 +1418,10 @@ static void dvr__xactives_update(dvr__frame *f, int x)
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 
 /* The scalar an x-active carries at the pixel. */
-static double dvr__xactive_value(const dvr__frame *f, const dvr__xactive *e)
+static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
 {
-    const dvr__active *a = &f->ya[e->a];
+    const dvr__frame *f = b->f;
+    const dvr__active *a = &b->ya[e->a];
     double s = f->ortho ? e->q : e->q / (e->z + f->K);
     if (s < a->slo) s = a->slo;
     if (s > a->shi) s = a->shi;
@@ -1425,21 +1440,22 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
 
 /* Value at an x-active; for a restrict-box face, interpolated between the
    nearest grid polygons in front (k0) and behind. */
-static double dvr__value_at(const dvr__frame *f, size_t k)
+static double dvr__value_at(const dvr__band *b, size_t k)
 {
-    const dvr__xactive *xa = f->xa;
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
     size_t gc = f->scene->grid_count, before, after;
     double vb, va, zb, za, t;
-    if ((size_t)f->ya[xa[k].a].grid != gc) return dvr__xactive_value(f, &xa[k]);
+    if ((size_t)b->ya[xa[k].a].grid != gc) return dvr__xactive_value(b, &xa[k]);
     for (before = k; before-- > 0;)
-        if ((size_t)f->ya[xa[before].a].grid != gc) break;
-    for (after = k + 1; after < f->xa_count; after++)
-        if ((size_t)f->ya[xa[after].a].grid != gc) break;
-    if (before == (size_t)-1 && after == f->xa_count) return 0;
-    if (before == (size_t)-1) return dvr__xactive_value(f, &xa[after]);
-    if (after == f->xa_count) return dvr__xactive_value(f, &xa[before]);
-    vb = dvr__xactive_value(f, &xa[before]);
-    va = dvr__xactive_value(f, &xa[after]);
+        if ((size_t)b->ya[xa[before].a].grid != gc) break;
+    for (after = k + 1; after < b->xa_count; after++)
+        if ((size_t)b->ya[xa[after].a].grid != gc) break;
+    if (before == (size_t)-1 && after == b->xa_count) return 0;
+    if (before == (size_t)-1) return dvr__xactive_value(b, &xa[after]);
+    if (after == b->xa_count) return dvr__xactive_value(b, &xa[before]);
+    vb = dvr__xactive_value(b, &xa[before]);
+    va = dvr__xactive_value(b, &xa[after]);
     zb = xa[before].z;
     za = xa[after].z;
     /* linear in world depth: distances from eq. (3) along the same line */
@@ -1452,10 +1468,11 @@ static double dvr__value_at(const dvr__frame *f, size_t k)
 }
 
 /* Step 4d, second half: composite pixel (x, y). */
-static void dvr__pixel_composite(dvr__frame *f, int x, int y)
+static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
+    const dvr__frame *f = b->f;
     const size_t gc = f->scene->grid_count;
-    const dvr__xactive *xa = f->xa;
+    const dvr__xactive *xa = b->xa;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     double T = 1, C[3] = { 0, 0, 0 };
     double secant = 1, vprev = 0;
@@ -1465,12 +1482,12 @@ static void dvr__pixel_composite(dvr__frame *f, int x, int y)
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
-    f->stats.fragments += f->xa_count;
-    for (k = 0; k < f->xa_count; k++) {
-        const dvr__active *a = &f->ya[xa[k].a];
+    b->fragments += b->xa_count;
+    for (k = 0; k < b->xa_count; k++) {
+        const dvr__active *a = &b->ya[xa[k].a];
         double v = 0;
-        int need_value = (in_box && grids_inside > 0) || k + 1 < f->xa_count;
-        if (need_value) v = dvr__value_at(f, k);
+        int need_value = (in_box && grids_inside > 0) || k + 1 < b->xa_count;
+        if (need_value) v = dvr__value_at(b, k);
         if (k > 0 && in_box && grids_inside > 0) {       /* the segment (k-1, k) */
             double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);
             if (L > 0) {
@@ -1481,9 +1498,9 @@ static void dvr__pixel_composite(dvr__frame *f, int x, int y)
                 C[1] += T * rgbt[1] * alpha;
                 C[2] += T * rgbt[2] * alpha;
                 T *= 1 - alpha;
-                f->stats.segments++;
+                b->segments++;
                 if (T < f->eps) {
-                    f->stats.pixels_terminated++;
+                    b->pixels_terminated++;
                     break;
                 }
             }
@@ -1494,14 +1511,14 @@ static void dvr__pixel_composite(dvr__frame *f, int x, int y)
             if (a->kind == DVR__FACE_ENTER) in_box = 1;
             else if (a->kind == DVR__FACE_LEAVE) in_box = 0;
         } else if (a->kind == DVR__FACE_ENTER) {
-            if (f->inside[a->grid]++ == 0) grids_inside++;
+            if (b->inside[a->grid]++ == 0) grids_inside++;
         } else if (a->kind == DVR__FACE_LEAVE) {
-            if (f->inside[a->grid] > 0 && --f->inside[a->grid] == 0) grids_inside--;
+            if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) grids_inside--;
         }
     }
-    for (k = 0; k < f->xa_count; k++) {                 /* reset the counters touched */
-        int g = f->ya[xa[k].a].grid;
-        if ((size_t)g < gc) f->inside[g] = 0;
+    for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
+        int g = b->ya[xa[k].a].grid;
+        if ((size_t)g < gc) b->inside[g] = 0;
     }
     out[0] = (float)C[0];
     out[1] = (float)C[1];
@@ -1509,34 +1526,66 @@ static void dvr__pixel_composite(dvr__frame *f, int x, int y)
     out[3] = (float)(1 - T);
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top. */
-static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
+/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band. A band that
+   starts above row 0 first gathers its y-actives from the y-buckets below
+   it (step 3); a band from row 0 starts empty. */
+static dvr_result dvr__band_run(dvr__band *b, int y0, int y1, dvr_error *err)
 {
+    dvr__frame *f = b->f;
     const dvr_render_desc *desc = f->desc;
     int x, y;
     dvr_result r;
-    f->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
-    f->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
-    if (!f->xbucket_start || !f->inside)
+    b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
+    b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
+    if (!b->xbucket_start || !b->inside)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the scanlines");
-    memset(f->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
-    f->ya_count = 0;                                              /* 3 */
-    for (y = 0; y < f->H; y++) {                                  /* 4 */
-        if ((r = dvr__yactives_update(f, y, err)) != DVR_OK) return r;   /* 4a */
-        if ((r = dvr__xbuckets_build(f, y, err)) != DVR_OK) return r;    /* 4b */
-        if (!dvr__frame_grow(f, (void **)&f->xa, &f->xa_cap, f->ya_count, sizeof *f->xa))
+    memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
+    b->ya_count = 0;                                              /* 3 */
+    for (y = 0; y < y0; y++) {
+        size_t k, first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
+        if (!dvr__frame_grow(f, (void **)&b->ya, &b->ya_cap, b->ya_count + (last - first), sizeof *b->ya))
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-actives");
+        for (k = first; k < last; k++)
+            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
+                b->ya_count++;
+    }
+    for (y = y0; y < y1; y++) {                                   /* 4 */
+        if ((r = dvr__yactives_update(b, y, err)) != DVR_OK) return r;   /* 4a */
+        if ((r = dvr__xbuckets_build(b, y, err)) != DVR_OK) return r;    /* 4b */
+        if (!dvr__frame_grow(f, (void **)&b->xa, &b->xa_cap, b->ya_count, sizeof *b->xa))
             return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the x-actives");
-        f->xa_count = 0;                                          /* 4c */
+        b->xa_count = 0;                                          /* 4c */
         for (x = 0; x < f->W; x++) {                              /* 4d */
-            dvr__xactives_update(f, x);
-            dvr__pixel_composite(f, x, y);
+            dvr__xactives_update(b, x);
+            dvr__pixel_composite(b, x, y);
         }
-        if (desc->progress && ((y & 15) == 15 || y == f->H - 1)
-            && desc->progress((double)(y + 1) / f->H, desc->progress_user))
+        if (desc->progress && ((y & 15) == 15 || y == y1 - 1)
+            && desc->progress((double)(y + 1 - y0) / (y1 - y0), desc->progress_user))
             return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled at scanline %d of %d",
                              y + 1, f->H);
     }
     return DVR_OK;
+}
+
+/* Steps 3 and 4: the scanlines, bottom to top, in f->band_count bands
+   (0 or 1: one), run one after the other for now. Each band derives its
+   own y-actives, so the image does not depend on how rows are split. */
+static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
+{
+    int n = f->band_count > 1 ? f->band_count : 1, i;
+    dvr_result r = DVR_OK;
+    if (n > f->H) n = f->H;
+    for (i = 0; i < n && r == DVR_OK; i++) {
+        dvr__band b;
+        memset(&b, 0, sizeof b);
+        b.f = f;
+        r = dvr__band_run(&b, (int)((long)f->H * i / n), (int)((long)f->H * (i + 1) / n), err);
+        f->stats.fragments += b.fragments;
+        f->stats.segments += b.segments;
+        f->stats.pixels_terminated += b.pixels_terminated;
+        dvr__band_free(&b);
+    }
+    return r;
 }
 
 /* ---- >>impl-tf --------------------------------------------------------- */

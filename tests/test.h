@@ -50,8 +50,11 @@ static int test_passed, test_failed, test_skipped, test_quiet_fail_limit = 20;
         fprintf(stderr, "%s:%d: SKIP: %s\n", __FILE__, __LINE__, msg);              \
     } while (0)
 
+static const char *test_data_dir(void);
+
 static int test_summary(void)
 {
+    (void)test_data_dir;
     printf("%d passed, %d failed, %d skipped\n", test_passed, test_failed, test_skipped);
     return test_failed ? 1 : 0;
 }

@@ -801,6 +801,12 @@ static void test_view_precision(void)
 }
 
 /* ---- 8. bad input: errors with messages, never a crash ---------------- */
+static void test_free(void *p, void *user)
+{
+    (void)user;
+    free(p);
+}
+
 static void test_bad_input(void)
 {
     grid_buf b;
@@ -835,7 +841,7 @@ static void test_bad_input(void)
         CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "monotonic"));
     }
     d.allocator.alloc = NULL;
-    d.allocator.free = (void (*)(void *, void *))free;
+    d.allocator.free = test_free;
     g = b.g;
     CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT);
     d.allocator.free = NULL;
@@ -936,8 +942,48 @@ static void test_tf_lookup(void)
     dvr__frame_release(&f, f.tf.bin_first);
 }
 
+/* Bands of scanlines (the unit threads will share out) give the same image,
+   bit for bit, however the rows are split. */
+static void test_bands(void)
+{
+    grid_buf b;
+    dvr_scene *s;
+    static const dvr_tf_point tf[2] = { { 0, 0.2, 0.3, 1, 0.5 }, { 2, 1, 0.5, 0.1, 3.0 } };
+    int W = 50, H = 37, n, k;
+    float *ref = NULL;
+    make_cube(&b, 9, -1, 1, 0.5, 9);
+    for (k = 0; k < 9 * 9 * 9; k++) b.s[k] = b.x[k] * b.x[k] + b.y[k] + 0.5 * b.z[k] + 1;
+    s = scene_of(&b.g, 1);
+    for (n = 1; n <= 7; n += 3) {
+        dvr__frame f;
+        dvr_render_desc rd;
+        dvr_image im;
+        dvr_error err;
+        float *img = (float *)calloc((size_t)W * H * 4, sizeof(float));
+        memset(&rd, 0, sizeof rd);
+        rd.view.rotate[0] = 35; rd.view.rotate[1] = -20;
+        rd.tf.points = tf; rd.tf.point_count = 2;
+        im.width = W; im.height = H; im.rgba = img;
+        memset(&f, 0, sizeof f);
+        f.scene = s; f.desc = &rd; f.image = &im; f.W = W; f.H = H; f.eps = 1.0 / 1024;
+        f.band_count = n;
+        f.screen = (float *)dvr__frame_alloc(&f, s->vertex_count, 3 * sizeof(float));
+        CHECK(dvr__scan(&f, &err) == DVR_OK);
+        dvr__frame_free(&f);
+        if (!ref) ref = img;
+        else {
+            CHECK_MSG(memcmp(ref, img, (size_t)W * H * 4 * sizeof(float)) == 0, "%d bands differ", n);
+            free(img);
+        }
+    }
+    free(ref);
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
 int main(void)
 {
+    test_bands();
     test_cube_chords();
     test_no_cracks();
     test_fill_rule_slab();
