@@ -2077,3 +2077,22 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
 }
 
 #endif /* DVR_IMPLEMENTATION */
+
+/* ---- >>license ---------------------------------------------------------
+   This file is available under two licences; choose whichever you prefer.
+   A. MIT License. Copyright (c) 2026 the dvr authors. Permission is hereby
+      granted, free of charge, to any person obtaining a copy of this
+      software and associated documentation files (the "Software"), to deal
+      in the Software without restriction, including without limitation the
+      rights to use, copy, modify, merge, publish, distribute, sublicense,
+      and/or sell copies of the Software, and to permit persons to whom the
+      Software is furnished to do so, subject to the following conditions:
+      The above copyright notice and this permission notice shall be
+      included in all copies or substantial portions of the Software.
+   B. Public domain (www.unlicense.org): this is free and unencumbered
+      software released into the public domain; anyone is free to copy,
+      modify, publish, use, compile, sell, or distribute it, for any
+      purpose, by any means.
+   THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND, EXPRESS
+   OR IMPLIED. IN NO EVENT SHALL THE AUTHORS BE LIABLE FOR ANY CLAIM,
+   DAMAGES OR OTHER LIABILITY ARISING FROM THE SOFTWARE OR ITS USE. */

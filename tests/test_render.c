@@ -981,8 +981,77 @@ static void test_bands(void)
     grid_free(&b);
 }
 
+/* A counting allocator that fails the n-th call: every out-of-memory path
+   of scene creation and rendering returns DVR_ERROR_OUT_OF_MEMORY with a
+   message, and nothing leaks (ASan checks the leaks). */
+typedef struct { long calls, fail_at, live; } failing_alloc;
+
+static void *fa_alloc(size_t n, void *user)
+{
+    failing_alloc *a = (failing_alloc *)user;
+    if (++a->calls == a->fail_at) return NULL;
+    a->live++;
+    return malloc(n);
+}
+
+static void fa_free(void *p, void *user)
+{
+    failing_alloc *a = (failing_alloc *)user;
+    if (p) a->live--;
+    free(p);
+}
+
+static void test_out_of_memory(void)
+{
+    grid_buf b;
+    long n;
+    int k, oom_seen = 0, ok_seen = 0, bad = 0;
+    make_cube(&b, 5, 0, 1, 0.2, 4);
+    b.iblank = (int *)malloc(sizeof(int) * 125);
+    for (k = 0; k < 125; k++) b.iblank[k] = k != 62;
+    b.g.iblank = b.iblank;
+    for (n = 1; n < 200 && !ok_seen; n++) {
+        failing_alloc fa = { 0, 0, 0 };
+        dvr_scene_desc d;
+        dvr_scene *s = NULL;
+        dvr_error err;
+        dvr_render_desc rd;
+        dvr_image im;
+        float px[24 * 24 * 4];
+        dvr_result r;
+        fa.fail_at = n;
+        memset(&d, 0, sizeof d);
+        d.grids = &b.g;
+        d.grid_count = 1;
+        d.allocator.alloc = fa_alloc;
+        d.allocator.free = fa_free;
+        d.allocator.user = &fa;
+        r = dvr_scene_create(&d, &s, &err);
+        if (r == DVR_OK) {
+            memset(&rd, 0, sizeof rd);
+            rd.tf.points = tf_const;
+            rd.tf.point_count = 1;
+            rd.view.has_restrict_box = 1;
+            rd.view.restrict_box[0] = rd.view.restrict_box[1] = rd.view.restrict_box[2] = 0.1;
+            rd.view.restrict_box[3] = rd.view.restrict_box[4] = rd.view.restrict_box[5] = 0.8;
+            im.width = 24; im.height = 24; im.rgba = px;
+            r = dvr_render(s, &rd, &im, NULL, &err);
+            dvr_scene_destroy(s);
+        }
+        if (r == DVR_OK) ok_seen = 1;
+        else if (r == DVR_ERROR_OUT_OF_MEMORY && err.message[0]) oom_seen++;
+        else bad++;
+        if (fa.live != 0) bad++;
+    }
+    CHECK_MSG(bad == 0, "%d allocation-failure runs ended wrongly or leaked", bad);
+    CHECK(ok_seen);
+    CHECK(oom_seen > 5);
+    grid_free(&b);
+}
+
 int main(void)
 {
+    test_out_of_memory();
     test_bands();
     test_cube_chords();
     test_no_cracks();
