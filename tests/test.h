@@ -1,5 +1,5 @@
 /* tests/test.h - the smallest harness that does the job.
-   CHECK(cond), CHECK_NEAR(a, b, tol) and CHECK_REL(a, b, rel, abs) count a
+   CHECK(cond), CHECK_MSG(cond, fmt, ...) and CHECK_NEAR(a, b, tol) count a
    pass or print file:line with the values and count a failure. SKIP(msg)
    counts a skip and says why. test_summary() prints one line
    "N passed, M failed, K skipped" and returns the exit status. */
