@@ -568,6 +568,7 @@ struct dvr__frame {
 
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
     int band_count;              /* scanline bands (>>impl-yactives) */
+    int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
     dvr__tf tf;
     double eps;                  /* transparency_epsilon */
 
@@ -990,7 +991,10 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
    vertices again in double, so coverage and depths have double precision
    while the array stays small. A triangle is dropped when its bounding
    box holds no pixel centre of the image, when it lies outside the restrict
-   box, or when a vertex is at or behind the near plane (counted). */
+   box, or when a vertex is at or behind the near plane (counted; that can
+   happen only with a restrict box, since the Vbb is always in front of the
+   eye). A boundary polygon behind the near plane is an error instead: the
+   sight lines' inside/outside counts would start wrong. */
 
 /* The scanline range [*y0, *y1] of pixel centres a triangle's bounding box
    covers; 0 if none (or off the image). */
@@ -1113,6 +1117,7 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
                     if (pass == 1) f->stats.polygons_total++;
                     if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
                         if (pass == 1) f->stats.polygons_behind_eye++;
+                        if (sides != 3) f->boundary_behind_eye = 1;
                         continue;
                     }
                     if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
@@ -1152,6 +1157,12 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     if (!f->ybucket_start) goto oom;
     memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
     dvr__ybuckets_pass(f, 1, NULL);
+    if (f->boundary_behind_eye)
+        return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
+                         "render: part of a grid's boundary lies at or behind the eye (the eye is "
+                         "inside or close to a grid, which a restrict box allows); sight lines would "
+                         "start with the wrong inside/outside state. Increase eye_distance, or use "
+                         "the orthographic projection");
     for (y = 0; y < f->H; y++) f->ybucket_start[y + 1] += f->ybucket_start[y];
     f->stats.polygons_in_ybuckets = f->ybucket_start[f->H];
     f->ybucket_ids = (uint64_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(uint64_t));

@@ -874,6 +874,17 @@ static void test_bad_input(void)
     rd.view.restrict_box[1] = 0; rd.view.restrict_box[4] = 1;
     rd.view.restrict_box[2] = 0; rd.view.restrict_box[5] = 1;
     CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "does not meet"));
+    /* a small restrict box near the far side puts the eye inside the grid:
+       its boundary is partly behind the eye, which is refused with a message */
+    rd.view.restrict_box[0] = 0.0; rd.view.restrict_box[3] = 0.05;
+    rd.view.restrict_box[1] = 0.0; rd.view.restrict_box[4] = 0.05;
+    rd.view.restrict_box[2] = 0.0; rd.view.restrict_box[5] = 0.05;
+    rd.view.eye_distance = 0.5;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_UNSUPPORTED && strstr(err.message, "behind the eye"));
+    rd.view.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+    CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+    rd.view.projection = DVR_PROJECTION_PERSPECTIVE;
+    rd.view.eye_distance = 0;
     rd.view.has_restrict_box = 0;
     rd.segment_rule = (dvr_segment_rule)42;
     CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
