@@ -1,0 +1,207 @@
+#!/bin/sh
+# test_cli.sh - the command-line renderer, end to end.
+#   sh tests/test_cli.sh build/dvr        (from the repository root)
+# Data from ../shared/data (or $DVR_DATA); tests that need it skip without it.
+# Prints one line per failure or skip, then "N passed, M failed".
+
+DVR=${1:-build/dvr}
+DATA=${DVR_DATA:-../shared/data}
+T=$(mktemp -d "${TMPDIR:-/tmp}/dvr_cli.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+skip() { echo "skip: $*"; }
+
+# run EXPECTED_STATUS ARGS...: runs dvr with stdout/stderr in $T/out, $T/err
+# and checks the status. Statuses above 128 (a signal) always fail.
+run() {
+    want=$1
+    shift
+    "$DVR" "$@" >"$T/out" 2>"$T/err"
+    got=$?
+    if [ "$got" -ne "$want" ]; then
+        bad "dvr $* -> status $got, expected $want; stderr: $(head -c 300 "$T/err")"
+        return 1
+    fi
+    return 0
+}
+
+# err_is PATTERN LABEL: stderr is exactly one line, starts "dvr: " and
+# contains PATTERN (fixed string).
+err_is() {
+    lines=$(wc -l <"$T/err")
+    if [ "$lines" -ne 1 ] || ! grep -q '^dvr: ' "$T/err" || ! grep -qF -- "$1" "$T/err"; then
+        bad "$2: stderr should be one 'dvr: ...' line with '$1', got: $(head -c 300 "$T/err")"
+    else
+        ok
+    fi
+}
+
+size_of() { wc -c <"$1" | tr -d ' '; }
+
+is_png() { [ -f "$1" ] && [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
+
+if [ ! -x "$DVR" ] || [ -d "$DVR" ]; then
+    echo "FAIL: $DVR is not an executable"
+    echo "0 passed, 1 failed"
+    exit 1
+fi
+case $DVR in
+    /*) ;;
+    *) DVR=$(pwd)/$DVR ;;
+esac
+
+# ---- usage errors: status 2 and a message ----------------------------------
+run 2 && err_is "--xyz" "no arguments"
+run 2 --demo --frobnicate && err_is "unknown option '--frobnicate'" "unknown option"
+run 2 --demo --size && err_is "--size needs a value" "missing value"
+run 2 --demo --size 0x5 && err_is "--size" "--size 0x5"
+run 2 --demo --size 64 && err_is "--size" "--size 64"
+run 2 --demo --size 40000x10 && err_is "--size" "--size too large"
+run 2 --demo --rotate 1,2 && err_is "--rotate" "--rotate 1,2"
+run 2 --demo --rotate 1,2,3,4 && err_is "--rotate" "--rotate 1,2,3,4"
+run 2 --demo --rotate 1,x,3 && err_is "--rotate" "--rotate 1,x,3"
+run 2 --demo --scale 0 && err_is "--scale" "--scale 0"
+run 2 --demo --scale nan && err_is "--scale" "--scale nan"
+run 2 --demo --eye-distance -1 && err_is "--eye-distance" "--eye-distance -1"
+run 2 --demo --restrict 0,0,0,1,1 && err_is "--restrict" "--restrict, 5 values"
+run 2 --demo --restrict 1,0,0,0,1,1 && err_is "--restrict" "--restrict, X0 > X1"
+run 2 --demo --background 2,0,0 && err_is "--background" "--background out of range"
+run 2 --demo --opacity -1 && err_is "--opacity" "--opacity -1"
+run 2 --demo --quiet=1 && err_is "--quiet takes no value" "flag with a value"
+run 2 --demo stray && err_is "unexpected argument 'stray'" "positional argument"
+run 2 --demo --xyz a.xyz && err_is "--demo" "--demo with --xyz"
+run 2 --xyz a.xyz && err_is "--function x|y|z" "no scalar"
+run 2 --xyz a.xyz --function nonsense && err_is "nonsense" "unknown function"
+run 2 --xyz a.xyz --function density && err_is "--q" "derived function without --q"
+run 2 --xyz a.xyz --function f2 && err_is "--f" "variable without --f"
+run 2 --demo --p3d le,weird && err_is "--p3d" "bad --p3d"
+
+# ---- help and version -------------------------------------------------------
+if run 0 --help; then
+    if grep -q -- "--xyz" "$T/out" && grep -q -- "--restrict" "$T/out" \
+       && grep -q "density" "$T/out"; then ok; else bad "--help does not list the options"; fi
+fi
+if run 0 --version; then
+    if grep -q '^dvr [0-9]*\.[0-9]*\.[0-9]*$' "$T/out"; then ok; else bad "--version: $(cat "$T/out")"; fi
+fi
+
+# ---- errors in files: status 1 and a message naming the file ----------------
+run 1 --xyz "$T/no_such_file.xyz" --function x && err_is "no_such_file.xyz" "missing --xyz"
+printf 'not a plot3d file at all\n' >"$T/garbage.xyz"
+run 1 --xyz "$T/garbage.xyz" --function x && err_is "garbage.xyz" "garbage --xyz"
+: >"$T/empty.xyz"
+run 1 --xyz "$T/empty.xyz" --function x && err_is "empty.xyz" "empty --xyz"
+run 1 --demo --tf "$T/no_such.tf" --rgba "$T/x.rgba" && err_is "no_such.tf" "missing --tf"
+printf '0 1 0 0 1\nthis is not a point\n' >"$T/bad.tf"
+run 1 --demo --tf "$T/bad.tf" --rgba "$T/x.rgba" && err_is "bad.tf" "bad --tf"
+run 1 --demo --out "$T/no_such_dir/x.png" && err_is "no_such_dir/x.png" "unwritable --out"
+
+# ---- the demo: raw image size, PNG, stats ----------------------------------
+if run 0 --demo --size 64x48 --rgba "$T/demo.rgba" --quiet; then
+    n=$(size_of "$T/demo.rgba")
+    if [ "$n" -eq $((64 * 48 * 16)) ]; then ok; else bad "--rgba wrote $n bytes, expected $((64 * 48 * 16))"; fi
+fi
+# the default output: dvr.png in the current directory, unless --rgba alone
+mkdir "$T/cwd"
+if (cd "$T/cwd" && "$DVR" --demo --size 16x16 --rgba x.rgba --quiet) && [ ! -e "$T/cwd/dvr.png" ]; then
+    ok
+else
+    bad "--rgba alone: failed or also wrote dvr.png"
+fi
+if (cd "$T/cwd" && "$DVR" --demo --size 16x16 --quiet) && is_png "$T/cwd/dvr.png"; then
+    ok
+else
+    bad "no --out and no --rgba: dvr.png not written"
+fi
+if run 0 --demo --size 80x60 --out "$T/demo.png" --quiet; then
+    if is_png "$T/demo.png"; then ok; else bad "--demo --out did not write a PNG"; fi
+fi
+if run 0 --demo --size 80x60 --out "$T/demo2.png" --stats "$T/stats.json" --quiet; then
+    if ! command -v python3 >/dev/null 2>&1; then
+        skip "no python3: --stats JSON not checked"
+    elif python3 -m json.tool "$T/stats.json" >/dev/null 2>"$T/json_err"; then
+        ok
+        if python3 - "$T/stats.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+top = ["width", "height", "polygons_total", "polygons_in_ybuckets", "polygons_behind_eye",
+       "fragments", "segments", "pixels_terminated", "seconds", "peak_bytes", "scene", "inputs"]
+missing = [k for k in top if k not in d]
+missing += ["seconds." + k for k in ["transform", "ybuckets", "scanlines", "total"]
+            if k not in d.get("seconds", {})]
+missing += ["scene." + k for k in ["vertices", "cells", "hole_cells", "invalid_cells",
+            "polygons", "bytes"] if k not in d.get("scene", {})]
+if missing:
+    print("missing: " + ", ".join(missing)); sys.exit(1)
+if d["width"] != 80 or d["height"] != 60:
+    print("size %sx%s, expected 80x60" % (d["width"], d["height"])); sys.exit(1)
+if d["scene"]["vertices"] <= 0 or d["polygons_total"] <= 0:
+    print("empty scene"); sys.exit(1)
+EOF
+        then ok; else bad "--stats JSON lacks fields"; fi
+    else
+        bad "--stats is not valid JSON: $(head -c 300 "$T/json_err")"
+    fi
+fi
+if run 0 --demo --info; then
+    if grep -q "bounds" "$T/out" && grep -q "scalar" "$T/out"; then ok; else bad "--demo --info: $(cat "$T/out")"; fi
+fi
+# rows bottom to top, premultiplied, finite, alpha in [0, 1]
+if command -v python3 >/dev/null 2>&1 && [ -f "$T/demo.rgba" ]; then
+    if python3 - "$T/demo.rgba" <<'EOF'
+import math, struct, sys
+data = open(sys.argv[1], "rb").read()
+v = struct.unpack("<%df" % (len(data) // 4), data)
+bad = 0
+for p in range(0, len(v), 4):
+    r, g, b, a = v[p:p + 4]
+    if not all(math.isfinite(c) for c in (r, g, b, a)) or a < 0 or a > 1.0001 \
+       or max(r, g, b) > a + 1e-4:
+        bad += 1
+if bad or max(v[3::4]) <= 0:
+    print("%d bad pixels, max alpha %g" % (bad, max(v[3::4]))); sys.exit(1)
+EOF
+    then ok; else bad "--rgba values are not premultiplied RGBA in [0, 1]"; fi
+fi
+
+# ---- the blunt fin ----------------------------------------------------------
+XYZ=$DATA/bluntfin/bluntfinxyz.bin
+Q=$DATA/bluntfin/bluntfinq.bin
+if [ -f "$XYZ" ] && [ -f "$Q" ]; then
+    if run 0 --xyz "$XYZ" --q "$Q" --rotate -90,-10,0 --size 200x200 --out "$T/fin.png" --quiet; then
+        if is_png "$T/fin.png"; then ok; else bad "blunt fin: no PNG"; fi
+    fi
+    if run 0 --xyz "$XYZ" --q "$Q" --info; then
+        if grep -q "40 x 32 x 32" "$T/out"; then ok; else bad "blunt fin --info: $(cat "$T/out")"; fi
+    fi
+    run 0 --xyz "$XYZ" --function z --size 32x32 --rgba "$T/finz.rgba" --quiet && ok
+    run 0 --xyz "$XYZ" --q "$Q" --function mach --size 32x32 --rgba "$T/finm.rgba" --quiet && ok
+    run 1 --xyz "$XYZ" --q "$XYZ" --size 32x32 --quiet && err_is "bluntfinxyz.bin" "XYZ given as Q"
+    C=$DATA/combustor/combq.bin
+    if [ -f "$C" ]; then
+        run 1 --xyz "$XYZ" --q "$C" --size 32x32 --quiet && err_is "combq.bin" "Q of another grid"
+    fi
+else
+    skip "no $XYZ: blunt fin renders not run"
+fi
+M=$DATA/plot3d_multiblock_bluntfin
+if [ -f "$M/multi-bin.xyz" ] && [ -f "$M/multi-bin.q" ]; then
+    if run 0 --xyz "$M/multi-bin.xyz" --q "$M/multi-bin.q" --info; then
+        if grep -q "block 2" "$T/out"; then ok; else bad "multi-block --info: $(cat "$T/out")"; fi
+    fi
+    run 0 --xyz "$M/multi-bin.xyz" --q "$M/multi-bin.q" --size 48x48 --rgba "$T/multi.rgba" --quiet && ok
+    if [ -f "$M/multi-bin.f" ]; then
+        run 0 --xyz "$M/multi-bin.xyz" --f "$M/multi-bin.f" --size 48x48 --rgba "$T/multif.rgba" --quiet && ok
+        run 1 --xyz "$M/multi-bin.xyz" --f "$M/multi-bin.f" --function f999 --size 8x8 --quiet \
+            && err_is "f999" "function variable out of range"
+    fi
+else
+    skip "no $M: multi-block renders not run"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
