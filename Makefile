@@ -29,7 +29,7 @@ $(STB_DIR)/stb_image_write.h:
 	  (apt-get install -y -qq libstb-dev || (apt-get update -qq && apt-get install -y -qq libstb-dev)) >/dev/null; \
 	else echo "dvr: stb_image_write.h not found in $(STB_DIR): run 'sudo apt-get install libstb-dev' or set STB_DIR=..."; exit 1; fi
 
-HDR = dvr.h $(wildcard tools/wip_plot3d*.h)
+HDR = dvr.h
 
 $(B)/dvr: tools/dvr_render.c tools/demo_scene.h $(HDR) | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)

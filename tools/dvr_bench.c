@@ -71,6 +71,48 @@ static void load_plot3d(dataset *d, const char *dir, const char *xyz, const char
     d->ok = 1;
 }
 
+/* Reads a whole file; NULL if it cannot. */
+static char *slurp(const char *path, long *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf = NULL;
+    if (!f) return NULL;
+    if (fseek(f, 0, SEEK_END) == 0 && (*len = ftell(f)) >= 0 && fseek(f, 0, SEEK_SET) == 0) {
+        buf = (char *)malloc((size_t)*len + 1);
+        if (buf && fread(buf, 1, (size_t)*len, f) != (size_t)*len) {
+            free(buf);
+            buf = NULL;
+        }
+        if (buf) buf[*len] = 0;
+    }
+    fclose(f);
+    return buf;
+}
+
+/* Replaces what stands between the README's bench markers with the table
+   just written, so the README's numbers are always this command's. */
+static int splice_readme(const char *readme, const char *table)
+{
+    static const char *begin = "<!-- bench:begin -->", *end = "<!-- bench:end -->";
+    long n, m;
+    char *r = slurp(readme, &n), *t = slurp(table, &m), *b, *e;
+    FILE *f;
+    int ok = 0;
+    if (r && t && (b = strstr(r, begin)) && (e = strstr(b, end))) {
+        char *body = strstr(t, "Machine:");       /* the table, without the title */
+        f = fopen(readme, "wb");
+        if (f) {
+            fwrite(r, 1, (size_t)(b - r) + strlen(begin), f);
+            fprintf(f, "\n%s\n", body ? body : t);
+            fputs(e, f);
+            ok = fclose(f) == 0;
+        }
+    }
+    free(r);
+    free(t);
+    return ok;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = "../shared/data", *out = "tools/bench";
@@ -200,6 +242,8 @@ int main(int argc, char **argv)
     fclose(md);
     fclose(csv);
     printf("wrote %s/results.md and %s/results.csv\n", out, out);
+    snprintf(path, sizeof path, "%s/results.md", out);
+    if (splice_readme("README.md", path)) printf("updated the benchmark table in README.md\n");
     for (i = 0; i < 3; i++) {
         dvr_plot3d_free(sets[i].xyz);
         dvr_plot3d_free(sets[i].q);

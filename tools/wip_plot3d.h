@@ -1,1 +1,0 @@
-/* placeholder: the Plot3D reader is being written here */
