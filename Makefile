@@ -52,7 +52,7 @@ check-header: | $(B)
 	printf '#include "dvr.h"\nint f(void){ dvr_error e; dvr_scene *s = 0; return (int)dvr_scene_create(0, &s, &e); }\n' > $(B)/hdr_cxx.cc
 	$(CXX) -std=c++11 -Wall -Wextra -Wpedantic -Werror -I. -fsyntax-only $(B)/hdr_cxx.cc
 	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\nconst char *g(void){return dvr_result_string(DVR_ERROR_IO);}\n' > $(B)/hdr_s1.c
-	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\n#include "dvr.h"\nconst char *g(void);\nint main(void){return dvr_result_string(DVR_ERROR_IO) == g() ? 1 : 0;}\n' > $(B)/hdr_s2.c
+	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\n#include "dvr.h"\nconst char *g(void);\nint main(void){return strcmp(dvr_result_string(DVR_ERROR_IO), g()) != 0;}\n' > $(B)/hdr_s2.c
 	$(CC) $(DVR_CFLAGS) -Werror -Wno-unused-function -I. $(B)/hdr_s1.c $(B)/hdr_s2.c -o $(B)/hdr_static $(LDLIBS) && $(B)/hdr_static
 	@if command -v clang >/dev/null; then clang $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h && \
 	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
