@@ -150,7 +150,7 @@ int main(int argc, char **argv)
     load_plot3d(&sets[0], dir, "bluntfin/bluntfinxyz.bin", "bluntfin/bluntfinq.bin", DVR_P3D_DENSITY);
     sets[1].name = "combustor (density)";
     load_plot3d(&sets[1], dir, "combustor/combxyz.bin", "combustor/combq.bin", DVR_P3D_DENSITY);
-    sets[2].name = "oxygen post (|velocity|)";
+    sets[2].name = "oxygen post (speed)";
     load_plot3d(&sets[2], dir, "oxygen_post/postxyz.bin", "oxygen_post/postq.bin", DVR_P3D_VELOCITY_MAGNITUDE);
     sets[3].name = "demo duct (built in)";
     sets[3].ok = demo_scene_build(&sets[3].demo);
