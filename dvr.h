@@ -173,20 +173,63 @@ typedef enum dvr_type {
 
 typedef enum dvr_grid_kind {
     DVR_GRID_CURVILINEAR = 1,  /* x, y, z, scalar: ni*nj*nk values each, i fastest */
-    DVR_GRID_RECTILINEAR       /* x: ni, y: nj, z: nk axis values (increasing);
+    DVR_GRID_RECTILINEAR,      /* x: ni, y: nj, z: nk axis values (monotonic);
                                   scalar: ni*nj*nk, i fastest */
+    DVR_GRID_UNSTRUCTURED,     /* points and cells: tetrahedra, hexahedra, wedges,
+                                  pyramids, in VTK's vertex order */
+    DVR_GRID_POLYHEDRAL,       /* points and polygonal faces with an owner and (for
+                                  interior faces) a neighbour cell: OpenFOAM's layout */
+    DVR_GRID_SURFACE           /* points and triangles with one RGBA colour: a
+                                  surface drawn among the volume, e.g. a body's wall */
 } dvr_grid_kind;
 
+typedef enum dvr_cell_type {   /* VTK's numbers and vertex orders */
+    DVR_CELL_TETRA = 10,       /* 4 points */
+    DVR_CELL_HEXAHEDRON = 12,  /* 8: bottom 0-3, top 4-7, 4 above 0 */
+    DVR_CELL_WEDGE = 13,       /* 6: triangles 0-1-2 and 3-4-5, 3 above 0 */
+    DVR_CELL_PYRAMID = 14      /* 5: base 0-3, apex 4 */
+} dvr_cell_type;
+
+typedef enum dvr_index_type {
+    DVR_INDEX_INT32 = 0,
+    DVR_INDEX_INT64
+} dvr_index_type;
+
 /* A grid points at the caller's arrays; nothing is copied, so the arrays
-   must outlive every scene made from them. */
+   must outlive every scene made from them. Fill the fields of its kind and
+   leave the others zero. */
 typedef struct dvr_grid {
     dvr_grid_kind kind;
     dvr_type type;               /* of x, y, z and scalar */
+    /* CURVILINEAR, RECTILINEAR */
     int ni, nj, nk;              /* vertices per direction, each >= 2 */
-    const void *x, *y, *z;
-    const void *scalar;          /* one value per vertex */
+    const void *x, *y, *z;       /* every kind */
+    const void *scalar;          /* one value per vertex (not for SURFACE) */
     const int *iblank;           /* optional, ni*nj*nk; NULL: no holes. A cell
                                     with any vertex 0 is a hole. */
+    /* UNSTRUCTURED, POLYHEDRAL, SURFACE */
+    size_t point_count;          /* x, y, z (and scalar) hold point_count values */
+    dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
+    size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL */
+    const void *cells;           /* UNSTRUCTURED: point indices, cell after cell
+                                    (4, 8, 6 or 5 per cell, by its type) */
+    const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all
+                                    tetrahedra */
+    int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value
+                                    per cell (finite-volume data); each point gets
+                                    the mean of the cells that use it */
+    size_t face_count;           /* POLYHEDRAL */
+    const void *face_offsets;    /* face_count + 1 entries: face f's points are
+                                    face_points[face_offsets[f] .. face_offsets[f+1]) */
+    const void *face_points;
+    const void *owner;           /* face_count cells */
+    const void *neighbour;       /* internal_face_count cells: the first
+                                    internal_face_count faces are interior */
+    size_t internal_face_count;
+    size_t triangle_count;       /* SURFACE */
+    const void *triangles;       /* 3 point indices per triangle */
+    float color[4];              /* SURFACE: r, g, b, alpha in [0, 1]; alpha 1 is
+                                    opaque and ends the sight line */
 } dvr_grid;
 
 /* ---- >>api-scene ------------------------------------------------------- */
@@ -629,8 +672,21 @@ typedef struct dvr__grid {
     size_t vertex_offset;        /* first vertex in the frame's screen array */
     size_t vertex_count;
     size_t cell_count;
-    unsigned char *bad_cell;     /* 1 bit per cell (hole or invalid); NULL: none */
+    unsigned char *bad_cell;     /* structured: 1 bit per cell (hole or invalid);
+                                    NULL: none */
+    /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once, because
+       finding them is the expensive part (>>impl-polygons). A boundary
+       triangle is wound counter-clockwise seen from outside its grid. */
+    uint32_t *tri;               /* 3 point indices per triangle */
+    unsigned char *tri_boundary; /* 1 bit per triangle */
+    size_t tri_count;
+    double *point_scalar;        /* scalar_on_cells: the per-point means */
 } dvr__grid;
+
+static int dvr__is_structured(const dvr_grid *g)
+{
+    return g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR;
+}
 
 struct dvr_scene {
     dvr_allocator allocator;
@@ -655,9 +711,15 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
     }
 }
 
-static double dvr__grid_scalar(const dvr_grid *g, size_t v)
+static double dvr__grid_scalar(const dvr__grid *G, size_t v)
 {
-    return dvr__read_real(g->scalar, g->type, v);
+    if (G->point_scalar) return G->point_scalar[v];
+    return G->g.scalar ? dvr__read_real(G->g.scalar, G->g.type, v) : 0.0;
+}
+
+static int64_t dvr__read_index(const void *array, dvr_index_type type, size_t i)
+{
+    return type == DVR_INDEX_INT64 ? ((const int64_t *)array)[i] : (int64_t)((const int32_t *)array)[i];
 }
 
 static int dvr__cell_is_bad(const dvr__grid *G, size_t c)
@@ -704,11 +766,13 @@ typedef struct dvr__active {
     int ylast;                   /* last scanline it covers */
     int grid;                    /* grid index; grid_count means the restrict box */
     int kind;                    /* DVR__FACE_* */
+    int data;                    /* carries scalar values (not a box face or surface) */
+    double shade;                /* surfaces: headlight factor */
     int xfirst, xlast;           /* this scanline's pixel span */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
 } dvr__active;
 
-enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE };
+enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE };
 
 /* An x-active: one polygon at the current pixel. */
 typedef struct dvr__xactive {
@@ -870,10 +934,17 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
 typedef struct dvr__polygon {
     size_t v[3];                 /* vertex indices within the grid */
     int grid;
-    int boundary;                /* 0 interior; else its cell lies on the side of
-                                    the opposite face: */
-    size_t opposite[4];          /* that face's corners, for the inside test */
+    int boundary;                /* 0 interior; else DVR__BOUNDARY_* */
+    size_t opposite[4];          /* structured: the corners of the opposite face of
+                                    the boundary face's cell, for the inside test */
 } dvr__polygon;
+
+enum {
+    DVR__BOUNDARY_OPPOSITE = 1,  /* structured: the cell lies towards `opposite` */
+    DVR__BOUNDARY_WOUND,         /* stored counter-clockwise seen from outside */
+    DVR__BOUNDARY_BOX,           /* a restrict-box face: the box centre is inside */
+    DVR__BOUNDARY_SURFACE        /* a surface triangle: no inside */
+};
 
 static const int dvr__axis_u[3] = { 1, 0, 0 };
 static const int dvr__axis_v[3] = { 2, 2, 1 };
@@ -943,7 +1014,20 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
         p->v[0] = (size_t)q[0];
         p->v[1] = (size_t)q[half ? 2 : 1];
         p->v[2] = (size_t)q[half ? 3 : 2];
-        p->boundary = 1;
+        p->boundary = DVR__BOUNDARY_BOX;
+        return;
+    } else if (scene->grids[p->grid].g.kind == DVR_GRID_SURFACE) {
+        const dvr_grid *g = &scene->grids[p->grid].g;
+        int k;
+        for (k = 0; k < 3; k++) p->v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * local + (uint64_t)k);
+        p->boundary = DVR__BOUNDARY_SURFACE;
+        return;
+    } else if (!dvr__is_structured(&scene->grids[p->grid].g)) {
+        const dvr__grid *G = &scene->grids[p->grid];
+        p->v[0] = G->tri[3 * local];
+        p->v[1] = G->tri[3 * local + 1];
+        p->v[2] = G->tri[3 * local + 2];
+        p->boundary = (G->tri_boundary[local >> 3] >> (local & 7) & 1) ? DVR__BOUNDARY_WOUND : 0;
         return;
     } else {
         const dvr__grid *G = &scene->grids[p->grid];
@@ -958,7 +1042,7 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
         ijk[2] = (long)(base / ((size_t)g->ni * (size_t)g->nj));
         dvr__face_triangle(g, base, a, half, p->v);
         sides = dvr__face_sides(G, a, ijk);
-        p->boundary = sides != 3;
+        p->boundary = sides != 3 ? DVR__BOUNDARY_OPPOSITE : 0;
         if (p->boundary) {
             size_t stride[3], ob;
             stride[0] = 1;
@@ -971,6 +1055,415 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
             p->opposite[3] = ob + stride[dvr__axis_v[a]];
         }
     }
+}
+
+/* Unstructured grids (cells of VTK's four types) and polyhedral grids
+   (OpenFOAM's faces with owner and neighbour): the unique faces are found
+   once, at scene creation, and stored as triangles.
+
+   Cells: every face of every drawable cell becomes a record holding its
+   points in cyclic order, wound counter-clockwise seen from outside its
+   cell: the winding comes from the geometry (the face's normal against the
+   direction from the cell's centroid), never from the input's order, so
+   inverted cells are fine. Records meet in a hash table keyed by their
+   sorted points: a face met twice is interior and is stored once; a face
+   met once is a boundary face and keeps its outward winding; a face met a
+   third time makes the mesh non-manifold, an error. A quadrilateral is
+   split along the diagonal through its smallest point index, so the two
+   cells that share it split it the same way.
+
+   Polyhedral grids list each face once already: it is fan-triangulated
+   from its first point, and a boundary face is wound outward of its owner
+   (again from the geometry: the owner's centroid is the mean of its
+   faces' centroids). */
+
+typedef struct dvr__face_rec {
+    uint32_t p[4];               /* cyclic order, outward of its cell; p[3] unused for a triangle */
+    uint32_t cell;
+    unsigned char n;             /* 3 or 4 */
+    unsigned char seen;          /* 0 boundary, 1 interior (kept), 2 interior (the twin) */
+} dvr__face_rec;
+
+/* VTK's faces per cell type, as local point indices (-1 ends a triangle). */
+static const signed char dvr__tet_faces[4][4] = { { 0, 1, 3, -1 }, { 1, 2, 3, -1 }, { 2, 0, 3, -1 }, { 0, 2, 1, -1 } };
+static const signed char dvr__hex_faces[6][4] = { { 0, 3, 2, 1 }, { 4, 5, 6, 7 }, { 0, 1, 5, 4 },
+                                                  { 1, 2, 6, 5 }, { 2, 3, 7, 6 }, { 3, 0, 4, 7 } };
+static const signed char dvr__wedge_faces[5][4] = { { 0, 1, 2, -1 }, { 3, 5, 4, -1 }, { 0, 3, 4, 1 },
+                                                    { 1, 4, 5, 2 }, { 2, 5, 3, 0 } };
+static const signed char dvr__pyramid_faces[5][4] = { { 0, 3, 2, 1 }, { 0, 1, 4, -1 }, { 1, 2, 4, -1 },
+                                                      { 2, 3, 4, -1 }, { 3, 0, 4, -1 } };
+
+static int dvr__cell_shape(int type, int *points, int *faces, const signed char (**f)[4])
+{
+    *points = 0;
+    *faces = 0;
+    *f = dvr__tet_faces;
+    switch (type) {
+    case DVR_CELL_TETRA: *points = 4; *faces = 4; *f = dvr__tet_faces; return 1;
+    case DVR_CELL_HEXAHEDRON: *points = 8; *faces = 6; *f = dvr__hex_faces; return 1;
+    case DVR_CELL_WEDGE: *points = 6; *faces = 5; *f = dvr__wedge_faces; return 1;
+    case DVR_CELL_PYRAMID: *points = 5; *faces = 5; *f = dvr__pyramid_faces; return 1;
+    }
+    return 0;
+}
+
+/* Newell's normal of a polygon of n points, and their centroid. */
+static void dvr__polygon_normal(const dvr_grid *g, const uint32_t *p, int n, double normal[3], double centroid[3])
+{
+    int k, a;
+    double q[8][3];
+    for (k = 0; k < n; k++) dvr__grid_point(g, p[k], q[k]);
+    for (a = 0; a < 3; a++) normal[a] = centroid[a] = 0;
+    for (k = 0; k < n; k++) {
+        const double *u = q[k], *w = q[(k + 1) % n];
+        normal[0] += (u[1] - w[1]) * (u[2] + w[2]);
+        normal[1] += (u[2] - w[2]) * (u[0] + w[0]);
+        normal[2] += (u[0] - w[0]) * (u[1] + w[1]);
+        for (a = 0; a < 3; a++) centroid[a] += u[a] / n;
+    }
+}
+
+/* Makes a face record wind outward: away from `inside`. */
+static void dvr__face_orient(const dvr_grid *g, uint32_t *p, int n, const double inside[3])
+{
+    double nrm[3], c[3];
+    dvr__polygon_normal(g, p, n, nrm, c);
+    if (nrm[0] * (c[0] - inside[0]) + nrm[1] * (c[1] - inside[1]) + nrm[2] * (c[2] - inside[2]) < 0) {
+        int k;
+        for (k = 0; k < n / 2; k++) {
+            uint32_t t = p[k];
+            p[k] = p[n - 1 - k];
+            p[n - 1 - k] = t;
+        }
+    }
+}
+
+static uint64_t dvr__face_hash(const uint32_t key[4])
+{
+    uint64_t h = 1469598103934665603u;
+    int k;
+    for (k = 0; k < 4; k++) {
+        h ^= key[k];
+        h *= 1099511628211u;
+        h ^= h >> 29;
+    }
+    return h;
+}
+
+static void dvr__face_key(const dvr__face_rec *r, uint32_t key[4])
+{
+    int i, j;
+    key[3] = UINT32_MAX;
+    for (i = 0; i < r->n; i++) key[i] = r->p[i];
+    for (i = 1; i < 4; i++)                      /* sort the 4 (insertion) */
+        for (j = i; j > 0 && key[j] < key[j - 1]; j--) {
+            uint32_t t = key[j]; key[j] = key[j - 1]; key[j - 1] = t;
+        }
+}
+
+/* Appends a face's triangles (a quad along its smallest point's diagonal). */
+static void dvr__face_emit(dvr__grid *G, const uint32_t *p, int n, int boundary)
+{
+    int m = 0, k;
+    if (n == 4) {
+        for (k = 1; k < 4; k++) if (p[k] < p[m]) m = k;
+    }
+    for (k = 1; k + 1 < n; k++) {
+        size_t t = G->tri_count++;
+        G->tri[3 * t] = p[m];
+        G->tri[3 * t + 1] = p[(m + k) % n];
+        G->tri[3 * t + 2] = p[(m + k + 1) % n];
+        if (boundary) G->tri_boundary[t >> 3] |= (unsigned char)(1u << (t & 7));
+    }
+}
+
+static int dvr__point_finite(const dvr__grid *G, size_t v, int need_scalar)
+{
+    double p[3];
+    dvr__grid_point(&G->g, v, p);
+    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) return 0;
+    return !need_scalar || G->g.scalar_on_cells || isfinite(dvr__grid_scalar(G, v));
+}
+
+static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    const dvr_allocator *al = &scene->allocator;
+    size_t c, off = 0, nrec = 0, cap, r, ntri = 0;
+    dvr__face_rec *rec = NULL;
+    uint32_t *slot = NULL;
+    dvr_result res = DVR_OK;
+    /* pass 1: check the cells, count faces */
+    for (c = 0; c < g->cell_count; c++) {
+        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k;
+        const signed char(*fl)[4];
+        if (!dvr__cell_shape(type, &np, &nf, &fl))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: cell %zu has type %d; expected %d (tetra), %d (hexahedron), "
+                             "%d (wedge) or %d (pyramid)", gi, c, type, DVR_CELL_TETRA,
+                             DVR_CELL_HEXAHEDRON, DVR_CELL_WEDGE, DVR_CELL_PYRAMID);
+        for (k = 0; k < np; k++) {
+            int64_t v = dvr__read_index(g->cells, g->index_type, off + (size_t)k);
+            if (v < 0 || (uint64_t)v >= g->point_count)
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                 "grid %zu: cell %zu, point %d has index %lld; expected 0 .. %zu",
+                                 gi, c, k, (long long)v, g->point_count - 1);
+        }
+        off += (size_t)np;
+        nrec += (size_t)nf;
+    }
+    if (nrec > UINT32_MAX - 1)
+        return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: more than 2^32 cell faces", gi);
+    rec = (dvr__face_rec *)dvr__alloc_array(al, nrec, sizeof *rec);
+    for (cap = 16; cap < 2 * nrec; cap *= 2) {}
+    slot = (uint32_t *)dvr__alloc_array(al, cap, sizeof *slot);
+    if (!rec || !slot) {
+        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory finding faces", gi);
+        goto done;
+    }
+    memset(slot, 0, cap * sizeof *slot);
+    /* pass 2: records, wound outward, matched in the hash table */
+    nrec = 0;
+    off = 0;
+    for (c = 0; c < g->cell_count; c++) {
+        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k, f, ok = 1;
+        const signed char(*fl)[4];
+        uint32_t pts[8];
+        double centre[3] = { 0, 0, 0 };
+        dvr__cell_shape(type, &np, &nf, &fl);
+        for (k = 0; k < np; k++) {
+            pts[k] = (uint32_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k);
+            if (!dvr__point_finite(G, pts[k], 1)) ok = 0;
+        }
+        off += (size_t)np;
+        if (!ok || (g->scalar_on_cells && !isfinite(dvr__read_real(g->scalar, g->type, c)))) {
+            scene->info.invalid_cell_count++;
+            continue;
+        }
+        for (k = 0; k < np; k++) {
+            double q[3];
+            dvr__grid_point(g, pts[k], q);
+            centre[0] += q[0] / np; centre[1] += q[1] / np; centre[2] += q[2] / np;
+        }
+        for (f = 0; f < nf; f++) {
+            dvr__face_rec *x = &rec[nrec];
+            uint32_t key[4], okey[4];
+            uint64_t h;
+            x->n = (unsigned char)(fl[f][3] < 0 ? 3 : 4);
+            for (k = 0; k < x->n; k++) x->p[k] = pts[(int)fl[f][k]];
+            x->p[3] = x->n == 4 ? x->p[3] : UINT32_MAX;
+            x->cell = (uint32_t)c;
+            x->seen = 0;
+            dvr__face_orient(g, x->p, x->n, centre);
+            dvr__face_key(x, key);
+            for (h = dvr__face_hash(key) & (cap - 1);; h = (h + 1) & (cap - 1)) {
+                dvr__face_rec *y;
+                if (!slot[h]) {
+                    slot[h] = (uint32_t)(nrec + 1);
+                    nrec++;
+                    break;
+                }
+                y = &rec[slot[h] - 1];
+                dvr__face_key(y, okey);
+                if (memcmp(key, okey, sizeof key)) continue;
+                if (y->seen) {
+                    res = dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                    "grid %zu: non-manifold mesh: the face with points %u %u %u "
+                                    "belongs to cells %u, %u and %zu (a face may have at most two)",
+                                    gi, key[0], key[1], key[2], y->cell, (unsigned)c, c);
+                    goto done;
+                }
+                y->seen = 1;
+                x->seen = 2;
+                nrec++;
+                break;
+            }
+        }
+    }
+    for (r = 0; r < nrec; r++)
+        if (rec[r].seen != 2) ntri += (size_t)rec[r].n - 2;
+    G->tri = (uint32_t *)dvr__alloc_array(al, ntri, 3 * sizeof(uint32_t));
+    G->tri_boundary = (unsigned char *)dvr__alloc(al, (ntri + 7) / 8);
+    if (!G->tri || !G->tri_boundary) {
+        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
+        goto done;
+    }
+    memset(G->tri_boundary, 0, (ntri + 7) / 8);
+    for (r = 0; r < nrec; r++)
+        if (rec[r].seen != 2) dvr__face_emit(G, rec[r].p, rec[r].n, rec[r].seen == 0);
+    scene->info.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
+done:
+    dvr__free(al, rec);
+    dvr__free(al, slot);
+    return res;
+}
+
+static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    const dvr_allocator *al = &scene->allocator;
+    size_t f, ntri = 0, k;
+    double *centre = NULL;       /* per cell: sum of face centroids (x, y, z), count */
+    unsigned char *bad = NULL;   /* per cell: has a non-finite point */
+    dvr_result res = DVR_OK;
+    for (f = 0; f < g->face_count; f++) {
+        int64_t a = dvr__read_index(g->face_offsets, g->index_type, f);
+        int64_t b = dvr__read_index(g->face_offsets, g->index_type, f + 1);
+        int64_t o = dvr__read_index(g->owner, g->index_type, f);
+        int64_t nb = f < g->internal_face_count ? dvr__read_index(g->neighbour, g->index_type, f) : -1;
+        if (a < 0 || b - a < 3 || b - a > 1000000)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: face %zu has offsets %lld .. %lld; expected at least 3 points",
+                             gi, f, (long long)a, (long long)b);
+        if (o < 0 || (uint64_t)o >= g->cell_count || (f < g->internal_face_count && (nb < 0 || (uint64_t)nb >= g->cell_count)))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: face %zu has owner %lld and neighbour %lld; expected cells "
+                             "0 .. %zu", gi, f, (long long)o, (long long)nb, g->cell_count - 1);
+        for (k = (size_t)a; k < (size_t)b; k++) {
+            int64_t v = dvr__read_index(g->face_points, g->index_type, k);
+            if (v < 0 || (uint64_t)v >= g->point_count)
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                 "grid %zu: face %zu has point index %lld; expected 0 .. %zu",
+                                 gi, f, (long long)v, g->point_count - 1);
+        }
+    }
+    centre = (double *)dvr__alloc_array(al, g->cell_count, 4 * sizeof(double));
+    bad = (unsigned char *)dvr__alloc(al, g->cell_count);
+    if (!centre || !bad) {
+        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory", gi);
+        goto done;
+    }
+    memset(centre, 0, g->cell_count * 4 * sizeof(double));
+    memset(bad, 0, g->cell_count);
+    for (f = 0; f < g->face_count; f++) {       /* cell centroids, bad cells */
+        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+        size_t cell[2];
+        double fc[3] = { 0, 0, 0 };
+        int side, finite = 1;
+        cell[0] = (size_t)dvr__read_index(g->owner, g->index_type, f);
+        cell[1] = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
+        for (k = a; k < b; k++) {
+            size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, k);
+            double q[3];
+            if (!dvr__point_finite(G, v, 1)) finite = 0;
+            dvr__grid_point(g, v, q);
+            fc[0] += q[0] / (double)(b - a); fc[1] += q[1] / (double)(b - a); fc[2] += q[2] / (double)(b - a);
+        }
+        for (side = 0; side < 2; side++) {
+            if (cell[side] == (size_t)-1) continue;
+            if (!finite) bad[cell[side]] = 1;
+            centre[4 * cell[side]] += fc[0];
+            centre[4 * cell[side] + 1] += fc[1];
+            centre[4 * cell[side] + 2] += fc[2];
+            centre[4 * cell[side] + 3] += 1;
+        }
+    }
+    for (k = 0; k < g->cell_count; k++) {
+        if (g->scalar_on_cells && !isfinite(dvr__read_real(g->scalar, g->type, k))) bad[k] = 1;
+        if (bad[k]) scene->info.invalid_cell_count++;
+    }
+    for (f = 0; f < g->face_count; f++) {
+        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+        size_t o = (size_t)dvr__read_index(g->owner, g->index_type, f);
+        size_t nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
+        int live = !bad[o] + (nb != (size_t)-1 && !bad[nb]);
+        if (live) ntri += b - a - 2;
+    }
+    G->tri = (uint32_t *)dvr__alloc_array(al, ntri, 3 * sizeof(uint32_t));
+    G->tri_boundary = (unsigned char *)dvr__alloc(al, (ntri + 7) / 8);
+    if (!G->tri || !G->tri_boundary) {
+        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
+        goto done;
+    }
+    memset(G->tri_boundary, 0, (ntri + 7) / 8);
+    for (f = 0; f < g->face_count; f++) {
+        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+        size_t o = (size_t)dvr__read_index(g->owner, g->index_type, f);
+        size_t nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
+        int lo = !bad[o], ln = nb != (size_t)-1 && !bad[nb];
+        uint32_t pts[3];
+        size_t t;
+        if (!lo && !ln) continue;
+        for (t = a + 1; t + 1 < b; t++) {        /* a fan from the first point */
+            pts[0] = (uint32_t)dvr__read_index(g->face_points, g->index_type, a);
+            pts[1] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t);
+            pts[2] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t + 1);
+            if (lo && ln) dvr__face_emit(G, pts, 3, 0);
+            else {
+                size_t cc = lo ? o : nb;
+                double in[3];
+                in[0] = centre[4 * cc] / centre[4 * cc + 3];
+                in[1] = centre[4 * cc + 1] / centre[4 * cc + 3];
+                in[2] = centre[4 * cc + 2] / centre[4 * cc + 3];
+                dvr__face_orient(g, pts, 3, in);
+                dvr__face_emit(G, pts, 3, 1);
+            }
+        }
+    }
+    scene->info.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
+done:
+    dvr__free(al, centre);
+    dvr__free(al, bad);
+    return res;
+}
+
+/* scalar_on_cells: each point gets the mean of the cells that use it
+   (polyhedral grids: of the cells on either side of each face around it,
+   counted once per face). */
+static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    double *cnt;
+    size_t v, c, off = 0;
+    G->point_scalar = (double *)dvr__alloc_array(&scene->allocator, g->point_count, sizeof(double));
+    cnt = (double *)dvr__alloc_array(&scene->allocator, g->point_count, sizeof(double));
+    if (!G->point_scalar || !cnt) {
+        dvr__free(&scene->allocator, cnt);
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for point scalars", gi);
+    }
+    for (v = 0; v < g->point_count; v++) G->point_scalar[v] = cnt[v] = 0;
+    if (g->kind == DVR_GRID_UNSTRUCTURED) {
+        for (c = 0; c < g->cell_count; c++) {
+            int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k;
+            const signed char(*fl)[4];
+            double s = dvr__read_real(g->scalar, g->type, c);
+            dvr__cell_shape(type, &np, &nf, &fl);
+            if (isfinite(s))
+                for (k = 0; k < np; k++) {
+                    size_t p = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k);
+                    G->point_scalar[p] += s;
+                    cnt[p] += 1;
+                }
+            off += (size_t)np;
+        }
+    } else {
+        size_t f, k;
+        for (f = 0; f < g->face_count; f++) {
+            size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            int side;
+            for (side = 0; side < 2; side++) {
+                double s;
+                if (side && f >= g->internal_face_count) break;
+                c = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f);
+                s = dvr__read_real(g->scalar, g->type, c);
+                if (!isfinite(s)) continue;
+                for (k = a; k < b; k++) {
+                    size_t p = (size_t)dvr__read_index(g->face_points, g->index_type, k);
+                    G->point_scalar[p] += s;
+                    cnt[p] += 1;
+                }
+            }
+        }
+    }
+    for (v = 0; v < g->point_count; v++)      /* a point no cell uses: NaN, never drawn */
+        G->point_scalar[v] = cnt[v] > 0 ? G->point_scalar[v] / cnt[v] : NAN;
+    dvr__free(&scene->allocator, cnt);
+    scene->info.bytes += g->point_count * sizeof(double);
+    return DVR_OK;
 }
 
 /* ---- >>impl-view ------------------------------------------------------- */
@@ -1267,6 +1760,36 @@ static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
         const dvr_grid *g = &G->g;
         const float *sv = f->screen + 3 * G->vertex_offset;
         int a;
+        if (!dvr__is_structured(g)) {          /* stored triangles, or a surface's */
+            size_t t, nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+            for (t = 0; t < nt; t++) {
+                size_t v[3];
+                const float *p0, *p1, *p2;
+                int k, boundary;
+                if (g->kind == DVR_GRID_SURFACE) {
+                    for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k);
+                    boundary = 0;
+                } else {
+                    for (k = 0; k < 3; k++) v[k] = G->tri[3 * t + (size_t)k];
+                    boundary = G->tri_boundary[t >> 3] >> (t & 7) & 1;
+                }
+                p0 = sv + 3 * v[0];
+                p1 = sv + 3 * v[1];
+                p2 = sv + 3 * v[2];
+                if (pass == 1) f->stats.polygons_total++;
+                if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
+                    /* behind the eye, or a surface point that is not finite */
+                    if (pass == 1) f->stats.polygons_behind_eye++;
+                    if (boundary) f->boundary_behind_eye = 1;
+                    continue;
+                }
+                if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
+                if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) continue;
+                if (pass == 1) f->ybucket_start[y0 + 1]++;
+                else f->ybucket_ids[fill[y0]++] = ((uint64_t)gi << DVR__GRID_SHIFT) | (uint64_t)t;
+            }
+            continue;
+        }
         for (a = 0; a < 3; a++) {
             long n[3], ijk[3];
             int u = dvr__axis_u[a], w = dvr__axis_v[a];
@@ -1400,9 +1923,12 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
             w[1] = f->vbb[(p.v[k] & 2) ? 4 : 1];
             w[2] = f->vbb[(p.v[k] & 4) ? 5 : 2];
             s[k] = 0.0;
+        } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
+            dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
+            s[k] = 0.0;
         } else {
             dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
-            s[k] = dvr__grid_scalar(&scene->grids[p.grid].g, p.v[k]);
+            s[k] = dvr__grid_scalar(&scene->grids[p.grid], p.v[k]);
         }
         if (!dvr__view_project(f, w, P[k])) return 0;
     }
@@ -1454,7 +1980,17 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
        with the side the viewer is on. The screen map keeps planes planar
        and sides sides, so this holds for any handedness. */
     a->kind = DVR__FACE_INTERIOR;
-    if (p.boundary) {
+    a->data = p.boundary != DVR__BOUNDARY_BOX && p.boundary != DVR__BOUNDARY_SURFACE;
+    if (p.boundary == DVR__BOUNDARY_WOUND) {
+        /* counter-clockwise from outside: it faces the viewer (det > 0, the
+           screen map preserves orientation) exactly where sight lines enter */
+        a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
+    } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
+        /* a headlight: diffuse, two-sided, from the screen-space normal */
+        double nx = e1[1] * e2[2] - e1[2] * e2[1], ny = e1[2] * e2[0] - e1[0] * e2[2];
+        a->kind = DVR__FACE_SURFACE;
+        a->shade = 0.2 + 0.8 * fabs(det) / sqrt(nx * nx + ny * ny + det * det);
+    } else if (p.boundary) {
         double n[3], side = 0, in[3] = { 0, 0, 0 };
         n[0] = e1[1] * e2[2] - e1[2] * e2[1];
         n[1] = e1[2] * e2[0] - e1[0] * e2[2];
@@ -1602,7 +2138,19 @@ static void dvr__xactives_update(dvr__band *b, int x)
    premultiplied, composited front to back:
        C += T * rgb * alpha,   T *= 1 - alpha.
    A restrict-box face carries no data; its value is interpolated linearly
-   along the sight line between the nearest grid polygons before and after. */
+   along the sight line between the nearest grid polygons before and after.
+
+   Several grids: the segments between adjacent x-actives partition the
+   sight line whichever grids the polygons belong to, so where grids
+   overlap no stretch is counted twice; a segment takes its end values from
+   the two polygons that bound it, of whichever grid (the paper's rule),
+   and is drawn when the sight line is inside any grid.
+
+   Surfaces: crossing a surface triangle composites its colour, lit by a
+   headlight (0.2 + 0.8 |cos| of the angle between its normal and the
+   sight line, both sides alike), with its alpha; an opaque surface ends
+   the sight line. The volume's segments on either side of it take its
+   value by interpolation, as at a box face. */
 
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 
@@ -1627,19 +2175,20 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
     return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
 }
 
-/* Value at an x-active; for a restrict-box face, interpolated between the
-   nearest grid polygons in front (k0) and behind. */
+/* Value at an x-active; for a polygon without data (a restrict-box face or
+   a surface), interpolated between the nearest grid polygons in front and
+   behind. */
 static double dvr__value_at(const dvr__band *b, size_t k)
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
-    size_t gc = f->scene->grid_count, before, after;
+    size_t before, after;
     double vb, va, zb, za, t;
-    if ((size_t)b->ya[xa[k].a].grid != gc) return dvr__xactive_value(b, &xa[k]);
+    if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);
     for (before = k; before-- > 0;)
-        if ((size_t)b->ya[xa[before].a].grid != gc) break;
+        if (b->ya[xa[before].a].data) break;
     for (after = k + 1; after < b->xa_count; after++)
-        if ((size_t)b->ya[xa[after].a].grid != gc) break;
+        if (b->ya[xa[after].a].data) break;
     if (before == (size_t)-1 && after == b->xa_count) return 0;
     if (before == (size_t)-1) return dvr__xactive_value(b, &xa[after]);
     if (after == b->xa_count) return dvr__xactive_value(b, &xa[before]);
@@ -1696,7 +2245,20 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         }
         vprev = v;
         /* cross polygon k */
-        if ((size_t)a->grid == gc) {
+        if (a->kind == DVR__FACE_SURFACE) {
+            const float *rgba = f->scene->grids[a->grid].g.color;
+            if (in_box) {
+                double alpha = rgba[3];
+                C[0] += T * alpha * a->shade * rgba[0];
+                C[1] += T * alpha * a->shade * rgba[1];
+                C[2] += T * alpha * a->shade * rgba[2];
+                T *= 1 - alpha;
+                if (T < f->eps || T == 0) {
+                    if (T > 0) b->pixels_terminated++;
+                    break;
+                }
+            }
+        } else if ((size_t)a->grid == gc) {
             if (a->kind == DVR__FACE_ENTER) in_box = 1;
             else if (a->kind == DVR__FACE_LEAVE) in_box = 0;
         } else if (a->kind == DVR__FACE_ENTER) {
@@ -3206,17 +3768,64 @@ DVR_DEF const char *dvr_result_string(dvr_result r)
 }
 
 /* Checks one grid's description; sets *out_n to its vertex count. */
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the arrays that must be there. */
+static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
+{
+    if (g->index_type != DVR_INDEX_INT32 && g->index_type != DVR_INDEX_INT64)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "grid %zu: index_type must be DVR_INDEX_INT32 or DVR_INDEX_INT64, got %d",
+                         gi, (int)g->index_type);
+    if (g->point_count < 3 || g->point_count >= UINT32_MAX)
+        return dvr__fail(err, g->point_count < 3 ? DVR_ERROR_INVALID_ARGUMENT : DVR_ERROR_LIMIT,
+                         "grid %zu: point_count must be 3 .. 2^32-2, got %zu", gi, g->point_count);
+    if (!g->x || !g->y || !g->z)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: x, y and z must be given", gi);
+    if (g->kind == DVR_GRID_SURFACE) {
+        int c;
+        if (!g->triangles || g->triangle_count == 0)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: a surface needs triangles and triangle_count >= 1", gi);
+        for (c = 0; c < 4; c++)
+            if (!(g->color[c] >= 0 && g->color[c] <= 1))
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                 "grid %zu: surface colour components must be in [0, 1], "
+                                 "component %d is %g", gi, c, (double)g->color[c]);
+        if (g->triangle_count > DVR__LOCAL_MASK)
+            return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: too many triangles", gi);
+    } else {
+        if (!g->scalar)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: scalar must be given", gi);
+        if (g->cell_count == 0 || g->cell_count >= UINT32_MAX)
+            return dvr__fail(err, g->cell_count ? DVR_ERROR_LIMIT : DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: cell_count must be 1 .. 2^32-2, got %zu", gi, g->cell_count);
+        if (g->kind == DVR_GRID_UNSTRUCTURED && !g->cells)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: cells must be given", gi);
+        if (g->kind == DVR_GRID_POLYHEDRAL
+            && (!g->face_offsets || !g->face_points || !g->owner || g->face_count == 0
+                || (g->internal_face_count && !g->neighbour) || g->internal_face_count > g->face_count))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: a polyhedral grid needs face_count >= 1, face_offsets, "
+                             "face_points, owner, and neighbour for its internal_face_count (%zu) "
+                             "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
+    }
+    *out_n = g->point_count;
+    return DVR_OK;
+}
+
 static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
 {
     size_t n, faces;
-    if (g->kind != DVR_GRID_CURVILINEAR && g->kind != DVR_GRID_RECTILINEAR)
+    if (g->kind != DVR_GRID_CURVILINEAR && g->kind != DVR_GRID_RECTILINEAR
+        && g->kind != DVR_GRID_UNSTRUCTURED && g->kind != DVR_GRID_POLYHEDRAL
+        && g->kind != DVR_GRID_SURFACE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: kind must be DVR_GRID_CURVILINEAR or DVR_GRID_RECTILINEAR, got %d",
-                         gi, (int)g->kind);
+                         "grid %zu: kind must be one of DVR_GRID_CURVILINEAR, _RECTILINEAR, "
+                         "_UNSTRUCTURED, _POLYHEDRAL, _SURFACE; got %d", gi, (int)g->kind);
     if (g->type != DVR_TYPE_FLOAT32 && g->type != DVR_TYPE_FLOAT64)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d",
                          gi, (int)g->type);
+    if (!dvr__is_structured(g)) return dvr__grid_check_points(g, gi, out_n, err);
     if (g->ni < 2 || g->nj < 2 || g->nk < 2)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: needs at least 2 vertices in each direction, got %d x %d x %d",
@@ -3259,6 +3868,54 @@ static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, d
 
 /* Marks cells that cannot be drawn (IBLANK hole, or a non-finite vertex),
    fills the bounds and scalar range, and counts polygons. */
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: bounds, scalar range, unique faces. */
+static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    dvr_scene_info *in = &scene->info;
+    dvr_result r;
+    size_t v;
+    if (g->kind != DVR_GRID_SURFACE) {   /* the faces (which checks the indices), then the scalars */
+        r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
+                                             : dvr__faces_build(scene, G, gi, err);
+        if (r == DVR_OK && g->scalar_on_cells) r = dvr__cell_scalars_to_points(scene, G, gi, err);
+        if (r != DVR_OK) return r;
+    }
+    for (v = 0; v < g->point_count; v++) {
+        double p[3];
+        int a;
+        dvr__grid_point(g, v, p);
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+        for (a = 0; a < 3; a++) {
+            if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
+            if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
+        }
+        if (g->kind != DVR_GRID_SURFACE) {
+            double s = dvr__grid_scalar(G, v);
+            if (isfinite(s)) {
+                if (s < in->scalar_range[0]) in->scalar_range[0] = s;
+                if (s > in->scalar_range[1]) in->scalar_range[1] = s;
+            }
+        }
+    }
+    if (g->kind == DVR_GRID_SURFACE) {
+        size_t t;
+        for (t = 0; t < 3 * g->triangle_count; t++) {
+            int64_t i = dvr__read_index(g->triangles, g->index_type, t);
+            if (i < 0 || (uint64_t)i >= g->point_count)
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                 "grid %zu: triangle %zu has point index %lld; expected 0 .. %zu",
+                                 gi, t / 3, (long long)i, g->point_count - 1);
+        }
+        in->polygon_count += g->triangle_count;
+        return DVR_OK;
+    }
+    in->polygon_count += G->tri_count;
+    in->cell_count += g->cell_count;
+    in->vertex_count += g->point_count;
+    return DVR_OK;
+}
+
 static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -3272,7 +3929,7 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
         double p[3], s;
         int finite_p;
         dvr__grid_point(g, v, p);
-        s = dvr__grid_scalar(g, v);
+        s = dvr__grid_scalar(G, v);
         finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
         vflag[v] = 0;
         if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;
@@ -3343,7 +4000,12 @@ DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
     if (!scene) return;
     a = scene->allocator;
     if (scene->grids)
-        for (i = 0; i < scene->grid_count; i++) dvr__free(&a, scene->grids[i].bad_cell);
+        for (i = 0; i < scene->grid_count; i++) {
+            dvr__free(&a, scene->grids[i].bad_cell);
+            dvr__free(&a, scene->grids[i].tri);
+            dvr__free(&a, scene->grids[i].tri_boundary);
+            dvr__free(&a, scene->grids[i].point_scalar);
+        }
     dvr__free(&a, scene->grids);
     dvr__free(&a, scene);
 }
@@ -3392,10 +4054,17 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
         const dvr_grid *g = &desc->grids[i];
         G->g = *g;
         G->vertex_offset = offset;
-        G->vertex_count = (size_t)g->ni * (size_t)g->nj * (size_t)g->nk;
-        G->cell_count = (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1);
+        if (dvr__is_structured(g)) {
+            G->vertex_count = (size_t)g->ni * (size_t)g->nj * (size_t)g->nk;
+            G->cell_count = (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1);
+        } else {
+            G->vertex_count = g->point_count;
+            G->cell_count = g->cell_count;
+        }
         offset += G->vertex_count;
-        if ((r = dvr__grid_prepare(scene, G, err)) != DVR_OK) {
+        r = dvr__is_structured(g) ? dvr__grid_prepare(scene, G, err)
+                                  : dvr__grid_prepare_points(scene, G, i, err);
+        if (r != DVR_OK) {
             dvr_scene_destroy(scene);
             return r;
         }
