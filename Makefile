@@ -10,7 +10,7 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_plot3d test_reference test_vs_reference
+TESTS    = test_render test_unstructured test_overlap test_threads test_plot3d test_reference test_vs_reference
 TOOLS    = $(B)/dvr
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d
 
@@ -43,6 +43,11 @@ $(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) 
 $(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
 	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
+# the threaded renderer under ThreadSanitizer
+$(B)/tsan/test_threads: tests/test_threads.c tests/test.h $(HDR) | $(B)
+	@mkdir -p $(B)/tsan
+	$(CC) $(DVR_CFLAGS) -O1 -g -fsanitize=thread -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
 # The header on its own: warnings are errors, C++ for the public part, and
 # DVR_STATIC twice in one program.
 check-header: | $(B)
@@ -57,9 +62,10 @@ check-header: | $(B)
 	@if command -v clang >/dev/null; then clang $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h && \
 	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
 
-# make test: every test, then every test again under ASan+UBSan.
-test: all $(addprefix $(B)/asan/,$(TESTS))
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) "sh tests/test_cli.sh $(B)/dvr"
+# make test: every test, then every test again under ASan+UBSan, and the
+# threads test under TSan.
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads "sh tests/test_cli.sh $(B)/dvr"
 
 test-asan: $(addprefix $(B)/asan/,$(TESTS))
 	@sh tests/run.sh $(addprefix $(B)/asan/,$(TESTS))

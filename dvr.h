@@ -342,6 +342,8 @@ typedef struct dvr_render_desc {
                                       transparency falls below this; 0:
                                       1/1024 (the error it allows is below
                                       a quarter of an 8-bit step); < 0: never */
+    int thread_count;              /* workers, the calling thread included; 0 or 1:
+                                      no thread is created (see >>impl-threads) */
     /* Optional: called from the calling thread with the fraction done (0..1)
        every few scanlines and once at the end; a nonzero return stops the
        render with DVR_ERROR_CANCELLED (the image then holds what was done). */
@@ -567,6 +569,9 @@ DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#ifndef DVR_NO_THREADS
+#include <pthread.h>
+#endif
 
 #if defined(DVR_MALLOC) != defined(DVR_FREE)
 #error "dvr.h: define both DVR_MALLOC and DVR_FREE, or neither"
@@ -809,8 +814,21 @@ struct dvr__frame {
     double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
 
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
-    int band_count;              /* scanline bands (>>impl-yactives) */
     int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
+
+    /* threads (>>impl-threads) */
+    int threads;                 /* workers, the calling thread included */
+    struct dvr__work *work;      /* one per worker */
+    void (*task)(struct dvr__work *);
+    size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
+    int64_t *row_cost;           /* active polygons per scanline (H + 1) */
+    size_t max_active;           /* the most on any scanline: sizes the buffers */
+    int band_count;              /* bands of scanlines; 0: one per worker, x4 */
+    int *band_start;             /* band_count + 1 */
+    int next_band, rows_done, cancel;
+#ifndef DVR_NO_THREADS
+    pthread_mutex_t lock;        /* guards next_band, rows_done, cancel */
+#endif
     dvr__tf tf;
     double eps;                  /* transparency_epsilon */
 
@@ -835,6 +853,19 @@ typedef struct dvr__band {
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
 } dvr__band;
+
+/* One worker's share of each stage. */
+typedef struct dvr__work {
+    dvr__frame *f;
+    int index, count;            /* this worker, of how many */
+    size_t *rows;                /* y-buckets: pass 1 counts per scanline, pass 2 fill positions */
+    int64_t *active;             /* y-buckets: +1 at a polygon's first row, -1 after its last */
+    uint64_t polygons_total, polygons_behind_eye;
+    int boundary_behind_eye;
+    dvr__band band;              /* scanlines */
+    dvr_result result;
+    dvr_error error;
+} dvr__work;
 
 static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 {
@@ -861,43 +892,68 @@ static void dvr__frame_release(dvr__frame *f, void *ptr)
     }
 }
 
-/* Grows an array to hold at least `need` items (doubling). */
-static int dvr__frame_grow(dvr__frame *f, void **array, size_t *cap, size_t need, size_t size)
-{
-    size_t n = *cap ? *cap : 64;
-    void *p;
-    if (need <= *cap) return 1;
-    while (n < need) {
-        if (n > SIZE_MAX / 2) return 0;
-        n *= 2;
-    }
-    p = dvr__frame_alloc(f, n, size);
-    if (!p) return 0;
-    if (*cap) memcpy(p, *array, *cap * size);
-    dvr__frame_release(f, *array);
-    *array = p;
-    *cap = n;
-    return 1;
-}
-
 static void dvr__frame_free(dvr__frame *f)
 {
     dvr__frame_release(f, f->screen);
     dvr__frame_release(f, f->tf.bin_first);
     dvr__frame_release(f, f->ybucket_start);
     dvr__frame_release(f, f->ybucket_ids);
-}
-
-static void dvr__band_free(dvr__band *b)
-{
-    dvr__frame_release(b->f, b->ya);
-    dvr__frame_release(b->f, b->xbucket_start);
-    dvr__frame_release(b->f, b->xbucket_items);
-    dvr__frame_release(b->f, b->xa);
-    dvr__frame_release(b->f, b->inside);
+    dvr__frame_release(f, f->row_cost);
+    dvr__frame_release(f, f->band_start);
+    if (f->work) {
+        int t;
+        for (t = 0; t < f->threads; t++) {
+            dvr__band *b = &f->work[t].band;
+            dvr__frame_release(f, f->work[t].rows);
+            dvr__frame_release(f, f->work[t].active);
+            dvr__frame_release(f, b->ya);
+            dvr__frame_release(f, b->xbucket_start);
+            dvr__frame_release(f, b->xbucket_items);
+            dvr__frame_release(f, b->xa);
+            dvr__frame_release(f, b->inside);
+        }
+        dvr__frame_release(f, f->work);
+    }
 }
 
 static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
+
+/* A frame for one render: the workers and the per-vertex array. */
+static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
+                                  dvr_image *image, dvr_error *err)
+{
+    int t;
+    memset(f, 0, sizeof *f);
+    f->scene = scene;
+    f->desc = desc;
+    f->image = image;
+    f->W = image->width;
+    f->H = image->height;
+    f->user_alloc = &scene->allocator;
+    f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024
+           : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
+    f->stats.width = f->W;
+    f->stats.height = f->H;
+    f->threads = desc->thread_count > 1 ? desc->thread_count : 1;
+#ifdef DVR_NO_THREADS
+    f->threads = 1;
+#else
+    if (f->threads > 1 && pthread_mutex_init(&f->lock, NULL) != 0) f->threads = 1;
+#endif
+    f->work = (dvr__work *)dvr__frame_alloc(f, (size_t)f->threads, sizeof(dvr__work));
+    if (f->work) memset(f->work, 0, (size_t)f->threads * sizeof(dvr__work));
+    f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
+    if (!f->work || !f->screen)
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
+                         scene->vertex_count);
+    for (t = 0; t < f->threads; t++) {
+        f->work[t].f = f;
+        f->work[t].index = t;
+        f->work[t].count = f->threads;
+        f->work[t].band.f = f;
+    }
+    return DVR_OK;
+}
 
 /* The driver: paper Figure 1, one call per step. */
 static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
@@ -917,6 +973,71 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
     f->stats.seconds_scanlines = t3 - t2;
     f->stats.seconds_total = t3 - t0;
     return r;
+}
+
+/* ---- >>impl-threads ---------------------------------------------------- */
+/* Paper §4: all three stages run on `threads` workers, the calling thread
+   being worker 0: the vertex transform (each worker a range of vertices),
+   the two-pass y-buckets (each worker a range of polygons, see
+   >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
+   one shared y-actives list behind a critical section, which limited its
+   speed-up; here the image is cut into bands of scanlines (four per
+   worker, balanced by the count of active polygons per row), workers take
+   bands in turn, and each band derives its own y-actives from the
+   y-buckets below it, so workers share nothing but a counter. Threads are
+   created per call and joined before it returns; workers never allocate
+   (every buffer is sized from pass 1's histogram first); with one worker
+   no thread is created. Images do not depend on the number of workers:
+   every pixel composites its polygons in (screen-z, polygon ID) order. */
+
+#ifndef DVR_NO_THREADS
+static void *dvr__thread_main(void *arg)
+{
+    dvr__work *w = (dvr__work *)arg;
+    w->f->task(w);
+    return NULL;
+}
+#endif
+
+/* Runs task on every worker and returns when all are done. A thread that
+   cannot be created leaves its share to the calling thread. */
+static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
+{
+    int t;
+    f->task = task;
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) {
+        pthread_t th[256];
+        int made[256];
+        for (t = 1; t < f->threads; t++)
+            made[t] = pthread_create(&th[t], NULL, dvr__thread_main, &f->work[t]) == 0;
+        task(&f->work[0]);
+        for (t = 1; t < f->threads; t++) {
+            if (made[t]) pthread_join(th[t], NULL);
+            else task(&f->work[t]);
+        }
+        return;
+    }
+#endif
+    for (t = 0; t < f->threads; t++) task(&f->work[t]);
+}
+
+static void dvr__lock(dvr__frame *f)
+{
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) pthread_mutex_lock(&f->lock);
+#else
+    (void)f;
+#endif
+}
+
+static void dvr__unlock(dvr__frame *f)
+{
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) pthread_mutex_unlock(&f->lock);
+#else
+    (void)f;
+#endif
 }
 
 /* ---- >>impl-polygons --------------------------------------------------- */
@@ -1612,15 +1733,21 @@ static void dvr__view_project_f(const dvr__frame *f, const double p[3], float ou
     out[2] = (float)d[2];
 }
 
-/* Step 1: every vertex of every grid, and the restrict box's corners. */
-static void dvr__view_transform(dvr__frame *f)
+/* Step 1, one worker's range of the vertices of all grids. */
+static void dvr__view_transform_task(dvr__work *w)
 {
+    const dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
-    size_t gi, v;
+    size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
+           v1 = n * (size_t)(w->index + 1) / (size_t)w->count, gi, v;
     for (gi = 0; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         float *out = f->screen + 3 * G->vertex_offset;
-        for (v = 0; v < G->vertex_count; v++) {
+        size_t lo, hi;
+        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
+        lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
+        hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+        for (v = lo; v < hi; v++) {
             double p[3];
             dvr__grid_point(&G->g, v, p);
             if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
@@ -1629,6 +1756,12 @@ static void dvr__view_transform(dvr__frame *f)
                 dvr__view_project_f(f, p, out + 3 * v);
         }
     }
+}
+
+/* Step 1: every vertex of every grid, and the restrict box's corners. */
+static void dvr__view_transform(dvr__frame *f)
+{
+    dvr__run(f, dvr__view_transform_task);
     if (f->has_box) {
         int c;
         for (c = 0; c < 8; c++) {
@@ -1748,133 +1881,218 @@ static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const floa
         || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
 }
 
-/* One pass over every polygon: pass 1 counts into ybucket_start[y + 1],
-   pass 2 stores IDs at the running offsets in `fill`. */
-static void dvr__ybuckets_pass(dvr__frame *f, int pass, size_t *fill)
+/* The polygons are cut into units of work, in a fixed order: for a
+   structured grid, one row of faces (an axis, a layer, a row: the i
+   loop); for stored or surface triangles, 1024 of them; the restrict box,
+   one unit. A worker takes a contiguous range of units, so the polygons of
+   each y-bucket come out in the same order for any number of workers. */
+#define DVR__TRI_UNIT 1024
+
+static size_t dvr__units_count(const dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
-    size_t gi;
-    int y0, y1;
+    size_t gi, n = f->has_box ? 1 : 0;
     for (gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        const dvr_grid *g = &G->g;
+        if (dvr__is_structured(g)) {
+            size_t nj = (size_t)g->nj, nk = (size_t)g->nk;
+            n += (nk - 1) * (nj - 1) + (nk - 1) * nj + nk * (nj - 1);   /* rows of axis 0, 1, 2 */
+        } else {
+            size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+            n += (nt + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
+            (void)0;
+        }
+    }
+    return n;
+}
+
+/* Files one triangle: pass 1 counts it into its first scanline and into
+   the active-row histogram, pass 2 stores its ID. */
+static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const float *p1, const float *p2,
+                             uint64_t id, int boundary)
+{
+    dvr__frame *f = w->f;
+    int y0, y1;
+    if (pass == 1) w->polygons_total++;
+    if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
+        /* behind the eye (or a surface point that is not finite) */
+        if (pass == 1) {
+            w->polygons_behind_eye++;
+            if (boundary) w->boundary_behind_eye = 1;
+        }
+        return;
+    }
+    if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) return;
+    /* Boundary faces stay wherever the box is on screen: they tell whether
+       the sight line is inside the grid where it enters the box. */
+    if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) return;
+    if (pass == 1) {
+        w->rows[y0 + 1]++;
+        w->active[y0]++;
+        w->active[y1 + 1]--;
+    } else {
+        f->ybucket_ids[w->rows[y0]++] = id;
+    }
+}
+
+/* One pass over units [u0, u1). */
+static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
+{
+    dvr__frame *f = w->f;
+    const dvr_scene *scene = f->scene;
+    size_t gi, u = 0;
+    for (gi = 0; gi < scene->grid_count && u < u1; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         const dvr_grid *g = &G->g;
         const float *sv = f->screen + 3 * G->vertex_offset;
         int a;
         if (!dvr__is_structured(g)) {          /* stored triangles, or a surface's */
-            size_t t, nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
-            for (t = 0; t < nt; t++) {
-                size_t v[3];
-                const float *p0, *p1, *p2;
-                int k, boundary;
-                if (g->kind == DVR_GRID_SURFACE) {
-                    for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k);
-                    boundary = 0;
-                } else {
-                    for (k = 0; k < 3; k++) v[k] = G->tri[3 * t + (size_t)k];
-                    boundary = G->tri_boundary[t >> 3] >> (t & 7) & 1;
+            size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+            size_t nu = (nt + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT, r, t;
+            for (r = 0; r < nu; r++, u++) {
+                if (u < u0 || u >= u1) continue;
+                for (t = r * DVR__TRI_UNIT; t < nt && t < (r + 1) * DVR__TRI_UNIT; t++) {
+                    size_t v[3];
+                    int k, boundary;
+                    if (g->kind == DVR_GRID_SURFACE) {
+                        for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k);
+                        boundary = 0;
+                    } else {
+                        for (k = 0; k < 3; k++) v[k] = G->tri[3 * t + (size_t)k];
+                        boundary = G->tri_boundary[t >> 3] >> (t & 7) & 1;
+                    }
+                    dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
+                                     ((uint64_t)gi << DVR__GRID_SHIFT) | (uint64_t)t, boundary);
                 }
-                p0 = sv + 3 * v[0];
-                p1 = sv + 3 * v[1];
-                p2 = sv + 3 * v[2];
-                if (pass == 1) f->stats.polygons_total++;
-                if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
-                    /* behind the eye, or a surface point that is not finite */
-                    if (pass == 1) f->stats.polygons_behind_eye++;
-                    if (boundary) f->boundary_behind_eye = 1;
-                    continue;
-                }
-                if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
-                if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) continue;
-                if (pass == 1) f->ybucket_start[y0 + 1]++;
-                else f->ybucket_ids[fill[y0]++] = ((uint64_t)gi << DVR__GRID_SHIFT) | (uint64_t)t;
             }
             continue;
         }
         for (a = 0; a < 3; a++) {
-            long n[3], ijk[3];
-            int u = dvr__axis_u[a], w = dvr__axis_v[a];
+            long n[3], ijk[3], K, J, I, row, rows;
             n[0] = g->ni; n[1] = g->nj; n[2] = g->nk;
-            /* faces perpendicular to a: all a-layers, cells along u and w */
-            for (ijk[2] = 0; ijk[2] < (a == 2 ? n[2] : n[2] - 1); ijk[2]++)
-            for (ijk[1] = 0; ijk[1] < (a == 1 ? n[1] : n[1] - 1); ijk[1]++)
-            for (ijk[0] = 0; ijk[0] < (a == 0 ? n[0] : n[0] - 1); ijk[0]++) {
-                size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
-                int half, sides;
-                (void)u; (void)w;
-                if (G->bad_cell) sides = dvr__face_sides(G, a, ijk);
-                else sides = (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
-                if (!sides) continue;
-                if (f->has_box && sides == 3 && dvr__face_outside_box(f, g, a, base)) {
-                    if (pass == 1) f->stats.polygons_total += 2;
-                    continue;
-                }
-                for (half = 0; half < 2; half++) {
-                    size_t v[3];
-                    const float *p0, *p1, *p2;
-                    dvr__face_triangle(g, base, a, half, v);
-                    p0 = sv + 3 * v[0];
-                    p1 = sv + 3 * v[1];
-                    p2 = sv + 3 * v[2];
-                    if (pass == 1) f->stats.polygons_total++;
-                    if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
-                        if (pass == 1) f->stats.polygons_behind_eye++;
-                        if (sides != 3) f->boundary_behind_eye = 1;
+            /* faces perpendicular to a: all a-layers, cells along the others */
+            K = a == 2 ? n[2] : n[2] - 1;
+            J = a == 1 ? n[1] : n[1] - 1;
+            I = a == 0 ? n[0] : n[0] - 1;
+            rows = K * J;
+            if (u + (size_t)rows <= u0) {       /* the whole axis lies before the range */
+                u += (size_t)rows;
+                continue;
+            }
+            for (row = 0; row < rows; row++, u++) {
+                if (u < u0 || u >= u1) continue;
+                ijk[2] = row / J;
+                ijk[1] = row % J;
+                for (ijk[0] = 0; ijk[0] < I; ijk[0]++) {
+                    size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
+                    int half, sides;
+                    if (G->bad_cell) sides = dvr__face_sides(G, a, ijk);
+                    else sides = (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
+                    if (!sides) continue;
+                    if (f->has_box && sides == 3 && dvr__face_outside_box(f, g, a, base)) {
+                        if (pass == 1) w->polygons_total += 2;
                         continue;
                     }
-                    if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) continue;
-                    /* Boundary faces stay wherever the box is on screen: they
-                       tell whether the sight line is inside the grid where it
-                       enters the box. */
-                    if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) continue;
-                    if (pass == 1)
-                        f->ybucket_start[y0 + 1]++;
-                    else
-                        f->ybucket_ids[fill[y0]++] = dvr__polygon_id((int)gi, base, a, half);
+                    for (half = 0; half < 2; half++) {
+                        size_t v[3];
+                        dvr__face_triangle(g, base, a, half, v);
+                        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
+                                         dvr__polygon_id((int)gi, base, a, half), sides != 3);
+                    }
                 }
             }
         }
     }
-    if (f->has_box) {
+    if (f->has_box && u >= u0 && u < u1) {
         uint64_t local;
         for (local = 0; local < 12; local++) {
             dvr__polygon p;
             uint64_t id = ((uint64_t)scene->grid_count << DVR__GRID_SHIFT) | local;
             dvr__polygon_decode(scene, id, &p);
-            if (pass == 1) f->stats.polygons_total++;
-            if (!dvr__triangle_rows(f, f->box_screen[p.v[0]], f->box_screen[p.v[1]],
-                                    f->box_screen[p.v[2]], &y0, &y1))
-                continue;
-            if (pass == 1) f->ybucket_start[y0 + 1]++;
-            else f->ybucket_ids[fill[y0]++] = id;
+            dvr__ybucket_put(w, pass, f->box_screen[p.v[0]], f->box_screen[p.v[1]], f->box_screen[p.v[2]], id, 0);
         }
     }
 }
 
+static void dvr__ybuckets_task1(dvr__work *w)
+{
+    size_t n = w->f->unit_count;
+    dvr__ybuckets_units(w, 1, n * (size_t)w->index / (size_t)w->count,
+                        n * (size_t)(w->index + 1) / (size_t)w->count);
+}
+
+static void dvr__ybuckets_task2(dvr__work *w)
+{
+    size_t n = w->f->unit_count;
+    dvr__ybuckets_units(w, 2, n * (size_t)w->index / (size_t)w->count,
+                        n * (size_t)(w->index + 1) / (size_t)w->count);
+}
+
+/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline;
+   the counts become one shared array partitioned by scanline and, within
+   a scanline, by worker; pass 2 in parallel recomputes and fills. The
+   active-row histogram of pass 1 sizes the scanline buffers and balances
+   the bands. */
 static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
-    size_t *fill;
-    int y;
-    f->ybucket_start = (size_t *)dvr__frame_alloc(f, (size_t)f->H + 1, sizeof(size_t));
-    if (!f->ybucket_start) goto oom;
-    memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
-    dvr__ybuckets_pass(f, 1, NULL);
+    int y, t, T = f->threads;
+    size_t H1 = (size_t)f->H + 1;
+    f->unit_count = dvr__units_count(f);
+    f->ybucket_start = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
+    f->row_cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
+    if (!f->ybucket_start || !f->row_cost) goto oom;
+    for (t = 0; t < T; t++) {
+        dvr__work *w = &f->work[t];
+        w->rows = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
+        w->active = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
+        if (!w->rows || !w->active) goto oom;
+        memset(w->rows, 0, H1 * sizeof(size_t));
+        memset(w->active, 0, H1 * sizeof(int64_t));
+    }
+    dvr__run(f, dvr__ybuckets_task1);                      /* pass 1 */
+    memset(f->ybucket_start, 0, H1 * sizeof(size_t));
+    memset(f->row_cost, 0, H1 * sizeof(int64_t));
+    f->max_active = 0;
+    for (t = 0; t < T; t++) {
+        const dvr__work *w = &f->work[t];
+        f->stats.polygons_total += w->polygons_total;
+        f->stats.polygons_behind_eye += w->polygons_behind_eye;
+        if (w->boundary_behind_eye) f->boundary_behind_eye = 1;
+        for (y = 0; y < f->H; y++) {
+            f->ybucket_start[y + 1] += w->rows[y + 1];
+            f->row_cost[y] += w->active[y];
+        }
+    }
     if (f->boundary_behind_eye)
         return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
                          "render: part of a grid's boundary lies at or behind the eye (the eye is "
                          "inside or close to a grid, which a restrict box allows); sight lines would "
                          "start with the wrong inside/outside state. Increase eye_distance, or use "
                          "the orthographic projection");
-    for (y = 0; y < f->H; y++) f->ybucket_start[y + 1] += f->ybucket_start[y];
+    for (y = 0; y < f->H; y++) {
+        f->ybucket_start[y + 1] += f->ybucket_start[y];
+        if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
+        if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
+    }
     f->stats.polygons_in_ybuckets = f->ybucket_start[f->H];
     f->ybucket_ids = (uint64_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(uint64_t));
-    fill = (size_t *)dvr__frame_alloc(f, (size_t)f->H, sizeof(size_t));
-    if (!f->ybucket_ids || !fill) {
-        dvr__frame_release(f, fill);
-        goto oom;
+    if (!f->ybucket_ids) goto oom;
+    for (y = 0; y < f->H; y++) {                           /* where each worker fills */
+        size_t pos = f->ybucket_start[y];
+        for (t = 0; t < T; t++) {
+            size_t n = f->work[t].rows[y + 1];
+            f->work[t].rows[y] = pos;
+            pos += n;
+        }
     }
-    memcpy(fill, f->ybucket_start, (size_t)f->H * sizeof(size_t));
-    dvr__ybuckets_pass(f, 2, fill);
-    dvr__frame_release(f, fill);
+    dvr__run(f, dvr__ybuckets_task2);                      /* pass 2 */
+    for (t = 0; t < T; t++) {
+        dvr__frame_release(f, f->work[t].rows);
+        dvr__frame_release(f, f->work[t].active);
+        f->work[t].rows = NULL;
+        f->work[t].active = NULL;
+    }
     return DVR_OK;
 oom:
     return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-buckets");
@@ -2022,8 +2240,8 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
     for (i = 0; i < b->ya_count; i++)                 /* drop the finished */
         if (b->ya[i].ylast >= y) b->ya[keep++] = b->ya[i];
     b->ya_count = keep;
-    if (!dvr__frame_grow(f, (void **)&b->ya, &b->ya_cap, keep + (last - first), sizeof *b->ya))
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-actives");
+    if (keep + (last - first) > b->ya_cap)      /* cannot happen: sized by pass 1 */
+        return dvr__fail(err, DVR_ERROR_LIMIT, "render: internal: y-actives overflow at scanline %d", y);
     for (k = first; k < last; k++)                     /* add this scanline's bucket */
         if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count])
             && b->ya[b->ya_count].ylast >= y)
@@ -2048,8 +2266,7 @@ static dvr_result dvr__xbuckets_build(dvr__band *b, int y, dvr_error *err)
     size_t i;
     int x, *count = b->xbucket_start;
     memset(count, 0, ((size_t)f->W + 1) * sizeof(int));
-    if (!dvr__frame_grow(f, (void **)&b->xbucket_items, &b->xbucket_cap, b->ya_count, sizeof(int)))
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the x-buckets");
+    (void)err;
     for (i = 0; i < b->ya_count; i++) {
         dvr__active *a = &b->ya[i];
         int e = Y < a->ymid ? 1 : 2;
@@ -2277,65 +2494,138 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     out[3] = (float)(1 - T);
 }
 
-/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band. A band that
-   starts above row 0 first gathers its y-actives from the y-buckets below
-   it (step 3); a band from row 0 starts empty. */
-static dvr_result dvr__band_run(dvr__band *b, int y0, int y1, dvr_error *err)
+/* Step 3 for a band that starts at row y0 > 0: its y-actives are the
+   polygons of the y-buckets below it that still cover row y0 (a band from
+   row 0 starts empty). */
+static void dvr__band_gather(dvr__band *b, int y0)
+{
+    const dvr__frame *f = b->f;
+    int y;
+    b->ya_count = 0;
+    for (y = 0; y < y0; y++) {
+        size_t k;
+        for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
+            dvr__polygon p;
+            const float *q[3];
+            int j, r0, r1;
+            dvr__polygon_decode(f->scene, f->ybucket_ids[k], &p);
+            for (j = 0; j < 3; j++) q[j] = dvr__screen_vertex(f, p.grid, p.v[j]);
+            if (!dvr__triangle_rows(f, q[0], q[1], q[2], &r0, &r1) || r1 < y0) continue;
+            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
+                b->ya_count++;
+        }
+    }
+}
+
+/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band. */
+static dvr_result dvr__band_run(dvr__band *b, int y0, int y1, int is_caller, dvr_error *err)
 {
     dvr__frame *f = b->f;
     const dvr_render_desc *desc = f->desc;
-    int x, y;
+    int x, y, stop;
     dvr_result r;
-    b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
-    b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
-    if (!b->xbucket_start || !b->inside)
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the scanlines");
     memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
-    b->ya_count = 0;                                              /* 3 */
-    for (y = 0; y < y0; y++) {
-        size_t k, first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
-        if (!dvr__frame_grow(f, (void **)&b->ya, &b->ya_cap, b->ya_count + (last - first), sizeof *b->ya))
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the y-actives");
-        for (k = first; k < last; k++)
-            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
-                b->ya_count++;
-    }
+    dvr__band_gather(b, y0);                                      /* 3 */
     for (y = y0; y < y1; y++) {                                   /* 4 */
         if ((r = dvr__yactives_update(b, y, err)) != DVR_OK) return r;   /* 4a */
         if ((r = dvr__xbuckets_build(b, y, err)) != DVR_OK) return r;    /* 4b */
-        if (!dvr__frame_grow(f, (void **)&b->xa, &b->xa_cap, b->ya_count, sizeof *b->xa))
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the x-actives");
         b->xa_count = 0;                                          /* 4c */
         for (x = 0; x < f->W; x++) {                              /* 4d */
             dvr__xactives_update(b, x);
             dvr__pixel_composite(b, x, y);
         }
-        if (desc->progress && ((y & 15) == 15 || y == y1 - 1)
-            && desc->progress((double)(y + 1 - y0) / (y1 - y0), desc->progress_user))
-            return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled at scanline %d of %d",
-                             y + 1, f->H);
+        dvr__lock(f);
+        f->rows_done++;
+        stop = f->cancel;
+        dvr__unlock(f);
+        if (is_caller && desc->progress && !stop) {
+            double done;
+            dvr__lock(f);
+            done = (double)f->rows_done / f->H;
+            dvr__unlock(f);
+            if (desc->progress(done, desc->progress_user)) {
+                dvr__lock(f);
+                f->cancel = 1;
+                dvr__unlock(f);
+                stop = 1;
+            }
+        }
+        if (stop) return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled");
     }
     return DVR_OK;
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top, in f->band_count bands
-   (0 or 1: one), run one after the other for now. Each band derives its
-   own y-actives, so the image does not depend on how rows are split. */
+/* A worker's loop: take the next band until none is left. */
+static void dvr__scanlines_task(dvr__work *w)
+{
+    dvr__frame *f = w->f;
+    w->result = DVR_OK;
+    for (;;) {
+        int band;
+        dvr__lock(f);
+        band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
+        dvr__unlock(f);
+        if (band < 0) break;
+        w->result = dvr__band_run(&w->band, f->band_start[band], f->band_start[band + 1], w->index == 0,
+                                  &w->error);
+        if (w->result != DVR_OK) {
+            dvr__lock(f);
+            f->cancel = 1;
+            dvr__unlock(f);
+            break;
+        }
+    }
+}
+
+/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each
+   holds about the same number of active polygons. */
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 {
-    int n = f->band_count > 1 ? f->band_count : 1, i;
+    int t, y, band;
+    int64_t total = 0, acc = 0;
     dvr_result r = DVR_OK;
-    if (n > f->H) n = f->H;
-    for (i = 0; i < n && r == DVR_OK; i++) {
-        dvr__band b;
-        memset(&b, 0, sizeof b);
-        b.f = f;
-        r = dvr__band_run(&b, (int)((long)f->H * i / n), (int)((long)f->H * (i + 1) / n), err);
-        f->stats.fragments += b.fragments;
-        f->stats.segments += b.segments;
-        f->stats.pixels_terminated += b.pixels_terminated;
-        dvr__band_free(&b);
+    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 4 * f->threads;
+    if (f->band_count > f->H) f->band_count = f->H;
+    f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
+    if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
+    for (y = 0; y < f->H; y++) total += f->row_cost[y] + 1;
+    f->band_start[0] = 0;
+    for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
+        acc += f->row_cost[y] + 1;
+        if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
     }
+    for (; band <= f->band_count; band++) f->band_start[band] = f->H;
+    for (t = 0; t < f->threads; t++) {               /* every buffer, before any worker runs */
+        dvr__band *b = &f->work[t].band;
+        size_t cap = f->max_active > 0 ? f->max_active : 1;
+        b->f = f;
+        b->ya = (dvr__active *)dvr__frame_alloc(f, cap, sizeof *b->ya);
+        b->xa = (dvr__xactive *)dvr__frame_alloc(f, cap, sizeof *b->xa);
+        b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
+        b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
+        b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
+        b->ya_cap = b->xa_cap = b->xbucket_cap = cap;
+        if (!b->ya || !b->xa || !b->xbucket_items || !b->xbucket_start || !b->inside)
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY,
+                             "render: out of memory for the scanlines (%zu active polygons on a row)",
+                             f->max_active);
+    }
+    f->next_band = f->rows_done = f->cancel = 0;
+    if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
+        return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
+    dvr__run(f, dvr__scanlines_task);
+    for (t = 0; t < f->threads; t++) {
+        dvr__work *w = &f->work[t];
+        f->stats.fragments += w->band.fragments;
+        f->stats.segments += w->band.segments;
+        f->stats.pixels_terminated += w->band.pixels_terminated;
+        /* the first worker's error that is not a consequence of another's */
+        if (w->result != DVR_OK && (r == DVR_OK || (r == DVR_ERROR_CANCELLED && w->result != r))) {
+            r = w->result;
+            if (err) *err = w->error;
+        }
+    }
+    if (r == DVR_OK && f->desc->progress) f->desc->progress(1.0, f->desc->progress_user);
     return r;
 }
 
@@ -4237,22 +4527,17 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "render: transparency_epsilon must be below 1, got %g",
                          desc->transparency_epsilon);
-    memset(&f, 0, sizeof f);
-    f.scene = scene;
-    f.desc = desc;
-    f.image = image;
-    f.W = image->width;
-    f.H = image->height;
-    f.user_alloc = &scene->allocator;
-    f.eps = desc->transparency_epsilon == 0 ? 1.0 / 1024 : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
-    f.stats.width = f.W;
-    f.stats.height = f.H;
-    npix = (size_t)f.W * (size_t)f.H;
+    if (desc->thread_count < 0 || desc->thread_count > 256)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "render: thread_count must be 0 .. 256, got %d", desc->thread_count);
+    npix = (size_t)image->width * (size_t)image->height;
     memset(image->rgba, 0, npix * 4 * sizeof(float));
-    f.screen = (float *)dvr__frame_alloc(&f, scene->vertex_count, 3 * sizeof(float));
-    if (!f.screen) r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices", scene->vertex_count);
-    else r = dvr__scan(&f, err);
+    r = dvr__frame_init(&f, scene, desc, image, err);
+    if (r == DVR_OK) r = dvr__scan(&f, err);
     dvr__frame_free(&f);
+#ifndef DVR_NO_THREADS
+    if (f.threads > 1) pthread_mutex_destroy(&f.lock);
+#endif
     if (stats) *stats = f.stats;
     return r == DVR_OK ? dvr__ok(err) : r;
 }

@@ -975,10 +975,8 @@ static void test_bands(void)
         rd.view.rotate[0] = 35; rd.view.rotate[1] = -20;
         rd.tf.points = tf; rd.tf.point_count = 2;
         im.width = W; im.height = H; im.rgba = img;
-        memset(&f, 0, sizeof f);
-        f.scene = s; f.desc = &rd; f.image = &im; f.W = W; f.H = H; f.eps = 1.0 / 1024;
+        CHECK(dvr__frame_init(&f, s, &rd, &im, &err) == DVR_OK);
         f.band_count = n;
-        f.screen = (float *)dvr__frame_alloc(&f, s->vertex_count, 3 * sizeof(float));
         CHECK(dvr__scan(&f, &err) == DVR_OK);
         dvr__frame_free(&f);
         if (!ref) ref = img;

@@ -1,0 +1,223 @@
+/* Threads: the image is bit for bit the same for every thread count; a
+   scene is rendered by several threads at once (run under ThreadSanitizer
+   by `make test`); the progress callback runs on the calling thread and
+   can cancel. */
+#define DVR_IMPLEMENTATION
+#include "../dvr.h"
+#include "test.h"
+#include <pthread.h>
+#include <string.h>
+
+typedef struct { double *x, *y, *z, *s; int n; dvr_grid g; } cube;
+
+static void make_cube(cube *c, int n)
+{
+    int i, j, k;
+    size_t N = (size_t)n * n * n;
+    c->n = n;
+    c->x = (double *)malloc(N * sizeof(double)); c->y = (double *)malloc(N * sizeof(double));
+    c->z = (double *)malloc(N * sizeof(double)); c->s = (double *)malloc(N * sizeof(double));
+    for (k = 0; k < n; k++)
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) {
+                size_t v = (size_t)i + (size_t)n * ((size_t)j + (size_t)n * k);
+                double u = (double)i / (n - 1), w = (double)j / (n - 1), t = (double)k / (n - 1);
+                c->x[v] = u + 0.1 * sin(3 * w) * t;
+                c->y[v] = w + 0.05 * cos(4 * u);
+                c->z[v] = t;
+                c->s[v] = sin(5 * u) * cos(3 * w) + t * t;
+            }
+    memset(&c->g, 0, sizeof c->g);
+    c->g.kind = DVR_GRID_CURVILINEAR; c->g.type = DVR_TYPE_FLOAT64;
+    c->g.ni = c->g.nj = c->g.nk = n;
+    c->g.x = c->x; c->g.y = c->y; c->g.z = c->z; c->g.scalar = c->s;
+}
+
+static void cube_free(cube *c) { free(c->x); free(c->y); free(c->z); free(c->s); }
+
+static const dvr_tf_point tf[3] = { { -1, 0.1, 0.2, 1.0, 0.5 }, { 0.5, 0.2, 1.0, 0.3, 2.0 }, { 2, 1.0, 0.3, 0.1, 6.0 } };
+
+static dvr_result render(const dvr_scene *s, const dvr_view *v, int threads, int W, int H, float *img,
+                         dvr_render_stats *st)
+{
+    dvr_render_desc rd;
+    dvr_image im;
+    dvr_error err;
+    dvr_result r;
+    memset(&rd, 0, sizeof rd);
+    rd.view = *v;
+    rd.tf.points = tf;
+    rd.tf.point_count = 3;
+    rd.thread_count = threads;
+    im.width = W; im.height = H; im.rgba = img;
+    r = dvr_render(s, &rd, &im, st, &err);
+    if (r != DVR_OK) fprintf(stderr, "render: %s\n", err.message);
+    return r;
+}
+
+static void test_thread_counts(const dvr_scene *s, const char *name)
+{
+    static const double rot[3][3] = { { 0, 0, 0 }, { 30, -40, 10 }, { -90, -10, 0 } };
+    int r, t, box;
+    for (box = 0; box < 2; box++)
+        for (r = 0; r < 3; r++) {
+            dvr_view v;
+            float *ref = (float *)calloc(80 * 64 * 4, sizeof(float)), *img = (float *)calloc(80 * 64 * 4, sizeof(float));
+            dvr_render_stats s1, sn;
+            memset(&v, 0, sizeof v);
+            memcpy(v.rotate, rot[r], sizeof v.rotate);
+            v.scale = 1.3;
+            if (box) {
+                dvr_scene_info in;
+                int a;
+                dvr_scene_get_info(s, &in);
+                v.has_restrict_box = 1;
+                for (a = 0; a < 3; a++) {
+                    v.restrict_box[a] = in.bounds[a] + 0.2 * (in.bounds[a + 3] - in.bounds[a]);
+                    v.restrict_box[a + 3] = in.bounds[a] + 0.85 * (in.bounds[a + 3] - in.bounds[a]);
+                }
+            }
+            CHECK(render(s, &v, 1, 80, 64, ref, &s1) == DVR_OK);
+            for (t = 2; t <= 5; t++) {
+                CHECK(render(s, &v, t, 80, 64, img, &sn) == DVR_OK);
+                CHECK_MSG(memcmp(ref, img, 80 * 64 * 4 * sizeof(float)) == 0,
+                          "%s, view %d%s: %d threads give another image", name, r, box ? " (box)" : "", t);
+                CHECK(sn.fragments == s1.fragments && sn.segments == s1.segments
+                      && sn.polygons_in_ybuckets == s1.polygons_in_ybuckets);
+            }
+            free(ref);
+            free(img);
+        }
+}
+
+/* several application threads render one scene at once */
+typedef struct {
+    const dvr_scene *s;
+    dvr_view v;
+    int threads;
+    float *img;
+    dvr_result r;
+} job;
+
+static void *job_main(void *arg)
+{
+    job *j = (job *)arg;
+    j->r = render(j->s, &j->v, j->threads, 64, 64, j->img, NULL);
+    return NULL;
+}
+
+static void test_concurrent(const dvr_scene *s)
+{
+    enum { N = 4 };
+    job jobs[N];
+    pthread_t th[N];
+    float *want[N];
+    int i;
+    for (i = 0; i < N; i++) {
+        memset(&jobs[i], 0, sizeof jobs[i]);
+        jobs[i].s = s;
+        jobs[i].v.rotate[0] = 20.0 * i;
+        jobs[i].v.rotate[1] = -15.0 * i;
+        jobs[i].v.projection = i % 2 ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
+        jobs[i].threads = 1 + i % 3;
+        jobs[i].img = (float *)calloc(64 * 64 * 4, sizeof(float));
+        want[i] = (float *)calloc(64 * 64 * 4, sizeof(float));
+        CHECK(render(s, &jobs[i].v, 1, 64, 64, want[i], NULL) == DVR_OK);
+    }
+    for (i = 0; i < N; i++) CHECK(pthread_create(&th[i], NULL, job_main, &jobs[i]) == 0);
+    for (i = 0; i < N; i++) pthread_join(th[i], NULL);
+    for (i = 0; i < N; i++) {
+        CHECK(jobs[i].r == DVR_OK);
+        CHECK_MSG(memcmp(jobs[i].img, want[i], 64 * 64 * 4 * sizeof(float)) == 0,
+                  "concurrent render %d differs from the same render alone", i);
+        free(jobs[i].img);
+        free(want[i]);
+    }
+}
+
+/* progress: on the calling thread, non-decreasing, ends at 1; cancel */
+typedef struct { pthread_t caller; int calls, wrong_thread, decreasing; double last; int cancel_at; } progress_log;
+
+static int on_progress(double done, void *user)
+{
+    progress_log *p = (progress_log *)user;
+    if (!pthread_equal(pthread_self(), p->caller)) p->wrong_thread++;
+    if (done < p->last) p->decreasing++;
+    p->last = done;
+    p->calls++;
+    return p->cancel_at && p->calls >= p->cancel_at;
+}
+
+static void test_progress(const dvr_scene *s)
+{
+    int threads;
+    for (threads = 1; threads <= 3; threads += 2) {
+        progress_log log;
+        dvr_render_desc rd;
+        dvr_image im;
+        dvr_error err;
+        float *img = (float *)calloc(50 * 50 * 4, sizeof(float));
+        memset(&log, 0, sizeof log);
+        log.caller = pthread_self();
+        memset(&rd, 0, sizeof rd);
+        rd.tf.points = tf;
+        rd.tf.point_count = 3;
+        rd.thread_count = threads;
+        rd.progress = on_progress;
+        rd.progress_user = &log;
+        im.width = im.height = 50; im.rgba = img;
+        CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+        CHECK(log.calls > 1 && log.wrong_thread == 0 && log.decreasing == 0);
+        CHECK_NEAR(log.last, 1.0, 0);
+        memset(&log, 0, sizeof log);
+        log.caller = pthread_self();
+        /* the first call comes before the scanlines, on the calling thread,
+           whatever the thread count; with one thread every row calls too */
+        log.cancel_at = threads == 1 ? 5 : 1;
+        CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_CANCELLED && strstr(err.message, "cancel"));
+        CHECK(log.calls == log.cancel_at);
+        free(img);
+    }
+}
+
+int main(void)
+{
+    cube c;
+    dvr_scene *s;
+    dvr_scene_desc d;
+    dvr_error err;
+    make_cube(&c, 14);
+    memset(&d, 0, sizeof d);
+    d.grids = &c.g;
+    d.grid_count = 1;
+    CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
+    test_thread_counts(s, "warped cube");
+    test_concurrent(s);
+    test_progress(s);
+    dvr_scene_destroy(s);
+    cube_free(&c);
+    {   /* real data if present */
+        char px[512], pq[512];
+        dvr_plot3d *xyz = NULL, *q = NULL;
+        snprintf(px, sizeof px, "%s/bluntfin/bluntfinxyz.bin", test_data_dir());
+        snprintf(pq, sizeof pq, "%s/bluntfin/bluntfinq.bin", test_data_dir());
+        if (dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &xyz, &err) == DVR_OK
+            && dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK) {
+            dvr_grid g;
+            float *rho = (float *)malloc(xyz->blocks[0].point_count * sizeof(float));
+            dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err);
+            memset(&g, 0, sizeof g);
+            g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT32;
+            g.ni = xyz->blocks[0].ni; g.nj = xyz->blocks[0].nj; g.nk = xyz->blocks[0].nk;
+            g.x = xyz->blocks[0].x; g.y = xyz->blocks[0].y; g.z = xyz->blocks[0].z; g.scalar = rho;
+            d.grids = &g;
+            CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
+            test_thread_counts(s, "blunt fin");
+            dvr_scene_destroy(s);
+            free(rho);
+        } else SKIP("../shared/data is absent: thread-count test on the blunt fin skipped");
+        dvr_plot3d_free(xyz);
+        dvr_plot3d_free(q);
+    }
+    return test_summary();
+}
