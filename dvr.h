@@ -835,6 +835,7 @@ struct dvr__frame {
     /* y-buckets (>>impl-ybuckets) */
     size_t *ybucket_start;       /* H + 1 */
     uint64_t *ybucket_ids;
+    int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
 
 };
 
@@ -898,6 +899,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->tf.bin_first);
     dvr__frame_release(f, f->ybucket_start);
     dvr__frame_release(f, f->ybucket_ids);
+    dvr__frame_release(f, f->ybucket_last);
     dvr__frame_release(f, f->row_cost);
     dvr__frame_release(f, f->band_start);
     if (f->work) {
@@ -1932,6 +1934,7 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         w->active[y0]++;
         w->active[y1 + 1]--;
     } else {
+        f->ybucket_last[w->rows[y0]] = y1;
         f->ybucket_ids[w->rows[y0]++] = id;
     }
 }
@@ -2077,7 +2080,8 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     }
     f->stats.polygons_in_ybuckets = f->ybucket_start[f->H];
     f->ybucket_ids = (uint64_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(uint64_t));
-    if (!f->ybucket_ids) goto oom;
+    f->ybucket_last = (int32_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(int32_t));
+    if (!f->ybucket_ids || !f->ybucket_last) goto oom;
     for (y = 0; y < f->H; y++) {                           /* where each worker fills */
         size_t pos = f->ybucket_start[y];
         for (t = 0; t < T; t++) {
@@ -2505,12 +2509,7 @@ static void dvr__band_gather(dvr__band *b, int y0)
     for (y = 0; y < y0; y++) {
         size_t k;
         for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
-            dvr__polygon p;
-            const float *q[3];
-            int j, r0, r1;
-            dvr__polygon_decode(f->scene, f->ybucket_ids[k], &p);
-            for (j = 0; j < 3; j++) q[j] = dvr__screen_vertex(f, p.grid, p.v[j]);
-            if (!dvr__triangle_rows(f, q[0], q[1], q[2], &r0, &r1) || r1 < y0) continue;
+            if (f->ybucket_last[k] < y0) continue;
             if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
                 b->ya_count++;
         }

@@ -97,26 +97,37 @@
 #endif
 
 typedef struct ref_grid_data {   /* one grid, in double */
-    int ni, nj, nk;
-    size_t nv;
+    dvr_grid_kind kind;
+    int ni, nj, nk;              /* structured */
+    size_t nv;                   /* vertices (structured) or points */
     double *p;                   /* 3*nv world coordinates */
-    double *s;                   /* nv scalars */
+    double *s;                   /* nv scalars (NULL for a surface) */
     unsigned char *pfin;         /* nv: 1 if all three coordinates are finite */
-    unsigned char *cell_ok;      /* (ni-1)(nj-1)(nk-1): 1 = drawn */
+    unsigned char *cell_ok;      /* structured: (ni-1)(nj-1)(nk-1); unstructured,
+                                    polyhedral: cell_count; 1 = drawn */
     double *scr;                 /* 3*nv: screen x, y and w (w: depth from
                                     the eye's plane, perspective only) */
+    int surface;                 /* 1: a SURFACE grid (no counter, no scalar) */
+    double color[4];             /* surface: r, g, b, alpha */
+    size_t cell_count;           /* unstructured, polyhedral */
+    size_t *cell_start;          /* unstructured: cell_count+1 offsets into cell_pts */
+    size_t *cell_pts;            /* unstructured: point indices, cell after cell */
+    unsigned char *cell_type;    /* unstructured: DVR_CELL_* per cell */
 } ref_grid_data;
 
 typedef struct ref_tri {
     size_t v[3];                 /* vertex indices in the grid */
     uint32_t grid;
     signed char side;            /* boundary: +1 / -1 the cell's side of
-                                    n = (v1-v0) x (v2-v0); 0 interior */
+                                    n = (v1-v0) x (v2-v0); 0 interior (and
+                                    every surface triangle) */
 } ref_tri;
 
 typedef struct ref_hit {
     double t, value;
-    size_t tri;                  /* tie break */
+    size_t tri;                  /* tie break; the triangle for a surface hit */
+    size_t prev;                 /* hits without a value: the last one before
+                                    with a value (SIZE_MAX: none) */
     uint32_t grid;
     int kind;                    /* REF_HIT_* */
 } ref_hit;
@@ -126,13 +137,32 @@ enum {                           /* also the tie order at equal t */
     REF_HIT_BOX_EXIT = 1,
     REF_HIT_BOX_ENTRY = 2,
     REF_HIT_INTERIOR = 3,
-    REF_HIT_ENTER = 4
+    REF_HIT_SURFACE = 4,
+    REF_HIT_ENTER = 5
 };
+
+/* Hits with a scalar of their own (the others are interpolated). */
+#define REF_HIT_HAS_VALUE(k) ((k) == REF_HIT_LEAVE || (k) == REF_HIT_INTERIOR || (k) == REF_HIT_ENTER)
 
 typedef struct ref_ray {
     double o[3], d[3];           /* origin, unit direction (world) */
     double u1[3], u2[3];         /* u1 x u2 = d */
 } ref_ray;
+
+typedef struct ref_ctx {
+    size_t grid_count;
+    ref_grid_data *g;
+    ref_tri *tris;
+    size_t tri_count, tri_cap;
+    size_t *bin_start;           /* W*H+1 */
+    uint32_t *bin_tri;           /* or size_t for huge counts */
+    size_t *bin_tri_big;
+    size_t *global;              /* triangles every pixel tests */
+    size_t global_count;
+    int *counter;                /* per grid */
+    ref_hit *hits;
+    size_t hit_cap;
+} ref_ctx;
 
 REF_FN int ref_fail(char *errbuf, size_t errlen, const char *fmt, ...)
 {
@@ -159,21 +189,17 @@ REF_FN void ref_grid_free(ref_grid_data *g)
     free(g->pfin);
     free(g->cell_ok);
     free(g->scr);
+    free(g->cell_start);
+    free(g->cell_pts);
+    free(g->cell_type);
     memset(g, 0, sizeof *g);
 }
 
-/* Converts a grid to doubles and marks its drawn cells. */
-REF_FN int ref_grid_load(const dvr_grid *in, ref_grid_data *g, char *errbuf, size_t errlen,
-                         size_t index)
+/* Structured grids: converts to doubles and marks the drawn cells. */
+REF_FN int ref_grid_load_structured(const dvr_grid *in, ref_grid_data *g, char *errbuf,
+                                    size_t errlen, size_t index)
 {
     size_t ni, nj, nk, nv, ncell, v, ci, cj, ck;
-    memset(g, 0, sizeof *g);
-    if (in->kind != DVR_GRID_CURVILINEAR && in->kind != DVR_GRID_RECTILINEAR)
-        return ref_fail(errbuf, errlen, "grid %zu: kind %d is not curvilinear or rectilinear",
-                        index, (int)in->kind);
-    if (in->type != DVR_TYPE_FLOAT32 && in->type != DVR_TYPE_FLOAT64)
-        return ref_fail(errbuf, errlen, "grid %zu: type %d is not float32 or float64", index,
-                        (int)in->type);
     if (in->ni < 2 || in->nj < 2 || in->nk < 2)
         return ref_fail(errbuf, errlen, "grid %zu: ni, nj, nk = %d, %d, %d; each must be >= 2",
                         index, in->ni, in->nj, in->nk);
@@ -187,6 +213,7 @@ REF_FN int ref_grid_load(const dvr_grid *in, ref_grid_data *g, char *errbuf, siz
                         ni, nj, nk);
     nv = ni * nj * nk;
     ncell = (ni - 1) * (nj - 1) * (nk - 1);
+    g->kind = in->kind;
     g->ni = in->ni;
     g->nj = in->nj;
     g->nk = in->nk;
@@ -345,6 +372,507 @@ REF_FN size_t ref_build_tris(const ref_grid_data *g, uint32_t gi, ref_tri *out)
     return count;
 }
 
+/* ---- unstructured, polyhedral and surface grids ------------------------ */
+
+REF_FN int ref_push_tri(ref_ctx *c, uint32_t gi, size_t a, size_t b, size_t d, int side)
+{
+    ref_tri *t;
+    if (c->tri_count == c->tri_cap) {
+        size_t cap = c->tri_cap ? 2 * c->tri_cap : 1024;
+        ref_tri *n = (ref_tri *)realloc(c->tris, cap * sizeof *n);
+        if (!n) return 1;
+        c->tris = n;
+        c->tri_cap = cap;
+    }
+    t = &c->tris[c->tri_count++];
+    t->v[0] = a;
+    t->v[1] = b;
+    t->v[2] = d;
+    t->grid = gi;
+    t->side = (signed char)side;
+    return 0;
+}
+
+REF_FN int64_t ref_index_raw(const void *a, dvr_index_type type, size_t i)
+{
+    return type == DVR_INDEX_INT32 ? (int64_t)((const int32_t *)a)[i] : ((const int64_t *)a)[i];
+}
+
+/* Reads entry i of an index array into *out; nonzero (and a message) if it
+   is not in [0, limit). */
+REF_FN int ref_index(const void *a, dvr_index_type type, size_t i, size_t limit, size_t *out,
+                     const char *what, size_t index, char *errbuf, size_t errlen)
+{
+    int64_t v = ref_index_raw(a, type, i);
+    if (v < 0 || (uint64_t)v >= (uint64_t)limit)
+        return ref_fail(errbuf, errlen, "grid %zu: %s[%zu] = %lld: expected 0 .. %zu", index, what,
+                        i, (long long)v, limit ? limit - 1 : 0);
+    *out = (size_t)v;
+    return 0;
+}
+
+/* Points of an UNSTRUCTURED, POLYHEDRAL or SURFACE grid to doubles; with
+   want_s also the point scalars. */
+REF_FN int ref_load_points(const dvr_grid *in, ref_grid_data *g, int want_s, char *errbuf,
+                           size_t errlen, size_t index)
+{
+    size_t n = in->point_count, v;
+    if (in->index_type != DVR_INDEX_INT32 && in->index_type != DVR_INDEX_INT64)
+        return ref_fail(errbuf, errlen, "grid %zu: index_type %d is not int32 or int64", index,
+                        (int)in->index_type);
+    if (n == 0) return ref_fail(errbuf, errlen, "grid %zu: point_count 0", index);
+    if (n > SIZE_MAX / 64) return ref_fail(errbuf, errlen, "grid %zu: %zu points is too many", index, n);
+    if (!in->x || !in->y || !in->z)
+        return ref_fail(errbuf, errlen, "grid %zu: x, y and z must not be NULL", index);
+    g->kind = in->kind;
+    g->nv = n;
+    g->p = (double *)malloc(n * 3 * sizeof *g->p);
+    g->pfin = (unsigned char *)malloc(n);
+    g->scr = (double *)malloc(n * 3 * sizeof *g->scr);
+    g->s = (double *)malloc(n * sizeof *g->s);
+    if (!g->p || !g->pfin || !g->scr || !g->s)
+        return ref_fail(errbuf, errlen, "grid %zu: out of memory", index);
+    for (v = 0; v < n; v++) {
+        double *p = g->p + 3 * v;
+        p[0] = ref_read(in->x, in->type, v);
+        p[1] = ref_read(in->y, in->type, v);
+        p[2] = ref_read(in->z, in->type, v);
+        g->pfin[v] = (unsigned char)(ref_isfinite(p[0]) && ref_isfinite(p[1]) && ref_isfinite(p[2]));
+        g->s[v] = want_s ? ref_read(in->scalar, in->type, v) : 0;
+    }
+    return 0;
+}
+
+/* The side (+1, -1, 0 undecided) of the plane of triangle (a, b, c) on which
+   the point r lies. */
+REF_FN int ref_plane_side(const double *a, const double *b, const double *c, const double *r)
+{
+    double e1[3], e2[3], n[3], q[3], s;
+    ref_sub(b, a, e1);
+    ref_sub(c, a, e2);
+    ref_cross(e1, e2, n);
+    ref_sub(r, a, q);
+    s = ref_dot(n, q);
+    return s > 0 ? 1 : s < 0 ? -1 : 0;
+}
+
+/* VTK cell types: points per cell and the faces (4 entries each, -1 pads a
+   triangle). */
+REF_FN int ref_cell_npts(int type)
+{
+    return type == DVR_CELL_TETRA ? 4 : type == DVR_CELL_HEXAHEDRON ? 8
+         : type == DVR_CELL_WEDGE ? 6 : type == DVR_CELL_PYRAMID ? 5 : 0;
+}
+
+REF_FN const signed char *ref_cell_faces(int type, int *nfaces)
+{
+    static const signed char tet[16] = { 0, 1, 3, -1, 1, 2, 3, -1, 2, 0, 3, -1, 0, 2, 1, -1 };
+    static const signed char hex[24] = { 0, 3, 2, 1, 4, 5, 6, 7, 0, 1, 5, 4,
+                                         1, 2, 6, 5, 2, 3, 7, 6, 3, 0, 4, 7 };
+    static const signed char wedge[20] = { 0, 1, 2, -1, 3, 5, 4, -1, 0, 3, 4, 1,
+                                           1, 4, 5, 2, 2, 5, 3, 0 };
+    static const signed char pyr[20] = { 0, 3, 2, 1, 0, 1, 4, -1, 1, 2, 4, -1,
+                                         2, 3, 4, -1, 3, 0, 4, -1 };
+    switch (type) {
+    case DVR_CELL_TETRA: *nfaces = 4; return tet;
+    case DVR_CELL_HEXAHEDRON: *nfaces = 6; return hex;
+    case DVR_CELL_WEDGE: *nfaces = 5; return wedge;
+    case DVR_CELL_PYRAMID: *nfaces = 5; return pyr;
+    default: *nfaces = 0; return NULL;
+    }
+}
+
+/* Face f of an unstructured cell as distinct points in cyclic order (a point
+   repeated next to itself, as in a collapsed cell, counts once). Returns 3
+   or 4, or 0 for a face without area (fewer than 3 distinct points, or a
+   point repeated apart). */
+REF_FN int ref_ucell_face(const ref_grid_data *g, size_t cell, int f, size_t out[4])
+{
+    int nf, k, m = 0, a, b;
+    const signed char *tab = ref_cell_faces(g->cell_type[cell], &nf) + 4 * f;
+    const size_t *cp = g->cell_pts + g->cell_start[cell];
+    for (k = 0; k < 4 && tab[k] >= 0; k++) {
+        size_t w = cp[tab[k]];
+        if (m == 0 || out[m - 1] != w) out[m++] = w;
+    }
+    while (m > 1 && out[m - 1] == out[0]) m--;
+    for (a = 0; a < m; a++)
+        for (b = a + 1; b < m; b++)
+            if (out[a] == out[b]) return 0;
+    return m >= 3 ? m : 0;
+}
+
+/* The side of the triangle tri's plane on which unstructured cell `cell`
+   lies: judged from the centroid of the cell's points that are not on the
+   face fp (n points), then from the centroid of all its points. */
+REF_FN int ref_ucell_side(const ref_grid_data *g, size_t cell, const size_t *fp, int n,
+                          const size_t tri[3])
+{
+    size_t k, k0 = g->cell_start[cell], k1 = g->cell_start[cell + 1], noff = 0, nall = 0;
+    double off[3] = { 0, 0, 0 }, all[3] = { 0, 0, 0 };
+    const double *a = g->p + 3 * tri[0], *b = g->p + 3 * tri[1], *c = g->p + 3 * tri[2];
+    int side = 0, q, on;
+    for (k = k0; k < k1; k++) {
+        size_t w = g->cell_pts[k];
+        const double *p = g->p + 3 * w;
+        for (on = 0, q = 0; q < n; q++)
+            if (fp[q] == w) on = 1;
+        for (q = 0; q < 3; q++) {
+            all[q] += p[q];
+            if (!on) off[q] += p[q];
+        }
+        nall++;
+        if (!on) noff++;
+    }
+    if (noff) {
+        for (q = 0; q < 3; q++) off[q] /= (double)noff;
+        side = ref_plane_side(a, b, c, off);
+    }
+    if (!side && nall) {
+        for (q = 0; q < 3; q++) all[q] /= (double)nall;
+        side = ref_plane_side(a, b, c, all);
+    }
+    return side;
+}
+
+typedef struct ref_face_rec {
+    size_t key[4];               /* the sorted distinct points, SIZE_MAX pads */
+    size_t cell;
+    int face;
+} ref_face_rec;
+
+REF_FN int ref_face_rec_cmp(const void *pa, const void *pb)
+{
+    const ref_face_rec *a = (const ref_face_rec *)pa, *b = (const ref_face_rec *)pb;
+    int k;
+    for (k = 0; k < 4; k++)
+        if (a->key[k] != b->key[k]) return a->key[k] < b->key[k] ? -1 : 1;
+    if (a->cell != b->cell) return a->cell < b->cell ? -1 : 1;
+    return a->face < b->face ? -1 : a->face > b->face;
+}
+
+/* The triangles of an unstructured face (n = 3 or 4 points in cyclic
+   order; a quadrilateral m, a, b, c from its smallest point m gives (m, a,
+   b) and (m, b, c)); boundary of `cell` if cell != SIZE_MAX, else interior. */
+REF_FN int ref_emit_uface(ref_ctx *c, uint32_t gi, const size_t *fp, int n, size_t cell)
+{
+    const ref_grid_data *g = &c->g[gi];
+    size_t tri[2][3];
+    int nt, h;
+    if (n == 3) {
+        nt = 1;
+        tri[0][0] = fp[0]; tri[0][1] = fp[1]; tri[0][2] = fp[2];
+    } else {
+        int r = 0, k;
+        for (k = 1; k < 4; k++)
+            if (fp[k] < fp[r]) r = k;
+        nt = 2;
+        tri[0][0] = fp[r]; tri[0][1] = fp[(r + 1) % 4]; tri[0][2] = fp[(r + 2) % 4];
+        tri[1][0] = fp[r]; tri[1][1] = fp[(r + 2) % 4]; tri[1][2] = fp[(r + 3) % 4];
+    }
+    for (h = 0; h < nt; h++) {
+        int side = cell == SIZE_MAX ? 0 : ref_ucell_side(g, cell, fp, n, tri[h]);
+        if (ref_push_tri(c, gi, tri[h][0], tri[h][1], tri[h][2], side)) return 1;
+    }
+    return 0;
+}
+
+REF_FN int ref_load_unstructured(ref_ctx *c, const dvr_grid *in, uint32_t gi, char *errbuf,
+                                 size_t errlen)
+{
+    ref_grid_data *g = &c->g[gi];
+    size_t nc = in->cell_count, i, j, k, total = 0, nrec = 0, *cnt = NULL;
+    ref_face_rec *rec = NULL;
+    int soc = in->scalar_on_cells != 0, rc = 1;
+    if (!in->scalar) return ref_fail(errbuf, errlen, "grid %zu: scalar must not be NULL", (size_t)gi);
+    if (nc && !in->cells) return ref_fail(errbuf, errlen, "grid %zu: cells must not be NULL", (size_t)gi);
+    if (nc > SIZE_MAX / 64) return ref_fail(errbuf, errlen, "grid %zu: %zu cells is too many", (size_t)gi, nc);
+    if (ref_load_points(in, g, !soc, errbuf, errlen, gi)) return 1;
+    g->cell_count = nc;
+    g->cell_start = (size_t *)malloc((nc + 1) * sizeof *g->cell_start);
+    g->cell_type = (unsigned char *)malloc(nc ? nc : 1);
+    g->cell_ok = (unsigned char *)malloc(nc ? nc : 1);
+    if (!g->cell_start || !g->cell_type || !g->cell_ok)
+        return ref_fail(errbuf, errlen, "grid %zu: out of memory", (size_t)gi);
+    for (i = 0; i < nc; i++) {
+        int type = in->cell_types ? in->cell_types[i] : DVR_CELL_TETRA, np = ref_cell_npts(type);
+        if (!np)
+            return ref_fail(errbuf, errlen, "grid %zu: cell_types[%zu] = %d: expected 10, 12, 13 or 14",
+                            (size_t)gi, i, type);
+        g->cell_type[i] = (unsigned char)type;
+        g->cell_start[i] = total;
+        total += (size_t)np;
+    }
+    g->cell_start[nc] = total;
+    g->cell_pts = (size_t *)malloc((total ? total : 1) * sizeof *g->cell_pts);
+    if (!g->cell_pts) return ref_fail(errbuf, errlen, "grid %zu: out of memory", (size_t)gi);
+    for (k = 0; k < total; k++)
+        if (ref_index(in->cells, in->index_type, k, g->nv, &g->cell_pts[k], "cells", gi, errbuf, errlen))
+            return 1;
+    if (soc) {   /* each point: the mean of the (finite) cells that use it */
+        cnt = (size_t *)calloc(g->nv, sizeof *cnt);
+        if (!cnt) return ref_fail(errbuf, errlen, "grid %zu: out of memory", (size_t)gi);
+        for (k = 0; k < g->nv; k++) g->s[k] = 0;
+        for (i = 0; i < nc; i++) {
+            double val = ref_read(in->scalar, in->type, i);
+            if (!ref_isfinite(val)) continue;
+            for (k = g->cell_start[i]; k < g->cell_start[i + 1]; k++) {
+                size_t w = g->cell_pts[k], q, dup = 0;
+                for (q = g->cell_start[i]; q < k; q++)
+                    if (g->cell_pts[q] == w) dup = 1;
+                if (dup) continue;
+                g->s[w] += val;
+                cnt[w]++;
+            }
+        }
+        for (k = 0; k < g->nv; k++) g->s[k] = cnt[k] ? g->s[k] / (double)cnt[k] : NAN;
+        free(cnt);
+    }
+    for (i = 0; i < nc; i++) {
+        int ok = !soc || ref_isfinite(ref_read(in->scalar, in->type, i)), nf;
+        for (k = g->cell_start[i]; k < g->cell_start[i + 1] && ok; k++)
+            if (!g->pfin[g->cell_pts[k]] || !ref_isfinite(g->s[g->cell_pts[k]])) ok = 0;
+        g->cell_ok[i] = (unsigned char)ok;
+        if (ok) {
+            ref_cell_faces(g->cell_type[i], &nf);
+            nrec += (size_t)nf;
+        }
+    }
+    rec = (ref_face_rec *)malloc((nrec ? nrec : 1) * sizeof *rec);
+    if (!rec) return ref_fail(errbuf, errlen, "grid %zu: out of memory (%zu faces)", (size_t)gi, nrec);
+    nrec = 0;
+    for (i = 0; i < nc; i++) {
+        int nf, f;
+        if (!g->cell_ok[i]) continue;
+        ref_cell_faces(g->cell_type[i], &nf);
+        for (f = 0; f < nf; f++) {
+            size_t fp[4];
+            int n = ref_ucell_face(g, i, f, fp), a, b;
+            ref_face_rec *r = &rec[nrec];
+            if (!n) continue;
+            for (a = 0; a < 4; a++) r->key[a] = a < n ? fp[a] : SIZE_MAX;
+            for (a = 1; a < n; a++)   /* insertion sort */
+                for (b = a; b > 0 && r->key[b - 1] > r->key[b]; b--) {
+                    size_t x = r->key[b];
+                    r->key[b] = r->key[b - 1];
+                    r->key[b - 1] = x;
+                }
+            r->cell = i;
+            r->face = f;
+            nrec++;
+        }
+    }
+    if (nrec) qsort(rec, nrec, sizeof *rec, ref_face_rec_cmp);
+    for (i = 0; i < nrec; i = j) {
+        size_t fp[4];
+        int n;
+        for (j = i + 1; j < nrec && memcmp(rec[j].key, rec[i].key, sizeof rec[i].key) == 0; j++) {}
+        if (j - i == 2 && rec[i].cell != rec[i + 1].cell) {   /* one interior face */
+            n = ref_ucell_face(g, rec[i].cell, rec[i].face, fp);
+            if (ref_emit_uface(c, gi, fp, n, SIZE_MAX)) goto oom;
+        } else {                                              /* boundary faces */
+            for (k = i; k < j; k++) {
+                n = ref_ucell_face(g, rec[k].cell, rec[k].face, fp);
+                if (ref_emit_uface(c, gi, fp, n, rec[k].cell)) goto oom;
+            }
+        }
+    }
+    rc = 0;
+    goto done;
+oom:
+    ref_fail(errbuf, errlen, "grid %zu: out of memory (triangles)", (size_t)gi);
+done:
+    free(rec);
+    return rc;
+}
+
+REF_FN int ref_load_polyhedral(ref_ctx *c, const dvr_grid *in, uint32_t gi, char *errbuf,
+                               size_t errlen)
+{
+    ref_grid_data *g = &c->g[gi];
+    size_t nf = in->face_count, nc = in->cell_count, nif = in->internal_face_count, f, k, q;
+    size_t *off = NULL, *fpts = NULL, *own = NULL, *nei = NULL, *cnt = NULL, *ncen = NULL, npts;
+    double *cen = NULL;
+    int soc = in->scalar_on_cells != 0, rc = 1;
+    if (!in->scalar) return ref_fail(errbuf, errlen, "grid %zu: scalar must not be NULL", (size_t)gi);
+    if (nf && (!in->face_offsets || !in->face_points || !in->owner))
+        return ref_fail(errbuf, errlen, "grid %zu: face_offsets, face_points and owner must not be NULL",
+                        (size_t)gi);
+    if (nif > nf)
+        return ref_fail(errbuf, errlen, "grid %zu: internal_face_count %zu > face_count %zu",
+                        (size_t)gi, nif, nf);
+    if (nif && !in->neighbour)
+        return ref_fail(errbuf, errlen, "grid %zu: neighbour must not be NULL", (size_t)gi);
+    if (nf > SIZE_MAX / 64 || nc > SIZE_MAX / 64)
+        return ref_fail(errbuf, errlen, "grid %zu: too many faces or cells", (size_t)gi);
+    if (ref_load_points(in, g, !soc, errbuf, errlen, gi)) return 1;
+    g->cell_count = nc;
+    off = (size_t *)malloc((nf + 1) * sizeof *off);
+    own = (size_t *)malloc((nf ? nf : 1) * sizeof *own);
+    nei = (size_t *)malloc((nif ? nif : 1) * sizeof *nei);
+    g->cell_ok = (unsigned char *)malloc(nc ? nc : 1);
+    cen = (double *)calloc(3 * (nc ? nc : 1), sizeof *cen);
+    ncen = (size_t *)calloc(nc ? nc : 1, sizeof *ncen);
+    if (!off || !own || !nei || !g->cell_ok || !cen || !ncen) goto oom;
+    for (f = 0; f <= nf && nf; f++) {
+        int64_t v = ref_index_raw(in->face_offsets, in->index_type, f);
+        if (v < 0 || (f > 0 && (uint64_t)v < (uint64_t)off[f - 1] + 3)) {
+            ref_fail(errbuf, errlen, "grid %zu: face_offsets[%zu] = %lld: expected >= %s", (size_t)gi,
+                     f, (long long)v, f ? "face_offsets[f-1] + 3 (a face has >= 3 points)" : "0");
+            goto done;
+        }
+        off[f] = (size_t)v;
+    }
+    if (!nf) off[0] = 0;
+    npts = off[nf] - off[0];
+    fpts = (size_t *)malloc((npts ? npts : 1) * sizeof *fpts);
+    if (!fpts) goto oom;
+    for (k = 0; k < npts; k++)
+        if (ref_index(in->face_points, in->index_type, off[0] + k, g->nv, &fpts[k], "face_points",
+                      gi, errbuf, errlen))
+            goto done;
+    for (f = 0; f < nf; f++) {
+        if (ref_index(in->owner, in->index_type, f, nc, &own[f], "owner", gi, errbuf, errlen)) goto done;
+        if (f < nif) {
+            if (ref_index(in->neighbour, in->index_type, f, nc, &nei[f], "neighbour", gi, errbuf, errlen))
+                goto done;
+            if (nei[f] == own[f]) {
+                ref_fail(errbuf, errlen, "grid %zu: face %zu: owner and neighbour are both %zu",
+                         (size_t)gi, f, own[f]);
+                goto done;
+            }
+        }
+    }
+#define REF_FACE_PTS(f) (fpts + (off[f] - off[0]))
+#define REF_FACE_N(f) (off[(f) + 1] - off[f])
+    if (soc) {   /* each point: the mean over its faces of owner and neighbour */
+        cnt = (size_t *)calloc(g->nv, sizeof *cnt);
+        if (!cnt) goto oom;
+        for (k = 0; k < g->nv; k++) g->s[k] = 0;
+        for (f = 0; f < nf; f++) {
+            double vo = ref_read(in->scalar, in->type, own[f]);
+            double vn = f < nif ? ref_read(in->scalar, in->type, nei[f]) : 0;
+            int fo = ref_isfinite(vo), fn = f < nif && ref_isfinite(vn);
+            for (k = 0; k < REF_FACE_N(f); k++) {
+                size_t w = REF_FACE_PTS(f)[k];
+                if (fo) { g->s[w] += vo; cnt[w]++; }
+                if (fn) { g->s[w] += vn; cnt[w]++; }
+            }
+        }
+        for (k = 0; k < g->nv; k++) g->s[k] = cnt[k] ? g->s[k] / (double)cnt[k] : NAN;
+    }
+    for (k = 0; k < nc; k++)
+        g->cell_ok[k] = (unsigned char)(!soc || ref_isfinite(ref_read(in->scalar, in->type, k)));
+    for (f = 0; f < nf; f++) {
+        int bad = 0;
+        double fc[3] = { 0, 0, 0 };
+        for (k = 0; k < REF_FACE_N(f); k++) {
+            size_t w = REF_FACE_PTS(f)[k];
+            if (!g->pfin[w] || !ref_isfinite(g->s[w])) bad = 1;
+            for (q = 0; q < 3; q++) fc[q] += g->p[3 * w + q];
+        }
+        if (bad) {
+            g->cell_ok[own[f]] = 0;
+            if (f < nif) g->cell_ok[nei[f]] = 0;
+            continue;
+        }
+        for (q = 0; q < 3; q++) {   /* cell centroid: the mean of its face centroids */
+            fc[q] /= (double)REF_FACE_N(f);
+            cen[3 * own[f] + q] += fc[q];
+            if (f < nif) cen[3 * nei[f] + q] += fc[q];
+        }
+        ncen[own[f]]++;
+        if (f < nif) ncen[nei[f]]++;
+    }
+    for (k = 0; k < nc; k++)
+        for (q = 0; q < 3 && ncen[k]; q++) cen[3 * k + q] /= (double)ncen[k];
+    for (f = 0; f < nf; f++) {
+        int oka = g->cell_ok[own[f]], okb = f < nif && g->cell_ok[nei[f]];
+        const size_t *fp = REF_FACE_PTS(f);
+        size_t cell = oka && okb ? SIZE_MAX : oka ? own[f] : f < nif ? nei[f] : SIZE_MAX;
+        if (!oka && !okb) continue;
+        for (k = 1; k + 1 < REF_FACE_N(f); k++) {   /* fan from the first point */
+            int side = cell == SIZE_MAX ? 0
+                : ref_plane_side(g->p + 3 * fp[0], g->p + 3 * fp[k], g->p + 3 * fp[k + 1], cen + 3 * cell);
+            if (ref_push_tri(c, gi, fp[0], fp[k], fp[k + 1], side)) goto oom;
+        }
+    }
+#undef REF_FACE_PTS
+#undef REF_FACE_N
+    rc = 0;
+    goto done;
+oom:
+    ref_fail(errbuf, errlen, "grid %zu: out of memory", (size_t)gi);
+done:
+    free(off);
+    free(fpts);
+    free(own);
+    free(nei);
+    free(cnt);
+    free(cen);
+    free(ncen);
+    return rc;
+}
+
+REF_FN int ref_load_surface(ref_ctx *c, const dvr_grid *in, uint32_t gi, char *errbuf, size_t errlen)
+{
+    ref_grid_data *g = &c->g[gi];
+    size_t t, nt = in->triangle_count;
+    int k;
+    if (nt && !in->triangles)
+        return ref_fail(errbuf, errlen, "grid %zu: triangles must not be NULL", (size_t)gi);
+    for (k = 0; k < 4; k++)
+        if (!(in->color[k] >= 0 && in->color[k] <= 1))
+            return ref_fail(errbuf, errlen, "grid %zu: color[%d] = %g: expected 0 .. 1", (size_t)gi, k,
+                            (double)in->color[k]);
+    if (nt > SIZE_MAX / 64) return ref_fail(errbuf, errlen, "grid %zu: too many triangles", (size_t)gi);
+    if (ref_load_points(in, g, 0, errbuf, errlen, gi)) return 1;
+    g->surface = 1;
+    for (k = 0; k < 4; k++) g->color[k] = in->color[k];
+    for (t = 0; t < nt; t++) {
+        size_t v[3];
+        for (k = 0; k < 3; k++)
+            if (ref_index(in->triangles, in->index_type, 3 * t + (size_t)k, g->nv, &v[k], "triangles", gi,
+                          errbuf, errlen))
+                return 1;
+        if (!g->pfin[v[0]] || !g->pfin[v[1]] || !g->pfin[v[2]]) continue;
+        if (ref_push_tri(c, gi, v[0], v[1], v[2], 0))
+            return ref_fail(errbuf, errlen, "grid %zu: out of memory (triangles)", (size_t)gi);
+    }
+    return 0;
+}
+
+/* Loads grid gi and appends its triangles. */
+REF_FN int ref_grid_load(ref_ctx *c, const dvr_grid *in, uint32_t gi, char *errbuf, size_t errlen)
+{
+    ref_grid_data *g = &c->g[gi];
+    memset(g, 0, sizeof *g);
+    if (in->type != DVR_TYPE_FLOAT32 && in->type != DVR_TYPE_FLOAT64)
+        return ref_fail(errbuf, errlen, "grid %zu: type %d is not float32 or float64", (size_t)gi,
+                        (int)in->type);
+    switch (in->kind) {
+    case DVR_GRID_CURVILINEAR:
+    case DVR_GRID_RECTILINEAR: {
+        size_t n;
+        if (ref_grid_load_structured(in, g, errbuf, errlen, gi)) return 1;
+        n = ref_build_tris(g, gi, NULL);
+        if (n > c->tri_cap - c->tri_count) {
+            ref_tri *t = (ref_tri *)realloc(c->tris, (c->tri_count + n + 1) * sizeof *t);
+            if (!t) return ref_fail(errbuf, errlen, "out of memory (%zu triangles)", n);
+            c->tris = t;
+            c->tri_cap = c->tri_count + n + 1;
+        }
+        c->tri_count += ref_build_tris(g, gi, c->tris + c->tri_count);
+        return 0;
+    }
+    case DVR_GRID_UNSTRUCTURED: return ref_load_unstructured(c, in, gi, errbuf, errlen);
+    case DVR_GRID_POLYHEDRAL: return ref_load_polyhedral(c, in, gi, errbuf, errlen);
+    case DVR_GRID_SURFACE: return ref_load_surface(c, in, gi, errbuf, errlen);
+    default:
+        return ref_fail(errbuf, errlen, "grid %zu: kind %d is unknown", (size_t)gi, (int)in->kind);
+    }
+}
+
 /* Edge function of the ray's point (the origin of the ray frame) against the
    edge p -> q, with p, q in canonical order (the caller negates for the other
    direction). Returns its sign with ties broken by moving the point an
@@ -465,21 +993,6 @@ REF_FN int ref_box_clip(const ref_ray *r, const double box[6], double *t0, doubl
     *t1 = hi;
     return 1;
 }
-
-typedef struct ref_ctx {
-    size_t grid_count;
-    ref_grid_data *g;
-    ref_tri *tris;
-    size_t tri_count;
-    size_t *bin_start;           /* W*H+1 */
-    uint32_t *bin_tri;           /* or size_t for huge counts */
-    size_t *bin_tri_big;
-    size_t *global;              /* triangles every pixel tests */
-    size_t global_count;
-    int *counter;                /* per grid */
-    ref_hit *hits;
-    size_t hit_cap;
-} ref_ctx;
 
 REF_FN void ref_ctx_free(ref_ctx *c)
 {
@@ -615,7 +1128,7 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
         goto done;
     }
     for (gi = 0; gi < grid_count; gi++)
-        if (ref_grid_load(&grids[gi], &c.g[gi], errbuf, errlen, gi)) goto done;
+        if (ref_grid_load(&c, &grids[gi], (uint32_t)gi, errbuf, errlen)) goto done;
 
     /* scene bounds over finite vertices */
     for (i = 0; i < 3; i++) {
@@ -714,18 +1227,6 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
         }
     }
 
-    /* triangles */
-    for (gi = 0; gi < grid_count; gi++) c.tri_count += ref_build_tris(&c.g[gi], (uint32_t)gi, NULL);
-    c.tris = (ref_tri *)malloc((c.tri_count ? c.tri_count : 1) * sizeof *c.tris);
-    if (!c.tris) {
-        ref_fail(errbuf, errlen, "out of memory (%zu triangles)", c.tri_count);
-        goto done;
-    }
-    {
-        size_t n = 0;
-        for (gi = 0; gi < grid_count; gi++) n += ref_build_tris(&c.g[gi], (uint32_t)gi, c.tris + n);
-    }
-
     /* bins: a count pass, then a fill pass */
     npix = (size_t)width * (size_t)height;
     c.bin_start = (size_t *)calloc(npix + 1, sizeof *c.bin_start);
@@ -822,7 +1323,8 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                 double t, val;
                 int sg = ref_hit_tri(&ray, &c.g[tri->grid], tri, &t, &val), kind;
                 if (!sg) continue;
-                kind = tri->side == 0 ? REF_HIT_INTERIOR
+                kind = c.g[tri->grid].surface ? REF_HIT_SURFACE
+                     : tri->side == 0 ? REF_HIT_INTERIOR
                                       : (sg == tri->side ? REF_HIT_ENTER : REF_HIT_LEAVE);
                 if (ref_push_hit(&c, &nh, t, val, tri->grid, ti, kind)) goto oom;
             }
@@ -835,24 +1337,38 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                 }
             }
             if (nh) qsort(c.hits, nh, sizeof *c.hits, ref_hit_cmp);
-            /* box hit values: interpolated between the nearest grid hits */
-            for (b = 0; b < nh; b++) {
-                ref_hit *h = &c.hits[b];
-                const ref_hit *lo = NULL, *hi = NULL;
-                size_t m;
-                if (h->kind != REF_HIT_BOX_ENTRY && h->kind != REF_HIT_BOX_EXIT) continue;
-                for (m = b; m-- > 0;)
-                    if (c.hits[m].grid != UINT32_MAX) { lo = &c.hits[m]; break; }
-                for (m = b + 1; m < nh; m++)
-                    if (c.hits[m].grid != UINT32_MAX) { hi = &c.hits[m]; break; }
-                if (lo && hi) {
-                    h->value = hi->t > lo->t
-                        ? lo->value + (hi->value - lo->value) * ((h->t - lo->t) / (hi->t - lo->t))
-                        : lo->value;
-                } else if (lo) {
-                    h->value = lo->value;
-                } else if (hi) {
-                    h->value = hi->value;
+            /* box and surface hits: their value interpolated in t between the
+               nearest hits with a value (volume hits) before and after: a
+               forward pass finds the one before, a backward pass the one
+               after. */
+            {
+                size_t last = SIZE_MAX;
+                for (b = 0; b < nh; b++) {
+                    if (REF_HIT_HAS_VALUE(c.hits[b].kind)) last = b;
+                    else c.hits[b].prev = last;
+                }
+            }
+            {
+                const ref_hit *hi = NULL;
+                for (b = nh; b-- > 0;) {
+                    ref_hit *h = &c.hits[b];
+                    const ref_hit *lo;
+                    if (REF_HIT_HAS_VALUE(h->kind)) {
+                        hi = h;
+                        continue;
+                    }
+                    lo = h->prev != SIZE_MAX ? &c.hits[h->prev] : NULL;
+                    if (lo && hi) {
+                        h->value = hi->t > lo->t
+                            ? lo->value + (hi->value - lo->value) * ((h->t - lo->t) / (hi->t - lo->t))
+                            : lo->value;
+                    } else if (lo) {
+                        h->value = lo->value;
+                    } else if (hi) {
+                        h->value = hi->value;
+                    } else {
+                        h->value = 0;
+                    }
                 }
             }
             inbox = !has_box;
@@ -866,6 +1382,24 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                     c.counter[h->grid] = after;
                     if (before <= 0 && after > 0) active++;
                     if (before > 0 && after <= 0) active--;
+                } else if (h->kind == REF_HIT_SURFACE &&
+                           (!has_box || (box_hit && h->t >= bt0 && h->t <= bt1))) {
+                    /* after the segment that ends here: the lit surface */
+                    const ref_tri *tri = &c.tris[h->tri];
+                    const ref_grid_data *g = &c.g[tri->grid];
+                    double e1[3], e2[3], n[3], nn, cosang = 0, shade, alpha = g->color[3];
+                    ref_sub(g->p + 3 * tri->v[1], g->p + 3 * tri->v[0], e1);
+                    ref_sub(g->p + 3 * tri->v[2], g->p + 3 * tri->v[0], e2);
+                    ref_cross(e1, e2, n);
+                    nn = sqrt(ref_dot(n, n));
+                    if (nn > 0) cosang = fabs(ref_dot(n, ray.d)) / nn;
+                    if (cosang > 1) cosang = 1;
+                    shade = 0.2 + 0.8 * cosang;
+                    C[0] += T * alpha * shade * g->color[0];
+                    C[1] += T * alpha * shade * g->color[1];
+                    C[2] += T * alpha * shade * g->color[2];
+                    A += T * alpha;
+                    T *= 1 - alpha;
                 }
                 if (b + 1 < nh && inbox && active > 0) {
                     const ref_hit *n2 = &c.hits[b + 1];
