@@ -361,6 +361,10 @@ typedef struct dvr_render_stats {
     uint64_t pixels_terminated;    /* pixels stopped by transparency_epsilon */
     double seconds_transform, seconds_ybuckets, seconds_scanlines, seconds_total;
     size_t peak_bytes;             /* the most the render had allocated at once */
+    size_t bytes_vertices;         /* of those: the transformed vertices */
+    size_t bytes_ybuckets;         /*           the y-buckets */
+    size_t bytes_scanlines;        /*           the scanline buffers of all workers */
+    int threads;                   /* workers used */
 } dvr_render_stats;
 
 /* Renders the scene into image (overwriting it). stats may be NULL. */
@@ -948,6 +952,8 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
     if (!f->work || !f->screen)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
                          scene->vertex_count);
+    f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
+    f->stats.threads = f->threads;
     for (t = 0; t < f->threads; t++) {
         f->work[t].f = f;
         f->work[t].index = t;
@@ -2090,6 +2096,8 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
             pos += n;
         }
     }
+    f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t))
+                            + H1 * sizeof(size_t);
     dvr__run(f, dvr__ybuckets_task2);                      /* pass 2 */
     for (t = 0; t < T; t++) {
         dvr__frame_release(f, f->work[t].rows);
@@ -2604,6 +2612,8 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
         b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
         b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
         b->ya_cap = b->xa_cap = b->xbucket_cap = cap;
+        f->stats.bytes_scanlines += cap * (sizeof *b->ya + sizeof *b->xa + sizeof(int))
+                                  + ((size_t)f->W + 1) * sizeof(int) + (f->scene->grid_count + 1) * sizeof(int);
         if (!b->ya || !b->xa || !b->xbucket_items || !b->xbucket_start || !b->inside)
             return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY,
                              "render: out of memory for the scanlines (%zu active polygons on a row)",

@@ -1218,6 +1218,1480 @@ static void test_data_grids(void)
     }
 }
 
+/* ---- unstructured, polyhedral and surface grids ------------------------------ */
+
+/* A growable unstructured mesh: points with a value, cells with a type and
+   a value (which one is the scalar depends on scalar_on_cells). */
+typedef struct tmesh {
+    dvr_grid g;
+    double *x, *y, *z, *s, *cs;
+    int64_t *cells;
+    unsigned char *types;
+    size_t np, nidx, nc, cap_p, cap_i, cap_c;
+} tmesh;
+
+static void *t_grow(void *p, size_t *cap, size_t need, size_t elem)
+{
+    if (need > *cap) {
+        size_t c = *cap ? *cap : 16;
+        while (c < need) c *= 2;
+        p = realloc(p, c * elem);
+        if (!p) {
+            fprintf(stderr, "out of memory\n");
+            exit(2);
+        }
+        *cap = c;
+    }
+    return p;
+}
+
+static size_t tm_point(tmesh *m, double x, double y, double z, double s)
+{
+    size_t c = m->cap_p;
+    m->x = (double *)t_grow(m->x, &c, m->np + 1, sizeof(double));
+    c = m->cap_p;
+    m->y = (double *)t_grow(m->y, &c, m->np + 1, sizeof(double));
+    c = m->cap_p;
+    m->z = (double *)t_grow(m->z, &c, m->np + 1, sizeof(double));
+    c = m->cap_p;
+    m->s = (double *)t_grow(m->s, &c, m->np + 1, sizeof(double));
+    m->cap_p = c;
+    m->x[m->np] = x;
+    m->y[m->np] = y;
+    m->z[m->np] = z;
+    m->s[m->np] = s;
+    return m->np++;
+}
+
+static void tm_cell(tmesh *m, int type, const size_t *pts, double cell_value)
+{
+    int n = type == 10 ? 4 : type == 12 ? 8 : type == 13 ? 6 : 5, k;
+    size_t c = m->cap_c;
+    m->types = (unsigned char *)t_grow(m->types, &c, m->nc + 1, 1);
+    c = m->cap_c;
+    m->cs = (double *)t_grow(m->cs, &c, m->nc + 1, sizeof(double));
+    m->cap_c = c;
+    m->cells = (int64_t *)t_grow(m->cells, &m->cap_i, m->nidx + (size_t)n, sizeof(int64_t));
+    m->types[m->nc] = (unsigned char)type;
+    m->cs[m->nc++] = cell_value;
+    for (k = 0; k < n; k++) m->cells[m->nidx++] = (int64_t)pts[k];
+}
+
+/* The dvr_grid of the mesh (points in double, int64 indices). */
+static dvr_grid *tm_grid(tmesh *m, int scalar_on_cells)
+{
+    memset(&m->g, 0, sizeof m->g);
+    m->g.kind = DVR_GRID_UNSTRUCTURED;
+    m->g.type = DVR_TYPE_FLOAT64;
+    m->g.x = m->x;
+    m->g.y = m->y;
+    m->g.z = m->z;
+    m->g.scalar = scalar_on_cells ? m->cs : m->s;
+    m->g.scalar_on_cells = scalar_on_cells;
+    m->g.point_count = m->np;
+    m->g.index_type = DVR_INDEX_INT64;
+    m->g.cell_count = m->nc;
+    m->g.cells = m->cells;
+    m->g.cell_types = m->types;
+    return &m->g;
+}
+
+static void tm_free(tmesh *m)
+{
+    free(m->x); free(m->y); free(m->z); free(m->s); free(m->cs);
+    free(m->cells); free(m->types);
+    memset(m, 0, sizeof *m);
+}
+
+/* Renumbers the points by a fixed pseudo-random permutation (so that rules
+   tied to point indices, such as the quadrilateral split, meet arbitrary
+   numberings). */
+static void tm_shuffle(tmesh *m, uint32_t seed)
+{
+    size_t n = m->np, i, *perm = (size_t *)t_alloc(n * sizeof(size_t));
+    double *buf = (double *)t_alloc(n * sizeof(double));
+    double **arr[4];
+    int a;
+    arr[0] = &m->x; arr[1] = &m->y; arr[2] = &m->z; arr[3] = &m->s;
+    for (i = 0; i < n; i++) perm[i] = i;
+    for (i = n; i > 1; i--) {   /* Fisher-Yates with an LCG */
+        size_t j, t;
+        seed = seed * 1664525u + 1013904223u;
+        j = (size_t)(seed >> 8) % i;
+        t = perm[i - 1];
+        perm[i - 1] = perm[j];
+        perm[j] = t;
+    }
+    for (a = 0; a < 4; a++) {   /* old point i becomes perm[i] */
+        for (i = 0; i < n; i++) buf[perm[i]] = (*arr[a])[i];
+        memcpy(*arr[a], buf, n * sizeof(double));
+    }
+    for (i = 0; i < m->nidx; i++) m->cells[i] = (int64_t)perm[m->cells[i]];
+    free(perm);
+    free(buf);
+}
+
+/* The point of the mesh at exactly (x, y, z). */
+static size_t tm_find(const tmesh *m, double x, double y, double z)
+{
+    size_t i;
+    for (i = 0; i < m->np; i++)
+        if (m->x[i] == x && m->y[i] == y && m->z[i] == z) return i;
+    fprintf(stderr, "tm_find: no point (%g, %g, %g)\n", x, y, z);
+    exit(2);
+}
+
+/* Hexahedron corners in VTK order from lattice bits: x + 2y + 4z. */
+static const int t_hex_bits[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };
+/* The 6 tetrahedra of a cube along its main diagonal (bits 0 -> 7), one per
+   order of the axes; the same split in every cube is conforming. */
+static void t_kuhn_tets(size_t out[6][4], const size_t corner[8])
+{
+    static const int order[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 },
+                                     { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 } };
+    int q;
+    for (q = 0; q < 6; q++) {
+        int bits = 0, k;
+        out[q][0] = corner[0];
+        for (k = 0; k < 3; k++) {
+            bits |= 1 << order[q][k];
+            out[q][k + 1] = corner[bits];
+        }
+    }
+}
+
+/* The unit cube as n^3 cells: hexahedra (tets 0) or each split into 6
+   tetrahedra (tets 1). Point values s(p) (NULL: 1), cell values 1. */
+static void t_cube_mesh(tmesh *m, int n, int tets, double (*scalar)(const double *p))
+{
+    size_t *id = (size_t *)t_alloc((size_t)(n + 1) * (n + 1) * (n + 1) * sizeof(size_t));
+    int i, j, k;
+    memset(m, 0, sizeof *m);
+    for (k = 0; k <= n; k++)
+        for (j = 0; j <= n; j++)
+            for (i = 0; i <= n; i++) {
+                double p[3];
+                p[0] = i == n ? 1.0 : (double)i / n;
+                p[1] = j == n ? 1.0 : (double)j / n;
+                p[2] = k == n ? 1.0 : (double)k / n;
+                id[i + (n + 1) * (j + (n + 1) * k)] =
+                    tm_point(m, p[0], p[1], p[2], scalar ? scalar(p) : 1.0);
+            }
+    for (k = 0; k < n; k++)
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) {
+                size_t corner[8], hex[8], tt[6][4];
+                int b, q;
+                for (b = 0; b < 8; b++)
+                    corner[b] = id[(i + (b & 1)) + (n + 1) * ((j + (b >> 1 & 1)) + (n + 1) * (k + (b >> 2)))];
+                if (!tets) {
+                    for (b = 0; b < 8; b++) hex[b] = corner[t_hex_bits[b]];
+                    tm_cell(m, 12, hex, 1);
+                } else {
+                    t_kuhn_tets(tt, corner);
+                    for (q = 0; q < 6; q++) tm_cell(m, 10, tt[q], 1);
+                }
+            }
+    free(id);
+}
+
+/* The unit cube as 2^3 sub-cubes of side 0.5: hexahedra, pairs of wedges
+   (split by the vertical plane through their (0,0)-(1,1) diagonal; stacked
+   in z so their triangles match) and 6 pyramids on a centre point; every
+   shared face is a whole face of both cells. */
+static void t_mixed_mesh(tmesh *m)
+{
+    /* sub-cube (i, j, k) at index i + 2j + 4k: 0 hex, 1 wedges, 2 pyramids */
+    static const int kind[8] = { 0, 1, 2, 0, 2, 1, 0, 2 };
+    static const int hex_faces[6][4] = { { 0, 3, 2, 1 }, { 4, 5, 6, 7 }, { 0, 1, 5, 4 },
+                                         { 1, 2, 6, 5 }, { 2, 3, 7, 6 }, { 3, 0, 4, 7 } };
+    size_t id[27];
+    int i, j, k, sc;
+    memset(m, 0, sizeof *m);
+    for (k = 0; k < 3; k++)
+        for (j = 0; j < 3; j++)
+            for (i = 0; i < 3; i++) id[i + 3 * (j + 3 * k)] = tm_point(m, 0.5 * i, 0.5 * j, 0.5 * k, 1);
+    for (sc = 0; sc < 8; sc++) {
+        int si = sc & 1, sj = sc >> 1 & 1, sk = sc >> 2, b, f;
+        size_t corner[8], hex[8], cell[8];
+        for (b = 0; b < 8; b++)
+            corner[b] = id[(si + (b & 1)) + 3 * ((sj + (b >> 1 & 1)) + 3 * (sk + (b >> 2)))];
+        for (b = 0; b < 8; b++) hex[b] = corner[t_hex_bits[b]];
+        if (kind[sc] == 0) {
+            tm_cell(m, 12, hex, 1);
+        } else if (kind[sc] == 1) {
+            /* bits: 0 = (0,0), 1 = (1,0), 3 = (1,1), 2 = (0,1); +4 on top */
+            cell[0] = corner[0]; cell[1] = corner[1]; cell[2] = corner[3];
+            cell[3] = corner[4]; cell[4] = corner[5]; cell[5] = corner[7];
+            tm_cell(m, 13, cell, 1);
+            cell[0] = corner[0]; cell[1] = corner[3]; cell[2] = corner[2];
+            cell[3] = corner[4]; cell[4] = corner[7]; cell[5] = corner[6];
+            tm_cell(m, 13, cell, 1);
+        } else {
+            size_t apex = tm_point(m, 0.5 * si + 0.25, 0.5 * sj + 0.25, 0.5 * sk + 0.25, 1);
+            for (f = 0; f < 6; f++) {
+                for (b = 0; b < 4; b++) cell[b] = hex[hex_faces[f][b]];
+                cell[4] = apex;
+                tm_cell(m, 14, cell, 1);
+            }
+        }
+    }
+}
+
+/* ---- tetrahedra in closed form ------------------------------------------------ */
+
+typedef struct ttet {
+    double p[4][3];
+    double s[4];
+} ttet;
+
+/* The parameter interval of the line o + t dir inside the tetrahedron: the
+   4 half-spaces, each bounded by a face and holding the opposite vertex. */
+static int t_tet_clip(const ttet *T, const double o[3], const double dir[3], double *t0, double *t1)
+{
+    double lo = -1e300, hi = 1e300;
+    int f;
+    for (f = 0; f < 4; f++) {
+        const double *a = T->p[(f + 1) % 4], *b = T->p[(f + 2) % 4], *c = T->p[(f + 3) % 4],
+                     *opp = T->p[f];
+        double e1[3], e2[3], n[3], side, h0, h1;
+        int q;
+        for (q = 0; q < 3; q++) {
+            e1[q] = b[q] - a[q];
+            e2[q] = c[q] - a[q];
+        }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        side = n[0] * (opp[0] - a[0]) + n[1] * (opp[1] - a[1]) + n[2] * (opp[2] - a[2]);
+        if (side < 0) {
+            n[0] = -n[0]; n[1] = -n[1]; n[2] = -n[2];
+        }
+        /* inside: h0 + t h1 >= 0 */
+        h0 = n[0] * (o[0] - a[0]) + n[1] * (o[1] - a[1]) + n[2] * (o[2] - a[2]);
+        h1 = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
+        if (h1 == 0) {
+            if (h0 < 0) return 0;
+        } else if (h1 > 0) {
+            if (-h0 / h1 > lo) lo = -h0 / h1;
+        } else {
+            if (-h0 / h1 < hi) hi = -h0 / h1;
+        }
+    }
+    if (!(hi > lo)) return 0;
+    *t0 = lo;
+    *t1 = hi;
+    return 1;
+}
+
+static double t_det3(const double *a, const double *b, const double *c)
+{
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+           a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+/* The linear interpolant of the vertex values at x (barycentric weights by
+   Cramer's rule). */
+static double t_tet_value(const ttet *T, const double x[3])
+{
+    double e[3][3], r[3], d, w[4];
+    int q;
+    for (q = 0; q < 3; q++) {
+        e[0][q] = T->p[1][q] - T->p[0][q];
+        e[1][q] = T->p[2][q] - T->p[0][q];
+        e[2][q] = T->p[3][q] - T->p[0][q];
+        r[q] = x[q] - T->p[0][q];
+    }
+    d = t_det3(e[0], e[1], e[2]);
+    w[1] = t_det3(r, e[1], e[2]) / d;
+    w[2] = t_det3(e[0], r, e[2]) / d;
+    w[3] = t_det3(e[0], e[1], r) / d;
+    w[0] = 1 - w[1] - w[2] - w[3];
+    return w[0] * T->s[0] + w[1] * T->s[1] + w[2] * T->s[2] + w[3] * T->s[3];
+}
+
+static double t_tet_chord(const ttet *T, const double o[3], const double dir[3])
+{
+    double t0, t1;
+    return t_tet_clip(T, o, dir, &t0, &t1) ? t1 - t0 : 0;
+}
+
+/* The tetrahedra of a mesh of tets (point values) as closed-form tets. */
+static ttet *t_mesh_tets(const tmesh *m)
+{
+    ttet *T = (ttet *)t_alloc(m->nc * sizeof(ttet));
+    size_t c;
+    for (c = 0; c < m->nc; c++) {
+        int v;
+        for (v = 0; v < 4; v++) {
+            size_t w = (size_t)m->cells[4 * c + (size_t)v];
+            T[c].p[v][0] = m->x[w];
+            T[c].p[v][1] = m->y[w];
+            T[c].p[v][2] = m->z[w];
+            T[c].s[v] = m->s[w];
+        }
+    }
+    return T;
+}
+
+/* A two-point TF (linear between, constant outside), evaluated here. */
+static void t_tf2(const dvr_tf_point tf[2], double v, double out[4])
+{
+    double f = (v - tf[0].value) / (tf[1].value - tf[0].value);
+    if (f < 0) f = 0;
+    if (f > 1) f = 1;
+    out[0] = tf[0].r + (tf[1].r - tf[0].r) * f;
+    out[1] = tf[0].g + (tf[1].g - tf[0].g) * f;
+    out[2] = tf[0].b + (tf[1].b - tf[0].b) * f;
+    out[3] = tf[0].tau + (tf[1].tau - tf[0].tau) * f;
+}
+
+typedef struct tchord {
+    double t0, t1, v0, v1;
+} tchord;
+
+static int t_chord_cmp(const void *pa, const void *pb)
+{
+    const tchord *a = (const tchord *)pa, *b = (const tchord *)pb;
+    return a->t0 < b->t0 ? -1 : a->t0 > b->t0;
+}
+
+/* The pixel of a conforming tet mesh in closed form: each tet's chord is one
+   segment (its ends are consecutive face hits), its end values the tet's
+   linear interpolant there; composited front to back. boxes: padded tet
+   bounds (6 each) to skip tets quickly, or NULL. */
+static void t_tets_pixel(const ttet *T, size_t n, const double *boxes, const dvr_tf_point tf[2],
+                         const double o[3], const double dir[3], double out[4])
+{
+    static tchord *ch;
+    static size_t cap;
+    size_t i, nch = 0;
+    double C[3] = { 0, 0, 0 }, Tr = 1;
+    if (!T) {   /* free the scratch */
+        free(ch);
+        ch = NULL;
+        cap = 0;
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        double t0, t1, x[3];
+        int q;
+        if (boxes && !t_slab(boxes + 6 * i, o, dir, &t0, &t1)) continue;
+        if (!t_tet_clip(&T[i], o, dir, &t0, &t1)) continue;
+        ch = (tchord *)t_grow(ch, &cap, nch + 1, sizeof *ch);
+        ch[nch].t0 = t0;
+        ch[nch].t1 = t1;
+        for (q = 0; q < 3; q++) x[q] = o[q] + t0 * dir[q];
+        ch[nch].v0 = t_tet_value(&T[i], x);
+        for (q = 0; q < 3; q++) x[q] = o[q] + t1 * dir[q];
+        ch[nch].v1 = t_tet_value(&T[i], x);
+        nch++;
+    }
+    if (nch) qsort(ch, nch, sizeof *ch, t_chord_cmp);
+    for (i = 0; i < nch; i++) {
+        double col[4], alpha;
+        int c;
+        t_tf2(tf, 0.5 * (ch[i].v0 + ch[i].v1), col);
+        alpha = -expm1(-col[3] * (ch[i].t1 - ch[i].t0));
+        for (c = 0; c < 3; c++) C[c] += Tr * col[c] * alpha;
+        Tr *= 1 - alpha;
+    }
+    out[0] = C[0];
+    out[1] = C[1];
+    out[2] = C[2];
+    out[3] = 1 - Tr;
+}
+
+static double *t_tet_boxes(const ttet *T, size_t n)
+{
+    double *b = (double *)t_alloc(n * 6 * sizeof(double));
+    size_t i;
+    for (i = 0; i < n; i++) {
+        int a, v;
+        for (a = 0; a < 3; a++) {
+            double lo = T[i].p[0][a], hi = lo;
+            for (v = 1; v < 4; v++) {
+                if (T[i].p[v][a] < lo) lo = T[i].p[v][a];
+                if (T[i].p[v][a] > hi) hi = T[i].p[v][a];
+            }
+            b[6 * i + a] = lo - 1e-9 * (1 + fabs(lo));
+            b[6 * i + a + 3] = hi + 1e-9 * (1 + fabs(hi));
+        }
+    }
+    return b;
+}
+
+static void t_bounds(const double *x, const double *y, const double *z, size_t n, double b[6])
+{
+    size_t i;
+    for (i = 0; i < 3; i++) {
+        b[i] = 1e300;
+        b[i + 3] = -1e300;
+    }
+    for (i = 0; i < n; i++) {
+        double p[3];
+        int a;
+        p[0] = x[i];
+        p[1] = y[i];
+        p[2] = z[i];
+        for (a = 0; a < 3; a++) {
+            if (!(p[a] - p[a] == 0)) continue;
+            if (p[a] < b[a]) b[a] = p[a];
+            if (p[a] > b[a + 3]) b[a + 3] = p[a];
+        }
+    }
+}
+
+/* Renders grids with the reference and compares the pixels (every `step`-th
+   pixel of every row `step` apart) with t_tets_pixel. Returns the pixels
+   checked that see the volume. */
+static int t_check_tets(const char *name, const dvr_grid *grids, size_t ng, const ttet *T,
+                        size_t nt, const dvr_view *view, const double vbb[6], int W, int H,
+                        const dvr_tf_point tf[2], int step, double rel)
+{
+    double *rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    double *boxes = nt > 64 ? t_tet_boxes(T, nt) : NULL;
+    char msg[256];
+    int rc = ref_render(grids, ng, view, tf, 2, W, H, rgba, msg, sizeof msg), px, py, seen = 0;
+    double worst = 0;
+    int wpx = -1, wpy = -1, wc = 0;
+    double wgot = 0, wwant = 0;
+    CHECK_MSG(rc == 0, "%s: ref_render failed: %s", name, msg);
+    for (py = 0; rc == 0 && py < H; py += step)
+        for (px = (py / step) % step; px < W; px += step) {
+            double o[3], dir[3], want[4];
+            const double *p = rgba + 4 * ((size_t)py * W + px);
+            int c;
+            t_pixel_ray(view, vbb, W, H, px, py, o, dir);
+            t_tets_pixel(T, nt, boxes, tf, o, dir, want);
+            for (c = 0; c < 4; c++) {
+                double e = fabs(p[c] - want[c]) / (rel * fabs(want[c]) + T_ABS);
+                if (!(e <= worst)) {
+                    worst = e != e ? 1e300 : e;
+                    wpx = px; wpy = py; wc = c; wgot = p[c]; wwant = want[c];
+                }
+            }
+            if (want[3] > 0) seen++;
+        }
+    CHECK_MSG(worst <= 1, "%s: pixel (%d, %d) channel %d: got %.17g, expected %.17g", name, wpx,
+              wpy, wc, wgot, wwant);
+    free(rgba);
+    free(boxes);
+    return seen;
+}
+
+/* The same mesh as float32 points and int32 indices (values float-exact). */
+typedef struct tmesh32 {
+    dvr_grid g;
+    float *x, *y, *z, *s;
+    int32_t *cells;
+} tmesh32;
+
+static dvr_grid *tm_grid32(const tmesh *m, tmesh32 *out, int scalar_on_cells)
+{
+    size_t i, ns = scalar_on_cells ? m->nc : m->np;
+    out->x = (float *)t_alloc(m->np * sizeof(float));
+    out->y = (float *)t_alloc(m->np * sizeof(float));
+    out->z = (float *)t_alloc(m->np * sizeof(float));
+    out->s = (float *)t_alloc(ns * sizeof(float));
+    out->cells = (int32_t *)t_alloc(m->nidx * sizeof(int32_t));
+    for (i = 0; i < m->np; i++) {
+        out->x[i] = (float)m->x[i];
+        out->y[i] = (float)m->y[i];
+        out->z[i] = (float)m->z[i];
+    }
+    for (i = 0; i < ns; i++) out->s[i] = (float)(scalar_on_cells ? m->cs[i] : m->s[i]);
+    for (i = 0; i < m->nidx; i++) out->cells[i] = (int32_t)m->cells[i];
+    memset(&out->g, 0, sizeof out->g);
+    out->g.kind = DVR_GRID_UNSTRUCTURED;
+    out->g.type = DVR_TYPE_FLOAT32;
+    out->g.x = out->x;
+    out->g.y = out->y;
+    out->g.z = out->z;
+    out->g.scalar = out->s;
+    out->g.scalar_on_cells = scalar_on_cells;
+    out->g.point_count = m->np;
+    out->g.index_type = DVR_INDEX_INT32;
+    out->g.cell_count = m->nc;
+    out->g.cells = out->cells;
+    out->g.cell_types = m->types;
+    return &out->g;
+}
+
+static void tm32_free(tmesh32 *m)
+{
+    free(m->x); free(m->y); free(m->z); free(m->s); free(m->cells);
+    memset(m, 0, sizeof *m);
+}
+
+static double t_chord_tet(const void *ctx, const double o[3], const double dir[3])
+{
+    return t_tet_chord((const ttet *)ctx, o, dir);
+}
+
+static double t_chord_tets2(const void *ctx, const double o[3], const double dir[3])
+{
+    const ttet *T = (const ttet *)ctx;
+    return t_tet_chord(&T[0], o, dir) + t_tet_chord(&T[1], o, dir);
+}
+
+static const ttet t_tet_a = { { { 0, 0, 0 }, { 1, 0, 0 }, { 0.2, 1, 0 }, { 0.3, 0.4, 0.9 } },
+                              { 1, 1, 1, 1 } };
+
+static void t_tet_mesh(tmesh *m, const ttet *T, int swap)
+{
+    size_t v[4];
+    int k;
+    memset(m, 0, sizeof *m);
+    for (k = 0; k < 4; k++) v[k] = tm_point(m, T->p[k][0], T->p[k][1], T->p[k][2], T->s[k]);
+    if (swap) {   /* negatively oriented */
+        size_t x = v[1];
+        v[1] = v[2];
+        v[2] = x;
+    }
+    tm_cell(m, 10, v, 1);
+}
+
+static void t_tet_bounds(const ttet *T, double b[6])
+{
+    double x[4], y[4], z[4];
+    int k;
+    for (k = 0; k < 4; k++) {
+        x[k] = T->p[k][0];
+        y[k] = T->p[k][1];
+        z[k] = T->p[k][2];
+    }
+    t_bounds(x, y, z, 4, b);
+}
+
+static void t_tf_linear2(dvr_tf_point tf[2])
+{
+    double e0[4], e1[4];
+    tf_linear(2, e0);
+    tf_linear(5, e1);
+    tf[0].value = 2; tf[0].r = e0[0]; tf[0].g = e0[1]; tf[0].b = e0[2]; tf[0].tau = e0[3];
+    tf[1].value = 5; tf[1].r = e1[0]; tf[1].g = e1[1]; tf[1].b = e1[2]; tf[1].tau = e1[3];
+}
+
+/* One tetrahedron, both orientations: constant scalar (alpha from the chord
+   of the 4 half-spaces) and linear scalar (one segment, the TF at the mean
+   of the entry and exit values); the inverted tet gives the same image. */
+static void test_tetra(void)
+{
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, W = 41, H = 30;
+    double vbb[6], *im[2];
+    ttet lin = t_tet_a;
+    dvr_tf_point tf[2];
+    int k, sw;
+    t_tet_bounds(&t_tet_a, vbb);
+    t_tf_linear2(tf);
+    for (k = 0; k < 4; k++)
+        lin.s[k] = 2 + 1.5 * lin.p[k][0] + 0.8 * lin.p[k][1] + 0.6 * lin.p[k][2];
+    im[0] = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    im[1] = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    for (i = 0; i < nv; i++) {
+        char name[200];
+        double worst = 0;
+        size_t q;
+        for (sw = 0; sw < 2; sw++) {
+            tmesh m;
+            t_tet_mesh(&m, &t_tet_a, sw);
+            t_check_chords(t_view_name(name, sizeof name, sw ? "tetra inverted" : "tetra", &views[i]),
+                           tm_grid(&m, 0), 1, &views[i], vbb, W, H, t_chord_tet, &t_tet_a);
+            tm_free(&m);
+            t_tet_mesh(&m, &lin, sw);
+            t_check_tets(t_view_name(name, sizeof name, sw ? "tetra linear inverted" : "tetra linear",
+                                     &views[i]),
+                         tm_grid(&m, 0), 1, &lin, 1, &views[i], vbb, W, H, tf, 1, T_REL);
+            CHECK(ref_render(tm_grid(&m, 0), 1, &views[i], tf, 2, W, H, im[sw], NULL, 0) == 0);
+            tm_free(&m);
+        }
+        for (q = 0; q < (size_t)W * H * 4; q++) {
+            double e = fabs(im[0][q] - im[1][q]) / (T_REL * fabs(im[0][q]) + T_ABS);
+            if (!(e <= worst)) worst = e != e ? 1e300 : e;
+        }
+        CHECK_MSG(worst <= 1, "tetra vs inverted, view %d: error %g x tolerance", i, worst);
+    }
+    free(im[0]);
+    free(im[1]);
+}
+
+/* The unit cube as 1 hex, 6 tets, 5^3 hexes split into 6 tets each, and a
+   mix of hexes, wedges and pyramids (also float32 / int32): the slab
+   chord. Point numbers shuffled. */
+static void test_cube_meshes(void)
+{
+    static const double unit[6] = { 0, 0, 0, 1, 1, 1 };
+    static const char *names[5] = { "1 hex", "6 tets", "5^3 x 6 tets", "mixed hex/wedge/pyramid",
+                                    "mixed float32 int32" };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, which;
+    for (which = 0; which < 5; which++) {
+        tmesh m;
+        tmesh32 m32;
+        dvr_grid *g;
+        memset(&m32, 0, sizeof m32);
+        if (which == 0) t_cube_mesh(&m, 1, 0, NULL);
+        else if (which == 1) t_cube_mesh(&m, 1, 1, NULL);
+        else if (which == 2) t_cube_mesh(&m, 5, 1, NULL);
+        else t_mixed_mesh(&m);
+        tm_shuffle(&m, 12345u + (uint32_t)which);
+        g = which == 4 ? tm_grid32(&m, &m32, 0) : tm_grid(&m, 0);
+        for (i = 0; i < nv; i++) {
+            char name[200];
+            t_check_chords(t_view_name(name, sizeof name, names[which], &views[i]), g, 1, &views[i],
+                           unit, 41, 30, t_chord_box, unit);
+        }
+        tm_free(&m);
+        tm32_free(&m32);
+    }
+}
+
+/* A NaN point coordinate, a NaN point scalar, NaN cell scalars: the cells
+   using that point (or those cells) are not drawn. 5^3 x 6 tets with point
+   (0,0,0) bad: the cube [0, 0.2]^3 is a hole. */
+static void test_tet_holes(void)
+{
+    static const thole h = { { 0, 0, 0, 1, 1, 1 }, { 0, 0, 0, 0.2, 0.2, 0.2 } };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, which;
+    for (which = 0; which < 3; which++) {
+        tmesh m;
+        size_t corner;
+        int q;
+        t_cube_mesh(&m, 5, 1, NULL);
+        tm_shuffle(&m, 777u);
+        corner = tm_find(&m, 0, 0, 0);
+        if (which == 0) m.x[corner] = NAN;
+        else if (which == 1) m.s[corner] = NAN;
+        else
+            for (q = 0; q < 6; q++) m.cs[q] = NAN;   /* the 6 tets of cube (0,0,0) */
+        for (i = 0; i < nv; i++) {
+            char name[200];
+            t_check_chords(t_view_name(name, sizeof name,
+                                       which == 0 ? "tets NaN coordinate"
+                                       : which == 1 ? "tets NaN scalar" : "tets NaN cell scalar",
+                                       &views[i]),
+                           tm_grid(&m, which == 2), 1, &views[i], h.outer, 34, 36, t_chord_hole, &h);
+        }
+        tm_free(&m);
+    }
+}
+
+/* Two tets sharing a face, cell values 2 and 4: the shared face's points
+   get 3, the apexes 2 and 4; the image is that of the point values. */
+static void test_tet_cell_values(void)
+{
+    static const double P[5][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0.3, 0.3, 0.8 },
+                                    { 0.2, 0.4, -0.7 } };
+    static const double ps[5] = { 3, 3, 3, 2, 4 };
+    tmesh m;
+    ttet T[2];
+    size_t id[5], c0[4], c1[4];
+    dvr_tf_point tf[2];
+    dvr_view views[32];
+    double vbb[6];
+    int nv = t_views(views, 32), i, k, v;
+    memset(&m, 0, sizeof m);
+    for (k = 0; k < 5; k++) id[k] = tm_point(&m, P[k][0], P[k][1], P[k][2], 0);
+    c0[0] = id[0]; c0[1] = id[1]; c0[2] = id[2]; c0[3] = id[3];
+    c1[0] = id[0]; c1[1] = id[2]; c1[2] = id[1]; c1[3] = id[4];
+    tm_cell(&m, 10, c0, 2);
+    tm_cell(&m, 10, c1, 4);
+    for (v = 0; v < 4; v++) {
+        int a = v < 3 ? v : 3, b = v < 3 ? v : 4;
+        memcpy(T[0].p[v], P[a], sizeof P[a]);
+        T[0].s[v] = ps[a];
+        memcpy(T[1].p[v], P[b], sizeof P[b]);
+        T[1].s[v] = ps[b];
+    }
+    t_bounds(m.x, m.y, m.z, m.np, vbb);
+    t_tf_linear2(tf);
+    for (i = 0; i < nv; i++) {
+        char name[200];
+        t_check_tets(t_view_name(name, sizeof name, "tet cell values", &views[i]), tm_grid(&m, 1), 1,
+                     T, 2, &views[i], vbb, 40, 34, tf, 1, T_REL);
+    }
+    tm_free(&m);
+}
+
+/* ---- polyhedral: the unit cube as one cell x in [0, 0.5] and four cells
+   x in [0.5, 1] (y, z halves); the big cell's x = 0.5 side is four faces,
+   each shared with one small cell, and its four side faces carry the
+   hanging points (pentagons, listed from the hanging point). */
+typedef struct tpoly {
+    dvr_grid g;
+    double x[32], y[32], z[32], ps[32], cs[8];
+    int64_t off[40], fp[160], own[40], nei[40];
+    int32_t off32[40], fp32[160], own32[40], nei32[40];
+    size_t np, nf, nfp, nif;
+    int id[3][3][3];
+} tpoly;
+
+static void tp_face(tpoly *p, const int *pts, int n, int owner, int neighbour, int reverse)
+{
+    int k;
+    if (neighbour >= 0) p->nif++;
+    p->off[p->nf] = (int64_t)p->nfp;
+    for (k = 0; k < n; k++)   /* reversed: the same first point, the other way round */
+        p->fp[p->nfp++] = pts[reverse && k ? n - k : k];
+    p->own[p->nf] = owner;
+    p->nei[p->nf] = neighbour;
+    p->nf++;
+    p->off[p->nf] = (int64_t)p->nfp;
+}
+
+#define TP(xi, j, k) (p->id[xi][j][k])
+static void t_poly_cube(tpoly *p, double dx, int int32)
+{
+    int xi, j, k, jj, kk, f;
+    memset(p, 0, sizeof *p);
+    for (xi = 0; xi < 3; xi++)
+        for (k = 0; k < 3; k++)
+            for (j = 0; j < 3; j++) {
+                if (xi == 0 && (j == 1 || k == 1)) continue;
+                p->x[p->np] = dx + 0.5 * xi;
+                p->y[p->np] = 0.5 * j;
+                p->z[p->np] = 0.5 * k;
+                p->ps[p->np] = 1;
+                p->id[xi][j][k] = (int)p->np++;
+            }
+    for (f = 0; f < 5; f++) p->cs[f] = 1;
+    /* interior faces first */
+    for (kk = 0; kk < 2; kk++)
+        for (jj = 0; jj < 2; jj++) {
+            int q[4];
+            q[0] = TP(1, jj, kk); q[1] = TP(1, jj + 1, kk); q[2] = TP(1, jj + 1, kk + 1); q[3] = TP(1, jj, kk + 1);
+            tp_face(p, q, 4, 0, 1 + jj + 2 * kk, (jj + kk) & 1);
+        }
+    for (kk = 0; kk < 2; kk++) {   /* y = 0.5 between small (0, kk) and (1, kk) */
+        int q[4];
+        q[0] = TP(1, 1, kk); q[1] = TP(2, 1, kk); q[2] = TP(2, 1, kk + 1); q[3] = TP(1, 1, kk + 1);
+        tp_face(p, q, 4, 1 + 2 * kk, 2 + 2 * kk, kk);
+    }
+    for (jj = 0; jj < 2; jj++) {   /* z = 0.5 between small (jj, 0) and (jj, 1) */
+        int q[4];
+        q[0] = TP(1, jj, 1); q[1] = TP(2, jj, 1); q[2] = TP(2, jj + 1, 1); q[3] = TP(1, jj + 1, 1);
+        tp_face(p, q, 4, 3 + jj, 1 + jj, jj);   /* owner the upper cell: order is no rule */
+    }
+    /* boundary faces */
+    {
+        int q[5];
+        q[0] = TP(0, 0, 0); q[1] = TP(0, 2, 0); q[2] = TP(0, 2, 2); q[3] = TP(0, 0, 2);
+        tp_face(p, q, 4, 0, -1, 0);
+        q[0] = TP(1, 0, 1); q[1] = TP(1, 0, 2); q[2] = TP(0, 0, 2); q[3] = TP(0, 0, 0); q[4] = TP(1, 0, 0);
+        tp_face(p, q, 5, 0, -1, 0);
+        q[0] = TP(1, 2, 1); q[1] = TP(1, 2, 0); q[2] = TP(0, 2, 0); q[3] = TP(0, 2, 2); q[4] = TP(1, 2, 2);
+        tp_face(p, q, 5, 0, -1, 1);
+        q[0] = TP(1, 1, 0); q[1] = TP(1, 0, 0); q[2] = TP(0, 0, 0); q[3] = TP(0, 2, 0); q[4] = TP(1, 2, 0);
+        tp_face(p, q, 5, 0, -1, 0);
+        q[0] = TP(1, 1, 2); q[1] = TP(1, 2, 2); q[2] = TP(0, 2, 2); q[3] = TP(0, 0, 2); q[4] = TP(1, 0, 2);
+        tp_face(p, q, 5, 0, -1, 1);
+    }
+    for (kk = 0; kk < 2; kk++)
+        for (jj = 0; jj < 2; jj++) {
+            int q[4], c = 1 + jj + 2 * kk, jy = 2 * jj, kz = 2 * kk;
+            q[0] = TP(2, jj, kk); q[1] = TP(2, jj + 1, kk); q[2] = TP(2, jj + 1, kk + 1); q[3] = TP(2, jj, kk + 1);
+            tp_face(p, q, 4, c, -1, jj);
+            q[0] = TP(1, jy, kk); q[1] = TP(2, jy, kk); q[2] = TP(2, jy, kk + 1); q[3] = TP(1, jy, kk + 1);
+            tp_face(p, q, 4, c, -1, kk);
+            q[0] = TP(1, jj, kz); q[1] = TP(2, jj, kz); q[2] = TP(2, jj + 1, kz); q[3] = TP(1, jj + 1, kz);
+            tp_face(p, q, 4, c, -1, (jj + kk + 1) & 1);
+        }
+    memset(&p->g, 0, sizeof p->g);
+    p->g.kind = DVR_GRID_POLYHEDRAL;
+    p->g.type = DVR_TYPE_FLOAT64;
+    p->g.x = p->x;
+    p->g.y = p->y;
+    p->g.z = p->z;
+    p->g.scalar = p->ps;
+    p->g.point_count = p->np;
+    p->g.cell_count = 5;
+    p->g.face_count = p->nf;
+    p->g.internal_face_count = p->nif;
+    if (int32) {
+        size_t i;
+        for (i = 0; i <= p->nf; i++) p->off32[i] = (int32_t)p->off[i];
+        for (i = 0; i < p->nfp; i++) p->fp32[i] = (int32_t)p->fp[i];
+        for (i = 0; i < p->nf; i++) {
+            p->own32[i] = (int32_t)p->own[i];
+            p->nei32[i] = (int32_t)p->nei[i];
+        }
+        p->g.index_type = DVR_INDEX_INT32;
+        p->g.face_offsets = p->off32;
+        p->g.face_points = p->fp32;
+        p->g.owner = p->own32;
+        p->g.neighbour = p->nei32;
+    } else {
+        p->g.index_type = DVR_INDEX_INT64;
+        p->g.face_offsets = p->off;
+        p->g.face_points = p->fp;
+        p->g.owner = p->own;
+        p->g.neighbour = p->nei;
+    }
+}
+#undef TP
+
+/* The hanging-node cube: the slab chord (point values int64; cell values
+   int32). A NaN cell value leaves its cell out: the box [0.5, 1] x [0, 0.5]^2
+   is a hole (its faces with the big cell and the other small cells become
+   boundary faces). */
+static void test_poly_hanging(void)
+{
+    static const double unit[6] = { 0, 0, 0, 1, 1, 1 };
+    static const thole h = { { 0, 0, 0, 1, 1, 1 }, { 0.5, 0, 0, 1, 0.5, 0.5 } };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, which;
+    tpoly *p = (tpoly *)t_alloc(sizeof *p);
+    for (which = 0; which < 3; which++) {
+        t_poly_cube(p, 0, which == 1);
+        if (which >= 1) {
+            p->g.scalar_on_cells = 1;
+            p->g.scalar = p->cs;
+        }
+        if (which == 2) p->cs[1] = NAN;
+        for (i = 0; i < nv; i++) {
+            char name[200];
+            if (which < 2)
+                t_check_chords(t_view_name(name, sizeof name, which ? "polyhedral cell data int32"
+                                                                    : "polyhedral", &views[i]),
+                               &p->g, 1, &views[i], unit, 40, 34, t_chord_box, unit);
+            else
+                t_check_chords(t_view_name(name, sizeof name, "polyhedral NaN cell", &views[i]), &p->g, 1,
+                               &views[i], unit, 34, 36, t_chord_hole, &h);
+        }
+    }
+    free(p);
+}
+
+/* The value at (y, z) of a face in a plane x = const: barycentric in the
+   face's fan triangle (from its first point) that holds the point. */
+static double t_fan_value_yz(const tpoly *p, size_t f, const double *pv, double y, double z)
+{
+    size_t a = (size_t)p->off[f], n = (size_t)(p->off[f + 1] - p->off[f]), k;
+    for (k = 1; k + 1 < n; k++) {
+        size_t i0 = (size_t)p->fp[a], i1 = (size_t)p->fp[a + k], i2 = (size_t)p->fp[a + k + 1];
+        double y0 = p->y[i0], z0 = p->z[i0], y1 = p->y[i1], z1 = p->z[i1], y2 = p->y[i2], z2 = p->z[i2];
+        double det = (y1 - y0) * (z2 - z0) - (y2 - y0) * (z1 - z0), w1, w2;
+        if (det == 0) continue;
+        w1 = ((y - y0) * (z2 - z0) - (y2 - y0) * (z - z0)) / det;
+        w2 = ((y1 - y0) * (z - z0) - (y - y0) * (z1 - z0)) / det;
+        if (w1 >= -1e-12 && w2 >= -1e-12 && w1 + w2 <= 1 + 1e-12)
+            return (1 - w1 - w2) * pv[i0] + w1 * pv[i1] + w2 * pv[i2];
+    }
+    return NAN;
+}
+
+/* Cell values (big 2, small 3, 3.5, 4, 4.5): every point gets the mean over
+   its faces of owner and neighbour values (once per face side). Seen along
+   x (orthographic, both ways) each pixel crosses x = 0, 0.5, 1 in faces
+   found here by position; the two segments are composited by hand. */
+static void test_poly_cell_values(void)
+{
+    tpoly *p = (tpoly *)t_alloc(sizeof *p);
+    double pv[32], cnt[32], *rgba;
+    dvr_tf_point tf[2];
+    int W = 20, H = 22, dirn;
+    size_t f, k;
+    static const double unit[6] = { 0, 0, 0, 1, 1, 1 };
+    t_poly_cube(p, 0, 0);
+    p->cs[0] = 2; p->cs[1] = 3; p->cs[2] = 3.5; p->cs[3] = 4; p->cs[4] = 4.5;
+    p->g.scalar = p->cs;
+    p->g.scalar_on_cells = 1;
+    memset(pv, 0, sizeof pv);
+    memset(cnt, 0, sizeof cnt);
+    for (f = 0; f < p->nf; f++)
+        for (k = (size_t)p->off[f]; k < (size_t)p->off[f + 1]; k++) {
+            size_t w = (size_t)p->fp[k];
+            pv[w] += p->cs[p->own[f]];
+            cnt[w] += 1;
+            if (f < p->nif) {
+                pv[w] += p->cs[p->nei[f]];
+                cnt[w] += 1;
+            }
+        }
+    for (k = 0; k < p->np; k++) pv[k] /= cnt[k];
+    t_tf_linear2(tf);
+    rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    for (dirn = 0; dirn < 2; dirn++) {
+        dvr_view v = t_view(0, dirn ? -90 : 90, 0, 1);
+        int px, py, c;
+        tstats st;
+        CHECK(ref_render(&p->g, 1, &v, tf, 2, W, H, rgba, NULL, 0) == 0);
+        t_stats_init(&st);
+        for (py = 0; py < H; py++)
+            for (px = 0; px < W; px++) {
+                double o[3], dir[3], vals[3], ts[3], C[3] = { 0, 0, 0 }, T = 1;
+                const double *q = rgba + 4 * ((size_t)py * W + px);
+                int m, inside;
+                t_pixel_ray(&v, unit, W, H, px, py, o, dir);
+                inside = o[1] > 0 && o[1] < 1 && o[2] > 0 && o[2] < 1;
+                for (m = 0; m < 3 && inside; m++) {   /* the planes x = 0, 0.5, 1 */
+                    double x = 0.5 * m, y, z, best = NAN;
+                    ts[m] = (x - o[0]) / dir[0];
+                    y = o[1] + ts[m] * dir[1];
+                    z = o[2] + ts[m] * dir[2];
+                    for (f = 0; f < p->nf; f++) {   /* the face in that plane holding (y, z) */
+                        size_t a = (size_t)p->off[f], n = (size_t)(p->off[f + 1] - p->off[f]), e, on = 1;
+                        for (e = 0; e < n; e++)
+                            if (p->x[p->fp[a + e]] != x) on = 0;
+                        if (on && best != best) best = t_fan_value_yz(p, f, pv, y, z);
+                    }
+                    vals[m] = best;
+                }
+                for (m = 0; m < 2 && inside; m++) {
+                    int a = dir[0] > 0 ? m : 2 - m, b = dir[0] > 0 ? m + 1 : 1 - m;
+                    double col[4], alpha;
+                    tf_linear(0.5 * (vals[a] + vals[b]), col);
+                    alpha = -expm1(-col[3] * fabs(ts[b] - ts[a]));
+                    for (c = 0; c < 3; c++) C[c] += T * col[c] * alpha;
+                    T *= 1 - alpha;
+                }
+                for (c = 0; c < 3; c++) t_stats_add(&st, px, py, c, q[c], C[c]);
+                t_stats_add(&st, px, py, 3, q[3], 1 - T);
+                if (T < 1) st.hit++;
+                else st.miss++;
+            }
+        t_stats_check(&st, dirn ? "polyhedral cell values along -x" : "polyhedral cell values along x",
+                      1, 0);
+    }
+    free(rgba);
+    free(p);
+}
+
+/* Two tet grids apart: the chords add. Then one call with every volume
+   kind (a structured cube, 6 tets, the polyhedral cube, side by side) and a
+   fully transparent surface across all of them (which splits segments but
+   adds nothing). */
+static double t_chord_three(const void *ctx, const double o[3], const double dir[3])
+{
+    const double *b = (const double *)ctx;   /* three boxes */
+    return t_box_chord(b, o, dir) + t_box_chord(b + 6, o, dir) + t_box_chord(b + 12, o, dir);
+}
+
+static void test_grid_mixes(void)
+{
+    static const double boxes[18] = { 0, 0, 0, 1, 1, 1, 1.5, 0, 0, 2.5, 1, 1, 3, 0, 0, 4, 1, 1 };
+    static const double all[6] = { 0, 0, 0, 4, 1, 1 };
+    ttet T[2];
+    tmesh m[2], cube6;
+    dvr_grid gg[4];
+    dvr_view views[32];
+    double vbb[6], b2[6];
+    int nv = t_views(views, 32), i, k;
+    double a3[3] = { 0, 0.5, 1 };
+    tgrid sg = t_box_grid(3, 3, 3, a3, a3, a3, NULL);
+    tpoly *p = (tpoly *)t_alloc(sizeof *p);
+    double sx[3] = { 0.1, 3.9, 2 }, sy[3] = { 0.1, 0.2, 0.9 }, sz[3] = { 0.2, 0.5, 0.8 };
+    int64_t stri[3] = { 0, 1, 2 };
+    T[0] = t_tet_a;
+    T[1] = t_tet_a;
+    for (k = 0; k < 4; k++) {
+        T[1].p[k][0] += 1.3;
+        T[1].p[k][1] += 0.2;
+        T[1].p[k][2] -= 0.1;
+    }
+    t_tet_mesh(&m[0], &T[0], 0);
+    t_tet_mesh(&m[1], &T[1], 1);
+    t_tet_bounds(&T[0], vbb);
+    t_tet_bounds(&T[1], b2);
+    for (k = 0; k < 3; k++) {
+        if (b2[k] < vbb[k]) vbb[k] = b2[k];
+        if (b2[k + 3] > vbb[k + 3]) vbb[k + 3] = b2[k + 3];
+    }
+    t_cube_mesh(&cube6, 1, 1, NULL);
+    for (k = 0; k < (int)cube6.np; k++) cube6.x[k] += 1.5;
+    t_poly_cube(p, 3, 0);
+    for (i = 0; i < nv; i++) {
+        char name[200];
+        gg[0] = *tm_grid(&m[0], 0);
+        gg[1] = *tm_grid(&m[1], 0);
+        t_check_chords(t_view_name(name, sizeof name, "two tet grids", &views[i]), gg, 2, &views[i],
+                       vbb, 44, 30, t_chord_tets2, T);
+        gg[0] = sg.g;
+        gg[1] = *tm_grid(&cube6, 0);
+        gg[2] = p->g;
+        memset(&gg[3], 0, sizeof gg[3]);
+        gg[3].kind = DVR_GRID_SURFACE;
+        gg[3].type = DVR_TYPE_FLOAT64;
+        gg[3].x = sx;
+        gg[3].y = sy;
+        gg[3].z = sz;
+        gg[3].point_count = 3;
+        gg[3].index_type = DVR_INDEX_INT64;
+        gg[3].triangle_count = 1;
+        gg[3].triangles = stri;
+        gg[3].color[0] = 1;
+        gg[3].color[1] = 1;
+        gg[3].color[2] = 1;
+        gg[3].color[3] = 0;
+        t_check_chords(t_view_name(name, sizeof name, "structured + tets + polyhedral + surface",
+                                   &views[i]),
+                       gg, 4, &views[i], all, 60, 24, t_chord_three, boxes);
+    }
+    tm_free(&m[0]);
+    tm_free(&m[1]);
+    tm_free(&cube6);
+    tgrid_free(&sg);
+    free(p);
+}
+
+/* ---- surfaces ------------------------------------------------------------------ */
+
+/* A planar quad (2 triangles) inside the unit cube. Per pixel, in closed
+   form: the cube's chord [t0, t1] (clipped by the restrict box [b0, b1] if
+   any), the quad's hit ts (Moller-Trumbore); the segment in front, the lit
+   surface (shade 0.2 + 0.8 |cos|, from the world normal and the ray), the
+   segment behind. The scalar is linear along the ray, so the surface's
+   interpolated value is the scalar there. */
+typedef struct tsurf {
+    double x[4], y[4], z[4];
+    int64_t tri[6];
+    dvr_grid g;
+} tsurf;
+
+static void t_surface_quad(tsurf *s, const float color[4])
+{
+    static const double qx[4] = { 0.2, 0.8, 0.75, 0.25 }, qy[4] = { 0.2, 0.25, 0.8, 0.7 };
+    int k;
+    for (k = 0; k < 4; k++) {
+        s->x[k] = qx[k];
+        s->y[k] = qy[k];
+        s->z[k] = 0.3 + 0.2 * qx[k] + 0.3 * qy[k];
+    }
+    s->tri[0] = 0; s->tri[1] = 1; s->tri[2] = 2;
+    s->tri[3] = 0; s->tri[4] = 2; s->tri[5] = 3;
+    memset(&s->g, 0, sizeof s->g);
+    s->g.kind = DVR_GRID_SURFACE;
+    s->g.type = DVR_TYPE_FLOAT64;
+    s->g.x = s->x;
+    s->g.y = s->y;
+    s->g.z = s->z;
+    s->g.point_count = 4;
+    s->g.index_type = DVR_INDEX_INT64;
+    s->g.triangle_count = 2;
+    s->g.triangles = s->tri;
+    memcpy(s->g.color, color, sizeof s->g.color);
+}
+
+typedef struct tsurf_case {
+    const char *name;
+    float color[4];
+    int linear, volume, box;
+} tsurf_case;
+
+static void test_surface(void)
+{
+    static const tsurf_case cases[] = {
+        { "opaque surface in cube", { 0.75f, 0.5f, 0.25f, 1.0f }, 0, 1, 0 },
+        { "half-transparent surface in linear cube", { 0.25f, 1.0f, 0.5f, 0.5f }, 1, 1, 0 },
+        { "surface in cube, restrict box", { 0.5f, 0.5f, 1.0f, 0.75f }, 1, 1, 1 },
+        { "surface alone", { 1.0f, 0.25f, 0.5f, 0.625f }, 0, 0, 0 },
+    };
+    static const double unit[6] = { 0, 0, 0, 1, 1, 1 };
+    static const double rbox[6] = { -1, -1, -1, 0.5, 2, 2 };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, W = 40, H = 36;
+    size_t ci;
+    double a01[2] = { 0, 1 }, *rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    dvr_tf_point tf[2];
+    t_tf_linear2(tf);
+    for (ci = 0; ci < sizeof cases / sizeof cases[0]; ci++) {
+        const tsurf_case *sc = &cases[ci];
+        tgrid cube = t_box_grid(2, 2, 2, a01, a01, a01, sc->linear ? t_lin_scalar : NULL);
+        tsurf s;
+        dvr_grid gg[2];
+        double vbb[6], n[3], e1[3], e2[3], nn;
+        int k;
+        if (!sc->linear)
+            for (k = 0; k < 8; k++) cube.s[k] = 3.5;
+        t_surface_quad(&s, sc->color);
+        for (k = 0; k < 3; k++) {
+            e1[k] = s.x[1] * (k == 0) + s.y[1] * (k == 1) + s.z[1] * (k == 2) -
+                    (s.x[0] * (k == 0) + s.y[0] * (k == 1) + s.z[0] * (k == 2));
+            e2[k] = s.x[2] * (k == 0) + s.y[2] * (k == 1) + s.z[2] * (k == 2) -
+                    (s.x[0] * (k == 0) + s.y[0] * (k == 1) + s.z[0] * (k == 2));
+        }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        gg[0] = s.g;
+        gg[1] = cube.g;
+        if (sc->volume) {
+            memcpy(vbb, unit, sizeof vbb);
+            if (sc->box) vbb[3] = 0.5;
+        } else {
+            t_bounds(s.x, s.y, s.z, 4, vbb);
+        }
+        for (i = 0; i < nv; i++) {
+            dvr_view v = views[i];
+            char name[200], msg[256];
+            int px, py, rc, surf_seen = 0;
+            tstats st;
+            if (sc->box) {
+                v.has_restrict_box = 1;
+                memcpy(v.restrict_box, rbox, sizeof rbox);
+            }
+            rc = ref_render(gg, sc->volume ? 2 : 1, &v, tf, 2, W, H, rgba, msg, sizeof msg);
+            CHECK_MSG(rc == 0, "%s: %s", sc->name, msg);
+            if (rc) continue;
+            t_stats_init(&st);
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    double o[3], dir[3], t0 = 0, t1 = 0, b0 = -1e300, b1 = 1e300, ts = 0, C[3] = { 0, 0, 0 };
+                    double T = 1, P[3][3];
+                    const double *q = rgba + 4 * ((size_t)py * W + px);
+                    int in_vol, hit = 0, h, c;
+                    t_pixel_ray(&v, vbb, W, H, px, py, o, dir);
+                    in_vol = sc->volume && t_slab(unit, o, dir, &t0, &t1) && t1 > t0;
+                    if (sc->box && !t_slab(rbox, o, dir, &b0, &b1)) b0 = 1e300, b1 = -1e300;
+                    for (h = 0; h < 2 && !hit; h++) {
+                        for (k = 0; k < 3; k++) {
+                            int w = (int)s.tri[3 * h + k];
+                            P[k][0] = s.x[w];
+                            P[k][1] = s.y[w];
+                            P[k][2] = s.z[w];
+                        }
+                        hit = t_mt(o, dir, P[0], P[1], P[2], &ts);
+                    }
+                    if (hit && sc->box && !(ts >= b0 && ts <= b1)) hit = 0;
+                    /* front segment, surface, back segment */
+                    for (h = 0; h < 2; h++) {
+                        double lo = t0 > b0 ? t0 : b0, hi = t1 < b1 ? t1 : b1;
+                        if (hit) {
+                            if (h == 0 && ts < hi) hi = ts;
+                            if (h == 1 && ts > lo) lo = ts;
+                        } else if (h == 1) {
+                            break;
+                        }
+                        if (in_vol && hi > lo) {
+                            double va = sc->linear ? 2 + 3 * (o[0] + lo * dir[0]) : 3.5;
+                            double vb = sc->linear ? 2 + 3 * (o[0] + hi * dir[0]) : 3.5;
+                            double col[4], alpha;
+                            tf_linear(0.5 * (va + vb), col);
+                            alpha = -expm1(-col[3] * (hi - lo));
+                            for (c = 0; c < 3; c++) C[c] += T * col[c] * alpha;
+                            T *= 1 - alpha;
+                        }
+                        if (h == 0 && hit) {
+                            double cosang = fabs(n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]) / nn;
+                            double shade = 0.2 + 0.8 * cosang, a = sc->color[3];
+                            for (c = 0; c < 3; c++) C[c] += T * a * shade * sc->color[c];
+                            T *= 1 - a;
+                            surf_seen++;
+                        }
+                    }
+                    for (c = 0; c < 3; c++) t_stats_add(&st, px, py, c, q[c], C[c]);
+                    t_stats_add(&st, px, py, 3, q[3], 1 - T);
+                    if (T < 1) st.hit++;
+                    else st.miss++;
+                }
+            t_stats_check(&st, t_view_name(name, sizeof name, sc->name, &v), 1, 1);
+            CHECK_MSG(surf_seen > 10, "%s: the surface covers %d pixels", name, surf_seen);
+        }
+        tgrid_free(&cube);
+    }
+    free(rgba);
+}
+
+/* Bad input of the new kinds: nonzero and a message. */
+static void test_errors_unstructured(void)
+{
+    tmesh m;
+    tpoly *p = (tpoly *)t_alloc(sizeof *p);
+    tsurf s;
+    static const float col[4] = { 1, 1, 1, 1 }, badcol[4] = { 1, 1.5f, 1, 1 };
+    dvr_tf_point tf[1] = { { 1, 1, 1, 1, 1 } };
+    dvr_view v = t_view(0, 0, 0, 1);
+    double rgba[4];
+    char msg[256];
+    dvr_grid g;
+    t_tet_mesh(&m, &t_tet_a, 0);
+    CHECK(ref_render(tm_grid(&m, 0), 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) == 0);
+    m.cells[2] = 4;                               /* no point 4 */
+    msg[0] = 0;
+    CHECK(ref_render(tm_grid(&m, 0), 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    m.cells[2] = -1;
+    msg[0] = 0;
+    CHECK(ref_render(tm_grid(&m, 0), 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    m.cells[2] = 2;
+    m.types[0] = 11;                              /* VTK voxel: not supported */
+    msg[0] = 0;
+    CHECK(ref_render(tm_grid(&m, 0), 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    m.types[0] = 10;
+    g = *tm_grid(&m, 0);
+    g.type = (dvr_type)7;
+    msg[0] = 0;
+    CHECK(ref_render(&g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    g = *tm_grid(&m, 0);
+    g.cell_types = NULL;                          /* NULL: all tetrahedra */
+    CHECK(ref_render(&g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) == 0);
+    g.index_type = (dvr_index_type)3;
+    msg[0] = 0;
+    CHECK(ref_render(&g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    tm_free(&m);
+    t_poly_cube(p, 0, 0);
+    CHECK(ref_render(&p->g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) == 0);
+    p->own[3] = 5;                                /* no cell 5 */
+    msg[0] = 0;
+    CHECK(ref_render(&p->g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    p->own[3] = 0;
+    p->nei[0] = 0;                                /* owner = neighbour */
+    msg[0] = 0;
+    CHECK(ref_render(&p->g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    p->nei[0] = 1;
+    p->off[1] = p->off[0] + 2;                    /* a face of 2 points */
+    msg[0] = 0;
+    CHECK(ref_render(&p->g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    free(p);
+    t_surface_quad(&s, col);
+    CHECK(ref_render(&s.g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) == 0);
+    t_surface_quad(&s, badcol);
+    msg[0] = 0;
+    CHECK(ref_render(&s.g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+    t_surface_quad(&s, col);
+    s.tri[4] = 9;
+    msg[0] = 0;
+    CHECK(ref_render(&s.g, 1, &v, tf, 1, 1, 1, rgba, msg, sizeof msg) != 0 && msg[0]);
+}
+
+/* ---- real meshes: the LOX post tets (VTK) and the bullet (AFLR3) ----------------- */
+
+static unsigned char *t_read_file(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    unsigned char *buf;
+    long n;
+    if (!f) return NULL;
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return NULL;
+    }
+    buf = (unsigned char *)t_alloc((size_t)n + 1);
+    if (fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        fclose(f);
+        free(buf);
+        return NULL;
+    }
+    fclose(f);
+    buf[n] = 0;
+    *size = (size_t)n;
+    return buf;
+}
+
+static uint32_t t_be32(const unsigned char *b)
+{
+    return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3];
+}
+
+/* Just enough of legacy VTK: a BINARY UNSTRUCTURED_GRID of tetrahedra with
+   float points and the first 1-component float array of POINT_DATA (FIELD
+   or SCALARS) as the point values. Returns 0 if it cannot. */
+static int t_load_vtk_tets(const char *path, tmesh *m)
+{
+    size_t size, pos = 0, np = 0, nc = 0, csize = 0, i;
+    unsigned char *buf = t_read_file(path, &size);
+    const unsigned char *pts = NULL, *cells = NULL, *types = NULL, *vals = NULL;
+    int in_pd = 0, lines = 0;
+    memset(m, 0, sizeof *m);
+    if (!buf) return 0;
+    while (pos < size) {
+        char line[256], word[64], type[64];
+        size_t len = 0, a = 0, b = 0;
+        int ncomp = 0;
+        while (pos < size && buf[pos] != '\n') {
+            if (len + 1 < sizeof line) line[len++] = (char)buf[pos];
+            pos++;
+        }
+        pos++;
+        line[len] = 0;
+        if (++lines == 3 && strncmp(line, "BINARY", 6) != 0) break;
+        if (sscanf(line, "%63s", word) != 1) continue;
+        if (strcmp(word, "POINTS") == 0 && sscanf(line, "%*s %zu %63s", &a, type) == 2 &&
+            strcmp(type, "float") == 0) {
+            np = a;
+            pts = buf + pos;
+            pos += 12 * a;
+        } else if (strcmp(word, "CELLS") == 0 && sscanf(line, "%*s %zu %zu", &a, &b) == 2) {
+            nc = a;
+            csize = b;
+            cells = buf + pos;
+            pos += 4 * b;
+        } else if (strcmp(word, "CELL_TYPES") == 0 && sscanf(line, "%*s %zu", &a) == 1) {
+            types = buf + pos;
+            pos += 4 * a;
+        } else if (strcmp(word, "POINT_DATA") == 0) {
+            in_pd = 1;
+        } else if (strcmp(word, "CELL_DATA") == 0) {
+            in_pd = 0;
+        } else if (strcmp(word, "FIELD") == 0) {
+            continue;
+        } else if (strcmp(word, "SCALARS") == 0 || strcmp(word, "LOOKUP_TABLE") == 0) {
+            if (strcmp(word, "SCALARS") == 0) continue;
+            if (in_pd && !vals) vals = buf + pos;
+            pos += 4 * np;
+        } else if (sscanf(line, "%*s %d %zu %63s", &ncomp, &a, type) == 3) {   /* a FIELD array */
+            size_t w = strcmp(type, "double") == 0 ? 8 : 4;
+            if (in_pd && !vals && ncomp == 1 && a == np && w == 4) vals = buf + pos;
+            pos += w * (size_t)ncomp * a;
+        }
+    }
+    if (!pts || !cells || !types || !vals || pos > size + 1 || csize != 5 * nc) {
+        free(buf);
+        return 0;
+    }
+    for (i = 0; i < np; i++) {
+        float f[4];
+        uint32_t u[4];
+        int k;
+        for (k = 0; k < 3; k++) u[k] = t_be32(pts + 12 * i + 4 * (size_t)k);
+        u[3] = t_be32(vals + 4 * i);
+        memcpy(f, u, sizeof f);
+        tm_point(m, f[0], f[1], f[2], f[3]);
+    }
+    for (i = 0; i < nc; i++) {
+        size_t v[4];
+        int k;
+        if (t_be32(cells + 20 * i) != 4 || t_be32(types + 4 * i) != 10) {
+            tm_free(m);
+            free(buf);
+            return 0;
+        }
+        for (k = 0; k < 4; k++) v[k] = t_be32(cells + 20 * i + 4 + 4 * (size_t)k);
+        tm_cell(m, 10, v, 1);
+    }
+    free(buf);
+    return 1;
+}
+
+/* AFLR3 .ugrid, ASCII, tetrahedra only (1-based); the point value s(p). */
+static int t_load_ugrid_tets(const char *path, tmesh *m, double (*scalar)(const double *p))
+{
+    size_t size, i, h[7];
+    unsigned char *buf = t_read_file(path, &size);
+    char *s, *e;
+    int k;
+    memset(m, 0, sizeof *m);
+    if (!buf) return 0;
+    s = (char *)buf;
+    for (k = 0; k < 7; k++) {
+        h[k] = (size_t)strtoul(s, &e, 10);
+        if (e == s) {
+            free(buf);
+            return 0;
+        }
+        s = e;
+    }
+    if (h[2] || h[4] || h[5] || h[6]) {   /* only triangles and tets here */
+        free(buf);
+        return 0;
+    }
+    for (i = 0; i < h[0]; i++) {
+        double p[3];
+        for (k = 0; k < 3; k++) {
+            p[k] = strtod(s, &e);
+            s = e;
+        }
+        tm_point(m, p[0], p[1], p[2], scalar(p));
+    }
+    for (i = 0; i < 4 * h[1]; i++) {   /* boundary triangles and their ids */
+        strtol(s, &e, 10);
+        s = e;
+    }
+    for (i = 0; i < h[3]; i++) {
+        size_t v[4];
+        for (k = 0; k < 4; k++) {
+            v[k] = (size_t)strtoul(s, &e, 10) - 1;
+            if (e == s || v[k] >= h[0]) {
+                tm_free(m);
+                free(buf);
+                return 0;
+            }
+            s = e;
+        }
+        tm_cell(m, 10, v, 1);
+    }
+    free(buf);
+    return 1;
+}
+
+static double t_bullet_scalar(const double *p)
+{
+    return sqrt((p[0] - 4) * (p[0] - 4) + p[1] * p[1] + p[2] * p[2]);
+}
+
+/* A view that puts world point c at the screen centre. */
+static dvr_view t_view_at(double rx, double ry, double rz, int ortho, double scale,
+                          const double c[3], const double vbb[6])
+{
+    dvr_view v = t_view(rx, ry, rz, ortho);
+    double q[3];
+    int a;
+    for (a = 0; a < 3; a++) q[a] = c[a] - 0.5 * (vbb[a] + vbb[a + 3]);
+    t_rotate_axis(q, 0, rx);
+    t_rotate_axis(q, 1, ry);
+    t_rotate_axis(q, 2, rz);
+    v.scale = scale;
+    v.translate[0] = -q[0];
+    v.translate[1] = -q[1];
+    return v;
+}
+
+/* The reference on the real meshes against the closed form per tet (each
+   tet's chord, its linear interpolant at the ends), at a sample of pixels:
+   post.vtk with its pressure at 96 x 96, the bullet (a body inside a box:
+   non-convex, an internal boundary) with a distance field at 64 x 64. */
+static void test_data_meshes(void)
+{
+    char path[1024];
+    tmesh m;
+    double vbb[6];
+    int vi;
+    snprintf(path, sizeof path, "%s/%s", test_data_dir(), "post_tetra_vtk/post.vtk");
+    if (!t_load_vtk_tets(path, &m)) {
+        SKIP("post.vtk missing or unreadable (set DVR_DATA)");
+    } else {
+        dvr_tf_point tf[2] = { { 0.4, 0.1, 0.3, 0.9, 0.3 }, { 1.6, 0.9, 0.4, 0.1, 2.0 } };
+        ttet *T = t_mesh_tets(&m);
+        CHECK(m.np == 2288 && m.nc == 8750);
+        t_bounds(m.x, m.y, m.z, m.np, vbb);
+        for (vi = 0; vi < 3; vi++) {
+            dvr_view view = vi == 0 ? t_view(0, 0, 0, 1) : vi == 1 ? t_view(-90, -10, 0, 0)
+                                                                    : t_view(30, 40, 50, 0);
+            char name[200];
+            int seen = t_check_tets(t_view_name(name, sizeof name, "post.vtk", &view), tm_grid(&m, 0), 1,
+                                    T, m.nc, &view, vbb, 96, 96, tf, 3, 1e-9);
+            CHECK_MSG(seen > 200, "%s: %d sampled pixels see the volume", name, seen);
+        }
+        free(T);
+        tm_free(&m);
+    }
+    snprintf(path, sizeof path, "%s/%s", test_data_dir(), "bullet_ugrid/bullet-inviscid.ugrid");
+    if (!t_load_ugrid_tets(path, &m, t_bullet_scalar)) {
+        SKIP("bullet-inviscid.ugrid missing or unreadable (set DVR_DATA)");
+    } else {
+        dvr_tf_point tf[2] = { { 0, 1.0, 0.8, 0.2, 0.8 }, { 6, 0.1, 0.2, 0.9, 0.002 } };
+        static const double body[3] = { 4, 0, 0 };
+        ttet *T = t_mesh_tets(&m);
+        CHECK(m.np == 14504 && m.nc == 76096);
+        t_bounds(m.x, m.y, m.z, m.np, vbb);
+        for (vi = 0; vi < 3; vi++) {
+            dvr_view view = vi == 0 ? t_view(30, 40, 50, 0)
+                          : vi == 1 ? t_view_at(0, 0, 0, 1, 25, body, vbb)
+                                    : t_view_at(-60, 25, 10, 0, 20, body, vbb);
+            char name[200];
+            int seen = t_check_tets(t_view_name(name, sizeof name, "bullet", &view), tm_grid(&m, 0), 1, T,
+                                    m.nc, &view, vbb, 64, 64, tf, 4, 1e-9);
+            CHECK_MSG(seen > 100, "%s: %d sampled pixels see the volume", name, seen);
+        }
+        free(T);
+        tm_free(&m);
+    }
+    t_tets_pixel(NULL, 0, NULL, NULL, NULL, NULL, NULL);
+}
+
 int main(void)
 {
     test_cube();
@@ -1233,5 +2707,15 @@ int main(void)
     test_tf_lookup();
     test_errors();
     test_data_grids();
+    test_tetra();
+    test_cube_meshes();
+    test_tet_holes();
+    test_tet_cell_values();
+    test_poly_hanging();
+    test_poly_cell_values();
+    test_grid_mixes();
+    test_surface();
+    test_errors_unstructured();
+    test_data_meshes();
     return test_summary();
 }
