@@ -12,7 +12,7 @@ B        = build
 
 TESTS    = test_render test_unstructured test_overlap test_threads test_plot3d test_reference test_vs_reference
 TOOLS    = $(B)/dvr
-EXAMPLES = $(B)/01_cube $(B)/02_plot3d
+EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset
 
 .PHONY: all test test-asan check-header demo bench pictures clean stb
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
