@@ -10,8 +10,8 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_threads test_plot3d test_reference test_vs_reference
-TOOLS    = $(B)/dvr
+TESTS    = test_render test_unstructured test_overlap test_threads test_plot3d test_reference test_vs_reference test_make_overset
+TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset
 
 .PHONY: all test test-asan check-header demo bench pictures clean stb
@@ -33,6 +33,9 @@ HDR = dvr.h
 
 $(B)/dvr: tools/dvr_render.c tools/demo_scene.h $(HDR) | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/%: examples/%.c $(HDR) | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
@@ -83,8 +86,8 @@ pictures: $(B)/dvr
 bench: $(B)/dvr_bench
 	$(B)/dvr_bench
 
-$(B)/dvr_bench: tools/dvr_bench.c $(HDR) | $(B)
-	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+$(B)/dvr_bench: tools/dvr_bench.c tools/make_overset.h tools/demo_scene.h $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -Wno-format-truncation -I. -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 clean:
 	rm -rf $(B)

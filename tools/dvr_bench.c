@@ -1,27 +1,40 @@
 /* dvr_bench - the benchmark behind `make bench`.
 
-   Renders each data set at 500 x 500, rotation (-90, -10, 0) (paper §7),
-   at scales 1 and 5 (the rows of paper Figure 6), several times, and
-   reports medians: seconds per stage (transform, y-buckets, scanlines) and
-   in total, fragments (polygon-pixel pairs), fragments per second, and the
-   peak bytes the renderer allocated. Writes tools/bench/results.md and
-   tools/bench/results.csv; data sets missing from ../shared/data are
-   skipped with a note.
+   The tables of the paper's §7 on whatever machine it runs on, medians of
+   several runs, 500 x 500 pixels, rotation (-90, -10, 0):
+   - Figure 5: the shuttle-sized overset set (9 grids, about 941,000
+     points, made by tools/make_overset.h since the paper's shuttle is not
+     public) at scales 1.00, 2.07, 3.00, 5.16: polygons in y-buckets
+     (millions) and seconds for 1 .. N threads (N = online CPUs), with the
+     ideal line and the speed-ups of the scanline stage and of the whole.
+   - Figure 6: each data set at scales 1 and 5, one thread and all, with
+     seconds per stage (transform, y-buckets, scanlines), fragments
+     (polygon-pixel pairs) per second per thread, and memory as in paper
+     §7.1 (grid, transformed vertices, frame buffer, y-buckets, the
+     view-dependent scanline buffers, peak).
+   Writes tools/bench/results.md and tools/bench/results.csv and replaces
+   the table between the README's bench markers. Data sets missing from
+   ../shared/data are skipped with a note.
 
-   usage: dvr_bench [--runs N] [--data DIR] [--out DIR] */
+   usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick] */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "demo_scene.h"
+#include "make_overset.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct {
     const char *name;
     dvr_plot3d *xyz, *q;
-    float *scalar;
-    demo_scene demo;
-    dvr_grid grid;
+    float *scalar[16];
+    int16_t *raw;               /* headsq */
+    float *raw_scalar, *axes[3];
+    dvr_grid grids[16];
+    size_t grid_count;
+    size_t grid_bytes;          /* the caller's arrays */
     int ok;
 } dataset;
 
@@ -37,41 +50,125 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-static void load_plot3d(dataset *d, const char *dir, const char *xyz, const char *q,
-                        dvr_plot3d_function fn)
+/* Every block of a Plot3D pair as grids, with a derived scalar. */
+static void load_plot3d(dataset *d, const char *xyz, const char *q, dvr_plot3d_function fn)
 {
-    char px[1024], pq[1024];
     dvr_error err;
-    const dvr_plot3d_block *b;
-    snprintf(px, sizeof px, "%s/%s", dir, xyz);
-    snprintf(pq, sizeof pq, "%s/%s", dir, q);
+    int b;
     d->ok = 0;
-    if (dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &d->xyz, &err) != DVR_OK
-        || dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &d->q, &err) != DVR_OK) {
+    if (dvr_plot3d_read(xyz, DVR_PLOT3D_XYZ, NULL, &d->xyz, &err) != DVR_OK
+        || dvr_plot3d_read(q, DVR_PLOT3D_Q, NULL, &d->q, &err) != DVR_OK) {
         fprintf(stderr, "dvr_bench: skipping %s: %s\n", d->name, err.message);
         return;
     }
-    b = &d->xyz->blocks[0];
-    d->scalar = (float *)malloc((size_t)b->ni * b->nj * b->nk * sizeof(float));
-    if (!d->scalar || dvr_plot3d_derive(d->q, 0, fn, 0, DVR_TYPE_FLOAT32, d->scalar, &err) != DVR_OK) {
-        fprintf(stderr, "dvr_bench: skipping %s: %s\n", d->name, d->scalar ? err.message : "out of memory");
-        return;
+    if (d->xyz->block_count > 16) return;
+    for (b = 0; b < d->xyz->block_count; b++) {
+        const dvr_plot3d_block *k = &d->xyz->blocks[b];
+        dvr_grid *g = &d->grids[b];
+        d->scalar[b] = (float *)malloc(k->point_count * sizeof(float));
+        if (!d->scalar[b] || dvr_plot3d_derive(d->q, b, fn, 0, DVR_TYPE_FLOAT32, d->scalar[b], &err) != DVR_OK
+            || k->type != DVR_TYPE_FLOAT32 || k->ni < 2 || k->nj < 2 || k->nk < 2) {
+            fprintf(stderr, "dvr_bench: skipping %s: block %d unusable\n", d->name, b);
+            return;
+        }
+        memset(g, 0, sizeof *g);
+        g->kind = DVR_GRID_CURVILINEAR;
+        g->type = DVR_TYPE_FLOAT32;
+        g->ni = k->ni; g->nj = k->nj; g->nk = k->nk;
+        g->x = k->x; g->y = k->y; g->z = k->z;
+        g->iblank = k->iblank;
+        g->scalar = d->scalar[b];
+        d->grid_bytes += k->point_count * (4 * sizeof(float) + (k->iblank ? sizeof(int) : 0));
     }
-    memset(&d->grid, 0, sizeof d->grid);
-    d->grid.kind = DVR_GRID_CURVILINEAR;
-    d->grid.type = b->type;
-    d->grid.ni = b->ni; d->grid.nj = b->nj; d->grid.nk = b->nk;
-    d->grid.x = b->x; d->grid.y = b->y; d->grid.z = b->z;
-    d->grid.iblank = b->iblank;
-    if (b->type != DVR_TYPE_FLOAT32) {
-        fprintf(stderr, "dvr_bench: skipping %s: expected a single-precision file\n", d->name);
-        return;
-    }
-    d->grid.scalar = d->scalar;
+    d->grid_count = (size_t)d->xyz->block_count;
     d->ok = 1;
 }
 
-/* Reads a whole file; NULL if it cannot. */
+/* The CT head: 93 raw little-endian int16 slices of 64 x 64, spacing
+   3.2, 3.2, 1.5 (data/README.md), as a rectilinear grid. */
+static void load_headsq(dataset *d, const char *dir)
+{
+    int k, i;
+    size_t n = 64 * 64 * 93;
+    d->raw_scalar = (float *)malloc(n * sizeof(float));
+    for (i = 0; i < 3; i++) d->axes[i] = (float *)malloc(93 * sizeof(float));
+    d->ok = 0;
+    if (!d->raw_scalar) return;
+    for (k = 0; k < 93; k++) {
+        char p[1024];
+        unsigned char buf[8192];
+        FILE *f;
+        snprintf(p, sizeof p, "%s/headsq/quarter.%d", dir, k + 1);
+        f = fopen(p, "rb");
+        if (!f || fread(buf, 1, sizeof buf, f) != sizeof buf) {
+            if (f) fclose(f);
+            fprintf(stderr, "dvr_bench: skipping %s: cannot read %s\n", d->name, p);
+            return;
+        }
+        fclose(f);
+        for (i = 0; i < 64 * 64; i++)
+            d->raw_scalar[(size_t)k * 4096 + (size_t)i] = (float)(int16_t)(buf[2 * i] | buf[2 * i + 1] << 8);
+    }
+    for (i = 0; i < 93; i++) {
+        d->axes[0][i] = 3.2f * (float)i;
+        d->axes[1][i] = 3.2f * (float)i;
+        d->axes[2][i] = 1.5f * (float)i;
+    }
+    memset(&d->grids[0], 0, sizeof d->grids[0]);
+    d->grids[0].kind = DVR_GRID_RECTILINEAR;
+    d->grids[0].type = DVR_TYPE_FLOAT32;
+    d->grids[0].ni = 64; d->grids[0].nj = 64; d->grids[0].nk = 93;
+    d->grids[0].x = d->axes[0]; d->grids[0].y = d->axes[1]; d->grids[0].z = d->axes[2];
+    d->grids[0].scalar = d->raw_scalar;
+    d->grid_count = 1;
+    d->grid_bytes = n * sizeof(float) + (64 + 64 + 93) * sizeof(float);
+    d->ok = 1;
+}
+
+typedef struct {
+    double transform, ybuckets, scanlines, total;
+    dvr_render_stats st;
+} timing;
+
+/* Median times of `runs` renders (after one warm-up). */
+static int measure(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
+                   int runs, timing *out)
+{
+    double t[4][64];
+    dvr_render_desc rd;
+    dvr_image im;
+    dvr_error err;
+    float *rgba = (float *)malloc(500 * 500 * 4 * sizeof(float));
+    int r;
+    if (!rgba) return 0;
+    memset(&rd, 0, sizeof rd);
+    rd.view.rotate[0] = -90;
+    rd.view.rotate[1] = -10;
+    rd.view.scale = scale;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.thread_count = threads;
+    im.width = 500; im.height = 500; im.rgba = rgba;
+    if (dvr_render(scene, &rd, &im, &out->st, &err) != DVR_OK) {
+        fprintf(stderr, "dvr_bench: %s\n", err.message);
+        free(rgba);
+        return 0;
+    }
+    for (r = 0; r < runs && r < 64; r++) {
+        dvr_render(scene, &rd, &im, &out->st, &err);
+        t[0][r] = out->st.seconds_transform;
+        t[1][r] = out->st.seconds_ybuckets;
+        t[2][r] = out->st.seconds_scanlines;
+        t[3][r] = out->st.seconds_total;
+    }
+    out->transform = median(t[0], r);
+    out->ybuckets = median(t[1], r);
+    out->scanlines = median(t[2], r);
+    out->total = median(t[3], r);
+    free(rgba);
+    return 1;
+}
+
 static char *slurp(const char *path, long *len)
 {
     FILE *f = fopen(path, "rb");
@@ -89,21 +186,20 @@ static char *slurp(const char *path, long *len)
     return buf;
 }
 
-/* Replaces what stands between the README's bench markers with the table
-   just written, so the README's numbers are always this command's. */
-static int splice_readme(const char *readme, const char *table)
+/* Replaces what stands between the README's bench markers with the
+   summary just written, so the README's numbers are this command's. */
+static int splice_readme(const char *readme, const char *summary)
 {
     static const char *begin = "<!-- bench:begin -->", *end = "<!-- bench:end -->";
     long n, m;
-    char *r = slurp(readme, &n), *t = slurp(table, &m), *b, *e;
+    char *r = slurp(readme, &n), *t = slurp(summary, &m), *b, *e;
     FILE *f;
     int ok = 0;
     if (r && t && (b = strstr(r, begin)) && (e = strstr(b, end))) {
-        char *body = strstr(t, "Machine:");       /* the table, without the title */
         f = fopen(readme, "wb");
         if (f) {
             fwrite(r, 1, (size_t)(b - r) + strlen(begin), f);
-            fprintf(f, "\n%s\n", body ? body : t);
+            fprintf(f, "\n%s\n", t);
             fputs(e, f);
             ok = fclose(f) == 0;
         }
@@ -113,24 +209,36 @@ static int splice_readme(const char *readme, const char *table)
     return ok;
 }
 
+static const char *mib(size_t b, char *buf)
+{
+    sprintf(buf, "%.2f", b / 1048576.0);
+    return buf;
+}
+
 int main(int argc, char **argv)
 {
     const char *dir = "../shared/data", *out = "tools/bench";
-    int runs = 7, i, s, r;
-    static const double scales[2] = { 1.0, 5.0 };
-    dataset sets[4];
-    FILE *md, *csv;
-    char path[1024], cpu[256] = "unknown";
+    int runs = 5, quick = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
+    static const double fig5_scales[4] = { 1.00, 2.07, 3.00, 5.16 };
+    static const double fig6_scales[2] = { 1.0, 5.0 };
+    dataset sets[6];
+    const int nsets = 6;
+    FILE *md, *csv, *sum;
+    char path[1024], cpu[256] = "unknown", p1[1024], p2[1024], b1[32], b2[32], b3[32], b4[32], b5[32], b6[32];
+    demo_scene demo;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--runs") && i + 1 < argc) runs = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--data") && i + 1 < argc) dir = argv[++i];
         else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+        else if (!strcmp(argv[i], "--quick")) quick = 1;
         else {
-            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR]\n");
+            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick]\n");
             return 2;
         }
     }
     if (runs < 1) runs = 1;
+    if (ncpu < 1) ncpu = 1;
+    if (ncpu > 64) ncpu = 64;
     {
         FILE *f = fopen("/proc/cpuinfo", "r");
         char line[512];
@@ -145,48 +253,153 @@ int main(int argc, char **argv)
             }
         if (f) fclose(f);
     }
+
+    /* the data sets */
     memset(sets, 0, sizeof sets);
-    sets[0].name = "blunt fin (density)";
-    load_plot3d(&sets[0], dir, "bluntfin/bluntfinxyz.bin", "bluntfin/bluntfinq.bin", DVR_P3D_DENSITY);
-    sets[1].name = "combustor (density)";
-    load_plot3d(&sets[1], dir, "combustor/combxyz.bin", "combustor/combq.bin", DVR_P3D_DENSITY);
+    sets[0].name = "blunt fin";
+    snprintf(p1, sizeof p1, "%s/bluntfin/bluntfinxyz.bin", dir);
+    snprintf(p2, sizeof p2, "%s/bluntfin/bluntfinq.bin", dir);
+    load_plot3d(&sets[0], p1, p2, DVR_P3D_DENSITY);
+    sets[1].name = "combustor";
+    snprintf(p1, sizeof p1, "%s/combustor/combxyz.bin", dir);
+    snprintf(p2, sizeof p2, "%s/combustor/combq.bin", dir);
+    load_plot3d(&sets[1], p1, p2, DVR_P3D_DENSITY);
     sets[2].name = "oxygen post (speed)";
-    load_plot3d(&sets[2], dir, "oxygen_post/postxyz.bin", "oxygen_post/postq.bin", DVR_P3D_VELOCITY_MAGNITUDE);
-    sets[3].name = "demo duct (built in)";
-    sets[3].ok = demo_scene_build(&sets[3].demo);
-    if (sets[3].ok) sets[3].grid = demo_scene_grid(&sets[3].demo);
+    snprintf(p1, sizeof p1, "%s/oxygen_post/postxyz.bin", dir);
+    snprintf(p2, sizeof p2, "%s/oxygen_post/postq.bin", dir);
+    load_plot3d(&sets[2], p1, p2, DVR_P3D_VELOCITY_MAGNITUDE);
+    sets[3].name = "CT head (rectilinear)";
+    load_headsq(&sets[3], dir);
+    sets[4].name = "demo duct (built in)";
+    if (demo_scene_build(&demo)) {
+        sets[4].grids[0] = demo_scene_grid(&demo);
+        sets[4].grid_count = 1;
+        sets[4].grid_bytes = (size_t)demo.ni * demo.nj * demo.nk * 4 * sizeof(float);
+        sets[4].ok = 1;
+    }
+    sets[5].name = "shuttle-sized overset";
+    {
+        mo_config c;
+        mo_stats st[MO_GRID_COUNT];
+        char e[512];
+        snprintf(p1, sizeof p1, "build/bench_shuttle.xyz");
+        snprintf(p2, sizeof p2, "build/bench_shuttle.q");
+        mo_config_shuttle(&c);
+        if (quick) mo_config_scaled(&c, 120000);
+        fprintf(stderr, "dvr_bench: writing the shuttle-sized set to %s, %s\n", p1, p2);
+        if (mo_write(&c, p1, p2, st, e, sizeof e)) load_plot3d(&sets[5], p1, p2, DVR_P3D_DENSITY);
+        else fprintf(stderr, "dvr_bench: skipping the shuttle-sized set: %s\n", e);
+    }
 
     snprintf(path, sizeof path, "%s/results.md", out);
     md = fopen(path, "w");
     snprintf(path, sizeof path, "%s/results.csv", out);
     csv = fopen(path, "w");
-    if (!md || !csv) {
-        fprintf(stderr, "dvr_bench: cannot write %s/results.{md,csv}\n", out);
+    snprintf(path, sizeof path, "%s/summary.md", out);
+    sum = fopen(path, "w");
+    if (!md || !csv || !sum) {
+        fprintf(stderr, "dvr_bench: cannot write %s/results.{md,csv} and summary.md\n", out);
         return 1;
     }
     fprintf(md, "# dvr benchmark\n\nWritten by `make bench` (tools/dvr_bench.c); do not edit by hand.\n\n");
-    fprintf(md, "Machine: %s; single thread. 500 x 500 pixels, rotation (-90, -10, 0), built-in "
-                "transfer function, medians of %d runs.\n\n", cpu, runs);
-    fprintf(md, "| data set | vertices | scale | transform s | y-buckets s | scanlines s | total s "
-                "| polygons in y-buckets | fragments | Mfragments/s | peak bytes |\n");
-    fprintf(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    fprintf(csv, "dataset,vertices,scale,threads,transform_s,ybuckets_s,scanlines_s,total_s,"
-                 "polygons_total,polygons_in_ybuckets,fragments,fragments_per_s,peak_bytes\n");
-    printf("%-26s %5s %9s %9s %9s %9s %10s %9s %11s\n", "data set", "scale", "transf s", "ybuck s",
-           "scan s", "total s", "fragments", "Mfrag/s", "peak bytes");
-    for (i = 0; i < 4; i++) {
+    fprintf(md, "Machine: %s, %d online CPUs. 500 x 500 pixels, rotation (-90, -10, 0), built-in transfer "
+                "function (the demo duct: its own), medians of %d runs.\n\n", cpu, ncpu, runs);
+    fprintf(csv, "table,dataset,vertices,scale,threads,transform_s,ybuckets_s,scanlines_s,total_s,polygons_total,"
+                 "polygons_in_ybuckets,fragments,fragments_per_s_per_thread,grid_bytes,vertex_bytes,frame_bytes,"
+                 "ybucket_bytes,scanline_bytes,peak_bytes\n");
+    fprintf(sum, "Machine: %s, %d online CPUs; 500 x 500, rotation (-90, -10, 0), medians of %d runs. "
+                 "Full tables: `tools/bench/results.md`.\n\n", cpu, ncpu, runs);
+
+    /* ---- Figure 5 ---- */
+    if (sets[5].ok) {
+        dvr_scene *scene;
+        dvr_scene_desc sd;
+        dvr_scene_info info;
+        dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+        dvr_error err;
+        timing tm[4][64];
+        memset(&sd, 0, sizeof sd);
+        sd.grids = sets[5].grids;
+        sd.grid_count = sets[5].grid_count;
+        if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
+            fprintf(stderr, "dvr_bench: %s\n", err.message);
+            return 1;
+        }
+        dvr_scene_get_info(scene, &info);
+        dvr_tf_default(scene, tf);
+        fprintf(md, "## Paper Figure 5: the shuttle-sized set\n\n%zu grids, %llu points, %llu polygons. "
+                    "Seconds per render (the paper: SGI Onyx, 150 MHz, 54 s on 1 and 17 s on 4 "
+                    "processors at scale 1).\n\n| scale | 1.00 | 2.07 | 3.00 | 5.16 |\n|---|---:|---:|---:|---:|\n",
+                sets[5].grid_count, (unsigned long long)info.vertex_count, (unsigned long long)info.polygon_count);
+        for (t = 1; t <= ncpu; t++)
+            for (s = 0; s < 4; s++)
+                if (!measure(scene, tf, DVR_TF_DEFAULT_POINT_COUNT, fig5_scales[s], t, runs > 3 ? 3 : runs, &tm[s][t]))
+                    return 1;
+        fprintf(md, "| polygons in y-buckets (millions) |");
+        for (s = 0; s < 4; s++) fprintf(md, " %.3f |", tm[s][1].st.polygons_in_ybuckets / 1e6);
+        fprintf(md, "\n");
+        for (t = 1; t <= ncpu; t++) {
+            fprintf(md, "| %d thread%s |", t, t > 1 ? "s" : "");
+            for (s = 0; s < 4; s++) fprintf(md, " %.3f |", tm[s][t].total);
+            fprintf(md, "\n");
+            if (t > 1) {
+                fprintf(md, "| %d (ideal) |", t);
+                for (s = 0; s < 4; s++) fprintf(md, " %.3f |", tm[s][1].total / t);
+                fprintf(md, "\n");
+            }
+        }
+        fprintf(md, "\nSpeed-ups on %d threads (scanline stage / whole render):", ncpu);
+        for (s = 0; s < 4; s++)
+            fprintf(md, " scale %.2f: %.2f / %.2f;", fig5_scales[s], tm[s][1].scanlines / tm[s][ncpu].scanlines,
+                    tm[s][1].total / tm[s][ncpu].total);
+        fprintf(md, "\n\nPer stage, seconds (transform / y-buckets / scanlines):\n\n| scale | threads | transform | "
+                    "y-buckets | scanlines | total |\n|---:|---:|---:|---:|---:|---:|\n");
+        for (s = 0; s < 4; s++)
+            for (t = 1; t <= ncpu; t++)
+                fprintf(md, "| %.2f | %d | %.4f | %.4f | %.4f | %.4f |\n", fig5_scales[s], t, tm[s][t].transform,
+                        tm[s][t].ybuckets, tm[s][t].scanlines, tm[s][t].total);
+        fprintf(md, "\n");
+        fprintf(sum, "Paper Figure 5, the shuttle-sized overset set (9 grids, %llu points): seconds per render\n\n"
+                     "| threads | scale 1.00 | 2.07 | 3.00 | 5.16 |\n|---:|---:|---:|---:|---:|\n",
+                (unsigned long long)info.vertex_count);
+        for (t = 1; t <= ncpu; t++) {
+            fprintf(sum, "| %d |", t);
+            for (s = 0; s < 4; s++) fprintf(sum, " %.3f |", tm[s][t].total);
+            fprintf(sum, "\n");
+        }
+        fprintf(sum, "\nSpeed-up on %d threads, scanline stage / whole render:", ncpu);
+        for (s = 0; s < 4; s++)
+            fprintf(sum, " %.2f / %.2f%s", tm[s][1].scanlines / tm[s][ncpu].scanlines,
+                    tm[s][1].total / tm[s][ncpu].total, s < 3 ? "," : ".");
+        fprintf(sum, " The paper: 54, 113, 138, 174 s on one 150 MHz processor, 17, 34, 42, 53 s on four.\n\n");
+        dvr_scene_destroy(scene);
+    }
+
+    /* ---- Figure 6 ---- */
+    fprintf(md, "## Paper Figure 6: data sets at scales 1 and 5\n\n"
+                "| data set | vertices | scale | threads | transform s | y-buckets s | scanlines s | total s | "
+                "polygons in y-buckets | fragments | Mfragments/s/thread | grid MiB | vertices MiB | frame MiB | "
+                "y-buckets MiB | scanline MiB | peak MiB | budget MiB |\n"
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    fprintf(sum, "Paper Figure 6 rows: seconds per render (the paper, one 150 MHz processor: blunt fin 19.4 s "
+                 "at scale 1, 51.4 s at scale 5; shuttle 60.9 s and 202.1 s)\n\n"
+                 "| data set | vertices | scale | 1 thread | %d threads | peak MiB (1 thread) |\n"
+                 "|---|---:|---:|---:|---:|---:|\n", ncpu);
+    printf("%-24s %5s %3s %9s %9s %9s %9s %10s %8s %9s\n", "data set", "scale", "thr", "transf s", "ybuck s",
+           "scan s", "total s", "fragments", "Mfr/s/t", "peak MiB");
+    for (i = 0; i < nsets; i++) {
         dvr_scene *scene;
         dvr_error err;
         dvr_scene_desc sd;
         dvr_scene_info info;
         dvr_tf_point tfd[DVR_TF_DEFAULT_POINT_COUNT], tfdemo[DEMO_SCENE_TF_POINT_COUNT];
         if (!sets[i].ok) {
-            fprintf(md, "| %s | - | - | skipped: not found under %s | | | | | | | |\n", sets[i].name, dir);
+            fprintf(md, "| %s | skipped: not found under %s |||||||||||||||\n", sets[i].name, dir);
             continue;
         }
         memset(&sd, 0, sizeof sd);
-        sd.grids = &sets[i].grid;
-        sd.grid_count = 1;
+        sd.grids = sets[i].grids;
+        sd.grid_count = sets[i].grid_count;
         if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
             fprintf(stderr, "dvr_bench: %s: %s\n", sets[i].name, err.message);
             return 1;
@@ -195,60 +408,56 @@ int main(int argc, char **argv)
         dvr_tf_default(scene, tfd);
         demo_scene_tf(tfdemo);
         for (s = 0; s < 2; s++) {
-            double t[4][64];
-            dvr_render_stats st;
-            dvr_render_desc rd;
-            dvr_image im;
-            float *rgba = (float *)malloc(500 * 500 * 4 * sizeof(float));
-            memset(&rd, 0, sizeof rd);
-            rd.view.rotate[0] = -90;
-            rd.view.rotate[1] = -10;
-            rd.view.scale = scales[s];
-            rd.tf.points = i == 3 ? tfdemo : tfd;
-            rd.tf.point_count = i == 3 ? DEMO_SCENE_TF_POINT_COUNT : DVR_TF_DEFAULT_POINT_COUNT;
-            im.width = 500; im.height = 500; im.rgba = rgba;
-            dvr_render(scene, &rd, &im, &st, &err);          /* warm-up */
-            for (r = 0; r < runs && r < 64; r++) {
-                if (dvr_render(scene, &rd, &im, &st, &err) != DVR_OK) {
-                    fprintf(stderr, "dvr_bench: %s: %s\n", sets[i].name, err.message);
+            timing tm[2];
+            int k;
+            for (k = 0; k < 2; k++) {
+                int threads = k ? ncpu : 1;
+                timing *m = &tm[k];
+                double fps;
+                if (!measure(scene, i == 4 ? tfdemo : tfd, i == 4 ? DEMO_SCENE_TF_POINT_COUNT : DVR_TF_DEFAULT_POINT_COUNT,
+                             fig6_scales[s], threads, i == 5 ? (runs > 3 ? 3 : runs) : runs, m))
                     return 1;
-                }
-                t[0][r] = st.seconds_transform;
-                t[1][r] = st.seconds_ybuckets;
-                t[2][r] = st.seconds_scanlines;
-                t[3][r] = st.seconds_total;
+                fps = m->st.fragments / m->total / threads / 1e6;
+                printf("%-24s %5.2f %3d %9.4f %9.4f %9.4f %9.4f %10llu %8.1f %9s\n", sets[i].name, fig6_scales[s],
+                       threads, m->transform, m->ybuckets, m->scanlines, m->total,
+                       (unsigned long long)m->st.fragments, fps, mib(m->st.peak_bytes, b1));
+                fprintf(md, "| %s | %llu | %.0f | %d | %.4f | %.4f | %.4f | %.4f | %llu | %llu | %.1f | %s | %s | %s | %s | %s | %s | %.2f |\n",
+                        sets[i].name, (unsigned long long)info.vertex_count, fig6_scales[s], threads, m->transform,
+                        m->ybuckets, m->scanlines, m->total, (unsigned long long)m->st.polygons_in_ybuckets,
+                        (unsigned long long)m->st.fragments, fps, mib(sets[i].grid_bytes, b1),
+                        mib(m->st.bytes_vertices, b2), mib(500 * 500 * 16, b3), mib(m->st.bytes_ybuckets, b4),
+                        mib(m->st.bytes_scanlines, b5), mib(m->st.peak_bytes, b6),
+                        16.0 * (double)(info.vertex_count + m->st.polygons_in_ybuckets) / 1048576.0);
+                fprintf(csv, "figure6,\"%s\",%llu,%.2f,%d,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%llu,%.0f,%zu,%zu,%d,%zu,%zu,%zu\n",
+                        sets[i].name, (unsigned long long)info.vertex_count, fig6_scales[s], threads, m->transform,
+                        m->ybuckets, m->scanlines, m->total, (unsigned long long)m->st.polygons_total,
+                        (unsigned long long)m->st.polygons_in_ybuckets, (unsigned long long)m->st.fragments,
+                        m->st.fragments / m->total / threads, sets[i].grid_bytes, m->st.bytes_vertices,
+                        500 * 500 * 16, m->st.bytes_ybuckets, m->st.bytes_scanlines, m->st.peak_bytes);
             }
-            {
-                int n = r;
-                double tr = median(t[0], n), yb = median(t[1], n), sc = median(t[2], n), to = median(t[3], n);
-                double fps = st.fragments / to / 1e6;
-                printf("%-26s %5.2f %9.4f %9.4f %9.4f %9.4f %10llu %9.1f %11zu\n", sets[i].name,
-                       scales[s], tr, yb, sc, to, (unsigned long long)st.fragments, fps, st.peak_bytes);
-                fprintf(md, "| %s | %llu | %.2f | %.4f | %.4f | %.4f | %.4f | %llu | %llu | %.1f | %zu |\n",
-                        sets[i].name, (unsigned long long)info.vertex_count, scales[s], tr, yb, sc, to,
-                        (unsigned long long)st.polygons_in_ybuckets, (unsigned long long)st.fragments,
-                        fps, st.peak_bytes);
-                fprintf(csv, "\"%s\",%llu,%.2f,1,%.6f,%.6f,%.6f,%.6f,%llu,%llu,%llu,%.0f,%zu\n",
-                        sets[i].name, (unsigned long long)info.vertex_count, scales[s], tr, yb, sc, to,
-                        (unsigned long long)st.polygons_total, (unsigned long long)st.polygons_in_ybuckets,
-                        (unsigned long long)st.fragments, st.fragments / to, st.peak_bytes);
-            }
-            free(rgba);
+            fprintf(sum, "| %s | %llu | %.0f | %.4f | %.4f | %s |\n", sets[i].name, (unsigned long long)info.vertex_count,
+                    fig6_scales[s], tm[0].total, tm[1].total, mib(tm[0].st.peak_bytes, b1));
         }
         dvr_scene_destroy(scene);
     }
-    fprintf(md, "\nFor comparison, paper Figure 6 (one 150 MHz SGI Onyx processor): blunt fin 19.4 s "
-                "at scale 1 and 51.4 s at scale 5.\n");
+    fprintf(md, "\nMemory: grid = the caller's arrays (coordinates, scalar, IBLANK); the renderer's own = "
+                "transformed vertices + y-buckets + scanline buffers (one set per thread) + small tables; the "
+                "frame buffer is the caller's. Budget = 16 bytes per grid vertex + 16 per polygon in a y-bucket. The paper (§7.1), shuttle: grid 33.9 MB, transformed vertices "
+                "11.3 MB, frame buffer 5.0 MB, y-buckets 11.0 MB.\n");
     fclose(md);
     fclose(csv);
-    printf("wrote %s/results.md and %s/results.csv\n", out, out);
-    snprintf(path, sizeof path, "%s/results.md", out);
-    if (splice_readme("README.md", path)) printf("updated the benchmark table in README.md\n");
-    for (i = 0; i < 3; i++) {
+    fclose(sum);
+    printf("wrote %s/results.md, results.csv and summary.md\n", out);
+    snprintf(path, sizeof path, "%s/summary.md", out);
+    if (splice_readme("README.md", path)) printf("updated the benchmark tables in README.md\n");
+    for (i = 0; i < nsets; i++) {
+        size_t b;
         dvr_plot3d_free(sets[i].xyz);
         dvr_plot3d_free(sets[i].q);
-        free(sets[i].scalar);
+        for (b = 0; b < 16; b++) free(sets[i].scalar[b]);
+        free(sets[i].raw_scalar);
+        for (b = 0; b < 3; b++) free(sets[i].axes[b]);
     }
-    if (sets[3].ok) demo_scene_free(&sets[3].demo);
+    if (sets[4].ok) demo_scene_free(&demo);
     return 0;
 }
