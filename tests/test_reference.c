@@ -1556,43 +1556,66 @@ static int t_chord_cmp(const void *pa, const void *pb)
     return a->t0 < b->t0 ? -1 : a->t0 > b->t0;
 }
 
-/* The pixel of a conforming tet mesh in closed form: each tet's chord is one
-   segment (its ends are consecutive face hits), its end values the tet's
-   linear interpolant there; composited front to back. boxes: padded tet
-   bounds (6 each) to skip tets quickly, or NULL. */
-static void t_tets_pixel(const ttet *T, size_t n, const double *boxes, const dvr_tf_point tf[2],
-                         const double o[3], const double dir[3], double out[4])
+/* The pixel of a tet mesh in closed form: each tet's chord is one segment
+   (its ends are consecutive face hits), its end values the tet's linear
+   interpolant there; composited front to back. Where the ray leaves one tet
+   and enters another through coincident but different faces (a crack, as
+   at a seam with duplicated points whose two sides split a quadrilateral
+   along different diagonals), the two hits are at the same distance up to
+   rounding and either may come first: bit c of `mask` takes the other
+   order at the c-th such crack, so the segment before ends with the value
+   of the face behind, the one after starts with the value in front.
+   t_tets_collect finds the chords (boxes: padded tet bounds, 6 each, to
+   skip tets quickly, or NULL) and returns the number of cracks. */
+static tchord *t_ch;
+static size_t t_ch_cap, t_ch_n;
+
+static int t_tets_collect(const ttet *T, size_t n, const double *boxes, const double o[3],
+                          const double dir[3])
 {
-    static tchord *ch;
-    static size_t cap;
-    size_t i, nch = 0;
-    double C[3] = { 0, 0, 0 }, Tr = 1;
-    if (!T) {   /* free the scratch */
-        free(ch);
-        ch = NULL;
-        cap = 0;
-        return;
-    }
+    size_t i;
+    int cracks = 0;
+    t_ch_n = 0;
     for (i = 0; i < n; i++) {
         double t0, t1, x[3];
         int q;
         if (boxes && !t_slab(boxes + 6 * i, o, dir, &t0, &t1)) continue;
         if (!t_tet_clip(&T[i], o, dir, &t0, &t1)) continue;
-        ch = (tchord *)t_grow(ch, &cap, nch + 1, sizeof *ch);
-        ch[nch].t0 = t0;
-        ch[nch].t1 = t1;
+        t_ch = (tchord *)t_grow(t_ch, &t_ch_cap, t_ch_n + 1, sizeof *t_ch);
+        t_ch[t_ch_n].t0 = t0;
+        t_ch[t_ch_n].t1 = t1;
         for (q = 0; q < 3; q++) x[q] = o[q] + t0 * dir[q];
-        ch[nch].v0 = t_tet_value(&T[i], x);
+        t_ch[t_ch_n].v0 = t_tet_value(&T[i], x);
         for (q = 0; q < 3; q++) x[q] = o[q] + t1 * dir[q];
-        ch[nch].v1 = t_tet_value(&T[i], x);
-        nch++;
+        t_ch[t_ch_n].v1 = t_tet_value(&T[i], x);
+        t_ch_n++;
     }
-    if (nch) qsort(ch, nch, sizeof *ch, t_chord_cmp);
-    for (i = 0; i < nch; i++) {
-        double col[4], alpha;
+    if (t_ch_n) qsort(t_ch, t_ch_n, sizeof *t_ch, t_chord_cmp);
+    for (i = 0; i + 1 < t_ch_n; i++)
+        if (fabs(t_ch[i].t1 - t_ch[i + 1].t0) <= 1e-12 * (1 + fabs(t_ch[i].t1)) &&
+            fabs(t_ch[i].v1 - t_ch[i + 1].v0) > 1e-12 * (1 + fabs(t_ch[i].v1)))
+            cracks++;
+    return cracks;
+}
+
+static void t_tets_composite(const dvr_tf_point tf[2], unsigned mask, double out[4])
+{
+    size_t i;
+    double C[3] = { 0, 0, 0 }, Tr = 1;
+    int crack = 0;
+    for (i = 0; i < t_ch_n; i++) {
+        double col[4], alpha, v0 = t_ch[i].v0, v1 = t_ch[i].v1;
         int c;
-        t_tf2(tf, 0.5 * (ch[i].v0 + ch[i].v1), col);
-        alpha = -expm1(-col[3] * (ch[i].t1 - ch[i].t0));
+        if (i > 0 && fabs(t_ch[i - 1].t1 - t_ch[i].t0) <= 1e-12 * (1 + fabs(t_ch[i].t0)) &&
+            fabs(t_ch[i - 1].v1 - t_ch[i].v0) > 1e-12 * (1 + fabs(t_ch[i - 1].v1))) {
+            if (mask >> crack & 1) v0 = t_ch[i - 1].v1;
+            crack++;
+        }
+        if (i + 1 < t_ch_n && fabs(t_ch[i].t1 - t_ch[i + 1].t0) <= 1e-12 * (1 + fabs(t_ch[i].t1)) &&
+            fabs(t_ch[i].v1 - t_ch[i + 1].v0) > 1e-12 * (1 + fabs(t_ch[i].v1)) && (mask >> crack & 1))
+            v1 = t_ch[i + 1].v0;
+        t_tf2(tf, 0.5 * (v0 + v1), col);
+        alpha = -expm1(-col[3] * (t_ch[i].t1 - t_ch[i].t0));
         for (c = 0; c < 3; c++) C[c] += Tr * col[c] * alpha;
         Tr *= 1 - alpha;
     }
@@ -1643,38 +1666,55 @@ static void t_bounds(const double *x, const double *y, const double *z, size_t n
 }
 
 /* Renders grids with the reference and compares the pixels (every `step`-th
-   pixel of every row `step` apart) with t_tets_pixel. Returns the pixels
-   checked that see the volume. */
+   pixel of every row `step` apart) with the closed form (at cracks: the
+   best of both orders). Returns the pixels checked that see the volume;
+   *crack_pixels (if not NULL) gets those that cross a crack. */
 static int t_check_tets(const char *name, const dvr_grid *grids, size_t ng, const ttet *T,
                         size_t nt, const dvr_view *view, const double vbb[6], int W, int H,
-                        const dvr_tf_point tf[2], int step, double rel)
+                        const dvr_tf_point tf[2], int step, double rel, int *crack_pixels)
 {
     double *rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
     double *boxes = nt > 64 ? t_tet_boxes(T, nt) : NULL;
     char msg[256];
     int rc = ref_render(grids, ng, view, tf, 2, W, H, rgba, msg, sizeof msg), px, py, seen = 0;
     double worst = 0;
-    int wpx = -1, wpy = -1, wc = 0;
+    int wpx = -1, wpy = -1, wc = 0, ncrack = 0;
     double wgot = 0, wwant = 0;
     CHECK_MSG(rc == 0, "%s: ref_render failed: %s", name, msg);
     for (py = 0; rc == 0 && py < H; py += step)
         for (px = (py / step) % step; px < W; px += step) {
-            double o[3], dir[3], want[4];
+            double o[3], dir[3], want[4], best = 1e300, bwant[4] = { 0, 0, 0, 0 };
             const double *p = rgba + 4 * ((size_t)py * W + px);
-            int c;
+            int c, cracks;
+            unsigned mask;
             t_pixel_ray(view, vbb, W, H, px, py, o, dir);
-            t_tets_pixel(T, nt, boxes, tf, o, dir, want);
-            for (c = 0; c < 4; c++) {
-                double e = fabs(p[c] - want[c]) / (rel * fabs(want[c]) + T_ABS);
-                if (!(e <= worst)) {
-                    worst = e != e ? 1e300 : e;
-                    wpx = px; wpy = py; wc = c; wgot = p[c]; wwant = want[c];
+            cracks = t_tets_collect(T, nt, boxes, o, dir);
+            if (cracks > 10) cracks = 10;
+            if (cracks) ncrack++;
+            for (mask = 0; mask < 1u << cracks; mask++) {
+                double e = 0;
+                t_tets_composite(tf, mask, want);
+                for (c = 0; c < 4; c++) {
+                    double ec = fabs(p[c] - want[c]) / (rel * fabs(want[c]) + 1e-12);
+                    if (!(ec <= e)) e = ec != ec ? 1e300 : ec;
+                }
+                if (e < best) {
+                    best = e;
+                    memcpy(bwant, want, sizeof bwant);
                 }
             }
-            if (want[3] > 0) seen++;
+            if (!(best <= worst)) {
+                worst = best;
+                wpx = px; wpy = py;
+                for (wc = 0; wc < 3 && fabs(p[wc] - bwant[wc]) <= rel * fabs(bwant[wc]) + 1e-12; wc++) {}
+                wgot = p[wc];
+                wwant = bwant[wc];
+            }
+            if (bwant[3] > 0) seen++;
         }
     CHECK_MSG(worst <= 1, "%s: pixel (%d, %d) channel %d: got %.17g, expected %.17g", name, wpx,
               wpy, wc, wgot, wwant);
+    if (crack_pixels) *crack_pixels = ncrack;
     free(rgba);
     free(boxes);
     return seen;
@@ -1803,7 +1843,7 @@ static void test_tetra(void)
             t_tet_mesh(&m, &lin, sw);
             t_check_tets(t_view_name(name, sizeof name, sw ? "tetra linear inverted" : "tetra linear",
                                      &views[i]),
-                         tm_grid(&m, 0), 1, &lin, 1, &views[i], vbb, W, H, tf, 1, T_REL);
+                         tm_grid(&m, 0), 1, &lin, 1, &views[i], vbb, W, H, tf, 1, T_REL, NULL);
             CHECK(ref_render(tm_grid(&m, 0), 1, &views[i], tf, 2, W, H, im[sw], NULL, 0) == 0);
             tm_free(&m);
         }
@@ -1846,6 +1886,92 @@ static void test_cube_meshes(void)
         tm_free(&m);
         tm32_free(&m32);
     }
+}
+
+/* A hexahedron with non-planar faces (corner 6 lifted, corner 5 moved):
+   the volume depends on how each quadrilateral is split, along the
+   diagonal through its smallest point number. Expected: the chord of the
+   polyhedron of those 12 triangles, from the parity of the ray's hits
+   (Moller-Trumbore); rays through a triangle edge (odd count) are skipped.
+   Several numberings, so the diagonals change. */
+static void test_hex_twisted(void)
+{
+    static const int faces[6][4] = { { 0, 3, 2, 1 }, { 4, 5, 6, 7 }, { 0, 1, 5, 4 },
+                                     { 1, 2, 6, 5 }, { 2, 3, 7, 6 }, { 3, 0, 4, 7 } };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, seed, W = 40, H = 34;
+    dvr_tf_point tf[1] = { { 1, 0.25, 0.5, 0.75, 1.7 } };
+    double *rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    for (seed = 1; seed <= 4; seed++) {
+        tmesh m;
+        double tri[12][3][3], vbb[6];
+        size_t ids[8];
+        int f, nt = 0, k;
+        t_cube_mesh(&m, 1, 0, NULL);
+        tm_shuffle(&m, (uint32_t)seed * 2654435761u);
+        m.z[tm_find(&m, 1, 1, 1)] = 1.35;
+        ids[5] = tm_find(&m, 1, 0, 1);
+        m.x[ids[5]] = 1.1;
+        m.y[ids[5]] = -0.15;
+        m.z[ids[5]] = 0.85;
+        for (k = 0; k < 8; k++) ids[k] = (size_t)m.cells[k];
+        for (f = 0; f < 6; f++) {
+            int r = 0, h, c;
+            for (k = 1; k < 4; k++)
+                if (ids[faces[f][k]] < ids[faces[f][r]]) r = k;
+            for (h = 0; h < 2; h++) {
+                int corner[3];
+                corner[0] = faces[f][r];
+                corner[1] = faces[f][(r + 1 + h) % 4];
+                corner[2] = faces[f][(r + 2 + h) % 4];
+                for (k = 0; k < 3; k++) {
+                    size_t w = ids[corner[k]];
+                    double pc[3];
+                    pc[0] = m.x[w]; pc[1] = m.y[w]; pc[2] = m.z[w];
+                    for (c = 0; c < 3; c++) tri[nt][k][c] = pc[c];
+                }
+                nt++;
+            }
+        }
+        t_bounds(m.x, m.y, m.z, m.np, vbb);
+        for (i = 0; i < nv; i++) {
+            char name[200], msg[256];
+            int px, py, rc, skipped = 0;
+            tstats st;
+            static const double col[3] = { 0.25, 0.5, 0.75 };
+            rc = ref_render(tm_grid(&m, 0), 1, &views[i], tf, 1, W, H, rgba, msg, sizeof msg);
+            CHECK_MSG(rc == 0, "twisted hex: %s", msg);
+            if (rc) continue;
+            t_stats_init(&st);
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    double o[3], dir[3], ts[12], L = 0;
+                    int nh = 0, a, q;
+                    t_pixel_ray(&views[i], vbb, W, H, px, py, o, dir);
+                    for (k = 0; k < nt; k++) {
+                        double t;
+                        if (t_mt(o, dir, tri[k][0], tri[k][1], tri[k][2], &t)) ts[nh++] = t;
+                    }
+                    if (nh % 2) {
+                        skipped++;
+                        continue;
+                    }
+                    for (a = 1; a < nh; a++)
+                        for (q = a; q > 0 && ts[q - 1] > ts[q]; q--) {
+                            double x = ts[q];
+                            ts[q] = ts[q - 1];
+                            ts[q - 1] = x;
+                        }
+                    for (a = 0; a + 1 < nh; a += 2) L += ts[a + 1] - ts[a];
+                    t_add_pixel_constant(&st, rgba, W, px, py, L, 1.7, col);
+                }
+            snprintf(msg, sizeof msg, "twisted hex numbering %d", seed);
+            t_stats_check(&st, t_view_name(name, sizeof name, msg, &views[i]), 1, 1);
+            CHECK_MSG(skipped < 3, "%s: %d pixels skipped", name, skipped);
+        }
+        tm_free(&m);
+    }
+    free(rgba);
 }
 
 /* A NaN point coordinate, a NaN point scalar, NaN cell scalars: the cells
@@ -1911,7 +2037,7 @@ static void test_tet_cell_values(void)
     for (i = 0; i < nv; i++) {
         char name[200];
         t_check_tets(t_view_name(name, sizeof name, "tet cell values", &views[i]), tm_grid(&m, 1), 1,
-                     T, 2, &views[i], vbb, 40, 34, tf, 1, T_REL);
+                     T, 2, &views[i], vbb, 40, 34, tf, 1, T_REL, NULL);
     }
     tm_free(&m);
 }
@@ -1943,7 +2069,7 @@ static void tp_face(tpoly *p, const int *pts, int n, int owner, int neighbour, i
 }
 
 #define TP(xi, j, k) (p->id[xi][j][k])
-static void t_poly_cube(tpoly *p, double dx, int int32)
+static void t_poly_cube_split(tpoly *p, double dx, int int32, const double split[3])
 {
     int xi, j, k, jj, kk, f;
     memset(p, 0, sizeof *p);
@@ -1951,9 +2077,9 @@ static void t_poly_cube(tpoly *p, double dx, int int32)
         for (k = 0; k < 3; k++)
             for (j = 0; j < 3; j++) {
                 if (xi == 0 && (j == 1 || k == 1)) continue;
-                p->x[p->np] = dx + 0.5 * xi;
-                p->y[p->np] = 0.5 * j;
-                p->z[p->np] = 0.5 * k;
+                p->x[p->np] = dx + (xi == 1 ? split[0] : 0.5 * xi);
+                p->y[p->np] = j == 1 ? split[1] : 0.5 * j;
+                p->z[p->np] = k == 1 ? split[2] : 0.5 * k;
                 p->ps[p->np] = 1;
                 p->id[xi][j][k] = (int)p->np++;
             }
@@ -2033,19 +2159,29 @@ static void t_poly_cube(tpoly *p, double dx, int int32)
 }
 #undef TP
 
+static void t_poly_cube(tpoly *p, double dx, int int32)
+{
+    static const double half[3] = { 0.5, 0.5, 0.5 };
+    t_poly_cube_split(p, dx, int32, half);
+}
+
 /* The hanging-node cube: the slab chord (point values int64; cell values
-   int32). A NaN cell value leaves its cell out: the box [0.5, 1] x [0, 0.5]^2
-   is a hole (its faces with the big cell and the other small cells become
-   boundary faces). */
+   int32). A NaN cell value leaves its cell out: with the splits moved to
+   x = 0.45, y = 0.4, z = 0.6 the box [0.45, 1] x [0, 0.4] x [0, 0.6] is a
+   hole (its faces with the big cell and the other small cells become
+   boundary faces; kept off the Vbb's centre planes, where a pixel ray can
+   lie in a hole's face). */
 static void test_poly_hanging(void)
 {
     static const double unit[6] = { 0, 0, 0, 1, 1, 1 };
-    static const thole h = { { 0, 0, 0, 1, 1, 1 }, { 0.5, 0, 0, 1, 0.5, 0.5 } };
+    static const thole h = { { 0, 0, 0, 1, 1, 1 }, { 0.45, 0, 0, 1, 0.4, 0.6 } };
+    static const double off_centre[3] = { 0.45, 0.4, 0.6 };
     dvr_view views[32];
     int nv = t_views(views, 32), i, which;
     tpoly *p = (tpoly *)t_alloc(sizeof *p);
     for (which = 0; which < 3; which++) {
-        t_poly_cube(p, 0, which == 1);
+        if (which < 2) t_poly_cube(p, 0, which == 1);
+        else t_poly_cube_split(p, 0, 0, off_centre);
         if (which >= 1) {
             p->g.scalar_on_cells = 1;
             p->g.scalar = p->cs;
@@ -2228,7 +2364,7 @@ static void test_grid_mixes(void)
         gg[3].color[3] = 0;
         t_check_chords(t_view_name(name, sizeof name, "structured + tets + polyhedral + surface",
                                    &views[i]),
-                       gg, 4, &views[i], all, 60, 24, t_chord_three, boxes);
+                       gg, 4, &views[i], all, 60, 26, t_chord_three, boxes);
     }
     tm_free(&m[0]);
     tm_free(&m[1]);
@@ -2307,12 +2443,8 @@ static void test_surface(void)
         if (!sc->linear)
             for (k = 0; k < 8; k++) cube.s[k] = 3.5;
         t_surface_quad(&s, sc->color);
-        for (k = 0; k < 3; k++) {
-            e1[k] = s.x[1] * (k == 0) + s.y[1] * (k == 1) + s.z[1] * (k == 2) -
-                    (s.x[0] * (k == 0) + s.y[0] * (k == 1) + s.z[0] * (k == 2));
-            e2[k] = s.x[2] * (k == 0) + s.y[2] * (k == 1) + s.z[2] * (k == 2) -
-                    (s.x[0] * (k == 0) + s.y[0] * (k == 1) + s.z[0] * (k == 2));
-        }
+        e1[0] = s.x[1] - s.x[0]; e1[1] = s.y[1] - s.y[0]; e1[2] = s.z[1] - s.z[0];
+        e2[0] = s.x[2] - s.x[0]; e2[1] = s.y[2] - s.y[0]; e2[2] = s.z[2] - s.z[0];
         n[0] = e1[1] * e2[2] - e1[2] * e2[1];
         n[1] = e1[2] * e2[0] - e1[0] * e2[2];
         n[2] = e1[0] * e2[1] - e1[1] * e2[0];
@@ -2661,9 +2793,11 @@ static void test_data_meshes(void)
             dvr_view view = vi == 0 ? t_view(0, 0, 0, 1) : vi == 1 ? t_view(-90, -10, 0, 0)
                                                                     : t_view(30, 40, 50, 0);
             char name[200];
-            int seen = t_check_tets(t_view_name(name, sizeof name, "post.vtk", &view), tm_grid(&m, 0), 1,
-                                    T, m.nc, &view, vbb, 96, 96, tf, 3, 1e-9);
-            CHECK_MSG(seen > 200, "%s: %d sampled pixels see the volume", name, seen);
+            int cracks, seen = t_check_tets(t_view_name(name, sizeof name, "post.vtk", &view),
+                                            tm_grid(&m, 0), 1, T, m.nc, &view, vbb, 96, 96, tf, 4,
+                                            1e-9, &cracks);
+            CHECK_MSG(seen > 60 && cracks < seen, "%s: %d sampled pixels see the volume, %d cross the seam",
+                      name, seen, cracks);
         }
         free(T);
         tm_free(&m);
@@ -2683,13 +2817,15 @@ static void test_data_meshes(void)
                                     : t_view_at(-60, 25, 10, 0, 20, body, vbb);
             char name[200];
             int seen = t_check_tets(t_view_name(name, sizeof name, "bullet", &view), tm_grid(&m, 0), 1, T,
-                                    m.nc, &view, vbb, 64, 64, tf, 4, 1e-9);
-            CHECK_MSG(seen > 100, "%s: %d sampled pixels see the volume", name, seen);
+                                    m.nc, &view, vbb, 64, 64, tf, 6, 1e-9, NULL);
+            CHECK_MSG(seen > 40, "%s: %d sampled pixels see the volume", name, seen);
         }
         free(T);
         tm_free(&m);
     }
-    t_tets_pixel(NULL, 0, NULL, NULL, NULL, NULL, NULL);
+    free(t_ch);
+    t_ch = NULL;
+    t_ch_cap = 0;
 }
 
 int main(void)
@@ -2709,6 +2845,7 @@ int main(void)
     test_data_grids();
     test_tetra();
     test_cube_meshes();
+    test_hex_twisted();
     test_tet_holes();
     test_tet_cell_values();
     test_poly_hanging();

@@ -125,6 +125,12 @@ static void load_headsq(dataset *d, const char *dir)
     d->ok = 1;
 }
 
+/* For the shuttle-sized set: density deviations from the free stream
+   (1.0, clear), so every grid is crossed, as in the paper's images. */
+static const dvr_tf_point shuttle_tf[5] = { { 0.70, 0.1, 0.2, 1.0, 40 }, { 0.97, 0.0, 0.7, 1.0, 4 },
+                                            { 1.00, 0.5, 0.5, 0.5, 0 }, { 1.03, 1.0, 0.8, 0.1, 4 },
+                                            { 1.34, 1.0, 0.1, 0.0, 40 } };
+
 typedef struct {
     double transform, ybuckets, scanlines, total;
     dvr_render_stats st;
@@ -303,7 +309,7 @@ int main(int argc, char **argv)
     }
     fprintf(md, "# dvr benchmark\n\nWritten by `make bench` (tools/dvr_bench.c); do not edit by hand.\n\n");
     fprintf(md, "Machine: %s, %d online CPUs. 500 x 500 pixels, rotation (-90, -10, 0), built-in transfer "
-                "function (the demo duct: its own), medians of %d runs.\n\n", cpu, ncpu, runs);
+                "function (the demo duct: its own; the shuttle-sized set: clear at the free-stream density), medians of %d runs.\n\n", cpu, ncpu, runs);
     fprintf(csv, "table,dataset,vertices,scale,threads,transform_s,ybuckets_s,scanlines_s,total_s,polygons_total,"
                  "polygons_in_ybuckets,fragments,fragments_per_s_per_thread,grid_bytes,vertex_bytes,frame_bytes,"
                  "ybucket_bytes,scanline_bytes,peak_bytes\n");
@@ -326,14 +332,14 @@ int main(int argc, char **argv)
             return 1;
         }
         dvr_scene_get_info(scene, &info);
-        dvr_tf_default(scene, tf);
+        (void)tf;
         fprintf(md, "## Paper Figure 5: the shuttle-sized set\n\n%zu grids, %llu points, %llu polygons. "
                     "Seconds per render (the paper: SGI Onyx, 150 MHz, 54 s on 1 and 17 s on 4 "
                     "processors at scale 1).\n\n| scale | 1.00 | 2.07 | 3.00 | 5.16 |\n|---|---:|---:|---:|---:|\n",
                 sets[5].grid_count, (unsigned long long)info.vertex_count, (unsigned long long)info.polygon_count);
         for (t = 1; t <= ncpu; t++)
             for (s = 0; s < 4; s++)
-                if (!measure(scene, tf, DVR_TF_DEFAULT_POINT_COUNT, fig5_scales[s], t, runs > 3 ? 3 : runs, &tm[s][t]))
+                if (!measure(scene, shuttle_tf, 5, fig5_scales[s], t, runs > 3 ? 3 : runs, &tm[s][t]))
                     return 1;
         fprintf(md, "| polygons in y-buckets (millions) |");
         for (s = 0; s < 4; s++) fprintf(md, " %.3f |", tm[s][1].st.polygons_in_ybuckets / 1e6);
@@ -414,7 +420,8 @@ int main(int argc, char **argv)
                 int threads = k ? ncpu : 1;
                 timing *m = &tm[k];
                 double fps;
-                if (!measure(scene, i == 4 ? tfdemo : tfd, i == 4 ? DEMO_SCENE_TF_POINT_COUNT : DVR_TF_DEFAULT_POINT_COUNT,
+                if (!measure(scene, i == 4 ? tfdemo : i == 5 ? shuttle_tf : tfd,
+                             i == 4 ? DEMO_SCENE_TF_POINT_COUNT : i == 5 ? 5 : DVR_TF_DEFAULT_POINT_COUNT,
                              fig6_scales[s], threads, i == 5 ? (runs > 3 ? 3 : runs) : runs, m))
                     return 1;
                 fps = m->st.fragments / m->total / threads / 1e6;

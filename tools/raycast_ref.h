@@ -1371,6 +1371,16 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                     }
                 }
             }
+#ifdef REF_DEBUG
+            if (px == REF_DEBUG_PX && py == REF_DEBUG_PY)
+                for (b = 0; b < nh; b++) {
+                    const ref_tri *tr = c.hits[b].grid != UINT32_MAX ? &c.tris[c.hits[b].tri] : NULL;
+                    fprintf(stderr, "hit %zu t %.17g kind %d grid %u tri %zu v %zu %zu %zu side %d val %g\n", b,
+                            c.hits[b].t, c.hits[b].kind, c.hits[b].grid, c.hits[b].tri,
+                            tr ? tr->v[0] : 0, tr ? tr->v[1] : 0, tr ? tr->v[2] : 0, tr ? tr->side : 0,
+                            c.hits[b].value);
+                }
+#endif
             inbox = !has_box;
             for (b = 0; b < nh; b++) {
                 const ref_hit *h = &c.hits[b];
