@@ -237,6 +237,9 @@ typedef struct dvr_scene_desc {
     const dvr_grid *grids;       /* copied (the structs, not the arrays) */
     size_t grid_count;           /* 1 .. 65535 */
     dvr_allocator allocator;     /* zero: malloc/free */
+    int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf;
+                                    0: 128; < 0: no tree (saves 8 bytes a polygon;
+                                    nothing is culled) */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -249,6 +252,10 @@ typedef struct dvr_scene_info {
     uint64_t hole_cell_count;    /* IBLANK holes */
     uint64_t invalid_cell_count; /* cells skipped for a NaN or Inf */
     uint64_t polygon_count;      /* triangles the renderer considers */
+    uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree */
+    uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary
+                                    polygons, which it never culls) */
+    size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
     size_t bytes;                /* what the scene allocated */
 } dvr_scene_info;
 
@@ -338,6 +345,8 @@ typedef struct dvr_render_desc {
     dvr_view view;
     dvr_transfer_function tf;
     dvr_segment_rule segment_rule;
+    int no_culling;                /* 1: ignore the scene's k-d tree (every polygon
+                                      is considered; the image is the same) */
     double transparency_epsilon;   /* a pixel stops when its remaining
                                       transparency falls below this; 0:
                                       1/1024 (the error it allows is below
@@ -697,12 +706,29 @@ static int dvr__is_structured(const dvr_grid *g)
     return g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR;
 }
 
+/* A k-d tree node (>>impl-kdtree). Nodes are stored in prefix order, so a
+   node's left child, if any, is the next node. */
+typedef struct dvr__node {
+    uint64_t begin;              /* offset in Tid of this node's own polygons */
+    uint32_t right;              /* index of the right child; 0: none */
+    uint32_t has_left;           /* 1: the left child is the next node */
+} dvr__node;
+
 struct dvr_scene {
     dvr_allocator allocator;
     size_t grid_count;
     dvr__grid *grids;
     size_t vertex_count;         /* all grids */
     dvr_scene_info info;
+    /* k-d tree (>>impl-kdtree) */
+    uint64_t *tid;               /* interior polygons and surface triangles, in
+                                    prefix order of the tree */
+    size_t tid_count;
+    dvr__node *nodes;
+    size_t node_count;
+    uint64_t *always;            /* boundary polygons: never culled by the tree */
+    size_t always_count;
+    double max_cell;             /* the longest cell diagonal of any grid */
 };
 
 /* Vertex (i,j,k) of a structured grid: world position and scalar. */
@@ -840,6 +866,8 @@ struct dvr__frame {
     size_t *ybucket_start;       /* H + 1 */
     uint64_t *ybucket_ids;
     int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
+    struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
+    size_t range_count;
 
 };
 
@@ -904,6 +932,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->ybucket_start);
     dvr__frame_release(f, f->ybucket_ids);
     dvr__frame_release(f, f->ybucket_last);
+    dvr__frame_release(f, f->ranges);
     dvr__frame_release(f, f->row_cost);
     dvr__frame_release(f, f->band_start);
     if (f->work) {
@@ -1595,6 +1624,389 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
     return DVR_OK;
 }
 
+static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3]);
+
+/* ---- >>impl-kdtree ----------------------------------------------------- */
+/* Paper §5.1-5.2. The region of the root is the scene's bounding box; a
+   node splits its region in half, on x, y, z in turn (round robin, by
+   depth). A polygon goes to the left child if all its vertices lie below
+   the split, to the right if all lie above, and otherwise stays at the
+   node: it lives at the smallest node whose region wholly contains it, and
+   no polygon is cut. A node with fewer than the leaf size polygons is a
+   leaf. All polygon IDs sit in one array, Tid, in prefix order: a node's
+   own polygons, then its left subtree's, then its right subtree's, so a
+   subtree is one contiguous range; each node stores only where its own
+   polygons begin (the ends are recovered during traversal: the own range
+   ends where the left child begins, the left subtree where the right child
+   begins, the right subtree where the parent's range ends).
+
+   Which polygons go in: interior faces and surface triangles. Boundary
+   faces stay out, in a list of their own that is never culled: they
+   decide whether a sight line is inside its grid, also where it meets the
+   restrict box, so dropping one that is on screen would change the
+   image. Culling (§5.2, at render time) drops a subtree when its region
+   is outside the view frustum, or farther from the Vbb than the longest
+   cell diagonal (a face that far away bounds no cell that reaches the
+   Vbb, so no drawn segment or box-face value uses it). A subtree wholly
+   inside both, a leaf, or one holding fewer polygons than the cut-off is
+   taken whole. */
+
+#define DVR__KD_DEFAULT_LEAF 128
+#define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
+#define DVR__KD_MAX_DEPTH 48
+
+/* Calls fn for every polygon of the scene (not the restrict box). */
+static void dvr__scene_polygons(const dvr_scene *scene, void (*fn)(void *, uint64_t, int), void *user)
+{
+    size_t gi;
+    for (gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        const dvr_grid *g = &G->g;
+        uint64_t t, nt;
+        int a;
+        if (!dvr__is_structured(g)) {
+            nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+            for (t = 0; t < nt; t++)
+                fn(user, ((uint64_t)gi << DVR__GRID_SHIFT) | t,
+                   g->kind != DVR_GRID_SURFACE && (G->tri_boundary[t >> 3] >> (t & 7) & 1));
+            continue;
+        }
+        for (a = 0; a < 3; a++) {
+            long n[3], ijk[3];
+            n[0] = g->ni; n[1] = g->nj; n[2] = g->nk;
+            for (ijk[2] = 0; ijk[2] < (a == 2 ? n[2] : n[2] - 1); ijk[2]++)
+                for (ijk[1] = 0; ijk[1] < (a == 1 ? n[1] : n[1] - 1); ijk[1]++)
+                    for (ijk[0] = 0; ijk[0] < (a == 0 ? n[0] : n[0] - 1); ijk[0]++) {
+                        size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
+                        int sides = dvr__face_sides(G, a, ijk);
+                        if (!sides) continue;
+                        fn(user, dvr__polygon_id((int)gi, base, a, 0), sides != 3);
+                        fn(user, dvr__polygon_id((int)gi, base, a, 1), sides != 3);
+                    }
+        }
+    }
+}
+
+typedef struct dvr__kd_build {
+    const dvr_scene *scene;
+    uint64_t *tid;
+    float *box;                  /* 6 per Tid entry: the polygon's world bounding box */
+    size_t n;
+    uint64_t *always;
+    size_t n_always;
+    int count_only;
+} dvr__kd_build;
+
+static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
+{
+    dvr__polygon p;
+    int k, a;
+    dvr__polygon_decode(scene, id, &p);
+    for (k = 0; k < 3; k++) {
+        double q[3];
+        dvr__grid_point(&scene->grids[p.grid].g, p.v[k], q);
+        for (a = 0; a < 3; a++) {
+            float lo = (float)q[a], hi = (float)q[a];
+            if ((double)lo > q[a]) lo = nextafterf(lo, -HUGE_VALF);   /* round outwards */
+            if ((double)hi < q[a]) hi = nextafterf(hi, HUGE_VALF);
+            if (k == 0 || lo < box[a]) box[a] = lo;
+            if (k == 0 || hi > box[a + 3]) box[a + 3] = hi;
+        }
+    }
+}
+
+static void dvr__kd_collect(void *user, uint64_t id, int boundary)
+{
+    dvr__kd_build *b = (dvr__kd_build *)user;
+    if (boundary) {
+        if (!b->count_only) b->always[b->n_always] = id;
+        b->n_always++;
+    } else {
+        if (!b->count_only) {
+            b->tid[b->n] = id;
+            dvr__polygon_box(b->scene, id, b->box + 6 * b->n);
+        }
+        b->n++;
+    }
+}
+
+static void dvr__kd_swap(dvr__kd_build *b, size_t i, size_t j)
+{
+    uint64_t t = b->tid[i];
+    float f[6];
+    b->tid[i] = b->tid[j];
+    b->tid[j] = t;
+    memcpy(f, b->box + 6 * i, sizeof f);
+    memcpy(b->box + 6 * i, b->box + 6 * j, sizeof f);
+    memcpy(b->box + 6 * j, f, sizeof f);
+}
+
+/* Builds the subtree over Tid[begin, end) with region `r` at `depth`,
+   appending its nodes in prefix order. Returns 0 when out of node space. */
+static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t end, const double r[6],
+                        int depth, int leaf, size_t cap)
+{
+    size_t me = scene->node_count, i, stay, lend;
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    if (me >= cap) return 0;
+    scene->node_count++;
+    scene->nodes[me].begin = begin;
+    scene->nodes[me].right = 0;
+    scene->nodes[me].has_left = 0;
+    if (end - begin < (size_t)leaf || depth >= DVR__KD_MAX_DEPTH) return 1;
+    /* three-way partition: [stay | left | right] */
+    stay = begin;
+    for (i = begin; i < end; i++) {
+        const float *bx = b->box + 6 * i;
+        if (!((double)bx[axis + 3] < mid) && !((double)bx[axis] > mid)) dvr__kd_swap(b, i, stay++);
+    }
+    lend = stay;
+    for (i = stay; i < end; i++)
+        if ((double)b->box[6 * i + axis + 3] < mid) dvr__kd_swap(b, i, lend++);
+    memcpy(rl, r, sizeof rl);
+    memcpy(rr, r, sizeof rr);
+    rl[axis + 3] = mid;
+    rr[axis] = mid;
+    if (lend > stay) {
+        scene->nodes[me].has_left = 1;
+        if (!dvr__kd_node(scene, b, stay, lend, rl, depth + 1, leaf, cap)) return 0;
+    }
+    if (end > lend) {
+        scene->nodes[me].right = (uint32_t)scene->node_count;
+        if (!dvr__kd_node(scene, b, lend, end, rr, depth + 1, leaf, cap)) return 0;
+    }
+    return 1;
+}
+
+static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, dvr_error *err)
+{
+    dvr__kd_build b;
+    const dvr_allocator *al = &scene->allocator;
+    size_t cap;
+    memset(&b, 0, sizeof b);
+    b.scene = scene;
+    b.count_only = 1;
+    dvr__scene_polygons(scene, dvr__kd_collect, &b);
+    cap = 2 * (b.n / (size_t)(leaf > 1 ? leaf / 2 : 1)) + 64;     /* leaves hold >= leaf/2 mostly */
+    if (cap > UINT32_MAX) cap = UINT32_MAX;
+    scene->tid = (uint64_t *)dvr__alloc_array(al, b.n, sizeof(uint64_t));
+    scene->always = (uint64_t *)dvr__alloc_array(al, b.n_always, sizeof(uint64_t));
+    b.box = (float *)dvr__alloc_array(al, b.n, 6 * sizeof(float));
+    scene->nodes = (dvr__node *)dvr__alloc_array(al, cap, sizeof(dvr__node));
+    if (!scene->tid || !scene->always || !b.box || !scene->nodes) {
+        dvr__free(al, b.box);
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree (%zu polygons)", b.n);
+    }
+    b.tid = scene->tid;
+    b.always = scene->always;
+    b.n = b.n_always = 0;
+    b.count_only = 0;
+    dvr__scene_polygons(scene, dvr__kd_collect, &b);
+    scene->tid_count = b.n;
+    scene->always_count = b.n_always;
+    scene->node_count = 0;
+    for (;;) {   /* the node estimate holds in practice; if not, grow and rebuild */
+        if (dvr__kd_node(scene, &b, 0, b.n, scene->info.bounds, 0, leaf, cap)) break;
+        dvr__free(al, scene->nodes);
+        cap *= 2;
+        scene->nodes = (dvr__node *)dvr__alloc_array(al, cap, sizeof(dvr__node));
+        scene->node_count = 0;
+        if (!scene->nodes || cap > UINT32_MAX) {
+            dvr__free(al, b.box);
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree nodes");
+        }
+    }
+    dvr__free(al, b.box);
+    scene->info.kdtree_nodes = scene->node_count;
+    scene->info.kdtree_polygons = scene->tid_count;
+    scene->info.kdtree_bytes = (scene->tid_count + scene->always_count) * sizeof(uint64_t)
+                             + cap * sizeof(dvr__node);
+    scene->info.bytes += scene->info.kdtree_bytes;
+    return DVR_OK;
+}
+
+/* The longest cell diagonal of a grid (an upper bound for unstructured
+   cells: twice the longest face, each face at most twice its longest
+   triangle). */
+static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
+{
+    const dvr_grid *g = &G->g;
+    double best = 0;
+    if (dvr__is_structured(g)) {
+        long i, j, k;
+        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, c = 0;
+        for (k = 0; k + 1 < g->nk; k++)
+            for (j = 0; j + 1 < g->nj; j++)
+                for (i = 0; i + 1 < g->ni; i++, c++) {
+                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)k), corner;
+                    double lo[3], hi[3], q[3], d;
+                    int a;
+                    if (dvr__cell_is_bad(G, c)) continue;
+                    for (corner = 0; corner < 8; corner++) {
+                        dvr__grid_point(g, b + ((corner & 1) ? 1 : 0) + ((corner & 2) ? sj : 0) + ((corner & 4) ? sk : 0), q);
+                        for (a = 0; a < 3; a++) {
+                            if (!corner || q[a] < lo[a]) lo[a] = q[a];
+                            if (!corner || q[a] > hi[a]) hi[a] = q[a];
+                        }
+                    }
+                    d = (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]);
+                    if (d > best) best = d;
+                }
+        return sqrt(best);
+    }
+    if (g->kind == DVR_GRID_UNSTRUCTURED) {
+        size_t t;
+        for (t = 0; t < G->tri_count; t++) {
+            float b[6];
+            double d;
+            dvr__polygon_box(scene, ((uint64_t)(G - scene->grids) << DVR__GRID_SHIFT) | t, b);
+            d = ((double)b[3] - b[0]) * ((double)b[3] - b[0]) + ((double)b[4] - b[1]) * ((double)b[4] - b[1])
+              + ((double)b[5] - b[2]) * ((double)b[5] - b[2]);
+            if (d > best) best = d;
+        }
+        return 4 * sqrt(best);
+    }
+    if (g->kind == DVR_GRID_POLYHEDRAL) {      /* the true per-cell boxes */
+        double *box = (double *)dvr__alloc_array(&scene->allocator, g->cell_count, 6 * sizeof(double));
+        size_t f, k, c;
+        if (!box) return HUGE_VAL;           /* no culling rather than a wrong one */
+        for (c = 0; c < 6 * g->cell_count; c++) box[c] = c % 6 < 3 ? HUGE_VAL : -HUGE_VAL;
+        for (f = 0; f < g->face_count; f++) {
+            size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            size_t e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            int side;
+            for (side = 0; side < 2; side++) {
+                if (side && f >= g->internal_face_count) break;
+                c = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f);
+                for (k = a; k < e; k++) {
+                    double q[3];
+                    int d;
+                    dvr__grid_point(g, (size_t)dvr__read_index(g->face_points, g->index_type, k), q);
+                    for (d = 0; d < 3; d++) {
+                        if (q[d] < box[6 * c + d]) box[6 * c + d] = q[d];
+                        if (q[d] > box[6 * c + d + 3]) box[6 * c + d + 3] = q[d];
+                    }
+                }
+            }
+        }
+        for (c = 0; c < g->cell_count; c++) {
+            const double *b = box + 6 * c;
+            double d = (b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) + (b[5] - b[2]) * (b[5] - b[2]);
+            if (d > best && isfinite(d)) best = d;
+        }
+        dvr__free(&scene->allocator, box);
+        return sqrt(best);
+    }
+    return 0;                                /* surfaces have no cells */
+}
+
+/* A range of Tid, or of the boundary list, to be bucketed. */
+typedef struct dvr__range { const uint64_t *ids; size_t count; } dvr__range;
+
+typedef struct dvr__cull {
+    const dvr__frame *f;
+    dvr__range *out;
+    size_t n, cap;
+    double near_box[6];          /* the Vbb grown by the longest cell diagonal */
+} dvr__cull;
+
+/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly
+   inside both, 1 in between. */
+static int dvr__cull_test(const dvr__cull *c, const double r[6])
+{
+    const dvr__frame *f = c->f;
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
+    int k, in_box = 1, behind = 0;
+    for (k = 0; k < 3; k++) {
+        if (r[k + 3] < c->near_box[k] || r[k] > c->near_box[k + 3]) return 0;
+        if (r[k] < c->near_box[k] || r[k + 3] > c->near_box[k + 3]) in_box = 0;
+    }
+    for (k = 0; k < 8; k++) {
+        double p[3], q[3];
+        p[0] = r[(k & 1) ? 3 : 0];
+        p[1] = r[(k & 2) ? 4 : 1];
+        p[2] = r[(k & 4) ? 5 : 2];
+        if (!dvr__view_project(f, p, q)) {
+            behind = 1;
+            break;
+        }
+        if (q[0] < lo[0]) lo[0] = q[0];
+        if (q[0] > hi[0]) hi[0] = q[0];
+        if (q[1] < lo[1]) lo[1] = q[1];
+        if (q[1] > hi[1]) hi[1] = q[1];
+    }
+    if (behind) return 1;                /* too close to tell: look inside */
+    /* the box's image is the hull of its corners' images */
+    if (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H) return 0;
+    return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
+}
+
+static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
+{
+    if (!count) return 1;
+    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids) {   /* adjacent: merge */
+        c->out[c->n - 1].count += count;
+        return 1;
+    }
+    if (c->n == c->cap) return 0;
+    c->out[c->n].ids = ids;
+    c->out[c->n].count = count;
+    c->n++;
+    return 1;
+}
+
+/* §5.2's traversal of node `v` whose subtree ends at `end`, region r. */
+static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth)
+{
+    const dvr_scene *scene = c->f->scene;
+    const dvr__node *nd = &scene->nodes[v];
+    size_t own_end, left_end, left = v + 1, right = nd->right;
+    int axis = depth % 3, where;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    where = dvr__cull_test(c, r);
+    if (where == 0) return 1;
+    left_end = right ? scene->nodes[right].begin : end;
+    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    if (where == 2 || (!nd->has_left && !right) || end - nd->begin < DVR__KD_CUTOFF)
+        return dvr__cull_add(c, scene->tid + nd->begin, end - nd->begin);
+    if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
+    memcpy(rl, r, sizeof rl);
+    memcpy(rr, r, sizeof rr);
+    rl[axis + 3] = mid;
+    rr[axis] = mid;
+    if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
+    if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
+    return 1;
+}
+
+/* The possibly-visible list: the boundary list, then the culled Tid
+   ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
+static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
+{
+    const dvr_scene *scene = f->scene;
+    dvr__cull c;
+    int k;
+    memset(&c, 0, sizeof c);
+    c.f = f;
+    c.cap = scene->node_count + 2;
+    c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
+    if (!c.out) return (size_t)-1;
+    for (k = 0; k < 3; k++) {
+        if (f->has_box) {
+            c.near_box[k] = f->vbb[k] - scene->max_cell;
+            c.near_box[k + 3] = f->vbb[k + 3] + scene->max_cell;
+        } else {
+            c.near_box[k] = -HUGE_VAL;
+            c.near_box[k + 3] = HUGE_VAL;
+        }
+    }
+    dvr__cull_add(&c, scene->always, scene->always_count);
+    if (scene->node_count) dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
+    *out = c.out;
+    return c.n;
+}
+
 /* ---- >>impl-view ------------------------------------------------------- */
 /* Paper §6, the numerically stable perspective. With (x_v, y_v, z_v) the
    point after centring the Vbb at the origin and rotating, (x_t, y_t, z_t)
@@ -1900,6 +2312,10 @@ static size_t dvr__units_count(const dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     size_t gi, n = f->has_box ? 1 : 0;
+    if (f->ranges) {                         /* the k-d tree's possibly-visible list */
+        for (gi = 0; gi < f->range_count; gi++) n += (f->ranges[gi].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
+        return n;
+    }
     for (gi = 0; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         const dvr_grid *g = &G->g;
@@ -1945,13 +2361,54 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
     }
 }
 
+/* Files the polygons of a list of IDs. */
+static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n)
+{
+    const dvr__frame *f = w->f;
+    const dvr_scene *scene = f->scene;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        dvr__polygon p;
+        const dvr__grid *G;
+        const float *sv;
+        dvr__polygon_decode(scene, ids[i], &p);
+        G = &scene->grids[p.grid];
+        sv = f->screen + 3 * G->vertex_offset;
+        if (f->has_box && !p.boundary && dvr__is_structured(&G->g)) {
+            uint64_t local = ids[i] & DVR__LOCAL_MASK;
+            if (dvr__face_outside_box(f, &G->g, (int)((local >> 1) % 3), (size_t)((local >> 1) / 3))) {
+                if (pass == 1) w->polygons_total++;
+                continue;
+            }
+        }
+        dvr__ybucket_put(w, pass, sv + 3 * p.v[0], sv + 3 * p.v[1], sv + 3 * p.v[2], ids[i],
+                         p.boundary == DVR__BOUNDARY_OPPOSITE || p.boundary == DVR__BOUNDARY_WOUND);
+    }
+}
+
 /* One pass over units [u0, u1). */
 static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
 {
     dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
     size_t gi, u = 0;
-    for (gi = 0; gi < scene->grid_count && u < u1; gi++) {
+    if (f->ranges) {
+        size_t r;
+        for (r = 0; r < f->range_count && u < u1; r++) {
+            const dvr__range *rg = &f->ranges[r];
+            size_t nu = (rg->count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT, k;
+            if (u + nu <= u0) {
+                u += nu;
+                continue;
+            }
+            for (k = 0; k < nu; k++, u++) {
+                size_t lo = k * DVR__TRI_UNIT, n = rg->count - lo < DVR__TRI_UNIT ? rg->count - lo : DVR__TRI_UNIT;
+                if (u >= u0 && u < u1) dvr__ybuckets_ids(w, pass, rg->ids + lo, n);
+            }
+        }
+        gi = scene->grid_count;              /* skip the lattice walk, go to the box */
+    } else gi = 0;
+    for (; gi < scene->grid_count && u < u1; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         const dvr_grid *g = &G->g;
         const float *sv = f->screen + 3 * G->vertex_offset;
@@ -2047,6 +2504,18 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     int y, t, T = f->threads;
     size_t H1 = (size_t)f->H + 1;
+    if (f->scene->node_count && !f->desc->no_culling) {      /* the k-d tree (§5.2) */
+        size_t r, kept = 0;
+        f->range_count = dvr__kdtree_visible(f, &f->ranges);
+        if (f->range_count == (size_t)-1) goto oom;
+        for (r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
+        if (kept == f->scene->tid_count + f->scene->always_count) {
+            /* nothing culled: walking the lattices is cheaper than decoding IDs */
+            dvr__frame_release(f, f->ranges);
+            f->ranges = NULL;
+            f->range_count = 0;
+        }
+    }
     f->unit_count = dvr__units_count(f);
     f->ybucket_start = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
     f->row_cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
@@ -4306,6 +4775,9 @@ DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
             dvr__free(&a, scene->grids[i].point_scalar);
         }
     dvr__free(&a, scene->grids);
+    dvr__free(&a, scene->tid);
+    dvr__free(&a, scene->always);
+    dvr__free(&a, scene->nodes);
     dvr__free(&a, scene);
 }
 
@@ -4375,6 +4847,16 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     }
     if (!(scene->info.scalar_range[0] <= scene->info.scalar_range[1]))
         scene->info.scalar_range[0] = scene->info.scalar_range[1] = 0;
+    for (i = 0; i < desc->grid_count; i++) {
+        double m = dvr__grid_max_cell(scene, &scene->grids[i]);
+        if (m > scene->max_cell) scene->max_cell = m;
+    }
+    if (desc->kdtree_leaf_size >= 0
+        && (r = dvr__kdtree_build(scene, desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF,
+                                  err)) != DVR_OK) {
+        dvr_scene_destroy(scene);
+        return r;
+    }
     *out_scene = scene;
     return dvr__ok(err);
 }
