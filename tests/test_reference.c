@@ -4,8 +4,13 @@
 
    Every expected value is computed here, independently of the reference:
    pixel rays from the view rules (paper §6, written again), chord lengths
-   from slab and convex-prism clipping, and the average rule evaluated by
-   hand along the ray.
+   from slab, convex-prism and tetrahedron (4 half-spaces) clipping or from
+   the parity of ray-triangle hits, and the average rule evaluated by hand
+   along the ray: per tetrahedron of a mesh, its chord with its linear
+   interpolant at the ends; surfaces lit and composited by hand. Structured,
+   unstructured (tets, hexes, wedges, pyramids), polyhedral (a hanging-node
+   cube) and surface grids, alone and mixed; the LOX post tets (post.vtk)
+   and the bullet mesh (AFLR3) from $DVR_DATA when present.
 
        gcc -std=c99 -O2 -Wall -Wextra -Wpedantic tests/test_reference.c -lm */
 #include "../tools/raycast_ref.h"
@@ -1935,7 +1940,7 @@ static void test_hex_twisted(void)
         }
         t_bounds(m.x, m.y, m.z, m.np, vbb);
         for (i = 0; i < nv; i++) {
-            char name[200], msg[256];
+            char name[200], msg[256], what[40];
             int px, py, rc, skipped = 0;
             tstats st;
             static const double col[3] = { 0.25, 0.5, 0.75 };
@@ -1965,8 +1970,8 @@ static void test_hex_twisted(void)
                     for (a = 0; a + 1 < nh; a += 2) L += ts[a + 1] - ts[a];
                     t_add_pixel_constant(&st, rgba, W, px, py, L, 1.7, col);
                 }
-            snprintf(msg, sizeof msg, "twisted hex numbering %d", seed);
-            t_stats_check(&st, t_view_name(name, sizeof name, msg, &views[i]), 1, 1);
+            snprintf(what, sizeof what, "twisted hex numbering %d", seed);
+            t_stats_check(&st, t_view_name(name, sizeof name, what, &views[i]), 1, 1);
             CHECK_MSG(skipped < 3, "%s: %d pixels skipped", name, skipped);
         }
         tm_free(&m);

@@ -137,8 +137,17 @@ typedef struct {
 } timing;
 
 /* Median times of `runs` renders (after one warm-up). */
+static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
+                           int runs, int no_culling, timing *out);
+
 static int measure(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
                    int runs, timing *out)
+{
+    return measure_culling(scene, tf, ntf, scale, threads, runs, 0, out);
+}
+
+static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
+                           int runs, int no_culling, timing *out)
 {
     double t[4][64];
     dvr_render_desc rd;
@@ -154,6 +163,7 @@ static int measure(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, d
     rd.tf.points = tf;
     rd.tf.point_count = ntf;
     rd.thread_count = threads;
+    rd.no_culling = no_culling;
     im.width = 500; im.height = 500; im.rgba = rgba;
     if (dvr_render(scene, &rd, &im, &out->st, &err) != DVR_OK) {
         fprintf(stderr, "dvr_bench: %s\n", err.message);
@@ -378,6 +388,35 @@ int main(int argc, char **argv)
             fprintf(sum, " %.2f / %.2f%s", tm[s][1].scanlines / tm[s][ncpu].scanlines,
                     tm[s][1].total / tm[s][ncpu].total, s < 3 ? "," : ".");
         fprintf(sum, " The paper: 54, 113, 138, 174 s on one 150 MHz processor, 17, 34, 42, 53 s on four.\n\n");
+        /* ---- Figure 7: the hierarchy's speed-up when zoomed in ---- */
+        {
+            static const double fig7_scales[5] = { 1, 4, 16, 64, 256 };
+            timing with[5], without[5];
+            int z;
+            fprintf(md, "## Paper Figure 7: the k-d tree's culling, shuttle-sized set, 1 thread\n\n"
+                        "%llu tree nodes, %.1f bytes per polygon (Tid, nodes, boundary list). Speed-up = time "
+                        "without culling / time with it (the paper: 0.95, 0.98, 1.15, 1.37, 1.96).\n\n"
+                        "| scale | 1 | 4 | 16 | 64 | 256 |\n|---|---:|---:|---:|---:|---:|\n",
+                    (unsigned long long)info.kdtree_nodes, (double)info.kdtree_bytes / (double)info.polygon_count);
+            for (z = 0; z < 5; z++) {
+                if (!measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, runs > 3 ? 3 : runs, 0, &with[z])
+                    || !measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, runs > 3 ? 3 : runs, 1, &without[z]))
+                    return 1;
+            }
+            fprintf(md, "| without the tree, s |");
+            for (z = 0; z < 5; z++) fprintf(md, " %.4f |", without[z].total);
+            fprintf(md, "\n| with the tree, s |");
+            for (z = 0; z < 5; z++) fprintf(md, " %.4f |", with[z].total);
+            fprintf(md, "\n| polygons considered (with) |");
+            for (z = 0; z < 5; z++) fprintf(md, " %llu |", (unsigned long long)with[z].st.polygons_total);
+            fprintf(md, "\n| speed-up |");
+            for (z = 0; z < 5; z++) fprintf(md, " %.2f |", without[z].total / with[z].total);
+            fprintf(md, "\n\n");
+            fprintf(sum, "Paper Figure 7, the k-d tree's culling on the shuttle-sized set (1 thread): speed-up at "
+                         "scales 1, 4, 16, 64, 256:");
+            for (z = 0; z < 5; z++) fprintf(sum, " %.2f%s", without[z].total / with[z].total, z < 4 ? "," : "");
+            fprintf(sum, " (the paper: 0.95, 0.98, 1.15, 1.37, 1.96).\n\n");
+        }
         dvr_scene_destroy(scene);
     }
 

@@ -16,12 +16,51 @@
                     float64, optional IBLANK. A cell is a hole if any of its
                     8 vertices has iblank 0 or a non-finite coordinate or
                     scalar.
+                    UNSTRUCTURED: tetrahedra (VTK 10), hexahedra (12),
+                    wedges (13), pyramids (14) in VTK's vertex order,
+                    cell_types NULL = all tetrahedra, int32 or int64
+                    indices. POLYHEDRAL: OpenFOAM's faces with owner and
+                    (for the first internal_face_count) neighbour. A cell
+                    is not drawn if one of its points has a non-finite
+                    coordinate or point scalar, or (scalar_on_cells) its
+                    own value is not finite.
+       cell data    scalar_on_cells: UNSTRUCTURED, each point gets the mean
+                    of the finite values of the cells that use it (a cell
+                    counts once however often it lists the point);
+                    POLYHEDRAL, the mean over the faces around the point of
+                    the owner's and the neighbour's finite values, once per
+                    face side. A point with no finite value is NaN.
        faces        a face perpendicular to axis a with lowest corner b spans
                     the other two axes u < v; corners v00 = b, v10 = b+e_u,
                     v11 = b+e_u+e_v, v01 = b+e_v; triangles (v00,v10,v11) and
                     (v00,v11,v01). Present if a non-hole cell lies on either
                     side, a boundary face if on exactly one side.
-       view         paper §6: Vbb = bounds of the finite vertices clipped to
+                    UNSTRUCTURED: each drawn cell's faces (tetra (0,1,3)
+                    (1,2,3) (2,0,3) (0,2,1); hex (0,3,2,1) (4,5,6,7)
+                    (0,1,5,4) (1,2,6,5) (2,3,7,6) (3,0,4,7); wedge (0,1,2)
+                    (3,5,4) (0,3,4,1) (1,4,5,2) (2,5,3,0); pyramid (0,3,2,1)
+                    (0,1,4) (1,2,4) (2,3,4) (3,0,4)), a point repeated next
+                    to itself counted once (faces left with < 3 distinct
+                    points, or a point repeated apart, are dropped). Faces
+                    with the same point set: exactly two, of two cells = one
+                    interior face; any other count = each a boundary face of
+                    its cell. A quadrilateral m, a, b, c (m its smallest
+                    point index, cyclic order) is (m,a,b) and (m,b,c).
+                    POLYHEDRAL: a face is interior if both its cells are
+                    drawn, a boundary face of the one drawn cell otherwise;
+                    fan triangles (p0, pk, pk+1) from its first point.
+       surfaces     SURFACE: triangles with one colour (r, g, b, alpha);
+                    a triangle with a non-finite point is dropped. A hit on
+                    one changes no counter and has no value of its own
+                    (like a restrict-box hit, see ray); when the ray
+                    crosses it (at a t inside the closed restrict box, if
+                    any), right after the segment that ends there:
+                    shade = 0.2 + 0.8 |cos| (the angle between the
+                    triangle's world normal and the ray), C += T alpha
+                    shade rgb, T *= 1 - alpha. In front of the volume,
+                    behind it or with no volume at all.
+       view         paper §6: Vbb = bounds of the finite vertices (of every
+                    grid, surfaces too, used by a cell or not) clipped to
                     the restrict box; c its centre, d its diagonal;
                     R = Rz Ry Rx (degrees, right-handed) applied to p - c;
                     e_s = e_o s h / d; perspective x_s = e_s (x_v + x_t) /
@@ -33,10 +72,11 @@
                     scalar and, on a boundary face, whether the ray enters
                     the face's cell there (decided from the geometry: the
                     side of the triangle's plane the cell lies on). Hits are
-                    sorted by t. A counter per grid: +1 on entering, -1 on
-                    leaving. The restrict box's entry and exit are hits too
-                    (their value interpolated linearly in t between the
-                    nearest grid hits, or the one neighbour's value). The
+                    sorted by t. A counter per volume grid: +1 on entering,
+                    -1 on leaving. The restrict box's entry and exit are
+                    hits too; they and surface hits take the value
+                    interpolated linearly in t between the nearest volume
+                    hits before and after (or the one there is). The
                     segment between consecutive hits a, b counts when it is
                     inside the restrict box (if any) and some grid counter
                     is > 0 after a: value (v_a + v_b)/2, length t_b - t_a,
@@ -60,21 +100,30 @@
          cell's opposite face (falling back to farther vertex layers along the
          same axis if that is 0, as in a collapsed cell); the ray enters when
          sign(n . direction), taken from the same 2D test, equals it. A face
-         whose side cannot be decided counts as interior.
+         whose side cannot be decided counts as interior. Unstructured: p is
+         the centroid of the cell's points not on the face (if that is in
+         the plane, of all its points). Polyhedral: p is the cell's centroid
+         taken as the mean of its faces' centroids (right for convex cells;
+         a strongly non-convex cell can be judged wrong).
        - The whole line of the ray is intersected (also behind the eye in
          perspective), so grid counters are right even when the eye is inside
          a grid. Nothing drawable is behind the eye: the Vbb is in front of
          it by the z_t limit.
        - Ties in t: leaving hits first, then the restrict box's exit, its
-         entry, interior hits, entering hits; then by grid and triangle.
+         entry, interior hits, surface hits, entering hits; then by grid and
+         triangle. (Ties are exact equality: coincident but different faces,
+         as at a mesh seam whose two sides split a quadrilateral along
+         different diagonals, can give t 1 ulp apart in either order.)
        - Alpha is accumulated as A += T*alpha (equal to 1 - T, but exact for
          small alpha).
        - Acceleration: triangles binned per pixel by the padded bounding box
          of their projected vertices (conservative; a triangle that straddles
          the eye's plane is tested by every pixel).
 
-   Errors: returns nonzero and writes a message for bad arguments, an empty
-   scene or Vbb, a z_t beyond its limit, or an allocation failure.
+   Errors: returns nonzero and writes a message for bad arguments (also an
+   unknown cell type, an index out of range, a polyhedral face of < 3
+   points or with owner = neighbour, a surface colour outside [0, 1]), an
+   empty scene or Vbb, a z_t beyond its limit, or an allocation failure.
 */
 #ifndef RAYCAST_REF_H
 #define RAYCAST_REF_H
@@ -1371,16 +1420,6 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                     }
                 }
             }
-#ifdef REF_DEBUG
-            if (px == REF_DEBUG_PX && py == REF_DEBUG_PY)
-                for (b = 0; b < nh; b++) {
-                    const ref_tri *tr = c.hits[b].grid != UINT32_MAX ? &c.tris[c.hits[b].tri] : NULL;
-                    fprintf(stderr, "hit %zu t %.17g kind %d grid %u tri %zu v %zu %zu %zu side %d val %g\n", b,
-                            c.hits[b].t, c.hits[b].kind, c.hits[b].grid, c.hits[b].tri,
-                            tr ? tr->v[0] : 0, tr ? tr->v[1] : 0, tr ? tr->v[2] : 0, tr ? tr->side : 0,
-                            c.hits[b].value);
-                }
-#endif
             inbox = !has_box;
             for (b = 0; b < nh; b++) {
                 const ref_hit *h = &c.hits[b];
