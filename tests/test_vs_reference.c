@@ -62,8 +62,17 @@ static void unload(dataset *d)
     free(d->scalar);
 }
 
+static void compare_grids(const char *name, const dvr_grid *g, size_t ng, const dvr_view *v,
+                          const dvr_tf_point *tf, size_t ntf, int W, int H);
+
 static void compare(const char *name, const dvr_grid *g, const dvr_view *v, const dvr_tf_point *tf,
                     size_t ntf, int W, int H)
+{
+    compare_grids(name, g, 1, v, tf, ntf, W, H);
+}
+
+static void compare_grids(const char *name, const dvr_grid *g, size_t ng, const dvr_view *v,
+                          const dvr_tf_point *tf, size_t ntf, int W, int H)
 {
     dvr_scene *s = NULL;
     dvr_error err;
@@ -77,7 +86,7 @@ static void compare(const char *name, const dvr_grid *g, const dvr_view *v, cons
     double worst = 0;
     memset(&sd, 0, sizeof sd);
     sd.grids = g;
-    sd.grid_count = 1;
+    sd.grid_count = ng;
     CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
     memset(&rd, 0, sizeof rd);
     rd.view = *v;
@@ -86,7 +95,7 @@ static void compare(const char *name, const dvr_grid *g, const dvr_view *v, cons
     rd.transparency_epsilon = -1;          /* the reference never stops early */
     im.width = W; im.height = H; im.rgba = a;
     CHECK(s && dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
-    CHECK_MSG(ref_render(g, 1, v, tf, ntf, W, H, r, msg, sizeof msg) == 0, "%s", msg);
+    CHECK_MSG(ref_render(g, ng, v, tf, ntf, W, H, r, msg, sizeof msg) == 0, "%s", msg);
     for (i = 0; i < W * H; i++) {
         int c, bad = 0;
         for (c = 0; c < 4; c++) {
@@ -162,5 +171,45 @@ int main(void)
         compare("oxygen post, along the axis, scale 2.5", &post.grid, &v, tf, 4, 72, 72);
     } else CHECK(!"oxygen post did not load");
     unload(&post);
+
+    {   /* the two overlapping blunt-fin blocks (multi-grid Plot3D, double) in one scene */
+        char px[512], pq[512];
+        dvr_plot3d *xyz = NULL, *q = NULL;
+        dvr_error err;
+        snprintf(px, sizeof px, "%s/plot3d_multiblock_bluntfin/multi-bin.xyz", test_data_dir());
+        snprintf(pq, sizeof pq, "%s/plot3d_multiblock_bluntfin/multi-bin.q", test_data_dir());
+        if (dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &xyz, &err) == DVR_OK
+            && dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK && xyz->block_count == 2) {
+            dvr_grid g[2];
+            double *rho[2];
+            dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+            dvr_scene *s;
+            dvr_scene_desc sd;
+            dvr_view v;
+            int b;
+            for (b = 0; b < 2; b++) {
+                const dvr_plot3d_block *k = &xyz->blocks[b];
+                rho[b] = (double *)malloc(k->point_count * sizeof(double));
+                CHECK(dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT64, rho[b], &err) == DVR_OK);
+                memset(&g[b], 0, sizeof g[b]);
+                g[b].kind = DVR_GRID_CURVILINEAR; g[b].type = k->type;
+                g[b].ni = k->ni; g[b].nj = k->nj; g[b].nk = k->nk;
+                g[b].x = k->x; g[b].y = k->y; g[b].z = k->z; g[b].scalar = rho[b];
+            }
+            memset(&sd, 0, sizeof sd);
+            sd.grids = g; sd.grid_count = 2;
+            CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+            dvr_tf_default(s, tf);
+            dvr_scene_destroy(s);
+            memset(&v, 0, sizeof v);
+            v.rotate[0] = -90; v.rotate[1] = -10;
+            compare_grids("two-block blunt fin, perspective (-90,-10,0)", g, 2, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+            v.rotate[0] = 35; v.rotate[1] = 60; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+            compare_grids("two-block blunt fin, orthographic (35,60,0)", g, 2, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
+            free(rho[0]); free(rho[1]);
+        } else SKIP("the multi-block Plot3D set could not be read: two-grid comparison skipped");
+        dvr_plot3d_free(xyz);
+        dvr_plot3d_free(q);
+    }
     return test_summary();
 }
