@@ -57,6 +57,7 @@ check-header: | $(B)
 	$(CC) $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h
 	printf '#define DVR_IMPLEMENTATION\n#include "dvr.h"\nint main(void){return dvr_result_string(DVR_OK)[0] != 111;}\n' > $(B)/hdr_impl.c
 	$(CC) $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl $(LDLIBS) && $(B)/hdr_impl
+	$(CC) $(DVR_CFLAGS) -Werror -DDVR_NO_THREADS -DDVR_NO_STDIO -I. $(B)/hdr_impl.c -o $(B)/hdr_nothreads -lm && $(B)/hdr_nothreads
 	printf '#include "dvr.h"\nint f(void){ dvr_error e; dvr_scene *s = 0; return (int)dvr_scene_create(0, &s, &e); }\n' > $(B)/hdr_cxx.cc
 	$(CXX) -std=c++11 -Wall -Wextra -Wpedantic -Werror -I. -fsyntax-only $(B)/hdr_cxx.cc
 	printf '#define DVR_STATIC\n#define DVR_IMPLEMENTATION\n#include "dvr.h"\nconst char *g(void){return dvr_result_string(DVR_ERROR_IO);}\n' > $(B)/hdr_s1.c

@@ -26,17 +26,20 @@
        >>doc-concepts  >>doc-algorithm  >>doc-errors
        >>api-errors >>api-memory >>api-grids >>api-scene >>api-view >>api-tf
        >>api-image >>api-render >>api-plot3d
-       >>impl-config >>impl-util >>impl-scene >>impl-scan >>impl-polygons
-       >>impl-view >>impl-ybuckets >>impl-yactives >>impl-xactives >>impl-pixel
+       >>impl-config >>impl-util >>impl-scene >>impl-scan >>impl-threads
+       >>impl-polygons >>impl-kdtree >>impl-view >>impl-ybuckets
+       >>impl-yactives >>impl-xactives >>impl-pixel
        >>impl-tf >>impl-plot3d >>impl-api >>license
 
    DVR DOES NOT
        open windows, use a GPU, keep global state, print, exit or abort, copy
-       your arrays, or create threads.
+       your arrays, or create threads unless asked (thread_count), and those
+       it creates are joined before dvr_render returns.
 
    BUILD SWITCHES   (#define before including; "impl" = in the DVR_IMPLEMENTATION file)
        DVR_STATIC        impl: all functions static (a private copy per file)
        DVR_NO_STDIO      impl: no file functions (the memory parsers remain)
+       DVR_NO_THREADS    impl: no <pthread.h>; every render runs on the calling thread
        DVR_MALLOC(n), DVR_FREE(p)
                          impl: what a zero dvr_allocator uses; both or neither
 
@@ -45,8 +48,14 @@
                     ni x nj x nk lattice of points, i fastest (Plot3D's
                     order); rectilinear: the same lattice from three axis
                     arrays. Optional IBLANK: a cell with any vertex 0 is a
-                    hole. A cell with a non-finite coordinate or scalar is a
-                    hole too (counted in the statistics).
+                    hole. Unstructured: points and cells (tetrahedra,
+                    hexahedra, wedges, pyramids); polyhedral: points and
+                    polygonal faces with owner and neighbour cells; both
+                    may carry cell-centred scalars. A surface is a grid of
+                    triangles with one colour. A cell with a non-finite
+                    coordinate or scalar is a hole too (counted in the
+                    statistics). A scene holds any number of grids of any
+                    kinds, intersecting or not.
        scene        the grids, checked, with their bounds and scalar range.
                     Immutable once built.
        polygon      a triangle: half of a cell face. Each quadrilateral face
@@ -72,6 +81,14 @@
                     starts the accumulation and the second stops it.
        Vbb          the visibility bounding box: the scene's bounds clipped
                     to the restrict box. Its centre goes to screen-z 0.
+       k-d tree     built with the scene over its interior polygons and
+                    surface triangles (paper §5): round-robin bisection of
+                    the scene's box, each polygon at the smallest node that
+                    wholly contains it. Tid: all their IDs in one array, in
+                    prefix order, so a subtree is one range; a node stores
+                    where its own polygons begin. Culling a render's view
+                    frustum and restrict box gives the possibly-visible
+                    ranges; boundary polygons are never culled.
        transfer function   control points (value, r, g, b, tau): colour and
                     extinction per world unit, linear between points,
                     constant beyond the end points.
@@ -89,8 +106,12 @@
        image        float RGBA, premultiplied, rows bottom to top.
 
    ALGORITHM   >>doc-algorithm   (paper Figure 1; each step names its marker)
+       0. at scene creation: unique faces of unstructured and polyhedral
+          grids                                              >>impl-polygons
+          and the k-d tree                                   >>impl-kdtree
        1. world -> screen for every vertex, eqs. (1)-(2)      >>impl-view
-       2. y-buckets by a two-pass counting sort              >>impl-ybuckets
+       2. the possibly-visible polygons (§5.2)              >>impl-kdtree
+          into y-buckets by a two-pass counting sort        >>impl-ybuckets
        3. for each scanline, bottom to top:
           a. y-actives: drop the finished, set up the new    >>impl-yactives
           b. x-buckets from the spans of the y-actives       >>impl-xactives
