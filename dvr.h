@@ -291,6 +291,21 @@ typedef enum dvr_projection {
     DVR_PROJECTION_ORTHOGRAPHIC
 } dvr_projection;
 
+/* How screen coordinates are computed and kept. DVR_TRANSFORM_STABLE (the
+   default) is the paper's §6: the Vbb's centre goes to screen-z 0, and the
+   y-actives are set up in double from the world coordinates. The other two
+   exist to measure what that buys: DVR_TRANSFORM_STABLE_FLOAT keeps the
+   stable screen coordinates as floats all the way (as the paper did), and
+   DVR_TRANSFORM_STANDARD is the textbook transform with the eye at the
+   origin (Foley et al.), screen depth proportional to 1/depth, computed
+   and kept in float: depths then cluster far from 0 and lose their low
+   bits. Perspective only; orthographic views ignore it. */
+typedef enum dvr_transform {
+    DVR_TRANSFORM_STABLE = 0,
+    DVR_TRANSFORM_STABLE_FLOAT,
+    DVR_TRANSFORM_STANDARD
+} dvr_transform;
+
 /* World to screen (paper §6). The Vbb's centre is moved to the origin,
    rotated about X, then Y, then Z (degrees, right-handed), the eye placed
    at (0, 0, eye_distance) looking down -z, the translation applied, and
@@ -308,6 +323,7 @@ typedef struct dvr_view {
     double eye_distance;         /* e_o, world units from the eye to the Vbb's
                                     centre; 0: 2*d. Ignored by orthographic. */
     dvr_projection projection;
+    dvr_transform transform;     /* for comparisons: DVR_TRANSFORM_STANDARD */
     int has_restrict_box;
     double restrict_box[6];      /* xmin, ymin, zmin, xmax, ymax, zmax (world) */
 } dvr_view;
@@ -850,6 +866,7 @@ struct dvr__frame {
 
     /* view (>>impl-view) */
     int ortho;
+    int transform;               /* dvr_transform (>>impl-view) */
     double R[9];                 /* rotation, row major */
     double c[3];                 /* Vbb centre */
     double vbb[6];               /* Vbb */
@@ -2078,6 +2095,10 @@ static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown projection %d",
                          (int)v->projection);
     f->ortho = v->projection == DVR_PROJECTION_ORTHOGRAPHIC;
+    if (v->transform != DVR_TRANSFORM_STABLE && v->transform != DVR_TRANSFORM_STABLE_FLOAT
+        && v->transform != DVR_TRANSFORM_STANDARD)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown transform %d", (int)v->transform);
+    f->transform = f->ortho ? DVR_TRANSFORM_STABLE : v->transform;
 
     /* The Vbb: the scene's bounds, clipped to the restrict box. */
     memcpy(f->vbb, in->bounds, sizeof f->vbb);
@@ -2164,10 +2185,29 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], double out[
     return 1;
 }
 
-/* The same, stored in floats (the per-vertex array). */
+/* The same, stored in floats (the per-vertex array). The standard
+   transform is computed in float arithmetic from the eye at the origin:
+   the point relative to the eye, then screen depth K A / w (= z_s + K, the
+   homogeneous 1/w scaled), so that subtracting K later gives eq. (2)'s z_s
+   with the rounding of a number near K rather than near 0. */
 static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
 {
     double d[3];
+    if (f->transform == DVR_TRANSFORM_STANDARD) {
+        float a = (float)p[0] - (float)f->c[0], b = (float)p[1] - (float)f->c[1], c = (float)p[2] - (float)f->c[2];
+        float xe = (float)f->R[0] * a + (float)f->R[1] * b + (float)f->R[2] * c + (float)f->t[0];
+        float ye = (float)f->R[3] * a + (float)f->R[4] * b + (float)f->R[5] * c + (float)f->t[1];
+        float ze = (float)f->R[6] * a + (float)f->R[7] * b + (float)f->R[8] * c - (float)f->A;   /* eye at 0 */
+        float w = -ze;
+        if (!(w > (float)f->near_w)) {
+            out[0] = out[1] = out[2] = (float)NAN;
+            return;
+        }
+        out[0] = (float)(0.5 * f->W) + (float)f->es * xe / w;
+        out[1] = (float)(0.5 * f->H) + (float)f->es * ye / w;
+        out[2] = (float)f->K * (float)f->A / w;                   /* = z_s + K */
+        return;
+    }
     dvr__view_project(f, p, d);
     out[0] = (float)d[0];
     out[1] = (float)d[1];
@@ -2650,7 +2690,15 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
             dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
             s[k] = dvr__grid_scalar(&scene->grids[p.grid], p.v[k]);
         }
-        if (!dvr__view_project(f, w, P[k])) return 0;
+        if (f->transform == DVR_TRANSFORM_STABLE) {
+            if (!dvr__view_project(f, w, P[k])) return 0;
+        } else {                      /* the float per-vertex coordinates, as they are */
+            const float *q = dvr__screen_vertex(f, p.grid, p.v[k]);
+            P[k][0] = q[0];
+            P[k][1] = q[1];
+            P[k][2] = f->transform == DVR_TRANSFORM_STANDARD ? (double)q[2] - f->K : q[2];
+            if (isnan(P[k][0])) return 0;
+        }
     }
     for (k = 0; k < 3; k++) {
         e1[k] = P[1][k] - P[0][k];
@@ -2726,6 +2774,7 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
                 for (k = 0; k < 3; k++) in[k] += 0.25 * q[k];
             }
         }
+        if (f->transform == DVR_TRANSFORM_STANDARD) in[2] -= f->K;   /* the array holds z_s + K */
         for (k = 0; k < 3; k++) side += n[k] * (in[k] - P[0][k]);
         if (side * n[2] < 0) a->kind = DVR__FACE_ENTER;
         else if (side * n[2] > 0) a->kind = DVR__FACE_LEAVE;
