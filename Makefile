@@ -10,7 +10,7 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability
+TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers
 TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset
 
@@ -31,7 +31,7 @@ $(STB_DIR)/stb_image_write.h:
 
 HDR = dvr.h
 
-$(B)/dvr: tools/dvr_render.c tools/demo_scene.h $(HDR) | $(B) stb
+$(B)/dvr: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h $(HDR) | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)

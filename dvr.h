@@ -1878,7 +1878,7 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
             for (j = 0; j + 1 < g->nj; j++)
                 for (i = 0; i + 1 < g->ni; i++, c++) {
                     size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)k), corner;
-                    double lo[3], hi[3], q[3], d;
+                    double lo[3] = { 0, 0, 0 }, hi[3] = { 0, 0, 0 }, q[3], d;
                     int a;
                     if (dvr__cell_is_bad(G, c)) continue;
                     for (corner = 0; corner < 8; corner++) {

@@ -203,5 +203,123 @@ else
     skip "no $M: multi-block renders not run"
 fi
 
+# ---- mesh files: --vtk, --off, --ugrid, --surface, --threads --------------------
+# a cube of 6 tetrahedra (tet OFF), a hexahedron and a wedge (VTK), a triangle (OFF)
+cat >"$T/cube.off" <<'EOF_OFF'
+8 6
+0 0 0 0.5
+1 0 0 1.5
+0 1 0 2.5
+1 1 0 3.5
+0 0 1 4.5
+1 0 1 5.5
+0 1 1 6.5
+1 1 1 7.5
+0 1 3 7
+0 3 2 7
+0 2 6 7
+0 6 4 7
+0 4 5 7
+0 5 1 7
+EOF_OFF
+cat >"$T/hex.vtk" <<'EOF_VTK'
+# vtk DataFile Version 2.0
+a hexahedron and a wedge
+ASCII
+DATASET UNSTRUCTURED_GRID
+POINTS 10 float
+0 0 0  1 0 0  1 1 0  0 1 0
+0 0 1  1 0 1  1 1 1  0 1 1
+0 0 2  1 0 2
+CELLS 2 16
+8 0 1 2 3 4 5 6 7
+6 4 5 6 7 8 9
+CELL_TYPES 2
+12
+13
+POINT_DATA 10
+SCALARS s float
+LOOKUP_TABLE default
+0 1 2 3 4 5 6 7 8 9
+EOF_VTK
+printf 'OFF\n3 1 0\n0 0 0.5\n1 0 0.5\n0 1 0.5\n3 0 1 2\n' >"$T/tri.off"
+if run 0 --off "$T/cube.off" --size 32x24 --rgba "$T/off.rgba" --quiet; then
+    n=$(size_of "$T/off.rgba")
+    if [ "$n" -eq $((32 * 24 * 16)) ]; then ok; else bad "--off: --rgba wrote $n bytes"; fi
+fi
+if run 0 --vtk "$T/hex.vtk" --size 40x40 --out "$T/hex.png" --quiet; then
+    if is_png "$T/hex.png"; then ok; else bad "--vtk: no PNG"; fi
+fi
+run 0 --vtk "$T/hex.vtk" --array s --surface "$T/tri.off" --surface-color 1,0,0,0.5 \
+    --off "$T/cube.off" --size 24x24 --rgba "$T/all.rgba" --quiet && ok
+if run 0 --vtk "$T/hex.vtk" --off "$T/cube.off" --surface "$T/tri.off" --info; then
+    if grep -q "3 grids" "$T/out" && grep -q "UNSTRUCTURED_GRID" "$T/out" \
+       && grep -q "tet OFF" "$T/out"; then ok; else bad "meshes --info: $(cat "$T/out")"; fi
+fi
+if run 0 --vtk "$T/hex.vtk" --size 16x16 --rgba "$T/st.rgba" --stats "$T/mstats.json" --quiet; then
+    if grep -q '"meshes"' "$T/mstats.json" && grep -q '"threads"' "$T/mstats.json"; then ok
+    else bad "--stats lacks meshes/threads"; fi
+fi
+# the same image whatever the thread count
+for args in "--off $T/cube.off" "--vtk $T/hex.vtk --surface $T/tri.off" "--demo"; do
+    # shellcheck disable=SC2086
+    if run 0 $args --size 64x48 --rotate 30,20,0 --threads 1 --rgba "$T/t1.rgba" --quiet \
+       && run 0 $args --size 64x48 --rotate 30,20,0 --threads 2 --rgba "$T/t2.rgba" --quiet \
+       && run 0 $args --size 64x48 --rotate 30,20,0 --threads 7 --rgba "$T/t7.rgba" --quiet; then
+        if cmp -s "$T/t1.rgba" "$T/t2.rgba" && cmp -s "$T/t1.rgba" "$T/t7.rgba"; then ok
+        else bad "$args: --threads 1, 2 and 7 give different images"; fi
+    fi
+done
+# bad files: status 1, one message naming the file
+head -n 5 "$T/cube.off" >"$T/short.off"
+run 1 --off "$T/short.off" --quiet && err_is "short.off" "truncated tet OFF"
+sed 's/^13$/5/' "$T/hex.vtk" >"$T/tri_cell.vtk"
+run 1 --vtk "$T/tri_cell.vtk" --quiet && err_is "type 5 (triangle)" "unsupported VTK cell type"
+sed 's/^6 4 5 6 7 8 9$/6 4 5 6 7 8 10/' "$T/hex.vtk" >"$T/index.vtk"
+run 1 --vtk "$T/index.vtk" --quiet && err_is "index.vtk" "VTK index out of range"
+run 1 --vtk "$T/hex.vtk" --array nosuch --quiet && err_is "nosuch" "VTK array not there"
+run 1 --vtk "$T/no_such.vtk" --quiet && err_is "no_such.vtk" "missing --vtk"
+printf '3 0 0 1 0 0 0\n0 0 0\n1 0 0\n0 1 0\n1 2 3 4\n' >"$T/bad.ugrid"
+run 1 --ugrid "$T/bad.ugrid" --quiet && err_is "bad.ugrid" "UGRID index out of range"
+run 1 --surface "$T/hex.vtk" --quiet && err_is "POLYDATA" "a volume as --surface"
+run 1 --surface "$T/garbage.xyz" --quiet && err_is "garbage.xyz" "garbage --surface"
+# usage
+run 2 --array s --vtk "$T/hex.vtk" && err_is "--array" "--array before --vtk"
+run 2 --off "$T/cube.off" --ugrid-scalar x && err_is "--ugrid-scalar" "--ugrid-scalar after --off"
+run 2 --ugrid "$T/bad.ugrid" --ugrid-scalar w && err_is "--ugrid-scalar" "--ugrid-scalar w"
+run 2 --surface "$T/tri.off" --surface-color 1,0,0 && err_is "--surface-color" "3 colour values"
+run 2 --surface "$T/tri.off" --surface-color 1,0,0,2 && err_is "--surface-color" "colour > 1"
+run 2 --demo --threads 0 && err_is "--threads" "--threads 0"
+run 2 --demo --threads 257 && err_is "--threads" "--threads 257"
+run 2 --demo --threads two && err_is "--threads" "--threads two"
+run 2 --vtk "$T/hex.vtk" --function density && err_is "--function" "--function without --xyz"
+run 2 --demo --vtk "$T/hex.vtk" && err_is "--demo" "--demo with --vtk"
+if run 0 --help; then
+    if grep -q -- "--vtk" "$T/out" && grep -q -- "--ugrid-scalar" "$T/out" \
+       && grep -q -- "--surface-color" "$T/out" && grep -q -- "--threads" "$T/out"; then ok
+    else bad "--help does not list the mesh options"; fi
+fi
+# the real meshes
+P=$DATA/post_tetra_vtk/post.vtk
+if [ -f "$P" ]; then
+    if run 0 --vtk "$P" --rotate -60,20,0 --size 64x64 --out "$T/post.png" --quiet; then
+        if is_png "$T/post.png"; then ok; else bad "post.vtk: no PNG"; fi
+    fi
+    if run 0 --vtk "$P" --info; then
+        if grep -q "8750 cells" "$T/out" && grep -q "Pressure" "$T/out"; then ok
+        else bad "post.vtk --info: $(cat "$T/out")"; fi
+    fi
+else
+    skip "no $P: post.vtk not rendered"
+fi
+U=$DATA/bullet_ugrid/bullet-inviscid.ugrid
+if [ -f "$U" ]; then
+    if run 0 --ugrid "$U" --ugrid-scalar z --info; then
+        if grep -q "76096 tetrahedra" "$T/out"; then ok; else bad "bullet --info: $(cat "$T/out")"; fi
+    fi
+else
+    skip "no $U: the bullet not read"
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

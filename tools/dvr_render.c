@@ -1,8 +1,10 @@
 /* dvr_render.c - the dvr command-line renderer (built as build/dvr).
 
-   Reads a Plot3D grid (and a solution or function file), builds one scene
-   grid per block, renders it with dvr.h and writes a PNG, a raw float
-   image and/or statistics. `dvr --help` lists the options.
+   Reads a Plot3D grid (and a solution or function file), VTK legacy files,
+   tet OFF volumes, AFLR3 UGRID meshes and OFF/VTK surfaces (tools/dvr_io.h),
+   builds one scene of every grid and surface of all of them, renders it
+   with dvr.h and writes a PNG, a raw float image and/or statistics.
+   `dvr --help` lists the options.
 
    Exit status: 0 done, 1 an error (a file, the data, the render: one line
    "dvr: ..." on stderr), 2 bad usage (the same, for the command line).
@@ -16,6 +18,7 @@
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "demo_scene.h"
+#include "dvr_io.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -39,11 +42,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #define CLI_EXIT_ERROR 1
 #define CLI_EXIT_USAGE 2
 #define CLI_MAX_SIZE 32768
 #define CLI_MAX_TF_BYTES ((size_t)64 << 20)
+#define CLI_MAX_INPUTS 256        /* --vtk, --off, --ugrid, --surface files */
+#define CLI_MAX_THREADS 256
 
 /* ---- messages ------------------------------------------------------------ */
 static void cli_vmessage(const char *fmt, va_list ap)
@@ -82,13 +88,31 @@ static void cli_print_help(FILE *out)
 {
     fputs(
 "usage: dvr --xyz FILE [--q FILE] [--f FILE] [--function NAME] [options]\n"
+"       dvr --vtk FILE [--array NAME] | --off FILE | --ugrid FILE [--ugrid-scalar S]\n"
+"           | --surface FILE [--surface-color R,G,B,A] ... [options]\n"
 "       dvr --demo [options]\n"
 "       dvr --help | --version\n"
 "\n"
-"Direct volume rendering of Plot3D curvilinear grids, in software. Every block\n"
-"of a multi-grid file becomes one grid of the scene.\n"
+"Direct volume rendering of irregular grids, in software. Every block of a\n"
+"Plot3D multi-grid file and every file given becomes a grid of one scene.\n"
 "\n"
-"input\n"
+"input (any number of --vtk, --off, --ugrid, --surface, with or without --xyz)\n"
+"  --vtk FILE         VTK legacy file, ASCII or BINARY, version 1.0 .. 5.1:\n"
+"                     UNSTRUCTURED_GRID (tetra, hexahedron, wedge, pyramid),\n"
+"                     STRUCTURED_GRID, RECTILINEAR_GRID, STRUCTURED_POINTS, or\n"
+"                     POLYDATA (drawn as a surface)\n"
+"  --array NAME       after --vtk: the point or cell array to render (SCALARS,\n"
+"                     FIELD, VECTORS...: several components give the magnitude;\n"
+"                     default: the first one-component point array, else cell)\n"
+"  --off FILE         tet OFF volume: 'nverts ntets', 'x y z s' per vertex, 4\n"
+"                     0-based vertex indices per tetrahedron\n"
+"  --ugrid FILE       AFLR3 UGRID (ASCII) volume mesh; it has no field, so:\n"
+"  --ugrid-scalar S   after --ugrid: x, y, z (a coordinate) or distance (from\n"
+"                     the centroid of all nodes; the default)\n"
+"  --surface FILE     a surface drawn in the volume: OFF, or VTK POLYDATA\n"
+"  --surface-color R,G,B,A\n"
+"                     after --surface: its colour and opacity, 0..1 each\n"
+"                     (default 0.8,0.8,0.8,1: opaque grey)\n"
 "  --xyz FILE         Plot3D grid file (byte order, record markers or none,\n"
 "                     ASCII, single or multi-grid, float or double, IBLANK:\n"
 "                     all detected)\n"
@@ -144,6 +168,8 @@ static void cli_print_help(FILE *out)
 "  --rgba FILE        the image as raw float32 RGBA, premultiplied alpha, little-\n"
 "                     endian, rows bottom to top, no header: W*H*16 bytes\n"
 "  --stats FILE.json  counts, times and memory of the scene and the render\n"
+"  --threads N        render with N threads, 1..256 (default: the number of\n"
+"                     online CPUs, at most 256); the image does not depend on N\n"
 "  --quiet            no progress line on stderr\n"
 "  --help             this text\n"
 "  --version          the version of dvr (the same as dvr.h's)\n"
@@ -161,8 +187,31 @@ typedef enum cli_scalar_kind {
     CLI_SCALAR_COORDINATE     /* x, y or z */
 } cli_scalar_kind;
 
+typedef enum cli_input_kind {
+    CLI_INPUT_VTK = 0,
+    CLI_INPUT_TET_OFF,
+    CLI_INPUT_UGRID,
+    CLI_INPUT_SURFACE
+} cli_input_kind;
+
+/* One --vtk, --off, --ugrid or --surface file, with its own options. */
+typedef struct cli_input {
+    cli_input_kind kind;
+    const char *path;
+    const char *array;              /* --array (VTK), or NULL */
+    dvr_io_ugrid_scalar ugrid_scalar;
+    const char *ugrid_scalar_name;  /* --ugrid-scalar as given, or NULL */
+    float color[4];                 /* --surface-color */
+    int has_color;
+} cli_input;
+
+static const char *const cli_input_option[4] = { "--vtk", "--off", "--ugrid", "--surface" };
+
 typedef struct cli_options {
     const char *xyz_path, *q_path, *f_path, *tf_path;
+    cli_input inputs[CLI_MAX_INPUTS];
+    int input_count;
+    int threads;                    /* 1 .. 256 (resolved from the CPUs if not given) */
     const char *function_name;      /* as given, or the default's name */
     cli_scalar_kind scalar_kind;
     dvr_plot3d_function derived;    /* CLI_SCALAR_DERIVED */
@@ -336,7 +385,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
             static const char *const known[] = {
                 "--xyz", "--q", "--f", "--function", "--tf", "--size", "--rotate", "--scale",
                 "--translate", "--eye-distance", "--restrict", "--out", "--rgba", "--stats",
-                "--background", "--opacity", "--gamma", "--p3d"
+                "--background", "--opacity", "--gamma", "--p3d", "--vtk", "--off", "--ugrid",
+                "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads"
             };
             int is_known = 0;
             for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
@@ -357,6 +407,55 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
             else if (!strcmp(name, "--out")) o->out_path = value;
             else if (!strcmp(name, "--rgba")) o->rgba_path = value;
             else o->stats_path = value;
+        } else if (!strcmp(name, "--vtk") || !strcmp(name, "--off") || !strcmp(name, "--ugrid")
+                   || !strcmp(name, "--surface")) {
+            cli_input *in;
+            if (!*value) return cli_usage_error("%s needs a file name", name);
+            if (o->input_count >= CLI_MAX_INPUTS)
+                return cli_usage_error("more than %d --vtk, --off, --ugrid and --surface files",
+                                       CLI_MAX_INPUTS);
+            in = &o->inputs[o->input_count++];
+            in->kind = !strcmp(name, "--vtk") ? CLI_INPUT_VTK : !strcmp(name, "--off")
+                       ? CLI_INPUT_TET_OFF : !strcmp(name, "--ugrid") ? CLI_INPUT_UGRID
+                       : CLI_INPUT_SURFACE;
+            in->path = value;
+            in->ugrid_scalar = DVR_IO_UGRID_DISTANCE;
+            in->color[0] = in->color[1] = in->color[2] = 0.8f;
+            in->color[3] = 1.0f;
+        } else if (!strcmp(name, "--array") || !strcmp(name, "--ugrid-scalar")
+                   || !strcmp(name, "--surface-color")) {
+            cli_input_kind want = !strcmp(name, "--array") ? CLI_INPUT_VTK
+                                  : !strcmp(name, "--ugrid-scalar") ? CLI_INPUT_UGRID
+                                  : CLI_INPUT_SURFACE;
+            cli_input *in = o->input_count ? &o->inputs[o->input_count - 1] : NULL;
+            if (!in || in->kind != want)
+                return cli_usage_error("%s applies to the %s FILE just before it, and there is "
+                                       "none", name, cli_input_option[want]);
+            if (want == CLI_INPUT_VTK) {
+                if (in->array) return cli_usage_error("--array given twice for '%s'", in->path);
+                if (!*value) return cli_usage_error("--array needs an array name");
+                in->array = value;
+            } else if (want == CLI_INPUT_UGRID) {
+                if (in->ugrid_scalar_name)
+                    return cli_usage_error("--ugrid-scalar given twice for '%s'", in->path);
+                if (!dvr_io_ugrid_scalar_from_name(value, &in->ugrid_scalar))
+                    return cli_usage_error("--ugrid-scalar: expected x, y, z or distance, got "
+                                           "'%s'", value);
+                in->ugrid_scalar_name = value;
+            } else {
+                if (in->has_color)
+                    return cli_usage_error("--surface-color given twice for '%s'", in->path);
+                if (!cli_parse_list(value, v, 4) || v[0] < 0 || v[0] > 1 || v[1] < 0 || v[1] > 1
+                    || v[2] < 0 || v[2] > 1 || v[3] < 0 || v[3] > 1)
+                    return cli_usage_error("--surface-color: expected R,G,B,A in 0..1, got '%s'",
+                                           value);
+                for (int c = 0; c < 4; c++) in->color[c] = (float)v[c];
+                in->has_color = 1;
+            }
+        } else if (!strcmp(name, "--threads")) {
+            if (!cli_parse_int(value, 1, CLI_MAX_THREADS, &o->threads))
+                return cli_usage_error("--threads: expected a whole number in 1..%d, got '%s'",
+                                       CLI_MAX_THREADS, value);
         } else if (!strcmp(name, "--function")) {
             if (!cli_parse_function(value, o))
                 return cli_usage_error("--function: unknown function '%s'", value);
@@ -404,12 +503,22 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
 
     /* what goes with what */
     if (o->demo) {
-        if (o->xyz_path || o->q_path || o->f_path)
-            return cli_usage_error("--demo renders the built-in scene: no --xyz, --q or --f");
+        if (o->xyz_path || o->q_path || o->f_path || o->input_count)
+            return cli_usage_error("--demo renders the built-in scene: no --xyz, --q, --f, --vtk, "
+                                   "--off, --ugrid or --surface");
         if (o->scalar_kind != CLI_SCALAR_NONE)
             return cli_usage_error("--demo has one scalar: no --function");
+    } else if (!o->xyz_path) {
+        if (!o->input_count)
+            return cli_usage_error("no input: give --xyz FILE, --vtk FILE, --off FILE, --ugrid "
+                                   "FILE or --surface FILE (or --demo)");
+        if (o->q_path || o->f_path)
+            return cli_usage_error("%s is a Plot3D file: it needs --xyz FILE",
+                                   o->q_path ? "--q" : "--f");
+        if (o->scalar_kind != CLI_SCALAR_NONE)
+            return cli_usage_error("--function chooses the scalar of a Plot3D grid: it needs "
+                                   "--xyz FILE");
     } else {
-        if (!o->xyz_path) return cli_usage_error("no input: give --xyz FILE (or --demo)");
         switch (o->scalar_kind) {
         case CLI_SCALAR_NONE:
             if (o->q_path) {
@@ -435,6 +544,13 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
         }
     }
     if (!o->out_path && !o->rgba_path) o->out_path = "dvr.png";
+    if (!o->threads) {
+        long cpus = -1;
+#ifdef _SC_NPROCESSORS_ONLN
+        cpus = sysconf(_SC_NPROCESSORS_ONLN);
+#endif
+        o->threads = cpus < 1 ? 1 : cpus > CLI_MAX_THREADS ? CLI_MAX_THREADS : (int)cpus;
+    }
     return 0;
 }
 
@@ -444,6 +560,9 @@ typedef struct cli_state {
     dvr_plot3d *xyz, *q, *f;
     demo_scene demo;
     void **scalars;            /* per block: derived or converted scalar, or NULL */
+    size_t block_count;        /* Plot3D blocks: the first grids */
+    dvr_io_mesh *meshes;       /* per --vtk, --off, --ugrid, --surface */
+    size_t mesh_count;
     dvr_grid *grids;
     size_t grid_count;
     dvr_scene *scene;
@@ -461,8 +580,11 @@ static void cli_state_free(cli_state *s)
     if (s->scene) dvr_scene_destroy(s->scene);
     free(s->grids);
     if (s->scalars)
-        for (size_t b = 0; b < s->grid_count; b++) free(s->scalars[b]);
+        for (size_t b = 0; b < s->block_count; b++) free(s->scalars[b]);
     free(s->scalars);
+    if (s->meshes)
+        for (size_t m = 0; m < s->mesh_count; m++) dvr_io_mesh_free(&s->meshes[m]);
+    free(s->meshes);
     demo_scene_free(&s->demo);
     if (s->f) dvr_plot3d_free(s->f);
     if (s->q) dvr_plot3d_free(s->q);
@@ -513,7 +635,9 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
     if (s->f && (rc = cli_check_blocks(s->xyz, s->f, o->xyz_path, o->f_path))) return rc;
 
     s->grid_count = (size_t)s->xyz->block_count;
-    s->grids = (dvr_grid *)calloc(s->grid_count, sizeof *s->grids);
+    s->block_count = s->grid_count;
+    /* room for the meshes too (cli_load_meshes) */
+    s->grids = (dvr_grid *)calloc(s->grid_count + (size_t)o->input_count, sizeof *s->grids);
     s->scalars = (void **)calloc(s->grid_count, sizeof *s->scalars);
     if (!s->grids || !s->scalars) return cli_error("out of memory");
 
@@ -578,6 +702,39 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
             break;
         }
         }
+    }
+    return 0;
+}
+
+/* Reads the --vtk, --off, --ugrid and --surface files into s->meshes and
+   appends their grids to s->grids (after the Plot3D blocks, if any). */
+static int cli_load_meshes(const cli_options *o, cli_state *s)
+{
+    if (!o->input_count) return 0;
+    if (!s->grids && !(s->grids = (dvr_grid *)calloc((size_t)o->input_count, sizeof *s->grids)))
+        return cli_error("out of memory");
+    s->meshes = (dvr_io_mesh *)calloc((size_t)o->input_count, sizeof *s->meshes);
+    if (!s->meshes) return cli_error("out of memory");
+    for (int i = 0; i < o->input_count; i++) {
+        const cli_input *in = &o->inputs[i];
+        dvr_io_mesh *m = &s->meshes[i];
+        dvr_error err;
+        dvr_result r;
+        switch (in->kind) {
+        case CLI_INPUT_VTK: r = dvr_io_vtk_read(in->path, in->array, m, &err); break;
+        case CLI_INPUT_TET_OFF: r = dvr_io_tet_off_read(in->path, m, &err); break;
+        case CLI_INPUT_UGRID: r = dvr_io_ugrid_read(in->path, in->ugrid_scalar, m, &err); break;
+        default: r = dvr_io_surface_read(in->path, m, &err); break;
+        }
+        s->mesh_count = (size_t)i + 1;
+        if (r != DVR_OK) {
+            /* the readers' messages start with the path */
+            if (strstr(err.message, in->path)) return cli_error("%s", err.message);
+            return cli_error("%s: %s", in->path, err.message);
+        }
+        if (m->grid.kind == DVR_GRID_SURFACE)
+            memcpy(m->grid.color, in->color, sizeof m->grid.color);
+        s->grids[s->grid_count++] = m->grid;
     }
     return 0;
 }
@@ -732,11 +889,14 @@ static void cli_print_info(const cli_options *o, const cli_state *s)
         printf("demo: built-in twisted duct, 1 block, float32\n  block 1: %d x %d x %d "
                "(%zu points)\n", s->demo.ni, s->demo.nj, s->demo.nk,
                (size_t)s->demo.ni * s->demo.nj * s->demo.nk);
-    } else {
+    } else if (o->xyz_path) {
         cli_print_format("xyz", o->xyz_path, s->xyz);
         if (s->q) cli_print_format("q", o->q_path, s->q);
         if (s->f) cli_print_format("f", o->f_path, s->f);
     }
+    for (size_t m = 0; m < s->mesh_count; m++)
+        printf("%s: %s\n  %s\n", cli_input_option[o->inputs[m].kind] + 2, o->inputs[m].path,
+               s->meshes[m].summary);
     dvr_scene_get_info(s->scene, &info);
     printf("scene: %zu grid%s, %" PRIu64 " vertices, %" PRIu64 " cells (%" PRIu64 " holes, %"
            PRIu64 " invalid), %" PRIu64 " polygons, ", s->grid_count,
@@ -745,11 +905,15 @@ static void cli_print_info(const cli_options *o, const cli_state *s)
     cli_print_bytes(info.bytes);
     printf("\n  bounds: x [%g, %g]  y [%g, %g]  z [%g, %g]\n", info.bounds[0], info.bounds[3],
            info.bounds[1], info.bounds[4], info.bounds[2], info.bounds[5]);
-    if (o->scalar_kind == CLI_SCALAR_NONE && !o->demo)
-        printf("  scalar: none chosen (--q, --f or --function x|y|z)\n");
-    else
+    if (o->xyz_path && o->scalar_kind == CLI_SCALAR_NONE)
+        printf("  scalar: none chosen for the Plot3D grid (--q, --f or --function x|y|z)\n");
+    else if (o->demo || o->xyz_path)
         printf("  scalar %s: [%g, %g]\n", o->demo ? "(demo)" : o->function_name,
                info.scalar_range[0], info.scalar_range[1]);
+    else if (info.scalar_range[0] <= info.scalar_range[1])
+        printf("  scalar range: [%g, %g]\n", info.scalar_range[0], info.scalar_range[1]);
+    else
+        printf("  scalar: none (surfaces only)\n");
 }
 
 /* ---- progress ------------------------------------------------------------ */
@@ -910,8 +1074,29 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
     fputs(", \"tf\": ", fp);
     cli_json_string(fp, o->tf_path);
     fputs(", \"function\": ", fp);
-    cli_json_string(fp, o->demo ? NULL : o->function_name);
-    fputs("}\n}\n", fp);
+    cli_json_string(fp, o->demo || !o->xyz_path ? NULL : o->function_name);
+    fputs(", \"meshes\": [", fp);
+    for (int i = 0; i < o->input_count; i++) {
+        const cli_input *in = &o->inputs[i];
+        fprintf(fp, "%s{\"kind\": \"%s\", \"path\": ", i ? ", " : "",
+                cli_input_option[in->kind] + 2);
+        cli_json_string(fp, in->path);
+        if (in->kind == CLI_INPUT_VTK) {
+            fputs(", \"array\": ", fp);
+            cli_json_string(fp, (size_t)i < s->mesh_count && s->meshes[i].scalar_name[0]
+                                ? s->meshes[i].scalar_name : in->array);
+        } else if (in->kind == CLI_INPUT_UGRID) {
+            fputs(", \"scalar\": ", fp);
+            cli_json_string(fp, in->ugrid_scalar == DVR_IO_UGRID_X ? "x" : in->ugrid_scalar
+                                == DVR_IO_UGRID_Y ? "y" : in->ugrid_scalar == DVR_IO_UGRID_Z
+                                ? "z" : "distance");
+        } else if (in->kind == CLI_INPUT_SURFACE) {
+            fprintf(fp, ", \"color\": [%g, %g, %g, %g]", in->color[0], in->color[1],
+                    in->color[2], in->color[3]);
+        }
+        fputs("}", fp);
+    }
+    fprintf(fp, "]},\n  \"threads\": %d\n}\n", o->threads);
     failed = ferror(fp) != 0;
     return cli_close(fp, o->stats_path, failed);
 }
@@ -930,8 +1115,9 @@ static int cli_run(const cli_options *o, cli_state *s)
     int rc;
 
     /* 1. the grids: from the files, or the demo */
-    rc = o->demo ? cli_load_demo(s) : cli_load_plot3d(o, s);
+    rc = o->demo ? cli_load_demo(s) : o->xyz_path ? cli_load_plot3d(o, s) : 0;
     if (rc) return rc;
+    if ((rc = cli_load_meshes(o, s))) return rc;
 
     /* 2. the scene */
     memset(&sd, 0, sizeof sd);
@@ -965,6 +1151,7 @@ static int cli_run(const cli_options *o, cli_state *s)
     rd.view = o->view;
     rd.tf.points = s->tf;
     rd.tf.point_count = s->tf_count;
+    rd.thread_count = o->threads;
     progress.start = cli_seconds();
     progress.shown = 0;
     progress.percent = -1;

@@ -1,0 +1,2365 @@
+/* dvr_io.h - mesh file readers for dvr: VTK legacy, tet OFF, OFF surfaces,
+   AFLR3 UGRID. Static C99 functions (dvr_io_*), for the CLI and the tests;
+   include dvr.h first (one file defines DVR_IMPLEMENTATION).
+
+   Every reader reads a whole file into memory and parses it into a
+   dvr_io_mesh, which owns its arrays and holds a dvr_grid pointing into
+   them, ready for dvr_scene_desc.grids. Free it with dvr_io_mesh_free
+   (also after a failure, harmless: the mesh is then all zero). The
+   *_parse functions do the same from memory; `name` is what the messages
+   call the data (the path, for the *_read functions).
+
+   Errors: a dvr_result and err->message (err may be NULL) naming the
+   file, the place (text: "line N"; binary data: "byte offset N"), what was
+   expected and what was found. DVR_ERROR_IO (cannot open or read),
+   DVR_ERROR_FORMAT (the contents are wrong: truncated, bad numbers, wrong
+   counts, indices out of range, unknown keywords, counts larger than the
+   file could hold - checked before anything is allocated for them),
+   DVR_ERROR_UNSUPPORTED (valid input these readers do not handle: other
+   cell types, 2D data, string arrays, binary UGRID...),
+   DVR_ERROR_INVALID_ARGUMENT (no array of the asked name),
+   DVR_ERROR_OUT_OF_MEMORY, DVR_ERROR_LIMIT (more points or cells than dvr
+   addresses). Non-finite coordinates and values are kept (dvr skips the
+   cells that use them).
+
+   VTK legacy (dvr_io_vtk_read), "# vtk DataFile Version" 1.0 .. 5.1,
+   ASCII or BINARY (big-endian, as the format requires):
+     DATASET UNSTRUCTURED_GRID   -> DVR_GRID_UNSTRUCTURED; cell types 10
+         tetra, 12 hexahedron, 13 wedge, 14 pyramid (any other type is
+         refused, naming it and the cell); CELLS in the old layout (count,
+         ids per cell) before 5.0, OFFSETS/CONNECTIVITY from 5.0
+     DATASET STRUCTURED_GRID     -> DVR_GRID_CURVILINEAR
+     DATASET RECTILINEAR_GRID    -> DVR_GRID_RECTILINEAR
+     DATASET STRUCTURED_POINTS   -> DVR_GRID_RECTILINEAR, axes computed from
+         DIMENSIONS, ORIGIN (default 0) and SPACING or ASPECT_RATIO (default 1)
+     DATASET POLYDATA            -> DVR_GRID_SURFACE: POLYGONS fan-split
+         into triangles, TRIANGLE_STRIPS split; VERTICES, LINES skipped
+   FIELD data (anywhere), POINT_DATA and CELL_DATA with SCALARS (1..4
+   components, then LOOKUP_TABLE), COLOR_SCALARS, LOOKUP_TABLE, VECTORS,
+   NORMALS, TEXTURE_COORDINATES, TENSORS, TENSORS6, GLOBAL_IDS,
+   PEDIGREE_IDS, EDGE_FLAGS, FIELD arrays (NULL_ARRAY too) and METADATA
+   blocks are read or skipped. Types: bit, (unsigned_)char, (unsigned_)
+   short, (unsigned_)int, (unsigned_)long (8 bytes in binary, as VTK on
+   64-bit Unix writes it), float, double, vtkIdType (4 bytes, as VTK writes
+   it), vtktype(u)int8..64, vtktypefloat32/64. String arrays are refused.
+   The scalar: `array` NULL takes the first one-component array of the
+   POINT_DATA (SCALARS or FIELD array, in file order), else the first of
+   the CELL_DATA; a name takes the array of that name (point data first),
+   and an array of several components gives its magnitude (POLYDATA: no
+   scalar is read, `array` is ignored). Cell data
+   becomes scalar_on_cells for an unstructured grid; on a structured grid
+   each point gets the mean of the cells around it. The grid is double if
+   the points (or axes) or the scalar are double in the file, else float.
+
+   tet OFF (dvr_io_tet_off_read), the volume-rendering literature's text
+   format: "nverts ntets", nverts lines "x y z s", ntets lines of four
+   0-based vertex indices -> DVR_GRID_UNSTRUCTURED tetrahedra, double.
+
+   OFF surface (dvr_io_off_read): "OFF", "nv nf ne", nv vertices "x y z",
+   nf faces "n i0 .. i(n-1)" (anything after the indices on a face's line,
+   such as a colour, is ignored; polygons are fan-split) -> DVR_GRID_SURFACE.
+   '#' starts a comment in both OFF formats.
+
+   AFLR3 UGRID, ASCII (dvr_io_ugrid_read): "nnode ntri nquad ntet npyr
+   nprz nhex", coordinates, boundary triangles and quads and their surface
+   ids (index-checked, then dropped), tetrahedra, pyramids, prisms,
+   hexahedra (1-based); anything after them (AFLR3's optional data) is
+   ignored. -> DVR_GRID_UNSTRUCTURED, double. UGRID's pyramid and prism
+   vertex orders differ from VTK's and are converted:
+     pyramid: UGRID's base is 1-2-5-4 with the apex 3 (1-based), so
+              VTK (0-based) = UGRID [1, 0, 3, 4, 2]
+     prism:   VTK = UGRID [1, 0, 2, 4, 3, 5] (the same triangles, 0-1-2
+              and 3-4-5 with 3 above 0, wound the other way)
+     tet, hex: as in VTK
+   (NASA refine, src/ref_export.c, VTK_PYRAMID_ORDER and VTK_WEDGE_ORDER;
+   meshio, src/meshio/ugrid/_ugrid.py, the pyramid permutation; dvr winds
+   faces from the geometry, so only the pyramid's matters for the picture.)
+   The file has no field: the scalar is synthesised, a coordinate (x, y,
+   z) or the distance of each node from the centroid (the mean) of all
+   nodes with finite coordinates.
+
+   dvr_io_surface_read: a VTK POLYDATA file (it starts "# vtk") or an OFF
+   surface. Surfaces get the colour 0.8, 0.8, 0.8, 1; change grid.color. */
+#ifndef DVR_IO_H
+#define DVR_IO_H
+
+#include "../dvr.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if defined(__GNUC__) || defined(__clang__)
+#define DVR_IO_FN static __attribute__((unused))
+#else
+#define DVR_IO_FN static
+#endif
+
+/* ---- API ------------------------------------------------------------------ */
+typedef enum dvr_io_format {
+    DVR_IO_FORMAT_NONE = 0,
+    DVR_IO_FORMAT_VTK,
+    DVR_IO_FORMAT_TET_OFF,
+    DVR_IO_FORMAT_OFF,
+    DVR_IO_FORMAT_UGRID
+} dvr_io_format;
+
+typedef enum dvr_io_ugrid_scalar {
+    DVR_IO_UGRID_DISTANCE = 0,   /* from the centroid of all nodes */
+    DVR_IO_UGRID_X,
+    DVR_IO_UGRID_Y,
+    DVR_IO_UGRID_Z
+} dvr_io_ugrid_scalar;
+
+typedef struct dvr_io_mesh {
+    dvr_grid grid;               /* points into the arrays below */
+    void *x, *y, *z;             /* points (rectilinear: the axes), of grid.type */
+    void *scalar;                /* of grid.type; NULL for a surface */
+    void *cells;                 /* UNSTRUCTURED: of grid.index_type */
+    unsigned char *cell_types;   /* UNSTRUCTURED */
+    void *triangles;             /* SURFACE: of grid.index_type */
+    dvr_io_format format;
+    char dataset[32];            /* "UNSTRUCTURED_GRID", ..., "tet OFF", "OFF", "UGRID" */
+    char scalar_name[128];       /* the array rendered ("" for a surface) */
+    int scalar_from_cells;       /* the file's values were cell data */
+    int scalar_components;       /* 1, or the components whose magnitude it is */
+    size_t cell_type_counts[4];  /* UNSTRUCTURED: tetra, hexahedron, wedge, pyramid */
+    char summary[400];           /* one line describing what was read */
+} dvr_io_mesh;
+
+DVR_IO_FN void dvr_io_mesh_free(dvr_io_mesh *m);
+
+/* The whole file; *data is malloc'ed, NUL-terminated (not counted in *size). */
+DVR_IO_FN dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
+                                      dvr_error *err);
+
+DVR_IO_FN dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
+                                      const char *array, dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
+                                     dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
+                                          dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
+                                      dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
+                                        dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
+                                       dvr_io_mesh *out, dvr_error *err);
+/* VTK POLYDATA or OFF, by the first bytes. */
+DVR_IO_FN dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
+                                          dvr_io_mesh *out, dvr_error *err);
+DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+
+/* "x", "y", "z", "distance" -> *out; 0 if the name is none of them. */
+DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out);
+
+/* ---- common ----------------------------------------------------------------- */
+#define DVR_IO__TYPE_TETRA 10
+#define DVR_IO__TYPE_HEX 12
+#define DVR_IO__TYPE_WEDGE 13
+#define DVR_IO__TYPE_PYRAMID 14
+
+DVR_IO_FN dvr_result dvr_io__vfail(dvr_error *err, dvr_result code, const char *fmt, va_list ap)
+{
+    if (err) {
+        err->code = code;
+        vsnprintf(err->message, sizeof err->message, fmt, ap);
+    }
+    return code;
+}
+
+DVR_IO_FN dvr_result dvr_io__fail(dvr_error *err, dvr_result code, const char *fmt, ...)
+{
+    va_list ap;
+    dvr_result r;
+    va_start(ap, fmt);
+    r = dvr_io__vfail(err, code, fmt, ap);
+    va_end(ap);
+    return r;
+}
+
+DVR_IO_FN void dvr_io_mesh_free(dvr_io_mesh *m)
+{
+    if (!m) return;
+    free(m->x);
+    free(m->y);
+    free(m->z);
+    free(m->scalar);
+    free(m->cells);
+    free(m->cell_types);
+    free(m->triangles);
+    memset(m, 0, sizeof *m);
+}
+
+DVR_IO_FN int dvr_io__mul(size_t a, size_t b, size_t *out)
+{
+    if (b && a > SIZE_MAX / b) {
+        *out = SIZE_MAX;
+        return 0;
+    }
+    *out = a * b;
+    return 1;
+}
+
+/* malloc of n * elem bytes (at least 1), NULL on overflow or failure. */
+DVR_IO_FN void *dvr_io__alloc(size_t n, size_t elem)
+{
+    size_t bytes;
+    if (!dvr_io__mul(n, elem, &bytes)) return NULL;
+    return malloc(bytes ? bytes : 1);
+}
+
+DVR_IO_FN void dvr_io__copy_name(char *dst, size_t cap, const char *src)
+{
+    size_t n = strlen(src);
+    if (n >= cap) n = cap - 1;
+    memcpy(dst, src, n);
+    dst[n] = '\0';
+}
+
+DVR_IO_FN dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
+                                      dvr_error *err)
+{
+    FILE *fp;
+    unsigned char *buf = NULL;
+    size_t used = 0, cap = 0;
+    *data = NULL;
+    *size = 0;
+    if (!path) return dvr_io__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no file name given");
+    fp = fopen(path, "rb");
+    if (!fp) return dvr_io__fail(err, DVR_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    for (;;) {
+        size_t got;
+        if (cap - used < 65536 + 1) {
+            size_t ncap = cap ? cap * 2 : 1 << 20;
+            unsigned char *grown;
+            if (ncap < cap || ncap > (SIZE_MAX >> 1)) {
+                free(buf);
+                fclose(fp);
+                return dvr_io__fail(err, DVR_ERROR_LIMIT, "%s: larger than memory can address",
+                                    path);
+            }
+            grown = (unsigned char *)realloc(buf, ncap);
+            if (!grown) {
+                free(buf);
+                fclose(fp);
+                return dvr_io__fail(err, DVR_ERROR_OUT_OF_MEMORY,
+                                    "%s: out of memory reading %zu bytes", path, ncap);
+            }
+            buf = grown;
+            cap = ncap;
+        }
+        got = fread(buf + used, 1, cap - used - 1, fp);
+        used += got;
+        if (got == 0) break;
+    }
+    if (ferror(fp)) {
+        int e = errno;
+        free(buf);
+        fclose(fp);
+        return dvr_io__fail(err, DVR_ERROR_IO, "%s: cannot read: %s", path,
+                            e ? strerror(e) : "read error");
+    }
+    fclose(fp);
+    buf[used] = '\0';
+    *data = buf;
+    *size = used;
+    return DVR_OK;
+}
+
+/* ---- the cursor: tokens, numbers, binary blocks, places ------------------------ */
+typedef struct dvr_io__cur {
+    const unsigned char *p;
+    size_t n, pos;
+    size_t line;                 /* line of pos, from 1 */
+    int binary_seen;             /* binary data passed: places are byte offsets */
+    int hash_comments;           /* '#' to the end of the line is a comment */
+    const char *name;
+    dvr_error *err;
+    const unsigned char *tok;    /* the last token (NULL: end of file) */
+    size_t tok_len, tok_pos, tok_line;
+} dvr_io__cur;
+
+DVR_IO_FN void dvr_io__cur_init(dvr_io__cur *c, const void *data, size_t size, const char *name,
+                             dvr_error *err)
+{
+    memset(c, 0, sizeof *c);
+    c->p = (const unsigned char *)data;
+    c->n = data ? size : 0;
+    c->line = 1;
+    c->name = name ? name : "(memory)";
+    c->err = err;
+}
+
+/* "line 12" or "byte offset 3456" for a place in the data. */
+DVR_IO_FN void dvr_io__place(const dvr_io__cur *c, size_t pos, size_t line, char *buf, size_t cap)
+{
+    if (c->binary_seen) snprintf(buf, cap, "byte offset %zu", pos);
+    else snprintf(buf, cap, "line %zu", line);
+}
+
+/* The last token, quoted and escaped, or "end of file". */
+DVR_IO_FN void dvr_io__found(const dvr_io__cur *c, char *buf, size_t cap)
+{
+    size_t i, o = 0, len;
+    if (!c->tok) {
+        snprintf(buf, cap, "end of file (truncated?)");
+        return;
+    }
+    len = c->tok_len;
+    buf[o++] = '\'';
+    for (i = 0; i < len && o + 8 < cap; i++) {
+        unsigned char ch = c->tok[i];
+        if (i == 40) {
+            memcpy(buf + o, "...", 3);
+            o += 3;
+            break;
+        }
+        if (ch >= 0x20 && ch < 0x7f && ch != '\'') buf[o++] = (char)ch;
+        else o += (size_t)snprintf(buf + o, cap - o, "\\x%02x", ch);
+    }
+    buf[o++] = '\'';
+    buf[o] = '\0';
+}
+
+/* Fails at the last token's place: "<name>: line N: <message>". */
+DVR_IO_FN dvr_result dvr_io__err_tok(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+{
+    char place[64], msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (c->tok) dvr_io__place(c, c->tok_pos, c->tok_line, place, sizeof place);
+    else dvr_io__place(c, c->n, c->line, place, sizeof place);
+    return dvr_io__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
+}
+
+/* Fails at the cursor's place. */
+DVR_IO_FN dvr_result dvr_io__err_here(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+{
+    char place[64], msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    dvr_io__place(c, c->pos, c->line, place, sizeof place);
+    return dvr_io__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
+}
+
+/* Fails without a place (whole-file facts). */
+DVR_IO_FN dvr_result dvr_io__err_file(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+{
+    char msg[440];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return dvr_io__fail(c->err, code, "%s: %s", c->name, msg);
+}
+
+DVR_IO_FN int dvr_io__is_space(unsigned char ch)
+{
+    return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '\f' || ch == '\v';
+}
+
+DVR_IO_FN void dvr_io__skip_space(dvr_io__cur *c)
+{
+    while (c->pos < c->n) {
+        unsigned char ch = c->p[c->pos];
+        if (ch == '\n') {
+            c->line++;
+            c->pos++;
+        } else if (dvr_io__is_space(ch)) {
+            c->pos++;
+        } else if (ch == '#' && c->hash_comments) {
+            while (c->pos < c->n && c->p[c->pos] != '\n') c->pos++;
+        } else {
+            break;
+        }
+    }
+}
+
+/* The next token: 1, or 0 at the end of the data (c->tok = NULL). */
+DVR_IO_FN int dvr_io__next(dvr_io__cur *c)
+{
+    size_t start;
+    dvr_io__skip_space(c);
+    if (c->pos >= c->n) {
+        c->tok = NULL;
+        c->tok_len = 0;
+        c->tok_pos = c->n;
+        c->tok_line = c->line;
+        return 0;
+    }
+    start = c->pos;
+    while (c->pos < c->n && !dvr_io__is_space(c->p[c->pos])
+           && !(c->hash_comments && c->p[c->pos] == '#'))
+        c->pos++;
+    c->tok = c->p + start;
+    c->tok_len = c->pos - start;
+    c->tok_pos = start;
+    c->tok_line = c->line;
+    return 1;
+}
+
+/* Past the end of the current line (its '\n' included). */
+DVR_IO_FN void dvr_io__skip_line(dvr_io__cur *c)
+{
+    while (c->pos < c->n && c->p[c->pos] != '\n') c->pos++;
+    if (c->pos < c->n) {
+        c->pos++;
+        c->line++;
+    }
+}
+
+/* 1 if the rest of the current line holds only blanks. */
+DVR_IO_FN int dvr_io__line_blank_rest(const dvr_io__cur *c)
+{
+    size_t i;
+    for (i = c->pos; i < c->n && c->p[i] != '\n'; i++)
+        if (!dvr_io__is_space(c->p[i])) return 0;
+    return 1;
+}
+
+/* The token equals word, ignoring ASCII case. */
+DVR_IO_FN int dvr_io__tok_is(const dvr_io__cur *c, const char *word)
+{
+    size_t i, n = strlen(word);
+    if (!c->tok || c->tok_len != n) return 0;
+    for (i = 0; i < n; i++) {
+        unsigned char a = c->tok[i], b = (unsigned char)word[i];
+        if (a >= 'A' && a <= 'Z') a = (unsigned char)(a - 'A' + 'a');
+        if (b >= 'A' && b <= 'Z') b = (unsigned char)(b - 'A' + 'a');
+        if (a != b) return 0;
+    }
+    return 1;
+}
+
+/* The token as a C string in buf (0 if it does not fit). */
+DVR_IO_FN int dvr_io__tok_str(const dvr_io__cur *c, char *buf, size_t cap)
+{
+    if (!c->tok || c->tok_len >= cap) return 0;
+    memcpy(buf, c->tok, c->tok_len);
+    buf[c->tok_len] = '\0';
+    return 1;
+}
+
+/* The token as a decimal integer. */
+DVR_IO_FN int dvr_io__tok_int(const dvr_io__cur *c, long long *out)
+{
+    char buf[32], *end;
+    long long v;
+    if (!dvr_io__tok_str(c, buf, sizeof buf)) return 0;
+    if (!((buf[0] >= '0' && buf[0] <= '9') || ((buf[0] == '-' || buf[0] == '+')
+                                                && buf[1] >= '0' && buf[1] <= '9')))
+        return 0;
+    errno = 0;
+    v = strtoll(buf, &end, 10);
+    if (*end != '\0' || errno == ERANGE) return 0;
+    *out = v;
+    return 1;
+}
+
+/* The token as a real (nan and inf included). */
+DVR_IO_FN int dvr_io__tok_real(const dvr_io__cur *c, double *out)
+{
+    char buf[96], *end;
+    if (!dvr_io__tok_str(c, buf, sizeof buf)) return 0;
+    *out = strtod(buf, &end);
+    return end != buf && *end == '\0';
+}
+
+/* Reads an integer in [lo, hi]. The message says "expected <what> ..." with
+   what formatted from fmt (only when it fails). */
+DVR_IO_FN dvr_result dvr_io__intf(dvr_io__cur *c, long long lo, long long hi, long long *out,
+                               const char *fmt, ...)
+{
+    char found[160], what[200];
+    long long v = 0;
+    int got = dvr_io__next(c) && dvr_io__tok_int(c, &v);
+    va_list ap;
+    *out = 0;
+    if (got && v >= lo && v <= hi) {
+        *out = v;
+        return DVR_OK;
+    }
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    dvr_io__found(c, found, sizeof found);
+    if (got)
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected %s in %lld .. %lld, found %s",
+                               what, lo, hi, found);
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected %s (an integer), found %s", what,
+                           found);
+}
+
+/* Reads a real number (nan, inf included). */
+DVR_IO_FN dvr_result dvr_io__realf(dvr_io__cur *c, double *out, const char *fmt, ...)
+{
+    char found[160], what[200];
+    va_list ap;
+    *out = 0;
+    if (dvr_io__next(c) && dvr_io__tok_real(c, out)) return DVR_OK;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    dvr_io__found(c, found, sizeof found);
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected %s (a number), found %s", what, found);
+}
+
+/* Expects the keyword word (any case). */
+DVR_IO_FN dvr_result dvr_io__keyword(dvr_io__cur *c, const char *word, const char *context)
+{
+    char found[160];
+    if (dvr_io__next(c) && dvr_io__tok_is(c, word)) return DVR_OK;
+    dvr_io__found(c, found, sizeof found);
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected %s%s, found %s", word, context, found);
+}
+
+/* The text still to come could hold `count` values of at least 1 character
+   and a separator each (the last one without). */
+DVR_IO_FN int dvr_io__text_fits(const dvr_io__cur *c, size_t count)
+{
+    size_t left = c->n - c->pos;
+    return count <= left / 2 + 1 && (count == 0 || left > 0);
+}
+
+/* Counts a, b multiplied, or a message. */
+DVR_IO_FN dvr_result dvr_io__count_mul(dvr_io__cur *c, size_t a, size_t b, size_t *out,
+                                    const char *what)
+{
+    if (dvr_io__mul(a, b, out)) return DVR_OK;
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: %zu x %zu values is more than memory can "
+                           "address", what, a, b);
+}
+
+DVR_IO_FN dvr_result dvr_io__oom(dvr_io__cur *c, const char *what, size_t n, size_t elem)
+{
+    return dvr_io__err_file(c, DVR_ERROR_OUT_OF_MEMORY, "out of memory for %s (%zu x %zu bytes)",
+                            what, n, elem);
+}
+
+/* ---- building the grids --------------------------------------------------------- */
+DVR_IO_FN void dvr_io__idx_set(void *a, int is64, size_t i, long long v)
+{
+    if (is64) ((int64_t *)a)[i] = (int64_t)v;
+    else ((int32_t *)a)[i] = (int32_t)v;
+}
+
+/* n values (stride apart in src) as float or double, in a new array. */
+DVR_IO_FN void *dvr_io__reals(const double *src, size_t n, size_t stride, int dbl)
+{
+    void *a = dvr_io__alloc(n, dbl ? sizeof(double) : sizeof(float));
+    size_t i;
+    if (!a) return NULL;
+    if (dbl)
+        for (i = 0; i < n; i++) ((double *)a)[i] = src[i * stride];
+    else
+        for (i = 0; i < n; i++) ((float *)a)[i] = (float)src[i * stride];
+    return a;
+}
+
+/* point_count limits of dvr (3 .. 2^32-2) and cell limits, as messages. */
+DVR_IO_FN dvr_result dvr_io__check_sizes(dvr_io__cur *c, size_t points, size_t cells,
+                                      const char *pname, const char *cname)
+{
+    if (points < 3)
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%zu %s: a grid needs at least 3 (4 for a "
+                                "volume)", points, pname);
+    if (points >= UINT32_MAX)
+        return dvr_io__err_file(c, DVR_ERROR_LIMIT, "%zu %s: dvr addresses at most 2^32-2",
+                                points, pname);
+    if (cells == 0)
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "no %s: nothing to render", cname);
+    if (cells >= UINT32_MAX)
+        return dvr_io__err_file(c, DVR_ERROR_LIMIT, "%zu %s: dvr addresses at most 2^32-2",
+                                cells, cname);
+    return DVR_OK;
+}
+
+/* Fills m->grid for the arrays already in m. */
+DVR_IO_FN void dvr_io__grid_unstructured(dvr_io_mesh *m, size_t points, size_t cells, int dbl,
+                                      int is64)
+{
+    dvr_grid *g = &m->grid;
+    memset(g, 0, sizeof *g);
+    g->kind = DVR_GRID_UNSTRUCTURED;
+    g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    g->x = m->x;
+    g->y = m->y;
+    g->z = m->z;
+    g->scalar = m->scalar;
+    g->point_count = points;
+    g->index_type = is64 ? DVR_INDEX_INT64 : DVR_INDEX_INT32;
+    g->cell_count = cells;
+    g->cells = m->cells;
+    g->cell_types = m->cell_types;
+    g->scalar_on_cells = m->scalar_from_cells;
+}
+
+DVR_IO_FN void dvr_io__grid_surface(dvr_io_mesh *m, size_t points, size_t triangles, int dbl,
+                                 int is64)
+{
+    dvr_grid *g = &m->grid;
+    memset(g, 0, sizeof *g);
+    g->kind = DVR_GRID_SURFACE;
+    g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    g->x = m->x;
+    g->y = m->y;
+    g->z = m->z;
+    g->point_count = points;
+    g->index_type = is64 ? DVR_INDEX_INT64 : DVR_INDEX_INT32;
+    g->triangle_count = triangles;
+    g->triangles = m->triangles;
+    g->color[0] = g->color[1] = g->color[2] = 0.8f;
+    g->color[3] = 1.0f;
+}
+
+DVR_IO_FN dvr_result dvr_io__start(dvr_io_mesh *out, dvr_error *err)
+{
+    if (!out) return dvr_io__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output mesh given");
+    memset(out, 0, sizeof *out);
+    return DVR_OK;
+}
+
+/* Reads the file, then parses it with parse (which names the file). */
+typedef dvr_result (*dvr_io__parser)(const void *data, size_t size, const char *name,
+                                     const void *arg, dvr_io_mesh *out, dvr_error *err);
+
+DVR_IO_FN dvr_result dvr_io__read_with(const char *path, dvr_io__parser parse, const void *arg,
+                                    dvr_io_mesh *out, dvr_error *err)
+{
+    unsigned char *data;
+    size_t size;
+    dvr_result r = dvr_io__start(out, err);
+    if (r != DVR_OK) return r;
+    r = dvr_io_read_file(path, &data, &size, err);
+    if (r != DVR_OK) return r;
+    r = parse(data, size, path, arg, out, err);
+    free(data);
+    return r;
+}
+
+/* The first bytes are text (printable ASCII, blanks, or UTF-8 bytes). */
+DVR_IO_FN int dvr_io__looks_text(const unsigned char *p, size_t n)
+{
+    size_t i;
+    if (n > 256) n = 256;
+    for (i = 0; i < n; i++)
+        if (p[i] < 0x20 && !dvr_io__is_space(p[i])) return 0;
+    return 1;
+}
+
+/* ---- tet OFF -------------------------------------------------------------------- */
+DVR_IO_FN dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
+                                          dvr_io_mesh *out, dvr_error *err)
+{
+    dvr_io__cur c, peek;
+    long long nv, nt, v;
+    size_t n, t, i, total;
+    double *xyz[3] = { NULL, NULL, NULL }, *s = NULL;
+    int is64, k;
+    dvr_result r = dvr_io__start(out, err);
+    if (r != DVR_OK) return r;
+    dvr_io__cur_init(&c, data, size, name, err);
+    c.hash_comments = 1;
+    if (!dvr_io__looks_text(c.p, c.n))
+        return dvr_io__err_file(&c, DVR_ERROR_FORMAT, "not a text file (a tet OFF file starts "
+                                "with 'nverts ntets')");
+    peek = c;
+    if (dvr_io__next(&peek) && (dvr_io__tok_is(&peek, "OFF") || dvr_io__tok_is(&peek, "COFF")
+                                || dvr_io__tok_is(&peek, "NOFF")))
+        return dvr_io__err_tok(&peek, DVR_ERROR_FORMAT, "expected 'nverts ntets' (tet OFF), found "
+                               "the 'OFF' header of a surface OFF file (read it as a surface)");
+    if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &nv, "the vertex count (tet OFF: 'nverts ntets')"))
+        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &nt, "the tetrahedron count after %lld "
+                             "(tet OFF: 'nverts ntets')", nv)))
+        return r;
+    n = (size_t)nv;
+    t = (size_t)nt;
+    if (nv < 4)
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices: a tetrahedral mesh needs at "
+                               "least 4", nv);
+    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nt > SIZE_MAX / 8 || !dvr_io__text_fits(&c, 4 * n + 4 * t))
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices (4 numbers each) and %lld "
+                               "tetrahedra (4 indices each) cannot fit in the %zu bytes left in "
+                               "the file (wrong counts, or a truncated file)", nv, nt, c.n - c.pos);
+    if ((r = dvr_io__check_sizes(&c, n, t, "vertices", "tetrahedra"))) return r;
+    total = 4 * t;
+    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
+    s = (double *)dvr_io__alloc(n, sizeof(double));
+    is64 = n > INT32_MAX;
+    out->cells = dvr_io__alloc(total, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr_io__alloc(t, 1);
+    out->x = xyz[0];
+    out->y = xyz[1];
+    out->z = xyz[2];
+    out->scalar = s;
+    if (!xyz[0] || !xyz[1] || !xyz[2] || !s || !out->cells || !out->cell_types) {
+        r = dvr_io__oom(&c, "the mesh", n + t, 40);
+        goto fail;
+    }
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < 3; k++)
+            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of vertex %zu of %zu "
+                                   "('x y z s')", 'x' + k, i + 1, n)))
+                goto fail;
+        if ((r = dvr_io__realf(&c, &s[i], "the scalar s of vertex %zu of %zu ('x y z s')", i + 1, n)))
+            goto fail;
+    }
+    for (i = 0; i < t; i++) {
+        out->cell_types[i] = DVR_IO__TYPE_TETRA;
+        for (k = 0; k < 4; k++) {
+            if ((r = dvr_io__intf(&c, 0, (long long)n - 1, &v, "vertex index %d of tetrahedron %zu "
+                                  "of %zu (0-based indices)", k + 1, i + 1, t)))
+                goto fail;
+            dvr_io__idx_set(out->cells, is64, 4 * i + (size_t)k, v);
+        }
+    }
+    if (dvr_io__next(&c)) {
+        char found[160];
+        dvr_io__found(&c, found, sizeof found);
+        r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the end of the file after %zu "
+                            "tetrahedra, found %s (is the tetrahedron count right?)", t, found);
+        goto fail;
+    }
+    out->format = DVR_IO_FORMAT_TET_OFF;
+    dvr_io__copy_name(out->dataset, sizeof out->dataset, "tet OFF");
+    dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name, "s");
+    out->scalar_components = 1;
+    out->cell_type_counts[0] = t;
+    dvr_io__grid_unstructured(out, n, t, 1, is64);
+    snprintf(out->summary, sizeof out->summary, "tet OFF: %zu vertices, %zu tetrahedra, scalar s",
+             n, t);
+    return DVR_OK;
+fail:
+    dvr_io_mesh_free(out);
+    return r;
+}
+
+DVR_IO_FN dvr_result dvr_io__tet_off_parse_arg(const void *data, size_t size, const char *name,
+                                            const void *arg, dvr_io_mesh *out, dvr_error *err)
+{
+    (void)arg;
+    return dvr_io_tet_off_parse(data, size, name, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io__read_with(path, dvr_io__tet_off_parse_arg, NULL, out, err);
+}
+
+/* ---- OFF surface ------------------------------------------------------------------ */
+DVR_IO_FN dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
+                                      dvr_io_mesh *out, dvr_error *err)
+{
+    dvr_io__cur c;
+    long long nv, nf, ne, cnt, v;
+    size_t n, f, i, ntri = 0, cap, used;
+    double *xyz[3] = { NULL, NULL, NULL };
+    int is64, k;
+    char found[160];
+    dvr_result r = dvr_io__start(out, err);
+    if (r != DVR_OK) return r;
+    dvr_io__cur_init(&c, data, size, name, err);
+    c.hash_comments = 1;
+    if (!dvr_io__next(&c) || !dvr_io__tok_is(&c, "OFF")) {
+        dvr_io__found(&c, found, sizeof found);
+        if (c.tok && c.tok_len >= 3 && c.tok_len <= 5 && !memcmp(c.tok + c.tok_len - 3, "OFF", 3))
+            return dvr_io__err_tok(&c, DVR_ERROR_UNSUPPORTED, "expected the header 'OFF', found "
+                                   "%s: the OFF variants with colours, normals or texture "
+                                   "coordinates are not read", found);
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the header 'OFF', found %s", found);
+    }
+    {
+        dvr_io__cur peek = c;
+        if (dvr_io__next(&peek) && dvr_io__tok_is(&peek, "BINARY"))
+            return dvr_io__err_tok(&peek, DVR_ERROR_UNSUPPORTED, "binary OFF is not read, only "
+                                   "the text form");
+    }
+    if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &nv, "the vertex count ('nv nf ne' after OFF)"))
+        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &nf, "the face count ('nv nf ne' after OFF)"))
+        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &ne, "the edge count ('nv nf ne' after OFF)")))
+        return r;
+    n = (size_t)nv;
+    f = (size_t)nf;
+    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nf > SIZE_MAX / 8
+        || !dvr_io__text_fits(&c, 3 * n + 4 * f))
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices (3 numbers each) and %lld "
+                               "faces (at least 4 numbers each) cannot fit in the %zu bytes left "
+                               "in the file (wrong counts, or a truncated file)", nv, nf,
+                               c.n - c.pos);
+    if ((r = dvr_io__check_sizes(&c, n, f, "vertices", "faces"))) return r;
+    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
+    out->x = xyz[0];
+    out->y = xyz[1];
+    out->z = xyz[2];
+    is64 = n > INT32_MAX;
+    cap = f;                     /* triangles, grown as needed */
+    out->triangles = dvr_io__alloc(cap, 3 * (size_t)(is64 ? 8 : 4));
+    if (!xyz[0] || !xyz[1] || !xyz[2] || !out->triangles) {
+        r = dvr_io__oom(&c, "the surface", n + f, 24);
+        goto fail;
+    }
+    for (i = 0; i < n; i++)
+        for (k = 0; k < 3; k++)
+            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of vertex %zu of %zu",
+                                   'x' + k, i + 1, n)))
+                goto fail;
+    dvr_io__skip_line(&c);       /* whatever else the last vertex line holds */
+    used = 0;
+    for (i = 0; i < f; i++) {
+        long long first = 0, prev = 0;
+        if ((r = dvr_io__intf(&c, 3, 1 << 20, &cnt, "the vertex count of face %zu of %zu "
+                              "(at least 3)", i + 1, f)))
+            goto fail;
+        if (!dvr_io__text_fits(&c, (size_t)cnt)) {
+            r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "face %zu of %zu has %lld vertices, more "
+                                "than the %zu bytes left in the file can hold", i + 1, f, cnt,
+                                c.n - c.pos);
+            goto fail;
+        }
+        if (ntri + (size_t)cnt - 2 > cap) {
+            size_t ncap = cap * 2 + (size_t)cnt;
+            void *grown = NULL;
+            size_t bytes;
+            if (dvr_io__mul(ncap, 3 * (size_t)(is64 ? 8 : 4), &bytes))
+                grown = realloc(out->triangles, bytes);
+            if (!grown) {
+                r = dvr_io__oom(&c, "the triangles", ncap, 12);
+                goto fail;
+            }
+            out->triangles = grown;
+            cap = ncap;
+        }
+        for (k = 0; k < cnt; k++) {
+            if ((r = dvr_io__intf(&c, 0, (long long)n - 1, &v, "vertex index %d of face %zu of %zu "
+                                  "(0-based indices)", k + 1, i + 1, f)))
+                goto fail;
+            if (k == 0) first = v;
+            else if (k >= 2) {       /* fan from the first vertex */
+                dvr_io__idx_set(out->triangles, is64, 3 * ntri, first);
+                dvr_io__idx_set(out->triangles, is64, 3 * ntri + 1, prev);
+                dvr_io__idx_set(out->triangles, is64, 3 * ntri + 2, v);
+                ntri++;
+            }
+            prev = v;
+        }
+        used++;
+        dvr_io__skip_line(&c);   /* a face colour, if any */
+    }
+    if (dvr_io__next(&c)) {
+        dvr_io__found(&c, found, sizeof found);
+        r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the end of the file after %zu faces, "
+                            "found %s (is the face count right?)", f, found);
+        goto fail;
+    }
+    if (ntri >= UINT32_MAX) {
+        r = dvr_io__err_file(&c, DVR_ERROR_LIMIT, "%zu triangles: too many", ntri);
+        goto fail;
+    }
+    out->format = DVR_IO_FORMAT_OFF;
+    dvr_io__copy_name(out->dataset, sizeof out->dataset, "OFF");
+    dvr_io__grid_surface(out, n, ntri, 1, is64);
+    snprintf(out->summary, sizeof out->summary, "OFF surface: %zu vertices, %zu faces, %zu "
+             "triangles", n, used, ntri);
+    return DVR_OK;
+fail:
+    dvr_io_mesh_free(out);
+    return r;
+}
+
+DVR_IO_FN dvr_result dvr_io__off_parse_arg(const void *data, size_t size, const char *name,
+                                        const void *arg, dvr_io_mesh *out, dvr_error *err)
+{
+    (void)arg;
+    return dvr_io_off_parse(data, size, name, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io__read_with(path, dvr_io__off_parse_arg, NULL, out, err);
+}
+
+/* ---- AFLR3 UGRID (ASCII) ------------------------------------------------------------- */
+DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out)
+{
+    if (!name) return 0;
+    if (!strcmp(name, "x")) *out = DVR_IO_UGRID_X;
+    else if (!strcmp(name, "y")) *out = DVR_IO_UGRID_Y;
+    else if (!strcmp(name, "z")) *out = DVR_IO_UGRID_Z;
+    else if (!strcmp(name, "distance")) *out = DVR_IO_UGRID_DISTANCE;
+    else return 0;
+    return 1;
+}
+
+DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
+                                        dvr_error *err)
+{
+    /* UGRID -> VTK vertex order, per kind: vtk[k] = ugrid[perm[k]] (see the top) */
+    static const int perm_tet[4] = { 0, 1, 2, 3 };
+    static const int perm_pyr[5] = { 1, 0, 3, 4, 2 };
+    static const int perm_pri[6] = { 1, 0, 2, 4, 3, 5 };
+    static const int perm_hex[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
+    static const char *const hnames[7] = { "nnode", "ntri", "nquad", "ntet", "npyr", "nprz",
+                                           "nhex" };
+    static const char *const knames[4] = { "tetrahedron", "pyramid", "prism", "hexahedron" };
+    static const int knodes[4] = { 4, 5, 6, 8 };
+    static const unsigned char ktypes[4] = { DVR_IO__TYPE_TETRA, DVR_IO__TYPE_PYRAMID,
+                                             DVR_IO__TYPE_WEDGE, DVR_IO__TYPE_HEX };
+    const int *perms[4];
+    dvr_io__cur c;
+    long long h[7], v;
+    size_t cnt[7], n, cells = 0, total = 0, nconn = 0, i, cell, off;
+    double *xyz[3] = { NULL, NULL, NULL }, *s = NULL, centre[3] = { 0, 0, 0 };
+    size_t finite = 0;
+    int is64, k, kind;
+    dvr_result r = dvr_io__start(out, err);
+    if (r != DVR_OK) return r;
+    perms[0] = perm_tet;
+    perms[1] = perm_pyr;
+    perms[2] = perm_pri;
+    perms[3] = perm_hex;
+    dvr_io__cur_init(&c, data, size, name, err);
+    if (scalar != DVR_IO_UGRID_DISTANCE && scalar != DVR_IO_UGRID_X && scalar != DVR_IO_UGRID_Y
+        && scalar != DVR_IO_UGRID_Z)
+        return dvr_io__err_file(&c, DVR_ERROR_INVALID_ARGUMENT, "unknown UGRID scalar %d",
+                                (int)scalar);
+    if (!dvr_io__looks_text(c.p, c.n))
+        return dvr_io__err_file(&c, DVR_ERROR_UNSUPPORTED, "not a text file: only ASCII UGRID is "
+                                "read (not the binary .b8/.lb8/.r8 variants)");
+    for (k = 0; k < 7; k++) {
+        if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &h[k], "%s, header value %d of 7 ('nnode ntri "
+                              "nquad ntet npyr nprz nhex')", hnames[k], k + 1)))
+            return r;
+        cnt[k] = (size_t)h[k];
+        if ((uint64_t)h[k] > SIZE_MAX / 64)
+            return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%s = %lld cannot fit in the file",
+                                   hnames[k], h[k]);
+    }
+    n = cnt[0];
+    /* values to come: coordinates, faces, surface ids, cells */
+    total = 3 * n + 3 * cnt[1] + 4 * cnt[2] + cnt[1] + cnt[2];
+    for (kind = 0; kind < 4; kind++) {
+        total += (size_t)knodes[kind] * cnt[3 + kind];
+        nconn += (size_t)knodes[kind] * cnt[3 + kind];
+        cells += cnt[3 + kind];
+    }
+    if (!dvr_io__text_fits(&c, total))
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "the header (%lld %lld %lld %lld %lld %lld "
+                               "%lld) asks for %zu values, more than the %zu bytes left in the "
+                               "file can hold (wrong counts, or a truncated file)", h[0], h[1],
+                               h[2], h[3], h[4], h[5], h[6], total, c.n - c.pos);
+    if (n < 4)
+        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "nnode = %zu: a volume mesh needs at least 4 "
+                               "nodes", n);
+    if ((r = dvr_io__check_sizes(&c, n, cells, "nodes", "volume cells (tetrahedra, pyramids, "
+                                 "prisms or hexahedra)")))
+        return r;
+    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
+    s = (double *)dvr_io__alloc(n, sizeof(double));
+    is64 = n > INT32_MAX;
+    out->x = xyz[0];
+    out->y = xyz[1];
+    out->z = xyz[2];
+    out->scalar = s;
+    out->cells = dvr_io__alloc(nconn, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr_io__alloc(cells, 1);
+    if (!xyz[0] || !xyz[1] || !xyz[2] || !s || !out->cells || !out->cell_types) {
+        r = dvr_io__oom(&c, "the mesh", n + cells, 40);
+        goto fail;
+    }
+    for (i = 0; i < n; i++)
+        for (k = 0; k < 3; k++)
+            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of node %zu of %zu", 'x' + k,
+                                   i + 1, n)))
+                goto fail;
+    for (i = 0; i < cnt[1] + cnt[2]; i++) {
+        int tri = i < cnt[1], m = tri ? 3 : 4;
+        size_t idx = tri ? i : i - cnt[1];
+        for (k = 0; k < m; k++)
+            if ((r = dvr_io__intf(&c, 1, (long long)n, &v, "node %d of boundary %s %zu of %zu "
+                                  "(1-based)", k + 1, tri ? "triangle" : "quad", idx + 1,
+                                  tri ? cnt[1] : cnt[2])))
+                goto fail;
+    }
+    for (i = 0; i < cnt[1] + cnt[2]; i++)
+        if ((r = dvr_io__intf(&c, LLONG_MIN, LLONG_MAX, &v, "the surface id of boundary face %zu "
+                              "of %zu", i + 1, cnt[1] + cnt[2])))
+            goto fail;
+    cell = 0;
+    off = 0;
+    for (kind = 0; kind < 4; kind++) {
+        int m = knodes[kind];
+        for (i = 0; i < cnt[3 + kind]; i++, cell++) {
+            long long u[8];
+            for (k = 0; k < m; k++) {
+                if ((r = dvr_io__intf(&c, 1, (long long)n, &u[k], "node %d of %s %zu of %zu "
+                                      "(1-based)", k + 1, knames[kind], i + 1, cnt[3 + kind])))
+                    goto fail;
+            }
+            for (k = 0; k < m; k++) dvr_io__idx_set(out->cells, is64, off + (size_t)k,
+                                                    u[perms[kind][k]] - 1);
+            off += (size_t)m;
+            out->cell_types[cell] = ktypes[kind];
+        }
+    }
+    /* whatever follows (AFLR3's optional records) is not needed */
+    for (i = 0; i < n; i++) {
+        if (isfinite(xyz[0][i]) && isfinite(xyz[1][i]) && isfinite(xyz[2][i])) {
+            for (k = 0; k < 3; k++) centre[k] += xyz[k][i];
+            finite++;
+        }
+    }
+    for (k = 0; k < 3; k++) centre[k] = finite ? centre[k] / (double)finite : 0;
+    for (i = 0; i < n; i++) {
+        if (scalar == DVR_IO_UGRID_DISTANCE) {
+            double dx = xyz[0][i] - centre[0], dy = xyz[1][i] - centre[1];
+            double dz = xyz[2][i] - centre[2];
+            s[i] = sqrt(dx * dx + dy * dy + dz * dz);
+        } else {
+            s[i] = xyz[scalar == DVR_IO_UGRID_X ? 0 : scalar == DVR_IO_UGRID_Y ? 1 : 2][i];
+        }
+    }
+    out->format = DVR_IO_FORMAT_UGRID;
+    dvr_io__copy_name(out->dataset, sizeof out->dataset, "UGRID");
+    dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name,
+                      scalar == DVR_IO_UGRID_DISTANCE ? "distance" : scalar == DVR_IO_UGRID_X
+                      ? "x" : scalar == DVR_IO_UGRID_Y ? "y" : "z");
+    out->scalar_components = 1;
+    out->cell_type_counts[0] = cnt[3];
+    out->cell_type_counts[1] = cnt[6];
+    out->cell_type_counts[2] = cnt[5];
+    out->cell_type_counts[3] = cnt[4];
+    dvr_io__grid_unstructured(out, n, cells, 1, is64);
+    if (scalar == DVR_IO_UGRID_DISTANCE)
+        snprintf(out->summary, sizeof out->summary, "AFLR3 UGRID (ASCII): %zu nodes, %zu boundary "
+                 "triangles, %zu quads, %zu tetrahedra, %zu pyramids, %zu prisms, %zu hexahedra; "
+                 "scalar: distance from the centroid (%g, %g, %g)", n, cnt[1], cnt[2], cnt[3],
+                 cnt[4], cnt[5], cnt[6], centre[0], centre[1], centre[2]);
+    else
+        snprintf(out->summary, sizeof out->summary, "AFLR3 UGRID (ASCII): %zu nodes, %zu boundary "
+                 "triangles, %zu quads, %zu tetrahedra, %zu pyramids, %zu prisms, %zu hexahedra; "
+                 "scalar: %s", n, cnt[1], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6],
+                 out->scalar_name);
+    return DVR_OK;
+fail:
+    dvr_io_mesh_free(out);
+    return r;
+}
+
+DVR_IO_FN dvr_result dvr_io__ugrid_parse_arg(const void *data, size_t size, const char *name,
+                                          const void *arg, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_ugrid_parse(data, size, name, *(const dvr_io_ugrid_scalar *)arg, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
+                                       dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io__read_with(path, dvr_io__ugrid_parse_arg, &scalar, out, err);
+}
+
+/* ---- VTK legacy: types and values ------------------------------------------------------ */
+enum {
+    DVR_IO__VT_BIT = 1, DVR_IO__VT_U8, DVR_IO__VT_I8, DVR_IO__VT_U16, DVR_IO__VT_I16,
+    DVR_IO__VT_U32, DVR_IO__VT_I32, DVR_IO__VT_U64, DVR_IO__VT_I64, DVR_IO__VT_F32,
+    DVR_IO__VT_F64, DVR_IO__VT_STRING
+};
+
+typedef struct dvr_io__vtk_cand {  /* a scalar array kept */
+    double *v;                   /* n values (magnitudes, for several components) */
+    size_t n;
+    int set, dbl, comps;
+    char name[128], type[24];
+} dvr_io__vtk_cand;
+
+enum {
+    DVR_IO__DS_POINTS = 1, DVR_IO__DS_SGRID, DVR_IO__DS_RGRID, DVR_IO__DS_UGRID, DVR_IO__DS_POLY
+};
+
+typedef struct dvr_io__vtk {
+    dvr_io__cur c;
+    int binary, major, minor, dataset;
+    const char *want;            /* the array asked for, or NULL */
+    int has_dims, has_origin, has_spacing;
+    size_t dims[3];
+    double origin[3], spacing[3];
+    double *pts;                 /* 3 * npts, interleaved */
+    size_t npts;
+    int pts_dbl, has_pts;
+    double *axis[3];
+    size_t axis_n[3];
+    int axis_dbl[3], has_axis[3];
+    /* CELLS (slot 0) or VERTICES, LINES, POLYGONS, TRIANGLE_STRIPS (slots 0-3) */
+    long long *off[4], *conn[4];
+    size_t ncell[4], nconn[4];
+    int has_cells[4];
+    char cells_place[4][48];     /* where each keyword was: "line 7", "byte offset 99" */
+    long long *types;
+    size_t ntypes;
+    int has_types;
+    char types_place[48];
+    dvr_io__vtk_cand pt, cl;
+    int section;                 /* 0 geometry, 1 POINT_DATA, 2 CELL_DATA */
+    size_t section_n;
+    char seen[320];              /* the arrays met, for a message */
+} dvr_io__vtk;
+
+static const char *const dvr_io__poly_kw[4] = { "VERTICES", "LINES", "POLYGONS",
+                                                 "TRIANGLE_STRIPS" };
+
+DVR_IO_FN size_t dvr_io__vt_size(int t)
+{
+    switch (t) {
+    case DVR_IO__VT_U8: case DVR_IO__VT_I8: return 1;
+    case DVR_IO__VT_U16: case DVR_IO__VT_I16: return 2;
+    case DVR_IO__VT_U32: case DVR_IO__VT_I32: case DVR_IO__VT_F32: return 4;
+    case DVR_IO__VT_U64: case DVR_IO__VT_I64: case DVR_IO__VT_F64: return 8;
+    }
+    return 0;
+}
+
+/* Reads a data type name; *name gets it (for messages). */
+DVR_IO_FN dvr_result dvr_io__vtk_type(dvr_io__vtk *v, int *type, char *name, size_t cap,
+                                      const char *context)
+{
+    static const struct { const char *name; int type; } table[] = {
+        { "bit", DVR_IO__VT_BIT }, { "unsigned_char", DVR_IO__VT_U8 }, { "char", DVR_IO__VT_I8 },
+        { "signed_char", DVR_IO__VT_I8 }, { "unsigned_short", DVR_IO__VT_U16 },
+        { "short", DVR_IO__VT_I16 }, { "unsigned_int", DVR_IO__VT_U32 }, { "int", DVR_IO__VT_I32 },
+        { "unsigned_long", DVR_IO__VT_U64 }, { "long", DVR_IO__VT_I64 },
+        { "unsigned_long_long", DVR_IO__VT_U64 }, { "long_long", DVR_IO__VT_I64 },
+        { "float", DVR_IO__VT_F32 }, { "double", DVR_IO__VT_F64 }, { "vtkidtype", DVR_IO__VT_I32 },
+        { "vtktypeint8", DVR_IO__VT_I8 }, { "vtktypeuint8", DVR_IO__VT_U8 },
+        { "vtktypeint16", DVR_IO__VT_I16 }, { "vtktypeuint16", DVR_IO__VT_U16 },
+        { "vtktypeint32", DVR_IO__VT_I32 }, { "vtktypeuint32", DVR_IO__VT_U32 },
+        { "vtktypeint64", DVR_IO__VT_I64 }, { "vtktypeuint64", DVR_IO__VT_U64 },
+        { "vtktypefloat32", DVR_IO__VT_F32 }, { "vtktypefloat64", DVR_IO__VT_F64 },
+        { "string", DVR_IO__VT_STRING }, { "utf8_string", DVR_IO__VT_STRING },
+        { "variant", DVR_IO__VT_STRING }
+    };
+    size_t i;
+    char found[160];
+    if (dvr_io__next(&v->c)) {
+        for (i = 0; i < sizeof table / sizeof table[0]; i++)
+            if (dvr_io__tok_is(&v->c, table[i].name)) {
+                *type = table[i].type;
+                dvr_io__copy_name(name, cap, table[i].name);
+                return DVR_OK;
+            }
+    }
+    dvr_io__found(&v->c, found, sizeof found);
+    return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "expected the data type of %s (float, double, "
+                           "int, unsigned_char, short, long, vtktypeint64, ...), found %s",
+                           context, found);
+}
+
+/* One big-endian binary value. */
+DVR_IO_FN void dvr_io__be_value(const unsigned char *p, int t, double *d, long long *i, int *ok)
+{
+    uint64_t u = 0;
+    size_t k, n = dvr_io__vt_size(t);
+    for (k = 0; k < n; k++) u = (u << 8) | p[k];
+    *ok = 1;
+    switch (t) {
+    case DVR_IO__VT_U8: case DVR_IO__VT_U16: case DVR_IO__VT_U32:
+        *i = (long long)u;
+        *d = (double)u;
+        break;
+    case DVR_IO__VT_U64:
+        *d = (double)u;
+        if (u > (uint64_t)LLONG_MAX) *ok = 0, *i = 0;
+        else *i = (long long)u;
+        break;
+    case DVR_IO__VT_I8: *i = u >= 0x80 ? (long long)u - 0x100 : (long long)u; *d = (double)*i; break;
+    case DVR_IO__VT_I16:
+        *i = u >= 0x8000 ? (long long)u - 0x10000 : (long long)u;
+        *d = (double)*i;
+        break;
+    case DVR_IO__VT_I32: {
+        uint32_t w = (uint32_t)u;
+        int32_t s;
+        memcpy(&s, &w, 4);
+        *i = s;
+        *d = (double)s;
+        break;
+    }
+    case DVR_IO__VT_I64: {
+        int64_t s;
+        memcpy(&s, &u, 8);
+        *i = s;
+        *d = (double)s;
+        break;
+    }
+    case DVR_IO__VT_F32: {
+        uint32_t w = (uint32_t)u;
+        float f;
+        memcpy(&f, &w, 4);
+        *d = f;
+        *ok = 0;                 /* not an integer type */
+        *i = 0;
+        break;
+    }
+    default: {
+        double f;
+        memcpy(&f, &u, 8);
+        *d = f;
+        *ok = 0;
+        *i = 0;
+        break;
+    }
+    }
+}
+
+/* Reads count values of type t: into *dst (count doubles, allocated here
+   once the file is known to hold them), into *idst (count integers; the
+   values must be integers), or nowhere (both NULL: checked and skipped).
+   what names them for messages. */
+DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, double **dst,
+                                        long long **idst, const char *what)
+{
+    dvr_io__cur *c = &v->c;
+    double *d = NULL;
+    long long *ix = NULL;
+    size_t i;
+    if (dst) *dst = NULL;
+    if (idst) *idst = NULL;
+    if (t == DVR_IO__VT_STRING)
+        return dvr_io__err_tok(c, DVR_ERROR_UNSUPPORTED, "%s: string arrays are not read", what);
+    if (idst && (t == DVR_IO__VT_F32 || t == DVR_IO__VT_F64 || t == DVR_IO__VT_BIT))
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: expected an integer type (int, long, "
+                               "vtktypeint64, ...), found a %s type", what,
+                               t == DVR_IO__VT_BIT ? "bit" : "floating-point");
+    if (v->binary) {
+        size_t bytes, start;
+        dvr_io__skip_line(c);    /* the data starts after the header line */
+        start = c->pos;
+        if (t == DVR_IO__VT_BIT) bytes = count / 8 + (count % 8 != 0);
+        else if (!dvr_io__mul(count, dvr_io__vt_size(t), &bytes)) bytes = SIZE_MAX;
+        if (bytes > c->n - start) {
+            c->binary_seen = 1;
+            return dvr_io__err_here(c, DVR_ERROR_FORMAT, "expected %zu bytes of %s (%zu values "
+                                    "of %zu bytes), found %zu: a wrong count, or a truncated "
+                                    "file", bytes, what, count, t == DVR_IO__VT_BIT ? (size_t)0
+                                    : dvr_io__vt_size(t), c->n - start);
+        }
+        if (dst && !(d = (double *)dvr_io__alloc(count, sizeof *d)))
+            return dvr_io__oom(c, what, count, sizeof *d);
+        if (idst && !(ix = (long long *)dvr_io__alloc(count, sizeof *ix)))
+            return dvr_io__oom(c, what, count, sizeof *ix);
+        if (d || ix) {
+            size_t sz = dvr_io__vt_size(t);
+            for (i = 0; i < count; i++) {
+                double dv;
+                long long iv;
+                int ok;
+                if (t == DVR_IO__VT_BIT) {
+                    dv = (double)((c->p[start + i / 8] >> (7 - i % 8)) & 1);
+                    iv = (long long)dv;
+                    ok = 1;
+                } else {
+                    dvr_io__be_value(c->p + start + i * sz, t, &dv, &iv, &ok);
+                }
+                if (d) d[i] = dv;
+                if (ix) {
+                    if (!ok) {
+                        free(ix);
+                        c->pos = start + i * sz;
+                        c->binary_seen = 1;
+                        return dvr_io__err_here(c, DVR_ERROR_FORMAT, "%s: value %zu of %zu is "
+                                                "%g, beyond what an index can be", what, i + 1,
+                                                count, dv);
+                    }
+                    ix[i] = iv;
+                }
+            }
+        }
+        c->pos = start + bytes;
+        c->binary_seen = 1;
+    } else {
+        if (!dvr_io__text_fits(c, count))
+            return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: %zu values cannot fit in the %zu "
+                                   "bytes left in the file (a wrong count, or a truncated file)",
+                                   what, count, c->n - c->pos);
+        if (dst && !(d = (double *)dvr_io__alloc(count, sizeof *d)))
+            return dvr_io__oom(c, what, count, sizeof *d);
+        if (idst && !(ix = (long long *)dvr_io__alloc(count, sizeof *ix)))
+            return dvr_io__oom(c, what, count, sizeof *ix);
+        for (i = 0; i < count; i++) {
+            dvr_result r;
+            if (ix) {
+                long long iv;
+                r = dvr_io__intf(c, LLONG_MIN, LLONG_MAX, &iv, "value %zu of %zu of %s", i + 1,
+                                 count, what);
+                ix[i] = iv;
+            } else {
+                double dv;
+                r = dvr_io__realf(c, &dv, "value %zu of %zu of %s", i + 1, count, what);
+                if (d) d[i] = dv;
+            }
+            if (r != DVR_OK) {
+                free(d);
+                free(ix);
+                return r;
+            }
+        }
+    }
+    if (dst) *dst = d;
+    if (idst) *idst = ix;
+    return DVR_OK;
+}
+
+/* Skips a METADATA block (text up to a blank line) if one comes next. */
+DVR_IO_FN void dvr_io__vtk_metadata(dvr_io__vtk *v)
+{
+    dvr_io__cur peek = v->c;
+    if (!dvr_io__next(&peek) || !dvr_io__tok_is(&peek, "METADATA")) return;
+    v->c = peek;
+    dvr_io__skip_line(&v->c);
+    while (v->c.pos < v->c.n) {
+        int blank = dvr_io__line_blank_rest(&v->c);
+        dvr_io__skip_line(&v->c);
+        if (blank) break;
+    }
+}
+
+/* A count after a keyword. */
+DVR_IO_FN dvr_result dvr_io__vtk_count(dvr_io__vtk *v, size_t *out, const char *fmt,
+                                       const char *kw)
+{
+    long long n;
+    dvr_result r = dvr_io__intf(&v->c, 0, LLONG_MAX, &n, fmt, kw);
+    *out = 0;
+    if (r != DVR_OK) return r;
+    if (r == DVR_OK && (uint64_t)n > SIZE_MAX / 16)
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s: the count %lld is larger than any "
+                               "file", kw, n);
+    *out = (size_t)n;
+    return r;
+}
+
+/* Decodes VTK's %XX escapes of names. */
+DVR_IO_FN void dvr_io__vtk_name(const dvr_io__cur *c, char *out, size_t cap)
+{
+    size_t i, o = 0;
+    for (i = 0; i < c->tok_len && o + 1 < cap; i++) {
+        unsigned char ch = c->tok[i];
+        if (ch == '%' && i + 2 < c->tok_len) {
+            char hex[3];
+            char *end;
+            long x;
+            hex[0] = (char)c->tok[i + 1];
+            hex[1] = (char)c->tok[i + 2];
+            hex[2] = '\0';
+            x = strtol(hex, &end, 16);
+            if (*end == '\0' && end == hex + 2) {
+                out[o++] = (char)x;
+                i += 2;
+                continue;
+            }
+        }
+        out[o++] = (char)ch;
+    }
+    out[o] = '\0';
+}
+
+/* ---- VTK legacy: cells ------------------------------------------------------------ */
+/* CELLS / VERTICES / LINES / POLYGONS / TRIANGLE_STRIPS into slot: offsets
+   (ncell + 1) and connectivity; the old layout (before 5.0) is "n size"
+   then per cell its point count and ids; from 5.0 "noffsets nconn" then
+   OFFSETS and CONNECTIVITY arrays. */
+DVR_IO_FN dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
+{
+    dvr_io__cur *c = &v->c;
+    size_t a, b, i;
+    long long *raw = NULL;
+    char what[96], tname[24];
+    dvr_result r;
+    if (v->has_cells[slot])
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "a second %s section", kw);
+    dvr_io__place(c, c->tok_pos, c->tok_line, v->cells_place[slot], sizeof v->cells_place[slot]);
+    if ((r = dvr_io__vtk_count(v, &a, "the cell count after %s", kw))
+        || (r = dvr_io__vtk_count(v, &b, "the size after %s", kw)))
+        return r;
+    if (v->major >= 5) {
+        int t;
+        long long *off, *conn;
+        size_t noff = a;
+        snprintf(what, sizeof what, "the OFFSETS of %s", kw);
+        if ((r = dvr_io__keyword(c, "OFFSETS", " (a VTK 5 file's cells)"))
+            || (r = dvr_io__vtk_type(v, &t, tname, sizeof tname, what))
+            || (r = dvr_io__vtk_values(v, t, noff, NULL, &off, what)))
+            return r;
+        v->off[slot] = off;
+        dvr_io__vtk_metadata(v);
+        snprintf(what, sizeof what, "the CONNECTIVITY of %s", kw);
+        if ((r = dvr_io__keyword(c, "CONNECTIVITY", " (a VTK 5 file's cells)"))
+            || (r = dvr_io__vtk_type(v, &t, tname, sizeof tname, what))
+            || (r = dvr_io__vtk_values(v, t, b, NULL, &conn, what)))
+            return r;
+        v->conn[slot] = conn;
+        dvr_io__vtk_metadata(v);
+        v->has_cells[slot] = 1;
+        v->nconn[slot] = b;
+        v->ncell[slot] = noff ? noff - 1 : 0;
+        if (noff == 0 && b != 0)
+            return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: no OFFSETS but %zu CONNECTIVITY "
+                                   "values", kw, b);
+        for (i = 0; i < noff; i++) {
+            long long want_first = 0;
+            if ((i == 0 && off[0] != want_first) || (i > 0 && off[i] < off[i - 1])
+                || off[i] > (long long)b || (i + 1 == noff && off[i] != (long long)b))
+                return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: OFFSETS value %zu of %zu is %lld; "
+                                       "the offsets must start at 0, never decrease and end at "
+                                       "the CONNECTIVITY size %zu", kw, i + 1, noff, off[i], b);
+        }
+        return DVR_OK;
+    }
+    /* the old layout */
+    if (b < a)
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s %zu %zu: the size (point counts and ids) "
+                               "cannot be less than the cell count", kw, a, b);
+    snprintf(what, sizeof what, "%s", kw);
+    if ((r = dvr_io__vtk_values(v, DVR_IO__VT_I32, b, NULL, &raw, what))) return r;
+    dvr_io__vtk_metadata(v);
+    v->off[slot] = (long long *)dvr_io__alloc(a + 1, sizeof(long long));
+    if (!v->off[slot]) {
+        free(raw);
+        return dvr_io__oom(c, kw, a + 1, sizeof(long long));
+    }
+    v->conn[slot] = raw;         /* compacted in place: ids only */
+    v->has_cells[slot] = 1;
+    v->ncell[slot] = a;
+    {
+        size_t pos = 0, k = 0;
+        for (i = 0; i < a; i++) {
+            long long np = pos < b ? raw[pos] : -1;
+            if (pos >= b || np < 0 || (uint64_t)np > b - pos - 1) {
+                snprintf(what, sizeof what, "%s %zu %zu", kw, a, b);
+                return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s (%s): cell %zu of %zu "
+                                        "has %s%lld points, which runs past the size %zu (wrong "
+                                        "counts?)", what, v->cells_place[slot], i, a,
+                                        pos >= b ? "no room for its count: " : "", np, b);
+            }
+            v->off[slot][i] = (long long)k;
+            memmove(raw + k, raw + pos + 1, (size_t)np * sizeof *raw);
+            k += (size_t)np;
+            pos += (size_t)np + 1;
+        }
+        v->off[slot][a] = (long long)k;
+        if (pos != b)
+            return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s %zu %zu (%s): the %zu cells use "
+                                    "%zu of the %zu values (wrong counts?)", kw, a, b,
+                                    v->cells_place[slot], a, pos, b);
+        v->nconn[slot] = k;
+    }
+    return DVR_OK;
+}
+
+/* ---- VTK legacy: arrays of POINT_DATA, CELL_DATA and FIELD ------------------------- */
+DVR_IO_FN void dvr_io__vtk_seen(dvr_io__vtk *v, const char *name)
+{
+    size_t used = strlen(v->seen);
+    const char *where = v->section == 1 ? "point" : "cell";
+    if (used + strlen(name) + 16 >= sizeof v->seen) {
+        if (used + 5 < sizeof v->seen && (used < 4 || strcmp(v->seen + used - 3, "...")))
+            strcat(v->seen, ", ...");
+        return;
+    }
+    snprintf(v->seen + used, sizeof v->seen - used, "%s'%s' (%s)", used ? ", " : "", name, where);
+}
+
+/* One array of `tuples` x `comps` values: kept as the scalar if it is the
+   one wanted, else skipped. by_default: it can be the default scalar. */
+DVR_IO_FN dvr_result dvr_io__vtk_array(dvr_io__vtk *v, const char *kind, const char *name, int t,
+                                       const char *tname, size_t comps, size_t tuples,
+                                       int by_default)
+{
+    dvr_io__vtk_cand *cand = v->section == 1 ? &v->pt : v->section == 2 ? &v->cl : NULL;
+    size_t count, i, k;
+    char what[200];
+    double *d = NULL;
+    int named = v->want && !strcmp(name, v->want), take;
+    dvr_result r;
+    snprintf(what, sizeof what, "%s '%s'", kind, name);
+    if ((r = dvr_io__count_mul(&v->c, tuples, comps, &count, what))) return r;
+    if (cand) dvr_io__vtk_seen(v, name);
+    if (cand && named && tuples != v->section_n)
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s has %zu tuples, but the %s has %zu",
+                               what, tuples, v->section == 1 ? "POINT_DATA" : "CELL_DATA",
+                               v->section_n);
+    take = cand && !cand->set && tuples == v->section_n && t != DVR_IO__VT_STRING
+           && (v->want ? named : by_default && comps == 1);
+    if ((r = dvr_io__vtk_values(v, t, count, take ? &d : NULL, NULL, what))) return r;
+    dvr_io__vtk_metadata(v);
+    if (!take) return DVR_OK;
+    if (comps > 1) {             /* the magnitude */
+        for (i = 0; i < tuples; i++) {
+            double s = 0;
+            for (k = 0; k < comps; k++) s += d[i * comps + k] * d[i * comps + k];
+            d[i] = sqrt(s);
+        }
+    }
+    cand->v = d;
+    cand->n = tuples;
+    cand->set = 1;
+    cand->dbl = t == DVR_IO__VT_F64;
+    cand->comps = (int)comps;
+    dvr_io__copy_name(cand->name, sizeof cand->name, name);
+    dvr_io__copy_name(cand->type, sizeof cand->type, tname);
+    return DVR_OK;
+}
+
+/* The name token of an array. */
+DVR_IO_FN dvr_result dvr_io__vtk_array_name(dvr_io__vtk *v, char *name, size_t cap,
+                                            const char *kw)
+{
+    char found[160];
+    if (!dvr_io__next(&v->c)) {
+        dvr_io__found(&v->c, found, sizeof found);
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "expected the array name after %s, found "
+                               "%s", kw, found);
+    }
+    dvr_io__vtk_name(&v->c, name, cap);
+    return DVR_OK;
+}
+
+/* FIELD name n, then n arrays "name comps tuples type" and their data. */
+DVR_IO_FN dvr_result dvr_io__vtk_field(dvr_io__vtk *v)
+{
+    size_t n, i, comps, tuples;
+    char name[128], tname[24], ctx[160];
+    int t;
+    dvr_result r;
+    if ((r = dvr_io__vtk_array_name(v, name, sizeof name, "FIELD"))
+        || (r = dvr_io__vtk_count(v, &n, "the array count after %s", "FIELD")))
+        return r;
+    if (!dvr_io__text_fits(&v->c, 4 * n))
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "FIELD %s: %zu arrays cannot fit in the "
+                               "rest of the file", name, n);
+    for (i = 0; i < n; i++) {
+        if ((r = dvr_io__vtk_array_name(v, name, sizeof name, "FIELD"))) return r;
+        if (!strcmp(name, "NULL_ARRAY")) continue;
+        snprintf(ctx, sizeof ctx, "the FIELD array '%s'", name);
+        if ((r = dvr_io__vtk_count(v, &comps, "the component count of %s", ctx))
+            || (r = dvr_io__vtk_count(v, &tuples, "the tuple count of %s", ctx))
+            || (r = dvr_io__vtk_type(v, &t, tname, sizeof tname, ctx)))
+            return r;
+        if (comps == 0)
+            return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s has 0 components", ctx);
+        if ((r = dvr_io__vtk_array(v, "FIELD array", name, t, tname, comps, tuples, 1))) return r;
+    }
+    return DVR_OK;
+}
+
+/* One attribute keyword of a POINT_DATA or CELL_DATA section (the token). */
+DVR_IO_FN dvr_result dvr_io__vtk_attribute(dvr_io__vtk *v)
+{
+    dvr_io__cur *c = &v->c;
+    char name[128], tname[24], kw[32];
+    int t = 0;
+    size_t n = v->section_n, comps = 0;
+    dvr_result r;
+    size_t i;
+    if (!dvr_io__tok_str(c, kw, sizeof kw)) kw[0] = '\0';
+    for (i = 0; kw[i]; i++)
+        if (kw[i] >= 'a' && kw[i] <= 'z') kw[i] = (char)(kw[i] - 'a' + 'A');
+    if (!strcmp(kw, "FIELD")) return dvr_io__vtk_field(v);
+    if ((r = dvr_io__vtk_array_name(v, name, sizeof name, kw))) return r;
+    if (!strcmp(kw, "SCALARS")) {
+        dvr_io__cur peek;
+        long long m = 1;
+        if ((r = dvr_io__vtk_type(v, &t, tname, sizeof tname, "SCALARS"))) return r;
+        peek = *c;
+        if (dvr_io__next(&peek) && !dvr_io__tok_is(&peek, "LOOKUP_TABLE")) {
+            if (!dvr_io__tok_int(&peek, &m) || m < 1 || m > 4) {
+                char found[160];
+                dvr_io__found(&peek, found, sizeof found);
+                return dvr_io__err_tok(&peek, DVR_ERROR_FORMAT, "expected the component count "
+                                       "(1 .. 4) or LOOKUP_TABLE after SCALARS %s %s, found %s",
+                                       name, tname, found);
+            }
+            *c = peek;
+        }
+        if ((r = dvr_io__keyword(c, "LOOKUP_TABLE", " (SCALARS need one, e.g. 'LOOKUP_TABLE "
+                                 "default')")))
+            return r;
+        if (!dvr_io__next(c)) {
+            char found[160];
+            dvr_io__found(c, found, sizeof found);
+            return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected the table name after "
+                                   "LOOKUP_TABLE, found %s", found);
+        }
+        return dvr_io__vtk_array(v, "SCALARS", name, t, tname, (size_t)m, n, 1);
+    }
+    if (!strcmp(kw, "COLOR_SCALARS")) {
+        if ((r = dvr_io__vtk_count(v, &comps, "the component count of %s", "COLOR_SCALARS")))
+            return r;
+        return dvr_io__vtk_array(v, "COLOR_SCALARS", name, v->binary ? DVR_IO__VT_U8
+                                 : DVR_IO__VT_F32, "unsigned_char", comps, n, 0);
+    }
+    if (!strcmp(kw, "LOOKUP_TABLE")) {
+        size_t size;
+        if ((r = dvr_io__vtk_count(v, &size, "the size of %s", "LOOKUP_TABLE"))) return r;
+        return dvr_io__vtk_array(v, "LOOKUP_TABLE", name, v->binary ? DVR_IO__VT_U8
+                                 : DVR_IO__VT_F32, "unsigned_char", 4, size, 0);
+    }
+    if (!strcmp(kw, "TEXTURE_COORDINATES")) {
+        long long dim;
+        if ((r = dvr_io__intf(c, 1, 3, &dim, "the dimension (1 .. 3) of TEXTURE_COORDINATES %s",
+                              name)))
+            return r;
+        comps = (size_t)dim;
+    } else if (!strcmp(kw, "VECTORS") || !strcmp(kw, "NORMALS")
+              ) {
+        comps = 3;
+    } else if (!strcmp(kw, "TENSORS")) {
+        comps = 9;
+    } else if (!strcmp(kw, "TENSORS6")) {
+        comps = 6;
+    } else {                     /* GLOBAL_IDS, PEDIGREE_IDS, EDGE_FLAGS */
+        comps = 1;
+    }
+    if ((r = dvr_io__vtk_type(v, &t, tname, sizeof tname, kw))) return r;
+    return dvr_io__vtk_array(v, kw, name, t, tname, comps, n, 0);
+}
+
+/* ---- VTK legacy: the file ----------------------------------------------------------- */
+DVR_IO_FN void dvr_io__vtk_free(dvr_io__vtk *v)
+{
+    int k;
+    free(v->pts);
+    for (k = 0; k < 3; k++) free(v->axis[k]);
+    for (k = 0; k < 4; k++) {
+        free(v->off[k]);
+        free(v->conn[k]);
+    }
+    free(v->types);
+    free(v->pt.v);
+    free(v->cl.v);
+}
+
+DVR_IO_FN const char *dvr_io__vtk_cell_name(long long t)
+{
+    switch (t) {
+    case 1: return "vertex";
+    case 2: return "poly_vertex";
+    case 3: return "line";
+    case 4: return "poly_line";
+    case 5: return "triangle";
+    case 6: return "triangle_strip";
+    case 7: return "polygon";
+    case 8: return "pixel";
+    case 9: return "quad";
+    case 10: return "tetra";
+    case 11: return "voxel";
+    case 12: return "hexahedron";
+    case 13: return "wedge";
+    case 14: return "pyramid";
+    case 15: return "pentagonal_prism";
+    case 16: return "hexagonal_prism";
+    case 21: return "quadratic_edge";
+    case 22: return "quadratic_triangle";
+    case 23: return "quadratic_quad";
+    case 24: return "quadratic_tetra";
+    case 25: return "quadratic_hexahedron";
+    case 26: return "quadratic_wedge";
+    case 27: return "quadratic_pyramid";
+    case 42: return "polyhedron";
+    }
+    return "not a VTK cell type this reader knows";
+}
+
+static const char *const dvr_io__vtk_ds_names[6] = { "?", "STRUCTURED_POINTS",
+    "STRUCTURED_GRID", "RECTILINEAR_GRID", "UNSTRUCTURED_GRID", "POLYDATA" };
+
+/* The points of the dataset as far as read (0: not known yet). */
+DVR_IO_FN int dvr_io__vtk_points(const dvr_io__vtk *v, size_t *out)
+{
+    if (v->dataset == DVR_IO__DS_UGRID || v->dataset == DVR_IO__DS_POLY) {
+        *out = v->npts;
+        return v->has_pts;
+    }
+    if (!v->has_dims) return 0;
+    *out = v->dims[0] * v->dims[1] * v->dims[2];   /* checked when read */
+    return 1;
+}
+
+DVR_IO_FN int dvr_io__vtk_cells_known(const dvr_io__vtk *v, size_t *out)
+{
+    int k;
+    switch (v->dataset) {
+    case DVR_IO__DS_UGRID:
+        *out = v->ncell[0];
+        return v->has_cells[0];
+    case DVR_IO__DS_POLY:
+        *out = 0;
+        for (k = 0; k < 4; k++) *out += v->ncell[k];
+        return 1;
+    default:
+        if (!v->has_dims) return 0;
+        *out = (v->dims[0] - 1) * (v->dims[1] - 1) * (v->dims[2] - 1);
+        return 1;
+    }
+}
+
+/* "# vtk DataFile Version x.y", the title, ASCII|BINARY, DATASET type. */
+DVR_IO_FN dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
+{
+    static const char magic[] = "# vtk DataFile Version";
+    dvr_io__cur *c = &v->c;
+    size_t len = 0, i, m = sizeof magic - 1;
+    char line[96], found[160];
+    int k;
+    while (len < c->n && c->p[len] != '\n' && len + 1 < sizeof line) {
+        line[len] = (char)c->p[len];
+        len++;
+    }
+    line[len] = '\0';
+    for (i = 0; i < len; i++)
+        if ((unsigned char)line[i] < 0x20 && line[i] != '\r' && line[i] != '\t') line[i] = '?';
+    if (len < m || memcmp(line, magic, m) != 0) {
+        for (i = 0; i < len && i < m; i++) {
+            char a = line[i], b = magic[i];
+            if (a >= 'A' && a <= 'Z') a = (char)(a - 'A' + 'a');
+            if (b >= 'A' && b <= 'Z') b = (char)(b - 'A' + 'a');
+            if (a != b) break;
+        }
+        if (i < m || len < m) {
+            if (len > 40) line[40] = '\0';
+            return dvr_io__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected '%s x.y' (a VTK "
+                                "legacy file), found '%s'", c->name, magic, c->n ? line : "");
+        }
+    }
+    {
+        const char *p = line + m;
+        char *end;
+        long a, b = 0;
+        while (*p == ' ' || *p == '\t') p++;
+        errno = 0;
+        a = strtol(p, &end, 10);
+        if (end == p || errno) a = -1;
+        else if (*end == '.') {
+            const char *q = end + 1;
+            b = strtol(q, &end, 10);
+            if (end == q) a = -1;
+        }
+        if (a < 0)
+            return dvr_io__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected a version number "
+                                "after '%s', found '%s'", c->name, magic, p);
+        if (a < 1 || a > 5 || (a == 5 && b > 1))
+            return dvr_io__fail(c->err, DVR_ERROR_UNSUPPORTED, "%s: line 1: VTK legacy version "
+                                "%ld.%ld; this reader reads 1.0 .. 5.1", c->name, a, b);
+        v->major = (int)a;
+        v->minor = (int)b;
+    }
+    dvr_io__skip_line(c);        /* the version line */
+    if (c->pos >= c->n)
+        return dvr_io__err_here(c, DVR_ERROR_FORMAT, "expected the title line, found end of "
+                                "file (truncated?)");
+    dvr_io__skip_line(c);        /* the title, whatever it says */
+    if (!dvr_io__next(c) || (!dvr_io__tok_is(c, "ASCII") && !dvr_io__tok_is(c, "BINARY"))) {
+        dvr_io__found(c, found, sizeof found);
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected ASCII or BINARY (line 3 of a VTK "
+                               "file), found %s", found);
+    }
+    v->binary = dvr_io__tok_is(c, "BINARY");
+    if (!dvr_io__next(c) || !dvr_io__tok_is(c, "DATASET")) {
+        dvr_io__found(c, found, sizeof found);
+        return dvr_io__err_tok(c, dvr_io__tok_is(c, "FIELD") ? DVR_ERROR_UNSUPPORTED
+                               : DVR_ERROR_FORMAT, "expected DATASET, found %s%s", found,
+                               dvr_io__tok_is(c, "FIELD") ? " (a file of field data only has no "
+                               "grid to render)" : "");
+    }
+    dvr_io__next(c);
+    for (k = 1; k <= 5; k++)
+        if (dvr_io__tok_is(c, dvr_io__vtk_ds_names[k])) {
+            v->dataset = k;
+            return DVR_OK;
+        }
+    dvr_io__found(c, found, sizeof found);
+    return dvr_io__err_tok(c, c->tok ? DVR_ERROR_UNSUPPORTED : DVR_ERROR_FORMAT,
+                           "expected the dataset type (STRUCTURED_POINTS, STRUCTURED_GRID, "
+                           "RECTILINEAR_GRID, UNSTRUCTURED_GRID or POLYDATA), found %s", found);
+}
+
+/* DIMENSIONS nx ny nz */
+DVR_IO_FN dvr_result dvr_io__vtk_dims(dvr_io__vtk *v)
+{
+    long long d[3];
+    size_t n = 1;
+    int k;
+    dvr_result r;
+    if (v->has_dims) return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second DIMENSIONS");
+    for (k = 0; k < 3; k++)
+        if ((r = dvr_io__intf(&v->c, 1, INT_MAX, &d[k], "DIMENSIONS value %d of 3 (points along "
+                              "%c)", k + 1, 'x' + k)))
+            return r;
+    for (k = 0; k < 3; k++) {
+        v->dims[k] = (size_t)d[k];
+        if (!dvr_io__mul(n, v->dims[k], &n) || n > SIZE_MAX / 64)
+            return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "DIMENSIONS %lld %lld %lld: more "
+                                   "points than memory can address", d[0], d[1], d[2]);
+    }
+    if (d[0] < 2 || d[1] < 2 || d[2] < 2)
+        return dvr_io__err_tok(&v->c, DVR_ERROR_UNSUPPORTED, "DIMENSIONS %lld %lld %lld: dvr "
+                               "renders volumes, which need at least 2 points each way",
+                               d[0], d[1], d[2]);
+    v->has_dims = 1;
+    return DVR_OK;
+}
+
+DVR_IO_FN dvr_result dvr_io__vtk_three(dvr_io__vtk *v, double out[3], int *has, const char *kw)
+{
+    int k;
+    dvr_result r;
+    if (*has) return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second %s", kw);
+    for (k = 0; k < 3; k++)
+        if ((r = dvr_io__realf(&v->c, &out[k], "%s value %d of 3", kw, k + 1))) return r;
+    *has = 1;
+    return DVR_OK;
+}
+
+/* POINTS n type */
+DVR_IO_FN dvr_result dvr_io__vtk_points_kw(dvr_io__vtk *v)
+{
+    size_t n, count;
+    int t;
+    char tname[24];
+    dvr_result r;
+    if (v->has_pts) return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second POINTS section");
+    if ((r = dvr_io__vtk_count(v, &n, "the point count after %s", "POINTS"))
+        || (r = dvr_io__vtk_type(v, &t, tname, sizeof tname, "POINTS"))
+        || (r = dvr_io__count_mul(&v->c, n, 3, &count, "POINTS")))
+        return r;
+    if (v->dataset == DVR_IO__DS_SGRID && v->has_dims
+        && n != v->dims[0] * v->dims[1] * v->dims[2])
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "POINTS %zu, but DIMENSIONS %zu %zu %zu "
+                               "make %zu points", n, v->dims[0], v->dims[1], v->dims[2],
+                               v->dims[0] * v->dims[1] * v->dims[2]);
+    if ((r = dvr_io__vtk_values(v, t, count, &v->pts, NULL, "POINTS"))) return r;
+    dvr_io__vtk_metadata(v);
+    v->npts = n;
+    v->pts_dbl = t == DVR_IO__VT_F64;
+    v->has_pts = 1;
+    return DVR_OK;
+}
+
+/* X_COORDINATES n type (and Y, Z) */
+DVR_IO_FN dvr_result dvr_io__vtk_axis(dvr_io__vtk *v, int a)
+{
+    static const char *const kw[3] = { "X_COORDINATES", "Y_COORDINATES", "Z_COORDINATES" };
+    size_t n;
+    int t;
+    char tname[24];
+    dvr_result r;
+    if (v->has_axis[a]) return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second %s", kw[a]);
+    if (!v->has_dims)
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s before DIMENSIONS", kw[a]);
+    if ((r = dvr_io__vtk_count(v, &n, "the count after %s", kw[a]))) return r;
+    if (n != v->dims[a])
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s %zu, but DIMENSIONS says %zu points "
+                               "along %c", kw[a], n, v->dims[a], 'x' + a);
+    if ((r = dvr_io__vtk_type(v, &t, tname, sizeof tname, kw[a]))
+        || (r = dvr_io__vtk_values(v, t, n, &v->axis[a], NULL, kw[a])))
+        return r;
+    dvr_io__vtk_metadata(v);
+    v->axis_n[a] = n;
+    v->axis_dbl[a] = t == DVR_IO__VT_F64;
+    v->has_axis[a] = 1;
+    return DVR_OK;
+}
+
+/* CELL_TYPES n */
+DVR_IO_FN dvr_result dvr_io__vtk_types(dvr_io__vtk *v)
+{
+    size_t n;
+    dvr_result r;
+    if (v->has_types) return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second CELL_TYPES");
+    dvr_io__place(&v->c, v->c.tok_pos, v->c.tok_line, v->types_place, sizeof v->types_place);
+    if ((r = dvr_io__vtk_count(v, &n, "the count after %s", "CELL_TYPES"))) return r;
+    if (v->has_cells[0] && n != v->ncell[0])
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "CELL_TYPES %zu, but CELLS has %zu cells",
+                               n, v->ncell[0]);
+    if ((r = dvr_io__vtk_values(v, DVR_IO__VT_I32, n, NULL, &v->types, "CELL_TYPES"))) return r;
+    dvr_io__vtk_metadata(v);
+    v->ntypes = n;
+    v->has_types = 1;
+    return DVR_OK;
+}
+
+/* The geometry keyword in the token, for the dataset; 0 in *known if it is none. */
+DVR_IO_FN dvr_result dvr_io__vtk_geometry(dvr_io__vtk *v, int *known)
+{
+    dvr_io__cur *c = &v->c;
+    int ds = v->dataset, k;
+    *known = 1;
+    if (dvr_io__tok_is(c, "FIELD")) return dvr_io__vtk_field(v);
+    if (ds != DVR_IO__DS_UGRID && ds != DVR_IO__DS_POLY && dvr_io__tok_is(c, "DIMENSIONS"))
+        return dvr_io__vtk_dims(v);
+    if (ds != DVR_IO__DS_POINTS && ds != DVR_IO__DS_RGRID && dvr_io__tok_is(c, "POINTS"))
+        return dvr_io__vtk_points_kw(v);
+    if (ds == DVR_IO__DS_POINTS) {
+        if (dvr_io__tok_is(c, "ORIGIN"))
+            return dvr_io__vtk_three(v, v->origin, &v->has_origin, "ORIGIN");
+        if (dvr_io__tok_is(c, "SPACING") || dvr_io__tok_is(c, "ASPECT_RATIO"))
+            return dvr_io__vtk_three(v, v->spacing, &v->has_spacing, dvr_io__tok_is(c, "SPACING")
+                                     ? "SPACING" : "ASPECT_RATIO");
+    }
+    if (ds == DVR_IO__DS_RGRID) {
+        if (dvr_io__tok_is(c, "X_COORDINATES")) return dvr_io__vtk_axis(v, 0);
+        if (dvr_io__tok_is(c, "Y_COORDINATES")) return dvr_io__vtk_axis(v, 1);
+        if (dvr_io__tok_is(c, "Z_COORDINATES")) return dvr_io__vtk_axis(v, 2);
+    }
+    if (ds == DVR_IO__DS_UGRID) {
+        if (dvr_io__tok_is(c, "CELLS")) {
+            dvr_result r = dvr_io__vtk_cells(v, 0, "CELLS");
+            if (r == DVR_OK && v->has_types && v->ntypes != v->ncell[0])
+                return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "CELLS has %zu cells, but CELL_TYPES "
+                                       "has %zu", v->ncell[0], v->ntypes);
+            return r;
+        }
+        if (dvr_io__tok_is(c, "CELL_TYPES")) return dvr_io__vtk_types(v);
+    }
+    if (ds == DVR_IO__DS_POLY)
+        for (k = 0; k < 4; k++)
+            if (dvr_io__tok_is(c, dvr_io__poly_kw[k])) return dvr_io__vtk_cells(v, k, dvr_io__poly_kw[k]);
+    *known = 0;
+    return DVR_OK;
+}
+
+/* POINT_DATA n or CELL_DATA n (the token). */
+DVR_IO_FN dvr_result dvr_io__vtk_section(dvr_io__vtk *v, int section, int *done)
+{
+    const char *kw = section == 1 ? "POINT_DATA" : "CELL_DATA";
+    size_t n, want;
+    dvr_result r;
+    if (done[section])
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "a second %s section", kw);
+    if ((r = dvr_io__vtk_count(v, &n, "the count after %s", kw))) return r;
+    if (!(section == 1 ? dvr_io__vtk_points(v, &want) : dvr_io__vtk_cells_known(v, &want)))
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s before the %s it belongs to", kw,
+                               section == 1 ? (v->dataset == DVR_IO__DS_UGRID
+                                               || v->dataset == DVR_IO__DS_POLY ? "POINTS"
+                                               : "DIMENSIONS")
+                               : (v->dataset == DVR_IO__DS_UGRID ? "CELLS" : "DIMENSIONS"));
+    if (n != want)
+        return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "%s %zu, but the %s has %zu %s", kw, n,
+                               dvr_io__vtk_ds_names[v->dataset], want,
+                               section == 1 ? "points" : "cells");
+    v->section = section;
+    v->section_n = n;
+    done[section] = 1;
+    return DVR_OK;
+}
+
+/* Each point: the mean of the finite values of the (up to 8) cells around it. */
+DVR_IO_FN double *dvr_io__cells_to_points(const double *cv, size_t ni, size_t nj, size_t nk)
+{
+    size_t n = ni * nj * nk, i, j, k;
+    double *s = (double *)dvr_io__alloc(n, sizeof *s);
+    unsigned char *cnt = (unsigned char *)dvr_io__alloc(n, 1);
+    if (!s || !cnt) {
+        free(s);
+        free(cnt);
+        return NULL;
+    }
+    memset(cnt, 0, n);
+    for (i = 0; i < n; i++) s[i] = 0;
+    for (k = 0; k + 1 < nk; k++)
+        for (j = 0; j + 1 < nj; j++)
+            for (i = 0; i + 1 < ni; i++) {
+                double val = cv[i + (ni - 1) * (j + (nj - 1) * k)];
+                int a;
+                if (!isfinite(val)) continue;
+                for (a = 0; a < 8; a++) {
+                    size_t p = (i + (size_t)(a & 1)) + ni * ((j + (size_t)(a >> 1 & 1))
+                                                             + nj * (k + (size_t)(a >> 2)));
+                    s[p] += val;
+                    cnt[p]++;
+                }
+            }
+    for (i = 0; i < n; i++) s[i] = cnt[i] ? s[i] / cnt[i] : NAN;
+    free(cnt);
+    return s;
+}
+
+/* "line 7" or "byte offset 123" of a keyword seen earlier. */
+DVR_IO_FN void dvr_io__vtk_kw_place(const dvr_io__vtk *v, int slot, char *buf, size_t cap)
+{
+    dvr_io__copy_name(buf, cap, v->cells_place[slot]);
+}
+
+/* UNSTRUCTURED_GRID: every cell's type, point count and indices. */
+DVR_IO_FN dvr_result dvr_io__vtk_check_cells(dvr_io__vtk *v, dvr_io_mesh *out)
+{
+    dvr_io__cur *c = &v->c;
+    size_t nc = v->ncell[0], n, i;
+    const long long *o = v->off[0], *cn = v->conn[0];
+    char place[64];
+    dvr_result r;
+    int k;
+    n = v->npts;
+    dvr_io__vtk_kw_place(v, 0, place, sizeof place);
+    if ((r = dvr_io__check_sizes(c, n, nc, "points", "cells"))) return r;
+    for (i = 0; i < nc; i++) {
+        long long t = v->types[i], np = o[i + 1] - o[i], want;
+        long long j;
+        switch (t) {
+        case DVR_IO__TYPE_TETRA: want = 4; k = 0; break;
+        case DVR_IO__TYPE_HEX: want = 8; k = 1; break;
+        case DVR_IO__TYPE_WEDGE: want = 6; k = 2; break;
+        case DVR_IO__TYPE_PYRAMID: want = 5; k = 3; break;
+        default:
+            return dvr_io__err_file(c, DVR_ERROR_UNSUPPORTED, "cell %zu (0-based) has VTK cell "
+                                    "type %lld (%s) in CELL_TYPES (%s); dvr reads 10 (tetra), "
+                                    "12 (hexahedron), 13 (wedge) and 14 (pyramid)", i, t,
+                                    dvr_io__vtk_cell_name(t), v->types_place);
+        }
+        if (np != want)
+            return dvr_io__err_file(c, DVR_ERROR_FORMAT, "cell %zu (0-based) is a %s (type "
+                                    "%lld) with %lld points in CELLS (%s); a %s has %lld", i,
+                                    dvr_io__vtk_cell_name(t), t, np, place,
+                                    dvr_io__vtk_cell_name(t), want);
+        for (j = o[i]; j < o[i + 1]; j++)
+            if (cn[j] < 0 || (uint64_t)cn[j] >= n)
+                return dvr_io__err_file(c, DVR_ERROR_FORMAT, "cell %zu (0-based), point %lld "
+                                        "has index %lld in CELLS (%s); expected 0 .. %zu", i,
+                                        j - o[i] + 1, cn[j], place, n - 1);
+        out->cell_type_counts[k]++;
+    }
+    return DVR_OK;
+}
+
+/* Everything read: make the mesh. */
+DVR_IO_FN dvr_result dvr_io__vtk_build(dvr_io__vtk *v, dvr_io_mesh *out)
+{
+    dvr_io__cur *c = &v->c;
+    dvr_io__vtk_cand *cand = NULL;
+    int ds = v->dataset, dbl = 0, k;
+    size_t n = 0, i;
+    char place[64];
+    dvr_result r;
+    const char *dsn = dvr_io__vtk_ds_names[ds];
+    /* the geometry each dataset needs */
+    if ((ds == DVR_IO__DS_POINTS || ds == DVR_IO__DS_SGRID || ds == DVR_IO__DS_RGRID)
+        && !v->has_dims)
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a %s needs DIMENSIONS; the file has none",
+                                dsn);
+    if ((ds == DVR_IO__DS_SGRID || ds == DVR_IO__DS_UGRID || ds == DVR_IO__DS_POLY)
+        && !v->has_pts)
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a %s needs POINTS; the file has none", dsn);
+    if (ds == DVR_IO__DS_SGRID && v->npts != v->dims[0] * v->dims[1] * v->dims[2])
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "POINTS %zu, but DIMENSIONS %zu %zu %zu make "
+                                "%zu points", v->npts, v->dims[0], v->dims[1], v->dims[2],
+                                v->dims[0] * v->dims[1] * v->dims[2]);
+    if (ds == DVR_IO__DS_RGRID)
+        for (k = 0; k < 3; k++)
+            if (!v->has_axis[k])
+                return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a RECTILINEAR_GRID needs "
+                                        "X_COORDINATES, Y_COORDINATES and Z_COORDINATES; %c is "
+                                        "missing", 'X' + k);
+    if (ds == DVR_IO__DS_UGRID && (!v->has_cells[0] || !v->has_types))
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "an UNSTRUCTURED_GRID needs CELLS and "
+                                "CELL_TYPES; %s is missing", v->has_cells[0] ? "CELL_TYPES"
+                                : "CELLS");
+    if (ds == DVR_IO__DS_UGRID && (r = dvr_io__vtk_check_cells(v, out))) return r;
+    if (ds != DVR_IO__DS_POLY) {
+        cand = v->pt.set ? &v->pt : v->cl.set ? &v->cl : NULL;
+        if (!cand && v->want)
+            return dvr_io__err_file(c, DVR_ERROR_INVALID_ARGUMENT, "no POINT_DATA or CELL_DATA "
+                                    "array named '%s' (the arrays: %s)", v->want,
+                                    v->seen[0] ? v->seen : "none");
+        if (!cand)
+            return dvr_io__err_file(c, DVR_ERROR_UNSUPPORTED, "no scalar to render: no "
+                                    "one-component SCALARS or FIELD array in the POINT_DATA or "
+                                    "CELL_DATA (the arrays: %s)", v->seen[0] ? v->seen : "none");
+        dbl = cand->dbl;
+    }
+    out->format = DVR_IO_FORMAT_VTK;
+    dvr_io__copy_name(out->dataset, sizeof out->dataset, dsn);
+    if (cand) {
+        dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name, cand->name);
+        out->scalar_from_cells = cand == &v->cl;
+        out->scalar_components = cand->comps;
+    }
+
+    if (ds == DVR_IO__DS_POINTS || ds == DVR_IO__DS_SGRID || ds == DVR_IO__DS_RGRID) {
+        dvr_grid *g = &out->grid;
+        size_t ni = v->dims[0], nj = v->dims[1], nk = v->dims[2];
+        double *sv = cand->v;
+        n = ni * nj * nk;
+        if (ds == DVR_IO__DS_SGRID) dbl = dbl || v->pts_dbl;
+        if (ds == DVR_IO__DS_RGRID) dbl = dbl || v->axis_dbl[0] || v->axis_dbl[1] || v->axis_dbl[2];
+        if (out->scalar_from_cells && !(sv = dvr_io__cells_to_points(cand->v, ni, nj, nk)))
+            return dvr_io__oom(c, "the point values", n, sizeof(double));
+        out->scalar = dvr_io__reals(sv, n, 1, dbl);
+        if (sv != cand->v) free(sv);
+        if (ds == DVR_IO__DS_SGRID) {
+            out->x = dvr_io__reals(v->pts, n, 3, dbl);
+            out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
+            out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
+        } else if (ds == DVR_IO__DS_RGRID) {
+            out->x = dvr_io__reals(v->axis[0], ni, 1, dbl);
+            out->y = dvr_io__reals(v->axis[1], nj, 1, dbl);
+            out->z = dvr_io__reals(v->axis[2], nk, 1, dbl);
+        } else {
+            double org[3] = { 0, 0, 0 }, sp[3] = { 1, 1, 1 };
+            void *ax[3];
+            for (k = 0; k < 3; k++) {
+                if (v->has_origin) org[k] = v->origin[k];
+                if (v->has_spacing) sp[k] = v->spacing[k];
+                if (!isfinite(org[k]) || !isfinite(sp[k]) || sp[k] == 0)
+                    return dvr_io__err_file(c, DVR_ERROR_FORMAT, "ORIGIN %g and spacing %g along "
+                                            "%c: expected finite numbers and a spacing other "
+                                            "than 0", org[k], sp[k], 'x' + k);
+            }
+            for (k = 0; k < 3; k++) {
+                size_t m = v->dims[k];
+                ax[k] = dvr_io__alloc(m, dbl ? sizeof(double) : sizeof(float));
+                if (!ax[k]) continue;
+                for (i = 0; i < m; i++) {
+                    double val = org[k] + (double)i * sp[k];
+                    if (dbl) ((double *)ax[k])[i] = val;
+                    else ((float *)ax[k])[i] = (float)val;
+                }
+            }
+            out->x = ax[0];
+            out->y = ax[1];
+            out->z = ax[2];
+        }
+        if (!out->x || !out->y || !out->z || !out->scalar)
+            return dvr_io__oom(c, "the grid", n, 32);
+        memset(g, 0, sizeof *g);
+        g->kind = ds == DVR_IO__DS_SGRID ? DVR_GRID_CURVILINEAR : DVR_GRID_RECTILINEAR;
+        g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+        g->ni = (int)ni;
+        g->nj = (int)nj;
+        g->nk = (int)nk;
+        g->x = out->x;
+        g->y = out->y;
+        g->z = out->z;
+        g->scalar = out->scalar;
+        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu x %zu x %zu points; "
+                 "scalar '%s' (%s data, %s%s)", v->major, v->minor, v->binary ? "BINARY" : "ASCII",
+                 dsn, ni, nj, nk, cand->name, out->scalar_from_cells ? "cell" : "point",
+                 cand->type, cand->comps > 1 ? ", magnitude" : "");
+        return DVR_OK;
+    }
+
+    if (ds == DVR_IO__DS_UGRID) {
+        size_t nc = v->ncell[0], total = v->nconn[0], off = 0;
+        const long long *o = v->off[0], *cn = v->conn[0];
+        int is64;
+        n = v->npts;
+        dbl = dbl || v->pts_dbl;
+        is64 = n > INT32_MAX;
+        out->x = dvr_io__reals(v->pts, n, 3, dbl);
+        out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
+        out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
+        out->scalar = dvr_io__reals(cand->v, cand->n, 1, dbl);
+        out->cells = dvr_io__alloc(total, is64 ? 8 : 4);
+        out->cell_types = (unsigned char *)dvr_io__alloc(nc, 1);
+        if (!out->x || !out->y || !out->z || !out->scalar || !out->cells || !out->cell_types)
+            return dvr_io__oom(c, "the grid", n + total, 32);
+        for (i = 0; i < nc; i++) {
+            long long j;
+            out->cell_types[i] = (unsigned char)v->types[i];
+            for (j = o[i]; j < o[i + 1]; j++) dvr_io__idx_set(out->cells, is64, off++, cn[j]);
+        }
+        dvr_io__grid_unstructured(out, n, nc, dbl, is64);
+        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu points, %zu cells (%zu "
+                 "tetra, %zu hexahedra, %zu wedges, %zu pyramids); scalar '%s' (%s data, %s%s)",
+                 v->major, v->minor, v->binary ? "BINARY" : "ASCII", dsn, n, nc,
+                 out->cell_type_counts[0], out->cell_type_counts[1], out->cell_type_counts[2],
+                 out->cell_type_counts[3], cand->name, out->scalar_from_cells ? "cell" : "point",
+                 cand->type, cand->comps > 1 ? ", magnitude" : "");
+        return DVR_OK;
+    }
+
+    /* POLYDATA: a surface from POLYGONS and TRIANGLE_STRIPS */
+    {
+        size_t ntri = 0, t = 0, npoly = 0;
+        int is64, slot;
+        n = v->npts;
+        for (slot = 2; slot < 4; slot++) {
+            const long long *o = v->off[slot], *cn = v->conn[slot];
+            dvr_io__vtk_kw_place(v, slot, place, sizeof place);
+            for (i = 0; i < v->ncell[slot]; i++) {
+                long long np = o[i + 1] - o[i], j;
+                if (np < 3)
+                    return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s (%s): cell %zu (0-based) has "
+                                            "%lld points; a %s needs at least 3",
+                                            dvr_io__poly_kw[slot], place, i, np,
+                                            slot == 2 ? "polygon" : "triangle strip");
+                for (j = o[i]; j < o[i + 1]; j++)
+                    if (cn[j] < 0 || (uint64_t)cn[j] >= n)
+                        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s (%s): cell %zu (0-based), "
+                                                "point %lld has index %lld; expected 0 .. %zu",
+                                                dvr_io__poly_kw[slot], place, i, j - o[i] + 1,
+                                                cn[j], n ? n - 1 : 0);
+                ntri += (size_t)np - 2;
+                npoly++;
+            }
+        }
+        if (ntri == 0)
+            return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a POLYDATA surface needs POLYGONS or "
+                                    "TRIANGLE_STRIPS; the file has none");
+        if ((r = dvr_io__check_sizes(c, n, ntri, "points", "triangles"))) return r;
+        dbl = v->pts_dbl;
+        is64 = n > INT32_MAX;
+        out->x = dvr_io__reals(v->pts, n, 3, dbl);
+        out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
+        out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
+        out->triangles = dvr_io__alloc(ntri, 3 * (size_t)(is64 ? 8 : 4));
+        if (!out->x || !out->y || !out->z || !out->triangles)
+            return dvr_io__oom(c, "the surface", n + ntri, 32);
+        for (slot = 2; slot < 4; slot++) {
+            const long long *o = v->off[slot], *cn = v->conn[slot];
+            for (i = 0; i < v->ncell[slot]; i++) {
+                long long np = o[i + 1] - o[i], j;
+                const long long *p = cn + o[i];
+                for (j = 2; j < np; j++, t++) {
+                    long long a = p[0], b = p[j - 1], d = p[j];
+                    if (slot == 3) {     /* strip: alternate the winding */
+                        a = (j & 1) ? p[j - 1] : p[j - 2];
+                        b = (j & 1) ? p[j - 2] : p[j - 1];
+                    }
+                    dvr_io__idx_set(out->triangles, is64, 3 * t, a);
+                    dvr_io__idx_set(out->triangles, is64, 3 * t + 1, b);
+                    dvr_io__idx_set(out->triangles, is64, 3 * t + 2, d);
+                }
+            }
+        }
+        dvr_io__grid_surface(out, n, ntri, dbl, is64);
+        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s POLYDATA: %zu points, %zu "
+                 "polygons and strips, %zu triangles", v->major, v->minor,
+                 v->binary ? "BINARY" : "ASCII", n, npoly, ntri);
+        return DVR_OK;
+    }
+}
+
+DVR_IO_FN dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
+                                      const char *array, dvr_io_mesh *out, dvr_error *err)
+{
+    dvr_io__vtk *v;
+    int done[3] = { 0, 0, 0 };
+    dvr_result r = dvr_io__start(out, err);
+    if (r != DVR_OK) return r;
+    v = (dvr_io__vtk *)calloc(1, sizeof *v);
+    if (!v) return dvr_io__fail(err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
+    dvr_io__cur_init(&v->c, data, size, name, err);
+    v->want = array && *array ? array : NULL;
+    r = dvr_io__vtk_header(v);
+    while (r == DVR_OK && dvr_io__next(&v->c)) {
+        int known = 0;
+        dvr_io__cur *c = &v->c;
+        if (dvr_io__tok_is(c, "POINT_DATA")) {
+            r = dvr_io__vtk_section(v, 1, done);
+        } else if (dvr_io__tok_is(c, "CELL_DATA")) {
+            r = dvr_io__vtk_section(v, 2, done);
+        } else if (v->section == 0) {
+            r = dvr_io__vtk_geometry(v, &known);
+            if (r == DVR_OK && !known) {
+                static const char *const expect[6] = { "",
+                    "DIMENSIONS, ORIGIN, SPACING, ASPECT_RATIO",
+                    "DIMENSIONS, POINTS",
+                    "DIMENSIONS, X_COORDINATES, Y_COORDINATES, Z_COORDINATES",
+                    "POINTS, CELLS, CELL_TYPES",
+                    "POINTS, VERTICES, LINES, POLYGONS, TRIANGLE_STRIPS" };
+                char found[160];
+                dvr_io__found(c, found, sizeof found);
+                r = dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected a keyword of a %s (%s, FIELD, "
+                                    "POINT_DATA or CELL_DATA), found %s",
+                                    dvr_io__vtk_ds_names[v->dataset], expect[v->dataset], found);
+            }
+        } else if (dvr_io__tok_is(c, "SCALARS") || dvr_io__tok_is(c, "COLOR_SCALARS")
+                   || dvr_io__tok_is(c, "LOOKUP_TABLE") || dvr_io__tok_is(c, "VECTORS")
+                   || dvr_io__tok_is(c, "NORMALS") || dvr_io__tok_is(c, "TEXTURE_COORDINATES")
+                   || dvr_io__tok_is(c, "TENSORS") || dvr_io__tok_is(c, "TENSORS6")
+                   || dvr_io__tok_is(c, "GLOBAL_IDS") || dvr_io__tok_is(c, "PEDIGREE_IDS")
+                   || dvr_io__tok_is(c, "EDGE_FLAGS") || dvr_io__tok_is(c, "FIELD")) {
+            r = dvr_io__vtk_attribute(v);
+        } else {
+            char found[160];
+            dvr_io__found(c, found, sizeof found);
+            r = dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected an attribute of the %s (SCALARS, "
+                                "VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES, COLOR_SCALARS, "
+                                "LOOKUP_TABLE, FIELD, ...) or POINT_DATA/CELL_DATA, found %s",
+                                v->section == 1 ? "POINT_DATA" : "CELL_DATA", found);
+        }
+    }
+    if (r == DVR_OK) r = dvr_io__vtk_build(v, out);
+    dvr_io__vtk_free(v);
+    free(v);
+    if (r != DVR_OK) dvr_io_mesh_free(out);
+    return r;
+}
+
+typedef struct dvr_io__vtk_arg {
+    const char *array;
+} dvr_io__vtk_arg;
+
+DVR_IO_FN dvr_result dvr_io__vtk_parse_arg(const void *data, size_t size, const char *name,
+                                           const void *arg, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_vtk_parse(data, size, name, ((const dvr_io__vtk_arg *)arg)->array, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
+                                     dvr_error *err)
+{
+    dvr_io__vtk_arg a;
+    a.array = array;
+    return dvr_io__read_with(path, dvr_io__vtk_parse_arg, &a, out, err);
+}
+
+/* ---- surfaces: VTK POLYDATA or OFF ------------------------------------------------------ */
+DVR_IO_FN dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
+                                          dvr_io_mesh *out, dvr_error *err)
+{
+    dvr_result r;
+    if (data && size >= 5 && !memcmp(data, "# vtk", 5)) {
+        r = dvr_io_vtk_parse(data, size, name, NULL, out, err);
+        if (r == DVR_OK && out->grid.kind != DVR_GRID_SURFACE) {
+            char ds[32];
+            dvr_io__copy_name(ds, sizeof ds, out->dataset);
+            dvr_io_mesh_free(out);
+            return dvr_io__fail(err, DVR_ERROR_FORMAT, "%s: a VTK %s, not POLYDATA: a surface is a "
+                                "POLYDATA file (or OFF)", name ? name : "(memory)", ds);
+        }
+        if (r == DVR_ERROR_UNSUPPORTED && err && strstr(err->message, "no scalar to render")) {
+            /* a volume without data: still not a surface */
+            return dvr_io__fail(err, DVR_ERROR_FORMAT, "%s: not a POLYDATA file: a surface is a "
+                                "VTK POLYDATA file (or OFF)", name ? name : "(memory)");
+        }
+        return r;
+    }
+    return dvr_io_off_parse(data, size, name, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io__surface_parse_arg(const void *data, size_t size, const char *name,
+                                               const void *arg, dvr_io_mesh *out, dvr_error *err)
+{
+    (void)arg;
+    return dvr_io_surface_parse(data, size, name, out, err);
+}
+
+DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io__read_with(path, dvr_io__surface_parse_arg, NULL, out, err);
+}
+
+#endif /* DVR_IO_H */
