@@ -11,6 +11,7 @@
 #include "../dvr.h"
 #include "test.h"
 #include "../tools/raycast_ref.h"
+#include "../tools/dvr_io.h"
 #include <string.h>
 
 typedef struct {
@@ -210,6 +211,54 @@ int main(void)
         } else SKIP("the multi-block Plot3D set could not be read: two-grid comparison skipped");
         dvr_plot3d_free(xyz);
         dvr_plot3d_free(q);
+    }
+    {   /* the tetrahedral post (VTK legacy), and the bullet: a body inside a box
+           (AFLR3; non-convex with an internal boundary, so sight lines through
+           the body must get only the segments outside it) */
+        char path[512];
+        dvr_io_mesh m;
+        dvr_error err;
+        snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
+        if (dvr_io_vtk_read(path, NULL, &m, &err) == DVR_OK) {
+            dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+            dvr_scene *s;
+            dvr_scene_desc sd;
+            dvr_view v;
+            memset(&sd, 0, sizeof sd);
+            sd.grids = &m.grid; sd.grid_count = 1;
+            CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+            dvr_tf_default(s, tf);
+            dvr_scene_destroy(s);
+            memset(&v, 0, sizeof v);
+            v.rotate[0] = -60; v.rotate[1] = 20;
+            /* post.vtk has a non-conforming seam (coincident faces split along
+               different diagonals): at equal depth either order is right, and
+               the two renderers may differ there by up to ~1e-3 */
+            compare("post.vtk, perspective (-60,20,0)", &m.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+            v.rotate[0] = 0; v.rotate[1] = 0; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+            compare("post.vtk, orthographic along z", &m.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+            dvr_io_mesh_free(&m);
+        } else SKIP("post.vtk could not be read: comparison skipped");
+        snprintf(path, sizeof path, "%s/bullet_ugrid/bullet-inviscid.ugrid", test_data_dir());
+        if (dvr_io_ugrid_read(path, DVR_IO_UGRID_DISTANCE, &m, &err) == DVR_OK) {
+            /* distance from the centroid; the body is near the middle of the
+               [-100, 100]^3 box: zoom in on it, orthographic (a perspective eye
+               would sit inside the grid), with a transfer function for the near field */
+            static const dvr_tf_point tf[3] = { { 0, 1.0, 0.3, 0.1, 0.8 }, { 5, 0.2, 0.8, 0.3, 0.2 }, { 200, 0.1, 0.2, 1.0, 0.0 } };
+            dvr_view v;
+            memset(&v, 0, sizeof v);
+            v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+            v.has_restrict_box = 1;
+            v.restrict_box[0] = -1; v.restrict_box[1] = -2; v.restrict_box[2] = -2;
+            v.restrict_box[3] = 6;  v.restrict_box[4] = 2;  v.restrict_box[5] = 2;
+            v.rotate[0] = 90;
+            compare("bullet, orthographic, zoomed on the body", &m.grid, &v, tf, 3, 80, 80);
+            v.rotate[0] = 30; v.rotate[1] = 40;
+            compare("bullet, orthographic (30,40,0)", &m.grid, &v, tf, 3, 80, 80);
+            memset(&v, 0, sizeof v);
+            compare("bullet, whole box, perspective", &m.grid, &v, tf, 3, 64, 64);
+            dvr_io_mesh_free(&m);
+        } else SKIP("the bullet mesh could not be read: comparison skipped");
     }
     return test_summary();
 }
