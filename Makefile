@@ -87,7 +87,7 @@ pictures: $(B)/dvr
 bench: $(B)/dvr_bench
 	$(B)/dvr_bench
 
-$(B)/dvr_bench: tools/dvr_bench.c tools/make_overset.h tools/demo_scene.h $(HDR) | $(B)
+$(B)/dvr_bench: tools/dvr_bench.c tools/make_overset.h tools/demo_scene.h tools/dvr_io.h $(HDR) | $(B)
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -Wno-format-truncation -I. -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 clean:

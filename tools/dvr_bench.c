@@ -21,6 +21,7 @@
 #include "dvr.h"
 #include "demo_scene.h"
 #include "make_overset.h"
+#include "dvr_io.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,8 @@ typedef struct {
     int16_t *raw;               /* headsq */
     float *raw_scalar, *axes[3];
     dvr_grid grids[16];
+    dvr_io_mesh mesh;
+    int has_mesh;
     size_t grid_count;
     size_t grid_bytes;          /* the caller's arrays */
     int ok;
@@ -65,20 +68,21 @@ static void load_plot3d(dataset *d, const char *xyz, const char *q, dvr_plot3d_f
     for (b = 0; b < d->xyz->block_count; b++) {
         const dvr_plot3d_block *k = &d->xyz->blocks[b];
         dvr_grid *g = &d->grids[b];
-        d->scalar[b] = (float *)malloc(k->point_count * sizeof(float));
-        if (!d->scalar[b] || dvr_plot3d_derive(d->q, b, fn, 0, DVR_TYPE_FLOAT32, d->scalar[b], &err) != DVR_OK
-            || k->type != DVR_TYPE_FLOAT32 || k->ni < 2 || k->nj < 2 || k->nk < 2) {
+        size_t real = k->type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float);
+        d->scalar[b] = (float *)malloc(k->point_count * real);
+        if (!d->scalar[b] || dvr_plot3d_derive(d->q, b, fn, 0, k->type, d->scalar[b], &err) != DVR_OK
+            || k->ni < 2 || k->nj < 2 || k->nk < 2) {
             fprintf(stderr, "dvr_bench: skipping %s: block %d unusable\n", d->name, b);
             return;
         }
         memset(g, 0, sizeof *g);
         g->kind = DVR_GRID_CURVILINEAR;
-        g->type = DVR_TYPE_FLOAT32;
+        g->type = k->type;
         g->ni = k->ni; g->nj = k->nj; g->nk = k->nk;
         g->x = k->x; g->y = k->y; g->z = k->z;
         g->iblank = k->iblank;
         g->scalar = d->scalar[b];
-        d->grid_bytes += k->point_count * (4 * sizeof(float) + (k->iblank ? sizeof(int) : 0));
+        d->grid_bytes += k->point_count * (4 * real + (k->iblank ? sizeof(int) : 0));
     }
     d->grid_count = (size_t)d->xyz->block_count;
     d->ok = 1;
@@ -130,6 +134,33 @@ static void load_headsq(dataset *d, const char *dir)
 static const dvr_tf_point shuttle_tf[5] = { { 0.70, 0.1, 0.2, 1.0, 40 }, { 0.97, 0.0, 0.7, 1.0, 4 },
                                             { 1.00, 0.5, 0.5, 0.5, 0 }, { 1.03, 1.0, 0.8, 0.1, 4 },
                                             { 1.34, 1.0, 0.1, 0.0, 40 } };
+
+/* A mesh file through tools/dvr_io.h. */
+static void load_mesh(dataset *d, const char *path, int ugrid)
+{
+    dvr_error err;
+    dvr_result r = ugrid ? dvr_io_ugrid_read(path, DVR_IO_UGRID_DISTANCE, &d->mesh, &err)
+                         : dvr_io_vtk_read(path, NULL, &d->mesh, &err);
+    d->ok = 0;
+    if (r != DVR_OK) {
+        fprintf(stderr, "dvr_bench: skipping %s: %s\n", d->name, err.message);
+        return;
+    }
+    d->has_mesh = 1;
+    d->grids[0] = d->mesh.grid;
+    d->grid_count = 1;
+    {
+        const dvr_grid *g = &d->mesh.grid;
+        size_t real = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, idx = g->index_type == DVR_INDEX_INT64 ? 8 : 4;
+        if (g->kind == DVR_GRID_RECTILINEAR)
+            d->grid_bytes = (size_t)g->ni * g->nj * g->nk * real + (size_t)(g->ni + g->nj + g->nk) * real;
+        else if (g->kind == DVR_GRID_CURVILINEAR)
+            d->grid_bytes = (size_t)g->ni * g->nj * g->nk * 4 * real;
+        else
+            d->grid_bytes = g->point_count * 4 * real + g->cell_count * (8 * idx + 1);
+    }
+    d->ok = 1;
+}
 
 typedef struct {
     double transform, ybuckets, scanlines, total;
@@ -237,8 +268,8 @@ int main(int argc, char **argv)
     int runs = 5, quick = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
     static const double fig5_scales[4] = { 1.00, 2.07, 3.00, 5.16 };
     static const double fig6_scales[2] = { 1.0, 5.0 };
-    dataset sets[6];
-    const int nsets = 6;
+    dataset sets[10];
+    const int nsets = 10;
     FILE *md, *csv, *sum;
     char path[1024], cpu[256] = "unknown", p1[1024], p2[1024], b1[32], b2[32], b3[32], b4[32], b5[32], b6[32];
     demo_scene demo;
@@ -293,6 +324,19 @@ int main(int argc, char **argv)
         sets[4].grid_bytes = (size_t)demo.ni * demo.nj * demo.nk * 4 * sizeof(float);
         sets[4].ok = 1;
     }
+    sets[6].name = "post.vtk (tetrahedra)";
+    snprintf(p1, sizeof p1, "%s/post_tetra_vtk/post.vtk", dir);
+    load_mesh(&sets[6], p1, 0);
+    sets[7].name = "bullet (tetrahedra)";
+    snprintf(p1, sizeof p1, "%s/bullet_ugrid/bullet-inviscid.ugrid", dir);
+    load_mesh(&sets[7], p1, 1);
+    sets[8].name = "iron protein (rectilinear)";
+    snprintf(p1, sizeof p1, "%s/ironprot/ironProt.vtk", dir);
+    load_mesh(&sets[8], p1, 0);
+    sets[9].name = "two-block Plot3D";
+    snprintf(p1, sizeof p1, "%s/plot3d_multiblock_bluntfin/multi-bin.xyz", dir);
+    snprintf(p2, sizeof p2, "%s/plot3d_multiblock_bluntfin/multi-bin.q", dir);
+    load_plot3d(&sets[9], p1, p2, DVR_P3D_DENSITY);
     sets[5].name = "shuttle-sized overset";
     {
         mo_config c;
@@ -501,6 +545,7 @@ int main(int argc, char **argv)
         dvr_plot3d_free(sets[i].xyz);
         dvr_plot3d_free(sets[i].q);
         for (b = 0; b < 16; b++) free(sets[i].scalar[b]);
+        if (sets[i].has_mesh) dvr_io_mesh_free(&sets[i].mesh);
         free(sets[i].raw_scalar);
         for (b = 0; b < 3; b++) free(sets[i].axes[b]);
     }
