@@ -374,8 +374,16 @@ DVR_API void dvr_image_to_rgba8(const dvr_image *image, const float background[3
 /* ---- >>api-render ------------------------------------------------------ */
 typedef enum dvr_segment_rule {
     DVR_SEGMENT_RULE_DEFAULT = 0,  /* = DVR_SEGMENT_RULE_AVERAGE for now */
-    DVR_SEGMENT_RULE_AVERAGE       /* paper §3.4: the transfer function at the
+    DVR_SEGMENT_RULE_AVERAGE,      /* paper §3.4: the transfer function at the
                                       mean of the two end values */
+    DVR_SEGMENT_RULE_EXACT,        /* the emission-absorption integral of the
+                                      segment, the scalar linear along it, the
+                                      transfer function piecewise linear: split at
+                                      its control points, each piece in closed form
+                                      (Williams & Max 1992; Moreland & Angel 2004) */
+    DVR_SEGMENT_RULE_TABLE         /* the same with Psi from a table that does not
+                                      depend on the transfer function (partial
+                                      pre-integration) */
 } dvr_segment_rule;
 
 typedef struct dvr_render_desc {
@@ -5081,8 +5089,12 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
                          "render: image size must be 1..32768 each way, got %d x %d",
                          image->width, image->height);
     if ((r = dvr__tf_check(&desc->tf, err)) != DVR_OK) return r;
-    if (desc->segment_rule != DVR_SEGMENT_RULE_DEFAULT && desc->segment_rule != DVR_SEGMENT_RULE_AVERAGE)
+    if (desc->segment_rule != DVR_SEGMENT_RULE_DEFAULT && desc->segment_rule != DVR_SEGMENT_RULE_AVERAGE
+        && desc->segment_rule != DVR_SEGMENT_RULE_EXACT && desc->segment_rule != DVR_SEGMENT_RULE_TABLE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: unknown segment rule %d",
+                         (int)desc->segment_rule);
+    if (desc->segment_rule == DVR_SEGMENT_RULE_EXACT || desc->segment_rule == DVR_SEGMENT_RULE_TABLE)
+        return dvr__fail(err, DVR_ERROR_UNSUPPORTED, "render: segment rule %d is not built in yet",
                          (int)desc->segment_rule);
     if (desc->transparency_epsilon != desc->transparency_epsilon || desc->transparency_epsilon >= 1)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
