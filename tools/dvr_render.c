@@ -1058,11 +1058,15 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
                 "\"total\": %.6f},\n", st->seconds_transform, st->seconds_ybuckets,
             st->seconds_scanlines, st->seconds_total);
     fprintf(fp, "  \"peak_bytes\": %zu,\n", st->peak_bytes);
+    fprintf(fp, "  \"bytes\": {\"vertices\": %zu, \"ybuckets\": %zu, \"scanlines\": %zu},\n",
+            st->bytes_vertices, st->bytes_ybuckets, st->bytes_scanlines);
+    fprintf(fp, "  \"render_threads\": %d,\n", st->threads);
     fprintf(fp, "  \"scene\": {\"grids\": %zu, \"vertices\": %" PRIu64 ", \"cells\": %" PRIu64
                 ", \"hole_cells\": %" PRIu64 ", \"invalid_cells\": %" PRIu64
-                ", \"polygons\": %" PRIu64 ", \"bytes\": %zu},\n", s->grid_count,
+                ", \"polygons\": %" PRIu64 ", \"kdtree_nodes\": %" PRIu64 ", \"kdtree_bytes\": %zu"
+                ", \"bytes\": %zu},\n", s->grid_count,
             info.vertex_count, info.cell_count, info.hole_cell_count, info.invalid_cell_count,
-            info.polygon_count, info.bytes);
+            info.polygon_count, info.kdtree_nodes, info.kdtree_bytes, info.bytes);
     fputs("  \"inputs\": {\"demo\": ", fp);
     fputs(o->demo ? "true" : "false", fp);
     fputs(", \"xyz\": ", fp);
