@@ -907,6 +907,8 @@ struct dvr__frame {
 #endif
     dvr__tf tf;
     double eps;                  /* transparency_epsilon */
+    int rule;                    /* dvr_segment_rule, resolved */
+    double *psi_table;           /* DVR_SEGMENT_RULE_TABLE: DVR__PSI_TABLE^2 entries */
 
     /* y-buckets (>>impl-ybuckets) */
     size_t *ybucket_start;       /* H + 1 */
@@ -975,6 +977,7 @@ static void dvr__frame_free(dvr__frame *f)
 {
     dvr__frame_release(f, f->screen);
     dvr__frame_release(f, f->tf.bin_first);
+    dvr__frame_release(f, f->psi_table);
     dvr__frame_release(f, f->ybucket_start);
     dvr__frame_release(f, f->ybucket_ids);
     dvr__frame_release(f, f->ybucket_last);
@@ -998,6 +1001,8 @@ static void dvr__frame_free(dvr__frame *f)
 }
 
 static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
+
+#define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
 /* A frame for one render: the workers and the per-vertex array. */
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
@@ -2903,6 +2908,9 @@ static void dvr__xactives_update(dvr__band *b, int x)
     }
 }
 
+/* ---- >>impl-integrate --------------------------------------------------- */
+#include "tools/wip_integrate.h"
+
 /* ---- >>impl-pixel ------------------------------------------------------ */
 /* Paper §3.4. The x-actives are walked front to back; each adjacent pair
    bounds a segment. A segment is drawn when the sight line is inside the
@@ -3006,11 +3014,26 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
             double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);
             if (L > 0) {
                 double rgbt[4], alpha;
-                dvr__tf_lookup(&f->tf, 0.5 * (vprev + v), rgbt);
-                alpha = -expm1(-rgbt[3] * L);
-                C[0] += T * rgbt[0] * alpha;
-                C[1] += T * rgbt[1] * alpha;
-                C[2] += T * rgbt[2] * alpha;
+                if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {       /* the paper's rule */
+                    dvr__tf_lookup(&f->tf, 0.5 * (vprev + v), rgbt);
+                    alpha = -expm1(-rgbt[3] * L);
+                    rgbt[0] *= alpha;
+                    rgbt[1] *= alpha;
+                    rgbt[2] *= alpha;
+                } else {                                          /* >>impl-integrate */
+                    double out[4];
+                    if (f->rule == DVR_SEGMENT_RULE_EXACT)
+                        dvr__int_segment_exact(f->tf.p, f->tf.n, vprev, v, L, out);
+                    else
+                        dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, vprev, v, L, out);
+                    rgbt[0] = out[0];
+                    rgbt[1] = out[1];
+                    rgbt[2] = out[2];
+                    alpha = out[3];
+                }
+                C[0] += T * rgbt[0];
+                C[1] += T * rgbt[1];
+                C[2] += T * rgbt[2];
                 T *= 1 - alpha;
                 b->segments++;
                 if (T < f->eps) {
@@ -3229,6 +3252,13 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
     if (!tf->bin_first)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
+    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_AVERAGE : (int)f->desc->segment_rule;
+    if (f->rule == DVR_SEGMENT_RULE_TABLE) {
+        f->psi_table = (double *)dvr__frame_alloc(f, (size_t)DVR__PSI_TABLE * DVR__PSI_TABLE, sizeof(double));
+        if (!f->psi_table)
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the Psi table");
+        dvr__int_psi_table_build(f->psi_table, DVR__PSI_TABLE);
+    }
     for (b = 0; b < tf->bins; b++) {
         double start = tf->v0 + b / tf->inv_bin;
         if (tf->inv_bin == 0) start = tf->v0;
@@ -5092,9 +5122,6 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
     if (desc->segment_rule != DVR_SEGMENT_RULE_DEFAULT && desc->segment_rule != DVR_SEGMENT_RULE_AVERAGE
         && desc->segment_rule != DVR_SEGMENT_RULE_EXACT && desc->segment_rule != DVR_SEGMENT_RULE_TABLE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: unknown segment rule %d",
-                         (int)desc->segment_rule);
-    if (desc->segment_rule == DVR_SEGMENT_RULE_EXACT || desc->segment_rule == DVR_SEGMENT_RULE_TABLE)
-        return dvr__fail(err, DVR_ERROR_UNSUPPORTED, "render: segment rule %d is not built in yet",
                          (int)desc->segment_rule);
     if (desc->transparency_epsilon != desc->transparency_epsilon || desc->transparency_epsilon >= 1)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,

@@ -594,6 +594,57 @@ static void test_linear_slab(void)
     }
 }
 
+/* The exact rule integrates the segment itself, so cutting a sight line
+   into more segments must not change it: a linear field through a slab of
+   1, 4 and 7 layers, a transfer function with a narrow peak, gives the
+   same pixel (to 1e-9) with the exact rule, and different ones with the
+   average rule (which misses the peak on the 1-layer slab). */
+static void test_exact_rule_layers(void)
+{
+    static const dvr_tf_point tf[5] = { { 0.0, 0.1, 0.1, 0.9, 0.2 }, { 0.45, 0.1, 0.1, 0.9, 0.2 },
+                                        { 0.5, 1.0, 0.8, 0.1, 30.0 }, { 0.55, 0.1, 0.1, 0.9, 0.2 },
+                                        { 1.0, 0.1, 0.1, 0.9, 0.2 } };
+    int layers[3] = { 1, 4, 7 }, t, rule;
+    float px[2][3][4];
+    for (rule = 0; rule < 2; rule++)
+        for (t = 0; t < 3; t++) {
+            int n = layers[t] + 1, i, j, k;
+            grid_buf b;
+            dvr_scene *s;
+            dvr_render_desc rd;
+            dvr_image im;
+            dvr_error err;
+            float img[20 * 20 * 4];
+            grid_alloc(&b, 3, 3, n);
+            for (k = 0; k < n; k++)
+                for (j = 0; j < 3; j++)
+                    for (i = 0; i < 3; i++) {
+                        size_t idx = (size_t)i + 3 * ((size_t)j + 3 * (size_t)k);
+                        b.x[idx] = i / 2.0; b.y[idx] = j / 2.0;
+                        b.z[idx] = (double)k / (n - 1);
+                        b.s[idx] = 0.1 + 0.8 * b.z[idx];     /* layer values never hit 0.5 for 1 layer */
+                    }
+            s = scene_of(&b.g, 1);
+            memset(&rd, 0, sizeof rd);
+            rd.view.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+            rd.tf.points = tf; rd.tf.point_count = 5;
+            rd.segment_rule = rule ? DVR_SEGMENT_RULE_EXACT : DVR_SEGMENT_RULE_AVERAGE;
+            rd.transparency_epsilon = -1;
+            im.width = im.height = 20; im.rgba = img;
+            CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+            memcpy(px[rule][t], img + 4 * (10 * 20 + 10), sizeof px[rule][t]);
+            dvr_scene_destroy(s);
+            grid_free(&b);
+        }
+    for (t = 1; t < 3; t++) {
+        int c;
+        for (c = 0; c < 4; c++) CHECK_NEAR(px[1][t][c], px[1][0][c], 1e-6);
+    }
+    /* with 4 layers the layer means are 0.2, 0.4, 0.6, 0.8: the average
+       rule misses the peak at 0.5 altogether, the exact rule does not */
+    CHECK_MSG(px[1][1][3] - px[0][1][3] > 0.3, "exact %.3f vs average %.3f", px[1][1][3], px[0][1][3]);
+}
+
 /* ---- 5. rectilinear and curvilinear descriptions agree ---------------- */
 static void test_rectilinear(void)
 {
@@ -1068,6 +1119,7 @@ int main(void)
     test_annulus();
     test_iblank_hole();
     test_linear_slab();
+    test_exact_rule_layers();
     test_rectilinear();
     test_restrict_box();
     test_early_termination();

@@ -168,6 +168,13 @@ static void cli_print_help(FILE *out)
 "  --rgba FILE        the image as raw float32 RGBA, premultiplied alpha, little-\n"
 "                     endian, rows bottom to top, no header: W*H*16 bytes\n"
 "  --stats FILE.json  counts, times and memory of the scene and the render\n"
+"  --integrate RULE   the segment rule: average (the paper's: the transfer\n"
+"                     function at the mean of the two end values; default),\n"
+"                     exact (the emission-absorption integral of the linear\n"
+"                     segment), table (the same, Psi from a table)\n"
+"  --transform T      stable (default; the paper's, set up in double),\n"
+"                     stable-float or standard (eye at the origin, in float):\n"
+"                     the last two are for comparisons\n"
 "  --threads N        render with N threads, 1..256 (default: the number of\n"
 "                     online CPUs, at most 256); the image does not depend on N\n"
 "  --quiet            no progress line on stderr\n"
@@ -212,6 +219,8 @@ typedef struct cli_options {
     cli_input inputs[CLI_MAX_INPUTS];
     int input_count;
     int threads;                    /* 1 .. 256 (resolved from the CPUs if not given) */
+    dvr_segment_rule rule;          /* --integrate */
+    dvr_transform transform;        /* --transform */
     const char *function_name;      /* as given, or the default's name */
     cli_scalar_kind scalar_kind;
     dvr_plot3d_function derived;    /* CLI_SCALAR_DERIVED */
@@ -386,7 +395,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
                 "--xyz", "--q", "--f", "--function", "--tf", "--size", "--rotate", "--scale",
                 "--translate", "--eye-distance", "--restrict", "--out", "--rgba", "--stats",
                 "--background", "--opacity", "--gamma", "--p3d", "--vtk", "--off", "--ugrid",
-                "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads"
+                "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads",
+                "--integrate", "--transform"
             };
             int is_known = 0;
             for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
@@ -487,6 +497,16 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
                 || v[2] < 0 || v[2] > 1)
                 return cli_usage_error("--background: expected R,G,B in 0..1, got '%s'", value);
             for (int c = 0; c < 3; c++) o->background[c] = (float)v[c];
+        } else if (!strcmp(name, "--integrate")) {
+            if (!strcmp(value, "average")) o->rule = DVR_SEGMENT_RULE_AVERAGE;
+            else if (!strcmp(value, "exact")) o->rule = DVR_SEGMENT_RULE_EXACT;
+            else if (!strcmp(value, "table")) o->rule = DVR_SEGMENT_RULE_TABLE;
+            else return cli_usage_error("--integrate: expected average, exact or table, got '%s'", value);
+        } else if (!strcmp(name, "--transform")) {
+            if (!strcmp(value, "stable")) o->transform = DVR_TRANSFORM_STABLE;
+            else if (!strcmp(value, "stable-float")) o->transform = DVR_TRANSFORM_STABLE_FLOAT;
+            else if (!strcmp(value, "standard")) o->transform = DVR_TRANSFORM_STANDARD;
+            else return cli_usage_error("--transform: expected stable, stable-float or standard, got '%s'", value);
         } else if (!strcmp(name, "--opacity")) {
             if (!cli_parse_double(value, &o->opacity) || o->opacity < 0)
                 return cli_usage_error("--opacity: expected a number >= 0, got '%s'", value);
@@ -1156,6 +1176,8 @@ static int cli_run(const cli_options *o, cli_state *s)
     rd.tf.points = s->tf;
     rd.tf.point_count = s->tf_count;
     rd.thread_count = o->threads;
+    rd.segment_rule = o->rule;
+    rd.view.transform = o->transform;
     progress.start = cli_seconds();
     progress.shown = 0;
     progress.percent = -1;
