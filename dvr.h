@@ -2937,6 +2937,7 @@ static void dvr__xactives_update(dvr__band *b, int x)
    value by interpolation, as at a box face. */
 
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
+static size_t dvr__tf_index(const dvr__tf *tf, double v);
 
 /* The scalar an x-active carries at the pixel. */
 static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
@@ -3022,7 +3023,13 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                     rgbt[2] *= alpha;
                 } else {                                          /* >>impl-integrate */
                     double out[4];
-                    if (f->rule == DVR_SEGMENT_RULE_EXACT)
+                    if (f->rule == DVR_SEGMENT_RULE_EXACT && dvr__tf_index(&f->tf, vprev) == dvr__tf_index(&f->tf, v)) {
+                        /* no control point between the ends: one piece */
+                        double fr[4], bk[4];
+                        dvr__tf_lookup(&f->tf, vprev, fr);
+                        dvr__tf_lookup(&f->tf, v, bk);
+                        dvr__int_piece(fr[3], fr, bk[3], bk, L, out);
+                    } else if (f->rule == DVR_SEGMENT_RULE_EXACT)
                         dvr__int_segment_exact(f->tf.p, f->tf.n, vprev, v, L, out);
                     else
                         dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, vprev, v, L, out);
@@ -3266,6 +3273,23 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
         tf->bin_first[b] = (int)i;
     }
     return DVR_OK;
+}
+
+/* How many control points have a value <= v (NaN: 0). */
+static size_t dvr__tf_index(const dvr__tf *tf, double v)
+{
+    const dvr_tf_point *p = tf->p;
+    size_t i;
+    int b;
+    if (!(v >= p[0].value)) return 0;
+    if (v >= p[tf->n - 1].value) return tf->n;
+    b = (int)((v - tf->v0) * tf->inv_bin);
+    if (b >= tf->bins) b = tf->bins - 1;
+    if (b < 0) b = 0;
+    i = (size_t)tf->bin_first[b];
+    while (i > 0 && p[i].value > v) i--;
+    while (p[i + 1].value <= v) i++;
+    return i + 1;
 }
 
 /* rgb and tau at scalar v (constant beyond the end points; at a repeated
