@@ -1,4 +1,4 @@
-/* test_integrate.c - exact segment integration (tools/wip_integrate.h).
+/* test_integrate.c - exact segment integration (dvr.h, >>impl-integrate).
 
    What is checked, and against what:
      erfcx, Dawson      long double references computed here by other
@@ -25,8 +25,9 @@
        gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -D_POSIX_C_SOURCE=200809L \
            tests/test_integrate.c -lm */
 #include "test.h"
+#define DVR__INT_TEST_RULES          /* the average rule and the reference too */
+#define DVR_IMPLEMENTATION
 #include "../dvr.h"
-#include "../tools/wip_integrate.h"
 
 #include <float.h>
 #include <string.h>
