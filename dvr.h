@@ -28,7 +28,7 @@
        >>api-image >>api-render >>api-plot3d
        >>impl-config >>impl-util >>impl-scene >>impl-scan >>impl-threads
        >>impl-polygons >>impl-kdtree >>impl-view >>impl-ybuckets
-       >>impl-yactives >>impl-xactives >>impl-pixel
+       >>impl-yactives >>impl-xactives >>impl-integrate >>impl-pixel
        >>impl-tf >>impl-plot3d >>impl-api >>license
 
    DVR DOES NOT
