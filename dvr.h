@@ -3777,7 +3777,7 @@ static double dvr__int_segment_reference(const dvr_tf_point *tf, size_t n, doubl
    value by interpolation, as at a box face. */
 
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
-static size_t dvr__tf_index(const dvr__tf *tf, double v);
+static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
 
 /* The scalar an x-active carries at the pixel. */
 static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
@@ -3839,6 +3839,8 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     double T = 1, C[3] = { 0, 0, 0 };
     double secant = 1, vprev = 0;
+    double tf_prev[4] = { 0, 0, 0, 0 }, tf_cur[4];   /* exact rule: the TF at vprev, reused */
+    size_t ix_prev = (size_t)-1, ix_cur = 0;         /* its control-point index; -1: not known */
     int in_box = !f->has_box, grids_inside = 0;
     size_t k;
     if (!f->ortho) {
@@ -3849,6 +3851,7 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     for (k = 0; k < b->xa_count; k++) {
         const dvr__active *a = &b->ya[xa[k].a];
         double v = 0;
+        int have_cur = 0;
         int need_value = (in_box && grids_inside > 0) || k + 1 < b->xa_count;
         if (need_value) v = dvr__value_at(b, k);
         if (k > 0 && in_box && grids_inside > 0) {       /* the segment (k-1, k) */
@@ -3863,12 +3866,16 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                     rgbt[2] *= alpha;
                 } else {                                          /* >>impl-integrate */
                     double out[4];
-                    if (f->rule == DVR_SEGMENT_RULE_EXACT && dvr__tf_index(&f->tf, vprev) == dvr__tf_index(&f->tf, v)) {
+                    if (f->rule == DVR_SEGMENT_RULE_EXACT) {
+                        /* the TF at the back end; the front end's is the last
+                           segment's back end, looked up already */
+                        if (ix_prev == (size_t)-1) ix_prev = dvr__tf_eval(&f->tf, vprev, tf_prev);
+                        ix_cur = dvr__tf_eval(&f->tf, v, tf_cur);
+                        have_cur = 1;
+                    }
+                    if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {
                         /* no control point between the ends: one piece */
-                        double fr[4], bk[4];
-                        dvr__tf_lookup(&f->tf, vprev, fr);
-                        dvr__tf_lookup(&f->tf, v, bk);
-                        dvr__int_piece(fr[3], fr, bk[3], bk, L, out);
+                        dvr__int_piece(tf_prev[3], tf_prev, tf_cur[3], tf_cur, L, out);
                     } else if (f->rule == DVR_SEGMENT_RULE_EXACT)
                         dvr__int_segment_exact(f->tf.p, f->tf.n, vprev, v, L, out);
                     else
@@ -3889,6 +3896,10 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                 }
             }
         }
+        if (have_cur) {                                  /* pass the back end on */
+            memcpy(tf_prev, tf_cur, sizeof tf_prev);
+            ix_prev = ix_cur;
+        } else ix_prev = (size_t)-1;
         vprev = v;
         /* cross polygon k */
         if (a->kind == DVR__FACE_SURFACE) {
@@ -4115,20 +4126,34 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     return DVR_OK;
 }
 
-/* How many control points have a value <= v (NaN: 0). */
-static size_t dvr__tf_index(const dvr__tf *tf, double v)
+/* dvr__tf_lookup and dvr__tf_index in one search: fills out, returns the
+   index. */
+static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
 {
     const dvr_tf_point *p = tf->p;
-    size_t i;
+    size_t n = tf->n, i;
+    double t;
     int b;
-    if (!(v >= p[0].value)) return 0;
-    if (v >= p[tf->n - 1].value) return tf->n;
+    if (v != v) {
+        out[0] = out[1] = out[2] = out[3] = 0;
+        return 0;
+    }
+    if (v < p[0].value || v >= p[n - 1].value) {
+        i = v < p[0].value ? 0 : n - 1;
+        out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
+        return v < p[0].value ? 0 : n;
+    }
     b = (int)((v - tf->v0) * tf->inv_bin);
     if (b >= tf->bins) b = tf->bins - 1;
     if (b < 0) b = 0;
     i = (size_t)tf->bin_first[b];
     while (i > 0 && p[i].value > v) i--;
     while (p[i + 1].value <= v) i++;
+    t = (v - p[i].value) / (p[i + 1].value - p[i].value);
+    out[0] = p[i].r + t * (p[i + 1].r - p[i].r);
+    out[1] = p[i].g + t * (p[i + 1].g - p[i].g);
+    out[2] = p[i].b + t * (p[i + 1].b - p[i].b);
+    out[3] = p[i].tau + t * (p[i + 1].tau - p[i].tau);
     return i + 1;
 }
 
