@@ -14,7 +14,7 @@ TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree t
 TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset
 
-.PHONY: all test test-asan check-header demo bench pictures clean stb
+.PHONY: all test test-asan check-header demo bench chart pictures clean stb
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
 
 $(B):
@@ -84,8 +84,19 @@ pictures: $(B)/dvr
 	  --rotate -90,-10,0 --size 500x500 --out examples/bluntfin.png --quiet
 	@echo "wrote examples/bluntfin.png"
 
-bench: $(B)/dvr_bench
+# make bench: the paper's tables (tools/bench/results.md, .csv, summary.md,
+# and the README's table), then the accuracy charts.
+bench: $(B)/dvr_bench chart
 	$(B)/dvr_bench
+
+# make chart: time against error for each segment rule, and the standard
+# against the stable transform (tools/bench/accuracy.svg, transform.svg,
+# accuracy.csv, accuracy.md).
+chart: $(B)/dvr_accuracy
+	$(B)/dvr_accuracy
+
+$(B)/dvr_accuracy: tools/dvr_accuracy.c $(wildcard tools/*.h) $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -I. -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/dvr_bench: tools/dvr_bench.c tools/make_overset.h tools/demo_scene.h tools/dvr_io.h $(HDR) | $(B)
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -O2 -Wno-format-truncation -I. -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)

@@ -10,7 +10,10 @@
    interpolant at the ends; surfaces lit and composited by hand. Structured,
    unstructured (tets, hexes, wedges, pyramids), polyhedral (a hanging-node
    cube) and surface grids, alone and mixed; the LOX post tets (post.vtk)
-   and the bullet mesh (AFLR3) from $DVR_DATA when present.
+   and the bullet mesh (AFLR3) from $DVR_DATA when present. The converged
+   rule (ref_render_rule, rule 1) against closed forms: constant and linear
+   TFs (erfcx), a step, an extreme extinction, and a narrow TF peak the
+   average rule misses.
 
        gcc -std=c99 -O2 -Wall -Wextra -Wpedantic tests/test_reference.c -lm */
 #include "../tools/raycast_ref.h"
@@ -2833,6 +2836,237 @@ static void test_data_meshes(void)
     t_ch_cap = 0;
 }
 
+/* ---- the converged rule (ref_render_rule, REF_RULE_CONVERGED) ------------- */
+
+/* erfcx(x) = exp(x^2) erfc(x), fine in double for the moderate x used here */
+static double t_erfcx(double x) { return exp(x * x) * erfc(x); }
+
+/* Segment level, against closed forms: a constant TF gives
+   1 - exp(-tau L); a tau linear in the value gives the transparency
+   exp(-(tau_f + tau_b) L / 2) and (colour linear too) the colour of the
+   Williams-Max / Moreland-Angel form with Psi from erfcx; a step is a cut. */
+static void test_converged_segment(void)
+{
+    static const double cases[][3] = {   /* sf, sb, L */
+        { 0.2, 0.9, 0.7 }, { 0.9, 0.2, 0.7 }, { 0.5, 0.5, 1.3 }, { 0, 1, 1e-9 },
+        { 0.1, 0.6, 3.0 }, { 1, 0, 0.05 }, { -0.5, 1.5, 0.4 }, { 0.3, 0.31, 25 },
+    };
+    size_t k;
+    int c;
+    for (k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        const double sf = cases[k][0], sb = cases[k][1], L = cases[k][2];
+        double out[4], T, want;
+        /* constant TF (one point, and two equal points) */
+        dvr_tf_point one[1] = { { 0.5, 0.3, 0.6, 0.9, 2.5 } };
+        dvr_tf_point two[2] = { { 0.0, 0.3, 0.6, 0.9, 2.5 }, { 1.0, 0.3, 0.6, 0.9, 2.5 } };
+        ref_segment_converged(one, 1, sf, sb, L, out, &T);
+        want = -expm1(-2.5 * L);
+        CHECK_NEAR(out[3], want, 1e-12 * want + 1e-300);
+        CHECK_NEAR(T, exp(-2.5 * L), 1e-15);
+        for (c = 0; c < 3; c++) CHECK_NEAR(out[c], (&one[0].r)[c] * want, 1e-12 * want);
+        ref_segment_converged(two, 2, sf, sb, L, out, &T);
+        CHECK_NEAR(out[3], want, 1e-12 * want);
+        for (c = 0; c < 3; c++) CHECK_NEAR(out[c], (&two[0].r)[c] * want, 1e-12 * want);
+    }
+    /* linear tau and colour in the value over [0, 1] (clamped outside) */
+    for (k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        static const dvr_tf_point lin[2] = { { 0, 0.1, 0.9, 0.5, 0.5 }, { 1, 0.8, 0.2, 0.5, 3.5 } };
+        const double sf = cases[k][0], sb = cases[k][1], L = cases[k][2];
+        double cf = sf < 0 ? 0 : sf > 1 ? 1 : sf, cb = sb < 0 ? 0 : sb > 1 ? 1 : sb;
+        double out[4], T, tf_, tb_, a, b, d, zeta, psi, om, want_c[3];
+        long evals;
+        if (cf != sf || cb != sb) continue;          /* the closed form needs one linear piece */
+        evals = ref_segment_converged(lin, 2, sf, sb, L, out, &T);
+        tf_ = 0.5 + 3 * sf;
+        tb_ = 0.5 + 3 * sb;
+        CHECK_NEAR(T, exp(-(tf_ + tb_) * L / 2), 1e-14 * exp(-(tf_ + tb_) * L / 2));
+        CHECK_NEAR(out[3], -expm1(-(tf_ + tb_) * L / 2), 1e-12 * out[3]);
+        a = tf_ * L;
+        b = tb_ * L;
+        d = b - a;
+        zeta = exp(-(a + b) / 2);
+        if (d > 1e-3 && a / sqrt(2 * d) <= 5) {
+            psi = sqrt(T_PI / (2 * d)) * (t_erfcx(a / sqrt(2 * d)) - zeta * t_erfcx(b / sqrt(2 * d)));
+            om = 1 - psi;
+        } else {
+            /* d < 0 (Dawson's integral), a small d (the erfcx terms
+               cancel) or a large erfcx argument: 1 - psi = integral_0^1
+               -expm1(-a t - d t^2/2) dt (no cancellation for thin
+               segments) by composite Simpson, 200000 panels (error below
+               1e-15 for these sizes) */
+            int m, np = 200000;
+            double sum = 0, hh = 1.0 / np;
+            for (m = 0; m <= np; m++) {
+                double t = m * hh, w = m == 0 || m == np ? 1 : m % 2 ? 4 : 2;
+                sum += w * -expm1(-a * t - d * t * t / 2);
+            }
+            om = sum * hh / 3;
+            psi = 1 - om;
+        }
+        for (c = 0; c < 3; c++) {
+            double Cf = (&lin[0].r)[c] + ((&lin[1].r)[c] - (&lin[0].r)[c]) * sf;
+            double Cb = (&lin[0].r)[c] + ((&lin[1].r)[c] - (&lin[0].r)[c]) * sb;
+            want_c[c] = Cb * (-expm1(-(a + b) / 2) - om) + Cf * om;   /* psi - zeta, 1 - psi */
+            CHECK_MSG(fabs(out[c] - want_c[c]) <= 1e-12 * fabs(want_c[c]) + 1e-16,
+                      "linear TF sf %g sb %g L %g channel %d: %.17g, closed form %.17g", sf, sb, L,
+                      c, out[c], want_c[c]);
+        }
+        CHECK(evals > 0 && evals < 2000);
+    }
+    /* a step at 0.5 (the repeated value): tau 1 below, 4 above;
+       T = exp(-(1 * 0.5 + 4 * 0.5) L) for sf 0 .. sb 1 */
+    {
+        static const dvr_tf_point step[4] = { { 0, 1, 0, 0, 1 }, { 0.5, 1, 0, 0, 1 },
+                                              { 0.5, 0, 0, 1, 4 }, { 1, 0, 0, 1, 4 } };
+        double out[4], T, L = 0.8, T1 = exp(-0.5 * L), T2 = exp(-2.0 * L);
+        ref_segment_converged(step, 4, 0, 1, L, out, &T);
+        CHECK_NEAR(T, T1 * T2, 1e-15);
+        CHECK_NEAR(out[0], 1 - T1, 1e-13);            /* red in front */
+        CHECK_NEAR(out[1], 0, 1e-300);
+        CHECK_NEAR(out[2], T1 * (1 - exp(-2.0 * L)), 1e-13);   /* blue behind it */
+        ref_segment_converged(step, 4, 1, 0, L, out, &T);     /* and seen from the other side */
+        CHECK_NEAR(T, T1 * T2, 1e-15);
+        CHECK_NEAR(out[2], 1 - T2, 1e-13);
+        CHECK_NEAR(out[0], T2 * (1 - T1), 1e-13);
+    }
+    /* an extreme extinction: tau L = 1e8, opaque, colour = rgb */
+    {
+        static const dvr_tf_point huge[2] = { { 0, 0.2, 0.4, 0.6, 1e8 }, { 1, 0.2, 0.4, 0.6, 1e8 } };
+        double out[4], T;
+        ref_segment_converged(huge, 2, 0, 1, 1, out, &T);
+        CHECK_NEAR(out[3], 1, 1e-15);
+        CHECK_NEAR(out[0], 0.2, 1e-12);
+        CHECK_NEAR(out[2], 0.6, 1e-12);
+        CHECK(T == 0);
+    }
+}
+
+/* Whole images: for a constant TF the converged rule gives 1 - exp(-tau L)
+   per pixel (L the chord) to 1e-12; on the linear slab its alpha is
+   1 - exp(-integral of tau) along the ray (exact for the linear scalar);
+   a narrow TF peak between the two vertex values of one cell is missed by
+   the average rule and seen by the converged one. */
+static void test_converged_images(void)
+{
+    static const double unit[6] = { 0, 0, 0, 1, 1, 1 }, a01[2] = { 0, 1 };
+    static const double col[3] = { 0.25, 0.5, 0.75 };
+    dvr_view views[32];
+    int nv = t_views(views, 32), i, W = 29, H = 23, px, py, c;
+    double *rgba = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+    char msg[256];
+    {   /* constant TF on the 4^3 cube */
+        double ax[5];
+        dvr_tf_point tf[1] = { { 1, 0.25, 0.5, 0.75, 1.7 } };
+        tgrid g;
+        t_axis(ax, 5, 0, 1);
+        g = t_box_grid(5, 5, 5, ax, ax, ax, t_lin_scalar);
+        for (i = 0; i < nv; i++) {
+            char name[200];
+            int rc = ref_render_rule(&g.g, 1, &views[i], tf, 1, W, H, REF_RULE_CONVERGED, rgba, msg,
+                                     sizeof msg);
+            double worst = 0;
+            int hit = 0;
+            CHECK_MSG(rc == 0, "converged cube: %s", msg);
+            if (rc) continue;
+            for (py = 0; py < H; py++)
+                for (px = 0; px < W; px++) {
+                    double o[3], dir[3], L, alpha;
+                    const double *p = rgba + 4 * ((size_t)py * W + px);
+                    t_pixel_ray(&views[i], unit, W, H, px, py, o, dir);
+                    L = t_box_chord(unit, o, dir);
+                    alpha = L > 0 ? -expm1(-1.7 * L) : 0;
+                    if (alpha > 0) hit++;
+                    if (fabs(p[3] - alpha) > worst) worst = fabs(p[3] - alpha);
+                    for (c = 0; c < 3; c++)
+                        if (fabs(p[c] - col[c] * alpha) > worst) worst = fabs(p[c] - col[c] * alpha);
+                }
+            CHECK_MSG(worst <= 1e-12 && hit > 0, "%s: converged rule off 1 - exp(-tau L) by %.3g",
+                      t_view_name(name, sizeof name, "constant TF, 4^3 cube", &views[i]), worst);
+        }
+        tgrid_free(&g);
+    }
+    {   /* the linear slab's scalar 2 + 3x, tau linear in the value: along x
+           the optical depth is integral_0^1 tau(2 + 3x) dx in closed form */
+        static const double ax[5] = { 0, 0.1, 0.35, 0.6, 1 };
+        static const dvr_tf_point tf[2] = { { 2, 0.1, 0.9, 0.5, 0.4 }, { 5, 0.9, 0.3, 0.5, 3.0 } };
+        tgrid g = t_box_grid(5, 2, 2, ax, a01, a01, t_lin_scalar);
+        dvr_view v = t_view(0, 90, 0, 1);
+        double depth = 0.4 + 0.5 * 2.6;   /* mean of tau over the ray */
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 2, 2, 2, REF_RULE_CONVERGED, rgba, NULL, 0) == 0);
+        CHECK_NEAR(rgba[3], -expm1(-depth), 1e-12);
+        CHECK_NEAR(rgba[2], 0.5 * -expm1(-depth), 1e-12);   /* blue is constant */
+        tgrid_free(&g);
+    }
+    {   /* one cell, scalar = x, TF zero but for a peak 0.29 .. 0.31 (tau
+           up to 200): along x the average rule looks up 0.5 and sees
+           nothing; the optical depth is 200 * 0.02 / 2 = 2 */
+        static const dvr_tf_point tf[5] = { { 0, 1, 0.5, 0.2, 0 }, { 0.29, 1, 0.5, 0.2, 0 },
+                                            { 0.30, 1, 0.5, 0.2, 200 }, { 0.31, 1, 0.5, 0.2, 0 },
+                                            { 1, 1, 0.5, 0.2, 0 } };
+        tgrid g = t_box_grid(2, 2, 2, a01, a01, a01, NULL);
+        size_t k;
+        double *avg = (double *)t_alloc((size_t)W * H * 4 * sizeof(double));
+        int seen = 0, missed = 0, inside = 0;
+        dvr_view v = t_view(0, 90, 0, 1);
+        for (k = 0; k < 8; k++) g.s[k] = g.x[k];
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 5, W, H, REF_RULE_CONVERGED, rgba, msg, sizeof msg) == 0);
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 5, W, H, REF_RULE_AVERAGE, avg, msg, sizeof msg) == 0);
+        for (py = 0; py < H; py++)
+            for (px = 0; px < W; px++) {
+                double o[3], dir[3], L;
+                const double *p = rgba + 4 * ((size_t)py * W + px), *q = avg + 4 * ((size_t)py * W + px);
+                t_pixel_ray(&v, unit, W, H, px, py, o, dir);
+                L = t_box_chord(unit, o, dir);
+                if (!(L > 0)) continue;
+                inside++;
+                if (fabs(p[3] - -expm1(-2.0)) <= 1e-12 && fabs(p[0] - -expm1(-2.0)) <= 1e-12 &&
+                    fabs(p[2] - 0.2 * -expm1(-2.0)) <= 1e-12)
+                    seen++;
+                if (q[3] == 0 && q[0] == 0) missed++;
+            }
+        CHECK_MSG(inside > 0 && seen == inside, "narrow peak: the converged rule saw %d of %d pixels",
+                  seen, inside);
+        CHECK_MSG(inside > 0 && missed == inside, "narrow peak: the average rule saw %d of %d pixels",
+                  inside - missed, inside);
+        /* oblique, orthographic: the rays that enter at x = 0 and leave at
+           x = 1 (or back) cross the whole peak: optical depth 2 L; the
+           average rule still sees nothing on them */
+        v = t_view(6, 75, 10, 1);
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 5, W, H, REF_RULE_CONVERGED, rgba, msg, sizeof msg) == 0);
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 5, W, H, REF_RULE_AVERAGE, avg, msg, sizeof msg) == 0);
+        inside = seen = missed = 0;
+        for (py = 0; py < H; py++)
+            for (px = 0; px < W; px++) {
+                double o[3], dir[3], t0, t1, x0, x1, want;
+                const double *p = rgba + 4 * ((size_t)py * W + px), *q = avg + 4 * ((size_t)py * W + px);
+                t_pixel_ray(&v, unit, W, H, px, py, o, dir);
+                if (!t_slab(unit, o, dir, &t0, &t1) || !(t1 > t0)) continue;
+                x0 = o[0] + t0 * dir[0];
+                x1 = o[0] + t1 * dir[0];
+                if (!(fabs(fabs(x1 - x0) - 1) < 1e-12)) continue;
+                inside++;
+                want = -expm1(-2.0 * (t1 - t0));
+                if (fabs(p[3] - want) <= 1e-12 && fabs(p[1] - 0.5 * want) <= 1e-12) seen++;
+                if (q[3] == 0) missed++;
+            }
+        CHECK_MSG(inside > 10 && seen == inside && missed == inside,
+                  "narrow peak, oblique: %d rays cross it, converged right on %d, average blind on %d",
+                  inside, seen, missed);
+        free(avg);
+        tgrid_free(&g);
+    }
+    {   /* rule 2 is refused */
+        tgrid g = t_box_grid(2, 2, 2, a01, a01, a01, NULL);
+        dvr_tf_point tf[1] = { { 1, 1, 1, 1, 1 } };
+        dvr_view v = t_view(0, 0, 0, 1);
+        msg[0] = 0;
+        CHECK(ref_render_rule(&g.g, 1, &v, tf, 1, 4, 4, 2, rgba, msg, sizeof msg) != 0);
+        CHECK(strstr(msg, "rule 2") != NULL);
+        tgrid_free(&g);
+    }
+    free(rgba);
+}
+
 int main(void)
 {
     test_cube();
@@ -2859,5 +3093,7 @@ int main(void)
     test_surface();
     test_errors_unstructured();
     test_data_meshes();
+    test_converged_segment();
+    test_converged_images();
     return test_summary();
 }

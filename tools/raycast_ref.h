@@ -11,6 +11,14 @@
        if (ref_render(grids, n, &view, tf, tf_count, w, h, rgba, msg, sizeof msg))
            puts(msg);
 
+   ref_render_rule(grids, n, &view, tf, tf_count, w, h, rule, rgba, msg, len)
+   is the same with a choice of segment rule: REF_RULE_AVERAGE (0, what
+   ref_render does) or REF_RULE_CONVERGED (1: each segment's
+   emission-absorption integral for the scalar linear along it and the
+   piecewise-linear TF, by adaptive quadrature in long double to ~1e-13,
+   see ref_segment_converged). Rule 1 is the accuracy yardstick for
+   dvr's exact and table rules (tools/dvr_accuracy.c).
+
    WHAT IT COMPUTES (the contract both renderers follow)
        cells        structured grids (curvilinear, rectilinear), float32 or
                     float64, optional IBLANK. A cell is a hole if any of its
@@ -82,6 +90,9 @@
                     is > 0 after a: value (v_a + v_b)/2, length t_b - t_a,
                     TF looked up at the value, alpha = -expm1(-tau L), colour
                     rgb*alpha, composited front to back with no early stop.
+                    (Rule 1, converged: the segment's colour and alpha are
+                    the integral itself, the scalar linear from v_a to v_b
+                    along the segment; see ref_segment_converged.)
        output       rgba, rows bottom to top, premultiplied: (C, 1 - T).
 
    HOW (choices the contract leaves open)
@@ -188,6 +199,11 @@ enum {                           /* also the tie order at equal t */
     REF_HIT_INTERIOR = 3,
     REF_HIT_SURFACE = 4,
     REF_HIT_ENTER = 5
+};
+
+enum {                           /* ref_render_rule's segment rules */
+    REF_RULE_AVERAGE = 0,        /* the TF at the mean of the end values (the paper) */
+    REF_RULE_CONVERGED = 1       /* the segment's integral by adaptive quadrature */
 };
 
 /* Hits with a scalar of their own (the others are interpolated). */
@@ -1022,6 +1038,206 @@ REF_FN void ref_tf_eval(const dvr_tf_point *tf, size_t n, double x, double out[4
     out[3] = a->tau + (b->tau - a->tau) * f;
 }
 
+/* ---- the converged segment rule (rule 1 of ref_render_rule) ------------
+   One segment: the scalar x(u) = sf + (sb - sf) u, u in [0, 1], world
+   length L, the TF evaluated pointwise at x(u) (ref_tf_eval_l, the same
+   lookup in long double). By definition
+
+       E(u) = L * integral_0^u tau(x(v)) dv
+       I_c  = L * integral_0^1 C_c(x(u)) tau(x(u)) exp(-E(u)) du
+       T    = exp(-E(1)),  alpha = -expm1(-E(1))
+
+   The segment is cut at the u of every TF control point strictly between
+   sf and sb, so on each piece tau and C are linear in u (a step, a
+   repeated control value, is a cut too: nothing is evaluated on a cut).
+   On a piece, tau is taken at its two Gauss-Legendre points, which fixes
+   the linear function and so E exactly (E is quadratic on the piece);
+   I_c is integrated by adaptive Gauss-Kronrod 7-15 in long double,
+   bisecting until |K15 - G7| <= REF_SEG_TOL * (length in u) on every
+   subinterval (so the total error estimate is below REF_SEG_TOL,
+   1e-13; bisection stops at depth 60, far below what any integrand here
+   needs), bisecting first wherever E grows by more than 8 across an
+   interval and skipping what lies behind an optical depth of 64. Shares
+   nothing with dvr.h's segment rules. */
+#define REF_SEG_TOL 1e-13L
+#define REF_SEG_MAX_DEPTH 60
+
+REF_FN void ref_tf_eval_l(const dvr_tf_point *tf, size_t n, long double x, long double out[4])
+{
+    size_t i, lo, hi;
+    const dvr_tf_point *a, *b;
+    long double f;
+    if (x < tf[0].value || n == 1) {
+        a = &tf[0];
+        out[0] = a->r; out[1] = a->g; out[2] = a->b; out[3] = a->tau;
+        return;
+    }
+    if (x >= tf[n - 1].value) {
+        a = &tf[n - 1];
+        out[0] = a->r; out[1] = a->g; out[2] = a->b; out[3] = a->tau;
+        return;
+    }
+    lo = 0;
+    hi = n - 1;                        /* tf[lo].value <= x < tf[hi].value */
+    while (hi - lo > 1) {
+        i = lo + (hi - lo) / 2;
+        if (tf[i].value <= x) lo = i; else hi = i;
+    }
+    a = &tf[lo];
+    b = &tf[lo + 1];
+    f = (x - (long double)a->value) / ((long double)b->value - (long double)a->value);
+    out[0] = a->r + ((long double)b->r - a->r) * f;
+    out[1] = a->g + ((long double)b->g - a->g) * f;
+    out[2] = a->b + ((long double)b->b - a->b) * f;
+    out[3] = a->tau + ((long double)b->tau - a->tau) * f;
+}
+
+/* Gauss-Kronrod 7-15 on [-1, 1]: Kronrod nodes (the odd ones, from 1, are
+   the Gauss points), their weights, the Gauss weights of xgk[1, 3, 5, 7]. */
+static const long double ref_xgk[8] = {
+    0.991455371120812639206854697526329L, 0.949107912342758524526189684047851L,
+    0.864864423359769072789712788640926L, 0.741531185599394439863864773280788L,
+    0.586087235467691130294144845693013L, 0.405845151377397166906606412076961L,
+    0.207784955007898467600689403773245L, 0.000000000000000000000000000000000L
+};
+static const long double ref_wgk[8] = {
+    0.022935322010529224963732008058970L, 0.063092092629978553290700663189204L,
+    0.104790010322250183839876322541518L, 0.140653259715525918745189590510238L,
+    0.169004726639267902826583426598550L, 0.190350578064785409913256402421014L,
+    0.204432940075298892414161999234649L, 0.209482141084727828012999174891714L
+};
+static const long double ref_wg[4] = {
+    0.129484966168869693270611432679082L, 0.279705391489276667901467771423780L,
+    0.381830050505118944950369775488975L, 0.417959183673469387755102040816327L
+};
+
+typedef struct ref_seg {
+    const dvr_tf_point *tf;
+    size_t n;
+    long double sf, ds, L;       /* x(u) = sf + ds u */
+    long double ua, Ea, t0, t1;  /* the piece: tau = t0 + t1 (u - ua), E(ua) = Ea */
+    long evals;                  /* integrand evaluations (for the tests) */
+} ref_seg;
+
+/* E at u on the current piece */
+REF_FN long double ref_seg_E(const ref_seg *s, long double u)
+{
+    long double w = u - s->ua;
+    return s->Ea + s->L * w * (s->t0 + 0.5L * s->t1 * w);
+}
+
+/* L C_c tau exp(-E) at u, three channels */
+REF_FN void ref_seg_f(ref_seg *s, long double u, long double out[3])
+{
+    long double v[4], k;
+    ref_tf_eval_l(s->tf, s->n, s->sf + s->ds * u, v);
+    k = s->L * v[3] * expl(-ref_seg_E(s, u));
+    out[0] = k * v[0];
+    out[1] = k * v[1];
+    out[2] = k * v[2];
+    s->evals++;
+}
+
+REF_FN void ref_seg_adapt(ref_seg *s, long double a, long double b, int depth, long double acc[3])
+{
+    long double c = 0.5L * (a + b), h = 0.5L * (b - a), k[3], g[3], f[3], err = 0;
+    long double Ea = ref_seg_E(s, a), Eb = ref_seg_E(s, b);
+    int j, m;
+    /* behind an optical depth of 64 nothing is left to see (e^-64 ~ 1.6e-28
+       times a colour <= the TF's largest): skip. An interval over which E
+       grows by more than 8 is bisected before any error test, so the
+       nodes cannot all fall where exp(-E) has already vanished (as they
+       would for tau L = 1e8, where everything happens in the first 1e-8). */
+    if (Ea > 64) return;
+    if (Eb - Ea > 8 && depth < REF_SEG_MAX_DEPTH) {
+        ref_seg_adapt(s, a, c, depth + 1, acc);
+        ref_seg_adapt(s, c, b, depth + 1, acc);
+        return;
+    }
+    ref_seg_f(s, c, f);
+    for (m = 0; m < 3; m++) {
+        k[m] = ref_wgk[7] * f[m];
+        g[m] = ref_wg[3] * f[m];
+    }
+    for (j = 0; j < 7; j++) {
+        long double f1[3], f2[3];
+        ref_seg_f(s, c - h * ref_xgk[j], f1);
+        ref_seg_f(s, c + h * ref_xgk[j], f2);
+        for (m = 0; m < 3; m++) {
+            k[m] += ref_wgk[j] * (f1[m] + f2[m]);
+            if (j % 2 == 1) g[m] += ref_wg[j / 2] * (f1[m] + f2[m]);
+        }
+    }
+    for (m = 0; m < 3; m++) {
+        long double e = fabsl(k[m] - g[m]) * h;
+        if (e > err) err = e;
+    }
+    if (err <= REF_SEG_TOL * (b - a) || depth >= REF_SEG_MAX_DEPTH) {
+        for (m = 0; m < 3; m++) acc[m] += k[m] * h;
+        return;
+    }
+    ref_seg_adapt(s, a, c, depth + 1, acc);
+    ref_seg_adapt(s, c, b, depth + 1, acc);
+}
+
+/* One piece [ua, ub] of the segment: sets up tau's line, integrates, and
+   moves E on to E(ub). */
+REF_FN void ref_seg_piece(ref_seg *s, long double ua, long double ub, long double acc[3])
+{
+    static const long double g2 = 0.577350269189625764509148780501957L;  /* 1/sqrt(3) */
+    long double m = 0.5L * (ua + ub), h = 0.5L * (ub - ua), u1 = m - h * g2, u2 = m + h * g2;
+    long double v1[4], v2[4];
+    if (!(ub > ua)) return;
+    ref_tf_eval_l(s->tf, s->n, s->sf + s->ds * u1, v1);
+    ref_tf_eval_l(s->tf, s->n, s->sf + s->ds * u2, v2);
+    s->ua = ua;
+    s->t1 = u2 > u1 ? (v2[3] - v1[3]) / (u2 - u1) : 0;
+    s->t0 = v1[3] - s->t1 * (u1 - ua);
+    if (v1[3] != 0 || v2[3] != 0) ref_seg_adapt(s, ua, ub, 0, acc);
+    s->Ea += s->L * (ub - ua) * 0.5L * (v1[3] + v2[3]);   /* 2-point Gauss: exact for a line */
+}
+
+/* The converged segment: out = premultiplied r, g, b and alpha; *T (if not
+   NULL) the transparency exp(-E), exact also where alpha is tiny. Returns
+   the number of integrand evaluations. */
+REF_FN long ref_segment_converged(const dvr_tf_point *tf, size_t n, double sf, double sb,
+                                  double L, double out[4], double *T)
+{
+    ref_seg s;
+    long double acc[3] = { 0, 0, 0 }, u = 0;
+    size_t j;
+    memset(&s, 0, sizeof s);
+    s.tf = tf;
+    s.n = n;
+    s.sf = sf;
+    s.ds = (long double)sb - (long double)sf;
+    s.L = L > 0 ? L : 0;
+    if (s.L > 0) {
+        if (sb > sf) {
+            for (j = 0; j < n; j++)
+                if (tf[j].value > sf && tf[j].value < sb) {
+                    long double uj = ((long double)tf[j].value - s.sf) / s.ds;
+                    ref_seg_piece(&s, u, uj, acc);
+                    if (uj > u) u = uj;
+                }
+        } else if (sb < sf) {
+            for (j = n; j-- > 0;)
+                if (tf[j].value < sf && tf[j].value > sb) {
+                    long double uj = ((long double)tf[j].value - s.sf) / s.ds;
+                    ref_seg_piece(&s, u, uj, acc);
+                    if (uj > u) u = uj;
+                }
+        }
+        ref_seg_piece(&s, u, 1, acc);
+    }
+    out[0] = (double)acc[0];
+    out[1] = (double)acc[1];
+    out[2] = (double)acc[2];
+    out[3] = (double)-expm1l(-s.Ea);
+    if (T) *T = (double)expl(-s.Ea);
+    return s.evals;
+}
+
 /* Slab test; returns 1 and the entry/exit distances if the line meets the box. */
 REF_FN int ref_box_clip(const ref_ray *r, const double box[6], double *t0, double *t1)
 {
@@ -1120,9 +1336,9 @@ REF_FN int ref_push_hit(ref_ctx *c, size_t *n, double t, double value, uint32_t 
     return 0;
 }
 
-REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
-                      const dvr_tf_point *tf, size_t tf_count, int width, int height,
-                      double *rgba, char *errbuf, size_t errlen)
+REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
+                           const dvr_tf_point *tf, size_t tf_count, int width, int height,
+                           int rule, double *rgba, char *errbuf, size_t errlen)
 {
     ref_ctx c;
     double bounds[6], vbb[6], ctr[3], d, R[3][3], s, e_o = 0, e_s = 0, k_o = 0, wmin;
@@ -1152,6 +1368,8 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
     if (width < 1 || height < 1 || width > 32768 || height > 32768)
         return ref_fail(errbuf, errlen, "image %d x %d: each side must be 1 .. 32768", width, height);
     if (!rgba) return ref_fail(errbuf, errlen, "rgba: NULL");
+    if (rule != REF_RULE_AVERAGE && rule != REF_RULE_CONVERGED)
+        return ref_fail(errbuf, errlen, "rule %d: expected 0 (average) or 1 (converged)", rule);
     perspective = view->projection != DVR_PROJECTION_ORTHOGRAPHIC;
     if (view->projection != DVR_PROJECTION_PERSPECTIVE && view->projection != DVR_PROJECTION_ORTHOGRAPHIC)
         return ref_fail(errbuf, errlen, "projection %d: unknown", (int)view->projection);
@@ -1453,7 +1671,15 @@ REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *
                 if (b + 1 < nh && inbox && active > 0) {
                     const ref_hit *n2 = &c.hits[b + 1];
                     double L = n2->t - h->t, col[4], alpha;
-                    if (L > 0) {
+                    if (L > 0 && rule == REF_RULE_CONVERGED) {
+                        double seg[4], Tseg;
+                        ref_segment_converged(tf, tf_count, h->value, n2->value, L, seg, &Tseg);
+                        C[0] += T * seg[0];
+                        C[1] += T * seg[1];
+                        C[2] += T * seg[2];
+                        A += T * seg[3];
+                        T *= Tseg;
+                    } else if (L > 0) {
                         ref_tf_eval(tf, tf_count, 0.5 * (h->value + n2->value), col);
                         alpha = -expm1(-col[3] * L);
                         C[0] += T * col[0] * alpha;
@@ -1478,6 +1704,15 @@ oom:
 done:
     ref_ctx_free(&c);
     return rc;
+}
+
+/* The paper's average rule (the contract above). */
+REF_FN int ref_render(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
+                      const dvr_tf_point *tf, size_t tf_count, int width, int height,
+                      double *rgba, char *errbuf, size_t errlen)
+{
+    return ref_render_rule(grids, grid_count, view, tf, tf_count, width, height,
+                           REF_RULE_AVERAGE, rgba, errbuf, errlen);
 }
 
 #endif /* RAYCAST_REF_H */
