@@ -898,6 +898,7 @@ struct dvr__frame {
     void (*task)(struct dvr__work *);
     size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
     int64_t *row_cost;           /* active polygons per scanline (H + 1) */
+    int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
     size_t max_active;           /* the most on any scanline: sizes the buffers */
     int band_count;              /* bands of scanlines; 0: one per worker, x4 */
     int *band_start;             /* band_count + 1 */
@@ -941,6 +942,7 @@ typedef struct dvr__work {
     int index, count;            /* this worker, of how many */
     size_t *rows;                /* y-buckets: pass 1 counts per scanline, pass 2 fill positions */
     int64_t *active;             /* y-buckets: +1 at a polygon's first row, -1 after its last */
+    int64_t *cost;               /* the same, weighted by the polygon's width in pixels */
     uint64_t polygons_total, polygons_behind_eye;
     int boundary_behind_eye;
     dvr__band band;              /* scanlines */
@@ -983,6 +985,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->ybucket_last);
     dvr__frame_release(f, f->ranges);
     dvr__frame_release(f, f->row_cost);
+    dvr__frame_release(f, f->row_width);
     dvr__frame_release(f, f->band_start);
     if (f->work) {
         int t;
@@ -990,6 +993,7 @@ static void dvr__frame_free(dvr__frame *f)
             dvr__band *b = &f->work[t].band;
             dvr__frame_release(f, f->work[t].rows);
             dvr__frame_release(f, f->work[t].active);
+            dvr__frame_release(f, f->work[t].cost);
             dvr__frame_release(f, b->ya);
             dvr__frame_release(f, b->xbucket_start);
             dvr__frame_release(f, b->xbucket_items);
@@ -1696,7 +1700,9 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], double out[
    decide whether a sight line is inside its grid, also where it meets the
    restrict box, so dropping one that is on screen would change the
    image. Culling (§5.2, at render time) drops a subtree when its region
-   is outside the view frustum, or farther from the Vbb than the longest
+   is outside the view frustum, or its image on screen holds no pixel
+   centre (then no polygon in it covers one), or it is farther from the
+   Vbb than the longest
    cell diagonal (a face that far away bounds no cell that reaches the
    Vbb, so no drawn segment or box-face value uses it). A subtree wholly
    inside both, a leaf, or one holding fewer polygons than the cut-off is
@@ -1990,6 +1996,11 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
     if (behind) return 1;                /* too close to tell: look inside */
     /* the box's image is the hull of its corners' images */
     if (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H) return 0;
+    /* and if that holds no pixel centre, no polygon inside covers one (the
+       many sub-pixel cells of a boundary layer seen from afar) */
+    if (ceil(lo[0] - 1e-6 - 0.5) > ceil(hi[0] + 1e-6 - 0.5) - 1
+        || ceil(lo[1] - 1e-6 - 0.5) > ceil(hi[1] + 1e-6 - 0.5) - 1)
+        return 0;
     return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
 }
 
@@ -2294,10 +2305,10 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
    eye). A boundary polygon behind the near plane is an error instead: the
    sight lines' inside/outside counts would start wrong. */
 
-/* The scanline range [*y0, *y1] of pixel centres a triangle's bounding box
+/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a triangle's bounding box
    covers; 0 if none (or off the image). */
-static int dvr__triangle_rows(const dvr__frame *f, const float *a, const float *b, const float *c,
-                              int *y0, int *y1)
+static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *b, const float *c,
+                              int *x0, int *x1, int *y0, int *y1)
 {
     double xmin = a[0], xmax = a[0], ymin = a[1], ymax = a[1];
     double lo, hi;
@@ -2321,6 +2332,8 @@ static int dvr__triangle_rows(const dvr__frame *f, const float *a, const float *
     if (lo < 0) lo = 0;
     if (hi > f->W - 1) hi = f->W - 1;
     if (!(lo <= hi)) return 0;
+    *x0 = (int)lo;
+    *x1 = (int)hi;
     lo = ceil(ymin - 0.5);
     hi = ceil(ymax - 0.5) - 1;
     if (lo < 0) lo = 0;
@@ -2411,7 +2424,7 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
                              uint64_t id, int boundary)
 {
     dvr__frame *f = w->f;
-    int y0, y1;
+    int x0, x1, y0, y1;
     if (pass == 1) w->polygons_total++;
     if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
         /* behind the eye (or a surface point that is not finite) */
@@ -2421,7 +2434,7 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         }
         return;
     }
-    if (!dvr__triangle_rows(f, p0, p1, p2, &y0, &y1)) return;
+    if (!dvr__triangle_span(f, p0, p1, p2, &x0, &x1, &y0, &y1)) return;
     /* Boundary faces stay wherever the box is on screen: they tell whether
        the sight line is inside the grid where it enters the box. */
     if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) return;
@@ -2429,6 +2442,8 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         w->rows[y0 + 1]++;
         w->active[y0]++;
         w->active[y1 + 1]--;
+        w->cost[y0] += x1 - x0 + 1;      /* pixels a row of it may cover: the band balance */
+        w->cost[y1 + 1] -= x1 - x0 + 1;
     } else {
         f->ybucket_last[w->rows[y0]] = y1;
         f->ybucket_ids[w->rows[y0]++] = id;
@@ -2598,13 +2613,18 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         dvr__work *w = &f->work[t];
         w->rows = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
         w->active = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
-        if (!w->rows || !w->active) goto oom;
+        w->cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
+        if (!w->rows || !w->active || !w->cost) goto oom;
         memset(w->rows, 0, H1 * sizeof(size_t));
         memset(w->active, 0, H1 * sizeof(int64_t));
+        memset(w->cost, 0, H1 * sizeof(int64_t));
     }
     dvr__run(f, dvr__ybuckets_task1);                      /* pass 1 */
     memset(f->ybucket_start, 0, H1 * sizeof(size_t));
     memset(f->row_cost, 0, H1 * sizeof(int64_t));
+    f->row_width = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
+    if (!f->row_width) goto oom;
+    memset(f->row_width, 0, H1 * sizeof(int64_t));
     f->max_active = 0;
     for (t = 0; t < T; t++) {
         const dvr__work *w = &f->work[t];
@@ -2614,6 +2634,7 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         for (y = 0; y < f->H; y++) {
             f->ybucket_start[y + 1] += w->rows[y + 1];
             f->row_cost[y] += w->active[y];
+            f->row_width[y] += w->cost[y];
         }
     }
     if (f->boundary_behind_eye)
@@ -2625,6 +2646,7 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     for (y = 0; y < f->H; y++) {
         f->ybucket_start[y + 1] += f->ybucket_start[y];
         if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
+        if (y > 0) f->row_width[y] += f->row_width[y - 1];    /* their widths: pixels to cover */
         if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
     }
     f->stats.polygons_in_ybuckets = f->ybucket_start[f->H];
@@ -2645,8 +2667,10 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     for (t = 0; t < T; t++) {
         dvr__frame_release(f, f->work[t].rows);
         dvr__frame_release(f, f->work[t].active);
+        dvr__frame_release(f, f->work[t].cost);
         f->work[t].rows = NULL;
         f->work[t].active = NULL;
+        f->work[t].cost = NULL;
     }
     return DVR_OK;
 oom:
@@ -4019,14 +4043,15 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     int t, y, band;
     int64_t total = 0, acc = 0;
     dvr_result r = DVR_OK;
-    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 4 * f->threads;
+    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 8 * f->threads;
     if (f->band_count > f->H) f->band_count = f->H;
     f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
     if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
-    for (y = 0; y < f->H; y++) total += f->row_cost[y] + 1;
+    /* a row costs the pixels its polygons may cover, plus one per pixel */
+    for (y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
     f->band_start[0] = 0;
     for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
-        acc += f->row_cost[y] + 1;
+        acc += f->row_width[y] + f->W;
         if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
     }
     for (; band <= f->band_count; band++) f->band_start[band] = f->H;

@@ -210,8 +210,134 @@ static void test_extreme_tf(void)
     dvr_scene_destroy(sc);
 }
 
+/* The exact rule against the converged reference, on a warped grid with a
+   linear-ish field, for extinctions of 1e-8 and 1e8 per unit, a step, and a
+   narrow peak: within 1e-4 per channel. */
+static void test_extreme_exact(void)
+{
+    enum { N = 5 };
+    static double x[N * N * N], y[N * N * N], z[N * N * N], s[N * N * N];
+    static const dvr_tf_point tiny[2] = { { 0, 1, 1, 1, 1e-8 }, { 2, 0.2, 0.5, 1, 3e-8 } };
+    static const dvr_tf_point huge[2] = { { 0, 1, 0.5, 0.2, 1e8 }, { 2, 1, 0.5, 0.2, 5e7 } };
+    static const dvr_tf_point step[4] = { { 0, 0, 0, 1, 0.2 }, { 0.9, 0, 0, 1, 0.2 }, { 0.9, 1, 0, 0, 20 }, { 2, 1, 0.3, 0, 20 } };
+    static const dvr_tf_point peak[5] = { { 0, 0.1, 0.1, 0.9, 0.1 }, { 0.99, 0.1, 0.1, 0.9, 0.1 }, { 1.0, 1, 0.9, 0.1, 60 },
+                                          { 1.01, 0.1, 0.1, 0.9, 0.1 }, { 2, 0.1, 0.1, 0.9, 0.1 } };
+    const dvr_tf_point *tfs[4] = { tiny, huge, step, peak };
+    const size_t ntf[4] = { 2, 2, 4, 5 };
+    const char *names[4] = { "tau 1e-8", "tau 1e8", "a step", "a 1% peak" };
+    int i, j, k, t;
+    for (k = 0; k < N; k++) for (j = 0; j < N; j++) for (i = 0; i < N; i++) {
+        size_t p = (size_t)i + N * ((size_t)j + N * (size_t)k);
+        double u = (double)i / (N - 1), v = (double)j / (N - 1), w = (double)k / (N - 1);
+        x[p] = u + 0.08 * sin(3 * v) * (i > 0 && i < N - 1);
+        y[p] = v;
+        z[p] = w + 0.05 * u * v;
+        s[p] = 0.3 + u + 0.6 * w;
+    }
+    for (t = 0; t < 4; t++) {
+        dvr_grid g;
+        dvr_scene *sc;
+        dvr_scene_desc d;
+        dvr_render_desc rd;
+        dvr_image im;
+        dvr_error err;
+        float img[48 * 48 * 4];
+        double *ref = (double *)calloc(48 * 48 * 4, sizeof(double)), worst = 0;
+        char msg[256];
+        int p;
+        memset(&g, 0, sizeof g);
+        g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT64;
+        g.ni = g.nj = g.nk = N; g.x = x; g.y = y; g.z = z; g.scalar = s;
+        memset(&d, 0, sizeof d);
+        d.grids = &g; d.grid_count = 1;
+        CHECK(dvr_scene_create(&d, &sc, &err) == DVR_OK);
+        memset(&rd, 0, sizeof rd);
+        rd.view.rotate[0] = 30; rd.view.rotate[1] = 25;
+        rd.tf.points = tfs[t]; rd.tf.point_count = ntf[t];
+        rd.segment_rule = DVR_SEGMENT_RULE_EXACT;
+        rd.transparency_epsilon = -1;
+        im.width = im.height = 48; im.rgba = img;
+        CHECK(dvr_render(sc, &rd, &im, NULL, &err) == DVR_OK);
+        CHECK(sane(img, 48 * 48));
+        if (t == 1) {
+            /* 1e8 per unit: every covered pixel is opaque within the first
+               1e-7 of its sight line, in the TF's one colour (the quadrature
+               reference would need ~1e8 intervals here) */
+            for (p = 0; p < 48 * 48; p++) {
+                double a = img[4 * p + 3], want[3] = { 1, 0.5, 0.2 };
+                int c;
+                if (a == 0) continue;
+                if (fabs(a - 1) > worst) worst = fabs(a - 1);
+                for (c = 0; c < 3; c++)
+                    if (fabs(img[4 * p + c] - want[c]) > worst) worst = fabs(img[4 * p + c] - want[c]);
+            }
+        } else {
+            CHECK_MSG(ref_render_rule(&g, 1, &rd.view, tfs[t], ntf[t], 48, 48, REF_RULE_CONVERGED, ref, msg,
+                                      sizeof msg) == 0, "%s", msg);
+            for (p = 0; p < 48 * 48 * 4; p++)
+                if (fabs(img[p] - ref[p]) > worst) worst = fabs(img[p] - ref[p]);
+        }
+        CHECK_MSG(worst < 1e-4, "exact rule, %s: %.3g from the converged reference", names[t], worst);
+        printf("exact rule, %s: largest difference from the %s %.2g\n", names[t],
+               t == 1 ? "closed form" : "converged reference", worst);
+        free(ref);
+        dvr_scene_destroy(sc);
+    }
+}
+
+/* Near-coincident faces: two overset copies of a grid, one moved by 1e-7,
+   and a grid with a duplicated lattice plane (zero-thickness cells). */
+static void test_near_coincident(void)
+{
+    enum { N = 6 };
+    static double x[N * N * N], y[N * N * N], z[N * N * N], s[N * N * N], x2[N * N * N];
+    static const dvr_tf_point tf[2] = { { 0, 0.2, 0.4, 1, 0.8 }, { 2, 1, 0.5, 0.1, 3 } };
+    int i, j, k, r;
+    for (k = 0; k < N; k++) for (j = 0; j < N; j++) for (i = 0; i < N; i++) {
+        size_t p = (size_t)i + N * ((size_t)j + N * (size_t)k);
+        int kk = k <= 2 ? k : k - 1;         /* planes k = 2 and 3 coincide */
+        x[p] = (double)i / (N - 1);
+        y[p] = (double)j / (N - 1);
+        z[p] = (double)kk / (N - 2);
+        s[p] = x[p] + y[p] * z[p];
+        x2[p] = x[p] + 1e-7;
+    }
+    for (r = 0; r < 3; r++) {
+        dvr_grid g[2];
+        dvr_scene *sc;
+        dvr_scene_desc d;
+        dvr_view v;
+        dvr_error err;
+        double *ref = (double *)calloc(50 * 50 * 4, sizeof(double));
+        float *img;
+        char msg[256];
+        int p, off = 0;
+        memset(g, 0, sizeof g);
+        g[0].kind = DVR_GRID_CURVILINEAR; g[0].type = DVR_TYPE_FLOAT64;
+        g[0].ni = g[0].nj = g[0].nk = N; g[0].x = x; g[0].y = y; g[0].z = z; g[0].scalar = s;
+        g[1] = g[0];
+        g[1].x = x2;
+        memset(&d, 0, sizeof d);
+        d.grids = g; d.grid_count = 2;
+        CHECK(dvr_scene_create(&d, &sc, &err) == DVR_OK);
+        memset(&v, 0, sizeof v);
+        v.rotate[0] = 20.0 + 30 * r; v.rotate[1] = -35.0 + 20 * r;
+        img = render(sc, &v, tf, 2, 50, 50);
+        CHECK(img && sane(img, 50 * 50));
+        CHECK_MSG(ref_render(g, 2, &v, tf, 2, 50, 50, ref, msg, sizeof msg) == 0, "%s", msg);
+        for (p = 0; img && p < 50 * 50 * 4; p++)
+            if (fabs(img[p] - ref[p]) > 2e-3) off++;
+        CHECK_MSG(off == 0, "faces 1e-7 apart, view %d: %d channels off the reference", r, off);
+        free(img);
+        free(ref);
+        dvr_scene_destroy(sc);
+    }
+}
+
 int main(void)
 {
+    test_extreme_exact();
+    test_near_coincident();
     test_boundary_layer();
     test_degenerate();
     test_extreme_tf();
