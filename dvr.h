@@ -391,7 +391,8 @@ typedef struct dvr_render_desc {
     dvr_transfer_function tf;
     dvr_segment_rule segment_rule;
     int no_culling;                /* 1: ignore the scene's k-d tree (every polygon
-                                      is considered; the image is the same) */
+                                      is considered; the image is the same); 2: use
+                                      its list even when it culls little (tests) */
     double transparency_epsilon;   /* a pixel stops when its remaining
                                       transparency falls below this; 0:
                                       1/1024 (the error it allows is below
@@ -2593,13 +2594,14 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     int y, t, T = f->threads;
     size_t H1 = (size_t)f->H + 1;
-    if (f->scene->node_count && !f->desc->no_culling) {      /* the k-d tree (§5.2) */
+    if (f->scene->node_count && f->desc->no_culling != 1) {  /* the k-d tree (§5.2) */
         size_t r, kept = 0;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
         if (f->range_count == (size_t)-1) goto oom;
         for (r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
-        if (kept == f->scene->tid_count + f->scene->always_count) {
-            /* nothing culled: walking the lattices is cheaper than decoding IDs */
+        if (f->desc->no_culling != 2 && kept * 10 >= (f->scene->tid_count + f->scene->always_count) * 6) {
+            /* little culled: walking the lattices (and the stored triangles)
+               is cheaper than decoding IDs, and gives the same image */
             dvr__frame_release(f, f->ranges);
             f->ranges = NULL;
             f->range_count = 0;

@@ -321,6 +321,7 @@ static void test_same_image(const dvr_scene *s, const char *name)
             rd.tf.points = tf; rd.tf.point_count = 3;
             im.width = 60; im.height = 50;
             im.rgba = i1;
+            rd.no_culling = 2;               /* the tree's list, however little it culls */
             CHECK(dvr_render(s, &rd, &im, &a, &err) == DVR_OK);
             rd.no_culling = 1;
             im.rgba = i2;
