@@ -373,7 +373,9 @@ DVR_API void dvr_image_to_rgba8(const dvr_image *image, const float background[3
 
 /* ---- >>api-render ------------------------------------------------------ */
 typedef enum dvr_segment_rule {
-    DVR_SEGMENT_RULE_DEFAULT = 0,  /* = DVR_SEGMENT_RULE_AVERAGE for now */
+    DVR_SEGMENT_RULE_DEFAULT = 0,  /* = DVR_SEGMENT_RULE_EXACT: accurate to rounding
+                                      for every transfer function, at about 1.5
+                                      times the average rule's time (make chart) */
     DVR_SEGMENT_RULE_AVERAGE,      /* paper §3.4: the transfer function at the
                                       mean of the two end values */
     DVR_SEGMENT_RULE_EXACT,        /* the emission-absorption integral of the
@@ -4137,7 +4139,7 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
     if (!tf->bin_first)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
-    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_AVERAGE : (int)f->desc->segment_rule;
+    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT : (int)f->desc->segment_rule;
     if (f->rule == DVR_SEGMENT_RULE_TABLE) {
         f->psi_table = (double *)dvr__frame_alloc(f, (size_t)DVR__PSI_TABLE * DVR__PSI_TABLE, sizeof(double));
         if (!f->psi_table)

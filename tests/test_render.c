@@ -198,6 +198,7 @@ static float *render(const dvr_scene *s, const dvr_view *v, const dvr_tf_point *
     rd.view = *v;
     rd.tf.points = tf;
     rd.tf.point_count = ntf;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* the closed forms below are the paper's rule */
     rd.transparency_epsilon = -1;
     im.width = W; im.height = H; im.rgba = rgba;
     if (dvr_render(s, &rd, &im, st, &err) != DVR_OK) {
@@ -760,6 +761,7 @@ static void test_early_termination(void)
     rd.view = v;
     rd.tf.points = tf;
     rd.tf.point_count = 2;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;             /* as render() */
     im.width = 64; im.height = 64; im.rgba = c;
     CHECK(dvr_render(s, &rd, &im, &st, &err) == DVR_OK);   /* default epsilon */
     CHECK(st.pixels_terminated > 100);

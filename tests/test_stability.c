@@ -16,6 +16,7 @@ static float *render(const dvr_scene *s, const dvr_view *v, const dvr_tf_point *
     rd.view = *v;
     rd.tf.points = tf;
     rd.tf.point_count = n;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* compared with the reference's average rule */
     rd.transparency_epsilon = -1;
     im.width = W; im.height = H; im.rgba = img;
     if (dvr_render(s, &rd, &im, NULL, &err) != DVR_OK) {

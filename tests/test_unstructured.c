@@ -100,6 +100,7 @@ static float *render(const dvr_scene *s, const dvr_view *v, const dvr_tf_point *
     rd.view = *v;
     rd.tf.points = tf;
     rd.tf.point_count = ntf;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* the closed forms below are the paper's rule */
     rd.transparency_epsilon = -1;
     im.width = W; im.height = H; im.rgba = img;
     if (!s || dvr_render(s, &rd, &im, st, &err) != DVR_OK) {

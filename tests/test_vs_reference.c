@@ -66,6 +66,46 @@ static void unload(dataset *d)
 static void compare_grids(const char *name, const dvr_grid *g, size_t ng, const dvr_view *v,
                           const dvr_tf_point *tf, size_t ntf, int W, int H);
 
+/* The exact rule against the reference's converged rule (adaptive
+   quadrature of each segment's integral): RMSE below 1e-4, the target. */
+static void compare_exact(const char *name, const dvr_grid *g, const dvr_view *v, const dvr_tf_point *tf,
+                          size_t ntf, int W, int H)
+{
+    dvr_scene *s = NULL;
+    dvr_error err;
+    dvr_scene_desc sd;
+    dvr_render_desc rd;
+    dvr_image im;
+    float *a = (float *)calloc((size_t)W * H * 4, sizeof(float));
+    double *r = (double *)calloc((size_t)W * H * 4, sizeof(double)), worst = 0, sq = 0;
+    char msg[256];
+    int i;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = g;
+    sd.grid_count = 1;
+    CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+    memset(&rd, 0, sizeof rd);
+    rd.view = *v;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.transparency_epsilon = -1;
+    rd.segment_rule = DVR_SEGMENT_RULE_EXACT;
+    im.width = W; im.height = H; im.rgba = a;
+    CHECK(s && dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+    CHECK_MSG(ref_render_rule(g, 1, v, tf, ntf, W, H, REF_RULE_CONVERGED, r, msg, sizeof msg) == 0, "%s", msg);
+    for (i = 0; i < W * H * 4; i++) {
+        double d = fabs(a[i] - r[i]);
+        if (d > worst) worst = d;
+        sq += d * d;
+    }
+    CHECK_MSG(sqrt(sq / (W * H * 4)) < 1e-4, "%s: exact rule RMSE %.3g from the converged reference", name,
+              sqrt(sq / (W * H * 4)));
+    printf("%s, exact rule: RMSE %.2g, worst %.2g from the converged reference\n", name, sqrt(sq / (W * H * 4)), worst);
+    dvr_scene_destroy(s);
+    free(a);
+    free(r);
+}
+
 static void compare(const char *name, const dvr_grid *g, const dvr_view *v, const dvr_tf_point *tf,
                     size_t ntf, int W, int H)
 {
@@ -94,6 +134,7 @@ static void compare_grids(const char *name, const dvr_grid *g, size_t ng, const 
     rd.tf.points = tf;
     rd.tf.point_count = ntf;
     rd.transparency_epsilon = -1;          /* the reference never stops early */
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;   /* against the reference's average rule */
     im.width = W; im.height = H; im.rgba = a;
     CHECK(s && dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
     CHECK_MSG(ref_render(g, ng, v, tf, ntf, W, H, r, msg, sizeof msg) == 0, "%s", msg);
@@ -147,6 +188,13 @@ int main(void)
         memset(&v, 0, sizeof v);
         v.rotate[0] = -90; v.rotate[1] = -10;
         compare("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+        compare_exact("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+        {   /* a sharp transfer function: a 1% peak in density */
+            static const dvr_tf_point peak[5] = { { 0.19, 0.1, 0.2, 0.9, 0.0 }, { 1.45, 0.1, 0.2, 0.9, 0.0 },
+                                                  { 1.50, 1.0, 0.8, 0.1, 8.0 }, { 1.55, 0.1, 0.2, 0.9, 0.0 },
+                                                  { 4.98, 0.1, 0.2, 0.9, 0.0 } };
+            compare_exact("blunt fin, a 1% density peak", &fin.grid, &v, peak, 5, 64, 64);
+        }
         v.rotate[0] = 30; v.rotate[1] = 50; v.scale = 1.6;
         v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
         compare("blunt fin, orthographic (30,50,0) scale 1.6", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
@@ -167,6 +215,7 @@ int main(void)
         memset(&v, 0, sizeof v);
         v.rotate[0] = -60; v.rotate[1] = 20;
         compare("oxygen post, perspective (-60,20,0)", &post.grid, &v, tf, 4, 80, 80);
+        compare_exact("oxygen post, perspective (-60,20,0)", &post.grid, &v, tf, 4, 64, 64);
         v.rotate[0] = 0; v.rotate[1] = 0; v.scale = 2.5;
         v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
         compare("oxygen post, along the axis, scale 2.5", &post.grid, &v, tf, 4, 72, 72);

@@ -195,6 +195,7 @@ static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_
     rd.tf.point_count = ntf;
     rd.thread_count = threads;
     rd.no_culling = no_culling;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* the paper's rule, as in its tables */
     im.width = 500; im.height = 500; im.rgba = rgba;
     if (dvr_render(scene, &rd, &im, &out->st, &err) != DVR_OK) {
         fprintf(stderr, "dvr_bench: %s\n", err.message);
@@ -363,11 +364,12 @@ int main(int argc, char **argv)
     }
     fprintf(md, "# dvr benchmark\n\nWritten by `make bench` (tools/dvr_bench.c); do not edit by hand.\n\n");
     fprintf(md, "Machine: %s, %d online CPUs. 500 x 500 pixels, rotation (-90, -10, 0), built-in transfer "
-                "function (the demo duct: its own; the shuttle-sized set: clear at the free-stream density), medians of %d runs.\n\n", cpu, ncpu, runs);
+                "function (the demo duct: its own; the shuttle-sized set: clear at the free-stream density), the paper's (average) segment rule, medians of %d runs.\n\n", cpu, ncpu, runs);
     fprintf(csv, "table,dataset,vertices,scale,threads,transform_s,ybuckets_s,scanlines_s,total_s,polygons_total,"
                  "polygons_in_ybuckets,fragments,fragments_per_s_per_thread,grid_bytes,vertex_bytes,frame_bytes,"
                  "ybucket_bytes,scanline_bytes,peak_bytes\n");
-    fprintf(sum, "Machine: %s, %d online CPUs; 500 x 500, rotation (-90, -10, 0), medians of %d runs. "
+    fprintf(sum, "Machine: %s, %d online CPUs; 500 x 500, rotation (-90, -10, 0), the paper's (average) segment "
+                 "rule, medians of %d runs. "
                  "Full tables: `tools/bench/results.md`.\n\n", cpu, ncpu, runs);
 
     /* ---- Figure 5 ---- */
