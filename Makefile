@@ -12,7 +12,7 @@ B        = build
 
 TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate
 TOOLS    = $(B)/dvr $(B)/make_overset
-EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset
+EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
@@ -37,7 +37,7 @@ $(B)/dvr: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h $(HDR) | $(B) stb
 $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
-$(B)/%: examples/%.c $(HDR) | $(B) stb
+$(B)/%: examples/%.c $(HDR) tools/dvr_io.h | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)

@@ -352,12 +352,12 @@ static void test_cube_kinds(void)
 {
     mesh hex1, tets1, tets, mixed, hexes;
     dvr_scene *s[5];
-    const char *name[5] = { "1 hexahedron", "6 tetrahedra", "8^3 hexes as tetrahedra", "mixed hex/wedge/pyramid", "5^3 hexahedra" };
+    const char *name[5] = { "1 hexahedron", "6 tetrahedra", "16^3 hexes as tetrahedra", "mixed hex/wedge/pyramid", "5^3 hexahedra" };
     double box[6] = { 0, 0, 0, 1, 1, 1 };
     int r, ortho, q;
     make_cube_mesh(&hex1, 1, 0);
     make_cube_mesh(&tets1, 1, 1);
-    make_cube_mesh(&tets, 8, 1);
+    make_cube_mesh(&tets, 16, 1);
     make_cube_mesh(&mixed, 3, 2);
     make_cube_mesh(&hexes, 5, 0);
     s[0] = scene_of(&hex1.g, 1); s[1] = scene_of(&tets1.g, 1); s[2] = scene_of(&tets.g, 1);
@@ -366,8 +366,8 @@ static void test_cube_kinds(void)
     {   /* the shared faces were found: boundary = the cube's 6 faces */
         dvr_scene_info in;
         dvr_scene_get_info(s[2], &in);
-        /* 8^3 * 6 tets, 4 faces each; boundary triangles 6 * 8 * 8 * 2 */
-        CHECK_MSG(in.polygon_count == (8u * 8 * 8 * 6 * 4 + 6 * 8 * 8 * 2) / 2,
+        /* 16^3 * 6 tets, 4 faces each; boundary triangles 6 * 16 * 16 * 2 */
+        CHECK_MSG(in.polygon_count == (16u * 16 * 16 * 6 * 4 + 6 * 16 * 16 * 2) / 2,
                   "unique triangles %llu", (unsigned long long)in.polygon_count);
     }
     for (ortho = 0; ortho < 2; ortho++)
