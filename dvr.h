@@ -2421,6 +2421,34 @@ static size_t dvr__units_count(const dvr__frame *f)
     return n;
 }
 
+/* 1 if a quad's four (finite) screen vertices bound no pixel centre, so
+   neither of its triangles can cover one; 0 otherwise, and for a vertex at
+   or behind the near plane (the triangles then take the careful path). The
+   test is the one of dvr__triangle_span, on the union of the two boxes. */
+static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b, const float *c, const float *d)
+{
+    float xmin = a[0], xmax = a[0], ymin = a[1], ymax = a[1];
+    const float *p[3];
+    int k;
+    p[0] = b; p[1] = c; p[2] = d;
+    for (k = 0; k < 3; k++) {
+        if (p[k][0] < xmin) xmin = p[k][0];
+        if (p[k][0] > xmax) xmax = p[k][0];
+        if (p[k][1] < ymin) ymin = p[k][1];
+        if (p[k][1] > ymax) ymax = p[k][1];
+    }
+    if (!(xmin == xmin) || !(xmax == xmax) || !(ymin == ymin) || !(ymax == ymax)) return 0;
+    {
+        double x0 = ceil(xmin - 1e-6 * (1 + fabs(xmin)) - 0.5), x1 = ceil(xmax + 1e-6 * (1 + fabs(xmax)) - 0.5) - 1;
+        double y0 = ceil(ymin - 1e-6 * (1 + fabs(ymin)) - 0.5), y1 = ceil(ymax + 1e-6 * (1 + fabs(ymax)) - 0.5) - 1;
+        if (x0 < 0) x0 = 0;
+        if (x1 > f->W - 1) x1 = f->W - 1;
+        if (y0 < 0) y0 = 0;
+        if (y1 > f->H - 1) y1 = f->H - 1;
+        return !(x0 <= x1) || !(y0 <= y1);
+    }
+}
+
 /* Files one triangle: pass 1 counts it into its first scanline and into
    the active-row histogram, pass 2 stores its ID. */
 static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const float *p1, const float *p2,
@@ -2551,6 +2579,16 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
                     if (f->has_box && sides == 3 && dvr__face_outside_box(f, g, a, base)) {
                         if (pass == 1) w->polygons_total += 2;
                         continue;
+                    }
+                    {   /* most faces of a fine grid cover no pixel centre: test the
+                           quad once before its two triangles */
+                        size_t q[4];
+                        dvr__face_triangle(g, base, a, 0, q);           /* v00, v10, v11 */
+                        q[3] = q[0] + q[2] - q[1];                      /* v01 */
+                        if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
+                            if (pass == 1) w->polygons_total += 2;
+                            continue;
+                        }
                     }
                     for (half = 0; half < 2; half++) {
                         size_t v[3];
