@@ -850,7 +850,7 @@ typedef struct dvr__active {
     int grid;                    /* grid index; grid_count means the restrict box */
     int kind;                    /* DVR__FACE_* */
     int data;                    /* carries scalar values (not a box face or surface) */
-    double shade;                /* surfaces: headlight factor */
+    float nrm[3];                /* surfaces: the unit normal, in the view's frame */
     int xfirst, xlast;           /* this scanline's pixel span */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
 } dvr__active;
@@ -2751,12 +2751,12 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 {
     const dvr_scene *scene = f->scene;
     dvr__polygon p;
-    double P[3][3], s[3], det, e1[3], e2[3];
+    double P[3][3], Wp[3][3], s[3], det, e1[3], e2[3];
     const double *lo, *mid, *hi;
     int k;
     dvr__polygon_decode(scene, id, &p);
     for (k = 0; k < 3; k++) {         /* in double, from world (see >>impl-ybuckets) */
-        double w[3];
+        double *w = Wp[k];
         if ((size_t)p.grid == scene->grid_count) {
             w[0] = f->vbb[(p.v[k] & 1) ? 3 : 0];
             w[1] = f->vbb[(p.v[k] & 2) ? 4 : 1];
@@ -2833,10 +2833,21 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
            screen map preserves orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
     } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
-        /* a headlight: diffuse, two-sided, from the screen-space normal */
-        double nx = e1[1] * e2[2] - e1[2] * e2[1], ny = e1[2] * e2[0] - e1[0] * e2[2];
+        /* a headlight (>>impl-pixel): the normal in world space, rotated
+           into the view's frame, where sight lines are easy to write down */
+        double u[3], v[3], n[3], len;
+        for (k = 0; k < 3; k++) {
+            u[k] = Wp[1][k] - Wp[0][k];
+            v[k] = Wp[2][k] - Wp[0][k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(len > 0)) len = 1;
+        for (k = 0; k < 3; k++)
+            a->nrm[k] = (float)((f->R[3 * k] * n[0] + f->R[3 * k + 1] * n[1] + f->R[3 * k + 2] * n[2]) / len);
         a->kind = DVR__FACE_SURFACE;
-        a->shade = 0.2 + 0.8 * fabs(det) / sqrt(nx * nx + ny * ny + det * det);
     } else if (p.boundary) {
         double n[3], side = 0, in[3] = { 0, 0, 0 };
         n[0] = e1[1] * e2[2] - e1[2] * e2[1];
@@ -3837,8 +3848,8 @@ static double dvr__int_segment_reference(const dvr_tf_point *tf, size_t n, doubl
    and is drawn when the sight line is inside any grid.
 
    Surfaces: crossing a surface triangle composites its colour, lit by a
-   headlight (0.2 + 0.8 |cos| of the angle between its normal and the
-   sight line, both sides alike), with its alpha; an opaque surface ends
+   headlight (0.2 + 0.8 |cos| of the angle between its world normal and
+   the pixel's sight line, both sides alike), with its alpha; an opaque surface ends
    the sight line. The volume's segments on either side of it take its
    value by interpolation, as at a box face. */
 
@@ -3971,10 +3982,17 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         if (a->kind == DVR__FACE_SURFACE) {
             const float *rgba = f->scene->grids[a->grid].g.color;
             if (in_box) {
-                double alpha = rgba[3];
-                C[0] += T * alpha * a->shade * rgba[0];
-                C[1] += T * alpha * a->shade * rgba[1];
-                C[2] += T * alpha * a->shade * rgba[2];
+                double alpha = rgba[3], shade, cosang;
+                /* the sight line in the view's frame: (x_s/e_s, y_s/e_s, -1) */
+                if (f->ortho) cosang = a->nrm[2];
+                else {
+                    double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
+                    cosang = (a->nrm[0] * xs / f->es + a->nrm[1] * ys / f->es - a->nrm[2]) / secant;
+                }
+                shade = 0.2 + 0.8 * fabs(cosang);
+                C[0] += T * alpha * shade * rgba[0];
+                C[1] += T * alpha * shade * rgba[1];
+                C[2] += T * alpha * shade * rgba[2];
                 T *= 1 - alpha;
                 if (T < f->eps || T == 0) {
                     if (T > 0) b->pixels_terminated++;

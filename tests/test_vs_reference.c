@@ -309,5 +309,26 @@ int main(void)
             dvr_io_mesh_free(&m);
         } else SKIP("the bullet mesh could not be read: comparison skipped");
     }
+    {   /* a lit surface among a volume, in perspective: the headlight follows
+           each pixel's sight line in both renderers */
+        static double x[8], y[8], z[8], sc[8];
+        static double sx[4] = { 0.1, 0.9, 0.9, 0.1 }, sy[4] = { 0.15, 0.1, 0.85, 0.9 }, sz[4] = { 0.3, 0.45, 0.6, 0.4 };
+        static int tri[6] = { 0, 1, 2, 0, 2, 3 };
+        static const dvr_tf_point tf[2] = { { 0, 0.2, 0.4, 1.0, 0.8 }, { 1, 1.0, 0.6, 0.2, 2.0 } };
+        dvr_grid g[2];
+        dvr_view v;
+        int k;
+        for (k = 0; k < 8; k++) { x[k] = k & 1; y[k] = (k >> 1) & 1; z[k] = (k >> 2) & 1; sc[k] = 0.5 * x[k] + 0.5 * z[k]; }
+        memset(g, 0, sizeof g);
+        g[0].kind = DVR_GRID_CURVILINEAR; g[0].type = DVR_TYPE_FLOAT64;
+        g[0].ni = g[0].nj = g[0].nk = 2; g[0].x = x; g[0].y = y; g[0].z = z; g[0].scalar = sc;
+        g[1].kind = DVR_GRID_SURFACE; g[1].type = DVR_TYPE_FLOAT64;
+        g[1].point_count = 4; g[1].x = sx; g[1].y = sy; g[1].z = sz;
+        g[1].triangle_count = 2; g[1].triangles = tri;
+        g[1].color[0] = 0.9f; g[1].color[1] = 0.7f; g[1].color[2] = 0.2f; g[1].color[3] = 0.6f;
+        memset(&v, 0, sizeof v);
+        v.rotate[0] = 35; v.rotate[1] = -25; v.scale = 1.4;
+        compare_grids("a half-transparent surface in a cube, perspective", g, 2, &v, tf, 2, 64, 64);
+    }
     return test_summary();
 }
