@@ -839,21 +839,35 @@ struct dvr__tf {                 /* the transfer function, ready for lookups */
    polygon enters the y-actives (>>impl-yactives). */
 typedef struct dvr__active {
     uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
-    double x0, y0;               /* vertex 0, screen pixels */
-    double z0, zx, zy;           /* screen-z plane: z0 + zx*(X-x0) + zy*(Y-y0) */
-    double q0, qx, qy;           /* the same for q (see >>impl-yactives) */
-    double zlo, zhi, slo, shi;   /* ranges of z and of the scalar at the vertices */
-    double ex[3], ey[3], es[3];  /* edges: lower end (x, y) and dx/dy; 0 is the
-                                    long edge, 1 the lower short one, 2 the upper */
-    double ymid;                 /* where edge 1 hands over to edge 2 */
-    int ylast;                   /* last scanline it covers */
-    int grid;                    /* grid index; grid_count means the restrict box */
-    int kind;                    /* DVR__FACE_* */
-    int data;                    /* carries scalar values (not a box face or surface) */
-    float nrm[3];                /* surfaces: the unit normal, in the view's frame */
-    int xfirst, xlast;           /* this scanline's pixel span */
+    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0
+                                    and 1 start, and the planes' origin */
+    double mx, my;               /* the middle vertex: where edge 2 starts */
+    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long
+                                    one), 1 (lowest to middle), 2 (middle to highest) */
+    double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
+    double ql, qx, qy;           /* the same for q (see above) */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
+    float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices,
+                                    rounded outwards */
+    float nrm[3];                /* surfaces: the unit normal, in the view's frame */
+    int ylast;                   /* last scanline it covers */
+    int xfirst, xlast;           /* this scanline's pixel span */
+    uint16_t grid;               /* grid index; grid_count means the restrict box */
+    unsigned char kind;          /* DVR__FACE_* */
+    unsigned char data;          /* carries scalar values (not a box face or surface) */
 } dvr__active;
+
+static float dvr__float_down(double v)
+{
+    float f = (float)v;
+    return (double)f > v ? nextafterf(f, -HUGE_VALF) : f;
+}
+
+static float dvr__float_up(double v)
+{
+    float f = (float)v;
+    return (double)f < v ? nextafterf(f, HUGE_VALF) : f;
+}
 
 enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE };
 
@@ -2733,11 +2747,9 @@ oom:
    the same x from the same numbers, which with the half-open spans of
    >>impl-xactives makes the fill rule exact. */
 
-static void dvr__edge(double *ex, double *ey, double *es, const double *lo, const double *hi)
+static double dvr__edge_slope(const double *lo, const double *hi)
 {
-    *ex = lo[0];
-    *ey = lo[1];
-    *es = hi[1] > lo[1] ? (hi[0] - lo[0]) / (hi[1] - lo[1]) : 0.0;
+    return hi[1] > lo[1] ? (hi[0] - lo[0]) / (hi[1] - lo[1]) : 0.0;
 }
 
 static int dvr__below(const double *a, const double *b)
@@ -2751,7 +2763,7 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 {
     const dvr_scene *scene = f->scene;
     dvr__polygon p;
-    double P[3][3], Wp[3][3], s[3], det, e1[3], e2[3];
+    double P[3][3], Wp[3][3], s[3], det, e1[3], e2[3], qv[3];
     const double *lo, *mid, *hi;
     int k;
     dvr__polygon_decode(scene, id, &p);
@@ -2786,10 +2798,7 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     det = e1[0] * e2[1] - e2[0] * e1[1];
     if (det == 0 || !isfinite(det)) return 0;
     a->id = id;
-    a->grid = p.grid;
-    a->x0 = P[0][0];
-    a->y0 = P[0][1];
-    a->z0 = P[0][2];
+    a->grid = (uint16_t)p.grid;
     a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
     a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
     {
@@ -2797,17 +2806,22 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
         for (k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
         dq1 = q[1] - q[0];
         dq2 = q[2] - q[0];
-        a->q0 = q[0];
+        for (k = 0; k < 3; k++) qv[k] = q[k];
         a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
         a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
     }
-    a->zlo = a->zhi = P[0][2];
-    a->slo = a->shi = s[0];
-    for (k = 1; k < 3; k++) {
-        if (P[k][2] < a->zlo) a->zlo = P[k][2];
-        if (P[k][2] > a->zhi) a->zhi = P[k][2];
-        if (s[k] < a->slo) a->slo = s[k];
-        if (s[k] > a->shi) a->shi = s[k];
+    {
+        double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
+        for (k = 1; k < 3; k++) {
+            if (P[k][2] < zlo) zlo = P[k][2];
+            if (P[k][2] > zhi) zhi = P[k][2];
+            if (s[k] < slo) slo = s[k];
+            if (s[k] > shi) shi = s[k];
+        }
+        a->zlo = dvr__float_down(zlo);
+        a->zhi = dvr__float_up(zhi);
+        a->slo = dvr__float_down(slo);
+        a->shi = dvr__float_up(shi);
     }
 
     /* Edges: sort the vertices bottom to top. */
@@ -2815,10 +2829,18 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
     if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
     if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
-    dvr__edge(&a->ex[0], &a->ey[0], &a->es[0], lo, hi);
-    dvr__edge(&a->ex[1], &a->ey[1], &a->es[1], lo, mid);
-    dvr__edge(&a->ex[2], &a->ey[2], &a->es[2], mid, hi);
-    a->ymid = mid[1];
+    a->lx = lo[0];
+    a->ly = lo[1];
+    a->mx = mid[0];
+    a->my = mid[1];
+    a->es[0] = dvr__edge_slope(lo, hi);
+    a->es[1] = dvr__edge_slope(lo, mid);
+    a->es[2] = dvr__edge_slope(mid, hi);
+    {   /* the planes from the lowest vertex */
+        int li = (int)((lo - P[0]) / 3);
+        a->zl = P[li][2];
+        a->ql = qv[li];
+    }
     a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
     if (a->ylast > f->H - 1) a->ylast = f->H - 1;
 
@@ -2910,22 +2932,21 @@ static dvr_result dvr__xbuckets_build(dvr__band *b, int y, dvr_error *err)
     (void)err;
     for (i = 0; i < b->ya_count; i++) {
         dvr__active *a = &b->ya[i];
-        int e = Y < a->ymid ? 1 : 2;
-        double xa = a->ex[0] + (Y - a->ey[0]) * a->es[0];
-        double xb = a->ex[e] + (Y - a->ey[e]) * a->es[e];
+        double xa = a->lx + (Y - a->ly) * a->es[0];
+        double xb = Y < a->my ? a->lx + (Y - a->ly) * a->es[1] : a->mx + (Y - a->my) * a->es[2];
         double xl = xa < xb ? xa : xb, xr = xa < xb ? xb : xa;
         double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;
         a->xfirst = 1;
         a->xlast = 0;
-        if (Y < a->ey[0]) continue;              /* the bucket's bounding box reached
+        if (Y < a->ly) continue;              /* the bucket's bounding box reached
                                                     this row, the triangle not yet */
         if (lo < 0) lo = 0;
         if (hi > f->W - 1) hi = f->W - 1;
         if (!(lo <= hi)) continue;
         a->xfirst = (int)lo;
         a->xlast = (int)hi;
-        a->zrow = a->z0 + a->zy * (Y - a->y0) - a->zx * a->x0;
-        a->qrow = a->q0 + a->qy * (Y - a->y0) - a->qx * a->x0;
+        a->zrow = a->zl + a->zy * (Y - a->ly) - a->zx * a->lx;
+        a->qrow = a->ql + a->qy * (Y - a->ly) - a->qx * a->lx;
         count[a->xfirst + 1]++;
     }
     for (x = 0; x < f->W; x++) count[x + 1] += count[x];
