@@ -825,8 +825,6 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);        /* 3, 4 
 /* The render's state. Everything a render allocates hangs off this struct
    and is freed by dvr__frame_free; the counters feed dvr_render_stats. */
 
-typedef struct dvr__tfpoint { double value, r, g, b, tau; } dvr__tfpoint;
-
 struct dvr__tf {                 /* the transfer function, ready for lookups */
     const dvr_tf_point *p;
     size_t n;
@@ -946,9 +944,8 @@ typedef struct dvr__band {
     size_t ya_count, ya_cap;
     int *xbucket_start;          /* W + 1 */
     int *xbucket_items;          /* indices into ya, by first pixel */
-    size_t xbucket_cap;
     dvr__xactive *xa;
-    size_t xa_count, xa_cap;
+    size_t xa_count;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
 } dvr__band;
@@ -4145,7 +4142,7 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
         b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
         b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
         b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
-        b->ya_cap = b->xa_cap = b->xbucket_cap = cap;
+        b->ya_cap = cap;
         f->stats.bytes_scanlines += cap * (sizeof *b->ya + sizeof *b->xa + sizeof(int))
                                   + ((size_t)f->W + 1) * sizeof(int) + (f->scene->grid_count + 1) * sizeof(int);
         if (!b->ya || !b->xa || !b->xbucket_items || !b->xbucket_start || !b->inside)
@@ -4232,8 +4229,10 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     return DVR_OK;
 }
 
-/* dvr__tf_lookup and dvr__tf_index in one search: fills out, returns the
-   index. */
+/* rgb and tau at scalar v into out (constant beyond the end points; at a
+   repeated value the later point holds; NaN gives nothing), and returns
+   how many control points have a value <= v: two segment ends with the
+   same count have no control point between them. */
 static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
 {
     const dvr_tf_point *p = tf->p;
@@ -4263,35 +4262,10 @@ static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
     return i + 1;
 }
 
-/* rgb and tau at scalar v (constant beyond the end points; at a repeated
-   value the later point holds). */
+/* The same without the count. */
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
 {
-    const dvr_tf_point *p = tf->p;
-    size_t n = tf->n, i;
-    double t;
-    if (v != v) {                               /* NaN: nothing */
-        out[0] = out[1] = out[2] = out[3] = 0;
-        return;
-    }
-    if (v < p[0].value || v >= p[n - 1].value) {
-        i = v < p[0].value ? 0 : n - 1;
-        out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
-        return;
-    }
-    {   /* p[0].value <= v < p[n-1].value: find p[i].value <= v < p[i+1].value */
-        int b = (int)((v - tf->v0) * tf->inv_bin);
-        if (b >= tf->bins) b = tf->bins - 1;
-        if (b < 0) b = 0;
-        i = (size_t)tf->bin_first[b];
-        while (i > 0 && p[i].value > v) i--;    /* rounding of the bin edges */
-        while (p[i + 1].value <= v) i++;
-    }
-    t = (v - p[i].value) / (p[i + 1].value - p[i].value);
-    out[0] = p[i].r + t * (p[i + 1].r - p[i].r);
-    out[1] = p[i].g + t * (p[i + 1].g - p[i].g);
-    out[2] = p[i].b + t * (p[i + 1].b - p[i].b);
-    out[3] = p[i].tau + t * (p[i + 1].tau - p[i].tau);
+    (void)dvr__tf_eval(tf, v, out);
 }
 
 /* ---- >>impl-plot3d ----------------------------------------------------- */
