@@ -81,14 +81,19 @@
                     starts the accumulation and the second stops it.
        Vbb          the visibility bounding box: the scene's bounds clipped
                     to the restrict box. Its centre goes to screen-z 0.
-       k-d tree     built with the scene over its interior polygons and
-                    surface triangles (paper §5): round-robin bisection of
+       k-d tree     built with the scene over its interior polygons
+                    (paper §5): round-robin bisection of
                     the scene's box, each polygon at the smallest node that
                     wholly contains it. Tid: all their IDs in one array, in
                     prefix order, so a subtree is one range; a node stores
                     where its own polygons begin. Culling a render's view
                     frustum and restrict box gives the possibly-visible
-                    ranges; boundary polygons are never culled.
+                    ranges; boundary polygons and surfaces are never
+                    culled.
+       nodal model  per node, 8 corner values (trilinear over its region)
+                    and the largest deviation from the data inside it.
+       preview      a render in which nodes whose error is small enough
+                    are drawn by their models instead of their polygons.
        transfer function   control points (value, r, g, b, tau): colour and
                     extinction per world unit, linear between points,
                     constant beyond the end points.
@@ -260,7 +265,9 @@ typedef struct dvr_scene_desc {
     dvr_allocator allocator;     /* zero: malloc/free */
     int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf;
                                     0: 128; < 0: no tree (saves 8 bytes a polygon;
-                                    nothing is culled) */
+                                    nothing is culled, no preview) */
+    int no_models;               /* 1: no nodal models (saves their build time and
+                                    36 bytes a node; previews are then refused) */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -277,6 +284,11 @@ typedef struct dvr_scene_info {
     uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary
                                     polygons, which it never culls) */
     size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
+    size_t models_bytes;         /* the nodal models (8 corner values and an error
+                                    per node); 0: none */
+    double model_error_max;      /* the largest node error (scalar units) */
+    double seconds_kdtree;       /* building the tree */
+    double seconds_models;       /* building the nodal models */
     size_t bytes;                /* what the scene allocated */
 } dvr_scene_info;
 
@@ -284,6 +296,26 @@ DVR_API dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
                                     dvr_error *err);
 DVR_API void dvr_scene_destroy(dvr_scene *scene);
 DVR_API void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info);
+
+/* One k-d tree node with its nodal model (paper §5.3), for inspection.
+   The model is trilinear over the node's region: corner c (bit 0: x max,
+   bit 1: y max, bit 2: z max) has value corner[c]; the error is the
+   largest |model - data| over the data vertices in the region (L-infinity,
+   scalar units; see >>impl-models for why this norm). */
+typedef struct dvr_node_info {
+    size_t index;                /* in prefix order; 0 is the root */
+    int depth;                   /* the root is 0; the split axis is depth % 3 */
+    double region[6];            /* xmin, ymin, zmin, xmax, ymax, zmax */
+    uint64_t polygons;           /* in its subtree */
+    int is_leaf;
+    int has_model;               /* 0: the scene was built with no_models */
+    float corner[8];
+    double error;
+} dvr_node_info;
+
+/* Calls fn for every node in prefix order until it returns nonzero. */
+DVR_API void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *node, void *user),
+                                   void *user);
 
 /* ---- >>api-view -------------------------------------------------------- */
 typedef enum dvr_projection {
@@ -388,6 +420,22 @@ typedef enum dvr_segment_rule {
                                       pre-integration) */
 } dvr_segment_rule;
 
+/* Previews (paper §5.3 and beyond): the k-d tree is traversed front to
+   back in visibility order; a node whose model error is below the
+   acceptable error is drawn as one box with its trilinear model (split
+   on the fly into boxes of about preview_box_pixels on screen), instead
+   of its polygons. See >>impl-preview for how the two kinds of region
+   meet without cracks or double counting. */
+typedef enum dvr_preview {
+    DVR_PREVIEW_OFF = 0,           /* the full render */
+    DVR_PREVIEW_MIXED,             /* nodes within the error drawn by their model, the
+                                      rest in full detail with their polygons: at
+                                      error 0 this is the full render */
+    DVR_PREVIEW_MODELS             /* the paper's preview: traversal also stops at the
+                                      leaves, so every region with a node is drawn
+                                      by a model */
+} dvr_preview;
+
 typedef struct dvr_render_desc {
     dvr_view view;
     dvr_transfer_function tf;
@@ -406,6 +454,12 @@ typedef struct dvr_render_desc {
        render with DVR_ERROR_CANCELLED (the image then holds what was done). */
     int (*progress)(double fraction_done, void *user);
     void *progress_user;
+    dvr_preview preview;
+    double preview_error;          /* acceptable error: a node is drawn by its model
+                                      when its error is below preview_error times
+                                      the scene's scalar range (>= 0) */
+    int preview_box_pixels;        /* a model box wider or taller than this on screen
+                                      is split in eight; 0: 48 */
 } dvr_render_desc;
 
 typedef struct dvr_render_stats {
@@ -422,6 +476,9 @@ typedef struct dvr_render_stats {
     size_t bytes_ybuckets;         /*           the y-buckets */
     size_t bytes_scanlines;        /*           the scanline buffers of all workers */
     int threads;                   /* workers used */
+    uint64_t nodes_modelled;       /* previews: nodes drawn by their model */
+    uint64_t model_boxes;          /*           boxes drawn for them (after splitting) */
+    uint64_t model_lookups;        /*           point locations in the tree */
 } dvr_render_stats;
 
 /* Renders the scene into image (overwriting it). stats may be NULL. */
@@ -774,8 +831,11 @@ struct dvr_scene {
     size_t tid_count;
     dvr__node *nodes;
     size_t node_count;
-    uint64_t *always;            /* boundary polygons: never culled by the tree */
+    uint64_t *always;            /* boundary polygons and surface triangles: never
+                                    culled by the tree */
     size_t always_count;
+    float *model;                /* nodal models (>>impl-models): per node 8 corner
+                                    values, then the error; NULL: none */
     double max_cell;             /* the longest cell diagonal of any grid */
 };
 
@@ -867,7 +927,7 @@ static float dvr__float_up(double v)
     return (double)f < v ? nextafterf(f, HUGE_VALF) : f;
 }
 
-enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE };
+enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE, DVR__FACE_MODEL };
 
 /* An x-active: one polygon at the current pixel. */
 typedef struct dvr__xactive {
@@ -933,6 +993,14 @@ struct dvr__frame {
     struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
     size_t range_count;
 
+    /* previews (>>impl-preview) */
+    int preview;                 /* dvr_preview */
+    double preview_below;        /* a node error below this: drawn by its model */
+    double box_pixels;           /* model boxes larger on screen are split */
+    unsigned char *modelled;     /* per node: 1 if drawn by its model in this render */
+    struct dvr__mbox *mbox;      /* the boxes drawn for them */
+    size_t mbox_count, mbox_cap;
+    double eye[3];               /* perspective: the eye, in world coordinates */
 };
 
 /* The state of one band of scanlines (>>impl-yactives, >>impl-xactives,
@@ -948,6 +1016,13 @@ typedef struct dvr__band {
     size_t xa_count;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
+    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d
+       (>>impl-preview), and the model region the sight line is in */
+    double ray_o[3], ray_d[3];
+    int model_unknown;           /* 1: look the region up before the next segment */
+    long model_node;             /* the node whose model applies; -1: full detail */
+    double model_r[6];           /* its region */
+    uint64_t model_lookups;
 } dvr__band;
 
 /* One worker's share of each stage. */
@@ -998,6 +1073,8 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->ybucket_ids);
     dvr__frame_release(f, f->ybucket_last);
     dvr__frame_release(f, f->ranges);
+    dvr__frame_release(f, f->modelled);
+    dvr__frame_release(f, f->mbox);
     dvr__frame_release(f, f->row_cost);
     dvr__frame_release(f, f->row_width);
     dvr__frame_release(f, f->band_start);
@@ -1156,7 +1233,9 @@ static void dvr__unlock(dvr__frame *f)
    base_a); it is drawn if either is a drawable cell, and it is a boundary
    face if exactly one is.
 
-   The restrict box is "grid" number grid_count with local IDs 0..11. */
+   The restrict box is "grid" number grid_count with local IDs 0..11; a
+   preview's model boxes (>>impl-preview) follow it, box b with local IDs
+   12 + 12 b .. 23 + 12 b, in the same corner order. */
 
 typedef struct dvr__polygon {
     size_t v[3];                 /* vertex indices within the grid */
@@ -1236,7 +1315,7 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
     uint64_t local = id & DVR__LOCAL_MASK;
     p->grid = (int)(id >> DVR__GRID_SHIFT);
     if ((size_t)p->grid == scene->grid_count) {          /* restrict box */
-        const int *q = dvr__box_quads[local >> 1];
+        const int *q = dvr__box_quads[(local % 12) >> 1];   /* 12 and up: model boxes */
         int half = (int)(local & 1);
         p->v[0] = (size_t)q[0];
         p->v[1] = (size_t)q[half ? 2 : 1];
@@ -1694,6 +1773,7 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
 }
 
 static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3]);
+static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3]);
 
 /* ---- >>impl-kdtree ----------------------------------------------------- */
 /* Paper §5.1-5.2. The region of the root is the scene's bounding box; a
@@ -1709,11 +1789,12 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], double out[
    ends where the left child begins, the left subtree where the right child
    begins, the right subtree where the parent's range ends).
 
-   Which polygons go in: interior faces and surface triangles. Boundary
-   faces stay out, in a list of their own that is never culled: they
-   decide whether a sight line is inside its grid, also where it meets the
-   restrict box, so dropping one that is on screen would change the
-   image. Culling (§5.2, at render time) drops a subtree when its region
+   Which polygons go in: interior faces. Boundary faces stay out, in a
+   list of their own that is never culled: they decide whether a sight
+   line is inside its grid, also where it meets the restrict box, so
+   dropping one that is on screen would change the image. Surface
+   triangles join that list too: a preview (>>impl-preview) draws a
+   region by its model but must still draw the surfaces in it. Culling (§5.2, at render time) drops a subtree when its region
    is outside the view frustum, or its image on screen holds no pixel
    centre (then no polygon in it covers one), or it is farther from the
    Vbb than the longest
@@ -1739,7 +1820,7 @@ static void dvr__scene_polygons(const dvr_scene *scene, void (*fn)(void *, uint6
             nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
             for (t = 0; t < nt; t++)
                 fn(user, ((uint64_t)gi << DVR__GRID_SHIFT) | t,
-                   g->kind != DVR_GRID_SURFACE && (G->tri_boundary[t >> 3] >> (t & 7) & 1));
+                   g->kind == DVR_GRID_SURFACE || (G->tri_boundary[t >> 3] >> (t & 7) & 1));
             continue;
         }
         for (a = 0; a < 3; a++) {
@@ -1972,8 +2053,423 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
     return 0;                                /* surfaces have no cells */
 }
 
+/* ---- >>impl-models ----------------------------------------------------- */
+/* Paper §5.3: each node carries a model of the data in its region, 8
+   corner values that induce a trilinear function over it, and an error.
+
+   Corner values. As in the paper, each corner is located in a grid cell
+   and the value interpolated there. Each drawable cell is cut into
+   tetrahedra (a hexahedron into 6 around its main diagonal, a wedge into
+   3, a pyramid into 2, a polyhedron into a fan per face around its
+   centroid) and the value is the tetrahedron's linear interpolant, so a
+   field linear in x, y, z comes out exactly. Location runs cell by cell,
+   which uses the tree: the tree is descended with the cell's bounding box,
+   so a cell meets only the nodes whose region it touches, and only those
+   nodes' corners inside the box are tested against its tetrahedra. Where
+   grids overlap, the smallest cell wins. A corner inside no cell (a region
+   reaching past the data, as around a curved body) takes the value of the
+   least-squares linear fit to the data vertices of its node (or, with too
+   few of them, of the nearest ancestor that has enough): also exact for a
+   linear field, and it matters only inside the data, because a preview
+   still decides what is inside a grid by the boundary faces.
+
+   Error: the largest |model - data| over the data vertices in the region,
+   the L-infinity norm. Why that norm: a preview must not hide a feature,
+   and what a volume rendering shows is often a narrow range of values
+   picked out by a sharp transfer function. An L2 or mean error averages a
+   thin shock or a small vortex core away and calls the node smooth;
+   L-infinity bounds what the model gets wrong anywhere in the region, in
+   scalar units, comparable with the spacing of the transfer function's
+   control points. The vertices are the samples that define the data
+   (between them it is their interpolant).
+
+   Cost: per vertex two descents, per cell one; kept: 36 bytes a node. */
+
+#define DVR__MODEL_FLOATS 9       /* per node: corners 0..7, error */
+
+typedef struct dvr__mbuild {
+    dvr_scene *scene;
+    double *reg;                 /* 6 per node: its region */
+    uint32_t *parent;
+    double *lsq;                 /* 14 per node: sums of b b^T (10) and s b (4), b = (1, u, v, w) */
+    double *fit;                 /* 4 per node: the linear fit in the node's coordinates */
+    uint32_t *fit_node;          /* the node whose fit a node uses */
+    double *best;                /* 8 per node: size of the cell a corner was found in */
+    int pass;                    /* 0: least squares, 1: error */
+} dvr__mbuild;
+
+/* Regions and parents, in prefix order. */
+static void dvr__model_regions(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
+    m->parent[v] = parent;
+    memcpy(c, r, sizeof c);
+    c[axis + 3] = mid;
+    if (nd->has_left) dvr__model_regions(m, v + 1, c, depth + 1, (uint32_t)v);
+    memcpy(c, r, sizeof c);
+    c[axis] = mid;
+    if (nd->right) dvr__model_regions(m, nd->right, c, depth + 1, (uint32_t)v);
+}
+
+/* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
+static void dvr__model_local(const double r[6], const double p[3], double u[3])
+{
+    int a;
+    for (a = 0; a < 3; a++) {
+        double h = 0.5 * (r[a + 3] - r[a]);
+        u[a] = h > 0 ? (p[a] - 0.5 * (r[a] + r[a + 3])) / h : 0.0;
+    }
+}
+
+/* The trilinear model of a node (m: its 8 corners) at world point p. */
+static double dvr__model_eval(const float *m, const double r[6], const double p[3])
+{
+    double u[3], c0, c1;
+    int a;
+    for (a = 0; a < 3; a++) {
+        double e = r[a + 3] - r[a];
+        u[a] = e > 0 ? (p[a] - r[a]) / e : 0.0;
+        if (u[a] < 0) u[a] = 0;
+        if (u[a] > 1) u[a] = 1;
+    }
+    c0 = (m[0] + (m[1] - m[0]) * u[0]) * (1 - u[1]) + (m[2] + (m[3] - m[2]) * u[0]) * u[1];
+    c1 = (m[4] + (m[5] - m[4]) * u[0]) * (1 - u[1]) + (m[6] + (m[7] - m[6]) * u[0]) * u[1];
+    return c0 + (c1 - c0) * u[2];
+}
+
+/* A data vertex: into the least squares (pass 0) or the error (pass 1) of
+   every node whose closed region holds it. */
+static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p[3], double s)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v;
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    if (m->pass == 0) {
+        double b[4], *L = m->lsq + 14 * v;
+        int i, j, n = 0;
+        b[0] = 1;
+        dvr__model_local(r, p, b + 1);
+        for (i = 0; i < 4; i++)
+            for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
+        for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
+    } else {
+        float *md = m->scene->model + DVR__MODEL_FLOATS * v;
+        double e = fabs(dvr__model_eval(md, r, p) - s);
+        if (e > md[8]) md[8] = dvr__float_up(e);
+    }
+    if (nd->has_left && p[axis] <= mid) dvr__model_point(m, v + 1, depth + 1, p, s);
+    if (nd->right && p[axis] >= mid) dvr__model_point(m, nd->right, depth + 1, p, s);
+}
+
+/* A cell as tetrahedra: point positions and values, and 4 indices each. */
+typedef struct dvr__mcell {
+    double p[9][3], s[9];
+    int tet[6][4], ntet;
+    double lo[3], hi[3], size;
+} dvr__mcell;
+
+static void dvr__model_cell_node(dvr__mbuild *m, const dvr__mcell *c, size_t v, int depth)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v;
+    int axis = depth % 3, a, in[3][2], k;
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    for (a = 0; a < 3; a++)
+        if (c->hi[a] < r[a] || c->lo[a] > r[a + 3]) return;
+    for (a = 0; a < 3; a++) {
+        in[a][0] = c->lo[a] <= r[a] && r[a] <= c->hi[a];
+        in[a][1] = c->lo[a] <= r[a + 3] && r[a + 3] <= c->hi[a];
+    }
+    if ((in[0][0] || in[0][1]) && (in[1][0] || in[1][1]) && (in[2][0] || in[2][1]))
+        for (k = 0; k < 8; k++) {
+            double q[3];
+            int t;
+            if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1]) continue;
+            if (!(c->size < m->best[8 * v + (size_t)k])) continue;
+            q[0] = r[(k & 1) ? 3 : 0];
+            q[1] = r[(k & 2) ? 4 : 1];
+            q[2] = r[(k & 4) ? 5 : 2];
+            for (t = 0; t < c->ntet; t++) {      /* barycentric coordinates */
+                const double *A = c->p[c->tet[t][0]], *B = c->p[c->tet[t][1]];
+                const double *C = c->p[c->tet[t][2]], *D = c->p[c->tet[t][3]];
+                double e[3][3], d[3], det, l[3], tol = 1e-9;
+                int i;
+                for (i = 0; i < 3; i++) {
+                    e[0][i] = B[i] - A[i];
+                    e[1][i] = C[i] - A[i];
+                    e[2][i] = D[i] - A[i];
+                    d[i] = q[i] - A[i];
+                }
+                det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
+                    - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+                    + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+                if (det == 0 || !isfinite(det)) continue;
+                l[0] = (d[0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) - d[1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+                      + d[2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) / det;
+                l[1] = (e[0][0] * (d[1] * e[2][2] - d[2] * e[2][1]) - e[0][1] * (d[0] * e[2][2] - d[2] * e[2][0])
+                      + e[0][2] * (d[0] * e[2][1] - d[1] * e[2][0])) / det;
+                l[2] = (e[0][0] * (e[1][1] * d[2] - e[1][2] * d[1]) - e[0][1] * (e[1][0] * d[2] - e[1][2] * d[0])
+                      + e[0][2] * (e[1][0] * d[1] - e[1][1] * d[0])) / det;
+                if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
+                m->scene->model[DVR__MODEL_FLOATS * v + (size_t)k] =
+                    (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
+                            + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
+                            + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
+                m->best[8 * v + (size_t)k] = c->size;
+                break;
+            }
+        }
+    if (nd->has_left && c->lo[axis] <= mid) dvr__model_cell_node(m, c, v + 1, depth + 1);
+    if (nd->right && c->hi[axis] >= mid) dvr__model_cell_node(m, c, nd->right, depth + 1);
+}
+
+/* Bounds and size of a cell whose np points are set, then its location. */
+static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
+{
+    int k, a;
+    for (k = 0; k < np; k++) {
+        if (!isfinite(c->s[k])) return;
+        for (a = 0; a < 3; a++) {
+            if (!isfinite(c->p[k][a])) return;
+            if (!k || c->p[k][a] < c->lo[a]) c->lo[a] = c->p[k][a];
+            if (!k || c->p[k][a] > c->hi[a]) c->hi[a] = c->p[k][a];
+        }
+    }
+    c->size = 0;
+    for (a = 0; a < 3; a++) c->size += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
+    dvr__model_cell_node(m, c, 0, 0);
+}
+
+/* The 6 tetrahedra of a hexahedron around its diagonal from lattice corner
+   0 to 7 (corner bits: 1 = +i, 2 = +j, 4 = +k): 0, 0+e_a, 0+e_a+e_b, 7 for
+   each order a, b of the axes. */
+static const int dvr__hex_tets[6][4] = {
+    { 0, 1, 3, 7 }, { 0, 1, 5, 7 }, { 0, 2, 3, 7 }, { 0, 2, 6, 7 }, { 0, 4, 5, 7 }, { 0, 4, 6, 7 }
+};
+
+static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+{
+    const dvr_grid *g = &G->g;
+    dvr__mcell c;
+    int k;
+    if (dvr__is_structured(g)) {
+        long i, j, kk;
+        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, cell = 0;
+        memcpy(c.tet, dvr__hex_tets, sizeof c.tet);
+        c.ntet = 6;
+        for (kk = 0; kk + 1 < g->nk; kk++)
+            for (j = 0; j + 1 < g->nj; j++)
+                for (i = 0; i + 1 < g->ni; i++, cell++) {
+                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
+                    if (dvr__cell_is_bad(G, cell)) continue;
+                    for (k = 0; k < 8; k++) {
+                        size_t v = b + ((k & 1) ? 1 : 0) + ((k & 2) ? sj : 0) + ((k & 4) ? sk : 0);
+                        dvr__grid_point(g, v, c.p[k]);
+                        c.s[k] = dvr__grid_scalar(G, v);
+                    }
+                    dvr__model_cell(m, &c, 8);
+                }
+    } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
+        static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
+        static const int wedge[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 3, 4, 5 } };
+        static const int pyramid[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
+        size_t cell, off = 0;
+        for (cell = 0; cell < g->cell_count; cell++) {
+            int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
+            const signed char(*fl)[4];
+            dvr__cell_shape(type, &np, &nf, &fl);
+            for (k = 0; k < np; k++) {
+                int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
+                size_t v = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot);
+                dvr__grid_point(g, v, c.p[k]);
+                c.s[k] = dvr__grid_scalar(G, v);
+            }
+            off += (size_t)np;
+            if (type == DVR_CELL_HEXAHEDRON) { memcpy(c.tet, dvr__hex_tets, sizeof dvr__hex_tets); c.ntet = 6; }
+            else if (type == DVR_CELL_WEDGE) { memcpy(c.tet, wedge, sizeof wedge); c.ntet = 3; }
+            else if (type == DVR_CELL_PYRAMID) { memcpy(c.tet, pyramid, sizeof pyramid); c.ntet = 2; }
+            else { for (k = 0; k < 4; k++) c.tet[0][k] = k; c.ntet = 1; }
+            dvr__model_cell(m, &c, np);
+        }
+    } else if (g->kind == DVR_GRID_POLYHEDRAL) {
+        /* a fan of tetrahedra per face and side, around the cell's centroid
+           (the mean of its faces' points) */
+        double *cen = (double *)dvr__alloc_array(&m->scene->allocator, g->cell_count, 5 * sizeof(double));
+        size_t f, e, a0, side;
+        if (!cen) return;                     /* the corners then come from the fits */
+        for (f = 0; f < 5 * g->cell_count; f++) cen[f] = 0;
+        for (f = 0; f < g->face_count; f++) {
+            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
+                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
+                for (q = a0; q < e; q++) {
+                    size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, q);
+                    double pt[3];
+                    dvr__grid_point(g, v, pt);
+                    cen[5 * cl] += pt[0];
+                    cen[5 * cl + 1] += pt[1];
+                    cen[5 * cl + 2] += pt[2];
+                    cen[5 * cl + 3] += dvr__grid_scalar(G, v);
+                    cen[5 * cl + 4] += 1;
+                }
+            }
+        }
+        c.ntet = 1;
+        c.tet[0][0] = 0; c.tet[0][1] = 1; c.tet[0][2] = 2; c.tet[0][3] = 3;
+        for (f = 0; f < g->face_count; f++) {
+            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
+                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
+                const double *z = cen + 5 * cl;
+                if (!(z[4] > 0)) continue;
+                c.p[0][0] = z[0] / z[4]; c.p[0][1] = z[1] / z[4]; c.p[0][2] = z[2] / z[4];
+                c.s[0] = z[3] / z[4];
+                for (q = a0 + 1; q + 1 < e; q++) {
+                    size_t vv[3];
+                    vv[0] = (size_t)dvr__read_index(g->face_points, g->index_type, a0);
+                    vv[1] = (size_t)dvr__read_index(g->face_points, g->index_type, q);
+                    vv[2] = (size_t)dvr__read_index(g->face_points, g->index_type, q + 1);
+                    for (k = 0; k < 3; k++) {
+                        dvr__grid_point(g, vv[k], c.p[k + 1]);
+                        c.s[k + 1] = dvr__grid_scalar(G, vv[k]);
+                    }
+                    dvr__model_cell(m, &c, 4);
+                }
+            }
+        }
+        dvr__free(&m->scene->allocator, cen);
+    }
+}
+
+/* Solves the 4x4 normal equations of node v by Cholesky; 0 if singular. */
+static int dvr__model_fit(const double *L, double x[4])
+{
+    double A[4][4], y[4];
+    int i, j, k, n = 0;
+    if (L[0] < 4) return 0;                   /* fewer than 4 vertices */
+    for (i = 0; i < 4; i++)
+        for (j = i; j < 4; j++) A[i][j] = A[j][i] = L[n++];
+    for (j = 0; j < 4; j++) {
+        double d = A[j][j];
+        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
+        if (!(d > 1e-9 * L[0])) return 0;     /* the vertices (nearly) lie in a plane */
+        A[j][j] = sqrt(d);
+        for (i = j + 1; i < 4; i++) {
+            double s = A[i][j];
+            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
+            A[i][j] = s / A[j][j];
+        }
+    }
+    for (i = 0; i < 4; i++) {
+        double s = L[10 + i];
+        for (k = 0; k < i; k++) s -= A[i][k] * y[k];
+        y[i] = s / A[i][i];
+    }
+    for (i = 3; i >= 0; i--) {
+        double s = y[i];
+        for (k = i + 1; k < 4; k++) s -= A[k][i] * x[k];
+        x[i] = s / A[i][i];
+    }
+    return 1;
+}
+
+/* Calls fn(m, p, s) for every data vertex of every grid. */
+static void dvr__model_vertices(dvr__mbuild *m)
+{
+    const dvr_scene *scene = m->scene;
+    size_t gi, v;
+    for (gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        if (G->g.kind == DVR_GRID_SURFACE) continue;
+        for (v = 0; v < G->vertex_count; v++) {
+            double p[3], s;
+            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
+            if (!dvr__point_finite(G, v, 1)) continue;
+            dvr__grid_point(&G->g, v, p);
+            s = dvr__grid_scalar(G, v);
+            if (!isfinite(s)) continue;
+            dvr__model_point(m, 0, 0, p, s);
+        }
+    }
+}
+
+static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
+{
+    const dvr_allocator *al = &scene->allocator;
+    size_t n = scene->node_count, v;
+    dvr__mbuild m;
+    dvr_result r = DVR_OK;
+    memset(&m, 0, sizeof m);
+    m.scene = scene;
+    scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
+    m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
+    m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
+    m.lsq = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
+    m.fit = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
+    m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
+    m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best) {
+        r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
+        goto done;
+    }
+    dvr__model_regions(&m, 0, scene->info.bounds, 0, 0);
+    for (v = 0; v < 14 * n; v++) m.lsq[v] = 0;
+    for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
+    m.pass = 0;
+    dvr__model_vertices(&m);                            /* least squares */
+    for (v = 0; v < n; v++) {                           /* prefix order: parents first */
+        if (dvr__model_fit(m.lsq + 14 * v, m.fit + 4 * v)) m.fit_node[v] = (uint32_t)v;
+        else if (v > 0) m.fit_node[v] = m.fit_node[m.parent[v]];
+        else {                                          /* the root: the mean, or 0 */
+            m.fit[0] = m.lsq[0] > 0 ? m.lsq[10] / m.lsq[0] : 0.0;
+            m.fit[1] = m.fit[2] = m.fit[3] = 0;
+            m.fit_node[0] = 0;
+        }
+    }
+    {
+        size_t gi;
+        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
+    }
+    for (v = 0; v < n; v++) {                           /* corners inside no cell */
+        const double *r6 = m.reg + 6 * v;
+        int k;
+        for (k = 0; k < 8; k++) {
+            double q[3], u[3];
+            const double *x = m.fit + 4 * m.fit_node[v];
+            if (m.best[8 * v + (size_t)k] < HUGE_VAL) continue;
+            q[0] = r6[(k & 1) ? 3 : 0];
+            q[1] = r6[(k & 2) ? 4 : 1];
+            q[2] = r6[(k & 4) ? 5 : 2];
+            dvr__model_local(m.reg + 6 * m.fit_node[v], q, u);
+            scene->model[DVR__MODEL_FLOATS * v + (size_t)k] = (float)(x[0] + x[1] * u[0] + x[2] * u[1] + x[3] * u[2]);
+        }
+        scene->model[DVR__MODEL_FLOATS * v + 8] = 0;
+    }
+    m.pass = 1;
+    dvr__model_vertices(&m);                            /* errors */
+    scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
+    scene->info.bytes += scene->info.models_bytes;
+    for (v = 0; v < n; v++)
+        if (scene->model[DVR__MODEL_FLOATS * v + 8] > scene->info.model_error_max)
+            scene->info.model_error_max = scene->model[DVR__MODEL_FLOATS * v + 8];
+done:
+    dvr__free(al, m.reg);
+    dvr__free(al, m.parent);
+    dvr__free(al, m.lsq);
+    dvr__free(al, m.fit);
+    dvr__free(al, m.fit_node);
+    dvr__free(al, m.best);
+    return r;
+}
+
 /* A range of Tid, or of the boundary list, to be bucketed. */
-typedef struct dvr__range { const uint64_t *ids; size_t count; } dvr__range;
+typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
 
 typedef struct dvr__cull {
     const dvr__frame *f;
@@ -2020,14 +2516,18 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
 
 static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
 {
+    const dvr_scene *scene = c->f->scene;
+    int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
     if (!count) return 1;
-    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids) {   /* adjacent: merge */
+    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids
+        && c->out[c->n - 1].boundary == boundary) {                     /* adjacent: merge */
         c->out[c->n - 1].count += count;
         return 1;
     }
     if (c->n == c->cap) return 0;
     c->out[c->n].ids = ids;
     c->out[c->n].count = count;
+    c->out[c->n].boundary = boundary;
     c->n++;
     return 1;
 }
@@ -2056,6 +2556,8 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     return 1;
 }
 
+static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside);
+
 /* The possibly-visible list: the boundary list, then the culled Tid
    ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
 static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
@@ -2078,9 +2580,258 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
         }
     }
     dvr__cull_add(&c, scene->always, scene->always_count);
-    if (scene->node_count) dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
+    if (f->preview) {                        /* >>impl-preview */
+        double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
+        f->preview_below = f->desc->preview_error * (range > 0 ? range : 1.0);
+        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 48;
+        f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
+        if (!f->modelled) return (size_t)-1;
+        memset(f->modelled, 0, scene->node_count);
+        if (!dvr__preview_node(&c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return (size_t)-1;
+        f->stats.model_boxes = f->mbox_count;
+    } else if (scene->node_count)
+        dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
     *out = c.out;
     return c.n;
+}
+
+/* ---- >>impl-preview ---------------------------------------------------- */
+/* Previews: paper §5.3, and the mixture its "future implementation"
+   planned. A render with an acceptable error traverses the tree like the
+   culling above; a node whose model error is below it (in the paper's
+   mode also a leaf) is not descended: its polygons, and its subtree's,
+   are left out, and its region is drawn as a box with the trilinear
+   model instead. A box larger on screen than preview_box_pixels is split
+   in eight, recursively (the paper's on-the-fly subdivision): the model
+   is the same, but the extra faces cut the sight line into shorter
+   segments, along which the renderer takes the scalar to be linear.
+
+   How the two kinds of region meet. The model boxes are polygons like any
+   other: their 12 triangles go through the same y-buckets, y-actives and
+   x-actives, so on every sight line the box faces, the polygons kept in
+   full detail and the boundary polygons all sit in one depth order, and
+   the segments between adjacent x-actives still partition the sight
+   line. Each segment lies wholly in one kind of region, because a border
+   between the kinds is a face of a model box. So nothing is counted
+   twice and nothing is skipped: there are no cracks or overlaps by
+   construction, whatever the sizes of neighbouring boxes (a big box
+   against small ones, a T-junction, needs no stitching, since no box is
+   drawn as a closed cell on its own).
+   - Which region a segment is in: after each box face (and at the start)
+     the region is looked up once, by descending the tree with the world
+     point of the next segment's midpoint; the nodes drawn by a model are
+     marked for the render. Between box faces the region cannot change.
+     A sliver between coincident faces (two boxes meeting, or a grid face
+     lying in a box face) has its midpoint on the border, so the lookup is
+     repeated for the segment after it.
+   - A segment in a model region takes both end values from the model at
+     its end points (world = the pixel's sight line at that depth); the
+     polygons of the tree's ancestors that pass through the region, and the
+     boundary polygons, only cut it into more pieces.
+   - A segment in full detail takes its values from its polygons, as in a
+     full render. A box face carries a value too: the model's, at that
+     point. So the field is continuous across the border, and off the
+     truth by less than the acceptable error there.
+   - What is inside a grid (holes, the gaps between grids, a body inside
+     a background grid) is still decided by the boundary polygons, which
+     the tree never culls, and surfaces are never culled either. A model
+     box therefore draws only the part of its region that holds data, and
+     its corner values outside the data are an extrapolation that no
+     segment samples.
+   A preview at acceptable error 0 in the mixed mode draws no model (the
+   test is "below") and is the full render. */
+
+#define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
+#define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
+
+typedef struct dvr__mbox {
+    double r[6];                 /* the box */
+    double nr[6];                /* its node's region (the model's frame) */
+    uint32_t node;
+    float screen[8][3];          /* its corners on screen, as the per-vertex array */
+} dvr__mbox;
+
+/* The box `r` of node v, split until it is small on screen. */
+static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
+{
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, P[8][3];
+    int k, behind = 0;
+    for (k = 0; k < 3; k++)                     /* outside the Vbb: no drawn segment */
+        if (r[k + 3] < f->vbb[k] || r[k] > f->vbb[k + 3]) return 1;
+    for (k = 0; k < 8; k++) {
+        double p[3];
+        p[0] = r[(k & 1) ? 3 : 0];
+        p[1] = r[(k & 2) ? 4 : 1];
+        p[2] = r[(k & 4) ? 5 : 2];
+        if (!dvr__view_project(f, p, P[k])) behind = 1;
+        if (P[k][0] < lo[0]) lo[0] = P[k][0];
+        if (P[k][0] > hi[0]) hi[0] = P[k][0];
+        if (P[k][1] < lo[1]) lo[1] = P[k][1];
+        if (P[k][1] > hi[1]) hi[1] = P[k][1];
+    }
+    if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
+    if ((behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels) && level < DVR__MBOX_MAX_SPLIT) {
+        double c[6], mid[3];
+        int o;
+        for (k = 0; k < 3; k++) mid[k] = 0.5 * (r[k] + r[k + 3]);
+        for (o = 0; o < 8; o++) {
+            for (k = 0; k < 3; k++) {
+                c[k] = (o >> k & 1) ? mid[k] : r[k];
+                c[k + 3] = (o >> k & 1) ? r[k + 3] : mid[k];
+            }
+            if (!dvr__preview_boxes(f, v, nr, c, level + 1)) return 0;
+        }
+        return 1;
+    }
+    if (f->mbox_count == f->mbox_cap) {
+        size_t cap = f->mbox_cap ? 2 * f->mbox_cap : 256;
+        dvr__mbox *m;
+        if ((cap * 12) >> DVR__GRID_SHIFT) return 0;
+        m = (dvr__mbox *)dvr__frame_alloc(f, cap, sizeof *m);
+        if (!m) return 0;
+        if (f->mbox_count) memcpy(m, f->mbox, f->mbox_count * sizeof *m);
+        dvr__frame_release(f, f->mbox);
+        f->mbox = m;
+        f->mbox_cap = cap;
+    }
+    {
+        dvr__mbox *m = &f->mbox[f->mbox_count++];
+        memcpy(m->r, r, sizeof m->r);
+        memcpy(m->nr, nr, sizeof m->nr);
+        m->node = (uint32_t)v;
+        for (k = 0; k < 8; k++) {
+            double p[3];
+            p[0] = r[(k & 1) ? 3 : 0];
+            p[1] = r[(k & 2) ? 4 : 1];
+            p[2] = r[(k & 4) ? 5 : 2];
+            dvr__view_project_f(f, p, m->screen[k]);
+        }
+    }
+    return 1;
+}
+
+/* The preview's traversal of node v (subtree ending at `end`, region r);
+   `inside`: an ancestor lies wholly in the view. */
+static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside)
+{
+    dvr__frame *f = (dvr__frame *)c->f;
+    const dvr_scene *scene = f->scene;
+    const dvr__node *nd = &scene->nodes[v];
+    size_t own_end, left_end, left = v + 1, right = nd->right;
+    int axis = depth % 3, where;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
+    if (where == 0) return 1;
+    if (scene->model[DVR__MODEL_FLOATS * v + 8] < f->preview_below
+        || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
+        f->modelled[v] = 1;
+        f->stats.nodes_modelled++;
+        return dvr__preview_boxes(f, v, r, r, 0);
+    }
+    left_end = right ? scene->nodes[right].begin : end;
+    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
+    memcpy(rl, r, sizeof rl);
+    memcpy(rr, r, sizeof rr);
+    rl[axis + 3] = mid;
+    rr[axis] = mid;
+    if (nd->has_left && !dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2)) return 0;
+    if (right && !dvr__preview_node(c, right, end, rr, depth + 1, where == 2)) return 0;
+    return 1;
+}
+
+/* The node whose model applies at world point p, and its region; -1 if p
+   is in a region drawn in full detail. */
+static long dvr__preview_find(const dvr__frame *f, const double p[3], double region[6])
+{
+    const dvr_scene *scene = f->scene;
+    double r[6];
+    size_t v = 0;
+    int depth = 0, k;
+    memcpy(r, scene->info.bounds, sizeof r);
+    for (k = 0; k < 3; k++)
+        if (!(p[k] >= r[k] && p[k] <= r[k + 3])) return -1;
+    for (;;) {
+        const dvr__node *nd = &scene->nodes[v];
+        int axis = depth % 3;
+        double mid = 0.5 * (r[axis] + r[axis + 3]);
+        if (f->modelled[v]) {
+            memcpy(region, r, sizeof r);
+            return (long)v;
+        }
+        if (p[axis] < mid) {
+            if (!nd->has_left) return -1;
+            r[axis + 3] = mid;
+            v = v + 1;
+        } else {
+            if (!nd->right) return -1;
+            r[axis] = mid;
+            v = nd->right;
+        }
+        depth++;
+    }
+}
+
+/* The pixel's sight line in world coordinates: the point at screen depth
+   z is ray_o + g * ray_d, with g = A K / (K + z) (the depth w in front of
+   the eye, from eq. (2)) in perspective and g = z in orthographic. */
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, int x, int y)
+{
+    double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
+    int k;
+    if (f->ortho) {
+        double m = f->pixels_per_unit;
+        o[0] = X / m - f->t[0];
+        o[1] = Y / m - f->t[1];
+        o[2] = 0;
+        v[0] = v[1] = 0;
+        v[2] = 1 / m;
+    } else {
+        v[0] = X / f->es;
+        v[1] = Y / f->es;
+        v[2] = -1;
+    }
+    for (k = 0; k < 3; k++) {                   /* world = c + R^T view */
+        b->ray_d[k] = f->R[k] * v[0] + f->R[3 + k] * v[1] + f->R[6 + k] * v[2];
+        b->ray_o[k] = f->ortho ? f->c[k] + f->R[k] * o[0] + f->R[3 + k] * o[1] + f->R[6 + k] * o[2] : f->eye[k];
+    }
+    b->model_unknown = 1;
+    b->model_node = -1;
+}
+
+static void dvr__preview_point(const dvr__frame *f, const dvr__band *b, double z, double p[3])
+{
+    double g = f->ortho ? z : f->A * f->K / (f->K + z);
+    p[0] = b->ray_o[0] + g * b->ray_d[0];
+    p[1] = b->ray_o[1] + g * b->ray_d[1];
+    p[2] = b->ray_o[2] + g * b->ray_d[2];
+}
+
+/* The current region's model at screen depth z. */
+static double dvr__preview_value(const dvr__frame *f, const dvr__band *b, double z)
+{
+    double p[3];
+    dvr__preview_point(f, b, z, p);
+    return dvr__model_eval(f->scene->model + DVR__MODEL_FLOATS * (size_t)b->model_node, b->model_r, p);
+}
+
+/* The value a model box face carries: its own node's model at that point. */
+static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z)
+{
+    const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
+    double p[3];
+    dvr__preview_point(f, b, z, p);
+    return dvr__model_eval(f->scene->model + DVR__MODEL_FLOATS * (size_t)m->node, m->nr, p);
+}
+
+/* Before segment (z1, z2) in the model state "unknown": find its region. */
+static void dvr__preview_locate(const dvr__frame *f, dvr__band *b, double z1, double z2)
+{
+    double p[3];
+    dvr__preview_point(f, b, 0.5 * (z1 + z2), p);
+    b->model_node = dvr__preview_find(f, p, b->model_r);
+    b->model_unknown = 0;
+    b->model_lookups++;
 }
 
 /* ---- >>impl-view ------------------------------------------------------- */
@@ -2192,6 +2943,8 @@ static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err)
     f->A = f->eo - f->t[2];
     f->K = f->es * f->eo / f->A;
     f->near_w = 0.01 * f->eo;
+    for (i = 0; i < 3; i++)                  /* the eye: view (-x_t, -y_t, A), back to world */
+        f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
     return DVR_OK;
 }
 
@@ -2415,7 +3168,7 @@ static size_t dvr__units_count(const dvr__frame *f)
     size_t gi, n = f->has_box ? 1 : 0;
     if (f->ranges) {                         /* the k-d tree's possibly-visible list */
         for (gi = 0; gi < f->range_count; gi++) n += (f->ranges[gi].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
-        return n;
+        return n + (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT;
     }
     for (gi = 0; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
@@ -2492,28 +3245,35 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
     }
 }
 
-/* Files the polygons of a list of IDs. */
-static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n)
+/* Files the polygons of a list of IDs, all boundary polygons (and
+   surfaces) or all interior ones: only their vertices are decoded. */
+static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n, int boundary)
 {
     const dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
     size_t i;
     for (i = 0; i < n; i++) {
-        dvr__polygon p;
-        const dvr__grid *G;
-        const float *sv;
-        dvr__polygon_decode(scene, ids[i], &p);
-        G = &scene->grids[p.grid];
-        sv = f->screen + 3 * G->vertex_offset;
-        if (f->has_box && !p.boundary && dvr__is_structured(&G->g)) {
-            uint64_t local = ids[i] & DVR__LOCAL_MASK;
-            if (dvr__face_outside_box(f, &G->g, (int)((local >> 1) % 3), (size_t)((local >> 1) / 3))) {
+        uint64_t local = ids[i] & DVR__LOCAL_MASK;
+        const dvr__grid *G = &scene->grids[ids[i] >> DVR__GRID_SHIFT];
+        const dvr_grid *g = &G->g;
+        const float *sv = f->screen + 3 * G->vertex_offset;
+        size_t v[3];
+        int k;
+        if (dvr__is_structured(g)) {
+            int a = (int)((local >> 1) % 3);
+            size_t base = (size_t)((local >> 1) / 3);
+            if (f->has_box && !boundary && dvr__face_outside_box(f, g, a, base)) {
                 if (pass == 1) w->polygons_total++;
                 continue;
             }
+            dvr__face_triangle(g, base, a, (int)(local & 1), v);
+        } else if (g->kind == DVR_GRID_SURFACE) {
+            for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * local + (uint64_t)k);
+        } else {
+            for (k = 0; k < 3; k++) v[k] = G->tri[3 * local + (uint64_t)k];
         }
-        dvr__ybucket_put(w, pass, sv + 3 * p.v[0], sv + 3 * p.v[1], sv + 3 * p.v[2], ids[i],
-                         p.boundary == DVR__BOUNDARY_OPPOSITE || p.boundary == DVR__BOUNDARY_WOUND);
+        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i],
+                         boundary && g->kind != DVR_GRID_SURFACE);
     }
 }
 
@@ -2534,7 +3294,26 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
             }
             for (k = 0; k < nu; k++, u++) {
                 size_t lo = k * DVR__TRI_UNIT, n = rg->count - lo < DVR__TRI_UNIT ? rg->count - lo : DVR__TRI_UNIT;
-                if (u >= u0 && u < u1) dvr__ybuckets_ids(w, pass, rg->ids + lo, n);
+                if (u >= u0 && u < u1) dvr__ybuckets_ids(w, pass, rg->ids + lo, n, rg->boundary);
+            }
+        }
+        if (f->mbox_count) {                 /* a preview's model boxes */
+            size_t nu = (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT, k, bx;
+            for (k = 0; k < nu; k++, u++) {
+                if (u < u0 || u >= u1) continue;
+                for (bx = k * DVR__MBOX_UNIT; bx < f->mbox_count && bx < (k + 1) * DVR__MBOX_UNIT; bx++) {
+                    const float (*sc)[3] = (const float (*)[3])f->mbox[bx].screen;
+                    uint64_t t;
+                    for (t = 0; t < 12; t++) {
+                        const int *q = dvr__box_quads[t >> 1];
+                        int half = (int)(t & 1), axis = (int)(t >> 2);
+                        /* a face inside the node is drawn once: as the min face of
+                           the boxes on its far side, which tile it */
+                        if ((t >> 1 & 1) && f->mbox[bx].r[axis + 3] != f->mbox[bx].nr[axis + 3]) continue;
+                        dvr__ybucket_put(w, pass, sc[q[0]], sc[q[half ? 2 : 1]], sc[q[half ? 3 : 2]],
+                                         ((uint64_t)scene->grid_count << DVR__GRID_SHIFT) | (12 + 12 * bx + t), 0);
+                    }
+                }
             }
         }
         gi = scene->grid_count;              /* skip the lattice walk, go to the box */
@@ -2645,12 +3424,14 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     int y, t, T = f->threads;
     size_t H1 = (size_t)f->H + 1;
-    if (f->scene->node_count && f->desc->no_culling != 1) {  /* the k-d tree (§5.2) */
+    f->preview = f->desc->preview;
+    if (f->scene->node_count && (f->desc->no_culling != 1 || f->preview)) {  /* the k-d tree (§5.2) */
         size_t r, kept = 0;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
         if (f->range_count == (size_t)-1) goto oom;
         for (r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
-        if (f->desc->no_culling != 2 && kept * 10 >= (f->scene->tid_count + f->scene->always_count) * 6) {
+        if (f->desc->no_culling != 2 && !f->preview
+            && kept * 10 >= (f->scene->tid_count + f->scene->always_count) * 6) {
             /* little culled: walking the lattices (and the stored triangles)
                is cheaper than decoding IDs, and gives the same image */
             dvr__frame_release(f, f->ranges);
@@ -2762,14 +3543,18 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     dvr__polygon p;
     double P[3][3], Wp[3][3], s[3], det, e1[3], e2[3], qv[3];
     const double *lo, *mid, *hi;
+    const dvr__mbox *mb = NULL;       /* a model box's face (>>impl-preview) */
     int k;
     dvr__polygon_decode(scene, id, &p);
+    if ((size_t)p.grid == scene->grid_count && (id & DVR__LOCAL_MASK) >= 12)
+        mb = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
     for (k = 0; k < 3; k++) {         /* in double, from world (see >>impl-ybuckets) */
         double *w = Wp[k];
         if ((size_t)p.grid == scene->grid_count) {
-            w[0] = f->vbb[(p.v[k] & 1) ? 3 : 0];
-            w[1] = f->vbb[(p.v[k] & 2) ? 4 : 1];
-            w[2] = f->vbb[(p.v[k] & 4) ? 5 : 2];
+            const double *r = mb ? mb->r : f->vbb;
+            w[0] = r[(p.v[k] & 1) ? 3 : 0];
+            w[1] = r[(p.v[k] & 2) ? 4 : 1];
+            w[2] = r[(p.v[k] & 4) ? 5 : 2];
             s[k] = 0.0;
         } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
             dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
@@ -2781,7 +3566,7 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
         if (f->transform == DVR_TRANSFORM_STABLE) {
             if (!dvr__view_project(f, w, P[k])) return 0;
         } else {                      /* the float per-vertex coordinates, as they are */
-            const float *q = dvr__screen_vertex(f, p.grid, p.v[k]);
+            const float *q = mb ? mb->screen[p.v[k]] : dvr__screen_vertex(f, p.grid, p.v[k]);
             P[k][0] = q[0];
             P[k][1] = q[1];
             P[k][2] = f->transform == DVR_TRANSFORM_STANDARD ? (double)q[2] - f->K : q[2];
@@ -2847,7 +3632,9 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
        and sides sides, so this holds for any handedness. */
     a->kind = DVR__FACE_INTERIOR;
     a->data = p.boundary != DVR__BOUNDARY_BOX && p.boundary != DVR__BOUNDARY_SURFACE;
-    if (p.boundary == DVR__BOUNDARY_WOUND) {
+    if (mb) {
+        a->kind = DVR__FACE_MODEL;    /* no inside: the pixel looks its region up */
+    } else if (p.boundary == DVR__BOUNDARY_WOUND) {
         /* counter-clockwise from outside: it faces the viewer (det > 0, the
            screen map preserves orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
@@ -3895,9 +4682,24 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
     return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
 }
 
-/* Value at an x-active; for a polygon without data (a restrict-box face or
-   a surface), interpolated between the nearest grid polygons in front and
-   behind. */
+/* Does x-active k carry a value: a grid polygon, or a model box's face
+   (>>impl-preview)? And which. */
+static int dvr__carries_value(const dvr__band *b, size_t k)
+{
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    return a->data || a->kind == DVR__FACE_MODEL;
+}
+
+static double dvr__carried_value(const dvr__band *b, size_t k)
+{
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    if (a->kind == DVR__FACE_MODEL) return dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
+    return dvr__xactive_value(b, &b->xa[k]);
+}
+
+/* Value at an x-active; for a polygon without one (a restrict-box face or
+   a surface), interpolated between the nearest polygons in front and
+   behind that carry one. */
 static double dvr__value_at(const dvr__band *b, size_t k)
 {
     const dvr__frame *f = b->f;
@@ -3905,15 +4707,23 @@ static double dvr__value_at(const dvr__band *b, size_t k)
     size_t before, after;
     double vb, va, zb, za, t;
     if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);
-    for (before = k; before-- > 0;)
-        if (b->ya[xa[before].a].data) break;
-    for (after = k + 1; after < b->xa_count; after++)
-        if (b->ya[xa[after].a].data) break;
+    if (!f->preview) {
+        for (before = k; before-- > 0;)
+            if (b->ya[xa[before].a].data) break;
+        for (after = k + 1; after < b->xa_count; after++)
+            if (b->ya[xa[after].a].data) break;
+    } else {
+        if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
+        for (before = k; before-- > 0;)
+            if (dvr__carries_value(b, before)) break;
+        for (after = k + 1; after < b->xa_count; after++)
+            if (dvr__carries_value(b, after)) break;
+    }
     if (before == (size_t)-1 && after == b->xa_count) return 0;
-    if (before == (size_t)-1) return dvr__xactive_value(b, &xa[after]);
-    if (after == b->xa_count) return dvr__xactive_value(b, &xa[before]);
-    vb = dvr__xactive_value(b, &xa[before]);
-    va = dvr__xactive_value(b, &xa[after]);
+    if (before == (size_t)-1) return dvr__carried_value(b, after);
+    if (after == b->xa_count) return dvr__carried_value(b, before);
+    vb = dvr__carried_value(b, before);
+    va = dvr__carried_value(b, after);
     zb = xa[before].z;
     za = xa[after].z;
     /* linear in world depth: distances from eq. (3) along the same line */
@@ -3942,6 +4752,7 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
+    if (f->preview) dvr__preview_ray(f, b, x, y);
     b->fragments += b->xa_count;
     for (k = 0; k < b->xa_count; k++) {
         const dvr__active *a = &b->ya[xa[k].a];
@@ -3952,9 +4763,24 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         if (k > 0 && in_box && grids_inside > 0) {       /* the segment (k-1, k) */
             double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);
             if (L > 0) {
-                double rgbt[4], alpha;
+                double rgbt[4], alpha, va = vprev, vb = v;    /* the segment's end values */
+                int modelled = 0;
+                if (f->preview) {                                 /* >>impl-preview */
+                    if (b->model_unknown) {
+                        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
+                        /* a sliver between coincident faces: its midpoint lies on
+                           a border, so it may name either side; ask again after it */
+                        if (L < 1e-6 * f->d) b->model_unknown = 1;
+                    }
+                    if (b->model_node >= 0) {
+                        va = dvr__preview_value(f, b, xa[k - 1].z);
+                        vb = dvr__preview_value(f, b, xa[k].z);
+                        modelled = 1;
+                        ix_prev = (size_t)-1;
+                    }
+                }
                 if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {       /* the paper's rule */
-                    dvr__tf_lookup(&f->tf, 0.5 * (vprev + v), rgbt);
+                    dvr__tf_lookup(&f->tf, 0.5 * (va + vb), rgbt);
                     alpha = -expm1(-rgbt[3] * L);
                     rgbt[0] *= alpha;
                     rgbt[1] *= alpha;
@@ -3964,17 +4790,17 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                     if (f->rule == DVR_SEGMENT_RULE_EXACT) {
                         /* the TF at the back end; the front end's is the last
                            segment's back end, looked up already */
-                        if (ix_prev == (size_t)-1) ix_prev = dvr__tf_eval(&f->tf, vprev, tf_prev);
-                        ix_cur = dvr__tf_eval(&f->tf, v, tf_cur);
-                        have_cur = 1;
+                        if (ix_prev == (size_t)-1) ix_prev = dvr__tf_eval(&f->tf, va, tf_prev);
+                        ix_cur = dvr__tf_eval(&f->tf, vb, tf_cur);
+                        have_cur = !modelled;
                     }
                     if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {
                         /* no control point between the ends: one piece */
                         dvr__int_piece(tf_prev[3], tf_prev, tf_cur[3], tf_cur, L, out);
                     } else if (f->rule == DVR_SEGMENT_RULE_EXACT)
-                        dvr__int_segment_exact(f->tf.p, f->tf.n, vprev, v, L, out);
+                        dvr__int_segment_exact(f->tf.p, f->tf.n, va, vb, L, out);
                     else
-                        dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, vprev, v, L, out);
+                        dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, va, vb, L, out);
                     rgbt[0] = out[0];
                     rgbt[1] = out[1];
                     rgbt[2] = out[2];
@@ -4020,6 +4846,7 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         } else if ((size_t)a->grid == gc) {
             if (a->kind == DVR__FACE_ENTER) in_box = 1;
             else if (a->kind == DVR__FACE_LEAVE) in_box = 0;
+            b->model_unknown = 1;        /* a box face: the region may change */
         } else if (a->kind == DVR__FACE_ENTER) {
             if (b->inside[a->grid]++ == 0) grids_inside++;
         } else if (a->kind == DVR__FACE_LEAVE) {
@@ -4159,6 +4986,7 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
         f->stats.fragments += w->band.fragments;
         f->stats.segments += w->band.segments;
         f->stats.pixels_terminated += w->band.pixels_terminated;
+        f->stats.model_lookups += w->band.model_lookups;
         /* the first worker's error that is not a consequence of another's */
         if (w->result != DVR_OK && (r == DVR_OK || (r == DVR_ERROR_CANCELLED && w->result != r))) {
             r = w->result;
@@ -5855,7 +6683,57 @@ DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
     dvr__free(&a, scene->tid);
     dvr__free(&a, scene->always);
     dvr__free(&a, scene->nodes);
+    dvr__free(&a, scene->model);
     dvr__free(&a, scene);
+}
+
+typedef struct dvr__visit {
+    const dvr_scene *scene;
+    int (*fn)(const dvr_node_info *, void *);
+    void *user;
+    int stop;
+} dvr__visit;
+
+static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r[6], int depth)
+{
+    const dvr_scene *scene = vs->scene;
+    const dvr__node *nd = &scene->nodes[v];
+    dvr_node_info in;
+    int axis = depth % 3, k;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    if (vs->stop) return;
+    memset(&in, 0, sizeof in);
+    in.index = v;
+    in.depth = depth;
+    memcpy(in.region, r, sizeof in.region);
+    in.polygons = end - nd->begin;
+    in.is_leaf = !nd->has_left && !nd->right;
+    in.has_model = scene->model != NULL;
+    if (scene->model) {
+        for (k = 0; k < 8; k++) in.corner[k] = scene->model[DVR__MODEL_FLOATS * v + (size_t)k];
+        in.error = scene->model[DVR__MODEL_FLOATS * v + 8];
+    }
+    if (vs->fn(&in, vs->user)) {
+        vs->stop = 1;
+        return;
+    }
+    memcpy(c, r, sizeof c);
+    c[axis + 3] = mid;
+    if (nd->has_left) dvr__visit_node(vs, v + 1, nd->right ? scene->nodes[nd->right].begin : end, c, depth + 1);
+    memcpy(c, r, sizeof c);
+    c[axis] = mid;
+    if (nd->right) dvr__visit_node(vs, nd->right, end, c, depth + 1);
+}
+
+DVR_DEF void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *, void *), void *user)
+{
+    dvr__visit vs;
+    if (!scene || !fn || !scene->node_count) return;
+    vs.scene = scene;
+    vs.fn = fn;
+    vs.user = user;
+    vs.stop = 0;
+    dvr__visit_node(&vs, 0, scene->tid_count, scene->info.bounds, 0);
 }
 
 DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_scene, dvr_error *err)
@@ -5928,11 +6806,19 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
         double m = dvr__grid_max_cell(scene, &scene->grids[i]);
         if (m > scene->max_cell) scene->max_cell = m;
     }
-    if (desc->kdtree_leaf_size >= 0
-        && (r = dvr__kdtree_build(scene, desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF,
-                                  err)) != DVR_OK) {
-        dvr_scene_destroy(scene);
-        return r;
+    if (desc->kdtree_leaf_size >= 0) {
+        double t0 = dvr__seconds(), t1;
+        r = dvr__kdtree_build(scene, desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF, err);
+        t1 = dvr__seconds();
+        scene->info.seconds_kdtree = t1 - t0;
+        if (r == DVR_OK && !desc->no_models && scene->node_count) {
+            r = dvr__models_build(scene, err);
+            scene->info.seconds_models = dvr__seconds() - t1;
+        }
+        if (r != DVR_OK) {
+            dvr_scene_destroy(scene);
+            return r;
+        }
     }
     *out_scene = scene;
     return dvr__ok(err);
@@ -6099,6 +6985,24 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
     if (desc->thread_count < 0 || desc->thread_count > 256)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "render: thread_count must be 0 .. 256, got %d", desc->thread_count);
+    if (desc->preview != DVR_PREVIEW_OFF) {
+        if (desc->preview != DVR_PREVIEW_MIXED && desc->preview != DVR_PREVIEW_MODELS)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "render: unknown preview %d; expected DVR_PREVIEW_OFF, _MIXED or _MODELS",
+                             (int)desc->preview);
+        if (!(desc->preview_error >= 0) || !isfinite(desc->preview_error))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "render: preview_error must be a finite number >= 0 (a fraction of the "
+                             "scalar range), got %g", desc->preview_error);
+        if (desc->preview_box_pixels < 0)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "render: preview_box_pixels must be >= 0 (0: 48), got %d", desc->preview_box_pixels);
+        if (!scene->node_count || !scene->model)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "render: a preview needs the scene's k-d tree and nodal models, and this "
+                             "scene was created %s", !scene->node_count ? "without a tree (kdtree_leaf_size < 0)"
+                                                                        : "with no_models");
+    }
     npix = (size_t)image->width * (size_t)image->height;
     memset(image->rgba, 0, npix * 4 * sizeof(float));
     r = dvr__frame_init(&f, scene, desc, image, err);

@@ -162,7 +162,8 @@ static void cli_print_help(FILE *out)
 "  --opacity F        >= 0, multiplies every tau (default 1)\n"
 "  --background R,G,B colour behind the volume in the PNG, 0..1 each\n"
 "                     (default 0,0,0)\n"
-"output\n"
+"output\n", out);
+    fputs(
 "  --out FILE.png     the image as PNG (default dvr.png when neither --out nor\n"
 "                     --rgba is given)\n"
 "  --rgba FILE        the image as raw float32 RGBA, premultiplied alpha, little-\n"
@@ -176,6 +177,17 @@ static void cli_print_help(FILE *out)
 "  --transform T      stable (default; the paper's, set up in double),\n"
 "                     stable-float or standard (eye at the origin, in float):\n"
 "                     the last two are for comparisons\n"
+"  --preview ERR      a preview (paper section 5.3): k-d tree nodes whose model\n"
+"                     error is below ERR times the scalar range are drawn by\n"
+"                     their trilinear model, the rest in full detail (0: the\n"
+"                     full render; 0.05 is a quick look)\n"
+"  --refine           with --preview: write the preview first, as NAME-preview.EXT\n"
+"                     for each of --out, --rgba and --stats, then render and\n"
+"                     write the full image under the given names\n"
+"  --preview-mode M   mixed (default; as above) or models (the paper's: the\n"
+"                     leaves are drawn by their models too)\n"
+"  --preview-box N    split a model box larger than N pixels on screen\n"
+"                     (default 48)\n"
 "  --threads N        render with N threads, 1..256 (default: the number of\n"
 "                     online CPUs, at most 256); the image does not depend on N\n"
 "  --quiet            no progress line on stderr\n"
@@ -235,6 +247,10 @@ typedef struct cli_options {
     float background[3];
     const char *out_path, *rgba_path, *stats_path;
     int quiet, demo, info;
+    int preview, refine;            /* --preview ERR, --refine */
+    double preview_error;
+    dvr_preview preview_mode;       /* --preview-mode */
+    int preview_box;                /* --preview-box */
 } cli_options;
 
 /* A finite double filling all of s. */
@@ -370,7 +386,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
 
         /* options without a value */
         if (!strcmp(name, "--help") || !strcmp(name, "--version") || !strcmp(name, "--ortho")
-            || !strcmp(name, "--quiet") || !strcmp(name, "--demo") || !strcmp(name, "--info")) {
+            || !strcmp(name, "--quiet") || !strcmp(name, "--demo") || !strcmp(name, "--info")
+            || !strcmp(name, "--refine")) {
             if (value) return cli_usage_error("%s takes no value", name);
             if (!strcmp(name, "--help")) {
                 cli_print_help(stdout);
@@ -387,6 +404,7 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
             if (!strcmp(name, "--quiet")) o->quiet = 1;
             if (!strcmp(name, "--demo")) o->demo = 1;
             if (!strcmp(name, "--info")) o->info = 1;
+            if (!strcmp(name, "--refine")) o->refine = 1;
             continue;
         }
 
@@ -397,7 +415,7 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
                 "--translate", "--eye-distance", "--restrict", "--out", "--rgba", "--stats",
                 "--background", "--opacity", "--gamma", "--p3d", "--vtk", "--off", "--ugrid",
                 "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads",
-                "--integrate", "--transform"
+                "--integrate", "--transform", "--preview", "--preview-mode", "--preview-box"
             };
             int is_known = 0;
             for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
@@ -503,6 +521,18 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
             else if (!strcmp(value, "exact")) o->rule = DVR_SEGMENT_RULE_EXACT;
             else if (!strcmp(value, "table")) o->rule = DVR_SEGMENT_RULE_TABLE;
             else return cli_usage_error("--integrate: expected average, exact or table, got '%s'", value);
+        } else if (!strcmp(name, "--preview")) {
+            if (!cli_parse_double(value, &o->preview_error) || o->preview_error < 0)
+                return cli_usage_error("--preview: expected an acceptable error >= 0 (a fraction "
+                                       "of the scalar range, e.g. 0.05), got '%s'", value);
+            o->preview = 1;
+        } else if (!strcmp(name, "--preview-mode")) {
+            if (!strcmp(value, "mixed")) o->preview_mode = DVR_PREVIEW_MIXED;
+            else if (!strcmp(value, "models")) o->preview_mode = DVR_PREVIEW_MODELS;
+            else return cli_usage_error("--preview-mode: expected mixed or models, got '%s'", value);
+        } else if (!strcmp(name, "--preview-box")) {
+            if (!cli_parse_int(value, 1, CLI_MAX_SIZE, &o->preview_box))
+                return cli_usage_error("--preview-box: expected pixels in 1..%d, got '%s'", CLI_MAX_SIZE, value);
         } else if (!strcmp(name, "--transform")) {
             if (!strcmp(value, "stable")) o->transform = DVR_TRANSFORM_STABLE;
             else if (!strcmp(value, "stable-float")) o->transform = DVR_TRANSFORM_STABLE_FLOAT;
@@ -565,6 +595,10 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
         }
     }
     if (!o->out_path && !o->rgba_path) o->out_path = "dvr.png";
+    if (o->refine && !o->preview) return cli_usage_error("--refine needs --preview ERR");
+    if ((o->preview_mode || o->preview_box) && !o->preview)
+        return cli_usage_error("--preview-mode and --preview-box need --preview ERR");
+    if (!o->preview_mode) o->preview_mode = DVR_PREVIEW_MIXED;
     if (!o->threads) {
         long cpus = -1;
 #ifdef _SC_NPROCESSORS_ONLN
@@ -994,11 +1028,12 @@ static int cli_close(FILE *fp, const char *path, int failed)
     return 0;
 }
 
-static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *image)
+static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *image, const char *path)
 {
     size_t n = (size_t)image->width * (size_t)image->height;
     cli_file_sink sink;
     int ok;
+    free(s->rgb8);
     s->rgb8 = (unsigned char *)malloc(n * 4);
     if (!s->rgb8) return cli_error("out of memory converting the image");
     dvr_image_to_rgba8(image, o->background, s->rgb8);
@@ -1007,17 +1042,17 @@ static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *im
         s->rgb8[3 * i + 1] = s->rgb8[4 * i + 1];
         s->rgb8[3 * i + 2] = s->rgb8[4 * i + 2];
     }
-    sink.fp = fopen(o->out_path, "wb");
+    sink.fp = fopen(path, "wb");
     sink.failed = 0;
-    if (!sink.fp) return cli_error("cannot create '%s': %s", o->out_path, strerror(errno));
+    if (!sink.fp) return cli_error("cannot create '%s': %s", path, strerror(errno));
     errno = 0;
     ok = stbi_write_png_to_func(cli_sink_write, &sink, image->width, image->height, 3, s->rgb8,
                                 image->width * 3);
     if (!ok && !sink.failed) {
         fclose(sink.fp);
-        return cli_error("cannot encode the PNG for '%s' (out of memory?)", o->out_path);
+        return cli_error("cannot encode the PNG for '%s' (out of memory?)", path);
     }
-    return cli_close(sink.fp, o->out_path, sink.failed);
+    return cli_close(sink.fp, path, sink.failed);
 }
 
 /* Raw float32 RGBA, little-endian whatever the host, rows bottom to top. */
@@ -1060,12 +1095,13 @@ static void cli_json_string(FILE *fp, const char *s)
     fputc('"', fp);
 }
 
-static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_render_stats *st)
+static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_render_stats *st,
+                           const char *path, int preview)
 {
     dvr_scene_info info;
-    FILE *fp = fopen(o->stats_path, "wb");
+    FILE *fp = fopen(path, "wb");
     int failed;
-    if (!fp) return cli_error("cannot create '%s': %s", o->stats_path, strerror(errno));
+    if (!fp) return cli_error("cannot create '%s': %s", path, strerror(errno));
     dvr_scene_get_info(s->scene, &info);
     errno = 0;
     fprintf(fp, "{\n  \"width\": %d,\n  \"height\": %d,\n", st->width, st->height);
@@ -1082,12 +1118,19 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
     fprintf(fp, "  \"bytes\": {\"vertices\": %zu, \"ybuckets\": %zu, \"scanlines\": %zu},\n",
             st->bytes_vertices, st->bytes_ybuckets, st->bytes_scanlines);
     fprintf(fp, "  \"render_threads\": %d,\n", st->threads);
+    if (preview)
+        fprintf(fp, "  \"preview\": {\"mode\": \"%s\", \"error\": %.9g, \"nodes_modelled\": %" PRIu64
+                    ", \"model_boxes\": %" PRIu64 ", \"model_lookups\": %" PRIu64 "},\n",
+                o->preview_mode == DVR_PREVIEW_MODELS ? "models" : "mixed", o->preview_error,
+                st->nodes_modelled, st->model_boxes, st->model_lookups);
     fprintf(fp, "  \"scene\": {\"grids\": %zu, \"vertices\": %" PRIu64 ", \"cells\": %" PRIu64
                 ", \"hole_cells\": %" PRIu64 ", \"invalid_cells\": %" PRIu64
                 ", \"polygons\": %" PRIu64 ", \"kdtree_nodes\": %" PRIu64 ", \"kdtree_bytes\": %zu"
+                ", \"models_bytes\": %zu, \"seconds_kdtree\": %.6f, \"seconds_models\": %.6f"
                 ", \"bytes\": %zu},\n", s->grid_count,
             info.vertex_count, info.cell_count, info.hole_cell_count, info.invalid_cell_count,
-            info.polygon_count, info.kdtree_nodes, info.kdtree_bytes, info.bytes);
+            info.polygon_count, info.kdtree_nodes, info.kdtree_bytes, info.models_bytes,
+            info.seconds_kdtree, info.seconds_models, info.bytes);
     fputs("  \"inputs\": {\"demo\": ", fp);
     fputs(o->demo ? "true" : "false", fp);
     fputs(", \"xyz\": ", fp);
@@ -1123,7 +1166,48 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
     }
     fprintf(fp, "]},\n  \"threads\": %d\n}\n", o->threads);
     failed = ferror(fp) != 0;
-    return cli_close(fp, o->stats_path, failed);
+    return cli_close(fp, path, failed);
+}
+
+/* "dir/name.ext" -> "dir/name-preview.ext" (malloc'd; NULL when out of memory). */
+static char *cli_preview_path(const char *path)
+{
+    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
+    size_t n = strlen(path), cut;
+    char *out = (char *)malloc(n + sizeof "-preview");
+    if (!out) return NULL;
+    cut = dot && (!slash || dot > slash + 1) ? (size_t)(dot - path) : n;
+    memcpy(out, path, cut);
+    memcpy(out + cut, "-preview", 8);
+    memcpy(out + cut + 8, path + cut, n - cut + 1);
+    return out;
+}
+
+/* Writes every output asked for; `preview`: the preview of --refine. */
+static int cli_write_outputs(const cli_options *o, cli_state *s, const dvr_image *image,
+                             const dvr_render_stats *stats, int preview, int refine)
+{
+    const char *paths[3];
+    char *made[3] = { NULL, NULL, NULL };
+    int rc = 0, i;
+    paths[0] = o->out_path;
+    paths[1] = o->rgba_path;
+    paths[2] = o->stats_path;
+    for (i = 0; i < 3; i++)
+        if (paths[i] && refine) {
+            made[i] = cli_preview_path(paths[i]);
+            if (!made[i]) rc = cli_error("out of memory");
+            paths[i] = made[i];
+        }
+    if (!rc && paths[0]) rc = cli_write_png(o, s, image, paths[0]);
+    if (!rc && paths[1]) rc = cli_write_rgba(paths[1], image);
+    if (!rc && paths[2]) rc = cli_write_stats(o, s, stats, paths[2], preview);
+    if (!rc && refine && !o->quiet) fprintf(stderr, "dvr: preview written%s%s%s%s%s%s\n",
+                                            paths[0] ? " to " : "", paths[0] ? paths[0] : "",
+                                            paths[1] ? " and " : "", paths[1] ? paths[1] : "",
+                                            paths[2] ? " and " : "", paths[2] ? paths[2] : "");
+    for (i = 0; i < 3; i++) free(made[i]);
+    return rc;
 }
 
 /* ---- main ---------------------------------------------------------------- */
@@ -1186,15 +1270,26 @@ static int cli_run(const cli_options *o, cli_state *s)
         rd.progress = cli_on_progress;
         rd.progress_user = &progress;
     }
+    if (o->preview) {                        /* the preview: alone, or before the full image */
+        rd.preview = o->preview_mode;
+        rd.preview_error = o->preview_error;
+        rd.preview_box_pixels = o->preview_box;
+        r = dvr_render(s->scene, &rd, &image, &stats, &err);
+        if (progress.shown) fputc('\n', stderr);
+        if (r != DVR_OK) return cli_error("%s", err.message);
+        if ((rc = cli_write_outputs(o, s, &image, &stats, 1, o->refine))) return rc;
+        if (!o->refine) return 0;
+        rd.preview = DVR_PREVIEW_OFF;
+        progress.start = cli_seconds();
+        progress.shown = 0;
+        progress.percent = -1;
+    }
     r = dvr_render(s->scene, &rd, &image, &stats, &err);
     if (progress.shown) fputc('\n', stderr);
     if (r != DVR_OK) return cli_error("%s", err.message);
 
     /* 6. the outputs */
-    if (o->out_path && (rc = cli_write_png(o, s, &image))) return rc;
-    if (o->rgba_path && (rc = cli_write_rgba(o->rgba_path, &image))) return rc;
-    if (o->stats_path && (rc = cli_write_stats(o, s, &stats))) return rc;
-    return 0;
+    return cli_write_outputs(o, s, &image, &stats, 0, 0);
 }
 
 int main(int argc, char **argv)
