@@ -459,7 +459,7 @@ typedef struct dvr_render_desc {
                                       when its error is below preview_error times
                                       the scene's scalar range (>= 0) */
     int preview_box_pixels;        /* a model box wider or taller than this on screen
-                                      is split in eight; 0: 48 */
+                                      is split in eight; 0: 128 */
 } dvr_render_desc;
 
 typedef struct dvr_render_stats {
@@ -2583,7 +2583,7 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
     if (f->preview) {                        /* >>impl-preview */
         double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
         f->preview_below = f->desc->preview_error * (range > 0 ? range : 1.0);
-        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 48;
+        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 128;
         f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
         if (!f->modelled) return (size_t)-1;
         memset(f->modelled, 0, scene->node_count);
@@ -2711,33 +2711,37 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
 }
 
 /* The preview's traversal of node v (subtree ending at `end`, region r);
-   `inside`: an ancestor lies wholly in the view. */
+   `inside`: an ancestor lies wholly in the view. Returns 0 when out of
+   memory, 1 when some of the region is drawn in full detail, 2 when none
+   is (it is drawn by models, or culled). A node's own polygons cross its
+   split plane; when neither side needs detail they would only cut model
+   segments into more pieces, so they are left out too. */
 static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside)
 {
     dvr__frame *f = (dvr__frame *)c->f;
     const dvr_scene *scene = f->scene;
     const dvr__node *nd = &scene->nodes[v];
     size_t own_end, left_end, left = v + 1, right = nd->right;
-    int axis = depth % 3, where;
+    int axis = depth % 3, where, sl = 1, sr = 1;
     double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
     where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
-    if (where == 0) return 1;
+    if (where == 0) return 2;
     if (scene->model[DVR__MODEL_FLOATS * v + 8] < f->preview_below
         || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
         f->modelled[v] = 1;
         f->stats.nodes_modelled++;
-        return dvr__preview_boxes(f, v, r, r, 0);
+        return dvr__preview_boxes(f, v, r, r, 0) ? 2 : 0;
     }
     left_end = right ? scene->nodes[right].begin : end;
     own_end = nd->has_left ? scene->nodes[left].begin : left_end;
-    if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
     memcpy(rl, r, sizeof rl);
     memcpy(rr, r, sizeof rr);
     rl[axis + 3] = mid;
     rr[axis] = mid;
-    if (nd->has_left && !dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2)) return 0;
-    if (right && !dvr__preview_node(c, right, end, rr, depth + 1, where == 2)) return 0;
-    return 1;
+    if (nd->has_left && !(sl = dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2))) return 0;
+    if (right && !(sr = dvr__preview_node(c, right, end, rr, depth + 1, where == 2))) return 0;
+    if (nd->has_left && right && sl == 2 && sr == 2) return 2;
+    return dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin) ? 1 : 0;
 }
 
 /* The node whose model applies at world point p, and its region; -1 if p
@@ -3429,6 +3433,17 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         size_t r, kept = 0;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
         if (f->range_count == (size_t)-1) goto oom;
+        if (f->preview && !f->stats.nodes_modelled) {
+            /* no node is drawn by its model: this is the full render, so
+               render it as one */
+            f->preview = 0;
+            dvr__frame_release(f, f->ranges);
+            f->ranges = NULL;
+            if (f->desc->no_culling != 1) {
+                f->range_count = dvr__kdtree_visible(f, &f->ranges);
+                if (f->range_count == (size_t)-1) goto oom;
+            } else f->range_count = 0;
+        }
         for (r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
         if (f->desc->no_culling != 2 && !f->preview
             && kept * 10 >= (f->scene->tid_count + f->scene->always_count) * 6) {
@@ -4743,9 +4758,10 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     const dvr__xactive *xa = b->xa;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     double T = 1, C[3] = { 0, 0, 0 };
-    double secant = 1, vprev = 0;
-    double tf_prev[4] = { 0, 0, 0, 0 }, tf_cur[4];   /* exact rule: the TF at vprev, reused */
-    size_t ix_prev = (size_t)-1, ix_cur = 0;         /* its control-point index; -1: not known */
+    double secant = 1, vprev = 0;                    /* the value at x-active k-1 ... */
+    int vprev_ok = 0;                                /* ... if it was needed already */
+    double tf_prev[4] = { 0, 0, 0, 0 }, tf_cur[4], tf_v = 0;  /* exact rule: the TF at tf_v, reused */
+    size_t ix_prev = (size_t)-1, ix_cur = 0;         /* its control-point index; -1: none yet */
     int in_box = !f->has_box, grids_inside = 0;
     size_t k;
     if (!f->ortho) {
@@ -4757,13 +4773,11 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     for (k = 0; k < b->xa_count; k++) {
         const dvr__active *a = &b->ya[xa[k].a];
         double v = 0;
-        int have_cur = 0;
-        int need_value = (in_box && grids_inside > 0) || k + 1 < b->xa_count;
-        if (need_value) v = dvr__value_at(b, k);
+        int v_ok = 0;
         if (k > 0 && in_box && grids_inside > 0) {       /* the segment (k-1, k) */
             double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);
             if (L > 0) {
-                double rgbt[4], alpha, va = vprev, vb = v;    /* the segment's end values */
+                double rgbt[4], alpha, va = 0, vb = 0;        /* the segment's end values */
                 int modelled = 0;
                 if (f->preview) {                                 /* >>impl-preview */
                     if (b->model_unknown) {
@@ -4776,8 +4790,14 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                         va = dvr__preview_value(f, b, xa[k - 1].z);
                         vb = dvr__preview_value(f, b, xa[k].z);
                         modelled = 1;
-                        ix_prev = (size_t)-1;
                     }
+                }
+                if (!modelled) {                                  /* from the polygons */
+                    if (!vprev_ok) vprev = dvr__value_at(b, k - 1);
+                    v = dvr__value_at(b, k);
+                    v_ok = 1;
+                    va = vprev;
+                    vb = v;
                 }
                 if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {       /* the paper's rule */
                     dvr__tf_lookup(&f->tf, 0.5 * (va + vb), rgbt);
@@ -4790,9 +4810,8 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                     if (f->rule == DVR_SEGMENT_RULE_EXACT) {
                         /* the TF at the back end; the front end's is the last
                            segment's back end, looked up already */
-                        if (ix_prev == (size_t)-1) ix_prev = dvr__tf_eval(&f->tf, va, tf_prev);
+                        if (ix_prev == (size_t)-1 || tf_v != va) ix_prev = dvr__tf_eval(&f->tf, va, tf_prev);
                         ix_cur = dvr__tf_eval(&f->tf, vb, tf_cur);
-                        have_cur = !modelled;
                     }
                     if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {
                         /* no control point between the ends: one piece */
@@ -4805,6 +4824,11 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                     rgbt[1] = out[1];
                     rgbt[2] = out[2];
                     alpha = out[3];
+                    if (f->rule == DVR_SEGMENT_RULE_EXACT) {      /* pass the back end on */
+                        memcpy(tf_prev, tf_cur, sizeof tf_prev);
+                        ix_prev = ix_cur;
+                        tf_v = vb;
+                    }
                 }
                 C[0] += T * rgbt[0];
                 C[1] += T * rgbt[1];
@@ -4817,11 +4841,8 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                 }
             }
         }
-        if (have_cur) {                                  /* pass the back end on */
-            memcpy(tf_prev, tf_cur, sizeof tf_prev);
-            ix_prev = ix_cur;
-        } else ix_prev = (size_t)-1;
         vprev = v;
+        vprev_ok = v_ok;
         /* cross polygon k */
         if (a->kind == DVR__FACE_SURFACE) {
             const float *rgba = f->scene->grids[a->grid].g.color;
@@ -6996,7 +7017,7 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
                              "scalar range), got %g", desc->preview_error);
         if (desc->preview_box_pixels < 0)
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: preview_box_pixels must be >= 0 (0: 48), got %d", desc->preview_box_pixels);
+                             "render: preview_box_pixels must be >= 0 (0: 128), got %d", desc->preview_box_pixels);
         if (!scene->node_count || !scene->model)
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "render: a preview needs the scene's k-d tree and nodal models, and this "

@@ -22,6 +22,7 @@
 #include "demo_scene.h"
 #include "make_overset.h"
 #include "dvr_io.h"
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -217,6 +218,118 @@ static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_
     return 1;
 }
 
+/* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
+typedef struct {
+    double error;                /* acceptable error, fraction of the scalar range */
+    dvr_preview mode;
+    double seconds[2];           /* median total, 1 thread and ncpu */
+    double scanlines, ybuckets;  /* ncpu, medians */
+    double rmse, maxerr;         /* against the full render, premultiplied RGBA */
+    uint64_t nodes, boxes, polygons, fragments;
+} preview_row;
+
+/* Median seconds of `runs` renders of rd (after a warm-up), the last
+   image left in rgba. */
+static int time_desc(const dvr_scene *scene, dvr_render_desc *rd, int runs, float *rgba, timing *out)
+{
+    double t[4][64];
+    dvr_image im;
+    dvr_error err;
+    int r;
+    im.width = 500; im.height = 500; im.rgba = rgba;
+    if (dvr_render(scene, rd, &im, &out->st, &err) != DVR_OK) {
+        fprintf(stderr, "dvr_bench: %s\n", err.message);
+        return 0;
+    }
+    for (r = 0; r < runs && r < 64; r++) {
+        dvr_render(scene, rd, &im, &out->st, &err);
+        t[0][r] = out->st.seconds_transform;
+        t[1][r] = out->st.seconds_ybuckets;
+        t[2][r] = out->st.seconds_scanlines;
+        t[3][r] = out->st.seconds_total;
+    }
+    out->transform = median(t[0], r);
+    out->ybuckets = median(t[1], r);
+    out->scanlines = median(t[2], r);
+    out->total = median(t[3], r);
+    return 1;
+}
+
+/* The preview sweep on one scene: the full render, then the mixed
+   preview at each acceptable error and the paper's (models only) at two.
+   Default (exact) segment rule, 500 x 500, rotation (-90, -10, 0). Rows
+   go to results.md and results.csv; returns the number of rows, or -1. */
+static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, int ncpu,
+                         int runs, FILE *md, FILE *csv, preview_row *rows, timing *full1, timing *fullN)
+{
+    static const double errs[] = { 1, 0.3, 0.1, 0.03, 0.01, 0.003, 0 };
+    static const double model_errs[] = { 0.1, 0.01 };
+    const int nerr = (int)(sizeof errs / sizeof errs[0]), nmodel = 2;
+    float *ref = (float *)malloc(500 * 500 * 4 * sizeof(float)), *img = (float *)malloc(500 * 500 * 4 * sizeof(float));
+    dvr_render_desc rd;
+    int i, n = 0, t;
+    if (!ref || !img) return -1;
+    memset(&rd, 0, sizeof rd);
+    rd.view.rotate[0] = -90;
+    rd.view.rotate[1] = -10;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.thread_count = 1;
+    if (!time_desc(scene, &rd, runs, ref, full1)) return -1;
+    rd.thread_count = ncpu;
+    if (!time_desc(scene, &rd, runs, ref, fullN)) return -1;
+    for (i = 0; i < nerr + nmodel; i++) {
+        preview_row *w = &rows[n++];
+        timing tm;
+        size_t k;
+        double se = 0;
+        memset(w, 0, sizeof *w);
+        w->mode = i < nerr ? DVR_PREVIEW_MIXED : DVR_PREVIEW_MODELS;
+        w->error = i < nerr ? errs[i] : model_errs[i - nerr];
+        rd.preview = w->mode;
+        rd.preview_error = w->error;
+        for (t = 0; t < 2; t++) {
+            rd.thread_count = t ? ncpu : 1;
+            if (!time_desc(scene, &rd, runs, img, &tm)) return -1;
+            w->seconds[t] = tm.total;
+        }
+        w->scanlines = tm.scanlines;
+        w->ybuckets = tm.ybuckets;
+        w->nodes = tm.st.nodes_modelled;
+        w->boxes = tm.st.model_boxes;
+        w->polygons = tm.st.polygons_total;
+        w->fragments = tm.st.fragments;
+        for (k = 0; k < 500 * 500 * 4; k++) {
+            double d = (double)img[k] - ref[k];
+            se += d * d;
+            if (fabs(d) > w->maxerr) w->maxerr = fabs(d);
+        }
+        w->rmse = sqrt(se / (500.0 * 500 * 4));
+    }
+    fprintf(md, "### %s\n\nFull render: %.4f s on 1 thread, %.4f s on %d (%llu polygons considered, %llu "
+                "fragments).\n\n| preview | acceptable error | nodes modelled | model boxes | polygons considered | "
+                "fragments | 1 thread s | %d threads s | y-buckets s | scanlines s | speed-up (%d) | RMSE | max error |\n"
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+            name, full1->total, fullN->total, ncpu, (unsigned long long)fullN->st.polygons_total,
+            (unsigned long long)fullN->st.fragments, ncpu, ncpu);
+    for (i = 0; i < n; i++) {
+        const preview_row *w = &rows[i];
+        fprintf(md, "| %s | %g | %llu | %llu | %llu | %llu | %.4f | %.4f | %.4f | %.4f | %.2f | %.2e | %.2e |\n",
+                w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models", w->error, (unsigned long long)w->nodes,
+                (unsigned long long)w->boxes, (unsigned long long)w->polygons, (unsigned long long)w->fragments,
+                w->seconds[0], w->seconds[1], w->ybuckets, w->scanlines, fullN->total / w->seconds[1], w->rmse,
+                w->maxerr);
+        fprintf(csv, "preview,%s,%s,%g,%llu,%llu,%.6f,%.6f,%.6f,%.6f,%.6g,%.6g\n", name,
+                w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models", w->error, (unsigned long long)w->nodes,
+                (unsigned long long)w->boxes, w->seconds[0], w->seconds[1], fullN->total, full1->total, w->rmse,
+                w->maxerr);
+    }
+    fprintf(md, "\n");
+    free(ref);
+    free(img);
+    return n;
+}
+
 static char *slurp(const char *path, long *len)
 {
     FILE *f = fopen(path, "rb");
@@ -266,7 +379,7 @@ static const char *mib(size_t b, char *buf)
 int main(int argc, char **argv)
 {
     const char *dir = "../shared/data", *out = "tools/bench";
-    int runs = 5, quick = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
+    int runs = 5, quick = 0, preview_only = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
     static const double fig5_scales[4] = { 1.00, 2.07, 3.00, 5.16 };
     static const double fig6_scales[2] = { 1.0, 5.0 };
     dataset sets[10];
@@ -279,8 +392,9 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--data") && i + 1 < argc) dir = argv[++i];
         else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
         else if (!strcmp(argv[i], "--quick")) quick = 1;
+        else if (!strcmp(argv[i], "--preview-only")) preview_only = 1;
         else {
-            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick]\n");
+            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick] [--preview-only]\n");
             return 2;
         }
     }
@@ -373,7 +487,7 @@ int main(int argc, char **argv)
                  "Full tables: `tools/bench/results.md`.\n\n", cpu, ncpu, runs);
 
     /* ---- Figure 5 ---- */
-    if (sets[5].ok) {
+    if (sets[5].ok && !preview_only) {
         dvr_scene *scene;
         dvr_scene_desc sd;
         dvr_scene_info info;
@@ -464,6 +578,69 @@ int main(int argc, char **argv)
             fprintf(sum, " (the paper: 0.95, 0.98, 1.15, 1.37, 1.96).\n\n");
         }
         dvr_scene_destroy(scene);
+    }
+
+    /* ---- previews (paper §5.3) ---- */
+    {
+        static const int which[2] = { 5, 0 };   /* the shuttle-sized set, the blunt fin */
+        int w;
+        fprintf(md, "## Previews (paper §5.3): time and image error against the acceptable error\n\n"
+                    "Mixed: nodes whose model error is below the acceptable error (a fraction of the scalar "
+                    "range) are drawn by their trilinear model, the rest in full detail; models: the paper's "
+                    "preview, the leaves drawn by their models too. Default (exact) segment rule; RMSE and max "
+                    "error over premultiplied RGBA against the full render; speed-up = full render / preview on "
+                    "%d threads. Scene build: tree and models times below.\n\n", ncpu);
+        for (w = 0; w < 2; w++) {
+            const dataset *d = &sets[which[w]];
+            dvr_scene *scene;
+            dvr_scene_desc sd;
+            dvr_scene_info info;
+            dvr_error err;
+            dvr_tf_point tfd[DVR_TF_DEFAULT_POINT_COUNT];
+            preview_row rows[16];
+            timing f1, fN;
+            int n, k, best = -1;
+            if (!d->ok) continue;
+            memset(&sd, 0, sizeof sd);
+            sd.grids = d->grids;
+            sd.grid_count = d->grid_count;
+            if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
+                fprintf(stderr, "dvr_bench: %s\n", err.message);
+                return 1;
+            }
+            dvr_scene_get_info(scene, &info);
+            dvr_tf_default(scene, tfd);
+            fprintf(md, "Scene build, %s: k-d tree %.3f s, nodal models %.3f s (%llu nodes, %.2f MiB of models).\n\n",
+                    d->name, info.seconds_kdtree, info.seconds_models, (unsigned long long)info.kdtree_nodes,
+                    info.models_bytes / 1048576.0);
+            n = preview_sweep(d->name, scene, which[w] == 5 ? shuttle_tf : tfd, which[w] == 5 ? 5 : DVR_TF_DEFAULT_POINT_COUNT,
+                              ncpu, runs > 3 ? 3 : runs, md, csv, rows, &f1, &fN);
+            if (n < 0) return 1;
+            /* the summary: the most accurate mixed preview under 50 ms on ncpu threads */
+            for (k = 0; k < n; k++)
+                if (rows[k].mode == DVR_PREVIEW_MIXED && rows[k].seconds[1] < 0.05 && rows[k].error > 0
+                    && (best < 0 || rows[k].rmse < rows[best].rmse))
+                    best = k;
+            fprintf(sum, "Previews, %s (%d threads; full render %.3f s): acceptable error / seconds / RMSE:",
+                    d->name, ncpu, fN.total);
+            for (k = 0; k < n; k++)
+                if (rows[k].mode == DVR_PREVIEW_MIXED)
+                    fprintf(sum, " %g / %.3f / %.1e%s", rows[k].error, rows[k].seconds[1], rows[k].rmse,
+                            rows[k].error > 0 ? ";" : ".");
+            if (best >= 0)
+                fprintf(sum, " Under 50 ms: acceptable error %g, %.3f s, RMSE %.1e, %.1fx faster than the full render.",
+                        rows[best].error, rows[best].seconds[1], rows[best].rmse, fN.total / rows[best].seconds[1]);
+            else fprintf(sum, " No mixed preview ran under 50 ms.");
+            fprintf(sum, "\n\n");
+            dvr_scene_destroy(scene);
+        }
+    }
+    if (preview_only) {
+        fclose(md);
+        fclose(csv);
+        fclose(sum);
+        fprintf(stderr, "dvr_bench: --preview-only: the README is left alone\n");
+        return 0;
     }
 
     /* ---- Figure 6 ---- */

@@ -187,7 +187,7 @@ static void cli_print_help(FILE *out)
 "  --preview-mode M   mixed (default; as above) or models (the paper's: the\n"
 "                     leaves are drawn by their models too)\n"
 "  --preview-box N    split a model box larger than N pixels on screen\n"
-"                     (default 48)\n"
+"                     (default 128)\n"
 "  --threads N        render with N threads, 1..256 (default: the number of\n"
 "                     online CPUs, at most 256); the image does not depend on N\n"
 "  --quiet            no progress line on stderr\n"
