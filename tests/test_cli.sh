@@ -321,5 +321,37 @@ else
     skip "no $U: the bullet not read"
 fi
 
+# ---- previews: --preview ERR [--refine] -------------------------------------
+run 2 --demo --preview && err_is "--preview needs a value" "preview without a value"
+run 2 --demo --preview -0.1 && err_is "--preview: expected an acceptable error >= 0" "negative preview error"
+run 2 --demo --preview nan && err_is "--preview: expected an acceptable error >= 0" "NaN preview error"
+run 2 --demo --refine && err_is "--refine needs --preview ERR" "refine without preview"
+run 2 --demo --preview-mode models && err_is "need --preview ERR" "preview mode without preview"
+run 2 --demo --preview 0.1 --preview-mode fast && err_is "--preview-mode: expected mixed or models" "bad preview mode"
+run 2 --demo --preview 0.1 --preview-box 0 && err_is "--preview-box: expected pixels" "bad preview box"
+# the preview alone: one image, with the preview's counts in the stats
+if run 0 --demo --size 64x48 --quiet --preview 0.2 --out "$T/p.png" --rgba "$T/p.rgba" --stats "$T/p.json"; then
+    if is_png "$T/p.png" && [ "$(size_of "$T/p.rgba")" -eq $((64 * 48 * 16)) ]; then ok; else bad "--preview: outputs"; fi
+    if grep -q '"preview": {"mode": "mixed", "error": 0.2' "$T/p.json" && ! grep -q '"nodes_modelled": 0,' "$T/p.json"
+    then ok; else bad "--preview: stats should name the preview and model some nodes: $(grep preview "$T/p.json")"; fi
+    if [ ! -e "$T/p-preview.png" ]; then ok; else bad "--preview without --refine wrote a -preview file"; fi
+fi
+# at error 0 the mixed preview is the full render, byte for byte
+if run 0 --demo --size 64x48 --quiet --rgba "$T/full.rgba" && run 0 --demo --size 64x48 --quiet --preview 0 --rgba "$T/p0.rgba"; then
+    if cmp -s "$T/full.rgba" "$T/p0.rgba"; then ok; else bad "--preview 0 differs from the full render"; fi
+fi
+# --refine: the preview under NAME-preview.EXT, then the full image under the names given
+if run 0 --demo --size 64x48 --quiet --preview 0.2 --refine --out "$T/r.png" --rgba "$T/r.rgba" --stats "$T/r.json"; then
+    if is_png "$T/r-preview.png" && is_png "$T/r.png" && [ -f "$T/r-preview.json" ]; then ok
+    else bad "--refine: expected r-preview.png, r-preview.json and r.png"; fi
+    if cmp -s "$T/r.rgba" "$T/full.rgba"; then ok; else bad "--refine: the final image is not the full render"; fi
+    if cmp -s "$T/r-preview.rgba" "$T/p.rgba"; then ok; else bad "--refine: the preview differs from --preview alone"; fi
+    if grep -q '"preview"' "$T/r-preview.json" && ! grep -q '"preview"' "$T/r.json"; then ok
+    else bad "--refine: only the preview's stats should carry the preview block"; fi
+fi
+if run 0 --demo --size 64x48 --quiet --preview 0.1 --preview-mode models --preview-box 16 --out "$T/m.png"; then
+    if is_png "$T/m.png"; then ok; else bad "--preview-mode models: no PNG"; fi
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
