@@ -267,7 +267,7 @@ typedef struct dvr_scene_desc {
                                     0: 128; < 0: no tree (saves 8 bytes a polygon;
                                     nothing is culled, no preview) */
     int no_models;               /* 1: no nodal models (saves their build time and
-                                    36 bytes a node; previews are then refused) */
+                                    44 bytes a node; previews are then refused) */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -311,6 +311,7 @@ typedef struct dvr_node_info {
     int has_model;               /* 0: the scene was built with no_models */
     float corner[8];
     double error;
+    double data_min, data_max;   /* of the data vertices in the region (min > max: none) */
 } dvr_node_info;
 
 /* Calls fn for every node in prefix order until it returns nonzero. */
@@ -436,6 +437,20 @@ typedef enum dvr_preview {
                                       by a model */
 } dvr_preview;
 
+/* What preview_error measures. */
+typedef enum dvr_preview_measure {
+    DVR_PREVIEW_SCALAR = 0,        /* a node's model error, as a fraction of the
+                                      scene's scalar range */
+    DVR_PREVIEW_OPTICAL            /* what the model error can do to the image: the
+                                      error times the steepest slope of the transfer
+                                      function over the node's values (extinction,
+                                      plus colour times extinction) times the node's
+                                      diagonal. A bound, to first order, on the change
+                                      of optical depth and of colour along any sight
+                                      line through the node; a node whose values all
+                                      map to zero extinction is always modelled */
+} dvr_preview_measure;
+
 typedef struct dvr_render_desc {
     dvr_view view;
     dvr_transfer_function tf;
@@ -455,11 +470,13 @@ typedef struct dvr_render_desc {
     int (*progress)(double fraction_done, void *user);
     void *progress_user;
     dvr_preview preview;
-    double preview_error;          /* acceptable error: a node is drawn by its model
-                                      when its error is below preview_error times
-                                      the scene's scalar range (>= 0) */
+    double preview_error;          /* acceptable error (>= 0): a node is drawn by its
+                                      model when its measure (preview_measure) is
+                                      below this: by default its model error below
+                                      preview_error times the scalar range */
     int preview_box_pixels;        /* a model box wider or taller than this on screen
                                       is split in eight; 0: 128 */
+    dvr_preview_measure preview_measure;
 } dvr_render_desc;
 
 typedef struct dvr_render_stats {
@@ -2083,9 +2100,12 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
    control points. The vertices are the samples that define the data
    (between them it is their interpolant).
 
-   Cost: per vertex two descents, per cell one; kept: 36 bytes a node. */
+   Kept with the error: the range of the data vertices in the region, for
+   the optical measure of a preview (>>impl-preview).
 
-#define DVR__MODEL_FLOATS 9       /* per node: corners 0..7, error */
+   Cost: per vertex two descents, per cell one; kept: 44 bytes a node. */
+
+#define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
 
 typedef struct dvr__mbuild {
     dvr_scene *scene;
@@ -2156,6 +2176,11 @@ static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p
         for (i = 0; i < 4; i++)
             for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
         for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
+        {
+            float *md = m->scene->model + DVR__MODEL_FLOATS * v;
+            if (s < md[9]) md[9] = dvr__float_down(s);
+            if (s > md[10]) md[10] = dvr__float_up(s);
+        }
     } else {
         float *md = m->scene->model + DVR__MODEL_FLOATS * v;
         double e = fabs(dvr__model_eval(md, r, p) - s);
@@ -2420,6 +2445,10 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     }
     dvr__model_regions(&m, 0, scene->info.bounds, 0, 0);
     for (v = 0; v < 14 * n; v++) m.lsq[v] = 0;
+    for (v = 0; v < n; v++) {
+        scene->model[DVR__MODEL_FLOATS * v + 9] = HUGE_VALF;
+        scene->model[DVR__MODEL_FLOATS * v + 10] = -HUGE_VALF;
+    }
     for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
     m.pass = 0;
     dvr__model_vertices(&m);                            /* least squares */
@@ -2582,7 +2611,8 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
     dvr__cull_add(&c, scene->always, scene->always_count);
     if (f->preview) {                        /* >>impl-preview */
         double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
-        f->preview_below = f->desc->preview_error * (range > 0 ? range : 1.0);
+        f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
+                         : f->desc->preview_error * (range > 0 ? range : 1.0);
         f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 128;
         f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
         if (!f->modelled) return (size_t)-1;
@@ -2640,6 +2670,8 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
      segment samples.
    A preview at acceptable error 0 in the mixed mode draws no model (the
    test is "below") and is the full render. */
+
+static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
 #define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
@@ -2710,6 +2742,49 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
     return 1;
 }
 
+/* The optical measure of node v (region r): its error times the steepest
+   slope of the transfer function over the values the node can take (its
+   data and corners, widened by the error), extinction plus colour times
+   the largest extinction there, times the region's diagonal. */
+static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
+{
+    const float *md = f->scene->model + DVR__MODEL_FLOATS * v;
+    const dvr_tf_point *p = f->tf.p;
+    double e = md[8], lo = md[9], hi = md[10], s_tau = 0, s_col = 0, tau_max = 0, diag;
+    size_t i;
+    int k;
+    for (k = 0; k < 8; k++) {
+        if (md[k] < lo) lo = md[k];
+        if (md[k] > hi) hi = md[k];
+    }
+    lo -= e;
+    hi += e;
+    for (i = 0; i < f->tf.n; i++)                 /* extinction at the points inside */
+        if (p[i].value >= lo && p[i].value <= hi && p[i].tau > tau_max) tau_max = p[i].tau;
+    {
+        double t[4];
+        dvr__tf_lookup(&f->tf, lo, t);
+        if (t[3] > tau_max) tau_max = t[3];
+        dvr__tf_lookup(&f->tf, hi, t);
+        if (t[3] > tau_max) tau_max = t[3];
+    }
+    for (i = 0; i + 1 < f->tf.n; i++) {            /* slopes of the pieces that meet [lo, hi] */
+        double dv = p[i + 1].value - p[i].value, dt, dc;
+        if (p[i + 1].value < lo || p[i].value > hi) continue;
+        dt = fabs(p[i + 1].tau - p[i].tau);
+        dc = fabs(p[i + 1].r - p[i].r);
+        if (fabs(p[i + 1].g - p[i].g) > dc) dc = fabs(p[i + 1].g - p[i].g);
+        if (fabs(p[i + 1].b - p[i].b) > dc) dc = fabs(p[i + 1].b - p[i].b);
+        if (dt == 0 && dc == 0) continue;
+        if (!(dv > 0)) return HUGE_VAL;            /* a step inside: no bound */
+        if (dt / dv > s_tau) s_tau = dt / dv;
+        if (dc / dv > s_col) s_col = dc / dv;
+    }
+    diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1]) + (r[5] - r[2]) * (r[5] - r[2]));
+    if (s_tau == 0 && tau_max == 0) return 0;      /* clear whatever the model's error */
+    return e * (s_tau + s_col * tau_max) * diag;
+}
+
 /* The preview's traversal of node v (subtree ending at `end`, region r);
    `inside`: an ancestor lies wholly in the view. Returns 0 when out of
    memory, 1 when some of the region is drawn in full detail, 2 when none
@@ -2726,7 +2801,8 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
     where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
     if (where == 0) return 2;
-    if (scene->model[DVR__MODEL_FLOATS * v + 8] < f->preview_below
+    if ((f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
+                                                         : scene->model[DVR__MODEL_FLOATS * v + 8]) < f->preview_below
         || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
         f->modelled[v] = 1;
         f->stats.nodes_modelled++;
@@ -6733,6 +6809,8 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
     if (scene->model) {
         for (k = 0; k < 8; k++) in.corner[k] = scene->model[DVR__MODEL_FLOATS * v + (size_t)k];
         in.error = scene->model[DVR__MODEL_FLOATS * v + 8];
+        in.data_min = scene->model[DVR__MODEL_FLOATS * v + 9];
+        in.data_max = scene->model[DVR__MODEL_FLOATS * v + 10];
     }
     if (vs->fn(&in, vs->user)) {
         vs->stop = 1;
@@ -7015,6 +7093,10 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "render: preview_error must be a finite number >= 0 (a fraction of the "
                              "scalar range), got %g", desc->preview_error);
+        if (desc->preview_measure != DVR_PREVIEW_SCALAR && desc->preview_measure != DVR_PREVIEW_OPTICAL)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "render: unknown preview_measure %d; expected DVR_PREVIEW_SCALAR or _OPTICAL",
+                             (int)desc->preview_measure);
         if (desc->preview_box_pixels < 0)
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "render: preview_box_pixels must be >= 0 (0: 128), got %d", desc->preview_box_pixels);

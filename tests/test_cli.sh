@@ -329,10 +329,15 @@ run 2 --demo --refine && err_is "--refine needs --preview ERR" "refine without p
 run 2 --demo --preview-mode models && err_is "need --preview ERR" "preview mode without preview"
 run 2 --demo --preview 0.1 --preview-mode fast && err_is "--preview-mode: expected mixed or models" "bad preview mode"
 run 2 --demo --preview 0.1 --preview-box 0 && err_is "--preview-box: expected pixels" "bad preview box"
+run 2 --demo --preview 0.1 --preview-measure loud && err_is "--preview-measure: expected scalar or optical" "bad preview measure"
+run 2 --demo --preview-measure optical && err_is "need --preview ERR" "preview measure without preview"
+if run 0 --demo --size 64x48 --quiet --preview 0.05 --preview-measure optical --stats "$T/o.json" --out "$T/o.png"; then
+    if grep -q '"measure": "optical"' "$T/o.json" && is_png "$T/o.png"; then ok; else bad "--preview-measure optical: stats or PNG"; fi
+fi
 # the preview alone: one image, with the preview's counts in the stats
 if run 0 --demo --size 64x48 --quiet --preview 0.2 --out "$T/p.png" --rgba "$T/p.rgba" --stats "$T/p.json"; then
     if is_png "$T/p.png" && [ "$(size_of "$T/p.rgba")" -eq $((64 * 48 * 16)) ]; then ok; else bad "--preview: outputs"; fi
-    if grep -q '"preview": {"mode": "mixed", "error": 0.2' "$T/p.json" && ! grep -q '"nodes_modelled": 0,' "$T/p.json"
+    if grep -q '"preview": {"mode": "mixed", "measure": "scalar", "error": 0.2' "$T/p.json" && ! grep -q '"nodes_modelled": 0,' "$T/p.json"
     then ok; else bad "--preview: stats should name the preview and model some nodes: $(grep preview "$T/p.json")"; fi
     if [ ! -e "$T/p-preview.png" ]; then ok; else bad "--preview without --refine wrote a -preview file"; fi
 fi

@@ -186,6 +186,10 @@ static void cli_print_help(FILE *out)
 "                     write the full image under the given names\n"
 "  --preview-mode M   mixed (default; as above) or models (the paper's: the\n"
 "                     leaves are drawn by their models too)\n"
+"  --preview-measure M  scalar (default: ERR is a fraction of the scalar range)\n"
+"                     or optical (ERR bounds the change of optical depth and\n"
+"                     colour the model can make along a sight line through a\n"
+"                     node, from the transfer function's slopes)\n"
 "  --preview-box N    split a model box larger than N pixels on screen\n"
 "                     (default 128)\n"
 "  --threads N        render with N threads, 1..256 (default: the number of\n"
@@ -251,6 +255,8 @@ typedef struct cli_options {
     double preview_error;
     dvr_preview preview_mode;       /* --preview-mode */
     int preview_box;                /* --preview-box */
+    dvr_preview_measure preview_measure;   /* --preview-measure */
+    int has_measure;
 } cli_options;
 
 /* A finite double filling all of s. */
@@ -415,7 +421,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
                 "--translate", "--eye-distance", "--restrict", "--out", "--rgba", "--stats",
                 "--background", "--opacity", "--gamma", "--p3d", "--vtk", "--off", "--ugrid",
                 "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads",
-                "--integrate", "--transform", "--preview", "--preview-mode", "--preview-box"
+                "--integrate", "--transform", "--preview", "--preview-mode", "--preview-box",
+                "--preview-measure"
             };
             int is_known = 0;
             for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
@@ -530,6 +537,11 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
             if (!strcmp(value, "mixed")) o->preview_mode = DVR_PREVIEW_MIXED;
             else if (!strcmp(value, "models")) o->preview_mode = DVR_PREVIEW_MODELS;
             else return cli_usage_error("--preview-mode: expected mixed or models, got '%s'", value);
+        } else if (!strcmp(name, "--preview-measure")) {
+            if (!strcmp(value, "scalar")) o->preview_measure = DVR_PREVIEW_SCALAR;
+            else if (!strcmp(value, "optical")) o->preview_measure = DVR_PREVIEW_OPTICAL;
+            else return cli_usage_error("--preview-measure: expected scalar or optical, got '%s'", value);
+            o->has_measure = 1;
         } else if (!strcmp(name, "--preview-box")) {
             if (!cli_parse_int(value, 1, CLI_MAX_SIZE, &o->preview_box))
                 return cli_usage_error("--preview-box: expected pixels in 1..%d, got '%s'", CLI_MAX_SIZE, value);
@@ -596,8 +608,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
     }
     if (!o->out_path && !o->rgba_path) o->out_path = "dvr.png";
     if (o->refine && !o->preview) return cli_usage_error("--refine needs --preview ERR");
-    if ((o->preview_mode || o->preview_box) && !o->preview)
-        return cli_usage_error("--preview-mode and --preview-box need --preview ERR");
+    if ((o->preview_mode || o->preview_box || o->has_measure) && !o->preview)
+        return cli_usage_error("--preview-mode, --preview-box and --preview-measure need --preview ERR");
     if (!o->preview_mode) o->preview_mode = DVR_PREVIEW_MIXED;
     if (!o->threads) {
         long cpus = -1;
@@ -1119,9 +1131,10 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
             st->bytes_vertices, st->bytes_ybuckets, st->bytes_scanlines);
     fprintf(fp, "  \"render_threads\": %d,\n", st->threads);
     if (preview)
-        fprintf(fp, "  \"preview\": {\"mode\": \"%s\", \"error\": %.9g, \"nodes_modelled\": %" PRIu64
+        fprintf(fp, "  \"preview\": {\"mode\": \"%s\", \"measure\": \"%s\", \"error\": %.9g, \"nodes_modelled\": %" PRIu64
                     ", \"model_boxes\": %" PRIu64 ", \"model_lookups\": %" PRIu64 "},\n",
-                o->preview_mode == DVR_PREVIEW_MODELS ? "models" : "mixed", o->preview_error,
+                o->preview_mode == DVR_PREVIEW_MODELS ? "models" : "mixed",
+                o->preview_measure == DVR_PREVIEW_OPTICAL ? "optical" : "scalar", o->preview_error,
                 st->nodes_modelled, st->model_boxes, st->model_lookups);
     fprintf(fp, "  \"scene\": {\"grids\": %zu, \"vertices\": %" PRIu64 ", \"cells\": %" PRIu64
                 ", \"hole_cells\": %" PRIu64 ", \"invalid_cells\": %" PRIu64
@@ -1274,6 +1287,7 @@ static int cli_run(const cli_options *o, cli_state *s)
         rd.preview = o->preview_mode;
         rd.preview_error = o->preview_error;
         rd.preview_box_pixels = o->preview_box;
+        rd.preview_measure = o->preview_measure;
         r = dvr_render(s->scene, &rd, &image, &stats, &err);
         if (progress.shown) fputc('\n', stderr);
         if (r != DVR_OK) return cli_error("%s", err.message);
