@@ -2085,10 +2085,12 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
    nodes' corners inside the box are tested against its tetrahedra. Where
    grids overlap, the smallest cell wins. A corner inside no cell (a region
    reaching past the data, as around a curved body) takes the value of the
-   least-squares linear fit to the data vertices of its node (or, with too
-   few of them, of the nearest ancestor that has enough): also exact for a
-   linear field, and it matters only inside the data, because a preview
-   still decides what is inside a grid by the boundary faces.
+   least-squares linear fit to the data vertices of its node, or of the
+   nearest ancestor whose vertices spread over enough of its region to
+   extrapolate from (a fit to a thin slab of vertices would send the far
+   corners anywhere): also exact for a linear field, and it matters only
+   inside the data, because a preview still decides what is inside a grid
+   by the boundary faces.
 
    Error: the largest |model - data| over the data vertices in the region,
    the L-infinity norm. Why that norm: a preview must not hide a feature,
@@ -2383,7 +2385,10 @@ static int dvr__model_fit(const double *L, double x[4])
     for (j = 0; j < 4; j++) {
         double d = A[j][j];
         for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
-        if (!(d > 1e-9 * L[0])) return 0;     /* the vertices (nearly) lie in a plane */
+        /* pivot j > 0 is the count times the variance along axis j given the
+           others: below 0.05 (a uniform spread gives 1/3), the vertices fill
+           too thin a part of the region to extrapolate from */
+        if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
         A[j][j] = sqrt(d);
         for (i = j + 1; i < 4; i++) {
             double s = A[i][j];
@@ -2668,6 +2673,12 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
      box therefore draws only the part of its region that holds data, and
      its corner values outside the data are an extrapolation that no
      segment samples.
+   What the error bounds. The measures (dvr_preview_measure) bound what a
+   node's model does to the segments inside its region. At a border the
+   segments on the detailed side also take the model's value at the box
+   face, so a model's error reaches up to the next polygon into its
+   detailed neighbour too; neither measure counts that, and a sharp
+   transfer function can show it.
    A preview at acceptable error 0 in the mixed mode draws no model (the
    test is "below") and is the full render. */
 

@@ -27,10 +27,24 @@
       (offset 1 .. 1e5 block sizes, wall spacing 1e-3), and with the wall
       spacing going from 1e-2 to 1e-6 of the block (offsets 1 and 1000).
       The double set-up is itself checked against ref_render.
-   3. preview.svg: dvr has no preview API yet; skipped with a note.
+   3. Previews (on accuracy.svg with the rules). At section 1's largest
+      size, in its loop so that the same converged reference serves, each
+      scene is rendered with the exact rule (dvr's default) as a preview
+      (dvr_render_desc.preview, preview_error = e, preview_box_pixels 0 =
+      128): DVR_PREVIEW_MIXED (every node whose model error is below e
+      times the scalar range drawn by its trilinear model, the rest in
+      full detail) at e = 0.3, 0.1, 0.03, 0.01, 0.003, and
+      DVR_PREVIEW_MODELS (the paper's: the leaves by their models too) at
+      e = 0.1 and 0.01. Time and error as for the rules, and the nodes
+      drawn by a model and the boxes drawn for them (nodes_modelled,
+      model_boxes). Mixed at e = 0 is the full render, i.e. the exact
+      rule's point, so the sweep shows what each step of e buys against
+      it. A scene dvr refuses to preview is noted and the rules still
+      written.
 
-   Writes accuracy.csv, accuracy.md, accuracy.svg and transform.svg into
-   the output directory (default tools/bench).
+   Writes accuracy.csv (table "accuracy", "preview" with rule = the mode
+   and parameter = e, and "transform"), accuracy.md, accuracy.svg and
+   transform.svg into the output directory (default tools/bench).
 
    usage: dvr_accuracy [--quick] [--runs N] [--data DIR] [--out DIR] [--images DIR]
      --quick       smaller images (48, 96 pixels a side; 64 for the
@@ -59,6 +73,32 @@
 static const char *rule_name[NRULES] = { "average", "exact", "table" };
 static const dvr_segment_rule rule_enum[NRULES] = { DVR_SEGMENT_RULE_AVERAGE, DVR_SEGMENT_RULE_EXACT,
                                                     DVR_SEGMENT_RULE_TABLE };
+
+/* The preview sweep (item 3): mode and acceptable error of each point, the
+   mixed previews from coarse to fine, then the paper's (models only). */
+#define NPREVIEW 10
+static const dvr_preview preview_mode[NPREVIEW] = { DVR_PREVIEW_MIXED, DVR_PREVIEW_MIXED, DVR_PREVIEW_MIXED,
+                                                    DVR_PREVIEW_MIXED, DVR_PREVIEW_MIXED, DVR_PREVIEW_MODELS,
+                                                    DVR_PREVIEW_MODELS, DVR_PREVIEW_MIXED, DVR_PREVIEW_MIXED,
+                                                    DVR_PREVIEW_MIXED };
+static const dvr_preview_measure preview_measure[NPREVIEW] = {
+    DVR_PREVIEW_SCALAR, DVR_PREVIEW_SCALAR, DVR_PREVIEW_SCALAR, DVR_PREVIEW_SCALAR, DVR_PREVIEW_SCALAR,
+    DVR_PREVIEW_SCALAR, DVR_PREVIEW_SCALAR, DVR_PREVIEW_OPTICAL, DVR_PREVIEW_OPTICAL, DVR_PREVIEW_OPTICAL
+};
+static const double preview_err[NPREVIEW] = { 0.3, 0.1, 0.03, 0.01, 0.003, 0.1, 0.01, 0.1, 0.01, 0.001 };
+
+/* The series a sweep point belongs to: 0 mixed, 1 models (both with the
+   scalar measure), 2 mixed with the optical measure. */
+static int preview_kind(int k)
+{
+    return preview_measure[k] == DVR_PREVIEW_OPTICAL ? 2 : preview_mode[k] == DVR_PREVIEW_MODELS ? 1 : 0;
+}
+
+static const char *preview_name_k(int k)
+{
+    static const char *names[3] = { "mixed", "models", "mixed-optical" };
+    return names[preview_kind(k)];
+}
 
 static double now(void)
 {
@@ -116,32 +156,37 @@ static void image_error_f(const float *a, const float *b, size_t n, double *rmse
     *maxe = m;
 }
 
-/* Renders `runs` times with one thread and no early termination; the
-   median seconds_total. */
-static dvr_result render(const dvr_scene *sc, const dvr_view *view, const dvr_tf_point *tf, size_t ntf,
-                         dvr_segment_rule rule, int W, int H, int runs, float *img, double *seconds,
-                         char *msg, size_t msglen)
+/* The render the measurements use: one thread and no early termination
+   (so that neither adds error or noise of its own), no preview. */
+static void render_desc_init(dvr_render_desc *rd, const dvr_view *view, const dvr_tf_point *tf, size_t ntf,
+                             dvr_segment_rule rule)
 {
-    dvr_render_desc rd;
+    memset(rd, 0, sizeof *rd);
+    rd->view = *view;
+    rd->tf.points = tf;
+    rd->tf.point_count = ntf;
+    rd->segment_rule = rule;
+    rd->transparency_epsilon = -1;
+    rd->thread_count = 1;
+}
+
+/* Renders `runs` times as rd says; the median seconds_total, and (st, may
+   be NULL) the last render's stats, the same in every run but the times. */
+static dvr_result render_runs(const dvr_scene *sc, const dvr_render_desc *rd, int W, int H, int runs, float *img,
+                              double *seconds, dvr_render_stats *st_out, char *msg, size_t msglen)
+{
     dvr_image im;
     dvr_render_stats st;
     dvr_error err;
     double t[64];
     int r;
-    memset(&rd, 0, sizeof rd);
-    rd.view = *view;
-    rd.tf.points = tf;
-    rd.tf.point_count = ntf;
-    rd.segment_rule = rule;
-    rd.transparency_epsilon = -1;
-    rd.thread_count = 1;
     im.width = W;
     im.height = H;
     im.rgba = img;
     if (runs > 64) runs = 64;
     if (runs < 1) runs = 1;
     for (r = 0; r < runs; r++) {
-        dvr_result rc = dvr_render(sc, &rd, &im, &st, &err);
+        dvr_result rc = dvr_render(sc, rd, &im, &st, &err);
         if (rc != DVR_OK) {
             snprintf(msg, msglen, "%.200s", err.message);
             return rc;
@@ -149,7 +194,18 @@ static dvr_result render(const dvr_scene *sc, const dvr_view *view, const dvr_tf
         t[r] = st.seconds_total;
     }
     *seconds = median(t, runs);
+    if (st_out) *st_out = st;
     return DVR_OK;
+}
+
+/* The full render with one segment rule, as above. */
+static dvr_result render(const dvr_scene *sc, const dvr_view *view, const dvr_tf_point *tf, size_t ntf,
+                         dvr_segment_rule rule, int W, int H, int runs, float *img, double *seconds,
+                         char *msg, size_t msglen)
+{
+    dvr_render_desc rd;
+    render_desc_init(&rd, view, tf, ntf, rule);
+    return render_runs(sc, &rd, W, H, runs, img, seconds, NULL, msg, msglen);
 }
 
 /* --images DIR: the images behind the numbers, as PPM over white */
@@ -365,7 +421,63 @@ typedef struct acc_result {
     double ref_seconds[MAX_RES]; /* the converged reference */
     double dvr_vs_ref_avg[MAX_RES];  /* max |dvr average - ref average| */
     char unsupported[NRULES][160];
+    /* previews, at the largest size (res[nres - 1]), exact rule */
+    acc_point preview[NPREVIEW];
+    uint64_t preview_nodes[NPREVIEW];    /* dvr_render_stats.nodes_modelled */
+    uint64_t preview_boxes[NPREVIEW];    /*                  .model_boxes */
+    uint64_t tree_nodes;                 /* the scene's k-d tree */
+    double model_error_max;              /* the largest node error / scalar range */
+    char preview_note[200];              /* why the previews were not measured */
 } acc_result;
+
+/* Item 3: the preview sweep of one scene at W x H, timed like the rules
+   and compared with the same converged reference (ref). The rule is the
+   exact one, dvr's default, so a preview's error is the models' alone and
+   its point sits next to the exact rule's. img: scratch, W x H. */
+static void preview_sweep(const scene *s, const dvr_scene *sc, acc_result *A, int W, int H, int runs,
+                          const double *ref, float *img)
+{
+    size_t n = (size_t)W * H * 4;
+    dvr_scene_info info;
+    double range;
+    int k;
+    dvr_scene_get_info(sc, &info);
+    range = info.scalar_range[1] - info.scalar_range[0];
+    A->tree_nodes = info.kdtree_nodes;
+    A->model_error_max = range > 0 ? info.model_error_max / range : info.model_error_max;
+    for (k = 0; k < NPREVIEW; k++) {
+        dvr_render_desc rd;
+        dvr_render_stats st;
+        acc_point *P = &A->preview[k];
+        char msg[256];
+        dvr_result rc;
+        render_desc_init(&rd, &s->view, s->tf, s->ntf, DVR_SEGMENT_RULE_EXACT);
+        rd.preview = preview_mode[k];
+        rd.preview_error = preview_err[k];
+        rd.preview_measure = preview_measure[k];
+        rc = render_runs(sc, &rd, W, H, runs, img, &P->seconds, &st, msg, sizeof msg);
+        if (rc != DVR_OK) {
+            /* not fatal: the rules' numbers still stand */
+            snprintf(A->preview_note, sizeof A->preview_note, "previews not measured: %.160s", msg);
+            printf("%-14s %4dx%-4d preview: %s\n", s->key, W, H, A->preview_note);
+            for (k = 0; k < NPREVIEW; k++) A->preview[k].have = 0;
+            return;
+        }
+        image_error(img, ref, n, &P->rmse, &P->maxe);
+        P->have = 1;
+        A->preview_nodes[k] = st.nodes_modelled;
+        A->preview_boxes[k] = st.model_boxes;
+        {
+            char name[64];
+            snprintf(name, sizeof name, "%s-preview-%s-%g", s->key, preview_name_k(k), preview_err[k]);
+            write_ppm(name, img, NULL, W, H);
+        }
+        printf("%-14s %4dx%-4d preview %-6s e %-5g: %.4f s  RMSE %.3g  max %.3g  (%llu of %llu nodes by "
+               "their model, %llu boxes)\n", s->key, W, H, preview_name_k(k), preview_err[k],
+               P->seconds, P->rmse, P->maxe, (unsigned long long)st.nodes_modelled,
+               (unsigned long long)A->tree_nodes, (unsigned long long)st.model_boxes);
+    }
+}
 
 #define TR_OFFSETS 6
 #define TR_SPACINGS 9
@@ -391,9 +503,11 @@ typedef struct series {
     int marker;                  /* 0 circle, 1 square, 2 triangle, 3 diamond */
     int hollow;
     int dashed;
+    int label_above;             /* point labels above the markers (for a series that
+                                    runs across, whose neighbours sit left and right) */
     int n;
     double x[16], y[16];
-    char ptlabel[16][16];
+    char ptlabel[16][32];
 } series;
 
 typedef struct panel {
@@ -548,7 +662,8 @@ static void svg_log_axis(FILE *f, int horizontal, double lo, double hi, int fine
 
 /* A log-log panel at (px, py), w x h including its margins. Values <= 0 are
    drawn at the bottom / left edge (and said so by the caller). Point
-   labels go right of the marker for even series, left for odd ones. */
+   labels go right of the marker for even series (left where the panel
+   ends), left for odd ones, or above it (label_above). */
 static void svg_panel(FILE *f, const panel *p, double px, double py, double w, double h)
 {
     const double ml = 62, mr = 16, mt = 26, mb = 44;
@@ -595,7 +710,10 @@ static void svg_panel(FILE *f, const panel *p, double px, double py, double w, d
             double a = s->x[k] > 0 ? log10(s->x[k]) : lx0, b = s->y[k] > 0 ? log10(s->y[k]) : ly0;
             svg_marker(f, SX(a), SY(b), s->marker, s->color, s->hollow);
             if (s->ptlabel[k][0]) {
-                if (i % 2 == 0) svg_text(f, SX(a) + 8, SY(b) + 4, "start", 10, s->color, NULL, s->ptlabel[k]);
+                /* a label right of its marker that would leave the panel goes left */
+                int right = i % 2 == 0 && SX(a) + 8 + 5.8 * (double)strlen(s->ptlabel[k]) <= px + w;
+                if (s->label_above) svg_text(f, SX(a), SY(b) - 9, "middle", 10, s->color, NULL, s->ptlabel[k]);
+                else if (right) svg_text(f, SX(a) + 8, SY(b) + 4, "start", 10, s->color, NULL, s->ptlabel[k]);
                 else svg_text(f, SX(a) - 8, SY(b) + 4, "end", 10, s->color, NULL, s->ptlabel[k]);
             }
         }
@@ -851,7 +969,7 @@ int main(int argc, char **argv)
     acc_result acc[3];
     tr_result tr;
     char command[1024], path[1200], cpu[160] = "unknown CPU";
-    double t_start = now(), t_acc, t_tr;
+    double t_start = now(), t_acc, t_tr, t_pv = 0;
     FILE *csv, *md;
     int any_unsupported[NRULES] = { 0, 0, 0 };
 
@@ -892,7 +1010,7 @@ int main(int argc, char **argv)
         }
     }
 
-    /* 1. segment rules */
+    /* 1. segment rules (and 3. the previews, in the same loop) */
     scene_bluntfin(&scenes[0], data, 0);
     scene_bluntfin(&scenes[1], data, 1);
     scene_shell(&scenes[2]);
@@ -990,6 +1108,13 @@ int main(int argc, char **argv)
                 printf("%-14s %4dx%-4d %-7s: %.4f s  RMSE %.3g  max %.3g\n", s->key, W, H, rule_name[q],
                        P->seconds, P->rmse, P->maxe);
             }
+            /* 3. previews: here, at the largest size only, while its
+               converged reference (the expensive part) is at hand */
+            if (r == A->nres - 1) {
+                t0 = now();
+                preview_sweep(s, sc, A, W, H, runs, ref, img);
+                t_pv += now() - t0;
+            }
             free(ref);
             free(refa);
             free(img);
@@ -1024,9 +1149,6 @@ int main(int argc, char **argv)
         }
     t_tr = now() - t_start - t_acc;
 
-    /* 3. preview */
-    printf("preview.svg: pending (dvr has no preview API yet); not written\n");
-
     /* ---- CSV ---- */
     snprintf(path, sizeof path, "%s/accuracy.csv", out);
     csv = fopen(path, "w");
@@ -1034,39 +1156,49 @@ int main(int argc, char **argv)
         fprintf(stderr, "dvr_accuracy: cannot write %s\n", path);
         return 1;
     }
-    fprintf(csv, "table,dataset,resolution,rule,parameter,seconds,rmse,max\n");
+    /* nodes_modelled, model_boxes: the preview rows' only (empty elsewhere) */
+    fprintf(csv, "table,dataset,resolution,rule,parameter,seconds,rmse,max,nodes_modelled,model_boxes\n");
     for (si = 0; si < 3; si++) {
         if (!scenes[si].ok) continue;
         for (r = 0; r < acc[si].nres; r++) {
             int R = acc[si].res[r];
-            fprintf(csv, "accuracy,%s,%dx%d,reference-converged,1,%.6g,0,0\n", scenes[si].key, R, R,
+            fprintf(csv, "accuracy,%s,%dx%d,reference-converged,1,%.6g,0,0,,\n", scenes[si].key, R, R,
                     acc[si].ref_seconds[r]);
-            fprintf(csv, "accuracy,%s,%dx%d,reference-average,1,%.6g,%.6g,%.6g\n", scenes[si].key, R, R,
+            fprintf(csv, "accuracy,%s,%dx%d,reference-average,1,%.6g,%.6g,%.6g,,\n", scenes[si].key, R, R,
                     acc[si].ref_avg[r].seconds, acc[si].ref_avg[r].rmse, acc[si].ref_avg[r].maxe);
             for (q = 0; q < NRULES; q++)
                 if (acc[si].rule[r][q].have)
-                    fprintf(csv, "accuracy,%s,%dx%d,%s,%d,%.6g,%.6g,%.6g\n", scenes[si].key, R, R,
+                    fprintf(csv, "accuracy,%s,%dx%d,%s,%d,%.6g,%.6g,%.6g,,\n", scenes[si].key, R, R,
                             rule_name[q], runs, acc[si].rule[r][q].seconds, acc[si].rule[r][q].rmse,
                             acc[si].rule[r][q].maxe);
         }
+        /* the previews: rule = the mode, parameter = the acceptable error */
+        for (q = 0; q < NPREVIEW; q++)
+            if (acc[si].preview[q].have) {
+                int R = acc[si].res[acc[si].nres - 1];
+                fprintf(csv, "preview,%s,%dx%d,%s,%g,%.6g,%.6g,%.6g,%llu,%llu\n", scenes[si].key, R, R,
+                        preview_name_k(q), preview_err[q], acc[si].preview[q].seconds,
+                        acc[si].preview[q].rmse, acc[si].preview[q].maxe,
+                        (unsigned long long)acc[si].preview_nodes[q], (unsigned long long)acc[si].preview_boxes[q]);
+            }
     }
     for (i = 0; i < TR_OFFSETS; i++) {
-        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,standard,%g,%.6g,%.6g,%.6g\n", tr.res, tr.res,
+        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,standard,%g,%.6g,%.6g,%.6g,,\n", tr.res, tr.res,
                 tr.offsets[i], tr.off_std[i].seconds, tr.off_std[i].rmse, tr.off_std[i].maxe);
-        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,stable_float,%g,%.6g,%.6g,%.6g\n", tr.res, tr.res,
+        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,stable_float,%g,%.6g,%.6g,%.6g,,\n", tr.res, tr.res,
                 tr.offsets[i], tr.off_sf[i].seconds, tr.off_sf[i].rmse, tr.off_sf[i].maxe);
-        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,stable-vs-reference,%g,%.6g,%.6g,%.6g\n", tr.res,
+        fprintf(csv, "transform,bl-offset-wall1e-3,%dx%d,stable-vs-reference,%g,%.6g,%.6g,%.6g,,\n", tr.res,
                 tr.res, tr.offsets[i], tr.off_ref[i].seconds, tr.off_ref[i].rmse, tr.off_ref[i].maxe);
     }
     for (q = 0; q < 2; q++)
         for (i = 0; i < tr.nsp; i++) {
-            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,standard,%g,%.6g,%.6g,%.6g\n", tr.sp_offsets[q],
+            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,standard,%g,%.6g,%.6g,%.6g,,\n", tr.sp_offsets[q],
                     tr.res, tr.res, tr.spacings[i], tr.sp_std[q][i].seconds, tr.sp_std[q][i].rmse,
                     tr.sp_std[q][i].maxe);
-            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,stable_float,%g,%.6g,%.6g,%.6g\n",
+            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,stable_float,%g,%.6g,%.6g,%.6g,,\n",
                     tr.sp_offsets[q], tr.res, tr.res, tr.spacings[i], tr.sp_sf[q][i].seconds,
                     tr.sp_sf[q][i].rmse, tr.sp_sf[q][i].maxe);
-            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,stable-vs-reference,%g,%.6g,%.6g,%.6g\n",
+            fprintf(csv, "transform,bl-spacing-offset%g,%dx%d,stable-vs-reference,%g,%.6g,%.6g,%.6g,,\n",
                     tr.sp_offsets[q], tr.res, tr.res, tr.spacings[i], tr.sp_ref[q][i].seconds,
                     tr.sp_ref[q][i].rmse, tr.sp_ref[q][i].maxe);
         }
@@ -1158,6 +1290,78 @@ int main(int argc, char **argv)
                 scenes[si].title, worst_rmse > 1.0 / 255 ? "**fails**" : "passes", worst_rmse,
                 worst_rmse * 255, worst_max);
     }
+    fprintf(md, "\n## Previews\n\nThe exact rule (dvr's default) at the largest size, drawn as a preview "
+                "(`dvr_render_desc.preview`, `preview_error` = e, `preview_box_pixels` 0 = 128), against the "
+                "same converged reference and timed the same way. `mixed`: every node whose model error is "
+                "below e times the scalar range is drawn by its trilinear model, the rest in full detail (at "
+                "e = 0 this is the full render, the `exact` columns); `models`: the paper's preview, the "
+                "leaves by their models too; `mixed-optical`: mixed, with `preview_measure` = "
+                "DVR_PREVIEW_OPTICAL, so that e bounds the change of optical depth and colour a node's model "
+                "can make along a sight line (its error times the transfer function's steepest slope over its "
+                "values times its diagonal). Nodes modelled: `nodes_modelled` (the topmost nodes within e; "
+                "their subtrees are not visited); boxes: `model_boxes`, the boxes drawn for them after "
+                "splitting those wider than 128 pixels.\n\n");
+    fprintf(md, "| scene | mode | acceptable error | nodes modelled | boxes | seconds | RMSE | max | "
+                "time / exact | exact s | exact RMSE |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (si = 0; si < 3; si++) {
+        const acc_point *X;
+        char xs[32], xr[32];
+        int R = acc[si].res[acc[si].nres - 1];
+        if (!scenes[si].ok || acc[si].preview_note[0]) {
+            fprintf(md, "| %s | %s | | | | | | | | | |\n", scenes[si].key,
+                    scenes[si].ok ? acc[si].preview_note : scenes[si].note);
+            continue;
+        }
+        X = &acc[si].rule[acc[si].nres - 1][1];
+        snprintf(xs, sizeof xs, "—");
+        snprintf(xr, sizeof xr, "—");
+        if (X->have) {
+            snprintf(xs, sizeof xs, "%.4f", X->seconds);
+            fmt_g(xr, sizeof xr, X->rmse);
+        }
+        for (q = 0; q < NPREVIEW; q++) {
+            const acc_point *P = &acc[si].preview[q];
+            char e1[32], e2[32], ratio[32];
+            if (!P->have) continue;
+            fmt_g(e1, sizeof e1, P->rmse);
+            fmt_g(e2, sizeof e2, P->maxe);
+            if (X->have) snprintf(ratio, sizeof ratio, "%.2f", P->seconds / X->seconds);
+            else snprintf(ratio, sizeof ratio, "—");
+            fprintf(md, "| %s (%dx%d) | %s | %g | %llu | %llu | %.4f | %s | %s | %s | %s | %s |\n",
+                    scenes[si].key, R, R, preview_name_k(q), preview_err[q],
+                    (unsigned long long)acc[si].preview_nodes[q], (unsigned long long)acc[si].preview_boxes[q],
+                    P->seconds, e1, e2, ratio, xs, xr);
+        }
+    }
+    /* Per scene: the tree, and where the mixed previews' error stays
+       within one 8-bit step; a mixed RMSE that does not fall as e falls is
+       flagged, since a smaller e should only ever draw more in full detail. */
+    fprintf(md, "\n");
+    for (si = 0; si < 3; si++) {
+        double prev = HUGE_VAL, first = -1, ok_from = -1;   /* ok_from: e from which down all pass */
+        char rising[160] = "";
+        if (!scenes[si].ok || acc[si].preview_note[0]) continue;
+        for (q = 0; q < NPREVIEW; q++) {          /* the mixed points run from coarse to fine */
+            const acc_point *P = &acc[si].preview[q];
+            if (preview_kind(q) != 0 || !P->have) continue;
+            if (first < 0) first = preview_err[q];
+            if (P->rmse > 1.0 / 255) ok_from = -1;
+            else if (ok_from < 0) ok_from = preview_err[q];
+            if (P->rmse > prev * 1.05 && strlen(rising) < sizeof rising - 40) {
+                size_t l = strlen(rising);
+                snprintf(rising + l, sizeof rising - l, "%se = %g", l ? ", " : "", preview_err[q]);
+            }
+            prev = P->rmse;
+        }
+        fprintf(md, "- %s: k-d tree of %llu nodes, largest model error %.3g times the scalar range. Mixed "
+                    "previews: RMSE within one 8-bit step (1/255) ", scenes[si].key,
+                (unsigned long long)acc[si].tree_nodes, acc[si].model_error_max);
+        if (ok_from < 0) fprintf(md, "at no e measured");
+        else if (ok_from == first) fprintf(md, "at every e measured");
+        else fprintf(md, "from e = %g down", ok_from);
+        if (rising[0]) fprintf(md, "; **the RMSE rises as e falls**, at %s", rising);
+        fprintf(md, ".\n");
+    }
     fprintf(md, "\n## Transforms\n\nA boundary-layer block (%d x %d x %d points, unit size, wall spacing h of the "
                 "block, geometric stretching filling it; the 10 wall spacings next to the wall nearly opaque), "
                 "perspective, rotation (35, 25, 0), %d x %d, average rule. "
@@ -1174,15 +1378,15 @@ int main(int argc, char **argv)
             fprintf(md, "| %g | %.2g | %.3g | %.3g | %.3g | %.3g | %.3g |\n", tr.sp_offsets[q], tr.spacings[i],
                     tr.sp_std[q][i].maxe, tr.sp_std[q][i].rmse, tr.sp_sf[q][i].maxe, tr.sp_sf[q][i].rmse,
                     tr.sp_ref[q][i].maxe);
-    fprintf(md, "\npreview.svg: pending — dvr has no preview API yet.\n");
     fclose(md);
 
     /* ---- accuracy.svg ---- */
     {
         static const char *colors[NRULES] = { "#0072B2", "#D55E00", "#009E73" };
+        static const char *preview_color = "#CC79A7";
         panel P[6];
         panel legend;
-        char caption[1600], pending[200] = "";
+        char caption[2400], pending[200] = "", pv_missing[600] = "";
         int np = 0, row;
         memset(P, 0, sizeof P);
         memset(&legend, 0, sizeof legend);
@@ -1191,6 +1395,14 @@ int main(int argc, char **argv)
             L->label = q == 0 ? "average (paper)" : q == 1 ? "exact" : "table (partial pre-integration)";
             L->color = colors[q];
             L->marker = q;
+        }
+        for (q = 0; q < 3; q++) {                 /* the previews: the paper's hollow, optical grey */
+            series *L = &legend.s[legend.ns++];
+            L->label = q == 0 ? "preview (mixed), acceptable error e" : q == 1 ? "preview (models), acceptable error e"
+                     : "preview (mixed, optical measure), e";
+            L->color = q == 2 ? "#555555" : preview_color;
+            L->marker = 3;
+            L->hollow = L->dashed = q == 1;
         }
         for (q = 1; q < NRULES; q++)
             if (any_unsupported[q]) {
@@ -1221,20 +1433,67 @@ int main(int argc, char **argv)
                         }
                     if (s->n) p->ns++;
                 }
+                /* the previews, largest size only (all sizes would stack three
+                   sweeps on each other): one series per mode, in the order of
+                   preview_mode, labelled with e */
+                for (q = 0; q < 3; q++) {
+                    series *s = &p->s[p->ns];
+                    int k, lab = -1, lab_k = 0, group = 0;  /* the last labelled point, its e, how many share it */
+                    s->label = q == 0 ? "preview (mixed)" : q == 1 ? "preview (models)" : "preview (optical)";
+                    s->color = q == 2 ? "#555555" : preview_color;
+                    s->marker = 3;
+                    s->hollow = s->dashed = q == 1;
+                    s->label_above = q == 0;
+                    for (k = 0; k < NPREVIEW; k++)
+                        if (preview_kind(k) == q && acc[si].preview[k].have) {
+                            double x = row == 0 ? acc[si].preview[k].rmse : acc[si].preview[k].maxe,
+                                   y = acc[si].preview[k].seconds;
+                            s->x[s->n] = x;
+                            s->y[s->n] = y;
+                            s->ptlabel[s->n][0] = 0;
+                            /* on the last labelled point (e small enough that
+                               the same nodes, or none, are modelled): one label
+                               for them, "0.01, 0.003" or "0.03 .. 0.003" */
+                            if (lab >= 0 && x > 0 && s->x[lab] > 0 && fabs(log10(x / s->x[lab])) < 0.05
+                                && fabs(log10(y / s->y[lab])) < 0.05) {
+                                group++;
+                                snprintf(s->ptlabel[lab], sizeof s->ptlabel[0], "%g%s%g", preview_err[lab_k],
+                                         group == 2 ? ", " : " .. ", preview_err[k]);
+                            } else {
+                                snprintf(s->ptlabel[s->n], sizeof s->ptlabel[0], "%g", preview_err[k]);
+                                lab = s->n;
+                                lab_k = k;
+                                group = 1;
+                            }
+                            s->n++;
+                        }
+                    if (s->n) p->ns++;
+                }
+            }
+        for (si = 0; si < 3; si++)
+            if (scenes[si].ok && acc[si].preview_note[0]) {
+                size_t l = strlen(pv_missing);
+                snprintf(pv_missing + l, sizeof pv_missing - l, "\n%s: %.150s", scenes[si].key,
+                         acc[si].preview_note);
             }
         snprintf(caption, sizeof caption,
                  "Each point: one scene at one image size (label: pixels a side; a line joins the sizes of one rule). "
                  "Time: median seconds_total of %d single-thread renders, early ray termination off.\n"
                  "Error: dvr's image against the converged reference at the same size and view (tools/raycast_ref.h, "
                  "rule 1: every segment integrated by adaptive quadrature), over premultiplied RGBA;\n"
-                 "top row RMSE, bottom row maximum. dvr's images are float: a maximum near 3e-8 is their rounding. "
-                 "%s%s%sMachine: %s. Numbers: accuracy.csv, accuracy.md.",
-                 runs, pending[0] ? "\nNot measured yet: the " : "", pending,
-                 pending[0] ? " rule (dvr_render returns DVR_ERROR_UNSUPPORTED); rerun make chart when it exists.\n" : "",
+                 "top row RMSE, bottom row maximum. dvr's images are float: a maximum near 3e-8 is their rounding.\n"
+                 "Previews (diamonds; label: the acceptable error e, a fraction of the scalar range): the exact rule "
+                 "at the largest size only, %d pixels a side, 128-pixel model boxes. Mixed:\n"
+                 "nodes whose model is within e drawn by it, the rest in full detail (at e = 0 the full render: the "
+                 "exact rule's %d point); models: the paper's, the leaves by their models too.%s"
+                 "%s%s%s\nMachine: %s. Numbers: accuracy.csv, accuracy.md.",
+                 runs, acc[0].res[acc[0].nres - 1], acc[0].res[acc[0].nres - 1], pv_missing,
+                 pending[0] ? "\nNot measured yet: the " : "", pending,
+                 pending[0] ? " rule (dvr_render returns DVR_ERROR_UNSUPPORTED); rerun make chart when it exists." : "",
                  cpu);
         snprintf(path, sizeof path, "%s/accuracy.svg", out);
-        if (svg_figure(path, "dvr segment rules: time against image error", command, caption, P, 6, 3, 360,
-                       300, &legend))
+        if (svg_figure(path, "dvr segment rules and previews: time against image error", command, caption, P, 6,
+                       3, 360, 300, &legend))
             return 1;
     }
 
@@ -1305,7 +1564,8 @@ int main(int argc, char **argv)
     for (si = 0; si < 3; si++) scene_free(&scenes[si]);
     if (bf_xyz) dvr_plot3d_free(bf_xyz);
     if (bf_q) dvr_plot3d_free(bf_q);
-    printf("wrote %s/accuracy.csv, accuracy.md, accuracy.svg, transform.svg (segment rules %.1f s, "
-           "transforms %.1f s, total %.1f s)\n", out, t_acc, t_tr, now() - t_start);
+    printf("wrote %s/accuracy.csv, accuracy.md, accuracy.svg, transform.svg (segment rules and previews "
+           "%.1f s, of which previews %.1f s; transforms %.1f s; total %.1f s)\n", out, t_acc, t_pv, t_tr,
+           now() - t_start);
     return 0;
 }
