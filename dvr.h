@@ -493,7 +493,8 @@ typedef struct dvr_render_stats {
     size_t bytes_ybuckets;         /*           the y-buckets */
     size_t bytes_scanlines;        /*           the scanline buffers of all workers */
     int threads;                   /* workers used */
-    uint64_t nodes_modelled;       /* previews: nodes drawn by their model */
+    uint64_t nodes_modelled;       /* previews: nodes drawn by their model (those outside
+                                      the visible box draw no box) */
     uint64_t model_boxes;          /*           boxes drawn for them (after splitting) */
     uint64_t model_lookups;        /*           point locations in the tree */
 } dvr_render_stats;

@@ -220,8 +220,9 @@ static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_
 
 /* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
 typedef struct {
-    double error;                /* acceptable error, fraction of the scalar range */
+    double error;                /* acceptable error (per the measure) */
     dvr_preview mode;
+    dvr_preview_measure measure;
     double seconds[2];           /* median total, 1 thread and ncpu */
     double scanlines, ybuckets;  /* ncpu, medians */
     double rmse, maxerr;         /* against the full render, premultiplied RGBA */
@@ -264,7 +265,8 @@ static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_
 {
     static const double errs[] = { 1, 0.3, 0.1, 0.03, 0.01, 0.003, 0 };
     static const double model_errs[] = { 0.1, 0.01 };
-    const int nerr = (int)(sizeof errs / sizeof errs[0]), nmodel = 2;
+    static const double optical_errs[] = { 1, 0.3, 0.1, 0.03, 0.01 };
+    const int nerr = (int)(sizeof errs / sizeof errs[0]), nmodel = 2, nopt = 5;
     float *ref = (float *)malloc(500 * 500 * 4 * sizeof(float)), *img = (float *)malloc(500 * 500 * 4 * sizeof(float));
     dvr_render_desc rd;
     int i, n = 0, t;
@@ -278,16 +280,18 @@ static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_
     if (!time_desc(scene, &rd, runs, ref, full1)) return -1;
     rd.thread_count = ncpu;
     if (!time_desc(scene, &rd, runs, ref, fullN)) return -1;
-    for (i = 0; i < nerr + nmodel; i++) {
+    for (i = 0; i < nerr + nmodel + nopt; i++) {
         preview_row *w = &rows[n++];
         timing tm;
         size_t k;
         double se = 0;
         memset(w, 0, sizeof *w);
-        w->mode = i < nerr ? DVR_PREVIEW_MIXED : DVR_PREVIEW_MODELS;
-        w->error = i < nerr ? errs[i] : model_errs[i - nerr];
+        w->mode = i < nerr || i >= nerr + nmodel ? DVR_PREVIEW_MIXED : DVR_PREVIEW_MODELS;
+        w->measure = i < nerr + nmodel ? DVR_PREVIEW_SCALAR : DVR_PREVIEW_OPTICAL;
+        w->error = i < nerr ? errs[i] : i < nerr + nmodel ? model_errs[i - nerr] : optical_errs[i - nerr - nmodel];
         rd.preview = w->mode;
         rd.preview_error = w->error;
+        rd.preview_measure = w->measure;
         for (t = 0; t < 2; t++) {
             rd.thread_count = t ? ncpu : 1;
             if (!time_desc(scene, &rd, runs, img, &tm)) return -1;
@@ -315,12 +319,14 @@ static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_
     for (i = 0; i < n; i++) {
         const preview_row *w = &rows[i];
         fprintf(md, "| %s | %g | %llu | %llu | %llu | %llu | %.4f | %.4f | %.4f | %.4f | %.2f | %.2e | %.2e |\n",
-                w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models", w->error, (unsigned long long)w->nodes,
+                w->measure == DVR_PREVIEW_OPTICAL ? "mixed, optical" : w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models",
+                w->error, (unsigned long long)w->nodes,
                 (unsigned long long)w->boxes, (unsigned long long)w->polygons, (unsigned long long)w->fragments,
                 w->seconds[0], w->seconds[1], w->ybuckets, w->scanlines, fullN->total / w->seconds[1], w->rmse,
                 w->maxerr);
         fprintf(csv, "preview,%s,%s,%g,%llu,%llu,%.6f,%.6f,%.6f,%.6f,%.6g,%.6g\n", name,
-                w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models", w->error, (unsigned long long)w->nodes,
+                w->measure == DVR_PREVIEW_OPTICAL ? "mixed-optical" : w->mode == DVR_PREVIEW_MIXED ? "mixed" : "models",
+                w->error, (unsigned long long)w->nodes,
                 (unsigned long long)w->boxes, w->seconds[0], w->seconds[1], fullN->total, full1->total, w->rmse,
                 w->maxerr);
     }
@@ -587,7 +593,9 @@ int main(int argc, char **argv)
         fprintf(md, "## Previews (paper §5.3): time and image error against the acceptable error\n\n"
                     "Mixed: nodes whose model error is below the acceptable error (a fraction of the scalar "
                     "range) are drawn by their trilinear model, the rest in full detail; models: the paper's "
-                    "preview, the leaves drawn by their models too. Default (exact) segment rule; RMSE and max "
+                    "preview, the leaves drawn by their models too; mixed, optical: the acceptable error bounds what a "
+                    "node's model can change of the optical depth and colour along a sight line through it (its error "
+                    "times the transfer function's steepest slope over its values times its diagonal). Default (exact) segment rule; RMSE and max "
                     "error over premultiplied RGBA against the full render; speed-up = full render / preview on "
                     "%d threads. Scene build: tree and models times below.\n\n", ncpu);
         for (w = 0; w < 2; w++) {
@@ -621,15 +629,22 @@ int main(int argc, char **argv)
                 if (rows[k].mode == DVR_PREVIEW_MIXED && rows[k].seconds[1] < 0.05 && rows[k].error > 0
                     && (best < 0 || rows[k].rmse < rows[best].rmse))
                     best = k;
-            fprintf(sum, "Previews, %s (%d threads; full render %.3f s): acceptable error / seconds / RMSE:",
-                    d->name, ncpu, fN.total);
+            fprintf(sum, "Previews, %s (%d threads; full render %.3f s). Mixed, scalar measure: acceptable "
+                         "error / seconds / RMSE:", d->name, ncpu, fN.total);
             for (k = 0; k < n; k++)
-                if (rows[k].mode == DVR_PREVIEW_MIXED)
+                if (rows[k].mode == DVR_PREVIEW_MIXED && rows[k].measure == DVR_PREVIEW_SCALAR)
                     fprintf(sum, " %g / %.3f / %.1e%s", rows[k].error, rows[k].seconds[1], rows[k].rmse,
                             rows[k].error > 0 ? ";" : ".");
+            fprintf(sum, " Optical measure:");
+            for (k = 0; k < n; k++)
+                if (rows[k].measure == DVR_PREVIEW_OPTICAL)
+                    fprintf(sum, " %g / %.3f / %.1e%s", rows[k].error, rows[k].seconds[1], rows[k].rmse,
+                            k + 1 < n ? ";" : ".");
             if (best >= 0)
-                fprintf(sum, " Under 50 ms: acceptable error %g, %.3f s, RMSE %.1e, %.1fx faster than the full render.",
-                        rows[best].error, rows[best].seconds[1], rows[best].rmse, fN.total / rows[best].seconds[1]);
+                fprintf(sum, " The most accurate under 50 ms: %s measure, acceptable error %g, %.3f s, RMSE %.1e, "
+                             "%.1fx faster than the full render.",
+                        rows[best].measure == DVR_PREVIEW_OPTICAL ? "optical" : "scalar", rows[best].error,
+                        rows[best].seconds[1], rows[best].rmse, fN.total / rows[best].seconds[1]);
             else fprintf(sum, " No mixed preview ran under 50 ms.");
             fprintf(sum, "\n\n");
             dvr_scene_destroy(scene);
