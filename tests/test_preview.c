@@ -1431,6 +1431,179 @@ done:
     grid_free(&b);
 }
 
+
+/* =========================================================================
+   12. The optical measure (DVR_PREVIEW_OPTICAL)
+   ========================================================================= */
+/* The measure as documented, recomputed from the node's public fields: the
+   error times the steepest slope of the transfer function (extinction, and
+   colour times the largest extinction) over [lowest - error, highest +
+   error] of the node's data and corners, times the region's diagonal;
+   infinite for a step inside; 0 when the interval is clear. */
+static double optical_measure(const dvr_node_info *nd, const dvr_tf_point *tf, size_t n)
+{
+    double lo = nd->data_min, hi = nd->data_max, e = nd->error, s_tau = 0, s_col = 0, tau_max = 0, d = 0;
+    size_t i;
+    int k;
+    for (k = 0; k < 8; k++) {
+        if (nd->corner[k] < lo) lo = nd->corner[k];
+        if (nd->corner[k] > hi) hi = nd->corner[k];
+    }
+    lo -= e;
+    hi += e;
+    for (i = 0; i < n; i++) {                     /* extinction over the interval */
+        double v = tf[i].value < lo ? lo : tf[i].value > hi ? hi : tf[i].value;
+        double t;
+        size_t j = 0;
+        while (j + 1 < n && tf[j + 1].value < v) j++;
+        if (v <= tf[0].value) t = tf[0].tau;
+        else if (v >= tf[n - 1].value) t = tf[n - 1].tau;
+        else t = tf[j].tau + (tf[j + 1].tau - tf[j].tau) * (v - tf[j].value) / (tf[j + 1].value - tf[j].value);
+        if (t > tau_max) tau_max = t;
+    }
+    for (i = 0; i + 1 < n; i++) {
+        double dv = tf[i + 1].value - tf[i].value, dt, dc;
+        if (tf[i + 1].value < lo || tf[i].value > hi) continue;
+        dt = fabs(tf[i + 1].tau - tf[i].tau);
+        dc = fmax(fabs(tf[i + 1].r - tf[i].r), fmax(fabs(tf[i + 1].g - tf[i].g), fabs(tf[i + 1].b - tf[i].b)));
+        if (dt == 0 && dc == 0) continue;
+        if (!(dv > 0)) return HUGE_VAL;
+        s_tau = fmax(s_tau, dt / dv);
+        s_col = fmax(s_col, dc / dv);
+    }
+    if (s_tau == 0 && tau_max == 0) return 0;
+    for (k = 0; k < 3; k++) d += (nd->region[k + 3] - nd->region[k]) * (nd->region[k + 3] - nd->region[k]);
+    return e * (s_tau + s_col * tau_max) * sqrt(d);
+}
+
+/* Top-down, as simulate_mixed, with the optical measure. */
+static size_t simulate_optical(const node_list *L, const dvr_tf_point *tf, size_t n, double below)
+{
+    size_t i, count = 0;
+    int skip_below = -1;
+    for (i = 0; i < L->n; i++) {
+        const dvr_node_info *nd = &L->v[i];
+        if (skip_below >= 0 && nd->depth > skip_below) continue;
+        skip_below = -1;
+        if (optical_measure(nd, tf, n) < below) {
+            count++;
+            skip_below = nd->depth;
+        }
+    }
+    return count;
+}
+
+static void test_optical(void)
+{
+    static const double errs[] = { 3, 1, 0.3, 0.1, 0.03, 0.01, 0 };
+    /* a step at 0.6 inside the values: nodes whose values straddle it are never modelled */
+    static const dvr_tf_point tf_step[3] = { { -1.0, 0.1, 0.2, 1.0, 0.5 }, { 0.6, 0.1, 0.2, 1.0, 0.5 },
+                                             { 0.6, 1.0, 0.4, 0.1, 3.0 } };
+    grid_buf b;
+    dvr_scene *s;
+    dvr_view v = view_make(30, -25, 0, 0, 0.8);
+    dvr_render_stats st;
+    dvr_scene_info in;
+    node_list L;
+    float *full;
+    double prev = HUGE_VAL;
+    int W = 64, H = 64;
+    size_t k, n = (size_t)W * H * 4;
+    make_box_grid(&b, 17, 0.5, 5);
+    set_field(&b, f_smooth);
+    s = scene_make(&b.g, 1, 16, 0);
+    CHECK(s != NULL);
+    if (!s) {
+        grid_free(&b);
+        return;
+    }
+    dvr_scene_get_info(s, &in);
+    L = nodes_of(s);
+    {
+        dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_OFF, 0);
+        full = render(s, &rd, W, H, NULL);
+    }
+    CHECK(full != NULL);
+    /* the image error falls as the acceptable error falls; the nodes
+       modelled are those the documented measure selects */
+    for (k = 0; full && k < sizeof errs / sizeof errs[0]; k++) {
+        dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_MIXED, errs[k]);
+        float *img;
+        double r;
+        size_t want = simulate_optical(&L, tf_ramp, 3, errs[k]);
+        rd.preview_measure = DVR_PREVIEW_OPTICAL;
+        img = render(s, &rd, W, H, &st);
+        CHECK(img != NULL);
+        if (!img) continue;
+        r = rmse(full, img, n);
+        printf("  optical measure, error %-5g rmse %.3e  nodes_modelled %4llu (the measure selects %4zu)\n", errs[k], r,
+               (unsigned long long)st.nodes_modelled, want);
+        CHECK_MSG(r <= prev + 1e-6, "optical: RMSE rose from %.3e to %.3e as the error fell to %g", prev, r, errs[k]);
+        CHECK_MSG(st.nodes_modelled == want, "optical, error %g: %llu nodes modelled, the measure selects %zu",
+                  errs[k], (unsigned long long)st.nodes_modelled, want);
+        if (errs[k] == 0) CHECK_MSG(max_diff(full, img, n) == 0, "optical at error 0 is not the full render");
+        prev = r;
+        free(img);
+    }
+    CHECK(prev == 0);
+    /* a step inside the values: the nodes that straddle it stay in detail
+       at any acceptable error, the others are modelled */
+    {
+        dvr_render_desc rd = desc_make(&v, tf_step, 3, DVR_PREVIEW_MIXED, 1e6);
+        float *img;
+        size_t want = simulate_optical(&L, tf_step, 3, 1e6);
+        rd.preview_measure = DVR_PREVIEW_OPTICAL;
+        img = render(s, &rd, W, H, &st);
+        CHECK(img != NULL);
+        CHECK_MSG(st.nodes_modelled == want && want > 1, "optical, step: %llu nodes modelled, the measure selects %zu",
+                  (unsigned long long)st.nodes_modelled, want);
+        if (img) {
+            for (k = 0; k < n; k++)
+                if (!(img[k] >= 0 && img[k] <= 1)) break;
+            CHECK_MSG(k == n, "optical, step: a value outside [0, 1] at %zu", k);
+        }
+        free(img);
+    }
+    /* clear over every value the scene holds: the root is drawn by its model */
+    {
+        dvr_tf_point clear[2];
+        dvr_render_desc rd;
+        float *img;
+        clear[0].value = in.scalar_range[0] - 1;
+        clear[1].value = in.scalar_range[1] + 1;
+        clear[0].r = clear[1].r = 1; clear[0].g = clear[1].g = 0.5; clear[0].b = clear[1].b = 0.2;
+        clear[0].tau = clear[1].tau = 0;
+        rd = desc_make(&v, clear, 2, DVR_PREVIEW_MIXED, 1e-12);
+        rd.preview_measure = DVR_PREVIEW_OPTICAL;
+        img = render(s, &rd, W, H, &st);
+        CHECK(img != NULL);
+        CHECK_MSG(st.nodes_modelled == 1 && st.model_boxes >= 1, "optical, clear: %llu nodes modelled, expected the root",
+                  (unsigned long long)st.nodes_modelled);
+        if (img) {                                 /* zero extinction: nothing is drawn */
+            for (k = 0; k < n; k++)
+                if (img[k] != 0) break;
+            CHECK_MSG(k == n, "optical, clear: value %g at %zu, expected an empty image", k < n ? img[k] : 0.0, k);
+        }
+        free(img);
+    }
+    /* an unknown measure is refused */
+    {
+        dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_MIXED, 0.1);
+        dvr_image im;
+        dvr_error err;
+        float px[4 * 4 * 4];
+        rd.preview_measure = (dvr_preview_measure)5;
+        im.width = im.height = 4;
+        im.rgba = px;
+        err.message[0] = 0;
+        CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && err.message[0]);
+    }
+    free(full);
+    free(L.v);
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);      /* the report lines in order with the failures */
@@ -1448,5 +1621,6 @@ int main(void)
     test_iblank_hole();
     test_cancel();
     test_errors();
+    test_optical();
     return test_summary();
 }
