@@ -46,8 +46,8 @@ $(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) 
 $(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
 	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
-# the threaded renderer under ThreadSanitizer
-$(B)/tsan/test_threads: tests/test_threads.c tests/test.h $(HDR) | $(B)
+# the threaded renderer (full and preview) under ThreadSanitizer
+$(B)/tsan/test_%: tests/test_%.c tests/test.h $(HDR) | $(B)
 	@mkdir -p $(B)/tsan
 	$(CC) $(DVR_CFLAGS) -O1 -g -fsanitize=thread -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
@@ -67,9 +67,9 @@ check-header: | $(B)
 	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
 
 # make test: every test, then every test again under ASan+UBSan, and the
-# threads test under TSan.
-test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads "sh tests/test_cli.sh $(B)/dvr"
+# threads and preview tests under TSan.
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview "sh tests/test_cli.sh $(B)/dvr"
 
 test-asan: $(addprefix $(B)/asan/,$(TESTS))
 	@sh tests/run.sh $(addprefix $(B)/asan/,$(TESTS))
