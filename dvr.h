@@ -2118,7 +2118,8 @@ typedef struct dvr__mbuild {
     double *fit;                 /* 4 per node: the linear fit in the node's coordinates */
     uint32_t *fit_node;          /* the node whose fit a node uses */
     double *best;                /* 8 per node: size of the cell a corner was found in */
-    int pass;                    /* 0: least squares, 1: error */
+    unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
+    int pass;                    /* 0: least squares, 1: error and data range */
 } dvr__mbuild;
 
 /* Regions and parents, in prefix order. */
@@ -2163,8 +2164,9 @@ static double dvr__model_eval(const float *m, const double r[6], const double p[
     return c0 + (c1 - c0) * u[2];
 }
 
-/* A data vertex: into the least squares (pass 0) or the error (pass 1) of
-   every node whose closed region holds it. */
+/* A data vertex: into the least squares (pass 0: only of the nodes that
+   may need a fit) or the error and data range (pass 1) of every node whose
+   closed region holds it. */
 static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p[3], double s)
 {
     const dvr__node *nd = &m->scene->nodes[v];
@@ -2179,15 +2181,15 @@ static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p
         for (i = 0; i < 4; i++)
             for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
         for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
-        {
-            float *md = m->scene->model + DVR__MODEL_FLOATS * v;
-            if (s < md[9]) md[9] = dvr__float_down(s);
-            if (s > md[10]) md[10] = dvr__float_up(s);
-        }
+        if (nd->has_left && p[axis] <= mid && m->need[v + 1]) dvr__model_point(m, v + 1, depth + 1, p, s);
+        if (nd->right && p[axis] >= mid && m->need[nd->right]) dvr__model_point(m, nd->right, depth + 1, p, s);
+        return;
     } else {
         float *md = m->scene->model + DVR__MODEL_FLOATS * v;
         double e = fabs(dvr__model_eval(md, r, p) - s);
         if (e > md[8]) md[8] = dvr__float_up(e);
+        if (s < md[9]) md[9] = dvr__float_down(s);
+        if (s > md[10]) md[10] = dvr__float_up(s);
     }
     if (nd->has_left && p[axis] <= mid) dvr__model_point(m, v + 1, depth + 1, p, s);
     if (nd->right && p[axis] >= mid) dvr__model_point(m, nd->right, depth + 1, p, s);
@@ -2445,7 +2447,8 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     m.fit = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best) {
+    m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
         r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
         goto done;
     }
@@ -2456,9 +2459,24 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
         scene->model[DVR__MODEL_FLOATS * v + 10] = -HUGE_VALF;
     }
     for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
-    m.pass = 0;
-    dvr__model_vertices(&m);                            /* least squares */
+    {                                                   /* the corners, cell by cell */
+        size_t gi;
+        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
+    }
+    for (v = 0; v < n; v++) {                           /* which nodes may need a fit */
+        int k;
+        m.need[v] = 0;
+        for (k = 0; k < 8; k++)
+            if (!(m.best[8 * v + (size_t)k] < HUGE_VAL)) m.need[v] = 1;
+    }
+    for (v = n; v-- > 1;)                               /* and their ancestors (prefix order) */
+        if (m.need[v]) m.need[m.parent[v]] = 1;
+    if (m.need[0]) {
+        m.pass = 0;
+        dvr__model_vertices(&m);                        /* least squares */
+    }
     for (v = 0; v < n; v++) {                           /* prefix order: parents first */
+        if (!m.need[v]) continue;
         if (dvr__model_fit(m.lsq + 14 * v, m.fit + 4 * v)) m.fit_node[v] = (uint32_t)v;
         else if (v > 0) m.fit_node[v] = m.fit_node[m.parent[v]];
         else {                                          /* the root: the mean, or 0 */
@@ -2466,10 +2484,6 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
             m.fit[1] = m.fit[2] = m.fit[3] = 0;
             m.fit_node[0] = 0;
         }
-    }
-    {
-        size_t gi;
-        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
     }
     for (v = 0; v < n; v++) {                           /* corners inside no cell */
         const double *r6 = m.reg + 6 * v;
@@ -2487,7 +2501,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
         scene->model[DVR__MODEL_FLOATS * v + 8] = 0;
     }
     m.pass = 1;
-    dvr__model_vertices(&m);                            /* errors */
+    dvr__model_vertices(&m);                            /* errors, data ranges */
     scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
     scene->info.bytes += scene->info.models_bytes;
     for (v = 0; v < n; v++)
@@ -2500,6 +2514,7 @@ done:
     dvr__free(al, m.fit);
     dvr__free(al, m.fit_node);
     dvr__free(al, m.best);
+    dvr__free(al, m.need);
     return r;
 }
 
