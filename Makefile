@@ -81,8 +81,8 @@ demo: $(B)/dvr
 # The README's picture of the blunt fin.
 pictures: $(B)/dvr
 	$(B)/dvr --xyz ../shared/data/bluntfin/bluntfinxyz.bin --q ../shared/data/bluntfin/bluntfinq.bin \
-	  --rotate -90,-10,0 --size 500x500 --out examples/bluntfin.png --quiet
-	@echo "wrote examples/bluntfin.png"
+	  --rotate -90,-10,0 --size 500x500 --preview 0.1 --refine --out examples/bluntfin.png --quiet
+	@echo "wrote examples/bluntfin-preview.png and examples/bluntfin.png"
 
 # make bench: the paper's tables (tools/bench/results.md, .csv, summary.md,
 # and the README's table), then the accuracy charts.

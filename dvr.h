@@ -1016,6 +1016,7 @@ struct dvr__frame {
     double preview_below;        /* a node error below this: drawn by its model */
     double box_pixels;           /* model boxes larger on screen are split */
     unsigned char *modelled;     /* per node: 1 if drawn by its model in this render */
+    float *mcorner;              /* per node: the corners it is drawn with (8) */
     struct dvr__mbox *mbox;      /* the boxes drawn for them */
     size_t mbox_count, mbox_cap;
     double eye[3];               /* perspective: the eye, in world coordinates */
@@ -1092,6 +1093,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->ybucket_last);
     dvr__frame_release(f, f->ranges);
     dvr__frame_release(f, f->modelled);
+    dvr__frame_release(f, f->mcorner);
     dvr__frame_release(f, f->mbox);
     dvr__frame_release(f, f->row_cost);
     dvr__frame_release(f, f->row_width);
@@ -2607,6 +2609,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
 }
 
 static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside);
+static int dvr__preview_snap(dvr__frame *f);
 
 /* The possibly-visible list: the boundary list, then the culled Tid
    ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
@@ -2639,6 +2642,7 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
         if (!f->modelled) return (size_t)-1;
         memset(f->modelled, 0, scene->node_count);
         if (!dvr__preview_node(&c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return (size_t)-1;
+        if (f->stats.nodes_modelled && !dvr__preview_snap(f)) return (size_t)-1;
         f->stats.model_boxes = f->mbox_count;
     } else if (scene->node_count)
         dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
@@ -2847,6 +2851,105 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     return dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin) ? 1 : 0;
 }
 
+/* Continuity between model boxes. Two nodes of one size that meet share
+   their corners, located in the same data, so their models agree on the
+   shared face. A smaller node against a larger one (a T-junction) does
+   not: its corners on the larger node's face sample the data, where the
+   larger model interpolates. So before drawing, every corner of a modelled
+   node that lies on a larger modelled node takes that node's value there,
+   larger nodes first; the smaller face is then the larger model's face,
+   exactly (bilinear on a sub-rectangle of a bilinear face), and the field
+   is continuous across every box border. The price: such a node's model
+   is off the data by up to its own error plus the larger node's. */
+typedef struct dvr__mnode { uint32_t node; int depth; double r[6]; } dvr__mnode;
+
+static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6], int depth, dvr__mnode *out,
+                                 size_t *n)
+{
+    const dvr__node *nd = &f->scene->nodes[v];
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    if (f->modelled[v]) {
+        out[*n].node = (uint32_t)v;
+        out[*n].depth = depth;
+        memcpy(out[*n].r, r, sizeof out[*n].r);
+        (*n)++;
+        return;
+    }
+    memcpy(c, r, sizeof c);
+    c[axis + 3] = mid;
+    if (nd->has_left) dvr__preview_collect(f, v + 1, c, depth + 1, out, n);
+    memcpy(c, r, sizeof c);
+    c[axis] = mid;
+    if (nd->right) dvr__preview_collect(f, nd->right, c, depth + 1, out, n);
+}
+
+/* The largest (least deep) modelled node whose closed region holds q. */
+static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], int depth, const double q[3],
+                             long *best, int *best_depth, double best_r[6])
+{
+    const dvr__node *nd = &f->scene->nodes[v];
+    int axis = depth % 3, k;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    if (*best >= 0 && depth >= *best_depth) return;
+    for (k = 0; k < 3; k++)
+        if (q[k] < r[k] || q[k] > r[k + 3]) return;
+    if (f->modelled[v]) {
+        *best = (long)v;
+        *best_depth = depth;
+        memcpy(best_r, r, 6 * sizeof(double));
+        return;
+    }
+    memcpy(c, r, sizeof c);
+    c[axis + 3] = mid;
+    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, c, depth + 1, q, best, best_depth, best_r);
+    memcpy(c, r, sizeof c);
+    c[axis] = mid;
+    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, c, depth + 1, q, best, best_depth, best_r);
+}
+
+static int dvr__mnode_cmp(const void *a, const void *b)
+{
+    const dvr__mnode *x = (const dvr__mnode *)a, *y = (const dvr__mnode *)b;
+    if (x->depth != y->depth) return x->depth < y->depth ? -1 : 1;
+    return x->node < y->node ? -1 : x->node > y->node;
+}
+
+/* The corners each modelled node is drawn with. Returns 0 when out of memory. */
+static int dvr__preview_snap(dvr__frame *f)
+{
+    const dvr_scene *scene = f->scene;
+    size_t n = 0, i;
+    dvr__mnode *list = (dvr__mnode *)dvr__frame_alloc(f, f->stats.nodes_modelled + 1, sizeof *list);
+    f->mcorner = (float *)dvr__frame_alloc(f, scene->node_count, 8 * sizeof(float));
+    if (!list || !f->mcorner) {
+        dvr__frame_release(f, list);
+        return 0;
+    }
+    dvr__preview_collect(f, 0, scene->info.bounds, 0, list, &n);
+    for (i = 0; i < n; i++)
+        memcpy(f->mcorner + 8 * (size_t)list[i].node, scene->model + DVR__MODEL_FLOATS * (size_t)list[i].node,
+               8 * sizeof(float));
+    qsort(list, n, sizeof *list, dvr__mnode_cmp);       /* larger nodes first */
+    for (i = 0; i < n; i++) {
+        int k;
+        for (k = 0; k < 8; k++) {
+            double q[3], br[6];
+            long b = -1;
+            int bd = 0;
+            q[0] = list[i].r[(k & 1) ? 3 : 0];
+            q[1] = list[i].r[(k & 2) ? 4 : 1];
+            q[2] = list[i].r[(k & 4) ? 5 : 2];
+            dvr__preview_top(f, 0, scene->info.bounds, 0, q, &b, &bd, br);
+            if (b >= 0 && bd < list[i].depth)
+                f->mcorner[8 * (size_t)list[i].node + (size_t)k] =
+                    (float)dvr__model_eval(f->mcorner + 8 * (size_t)b, br, q);
+        }
+    }
+    dvr__frame_release(f, list);
+    return 1;
+}
+
 /* The node whose model applies at world point p, and its region; -1 if p
    is in a region drawn in full detail. */
 static long dvr__preview_find(const dvr__frame *f, const double p[3], double region[6])
@@ -2919,7 +3022,7 @@ static double dvr__preview_value(const dvr__frame *f, const dvr__band *b, double
 {
     double p[3];
     dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->scene->model + DVR__MODEL_FLOATS * (size_t)b->model_node, b->model_r, p);
+    return dvr__model_eval(f->mcorner + 8 * (size_t)b->model_node, b->model_r, p);
 }
 
 /* The value a model box face carries: its own node's model at that point. */
@@ -2928,7 +3031,7 @@ static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, u
     const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
     double p[3];
     dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->scene->model + DVR__MODEL_FLOATS * (size_t)m->node, m->nr, p);
+    return dvr__model_eval(f->mcorner + 8 * (size_t)m->node, m->nr, p);
 }
 
 /* Before segment (z1, z2) in the model state "unknown": find its region. */

@@ -1604,6 +1604,78 @@ static void test_optical(void)
     grid_free(&b);
 }
 
+
+/* =========================================================================
+   13. No value seams between model boxes
+   ========================================================================= */
+/* Where a small model box meets a larger one (a T-junction), the smaller
+   node's corners on the larger one's face are taken from the larger model,
+   so the field is continuous across every box border. Seen down z,
+   orthographic, through a low-opacity ramp, the image is then as smooth as
+   the full render's: the largest step between neighbouring pixels inside
+   the cube's footprint stays at the full render's (with each node's own
+   corners it is three times larger at these errors). */
+static double interior_jump(const float *a, int W, int x0, int x1)
+{
+    double m = 0;
+    int x, y;
+    for (y = x0; y < x1; y++)
+        for (x = x0; x < x1; x++) {
+            double d1 = fabs((double)a[4 * (y * W + x) + 3] - a[4 * (y * W + x + 1) + 3]);
+            double d2 = fabs((double)a[4 * (y * W + x) + 3] - a[4 * ((y + 1) * W + x) + 3]);
+            if (d1 > m) m = d1;
+            if (d2 > m) m = d2;
+        }
+    return m;
+}
+
+static void test_continuity(void)
+{
+    static const dvr_tf_point tf_low[2] = { { -2, 1, 1, 1, 0 }, { 3, 1, 1, 1, 1.0 } };
+    static const double errs[] = { 0.1, 0.05, 0.02 };
+    grid_buf b;
+    dvr_scene *s;
+    dvr_view v = view_make(0, 0, 0, 1, 1.0);
+    float *full;
+    double jf;
+    int W = 128, mode;
+    size_t k;
+    make_box_grid(&b, 17, 0.0, 1);
+    set_field(&b, f_smooth);
+    s = scene_make(&b.g, 1, 16, 0);
+    CHECK(s != NULL);
+    if (!s) {
+        grid_free(&b);
+        return;
+    }
+    {
+        dvr_render_desc rd = desc_make(&v, tf_low, 2, DVR_PREVIEW_OFF, 0);
+        full = render(s, &rd, W, W, NULL);
+    }
+    CHECK(full != NULL);
+    /* the cube spans 128 / sqrt(3) = 74 pixels around the centre: stay inside */
+    jf = full ? interior_jump(full, W, 35, 92) : 0;
+    for (mode = 0; full && mode < 2; mode++)
+        for (k = 0; k < sizeof errs / sizeof errs[0]; k++) {
+            dvr_render_desc rd = desc_make(&v, tf_low, 2, mode ? DVR_PREVIEW_MODELS : DVR_PREVIEW_MIXED, errs[k]);
+            dvr_render_stats st;
+            float *img = render(s, &rd, W, W, &st);
+            double j;
+            CHECK(img != NULL);
+            if (!img) continue;
+            j = interior_jump(img, W, 35, 92);
+            printf("  continuity, %s %-4g: %3llu nodes modelled, largest neighbour step %.4f (full render %.4f)\n",
+                   mode ? "models" : "mixed", errs[k], (unsigned long long)st.nodes_modelled, j, jf);
+            CHECK(st.nodes_modelled > 1);
+            CHECK_MSG(j <= 1.25 * jf + 1e-4, "%s %g: a step of %.4f between neighbouring pixels, the full render's "
+                      "largest is %.4f: a seam between model boxes", mode ? "models" : "mixed", errs[k], j, jf);
+            free(img);
+        }
+    free(full);
+    dvr_scene_destroy(s);
+    grid_free(&b);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);      /* the report lines in order with the failures */
@@ -1622,5 +1694,6 @@ int main(void)
     test_cancel();
     test_errors();
     test_optical();
+    test_continuity();
     return test_summary();
 }
