@@ -12,7 +12,7 @@ B        = build
 
 TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview
 TOOLS    = $(B)/dvr $(B)/make_overset
-EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra
+EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header

@@ -981,6 +981,19 @@ static void cli_print_info(const cli_options *o, const cli_state *s)
         printf("  scalar range: [%g, %g]\n", info.scalar_range[0], info.scalar_range[1]);
     else
         printf("  scalar: none (surfaces only)\n");
+    if (info.kdtree_nodes) {
+        printf("  k-d tree: %" PRIu64 " nodes over %" PRIu64 " polygons, ", info.kdtree_nodes, info.kdtree_polygons);
+        cli_print_bytes(info.kdtree_bytes);
+        printf(", %.3f s", info.seconds_kdtree);
+        if (info.models_bytes) {
+            printf("; nodal models ");
+            cli_print_bytes(info.models_bytes);
+            printf(", %.3f s, largest node error %g (%.3g of the range)", info.seconds_models, info.model_error_max,
+                   info.scalar_range[1] > info.scalar_range[0]
+                   ? info.model_error_max / (info.scalar_range[1] - info.scalar_range[0]) : 0.0);
+        }
+        printf("\n");
+    }
 }
 
 /* ---- progress ------------------------------------------------------------ */
