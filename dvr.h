@@ -27,7 +27,7 @@
        >>api-errors >>api-memory >>api-grids >>api-scene >>api-view >>api-tf
        >>api-image >>api-render >>api-plot3d
        >>impl-config >>impl-util >>impl-scene >>impl-scan >>impl-threads
-       >>impl-polygons >>impl-kdtree >>impl-view >>impl-ybuckets
+       >>impl-polygons >>impl-kdtree >>impl-models >>impl-preview >>impl-view >>impl-ybuckets
        >>impl-yactives >>impl-xactives >>impl-integrate >>impl-pixel
        >>impl-tf >>impl-plot3d >>impl-api >>license
 
@@ -113,9 +113,11 @@
    ALGORITHM   >>doc-algorithm   (paper Figure 1; each step names its marker)
        0. at scene creation: unique faces of unstructured and polyhedral
           grids                                              >>impl-polygons
-          and the k-d tree                                   >>impl-kdtree
+          the k-d tree                                       >>impl-kdtree
+          and its nodal models                               >>impl-models
        1. world -> screen for every vertex, eqs. (1)-(2)      >>impl-view
        2. the possibly-visible polygons (§5.2)              >>impl-kdtree
+          (a preview: model boxes instead of some subtrees) >>impl-preview
           into y-buckets by a two-pass counting sort        >>impl-ybuckets
        3. for each scanline, bottom to top:
           a. y-actives: drop the finished, set up the new    >>impl-yactives
