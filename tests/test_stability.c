@@ -107,6 +107,51 @@ static void test_boundary_layer(void)
                comparison keeps its meaning): 1e-3 and more */
             if (offsets[o] >= 1e4) CHECK_MSG(mt > 1e-3 && mt > 30 * ms, "the standard transform did not fail: %.3g", mt);
         }
+        {   /* Depth order itself: the wall layers' points along the block's
+               centre line, through the renderer's own per-vertex transform
+               (the floats the scanlines compare), against the order in
+               double. An inversion or a tie between layers 1e-4 apart is a
+               wrong depth order. */
+            dvr__frame f;
+            dvr_render_desc rd;
+            dvr_image im;
+            float px[4];
+            int t, inv[2] = { 0, 0 };
+            memset(&rd, 0, sizeof rd);
+            rd.view = v;
+            im.width = im.height = 64;
+            im.rgba = px;
+            for (t = 0; t < 2; t++) {
+                double prev_d = 0;
+                float prev_f = 0;
+                rd.view.transform = t ? DVR_TRANSFORM_STANDARD : DVR_TRANSFORM_STABLE_FLOAT;
+                memset(&f, 0, sizeof f);
+                f.scene = sc;
+                f.desc = &rd;
+                f.image = &im;
+                f.W = f.H = 64;
+                CHECK(dvr__view_setup(&f, &err) == DVR_OK);
+                for (k = 0; k < NK; k++) {
+                    double p[3], q[3];
+                    float qf[3];
+                    p[0] = offsets[o] + 0.5;
+                    p[1] = offsets[o] + 0.5;
+                    p[2] = offsets[o] + zk[k] / zk[NK - 1];
+                    dvr__view_project(&f, p, q);
+                    dvr__view_project_f(&f, p, qf);
+                    /* both hold 1/depth-like screen z: compare the direction of each step */
+                    if (k > 0 && !((q[2] - prev_d) * ((double)qf[2] - prev_f) > 0)) inv[t]++;
+                    prev_d = q[2];
+                    prev_f = qf[2];
+                }
+            }
+            printf("boundary layer %g from the origin: depth-order inversions or ties between the %d wall "
+                   "layers: stable in float %d, standard %d\n", offsets[o], NK, inv[0], inv[1]);
+            CHECK_MSG(inv[0] == 0, "stable transform in float, offset %g: %d depth-order inversions", offsets[o], inv[0]);
+            if (offsets[o] >= 1e4)
+                CHECK_MSG(inv[1] > 0, "the standard transform kept the depth order at offset %g (the comparison "
+                          "lost its meaning)", offsets[o]);
+        }
         free(ref); free(stable); free(standard);
         dvr_scene_destroy(sc);
     }
