@@ -1258,6 +1258,7 @@ static int cli_run(const cli_options *o, cli_state *s)
     memset(&sd, 0, sizeof sd);
     sd.grids = s->grids;
     sd.grid_count = s->grid_count;
+    sd.no_models = !o->preview && !o->info;    /* only previews use the nodal models */
     if (dvr_scene_create(&sd, &s->scene, &err) != DVR_OK) {
         s->scene = NULL;
         return cli_error("%s", err.message);
