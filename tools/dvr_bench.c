@@ -178,57 +178,6 @@ static int measure(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, d
     return measure_culling(scene, tf, ntf, scale, threads, runs, 0, out);
 }
 
-static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
-                           int runs, int no_culling, timing *out)
-{
-    double t[4][64];
-    dvr_render_desc rd;
-    dvr_image im;
-    dvr_error err;
-    float *rgba = (float *)malloc(500 * 500 * 4 * sizeof(float));
-    int r;
-    if (!rgba) return 0;
-    memset(&rd, 0, sizeof rd);
-    rd.view.rotate[0] = -90;
-    rd.view.rotate[1] = -10;
-    rd.view.scale = scale;
-    rd.tf.points = tf;
-    rd.tf.point_count = ntf;
-    rd.thread_count = threads;
-    rd.no_culling = no_culling;
-    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* the paper's rule, as in its tables */
-    im.width = 500; im.height = 500; im.rgba = rgba;
-    if (dvr_render(scene, &rd, &im, &out->st, &err) != DVR_OK) {
-        fprintf(stderr, "dvr_bench: %s\n", err.message);
-        free(rgba);
-        return 0;
-    }
-    for (r = 0; r < runs && r < 64; r++) {
-        dvr_render(scene, &rd, &im, &out->st, &err);
-        t[0][r] = out->st.seconds_transform;
-        t[1][r] = out->st.seconds_ybuckets;
-        t[2][r] = out->st.seconds_scanlines;
-        t[3][r] = out->st.seconds_total;
-    }
-    out->transform = median(t[0], r);
-    out->ybuckets = median(t[1], r);
-    out->scanlines = median(t[2], r);
-    out->total = median(t[3], r);
-    free(rgba);
-    return 1;
-}
-
-/* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
-typedef struct {
-    double error;                /* acceptable error (per the measure) */
-    dvr_preview mode;
-    dvr_preview_measure measure;
-    double seconds[2];           /* median total, 1 thread and ncpu */
-    double scanlines, ybuckets;  /* ncpu, medians */
-    double rmse, maxerr;         /* against the full render, premultiplied RGBA */
-    uint64_t nodes, boxes, polygons, fragments;
-} preview_row;
-
 /* Median seconds of `runs` renders of rd (after a warm-up), the last
    image left in rgba. */
 static int time_desc(const dvr_scene *scene, dvr_render_desc *rd, int runs, float *rgba, timing *out)
@@ -255,6 +204,38 @@ static int time_desc(const dvr_scene *scene, dvr_render_desc *rd, int runs, floa
     out->total = median(t[3], r);
     return 1;
 }
+
+static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_t ntf, double scale, int threads,
+                           int runs, int no_culling, timing *out)
+{
+    dvr_render_desc rd;
+    float *rgba = (float *)malloc(500 * 500 * 4 * sizeof(float));
+    int ok;
+    if (!rgba) return 0;
+    memset(&rd, 0, sizeof rd);
+    rd.view.rotate[0] = -90;
+    rd.view.rotate[1] = -10;
+    rd.view.scale = scale;
+    rd.tf.points = tf;
+    rd.tf.point_count = ntf;
+    rd.thread_count = threads;
+    rd.no_culling = no_culling;
+    rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;    /* the paper's rule, as in its tables */
+    ok = time_desc(scene, &rd, runs, rgba, out);
+    free(rgba);
+    return ok;
+}
+
+/* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
+typedef struct {
+    double error;                /* acceptable error (per the measure) */
+    dvr_preview mode;
+    dvr_preview_measure measure;
+    double seconds[2];           /* median total, 1 thread and ncpu */
+    double scanlines, ybuckets;  /* ncpu, medians */
+    double rmse, maxerr;         /* against the full render, premultiplied RGBA */
+    uint64_t nodes, boxes, polygons, fragments;
+} preview_row;
 
 /* The preview sweep on one scene: the full render, then the mixed
    preview at each acceptable error and the paper's (models only) at two.
@@ -758,7 +739,10 @@ int main(int argc, char **argv)
     fclose(sum);
     printf("wrote %s/results.md, results.csv and summary.md\n", out);
     snprintf(path, sizeof path, "%s/summary.md", out);
-    if (splice_readme("README.md", path)) printf("updated the benchmark tables in README.md\n");
+    /* the README carries the full run's tables only */
+    if (quick || strcmp(out, "tools/bench") != 0)
+        printf("README.md left alone (%s)\n", quick ? "--quick" : "--out is not tools/bench");
+    else if (splice_readme("README.md", path)) printf("updated the benchmark tables in README.md\n");
     for (i = 0; i < nsets; i++) {
         size_t b;
         dvr_plot3d_free(sets[i].xyz);
