@@ -1829,6 +1829,16 @@ static void dvr__view_project_f(const dvr__frame *f, const double p[3], float ou
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
 #define DVR__KD_MAX_DEPTH 48
 
+/* The regions of a node's children: region r halved on `axis`. */
+static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[6])
+{
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    memcpy(lo, r, 6 * sizeof(double));
+    memcpy(hi, r, 6 * sizeof(double));
+    lo[axis + 3] = mid;
+    hi[axis] = mid;
+}
+
 /* Calls fn for every polygon of the scene (not the restrict box). */
 static void dvr__scene_polygons(const dvr_scene *scene, void (*fn)(void *, uint64_t, int), void *user)
 {
@@ -1938,10 +1948,7 @@ static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t
     lend = stay;
     for (i = stay; i < end; i++)
         if ((double)b->box[6 * i + axis + 3] < mid) dvr__kd_swap(b, i, lend++);
-    memcpy(rl, r, sizeof rl);
-    memcpy(rr, r, sizeof rr);
-    rl[axis + 3] = mid;
-    rr[axis] = mid;
+    dvr__kd_halves(r, axis, rl, rr);
     if (lend > stay) {
         scene->nodes[me].has_left = 1;
         if (!dvr__kd_node(scene, b, stay, lend, rl, depth + 1, leaf, cap)) return 0;
@@ -2131,15 +2138,12 @@ static void dvr__model_regions(dvr__mbuild *m, size_t v, const double r[6], int 
 {
     const dvr__node *nd = &m->scene->nodes[v];
     int axis = depth % 3;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    double rl[6], rr[6];
     memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
     m->parent[v] = parent;
-    memcpy(c, r, sizeof c);
-    c[axis + 3] = mid;
-    if (nd->has_left) dvr__model_regions(m, v + 1, c, depth + 1, (uint32_t)v);
-    memcpy(c, r, sizeof c);
-    c[axis] = mid;
-    if (nd->right) dvr__model_regions(m, nd->right, c, depth + 1, (uint32_t)v);
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left) dvr__model_regions(m, v + 1, rl, depth + 1, (uint32_t)v);
+    if (nd->right) dvr__model_regions(m, nd->right, rr, depth + 1, (uint32_t)v);
 }
 
 /* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
@@ -2593,7 +2597,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     const dvr__node *nd = &scene->nodes[v];
     size_t own_end, left_end, left = v + 1, right = nd->right;
     int axis = depth % 3, where;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    double rl[6], rr[6];
     where = dvr__cull_test(c, r);
     if (where == 0) return 1;
     left_end = right ? scene->nodes[right].begin : end;
@@ -2601,10 +2605,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     if (where == 2 || (!nd->has_left && !right) || end - nd->begin < DVR__KD_CUTOFF)
         return dvr__cull_add(c, scene->tid + nd->begin, end - nd->begin);
     if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
-    memcpy(rl, r, sizeof rl);
-    memcpy(rr, r, sizeof rr);
-    rl[axis + 3] = mid;
-    rr[axis] = mid;
+    dvr__kd_halves(r, axis, rl, rr);
     if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
     if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
     return 1;
@@ -2831,7 +2832,7 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     const dvr__node *nd = &scene->nodes[v];
     size_t own_end, left_end, left = v + 1, right = nd->right;
     int axis = depth % 3, where, sl = 1, sr = 1;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    double rl[6], rr[6];
     where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
     if (where == 0) return 2;
     if ((f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
@@ -2843,10 +2844,7 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     }
     left_end = right ? scene->nodes[right].begin : end;
     own_end = nd->has_left ? scene->nodes[left].begin : left_end;
-    memcpy(rl, r, sizeof rl);
-    memcpy(rr, r, sizeof rr);
-    rl[axis + 3] = mid;
-    rr[axis] = mid;
+    dvr__kd_halves(r, axis, rl, rr);
     if (nd->has_left && !(sl = dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2))) return 0;
     if (right && !(sr = dvr__preview_node(c, right, end, rr, depth + 1, where == 2))) return 0;
     if (nd->has_left && right && sl == 2 && sr == 2) return 2;
@@ -2870,7 +2868,7 @@ static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6
 {
     const dvr__node *nd = &f->scene->nodes[v];
     int axis = depth % 3;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    double rl[6], rr[6];
     if (f->modelled[v]) {
         out[*n].node = (uint32_t)v;
         out[*n].depth = depth;
@@ -2878,12 +2876,9 @@ static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6
         (*n)++;
         return;
     }
-    memcpy(c, r, sizeof c);
-    c[axis + 3] = mid;
-    if (nd->has_left) dvr__preview_collect(f, v + 1, c, depth + 1, out, n);
-    memcpy(c, r, sizeof c);
-    c[axis] = mid;
-    if (nd->right) dvr__preview_collect(f, nd->right, c, depth + 1, out, n);
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left) dvr__preview_collect(f, v + 1, rl, depth + 1, out, n);
+    if (nd->right) dvr__preview_collect(f, nd->right, rr, depth + 1, out, n);
 }
 
 /* The largest (least deep) modelled node whose closed region holds q. */
@@ -2892,7 +2887,7 @@ static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], i
 {
     const dvr__node *nd = &f->scene->nodes[v];
     int axis = depth % 3, k;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
     if (*best >= 0 && depth >= *best_depth) return;
     for (k = 0; k < 3; k++)
         if (q[k] < r[k] || q[k] > r[k + 3]) return;
@@ -2902,12 +2897,9 @@ static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], i
         memcpy(best_r, r, 6 * sizeof(double));
         return;
     }
-    memcpy(c, r, sizeof c);
-    c[axis + 3] = mid;
-    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, c, depth + 1, q, best, best_depth, best_r);
-    memcpy(c, r, sizeof c);
-    c[axis] = mid;
-    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, c, depth + 1, q, best, best_depth, best_r);
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, rl, depth + 1, q, best, best_depth, best_r);
+    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, rr, depth + 1, q, best, best_depth, best_r);
 }
 
 static int dvr__mnode_cmp(const void *a, const void *b)
@@ -6929,7 +6921,7 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
     const dvr__node *nd = &scene->nodes[v];
     dvr_node_info in;
     int axis = depth % 3, k;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), c[6];
+    double rl[6], rr[6];
     if (vs->stop) return;
     memset(&in, 0, sizeof in);
     in.index = v;
@@ -6948,12 +6940,9 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
         vs->stop = 1;
         return;
     }
-    memcpy(c, r, sizeof c);
-    c[axis + 3] = mid;
-    if (nd->has_left) dvr__visit_node(vs, v + 1, nd->right ? scene->nodes[nd->right].begin : end, c, depth + 1);
-    memcpy(c, r, sizeof c);
-    c[axis] = mid;
-    if (nd->right) dvr__visit_node(vs, nd->right, end, c, depth + 1);
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left) dvr__visit_node(vs, v + 1, nd->right ? scene->nodes[nd->right].begin : end, rl, depth + 1);
+    if (nd->right) dvr__visit_node(vs, nd->right, end, rr, depth + 1);
 }
 
 DVR_DEF void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *, void *), void *user)
