@@ -423,12 +423,14 @@ typedef enum dvr_segment_rule {
                                       pre-integration) */
 } dvr_segment_rule;
 
-/* Previews (paper §5.3 and beyond): the k-d tree is traversed front to
-   back in visibility order; a node whose model error is below the
-   acceptable error is drawn as one box with its trilinear model (split
-   on the fly into boxes of about preview_box_pixels on screen), instead
-   of its polygons. See >>impl-preview for how the two kinds of region
-   meet without cracks or double counting. */
+/* Previews (paper §5.3 and beyond): the k-d tree is traversed from the
+   root; a node whose measure (preview_measure) is below the acceptable
+   error is drawn as one box with its trilinear model (split on the fly
+   into boxes of about preview_box_pixels on screen) instead of its
+   polygons, and its subtree is not visited. The sight lines composite
+   boxes and polygons in one depth order, so no visibility sort of the
+   nodes is needed. See >>impl-preview for how the two kinds of region
+   meet without cracks or double counting, and stay continuous. */
 typedef enum dvr_preview {
     DVR_PREVIEW_OFF = 0,           /* the full render */
     DVR_PREVIEW_MIXED,             /* nodes within the error drawn by their model, the
