@@ -571,9 +571,20 @@ int main(int argc, char **argv)
                         "| scale | 1 | 4 | 16 | 64 | 256 |\n|---|---:|---:|---:|---:|---:|\n",
                     (unsigned long long)info.kdtree_nodes, (double)info.kdtree_bytes / (double)info.polygon_count);
             for (z = 0; z < 5; z++) {
-                if (!measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, runs > 3 ? 3 : runs, 0, &with[z])
-                    || !measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, runs > 3 ? 3 : runs, 1, &without[z]))
-                    return 1;
+                /* with and without, one run each in turn, so that a drift of the
+                   machine's speed falls on both alike; the medians */
+                double tw[16], to[16];
+                int k, nr = runs > 3 ? runs : 3;
+                if (nr > 16) nr = 16;
+                for (k = 0; k < nr; k++) {
+                    if (!measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, 1, 0, &with[z])
+                        || !measure_culling(scene, shuttle_tf, 5, fig7_scales[z], 1, 1, 1, &without[z]))
+                        return 1;
+                    tw[k] = with[z].total;
+                    to[k] = without[z].total;
+                }
+                with[z].total = median(tw, nr);
+                without[z].total = median(to, nr);
             }
             fprintf(md, "| without the tree, s |");
             for (z = 0; z < 5; z++) fprintf(md, " %.4f |", without[z].total);
