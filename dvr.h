@@ -3631,6 +3631,8 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     int y, t, T = f->threads;
     size_t H1 = (size_t)f->H + 1;
     f->preview = f->desc->preview;
+    if (f->preview == DVR_PREVIEW_MIXED && !(f->desc->preview_error > 0))
+        f->preview = 0;                      /* no measure is below 0: the full render */
     if (f->scene->node_count && (f->desc->no_culling != 1 || f->preview)) {  /* the k-d tree (§5.2) */
         size_t r, kept = 0;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
