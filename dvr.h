@@ -4967,7 +4967,9 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     double tf_prev[4] = { 0, 0, 0, 0 }, tf_cur[4], tf_v = 0;  /* exact rule: the TF at tf_v, reused */
     size_t ix_prev = (size_t)-1, ix_cur = 0;         /* its control-point index; -1: none yet */
     int in_box = !f->has_box, grids_inside = 0;
-    size_t k;
+    size_t k, m_k = (size_t)-1;                      /* previews: the model value at x-active */
+    long m_node = -1;                                /* m_k, of node m_node, is m_v */
+    double m_v = 0;
     if (!f->ortho) {
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
@@ -4991,8 +4993,13 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
                         if (L < 1e-6 * f->d) b->model_unknown = 1;
                     }
                     if (b->model_node >= 0) {
-                        va = dvr__preview_value(f, b, xa[k - 1].z);
+                        /* the front end is the last model segment's back end
+                           when that was this node's too */
+                        va = m_node == b->model_node && m_k == k - 1 ? m_v : dvr__preview_value(f, b, xa[k - 1].z);
                         vb = dvr__preview_value(f, b, xa[k].z);
+                        m_node = b->model_node;
+                        m_k = k;
+                        m_v = vb;
                         modelled = 1;
                     }
                 }
