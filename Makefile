@@ -14,7 +14,7 @@ TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree t
 TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview
 
-.PHONY: all test test-asan check-header demo bench chart pictures clean stb
+.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
 
 $(B):
@@ -66,10 +66,18 @@ check-header: | $(B)
 	@if command -v clang >/dev/null; then clang $(DVR_CFLAGS) -Werror -fsyntax-only -x c dvr.h && \
 	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
 
-# make test: every test, then every test again under ASan+UBSan, and the
-# threads and preview tests under TSan.
+# make test: every test, then every test again under ASan+UBSan, the
+# threads and preview tests under TSan, the command line, and a check that
+# every mutation of make mutants still applies to the code.
 test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview "sh tests/test_cli.sh $(B)/dvr"
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview "sh tests/test_cli.sh $(B)/dvr" "python3 tests/mutants.py --check"
+
+# make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
+# every suite rebuilt and run against each; each must be caught (the table:
+# tests/mutants.md). Not part of make test: it takes about half an hour.
+# MUTANTS="name ..." runs some (python3 tests/mutants.py --list names them).
+mutants:
+	python3 tests/mutants.py $(MUTANTS)
 
 test-asan: $(addprefix $(B)/asan/,$(TESTS))
 	@sh tests/run.sh $(addprefix $(B)/asan/,$(TESTS))

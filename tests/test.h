@@ -1,8 +1,13 @@
 /* tests/test.h - the smallest harness that does the job.
    CHECK(cond), CHECK_MSG(cond, fmt, ...) and CHECK_NEAR(a, b, tol) count a
-   pass or print file:line with the values and count a failure. SKIP(msg)
-   counts a skip and says why. test_summary() prints one line
-   "N passed, M failed, K skipped" and returns the exit status. */
+   pass or print file:line with the values and count a failure.
+   SKIP_N(n, why) counts n checks that cannot run here (the real data sets
+   absent, no temporary file) and says why. So that n stays true, the block
+   that runs those checks when it can ends with CHECKS_RAN(start, n, what),
+   start = test_checks() before the block: itself a check, that the block
+   ran exactly n counting this one (so passed + failed + skipped is the
+   same with the data and without). test_summary() prints one line "N passed, M failed, K
+   skipped" and returns the exit status. */
 #ifndef DVR_TEST_H
 #define DVR_TEST_H
 #include <math.h>
@@ -50,11 +55,27 @@ static int test_passed, test_failed, test_skipped, test_quiet_fail_limit = 20;
         fprintf(stderr, "%s:%d: SKIP: %s\n", __FILE__, __LINE__, msg);              \
     } while (0)
 
+#define SKIP_N(n, why)                                                              \
+    do {                                                                            \
+        test_skipped += (n);                                                        \
+        fprintf(stderr, "%s:%d: SKIP %d checks: %s\n", __FILE__, __LINE__, (int)(n), why); \
+    } while (0)
+
+static int test_checks(void) { return test_passed + test_failed; }
+
+#define CHECKS_RAN(start, n, what)                                                  \
+    do {                                                                            \
+        int test_ran_ = test_checks() - (start) + 1;                                \
+        CHECK_MSG(test_ran_ == (n), "%s ran %d checks, but its SKIP_N counts %d: "   \
+                  "update the count", what, test_ran_, (int)(n));                   \
+    } while (0)
+
 static const char *test_data_dir(void);
 
 static int test_summary(void)
 {
     (void)test_data_dir;
+    (void)test_checks;
     printf("%d passed, %d failed, %d skipped\n", test_passed, test_failed, test_skipped);
     return test_failed ? 1 : 0;
 }

@@ -1,8 +1,10 @@
 #!/bin/sh
 # test_cli.sh - the command-line renderer, end to end.
 #   sh tests/test_cli.sh build/dvr        (from the repository root)
-# Data from ../shared/data (or $DVR_DATA); tests that need it skip without it.
-# Prints one line per failure or skip, then "N passed, M failed".
+# Data from ../shared/data (or $DVR_DATA); tests that need it skip without it,
+# each skip counting the checks it leaves out (and where the data is there, a
+# block checks that it ran that many, so the counts stay true).
+# Prints one line per failure or skip, then "N passed, M failed, K skipped".
 
 DVR=${1:-build/dvr}
 DATA=${DVR_DATA:-../shared/data}
@@ -10,10 +12,19 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/dvr_cli.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
 pass=0
 fail=0
+skipped=0
 
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-skip() { echo "skip: $*"; }
+# skip N WHY: N checks not run
+skip() { n=$1; shift; skipped=$((skipped + n)); echo "skip: $n checks: $*"; }
+checks() { echo $((pass + fail)); }
+# block_ran START N LABEL: the block that began at check count START ran N
+# checks, the number its skip branch gives (one more check itself)
+block_ran() {
+    got=$(( $(checks) - $1 ))
+    if [ "$got" -eq "$2" ]; then ok; else bad "$3: ran $got checks, but its skip counts $2: update the count"; fi
+}
 
 # run EXPECTED_STATUS ARGS...: runs dvr with stdout/stderr in $T/out, $T/err
 # and checks the status. Statuses above 128 (a signal) always fail.
@@ -46,7 +57,7 @@ is_png() { [ -f "$1" ] && [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "8
 
 if [ ! -x "$DVR" ] || [ -d "$DVR" ]; then
     echo "FAIL: $DVR is not an executable"
-    echo "0 passed, 1 failed"
+    echo "0 passed, 1 failed, 0 skipped"
     exit 1
 fi
 case $DVR in
@@ -122,7 +133,7 @@ if run 0 --demo --size 80x60 --out "$T/demo.png" --quiet; then
 fi
 if run 0 --demo --size 80x60 --out "$T/demo2.png" --stats "$T/stats.json" --quiet; then
     if ! command -v python3 >/dev/null 2>&1; then
-        skip "no python3: --stats JSON not checked"
+        skip 2 "no python3: --stats JSON not checked"
     elif python3 -m json.tool "$T/stats.json" >/dev/null 2>"$T/json_err"; then
         ok
         if python3 - "$T/stats.json" <<'EOF'
@@ -151,7 +162,11 @@ if run 0 --demo --info; then
     if grep -q "bounds" "$T/out" && grep -q "scalar" "$T/out"; then ok; else bad "--demo --info: $(cat "$T/out")"; fi
 fi
 # rows bottom to top, premultiplied, finite, alpha in [0, 1]
-if command -v python3 >/dev/null 2>&1 && [ -f "$T/demo.rgba" ]; then
+if ! command -v python3 >/dev/null 2>&1; then
+    skip 1 "no python3: --rgba values not checked"
+elif [ ! -f "$T/demo.rgba" ]; then
+    bad "--demo --rgba wrote no file to check"
+else
     if python3 - "$T/demo.rgba" <<'EOF'
 import math, struct, sys
 data = open(sys.argv[1], "rb").read()
@@ -172,6 +187,7 @@ fi
 XYZ=$DATA/bluntfin/bluntfinxyz.bin
 Q=$DATA/bluntfin/bluntfinq.bin
 if [ -f "$XYZ" ] && [ -f "$Q" ]; then
+    b0=$(checks)
     if run 0 --xyz "$XYZ" --q "$Q" --rotate -90,-10,0 --size 200x200 --out "$T/fin.png" --quiet; then
         if is_png "$T/fin.png"; then ok; else bad "blunt fin: no PNG"; fi
     fi
@@ -184,12 +200,16 @@ if [ -f "$XYZ" ] && [ -f "$Q" ]; then
     C=$DATA/combustor/combq.bin
     if [ -f "$C" ]; then
         run 1 --xyz "$XYZ" --q "$C" --size 32x32 --quiet && err_is "combq.bin" "Q of another grid"
+    else
+        skip 1 "no $C: a Q of another grid not tried"
     fi
+    block_ran "$b0" 6 "the blunt fin block"
 else
-    skip "no $XYZ: blunt fin renders not run"
+    skip 7 "no $XYZ: blunt fin renders not run"
 fi
 M=$DATA/plot3d_multiblock_bluntfin
 if [ -f "$M/multi-bin.xyz" ] && [ -f "$M/multi-bin.q" ]; then
+    b0=$(checks)
     if run 0 --xyz "$M/multi-bin.xyz" --q "$M/multi-bin.q" --info; then
         if grep -q "block 2" "$T/out"; then ok; else bad "multi-block --info: $(cat "$T/out")"; fi
     fi
@@ -198,9 +218,12 @@ if [ -f "$M/multi-bin.xyz" ] && [ -f "$M/multi-bin.q" ]; then
         run 0 --xyz "$M/multi-bin.xyz" --f "$M/multi-bin.f" --size 48x48 --rgba "$T/multif.rgba" --quiet && ok
         run 1 --xyz "$M/multi-bin.xyz" --f "$M/multi-bin.f" --function f999 --size 8x8 --quiet \
             && err_is "f999" "function variable out of range"
+    else
+        skip 2 "no $M/multi-bin.f: function-file renders not run"
     fi
+    block_ran "$b0" 4 "the multi-block block"
 else
-    skip "no $M: multi-block renders not run"
+    skip 5 "no $M: multi-block renders not run"
 fi
 
 # ---- mesh files: --vtk, --off, --ugrid, --surface, --threads --------------------
@@ -302,6 +325,7 @@ fi
 # the real meshes
 P=$DATA/post_tetra_vtk/post.vtk
 if [ -f "$P" ]; then
+    b0=$(checks)
     if run 0 --vtk "$P" --rotate -60,20,0 --size 64x64 --out "$T/post.png" --quiet; then
         if is_png "$T/post.png"; then ok; else bad "post.vtk: no PNG"; fi
     fi
@@ -309,8 +333,9 @@ if [ -f "$P" ]; then
         if grep -q "8750 cells" "$T/out" && grep -q "Pressure" "$T/out"; then ok
         else bad "post.vtk --info: $(cat "$T/out")"; fi
     fi
+    block_ran "$b0" 2 "the post.vtk block"
 else
-    skip "no $P: post.vtk not rendered"
+    skip 3 "no $P: post.vtk not rendered"
 fi
 U=$DATA/bullet_ugrid/bullet-inviscid.ugrid
 if [ -f "$U" ]; then
@@ -318,7 +343,7 @@ if [ -f "$U" ]; then
         if grep -q "76096 tetrahedra" "$T/out"; then ok; else bad "bullet --info: $(cat "$T/out")"; fi
     fi
 else
-    skip "no $U: the bullet not read"
+    skip 1 "no $U: the bullet not read"
 fi
 
 # ---- previews: --preview ERR [--refine] -------------------------------------
@@ -358,5 +383,5 @@ if run 0 --demo --size 64x48 --quiet --preview 0.1 --preview-mode models --previ
     if is_png "$T/m.png"; then ok; else bad "--preview-mode models: no PNG"; fi
 fi
 
-echo "$pass passed, $fail failed"
+echo "$pass passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ]

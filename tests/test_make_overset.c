@@ -354,11 +354,16 @@ static void check_model(void)
     free(f);
 }
 
+/* The checks on files written to a temporary directory (the SKIP_N count
+   when there is none). */
+#define N_FILE_CHECKS 878
+
 int main(void)
 {
     char dir[] = "/tmp/test_make_overset_XXXXXX";
     mo_config c;
     size_t n;
+    int t0;
 
     check_model();
 
@@ -372,9 +377,10 @@ int main(void)
     CHECK(mo_config_points(&c) == 941621);
 
     if (!mkdtemp(dir)) {
-        SKIP("mkdtemp failed: no temporary directory");
+        SKIP_N(N_FILE_CHECKS, "mkdtemp failed: no temporary directory");
         return test_summary();
     }
+    t0 = test_checks();
     mo_config_shuttle(&c);
     check_config(dir, "shuttle", &c, 1);
     mo_config_scaled(&c, 100000);
@@ -384,5 +390,6 @@ int main(void)
     c.max_subrecord = 1000;     /* every block record split into gfortran subrecords */
     check_config(dir, "small-fringe-subrecords", &c, 0);
     rmdir(dir);
+    CHECKS_RAN(t0, N_FILE_CHECKS, "the files written and read back");
     return test_summary();
 }

@@ -3,6 +3,9 @@
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
 #include "test.h"
+
+/* The checks of the blunt-fin part, which needs ../shared/data. */
+#define N_BLUNTFIN_CHECKS 13
 #include <string.h>
 
 static dvr_scene *scene_of(const dvr_grid *g, size_t n)
@@ -93,7 +96,7 @@ static void test_bluntfin_blocks(void)
     snprintf(pq, sizeof pq, "%s/bluntfin/bluntfinq.bin", test_data_dir());
     f = fopen(px, "rb");
     if (!f) {
-        SKIP("../shared/data is absent (set DVR_DATA): no blunt-fin overlap test");
+        SKIP_N(N_BLUNTFIN_CHECKS, "../shared/data is absent (set DVR_DATA): no blunt-fin overlap test");
         return;
     }
     fclose(f);
@@ -233,7 +236,9 @@ static void test_refined_patch(void)
 
 int main(void)
 {
+    int t0 = test_checks();
     test_bluntfin_blocks();
+    if (test_skipped == 0) CHECKS_RAN(t0, N_BLUNTFIN_CHECKS, "the blunt-fin overlap test");
     test_refined_patch();
     return test_summary();
 }

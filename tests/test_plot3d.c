@@ -362,17 +362,21 @@ static void test_multiblock(void)
     dvr_plot3d_free(ff);
 }
 
+/* The checks on the real files (the SKIP_N count when they are absent). */
+#define N_REAL_FILE_CHECKS 296
+
 static void test_real_files(void)
 {
     FILE *fp;
     char probe[1024];
+    int t0 = test_checks();
     data_dir = test_data_dir();
     snprintf(probe, sizeof probe, "%s/bluntfin/bluntfinxyz.bin", data_dir);
     fp = fopen(probe, "rb");
     if (!fp) {
         snprintf(probe, sizeof probe, "the real Plot3D files are not in %s (run from the "
                  "repository root, or set DVR_DATA)", data_dir);
-        SKIP(probe);
+        SKIP_N(N_REAL_FILE_CHECKS, probe);
         data_dir = NULL;
         return;
     }
@@ -381,9 +385,13 @@ static void test_real_files(void)
     test_combustor();
     test_oxygen_post();
     test_multiblock();
+    CHECKS_RAN(t0, N_REAL_FILE_CHECKS, "the real files");
 }
 
 /* ---- synthetic data, written by p3d_write.h ------------------------------ */
+
+/* The checks of reading a synthetic file through the file system. */
+#define N_FILE_CHECKS 8
 
 /* Two blocks, 3x4x5 and 2x3x2, with values of all magnitudes, some runs of
    equal values (for r*value), IBLANK values 1, 0, -2, 2. */
@@ -801,6 +809,7 @@ static void test_detection_rules(void)
         snprintf(tmp, sizeof tmp, "%s/dvr_test_plot3d_%lu.xyz", dir && *dir ? dir : "/tmp",
                  (unsigned long)time(NULL));
         if (p3dw_save(&buf, tmp)) {
+            int t0 = test_checks();
             r = dvr_plot3d_read(tmp, DVR_PLOT3D_XYZ, NULL, &p, &err);
             CHECK_MSG(r == DVR_OK, "%s", err.message);
             if (r == DVR_OK) check_synth(p, &l, DVR_PLOT3D_XYZ, "file");
@@ -808,8 +817,9 @@ static void test_detection_rules(void)
             r = dvr_plot3d_read(tmp, DVR_PLOT3D_Q, NULL, &p, &err);
             CHECK(r == DVR_ERROR_FORMAT && strncmp(err.message, tmp, strlen(tmp)) == 0);
             remove(tmp);
+            CHECKS_RAN(t0, N_FILE_CHECKS, "reading through a file");
         } else {
-            SKIP("cannot write a temporary file");
+            SKIP_N(N_FILE_CHECKS, "cannot write a temporary file");
         }
     }
     CHECK(dvr_plot3d_read("/nonexistent/dir/grid.xyz", DVR_PLOT3D_XYZ, NULL, &p, &err) ==

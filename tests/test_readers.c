@@ -227,6 +227,12 @@ static void scalar_range(const dvr_io_mesh *m, size_t n, double *lo, double *hi)
 }
 
 /* ---- the real files ------------------------------------------------------------------ */
+/* The checks of each real file (the SKIP_N counts when it is absent). */
+#define N_POST 20
+#define N_BULLET 14
+#define N_IRONPROT 7
+#define N_RECTGRID2 11
+
 static void test_real_files(void)
 {
     char path[512];
@@ -238,11 +244,11 @@ static void test_real_files(void)
 
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP("no post_tetra_vtk/post.vtk (set DVR_DATA): post.vtk not read");
+        SKIP_N(N_POST, "no post_tetra_vtk/post.vtk (set DVR_DATA): post.vtk not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "post.vtk: %s", e.message);
     } else {
-        int all_tets = 1;
+        int all_tets = 1, t0 = test_checks();
         CHECK(m.grid.kind == DVR_GRID_UNSTRUCTURED);
         CHECK(m.grid.point_count == 2288);
         CHECK(m.grid.cell_count == 8750);
@@ -267,14 +273,16 @@ static void test_real_files(void)
         CHECK(dvr_io_vtk_read(path, "Density", &m, &e) == DVR_ERROR_INVALID_ARGUMENT);
         CHECK_MSG(strstr(e.message, "Density") && strstr(e.message, "Pressure"), "%s", e.message);
         CHECK(m.grid.kind == 0 && m.x == NULL);
+        CHECKS_RAN(t0, N_POST, "post.vtk");
     }
 
     snprintf(path, sizeof path, "%s/bullet_ugrid/bullet-inviscid.ugrid", test_data_dir());
     if (!file_exists(path)) {
-        SKIP("no bullet_ugrid/bullet-inviscid.ugrid: the bullet not read");
+        SKIP_N(N_BULLET, "no bullet_ugrid/bullet-inviscid.ugrid: the bullet not read");
     } else if (dvr_io_ugrid_read(path, DVR_IO_UGRID_DISTANCE, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "bullet: %s", e.message);
     } else {
+        int t0 = test_checks();
         CHECK(m.grid.kind == DVR_GRID_UNSTRUCTURED);
         CHECK(m.grid.point_count == 14504);
         CHECK(m.grid.cell_count == 76096);
@@ -292,16 +300,18 @@ static void test_real_files(void)
             scalar_range(&m, 14504, &lo, &hi);
             CHECK_NEAR(lo, -100, 1e-6);
             CHECK_NEAR(hi, 100, 1e-6);
-        }
+        } else CHECK_MSG(0, "bullet with the z scalar: no scalar");
         dvr_io_mesh_free(&m);
+        CHECKS_RAN(t0, N_BULLET, "the bullet");
     }
 
     snprintf(path, sizeof path, "%s/ironprot/ironProt.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP("no ironprot/ironProt.vtk: ironprot not read");
+        SKIP_N(N_IRONPROT, "no ironprot/ironProt.vtk: ironprot not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "ironprot: %s", e.message);
     } else {
+        int t0 = test_checks();
         CHECK(m.grid.kind == DVR_GRID_RECTILINEAR);
         CHECK(m.grid.ni == 68 && m.grid.nj == 68 && m.grid.nk == 68);
         CHECK(m.grid.type == DVR_TYPE_FLOAT32);
@@ -310,15 +320,17 @@ static void test_real_files(void)
         CHECK(rd(&m.grid, m.grid.x, 0) == 0 && rd(&m.grid, m.grid.x, 67) == 67);
         CHECK(scene_ok(&m, &info, 1));
         dvr_io_mesh_free(&m);
+        CHECKS_RAN(t0, N_IRONPROT, "ironprot");
     }
 
     snprintf(path, sizeof path, "%s/rectgrid2/RectGrid2.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP("no rectgrid2/RectGrid2.vtk: RectGrid2 not read");
+        SKIP_N(N_RECTGRID2, "no rectgrid2/RectGrid2.vtk: RectGrid2 not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "RectGrid2: %s", e.message);
     } else {
         double smin = INFINITY, smax = 0;
+        int t0 = test_checks();
         CHECK(m.grid.kind == DVR_GRID_RECTILINEAR);
         CHECK(m.grid.ni == 47 && m.grid.nj == 33 && m.grid.nk == 11);
         for (i = 1; i < 11; i++) {
@@ -337,6 +349,7 @@ static void test_real_files(void)
         dvr_io_mesh_free(&m);
         CHECK(dvr_io_vtk_read(path, "vectors", &m, &e) == DVR_OK && m.scalar_components == 3);
         dvr_io_mesh_free(&m);
+        CHECKS_RAN(t0, N_RECTGRID2, "RectGrid2");
     }
 }
 

@@ -5,6 +5,9 @@
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
 #include "test.h"
+
+/* The checks of the blunt-fin part, which needs ../shared/data. */
+#define N_BLUNTFIN_CHECKS 80
 #include <pthread.h>
 #include <string.h>
 
@@ -203,6 +206,7 @@ int main(void)
         snprintf(pq, sizeof pq, "%s/bluntfin/bluntfinq.bin", test_data_dir());
         if (dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &xyz, &err) == DVR_OK
             && dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK) {
+            int t0 = test_checks();
             dvr_grid g;
             float *rho = (float *)malloc(xyz->blocks[0].point_count * sizeof(float));
             dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err);
@@ -215,7 +219,8 @@ int main(void)
             test_thread_counts(s, "blunt fin");
             dvr_scene_destroy(s);
             free(rho);
-        } else SKIP("../shared/data is absent: thread-count test on the blunt fin skipped");
+            CHECKS_RAN(t0, N_BLUNTFIN_CHECKS, "the blunt-fin thread-count test");
+        } else SKIP_N(N_BLUNTFIN_CHECKS, "../shared/data is absent: thread-count test on the blunt fin skipped");
         dvr_plot3d_free(xyz);
         dvr_plot3d_free(q);
     }

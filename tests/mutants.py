@@ -1,0 +1,357 @@
+#!/usr/bin/env python3
+"""make mutants: small, meaningful bugs put into dvr.h and tools/dvr_io.h one
+at a time; every test suite is rebuilt and run against each, and each bug must
+be caught by at least one suite.
+
+    python3 tests/mutants.py [--list | --check] [--head] [--jobs N] [--timeout S] [NAME ...]
+
+The tree is copied to build/mutants/tree (the working tree as it is, committed
+or not; with --head, the last commit); the copy is built once unmutated and every suite must pass there.
+Then, for each mutation: its edits are applied to the copy (each edit's text
+must occur exactly once in the file, or the mutation "no longer applies" and
+must be updated with the code), the suites are rebuilt optimised and run
+(with ../shared/data or $DVR_DATA), and a suite catches the mutation when it
+exits non-zero, reports a failed check, crashes or times out. A mutation that
+does not compile is an error in its definition.
+
+--check only verifies that every mutation still applies (make test runs it).
+A full run writes the table to tests/mutants.md; a run of named mutations
+writes build/mutants/partial.md. Exit status 1 if any mutation survives, no
+longer applies or does not compile, or if the unmutated tree fails.
+"""
+import concurrent.futures
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+SUITES = ["test_render", "test_unstructured", "test_overlap", "test_threads", "test_kdtree",
+          "test_plot3d", "test_reference", "test_vs_reference", "test_make_overset",
+          "test_stability", "test_readers", "test_integrate", "test_preview"]
+CLI = "test_cli"
+
+# Each mutation: a name, the claim it breaks (what the README or the header
+# promises), the file, and its edits: (text as it is, text with the bug).
+M = []
+
+
+def mutant(name, claim, path, *edits):
+    M.append({"name": name, "claim": claim, "file": path, "edits": list(edits)})
+
+
+# ---- compositing ----------------------------------------------------------
+mutant("composite-order", "front-to-back over: C += T c, then T *= 1 - alpha", "dvr.h",
+       ("                C[0] += T * rgbt[0];\n"
+        "                C[1] += T * rgbt[1];\n"
+        "                C[2] += T * rgbt[2];\n"
+        "                T *= 1 - alpha;\n",
+        "                T *= 1 - alpha;\n"
+        "                C[0] += T * rgbt[0];\n"
+        "                C[1] += T * rgbt[1];\n"
+        "                C[2] += T * rgbt[2];\n"))
+mutant("xactives-back-first", "x-actives in screen-z order, front first", "dvr.h",
+       ("return a->z > b->z || (a->z == b->z && a->id < b->id);",
+        "return a->z < b->z || (a->z == b->z && a->id < b->id);"))
+# ---- the view and segment lengths (paper 6) -------------------------------
+mutant("length-orthographic", "orthographic segment length dz / m (1% off)", "dvr.h",
+       ("if (f->ortho) return dz / f->pixels_per_unit;",
+        "if (f->ortho) return dz / (1.01 * f->pixels_per_unit);"))
+mutant("eq3-eo", "eq. (3): e_o e_s dz / ((K + z1)(K + z2)), e_o not e_o - z_t", "dvr.h",
+       ("return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;",
+        "return f->A * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;"))
+mutant("eq4-secant", "eq. (4): the perspective length divides by cos(theta)", "dvr.h",
+       ("return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;",
+        "return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2));"))
+mutant("eq2-zt", "eq. (2): depth e_o - z_t - z_v, the z translation", "dvr.h",
+       ("    f->A = f->eo - f->t[2];\n", "    f->A = f->eo;\n"))
+mutant("eye-distance", "eye_distance is e_o (0: twice the diagonal)", "dvr.h",
+       ("f->eo = v->eye_distance > 0 ? v->eye_distance : 2.0 * f->d;",
+        "f->eo = 2.0 * f->d;"))
+mutant("eq2-xt", "eq. (2): x_s = e_s (x_v + x_t) / w, the x translation", "dvr.h",
+       ("out[0] = 0.5 * f->W + (xv + f->t[0]) * inv;",
+        "out[0] = 0.5 * f->W + (xv - f->t[0]) * inv;"))
+mutant("eq1-scale", "eq. (1): e_s = e_o s h_s / d, the scale", "dvr.h",
+       ("f->es = f->eo * s * (double)f->H / f->d;", "f->es = f->eo * (double)f->H / f->d;"))
+mutant("perspective-correct", "scalars interpolated perspective-correctly (q = s (z_s + K))", "dvr.h",
+       ("for (k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);",
+        "for (k = 0; k < 3; k++) q[k] = s[k];"),
+       ("double s = f->ortho ? e->q : e->q / (e->z + f->K);", "double s = e->q;"))
+# ---- coverage ---------------------------------------------------------------
+mutant("fill-rule-right-edge", "a pixel centre on a shared edge belongs to one triangle", "dvr.h",
+       ("double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;",
+        "double lo = ceil(xl - 0.5), hi = floor(xr - 0.5);"))
+mutant("ybucket-row", "a triangle goes to the y-bucket of its lowest covered scanline", "dvr.h",
+       ("    lo = ceil(ymin - 0.5);\n", "    lo = ceil(ymin + 0.5);\n"))
+mutant("band-split", "each band starts with the y-actives of the rows below it", "dvr.h",
+       ("if (f->ybucket_last[k] < y0) continue;", "if (f->ybucket_last[k] <= y0) continue;"))
+# ---- inside, holes, overlap, the restrict box ----------------------------
+mutant("inside-parity", "boundary crossings counted per grid (not a parity)", "dvr.h",
+       ("        } else if (a->kind == DVR__FACE_ENTER) {\n"
+        "            if (b->inside[a->grid]++ == 0) grids_inside++;\n"
+        "        } else if (a->kind == DVR__FACE_LEAVE) {\n"
+        "            if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) grids_inside--;\n"
+        "        }\n",
+        "        } else if (a->kind == DVR__FACE_ENTER || a->kind == DVR__FACE_LEAVE) {\n"
+        "            grids_inside = !grids_inside;\n"
+        "        }\n"))
+mutant("overlap-twice", "where grids overlap no stretch is counted twice", "dvr.h",
+       ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);",
+        "double L = grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);"))
+mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
+       ("if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;",
+        "if (g->iblank && g->iblank[v] == 0 && 0) vflag[v] = 1;"))
+mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
+       ("int in_box = !f->has_box, grids_inside = 0;", "int in_box = 1, grids_inside = 0;"))
+mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
+       ("else if (a->kind == DVR__FACE_LEAVE) in_box = 0;",
+        "else if (a->kind == DVR__FACE_LEAVE) in_box = 1;"))
+mutant("boundary-side", "a boundary face's enter/leave from its cell's side", "dvr.h",
+       ("if (side * n[2] < 0) a->kind = DVR__FACE_ENTER;\n"
+        "        else if (side * n[2] > 0) a->kind = DVR__FACE_LEAVE;",
+        "if (side * n[2] < 0) a->kind = DVR__FACE_LEAVE;\n"
+        "        else if (side * n[2] > 0) a->kind = DVR__FACE_ENTER;"))
+# ---- early termination, segment rules --------------------------------------
+mutant("early-termination", "transparency_epsilon 0 means 1/1024", "dvr.h",
+       ("f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024",
+        "f->eps = desc->transparency_epsilon == 0 ? 1.0 / 64"))
+mutant("exact-pieces", "the exact rule splits a segment at the control points it crosses", "dvr.h",
+       ("while (i < n && p[i].value < sb) {", "while (0 && i < n && p[i].value < sb) {"))
+mutant("exact-one-piece", "one closed-form piece only when no control point lies between", "dvr.h",
+       ("if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {",
+        "if (f->rule == DVR_SEGMENT_RULE_EXACT) {"))
+mutant("exact-series", "the thin-piece Taylor series of 1 - Psi", "dvr.h",
+       ("1.72619047619047630e-02", "1.72619047619047630e-03"))
+mutant("default-rule", "the default segment rule is exact", "dvr.h",
+       ("DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT :",
+        "DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_AVERAGE :"))
+# ---- the k-d tree and previews ---------------------------------------------
+mutant("cull-visible", "culling never drops a visible polygon", "dvr.h",
+       ("    if (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H) return 0;\n",
+        "    if (hi[0] < 0 || lo[0] > 0.75 * f->W || hi[1] < 0 || lo[1] > f->H) return 0;\n"))
+mutant("cull-near-box", "culling keeps faces of cells that reach into the restrict box", "dvr.h",
+       ("c.near_box[k] = f->vbb[k] - scene->max_cell;", "c.near_box[k] = f->vbb[k];"))
+mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
+       ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
+        "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))
+# ---- readers ----------------------------------------------------------------
+mutant("p3d-byte-order", "Plot3D integers in the file's byte order", "dvr.h",
+       ("for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? i : n - 1 - i];",
+        "for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? n - 1 - i : i];"))
+mutant("p3d-record-marker", "a Fortran record's trailing marker must match its leading one", "dvr.h",
+       ("if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)",
+        "if (trail == INT64_MIN)"))
+mutant("vtk-byte-order", "VTK legacy binary is big-endian", "tools/dvr_io.h",
+       ("for (k = 0; k < n; k++) u = (u << 8) | p[k];", "for (k = 0; k < n; k++) u = (u << 8) | p[n - 1 - k];"))
+
+
+# ---- the runner ---------------------------------------------------------------
+
+def log(msg):
+    print(msg, flush=True)
+
+
+def copy_tree(dst, head):
+    if os.path.isdir(dst):
+        shutil.rmtree(dst)
+    if head:
+        os.makedirs(dst)
+        arc = subprocess.run(["git", "archive", "HEAD"], cwd=ROOT, check=True, capture_output=True).stdout
+        subprocess.run(["tar", "-xf", "-"], cwd=dst, input=arc, check=True)
+        return
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+                           cwd=ROOT, check=True, capture_output=True).stdout.split(b"\0")
+    for f in files:
+        if not f:
+            continue
+        rel = f.decode()
+        src = os.path.join(ROOT, rel)
+        if not os.path.isfile(src):
+            continue                 # deleted in the working tree
+        out = os.path.join(dst, rel)
+        os.makedirs(os.path.dirname(out), exist_ok=True)
+        shutil.copy2(src, out)
+
+
+def build(tree, jobs):
+    targets = ["build/" + s for s in SUITES] + ["build/dvr"]
+    r = subprocess.run(["make", "-j%d" % jobs, "CFLAGS=-O1 -g0"] + targets, cwd=tree,
+                       capture_output=True, text=True)
+    return r.returncode == 0, r.stdout + r.stderr
+
+
+def summary(out):
+    m = None
+    for m in re.finditer(r"^(\d+) passed, (\d+) failed", out, re.M):
+        pass
+    return (int(m.group(1)), int(m.group(2))) if m else None
+
+
+def run_suite(tree, suite, data, timeout):
+    env = dict(os.environ, DVR_DATA=data)
+    cmd = ["sh", "tests/test_cli.sh", "build/dvr"] if suite == CLI else ["build/" + suite]
+    t0 = time.time()
+    try:
+        r = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, timeout=timeout,
+                           errors="replace")
+    except subprocess.TimeoutExpired:
+        return {"caught": True, "why": "timeout", "seconds": time.time() - t0}
+    s = summary(r.stdout + r.stderr)
+    dt = time.time() - t0
+    if r.returncode < 0:
+        return {"caught": True, "why": "signal %d" % -r.returncode, "seconds": dt}
+    if s is None:
+        return {"caught": True, "why": "no summary (exit %d)" % r.returncode, "seconds": dt}
+    if s[1] > 0:
+        return {"caught": True, "why": "%d failed" % s[1], "seconds": dt, "passed": s[0]}
+    if r.returncode != 0:
+        return {"caught": True, "why": "exit %d" % r.returncode, "seconds": dt}
+    return {"caught": False, "seconds": dt, "passed": s[0]}
+
+
+def run_all(tree, data, jobs, timeout):
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
+        futs = {s: ex.submit(run_suite, tree, s, data, timeout) for s in SUITES + [CLI]}
+        return {s: f.result() for s, f in futs.items()}
+
+
+def apply(tree, m):
+    path = os.path.join(tree, m["file"])
+    with open(path) as f:
+        text = f.read()
+    for old, new in m["edits"]:
+        n = text.count(old)
+        if n != 1:
+            return None, "the text %r occurs %d times in %s (expected once): update the mutation" % (
+                old.strip()[:60], n, m["file"])
+        text = text.replace(old, new)
+    return text, None
+
+
+def main(argv):
+    jobs, timeout, names, list_only, check, head = 2, 120, [], False, False, False
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--jobs":
+            i += 1
+            jobs = int(argv[i])
+        elif a == "--timeout":
+            i += 1
+            timeout = float(argv[i])
+        elif a == "--list":
+            list_only = True
+        elif a == "--check":
+            check = True
+        elif a == "--head":
+            head = True
+        elif a.startswith("-"):
+            sys.exit("mutants: unknown option %s (see the top of tests/mutants.py)" % a)
+        else:
+            names.append(a)
+        i += 1
+    if list_only:
+        for m in M:
+            print("%-22s %-14s %s" % (m["name"], m["file"], m["claim"]))
+        return 0
+    known = {m["name"] for m in M}
+    for n in names:
+        if n not in known:
+            sys.exit("mutants: no mutation named %s (--list shows them)" % n)
+    chosen = [m for m in M if not names or m["name"] in names]
+    if check:
+        stale = []
+        for m in chosen:
+            if apply(ROOT, m)[0] is None:
+                stale.append("%s: %s" % (m["name"], apply(ROOT, m)[1]))
+        for s in stale:
+            log("mutants: " + s)
+        log("mutants: %d of %d mutations apply" % (len(chosen) - len(stale), len(chosen)))
+        log("%d passed, %d failed, 0 skipped" % (len(chosen) - len(stale), len(stale)))
+        return 1 if stale else 0
+    data = os.path.abspath(os.path.join(ROOT, os.environ.get("DVR_DATA", "../shared/data")))
+    if not os.path.isdir(data):
+        log("mutants: warning: no data at %s: the suites skip what needs it, so fewer catches" % data)
+    tree = os.path.join(ROOT, "build", "mutants", "tree")
+    start = time.time()
+    log("mutants: copying the tree to %s" % os.path.relpath(tree, ROOT))
+    copy_tree(tree, head)
+    pristine = {}
+    for m in chosen:
+        if m["file"] not in pristine:
+            with open(os.path.join(tree, m["file"])) as f:
+                pristine[m["file"]] = f.read()
+    ok, out = build(tree, jobs)
+    if not ok:
+        log(out[-3000:])
+        log("mutants: the unmutated tree does not build")
+        return 1
+    base = run_all(tree, data, jobs, timeout)
+    bad = [s for s, r in base.items() if r["caught"]]
+    if bad:
+        log("mutants: the unmutated tree fails in %s: fix that first (%s)" % (
+            ", ".join(bad), "; ".join("%s: %s" % (s, base[s]["why"]) for s in bad)))
+        return 1
+    log("mutants: unmutated: every suite passes (%d checks, %.0f s)" % (
+        sum(r.get("passed", 0) for r in base.values()), time.time() - start))
+    rows, failures = [], 0
+    for k, m in enumerate(chosen):
+        t0 = time.time()
+        text, why = apply(tree, m)
+        if text is None:
+            rows.append((m, None, "does not apply: " + why))
+            failures += 1
+            log("[%d/%d] %s: DOES NOT APPLY: %s" % (k + 1, len(chosen), m["name"], why))
+            continue
+        path = os.path.join(tree, m["file"])
+        with open(path, "w") as f:
+            f.write(text)
+        ok, out = build(tree, jobs)
+        if not ok:
+            rows.append((m, None, "does not compile"))
+            failures += 1
+            log("[%d/%d] %s: DOES NOT COMPILE\n%s" % (k + 1, len(chosen), m["name"], out[-2000:]))
+        else:
+            res = run_all(tree, data, jobs, timeout)
+            caught = [s for s in SUITES + [CLI] if res[s]["caught"]]
+            rows.append((m, res, None))
+            if not caught:
+                failures += 1
+            log("[%d/%d] %s: %s (%.0f s)" % (k + 1, len(chosen), m["name"],
+                                             "caught by " + ", ".join(caught) if caught else "SURVIVED",
+                                             time.time() - t0))
+        with open(path, "w") as f:
+            f.write(pristine[m["file"]])
+    write_table(rows, names, time.time() - start)
+    log("mutants: %d mutations, %d caught, %d not (%.0f s in all)" % (
+        len(rows), len(rows) - failures, failures, time.time() - start))
+    return 1 if failures else 0
+
+
+def write_table(rows, names, seconds):
+    short = lambda s: s.replace("test_", "")
+    lines = ["# Mutation testing", "",
+             "Written by `make mutants` (tests/mutants.py): each row is one small bug put into",
+             "the code, every suite rebuilt (optimised) and run; \"caught by\" lists the suites that",
+             "failed on it, with how they failed. A row with no suite would be a claim no test",
+             "guards. The run took %.0f s." % seconds, "",
+             "| # | mutation | file | the claim it breaks | caught by |", "|---:|---|---|---|---|"]
+    for k, (m, res, err) in enumerate(rows):
+        if err:
+            cell = "**" + err + "**"
+        else:
+            got = ["%s (%s)" % (short(s), res[s]["why"]) for s in SUITES + [CLI] if res[s]["caught"]]
+            cell = ", ".join(got) if got else "**survived**"
+        lines.append("| %d | `%s` | %s | %s | %s |" % (k + 1, m["name"], m["file"], m["claim"], cell))
+    out = os.path.join(ROOT, "tests", "mutants.md") if not names else \
+        os.path.join(ROOT, "build", "mutants", "partial.md")
+    with open(out, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    log("mutants: wrote %s" % os.path.relpath(out, ROOT))
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
