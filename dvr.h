@@ -461,7 +461,12 @@ typedef struct dvr_render_desc {
     dvr_segment_rule segment_rule;
     int no_culling;                /* 1: ignore the scene's k-d tree (every polygon
                                       is considered; the image is the same); 2: use
-                                      its list even when it culls little (tests) */
+                                      its list even when it culls little, and keep a
+                                      mixed preview on its own path (its traversal,
+                                      region lookups and per-pixel code) even at
+                                      error 0 or when it models no node, where it
+                                      would otherwise be rendered as the full render
+                                      it equals (tests compare the two) */
     double transparency_epsilon;   /* a pixel stops when its remaining
                                       transparency falls below this; 0:
                                       1/1024 (the error it allows is below
@@ -3631,15 +3636,15 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     int y, t, T = f->threads;
     size_t H1 = (size_t)f->H + 1;
     f->preview = f->desc->preview;
-    if (f->preview == DVR_PREVIEW_MIXED && !(f->desc->preview_error > 0))
+    if (f->preview == DVR_PREVIEW_MIXED && !(f->desc->preview_error > 0) && f->desc->no_culling != 2)
         f->preview = 0;                      /* no measure is below 0: the full render */
     if (f->scene->node_count && (f->desc->no_culling != 1 || f->preview)) {  /* the k-d tree (§5.2) */
         size_t r, kept = 0;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
         if (f->range_count == (size_t)-1) goto oom;
-        if (f->preview && !f->stats.nodes_modelled) {
+        if (f->preview && !f->stats.nodes_modelled && f->desc->no_culling != 2) {
             /* no node is drawn by its model: this is the full render, so
-               render it as one */
+               render it as one (no_culling 2: keep the preview's path) */
             f->preview = 0;
             dvr__frame_release(f, f->ranges);
             f->ranges = NULL;

@@ -1,6 +1,7 @@
 /* The k-d tree (paper §5.1-5.2): the layout of Tid, the possibly-visible
-   list against a brute-force selection, and culling never changes the
-   image. */
+   list against a brute-force selection by the test's own view and culling
+   rule (and no visible polygon missing from it), and culling never changes
+   the image. */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
 #include "test.h"
@@ -169,25 +170,358 @@ static void test_layout(const dvr_scene *s, const char *name)
 }
 
 /* ---- 2. the possibly-visible list ------------------------------------- */
-static void test_visible(const dvr_scene *s, const char *name)
+/* The list is checked with the test's own view, polygon boxes and culling
+   rule, none of them the library's.
+
+   The view, from its public definition (dvr_view, and the README's "How an
+   image is made", 1): the Vbb is the scene's bounds clipped to the
+   restrict box, with centre c and diagonal d; a point p has view
+   coordinates R (p - c) with R = Rz Ry Rx (degrees, right-handed, about X
+   first); eq. (1) e_s = e_o s H / d, e_o = 2 d by default; eq. (2)
+   x_s = W/2 + e_s (x_v + x_t) / (e_o - z_t - z_v), y_s likewise with H/2;
+   orthographic x_s = W/2 + (s H / d)(x_v + x_t). The denominator is the
+   point's depth w in front of the eye. */
+typedef struct { double c[3], R[9], vbb[6], d, eo, es, m, t[3]; int ortho, W, H; } my_view;
+
+static void mat_mul(const double A[9], const double B[9], double C[9])
 {
-    int trial, bad_safe = 0, bad_brute = 0;
+    int i, j, k;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            C[3 * i + j] = 0;
+            for (k = 0; k < 3; k++) C[3 * i + j] += A[3 * i + k] * B[3 * k + j];
+        }
+}
+
+static void my_view_setup(my_view *v, const dvr_view *dv, const double bounds[6], int W, int H)
+{
+    const double deg = 3.14159265358979323846 / 180;
+    double s = dv->scale == 0 ? 1 : dv->scale, ax = dv->rotate[0] * deg, ay = dv->rotate[1] * deg, az = dv->rotate[2] * deg;
+    double Rx[9] = { 1, 0, 0, 0, 0, 0, 0, 0, 0 }, Ry[9] = { 0, 0, 0, 0, 1, 0, 0, 0, 0 };
+    double Rz[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 1 }, T[9];
+    int k;
+    Rx[4] = cos(ax); Rx[5] = -sin(ax); Rx[7] = sin(ax); Rx[8] = cos(ax);
+    Ry[0] = cos(ay); Ry[2] = sin(ay); Ry[6] = -sin(ay); Ry[8] = cos(ay);
+    Rz[0] = cos(az); Rz[1] = -sin(az); Rz[3] = sin(az); Rz[4] = cos(az);
+    mat_mul(Ry, Rx, T);
+    mat_mul(Rz, T, v->R);
+    v->d = 0;
+    for (k = 0; k < 3; k++) {
+        v->vbb[k] = bounds[k];
+        v->vbb[k + 3] = bounds[k + 3];
+        if (dv->has_restrict_box) {
+            if (dv->restrict_box[k] > v->vbb[k]) v->vbb[k] = dv->restrict_box[k];
+            if (dv->restrict_box[k + 3] < v->vbb[k + 3]) v->vbb[k + 3] = dv->restrict_box[k + 3];
+        }
+        v->c[k] = 0.5 * (v->vbb[k] + v->vbb[k + 3]);
+        v->d += (v->vbb[k + 3] - v->vbb[k]) * (v->vbb[k + 3] - v->vbb[k]);
+        v->t[k] = dv->translate[k];
+    }
+    v->d = sqrt(v->d);
+    v->eo = dv->eye_distance > 0 ? dv->eye_distance : 2 * v->d;
+    v->es = v->eo * s * H / v->d;
+    v->m = s * H / v->d;
+    v->ortho = dv->projection == DVR_PROJECTION_ORTHOGRAPHIC;
+    v->W = W;
+    v->H = H;
+}
+
+/* Point p on screen: q in pixels from the image's lower left corner.
+   Returns the depth in front of the eye (q is meaningful only when it is
+   positive; orthographic views return HUGE_VAL). */
+static double my_project(const my_view *v, const double p[3], double q[2])
+{
+    double a[3], x[3], w;
+    int i;
+    for (i = 0; i < 3; i++) a[i] = p[i] - v->c[i];
+    for (i = 0; i < 3; i++) x[i] = v->R[3 * i] * a[0] + v->R[3 * i + 1] * a[1] + v->R[3 * i + 2] * a[2];
+    if (v->ortho) {
+        q[0] = 0.5 * v->W + v->m * (x[0] + v->t[0]);
+        q[1] = 0.5 * v->H + v->m * (x[1] + v->t[1]);
+        return HUGE_VAL;
+    }
+    w = v->eo - v->t[2] - x[2];
+    q[0] = 0.5 * v->W + v->es * (x[0] + v->t[0]) / w;
+    q[1] = 0.5 * v->H + v->es * (x[1] + v->t[1]) / w;
+    return w;
+}
+
+/* The longest cell diagonal, from the grid's arrays: a curvilinear grid's
+   drawn cells (no vertex IBLANK 0), each by its 8 corners' box; for an
+   unstructured grid dvr.h documents an upper bound, 4 times the longest
+   face triangle's box diagonal ("twice the longest face, each face at most
+   twice its longest triangle"), which is what it grows the Vbb by. *true_diag
+   gets the tetrahedra's own longest box diagonal, which the bound must not
+   undercut. */
+static double my_max_cell(const mesh *m, double *true_diag)
+{
+    double best = 0, tri = 0;
+    size_t c;
+    int a;
+    *true_diag = 0;
+    if (!m->cells) {
+        int n = m->g.ni, i, j, k, q;
+        for (k = 0; k + 1 < n; k++)
+            for (j = 0; j + 1 < n; j++)
+                for (i = 0; i + 1 < n; i++) {
+                    double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL }, d = 0;
+                    int blank = 0;
+                    for (q = 0; q < 8; q++) {
+                        size_t v = (size_t)(i + (q & 1))
+                                 + (size_t)n * ((size_t)(j + (q >> 1 & 1)) + (size_t)n * (size_t)(k + (q >> 2)));
+                        double p[3];
+                        p[0] = m->x[v]; p[1] = m->y[v]; p[2] = m->z[v];
+                        if (m->ib && m->ib[v] == 0) blank = 1;
+                        for (a = 0; a < 3; a++) {
+                            if (p[a] < lo[a]) lo[a] = p[a];
+                            if (p[a] > hi[a]) hi[a] = p[a];
+                        }
+                    }
+                    if (blank) continue;
+                    for (a = 0; a < 3; a++) d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+                    if (d > best) best = d;
+                }
+        *true_diag = sqrt(best);
+        return sqrt(best);
+    }
+    for (c = 0; c < m->g.cell_count; c++) {
+        const int *t = m->cells + 4 * c;
+        double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL }, d = 0;
+        int f, q;
+        for (f = 0; f < 4; f++) {          /* face f: the cell without its vertex f */
+            double flo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, fhi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL }, fd = 0;
+            for (q = 0; q < 4; q++) {
+                double p[3];
+                if (q == f) continue;
+                p[0] = m->x[t[q]]; p[1] = m->y[t[q]]; p[2] = m->z[t[q]];
+                for (a = 0; a < 3; a++) {
+                    if (p[a] < flo[a]) flo[a] = p[a];
+                    if (p[a] > fhi[a]) fhi[a] = p[a];
+                }
+            }
+            for (a = 0; a < 3; a++) fd += (fhi[a] - flo[a]) * (fhi[a] - flo[a]);
+            if (fd > tri) tri = fd;
+        }
+        for (q = 0; q < 4; q++)
+            for (a = 0; a < 3; a++) {
+                double p = a == 0 ? m->x[t[q]] : a == 1 ? m->y[t[q]] : m->z[t[q]];
+                if (p < lo[a]) lo[a] = p;
+                if (p > hi[a]) hi[a] = p;
+            }
+        for (a = 0; a < 3; a++) d += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+        if (d > best) best = d;
+    }
+    *true_diag = sqrt(best);
+    return 4 * sqrt(tri);
+}
+
+/* The culling rule, as documented (>>impl-kdtree and README 2): a region
+   is dropped (0) when it is farther from the Vbb than the longest cell
+   diagonal (outside the Vbb grown by it on every side), or when its image
+   on screen holds no pixel centre of the image (this covers "outside the
+   view"); it is taken whole (2) when it lies wholly inside the grown Vbb
+   and its image wholly inside the image; otherwise it is looked into (1).
+   A region with a corner at or behind the eye has no image of its corners
+   to test: it is looked into.
+
+   The library approximates the rule conservatively, and rounds; the
+   tolerances, as a slack: `box` widens (> 0) or narrows (< 0) the grown
+   Vbb, `px` the pixel tests; `near`: a corner nearer than this to the eye
+   counts as behind it (the library's near plane is 0.01 e_o); `bbox`: test
+   the pixel centres against the bounding rectangle of the image rather than
+   the image itself (the convex hull of the corners' images), as the library
+   does; `lattice`: also count the centres of the pixel lattice beyond the
+   image as long as the rectangle meets the image (the library tests the
+   image's edges and the lattice separately, which keeps a region reaching
+   less than half a pixel into the image). */
+typedef struct { double box, px, near; int bbox, lattice; } slack;
+
+/* Whether point (x, y) is inside the convex polygon h (n vertices, counter
+   clockwise), widened by e. */
+static int in_hull(const double (*h)[2], int n, double x, double y, double e)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        const double *a = h[i], *b = h[(i + 1) % n];
+        double ex = b[0] - a[0], ey = b[1] - a[1], len = sqrt(ex * ex + ey * ey);
+        if (len > 0 && (ex * (y - a[1]) - ey * (x - a[0])) / len < -e) return 0;
+    }
+    return 1;
+}
+
+static int cmp_pt(const void *pa, const void *pb)
+{
+    const double *a = (const double *)pa, *b = (const double *)pb;
+    return a[0] < b[0] ? -1 : a[0] > b[0] ? 1 : a[1] < b[1] ? -1 : a[1] > b[1];
+}
+
+static double cross3(const double *o, const double *a, const double *b)
+{
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+}
+
+/* The convex hull of n <= 8 points (monotone chain), counter clockwise. */
+static int hull_of(double (*p)[2], int n, double (*h)[2])
+{
+    int i, k = 0, lower;
+    qsort(p, (size_t)n, sizeof p[0], cmp_pt);
+    for (i = 0; i < n; i++) {
+        while (k >= 2 && cross3(h[k - 2], h[k - 1], p[i]) <= 0) k--;
+        h[k][0] = p[i][0]; h[k][1] = p[i][1]; k++;
+    }
+    lower = k + 1;
+    for (i = n - 2; i >= 0; i--) {
+        while (k >= lower && cross3(h[k - 2], h[k - 1], p[i]) <= 0) k--;
+        h[k][0] = p[i][0]; h[k][1] = p[i][1]; k++;
+    }
+    return k - 1;
+}
+
+/* The smallest pixel index i with i + 0.5 >= x. */
+static double first_centre(double x) { return ceil(x - 0.5); }
+
+/* Why the exact rule dropped a region, for the coverage counts. */
+enum { WHY_NONE, WHY_FAR, WHY_OFF, WHY_NO_CENTRE };
+
+static int my_region_test(const my_view *v, const double grown[6], const double r[6], const slack *sl, int *why)
+{
+    double P[8][2], h[18][2], lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, e = sl->px;
+    int k, in_box = 1, nh, found = 0;
+    *why = WHY_NONE;
+    for (k = 0; k < 3; k++) {
+        if (r[k + 3] < grown[k] - sl->box || r[k] > grown[k + 3] + sl->box) {
+            *why = WHY_FAR;
+            return 0;
+        }
+        if (r[k] < grown[k] - sl->box || r[k + 3] > grown[k + 3] + sl->box) in_box = 0;
+    }
+    for (k = 0; k < 8; k++) {
+        double p[3];
+        p[0] = r[(k & 1) ? 3 : 0];
+        p[1] = r[(k & 2) ? 4 : 1];
+        p[2] = r[(k & 4) ? 5 : 2];
+        if (!(my_project(v, p, P[k]) > sl->near)) return 1;
+        if (P[k][0] < lo[0]) lo[0] = P[k][0];
+        if (P[k][0] > hi[0]) hi[0] = P[k][0];
+        if (P[k][1] < lo[1]) lo[1] = P[k][1];
+        if (P[k][1] > hi[1]) hi[1] = P[k][1];
+    }
+    if (hi[0] < -e || lo[0] > v->W + e || hi[1] < -e || lo[1] > v->H + e) {
+        *why = WHY_OFF;
+        return 0;
+    }
+    if (sl->lattice) {          /* any lattice centre in the rectangle */
+        found = first_centre(lo[0] - e) + 0.5 <= hi[0] + e && first_centre(lo[1] - e) + 0.5 <= hi[1] + e;
+    } else {                    /* a centre of the image in the rectangle, or in the hull */
+        double x0 = fmax(first_centre(lo[0] - e), 0), y0 = fmax(first_centre(lo[1] - e), 0), x, y;
+        nh = sl->bbox ? 0 : hull_of(P, 8, h);
+        for (y = y0; !found && y + 0.5 <= hi[1] + e && y < v->H; y++)
+            for (x = x0; !found && x + 0.5 <= hi[0] + e && x < v->W; x++)
+                found = sl->bbox || in_hull((const double (*)[2])h, nh, x + 0.5, y + 0.5, e);
+    }
+    if (!found) {
+        *why = WHY_NO_CENTRE;
+        return 0;
+    }
+    return in_box && lo[0] >= -e && hi[0] <= v->W + e && lo[1] >= -e && hi[1] <= v->H + e ? 2 : 1;
+}
+
+/* One rule for the walk: the exact rule, or the most (loose) or least
+   (strict) any tolerance allows: the maximum or minimum of the test over
+   the two near planes. Widening a slack can only raise the test (0 < 1 <
+   2), and a higher test anywhere can only add polygons to the list. */
+typedef struct { const my_view *v; double grown[6]; slack sl; int both_nears, use_max; long why[4]; } my_rule;
+
+static int rule_test(my_rule *ru, const double r[6])
+{
+    int why, g = my_region_test(ru->v, ru->grown, r, &ru->sl, &why);
+    if (ru->both_nears) {
+        slack s2 = ru->sl;
+        int w2, g2;
+        s2.near = 0.01 * ru->v->eo;
+        g2 = my_region_test(ru->v, ru->grown, r, &s2, &w2);
+        g = ru->use_max ? (g2 > g ? g2 : g) : (g2 < g ? g2 : g);
+    }
+    ru->why[why]++;
+    return g;
+}
+
+/* The list the tree's traversal must give under a rule (§5.2): walking
+   from the root, a region tested 0 drops its subtree; a region tested 2,
+   a leaf, or a subtree of fewer polygons than the cut-off is listed whole;
+   otherwise the node's own polygons are listed and its children walked. */
+static void walk_rule(const dvr_scene *s, const double bounds[6], my_rule *ru, unsigned char *want)
+{
+    struct fr { size_t v, end; double r[6]; int depth; } st[256];
+    int sp = 1;
+    size_t k;
+    memset(want, 0, s->tid_count + 1);
+    st[0].v = 0; st[0].end = s->tid_count; memcpy(st[0].r, bounds, sizeof st[0].r); st[0].depth = 0;
+    while (sp > 0) {
+        struct fr fr = st[--sp];
+        const dvr__node *nd = &s->nodes[fr.v];
+        size_t right = nd->right, left_end = right ? s->nodes[right].begin : fr.end;
+        size_t own_end = nd->has_left ? s->nodes[fr.v + 1].begin : left_end;
+        int axis = fr.depth % 3, where = rule_test(ru, fr.r);
+        double mid = 0.5 * (fr.r[axis] + fr.r[axis + 3]);
+        if (where == 0) continue;
+        if (where == 2 || (!nd->has_left && !right) || fr.end - nd->begin < DVR__KD_CUTOFF) {
+            for (k = nd->begin; k < fr.end; k++) want[k] = 1;
+            continue;
+        }
+        for (k = nd->begin; k < own_end; k++) want[k] = 1;
+        if (right && sp < 255) {
+            st[sp] = fr; st[sp].v = right; st[sp].r[axis] = mid; st[sp].depth = fr.depth + 1; sp++;
+        }
+        if (nd->has_left && sp < 255) {
+            st[sp] = fr; st[sp].v = fr.v + 1; st[sp].end = left_end; st[sp].r[axis + 3] = mid; st[sp].depth = fr.depth + 1;
+            sp++;
+        }
+    }
+}
+
+/* Regions the exact rule dropped, by why, over all the views. */
+typedef struct { long far, off, centre; } coverage;
+
+/* The list for random views and restrict boxes (perspective and
+   orthographic, from the scene at 21x zoom down to a few pixels across,
+   placed up to past the image's edges) against the rule, and no visible
+   polygon missing. meshes[g] holds grid g's arrays. */
+static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmesh, const char *name, coverage *cov)
+{
+    int trial, g, a, trials = 0;
+    long bad_safe = 0, bad_brute = 0, tolerated = 0, bad_order = 0, legit = 0, listed = 0, required = 0;
+    long off_rect = 0, by_rect = 0;
+    double mc = 0, true_diag = 0, extent = 0, tb, tol_px = 1e-6 + 1e-9, tol_strict = 1e-9;
     dvr_scene_info in;
     dvr_scene_get_info(s, &in);
-    for (trial = 0; trial < 40; trial++) {
+    for (g = 0; g < nmesh; g++) {
+        double td, m = my_max_cell(meshes[g], &td);
+        if (m > mc) mc = m;
+        if (td > true_diag) true_diag = td;
+    }
+    for (a = 0; a < 3; a++) extent = fmax(extent, in.bounds[a + 3] - in.bounds[a]);
+    /* the library's own number, from float boxes: equal to rounding */
+    CHECK_MSG(fabs(mc - s->max_cell) <= 1e-6 * mc && s->max_cell >= true_diag,
+              "%s: the longest cell diagonal (the bound for unstructured grids) is %.9g, the scene uses %.9g "
+              "(the cells' own longest is %.9g)", name, mc, s->max_cell, true_diag);
+    tb = 1e-6 * mc + 1e-12 * extent;
+    for (trial = 0; trial < 64; trial++) {
         dvr_render_desc rd;
         dvr_image im;
         dvr__frame f;
         dvr_error err;
         dvr__range *ranges = NULL;
-        size_t nr, r, i, k;
+        size_t nr, r, i;
         float px[4];
-        unsigned char *sel;
-        int a;
+        unsigned char *sel, *want, *loose, *strict, *rect, *rect_in;
+        my_view mv;
+        my_rule ru;
+        int W = 64, H = 48, small = trial % 4 >= 2;
         memset(&rd, 0, sizeof rd);
         rd.view.rotate[0] = 360 * frand(); rd.view.rotate[1] = 360 * frand();
-        rd.view.scale = trial % 3 == 0 ? 1 : 1 + 20 * frand();
-        rd.view.translate[0] = 0.3 * (frand() - 0.5); rd.view.translate[1] = 0.3 * (frand() - 0.5);
+        rd.view.rotate[2] = trial % 3 ? 0 : 360 * frand();
+        rd.view.projection = trial % 5 == 3 ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
         if (trial % 2) {
             rd.view.has_restrict_box = 1;
             for (a = 0; a < 3; a++) {
@@ -197,98 +531,116 @@ static void test_visible(const dvr_scene *s, const char *name)
                 rd.view.restrict_box[a + 3] = lo + (hi - lo) * (0.1 + 0.9 * v);
             }
         }
+        if (!small) {           /* the scene as large as the image, or zoomed in up to 21x */
+            rd.view.scale = trial % 8 < 2 ? 1 : 1 + 20 * frand();
+            rd.view.translate[0] = 0.3 * (frand() - 0.5); rd.view.translate[1] = 0.3 * (frand() - 0.5);
+        } else {                /* a few pixels across, anywhere up to past the image's edges: regions under a pixel */
+            rd.view.scale = 0.03 + 0.3 * frand();
+            my_view_setup(&mv, &rd.view, in.bounds, W, H);
+            rd.view.translate[0] = 1.1 * (frand() - 0.5) * W / mv.m;
+            rd.view.translate[1] = 1.1 * (frand() - 0.5) * H / mv.m;
+        }
         rd.tf.points = NULL;
-        im.width = 64; im.height = 48; im.rgba = px;
+        im.width = W; im.height = H; im.rgba = px;
         CHECK(dvr__frame_init(&f, s, &rd, &im, &err) == DVR_OK);
         if (dvr__view_setup(&f, &err) != DVR_OK) { dvr__frame_free(&f); continue; }
+        trials++;
+        my_view_setup(&mv, &rd.view, in.bounds, W, H);
         nr = dvr__kdtree_visible(&f, &ranges);
         CHECK(nr != (size_t)-1);
         sel = (unsigned char *)calloc(s->tid_count + 1, 1);
+        want = (unsigned char *)calloc(s->tid_count + 1, 1);
+        loose = (unsigned char *)calloc(s->tid_count + 1, 1);
+        strict = (unsigned char *)calloc(s->tid_count + 1, 1);
+        rect = (unsigned char *)calloc(s->tid_count + 1, 1);
+        rect_in = (unsigned char *)calloc(s->tid_count + 1, 1);
         for (r = 0; r < nr; r++)
             if (ranges[r].ids >= s->tid && ranges[r].ids < s->tid + s->tid_count)
                 for (i = 0; i < ranges[r].count; i++) sel[ranges[r].ids - s->tid + (ptrdiff_t)i]++;
-        /* safety: a polygon whose box meets the grown Vbb and whose
-           projection meets the image is in the list (exactly once) */
+        /* safety, exact: a polygon whose box (from the grid's arrays) meets
+           the Vbb grown by the longest cell diagonal, and which has a
+           vertex at or behind the eye or whose image's bounding rectangle
+           holds a pixel centre of the image, is in the list, exactly once.
+           (A polygon that covers no pixel centre draws nothing, and the
+           rule may drop it with its region: the small views do, so merely
+           meeting the image cannot be the requirement.) */
         for (i = 0; i < s->tid_count; i++) {
-            float b[6];
-            double lo[2] = { 1e300, 1e300 }, hi[2] = { -1e300, -1e300 }, grown[6];
-            int meets = 1, c2, behind = 0;
-            dvr__polygon_box(s, s->tid[i], b);
-            for (a = 0; a < 3; a++) {
-                grown[a] = f.has_box ? f.vbb[a] - s->max_cell : -1e300;
-                grown[a + 3] = f.has_box ? f.vbb[a + 3] + s->max_cell : 1e300;
-                if (b[a + 3] < grown[a] || b[a] > grown[a + 3]) meets = 0;
-            }
-            {   /* the polygon itself on screen */
-                dvr__polygon p;
-                dvr__polygon_decode(s, s->tid[i], &p);
-                for (c2 = 0; c2 < 3; c2++) {
-                    double w[3], q[3];
-                    dvr__grid_point(&s->grids[p.grid].g, p.v[c2], w);
-                    if (!dvr__view_project(&f, w, q)) behind = 1;
-                    if (q[0] < lo[0]) lo[0] = q[0];
-                    if (q[0] > hi[0]) hi[0] = q[0];
-                    if (q[1] < lo[1]) lo[1] = q[1];
-                    if (q[1] > hi[1]) hi[1] = q[1];
-                }
-            }
-            if (!behind && (hi[0] < 0 || lo[0] > f.W || hi[1] < 0 || lo[1] > f.H)) meets = 0;
-            if (sel[i] > 1) bad_safe++;
-            if (meets && sel[i] != 1) bad_safe++;
-        }
-        /* brute force over the nodes: a node's own polygons are listed iff no
-           ancestor-or-self region is culled before a node taken whole */
-        {
-            size_t *stack_v = (size_t *)malloc(sizeof(size_t) * 200), nn = s->node_count;
-            unsigned char *want = (unsigned char *)calloc(s->tid_count + 1, 1);
-            (void)stack_v;
-            /* recursive definition evaluated with an explicit walk */
-            {
-                struct fr { size_t v, end; double r[6]; int depth, whole; } st[256];
-                int sp = 0;
-                dvr__cull c;
-                memset(&c, 0, sizeof c);
-                c.f = &f;
+            dvr__polygon p;
+            const mesh *m;
+            double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
+            double slo[2] = { HUGE_VAL, HUGE_VAL }, shi[2] = { -HUGE_VAL, -HUGE_VAL };
+            int c, meets = 1, behind = 0, centre;
+            dvr__polygon_decode(s, s->tid[i], &p);       /* which vertices: the ID's meaning */
+            m = meshes[p.grid];
+            for (c = 0; c < 3; c++) {
+                double q[3], sc[2];
+                q[0] = m->x[p.v[c]]; q[1] = m->y[p.v[c]]; q[2] = m->z[p.v[c]];
                 for (a = 0; a < 3; a++) {
-                    c.near_box[a] = f.has_box ? f.vbb[a] - s->max_cell : -HUGE_VAL;
-                    c.near_box[a + 3] = f.has_box ? f.vbb[a + 3] + s->max_cell : HUGE_VAL;
+                    if (q[a] < lo[a]) lo[a] = q[a];
+                    if (q[a] > hi[a]) hi[a] = q[a];
                 }
-                st[0].v = 0; st[0].end = s->tid_count; memcpy(st[0].r, in.bounds, sizeof st[0].r);
-                st[0].depth = 0; st[0].whole = 0; sp = 1;
-                while (sp > 0) {
-                    struct fr fr = st[--sp];
-                    const dvr__node *nd = &s->nodes[fr.v];
-                    size_t right = nd->right, left_end = right ? s->nodes[right].begin : fr.end;
-                    size_t own_end = nd->has_left ? s->nodes[fr.v + 1].begin : left_end;
-                    int axis = fr.depth % 3, where;
-                    double mid = 0.5 * (fr.r[axis] + fr.r[axis + 3]);
-                    where = dvr__cull_test(&c, fr.r);
-                    if (where == 0) continue;
-                    if (where == 2 || (!nd->has_left && !right) || fr.end - nd->begin < DVR__KD_CUTOFF) {
-                        for (k = nd->begin; k < fr.end; k++) want[k] = 1;
-                        continue;
-                    }
-                    for (k = nd->begin; k < own_end; k++) want[k] = 1;
-                    if (right && sp < 255) {
-                        st[sp] = fr; st[sp].v = right; st[sp].r[axis] = mid; st[sp].depth = fr.depth + 1; sp++;
-                    }
-                    if (nd->has_left && sp < 255) {
-                        st[sp] = fr; st[sp].v = fr.v + 1; st[sp].end = left_end; st[sp].r[axis + 3] = mid;
-                        st[sp].depth = fr.depth + 1; sp++;
-                    }
-                }
+                if (!(my_project(&mv, q, sc) > 0)) behind = 1;
+                if (sc[0] < slo[0]) slo[0] = sc[0];
+                if (sc[0] > shi[0]) shi[0] = sc[0];
+                if (sc[1] < slo[1]) slo[1] = sc[1];
+                if (sc[1] > shi[1]) shi[1] = sc[1];
             }
-            for (k = 0; k < s->tid_count; k++) if (want[k] != sel[k]) bad_brute++;
-            (void)nn;
-            free(want);
-            free(stack_v);
+            for (a = 0; a < 3; a++)
+                if (hi[a] < mv.vbb[a] - mc || lo[a] > mv.vbb[a + 3] + mc) meets = 0;
+            centre = fmax(first_centre(slo[0]), 0) + 0.5 <= shi[0] && first_centre(slo[0]) < W
+                  && fmax(first_centre(slo[1]), 0) + 0.5 <= shi[1] && first_centre(slo[1]) < H;
+            if (sel[i] > 1) bad_order++;
+            if (meets && (behind || centre)) {
+                required++;
+                if (sel[i] != 1) bad_safe++;
+            } else if (meets && !(shi[0] < 0 || slo[0] > W || shi[1] < 0 || slo[1] > H) && !sel[i])
+                legit++;        /* meets the image but covers no pixel centre, so draws nothing: may be dropped */
+            listed += sel[i] != 0;
         }
-        free(sel);
+        /* the list against the rule: between what the strictest and the
+           loosest reading of the tolerances give, and counted where it
+           differs from the exact rule */
+        memset(&ru, 0, sizeof ru);
+        ru.v = &mv;
+        for (a = 0; a < 3; a++) {
+            ru.grown[a] = mv.vbb[a] - mc;
+            ru.grown[a + 3] = mv.vbb[a + 3] + mc;
+        }
+        walk_rule(s, in.bounds, &ru, want);                  /* exact: no slack */
+        cov->far += ru.why[WHY_FAR]; cov->off += ru.why[WHY_OFF]; cov->centre += ru.why[WHY_NO_CENTRE];
+        ru.sl.bbox = 1;                                      /* the rectangle, the image's own centres */
+        walk_rule(s, in.bounds, &ru, rect_in);
+        ru.sl.lattice = 1;                                   /* and the lattice: the library's reading */
+        walk_rule(s, in.bounds, &ru, rect);
+        ru.sl.box = tb; ru.sl.px = tol_px; ru.sl.bbox = 1; ru.sl.lattice = 1; ru.both_nears = 1; ru.use_max = 1;
+        walk_rule(s, in.bounds, &ru, loose);
+        ru.sl.box = -tb; ru.sl.px = -tol_strict; ru.sl.bbox = 0; ru.sl.lattice = 0; ru.use_max = 0;
+        walk_rule(s, in.bounds, &ru, strict);
+        for (i = 0; i < s->tid_count; i++) {
+            int got = sel[i] != 0;
+            if (got < strict[i] || got > loose[i]) bad_brute++;
+            else if (got != want[i]) {
+                tolerated++;
+                if (got == rect_in[i]) by_rect++;
+                if (got != rect[i]) off_rect++;
+            }
+            if (strict[i] > want[i] || want[i] > loose[i]) bad_order++;   /* the test's own consistency */
+        }
+        free(sel); free(want); free(loose); free(strict); free(rect); free(rect_in);
         dvr__frame_release(&f, ranges);
         dvr__frame_free(&f);
     }
-    CHECK_MSG(bad_safe == 0, "%s: %d visible polygons missing from the list (or listed twice)", name, bad_safe);
-    CHECK_MSG(bad_brute == 0, "%s: the list differs from the brute-force selection at %d polygons", name, bad_brute);
+    printf("%s: %d views; %ld polygons listed, %ld required (all listed: %s); %ld listed polygons differ from the exact "
+           "rule within the tolerances (%ld of them explained by the bounding rectangle, the others by the image's edges; "
+           "%ld explained by neither, so by rounding: grown Vbb +-%.3g, pixels +%.3g/-%.3g, or the near plane), %ld beyond "
+           "them; %ld polygons meeting the image but covering no pixel centre are left out\n", name, trials, listed,
+           required, bad_safe ? "NO" : "yes", tolerated, by_rect, off_rect, tb, tol_px, tol_strict, bad_brute, legit);
+    CHECK_MSG(trials >= 60, "%s: only %d of 64 views could be set up", name, trials);
+    CHECK_MSG(bad_safe == 0, "%s: %ld visible polygons missing from the list (or listed twice), expected none", name, bad_safe);
+    CHECK_MSG(bad_order == 0, "%s: %ld polygons listed twice (or the test's tolerances out of order), expected none", name,
+              bad_order);
+    CHECK_MSG(bad_brute == 0, "%s: the list differs from the rule's selection beyond the tolerances at %ld polygons "
+              "(%ld within them), expected none", name, bad_brute, tolerated);
 }
 
 /* ---- 3. culling never changes the image -------------------------------- */
@@ -350,8 +702,18 @@ int main(void)
         test_layout(sa, "curvilinear");
         test_layout(sb, "tetrahedra");
         test_layout(sc, "both");
-        test_visible(sa, "curvilinear");
-        test_visible(sb, "tetrahedra");
+        const mesh *ma[1], *mb[1], *mab[2];
+        ma[0] = &a; mb[0] = &b; mab[0] = &a; mab[1] = &b;
+        coverage cov;
+        memset(&cov, 0, sizeof cov);
+        test_visible(sa, ma, 1, "curvilinear", &cov);
+        test_visible(sb, mb, 1, "tetrahedra", &cov);
+        test_visible(sc, mab, 2, "both", &cov);
+        /* the views must exercise every part of the rule, or a wrong part goes unseen */
+        printf("the exact rule dropped %ld regions as far from the Vbb, %ld as off the image, %ld as holding no pixel "
+               "centre of it\n", cov.far, cov.off, cov.centre);
+        CHECK_MSG(cov.far > 0 && cov.off > 0 && cov.centre > 0, "the views drop %ld regions far from the Vbb, %ld off "
+                  "the image, %ld holding no pixel centre; expected each > 0", cov.far, cov.off, cov.centre);
         test_same_image(sa, "curvilinear");
         test_same_image(sb, "tetrahedra");
         test_same_image(sc, "both");

@@ -4,7 +4,10 @@
    the two must agree: acceptable error 0, linear fields, transfer
    functions that do not depend on the scalar (so any crack or double
    counting at a box border shows), restrict boxes, surfaces, IBLANK
-   holes, threads. Then the error cases. Public API only. */
+   holes, threads. Then the error cases. Public API only, except where a
+   test needs what the API does not say: the preview's own path at error 0
+   (no_culling 2) and which nodes a render drew by their model (read from
+   the render's frame; the test includes the implementation). */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
 #include "test.h"
@@ -659,42 +662,181 @@ static void test_rectilinear_corners(void)
 /* =========================================================================
    2. Mixed preview at acceptable error 0 is the full render
    ========================================================================= */
+/* At acceptable error 0 no measure is below the error (the test is
+   "below"), so no node is modelled and the mixed preview must be the full
+   render, bit for bit. A render knows that and takes a shortcut: it
+   renders the full render instead (>>impl-ybuckets), so comparing that
+   with the full render shows only that the shortcut is wired up. It is
+   kept (no_culling 0, what the command line and every caller get), with
+   model_lookups 0 showing that the shortcut was taken. The identity itself
+   is checked on the preview's own path, which no_culling 2 keeps at error
+   0 (see dvr_render_desc): the preview's traversal of the tree (each
+   node's own polygons, culled node by node), the region lookup along every
+   sight line after each box face, and the preview's per-pixel code (the
+   values of restrict-box faces and surfaces come from its branch of the
+   interpolation). model_lookups > 0 shows that path was taken. The scenes
+   give each part something to do: a warped grid in perspective and
+   orthographic views, zoomed so that the traversal culls, with restrict
+   boxes; an IBLANK hole; an opaque and a half-transparent surface; two
+   overlapping grids of two kinds; both measures; one and three threads. */
 static const dvr_tf_point tf_ramp[3] = { { -1.0, 0.1, 0.2, 1.0, 0.8 }, { 0.3, 0.2, 1.0, 0.3, 2.5 }, { 1.5, 1.0, 0.3, 0.1, 5.0 } };
+
+/* How many floats of a and b differ in their bits. */
+static size_t floats_differing(const float *a, const float *b, size_t n)
+{
+    size_t i, d = 0;
+    for (i = 0; i < n; i++) d += memcmp(a + i, b + i, sizeof(float)) != 0;
+    return d;
+}
+
+typedef struct { int renders, identical; uint64_t lookups_min; } zero_tally;
+
+/* The full render of view v against the mixed preview at error 0, by the
+   shortcut and on the preview's path with either measure. */
+static void error_zero_case(const dvr_scene *s, const dvr_view *v, int threads, const char *what, zero_tally *t)
+{
+    int W = 56, H = 48, path;
+    size_t n = (size_t)W * H * 4;
+    dvr_render_desc rd = desc_make(v, tf_ramp, 3, DVR_PREVIEW_OFF, 0);
+    dvr_render_stats st;
+    float *full, *img;
+    char line[400];
+    size_t pos;
+    rd.thread_count = threads;
+    full = render(s, &rd, W, H, NULL);
+    CHECK_MSG(full != NULL, "%s: the full render failed", what);
+    if (!full) return;
+    pos = (size_t)snprintf(line, sizeof line, "error 0, %s:", what);
+    for (path = 0; path < 3; path++) {
+        /* 0: the shortcut; 1, 2: the preview's path, scalar and optical measure */
+        const char *name = path == 0 ? "shortcut" : path == 1 ? "preview path, scalar" : "preview path, optical";
+        size_t nd;
+        rd.preview = DVR_PREVIEW_MIXED;
+        rd.preview_error = 0;
+        rd.no_culling = path ? 2 : 0;
+        rd.preview_measure = path == 2 ? DVR_PREVIEW_OPTICAL : DVR_PREVIEW_SCALAR;
+        img = render(s, &rd, W, H, &st);
+        CHECK_MSG(img != NULL, "%s, %s: the render failed", what, name);
+        if (!img) continue;
+        nd = floats_differing(full, img, n);
+        t->renders++;
+        t->identical += nd == 0;
+        CHECK_MSG(nd == 0, "%s, %s: the mixed preview at error 0 differs from the full render in %zu of %zu values "
+                  "(max |diff| %.3g); expected bit-identical", what, name, nd, n, max_diff(full, img, n));
+        /* the old bound, kept: it follows from the identity */
+        CHECK_MSG(max_diff(full, img, n) <= 1e-6, "%s, %s: mixed preview at error 0 differs from the full render by %.3g",
+                  what, name, max_diff(full, img, n));
+        CHECK_MSG(st.nodes_modelled == 0 && st.model_boxes == 0, "%s, %s: expected nodes_modelled 0, model_boxes 0 at "
+                  "error 0, found %llu, %llu", what, name, (unsigned long long)st.nodes_modelled,
+                  (unsigned long long)st.model_boxes);
+        if (path == 0)
+            CHECK_MSG(st.model_lookups == 0, "%s, shortcut: expected the full render's path (0 model lookups), found "
+                      "%llu lookups", what, (unsigned long long)st.model_lookups);
+        else {
+            CHECK_MSG(st.model_lookups > 0, "%s, %s: expected the preview's path (model lookups > 0), found 0 lookups",
+                      what, name);
+            if (t->lookups_min == 0 || st.model_lookups < t->lookups_min) t->lookups_min = st.model_lookups;
+        }
+        pos += (size_t)snprintf(line + pos, sizeof line - pos, " %s %s (%llu lookups)%s", name,
+                                nd ? "DIFFERS" : "bit-identical", (unsigned long long)st.model_lookups,
+                                path < 2 ? ";" : "");
+        if (pos >= sizeof line) pos = sizeof line - 1;
+        free(img);
+    }
+    printf("%s\n", line);
+    free(full);
+}
 
 static void test_error_zero(void)
 {
-    grid_buf b;
-    dvr_scene *s;
-    int ortho, W = 56, H = 48;
+    static const double box[6] = { 0.1, 0.15, 0.2, 0.63, 0.93, 0.97 };   /* on no node's border */
+    grid_buf b, hole, surf_vol, g1, g2;
+    double sx[8] = { 0.2, 0.8, 0.8, 0.2, 0.1, 0.9, 0.9, 0.1 }, sy[8] = { 0.2, 0.2, 0.8, 0.8, 0.1, 0.1, 0.9, 0.9 };
+    double sz[8] = { 0.35, 0.37, 0.33, 0.35, 0.7, 0.72, 0.69, 0.71 };
+    int tri_opaque[6] = { 0, 1, 2, 0, 2, 3 }, tri_half[6] = { 4, 5, 6, 4, 6, 7 };
+    dvr_grid gs[3], two[2];
+    dvr_scene *s, *sh, *ss, *s2;
+    dvr_view views[5];
+    zero_tally t;
+    int i, j, k, n = 9;
+    char what[160];
+    memset(&t, 0, sizeof t);
+    views[0] = view_make(30, 20, 0, 0, 1.2);
+    views[1] = view_make(-40, 25, 10, 1, 1.2);
+    views[2] = view_make(30, 20, 0, 0, 3.0);          /* zoomed: the traversal culls */
+    views[2].translate[0] = 0.12; views[2].translate[1] = -0.07;
+    views[3] = view_make(-50, 35, 15, 0, 1.2);
+    views[4] = view_make(0, 0, 0, 1, 1.2);
+    for (k = 3; k < 5; k++) {
+        views[k].has_restrict_box = 1;
+        memcpy(views[k].restrict_box, box, sizeof box);
+    }
+
+    /* a warped grid */
     make_box_grid(&b, 13, 0.5, 11);
     set_field(&b, f_wavy);
     s = scene_make(&b.g, 1, 16, 0);
     CHECK(s != NULL);
-    for (ortho = 0; s && ortho < 2; ortho++) {
-        dvr_view v = ortho ? view_make(-40, 25, 10, 1, 1.2) : view_make(30, 20, 0, 0, 1.2);
-        dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_OFF, 0);
-        dvr_render_stats st;
-        float *full, *prev;
-        double m;
-        full = render(s, &rd, W, H, NULL);
-        rd.preview = DVR_PREVIEW_MIXED;
-        prev = render(s, &rd, W, H, &st);
-        CHECK(full && prev);
-        if (full && prev) {
-            int same = memcmp(full, prev, (size_t)W * H * 4 * sizeof(float)) == 0;
-            m = max_diff(full, prev, (size_t)W * H * 4);
-            printf("error 0, %s: mixed preview vs full render: %s (max |diff| %.3g), nodes_modelled %llu\n",
-                   ortho ? "orthographic" : "perspective", same ? "bit-identical" : "NOT bit-identical", m,
-                   (unsigned long long)st.nodes_modelled);
-            CHECK_MSG(m <= 1e-6, "%s: mixed preview at error 0 differs from the full render by %.3g",
-                      ortho ? "ortho" : "persp", m);
-            CHECK_MSG(st.nodes_modelled == 0 && st.model_boxes == 0, "error 0: nodes_modelled %llu, model_boxes %llu",
-                      (unsigned long long)st.nodes_modelled, (unsigned long long)st.model_boxes);
-        }
-        free(full); free(prev);
+    for (k = 0; s && k < 5; k++) {
+        snprintf(what, sizeof what, "warped 13^3, view %d (%s%s)", k, views[k].projection ? "orthographic" : "perspective",
+                 views[k].has_restrict_box ? ", restrict box" : k == 2 ? ", zoomed" : "");
+        error_zero_case(s, &views[k], 1, what, &t);
     }
-    dvr_scene_destroy(s);
-    grid_free(&b);
+    if (s) error_zero_case(s, &views[3], 3, "warped 13^3, view 3, 3 threads", &t);
+
+    /* an IBLANK hole (27 cells) */
+    make_box_grid(&hole, n, 0.4, 71);
+    set_field(&hole, f_wavy);
+    hole.iblank = (int *)malloc(sizeof(int) * n * n * n);
+    for (k = 0; k < n; k++)
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++)
+                hole.iblank[i + n * (j + n * k)] = !(i >= 3 && i <= 4 && j >= 3 && j <= 4 && k >= 3 && k <= 4);
+    hole.g.iblank = hole.iblank;
+    sh = scene_make(&hole.g, 1, 16, 0);
+    CHECK(sh != NULL);
+    for (k = 0; sh && k < 5; k += 2) {
+        snprintf(what, sizeof what, "IBLANK hole, view %d", k);
+        error_zero_case(sh, &views[k == 2 ? 4 : k], 1, what, &t);
+    }
+
+    /* an opaque and a half-transparent surface in a volume */
+    make_box_grid(&surf_vol, 13, 0.5, 61);
+    set_field(&surf_vol, f_wavy);
+    gs[0] = surf_vol.g;
+    for (k = 1; k < 3; k++) {
+        memset(&gs[k], 0, sizeof gs[k]);
+        gs[k].kind = DVR_GRID_SURFACE; gs[k].type = DVR_TYPE_FLOAT64;
+        gs[k].point_count = 8; gs[k].x = sx; gs[k].y = sy; gs[k].z = sz;
+        gs[k].triangle_count = 2; gs[k].triangles = k == 1 ? tri_opaque : tri_half;
+        gs[k].color[0] = 0.9f; gs[k].color[1] = 0.5f; gs[k].color[2] = 0.1f; gs[k].color[3] = k == 1 ? 1.0f : 0.5f;
+    }
+    ss = scene_make(gs, 3, 16, 0);
+    CHECK(ss != NULL);
+    for (k = 0; ss && k < 5; k++) {
+        if (k == 2) continue;
+        snprintf(what, sizeof what, "two surfaces, view %d", k);
+        error_zero_case(ss, &views[k], 1, what, &t);
+    }
+
+    /* two overlapping grids: a curvilinear one and tetrahedra */
+    make_box_grid(&g1, 11, 0.5, 13);
+    set_field(&g1, f_wavy);
+    make_tets(&g2, 5);
+    set_field(&g2, f_smooth);
+    two[0] = g1.g;
+    two[1] = g2.g;
+    s2 = scene_make(two, 2, 16, 0);
+    CHECK(s2 != NULL);
+    for (k = 0; s2 && k < 5; k++) {
+        snprintf(what, sizeof what, "two grids, view %d", k);
+        error_zero_case(s2, &views[k], k == 1 ? 3 : 1, what, &t);
+    }
+    printf("error 0: %d of %d mixed previews bit-identical to the full render; fewest lookups on the preview's path %llu\n",
+           t.identical, t.renders, (unsigned long long)t.lookups_min);
+    CHECK_MSG(t.renders == 3 * 18, "error 0: %d renders compared, expected %d", t.renders, 3 * 18);
+    dvr_scene_destroy(s); dvr_scene_destroy(sh); dvr_scene_destroy(ss); dvr_scene_destroy(s2);
+    grid_free(&b); grid_free(&hole); grid_free(&surf_vol); grid_free(&g1); grid_free(&g2);
 }
 
 /* =========================================================================
@@ -1435,6 +1577,11 @@ done:
 /* =========================================================================
    12. The optical measure (DVR_PREVIEW_OPTICAL)
    ========================================================================= */
+/* Which nodes a preview draws by their model is compared node by node with
+   the test's own top-down walk of the documented definitions: the optical
+   measure below, and the scalar one (a node's error below the acceptable
+   error times the scalar range). A count alone would let a render model
+   the wrong nodes, as long as it modelled as many. */
 /* The measure as documented, recomputed from the node's public fields: the
    error times the steepest slope of the transfer function (extinction, and
    colour times the largest extinction) over [lowest - error, highest +
@@ -1476,16 +1623,20 @@ static double optical_measure(const dvr_node_info *nd, const dvr_tf_point *tf, s
     return e * (s_tau + s_col * tau_max) * sqrt(d);
 }
 
-/* Top-down, as simulate_mixed, with the optical measure. */
-static size_t simulate_optical(const node_list *L, const dvr_tf_point *tf, size_t n, double below)
+/* Top-down, as simulate_mixed, with the optical measure. Marks the nodes
+   drawn by their model (if `modelled`); returns how many. */
+static size_t simulate_optical(const node_list *L, const dvr_tf_point *tf, size_t n, double below,
+                               unsigned char *modelled)
 {
     size_t i, count = 0;
     int skip_below = -1;
     for (i = 0; i < L->n; i++) {
         const dvr_node_info *nd = &L->v[i];
+        if (modelled) modelled[i] = 0;
         if (skip_below >= 0 && nd->depth > skip_below) continue;
         skip_below = -1;
         if (optical_measure(nd, tf, n) < below) {
+            if (modelled) modelled[i] = 1;
             count++;
             skip_below = nd->depth;
         }
@@ -1493,9 +1644,113 @@ static size_t simulate_optical(const node_list *L, const dvr_tf_point *tf, size_
     return count;
 }
 
+/* The nodes a render drew by their model, node by node. There is no public
+   way to ask, but the test includes the implementation: it runs the
+   render's own steps on a frame (dvr__frame_init and dvr__scan, which is
+   all dvr_render does once it has checked its arguments) and copies the
+   frame's per-node marks (1: drawn by its model in this render) before
+   the frame is freed. Returns the image as render() does, and the marks
+   in `marks` (node_count bytes, in prefix order like the node list). */
+static float *render_marks(const dvr_scene *s, const dvr_render_desc *rd, int W, int H, dvr_render_stats *st,
+                           unsigned char *marks)
+{
+    float *rgba = (float *)calloc((size_t)W * H * 4, sizeof(float));
+    dvr__frame f;
+    dvr_image im;
+    dvr_error err;
+    dvr_result r;
+    im.width = W; im.height = H; im.rgba = rgba;
+    memset(marks, 0, s->node_count);
+    r = dvr__frame_init(&f, s, rd, &im, &err);
+    if (r == DVR_OK) r = dvr__scan(&f, &err);
+    if (r == DVR_OK && f.modelled) memcpy(marks, f.modelled, s->node_count);
+    if (st) *st = f.stats;
+    dvr__frame_free(&f);
+#ifndef DVR_NO_THREADS
+    if (f.threads > 1) pthread_mutex_destroy(&f.lock);
+#endif
+    if (r != DVR_OK) {
+        fprintf(stderr, "render (marks, preview %d, error %g): %s\n", (int)rd->preview, rd->preview_error, err.message);
+        free(rgba);
+        return NULL;
+    }
+    return rgba;
+}
+
+/* The render's marks against the definition's, node by node; `measure`
+   gives each node's measure for the message. Returns the nodes that differ. */
+static size_t compare_marks(const node_list *L, const unsigned char *want, const unsigned char *got,
+                            double (*measure)(const dvr_node_info *, const void *), const void *ctx, double below,
+                            const char *what)
+{
+    size_t i, extra = 0, missing = 0, first = (size_t)-1;
+    for (i = 0; i < L->n; i++) {
+        if (got[i] && !want[i]) extra++;
+        if (want[i] && !got[i]) missing++;
+        if (got[i] != want[i] && first == (size_t)-1) first = i;
+    }
+    CHECK_MSG(first == (size_t)-1, "%s: the render drew %zu nodes by their model that the definition does not "
+              "select, and %zu that it selects in detail; first: node %zu (depth %d, measure %.6g, acceptable %.6g): "
+              "expected %s, found %s",
+              what, extra, missing, first, L->v[first].depth, measure(&L->v[first], ctx), below,
+              want[first] ? "modelled" : "not modelled", got[first] ? "modelled" : "not modelled");
+    return extra + missing;
+}
+
+typedef struct { const dvr_tf_point *tf; size_t n; } tf_ctx;
+static double measure_optical(const dvr_node_info *nd, const void *ctx)
+{
+    const tf_ctx *c = (const tf_ctx *)ctx;
+    return optical_measure(nd, c->tf, c->n);
+}
+static double measure_scalar(const dvr_node_info *nd, const void *ctx)
+{
+    (void)ctx;
+    return nd->error;
+}
+
+/* A preview rendered with the marks: the marks against `want` with the
+   tree's culling (no_culling 0; the view holds the whole scene, so nothing
+   is culled) and without it (no_culling 1, where the traversal tests only
+   the measure), and the render of the marks is the public render's, image
+   and count. Returns the image of the no_culling 0 render; *differ counts
+   the nodes that differ in either. */
+static float *preview_marks(const dvr_scene *s, const dvr_render_desc *rd0, int W, int H, const node_list *L,
+                            const unsigned char *want, double (*measure)(const dvr_node_info *, const void *),
+                            const void *ctx, double below, const char *what, dvr_render_stats *st, size_t *differ)
+{
+    unsigned char *got = (unsigned char *)calloc(L->n + 1, 1);
+    dvr_render_desc rd = *rd0;
+    dvr_render_stats pst;
+    float *img, *pub, *img1;
+    char name[200];
+    size_t n = (size_t)W * H * 4;
+    *differ = 0;
+    rd.no_culling = 0;
+    img = render_marks(s, &rd, W, H, st, got);
+    pub = render(s, &rd, W, H, &pst);
+    CHECK(img && pub);
+    if (img && pub)
+        CHECK_MSG(memcmp(img, pub, n * sizeof(float)) == 0 && st->nodes_modelled == pst.nodes_modelled,
+                  "%s: the render read for its marks is not dvr_render's (%zu values differ; %llu vs %llu nodes "
+                  "modelled)", what, floats_differing(img, pub, n), (unsigned long long)st->nodes_modelled,
+                  (unsigned long long)pst.nodes_modelled);
+    snprintf(name, sizeof name, "%s, no_culling 0", what);
+    if (img) *differ += compare_marks(L, want, got, measure, ctx, below, name);
+    rd.no_culling = 1;
+    img1 = render_marks(s, &rd, W, H, NULL, got);
+    CHECK(img1 != NULL);
+    snprintf(name, sizeof name, "%s, no_culling 1", what);
+    if (img1) *differ += compare_marks(L, want, got, measure, ctx, below, name);
+    free(pub);
+    free(img1);
+    free(got);
+    return img;
+}
+
 static void test_optical(void)
 {
-    static const double errs[] = { 3, 1, 0.3, 0.1, 0.03, 0.01, 0 };
+    static const double errs[] = { 3, 1, 0.3, 0.1, 0.03, 0.01, 0 }, errs_scalar[] = { 0.3, 0.1, 0.03, 0.01, 0.003 };
     /* a step at 0.6 inside the values: nodes whose values straddle it are never modelled */
     static const dvr_tf_point tf_step[3] = { { -1.0, 0.1, 0.2, 1.0, 0.5 }, { 0.6, 0.1, 0.2, 1.0, 0.5 },
                                              { 0.6, 1.0, 0.4, 0.1, 3.0 } };
@@ -1505,6 +1760,7 @@ static void test_optical(void)
     dvr_render_stats st;
     dvr_scene_info in;
     node_list L;
+    unsigned char *mine;
     float *full;
     double prev = HUGE_VAL;
     int W = 64, H = 64;
@@ -1519,25 +1775,30 @@ static void test_optical(void)
     }
     dvr_scene_get_info(s, &in);
     L = nodes_of(s);
+    mine = (unsigned char *)calloc(L.n + 1, 1);
     {
         dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_OFF, 0);
         full = render(s, &rd, W, H, NULL);
     }
     CHECK(full != NULL);
     /* the image error falls as the acceptable error falls; the nodes
-       modelled are those the documented measure selects */
+       modelled are, node for node, those the documented measure selects */
     for (k = 0; full && k < sizeof errs / sizeof errs[0]; k++) {
         dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_MIXED, errs[k]);
         float *img;
         double r;
-        size_t want = simulate_optical(&L, tf_ramp, 3, errs[k]);
+        size_t want = simulate_optical(&L, tf_ramp, 3, errs[k], mine), differ;
+        char what[80];
+        tf_ctx ctx;
+        ctx.tf = tf_ramp; ctx.n = 3;
+        snprintf(what, sizeof what, "optical, error %g", errs[k]);
         rd.preview_measure = DVR_PREVIEW_OPTICAL;
-        img = render(s, &rd, W, H, &st);
+        img = preview_marks(s, &rd, W, H, &L, mine, measure_optical, &ctx, errs[k], what, &st, &differ);
         CHECK(img != NULL);
         if (!img) continue;
         r = rmse(full, img, n);
-        printf("  optical measure, error %-5g rmse %.3e  nodes_modelled %4llu (the measure selects %4zu)\n", errs[k], r,
-               (unsigned long long)st.nodes_modelled, want);
+        printf("  optical measure, error %-5g rmse %.3e  nodes_modelled %4llu (the measure selects %4zu; nodes that "
+               "differ %zu)\n", errs[k], r, (unsigned long long)st.nodes_modelled, want, differ);
         CHECK_MSG(r <= prev + 1e-6, "optical: RMSE rose from %.3e to %.3e as the error fell to %g", prev, r, errs[k]);
         CHECK_MSG(st.nodes_modelled == want, "optical, error %g: %llu nodes modelled, the measure selects %zu",
                   errs[k], (unsigned long long)st.nodes_modelled, want);
@@ -1551,9 +1812,11 @@ static void test_optical(void)
     {
         dvr_render_desc rd = desc_make(&v, tf_step, 3, DVR_PREVIEW_MIXED, 1e6);
         float *img;
-        size_t want = simulate_optical(&L, tf_step, 3, 1e6);
+        size_t want = simulate_optical(&L, tf_step, 3, 1e6, mine), differ;
+        tf_ctx ctx;
+        ctx.tf = tf_step; ctx.n = 3;
         rd.preview_measure = DVR_PREVIEW_OPTICAL;
-        img = render(s, &rd, W, H, &st);
+        img = preview_marks(s, &rd, W, H, &L, mine, measure_optical, &ctx, 1e6, "optical, step", &st, &differ);
         CHECK(img != NULL);
         CHECK_MSG(st.nodes_modelled == want && want > 1, "optical, step: %llu nodes modelled, the measure selects %zu",
                   (unsigned long long)st.nodes_modelled, want);
@@ -1575,7 +1838,13 @@ static void test_optical(void)
         clear[0].tau = clear[1].tau = 0;
         rd = desc_make(&v, clear, 2, DVR_PREVIEW_MIXED, 1e-12);
         rd.preview_measure = DVR_PREVIEW_OPTICAL;
-        img = render(s, &rd, W, H, &st);
+        {
+            size_t differ;
+            tf_ctx ctx;
+            ctx.tf = clear; ctx.n = 2;
+            simulate_optical(&L, clear, 2, 1e-12, mine);
+            img = preview_marks(s, &rd, W, H, &L, mine, measure_optical, &ctx, 1e-12, "optical, clear", &st, &differ);
+        }
         CHECK(img != NULL);
         CHECK_MSG(st.nodes_modelled == 1 && st.model_boxes >= 1, "optical, clear: %llu nodes modelled, expected the root",
                   (unsigned long long)st.nodes_modelled);
@@ -1584,6 +1853,24 @@ static void test_optical(void)
                 if (img[k] != 0) break;
             CHECK_MSG(k == n, "optical, clear: value %g at %zu, expected an empty image", k < n ? img[k] : 0.0, k);
         }
+        free(img);
+    }
+    /* the scalar measure, node for node: a node is drawn by its model when
+       its error is below the acceptable error times the scalar range, and
+       then its subtree is not visited */
+    for (k = 0; k < sizeof errs_scalar / sizeof errs_scalar[0]; k++) {
+        dvr_render_desc rd = desc_make(&v, tf_ramp, 3, DVR_PREVIEW_MIXED, errs_scalar[k]);
+        double thr = errs_scalar[k] * (in.scalar_range[1] - in.scalar_range[0]);
+        size_t want = simulate_mixed(&L, thr, mine), differ;
+        char what[80];
+        float *img;
+        snprintf(what, sizeof what, "scalar, error %g", errs_scalar[k]);
+        img = preview_marks(s, &rd, W, H, &L, mine, measure_scalar, NULL, thr, what, &st, &differ);
+        CHECK(img != NULL);
+        printf("  scalar measure, error %-5g nodes_modelled %4llu (the measure selects %4zu; nodes that differ %zu)\n",
+               errs_scalar[k], (unsigned long long)st.nodes_modelled, want, differ);
+        CHECK_MSG(st.nodes_modelled == want && want > 0, "scalar, error %g: %llu nodes modelled, the measure selects %zu",
+                  errs_scalar[k], (unsigned long long)st.nodes_modelled, want);
         free(img);
     }
     /* an unknown measure is refused */
@@ -1599,6 +1886,7 @@ static void test_optical(void)
         CHECK(dvr_render(s, &rd, &im, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT && err.message[0]);
     }
     free(full);
+    free(mine);
     free(L.v);
     dvr_scene_destroy(s);
     grid_free(&b);
