@@ -19,6 +19,47 @@
    see ref_segment_converged). Rule 1 is the accuracy yardstick for
    dvr's exact and table rules (tools/dvr_accuracy.c).
 
+   ref_render_stats(grids, n, &view, tf, tf_count, w, h, rule, rgba, &stats,
+   fragile, msg, len) is ref_render_rule that also reports what it saw;
+   stats and fragile may each be NULL (both NULL: ref_render_rule exactly).
+   stats (ref_stats, all outputs, zeroed first) counts the segments it
+   composited (length > 0, inside some grid and the restrict box), those
+   composited while the ray was inside two or more grids at once (their
+   counters > 0: an overlap of overset grids; grids that only abut give
+   none) and the pixels with at least one of those. fragile, if not NULL,
+   is w*h bytes (rows bottom to top) that get each pixel's flags, the
+   pixels where a second renderer may legitimately differ (and their
+   counts go to stats):
+       REF_FRAGILE_EDGE  the ray passes within REF_FRAGILE_EDGE_PIXELS
+                         (1e-3) pixels of a coverage edge: an edge of the
+                         boundary faces that the ray would cross one way on
+                         one face and the other way on the other (a
+                         silhouette), an edge with no partner among the
+                         decided boundary faces (an open edge), an edge of a
+                         triangle seen edge-on, or any edge of a surface
+                         triangle. The distance is measured in the ray's
+                         frame, perpendicular to it, to the nearest point of
+                         the edge, and converted to pixels with the pixel's
+                         footprint there: t / e_s at distance t from the eye
+                         (perspective), 1 / k_o (orthographic). Where
+                         boundary faces that face the same way meet, no flag:
+                         on either side the ray enters (or leaves) once, at a
+                         continuous t and value.
+       REF_FRAGILE_TIE   two hits with values of their own (volume faces),
+                         of different triangles, within REF_FRAGILE_TIE_RELATIVE
+                         (1e-6) times the Vbb diagonal of each other in t,
+                         whose values differ by more than REF_FRAGILE_TIE_VALUE
+                         (1e-6) relatively: coincident faces whose order is a
+                         tie that float depths may break either way, which
+                         changes the end values of the segments around them.
+   The thresholds sit two orders of magnitude above what dvr's float screen
+   coordinates (~1e-5 pixel, ~1e-7 of d in depth) can move an edge or a
+   depth; each can be overridden by defining it before the include. With
+   flags the triangles are binned with a pad of 4 * REF_FRAGILE_EDGE_PIXELS
+   more (the screen distance of a near edge can exceed its footprint
+   distance off the axis), which changes which triangles are tested, not
+   the hits, so the image is the same.
+
    WHAT IT COMPUTES (the contract both renderers follow)
        cells        structured grids (curvilinear, rectilinear), float32 or
                     float64, optional IBLANK. A cell is a hole if any of its
@@ -214,6 +255,45 @@ typedef struct ref_ray {
     double u1[3], u2[3];         /* u1 x u2 = d */
 } ref_ray;
 
+/* ref_render_stats: what the reference saw in one render (all outputs). */
+typedef struct ref_stats {
+    long segments;               /* segments composited (length > 0, inside a grid
+                                    and the restrict box), all pixels */
+    long overlap_segments;       /* ... of them inside two or more grids at once */
+    long overlap_pixels;         /* pixels with at least one overlap segment */
+    long fragile_edge;           /* pixels flagged REF_FRAGILE_EDGE */
+    long fragile_tie;            /* pixels flagged REF_FRAGILE_TIE */
+    long fragile;                /* pixels with any flag (0 when no flags were asked) */
+} ref_stats;
+
+/* Per-pixel fragility flags (bits), see ref_render_stats. */
+enum {
+    REF_FRAGILE_EDGE = 1,        /* the ray passes near a coverage edge */
+    REF_FRAGILE_TIE = 2          /* two hits with different values at (almost) one t */
+};
+
+/* The distances that make a pixel fragile (see ref_render_stats). The
+   defaults are two orders of magnitude above what float screen coordinates
+   (dvr's per-vertex array: ~1e-5 pixel) can move an edge or a depth. */
+#ifndef REF_FRAGILE_EDGE_PIXELS
+#define REF_FRAGILE_EDGE_PIXELS 1e-3     /* pixels, from the ray to the edge */
+#endif
+#ifndef REF_FRAGILE_TIE_RELATIVE
+#define REF_FRAGILE_TIE_RELATIVE 1e-6    /* times the Vbb diagonal, in t */
+#endif
+#ifndef REF_FRAGILE_TIE_VALUE
+#define REF_FRAGILE_TIE_VALUE 1e-6       /* relative difference of the two values */
+#endif
+
+/* One edge of a boundary or surface triangle that passes near a ray. */
+typedef struct ref_edge_rec {
+    size_t a, b;                 /* its vertex indices, a < b */
+    uint32_t grid;
+    int kind;                    /* REF_HIT_ENTER / REF_HIT_LEAVE as the ray would
+                                    cross the triangle; -1: a surface or a
+                                    triangle seen edge-on */
+} ref_edge_rec;
+
 typedef struct ref_ctx {
     size_t grid_count;
     ref_grid_data *g;
@@ -227,6 +307,8 @@ typedef struct ref_ctx {
     int *counter;                /* per grid */
     ref_hit *hits;
     size_t hit_cap;
+    ref_edge_rec *erec;          /* ref_render_stats with flags: per ray */
+    size_t erec_cap;
 } ref_ctx;
 
 REF_FN int ref_fail(char *errbuf, size_t errlen, const char *fmt, ...)
@@ -1272,13 +1354,15 @@ REF_FN void ref_ctx_free(ref_ctx *c)
     free(c->global);
     free(c->counter);
     free(c->hits);
+    free(c->erec);
 }
 
-/* The pixel range a triangle's padded screen bounding box covers; returns 0
-   if none, 2 if the triangle straddles the eye's plane (test it everywhere),
-   1 otherwise. */
-REF_FN int ref_tri_pixels(const ref_ctx *c, const ref_tri *t, int perspective, double wmin,
-                          int width, int height, int *x0, int *x1, int *y0, int *y1)
+/* The pixel range a triangle's padded screen bounding box covers, the pad
+   widened by extra_pad pixels; returns 0 if none, 2 if the triangle
+   straddles the eye's plane (test it everywhere), 1 otherwise. */
+REF_FN int ref_tri_pixels_pad(const ref_ctx *c, const ref_tri *t, int perspective, double wmin,
+                              int width, int height, double extra_pad, int *x0, int *x1, int *y0,
+                              int *y1)
 {
     const double *s[3];
     double xmin, xmax, ymin, ymax, pad, fx0, fx1, fy0, fy1;
@@ -1299,7 +1383,7 @@ REF_FN int ref_tri_pixels(const ref_ctx *c, const ref_tri *t, int perspective, d
     }
     if (!ref_isfinite(xmin) || !ref_isfinite(xmax) || !ref_isfinite(ymin) || !ref_isfinite(ymax))
         return 2;
-    pad = 1e-3 + 1e-9 * (fabs(xmin) + fabs(xmax) + fabs(ymin) + fabs(ymax));
+    pad = 1e-3 + extra_pad + 1e-9 * (fabs(xmin) + fabs(xmax) + fabs(ymin) + fabs(ymax));
     /* pixel px has its centre at px + 0.5 - W/2 */
     fx0 = ceil(xmin - pad + 0.5 * width - 0.5);
     fx1 = floor(xmax + pad + 0.5 * width - 0.5);
@@ -1315,6 +1399,13 @@ REF_FN int ref_tri_pixels(const ref_ctx *c, const ref_tri *t, int perspective, d
     *y0 = (int)fy0;
     *y1 = (int)fy1;
     return 1;
+}
+
+/* The same with the usual pad (1e-3 pixel plus rounding). */
+REF_FN int ref_tri_pixels(const ref_ctx *c, const ref_tri *t, int perspective, double wmin,
+                          int width, int height, int *x0, int *x1, int *y0, int *y1)
+{
+    return ref_tri_pixels_pad(c, t, perspective, wmin, width, height, 0, x0, x1, y0, y1);
 }
 
 REF_FN int ref_push_hit(ref_ctx *c, size_t *n, double t, double value, uint32_t grid, size_t tri,
@@ -1336,11 +1427,94 @@ REF_FN int ref_push_hit(ref_ctx *c, size_t *n, double t, double value, uint32_t 
     return 0;
 }
 
-REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
-                           const dvr_tf_point *tf, size_t tf_count, int width, int height,
-                           int rule, double *rgba, char *errbuf, size_t errlen)
+REF_FN int ref_edge_rec_cmp(const void *pa, const void *pb)
+{
+    const ref_edge_rec *a = (const ref_edge_rec *)pa, *b = (const ref_edge_rec *)pb;
+    if (a->grid != b->grid) return a->grid < b->grid ? -1 : 1;
+    if (a->a != b->a) return a->a < b->a ? -1 : 1;
+    if (a->b != b->b) return a->b < b->b ? -1 : 1;
+    return a->kind < b->kind ? -1 : a->kind > b->kind;
+}
+
+/* REF_FRAGILE_EDGE, step 1: the edges of triangle tri (a boundary face or a
+   surface triangle) that pass within lim pixels of the ray are appended to
+   c->erec. The distance is taken in the ray's frame (perpendicular to the
+   ray, to the nearest point of the edge) and converted to pixels with the
+   pixel's footprint there: t/e_s at distance t from the eye (perspective),
+   1/k_o (orthographic). Returns nonzero when out of memory. */
+REF_FN int ref_near_edges(ref_ctx *c, const ref_ray *ray, const ref_tri *tri, int perspective,
+                          double e_s, double k_o, double lim, size_t *ne)
+{
+    const ref_grid_data *g = &c->g[tri->grid];
+    double q[3][3], area;
+    int k, kind;
+    for (k = 0; k < 3; k++) ref_to_ray(ray, g->p + 3 * tri->v[k], q[k]);
+    /* how the ray would cross it: the sign of n . d is that of the 2D area */
+    area = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[1][1] - q[0][1]) * (q[2][0] - q[0][0]);
+    if (g->surface || area == 0) kind = -1;
+    else kind = ((area > 0 ? 1 : -1) == tri->side) ? REF_HIT_ENTER : REF_HIT_LEAVE;
+    for (k = 0; k < 3; k++) {
+        const double *p = q[k], *r = q[(k + 1) % 3];
+        double ex = r[0] - p[0], ey = r[1] - p[1], len2 = ex * ex + ey * ey, u = 0, cx, cy, t, px;
+        if (len2 > 0) u = -(p[0] * ex + p[1] * ey) / len2;
+        if (u < 0) u = 0;
+        if (u > 1) u = 1;
+        cx = p[0] + u * ex;
+        cy = p[1] + u * ey;
+        t = p[2] + u * (r[2] - p[2]);
+        if (perspective) {
+            if (!(t > 0)) continue;             /* behind the eye: nothing drawn there */
+            px = sqrt(cx * cx + cy * cy) * e_s / t;
+        } else {
+            px = sqrt(cx * cx + cy * cy) * k_o;
+        }
+        if (!(px <= lim)) continue;
+        if (*ne == c->erec_cap) {
+            size_t cap = c->erec_cap ? 2 * c->erec_cap : 64;
+            ref_edge_rec *n = (ref_edge_rec *)realloc(c->erec, cap * sizeof *n);
+            if (!n) return 1;
+            c->erec = n;
+            c->erec_cap = cap;
+        }
+        c->erec[*ne].grid = tri->grid;
+        c->erec[*ne].a = tri->v[k] < tri->v[(k + 1) % 3] ? tri->v[k] : tri->v[(k + 1) % 3];
+        c->erec[*ne].b = tri->v[k] < tri->v[(k + 1) % 3] ? tri->v[(k + 1) % 3] : tri->v[k];
+        c->erec[*ne].kind = kind;
+        (*ne)++;
+    }
+    return 0;
+}
+
+/* REF_FRAGILE_EDGE, step 2: is one of the recorded edges a coverage edge?
+   An edge of a closed boundary surface between two triangles the ray would
+   cross the same way (both entering or both leaving) is not: on either
+   side of it the ray enters (or leaves) once, at a continuous t and value.
+   It is when the kinds differ (a silhouette: on one side the ray crosses
+   both, on the other neither), when the edge has no partner (an open edge,
+   or a partner that is not a decided boundary face), when a triangle is
+   seen edge-on, and for every surface edge (the flat shading changes
+   there). */
+REF_FN int ref_edges_fragile(ref_edge_rec *e, size_t n)
+{
+    size_t i, j, k;
+    if (n) qsort(e, n, sizeof *e, ref_edge_rec_cmp);
+    for (i = 0; i < n; i = j) {
+        for (j = i + 1; j < n && e[j].grid == e[i].grid && e[j].a == e[i].a && e[j].b == e[i].b; j++) {}
+        if (j - i == 1) return 1;
+        for (k = i; k < j; k++)
+            if (e[k].kind == -1 || e[k].kind != e[i].kind) return 1;
+    }
+    return 0;
+}
+
+REF_FN int ref_render_stats(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
+                            const dvr_tf_point *tf, size_t tf_count, int width, int height,
+                            int rule, double *rgba, ref_stats *stats, unsigned char *fragile,
+                            char *errbuf, size_t errlen)
 {
     ref_ctx c;
+    ref_stats st;
+    double edge_pad = fragile ? 4 * REF_FRAGILE_EDGE_PIXELS : 0, tie_t = 0;
     double bounds[6], vbb[6], ctr[3], d, R[3][3], s, e_o = 0, e_s = 0, k_o = 0, wmin;
     double xt, yt, zt;
     int perspective, has_box, rc = 1, px, py;
@@ -1348,6 +1522,8 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
     int use_big;
 
     memset(&c, 0, sizeof c);
+    memset(&st, 0, sizeof st);
+    if (stats) memset(stats, 0, sizeof *stats);
     if (errbuf && errlen) errbuf[0] = '\0';
     if (!grids || grid_count == 0)
         return ref_fail(errbuf, errlen, "grids: expected at least one grid, got %s",
@@ -1472,6 +1648,7 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
         k_o = s * height / d;
     }
     wmin = perspective ? 1e-12 * (e_o + d) : 0;
+    tie_t = REF_FRAGILE_TIE_RELATIVE * d;
 
     /* screen coordinates of every vertex (for binning only) */
     for (gi = 0; gi < grid_count; gi++) {
@@ -1503,8 +1680,8 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
     }
     pairs = 0;
     for (i = 0; i < c.tri_count; i++) {
-        int x0, x1, y0, y1, r = ref_tri_pixels(&c, &c.tris[i], perspective, wmin, width, height,
-                                               &x0, &x1, &y0, &y1);
+        int x0, x1, y0, y1, r = ref_tri_pixels_pad(&c, &c.tris[i], perspective, wmin, width, height,
+                                                   edge_pad, &x0, &x1, &y0, &y1);
         if (r == 2) c.global_count++;
         if (r != 1) continue;
         for (py = y0; py <= y1; py++)
@@ -1528,8 +1705,8 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
         }
         memcpy(fill, c.bin_start, npix * sizeof *fill);
         for (i = 0; i < c.tri_count; i++) {
-            int x0, x1, y0, y1, r = ref_tri_pixels(&c, &c.tris[i], perspective, wmin, width,
-                                                   height, &x0, &x1, &y0, &y1);
+            int x0, x1, y0, y1, r = ref_tri_pixels_pad(&c, &c.tris[i], perspective, wmin, width,
+                                                       height, edge_pad, &x0, &x1, &y0, &y1);
             if (r == 2) c.global[ng++] = i;
             if (r != 1) continue;
             for (py = y0; py <= y1; py++)
@@ -1550,7 +1727,8 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
             double ov[3], dv[3], len, C[3] = { 0, 0, 0 }, T = 1, A = 0, bt0 = 0, bt1 = 0;
             double *out = rgba + 4 * pix;
             ref_ray ray;
-            int active = 0, inbox, box_hit = 0, a;
+            int active = 0, inbox, box_hit = 0, a, overlap = 0;
+            size_t ne = 0;
             if (perspective) {
                 ov[0] = -xt;
                 ov[1] = -yt;
@@ -1589,6 +1767,9 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
                 const ref_tri *tri = &c.tris[ti];
                 double t, val;
                 int sg = ref_hit_tri(&ray, &c.g[tri->grid], tri, &t, &val), kind;
+                if (fragile && (tri->side != 0 || c.g[tri->grid].surface) &&
+                    ref_near_edges(&c, &ray, tri, perspective, e_s, k_o, REF_FRAGILE_EDGE_PIXELS, &ne))
+                    goto oom;
                 if (!sg) continue;
                 kind = c.g[tri->grid].surface ? REF_HIT_SURFACE
                      : tri->side == 0 ? REF_HIT_INTERIOR
@@ -1604,6 +1785,31 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
                 }
             }
             if (nh) qsort(c.hits, nh, sizeof *c.hits, ref_hit_cmp);
+            if (fragile) {
+                /* REF_FRAGILE_TIE: two hits with values of their own, of
+                   different triangles (a triangle is hit once), within tie_t
+                   of each other in t and with different values: coincident
+                   faces whose order is a tie that float depths may break
+                   either way, which changes the end values of the segments
+                   on either side. */
+                unsigned char fl = (unsigned char)(ref_edges_fragile(c.erec, ne) ? REF_FRAGILE_EDGE : 0);
+                size_t b2;
+                for (b = 0; b < nh && !(fl & REF_FRAGILE_TIE); b++) {
+                    if (!REF_HIT_HAS_VALUE(c.hits[b].kind)) continue;
+                    for (b2 = b + 1; b2 < nh && c.hits[b2].t - c.hits[b].t <= tie_t; b2++) {
+                        double va = c.hits[b].value, vb = c.hits[b2].value;
+                        if (REF_HIT_HAS_VALUE(c.hits[b2].kind) &&
+                            fabs(va - vb) > REF_FRAGILE_TIE_VALUE * (fabs(va) + fabs(vb))) {
+                            fl |= REF_FRAGILE_TIE;
+                            break;
+                        }
+                    }
+                }
+                fragile[pix] = fl;
+                if (fl & REF_FRAGILE_EDGE) st.fragile_edge++;
+                if (fl & REF_FRAGILE_TIE) st.fragile_tie++;
+                if (fl) st.fragile++;
+            }
             /* box and surface hits: their value interpolated in t between the
                nearest hits with a value (volume hits) before and after: a
                forward pass finds the one before, a backward pass the one
@@ -1671,6 +1877,13 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
                 if (b + 1 < nh && inbox && active > 0) {
                     const ref_hit *n2 = &c.hits[b + 1];
                     double L = n2->t - h->t, col[4], alpha;
+                    if (L > 0) {
+                        st.segments++;
+                        if (active >= 2) {
+                            st.overlap_segments++;
+                            overlap = 1;
+                        }
+                    }
                     if (L > 0 && rule == REF_RULE_CONVERGED) {
                         double seg[4], Tseg;
                         ref_segment_converged(tf, tf_count, h->value, n2->value, L, seg, &Tseg);
@@ -1696,14 +1909,25 @@ REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_v
             out[1] = C[1];
             out[2] = C[2];
             out[3] = A;
+            st.overlap_pixels += overlap;
         }
     rc = 0;
+    if (stats) *stats = st;
     goto done;
 oom:
     ref_fail(errbuf, errlen, "out of memory (hits)");
 done:
     ref_ctx_free(&c);
     return rc;
+}
+
+/* ref_render_stats without the statistics and the flags. */
+REF_FN int ref_render_rule(const dvr_grid *grids, size_t grid_count, const dvr_view *view,
+                           const dvr_tf_point *tf, size_t tf_count, int width, int height,
+                           int rule, double *rgba, char *errbuf, size_t errlen)
+{
+    return ref_render_stats(grids, grid_count, view, tf, tf_count, width, height, rule, rgba, NULL,
+                            NULL, errbuf, errlen);
 }
 
 /* The paper's average rule (the contract above). */
