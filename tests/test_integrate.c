@@ -11,9 +11,14 @@
                         random pairs
      the table          bilinear lookup against dvr__int_psi, n = 128, 256,
                         512, and against VTK's floor lookup
-     segments           exact and table rules against the adaptive reference
-                        on random TFs (steps, narrow peaks, extinctions 1e-8
-                        .. 1e8 per unit), random sf, sb, L; closed forms for
+     segments           exact and table rules against the independent
+                        adaptive reference (tools/raycast_ref.h's
+                        ref_segment_converged: Gauss-Kronrod 7-15 in long
+                        double, tolerance 1e-13, sharing nothing with
+                        dvr.h's rules) on random TFs (steps, narrow peaks,
+                        extinctions 1e-8 .. 1e8 per unit), random sf, sb,
+                        L; the reference checked on the same segments
+                        against its own closed-form alpha; closed forms for
                         constant TFs and steps; splitting a segment in two
                         composites to the same result; finite output,
                         alpha in [0, 1], colour >= 0 on hostile inputs; the
@@ -25,9 +30,10 @@
        gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -D_POSIX_C_SOURCE=200809L \
            tests/test_integrate.c -lm */
 #include "test.h"
-#define DVR__INT_TEST_RULES          /* the average rule and the reference too */
+#define DVR__INT_TEST_RULES          /* the average rule (a function under test) */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/raycast_ref.h"   /* the oracle: ref_segment_converged */
 
 #include <float.h>
 #include <string.h>
@@ -39,7 +45,9 @@
 #define T_PARTS_REL 1e-14   /* 1 - Psi, Psi - zeta: measured 3.3e-15 */
 #define T_SEG_ABS 1e-9      /* exact rule vs reference, per channel (the
                                contract; measured 3e-15 on 60,000 segments) */
-#define T_SEG_TIGHT 1e-12   /* ... and what it actually achieves, with margin */
+#define T_SEG_TIGHT 1e-12   /* ... and what it actually achieves, with margin
+                               (the oracle's own tolerance is 1e-13: the sum
+                               of its |K15 - G7| estimates, REF_SEG_TOL) */
 
 static int have_long_double(void)
 {
@@ -334,6 +342,144 @@ static void test_table(void)
 
 /* ---- segments -------------------------------------------------------------- */
 
+/* The oracle for every segment below: tools/raycast_ref.h's converged
+   segment, ref_segment_converged: adaptive Gauss-Kronrod 7-15 in long
+   double on the definition, tolerance 1e-13 absolute per channel
+   (REF_SEG_TOL, the sum of its |K15 - G7| estimates). It shares no code
+   with dvr.h's rules. (dvr.h's own quadrature, dvr__int_segment_reference,
+   was the oracle before: a library checked against a routine of the same
+   library can share its mistakes.)
+
+   Its limits, measured: its tolerance is absolute, while its integrand
+   L C tau exp(-E), with the TF looked up at x = sf + (sb - sf) u, carries
+   long-double rounding that grows with L tau and with |x| / w for a TF
+   interval of width w (x is rounded at its own magnitude, the lookup
+   divides by w). Where that noise exceeds 1e-13 no bisection meets the
+   tolerance: it bisects towards depth 60 (2^60 intervals) and does not
+   finish. On a ramp over [0, 1], L tau = 1e6 converges in ~500
+   evaluations and 1e7 does not finish; inside a 5.4e-5-wide TF interval
+   at x = 0.53, L tau = 4.7e3 converges and 9.5e3 takes 7e7 evaluations.
+   The random segments below reach L tau = 1e11 and peaks 1e-7 wide. So
+   the segment is given to it the way its own definition composes:
+     - cut at the TF's control points strictly between sf and sb (as it
+       cuts too); on each piece tau and colour are linear in the position,
+       from the TF's limit at the piece's front (in the direction of the
+       walk: at a step, the side the segment goes into) to its limit at the
+       back;
+     - each piece in stretches of at most ORACLE_DEPTH optical depth (its
+       length times the larger tau of its two ends: tau is linear), halving
+       in the piece's own parameter (exact);
+     - each stretch given to ref_segment_converged as a two-point TF over
+       [0, 1] with sf = 0, sb = 1, so its lookup parameter is u itself and
+       carries no rounding;
+     - composited front to back in long double (C += T C_j, A += T alpha_j,
+       T *= T_j), stopping behind an optical depth of ~92 (T < 1e-40).
+   The end values of a stretch are rounded to double once (1e-16 relative,
+   below the double rounding of any rule under test). The direct call, with
+   the whole TF, is cross-checked against this on the typical segments,
+   where it is well conditioned (test_segments_random). */
+#define ORACLE_DEPTH 1e5
+
+static int oracle_calls;                         /* ref_segment_converged calls, the most for one segment */
+
+/* The TF's limit at x from above (side > 0) or below (side < 0), long
+   double; constant outside the control points. */
+static void tf_limit(const dvr_tf_point *p, size_t n, double x, int side, long double out[4])
+{
+    size_t i;
+    const dvr_tf_point *a, *b;
+    long double f;
+    if (side > 0 ? x < p[0].value : x <= p[0].value) a = b = &p[0];
+    else if (side > 0 ? x >= p[n - 1].value : x > p[n - 1].value) a = b = &p[n - 1];
+    else {
+        if (side > 0) {                          /* the last point <= x, the next one > x */
+            for (i = n - 1; p[i].value > x; i--) continue;
+        } else {                                 /* the first point >= x, the one before < x */
+            for (i = 0; p[i].value < x; i++) continue;
+            i--;
+        }
+        a = &p[i];
+        b = &p[i + 1];
+    }
+    f = a == b ? 0 : ((long double)x - a->value) / ((long double)b->value - a->value);
+    out[0] = a->r + ((long double)b->r - a->r) * f;
+    out[1] = a->g + ((long double)b->g - a->g) * f;
+    out[2] = a->b + ((long double)b->b - a->b) * f;
+    out[3] = a->tau + ((long double)b->tau - a->tau) * f;
+}
+
+typedef struct oracle_acc {
+    long double C[3], A, T;
+    int calls;
+} oracle_acc;
+
+/* A piece of length len whose colour and tau go linearly from front to back. */
+static void oracle_piece(oracle_acc *acc, const long double front[4], const long double back[4], long double len)
+{
+    long double f0 = 0;
+    while (f0 < 1 && acc->T > 1e-40L) {
+        long double f1 = 1, v0[4], v1[4];
+        dvr_tf_point two[2];
+        double c[4], Tj;
+        int k;
+        for (;;) {
+            for (k = 0; k < 4; k++) {
+                v0[k] = front[k] + (back[k] - front[k]) * f0;
+                v1[k] = front[k] + (back[k] - front[k]) * f1;
+            }
+            if (len * (f1 - f0) * (v0[3] > v1[3] ? v0[3] : v1[3]) <= ORACLE_DEPTH || f1 - f0 < 1e-15L) break;
+            f1 = f0 + 0.5L * (f1 - f0);
+        }
+        two[0].value = 0;
+        two[1].value = 1;
+        two[0].r = (double)v0[0]; two[0].g = (double)v0[1]; two[0].b = (double)v0[2]; two[0].tau = (double)v0[3];
+        two[1].r = (double)v1[0]; two[1].g = (double)v1[1]; two[1].b = (double)v1[2]; two[1].tau = (double)v1[3];
+        ref_segment_converged(two, 2, 0, 1, (double)(len * (f1 - f0)), c, &Tj);
+        for (k = 0; k < 3; k++) acc->C[k] += acc->T * c[k];
+        acc->A += acc->T * c[3];                 /* = 1 - T, without its cancellation for small alpha */
+        acc->T *= Tj;
+        acc->calls++;
+        f0 = f1;
+    }
+}
+
+static void oracle(const dvr_tf_point *p, size_t n, double sf, double sb, double L, double out[4])
+{
+    oracle_acc acc;
+    long double front[4], back[4];
+    memset(&acc, 0, sizeof acc);
+    acc.T = 1;
+    out[0] = out[1] = out[2] = out[3] = 0;
+    if (n == 0 || !(L > 0) || !(L <= DBL_MAX) || sf != sf || sb != sb) return;
+    if (sf == sb) {                              /* homogeneous: the TF at sf (at a step, the later point) */
+        tf_limit(p, n, sf, 1, front);
+        oracle_piece(&acc, front, front, L);
+    } else {
+        int dir = sb > sf ? 1 : -1;
+        long double ds = (long double)sb - sf;
+        double x = sf;                           /* the front of the current piece */
+        size_t i;
+        for (i = 0; i <= n; i++) {
+            /* the next control value strictly between x and sb in the walk's
+               direction (a repeated value once), or sb */
+            size_t j = dir > 0 ? i : n - i;
+            double v = i == n ? sb : p[dir > 0 ? j : j - 1].value;
+            if (i < n && !(dir > 0 ? v > x && v < sb : v < x && v > sb)) continue;
+            tf_limit(p, n, x, dir, front);
+            tf_limit(p, n, v, -dir, back);
+            oracle_piece(&acc, front, back, L * (((long double)v - x) / ds));
+            x = v;
+        }
+    }
+    if (acc.calls > oracle_calls) oracle_calls = acc.calls;
+    out[0] = (double)acc.C[0];
+    out[1] = (double)acc.C[1];
+    out[2] = (double)acc.C[2];
+    /* the sum of T alpha_j is accurate where alpha is small, 1 - T where
+       it is near 1 (the sum can round past 1 there) */
+    out[3] = (double)(acc.T > 0.5L ? acc.A : 1 - acc.T);
+}
+
 /* A random TF: 1..11 points in [0, 1], some steps (repeated values), tau
    zero or 10^uniform(tlo, thi); half of them get a narrow peak (width
    10^uniform(wlo, -1.5)) with tau 10^uniform(tlo, thi) and a zero floor. */
@@ -388,12 +534,31 @@ static double max_diff(const double x[4], const double y[4])
     return m;
 }
 
+/* Is the direct call ref_segment_converged(p, n, sf, sb, L) well
+   conditioned, so that it finishes (see oracle)? L tau_max (1 + 1/w) <=
+   1e4 for the narrowest TF interval w it looks up in: 200 times below the
+   ramp measured to converge (2e6), 9000 times below the narrow interval
+   (8.7e7). */
+static int direct_call_safe(const dvr_tf_point *p, size_t n, double sf, double sb, double L)
+{
+    double lo = sf < sb ? sf : sb, hi = sf < sb ? sb : sf, tmax = 0, wmin = 1;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (p[i].tau > tmax) tmax = p[i].tau;
+        /* an interval [p[i], p[i+1]] the segment's values reach */
+        if (i + 1 < n && p[i + 1].value > p[i].value && p[i + 1].value > lo && p[i].value < hi
+            && p[i + 1].value - p[i].value < wmin)
+            wmin = p[i + 1].value - p[i].value;
+    }
+    return L * tmax * (1 + 1 / wmin) <= 1e4;
+}
+
 static void test_segments_random(void)
 {
     static const int n_table = 512;
     double *tab = (double *)malloc(sizeof(double) * n_table * n_table);
-    double worst = 0, worst_est = 0, worst_tab = 0, worst_tab_typ = 0;
-    int it, dist, cases = 0;
+    double worst = 0, worst_est = 0, worst_tab = 0, worst_tab_typ = 0, worst_direct = 0;
+    int it, dist, cases = 0, direct = 0;
     if (!tab) {
         SKIP("out of memory for the table");
         return;
@@ -401,9 +566,9 @@ static void test_segments_random(void)
     dvr__int_psi_table_build(tab, n_table);
     for (dist = 0; dist < 3; dist++) {
         for (it = 0; it < 1500; it++) {
-            dvr_tf_point p[20];
-            size_t n;
-            double sf, sb, L, ex[4], rf[4], tb[4], av[4], est, e, tlo, thi;
+            dvr_tf_point p[20], white[20];
+            size_t n, k;
+            double sf, sb, L, ex[4], rf[4], tb[4], av[4], wh[4], est, e, tlo, thi;
             /* 0: extinctions 1e-8 .. 1e8, L 1e-3 .. 10; 1: L 1e-6 .. 1e3 and
                peaks down to 1e-7 wide; 2: typical (tau 1e-2 .. 10, L .. 1) */
             tlo = dist == 2 ? -2 : -8;
@@ -415,13 +580,36 @@ static void test_segments_random(void)
             if (urand() < 0.1) sf = p[(size_t)(urand() * n)].value;   /* on a point (maybe a step) */
             if (urand() < 0.1) sb = p[(size_t)(urand() * n)].value;
             dvr__int_segment_exact(p, n, sf, sb, L, ex);
-            est = dvr__int_segment_reference(p, n, sf, sb, L, rf);
+            oracle(p, n, sf, sb, L, rf);
+            /* The oracle's convergence on this very segment: with every
+               colour 1 its quadrature of L tau exp(-E) must equal its
+               alpha = 1 - exp(-E(1)), which it takes in closed form (E is
+               quadratic on each piece), not by quadrature. Same tau, same
+               cuts, same adaptive subdivision: a quadrature that had not
+               converged here would show. */
+            for (k = 0; k < n; k++) {
+                white[k] = p[k];
+                white[k].r = white[k].g = white[k].b = 1;
+            }
+            oracle(white, n, sf, sb, L, wh);
+            est = fabs(wh[0] - wh[3]);
+            /* The decomposition against the oracle's own walk (the whole
+               TF in one call), where that call is well conditioned. */
+            if (direct_call_safe(p, n, sf, sb, L)) {
+                double dc[4];
+                ref_segment_converged(p, n, sf, sb, L, dc, NULL);
+                if (max_diff(dc, rf) > worst_direct) worst_direct = max_diff(dc, rf);
+                direct++;
+            }
             dvr__int_segment_table(tab, n_table, p, n, sf, sb, L, tb);
             dvr__int_segment_average(p, n, sf, sb, L, av);
             e = max_diff(ex, rf);
-            CHECK_MSG(e < T_SEG_ABS, "exact vs reference %.3g: sf %.17g sb %.17g L %.17g", e, sf, sb, L);
+            CHECK_MSG(e < T_SEG_ABS, "exact vs reference %.3g (expected < %g): sf %.17g sb %.17g L %.17g", e,
+                      T_SEG_ABS, sf, sb, L);
             CHECK_MSG(valid_rgba(ex) && valid_rgba(rf) && valid_rgba(tb) && valid_rgba(av),
-                      "invalid rgba: sf %.17g sb %.17g L %.17g", sf, sb, L);
+                      "invalid rgba: sf %.17g sb %.17g L %.17g: exact %d reference %d (%g %g %g %g) table %d average %d",
+                      sf, sb, L, valid_rgba(ex), valid_rgba(rf), rf[0], rf[1], rf[2], rf[3], valid_rgba(tb),
+                      valid_rgba(av));
             if (e > worst) worst = e;
             if (est > worst_est) worst_est = est;
             if (max_diff(tb, rf) > worst_tab) worst_tab = max_diff(tb, rf);
@@ -429,13 +617,21 @@ static void test_segments_random(void)
             cases++;
         }
     }
-    CHECK_MSG(worst < T_SEG_TIGHT, "exact vs reference: worst %.3g", worst);
-    CHECK_MSG(worst_est < 1e-11, "reference error estimate up to %.3g", worst_est);
+    CHECK_MSG(worst < T_SEG_TIGHT, "exact vs reference: worst %.3g, expected < %g", worst, T_SEG_TIGHT);
+    /* both are the oracle converged to 1e-13: they agree to 1e-12 */
+    CHECK_MSG(worst_direct < 1e-12, "reference cut by this test vs one direct call: %.3g, expected < 1e-12",
+              worst_direct);
+    CHECK_MSG(direct >= 1000, "only %d of %d segments compared with a direct call (expected >= 1000)", direct,
+              cases);
+    CHECK_MSG(worst_est < 1e-12, "reference: white-TF colour differs from its closed-form alpha by up to %.3g "
+              "(expected < 1e-12: the reference has not converged)", worst_est);
     /* measured: 1.4e-2 over all (large optical depths; see test_table), 1.1e-6 typical */
     CHECK_MSG(worst_tab < 3e-2, "table rule (512) vs reference: worst %.3g", worst_tab);
     CHECK_MSG(worst_tab_typ < 1e-5, "table rule (512) vs reference, typical: worst %.3g", worst_tab_typ);
-    printf("segments: exact vs reference max abs %.2e (%d random segments, reference estimate <= %.2e); "
-           "table (512) max abs %.2e, typical %.2e\n", worst, cases, worst_est, worst_tab, worst_tab_typ);
+    printf("segments: exact vs reference max abs %.2e (%d random segments; reference white-TF colour vs "
+           "its alpha <= %.2e; vs a direct call %.2e on %d; up to %d calls a segment); "
+           "table (512) max abs %.2e, typical %.2e\n", worst, cases, worst_est, worst_direct, direct,
+           oracle_calls, worst_tab, worst_tab_typ);
     free(tab);
 }
 
@@ -477,6 +673,23 @@ static void test_segments_closed_forms(void)
     CHECK_NEAR(o[2], 0.6 * e, 3e-16);
     dvr__int_segment_average(c1, 1, 0.1, 0.9, 0.7, r);
     CHECK(max_diff(o, r) < 3e-16);
+    /* the oracle, both ways, on the same closed form */
+    ref_segment_converged(c1, 1, 0.1, 0.9, 0.7, r, NULL);
+    CHECK_MSG(fabs(r[3] - e) < 3e-16 && fabs(r[1] - 0.4 * e) < 1e-15,
+              "reference on a constant TF: alpha %.17g g %.17g, expected %.17g %.17g", r[3], r[1], e, 0.4 * e);
+    oracle(c1, 1, 0.1, 0.9, 0.7, r);
+    CHECK_MSG(fabs(r[3] - e) < 3e-16 && fabs(r[1] - 0.4 * e) < 1e-15,
+              "reference in stretches on a constant TF: alpha %.17g g %.17g, expected %.17g %.17g", r[3], r[1], e,
+              0.4 * e);
+    /* opaque at once (tau L = 1e9): the colour is the TF's. The direct
+       call does not finish here (see oracle); in stretches it does */
+    {
+        dvr_tf_point h1[1] = { { 0.5, 0.2, 0.4, 0.6, 1e8 } };
+        oracle(h1, 1, 0.1, 0.9, 10, r);
+        CHECK_MSG(fabs(r[3] - 1) < 1e-15 && fabs(r[0] - 0.2) < 1e-15 && fabs(r[2] - 0.6) < 1e-15,
+                  "reference in stretches, tau L = 1e9: %.17g %.17g %.17g %.17g, expected 0.2 0.4 0.6 1", r[0],
+                  r[1], r[2], r[3]);
+    }
     /* thin: relative accuracy kept */
     dvr__int_segment_exact(c1, 1, 0.1, 0.9, 1e-12, o);
     CHECK_NEAR(o[3] / 1.5e-12, 1, 1e-12);
@@ -498,9 +711,10 @@ static void test_segments_closed_forms(void)
     CHECK_NEAR(o[0], exp(-1.0) * -expm1(-0.5), 3e-16);
     dvr__int_segment_exact(st, 2, 0.5, 0.5, 1, o);                 /* sf == sb: the lookup */
     CHECK_NEAR(o[1], -expm1(-2.0), 3e-16);
-    dvr__int_segment_reference(st, 2, 0.5, 0.2, 1, r);
+    ref_segment_converged(st, 2, 0.5, 0.2, 1, r, NULL);
     dvr__int_segment_exact(st, 2, 0.5, 0.2, 1, o);
-    CHECK(max_diff(o, r) < 1e-15);
+    CHECK_MSG(max_diff(o, r) < 1e-15, "descending from a step: exact (%.17g %.17g %.17g %.17g), reference (%.17g "
+              "%.17g %.17g %.17g)", o[0], o[1], o[2], o[3], r[0], r[1], r[2], r[3]);
     /* linear tau = 4v from v = 0 to 1 over L = 1, white: alpha = 1 - exp(-2) */
     dvr__int_segment_exact(ramp, 2, 0, 1, 1, o);
     CHECK_NEAR(o[3], -expm1(-2.0), 3e-16);
@@ -518,8 +732,9 @@ static void test_segments_closed_forms(void)
         dvr__int_segment_exact(all, 3, 0.2, 0.8, 1, o);
         dvr__int_segment_exact(st, 2, 0.2, 0.8, 1, r);
         CHECK(max_diff(o, r) < 3e-16);
-        dvr__int_segment_reference(all, 3, 0.2, 0.8, 1, r);
-        CHECK(max_diff(o, r) < 1e-15);
+        ref_segment_converged(all, 3, 0.2, 0.8, 1, r, NULL);
+        CHECK_MSG(max_diff(o, r) < 1e-15, "three points at one value: exact (%.17g %.17g %.17g %.17g), reference "
+                  "(%.17g %.17g %.17g %.17g)", o[0], o[1], o[2], o[3], r[0], r[1], r[2], r[3]);
     }
 }
 
@@ -549,7 +764,7 @@ static void test_segments_degenerate(void)
     }
     dvr__int_segment_exact(p, 0, 0.2, 0.7, 1, o);                  /* no points */
     CHECK(o[3] == 0);
-    dvr__int_segment_reference(p, 3, 0.2, 0.7, 0, o);
+    ref_segment_converged(p, 3, 0.2, 0.7, 0, o, NULL);
     CHECK(o[3] == 0);
 }
 
@@ -562,10 +777,11 @@ static void test_average_misses_peak(void)
     double av[4], ex[4], rf[4];
     dvr__int_segment_average(peak, 3, 0, 1, 1, av);
     dvr__int_segment_exact(peak, 3, 0, 1, 1, ex);
-    dvr__int_segment_reference(peak, 3, 0, 1, 1, rf);
+    ref_segment_converged(peak, 3, 0, 1, 1, rf, NULL);
     /* optical depth of the peak: 100 * 0.01 = 1 */
     CHECK_NEAR(ex[3], -expm1(-1.0), 1e-15);
-    CHECK(max_diff(ex, rf) < 1e-12);
+    CHECK_MSG(max_diff(ex, rf) < 1e-12, "narrow peak: exact %.3g from the reference, expected < 1e-12",
+              max_diff(ex, rf));
     CHECK_MSG(max_diff(av, rf) > 0.5, "average rule error only %.3g on a narrow peak", max_diff(av, rf));
     CHECK(av[3] == 0);
     /* on a linear TF the average rule gets alpha right (tau is linear, so
@@ -583,6 +799,9 @@ static void test_average_misses_peak(void)
 
 int main(void)
 {
+    /* dvr.h compiles its own quadrature with DVR__INT_TEST_RULES too; it is
+       no longer this suite's oracle (see oracle), and nothing else uses it */
+    (void)dvr__int_segment_reference;
     test_erfcx_dawson();
     test_psi();
     test_table();

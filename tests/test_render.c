@@ -377,7 +377,8 @@ static void test_fill_rule_slab(void)
 /* ---- 3. non-convex: an O-grid annulus and an IBLANK hole --------------- */
 /* Length of the ray inside the prism {polygon ring} x [0, h]: the xy path is
    clipped against the ring by sorting its crossings with the polygon edges
-   and testing each piece's midpoint. */
+   and testing each piece's midpoint. With ix == NULL, inside the outer
+   polygon's prism (no inner polygon). */
 static int point_in_poly(const double *px, const double *py, int n, long double x, long double y)
 {
     int i, j, in = 0;
@@ -400,7 +401,7 @@ static long double ring_chord(const ray *r, const double *ox, const double *oy, 
     } else if (r->o[2] < 0 || r->o[2] > h) return 0;
     ts[nt++] = t0;
     ts[nt++] = t1;
-    for (pass = 0; pass < 2; pass++) {
+    for (pass = 0; pass < (ix ? 2 : 1); pass++) {
         const double *px = pass ? ix : ox, *py = pass ? iy : oy;
         for (i = 0; i < n; i++) {
             int k = (i + 1) % n;
@@ -422,7 +423,7 @@ static long double ring_chord(const ray *r, const double *ox, const double *oy, 
         if (b <= a) continue;
         m = 0.5L * (a + b);
         if (point_in_poly(ox, oy, n, r->o[0] + m * r->d[0], r->o[1] + m * r->d[1])
-            && !point_in_poly(ix, iy, n, r->o[0] + m * r->d[0], r->o[1] + m * r->d[1]))
+            && !(ix && point_in_poly(ix, iy, n, r->o[0] + m * r->d[0], r->o[1] + m * r->d[1])))
             L += b - a;
     }
     return L;
@@ -459,7 +460,7 @@ static void test_annulus(void)
             dvr_view v;
             dvr_scene_info in;
             float *img;
-            int px, py, bad = 0, checked = 0, W = 56, H = 56;
+            int px, py, bad = 0, checked = 0, ring = 0, hole = 0, W = 56, H = 56;
             double worst = 0;
             memset(&v, 0, sizeof v);
             memcpy(v.rotate, rot[r], sizeof v.rotate);
@@ -485,12 +486,21 @@ static void test_annulus(void)
                     }
                     if (graze) continue;
                     checked++;
+                    if (L > 0.01L) ring++;                      /* a chord through the ring */
+                    if (ring_chord(&ry, ix, iy, NULL, NULL, NJ - 1, h) > 0.01L) hole++;   /* through the hole */
                     err = fabs(img[4 * (py * W + px) + 3] - want) / (want > 1e-2 ? want : 1e-2);
                     if (err > worst) worst = err;
                     if (err > 1e-5) bad++;
                 }
             CHECK_MSG(bad == 0, "annulus %s rot (%g,%g,%g): %d of %d pixels off, worst %.3g",
                       ortho ? "ortho" : "persp", rot[r][0], rot[r][1], rot[r][2], bad, checked, worst);
+            /* ... and that says something: most pixels were checked, and
+               among them are sight lines through the ring and sight lines
+               through the hole (clear, or ring - hole - ring) */
+            CHECK_MSG(checked >= W * H / 2 && ring >= W * H / 8 && hole >= W * H / 32,
+                      "annulus %s rot (%g,%g,%g): %d pixels checked, %d through the ring, %d through the hole "
+                      "(expected >= %d, %d, %d; measured >= 3044, 1008, 332)", ortho ? "ortho" : "persp", rot[r][0],
+                      rot[r][1], rot[r][2], checked, ring, hole, W * H / 2, W * H / 8, W * H / 32);
             free(img);
         }
     dvr_scene_destroy(s);
@@ -775,15 +785,98 @@ static void test_early_termination(void)
 }
 
 /* ---- 7. the view: eqs. (2)-(4) against long double -------------------- */
+/* The view from its public definition alone (the dvr_view comment, the
+   README, paper §6), in long double: Vbb = the scene's bounds clipped to
+   the restrict box, c its centre, d its diagonal; R = Rz Ry Rx from the
+   degrees; e_o = eye_distance or 2 d; e_s = e_o s H / d (eq. 1). */
+typedef struct {
+    long double c[3], d, R[9], eo, es, t[3];
+    int W, H;
+} view_ld;
+
+static void view_of(const dvr_view *v, const double bounds[6], int W, int H, view_ld *o)
+{
+    long double rx = v->rotate[0] * 3.14159265358979323846L / 180, ry = v->rotate[1] * 3.14159265358979323846L / 180,
+                rz = v->rotate[2] * 3.14159265358979323846L / 180;
+    long double Rx[9] = { 1, 0, 0, 0, cosl(rx), -sinl(rx), 0, sinl(rx), cosl(rx) };
+    long double Ry[9] = { cosl(ry), 0, sinl(ry), 0, 1, 0, -sinl(ry), 0, cosl(ry) };
+    long double Rz[9] = { cosl(rz), -sinl(rz), 0, sinl(rz), cosl(rz), 0, 0, 0, 1 };
+    long double T[9], vbb[6], s = v->scale ? v->scale : 1;
+    int i, j, k;
+    for (i = 0; i < 6; i++) vbb[i] = bounds[i];
+    if (v->has_restrict_box)
+        for (i = 0; i < 3; i++) {
+            if (v->restrict_box[i] > vbb[i]) vbb[i] = v->restrict_box[i];
+            if (v->restrict_box[i + 3] < vbb[i + 3]) vbb[i + 3] = v->restrict_box[i + 3];
+        }
+    o->d = 0;
+    for (i = 0; i < 3; i++) {
+        o->c[i] = 0.5L * (vbb[i] + vbb[i + 3]);
+        o->d += (vbb[i + 3] - vbb[i]) * (vbb[i + 3] - vbb[i]);
+        o->t[i] = v->translate[i];
+    }
+    o->d = sqrtl(o->d);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            T[3 * i + j] = 0;
+            for (k = 0; k < 3; k++) T[3 * i + j] += Ry[3 * i + k] * Rx[3 * k + j];
+        }
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            o->R[3 * i + j] = 0;
+            for (k = 0; k < 3; k++) o->R[3 * i + j] += Rz[3 * i + k] * T[3 * k + j];
+        }
+    o->eo = v->eye_distance > 0 ? v->eye_distance : 2 * o->d;
+    o->es = o->eo * s * H / o->d;                                  /* eq. (1) */
+    o->W = W;
+    o->H = H;
+}
+
+/* Eq. (2), perspective: x_s = W/2 + e_s (x_v + x_t) / (e_o - z_t - z_v),
+   y likewise, z_s = e_s z_v e_o / ((e_o - z_t) (e_o - z_t - z_v)). */
+static void project_ld(const view_ld *o, const double p[3], long double out[3])
+{
+    long double a[3], v[3], w;
+    int i, k;
+    for (i = 0; i < 3; i++) a[i] = (long double)p[i] - o->c[i];
+    for (i = 0; i < 3; i++) {
+        v[i] = 0;
+        for (k = 0; k < 3; k++) v[i] += o->R[3 * i + k] * a[k];
+    }
+    w = o->eo - o->t[2] - v[2];
+    out[0] = o->W / 2.0L + o->es * (v[0] + o->t[0]) / w;
+    out[1] = o->H / 2.0L + o->es * (v[1] + o->t[1]) / w;
+    out[2] = o->es * v[2] * o->eo / ((o->eo - o->t[2]) * w);
+}
+
+/* The eye in world coordinates: view (-x_t, -y_t, e_o - z_t), where every
+   point's (x_v + x_t) / (e_o - z_t - z_v) is 0, back through R^T. */
+static void eye_ld(const view_ld *o, long double eye[3])
+{
+    long double e[3];
+    int i, k;
+    e[0] = -o->t[0];
+    e[1] = -o->t[1];
+    e[2] = o->eo - o->t[2];
+    for (i = 0; i < 3; i++) {
+        eye[i] = o->c[i];
+        for (k = 0; k < 3; k++) eye[i] += o->R[3 * k + i] * e[k];
+    }
+}
+
 static void test_view_precision(void)
 {
-    /* A large volume far from the origin; two points 1e-4 apart on one sight
-       line at the far side: the segment length from screen depths (eq. 3,
-       4, in floats as stored) against the exact world distance. */
+    /* A large volume far from the origin, seen in perspective with a
+       translation on every axis and an eye distance of its own. First, two
+       points 1e-4 apart on one sight line at the far side: the segment
+       length from screen depths (eq. 3, 4, in floats as stored) against the
+       exact world distance. */
     dvr__frame f;
     dvr_render_desc rd;
     dvr_scene sc;
-    int t, bad = 0;
+    view_ld V;
+    long double eye[3];
+    int t, bad = 0, pass;
     double worst = 0;
     memset(&f, 0, sizeof f);
     memset(&rd, 0, sizeof rd);
@@ -795,18 +888,20 @@ static void test_view_precision(void)
     f.W = 500; f.H = 500;
     rd.view.rotate[0] = 17; rd.view.rotate[1] = -33; rd.view.rotate[2] = 8;
     rd.view.scale = 2;
+    /* d = 173.2: translate z 150 + d/2 + 0.05 * 400 = 256.6 <= 400 */
+    rd.view.translate[0] = 7.5; rd.view.translate[1] = -12.25; rd.view.translate[2] = 150;
+    rd.view.eye_distance = 400;
     CHECK(dvr__view_setup(&f, NULL) == DVR_OK);
+    view_of(&rd.view, sc.info.bounds, f.W, f.H, &V);
+    eye_ld(&V, eye);
     for (t = 0; t < 200; t++) {
         /* a point near the far side, and one 1e-4 further along its sight line */
         double u = (t % 10) / 10.0, w = (t / 10 % 10) / 10.0;
         double p[3], q[3], dir[3], nrm;
         double sp[3], sq[3];
-        long double L, Ldvr, xs, ys, secant, eye[3];
+        long double L, Ldvr, xs, ys, secant, pl[3];
         int i;
         p[0] = 1000 + 100 * u; p[1] = -3000 + 100 * w; p[2] = 5000 + 10 * (t % 7);
-        /* eye position in world: c + R^T (0, 0, eo) */
-        for (i = 0; i < 3; i++)
-            eye[i] = f.c[i] + (long double)f.R[6 + i] * f.eo;
         for (i = 0; i < 3; i++) dir[i] = (double)(p[i] - eye[i]);
         nrm = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
         for (i = 0; i < 3; i++) q[i] = p[i] + 1e-4 * dir[i] / nrm;
@@ -815,42 +910,64 @@ static void test_view_precision(void)
         L = 0;
         for (i = 0; i < 3; i++) L += ((long double)q[i] - p[i]) * ((long double)q[i] - p[i]);
         L = sqrtl(L);
-        xs = sp[0] - 0.5L * f.W;
-        ys = sp[1] - 0.5L * f.H;
-        secant = sqrtl(1 + (xs * xs + ys * ys) / ((long double)f.es * f.es));
+        /* 1/cos of the sight line from the definition: screen offset over e_s */
+        project_ld(&V, p, pl);
+        xs = pl[0] - 0.5L * V.W;
+        ys = pl[1] - 0.5L * V.H;
+        secant = sqrtl(1 + (xs * xs + ys * ys) / (V.es * V.es));
         Ldvr = dvr__segment_length(&f, sp[2], sq[2], (double)secant);
         if (fabsl(Ldvr - L) / L > worst) worst = (double)(fabsl(Ldvr - L) / L);
         if (fabsl(Ldvr - L) > 1e-7L * L) bad++;
     }
-    CHECK_MSG(bad == 0, "%d segment lengths off by more than 1e-7 relative; worst %.3g", bad, worst);
+    CHECK_MSG(bad == 0, "eqs. (3)-(4): %d of 200 segment lengths off the world distance by more than 1e-7 "
+              "relative; worst %.3g", bad, worst);
 
-    /* eq. (2) in floats against long double, all over the volume */
-    worst = 0;
-    for (t = 0; t < 1000; t++) {
-        double p[3];
-        double sp[3];
-        long double a[3], v[3], wv, x, y, z, A = (long double)f.eo - f.t[2], K;
-        int i, k;
-        p[0] = 1000 + 100 * ((t * 37) % 101) / 100.0;
-        p[1] = -3000 + 100 * ((t * 53) % 103) / 102.0;
-        p[2] = 5000 + 100 * ((t * 71) % 107) / 106.0;
-        for (i = 0; i < 3; i++) a[i] = (long double)p[i] - f.c[i];
-        for (i = 0; i < 3; i++) {
-            v[i] = 0;
-            for (k = 0; k < 3; k++) v[i] += (long double)f.R[3 * i + k] * a[k];
+    /* Eq. (2) in double against the definition in long double, all over
+       the volume; then again with a restrict box that clips the Vbb (a
+       new centre and diagonal). */
+    for (pass = 0; pass < 2; pass++) {
+        long double worst_xy = 0, worst_z = 0, first_want[3] = { 0, 0, 0 };
+        double first_p[3] = { 0, 0, 0 }, first_got[3] = { 0, 0, 0 };
+        int bad2 = 0, behind = 0;
+        if (pass == 1) {
+            rd.view.has_restrict_box = 1;
+            rd.view.restrict_box[0] = 1020; rd.view.restrict_box[1] = -3100; rd.view.restrict_box[2] = 4990;
+            rd.view.restrict_box[3] = 1090; rd.view.restrict_box[4] = -2950; rd.view.restrict_box[5] = 5200;
+            CHECK(dvr__view_setup(&f, NULL) == DVR_OK);
+            view_of(&rd.view, sc.info.bounds, f.W, f.H, &V);
         }
-        wv = A - v[2];
-        K = (long double)f.es * f.eo / A;
-        x = 250 + f.es * (v[0] + f.t[0]) / wv;
-        y = 250 + f.es * (v[1] + f.t[1]) / wv;
-        z = (long double)f.es * v[2] * f.eo / (A * wv);
-        (void)K;
-        dvr__view_project(&f, p, sp);
-        if (fabsl(sp[0] - x) > 1e-9L || fabsl(sp[1] - y) > 1e-9L
-            || fabsl(sp[2] - z) > 1e-9L)
-            bad++;
+        for (t = 0; t < 1000; t++) {
+            double p[3], sp[3];
+            long double want[3];
+            p[0] = 1000 + 100 * ((t * 37) % 101) / 100.0;
+            p[1] = -3000 + 100 * ((t * 53) % 103) / 102.0;
+            p[2] = 5000 + 100 * ((t * 71) % 107) / 106.0;
+            project_ld(&V, p, want);
+            if (!dvr__view_project(&f, p, sp)) {          /* every point is in front of the eye */
+                behind++;
+                continue;
+            }
+            if (fabsl(sp[0] - want[0]) > worst_xy) worst_xy = fabsl(sp[0] - want[0]);
+            if (fabsl(sp[1] - want[1]) > worst_xy) worst_xy = fabsl(sp[1] - want[1]);
+            if (fabsl(sp[2] - want[2]) > worst_z) worst_z = fabsl(sp[2] - want[2]);
+            if (fabsl(sp[0] - want[0]) > 1e-9L || fabsl(sp[1] - want[1]) > 1e-9L || fabsl(sp[2] - want[2]) > 1e-9L) {
+                if (bad2++ == 0) {
+                    memcpy(first_p, p, sizeof p);
+                    memcpy(first_got, sp, sizeof sp);
+                    memcpy(first_want, want, sizeof want);
+                }
+            }
+        }
+        CHECK_MSG(behind == 0, "eq. (2)%s: %d of 1000 points in front of the eye not projected",
+                  pass ? " with a restrict box" : "", behind);
+        CHECK_MSG(bad2 == 0, "eq. (2)%s: %d of 1000 projected points off the definition by more than 1e-9 (worst "
+                  "x, y %.3Lg, z %.3Lg pixels); the first, (%.17g, %.17g, %.17g), went to (%.12g, %.12g, %.12g), "
+                  "expected (%.12Lg, %.12Lg, %.12Lg)", pass ? " with a restrict box" : "", bad2, worst_xy, worst_z,
+                  first_p[0], first_p[1], first_p[2], first_got[0], first_got[1], first_got[2], first_want[0],
+                  first_want[1], first_want[2]);
+        printf("view%s: eq. (2) against its definition, worst %.2Lg pixels in x, y, %.2Lg in z; eqs. (3)-(4) "
+               "worst relative length error %.2g\n", pass ? " with a restrict box" : "", worst_xy, worst_z, worst);
     }
-    CHECK_MSG(bad == 0, "%d projected points off", bad);
 }
 
 /* ---- 8. bad input: errors with messages, never a crash ---------------- */

@@ -558,13 +558,29 @@ static void test_polyhedral(void)
 }
 
 /* ---- 4. several grids -------------------------------------------------- */
+/* The world direction of every orthographic sight line, from the view's
+   definition: down -z after R = Rz Ry Rx, so R^T (0, 0, -1) = -(row 3 of
+   R) = (sin ry, -cos ry sin rx, -cos ry cos rx). */
+static void view_direction(const dvr_view *v, double dir[3])
+{
+    double rx = v->rotate[0] * 3.14159265358979323846 / 180, ry = v->rotate[1] * 3.14159265358979323846 / 180;
+    dir[0] = sin(ry);
+    dir[1] = -cos(ry) * sin(rx);
+    dir[2] = -cos(ry) * cos(rx);
+}
+
 static void test_multigrid(void)
 {
+    /* the five common views (orthographic), then views along the x axis
+       that look through the gap between the disjoint cubes, in both
+       projections */
+    static const double gap_rot[4][3] = { { 0, 90, 0 }, { 20, 80, 0 }, { -15, -100, 30 }, { 40, 70, 10 } };
+    enum { NVIEW = NROT + 8 };
     mesh a, b, far;
     dvr_grid two[2], gap[2];
     dvr_scene *s1, *s2, *sg;
     dvr_view v;
-    int r, k;
+    int r, k, total_gapped = 0, must_views = 0;
     make_cube_mesh(&a, 4, 1);
     make_cube_mesh(&b, 3, 0);
     make_cube_mesh(&far, 2, 0);
@@ -575,41 +591,79 @@ static void test_multigrid(void)
     s2 = scene_of(two, 2);
     sg = scene_of(gap, 2);
     CHECK(s1 && s2 && sg);
-    for (r = 0; r < NROT; r++) {
+    for (r = 0; r < NVIEW; r++) {
         float *i1, *i2, *ig;
         dvr_scene_info in;
-        int W = 60, H = 40, px, py, bad = 0, gapped = 0;
-        double c1[6] = { 0, 0, 0, 1, 1, 1 }, c2[6] = { 2, 0, 0, 3, 1, 1 };
+        int W = 60, H = 40, px, py, bad = 0, gapped = 0, bad_gap = 0, must, cannot;
+        double c1[6] = { 0, 0, 0, 1, 1, 1 }, c2[6] = { 2, 0, 0, 3, 1, 1 }, dir[3], ratio;
+        double worst_gap = 0, worst_gap_want = 0, worst_gap_got = 0;
         memset(&v, 0, sizeof v);
-        memcpy(v.rotate, rot[r], sizeof v.rotate);
-        v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+        memcpy(v.rotate, r < NROT ? rot[r] : gap_rot[(r - NROT) % 4], sizeof v.rotate);
+        v.projection = r < NROT + 4 ? DVR_PROJECTION_ORTHOGRAPHIC : DVR_PROJECTION_PERSPECTIVE;
         i1 = render(s1, &v, tf_const, 1, W, H, NULL);
         i2 = render(s2, &v, tf_const, 1, W, H, NULL);
         CHECK(i1 && i2);
-        if (i1 && i2) CHECK_MSG(max_diff(i1, i2, (size_t)W * H * 4) <= 1e-5, "two copies of a cube, rot %d: %.3g", r, max_diff(i1, i2, (size_t)W * H * 4));
+        if (i1 && i2) CHECK_MSG(max_diff(i1, i2, (size_t)W * H * 4) <= 1e-5, "two copies of a cube, view %d: %.3g", r, max_diff(i1, i2, (size_t)W * H * 4));
         /* two disjoint cubes: chords add, the gap adds nothing */
         ig = render(sg, &v, tf_const, 1, W, H, NULL);
+        CHECK(ig != NULL);
         dvr_scene_get_info(sg, &in);
         for (py = 0; ig && py < H; py++)
             for (px = 0; px < W; px++) {
                 ray ry = pixel_ray(&v, in.bounds, W, H, px, py);
                 double L1 = box_chord(&ry, c1), L2 = box_chord(&ry, c2), want = -expm1(-tf_const[0].tau * (L1 + L2));
-                int e, graze = 0;
-                for (e = 0; e < 3; e++) {
+                double got = ig[4 * (py * W + px) + 3], e;
+                int graze = 0, q;
+                for (q = 0; q < 3; q++) {
                     ray rn = ry;
-                    rn.o[e] += 1e-4;
+                    rn.o[q] += 1e-4;
                     if ((box_chord(&rn, c1) > 0) != (L1 > 0) || (box_chord(&rn, c2) > 0) != (L2 > 0)) graze = 1;
-                    rn.o[e] -= 2e-4;
+                    rn.o[q] -= 2e-4;
                     if ((box_chord(&rn, c1) > 0) != (L1 > 0) || (box_chord(&rn, c2) > 0) != (L2 > 0)) graze = 1;
                 }
                 if (graze) continue;
-                if (L1 > 0 && L2 > 0) gapped++;
-                if (fabs(ig[4 * (py * W + px) + 3] - want) > 1e-5 * (want > 1e-2 ? want : 1e-2)) bad++;
+                e = fabs(got - want);
+                if (e > 1e-5 * (want > 1e-2 ? want : 1e-2)) bad++;
+                if (L1 > 0 && L2 > 0) {           /* cube, gap, cube along this sight line */
+                    gapped++;
+                    if (e > 1e-5 * want) bad_gap++;
+                    if (e > worst_gap) { worst_gap = e; worst_gap_want = want; worst_gap_got = got; }
+                }
             }
-        CHECK_MSG(bad == 0, "two disjoint cubes rot %d: %d pixels off", r, bad);
-        (void)gapped;
+        CHECK_MSG(bad == 0, "two disjoint cubes view %d: %d pixels off", r, bad);
+        CHECK_MSG(bad_gap == 0, "two disjoint cubes view %d: %d of the %d pixels whose sight line crosses the gap "
+                  "are off (the gap adds nothing): alpha %.7f, expected %.7f", r, bad_gap, gapped, worst_gap_got,
+                  worst_gap_want);
+        /* Which views must look through the gap: a line along dir through
+           both unit cubes (offset 2 in x) exists iff |dir_y|, |dir_z| <=
+           |dir_x| (box 2 - box 1 = [1, 3] x [-1, 1]^2 must hold a multiple
+           of dir). Orthographic: beyond that no pixel can (asserted, so the
+           geometry above is checked too). Both projections: the central
+           sight line runs through the Vbb's centre, the middle of the gap;
+           with |dir_y|, |dir_z| <= 0.75 |dir_x| it meets the facing faces
+           at least 0.125 (1.5 pixels) inside both, so pixels around it
+           must see cube, gap, cube. */
+        view_direction(&v, dir);
+        ratio = (fabs(dir[1]) > fabs(dir[2]) ? fabs(dir[1]) : fabs(dir[2])) / fabs(dir[0]);
+        must = ratio <= 0.75;
+        cannot = v.projection == DVR_PROJECTION_ORTHOGRAPHIC && ratio > 1 + 1e-9;   /* (90, 45, 12): 1 exactly, neither */
+        if (must) {
+            CHECK_MSG(gapped >= 20, "two disjoint cubes view %d (rot %g,%g,%g, %s): %d pixels see both cubes, "
+                      "expected >= 20 (the central sight line runs through both)", r, v.rotate[0], v.rotate[1],
+                      v.rotate[2], v.projection ? "ortho" : "persp", gapped);
+            must_views++;
+        }
+        if (cannot)
+            CHECK_MSG(gapped == 0, "two disjoint cubes view %d (rot %g,%g,%g): %d pixels see both cubes, but no "
+                      "sight line of this direction can", r, v.rotate[0], v.rotate[1], v.rotate[2], gapped);
+        total_gapped += gapped;
         free(i1); free(i2); free(ig);
     }
+    /* measured: 9 views, 974 pixels */
+    CHECK_MSG(must_views >= 9 && total_gapped >= 800, "two disjoint cubes: %d views must see the gap, %d pixels "
+              "did (expected >= 9 views, >= 800 pixels)", must_views, total_gapped);
+    printf("two disjoint cubes: %d of %d views look through the gap, %d pixels cross cube, gap, cube\n", must_views,
+           NVIEW, total_gapped);
     dvr_scene_destroy(s1); dvr_scene_destroy(s2); dvr_scene_destroy(sg);
     mesh_free(&a); mesh_free(&b); mesh_free(&far);
 }
