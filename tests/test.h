@@ -1,7 +1,7 @@
 /* tests/test.h - the smallest harness that does the job.
    CHECK(cond), CHECK_MSG(cond, fmt, ...) and CHECK_NEAR(a, b, tol) count a
    pass or print file:line with the values and count a failure.
-   SKIP_N(n, why) counts n checks that cannot run here (the real data sets
+   SKIP(n, why) counts n checks that cannot run here (the real data sets
    absent, no temporary file) and says why. So that n stays true, the block
    that runs those checks when it can ends with CHECKS_RAN(start, n, what),
    start = test_checks() before the block: itself a check, that the block
@@ -49,13 +49,7 @@ static int test_passed, test_failed, test_skipped, test_quiet_fail_limit = 20;
         }                                                                           \
     } while (0)
 
-#define SKIP(msg)                                                                   \
-    do {                                                                            \
-        test_skipped++;                                                             \
-        fprintf(stderr, "%s:%d: SKIP: %s\n", __FILE__, __LINE__, msg);              \
-    } while (0)
-
-#define SKIP_N(n, why)                                                              \
+#define SKIP(n, why)                                                                \
     do {                                                                            \
         test_skipped += (n);                                                        \
         fprintf(stderr, "%s:%d: SKIP %d checks: %s\n", __FILE__, __LINE__, (int)(n), why); \
@@ -66,7 +60,7 @@ static int test_checks(void) { return test_passed + test_failed; }
 #define CHECKS_RAN(start, n, what)                                                  \
     do {                                                                            \
         int test_ran_ = test_checks() - (start) + 1;                                \
-        CHECK_MSG(test_ran_ == (n), "%s ran %d checks, but its SKIP_N counts %d: "   \
+        CHECK_MSG(test_ran_ == (n), "%s ran %d checks, but its SKIP counts %d: "   \
                   "update the count", what, test_ran_, (int)(n));                   \
     } while (0)
 

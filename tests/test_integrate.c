@@ -121,12 +121,17 @@ static long double ref_dawson(double x)
     }
 }
 
+/* The checks that need a long double wider than double (the SKIP counts
+   where it is not). */
+#define N_ERFCX_CHECKS 11
+#define N_PSI_CHECKS 8997
+
 static void test_erfcx_dawson(void)
 {
     double worst_e = 0, worst_d = 0, we_x = 0, wd_x = 0;
-    int i;
+    int i, t0 = test_checks();
     if (!have_long_double()) {
-        SKIP("long double is not wider than double: no reference for erfcx, Dawson");
+        SKIP(N_ERFCX_CHECKS, "long double is not wider than double: no reference for erfcx, Dawson");
         return;
     }
     for (i = 0; i < 12000; i++) {
@@ -149,6 +154,7 @@ static void test_erfcx_dawson(void)
     CHECK(dvr__int_dawson(HUGE_VAL) == 0);
     CHECK_NEAR(dvr__int_erfcx(1e300) * 1e300, 0.56418958354775628695, 1e-15);
     CHECK_NEAR(dvr__int_dawson(1e300) * 1e300, 0.5, 1e-15);
+    CHECKS_RAN(t0, N_ERFCX_CHECKS, "erfcx and Dawson against long double");
 }
 
 /* ---- Psi against long double quadrature ------------------------------------ */
@@ -218,9 +224,9 @@ static void test_psi(void)
 {
     static const double ds[5] = { 1e-7, 1e-6, 1e-5, 1e-4, 1e-3 };
     double vals[40], worst[3] = { 0, 0, 0 }, wa[3] = { 0 }, wb[3] = { 0 };
-    int nv = 0, i, j, k, count = 0;
+    int nv = 0, i, j, k, count = 0, t0 = test_checks();
     if (!have_long_double()) {
-        SKIP("long double is not wider than double: no reference quadrature for Psi");
+        SKIP(N_PSI_CHECKS, "long double is not wider than double: no reference quadrature for Psi");
         return;
     }
     vals[nv++] = 0;
@@ -284,6 +290,7 @@ static void test_psi(void)
     CHECK(dvr__int_psi(1, HUGE_VAL) == 0);
     CHECK(dvr__int_psi(1e300, 1e300) >= 0 && dvr__int_psi(1e300, 1e300) < 1e-299);
     CHECK(dvr__int_psi(5e-324, 0) == 1);
+    CHECKS_RAN(t0, N_PSI_CHECKS, "Psi against long-double quadrature");
 }
 
 /* ---- the table ------------------------------------------------------------- */
@@ -301,10 +308,8 @@ static void test_table(void)
         int n = sizes[si], i;
         double *tab = (double *)malloc(sizeof(double) * (size_t)n * (size_t)n);
         double worst_small = 0, worst_all = 0, worst_floor = 0, worst_node = 0;
-        if (!tab) {
-            SKIP("out of memory for the table");
-            continue;
-        }
+        CHECK_MSG(tab != NULL, "out of memory for a %d x %d Psi table", n, n);
+        if (!tab) continue;
         dvr__int_psi_table_build(tab, n);
         for (i = 0; i < 200000; i++) {
             int small = i % 2;
@@ -559,10 +564,8 @@ static void test_segments_random(void)
     double *tab = (double *)malloc(sizeof(double) * n_table * n_table);
     double worst = 0, worst_est = 0, worst_tab = 0, worst_tab_typ = 0, worst_direct = 0;
     int it, dist, cases = 0, direct = 0;
-    if (!tab) {
-        SKIP("out of memory for the table");
-        return;
-    }
+    CHECK_MSG(tab != NULL, "out of memory for the Psi table");
+    if (!tab) return;
     dvr__int_psi_table_build(tab, n_table);
     for (dist = 0; dist < 3; dist++) {
         for (it = 0; it < 1500; it++) {

@@ -354,7 +354,7 @@ static void check_model(void)
     free(f);
 }
 
-/* The checks on files written to a temporary directory (the SKIP_N count
+/* The checks on files written to a temporary directory (the SKIP count
    when there is none). */
 #define N_FILE_CHECKS 878
 
@@ -377,7 +377,7 @@ int main(void)
     CHECK(mo_config_points(&c) == 941621);
 
     if (!mkdtemp(dir)) {
-        SKIP_N(N_FILE_CHECKS, "mkdtemp failed: no temporary directory");
+        SKIP(N_FILE_CHECKS, "mkdtemp failed: no temporary directory");
         return test_summary();
     }
     t0 = test_checks();

@@ -96,7 +96,7 @@ static void test_bluntfin_blocks(void)
     snprintf(pq, sizeof pq, "%s/bluntfin/bluntfinq.bin", test_data_dir());
     f = fopen(px, "rb");
     if (!f) {
-        SKIP_N(N_BLUNTFIN_CHECKS, "../shared/data is absent (set DVR_DATA): no blunt-fin overlap test");
+        SKIP(N_BLUNTFIN_CHECKS, "../shared/data is absent (set DVR_DATA): no blunt-fin overlap test");
         return;
     }
     fclose(f);

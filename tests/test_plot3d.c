@@ -362,7 +362,7 @@ static void test_multiblock(void)
     dvr_plot3d_free(ff);
 }
 
-/* The checks on the real files (the SKIP_N count when they are absent). */
+/* The checks on the real files (the SKIP count when they are absent). */
 #define N_REAL_FILE_CHECKS 296
 
 static void test_real_files(void)
@@ -376,7 +376,7 @@ static void test_real_files(void)
     if (!fp) {
         snprintf(probe, sizeof probe, "the real Plot3D files are not in %s (run from the "
                  "repository root, or set DVR_DATA)", data_dir);
-        SKIP_N(N_REAL_FILE_CHECKS, probe);
+        SKIP(N_REAL_FILE_CHECKS, probe);
         data_dir = NULL;
         return;
     }
@@ -819,7 +819,7 @@ static void test_detection_rules(void)
             remove(tmp);
             CHECKS_RAN(t0, N_FILE_CHECKS, "reading through a file");
         } else {
-            SKIP_N(N_FILE_CHECKS, "cannot write a temporary file");
+            SKIP(N_FILE_CHECKS, "cannot write a temporary file");
         }
     }
     CHECK(dvr_plot3d_read("/nonexistent/dir/grid.xyz", DVR_PLOT3D_XYZ, NULL, &p, &err) ==
@@ -918,6 +918,54 @@ static void test_truncations(void)
     }
     fprintf(stderr, "note: %zu truncated samples were valid files of another layout\n",
             other_total);
+}
+
+/* Fortran record markers: a record's trailing marker must repeat its
+   leading one. Each record of Fortran files (4- and 8-byte markers, both
+   byte orders, XYZ and Q) gets its trailing marker changed in turn; every
+   such file must be refused (no other layout explains it, and the Fortran
+   one must not take it). */
+static void test_record_markers(void)
+{
+    static const int enc[2] = { P3DW_FORTRAN4, P3DW_FORTRAN8 };
+    int e, big, kind, records = 0, refused = 0;
+    for (e = 0; e < 2; e++)
+        for (big = 0; big <= 1; big++)
+            for (kind = 0; kind < 2; kind++) {
+                p3dw_layout l;
+                p3dw_buf buf = { NULL, 0, 0, 0 };
+                size_t m = enc[e] == P3DW_FORTRAN4 ? 4 : 8, pos = 0;
+                memset(&l, 0, sizeof l);
+                l.encoding = enc[e];
+                l.big_endian = big;
+                l.multi_grid = 1;
+                l.precision = 4;
+                synth_write(&buf, &l, kind ? DVR_PLOT3D_Q : DVR_PLOT3D_XYZ);
+                CHECK(parse_copy(buf.data, buf.size, kind ? DVR_PLOT3D_Q : DVR_PLOT3D_XYZ, NULL, NULL) == DVR_OK);
+                while (pos + 2 * m <= buf.size) {      /* walk the records by their markers */
+                    uint64_t len = 0;
+                    size_t i, trail;
+                    unsigned char *copy;
+                    dvr_plot3d *p = NULL;
+                    dvr_error err;
+                    for (i = 0; i < m; i++) len = len << 8 | buf.data[pos + (big ? i : m - 1 - i)];
+                    trail = pos + m + (size_t)len;
+                    if (len > buf.size || trail + m > buf.size) break;
+                    copy = (unsigned char *)malloc(buf.size);
+                    memcpy(copy, buf.data, buf.size);
+                    copy[trail + (big ? m - 1 : 0)] ^= 4;         /* the length off by 4 */
+                    records++;
+                    if (dvr_plot3d_parse(copy, buf.size, kind ? DVR_PLOT3D_Q : DVR_PLOT3D_XYZ, NULL, &p, &err)
+                        == DVR_ERROR_FORMAT)
+                        refused++;
+                    dvr_plot3d_free(p);
+                    free(copy);
+                    pos = trail + m;
+                }
+                p3dw_free(&buf);
+            }
+    CHECK_MSG(records >= 8 * 4, "only %d records found in the Fortran files", records);
+    CHECK_MSG(refused == records, "%d of %d files with a wrong trailing marker were read", records - refused, records);
 }
 
 /* Random byte flips (fixed seed): errors or valid files, never a crash. */
@@ -1297,6 +1345,7 @@ int main(void)
     test_roundtrips();
     test_detection_rules();
     test_truncations();
+    test_record_markers();
     test_flips();
     test_absurd_headers();
     test_allocator();

@@ -917,6 +917,9 @@ static void preview_series(const dvr_scene *s, const dvr_view *v, const dvr_tf_p
     free(L.v);
 }
 
+/* The checks of the blunt-fin series (the SKIP count without the data). */
+#define N_BLUNTFIN_SERIES_CHECKS 41
+
 static void test_monotone(void)
 {
     grid_buf b;
@@ -936,11 +939,12 @@ static void test_monotone(void)
     snprintf(pq, sizeof pq, "%s/bluntfin/bluntfinq.bin", test_data_dir());
     f = fopen(px, "rb");
     if (!f) {
-        SKIP("../shared/data/bluntfin is absent (set DVR_DATA): no blunt-fin preview series");
+        SKIP(N_BLUNTFIN_SERIES_CHECKS, "../shared/data/bluntfin is absent (set DVR_DATA): no blunt-fin preview series");
         return;
     }
     fclose(f);
     {
+        int t0 = test_checks();
         dvr_plot3d *xyz = NULL, *q = NULL;
         dvr_error err;
         float *rho;
@@ -966,10 +970,11 @@ static void test_monotone(void)
             }
             dvr_scene_destroy(s);
         } else {
-            SKIP("blunt fin coordinates are not float32: preview series skipped");
+            CHECK_MSG(0, "blunt fin coordinates: expected float32 (the data set's README), found double");
         }
         free(rho);
         dvr_plot3d_free(xyz); dvr_plot3d_free(q);
+        CHECKS_RAN(t0, N_BLUNTFIN_SERIES_CHECKS, "the blunt-fin preview series");
     }
 }
 

@@ -227,7 +227,7 @@ static void scalar_range(const dvr_io_mesh *m, size_t n, double *lo, double *hi)
 }
 
 /* ---- the real files ------------------------------------------------------------------ */
-/* The checks of each real file (the SKIP_N counts when it is absent). */
+/* The checks of each real file (the SKIP counts when it is absent). */
 #define N_POST 20
 #define N_BULLET 14
 #define N_IRONPROT 7
@@ -244,7 +244,7 @@ static void test_real_files(void)
 
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP_N(N_POST, "no post_tetra_vtk/post.vtk (set DVR_DATA): post.vtk not read");
+        SKIP(N_POST, "no post_tetra_vtk/post.vtk (set DVR_DATA): post.vtk not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "post.vtk: %s", e.message);
     } else {
@@ -278,7 +278,7 @@ static void test_real_files(void)
 
     snprintf(path, sizeof path, "%s/bullet_ugrid/bullet-inviscid.ugrid", test_data_dir());
     if (!file_exists(path)) {
-        SKIP_N(N_BULLET, "no bullet_ugrid/bullet-inviscid.ugrid: the bullet not read");
+        SKIP(N_BULLET, "no bullet_ugrid/bullet-inviscid.ugrid: the bullet not read");
     } else if (dvr_io_ugrid_read(path, DVR_IO_UGRID_DISTANCE, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "bullet: %s", e.message);
     } else {
@@ -307,7 +307,7 @@ static void test_real_files(void)
 
     snprintf(path, sizeof path, "%s/ironprot/ironProt.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP_N(N_IRONPROT, "no ironprot/ironProt.vtk: ironprot not read");
+        SKIP(N_IRONPROT, "no ironprot/ironProt.vtk: ironprot not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "ironprot: %s", e.message);
     } else {
@@ -325,7 +325,7 @@ static void test_real_files(void)
 
     snprintf(path, sizeof path, "%s/rectgrid2/RectGrid2.vtk", test_data_dir());
     if (!file_exists(path)) {
-        SKIP_N(N_RECTGRID2, "no rectgrid2/RectGrid2.vtk: RectGrid2 not read");
+        SKIP(N_RECTGRID2, "no rectgrid2/RectGrid2.vtk: RectGrid2 not read");
     } else if (dvr_io_vtk_read(path, NULL, &m, &e) != DVR_OK) {
         CHECK_MSG(0, "RectGrid2: %s", e.message);
     } else {

@@ -1146,7 +1146,7 @@ static double t_brute_length(const tgrid *g, const double *boxes, const double *
    with a constant TF the pixel alpha gives the length inside the grid,
    L = -log(1 - alpha)/tau, compared at a sample of pixels with the
    cell-by-cell brute force. Also prints the reference's time. */
-#define N_DATA_GRID_CHECKS 10      /* per file (the SKIP_N count when it is absent) */
+#define N_DATA_GRID_CHECKS 10      /* per file (the SKIP count when it is absent) */
 
 static void test_data_grids(void)
 {
@@ -1160,7 +1160,7 @@ static void test_data_grids(void)
         int vi, t0 = test_checks();
         snprintf(path, sizeof path, "%s/%s", test_data_dir(), files[fi]);
         if (!t_load_p3d(path, &g)) {
-            SKIP_N(N_DATA_GRID_CHECKS, "data file missing (set DVR_DATA)");
+            SKIP(N_DATA_GRID_CHECKS, "data file missing (set DVR_DATA)");
             continue;
         }
         n = (size_t)g.g.ni * g.g.nj * g.g.nk;
@@ -2786,7 +2786,7 @@ static dvr_view t_view_at(double rx, double ry, double rz, int ortho, double sca
    tet's chord, its linear interpolant at the ends), at a sample of pixels:
    post.vtk with its pressure at 96 x 96, the bullet (a body inside a box:
    non-convex, an internal boundary) with a distance field at 64 x 64. */
-#define N_POST_CHECKS 11           /* the SKIP_N counts when the files are absent */
+#define N_POST_CHECKS 11           /* the SKIP counts when the files are absent */
 #define N_BULLET_CHECKS 11
 
 static void test_data_meshes(void)
@@ -2797,7 +2797,7 @@ static void test_data_meshes(void)
     int vi, t0 = test_checks();
     snprintf(path, sizeof path, "%s/%s", test_data_dir(), "post_tetra_vtk/post.vtk");
     if (!t_load_vtk_tets(path, &m)) {
-        SKIP_N(N_POST_CHECKS, "post.vtk missing or unreadable (set DVR_DATA)");
+        SKIP(N_POST_CHECKS, "post.vtk missing or unreadable (set DVR_DATA)");
     } else {
         dvr_tf_point tf[2] = { { 0.4, 0.1, 0.3, 0.9, 0.3 }, { 1.6, 0.9, 0.4, 0.1, 2.0 } };
         ttet *T = t_mesh_tets(&m);
@@ -2820,7 +2820,7 @@ static void test_data_meshes(void)
     t0 = test_checks();
     snprintf(path, sizeof path, "%s/%s", test_data_dir(), "bullet_ugrid/bullet-inviscid.ugrid");
     if (!t_load_ugrid_tets(path, &m, t_bullet_scalar)) {
-        SKIP_N(N_BULLET_CHECKS, "bullet-inviscid.ugrid missing or unreadable (set DVR_DATA)");
+        SKIP(N_BULLET_CHECKS, "bullet-inviscid.ugrid missing or unreadable (set DVR_DATA)");
     } else {
         dvr_tf_point tf[2] = { { 0, 1.0, 0.8, 0.2, 0.8 }, { 6, 0.1, 0.2, 0.9, 0.002 } };
         static const double body[3] = { 4, 0, 0 };

@@ -220,7 +220,7 @@ int main(void)
             dvr_scene_destroy(s);
             free(rho);
             CHECKS_RAN(t0, N_BLUNTFIN_CHECKS, "the blunt-fin thread-count test");
-        } else SKIP_N(N_BLUNTFIN_CHECKS, "../shared/data is absent: thread-count test on the blunt fin skipped");
+        } else SKIP(N_BLUNTFIN_CHECKS, "../shared/data is absent: thread-count test on the blunt fin skipped");
         dvr_plot3d_free(xyz);
         dvr_plot3d_free(q);
     }

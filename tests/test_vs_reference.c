@@ -425,15 +425,20 @@ static void check_overlap(const char *name, cmp_result *res)
     free(res->ref);
 }
 
+/* Every check of this suite: it needs ../shared/data (the SKIP count
+   without it). */
+#define N_CHECKS 229
+
 int main(void)
 {
     char probe[512];
     FILE *f;
     dataset fin, post;
+    int t0 = test_checks();
     snprintf(probe, sizeof probe, "%s/bluntfin/bluntfinxyz.bin", test_data_dir());
     f = fopen(probe, "rb");
     if (!f) {
-        SKIP("../shared/data is absent (set DVR_DATA): no comparison with the reference on real data");
+        SKIP(N_CHECKS, "../shared/data is absent (set DVR_DATA): no comparison with the reference on real data");
         return test_summary();
     }
     fclose(f);
@@ -649,7 +654,8 @@ int main(void)
             v.rotate[0] = 35; v.rotate[1] = 60; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
             compare_grids("two-block blunt fin, orthographic (35,60,0)", g, 2, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80, NULL);
             free(rho[0]); free(rho[1]);
-        } else SKIP("the multi-block Plot3D set could not be read: two-grid comparison skipped");
+        } else CHECK_MSG(0, "the multi-block Plot3D set: expected 2 blocks and their Q read, got %d blocks (%s)",
+                         xyz ? xyz->block_count : 0, err.message);
         dvr_plot3d_free(xyz);
         dvr_plot3d_free(q);
     }
@@ -679,7 +685,7 @@ int main(void)
             v.rotate[0] = 0; v.rotate[1] = 0; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
             compare("post.vtk, orthographic along z", &m.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
             dvr_io_mesh_free(&m);
-        } else SKIP("post.vtk could not be read: comparison skipped");
+        } else CHECK_MSG(0, "post.vtk could not be read: %s", err.message);
         snprintf(path, sizeof path, "%s/bullet_ugrid/bullet-inviscid.ugrid", test_data_dir());
         if (dvr_io_ugrid_read(path, DVR_IO_UGRID_DISTANCE, &m, &err) == DVR_OK) {
             /* distance from the centroid; the body is near the middle of the
@@ -699,7 +705,7 @@ int main(void)
             memset(&v, 0, sizeof v);
             compare("bullet, whole box, perspective", &m.grid, &v, tf, 3, 64, 64);
             dvr_io_mesh_free(&m);
-        } else SKIP("the bullet mesh could not be read: comparison skipped");
+        } else CHECK_MSG(0, "the bullet mesh could not be read: %s", err.message);
     }
     {   /* a lit surface among a volume, in perspective: the headlight follows
            each pixel's sight line in both renderers */
@@ -722,5 +728,6 @@ int main(void)
         v.rotate[0] = 35; v.rotate[1] = -25; v.scale = 1.4;
         compare_grids("a half-transparent surface in a cube, perspective", g, 2, &v, tf, 2, 64, 64, NULL);
     }
+    CHECKS_RAN(t0, N_CHECKS, "the comparison with the reference");
     return test_summary();
 }
