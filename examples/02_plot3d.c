@@ -7,6 +7,7 @@
    ../shared/data/bluntfin and 02_plot3d.png. */
 #define DVR_IMPLEMENTATION            /* this file holds dvr's implementation */
 #include "dvr.h"
+#include "tools/dvr_io.h"
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>      /* Debian: libstb-dev */
 

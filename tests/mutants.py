@@ -138,10 +138,10 @@ mutant("model-corner", "a model corner is the tetrahedral interpolant at the cor
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))
 # ---- readers ----------------------------------------------------------------
-mutant("p3d-byte-order", "Plot3D integers in the file's byte order", "dvr.h",
+mutant("p3d-byte-order", "Plot3D integers in the file's byte order", "tools/dvr_io.h",
        ("for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? i : n - 1 - i];",
         "for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? n - 1 - i : i];"))
-mutant("p3d-record-marker", "a Fortran record's trailing marker must match its leading one", "dvr.h",
+mutant("p3d-record-marker", "a Fortran record's trailing marker must match its leading one", "tools/dvr_io.h",
        ("if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)",
         "if (trail == INT64_MIN)"))
 mutant("vtk-byte-order", "VTK legacy binary is big-endian", "tools/dvr_io.h",

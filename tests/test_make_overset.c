@@ -7,6 +7,7 @@
    records are split into tiny Fortran subrecords. */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/dvr_io.h"
 #include "test.h"
 #include "../tools/make_overset.h"
 

@@ -2,6 +2,7 @@
    overset CFD grids). */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/dvr_io.h"
 #include "test.h"
 
 /* The checks of the blunt-fin part, which needs ../shared/data. */

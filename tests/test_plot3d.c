@@ -9,6 +9,7 @@
    or in $DVR_DATA). */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/dvr_io.h"
 #include "test.h"
 #include "p3d_write.h"
 

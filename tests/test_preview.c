@@ -10,6 +10,7 @@
    the render's frame; the test includes the implementation). */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/dvr_io.h"
 #include "test.h"
 #include <string.h>
 

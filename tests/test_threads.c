@@ -4,6 +4,7 @@
    can cancel. */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
+#include "../tools/dvr_io.h"
 #include "test.h"
 
 /* The checks of the blunt-fin part, which needs ../shared/data. */

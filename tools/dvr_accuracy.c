@@ -59,6 +59,7 @@
       tools/dvr_accuracy.c -o build/dvr_accuracy -lm -lpthread */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
+#include "dvr_io.h"
 #include "raycast_ref.h"
 
 #include <math.h>

@@ -161,6 +161,187 @@ DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr
 /* "x", "y", "z", "distance" -> *out; 0 if the name is none of them. */
 DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out);
 
+/* ---- >>api-plot3d ------------------------------------------------------ */
+/* Plot3D grid (XYZ), solution (Q) and function files, from memory or from
+   a file. Plot3D files say nothing about their own variant, so the reader
+   tries every layout the options allow and keeps the one that explains the
+   file: byte order; C binary (no record markers), Fortran unformatted with
+   4- or 8-byte record markers (subrecords of records over 2 GiB included),
+   or ASCII (Fortran list-directed text: commas, r*value repeat counts, D
+   exponents); single or multi-grid; 2D or 3D; float or double; IBLANK or
+   not (XYZ); plain or OVERFLOW header (Q, Fortran markers only).
+
+   A layout fits when it uses the file exactly, or up to trailing bytes that
+   are all zero (reported in format.trailing_zero_bytes; the classic blunt
+   fin Q file has 484). An exact fit beats a zero-padded one. If nothing
+   fits, the error names the layout that came closest and what it found; if
+   two layouts fit, the error lists both and the option that would choose.
+   2D files are recognised and refused (DVR_ERROR_UNSUPPORTED). Integers
+   (dimensions, counts, IBLANK) are 4 bytes in every binary variant; in
+   ASCII they must be written without '.' or exponent, which is also how
+   IBLANK is told from coordinates there. The whole-block layout is read;
+   PLOT3D's /PLANES layout is not. Two layouts rarely fit one file, but it
+   happens: a truncated Fortran file can be a valid, tiny C-binary file,
+   for instance, and is then read as one.
+
+   The reader checks every header value against the size of the file
+   before it allocates anything, so memory stays proportional to the file
+   (ASCII: at most 64 values per byte of text, for r*value repeats). Errors:
+   DVR_ERROR_FORMAT (the bytes fit no layout, however absurd the header:
+   negative or zero dimensions, sizes past 64 bits, block counts larger
+   than the file), DVR_ERROR_UNSUPPORTED (2D), DVR_ERROR_LIMIT (ASCII
+   repeat counts past the cap above, or a file larger than memory can
+   address), DVR_ERROR_IO, DVR_ERROR_OUT_OF_MEMORY,
+   DVR_ERROR_INVALID_ARGUMENT. Messages number blocks from 1. */
+typedef enum dvr_plot3d_kind {
+    DVR_PLOT3D_XYZ = 0,          /* grid: coordinates, optional IBLANK */
+    DVR_PLOT3D_Q,                /* solution: free-stream values, q1..q5 (..nq) */
+    DVR_PLOT3D_FUNCTION          /* function: nvar arbitrary scalars per point */
+} dvr_plot3d_kind;
+
+/* Values of the dvr_plot3d_options fields (0 always means "detect"). */
+enum {
+    DVR_P3D_DETECT = 0,
+    /* byte_order */
+    DVR_P3D_LITTLE_ENDIAN = 1,
+    DVR_P3D_BIG_ENDIAN = 2,
+    /* encoding (also dvr_plot3d_format.encoding) */
+    DVR_P3D_C_BINARY = 1,        /* raw values, no markers (C fwrite, Fortran stream) */
+    DVR_P3D_FORTRAN4 = 2,        /* Fortran unformatted sequential, 4-byte markers */
+    DVR_P3D_FORTRAN8 = 3,        /* the same with 8-byte markers (old gfortran) */
+    DVR_P3D_ASCII = 4,           /* Fortran list-directed text */
+    /* multi_grid, iblank, overflow */
+    DVR_P3D_NO = 1,
+    DVR_P3D_YES = 2
+};
+
+typedef struct dvr_plot3d_options {  /* all zero: detect everything */
+    int byte_order;      /* DVR_P3D_DETECT, _LITTLE_ENDIAN, _BIG_ENDIAN; ignored for ASCII */
+    int encoding;        /* DVR_P3D_DETECT or DVR_P3D_C_BINARY .. DVR_P3D_ASCII.
+                            Detect: a file of text characters only is ASCII,
+                            any other file binary. */
+    int multi_grid;      /* DVR_P3D_DETECT, _NO (no block count), _YES */
+    int dimensions;      /* 0 detect, 2 or 3 (2D files are refused anyway) */
+    int precision;       /* 0 detect, 4 float, 8 double. ASCII: the type of the
+                            arrays, 8 (double) when 0. */
+    int iblank;          /* DVR_P3D_DETECT, _NO, _YES; XYZ only, else ignored */
+    int overflow;        /* DVR_P3D_DETECT, _NO, _YES; Q only, else ignored.
+                            OVERFLOW needs Fortran record markers. */
+    dvr_allocator allocator;  /* zero: DVR_MALLOC / DVR_FREE */
+} dvr_plot3d_options;
+
+typedef struct dvr_plot3d_format {   /* what was detected (or forced) */
+    int encoding;        /* DVR_P3D_C_BINARY, _FORTRAN4, _FORTRAN8 or _ASCII */
+    int big_endian;      /* 1 big-endian, 0 little-endian (0 for ASCII) */
+    int multi_grid;      /* 1: the file starts with a block count */
+    int precision;       /* bytes per real in the file, 4 or 8; ASCII: of the arrays */
+    int has_iblank;      /* XYZ: 1 if an IBLANK array follows each block's coordinates */
+    int overflow;        /* Q: 1 if the file has OVERFLOW headers (nq, nqc, long
+                            per-block header) */
+    size_t trailing_zero_bytes;  /* zero bytes after the data (binary only) */
+} dvr_plot3d_format;
+
+/* One block (grid). Arrays hold point_count values each, i fastest, then j,
+   then k (Fortran order, as in the file), of type `type`; every array is a
+   separate allocation owned by the dvr_plot3d. Fields of the other kinds
+   are zero / NULL. */
+typedef struct dvr_plot3d_block {
+    int ni, nj, nk;      /* points per direction, each >= 1 */
+    size_t point_count;  /* ni*nj*nk */
+    dvr_type type;       /* of x, y, z, q, f: the file's precision (ASCII:
+                            options.precision, double by default) */
+    /* XYZ */
+    void *x, *y, *z;     /* coordinates */
+    int *iblank;         /* as read (1 field, 0 hole, < 0 fringe, 2 wall...),
+                            or NULL if the file has none */
+    /* Q */
+    double fsmach, alpha, re, time;  /* the free-stream values of this block */
+    double gamma;        /* OVERFLOW GAMINF if the file gives one > 1, else 0
+                            (unknown) */
+    int nq;              /* variables per point: 5 (OVERFLOW: the file's nq;
+                            q6, if present, is gamma per point) */
+    int nqc;             /* OVERFLOW species count, else 0 */
+    void *q;             /* nq arrays of point_count values, one after another:
+                            rho, rho*u, rho*v, rho*w, e0 (stagnation energy
+                            per unit volume), then the OVERFLOW extras */
+    /* FUNCTION */
+    int nvar;            /* variables per point */
+    void *f;             /* nvar arrays of point_count values, one after another */
+} dvr_plot3d_block;
+
+typedef struct dvr_plot3d {
+    dvr_plot3d_kind kind;
+    int block_count;     /* >= 1 */
+    dvr_plot3d_block *blocks;
+    dvr_plot3d_format format;
+    dvr_allocator allocator;   /* what it was allocated with (dvr_plot3d_free uses it) */
+} dvr_plot3d;
+
+/* Parses a whole Plot3D file held in memory (size bytes). options may be
+   NULL (detect everything). On success *out is a new dvr_plot3d (free it
+   with dvr_plot3d_free); on failure *out is NULL. The data is not kept. */
+DVR_API dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
+                                    const dvr_plot3d_options *options, dvr_plot3d **out,
+                                    dvr_error *err);
+#ifndef DVR_NO_STDIO
+/* Reads the file at path into memory and parses it (messages start with
+   the path). DVR_ERROR_IO if it cannot be opened or read. */
+DVR_API dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
+                                   const dvr_plot3d_options *options, dvr_plot3d **out,
+                                   dvr_error *err);
+#endif
+/* Frees everything; NULL is allowed. */
+DVR_API void dvr_plot3d_free(dvr_plot3d *p);
+
+/* Checks that a Q or function file belongs to a grid: same block count, and
+   the same ni, nj, nk in every block. DVR_ERROR_FORMAT names the first
+   block that differs. */
+DVR_API dvr_result dvr_plot3d_match(const dvr_plot3d *grid, const dvr_plot3d *data,
+                                    dvr_error *err);
+
+/* Scalars derived from a Q block, with VTK's conventions (PLOT3D.md §6):
+   R = 1, rho_inf = 1, c_inf = 1, so p_inf = 1/gamma_inf and cv = 1/(g-1).
+   With rho = q1 (0 replaced by 1, as VTK does), u = (q2, q3, q4)/rho,
+   V2 = |u|^2, e0 = q5, g = gamma:
+     p = (g-1)*(e0 - rho*V2/2). Where a formula takes the square root or the
+   logarithm of p (sound speed, Mach, entropy), p is first clamped to at
+   least 1e-30, so a negative pressure (a bad solution, or the combustor,
+   whose e0 is 0) gives a finite extreme instead of NaN. The other formulas
+   use p as it is. A negative density (non-physical) gives NaN in those
+   three, which a scene treats as a hole. */
+typedef enum dvr_plot3d_function {
+    DVR_P3D_DENSITY = 0,          /* q1 as read */
+    DVR_P3D_PRESSURE,             /* p */
+    DVR_P3D_TEMPERATURE,          /* p/(rho R) */
+    DVR_P3D_MACH,                 /* sqrt(V2) / sqrt(g p / rho) */
+    DVR_P3D_VELOCITY_MAGNITUDE,   /* sqrt(V2) */
+    DVR_P3D_ENTROPY,              /* cv ln((p/p_inf) / rho^g) */
+    DVR_P3D_STAGNATION_ENERGY,    /* q5 as read */
+    DVR_P3D_ENTHALPY,             /* g (e0/rho - V2/2) */
+    DVR_P3D_SOUND_SPEED,          /* sqrt(g p / rho) */
+    DVR_P3D_KINETIC_ENERGY,       /* V2/2 (per unit mass) */
+    DVR_P3D_PRESSURE_COEFFICIENT, /* (p - 1/gamma_inf) / (fsmach^2/2); needs fsmach != 0 */
+    DVR_P3D_FUNCTION_COUNT
+} dvr_plot3d_function;
+
+/* "density", "pressure", "temperature", "mach", "velocity", "entropy",
+   "energy", "enthalpy", "soundspeed", "kinetic", "cp"; NULL if out of range. */
+DVR_API const char *dvr_plot3d_function_name(dvr_plot3d_function f);
+/* The inverse, ignoring case; VTK's array names ("MachNumber",
+   "VelocityMagnitude", "StagnationEnergy", ...) are accepted too.
+   DVR_ERROR_INVALID_ARGUMENT lists the names. */
+DVR_API dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_function *out,
+                                                 dvr_error *err);
+
+/* Writes point_count values of function f for block `block` (0-based) of a
+   Q file into out, as out_type. gamma: > 1 is used for g and gamma_inf
+   everywhere; 0 means: gamma_inf = the block's GAMINF if the file gave
+   one, else 1.4, and g = q6 per point when an OVERFLOW file has it (and
+   it is > 1), else gamma_inf. */
+DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_function f,
+                                     double gamma, dvr_type out_type, void *out,
+                                     dvr_error *err);
+
 /* ---- common ----------------------------------------------------------------- */
 #define DVR_IO__TYPE_TETRA 10
 #define DVR_IO__TYPE_HEX 12
@@ -2361,5 +2542,1335 @@ DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr
 {
     return dvr_io__read_with(path, dvr_io__surface_parse_arg, NULL, out, err);
 }
+
+/* ---- the Plot3D reader: compiled with dvr.h's implementation ------------- */
+#if defined(DVR_IMPLEMENTATION) && !defined(DVR_IO__PLOT3D_IMPLEMENTED)
+#define DVR_IO__PLOT3D_IMPLEMENTED
+/* ---- >>impl-plot3d ----------------------------------------------------- */
+/* The Plot3D reader (PLOT3D.md §8). A Plot3D file does not say which
+   variant it is, so the reader tries them all. Data flow, in the order of
+   the code below:
+
+     1. input layer     dvr__p3d_in reads "records" whatever the encoding:
+                        a run of bytes (C binary), a Fortran record between
+                        markers (with subrecords), or a count of numbers
+                        (ASCII, through the tokenizer dvr__p3d_tok).
+     2. the walk        dvr__p3d_walk follows one candidate layout through
+                        the file: block count, dimensions, then each block's
+                        records. With out == NULL it only checks: header
+                        values plausible, every record where it must be,
+                        every marker right; it allocates nothing and reads
+                        no data. With out != NULL it also allocates and
+                        converts. One function describes the layout, so the
+                        check and the read cannot disagree.
+     3. detection       dvr_plot3d_parse: text or binary, the candidate
+                        list, a checking walk per candidate, then the
+                        choice: an exact fit beats a zero-padded one; no
+                        fit, or two, is an error that names the closest
+                        candidate or both.
+     4. reading         the chosen candidate walked again, filling the output.
+     5. derived scalars dvr_plot3d_derive (PLOT3D.md §6, VTK's formulas).
+
+   Positions and sizes are size_t: the whole file is in memory, so anything
+   that overflows size_t cannot be in it. */
+#include <errno.h>
+#include <locale.h>
+
+/* ---- impl-plot3d 1: failures and candidates ---- */
+
+/* Why a candidate does not fit, and how close it came (to pick the
+   candidate an error message should describe). */
+typedef struct dvr__p3d_fail {
+    size_t progress;     /* bytes (ASCII: numbers) explained before the failure */
+    size_t score;        /* closeness, from progress and gap (dvr_plot3d_parse) */
+    int consistent;      /* 1: nothing read contradicted the candidate; the
+                            file just ended too soon or went on too long */
+    size_t gap;          /* bytes (numbers) missing or left over */
+    dvr_result code;     /* DVR_ERROR_FORMAT, _LIMIT or _OUT_OF_MEMORY */
+    int block_count;     /* as read by the candidate, 0 if it got no further */
+    char text[320];
+} dvr__p3d_fail;
+
+/* Returns 0, so that a check can `return dvr__p3d_reject(...)`. */
+static int dvr__p3d_reject(dvr__p3d_fail *f, size_t progress, int consistent, size_t gap,
+                           dvr_result code, const char *fmt, ...)
+{
+    va_list ap;
+    f->progress = progress;
+    f->consistent = consistent;
+    f->gap = gap;
+    f->code = code;
+    va_start(ap, fmt);
+    vsnprintf(f->text, sizeof f->text, fmt, ap);
+    va_end(ap);
+    return 0;
+}
+
+/* One layout hypothesis. */
+typedef struct dvr__p3d_cand {
+    int encoding;        /* DVR_P3D_C_BINARY .. DVR_P3D_ASCII */
+    int big_endian;
+    int multi;           /* starts with a block count */
+    int nd;              /* 2 or 3 coordinates */
+    int precision;       /* bytes per real (ASCII: of the arrays) */
+    int iblank;          /* XYZ */
+    int overflow;        /* Q */
+} dvr__p3d_cand;
+
+/* "Fortran 4-byte markers, big-endian, multi-grid (3 blocks), 3D, float, no IBLANK" */
+static void dvr__p3d_describe(const dvr__p3d_cand *c, dvr_plot3d_kind kind, int block_count,
+                              char *buf, size_t size)
+{
+    static const char *const encodings[] = {
+        "?", "C binary", "Fortran 4-byte markers", "Fortran 8-byte markers", "ASCII"
+    };
+    char blocks[40] = "";
+    if (c->multi && block_count > 0)
+        snprintf(blocks, sizeof blocks, " (%d block%s)", block_count, block_count == 1 ? "" : "s");
+    snprintf(buf, size, "%s%s, %s%s, %dD, %s%s", encodings[c->encoding],
+             c->encoding == DVR_P3D_ASCII ? "" : c->big_endian ? ", big-endian" : ", little-endian",
+             c->multi ? "multi-grid" : "single grid", blocks, c->nd,
+             c->precision == 8 ? "double" : "float",
+             kind == DVR_PLOT3D_XYZ ? (c->iblank ? ", IBLANK" : ", no IBLANK")
+             : kind == DVR_PLOT3D_Q ? (c->overflow ? ", OVERFLOW header" : "") : "");
+}
+
+/* Whether candidate c is one the file's nature (text or not) and the
+   options allow. 0 in an option means "any". */
+static int dvr__p3d_allowed(const dvr__p3d_cand *c, const dvr_plot3d_options *o,
+                            dvr_plot3d_kind kind, int ascii)
+{
+    int fortran = c->encoding == DVR_P3D_FORTRAN4 || c->encoding == DVR_P3D_FORTRAN8;
+    if ((c->encoding == DVR_P3D_ASCII) != ascii) return 0;
+    if (ascii && (c->big_endian || c->precision != (o->precision ? o->precision : 8)))
+        return 0;                        /* ASCII: one byte order, precision = array type */
+    if (c->overflow && !fortran) return 0;   /* OVERFLOW is detected from record lengths */
+    if (o->encoding && o->encoding != c->encoding) return 0;
+    if (!ascii && o->byte_order && (o->byte_order == DVR_P3D_BIG_ENDIAN) != c->big_endian)
+        return 0;
+    if (o->multi_grid && (o->multi_grid == DVR_P3D_YES) != c->multi) return 0;
+    if (o->dimensions && o->dimensions != c->nd) return 0;
+    if (!ascii && o->precision && o->precision != c->precision) return 0;
+    if (kind == DVR_PLOT3D_XYZ && o->iblank && (o->iblank == DVR_P3D_YES) != c->iblank)
+        return 0;
+    if (kind == DVR_PLOT3D_Q && o->overflow && (o->overflow == DVR_P3D_YES) != c->overflow)
+        return 0;
+    return 1;
+}
+
+/* Every candidate allowed, in a fixed order (C binary first, little-endian
+   first, single grid first, 3D first, float first); returns the count:
+   at most 3*2*2*2*2*2 = 96 binary, or 2*2*2 = 8 ASCII candidates. */
+static int dvr__p3d_candidates(const dvr_plot3d_options *o, dvr_plot3d_kind kind, int ascii,
+                               dvr__p3d_cand *list)
+{
+    int n = 0, i;
+    for (i = 0; i < 4 * 32; i++) {       /* 4 encodings x 5 yes/no properties */
+        dvr__p3d_cand c;
+        int extra = i % 2;               /* IBLANK for a grid, OVERFLOW for a Q file */
+        c.encoding = DVR_P3D_C_BINARY + i / 32;
+        c.big_endian = i / 16 % 2;
+        c.multi = i / 8 % 2;
+        c.nd = i / 4 % 2 ? 2 : 3;
+        c.precision = i / 2 % 2 ? 8 : 4;
+        c.iblank = kind == DVR_PLOT3D_XYZ && extra;
+        c.overflow = kind == DVR_PLOT3D_Q && extra;
+        if (extra && kind == DVR_PLOT3D_FUNCTION) continue;
+        if (dvr__p3d_allowed(&c, o, kind, ascii)) list[n++] = c;
+    }
+    return n;
+}
+
+/* ---- impl-plot3d 2: the ASCII tokenizer ---- */
+/* Fortran list-directed input: numbers separated by white space or by one
+   comma; `r*value` stands for r copies of value; exponents may be written
+   with e, E, d or D, or (Fortran's three-digit exponents) as a bare sign:
+   1.0-100. Null values (`,,` and `r*`) are not accepted. */
+
+static int dvr__p3d_is_space(int c)
+{
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+}
+
+static int dvr__p3d_is_digit(int c) { return c >= '0' && c <= '9'; }
+
+/* The characters a Plot3D text file can hold; any other byte means binary. */
+static int dvr__p3d_is_text_char(int c)
+{
+    return dvr__p3d_is_digit(c) || dvr__p3d_is_space(c) || c == '+' || c == '-' || c == '.' ||
+           c == 'e' || c == 'E' || c == 'd' || c == 'D' || c == '*' || c == ',';
+}
+
+/* Parses one number token s[0..n) (or, with out == NULL, only checks its
+   syntax). C's strtod does the conversion once the text is rewritten in
+   C's syntax ('d' -> 'e', '.' -> the locale's decimal point, so a program
+   that set a comma locale still reads "1.5"). */
+static int dvr__p3d_number(const char *s, size_t n, const char *point, double *out,
+                           int *is_int)
+{
+    char buf[128], *end;
+    size_t i = 0, k = 0, digits = 0, exp_digits = 0;
+    int has_point = 0, has_exp = 0;
+    if (n == 0 || n > 100) return 0;
+    if (s[i] == '+' || s[i] == '-') buf[k++] = s[i++];
+    while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
+    if (i < n && s[i] == '.') {
+        size_t p;
+        for (p = 0; point[p]; p++) buf[k++] = point[p];
+        has_point = 1;
+        i++;
+        while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
+    }
+    if (digits == 0) return 0;
+    if (i < n && (s[i] == 'e' || s[i] == 'E' || s[i] == 'd' || s[i] == 'D')) {
+        has_exp = 1;
+        i++;
+    } else if (i < n && (s[i] == '+' || s[i] == '-')) {
+        has_exp = 1;                  /* 1.0-100: the letter dropped */
+    }
+    if (has_exp) {
+        buf[k++] = 'e';
+        if (i < n && (s[i] == '+' || s[i] == '-')) buf[k++] = s[i++];
+        while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; exp_digits++; }
+        if (exp_digits == 0) return 0;
+    }
+    if (i != n) return 0;
+    *is_int = !has_point && !has_exp;
+    if (!out) return 1;
+    buf[k] = '\0';
+    *out = strtod(buf, &end);
+    return *end == '\0' && !isinf(*out);        /* isinf: beyond double's range */
+}
+
+typedef struct dvr__p3d_tok {
+    const char *text;
+    size_t size;
+    size_t pos;          /* next character */
+    size_t line;         /* of pos, from 1, for messages */
+    size_t repeat;       /* copies of value still to hand out (r*value) */
+    double value;
+    int is_int;
+    const char *point;   /* the current locale's decimal point, for strtod */
+} dvr__p3d_tok;
+
+static void dvr__p3d_tok_init(dvr__p3d_tok *t, const void *text, size_t size)
+{
+    const char *point = localeconv()->decimal_point;
+    memset(t, 0, sizeof *t);
+    t->text = (const char *)text;
+    t->size = size;
+    t->line = 1;
+    t->point = point && point[0] && strlen(point) <= 8 ? point : ".";
+}
+
+/* At most this many numbers per byte of text: r*value repeats could
+   otherwise make a tiny file ask for any amount of memory. */
+#define DVR__P3D_ASCII_EXPANSION 64
+
+/* Next number: 1, or 0 at the end of the text, or -1 on a syntax error
+   (then f says what). `limit` caps repeat counts. With v == NULL the
+   syntax is checked but nothing converted (the pre-pass). */
+static int dvr__p3d_tok_next(dvr__p3d_tok *t, size_t limit, double *v, int *is_int,
+                             dvr__p3d_fail *f)
+{
+    size_t start, star = (size_t)-1, n, r = 0, i;
+    int commas = 0;
+    if (t->repeat > 0) {
+        t->repeat--;
+        if (v) *v = t->value;
+        *is_int = t->is_int;
+        return 1;
+    }
+    /* separators: white space, at most one comma */
+    while (t->pos < t->size) {
+        char c = t->text[t->pos];
+        if (c == ',') {
+            if (++commas > 1) {
+                dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
+                                "ASCII line %zu: two commas with no number between them "
+                                "(Fortran null values are not supported)", t->line);
+                return -1;
+            }
+        } else if (c == '\n') {
+            t->line++;
+        } else if (!dvr__p3d_is_space(c)) {
+            break;
+        }
+        t->pos++;
+    }
+    if (t->pos == t->size) return 0;
+    start = t->pos;
+    while (t->pos < t->size && t->text[t->pos] != ',' && !dvr__p3d_is_space(t->text[t->pos])) {
+        if (t->text[t->pos] == '*' && star == (size_t)-1) star = t->pos;
+        t->pos++;
+    }
+    n = t->pos - start;
+    if (star == (size_t)-1) {
+        if (dvr__p3d_number(t->text + start, n, t->point, v, is_int)) return 1;
+    } else {
+        /* r*value: r is a positive integer without sign */
+        for (i = start; i < star; i++) {
+            if (!dvr__p3d_is_digit(t->text[i])) break;
+            if (r > (limit - (size_t)(t->text[i] - '0')) / 10) {
+                dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
+                                "ASCII line %zu: repeat count in '%.*s' is larger than "
+                                "the %zu numbers a file of this size may hold", t->line,
+                                (int)(n < 40 ? n : 40), t->text + start, limit);
+                return -1;
+            }
+            r = r * 10 + (size_t)(t->text[i] - '0');
+        }
+        if (i == star && r >= 1 &&
+            dvr__p3d_number(t->text + star + 1, t->pos - star - 1, t->point, v, is_int)) {
+            t->repeat = r - 1;
+            t->value = v ? *v : 0.0;
+            t->is_int = *is_int;
+            return 1;
+        }
+    }
+    dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
+                    "ASCII line %zu: '%.*s' is not a number, or is out of range (expected "
+                    "e.g. 1.5, -2.0E+01, 1.0D-03 or a repeat like 3*0.0)", t->line, (int)(n < 40 ? n : 40),
+                    t->text + start);
+    return -1;
+}
+
+/* Skips k numbers. The pre-pass has checked the text, so only r*value
+   tokens are parsed (a run may be left half used). */
+static void dvr__p3d_tok_skip(dvr__p3d_tok *t, size_t k)
+{
+    while (k > 0) {
+        size_t pos, line;
+        int star = 0;
+        if (t->repeat > 0) {
+            size_t take = k < t->repeat ? k : t->repeat;
+            t->repeat -= take;
+            k -= take;
+            continue;
+        }
+        pos = t->pos;
+        line = t->line;
+        while (t->pos < t->size && (t->text[t->pos] == ',' || dvr__p3d_is_space(t->text[t->pos]))) {
+            if (t->text[t->pos] == '\n') t->line++;
+            t->pos++;
+        }
+        if (t->pos == t->size) return;
+        while (t->pos < t->size && t->text[t->pos] != ',' && !dvr__p3d_is_space(t->text[t->pos]))
+            star |= t->text[t->pos++] == '*';
+        if (star) {                      /* again, properly: the run's value is needed */
+            dvr__p3d_fail ignored;
+            double v;
+            int is_int;
+            t->pos = pos;
+            t->line = line;
+            if (dvr__p3d_tok_next(t, (size_t)-1, &v, &is_int, &ignored) != 1) return;
+        }
+        k--;
+    }
+}
+
+/* The pre-pass over a text file: checks every token and counts the numbers
+   (repeats expanded, capped). The count lets the walk check a candidate's
+   layout without reading it. */
+static int dvr__p3d_count_numbers(const char *text, size_t size, size_t *count,
+                                  dvr__p3d_fail *f)
+{
+    dvr__p3d_tok t;
+    size_t limit = size > ((size_t)-1 - 4096) / DVR__P3D_ASCII_EXPANSION
+                       ? (size_t)-1 : size * DVR__P3D_ASCII_EXPANSION + 4096;
+    int is_int, r;
+    dvr__p3d_tok_init(&t, text, size);
+    *count = 0;
+    while ((r = dvr__p3d_tok_next(&t, limit, NULL, &is_int, f)) == 1) {
+        if (1 + t.repeat > limit - *count) {
+            return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
+                                   "ASCII line %zu: the repeat counts add up to more than the "
+                                   "%zu numbers a file of this size may hold", t.line, limit);
+        }
+        *count += 1 + t.repeat;
+        t.repeat = 0;
+    }
+    return r == 0;
+}
+
+/* ---- impl-plot3d 3: the input layer (records over any encoding) ---- */
+
+typedef struct dvr__p3d_in {
+    const unsigned char *data;
+    size_t size;
+    int encoding, big_endian, precision;
+    size_t marker;       /* bytes per Fortran record marker: 0 (C binary), 4 or 8 */
+    size_t limit;        /* ASCII: cap on repeat counts */
+    /* binary */
+    size_t pos;          /* next byte */
+    size_t piece_left;   /* payload bytes left in the current subrecord */
+    size_t rec_left;     /* payload bytes (ASCII: numbers) left in the record */
+    size_t rec_end;      /* binary: offset just past the record */
+    /* ASCII */
+    dvr__p3d_tok tok;
+    size_t numbers;      /* numbers in the file (the pre-pass count) */
+    size_t numbers_left; /* not yet consumed */
+} dvr__p3d_in;
+
+static void dvr__p3d_in_init(dvr__p3d_in *in, const void *data, size_t size,
+                             const dvr__p3d_cand *c, size_t numbers)
+{
+    memset(in, 0, sizeof *in);
+    in->data = (const unsigned char *)data;
+    in->size = size;
+    in->encoding = c->encoding;
+    in->big_endian = c->big_endian;
+    in->precision = c->precision;
+    in->marker = c->encoding == DVR_P3D_FORTRAN4 ? 4 : c->encoding == DVR_P3D_FORTRAN8 ? 8 : 0;
+    dvr__p3d_tok_init(&in->tok, data, size);
+    in->numbers = in->numbers_left = numbers;
+    in->limit = numbers;
+}
+
+/* How far the reader is: bytes, or numbers consumed (ASCII). */
+static size_t dvr__p3d_where(const dvr__p3d_in *in)
+{
+    return in->encoding == DVR_P3D_ASCII ? in->numbers - in->numbers_left : in->pos;
+}
+
+/* An unsigned integer of n bytes (n <= 8) in the file's byte order. */
+static uint64_t dvr__p3d_uint(const unsigned char *p, size_t n, int big_endian)
+{
+    uint64_t v = 0;
+    size_t i;
+    for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? i : n - 1 - i];
+    return v;
+}
+
+/* A signed record marker (4 or 8 bytes, two's complement) at offset at. */
+static int64_t dvr__p3d_marker_at(const dvr__p3d_in *in, size_t at)
+{
+    uint64_t u = dvr__p3d_uint(in->data + at, in->marker, in->big_endian);
+    if (in->marker == 4) return u < 0x80000000u ? (int64_t)u : (int64_t)u - ((int64_t)1 << 32);
+    return u <= (uint64_t)INT64_MAX ? (int64_t)u : -(int64_t)(~u) - 1;
+}
+
+/* "block 2 of 3: the coordinates record", or "the dimensions record"
+   (block < 0), for messages. */
+static const char *dvr__p3d_name(char *buf, size_t size, const char *what, int block, int nb)
+{
+    if (block < 0) snprintf(buf, size, "the %s record", what);
+    else snprintf(buf, size, "block %d of %d: the %s record", block + 1, nb, what);
+    return buf;
+}
+
+/* Reads the markers of the Fortran record at in->pos: one or more
+   subrecords [len][payload][len]. A negative leading len means another
+   subrecord follows (gfortran and ifort split records over 2 GiB); the
+   trailing marker must have the same magnitude (its sign says whether a
+   subrecord came before, which is not checked). If check_length, the
+   payload must total `expected` bytes. Every marker is checked before any
+   payload is used; the reader is left at the first payload byte. */
+static int dvr__p3d_open_fortran(dvr__p3d_in *in, size_t expected, int check_length,
+                                 const char *what, int block, int nb, size_t *total_out,
+                                 dvr__p3d_fail *f)
+{
+    size_t m = in->marker, p = in->pos, total = 0, first_len = 0;
+    int first = 1;
+    char name[96];
+    for (;;) {
+        int64_t lead, trail;
+        uint64_t len64;
+        size_t len, left;
+        int more;
+        if (in->size - p < m)
+            return dvr__p3d_reject(f, in->pos, 1, m - (in->size - p), DVR_ERROR_FORMAT,
+                                   "%s: the file ends inside its record marker at byte %zu",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb), p);
+        lead = dvr__p3d_marker_at(in, p);
+        if (lead == INT64_MIN)
+            return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
+                                   "%s: record marker at byte %zu is not a length",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb), p);
+        more = lead < 0;
+        len64 = (uint64_t)(more ? -lead : lead);
+        len = len64 > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)len64;
+        if (check_length && (len > expected - total || (!more && total + len != expected))) {
+            size_t says = len > SIZE_MAX - total ? SIZE_MAX : total + len;
+            return dvr__p3d_reject(f, in->pos, 0, says > expected ? says - expected : expected - says,
+                                   DVR_ERROR_FORMAT,
+                                   "%s%s says %zu bytes, the layout needs %zu",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   first ? "" : " (with its subrecords)", says, expected);
+        }
+        left = in->size - p - m;
+        if (len > left || left - len < m)
+            return dvr__p3d_reject(f, in->pos, 1, len > left ? len - left + m : m - (left - len),
+                                   DVR_ERROR_FORMAT, "%s says %zu bytes, the file has %zu left",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb), len, left);
+        trail = dvr__p3d_marker_at(in, p + m + len);
+        if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)
+            return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
+                                   "%s: leading record marker %lld (byte %zu) and trailing "
+                                   "marker %lld (byte %zu) differ",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   (long long)lead, p, (long long)trail, p + m + len);
+        if (first) first_len = len;
+        total += len;
+        p += 2 * m + len;
+        first = 0;
+        if (!more) break;
+    }
+    in->pos += m;
+    in->piece_left = first_len;
+    in->rec_left = total;
+    in->rec_end = p;
+    if (total_out) *total_out = total;
+    return 1;
+}
+
+/* Begins a record holding n_ints 4-byte integers and n_reals reals. C
+   binary: checks the bytes are there. Fortran: checks its markers and
+   length. ASCII: checks enough numbers are left. */
+static int dvr__p3d_begin(dvr__p3d_in *in, size_t n_ints, size_t n_reals, const char *what,
+                          int block, int nb, dvr__p3d_fail *f)
+{
+    size_t a, b, bytes, left = in->size - in->pos;
+    char name[96];
+    if (in->encoding == DVR_P3D_ASCII) {
+        size_t count = n_ints + n_reals;
+        if (count < n_ints || count > in->numbers_left)
+            return dvr__p3d_reject(f, dvr__p3d_where(in), 1,
+                                   count < n_ints ? (size_t)-1 : count - in->numbers_left,
+                                   DVR_ERROR_FORMAT, "%s needs %zu numbers, the file has %zu left",
+                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   count, in->numbers_left);
+        in->rec_left = count;
+        return 1;
+    }
+    if (!dvr__mul_size(n_ints, 4, &a) || !dvr__mul_size(n_reals, (size_t)in->precision, &b) ||
+        a + b < a)
+        return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "%s would hold more bytes than %d bits can count",
+                               dvr__p3d_name(name, sizeof name, what, block, nb),
+                               (int)(sizeof(size_t) * CHAR_BIT));
+    bytes = a + b;
+    if (in->marker)
+        return dvr__p3d_open_fortran(in, bytes, 1, what, block, nb, NULL, f);
+    if (bytes > left)
+        return dvr__p3d_reject(f, in->pos, 1, bytes - left, DVR_ERROR_FORMAT,
+                               "%s needs %zu bytes, the file has %zu left",
+                               dvr__p3d_name(name, sizeof name, what, block, nb), bytes, left);
+    in->piece_left = in->rec_left = bytes;
+    in->rec_end = in->pos + bytes;
+    return 1;
+}
+
+/* Skips n numbers of an ASCII record. */
+static void dvr__p3d_skip_numbers(dvr__p3d_in *in, size_t n)
+{
+    if (n > in->rec_left) n = in->rec_left;
+    dvr__p3d_tok_skip(&in->tok, n);
+    in->rec_left -= n;
+    in->numbers_left -= n;
+}
+
+/* Ends the record: whatever was not read is skipped (that is how the
+   checking walk passes over data without reading it: a jump in a binary
+   file, a scan without conversions in a text file). */
+static void dvr__p3d_end(dvr__p3d_in *in)
+{
+    if (in->encoding == DVR_P3D_ASCII) {
+        dvr__p3d_skip_numbers(in, in->rec_left);
+    } else {
+        in->pos = in->rec_end;
+        in->piece_left = 0;
+    }
+    in->rec_left = 0;
+}
+
+/* The next n (<= 8) payload bytes of the record: a pointer into the file,
+   or into tmp when they straddle two subrecords. NULL past the record. */
+static const unsigned char *dvr__p3d_bytes(dvr__p3d_in *in, size_t n, unsigned char *tmp)
+{
+    size_t done = 0;
+    if (n > in->rec_left) return NULL;
+    in->rec_left -= n;
+    if (in->piece_left >= n) {
+        const unsigned char *p = in->data + in->pos;
+        in->pos += n;
+        in->piece_left -= n;
+        return p;
+    }
+    while (done < n) {
+        size_t k;
+        if (in->piece_left == 0) {   /* step over trailing + leading marker */
+            int64_t lead;
+            in->pos += in->marker;
+            lead = dvr__p3d_marker_at(in, in->pos);
+            in->pos += in->marker;
+            in->piece_left = (size_t)(lead < 0 ? -lead : lead);
+        }
+        k = n - done < in->piece_left ? n - done : in->piece_left;
+        memcpy(tmp + done, in->data + in->pos, k);
+        in->pos += k;
+        in->piece_left -= k;
+        done += k;
+    }
+    return tmp;
+}
+
+/* The next ASCII number of the record. */
+static int dvr__p3d_token(dvr__p3d_in *in, double *v, int *is_int, const char *what,
+                          dvr__p3d_fail *f)
+{
+    int r;
+    if (in->rec_left == 0)
+        return dvr__p3d_reject(f, dvr__p3d_where(in), 0, 0, DVR_ERROR_FORMAT,
+                               "%s: internal error, ASCII reader out of step", what);
+    r = dvr__p3d_tok_next(&in->tok, in->limit, v, is_int, f);
+    if (r != 1) {
+        if (r == 0)   /* cannot happen: the pre-pass counted the numbers */
+            dvr__p3d_reject(f, dvr__p3d_where(in), 1, 1, DVR_ERROR_FORMAT,
+                            "%s: the text ends early", what);
+        f->progress = dvr__p3d_where(in);
+        return 0;
+    }
+    in->rec_left--;
+    in->numbers_left--;
+    return 1;
+}
+
+/* One 4-byte integer (ASCII: a number written without '.' or exponent). */
+static int dvr__p3d_get_int(dvr__p3d_in *in, int32_t *v, const char *what, dvr__p3d_fail *f)
+{
+    unsigned char tmp[8];
+    const unsigned char *p;
+    if (in->encoding == DVR_P3D_ASCII) {
+        double d;
+        int is_int;
+        size_t line = in->tok.line;
+        if (!dvr__p3d_token(in, &d, &is_int, what, f)) return 0;
+        if (!is_int || d < -2147483648.0 || d > 2147483647.0)
+            return dvr__p3d_reject(f, dvr__p3d_where(in) - 1, 0, 0, DVR_ERROR_FORMAT,
+                                   "%s: expected a 4-byte integer near line %zu, found %g",
+                                   what, line, d);
+        *v = (int32_t)d;
+        return 1;
+    }
+    p = dvr__p3d_bytes(in, 4, tmp);
+    if (!p)
+        return dvr__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
+                               "%s: internal error, read past the record", what);
+    {
+        uint64_t u = dvr__p3d_uint(p, 4, in->big_endian);
+        *v = u < 0x80000000u ? (int32_t)u : (int32_t)((int64_t)u - ((int64_t)1 << 32));
+    }
+    return 1;
+}
+
+/* n reals into dst (of type `type`), or into nothing if dst is NULL. */
+static int dvr__p3d_get_reals(dvr__p3d_in *in, size_t n, dvr_type type, void *dst,
+                              const char *what, dvr__p3d_fail *f)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        double d = 0.0;
+        float s = 0.0f;
+        int single = 0;
+        if (in->encoding == DVR_P3D_ASCII) {
+            int is_int;
+            if (!dvr__p3d_token(in, &d, &is_int, what, f)) return 0;
+        } else {
+            unsigned char tmp[8];
+            const unsigned char *p = dvr__p3d_bytes(in, (size_t)in->precision, tmp);
+            if (!p)
+                return dvr__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
+                                       "%s: internal error, read past the record", what);
+            if (in->precision == 4) {   /* copy the bits: no rounding, NaNs kept */
+                uint32_t u = (uint32_t)dvr__p3d_uint(p, 4, in->big_endian);
+                memcpy(&s, &u, 4);
+                single = 1;
+            } else {
+                uint64_t u = dvr__p3d_uint(p, 8, in->big_endian);
+                memcpy(&d, &u, 8);
+            }
+        }
+        if (!dst) continue;
+        if (type == DVR_TYPE_FLOAT32) ((float *)dst)[i] = single ? s : (float)d;
+        else ((double *)dst)[i] = single ? (double)s : d;
+    }
+    return 1;
+}
+
+/* n integers into dst, or into nothing if dst is NULL. */
+static int dvr__p3d_get_ints(dvr__p3d_in *in, size_t n, int *dst, const char *what,
+                             dvr__p3d_fail *f)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        int32_t v;
+        if (!dvr__p3d_get_int(in, &v, what, f)) return 0;
+        if (dst) dst[i] = (int)v;
+    }
+    return 1;
+}
+
+/* After the last block: the rest of the file must be empty, or zero bytes
+   (binary), or no numbers (ASCII). */
+static int dvr__p3d_finish(dvr__p3d_in *in, size_t *zeros, dvr__p3d_fail *f)
+{
+    size_t i;
+    *zeros = 0;
+    if (in->encoding == DVR_P3D_ASCII) {
+        if (in->numbers_left > 0)
+            return dvr__p3d_reject(f, dvr__p3d_where(in), 1, in->numbers_left, DVR_ERROR_FORMAT,
+                                   "the layout ends after %zu numbers, but the file has %zu more",
+                                   dvr__p3d_where(in), in->numbers_left);
+        return 1;
+    }
+    for (i = in->pos; i < in->size; i++) {
+        if (in->data[i] != 0)
+            return dvr__p3d_reject(f, in->pos, 1, in->size - in->pos, DVR_ERROR_FORMAT,
+                                   "the data ends at byte %zu, but %zu more bytes follow and "
+                                   "they are not zero padding (byte %zu is 0x%02x)",
+                                   in->pos, in->size - in->pos, i, in->data[i]);
+    }
+    *zeros = in->size - in->pos;
+    return 1;
+}
+
+/* ---- impl-plot3d 4: the walk (one layout, checked or read) ---- */
+
+/* Allocates count values of the block's type. */
+static void *dvr__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_type type)
+{
+    return dvr__alloc_array(a, count, type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float));
+}
+
+/* The dimensions of one block from the dimensions record: ni, nj, nk (nk =
+   1 in 2D) and, for a function file, nvar. Checks they are >= 1 and that
+   the point count fits in size_t. */
+static int dvr__p3d_block_dims(dvr__p3d_in *in, const dvr__p3d_cand *c, dvr_plot3d_kind kind,
+                               int b, int nb, int32_t d[4], size_t *points, dvr__p3d_fail *f)
+{
+    size_t where = dvr__p3d_where(in), k, n = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
+    d[2] = 1;
+    d[3] = 0;
+    for (k = 0; k < n; k++) {
+        if (!dvr__p3d_get_int(in, &d[k < (size_t)c->nd ? k : 3], "the dimensions record", f))
+            return 0;
+    }
+    if (d[0] < 1 || d[1] < 1 || d[2] < 1 || (kind == DVR_PLOT3D_FUNCTION && d[3] < 1)) {
+        char extra[32] = "";
+        if (kind == DVR_PLOT3D_FUNCTION) snprintf(extra, sizeof extra, ", nvar %ld", (long)d[3]);
+        if (c->nd == 3)
+            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+                                   "block %d of %d has dimensions %ld x %ld x %ld%s; each must "
+                                   "be at least 1", b + 1, nb, (long)d[0], (long)d[1],
+                                   (long)d[2], extra);
+        return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+                               "block %d of %d has dimensions %ld x %ld%s; each must be at "
+                               "least 1", b + 1, nb, (long)d[0], (long)d[1], extra);
+    }
+    if (!dvr__mul_size((size_t)d[0], (size_t)d[1], points) ||
+        !dvr__mul_size(*points, (size_t)d[2], points))
+        return dvr__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "block %d of %d: %ld x %ld x %ld points are more than %d bits "
+                               "can count", b + 1, nb, (long)d[0], (long)d[1], (long)d[2],
+                               (int)(sizeof(size_t) * CHAR_BIT));
+    return 1;
+}
+
+/* Follows candidate c through the file. out == NULL: checks only. out !=
+   NULL: allocates out->blocks and every array and reads the values (a
+   failure leaves what was allocated in out for dvr_plot3d_free). The
+   layout (PLOT3D.md §2), one bracket per record:
+       [nblocks]                         multi-grid only
+       [dims of every block]             ni nj [nk] (+ nvar: function file)
+                                         (+ nq nqc: OVERFLOW Q)
+       per block:
+         XYZ       [x.. y.. [z..] [iblank..]]
+         Q         [fsmach alpha re time]  or the OVERFLOW header, then
+                   [q1.. q2.. ... q_nq..]
+         function  [f1.. ... f_nvar..]                                    */
+static int dvr__p3d_walk(dvr__p3d_in *in, const dvr__p3d_cand *c, dvr_plot3d_kind kind,
+                         dvr_plot3d *out, size_t *zeros, dvr__p3d_fail *f)
+{
+    const dvr_allocator *a = out ? &out->allocator : NULL;
+    dvr_type type = c->precision == 8 ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    size_t per_block = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
+    size_t real = (size_t)c->precision, points;
+    int32_t nb = 1, nq = c->nd == 3 ? 5 : 4, nqc = 0, d[4];
+    int b;
+    size_t n_dims;
+    dvr__p3d_in dims;
+
+    f->block_count = 0;
+    /* Record 1 (multi-grid only): the block count. */
+    if (c->multi) {
+        size_t where = dvr__p3d_where(in);
+        if (!dvr__p3d_begin(in, 1, 0, "block count", -1, 0, f)) return 0;
+        if (!dvr__p3d_get_int(in, &nb, "the block count record", f)) return 0;
+        dvr__p3d_end(in);
+        if (nb < 1)
+            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+                                   "the block count is %ld; it must be at least 1", (long)nb);
+    }
+    f->block_count = nb;
+
+    /* Record 2: every block's dimensions. Checked here, all of them, before
+       anything is allocated; read again block by block below, through a
+       copy of the reader (`dims`) that stays on this record. */
+    if (!dvr__mul_size((size_t)nb, per_block, &n_dims) || n_dims > (size_t)-1 - 2)
+        return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "%ld blocks' dimensions overflow size_t", (long)nb);
+    if (!dvr__p3d_begin(in, n_dims + (c->overflow ? 2 : 0), 0, "dimensions", -1, 0, f))
+        return 0;
+    dims = *in;
+    for (b = 0; b < nb; b++) {
+        if (!dvr__p3d_block_dims(in, c, kind, b, nb, d, &points, f)) return 0;
+    }
+    if (c->overflow) {
+        size_t where = dvr__p3d_where(in);
+        if (!dvr__p3d_get_int(in, &nq, "the dimensions record", f) ||
+            !dvr__p3d_get_int(in, &nqc, "the dimensions record", f))
+            return 0;
+        if (nq < (c->nd == 3 ? 5 : 4) || nqc < 0 || nqc > nq)
+            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+                                   "OVERFLOW nq = %ld, nqc = %ld; expected nq >= %d and "
+                                   "0 <= nqc <= nq", (long)nq, (long)nqc, c->nd == 3 ? 5 : 4);
+    }
+    dvr__p3d_end(in);
+
+    if (out) {
+        out->blocks = (dvr_plot3d_block *)dvr__alloc_array(a, (size_t)nb, sizeof *out->blocks);
+        if (!out->blocks)
+            return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                   "out of memory for %ld blocks", (long)nb);
+        memset(out->blocks, 0, (size_t)nb * sizeof *out->blocks);
+        out->block_count = nb;
+    }
+
+    /* Then each block's records. */
+    for (b = 0; b < nb; b++) {
+        dvr_plot3d_block *blk = out ? &out->blocks[b] : NULL;
+        size_t n_reals;
+        if (!dvr__p3d_block_dims(&dims, c, kind, b, nb, d, &points, f)) return 0;
+        if (blk) {
+            blk->ni = d[0];
+            blk->nj = d[1];
+            blk->nk = d[2];
+            blk->point_count = points;
+            blk->type = type;
+        }
+        if (kind == DVR_PLOT3D_XYZ) {
+            /* [x.. y.. [z..] [iblank..]] */
+            if (!dvr__mul_size(points, (size_t)c->nd, &n_reals))
+                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                                       "block %d of %d: %zu points x %d coordinates overflow "
+                                       "size_t", b + 1, nb, points, c->nd);
+            if (!dvr__p3d_begin(in, c->iblank ? points : 0, n_reals, "coordinates", b, nb, f))
+                return 0;
+            if (blk) {
+                blk->x = dvr__p3d_alloc_values(a, points, type);
+                blk->y = dvr__p3d_alloc_values(a, points, type);
+                if (c->nd == 3) blk->z = dvr__p3d_alloc_values(a, points, type);
+                if (c->iblank) blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int));
+                if (!blk->x || !blk->y || (c->nd == 3 && !blk->z) || (c->iblank && !blk->iblank))
+                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                           "out of memory for block %d (%zu points)", b + 1,
+                                           points);
+                if (!dvr__p3d_get_reals(in, points, type, blk->x, "x", f) ||
+                    !dvr__p3d_get_reals(in, points, type, blk->y, "y", f) ||
+                    (c->nd == 3 && !dvr__p3d_get_reals(in, points, type, blk->z, "z", f)) ||
+                    (c->iblank && !dvr__p3d_get_ints(in, points, blk->iblank, "IBLANK", f)))
+                    return 0;
+            } else if (c->iblank && c->encoding == DVR_P3D_ASCII) {
+                /* ASCII IBLANK values must be written as integers: part of
+                   the check, it tells IBLANK from coordinates */
+                dvr__p3d_skip_numbers(in, n_reals);
+                if (!dvr__p3d_get_ints(in, points, NULL, "IBLANK", f)) return 0;
+            }
+            dvr__p3d_end(in);
+        } else if (kind == DVR_PLOT3D_Q) {
+            double fs[5] = { 0, 0, 0, 0, 0 };
+            /* [fsmach alpha re time], or OVERFLOW's [fsmach alpha re time
+               gaminf beta tinf igam(int) more reals...] (PLOT3D.md §2.5) */
+            if (c->overflow) {
+                size_t len, where = dvr__p3d_where(in);
+                if (!dvr__p3d_open_fortran(in, 0, 0, "OVERFLOW header", b, nb, &len, f)) return 0;
+                if (len < 7 * real + 4 || (len - 4) % real != 0)
+                    return dvr__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_FORMAT,
+                                           "block %d of %d: the OVERFLOW header record has %zu "
+                                           "bytes; expected 4 + %zu*n, n >= 7 (reals and one "
+                                           "integer)", b + 1, nb, len, real);
+                if (blk && !dvr__p3d_get_reals(in, 5, DVR_TYPE_FLOAT64, fs, "OVERFLOW header", f))
+                    return 0;
+            } else {
+                if (!dvr__p3d_begin(in, 0, 4, "free-stream values", b, nb, f)) return 0;
+                if (blk && !dvr__p3d_get_reals(in, 4, DVR_TYPE_FLOAT64, fs, "free-stream", f))
+                    return 0;
+            }
+            dvr__p3d_end(in);
+            /* [q1.. ... q_nq..] */
+            if (!dvr__mul_size(points, (size_t)nq, &n_reals))
+                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                                       "block %d: %ld variables of %zu points overflow size_t",
+                                       b + 1, (long)nq, points);
+            if (!dvr__p3d_begin(in, 0, n_reals, "solution", b, nb, f)) return 0;
+            if (blk) {
+                blk->fsmach = fs[0];
+                blk->alpha = fs[1];
+                blk->re = fs[2];
+                blk->time = fs[3];
+                blk->gamma = fs[4] > 1.0 && fs[4] < 1e30 ? fs[4] : 0.0;
+                blk->nq = nq;
+                blk->nqc = nqc;
+                blk->q = dvr__p3d_alloc_values(a, n_reals, type);
+                if (!blk->q)
+                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                           "out of memory for block %d (%zu values)", b + 1,
+                                           n_reals);
+                if (!dvr__p3d_get_reals(in, n_reals, type, blk->q, "solution", f)) return 0;
+            }
+            dvr__p3d_end(in);
+        } else {
+            /* [f1.. ... f_nvar..] */
+            if (!dvr__mul_size(points, (size_t)d[3], &n_reals))
+                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                                       "block %d: %ld variables of %zu points overflow size_t",
+                                       b + 1, (long)d[3], points);
+            if (!dvr__p3d_begin(in, 0, n_reals, "function values", b, nb, f)) return 0;
+            if (blk) {
+                blk->nvar = d[3];
+                blk->f = dvr__p3d_alloc_values(a, n_reals, type);
+                if (!blk->f)
+                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                           "out of memory for block %d (%zu values)", b + 1,
+                                           n_reals);
+                if (!dvr__p3d_get_reals(in, n_reals, type, blk->f, "function", f)) return 0;
+            }
+            dvr__p3d_end(in);
+        }
+    }
+    return dvr__p3d_finish(in, zeros, f);
+}
+
+/* ---- impl-plot3d 5: detection, reading, and the other entry points ---- */
+
+/* A text file: every byte is one a Plot3D ASCII file can hold. */
+static int dvr__p3d_is_text(const unsigned char *data, size_t size, size_t *bad)
+{
+    size_t i;
+    for (i = 0; i < size; i++) {
+        if (!dvr__p3d_is_text_char(data[i])) {
+            *bad = i;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static const char *dvr__p3d_kind_name(dvr_plot3d_kind kind)
+{
+    return kind == DVR_PLOT3D_XYZ ? "grid (XYZ)" : kind == DVR_PLOT3D_Q ? "solution (Q)"
+                                                                        : "function";
+}
+
+/* The option that tells two fitting candidates apart. */
+static const char *dvr__p3d_option_between(const dvr__p3d_cand *x, const dvr__p3d_cand *y)
+{
+    if (x->encoding != y->encoding) return "encoding";
+    if (x->big_endian != y->big_endian) return "byte_order";
+    if (x->multi != y->multi) return "multi_grid";
+    if (x->nd != y->nd) return "dimensions";
+    if (x->precision != y->precision) return "precision";
+    if (x->iblank != y->iblank) return "iblank";
+    return "overflow";
+}
+
+/* How close a failed candidate came, to describe the closest in the error.
+   A contradiction explains the bytes before it; a candidate that nothing
+   contradicted but the file's length explains those bytes, or the file
+   less the bytes it lacks or has left over, whichever is more. (Numbers
+   instead of bytes for ASCII.) */
+static void dvr__p3d_score(dvr__p3d_fail *f, size_t size)
+{
+    size_t explained = f->gap < size ? size - f->gap : 0;
+    f->score = f->consistent && explained > f->progress ? explained : f->progress;
+}
+
+/* x came closer than y: a higher score; on a tie, not contradicted; then
+   the smaller gap. */
+static int dvr__p3d_closer(const dvr__p3d_fail *x, const dvr__p3d_fail *y)
+{
+    if (x->score != y->score) return x->score > y->score;
+    if (x->consistent != y->consistent) return x->consistent;
+    return x->gap < y->gap;
+}
+
+DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
+                                    const dvr_plot3d_options *options, dvr_plot3d **out,
+                                    dvr_error *err)
+{
+    typedef struct { int cand, block_count; size_t zeros; } fit;
+    dvr__p3d_cand cands[96];
+    fit fits[96];
+    dvr_plot3d_options o;
+    dvr__p3d_fail fail, best;
+    dvr__p3d_in in;
+    size_t numbers = 0, bad = 0;
+    int ncand, nfit = 0, nexact = 0, i, text, ascii, chosen = -1, choices, best_cand = -1;
+    char desc[160], desc2[160];
+    dvr_plot3d *p;
+
+    /* Arguments and options. */
+    if (out) *out = NULL;
+    if (!out || (!data && size > 0))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_parse: %s is NULL",
+                         out ? "data" : "out");
+    if (kind != DVR_PLOT3D_XYZ && kind != DVR_PLOT3D_Q && kind != DVR_PLOT3D_FUNCTION)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_parse: kind %d is not DVR_PLOT3D_XYZ, _Q or _FUNCTION",
+                         (int)kind);
+    if (options) o = *options;
+    else memset(&o, 0, sizeof o);
+    if (o.byte_order < 0 || o.byte_order > 2 || o.encoding < 0 || o.encoding > 4 ||
+        o.multi_grid < 0 || o.multi_grid > 2 || (o.dimensions && o.dimensions != 2 &&
+        o.dimensions != 3) || (o.precision && o.precision != 4 && o.precision != 8) ||
+        o.iblank < 0 || o.iblank > 2 || o.overflow < 0 || o.overflow > 2)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_options: byte_order %d, encoding %d, multi_grid %d, "
+                         "dimensions %d, precision %d, iblank %d, overflow %d: a value is "
+                         "out of range", o.byte_order, o.encoding, o.multi_grid, o.dimensions,
+                         o.precision, o.iblank, o.overflow);
+    if (!o.allocator.alloc != !o.allocator.free)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_options.allocator: set both alloc and free, or neither");
+    if (size == 0)
+        return dvr__fail(err, DVR_ERROR_FORMAT, "the %s file is empty", dvr__p3d_kind_name(kind));
+
+    /* 1. Text or binary. A text file is counted (and its syntax checked)
+       once, here. */
+    text = dvr__p3d_is_text((const unsigned char *)data, size, &bad);
+    if (o.encoding == DVR_P3D_ASCII && !text)
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "the options say ASCII, but byte %zu is 0x%02x, which a Plot3D text "
+                         "file cannot hold", bad, ((const unsigned char *)data)[bad]);
+    ascii = o.encoding == DVR_P3D_ASCII || (o.encoding == DVR_P3D_DETECT && text);
+    if (ascii && !dvr__p3d_count_numbers((const char *)data, size, &numbers, &fail))
+        return dvr__fail(err, fail.code, "%s", fail.text);
+
+    /* 2. The candidates, each walked without reading data. */
+    ncand = dvr__p3d_candidates(&o, kind, ascii, cands);
+    if (ncand == 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_options exclude every layout (an OVERFLOW Q file needs "
+                         "Fortran record markers)");
+    memset(&best, 0, sizeof best);
+    for (i = 0; i < ncand; i++) {
+        size_t zeros;
+        dvr__p3d_in_init(&in, data, size, &cands[i], numbers);
+        if (dvr__p3d_walk(&in, &cands[i], kind, NULL, &zeros, &fail)) {
+            fits[nfit].cand = i;
+            fits[nfit].block_count = fail.block_count;
+            fits[nfit].zeros = zeros;
+            nexact += zeros == 0;
+            nfit++;
+        } else {
+            dvr__p3d_score(&fail, ascii ? numbers : size);
+            if (best_cand < 0 || dvr__p3d_closer(&fail, &best)) {
+                best = fail;
+                best_cand = i;
+            }
+        }
+    }
+
+    /* 3. The choice: exact fits first, then zero-padded fits. */
+    if (nfit == 0) {
+        dvr__p3d_describe(&cands[best_cand], kind, best.block_count, desc, sizeof desc);
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "no Plot3D %s layout fits this %zu-byte file; the closest, %s: %s",
+                         dvr__p3d_kind_name(kind), size, desc, best.text);
+    }
+    choices = nexact > 0 ? nexact : nfit;
+    for (i = 0; i < nfit; i++) {
+        if ((fits[i].zeros == 0) != (nexact > 0)) continue;
+        if (chosen < 0) {
+            chosen = i;
+        } else {
+            const dvr__p3d_cand *x = &cands[fits[chosen].cand], *y = &cands[fits[i].cand];
+            dvr__p3d_describe(x, kind, fits[chosen].block_count, desc, sizeof desc);
+            dvr__p3d_describe(y, kind, fits[i].block_count, desc2, sizeof desc2);
+            return dvr__fail(err, DVR_ERROR_FORMAT,
+                             "%d Plot3D %s layouts fit this %zu-byte file, e.g. (1) %s and "
+                             "(2) %s; set dvr_plot3d_options.%s to choose",
+                             choices, dvr__p3d_kind_name(kind), size, desc, desc2,
+                             dvr__p3d_option_between(x, y));
+        }
+    }
+    {
+        const dvr__p3d_cand *c = &cands[fits[chosen].cand];
+        if (c->nd == 2) {
+            dvr__p3d_describe(c, kind, fits[chosen].block_count, desc, sizeof desc);
+            return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
+                             "this is a 2D Plot3D %s file (%s); dvr reads 3D files only",
+                             dvr__p3d_kind_name(kind), desc);
+        }
+
+        /* 4. Read it: the same walk, now filling the output. */
+        p = (dvr_plot3d *)dvr__alloc(&o.allocator, sizeof *p);
+        if (!p) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
+        memset(p, 0, sizeof *p);
+        p->kind = kind;
+        p->allocator = o.allocator;
+        dvr__p3d_in_init(&in, data, size, c, numbers);
+        if (!dvr__p3d_walk(&in, c, kind, p, &p->format.trailing_zero_bytes, &fail)) {
+            dvr_plot3d_free(p);
+            dvr__p3d_describe(c, kind, fail.block_count, desc, sizeof desc);
+            return dvr__fail(err, fail.code, "%s: %s", desc, fail.text);
+        }
+        p->format.encoding = c->encoding;
+        p->format.big_endian = c->big_endian;
+        p->format.multi_grid = c->multi;
+        p->format.precision = c->precision;
+        p->format.has_iblank = c->iblank;
+        p->format.overflow = c->overflow;
+        *out = p;
+    }
+    return dvr__ok(err);
+}
+
+#ifndef DVR_NO_STDIO
+DVR_DEF dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
+                                   const dvr_plot3d_options *options, dvr_plot3d **out,
+                                   dvr_error *err)
+{
+    dvr_allocator none = { NULL, NULL, NULL };
+    const dvr_allocator *a = options ? &options->allocator : &none;
+    FILE *fp;
+    long length;
+    size_t size;
+    void *data;
+    dvr_result r;
+    if (out) *out = NULL;
+    if (!path || !out)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_read: %s is NULL",
+                         path ? "out" : "path");
+    if (!a->alloc != !a->free)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_options.allocator: set both alloc and free, or neither");
+    fp = fopen(path, "rb");
+    if (!fp) return dvr__fail(err, DVR_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (fseek(fp, 0, SEEK_END) != 0 || (length = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
+        fclose(fp);
+        return dvr__fail(err, DVR_ERROR_IO, "%s: cannot find the file's size", path);
+    }
+    if ((unsigned long)length > (size_t)-1) {
+        fclose(fp);
+        return dvr__fail(err, DVR_ERROR_LIMIT, "%s: %ld bytes do not fit in memory", path, length);
+    }
+    size = (size_t)length;
+    data = dvr__alloc(a, size);
+    if (!data) {
+        fclose(fp);
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory for %zu bytes", path,
+                         size);
+    }
+    if (fread(data, 1, size, fp) != size) {
+        dvr__free(a, data);
+        fclose(fp);
+        return dvr__fail(err, DVR_ERROR_IO, "%s: read error", path);
+    }
+    fclose(fp);
+    r = dvr_plot3d_parse(data, size, kind, options, out, err);
+    dvr__free(a, data);
+    if (r != DVR_OK && err) {
+        char message[sizeof err->message];
+        memcpy(message, err->message, sizeof message);
+        dvr__fail(err, r, "%s: %s", path, message);
+    }
+    return r;
+}
+#endif
+
+/* Frees every array, the blocks and p, with the allocator p was made with. */
+DVR_DEF void dvr_plot3d_free(dvr_plot3d *p)
+{
+    int b;
+    dvr_allocator a;
+    if (!p) return;
+    a = p->allocator;
+    for (b = 0; p->blocks && b < p->block_count; b++) {
+        dvr_plot3d_block *blk = &p->blocks[b];
+        dvr__free(&a, blk->x);
+        dvr__free(&a, blk->y);
+        dvr__free(&a, blk->z);
+        dvr__free(&a, blk->iblank);
+        dvr__free(&a, blk->q);
+        dvr__free(&a, blk->f);
+    }
+    dvr__free(&a, p->blocks);
+    dvr__free(&a, p);
+}
+
+DVR_DEF dvr_result dvr_plot3d_match(const dvr_plot3d *grid, const dvr_plot3d *data,
+                                    dvr_error *err)
+{
+    int b;
+    if (!grid || !data)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_match: %s is NULL",
+                         grid ? "data" : "grid");
+    if (grid->block_count != data->block_count)
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "the grid has %d blocks, the %s file %d", grid->block_count,
+                         dvr__p3d_kind_name(data->kind), data->block_count);
+    for (b = 0; b < grid->block_count; b++) {
+        const dvr_plot3d_block *g = &grid->blocks[b], *d = &data->blocks[b];
+        if (g->ni != d->ni || g->nj != d->nj || g->nk != d->nk)
+            return dvr__fail(err, DVR_ERROR_FORMAT,
+                             "block %d: the grid is %d x %d x %d, the %s file %d x %d x %d",
+                             b + 1, g->ni, g->nj, g->nk, dvr__p3d_kind_name(data->kind), d->ni,
+                             d->nj, d->nk);
+    }
+    return dvr__ok(err);
+}
+
+/* ---- impl-plot3d 6: derived scalars (PLOT3D.md §6) ---- */
+
+static const char *const dvr__p3d_function_names[DVR_P3D_FUNCTION_COUNT][2] = {
+    /* our name, VTK's array name */
+    { "density", "Density" },
+    { "pressure", "Pressure" },
+    { "temperature", "Temperature" },
+    { "mach", "MachNumber" },
+    { "velocity", "VelocityMagnitude" },
+    { "entropy", "Entropy" },
+    { "energy", "StagnationEnergy" },
+    { "enthalpy", "Enthalpy" },
+    { "soundspeed", "SoundSpeed" },
+    { "kinetic", "KineticEnergy" },
+    { "cp", "PressureCoefficient" },
+};
+
+DVR_DEF const char *dvr_plot3d_function_name(dvr_plot3d_function f)
+{
+    return (int)f >= 0 && f < DVR_P3D_FUNCTION_COUNT ? dvr__p3d_function_names[f][0] : NULL;
+}
+
+static int dvr__p3d_same_name(const char *x, const char *y)
+{
+    for (; *x && *y; x++, y++) {
+        int cx = *x >= 'A' && *x <= 'Z' ? *x - 'A' + 'a' : *x;
+        int cy = *y >= 'A' && *y <= 'Z' ? *y - 'A' + 'a' : *y;
+        if (cx != cy) return 0;
+    }
+    return *x == *y;
+}
+
+DVR_DEF dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_function *out,
+                                                 dvr_error *err)
+{
+    int i, k;
+    if (!name || !out)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_function_from_name: %s is NULL", name ? "out" : "name");
+    for (i = 0; i < DVR_P3D_FUNCTION_COUNT; i++) {
+        for (k = 0; k < 2; k++) {
+            if (dvr__p3d_same_name(name, dvr__p3d_function_names[i][k])) {
+                *out = (dvr_plot3d_function)i;
+                return dvr__ok(err);
+            }
+        }
+    }
+    return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                     "unknown Plot3D function '%.64s'; expected density, pressure, "
+                     "temperature, mach, velocity, entropy, energy, enthalpy, soundspeed, "
+                     "kinetic or cp", name);
+}
+
+/* Pressure is clamped to this under square roots and logarithms. */
+#define DVR__P3D_MIN_PRESSURE 1e-30
+
+DVR_DEF dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_function f,
+                                     double gamma, dvr_type out_type, void *out,
+                                     dvr_error *err)
+{
+    const dvr_plot3d_block *b;
+    const unsigned char *base;
+    size_t n, i, esize;
+    double gamma_inf;
+    int per_point_gamma;
+    if (!q || !out)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_derive: %s is NULL",
+                         q ? "out" : "q");
+    if (q->kind != DVR_PLOT3D_Q)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_derive needs a Q file, this is a %s file",
+                         dvr__p3d_kind_name(q->kind));
+    if (block < 0 || block >= q->block_count)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "block %d does not exist (the file has %d blocks, numbered from 0)",
+                         block, q->block_count);
+    if ((int)f < 0 || f >= DVR_P3D_FUNCTION_COUNT)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "function %d is out of range", (int)f);
+    if (out_type != DVR_TYPE_FLOAT32 && out_type != DVR_TYPE_FLOAT64)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "out_type %d is not a dvr_type",
+                         (int)out_type);
+    if (gamma != 0.0 && !(gamma > 1.0 && gamma < 1e30))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "gamma %g: expected 0 (the file's or 1.4) or a value > 1", gamma);
+    b = &q->blocks[block];
+    if (b->nq < 5 || !b->q)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "block %d has %d variables, not 5",
+                         block, b->nq);
+    if (f == DVR_P3D_PRESSURE_COEFFICIENT && b->fsmach == 0.0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "the pressure coefficient divides by fsmach^2/2, and block %d has "
+                         "fsmach = 0", block);
+    n = b->point_count;
+    esize = b->type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float);
+    base = (const unsigned char *)b->q;
+    gamma_inf = gamma > 0.0 ? gamma : b->gamma > 1.0 ? b->gamma : 1.4;
+    per_point_gamma = gamma == 0.0 && b->nq >= 6;   /* OVERFLOW q6 */
+
+    for (i = 0; i < n; i++) {
+        double rho = dvr__read_real(base, b->type, i);
+        double mx = dvr__read_real(base + 1 * n * esize, b->type, i);
+        double my = dvr__read_real(base + 2 * n * esize, b->type, i);
+        double mz = dvr__read_real(base + 3 * n * esize, b->type, i);
+        double e0 = dvr__read_real(base + 4 * n * esize, b->type, i);
+        double g = gamma_inf, d, u, v, w, v2, p, pc, value;
+        if (per_point_gamma) {
+            double g6 = dvr__read_real(base + 5 * n * esize, b->type, i);
+            if (g6 > 1.0) g = g6;
+        }
+        d = rho != 0.0 ? rho : 1.0;            /* VTK: density 0 is taken as 1 */
+        u = mx / d;
+        v = my / d;
+        w = mz / d;
+        v2 = u * u + v * v + w * w;
+        p = (g - 1.0) * (e0 - 0.5 * d * v2);
+        pc = p > DVR__P3D_MIN_PRESSURE ? p : DVR__P3D_MIN_PRESSURE;   /* for sqrt, log */
+        switch (f) {
+        case DVR_P3D_DENSITY: value = rho; break;
+        case DVR_P3D_PRESSURE: value = p; break;
+        case DVR_P3D_TEMPERATURE: value = p / d; break;                 /* R = 1 */
+        case DVR_P3D_MACH: value = sqrt(v2) / sqrt(g * pc / d); break;
+        case DVR_P3D_VELOCITY_MAGNITUDE: value = sqrt(v2); break;
+        case DVR_P3D_ENTROPY:                      /* cv = R/(g-1), p_inf = 1/gamma_inf */
+            value = 1.0 / (g - 1.0) * log((pc * gamma_inf) / pow(d, g));
+            break;
+        case DVR_P3D_STAGNATION_ENERGY: value = e0; break;
+        case DVR_P3D_ENTHALPY: value = g * (e0 / d - 0.5 * v2); break;
+        case DVR_P3D_SOUND_SPEED: value = sqrt(g * pc / d); break;
+        case DVR_P3D_KINETIC_ENERGY: value = 0.5 * v2; break;
+        case DVR_P3D_PRESSURE_COEFFICIENT:
+            value = (p - 1.0 / gamma_inf) / (0.5 * b->fsmach * b->fsmach);
+            break;
+        default: value = 0.0; break;
+        }
+        if (out_type == DVR_TYPE_FLOAT32) ((float *)out)[i] = (float)value;
+        else ((double *)out)[i] = value;
+    }
+    return dvr__ok(err);
+}
+#endif
 
 #endif /* DVR_IO_H */
