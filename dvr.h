@@ -390,9 +390,20 @@ DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
 /* Parses the text format: '#' starts a comment to the end of the line;
    every other non-blank line is one control point "value r g b tau".
    Writes at most `capacity` points and sets *out_count to how many the
-   text holds (call with capacity 0 to count). Errors name the line. */
+   text holds (call with capacity 0 to count). Errors name the line.
+   Numbers are read by dvr_parse_number, whatever the locale. */
 DVR_API dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *points,
                                 size_t capacity, size_t *out_count, dvr_error *err);
+
+/* Reads one decimal number at s: an optional sign, digits with an optional
+   '.' among or after them, an optional exponent (e or E, an optional sign,
+   digits). The value is strtod's in the "C" locale, correctly rounded,
+   whatever the program's LC_NUMERIC says (a host that set a comma-decimal
+   locale still reads "0.25"). Sets *end (if not NULL) just past the number
+   and returns its value; with no number at s, *end = s and 0 is returned.
+   Beyond double's range: +-HUGE_VAL or 0, as strtod. No leading space,
+   hexadecimal, "inf" or "nan". */
+DVR_API double dvr_parse_number(const char *s, const char **end);
 
 /* ---- >>api-image ------------------------------------------------------- */
 typedef struct dvr_image {
@@ -5591,6 +5602,50 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
     }
 }
 
+/* The digits go to strtod with no decimal point in them, as an integer and
+   a shifted exponent ("12.5e-3" as "125e-4"), so no locale can change what
+   it reads, and strtod still rounds correctly. Past 767 significant digits
+   (more than any double needs to be told from its neighbours) the rest is
+   kept as one sticky digit, so rounding stays right. */
+DVR_DEF double dvr_parse_number(const char *s, const char **end)
+{
+    enum { KEEP = 767 };
+    char buf[KEEP + 40];
+    const char *p = s;
+    size_t k = 0, kept = 0;
+    long shift = 0, e = 0;
+    int digits = 0, sticky = 0;
+    if (end) *end = s;
+    if (!s) return 0;
+    if (*p == '+' || *p == '-') buf[k++] = *p++;
+    for (; *p >= '0' && *p <= '9'; p++, digits++) {
+        if (kept == 0 && *p == '0') continue;          /* leading zeros */
+        if (kept < KEEP) buf[k++] = *p, kept++;
+        else shift++, sticky |= *p != '0';
+    }
+    if (*p == '.') {
+        for (p++; *p >= '0' && *p <= '9'; p++, digits++) {
+            if (kept == 0 && *p == '0') { shift--; continue; }
+            if (kept < KEEP) buf[k++] = *p, kept++, shift--;
+            else sticky |= *p != '0';
+        }
+    }
+    if (!digits) return 0;
+    if ((*p == 'e' || *p == 'E')
+        && ((p[1] >= '0' && p[1] <= '9') || ((p[1] == '+' || p[1] == '-') && p[2] >= '0' && p[2] <= '9'))) {
+        int neg = *++p == '-';
+        if (*p == '+' || *p == '-') p++;
+        for (; *p >= '0' && *p <= '9'; p++)
+            if (e < 100000000L) e = 10 * e + (*p - '0');   /* far beyond any double */
+        if (neg) e = -e;
+    }
+    if (end) *end = p;
+    if (kept == 0) return buf[0] == '-' ? -0.0 : 0.0;
+    if (sticky) buf[k++] = '1', shift--;
+    snprintf(buf + k, sizeof buf - k, "e%ld", e + shift);
+    return strtod(buf, NULL);
+}
+
 DVR_DEF dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *points,
                                 size_t capacity, size_t *out_count, dvr_error *err)
 {
@@ -5620,11 +5675,11 @@ DVR_DEF dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *p
         }
         s = buf;
         for (;;) {
-            char *e;
+            const char *e;
             double x;
             while (*s == ' ' || *s == '\t' || *s == '\r' || *s == ',') s++;
             if (!*s) break;
-            x = strtod(s, &e);
+            x = dvr_parse_number(s, &e);
             if (e == s)
                 return dvr__fail(err, DVR_ERROR_FORMAT,
                                  "tf: line %zu: expected a number, found \"%.20s\"", line, s);
