@@ -883,6 +883,31 @@ typedef struct dvr__band {
     uint64_t model_lookups;
 } dvr__band;
 
+/* Transfer-function lookups (>>impl-tf). */
+static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
+static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
+
+/* The seams to the extensions. A segment's colour by the segment rule
+   (>>impl-rules), which may remember something from the pixel's last
+   segment: */
+typedef struct dvr__seg_cache {
+    double v, tf[4];             /* the transfer function at value v ... */
+    size_t ix;                   /* ... and its control-point count there */
+    int ok;                      /* 0: nothing remembered yet */
+} dvr__seg_cache;
+static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
+                              double out_rgba[4]);
+/* A preview's segments in a model region take their end values from the
+   model (>>impl-preview); the last model segment's back end is remembered: */
+typedef struct dvr__model_ends {
+    size_t k;                    /* the x-active where ... */
+    long node;                   /* ... node's model had ... */
+    double v;                    /* ... this value; node -1: none */
+} dvr__model_ends;
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y);
+static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
+                                     double *vb);
+
 /* One worker's share of each stage. */
 typedef struct dvr__work {
     dvr__frame *f;
@@ -2542,7 +2567,6 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
    A preview at acceptable error 0 in the mixed mode draws no model (the
    test is "below") and is the full render. */
 
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
 #define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
@@ -2816,7 +2840,7 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
 /* The pixel's sight line in world coordinates: the point at screen depth
    z is ray_o + g * ray_d, with g = A K / (K + z) (the depth w in front of
    the eye, from eq. (2)) in perspective and g = z in orthographic. */
-static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, int x, int y)
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
 {
     double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
     int k;
@@ -2838,6 +2862,9 @@ static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, int x, int y)
     }
     b->model_unknown = 1;
     b->model_node = -1;
+    m->k = (size_t)-1;
+    m->node = -1;
+    m->v = 0;
 }
 
 static void dvr__preview_point(const dvr__frame *f, const dvr__band *b, double z, double p[3])
@@ -2873,6 +2900,31 @@ static void dvr__preview_locate(const dvr__frame *f, dvr__band *b, double z1, do
     b->model_node = dvr__preview_find(f, p, b->model_r);
     b->model_unknown = 0;
     b->model_lookups++;
+}
+
+/* The seam of the pixels: the end values of segment (k-1, k), of length L,
+   if it lies in a model region (then 1), else 0 (full detail: the
+   polygons' values). */
+static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
+                                     double *vb)
+{
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
+    if (b->model_unknown) {
+        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
+        /* a sliver between coincident faces: its midpoint lies on a border,
+           so it may name either side; ask again after it */
+        if (L < 1e-6 * f->d) b->model_unknown = 1;
+    }
+    if (b->model_node < 0) return 0;
+    /* the front end is the last model segment's back end when that was this
+       node's too */
+    *va = m->node == b->model_node && m->k == k - 1 ? m->v : dvr__preview_value(f, b, xa[k - 1].z);
+    *vb = dvr__preview_value(f, b, xa[k].z);
+    m->node = b->model_node;
+    m->k = k;
+    m->v = *vb;
+    return 1;
 }
 
 /* ---- >>impl-view ------------------------------------------------------- */
@@ -3844,11 +3896,11 @@ static void dvr__xactives_update(dvr__band *b, int x)
     }
 }
 
-/* ---- >>impl-integrate --------------------------------------------------- */
-/* Exact segment integration (issue: the accuracy ladder of anchors.md §2).
-   Tests: tests/test_integrate.c.
+/* ---- >>impl-rules ------------------------------------------------------ */
+/* The segment rules: what a segment contributes to its pixel. The seam the
+   pixels call is dvr__segment_rgba, at the end of this section.
 
-   THE MODEL (anchors.md §1-§2). Emission-absorption, particle form. Along a
+   THE MODEL. Emission-absorption, particle form (Max 1995). Along a
    segment of world length L, s in [0, L] from the front, the scalar is
    linear from sf to sb, tau(s) and the colour C(s) come from the transfer
    function (piecewise linear in the scalar, constant beyond the end points,
@@ -3857,37 +3909,24 @@ static void dvr__xactives_update(dvr__band *b, int x)
        I = integral_0^L C(s) tau(s) exp(-integral_0^s tau) ds,
        T = exp(-integral_0^L tau),   output (I premultiplied, alpha = 1 - T).
 
-   FUNCTIONS (all static; out_rgba: premultiplied r, g, b, then alpha)
-     void   dvr__int_segment_average(tf, n, sf, sb, L, out_rgba)
-              the paper's rule: TF at (sf+sb)/2, alpha = 1 - exp(-tau L)
-     void   dvr__int_segment_exact(tf, n, sf, sb, L, out_rgba)
-              split at every control point strictly between sf and sb (a
-              step: different values left and right of the split), each
-              piece in closed form (dvr__int_piece), composited front to back
-     void   dvr__int_segment_table(table, tn, tf, n, sf, sb, L, out_rgba)
-              the same with Psi from a TF-independent table (partial
+   THE RULES (out_rgba: premultiplied r, g, b, then alpha)
+     average  the paper's (§3.4): the transfer function at (sf + sb)/2,
+              alpha = 1 - exp(-tau L)
+     exact    dvr__int_segment_exact: the segment is split at every control
+              point strictly between sf and sb (a step: different values
+              left and right of the split), each piece, with tau and the
+              colour linear along it, in closed form (dvr__int_piece;
+              Williams & Max 1992), composited front to back
+     table    dvr__int_segment_table: the same with Psi from a table that
+              does not depend on the transfer function (partial
               pre-integration, Moreland & Angel 2004), bilinear lookup
-     double dvr__int_segment_reference(tf, n, sf, sb, L, out_rgba)
-              the definition by adaptive Gauss-Kronrod quadrature in long
-              double, TF evaluated pointwise, tolerance 1e-12; returns its
-              error estimate. For tests: ~15 us (typical) to ~0.4 ms
-              (random TFs with steep peaks) per segment
-     double dvr__int_piece(tau_f, c_f[3], tau_b, c_b[3], l, out_rgba)
-              one piece with linear tau and colour; returns zeta = 1 - alpha
-     double dvr__int_psi(a, b)
-     void   dvr__int_psi_table_build(table, tn)     tn*tn doubles, caller's
-     double dvr__int_psi_table(table, tn, a, b)
-     double dvr__int_erfcx(x), dvr__int_dawson(x)
-   The average rule and the reference are compiled only with
-   #define DVR__INT_TEST_RULES before the include (the renderer calls
-   neither, and unused static functions break -Werror builds).
-   tf: n >= 0 points, values non-decreasing (dvr__tf_check's rules). An
-   empty segment (L <= 0, L or an end NaN, n == 0) gives 0, 0, 0, 0; sf ==
-   sb gives the homogeneous segment at the TF's value there. Output is
-   finite with alpha in [0, 1] and colour >= 0 for any such input.
+   An empty segment (L <= 0, L or an end NaN, no points) gives 0, 0, 0, 0;
+   sf == sb gives the homogeneous segment at the value there. The output is
+   finite with alpha in [0, 1] and colour >= 0 for any such input. Nothing
+   here allocates or keeps state; everything is in double.
 
-   ONE PIECE (anchors.md §2 item 2). Optical depths a = tau_f l, b = tau_b l
-   at its ends, zeta = exp(-(a+b)/2), alpha = 1 - zeta,
+   ONE PIECE. Optical depths a = tau_f l, b = tau_b l at its ends, zeta =
+   exp(-(a+b)/2), alpha = 1 - zeta,
        Psi(a,b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt,
        c = C_b (Psi - zeta) + C_f (1 - Psi).
    1 - Psi and Psi - zeta are computed each without cancellation where it
@@ -3896,9 +3935,8 @@ static void dvr__xactives_update(dvr__band *b, int x)
    PSI, by branch (dvr__int_psi_eval), m = max(a, b), d = b - a:
      m <= 0.08     a Taylor series in a and b to order 9, no exp at all
                    (truncation <= 1.5e-16 relative to 1 - Psi)
-     m <= 1        8-point Gauss-Legendre on the smooth integrand (measured
-                   1.3e-16; 8 points are good to 1e-16 only up to m = 1:
-                   4.8e-11 at 4, 3.6e-8 at 8)
+     m <= 1        8-point Gauss-Legendre on the smooth integrand (8 points
+                   are good to 1e-16 only up to m = 1)
      |d| <= 1e-3   about the homogeneous case: Psi = sum_k (-d/2)^k/k!
                    M_2k(a), M_k = integral t^k exp(-a t) dt, M_0 =
                    -expm1(-a)/a (a > 0.999 here, so the upward recurrence
@@ -3906,53 +3944,28 @@ static void dvr__xactives_update(dvr__band *b, int x)
      d > 0         Psi = sqrt(pi)/s (erfcx(a/s) - zeta erfcx(b/s)), s = sqrt(2d)
      d < 0         Psi = 2/s (D(a/s) - zeta D(b/s)), s = sqrt(-2d), D Dawson
    zeta enters the closed forms directly: exp(x_a^2 - x_b^2) from the
-   scaled arguments cancels catastrophically (anchors.md §3). In the
-   closed-form branches a + b > 1, so the two terms cancel by at most ~2.5x.
-   An infinite a or b gives Psi = 0.
+   scaled arguments would cancel catastrophically. In the closed-form
+   branches a + b > 1, so the two terms cancel by at most ~2.5x. An
+   infinite a or b gives Psi = 0.
 
    ERFCX, DAWSON. For 0 <= x < 10: Taylor series about the nearest x0 =
    k/8 (|x - x0| <= 1/16, 13 terms) from the function's value at x0 (a
-   table of 81 values from 40-digit mpmath, rounded) and the recurrences of
-   erfcx' = 2x erfcx - 2/sqrt(pi) and D' = 1 - 2x D. For x >= 10: the
-   asymptotic series, 14 terms (the next < 1e-17). x < 0 by symmetry.
+   table of 81 values from 40-digit arithmetic, rounded) and the
+   recurrences of erfcx' = 2x erfcx - 2/sqrt(pi) and D' = 1 - 2x D. For x
+   >= 10: the asymptotic series, 14 terms (the next < 1e-17). x < 0 by
+   symmetry. tests/test_integrate.c bounds each against long-double
+   quadrature, and the exact rule against an independent quadrature of the
+   definition.
 
-   MEASURED ACCURACY (max relative error; mpmath at 40-60 digits, and the
-   long double references in the tests)
-     erfcx 5.7e-16, Dawson 5.6e-16     15,000 points in [0, 1e8]
-     Psi 8.9e-16                        14,000 (a, b): 0, 1e-8 .. 1e8 grid,
-                                        a == b, b = a +- 1e-7 .. 1e-3, random
-     1 - Psi 2.7e-15, Psi - zeta 3.3e-15
-     exact rule vs reference            3e-15 absolute per channel, 60,000
-                                        random segments (steps, peaks down
-                                        to 1e-7 wide, tau 1e-8 .. 1e8, L
-                                        1e-6 .. 1e3)
-     Psi table, bilinear, max abs       max(a,b) <= 10       all of [0, 1e8]
-                 n = 128                8.9e-5               2.8e-2
-                 n = 256                2.2e-5               2.0e-2
-                 n = 512                5.6e-6               1.4e-2
-       (floor lookup as in VTK, n = 512: 4.7e-3 for max(a,b) <= 10). Beyond
-       ~10 the error decays only as n^-1/2: for small a, Psi ~ sqrt(pi/2b)
-       = sqrt(pi (1-g)/(2g)) in g = b/(1+b), a square root at g -> 1 that
-       bilinear cells cannot follow. Indexing b by sqrt(b)/(1+sqrt(b))
-       instead measured 3.2e-4 over [0, 1e8] and 4.2e-6 for <= 10 at 512.
-
-   COST (ns per segment, this machine, gcc -O2, random segments through a
-   6-point TF; a few control points crossed):
-                                       average   exact   table(512)
-     thin   (|sb-sf| ~ 0.03, depth ~0.01)   16       52       44
-     medium (|sb-sf| ~ 0.03, depth ~0.3)    23       85       53
-     thick  (|sb-sf| ~ 0.03, depth ~10)     27       93       49
-     wide   (2.6 pieces, depth ~1)          28      190       97
-
-   Per-segment functions allocate nothing, keep no state, and compute in
-   double (the reference in long double). */
-
+   THE TABLE's error (bilinear in g = x/(1+x)) decays like n^-2 for depths
+   up to ~10 but only like n^-1/2 beyond: for small a, Psi ~ sqrt(pi/2b) =
+   sqrt(pi (1-g)/(2g)), a square root at g -> 1 that bilinear cells cannot
+   follow. */
 
 #define DVR__INT_SERIES_MAX 0.08     /* Taylor series for max(a, b) <= this */
 #define DVR__INT_GL_N 8              /* Gauss-Legendre points ... */
 #define DVR__INT_GL_MAX 1.0          /* ... for max(a, b) <= this */
 #define DVR__INT_HOMOGENEOUS_D 1e-3  /* series about d = 0 for |b - a| <= this */
-#define DVR__INT_REF_TOL 1e-12       /* the reference's tolerance, absolute */
 
 /* ---- tables ---------------------------------------------------------- */
 
@@ -4434,258 +4447,42 @@ static void dvr__int_segment_table(const double *table, int tn, const dvr_tf_poi
     dvr__int_segment_walk(tf, n, sf, sb, L, table, tn, out_rgba);
 }
 
+/* ---- the seam: a segment by the frame's rule ------------------------- */
 
-
-/* ---- for tests and benchmarks ----------------------------------------- */
-/* The average rule and the reference are compiled only where asked for
-   (#define DVR__INT_TEST_RULES before including): the renderer does not
-   call them, and an unused static function fails -Werror builds. */
-#if defined(DVR__INT_TEST_RULES) && !defined(DVR__INT_TEST_RULES_H)
-#define DVR__INT_TEST_RULES_H
-
-/* The paper's rule (§3.4): the TF at the mean value, constant over L. */
-static void dvr__int_segment_average(const dvr_tf_point *tf, size_t n, double sf, double sb, double L,
-                                     double out_rgba[4])
+/* Segment (va at the front, vb at the back, world length L) as premultiplied
+   rgb and alpha. The average rule is the paper's (§3.4): the transfer
+   function at the mean value, alpha = 1 - exp(-tau L). The exact rule
+   remembers the transfer function at the last segment's back value, which
+   is usually this one's front value: then it looks up only the back end,
+   and when no control point lies between the two (the same count of
+   points at or below each), the segment is one closed-form piece. */
+static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
+                              double out_rgba[4])
 {
-    double v[4], alpha;
-    out_rgba[0] = out_rgba[1] = out_rgba[2] = out_rgba[3] = 0;
-    if (n == 0 || !tf || !(L > 0) || sf != sf || sb != sb) return;
-    dvr__int_tf_side(tf, n, 0.5 * sf + 0.5 * sb, 1, v);
-    alpha = v[3] > 0 ? -expm1(-v[3] * L) : 0;
-    out_rgba[0] = v[0] * alpha;
-    out_rgba[1] = v[1] * alpha;
-    out_rgba[2] = v[2] * alpha;
-    out_rgba[3] = alpha;
-}
-
-/* ---- the reference: adaptive quadrature on the definition ------------ */
-
-/* Gauss-Kronrod 7-15 (QUADPACK qk15), long double. */
-static const long double dvr__int_gk_x[8] = {
-    0.991455371120812639206854697526329L, 0.949107912342758524526189684047851L,
-    0.864864423359769072789712788640926L, 0.741531185599394439863864773280788L,
-    0.586087235467691130294144845693013L, 0.405845151377397166906606412076961L,
-    0.207784955007898467600689403773245L, 0.0L
-};
-static const long double dvr__int_gk_wk[8] = {
-    0.022935322010529224963732008058970L, 0.063092092629978553290700663189204L,
-    0.104790010322250183839876322541518L, 0.140653259715525918745189590510238L,
-    0.169004726639267902826583426598550L, 0.190350578064785409913256402421014L,
-    0.204432940075298892414161999234649L, 0.209482141084727828012999174891714L
-};
-static const long double dvr__int_gk_wg[4] = {   /* Gauss 7 on gk_x[1], [3], [5], [7] */
-    0.129484966168869693270611432679082L, 0.279705391489276667901467771423780L,
-    0.381830050505118944950369775488975L, 0.417959183673469387755102040816327L
-};
-
-typedef struct dvr__int_ref {
-    const dvr_tf_point *p;
-    size_t n;
-    long double k;                     /* d scalar / d s = (sb - sf) / L */
-    long double L, tol, cmax;          /* cmax: max(1, largest colour channel) */
-    long double I[3], E, T, err;       /* emission so far, optical depth, exp(-E) */
-    long double vb;                    /* the current base: scalar at offset 0 */
-    long rules;                        /* rules evaluated; capped */
-    int done;
-} dvr__int_ref;
-
-/* Positions are offsets y from a base point whose scalar vb is exact (a
-   control point's value, sf or sb), v = vb + k y, and the TF is
-   interpolated from the offset when the base is an end of the bracket.
-   Absolute positions would not do: at s ~ 200 a long double's ulp is 1e-17,
-   and next to a control point where tau rises from 0 at 1e9 per unit that
-   rounding is a large relative error in tau; the adaptive rule can never
-   meet its tolerance there and splits without end. */
-static void dvr__int_ref_tf(const dvr__int_ref *R, long double y, long double out[4])
-{
-    const dvr_tf_point *p = R->p, *lo, *hi;
-    long double off = R->k * y, v = R->vb + off, t;
-    size_t a = 0, b = R->n, i;
-    int up = off >= 0;                           /* off == 0 only when sf == sb: the lookup */
-    while (a < b) {                              /* first value > v (up), >= v (down) */
-        size_t mid = a + (b - a) / 2;
-        if (up ? p[mid].value <= v : p[mid].value < v) a = mid + 1;
-        else b = mid;
-    }
-    i = a;
-    if (i == 0 || i == R->n) {                   /* constant beyond the ends */
-        lo = &p[i == 0 ? 0 : R->n - 1];
-        out[0] = lo->r;
-        out[1] = lo->g;
-        out[2] = lo->b;
-        out[3] = lo->tau;
-        return;
-    }
-    lo = &p[i - 1];
-    hi = &p[i];
-    if (!up && hi->value == R->vb) {             /* measured down from hi */
-        t = -off / ((long double)hi->value - lo->value);
-        out[0] = (1 - t) * hi->r + t * lo->r;
-        out[1] = (1 - t) * hi->g + t * lo->g;
-        out[2] = (1 - t) * hi->b + t * lo->b;
-        out[3] = (1 - t) * hi->tau + t * lo->tau;
-        return;
-    }
-    if (up && lo->value == R->vb) t = off / ((long double)hi->value - lo->value);
-    else t = (v - lo->value) / ((long double)hi->value - lo->value);
-    out[0] = (1 - t) * lo->r + t * hi->r;
-    out[1] = (1 - t) * lo->g + t * hi->g;
-    out[2] = (1 - t) * lo->b + t * hi->b;
-    out[3] = (1 - t) * lo->tau + t * hi->tau;
-}
-
-/* integral_{y0}^{y0+x} tau dy, Gauss 7. */
-static long double dvr__int_ref_depth(const dvr__int_ref *R, long double y0, long double x)
-{
-    long double h = 0.5L * x, sum, v[4];
-    int j;
-    dvr__int_ref_tf(R, y0 + h, v);
-    sum = dvr__int_gk_wg[3] * v[3];
-    for (j = 0; j < 3; j++) {
-        long double z = dvr__int_gk_x[2 * j + 1], w = dvr__int_gk_wg[j];
-        dvr__int_ref_tf(R, y0 + h * (1 - z), v);
-        sum += w * v[3];
-        dvr__int_ref_tf(R, y0 + h * (1 + z), v);
-        sum += w * v[3];
-    }
-    return sum * h;
-}
-
-/* On [y0, y0 + len], the transparency at y0 taken as 1: optical depth
-   (Kronrod, Gauss) in r[0], r[1]; emission (Kronrod) in r[2..4], (Gauss)
-   in r[5..7]. */
-static void dvr__int_ref_rule(const dvr__int_ref *R, long double y0, long double len, long double r[8])
-{
-    long double h = 0.5L * len;
-    int i, k, side;
-    for (k = 0; k < 8; k++) r[k] = 0;
-    for (i = 0; i < 8; i++) {
-        for (side = -1; side <= 1; side += 2) {
-            long double x = h * (1 + side * dvr__int_gk_x[i]), v[4], g;
-            long double wk = dvr__int_gk_wk[i], wg = (i & 1) ? dvr__int_gk_wg[i >> 1] : 0;
-            if (i == 7 && side > 0) break;       /* the centre once */
-            dvr__int_ref_tf(R, y0 + x, v);
-            g = v[3] * expl(-dvr__int_ref_depth(R, y0, x));
-            r[0] += wk * v[3];
-            r[1] += wg * v[3];
-            for (k = 0; k < 3; k++) {
-                r[2 + k] += wk * v[k] * g;
-                r[5 + k] += wg * v[k] * g;
-            }
-        }
-    }
-    for (k = 0; k < 8; k++) r[k] *= h;
-}
-
-#define DVR__INT_REF_DEPTH 100
-#define DVR__INT_REF_RULES 400000L
-
-/* Integrates offsets [y0, y1] about the base vb adaptively, front to back.
-   An interval is accepted when its optical depth is <= 1 (so the
-   exponential is resolved) and |Kronrod - Gauss| of the emission, plus that
-   of the depth times what can lie behind, weighted by the transparency in
-   front, is within its share of the tolerance: tol/4 (len/L + T min(depth,
-   1)); both shares sum to at most ~tol over the segment. */
-static void dvr__int_ref_span(dvr__int_ref *R, long double vb, long double y0, long double y1)
-{
-    long double stack_b[DVR__INT_REF_DEPTH + 1];
-    int stack_d[DVR__INT_REF_DEPTH + 1], top = 0, depth = 0;
-    long double a = y0, b = y1;
-    R->vb = vb;
-    for (;;) {
-        long double r[8], e = 0, h = b - a, mid = 0.5L * (a + b), budget, dk;
-        int k;
-        if (R->done) return;
-        if (R->T * R->cmax < R->tol * 1e-6L) {   /* nothing behind can show */
-            R->err += R->T * R->cmax;
-            R->done = 1;
-            return;
-        }
-        dvr__int_ref_rule(R, a, h, r);
-        R->rules++;
-        dk = r[0];
-        for (k = 0; k < 3; k++)
-            if (fabsl(r[2 + k] - r[5 + k]) > e) e = fabsl(r[2 + k] - r[5 + k]);
-        e = R->T * (e + fabsl(r[0] - r[1]) * R->cmax);
-        budget = 0.25L * R->tol * (h / R->L + R->T * (dk < 1 ? dk : 1));
-        if (depth < DVR__INT_REF_DEPTH && R->rules < DVR__INT_REF_RULES && mid > a && mid < b
-            && (dk > 1 || e > budget)) {
-            stack_b[top] = b;
-            stack_d[top++] = depth + 1;
-            b = mid;
-            depth++;
-            continue;
-        }
-        for (k = 0; k < 3; k++) R->I[k] += R->T * r[2 + k];
-        R->E += dk;
-        R->T = expl(-R->E);
-        R->err += e;
-        if (top == 0) return;
-        a = b;
-        b = stack_b[--top];
-        depth = stack_d[top];
+    if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {
+        double alpha;
+        dvr__tf_lookup(&f->tf, 0.5 * (va + vb), out_rgba);
+        alpha = -expm1(-out_rgba[3] * L);
+        out_rgba[0] *= alpha;
+        out_rgba[1] *= alpha;
+        out_rgba[2] *= alpha;
+        out_rgba[3] = alpha;
+    } else if (f->rule == DVR_SEGMENT_RULE_EXACT) {
+        double back[4];
+        size_t ix;
+        if (!c->ok || c->v != va) c->ix = dvr__tf_eval(&f->tf, va, c->tf);
+        ix = dvr__tf_eval(&f->tf, vb, back);
+        if (c->ix == ix) dvr__int_piece(c->tf[3], c->tf, back[3], back, L, out_rgba);
+        else dvr__int_segment_exact(f->tf.p, f->tf.n, va, vb, L, out_rgba);
+        memcpy(c->tf, back, sizeof back);
+        c->ix = ix;
+        c->v = vb;
+        c->ok = 1;
+    } else {
+        dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, va, vb, L, out_rgba);
     }
 }
 
-/* The segment integral by adaptive Gauss-Kronrod quadrature (7-15) in long
-   double on the definition, with the TF evaluated pointwise; breakpoints
-   at the control points (as QUADPACK's qagp takes them) so that no feature
-   falls between nodes, each span integrated in two halves measured from its
-   nearer end. The inner integrals of tau are Gauss 7 from the interval's
-   start to each node. Tolerance DVR__INT_REF_TOL (1e-12, absolute per
-   channel). Returns its error estimate (the |Kronrod - Gauss| terms of the
-   accepted intervals plus what was cut off behind an opaque front). */
-static double dvr__int_segment_reference(const dvr_tf_point *tf, size_t n, double sf, double sb,
-                                         double L, double out_rgba[4])
-{
-    dvr__int_ref R;
-    long double v0 = sf, ds = (long double)sb - sf;
-    size_t i;
-    out_rgba[0] = out_rgba[1] = out_rgba[2] = out_rgba[3] = 0;
-    if (n == 0 || !tf || !(L > 0) || !(L <= DBL_MAX) || sf != sf || sb != sb) return 0;
-    R.p = tf;
-    R.n = n;
-    R.L = L;
-    R.k = ds / L;
-    R.tol = DVR__INT_REF_TOL;
-    R.I[0] = R.I[1] = R.I[2] = 0;
-    R.E = 0;
-    R.T = 1;
-    R.err = 0;
-    R.cmax = 1;
-    R.rules = 0;
-    R.done = 0;
-    for (i = 0; i < n; i++) {
-        if (tf[i].r > R.cmax) R.cmax = tf[i].r;
-        if (tf[i].g > R.cmax) R.cmax = tf[i].g;
-        if (tf[i].b > R.cmax) R.cmax = tf[i].b;
-    }
-    for (i = 0; i <= n; i++) {                   /* spans between breakpoints, front to back */
-        long double x, len;
-        if (i < n) {
-            x = tf[sf < sb ? i : n - 1 - i].value;
-            if (sf == sb || !(x > (sf < sb ? sf : sb) && x < (sf < sb ? sb : sf)) || x == v0) continue;
-        } else {
-            x = sb;
-        }
-        /* the length from the scalar difference (exact), not from positions
-           (a 1e-6 span at s ~ 4 would lose 13 digits of its length) */
-        len = sf == sb ? (long double)L : (long double)L * ((x - v0) / ds);
-        if (len > 0) {
-            long double half = 0.5L * len;
-            dvr__int_ref_span(&R, v0, 0, half);
-            dvr__int_ref_span(&R, x, -(len - half), 0);
-        }
-        v0 = x;
-    }
-    out_rgba[0] = (double)R.I[0];
-    out_rgba[1] = (double)R.I[1];
-    out_rgba[2] = (double)R.I[2];
-    out_rgba[3] = (double)-expm1l(-R.E);
-    return (double)R.err;
-}
-
-#endif /* DVR__INT_TEST_RULES */
 
 /* ---- >>impl-pixel ------------------------------------------------------ */
 /* Paper §3.4. The x-actives are walked front to back; each adjacent pair
@@ -4707,13 +4504,12 @@ static double dvr__int_segment_reference(const dvr_tf_point *tf, size_t n, doubl
    and is drawn when the sight line is inside any grid.
 
    Surfaces: crossing a surface triangle composites its colour, lit by a
-   headlight (0.2 + 0.8 |cos| of the angle between its world normal and
-   the pixel's sight line, both sides alike), with its alpha; an opaque surface ends
+   headlight (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos|
+   of the angle between its world normal and the pixel's sight line, both
+   sides alike), with its alpha; an opaque surface ends
    the sight line. The volume's segments on either side of it take its
    value by interpolation, as at a box face. */
 
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
-static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
 
 /* The scalar an x-active carries at the pixel. */
 static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
@@ -4744,6 +4540,8 @@ static int dvr__carries_value(const dvr__band *b, size_t k)
     return a->data || a->kind == DVR__FACE_MODEL;
 }
 
+#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
+
 static double dvr__carried_value(const dvr__band *b, size_t k)
 {
     const dvr__active *a = &b->ya[b->xa[k].a];
@@ -4760,19 +4558,11 @@ static double dvr__value_at(const dvr__band *b, size_t k)
     const dvr__xactive *xa = b->xa;
     size_t before, after;
     double vb, va, zb, za, t;
-    if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);
-    if (!f->preview) {
-        for (before = k; before-- > 0;)
-            if (b->ya[xa[before].a].data) break;
-        for (after = k + 1; after < b->xa_count; after++)
-            if (b->ya[xa[after].a].data) break;
-    } else {
-        if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
-        for (before = k; before-- > 0;)
-            if (dvr__carries_value(b, before)) break;
-        for (after = k + 1; after < b->xa_count; after++)
-            if (dvr__carries_value(b, after)) break;
-    }
+    if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
+    for (before = k; before-- > 0;)
+        if (dvr__carries_value(b, before)) break;
+    for (after = k + 1; after < b->xa_count; after++)
+        if (dvr__carries_value(b, after)) break;
     if (before == (size_t)-1 && after == b->xa_count) return 0;
     if (before == (size_t)-1) return dvr__carried_value(b, after);
     if (after == b->xa_count) return dvr__carried_value(b, before);
@@ -4789,145 +4579,115 @@ static double dvr__value_at(const dvr__band *b, size_t k)
     return vb + t * (va - vb);
 }
 
-/* Step 4d, second half: composite pixel (x, y). */
+/* A pixel's state while its x-actives are walked. */
+typedef struct dvr__pixel {
+    double T, C[3];              /* transparency left, colour so far */
+    double secant;               /* 1/cos(theta) of the sight line (eq. 4) */
+    int in_box, grids_inside;    /* inside the restrict box; grids the line is in */
+    double v;                    /* the value at the current x-active ... */
+    int v_ok;                    /* ... if a segment needed it already */
+    dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
+    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
+} dvr__pixel;
+
+/* The segment between x-actives k-1 and k: its end values, its colour by
+   the segment rule, composited over what lies in front. Returns 0 when the
+   pixel is done (early termination). */
+static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, size_t k)
+{
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
+    double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va, vb, rgba[4];
+    if (!(L > 0)) return 1;
+    if (!f->preview || !dvr__preview_segment_ends(b, &px->model, k, L, &va, &vb)) {
+        va = px->v_ok ? px->v : dvr__value_at(b, k - 1);       /* from the polygons */
+        vb = dvr__value_at(b, k);
+        px->v = vb;
+        px->v_ok = 2;                /* 2: set for x-active k; 1 after the next step */
+    }
+    dvr__segment_rgba(f, &px->seg, va, vb, L, rgba);
+    px->C[0] += px->T * rgba[0];
+    px->C[1] += px->T * rgba[1];
+    px->C[2] += px->T * rgba[2];
+    px->T *= 1 - rgba[3];
+    b->segments++;
+    if (px->T < f->eps) {
+        b->pixels_terminated++;
+        return 0;
+    }
+    return 1;
+}
+
+/* The sight line crosses x-active k: a surface composites its lit colour,
+   a restrict-box face starts or stops the accumulation, a grid's boundary
+   face counts an entry or an exit of that grid. Returns 0 when the pixel
+   is done (an opaque surface, or early termination). */
+static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
+{
+    const dvr__frame *f = b->f;
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    if (a->kind == DVR__FACE_SURFACE) {
+        const float *rgba = f->scene->grids[a->grid].g.color;
+        double alpha = rgba[3], cosang, shade;
+        if (!px->in_box) return 1;
+        /* the sight line in the view's frame: (x_s/e_s, y_s/e_s, -1) */
+        if (f->ortho) cosang = a->nrm[2];
+        else {
+            double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
+            cosang = (a->nrm[0] * xs / f->es + a->nrm[1] * ys / f->es - a->nrm[2]) / px->secant;
+        }
+        shade = DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) * fabs(cosang);
+        px->C[0] += px->T * alpha * shade * rgba[0];
+        px->C[1] += px->T * alpha * shade * rgba[1];
+        px->C[2] += px->T * alpha * shade * rgba[2];
+        px->T *= 1 - alpha;
+        if (px->T < f->eps || px->T == 0) {
+            if (px->T > 0) b->pixels_terminated++;
+            return 0;
+        }
+    } else if ((size_t)a->grid == f->scene->grid_count) {
+        if (a->kind == DVR__FACE_ENTER) px->in_box = 1;
+        else if (a->kind == DVR__FACE_LEAVE) px->in_box = 0;
+        b->model_unknown = 1;        /* a box face: the model region may change */
+    } else if (a->kind == DVR__FACE_ENTER) {
+        if (b->inside[a->grid]++ == 0) px->grids_inside++;
+    } else if (a->kind == DVR__FACE_LEAVE) {
+        if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) px->grids_inside--;
+    }
+    return 1;
+}
+
+/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to
+   back: a segment between each adjacent pair, then the crossing. */
 static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
     const dvr__frame *f = b->f;
-    const size_t gc = f->scene->grid_count;
-    const dvr__xactive *xa = b->xa;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
-    double T = 1, C[3] = { 0, 0, 0 };
-    double secant = 1, vprev = 0;                    /* the value at x-active k-1 ... */
-    int vprev_ok = 0;                                /* ... if it was needed already */
-    double tf_prev[4] = { 0, 0, 0, 0 }, tf_cur[4], tf_v = 0;  /* exact rule: the TF at tf_v, reused */
-    size_t ix_prev = (size_t)-1, ix_cur = 0;         /* its control-point index; -1: none yet */
-    int in_box = !f->has_box, grids_inside = 0;
-    size_t k, m_k = (size_t)-1;                      /* previews: the model value at x-active */
-    long m_node = -1;                                /* m_k, of node m_node, is m_v */
-    double m_v = 0;
+    dvr__pixel px;
+    size_t k;
+    memset(&px, 0, sizeof px);
+    px.T = 1;
+    px.secant = 1;
+    px.in_box = !f->has_box;
     if (!f->ortho) {
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
-        secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
+        px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
-    if (f->preview) dvr__preview_ray(f, b, x, y);
+    if (f->preview) dvr__preview_ray(f, b, &px.model, x, y);
     b->fragments += b->xa_count;
     for (k = 0; k < b->xa_count; k++) {
-        const dvr__active *a = &b->ya[xa[k].a];
-        double v = 0;
-        int v_ok = 0;
-        if (k > 0 && in_box && grids_inside > 0) {       /* the segment (k-1, k) */
-            double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);
-            if (L > 0) {
-                double rgbt[4], alpha, va = 0, vb = 0;        /* the segment's end values */
-                int modelled = 0;
-                if (f->preview) {                                 /* >>impl-preview */
-                    if (b->model_unknown) {
-                        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
-                        /* a sliver between coincident faces: its midpoint lies on
-                           a border, so it may name either side; ask again after it */
-                        if (L < 1e-6 * f->d) b->model_unknown = 1;
-                    }
-                    if (b->model_node >= 0) {
-                        /* the front end is the last model segment's back end
-                           when that was this node's too */
-                        va = m_node == b->model_node && m_k == k - 1 ? m_v : dvr__preview_value(f, b, xa[k - 1].z);
-                        vb = dvr__preview_value(f, b, xa[k].z);
-                        m_node = b->model_node;
-                        m_k = k;
-                        m_v = vb;
-                        modelled = 1;
-                    }
-                }
-                if (!modelled) {                                  /* from the polygons */
-                    if (!vprev_ok) vprev = dvr__value_at(b, k - 1);
-                    v = dvr__value_at(b, k);
-                    v_ok = 1;
-                    va = vprev;
-                    vb = v;
-                }
-                if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {       /* the paper's rule */
-                    dvr__tf_lookup(&f->tf, 0.5 * (va + vb), rgbt);
-                    alpha = -expm1(-rgbt[3] * L);
-                    rgbt[0] *= alpha;
-                    rgbt[1] *= alpha;
-                    rgbt[2] *= alpha;
-                } else {                                          /* >>impl-integrate */
-                    double out[4];
-                    if (f->rule == DVR_SEGMENT_RULE_EXACT) {
-                        /* the TF at the back end; the front end's is the last
-                           segment's back end, looked up already */
-                        if (ix_prev == (size_t)-1 || tf_v != va) ix_prev = dvr__tf_eval(&f->tf, va, tf_prev);
-                        ix_cur = dvr__tf_eval(&f->tf, vb, tf_cur);
-                    }
-                    if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {
-                        /* no control point between the ends: one piece */
-                        dvr__int_piece(tf_prev[3], tf_prev, tf_cur[3], tf_cur, L, out);
-                    } else if (f->rule == DVR_SEGMENT_RULE_EXACT)
-                        dvr__int_segment_exact(f->tf.p, f->tf.n, va, vb, L, out);
-                    else
-                        dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, va, vb, L, out);
-                    rgbt[0] = out[0];
-                    rgbt[1] = out[1];
-                    rgbt[2] = out[2];
-                    alpha = out[3];
-                    if (f->rule == DVR_SEGMENT_RULE_EXACT) {      /* pass the back end on */
-                        memcpy(tf_prev, tf_cur, sizeof tf_prev);
-                        ix_prev = ix_cur;
-                        tf_v = vb;
-                    }
-                }
-                C[0] += T * rgbt[0];
-                C[1] += T * rgbt[1];
-                C[2] += T * rgbt[2];
-                T *= 1 - alpha;
-                b->segments++;
-                if (T < f->eps) {
-                    b->pixels_terminated++;
-                    break;
-                }
-            }
-        }
-        vprev = v;
-        vprev_ok = v_ok;
-        /* cross polygon k */
-        if (a->kind == DVR__FACE_SURFACE) {
-            const float *rgba = f->scene->grids[a->grid].g.color;
-            if (in_box) {
-                double alpha = rgba[3], shade, cosang;
-                /* the sight line in the view's frame: (x_s/e_s, y_s/e_s, -1) */
-                if (f->ortho) cosang = a->nrm[2];
-                else {
-                    double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
-                    cosang = (a->nrm[0] * xs / f->es + a->nrm[1] * ys / f->es - a->nrm[2]) / secant;
-                }
-                shade = 0.2 + 0.8 * fabs(cosang);
-                C[0] += T * alpha * shade * rgba[0];
-                C[1] += T * alpha * shade * rgba[1];
-                C[2] += T * alpha * shade * rgba[2];
-                T *= 1 - alpha;
-                if (T < f->eps || T == 0) {
-                    if (T > 0) b->pixels_terminated++;
-                    break;
-                }
-            }
-        } else if ((size_t)a->grid == gc) {
-            if (a->kind == DVR__FACE_ENTER) in_box = 1;
-            else if (a->kind == DVR__FACE_LEAVE) in_box = 0;
-            b->model_unknown = 1;        /* a box face: the region may change */
-        } else if (a->kind == DVR__FACE_ENTER) {
-            if (b->inside[a->grid]++ == 0) grids_inside++;
-        } else if (a->kind == DVR__FACE_LEAVE) {
-            if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) grids_inside--;
-        }
+        if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
+        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, k)) break;
+        if (!dvr__pixel_cross(b, &px, k, x, y)) break;
     }
     for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
-        int g = b->ya[xa[k].a].grid;
-        if ((size_t)g < gc) b->inside[g] = 0;
+        int g = b->ya[b->xa[k].a].grid;
+        if ((size_t)g < f->scene->grid_count) b->inside[g] = 0;
     }
-    out[0] = (float)C[0];
-    out[1] = (float)C[1];
-    out[2] = (float)C[2];
-    out[3] = (float)(1 - T);
+    out[0] = (float)px.C[0];
+    out[1] = (float)px.C[1];
+    out[2] = (float)px.C[2];
+    out[3] = (float)(1 - px.T);
 }
 
 /* Step 3 for a band that starts at row y0 > 0: its y-actives are the

@@ -45,14 +45,14 @@ def mutant(name, claim, path, *edits):
 
 # ---- compositing ----------------------------------------------------------
 mutant("composite-order", "front-to-back over: C += T c, then T *= 1 - alpha", "dvr.h",
-       ("                C[0] += T * rgbt[0];\n"
-        "                C[1] += T * rgbt[1];\n"
-        "                C[2] += T * rgbt[2];\n"
-        "                T *= 1 - alpha;\n",
-        "                T *= 1 - alpha;\n"
-        "                C[0] += T * rgbt[0];\n"
-        "                C[1] += T * rgbt[1];\n"
-        "                C[2] += T * rgbt[2];\n"))
+       ("    px->C[0] += px->T * rgba[0];\n"
+        "    px->C[1] += px->T * rgba[1];\n"
+        "    px->C[2] += px->T * rgba[2];\n"
+        "    px->T *= 1 - rgba[3];\n",
+        "    px->T *= 1 - rgba[3];\n"
+        "    px->C[0] += px->T * rgba[0];\n"
+        "    px->C[1] += px->T * rgba[1];\n"
+        "    px->C[2] += px->T * rgba[2];\n"))
 mutant("xactives-back-first", "x-actives in screen-z order, front first", "dvr.h",
        ("return a->z > b->z || (a->z == b->z && a->id < b->id);",
         "return a->z < b->z || (a->z == b->z && a->id < b->id);"))
@@ -90,25 +90,25 @@ mutant("band-split", "each band starts with the y-actives of the rows below it",
        ("if (f->ybucket_last[k] < y0) continue;", "if (f->ybucket_last[k] <= y0) continue;"))
 # ---- inside, holes, overlap, the restrict box ----------------------------
 mutant("inside-parity", "boundary crossings counted per grid (not a parity)", "dvr.h",
-       ("        } else if (a->kind == DVR__FACE_ENTER) {\n"
-        "            if (b->inside[a->grid]++ == 0) grids_inside++;\n"
-        "        } else if (a->kind == DVR__FACE_LEAVE) {\n"
-        "            if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) grids_inside--;\n"
-        "        }\n",
-        "        } else if (a->kind == DVR__FACE_ENTER || a->kind == DVR__FACE_LEAVE) {\n"
-        "            grids_inside = !grids_inside;\n"
-        "        }\n"))
+       ("    } else if (a->kind == DVR__FACE_ENTER) {\n"
+        "        if (b->inside[a->grid]++ == 0) px->grids_inside++;\n"
+        "    } else if (a->kind == DVR__FACE_LEAVE) {\n"
+        "        if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) px->grids_inside--;\n"
+        "    }\n",
+        "    } else if (a->kind == DVR__FACE_ENTER || a->kind == DVR__FACE_LEAVE) {\n"
+        "        px->grids_inside = !px->grids_inside;\n"
+        "    }\n"))
 mutant("overlap-twice", "where grids overlap no stretch is counted twice", "dvr.h",
-       ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);",
-        "double L = grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, secant);"))
+       ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va",
+        "double L = px->grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va"))
 mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
        ("if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;",
         "if (g->iblank && g->iblank[v] == 0 && 0) vflag[v] = 1;"))
 mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
-       ("int in_box = !f->has_box, grids_inside = 0;", "int in_box = 1, grids_inside = 0;"))
+       ("px.in_box = !f->has_box;", "px.in_box = 1;"))
 mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
-       ("else if (a->kind == DVR__FACE_LEAVE) in_box = 0;",
-        "else if (a->kind == DVR__FACE_LEAVE) in_box = 1;"))
+       ("else if (a->kind == DVR__FACE_LEAVE) px->in_box = 0;",
+        "else if (a->kind == DVR__FACE_LEAVE) px->in_box = 1;"))
 mutant("boundary-side", "a boundary face's enter/leave from its cell's side", "dvr.h",
        ("if (side * n[2] < 0) a->kind = DVR__FACE_ENTER;\n"
         "        else if (side * n[2] > 0) a->kind = DVR__FACE_LEAVE;",
@@ -121,8 +121,7 @@ mutant("early-termination", "transparency_epsilon 0 means 1/1024", "dvr.h",
 mutant("exact-pieces", "the exact rule splits a segment at the control points it crosses", "dvr.h",
        ("while (i < n && p[i].value < sb) {", "while (0 && i < n && p[i].value < sb) {"))
 mutant("exact-one-piece", "one closed-form piece only when no control point lies between", "dvr.h",
-       ("if (f->rule == DVR_SEGMENT_RULE_EXACT && ix_prev == ix_cur) {",
-        "if (f->rule == DVR_SEGMENT_RULE_EXACT) {"))
+       ("if (c->ix == ix) dvr__int_piece(", "if (1) dvr__int_piece("))
 mutant("exact-series", "the thin-piece Taylor series of 1 - Psi", "dvr.h",
        ("1.72619047619047630e-02", "1.72619047619047630e-03"))
 mutant("default-rule", "the default segment rule is exact", "dvr.h",

@@ -30,13 +30,28 @@
        gcc -std=c99 -O2 -Wall -Wextra -Wpedantic -D_POSIX_C_SOURCE=200809L \
            tests/test_integrate.c -lm */
 #include "test.h"
-#define DVR__INT_TEST_RULES          /* the average rule (a function under test) */
 #define DVR_IMPLEMENTATION
 #include "../dvr.h"
 #include "../tools/raycast_ref.h"   /* the oracle: ref_segment_converged */
 
 #include <float.h>
 #include <string.h>
+
+/* The paper's rule (its 3.4), to show what it misses: the transfer function
+   at the mean value, constant over the segment. (The renderer's own average
+   rule is compared with the reference's in test_vs_reference.) */
+static void avg_rule(const dvr_tf_point *tf, size_t n, double sf, double sb, double L, double out_rgba[4])
+{
+    double v[4], alpha;
+    out_rgba[0] = out_rgba[1] = out_rgba[2] = out_rgba[3] = 0;
+    if (n == 0 || !tf || !(L > 0) || sf != sf || sb != sb) return;
+    dvr__int_tf_side(tf, n, 0.5 * sf + 0.5 * sb, 1, v);
+    alpha = v[3] > 0 ? -expm1(-v[3] * L) : 0;
+    out_rgba[0] = v[0] * alpha;
+    out_rgba[1] = v[1] * alpha;
+    out_rgba[2] = v[2] * alpha;
+    out_rgba[3] = alpha;
+}
 
 /* Measured maxima (mpmath) and the bounds asserted here. */
 #define T_ERFCX_REL 2e-15   /* measured 5.7e-16 on 15,000 points in [0, 1e8] */
@@ -351,9 +366,8 @@ static void test_table(void)
    segment, ref_segment_converged: adaptive Gauss-Kronrod 7-15 in long
    double on the definition, tolerance 1e-13 absolute per channel
    (REF_SEG_TOL, the sum of its |K15 - G7| estimates). It shares no code
-   with dvr.h's rules. (dvr.h's own quadrature, dvr__int_segment_reference,
-   was the oracle before: a library checked against a routine of the same
-   library can share its mistakes.)
+   with dvr.h's rules (a library checked against a routine of its own can
+   share its mistakes).
 
    Its limits, measured: its tolerance is absolute, while its integrand
    L C tau exp(-E), with the TF looked up at x = sf + (sb - sf) u, carries
@@ -605,7 +619,7 @@ static void test_segments_random(void)
                 direct++;
             }
             dvr__int_segment_table(tab, n_table, p, n, sf, sb, L, tb);
-            dvr__int_segment_average(p, n, sf, sb, L, av);
+            avg_rule(p, n, sf, sb, L, av);
             e = max_diff(ex, rf);
             CHECK_MSG(e < T_SEG_ABS, "exact vs reference %.3g (expected < %g): sf %.17g sb %.17g L %.17g", e,
                       T_SEG_ABS, sf, sb, L);
@@ -674,7 +688,7 @@ static void test_segments_closed_forms(void)
     CHECK_NEAR(o[3], e, 3e-16);
     CHECK_NEAR(o[0], 0.2 * e, 3e-16);
     CHECK_NEAR(o[2], 0.6 * e, 3e-16);
-    dvr__int_segment_average(c1, 1, 0.1, 0.9, 0.7, r);
+    avg_rule(c1, 1, 0.1, 0.9, 0.7, r);
     CHECK(max_diff(o, r) < 3e-16);
     /* the oracle, both ways, on the same closed form */
     ref_segment_converged(c1, 1, 0.1, 0.9, 0.7, r, NULL);
@@ -756,7 +770,7 @@ static void test_segments_degenerate(void)
     for (i = 0; i < sizeof hostile / sizeof hostile[0]; i++) {
         double sf = hostile[i][0], sb = hostile[i][1], L = hostile[i][2];
         dvr__int_segment_exact(p, 3, sf, sb, L, o);
-        dvr__int_segment_average(p, 3, sf, sb, L, r);
+        avg_rule(p, 3, sf, sb, L, r);
         dvr__int_segment_table(tab, 4, p, 3, sf, sb, L, t);
         CHECK_MSG(valid_rgba(o) && valid_rgba(r) && valid_rgba(t), "case %zu: exact %g %g %g %g", i, o[0], o[1],
                   o[2], o[3]);
@@ -778,7 +792,7 @@ static void test_average_misses_peak(void)
 {
     dvr_tf_point peak[3] = { { 0.29, 0, 0, 0, 0 }, { 0.3, 1, 0.5, 0, 100 }, { 0.31, 0, 0, 0, 0 } };
     double av[4], ex[4], rf[4];
-    dvr__int_segment_average(peak, 3, 0, 1, 1, av);
+    avg_rule(peak, 3, 0, 1, 1, av);
     dvr__int_segment_exact(peak, 3, 0, 1, 1, ex);
     ref_segment_converged(peak, 3, 0, 1, 1, rf, NULL);
     /* optical depth of the peak: 100 * 0.01 = 1 */
@@ -792,7 +806,7 @@ static void test_average_misses_peak(void)
        seen through less material (measured 1.95e-3 here) */
     {
         dvr_tf_point lin[2] = { { 0, 0, 0, 1, 0.5 }, { 1, 1, 0, 0, 1.5 } };
-        dvr__int_segment_average(lin, 2, 0.4, 0.6, 0.5, av);
+        avg_rule(lin, 2, 0.4, 0.6, 0.5, av);
         dvr__int_segment_exact(lin, 2, 0.4, 0.6, 0.5, ex);
         CHECK_NEAR(av[3], ex[3], 1e-15);
         CHECK(fabs(av[0] - ex[0]) > 1e-3 && fabs(av[0] - ex[0]) < 3e-3);
@@ -802,9 +816,6 @@ static void test_average_misses_peak(void)
 
 int main(void)
 {
-    /* dvr.h compiles its own quadrature with DVR__INT_TEST_RULES too; it is
-       no longer this suite's oracle (see oracle), and nothing else uses it */
-    (void)dvr__int_segment_reference;
     test_erfcx_dawson();
     test_psi();
     test_table();
