@@ -645,6 +645,7 @@ static double dvr__seconds(void)
    every vertex (3 floats), the y-buckets, and the scanline state. */
 
 #define DVR__GRID_SHIFT 48
+#define DVR__BOX_TRIANGLES 12     /* a box (restrict or model): 6 faces, 2 triangles each */
 #define DVR__LOCAL_MASK ((UINT64_C(1) << DVR__GRID_SHIFT) - 1)
 
 typedef struct dvr__grid {
@@ -3641,79 +3642,77 @@ static int dvr__below(const double *a, const double *b)
     return a[1] < b[1] || (a[1] == b[1] && a[0] < b[0]);
 }
 
-/* Sets up y-active `a` for polygon `id`; returns 0 if the triangle is
-   degenerate on screen (it then covers no pixel centre). */
-static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
+/* The seam to the polygon kinds and the transform variants: polygon id's
+   three vertices in world coordinates (W), their scalars (s: 0 for a box
+   face or a surface) and their screen positions (P: x, y in pixels, z_s),
+   and the model box it is a face of (*mb, else NULL). The stable transform
+   projects the world positions again in double (so coverage and depth
+   have double precision while the per-vertex array stays float); the
+   others take the per-vertex floats as they are. Returns 0 for a vertex at
+   or behind the near plane. */
+static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p, double W[3][3], double s[3],
+                               double P[3][3], const dvr__mbox **mb)
 {
     const dvr_scene *scene = f->scene;
-    dvr__polygon p;
-    double P[3][3], Wp[3][3], s[3], det, e1[3], e2[3], qv[3];
-    const double *lo, *mid, *hi;
-    const dvr__mbox *mb = NULL;       /* a model box's face (>>impl-preview) */
-    int k;
-    dvr__polygon_decode(scene, id, &p);
-    if ((size_t)p.grid == scene->grid_count && (id & DVR__LOCAL_MASK) >= 12)
-        mb = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
-    for (k = 0; k < 3; k++) {         /* in double, from world (see >>impl-ybuckets) */
-        double *w = Wp[k];
-        if ((size_t)p.grid == scene->grid_count) {
-            const double *r = mb ? mb->r : f->vbb;
-            w[0] = r[(p.v[k] & 1) ? 3 : 0];
-            w[1] = r[(p.v[k] & 2) ? 4 : 1];
-            w[2] = r[(p.v[k] & 4) ? 5 : 2];
-            s[k] = 0.0;
-        } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
-            dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
+    dvr__polygon_decode(scene, id, p);
+    *mb = NULL;
+    if ((size_t)p->grid == scene->grid_count && (id & DVR__LOCAL_MASK) >= DVR__BOX_TRIANGLES)
+        *mb = &f->mbox[((id & DVR__LOCAL_MASK) - DVR__BOX_TRIANGLES) / DVR__BOX_TRIANGLES];
+    for (int k = 0; k < 3; k++) {
+        double *w = W[k];
+        if ((size_t)p->grid == scene->grid_count) {              /* a box's corner */
+            const double *r = *mb ? (*mb)->r : f->vbb;
+            w[0] = r[(p->v[k] & 1) ? 3 : 0];
+            w[1] = r[(p->v[k] & 2) ? 4 : 1];
+            w[2] = r[(p->v[k] & 4) ? 5 : 2];
             s[k] = 0.0;
         } else {
-            dvr__grid_point(&scene->grids[p.grid].g, p.v[k], w);
-            s[k] = dvr__grid_scalar(&scene->grids[p.grid], p.v[k]);
+            dvr__grid_point(&scene->grids[p->grid].g, p->v[k], w);
+            s[k] = p->boundary == DVR__BOUNDARY_SURFACE ? 0.0 : dvr__grid_scalar(&scene->grids[p->grid], p->v[k]);
         }
         if (f->transform == DVR_TRANSFORM_STABLE) {
             if (!dvr__view_project(f, w, P[k])) return 0;
-        } else {                      /* the float per-vertex coordinates, as they are */
-            const float *q = mb ? mb->screen[p.v[k]] : dvr__screen_vertex(f, p.grid, p.v[k]);
+        } else {
+            const float *q = *mb ? (*mb)->screen[p->v[k]] : dvr__screen_vertex(f, p->grid, p->v[k]);
             P[k][0] = q[0];
             P[k][1] = q[1];
-            P[k][2] = f->transform == DVR_TRANSFORM_STANDARD ? (double)q[2] - f->K : q[2];
+            P[k][2] = f->transform == DVR_TRANSFORM_STANDARD ? (double)q[2] - f->K : q[2];   /* z_s + K */
             if (isnan(P[k][0])) return 0;
         }
     }
-    for (k = 0; k < 3; k++) {
-        e1[k] = P[1][k] - P[0][k];
-        e2[k] = P[2][k] - P[0][k];
-    }
-    det = e1[0] * e2[1] - e2[0] * e1[1];
-    if (det == 0 || !isfinite(det)) return 0;
-    a->id = id;
-    a->grid = (uint16_t)p.grid;
+    return 1;
+}
+
+/* The screen-z plane and the q plane (q = scalar (z_s + K) in perspective,
+   the scalar in orthographic; both are linear on screen), and the ranges
+   of z and of the scalar at the vertices, rounded outwards. */
+static void dvr__yactive_planes(const dvr__frame *f, dvr__active *a, double P[3][3], const double s[3],
+                                const double e1[3], const double e2[3], double det, double q[3])
+{
     a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
     a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
-    {
-        double q[3], dq1, dq2;
-        for (k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
-        dq1 = q[1] - q[0];
-        dq2 = q[2] - q[0];
-        for (k = 0; k < 3; k++) qv[k] = q[k];
-        a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
-        a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
+    for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
+    double dq1 = q[1] - q[0], dq2 = q[2] - q[0];
+    a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
+    a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
+    double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
+    for (int k = 1; k < 3; k++) {
+        if (P[k][2] < zlo) zlo = P[k][2];
+        if (P[k][2] > zhi) zhi = P[k][2];
+        if (s[k] < slo) slo = s[k];
+        if (s[k] > shi) shi = s[k];
     }
-    {
-        double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
-        for (k = 1; k < 3; k++) {
-            if (P[k][2] < zlo) zlo = P[k][2];
-            if (P[k][2] > zhi) zhi = P[k][2];
-            if (s[k] < slo) slo = s[k];
-            if (s[k] > shi) shi = s[k];
-        }
-        a->zlo = dvr__float_down(zlo);
-        a->zhi = dvr__float_up(zhi);
-        a->slo = dvr__float_down(slo);
-        a->shi = dvr__float_up(shi);
-    }
+    a->zlo = dvr__float_down(zlo);
+    a->zhi = dvr__float_up(zhi);
+    a->slo = dvr__float_down(slo);
+    a->shi = dvr__float_up(shi);
+}
 
-    /* Edges: sort the vertices bottom to top. */
-    lo = P[0]; mid = P[1]; hi = P[2];
+/* The edges, from the vertices sorted bottom to top, and the planes'
+   values at the lowest vertex. */
+static void dvr__yactive_edges(const dvr__frame *f, dvr__active *a, double P[3][3], const double q[3])
+{
+    const double *lo = P[0], *mid = P[1], *hi = P[2];
     if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
     if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
     if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
@@ -3724,63 +3723,93 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     a->es[0] = dvr__edge_slope(lo, hi);
     a->es[1] = dvr__edge_slope(lo, mid);
     a->es[2] = dvr__edge_slope(mid, hi);
-    {   /* the planes from the lowest vertex */
-        int li = (int)((lo - P[0]) / 3);
-        a->zl = P[li][2];
-        a->ql = qv[li];
-    }
+    int li = (int)((lo - P[0]) / 3);
+    a->zl = P[li][2];
+    a->ql = q[li];
     a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
     if (a->ylast > f->H - 1) a->ylast = f->H - 1;
+}
 
-    /* Boundary faces: does a sight line (going to -z on screen) enter the
-       cell behind the face? Compare the side of the cell's opposite face
-       with the side the viewer is on. The screen map keeps planes planar
-       and sides sides, so this holds for any handedness. */
+/* A surface's unit normal, rotated into the view's frame (where the
+   pixels' sight lines are easy to write down) for the headlight. */
+static void dvr__yactive_normal(const dvr__frame *f, dvr__active *a, double W[3][3])
+{
+    double u[3], v[3], n[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = W[1][k] - W[0][k];
+        v[k] = W[2][k] - W[0][k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0)) len = 1;
+    for (int k = 0; k < 3; k++)
+        a->nrm[k] = (float)((f->R[3 * k] * n[0] + f->R[3 * k + 1] * n[1] + f->R[3 * k + 2] * n[2]) / len);
+}
+
+/* What crossing the polygon does to a sight line (going to -z on screen):
+   nothing (interior), enter or leave its grid or the restrict box (a
+   boundary face), composite a surface, or change a preview's model region.
+   For a structured grid's or the box's boundary face: compare the side of
+   the cell behind it (its opposite face's centre, or the box's centre)
+   with the side the viewer is on; the screen map keeps planes planar and
+   sides sides, so this holds for any handedness. */
+static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__polygon *p, const dvr__mbox *mb,
+                              double W[3][3], double P[3][3], const double e1[3],
+                              const double e2[3], double det)
+{
     a->kind = DVR__FACE_INTERIOR;
-    a->data = p.boundary != DVR__BOUNDARY_BOX && p.boundary != DVR__BOUNDARY_SURFACE;
+    a->data = p->boundary != DVR__BOUNDARY_BOX && p->boundary != DVR__BOUNDARY_SURFACE;
     if (mb) {
         a->kind = DVR__FACE_MODEL;    /* no inside: the pixel looks its region up */
-    } else if (p.boundary == DVR__BOUNDARY_WOUND) {
+    } else if (p->boundary == DVR__BOUNDARY_WOUND) {
         /* counter-clockwise from outside: it faces the viewer (det > 0, the
            screen map preserves orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
-    } else if (p.boundary == DVR__BOUNDARY_SURFACE) {
-        /* a headlight (>>impl-pixel): the normal in world space, rotated
-           into the view's frame, where sight lines are easy to write down */
-        double u[3], v[3], n[3], len;
-        for (k = 0; k < 3; k++) {
-            u[k] = Wp[1][k] - Wp[0][k];
-            v[k] = Wp[2][k] - Wp[0][k];
-        }
-        n[0] = u[1] * v[2] - u[2] * v[1];
-        n[1] = u[2] * v[0] - u[0] * v[2];
-        n[2] = u[0] * v[1] - u[1] * v[0];
-        len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (!(len > 0)) len = 1;
-        for (k = 0; k < 3; k++)
-            a->nrm[k] = (float)((f->R[3 * k] * n[0] + f->R[3 * k + 1] * n[1] + f->R[3 * k + 2] * n[2]) / len);
+    } else if (p->boundary == DVR__BOUNDARY_SURFACE) {
+        dvr__yactive_normal(f, a, W);
         a->kind = DVR__FACE_SURFACE;
-    } else if (p.boundary) {
+    } else if (p->boundary) {
         double n[3], side = 0, in[3] = { 0, 0, 0 };
         n[0] = e1[1] * e2[2] - e1[2] * e2[1];
         n[1] = e1[2] * e2[0] - e1[0] * e2[2];
         n[2] = det;
-        if ((size_t)p.grid == scene->grid_count) {
-            int c;
-            for (c = 0; c < 8; c++)
-                for (k = 0; k < 3; k++) in[k] += 0.125 * f->box_screen[c][k];
+        if ((size_t)p->grid == f->scene->grid_count) {
+            for (int c = 0; c < 8; c++)
+                for (int k = 0; k < 3; k++) in[k] += 0.125 * f->box_screen[c][k];
         } else {
-            int c;
-            for (c = 0; c < 4; c++) {
-                const float *q = dvr__screen_vertex(f, p.grid, p.opposite[c]);
-                for (k = 0; k < 3; k++) in[k] += 0.25 * q[k];
+            for (int c = 0; c < 4; c++) {
+                const float *q = dvr__screen_vertex(f, p->grid, p->opposite[c]);
+                for (int k = 0; k < 3; k++) in[k] += 0.25 * q[k];
             }
         }
         if (f->transform == DVR_TRANSFORM_STANDARD) in[2] -= f->K;   /* the array holds z_s + K */
-        for (k = 0; k < 3; k++) side += n[k] * (in[k] - P[0][k]);
+        for (int k = 0; k < 3; k++) side += n[k] * (in[k] - P[0][k]);
         if (side * n[2] < 0) a->kind = DVR__FACE_ENTER;
         else if (side * n[2] > 0) a->kind = DVR__FACE_LEAVE;
     }
+}
+
+/* Sets up y-active `a` for polygon `id`; returns 0 if the triangle is
+   degenerate on screen (it then covers no pixel centre). */
+static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
+{
+    dvr__polygon p;
+    const dvr__mbox *mb;
+    double W[3][3], s[3], P[3][3], e1[3], e2[3], q[3];
+    if (!dvr__polygon_screen(f, id, &p, W, s, P, &mb)) return 0;
+    for (int k = 0; k < 3; k++) {
+        e1[k] = P[1][k] - P[0][k];
+        e2[k] = P[2][k] - P[0][k];
+    }
+    double det = e1[0] * e2[1] - e2[0] * e1[1];
+    if (det == 0 || !isfinite(det)) return 0;
+    a->id = id;
+    a->grid = (uint16_t)p.grid;
+    dvr__yactive_planes(f, a, P, s, e1, e2, det, q);
+    dvr__yactive_edges(f, a, P, q);
+    dvr__yactive_kind(f, a, &p, mb, W, P, e1, e2, det);
     return 1;
 }
 

@@ -77,8 +77,8 @@ mutant("eq2-xt", "eq. (2): x_s = e_s (x_v + x_t) / w, the x translation", "dvr.h
 mutant("eq1-scale", "eq. (1): e_s = e_o s h_s / d, the scale", "dvr.h",
        ("f->es = f->eo * s * (double)f->H / f->d;", "f->es = f->eo * (double)f->H / f->d;"))
 mutant("perspective-correct", "scalars interpolated perspective-correctly (q = s (z_s + K))", "dvr.h",
-       ("for (k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);",
-        "for (k = 0; k < 3; k++) q[k] = s[k];"),
+       ("for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);",
+        "for (int k = 0; k < 3; k++) q[k] = s[k];"),
        ("double s = f->ortho ? e->q : e->q / (e->z + f->K);", "double s = e->q;"))
 # ---- coverage ---------------------------------------------------------------
 mutant("fill-rule-right-edge", "a pixel centre on a shared edge belongs to one triangle", "dvr.h",
