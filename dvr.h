@@ -632,6 +632,39 @@ static double dvr__seconds(void)
 #endif
 }
 
+/* The one coverage test of a screen rectangle: the pixel centres c + 0.5
+   (c = 0 .. n-1) in [lo, hi), the interval widened at each end by
+   DVR__COVER_EPS (1 + |end|), more than the float rounding of the
+   per-vertex screen coordinates, so that no centre the exact polygon
+   covers is missed: [*first, *last], or 0 if none. Polygons (y-buckets),
+   faces before their triangles, and k-d tree nodes (culling) use it. */
+#define DVR__COVER_EPS 1e-6
+
+static int dvr__centres(double lo, double hi, int n, int *first, int *last)
+{
+    double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
+    double b = ceil(hi + DVR__COVER_EPS * (1 + fabs(hi)) - 0.5) - 1;
+    if (a < 0) a = 0;
+    if (b > n - 1) b = n - 1;
+    if (!(a <= b)) return 0;
+    *first = (int)a;
+    *last = (int)b;
+    return 1;
+}
+
+/* The bounding rectangle of n screen points (x, y): xmin, ymin, xmax, ymax. */
+static void dvr__screen_rect(const float *const *v, int n, double r[4])
+{
+    r[0] = r[2] = v[0][0];
+    r[1] = r[3] = v[0][1];
+    for (int k = 1; k < n; k++) {
+        if (v[k][0] < r[0]) r[0] = v[k][0];
+        if (v[k][0] > r[2]) r[2] = v[k][0];
+        if (v[k][1] < r[1]) r[1] = v[k][1];
+        if (v[k][1] > r[3]) r[3] = v[k][1];
+    }
+}
+
 /* ---- >>impl-scene ------------------------------------------------------ */
 /* The internal data model, on one screen.
 
@@ -1000,6 +1033,9 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
            : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
     f->stats.width = f->W;
     f->stats.height = f->H;
+    f->preview = desc->preview;
+    if (f->preview == DVR_PREVIEW_MIXED && !(desc->preview_error > 0) && desc->no_culling != 2)
+        f->preview = 0;              /* no measure is below 0: the full render (no_culling 2: tests) */
     f->threads = desc->thread_count > 1 ? desc->thread_count : 1;
 #ifdef DVR_NO_THREADS
     f->threads = 1;
@@ -1702,36 +1738,99 @@ static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[
     hi[axis] = mid;
 }
 
-/* Calls fn for every polygon of the scene (not the restrict box). */
-static void dvr__scene_polygons(const dvr_scene *scene, void (*fn)(void *, uint64_t, int), void *user)
+/* The one way the scene's polygons are enumerated (the tree's build, the
+   y-buckets without culling, the polygon counts): grid by grid, in units
+   of work. A structured grid's unit is one row of faces (an axis, then a
+   layer and a row across the other two axes: the i loop), visited face by
+   face: `face` gets the face's axis, lowest corner and sides (bit 0: a
+   drawable cell below it, bit 1: above; faces with neither are left out),
+   and stands for its two triangles. Stored triangles (unstructured,
+   polyhedral, surface) come DVR__TRI_UNIT to a unit, each to `tri` with
+   its boundary bit (a surface's triangles count as boundary). Units come
+   in a fixed order, so a range of them is the same work for any number of
+   workers. */
+#define DVR__TRI_UNIT 1024
+
+typedef void (*dvr__face_fn)(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides);
+typedef void (*dvr__tri_fn)(void *user, const dvr__grid *G, int gi, size_t t, int boundary);
+
+/* Rows of faces perpendicular to axis a: (K, J) layers and rows, I faces a row. */
+static void dvr__face_rows(const dvr_grid *g, int a, long *K, long *J, long *I)
 {
-    size_t gi;
-    for (gi = 0; gi < scene->grid_count; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        const dvr_grid *g = &G->g;
-        uint64_t t, nt;
-        int a;
-        if (!dvr__is_structured(g)) {
-            nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
-            for (t = 0; t < nt; t++)
-                fn(user, ((uint64_t)gi << DVR__GRID_SHIFT) | t,
-                   g->kind == DVR_GRID_SURFACE || (G->tri_boundary[t >> 3] >> (t & 7) & 1));
+    *K = a == 2 ? g->nk : g->nk - 1;
+    *J = a == 1 ? g->nj : g->nj - 1;
+    *I = a == 0 ? g->ni : g->ni - 1;
+}
+
+static size_t dvr__grid_units(const dvr__grid *G)
+{
+    const dvr_grid *g = &G->g;
+    if (!dvr__is_structured(g)) {
+        size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+        return (nt + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
+    }
+    size_t n = 0;
+    for (int a = 0; a < 3; a++) {
+        long K, J, I;
+        dvr__face_rows(g, a, &K, &J, &I);
+        n += (size_t)K * (size_t)J;
+    }
+    return n;
+}
+
+/* Units [u0, u1) of grid gi. */
+static void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, size_t u1, dvr__face_fn face, dvr__tri_fn tri,
+                               void *user)
+{
+    const dvr_grid *g = &G->g;
+    if (!dvr__is_structured(g)) {
+        size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
+        for (size_t t = u0 * DVR__TRI_UNIT; t < nt && t < u1 * DVR__TRI_UNIT; t++)
+            tri(user, G, gi, t, g->kind == DVR_GRID_SURFACE || (G->tri_boundary[t >> 3] >> (t & 7) & 1));
+        return;
+    }
+    size_t u = 0;
+    for (int a = 0; a < 3 && u < u1; a++) {
+        long K, J, I, n[3] = { g->ni, g->nj, g->nk };
+        dvr__face_rows(g, a, &K, &J, &I);
+        size_t rows = (size_t)K * (size_t)J;
+        if (u + rows <= u0) {                    /* the whole axis lies before the range */
+            u += rows;
             continue;
         }
-        for (a = 0; a < 3; a++) {
-            long n[3], ijk[3];
-            n[0] = g->ni; n[1] = g->nj; n[2] = g->nk;
-            for (ijk[2] = 0; ijk[2] < (a == 2 ? n[2] : n[2] - 1); ijk[2]++)
-                for (ijk[1] = 0; ijk[1] < (a == 1 ? n[1] : n[1] - 1); ijk[1]++)
-                    for (ijk[0] = 0; ijk[0] < (a == 0 ? n[0] : n[0] - 1); ijk[0]++) {
-                        size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
-                        int sides = dvr__face_sides(G, a, ijk);
-                        if (!sides) continue;
-                        fn(user, dvr__polygon_id((int)gi, base, a, 0), sides != 3);
-                        fn(user, dvr__polygon_id((int)gi, base, a, 1), sides != 3);
-                    }
+        for (size_t row = u0 > u ? u0 - u : 0; row < rows && u + row < u1; row++) {
+            long ijk[3];
+            ijk[2] = (long)row / J;
+            ijk[1] = (long)row % J;
+            for (ijk[0] = 0; ijk[0] < I; ijk[0]++) {
+                size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
+                int sides = G->bad_cell ? dvr__face_sides(G, a, ijk)
+                                        : (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
+                if (sides) face(user, G, gi, a, base, sides);
+            }
         }
+        u += rows;
     }
+}
+
+/* Units [u0, u1) of the whole scene, grid after grid. */
+static void dvr__scene_polygons(const dvr_scene *scene, size_t u0, size_t u1, dvr__face_fn face, dvr__tri_fn tri,
+                                void *user)
+{
+    size_t u = 0;
+    for (size_t gi = 0; gi < scene->grid_count && u < u1; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        size_t n = dvr__grid_units(G);
+        if (u + n > u0) dvr__grid_polygons(G, (int)gi, u0 > u ? u0 - u : 0, u1 - u < n ? u1 - u : n, face, tri, user);
+        u += n;
+    }
+}
+
+static size_t dvr__scene_units(const dvr_scene *scene)
+{
+    size_t n = 0;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) n += dvr__grid_units(&scene->grids[gi]);
+    return n;
 }
 
 typedef struct dvr__kd_build {
@@ -1762,9 +1861,8 @@ static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
     }
 }
 
-static void dvr__kd_collect(void *user, uint64_t id, int boundary)
+static void dvr__kd_collect(dvr__kd_build *b, uint64_t id, int boundary)
 {
-    dvr__kd_build *b = (dvr__kd_build *)user;
     if (boundary) {
         if (!b->count_only) b->always[b->n_always] = id;
         b->n_always++;
@@ -1775,6 +1873,19 @@ static void dvr__kd_collect(void *user, uint64_t id, int boundary)
         }
         b->n++;
     }
+}
+
+static void dvr__kd_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
+{
+    (void)G;
+    dvr__kd_collect((dvr__kd_build *)user, dvr__polygon_id(gi, base, axis, 0), sides != 3);
+    dvr__kd_collect((dvr__kd_build *)user, dvr__polygon_id(gi, base, axis, 1), sides != 3);
+}
+
+static void dvr__kd_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
+{
+    (void)G;
+    dvr__kd_collect((dvr__kd_build *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary);
 }
 
 static void dvr__kd_swap(dvr__kd_build *b, size_t i, size_t j)
@@ -1831,7 +1942,7 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, dvr_error *err)
     memset(&b, 0, sizeof b);
     b.scene = scene;
     b.count_only = 1;
-    dvr__scene_polygons(scene, dvr__kd_collect, &b);
+    dvr__scene_polygons(scene, 0, SIZE_MAX, dvr__kd_face, dvr__kd_tri, &b);
     cap = 2 * (b.n / (size_t)(leaf > 1 ? leaf / 2 : 1)) + 64;     /* leaves hold >= leaf/2 mostly */
     if (cap > UINT32_MAX) cap = UINT32_MAX;
     scene->tid = (uint64_t *)dvr__alloc_array(al, b.n, sizeof(uint64_t));
@@ -1846,7 +1957,7 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, dvr_error *err)
     b.always = scene->always;
     b.n = b.n_always = 0;
     b.count_only = 0;
-    dvr__scene_polygons(scene, dvr__kd_collect, &b);
+    dvr__scene_polygons(scene, 0, SIZE_MAX, dvr__kd_face, dvr__kd_tri, &b);
     scene->tid_count = b.n;
     scene->always_count = b.n_always;
     scene->node_count = 0;
@@ -2425,13 +2536,12 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
         if (q[1] > hi[1]) hi[1] = q[1];
     }
     if (behind) return 1;                /* too close to tell: look inside */
-    /* the box's image is the hull of its corners' images */
-    if (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H) return 0;
-    /* and if that holds no pixel centre, no polygon inside covers one (the
-       many sub-pixel cells of a boundary layer seen from afar) */
-    if (ceil(lo[0] - 1e-6 - 0.5) > ceil(hi[0] + 1e-6 - 0.5) - 1
-        || ceil(lo[1] - 1e-6 - 0.5) > ceil(hi[1] + 1e-6 - 0.5) - 1)
-        return 0;
+    /* the box's image lies in the rectangle of its corners' images; if that
+       holds no pixel centre of the image, no polygon inside covers one (off
+       the image, or the many sub-pixel cells of a boundary layer seen from
+       afar) */
+    int c0, c1;
+    if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;
     return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
 }
 
@@ -3166,43 +3276,15 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
    eye). A boundary polygon behind the near plane is an error instead: the
    sight lines' inside/outside counts would start wrong. */
 
-/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a triangle's bounding box
-   covers; 0 if none (or off the image). */
+/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a
+   triangle's bounding box covers; 0 if none (or off the image). */
 static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *b, const float *c,
                               int *x0, int *x1, int *y0, int *y1)
 {
-    double xmin = a[0], xmax = a[0], ymin = a[1], ymax = a[1];
-    double lo, hi;
-    if (b[0] < xmin) xmin = b[0];
-    if (b[0] > xmax) xmax = b[0];
-    if (c[0] < xmin) xmin = c[0];
-    if (c[0] > xmax) xmax = c[0];
-    if (b[1] < ymin) ymin = b[1];
-    if (b[1] > ymax) ymax = b[1];
-    if (c[1] < ymin) ymin = c[1];
-    if (c[1] > ymax) ymax = c[1];
-    /* widened by more than the floats' rounding, so that no row the exact
-       triangle covers is missed */
-    xmin -= 1e-6 * (1 + fabs(xmin));
-    ymin -= 1e-6 * (1 + fabs(ymin));
-    xmax += 1e-6 * (1 + fabs(xmax));
-    ymax += 1e-6 * (1 + fabs(ymax));
-    /* pixel centre X = x + 0.5 is in [xmin, xmax) */
-    lo = ceil(xmin - 0.5);
-    hi = ceil(xmax - 0.5) - 1;
-    if (lo < 0) lo = 0;
-    if (hi > f->W - 1) hi = f->W - 1;
-    if (!(lo <= hi)) return 0;
-    *x0 = (int)lo;
-    *x1 = (int)hi;
-    lo = ceil(ymin - 0.5);
-    hi = ceil(ymax - 0.5) - 1;
-    if (lo < 0) lo = 0;
-    if (hi > f->H - 1) hi = f->H - 1;
-    if (!(lo <= hi)) return 0;
-    *y0 = (int)lo;
-    *y1 = (int)hi;
-    return 1;
+    const float *v[3] = { a, b, c };
+    double r[4];
+    dvr__screen_rect(v, 3, r);
+    return dvr__centres(r[0], r[2], f->W, x0, x1) && dvr__centres(r[1], r[3], f->H, y0, y1);
 }
 
 /* With a restrict box, an interior face can be dropped when neither of its
@@ -3249,62 +3331,32 @@ static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const floa
         || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
 }
 
-/* The polygons are cut into units of work, in a fixed order: for a
-   structured grid, one row of faces (an axis, a layer, a row: the i
-   loop); for stored or surface triangles, 1024 of them; the restrict box,
-   one unit. A worker takes a contiguous range of units, so the polygons of
-   each y-bucket come out in the same order for any number of workers. */
-#define DVR__TRI_UNIT 1024
-
+/* The y-buckets' units of work, in a fixed order: the polygons (the k-d
+   tree's possibly-visible ranges, DVR__TRI_UNIT IDs to a unit, or else the
+   scene's own units, >>impl-polygons), a preview's model boxes
+   (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker
+   takes a contiguous range of units, so the polygons of each y-bucket come
+   out in the same order for any number of workers. */
 static size_t dvr__units_count(const dvr__frame *f)
 {
-    const dvr_scene *scene = f->scene;
-    size_t gi, n = f->has_box ? 1 : 0;
-    if (f->ranges) {                         /* the k-d tree's possibly-visible list */
-        for (gi = 0; gi < f->range_count; gi++) n += (f->ranges[gi].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
-        return n + (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT;
-    }
-    for (gi = 0; gi < scene->grid_count; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        const dvr_grid *g = &G->g;
-        if (dvr__is_structured(g)) {
-            size_t nj = (size_t)g->nj, nk = (size_t)g->nk;
-            n += (nk - 1) * (nj - 1) + (nk - 1) * nj + nk * (nj - 1);   /* rows of axis 0, 1, 2 */
-        } else {
-            size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
-            n += (nt + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
-            (void)0;
-        }
-    }
-    return n;
+    size_t n = 0;
+    if (f->ranges)
+        for (size_t r = 0; r < f->range_count; r++) n += (f->ranges[r].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
+    else n = dvr__scene_units(f->scene);
+    return n + (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT + (f->has_box ? 1 : 0);
 }
 
 /* 1 if a quad's four (finite) screen vertices bound no pixel centre, so
    neither of its triangles can cover one; 0 otherwise, and for a vertex at
-   or behind the near plane (the triangles then take the careful path). The
-   test is the one of dvr__triangle_span, on the union of the two boxes. */
+   or behind the near plane (the triangles then take the careful path). */
 static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b, const float *c, const float *d)
 {
-    float xmin = a[0], xmax = a[0], ymin = a[1], ymax = a[1];
-    const float *p[3];
-    int k;
-    p[0] = b; p[1] = c; p[2] = d;
-    for (k = 0; k < 3; k++) {
-        if (p[k][0] < xmin) xmin = p[k][0];
-        if (p[k][0] > xmax) xmax = p[k][0];
-        if (p[k][1] < ymin) ymin = p[k][1];
-        if (p[k][1] > ymax) ymax = p[k][1];
-    }
-    if (!(xmin == xmin) || !(xmax == xmax) || !(ymin == ymin) || !(ymax == ymax)) return 0;
-    {
-        double x0 = ceil(xmin - 1e-6 * (1 + fabs(xmin)) - 0.5), x1 = ceil(xmax + 1e-6 * (1 + fabs(xmax)) - 0.5) - 1;
-        double y0 = ceil(ymin - 1e-6 * (1 + fabs(ymin)) - 0.5), y1 = ceil(ymax + 1e-6 * (1 + fabs(ymax)) - 0.5) - 1;
-        if (x0 < 0) x0 = 0;
-        if (x1 > f->W - 1) x1 = f->W - 1;
-        if (y0 < 0) y0 = 0;
-        if (y1 > f->H - 1) y1 = f->H - 1;
-        return !(x0 <= x1) || !(y0 <= y1);
-    }
+    const float *v[4] = { a, b, c, d };
+    double r[4];
+    int c0, c1;
+    dvr__screen_rect(v, 4, r);
+    if (!(r[0] == r[0]) || !(r[1] == r[1]) || !(r[2] == r[2]) || !(r[3] == r[3])) return 0;
+    return !dvr__centres(r[0], r[2], f->W, &c0, &c1) || !dvr__centres(r[1], r[3], f->H, &c0, &c1);
 }
 
 /* Files one triangle: pass 1 counts it into its first scanline and into
@@ -3371,122 +3423,93 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
     }
 }
 
-/* One pass over units [u0, u1). */
+/* The y-buckets' view of the scene's polygons (dvr__scene_polygons). */
+typedef struct dvr__yb { dvr__work *w; int pass; } dvr__yb;
+
+static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, size_t base, int sides)
+{
+    dvr__yb *y = (dvr__yb *)user;
+    dvr__work *w = y->w;
+    const dvr__frame *f = w->f;
+    const float *sv = f->screen + 3 * G->vertex_offset;
+    size_t q[4], v[3];
+    if (f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base)) {
+        if (y->pass == 1) w->polygons_total += 2;
+        return;
+    }
+    /* most faces of a fine grid cover no pixel centre: test the quad once
+       before its two triangles */
+    dvr__face_triangle(&G->g, base, a, 0, q);               /* v00, v10, v11 */
+    q[3] = q[0] + q[2] - q[1];                               /* v01 */
+    if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
+        if (y->pass == 1) w->polygons_total += 2;
+        return;
+    }
+    for (int half = 0; half < 2; half++) {
+        dvr__face_triangle(&G->g, base, a, half, v);
+        dvr__ybucket_put(w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
+                         dvr__polygon_id(gi, base, a, half), sides != 3);
+    }
+}
+
+static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
+{
+    dvr__yb *y = (dvr__yb *)user;
+    const dvr_grid *g = &G->g;
+    const float *sv = y->w->f->screen + 3 * G->vertex_offset;
+    size_t v[3];
+    for (int k = 0; k < 3; k++)
+        v[k] = g->kind == DVR_GRID_SURFACE ? (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k)
+                                           : G->tri[3 * t + (size_t)k];
+    dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
+                     boundary && g->kind != DVR_GRID_SURFACE);
+}
+
+/* A preview's model boxes bx0 .. bx1-1: their faces, except that a face
+   inside its node is drawn once, as the min face of the boxes on its far
+   side, which tile it. */
+static void dvr__ybuckets_mboxes(dvr__work *w, int pass, size_t bx0, size_t bx1)
+{
+    const dvr__frame *f = w->f;
+    for (size_t bx = bx0; bx < bx1; bx++) {
+        const float (*sc)[3] = (const float (*)[3])f->mbox[bx].screen;
+        for (uint64_t t = 0; t < DVR__BOX_TRIANGLES; t++) {
+            const int *q = dvr__box_quads[t >> 1];
+            int half = (int)(t & 1), axis = (int)(t >> 2);
+            if ((t >> 1 & 1) && f->mbox[bx].r[axis + 3] != f->mbox[bx].nr[axis + 3]) continue;
+            dvr__ybucket_put(w, pass, sc[q[0]], sc[q[half ? 2 : 1]], sc[q[half ? 3 : 2]],
+                             ((uint64_t)f->scene->grid_count << DVR__GRID_SHIFT)
+                                 | (DVR__BOX_TRIANGLES * (bx + 1) + t), 0);
+        }
+    }
+}
+
+/* One pass over units [u0, u1) (dvr__units_count's order). */
 static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
 {
-    dvr__frame *f = w->f;
+    const dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
-    size_t gi, u = 0;
-    if (f->ranges) {
-        size_t r;
-        for (r = 0; r < f->range_count && u < u1; r++) {
+    size_t u = 0;
+    if (f->ranges) {                         /* the k-d tree's possibly-visible list */
+        for (size_t r = 0; r < f->range_count && u < u1; r++) {
             const dvr__range *rg = &f->ranges[r];
-            size_t nu = (rg->count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT, k;
-            if (u + nu <= u0) {
-                u += nu;
-                continue;
-            }
-            for (k = 0; k < nu; k++, u++) {
-                size_t lo = k * DVR__TRI_UNIT, n = rg->count - lo < DVR__TRI_UNIT ? rg->count - lo : DVR__TRI_UNIT;
+            for (size_t lo = 0; lo < rg->count; lo += DVR__TRI_UNIT, u++) {
+                size_t n = rg->count - lo < DVR__TRI_UNIT ? rg->count - lo : DVR__TRI_UNIT;
                 if (u >= u0 && u < u1) dvr__ybuckets_ids(w, pass, rg->ids + lo, n, rg->boundary);
             }
         }
-        if (f->mbox_count) {                 /* a preview's model boxes */
-            size_t nu = (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT, k, bx;
-            for (k = 0; k < nu; k++, u++) {
-                if (u < u0 || u >= u1) continue;
-                for (bx = k * DVR__MBOX_UNIT; bx < f->mbox_count && bx < (k + 1) * DVR__MBOX_UNIT; bx++) {
-                    const float (*sc)[3] = (const float (*)[3])f->mbox[bx].screen;
-                    uint64_t t;
-                    for (t = 0; t < 12; t++) {
-                        const int *q = dvr__box_quads[t >> 1];
-                        int half = (int)(t & 1), axis = (int)(t >> 2);
-                        /* a face inside the node is drawn once: as the min face of
-                           the boxes on its far side, which tile it */
-                        if ((t >> 1 & 1) && f->mbox[bx].r[axis + 3] != f->mbox[bx].nr[axis + 3]) continue;
-                        dvr__ybucket_put(w, pass, sc[q[0]], sc[q[half ? 2 : 1]], sc[q[half ? 3 : 2]],
-                                         ((uint64_t)scene->grid_count << DVR__GRID_SHIFT) | (12 + 12 * bx + t), 0);
-                    }
-                }
-            }
-        }
-        gi = scene->grid_count;              /* skip the lattice walk, go to the box */
-    } else gi = 0;
-    for (; gi < scene->grid_count && u < u1; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        const dvr_grid *g = &G->g;
-        const float *sv = f->screen + 3 * G->vertex_offset;
-        int a;
-        if (!dvr__is_structured(g)) {          /* stored triangles, or a surface's */
-            size_t nt = g->kind == DVR_GRID_SURFACE ? g->triangle_count : G->tri_count;
-            size_t nu = (nt + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT, r, t;
-            for (r = 0; r < nu; r++, u++) {
-                if (u < u0 || u >= u1) continue;
-                for (t = r * DVR__TRI_UNIT; t < nt && t < (r + 1) * DVR__TRI_UNIT; t++) {
-                    size_t v[3];
-                    int k, boundary;
-                    if (g->kind == DVR_GRID_SURFACE) {
-                        for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k);
-                        boundary = 0;
-                    } else {
-                        for (k = 0; k < 3; k++) v[k] = G->tri[3 * t + (size_t)k];
-                        boundary = G->tri_boundary[t >> 3] >> (t & 7) & 1;
-                    }
-                    dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
-                                     ((uint64_t)gi << DVR__GRID_SHIFT) | (uint64_t)t, boundary);
-                }
-            }
-            continue;
-        }
-        for (a = 0; a < 3; a++) {
-            long n[3], ijk[3], K, J, I, row, rows;
-            n[0] = g->ni; n[1] = g->nj; n[2] = g->nk;
-            /* faces perpendicular to a: all a-layers, cells along the others */
-            K = a == 2 ? n[2] : n[2] - 1;
-            J = a == 1 ? n[1] : n[1] - 1;
-            I = a == 0 ? n[0] : n[0] - 1;
-            rows = K * J;
-            if (u + (size_t)rows <= u0) {       /* the whole axis lies before the range */
-                u += (size_t)rows;
-                continue;
-            }
-            for (row = 0; row < rows; row++, u++) {
-                if (u < u0 || u >= u1) continue;
-                ijk[2] = row / J;
-                ijk[1] = row % J;
-                for (ijk[0] = 0; ijk[0] < I; ijk[0]++) {
-                    size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
-                    int half, sides;
-                    if (G->bad_cell) sides = dvr__face_sides(G, a, ijk);
-                    else sides = (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
-                    if (!sides) continue;
-                    if (f->has_box && sides == 3 && dvr__face_outside_box(f, g, a, base)) {
-                        if (pass == 1) w->polygons_total += 2;
-                        continue;
-                    }
-                    {   /* most faces of a fine grid cover no pixel centre: test the
-                           quad once before its two triangles */
-                        size_t q[4];
-                        dvr__face_triangle(g, base, a, 0, q);           /* v00, v10, v11 */
-                        q[3] = q[0] + q[2] - q[1];                      /* v01 */
-                        if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
-                            if (pass == 1) w->polygons_total += 2;
-                            continue;
-                        }
-                    }
-                    for (half = 0; half < 2; half++) {
-                        size_t v[3];
-                        dvr__face_triangle(g, base, a, half, v);
-                        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
-                                         dvr__polygon_id((int)gi, base, a, half), sides != 3);
-                    }
-                }
-            }
-        }
+    } else {                                 /* every polygon, from the lattices and lists */
+        dvr__yb y;
+        y.w = w;
+        y.pass = pass;
+        u = dvr__scene_units(scene);
+        if (u0 < u) dvr__scene_polygons(scene, u0, u1 < u ? u1 : u, dvr__ybucket_face, dvr__ybucket_tri, &y);
     }
-    if (f->has_box && u >= u0 && u < u1) {
-        uint64_t local;
-        for (local = 0; local < 12; local++) {
+    for (size_t bx = 0; bx < f->mbox_count; bx += DVR__MBOX_UNIT, u++)   /* a preview's model boxes */
+        if (u >= u0 && u < u1)
+            dvr__ybuckets_mboxes(w, pass, bx, bx + DVR__MBOX_UNIT < f->mbox_count ? bx + DVR__MBOX_UNIT : f->mbox_count);
+    if (f->has_box && u >= u0 && u < u1) {   /* the restrict box */
+        for (uint64_t local = 0; local < DVR__BOX_TRIANGLES; local++) {
             dvr__polygon p;
             uint64_t id = ((uint64_t)scene->grid_count << DVR__GRID_SHIFT) | local;
             dvr__polygon_decode(scene, id, &p);
@@ -3509,48 +3532,90 @@ static void dvr__ybuckets_task2(dvr__work *w)
                         n * (size_t)(w->index + 1) / (size_t)w->count);
 }
 
-/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline;
-   the counts become one shared array partitioned by scanline and, within
-   a scanline, by worker; pass 2 in parallel recomputes and fills. The
-   active-row histogram of pass 1 sizes the scanline buffers and balances
-   the bands. */
-static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
+/* What step 2 files (paper §5.2): the k-d tree's possibly-visible ranges,
+   or, when they would keep DVR__CULL_KEEP in 10 of the polygons or more,
+   every polygon from the lattices and lists: walking those is cheaper than
+   decoding IDs, and the image is the same. A preview takes its own
+   traversal; one that models no node is the full render and is rendered
+   as one (no_culling 2 keeps it on its path, for tests). Returns 0 when
+   out of memory. */
+#define DVR__CULL_KEEP 6
+
+static int dvr__ybuckets_select(dvr__frame *f)
 {
-    int y, t, T = f->threads;
-    size_t H1 = (size_t)f->H + 1;
-    f->preview = f->desc->preview;
-    if (f->preview == DVR_PREVIEW_MIXED && !(f->desc->preview_error > 0) && f->desc->no_culling != 2)
-        f->preview = 0;                      /* no measure is below 0: the full render */
-    if (f->scene->node_count && (f->desc->no_culling != 1 || f->preview)) {  /* the k-d tree (§5.2) */
-        size_t r, kept = 0;
+    const dvr_scene *scene = f->scene;
+    int keep_path = f->desc->no_culling == 2;
+    if (!scene->node_count || (f->desc->no_culling == 1 && !f->preview)) return 1;
+    f->range_count = dvr__kdtree_visible(f, &f->ranges);
+    if (f->range_count == (size_t)-1) return 0;
+    if (f->preview && !f->stats.nodes_modelled && !keep_path) {
+        f->preview = 0;
+        dvr__frame_release(f, f->ranges);
+        f->ranges = NULL;
+        f->range_count = 0;
+        if (f->desc->no_culling == 1) return 1;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
-        if (f->range_count == (size_t)-1) goto oom;
-        if (f->preview && !f->stats.nodes_modelled && f->desc->no_culling != 2) {
-            /* no node is drawn by its model: this is the full render, so
-               render it as one (no_culling 2: keep the preview's path) */
-            f->preview = 0;
-            dvr__frame_release(f, f->ranges);
-            f->ranges = NULL;
-            if (f->desc->no_culling != 1) {
-                f->range_count = dvr__kdtree_visible(f, &f->ranges);
-                if (f->range_count == (size_t)-1) goto oom;
-            } else f->range_count = 0;
-        }
-        for (r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
-        if (f->desc->no_culling != 2 && !f->preview
-            && kept * 10 >= (f->scene->tid_count + f->scene->always_count) * 6) {
-            /* little culled: walking the lattices (and the stored triangles)
-               is cheaper than decoding IDs, and gives the same image */
-            dvr__frame_release(f, f->ranges);
-            f->ranges = NULL;
-            f->range_count = 0;
+        if (f->range_count == (size_t)-1) return 0;
+    }
+    size_t kept = 0;
+    for (size_t r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
+    if (!keep_path && !f->preview && kept * 10 >= (scene->tid_count + scene->always_count) * DVR__CULL_KEEP) {
+        dvr__frame_release(f, f->ranges);
+        f->ranges = NULL;
+        f->range_count = 0;
+    }
+    return 1;
+}
+
+/* After pass 1: the workers' counts summed per scanline into the y-bucket
+   offsets, the active polygons per row (which sizes the scanline buffers)
+   and their widths (which balance the bands). */
+static void dvr__ybuckets_histogram(dvr__frame *f)
+{
+    memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
+    memset(f->row_cost, 0, ((size_t)f->H + 1) * sizeof(int64_t));
+    memset(f->row_width, 0, ((size_t)f->H + 1) * sizeof(int64_t));
+    f->max_active = 0;
+    for (int t = 0; t < f->threads; t++) {
+        const dvr__work *w = &f->work[t];
+        f->stats.polygons_total += w->polygons_total;
+        f->stats.polygons_behind_eye += w->polygons_behind_eye;
+        if (w->boundary_behind_eye) f->boundary_behind_eye = 1;
+        for (int y = 0; y < f->H; y++) {
+            f->ybucket_start[y + 1] += w->rows[y + 1];
+            f->row_cost[y] += w->active[y];
+            f->row_width[y] += w->cost[y];
         }
     }
+    for (int y = 0; y < f->H; y++) {
+        f->ybucket_start[y + 1] += f->ybucket_start[y];
+        if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
+        if (y > 0) f->row_width[y] += f->row_width[y - 1];    /* their widths: pixels to cover */
+        if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
+    }
+    for (int y = 0; y < f->H; y++) {                       /* where each worker fills */
+        size_t pos = f->ybucket_start[y];
+        for (int t = 0; t < f->threads; t++) {
+            size_t n = f->work[t].rows[y + 1];
+            f->work[t].rows[y] = pos;
+            pos += n;
+        }
+    }
+}
+
+/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline;
+   the counts become one shared array partitioned by scanline and, within
+   a scanline, by worker; pass 2 in parallel recomputes and fills. */
+static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
+{
+    size_t H1 = (size_t)f->H + 1;
+    if (!dvr__ybuckets_select(f)) goto oom;
     f->unit_count = dvr__units_count(f);
     f->ybucket_start = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
     f->row_cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
-    if (!f->ybucket_start || !f->row_cost) goto oom;
-    for (t = 0; t < T; t++) {
+    f->row_width = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
+    if (!f->ybucket_start || !f->row_cost || !f->row_width) goto oom;
+    for (int t = 0; t < f->threads; t++) {
         dvr__work *w = &f->work[t];
         w->rows = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
         w->active = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
@@ -3561,51 +3626,20 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         memset(w->cost, 0, H1 * sizeof(int64_t));
     }
     dvr__run(f, dvr__ybuckets_task1);                      /* pass 1 */
-    memset(f->ybucket_start, 0, H1 * sizeof(size_t));
-    memset(f->row_cost, 0, H1 * sizeof(int64_t));
-    f->row_width = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
-    if (!f->row_width) goto oom;
-    memset(f->row_width, 0, H1 * sizeof(int64_t));
-    f->max_active = 0;
-    for (t = 0; t < T; t++) {
-        const dvr__work *w = &f->work[t];
-        f->stats.polygons_total += w->polygons_total;
-        f->stats.polygons_behind_eye += w->polygons_behind_eye;
-        if (w->boundary_behind_eye) f->boundary_behind_eye = 1;
-        for (y = 0; y < f->H; y++) {
-            f->ybucket_start[y + 1] += w->rows[y + 1];
-            f->row_cost[y] += w->active[y];
-            f->row_width[y] += w->cost[y];
-        }
-    }
+    dvr__ybuckets_histogram(f);
     if (f->boundary_behind_eye)
         return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
                          "render: part of a grid's boundary lies at or behind the eye (the eye is "
                          "inside or close to a grid, which a restrict box allows); sight lines would "
                          "start with the wrong inside/outside state. Increase eye_distance, or use "
                          "the orthographic projection");
-    for (y = 0; y < f->H; y++) {
-        f->ybucket_start[y + 1] += f->ybucket_start[y];
-        if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
-        if (y > 0) f->row_width[y] += f->row_width[y - 1];    /* their widths: pixels to cover */
-        if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
-    }
     f->stats.polygons_in_ybuckets = f->ybucket_start[f->H];
     f->ybucket_ids = (uint64_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(uint64_t));
     f->ybucket_last = (int32_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(int32_t));
     if (!f->ybucket_ids || !f->ybucket_last) goto oom;
-    for (y = 0; y < f->H; y++) {                           /* where each worker fills */
-        size_t pos = f->ybucket_start[y];
-        for (t = 0; t < T; t++) {
-            size_t n = f->work[t].rows[y + 1];
-            f->work[t].rows[y] = pos;
-            pos += n;
-        }
-    }
-    f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t))
-                            + H1 * sizeof(size_t);
+    f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t)) + H1 * sizeof(size_t);
     dvr__run(f, dvr__ybuckets_task2);                      /* pass 2 */
-    for (t = 0; t < T; t++) {
+    for (int t = 0; t < f->threads; t++) {
         dvr__frame_release(f, f->work[t].rows);
         dvr__frame_release(f, f->work[t].active);
         dvr__frame_release(f, f->work[t].cost);
@@ -5119,6 +5153,12 @@ static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_
     return DVR_OK;
 }
 
+static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
+{
+    (void)G, (void)gi, (void)axis, (void)base, (void)sides;
+    ++*(uint64_t *)user;
+}
+
 static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -5181,15 +5221,9 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
         in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1)
                                   + (ni - 1) * (nj - 1) * nk);
     } else {
-        int a;
-        for (a = 0; a < 3; a++) {
-            long n[3], ijk[3];
-            n[0] = g->ni; n[1] = g->nj; n[2] = g->nk;
-            for (ijk[2] = 0; ijk[2] < (a == 2 ? n[2] : n[2] - 1); ijk[2]++)
-                for (ijk[1] = 0; ijk[1] < (a == 1 ? n[1] : n[1] - 1); ijk[1]++)
-                    for (ijk[0] = 0; ijk[0] < (a == 0 ? n[0] : n[0] - 1); ijk[0]++)
-                        if (dvr__face_sides(G, a, ijk)) in->polygon_count += 2;
-        }
+        uint64_t faces = 0;
+        dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
+        in->polygon_count += 2 * faces;
     }
     in->vertex_count += N;
     in->cell_count += G->cell_count;

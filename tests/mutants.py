@@ -85,7 +85,7 @@ mutant("fill-rule-right-edge", "a pixel centre on a shared edge belongs to one t
        ("double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;",
         "double lo = ceil(xl - 0.5), hi = floor(xr - 0.5);"))
 mutant("ybucket-row", "a triangle goes to the y-bucket of its lowest covered scanline", "dvr.h",
-       ("    lo = ceil(ymin - 0.5);\n", "    lo = ceil(ymin + 0.5);\n"))
+       ("&& dvr__centres(r[1], r[3], f->H, y0, y1);", "&& dvr__centres(r[1] + 1, r[3], f->H, y0, y1);"))
 mutant("band-split", "each band starts with the y-actives of the rows below it", "dvr.h",
        ("if (f->ybucket_last[k] < y0) continue;", "if (f->ybucket_last[k] <= y0) continue;"))
 # ---- inside, holes, overlap, the restrict box ----------------------------
@@ -129,8 +129,8 @@ mutant("default-rule", "the default segment rule is exact", "dvr.h",
         "DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_AVERAGE :"))
 # ---- the k-d tree and previews ---------------------------------------------
 mutant("cull-visible", "culling never drops a visible polygon", "dvr.h",
-       ("    if (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H) return 0;\n",
-        "    if (hi[0] < 0 || lo[0] > 0.75 * f->W || hi[1] < 0 || lo[1] > f->H) return 0;\n"))
+       ("if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;",
+        "if (!dvr__centres(lo[0], hi[0], f->W * 3 / 4, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;"))
 mutant("cull-near-box", "culling keeps faces of cells that reach into the restrict box", "dvr.h",
        ("c.near_box[k] = f->vbb[k] - scene->max_cell;", "c.near_box[k] = f->vbb[k];"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",

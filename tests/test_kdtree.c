@@ -331,9 +331,9 @@ static double my_max_cell(const mesh *m, double *true_diag)
    the pixel centres against the bounding rectangle of the image rather than
    the image itself (the convex hull of the corners' images), as the library
    does; `lattice`: also count the centres of the pixel lattice beyond the
-   image as long as the rectangle meets the image (the library tests the
-   image's edges and the lattice separately, which keeps a region reaching
-   less than half a pixel into the image). */
+   image as long as the rectangle meets the image (a reading the library
+   no longer needs: it counts the image's own centres in the rectangle,
+   widened by 1e-6 (1 + |x|) pixels, its one coverage test). */
 typedef struct { double box, px, near; int bbox, lattice; } slack;
 
 /* Whether point (x, y) is inside the convex polygon h (n vertices, counter
@@ -492,7 +492,7 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
     int trial, g, a, trials = 0;
     long bad_safe = 0, bad_brute = 0, tolerated = 0, bad_order = 0, legit = 0, listed = 0, required = 0;
     long off_rect = 0, by_rect = 0;
-    double mc = 0, true_diag = 0, extent = 0, tb, tol_px = 1e-6 + 1e-9, tol_strict = 1e-9;
+    double mc = 0, true_diag = 0, extent = 0, tb, tol_px = 1e-6 * (1 + 64) + 1e-9, tol_strict = 1e-9;
     dvr_scene_info in;
     dvr_scene_get_info(s, &in);
     for (g = 0; g < nmesh; g++) {
@@ -612,7 +612,8 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
         walk_rule(s, in.bounds, &ru, rect_in);
         ru.sl.lattice = 1;                                   /* and the lattice: the library's reading */
         walk_rule(s, in.bounds, &ru, rect);
-        ru.sl.box = tb; ru.sl.px = tol_px; ru.sl.bbox = 1; ru.sl.lattice = 1; ru.both_nears = 1; ru.use_max = 1;
+        /* the library's widening, 1e-6 (1 + |x|) pixels, at most this inside a 64-pixel image */
+        ru.sl.box = tb; ru.sl.px = tol_px; ru.sl.bbox = 1; ru.sl.lattice = 0; ru.both_nears = 1; ru.use_max = 1;
         walk_rule(s, in.bounds, &ru, loose);
         ru.sl.box = -tb; ru.sl.px = -tol_strict; ru.sl.bbox = 0; ru.sl.lattice = 0; ru.use_max = 0;
         walk_rule(s, in.bounds, &ru, strict);
