@@ -1412,24 +1412,21 @@ static int dvr__point_finite(const dvr__grid *G, size_t v, int need_scalar)
     return !need_scalar || G->g.scalar_on_cells || isfinite(dvr__grid_scalar(G, v));
 }
 
-static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+/* Pass 1 over the cells: their types and point indices checked, and the
+   number of face records they make. */
+static dvr_result dvr__cells_check(const dvr_grid *g, size_t gi, size_t *records, dvr_error *err)
 {
-    const dvr_grid *g = &G->g;
-    const dvr_allocator *al = &scene->allocator;
-    size_t c, off = 0, nrec = 0, cap, r, ntri = 0;
-    dvr__face_rec *rec = NULL;
-    uint32_t *slot = NULL;
-    dvr_result res = DVR_OK;
-    /* pass 1: check the cells, count faces */
-    for (c = 0; c < g->cell_count; c++) {
-        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k;
+    size_t off = 0, nrec = 0;
+    *records = 0;
+    for (size_t c = 0; c < g->cell_count; c++) {
+        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf;
         const signed char(*fl)[4];
         if (!dvr__cell_shape(type, &np, &nf, &fl))
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "grid %zu: cell %zu has type %d; expected %d (tetra), %d (hexahedron), "
                              "%d (wedge) or %d (pyramid)", gi, c, type, DVR_CELL_TETRA,
                              DVR_CELL_HEXAHEDRON, DVR_CELL_WEDGE, DVR_CELL_PYRAMID);
-        for (k = 0; k < np; k++) {
+        for (int k = 0; k < np; k++) {
             int64_t v = dvr__read_index(g->cells, g->index_type, off + (size_t)k);
             if (v < 0 || (uint64_t)v >= g->point_count)
                 return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
@@ -1441,24 +1438,52 @@ static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     }
     if (nrec > UINT32_MAX - 1)
         return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: more than 2^32 cell faces", gi);
-    rec = (dvr__face_rec *)dvr__alloc_array(al, nrec, sizeof *rec);
-    for (cap = 16; cap < 2 * nrec; cap *= 2) {}
-    slot = (uint32_t *)dvr__alloc_array(al, cap, sizeof *slot);
-    if (!rec || !slot) {
-        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory finding faces", gi);
-        goto done;
+    *records = nrec;
+    return DVR_OK;
+}
+
+/* Record x into the hash table (cap slots): a face met for the first time
+   takes a slot; met the second time, both records are marked (the twin is
+   dropped); a third time is an error: returns 0, *other the first cell. */
+static int dvr__face_match(dvr__face_rec *rec, uint32_t *slot, size_t cap, size_t *nrec, dvr__face_rec *x,
+                           uint32_t *other)
+{
+    uint32_t key[4], okey[4];
+    dvr__face_key(x, key);
+    for (uint64_t h = dvr__face_hash(key) & (cap - 1);; h = (h + 1) & (cap - 1)) {
+        if (!slot[h]) {
+            slot[h] = (uint32_t)(*nrec + 1);
+            (*nrec)++;
+            return 1;
+        }
+        dvr__face_rec *y = &rec[slot[h] - 1];
+        dvr__face_key(y, okey);
+        if (memcmp(key, okey, sizeof key)) continue;
+        if (y->seen) {
+            *other = y->cell;
+            return 0;
+        }
+        y->seen = 1;
+        x->seen = 2;
+        (*nrec)++;
+        return 1;
     }
-    memset(slot, 0, cap * sizeof *slot);
-    /* pass 2: records, wound outward, matched in the hash table */
-    nrec = 0;
-    off = 0;
-    for (c = 0; c < g->cell_count; c++) {
-        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k, f, ok = 1;
+}
+
+/* Pass 2: every face of every drawable cell as a record, wound outward by
+   the cell's geometry, matched in the hash table. */
+static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t gi, dvr__face_rec *rec, uint32_t *slot,
+                                   size_t cap, size_t *out_nrec, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    size_t off = 0, nrec = 0;
+    for (size_t c = 0; c < g->cell_count; c++) {
+        int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, ok = 1;
         const signed char(*fl)[4];
         uint32_t pts[8];
         double centre[3] = { 0, 0, 0 };
         dvr__cell_shape(type, &np, &nf, &fl);
-        for (k = 0; k < np; k++) {
+        for (int k = 0; k < np; k++) {
             pts[k] = (uint32_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k);
             if (!dvr__point_finite(G, pts[k], 1)) ok = 0;
         }
@@ -1467,73 +1492,75 @@ static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
             scene->info.invalid_cell_count++;
             continue;
         }
-        for (k = 0; k < np; k++) {
+        for (int k = 0; k < np; k++) {
             double q[3];
             dvr__grid_point(g, pts[k], q);
             centre[0] += q[0] / np; centre[1] += q[1] / np; centre[2] += q[2] / np;
         }
-        for (f = 0; f < nf; f++) {
+        for (int f = 0; f < nf; f++) {
             dvr__face_rec *x = &rec[nrec];
-            uint32_t key[4], okey[4];
-            uint64_t h;
             x->n = (unsigned char)(fl[f][3] < 0 ? 3 : 4);
-            for (k = 0; k < x->n; k++) x->p[k] = pts[(int)fl[f][k]];
+            for (int k = 0; k < x->n; k++) x->p[k] = pts[(int)fl[f][k]];
             x->p[3] = x->n == 4 ? x->p[3] : UINT32_MAX;
             x->cell = (uint32_t)c;
             x->seen = 0;
             dvr__face_orient(g, x->p, x->n, centre);
-            dvr__face_key(x, key);
-            for (h = dvr__face_hash(key) & (cap - 1);; h = (h + 1) & (cap - 1)) {
-                dvr__face_rec *y;
-                if (!slot[h]) {
-                    slot[h] = (uint32_t)(nrec + 1);
-                    nrec++;
-                    break;
-                }
-                y = &rec[slot[h] - 1];
-                dvr__face_key(y, okey);
-                if (memcmp(key, okey, sizeof key)) continue;
-                if (y->seen) {
-                    res = dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                    "grid %zu: non-manifold mesh: the face with points %u %u %u "
-                                    "belongs to cells %u, %u and %zu (a face may have at most two)",
-                                    gi, key[0], key[1], key[2], y->cell, (unsigned)c, c);
-                    goto done;
-                }
-                y->seen = 1;
-                x->seen = 2;
-                nrec++;
-                break;
+            uint32_t other;
+            if (!dvr__face_match(rec, slot, cap, &nrec, x, &other)) {
+                uint32_t key[4];
+                dvr__face_key(x, key);
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                                 "grid %zu: non-manifold mesh: the face with points %u %u %u belongs to "
+                                 "cell %u, another cell and cell %zu (a face may have at most two)",
+                                 gi, key[0], key[1], key[2], (unsigned)other, c);
             }
         }
     }
-    for (r = 0; r < nrec; r++)
-        if (rec[r].seen != 2) ntri += (size_t)rec[r].n - 2;
-    G->tri = (uint32_t *)dvr__alloc_array(al, ntri, 3 * sizeof(uint32_t));
-    G->tri_boundary = (unsigned char *)dvr__alloc(al, (ntri + 7) / 8);
-    if (!G->tri || !G->tri_boundary) {
-        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
-        goto done;
-    }
+    *out_nrec = nrec;
+    return DVR_OK;
+}
+
+/* Allocates G's triangle list for ntri triangles. */
+static dvr_result dvr__tri_alloc(dvr_scene *scene, dvr__grid *G, size_t gi, size_t ntri, dvr_error *err)
+{
+    G->tri = (uint32_t *)dvr__alloc_array(&scene->allocator, ntri, 3 * sizeof(uint32_t));
+    G->tri_boundary = (unsigned char *)dvr__alloc(&scene->allocator, (ntri + 7) / 8);
+    if (!G->tri || !G->tri_boundary)
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
     memset(G->tri_boundary, 0, (ntri + 7) / 8);
-    for (r = 0; r < nrec; r++)
-        if (rec[r].seen != 2) dvr__face_emit(G, rec[r].p, rec[r].n, rec[r].seen == 0);
     scene->info.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
-done:
+    return DVR_OK;
+}
+
+/* An unstructured grid's unique faces, as triangles. */
+static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_allocator *al = &scene->allocator;
+    size_t nrec, cap, ntri = 0;
+    dvr_result res = dvr__cells_check(&G->g, gi, &nrec, err);
+    if (res != DVR_OK) return res;
+    for (cap = 16; cap < 2 * nrec; cap *= 2) {}
+    dvr__face_rec *rec = (dvr__face_rec *)dvr__alloc_array(al, nrec, sizeof *rec);
+    uint32_t *slot = (uint32_t *)dvr__alloc_array(al, cap, sizeof *slot);
+    if (!rec || !slot) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory finding faces", gi);
+    if (res == DVR_OK) {
+        memset(slot, 0, cap * sizeof *slot);
+        res = dvr__cells_faces(scene, G, gi, rec, slot, cap, &nrec, err);
+    }
+    for (size_t r = 0; res == DVR_OK && r < nrec; r++)
+        if (rec[r].seen != 2) ntri += (size_t)rec[r].n - 2;
+    if (res == DVR_OK) res = dvr__tri_alloc(scene, G, gi, ntri, err);
+    for (size_t r = 0; res == DVR_OK && r < nrec; r++)
+        if (rec[r].seen != 2) dvr__face_emit(G, rec[r].p, rec[r].n, rec[r].seen == 0);
     dvr__free(al, rec);
     dvr__free(al, slot);
     return res;
 }
 
-static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+/* A polyhedral grid's faces: offsets, owners, neighbours, point indices. */
+static dvr_result dvr__faces_check(const dvr_grid *g, size_t gi, dvr_error *err)
 {
-    const dvr_grid *g = &G->g;
-    const dvr_allocator *al = &scene->allocator;
-    size_t f, ntri = 0, k;
-    double *centre = NULL;       /* per cell: sum of face centroids (x, y, z), count */
-    unsigned char *bad = NULL;   /* per cell: has a non-finite point */
-    dvr_result res = DVR_OK;
-    for (f = 0; f < g->face_count; f++) {
+    for (size_t f = 0; f < g->face_count; f++) {
         int64_t a = dvr__read_index(g->face_offsets, g->index_type, f);
         int64_t b = dvr__read_index(g->face_offsets, g->index_type, f + 1);
         int64_t o = dvr__read_index(g->owner, g->index_type, f);
@@ -1546,7 +1573,7 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "grid %zu: face %zu has owner %lld and neighbour %lld; expected cells "
                              "0 .. %zu", gi, f, (long long)o, (long long)nb, g->cell_count - 1);
-        for (k = (size_t)a; k < (size_t)b; k++) {
+        for (size_t k = (size_t)a; k < (size_t)b; k++) {
             int64_t v = dvr__read_index(g->face_points, g->index_type, k);
             if (v < 0 || (uint64_t)v >= g->point_count)
                 return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
@@ -1554,67 +1581,79 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
                                  gi, f, (long long)v, g->point_count - 1);
         }
     }
-    centre = (double *)dvr__alloc_array(al, g->cell_count, 4 * sizeof(double));
-    bad = (unsigned char *)dvr__alloc(al, g->cell_count);
-    if (!centre || !bad) {
-        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory", gi);
-        goto done;
-    }
+    return DVR_OK;
+}
+
+/* Face f's points [*a, *b) in face_points, its owner and its neighbour
+   ((size_t)-1 for a boundary face). */
+static void dvr__face_cells(const dvr_grid *g, size_t f, size_t *a, size_t *b, size_t *o, size_t *nb)
+{
+    *a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+    *b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+    *o = (size_t)dvr__read_index(g->owner, g->index_type, f);
+    *nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
+}
+
+/* Per cell: the sum of its faces' centroids and their count (centre, 4
+   each), and whether a point of it is not finite (bad, counted). */
+static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centre, unsigned char *bad)
+{
+    const dvr_grid *g = &G->g;
     memset(centre, 0, g->cell_count * 4 * sizeof(double));
     memset(bad, 0, g->cell_count);
-    for (f = 0; f < g->face_count; f++) {       /* cell centroids, bad cells */
-        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-        size_t cell[2];
+    for (size_t f = 0; f < g->face_count; f++) {
+        size_t a, b, cell[2];
         double fc[3] = { 0, 0, 0 };
-        int side, finite = 1;
-        cell[0] = (size_t)dvr__read_index(g->owner, g->index_type, f);
-        cell[1] = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
-        for (k = a; k < b; k++) {
+        int finite = 1;
+        dvr__face_cells(g, f, &a, &b, &cell[0], &cell[1]);
+        for (size_t k = a; k < b; k++) {
             size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, k);
             double q[3];
             if (!dvr__point_finite(G, v, 1)) finite = 0;
             dvr__grid_point(g, v, q);
             fc[0] += q[0] / (double)(b - a); fc[1] += q[1] / (double)(b - a); fc[2] += q[2] / (double)(b - a);
         }
-        for (side = 0; side < 2; side++) {
+        for (int side = 0; side < 2; side++) {
             if (cell[side] == (size_t)-1) continue;
             if (!finite) bad[cell[side]] = 1;
-            centre[4 * cell[side]] += fc[0];
-            centre[4 * cell[side] + 1] += fc[1];
-            centre[4 * cell[side] + 2] += fc[2];
+            for (int k = 0; k < 3; k++) centre[4 * cell[side] + (size_t)k] += fc[k];
             centre[4 * cell[side] + 3] += 1;
         }
     }
-    for (k = 0; k < g->cell_count; k++) {
+    for (size_t k = 0; k < g->cell_count; k++) {
         if (g->scalar_on_cells && !isfinite(dvr__read_real(g->scalar, g->type, k))) bad[k] = 1;
         if (bad[k]) scene->info.invalid_cell_count++;
     }
-    for (f = 0; f < g->face_count; f++) {
-        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-        size_t o = (size_t)dvr__read_index(g->owner, g->index_type, f);
-        size_t nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
-        int live = !bad[o] + (nb != (size_t)-1 && !bad[nb]);
-        if (live) ntri += b - a - 2;
+}
+
+/* A polyhedral grid's faces of drawable cells, fan-triangulated from their
+   first point; a boundary face wound outward of its drawn cell. */
+static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    const dvr_allocator *al = &scene->allocator;
+    size_t ntri = 0;
+    dvr_result res = dvr__faces_check(g, gi, err);
+    if (res != DVR_OK) return res;
+    double *centre = (double *)dvr__alloc_array(al, g->cell_count, 4 * sizeof(double));
+    unsigned char *bad = (unsigned char *)dvr__alloc(al, g->cell_count);
+    if (!centre || !bad) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory", gi);
+    if (res == DVR_OK) {
+        dvr__faces_cells(scene, G, centre, bad);
+        for (size_t f = 0; f < g->face_count; f++) {
+            size_t a, b, o, nb;
+            dvr__face_cells(g, f, &a, &b, &o, &nb);
+            if (!bad[o] || (nb != (size_t)-1 && !bad[nb])) ntri += b - a - 2;
+        }
+        res = dvr__tri_alloc(scene, G, gi, ntri, err);
     }
-    G->tri = (uint32_t *)dvr__alloc_array(al, ntri, 3 * sizeof(uint32_t));
-    G->tri_boundary = (unsigned char *)dvr__alloc(al, (ntri + 7) / 8);
-    if (!G->tri || !G->tri_boundary) {
-        res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
-        goto done;
-    }
-    memset(G->tri_boundary, 0, (ntri + 7) / 8);
-    for (f = 0; f < g->face_count; f++) {
-        size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-        size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-        size_t o = (size_t)dvr__read_index(g->owner, g->index_type, f);
-        size_t nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
+    for (size_t f = 0; res == DVR_OK && f < g->face_count; f++) {
+        size_t a, b, o, nb;
+        dvr__face_cells(g, f, &a, &b, &o, &nb);
         int lo = !bad[o], ln = nb != (size_t)-1 && !bad[nb];
-        uint32_t pts[3];
-        size_t t;
         if (!lo && !ln) continue;
-        for (t = a + 1; t + 1 < b; t++) {        /* a fan from the first point */
+        for (size_t t = a + 1; t + 1 < b; t++) {          /* a fan from the first point */
+            uint32_t pts[3];
             pts[0] = (uint32_t)dvr__read_index(g->face_points, g->index_type, a);
             pts[1] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t);
             pts[2] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t + 1);
@@ -1622,16 +1661,12 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
             else {
                 size_t cc = lo ? o : nb;
                 double in[3];
-                in[0] = centre[4 * cc] / centre[4 * cc + 3];
-                in[1] = centre[4 * cc + 1] / centre[4 * cc + 3];
-                in[2] = centre[4 * cc + 2] / centre[4 * cc + 3];
+                for (int k = 0; k < 3; k++) in[k] = centre[4 * cc + (size_t)k] / centre[4 * cc + 3];
                 dvr__face_orient(g, pts, 3, in);
                 dvr__face_emit(G, pts, 3, 1);
             }
         }
     }
-    scene->info.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
-done:
     dvr__free(al, centre);
     dvr__free(al, bad);
     return res;

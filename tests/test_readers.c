@@ -1437,6 +1437,130 @@ static void test_bad_input(void)
           && strstr(e.message, "empty.vtk") && strstr(e.message, "line 1"));
 }
 
+/* ---- the caller's allocator ---------------------------------------------------------- */
+/* Every array of a mesh and every scratch allocation come from the caller's
+   allocator and go back to it; failing its n-th call, for every n, gives
+   DVR_ERROR_OUT_OF_MEMORY, an empty mesh and nothing leaked. */
+typedef struct counting {
+    long allocs, frees, fail_at;     /* fail_at < 0: never fail */
+} counting;
+
+static void *count_alloc(size_t n, void *user)
+{
+    counting *c = (counting *)user;
+    if (c->fail_at >= 0 && c->allocs >= c->fail_at) return NULL;
+    c->allocs++;
+    return malloc(n);
+}
+
+static void count_free(void *p, void *user)
+{
+    ((counting *)user)->frees++;
+    free(p);
+}
+
+static void allocator_rounds(dvr_io_format format, const tbuf *b, const char *array,
+                             const char *what)
+{
+    dvr_io_options o;
+    dvr_io_mesh m;
+    dvr_error e;
+    counting c;
+    long total, k, oom = 0, leaks = 0, other = 0;
+    memset(&o, 0, sizeof o);
+    o.allocator.alloc = count_alloc;
+    o.allocator.free = count_free;
+    o.allocator.user = &c;
+    o.array = array;
+    memset(&c, 0, sizeof c);
+    c.fail_at = -1;
+    CHECK_MSG(dvr_io_parse(b->p, b->n, what, format, &o, &m, &e) == DVR_OK, "%s: %s", what,
+              e.message);
+    CHECK_MSG(c.allocs >= 4 && c.frees < c.allocs, "%s: %ld allocations, %ld freed before the "
+              "mesh is", what, c.allocs, c.frees);
+    CHECK(m.allocator.alloc == count_alloc && m.allocator.user == &c);
+    total = c.allocs;
+    dvr_io_mesh_free(&m);
+    CHECK_MSG(c.frees == c.allocs, "%s: %ld allocations, %ld frees", what, c.allocs, c.frees);
+    for (k = 0; k < total; k++) {
+        dvr_result r;
+        c.allocs = c.frees = 0;
+        c.fail_at = k;
+        r = dvr_io_parse(b->p, b->n, what, format, &o, &m, &e);
+        if (r == DVR_ERROR_OUT_OF_MEMORY && m.x == NULL && m.grid.kind == 0) oom++;
+        else other++;
+        if (r == DVR_OK) dvr_io_mesh_free(&m);
+        if (c.allocs != c.frees) leaks++;
+    }
+    CHECK_MSG(oom == total && other == 0, "%s: %ld of %ld failed allocations gave "
+              "DVR_ERROR_OUT_OF_MEMORY and an empty mesh", what, oom, total);
+    CHECK_MSG(leaks == 0, "%s: %ld of %ld failed allocations leaked", what, leaks, total);
+}
+
+static void test_allocator(void)
+{
+    tbuf b = { NULL, 0, 0 };
+    vtk_opts vo;
+    dvr_io_options o;
+    dvr_io_mesh m;
+    dvr_error e;
+    counting c;
+    int binary;
+    for (binary = 0; binary < 2; binary++) {
+        memset(&vo, 0, sizeof vo);
+        vo.binary = binary;
+        vo.ptype = "double";
+        vo.stype = "float";
+        gen_vtk_ugrid(&b, &vo);
+        allocator_rounds(DVR_IO_FORMAT_VTK, &b, NULL, binary ? "ugrid (binary).vtk" : "ugrid.vtk");
+        tb_free(&b);
+        gen_vtk_points(&b, binary, "3.0", "float", 1);   /* cell data made point data */
+        allocator_rounds(DVR_IO_FORMAT_VTK, &b, NULL, "points.vtk");
+        tb_free(&b);
+        gen_vtk_poly(&b, binary, 1, 0, 1);
+        allocator_rounds(DVR_IO_FORMAT_SURFACE, &b, NULL, "poly.vtk");
+        tb_free(&b);
+    }
+    gen_vtk_rgrid(&b, 0, 0);
+    allocator_rounds(DVR_IO_FORMAT_VTK, &b, NULL, "rgrid.vtk");
+    tb_free(&b);
+    gen_tet_off(&b);
+    allocator_rounds(DVR_IO_FORMAT_TET_OFF, &b, NULL, "cube.off");
+    tb_free(&b);
+    gen_off(&b);
+    allocator_rounds(DVR_IO_FORMAT_OFF, &b, NULL, "surface.off");
+    tb_free(&b);
+    gen_ugrid(&b, 1);
+    allocator_rounds(DVR_IO_FORMAT_UGRID, &b, NULL, "mesh.ugrid");
+    /* dvr_io_read: the file's bytes come from the allocator too */
+    write_file(tmp_path("alloc.ugrid"), b.p, b.n);
+    memset(&o, 0, sizeof o);
+    o.allocator.alloc = count_alloc;
+    o.allocator.free = count_free;
+    o.allocator.user = &c;
+    memset(&c, 0, sizeof c);
+    c.fail_at = -1;
+    CHECK(dvr_io_read(tmp_path("alloc.ugrid"), DVR_IO_FORMAT_UGRID, &o, &m, &e) == DVR_OK);
+    CHECK(c.frees == 1 && c.allocs == 1 + 6);   /* the file; x, y, z, scalar, cells, types */
+    dvr_io_mesh_free(&m);
+    CHECK(c.frees == c.allocs);
+    c.allocs = c.frees = 0;
+    c.fail_at = 0;
+    CHECK(dvr_io_read(tmp_path("alloc.ugrid"), DVR_IO_FORMAT_UGRID, &o, &m, &e)
+          == DVR_ERROR_OUT_OF_MEMORY && strstr(e.message, "alloc.ugrid"));
+    remove(tmp_path("alloc.ugrid"));
+    /* half an allocator, an unknown format */
+    o.allocator.free = NULL;
+    CHECK(dvr_io_parse(b.p, b.n, "mesh.ugrid", DVR_IO_FORMAT_UGRID, &o, &m, &e)
+          == DVR_ERROR_INVALID_ARGUMENT && strstr(e.message, "alloc and free"));
+    CHECK(dvr_io_parse(b.p, b.n, "mesh.ugrid", DVR_IO_FORMAT_NONE, NULL, &m, &e)
+          == DVR_ERROR_INVALID_ARGUMENT && m.x == NULL);
+    CHECK(dvr_io_parse(b.p, b.n, "mesh.ugrid", DVR_IO_FORMAT_UGRID, NULL, &m, &e) == DVR_OK
+          && m.grid.cell_count == 5);
+    dvr_io_mesh_free(&m);
+    tb_free(&b);
+}
+
 int main(void)
 {
     snprintf(test_tmp, sizeof test_tmp, "%s/dvr_readers.XXXXXX",
@@ -1452,6 +1576,7 @@ int main(void)
     test_text_formats();
     test_bad_input();
     test_truncations_and_flips();
+    test_allocator();
     {
         static const char *const names[] = { "ugrid.vtk", "points.vtk", "poly.vtk", "cube.off",
                                              "surface.off", "mesh.ugrid" };

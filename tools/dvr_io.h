@@ -1,29 +1,69 @@
-/* dvr_io.h - mesh file readers for dvr: VTK legacy, tet OFF, OFF surfaces,
-   AFLR3 UGRID. Static C99 functions (dvr_io_*), for the CLI and the tests;
-   include dvr.h first (one file defines DVR_IMPLEMENTATION).
+/* dvr_io.h - file readers for dvr.h: Plot3D grids, solutions and function
+   files; VTK legacy, tet OFF, OFF surfaces and AFLR3 UGRID meshes. A
+   companion header with dvr.h's conventions: a dvr_result and the caller's
+   dvr_error, the caller's dvr_allocator, dvr.h's enums, no global state,
+   nothing printed.
 
-   Every reader reads a whole file into memory and parses it into a
+   USE
+       #define DVR_IMPLEMENTATION   // in the one file that holds dvr.h's implementation
+       #include "dvr.h"
+       #include "tools/dvr_io.h"    // after dvr.h: its implementation compiles here too
+   Every other file includes dvr.h and tools/dvr_io.h without the #define
+   and gets the declarations only. One switch builds both implementations
+   (dvr_io.h's needs dvr.h's, and includes dvr.h itself, so including
+   dvr_io.h alone works too). dvr.h's build switches apply to both:
+       DVR_STATIC        every function static (a private copy per file)
+       DVR_NO_STDIO      no file functions (dvr_io_read, the *_read functions,
+                         dvr_io_read_file, dvr_plot3d_read); the parsers of
+                         memory remain
+       DVR_MALLOC(n), DVR_FREE(p)   what a zero dvr_allocator uses
+
+   CONTENTS   (search for the marker)
+       >>io-api-mesh >>io-api-plot3d
+       >>io-impl-common >>io-impl-text >>io-impl-mesh-build >>io-impl-tet-off
+       >>io-impl-off >>io-impl-ugrid >>io-impl-vtk >>io-impl-mesh-api
+       >>io-impl-plot3d (1 failures and candidates .. 7 blocks as dvr grids)
+
+   MEMORY
+       Every reader allocates what it returns, and its scratch memory, with
+       the caller's allocator: dvr_io_options.allocator for the mesh
+       readers, dvr_plot3d_options.allocator for Plot3D (zero: DVR_MALLOC /
+       DVR_FREE). The result keeps a copy: dvr_io_mesh_free and
+       dvr_plot3d_free free with it. A *_parse function does not keep the
+       data it is given.
+
+   NUMBERS
+       Every number in a text file is read by dvr_parse_number (dvr.h), so
+       a file gives the same values whatever the program's LC_NUMERIC says
+       (a host that set a comma-decimal locale still reads "0.25"). Beyond
+       dvr_parse_number's decimal numbers, the mesh readers accept nan and
+       inf (any case, an optional sign, also "infinity" and "nan(...)"); no
+       reader takes hexadecimal numbers.
+
+   ERRORS
+       A dvr_result and err->message (err may be NULL) naming the file, the
+       place (text: "line N"; binary data: "byte offset N"), what was
+       expected and what was found. DVR_ERROR_IO (cannot open or read),
+       DVR_ERROR_FORMAT (the contents are wrong: truncated, bad numbers,
+       wrong counts, indices out of range, unknown keywords, counts larger
+       than the file could hold - checked before anything is allocated for
+       them), DVR_ERROR_UNSUPPORTED (valid input these readers do not
+       handle: other cell types, 2D data, string arrays, binary UGRID...),
+       DVR_ERROR_INVALID_ARGUMENT (no array of the asked name, bad options),
+       DVR_ERROR_OUT_OF_MEMORY, DVR_ERROR_LIMIT (more points or cells than
+       dvr addresses). Non-finite coordinates and values are kept (dvr
+       skips the cells that use them).
+
+   THE MESH FORMATS   >>io-api-mesh
+   Every mesh reader reads a whole file into memory and parses it into a
    dvr_io_mesh, which owns its arrays and holds a dvr_grid pointing into
    them, ready for dvr_scene_desc.grids. Free it with dvr_io_mesh_free
-   (also after a failure, harmless: the mesh is then all zero). The
-   *_parse functions do the same from memory; `name` is what the messages
-   call the data (the path, for the *_read functions).
+   (also after a failure, harmless: the mesh is then all zero). The *_parse
+   functions do the same from memory; `name` is what the messages call the
+   data (the path, for the *_read functions).
 
-   Errors: a dvr_result and err->message (err may be NULL) naming the
-   file, the place (text: "line N"; binary data: "byte offset N"), what was
-   expected and what was found. DVR_ERROR_IO (cannot open or read),
-   DVR_ERROR_FORMAT (the contents are wrong: truncated, bad numbers, wrong
-   counts, indices out of range, unknown keywords, counts larger than the
-   file could hold - checked before anything is allocated for them),
-   DVR_ERROR_UNSUPPORTED (valid input these readers do not handle: other
-   cell types, 2D data, string arrays, binary UGRID...),
-   DVR_ERROR_INVALID_ARGUMENT (no array of the asked name),
-   DVR_ERROR_OUT_OF_MEMORY, DVR_ERROR_LIMIT (more points or cells than dvr
-   addresses). Non-finite coordinates and values are kept (dvr skips the
-   cells that use them).
-
-   VTK legacy (dvr_io_vtk_read), "# vtk DataFile Version" 1.0 .. 5.1,
-   ASCII or BINARY (big-endian, as the format requires):
+   VTK legacy (DVR_IO_FORMAT_VTK, dvr_io_vtk_read), "# vtk DataFile
+   Version" 1.0 .. 5.1, ASCII or BINARY (big-endian, as the format requires):
      DATASET UNSTRUCTURED_GRID   -> DVR_GRID_UNSTRUCTURED; cell types 10
          tetra, 12 hexahedron, 13 wedge, 14 pyramid (any other type is
          refused, naming it and the cell); CELLS in the old layout (count,
@@ -46,26 +86,27 @@
    POINT_DATA (SCALARS or FIELD array, in file order), else the first of
    the CELL_DATA; a name takes the array of that name (point data first),
    and an array of several components gives its magnitude (POLYDATA: no
-   scalar is read, `array` is ignored). Cell data
-   becomes scalar_on_cells for an unstructured grid; on a structured grid
-   each point gets the mean of the cells around it. The grid is double if
-   the points (or axes) or the scalar are double in the file, else float.
+   scalar is read, `array` is ignored). Cell data becomes scalar_on_cells
+   for an unstructured grid; on a structured grid each point gets the mean
+   of the cells around it. The grid is double if the points (or axes) or
+   the scalar are double in the file, else float.
 
-   tet OFF (dvr_io_tet_off_read), the volume-rendering literature's text
-   format: "nverts ntets", nverts lines "x y z s", ntets lines of four
-   0-based vertex indices -> DVR_GRID_UNSTRUCTURED tetrahedra, double.
+   tet OFF (DVR_IO_FORMAT_TET_OFF, dvr_io_tet_off_read), the
+   volume-rendering literature's text format: "nverts ntets", nverts lines
+   "x y z s", ntets lines of four 0-based vertex indices ->
+   DVR_GRID_UNSTRUCTURED tetrahedra, double.
 
-   OFF surface (dvr_io_off_read): "OFF", "nv nf ne", nv vertices "x y z",
-   nf faces "n i0 .. i(n-1)" (anything after the indices on a face's line,
-   such as a colour, is ignored; polygons are fan-split) -> DVR_GRID_SURFACE.
-   '#' starts a comment in both OFF formats.
+   OFF surface (DVR_IO_FORMAT_OFF, dvr_io_off_read): "OFF", "nv nf ne", nv
+   vertices "x y z", nf faces "n i0 .. i(n-1)" (anything after the indices
+   on a face's line, such as a colour, is ignored; polygons are fan-split)
+   -> DVR_GRID_SURFACE. '#' starts a comment in both OFF formats.
 
-   AFLR3 UGRID, ASCII (dvr_io_ugrid_read): "nnode ntri nquad ntet npyr
-   nprz nhex", coordinates, boundary triangles and quads and their surface
-   ids (index-checked, then dropped), tetrahedra, pyramids, prisms,
-   hexahedra (1-based); anything after them (AFLR3's optional data) is
-   ignored. -> DVR_GRID_UNSTRUCTURED, double. UGRID's pyramid and prism
-   vertex orders differ from VTK's and are converted:
+   AFLR3 UGRID, ASCII (DVR_IO_FORMAT_UGRID, dvr_io_ugrid_read): "nnode ntri
+   nquad ntet npyr nprz nhex", coordinates, boundary triangles and quads
+   and their surface ids (index-checked, then dropped), tetrahedra,
+   pyramids, prisms, hexahedra (1-based); anything after them (AFLR3's
+   optional data) is ignored. -> DVR_GRID_UNSTRUCTURED, double. UGRID's
+   pyramid and prism vertex orders differ from VTK's and are converted:
      pyramid: UGRID's base is 1-2-5-4 with the apex 3 (1-based), so
               VTK (0-based) = UGRID [1, 0, 3, 4, 2]
      prism:   VTK = UGRID [1, 0, 2, 4, 3, 5] (the same triangles, 0-1-2
@@ -78,35 +119,29 @@
    z) or the distance of each node from the centroid (the mean) of all
    nodes with finite coordinates.
 
-   dvr_io_surface_read: a VTK POLYDATA file (it starts "# vtk") or an OFF
-   surface. Surfaces get the colour 0.8, 0.8, 0.8, 1; change grid.color. */
+   Surfaces (DVR_IO_FORMAT_SURFACE, dvr_io_surface_read): a VTK POLYDATA
+   file (it starts "# vtk") or an OFF surface. Surfaces get the colour
+   0.8, 0.8, 0.8, 1; change grid.color.
+
+   THE PLOT3D FORMATS   >>io-api-plot3d   (below, before dvr_plot3d_kind) */
 #ifndef DVR_IO_H
 #define DVR_IO_H
 
 #include "../dvr.h"
 
-#include <errno.h>
-#include <limits.h>
-#include <math.h>
-#include <stdarg.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#if defined(__GNUC__) || defined(__clang__)
-#define DVR_IO_FN static __attribute__((unused))
-#else
-#define DVR_IO_FN static
+#ifdef __cplusplus
+extern "C" {
 #endif
 
-/* ---- API ------------------------------------------------------------------ */
+/* ---- >>io-api-mesh ------------------------------------------------------ */
 typedef enum dvr_io_format {
     DVR_IO_FORMAT_NONE = 0,
     DVR_IO_FORMAT_VTK,
     DVR_IO_FORMAT_TET_OFF,
     DVR_IO_FORMAT_OFF,
-    DVR_IO_FORMAT_UGRID
+    DVR_IO_FORMAT_UGRID,
+    DVR_IO_FORMAT_SURFACE        /* only asked for: VTK POLYDATA or OFF, by the
+                                    first bytes; the mesh says which it was */
 } dvr_io_format;
 
 typedef enum dvr_io_ugrid_scalar {
@@ -116,52 +151,84 @@ typedef enum dvr_io_ugrid_scalar {
     DVR_IO_UGRID_Z
 } dvr_io_ugrid_scalar;
 
+typedef struct dvr_io_options {  /* all zero: the defaults */
+    dvr_allocator allocator;     /* the mesh's arrays and the reader's scratch
+                                    memory; zero: DVR_MALLOC / DVR_FREE */
+    const char *array;           /* VTK: the array to render; NULL or "": the
+                                    first one-component point array, else cell */
+    dvr_io_ugrid_scalar ugrid_scalar;  /* UGRID: the synthesised scalar */
+} dvr_io_options;
+
 typedef struct dvr_io_mesh {
     dvr_grid grid;               /* points into the arrays below */
     void *x, *y, *z;             /* points (rectilinear: the axes), of grid.type */
     void *scalar;                /* of grid.type; NULL for a surface */
     void *cells;                 /* UNSTRUCTURED: of grid.index_type */
-    unsigned char *cell_types;   /* UNSTRUCTURED */
+    unsigned char *cell_types;   /* UNSTRUCTURED: DVR_CELL_* */
     void *triangles;             /* SURFACE: of grid.index_type */
-    dvr_io_format format;
+    dvr_io_format format;        /* VTK, TET_OFF, OFF or UGRID: what was read */
     char dataset[32];            /* "UNSTRUCTURED_GRID", ..., "tet OFF", "OFF", "UGRID" */
     char scalar_name[128];       /* the array rendered ("" for a surface) */
     int scalar_from_cells;       /* the file's values were cell data */
     int scalar_components;       /* 1, or the components whose magnitude it is */
     size_t cell_type_counts[4];  /* UNSTRUCTURED: tetra, hexahedron, wedge, pyramid */
     char summary[400];           /* one line describing what was read */
+    dvr_allocator allocator;     /* what the arrays were allocated with
+                                    (dvr_io_mesh_free uses it) */
 } dvr_io_mesh;
 
-DVR_IO_FN void dvr_io_mesh_free(dvr_io_mesh *m);
+/* Parses a whole file of the given format held in memory (size bytes) into
+   *out, which need not be initialised. options may be NULL (all defaults);
+   DVR_ERROR_INVALID_ARGUMENT for DVR_IO_FORMAT_NONE or an unknown format,
+   an allocator with only one of alloc and free, or an unknown
+   ugrid_scalar. On failure *out is all zero. */
+DVR_API dvr_result dvr_io_parse(const void *data, size_t size, const char *name,
+                                dvr_io_format format, const dvr_io_options *options,
+                                dvr_io_mesh *out, dvr_error *err);
+/* Frees the arrays with the allocator the mesh was made with and zeroes
+   *m; NULL, or a mesh already freed (all zero), is allowed. */
+DVR_API void dvr_io_mesh_free(dvr_io_mesh *m);
 
-/* The whole file; *data is malloc'ed, NUL-terminated (not counted in *size). */
-DVR_IO_FN dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
+/* One function per format, for the common case; options NULL but for the
+   argument each takes. */
+DVR_API dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
+                                    const char *array, dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
+                                    dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
+                                      dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
                                       dvr_error *err);
-
-DVR_IO_FN dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
-                                      const char *array, dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
-                                     dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
-                                          dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
-                                      dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
-                                        dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
-                                        dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
-                                       dvr_io_mesh *out, dvr_error *err);
 /* VTK POLYDATA or OFF, by the first bytes. */
-DVR_IO_FN dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
-                                          dvr_io_mesh *out, dvr_error *err);
-DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_mesh *out, dvr_error *err);
+
+#ifndef DVR_NO_STDIO
+/* Reads the file at path (the scratch copy with options' allocator) and
+   parses it as dvr_io_parse does; the messages start with the path. */
+DVR_API dvr_result dvr_io_read(const char *path, dvr_io_format format,
+                               const dvr_io_options *options, dvr_io_mesh *out,
+                               dvr_error *err);
+DVR_API dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
+                                   dvr_error *err);
+DVR_API dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
+                                     dvr_io_mesh *out, dvr_error *err);
+DVR_API dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err);
+
+/* The whole file; *data comes from the default allocator (DVR_MALLOC:
+   malloc unless the program defines it; free it with free, or DVR_FREE)
+   and is NUL-terminated (the NUL not counted in *size). */
+DVR_API dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
+                                    dvr_error *err);
+#endif
 
 /* "x", "y", "z", "distance" -> *out; 0 if the name is none of them. */
-DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out);
+DVR_API int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out);
 
-/* ---- >>api-plot3d ------------------------------------------------------ */
+/* ---- >>io-api-plot3d ---------------------------------------------------- */
 /* Plot3D grid (XYZ), solution (Q) and function files, from memory or from
    a file. Plot3D files say nothing about their own variant, so the reader
    tries every layout the options allow and keeps the one that explains the
@@ -170,6 +237,20 @@ DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scala
    or ASCII (Fortran list-directed text: commas, r*value repeat counts, D
    exponents); single or multi-grid; 2D or 3D; float or double; IBLANK or
    not (XYZ); plain or OVERFLOW header (Q, Fortran markers only).
+
+   The layout, one bracket per record (a Fortran record between its
+   markers; in C binary and ASCII the same values without markers):
+       [nblocks]                          multi-grid only
+       [ni nj nk of every block]          2D: ni nj; a function file adds
+                                          nvar per block; OVERFLOW Q: nq
+                                          nqc after all the blocks
+       per block:
+         XYZ       [x.. y.. z.. [iblank..]]         (2D: no z)
+         Q         [fsmach alpha re time]  or OVERFLOW's longer header
+                   [fsmach alpha re time gaminf beta tinf igam ...]
+                   (reals and one integer), then [q1.. q2.. ... q_nq..]
+         function  [f1.. ... f_nvar..]
+   Each array holds ni*nj*nk values, i fastest.
 
    A layout fits when it uses the file exactly, or up to trailing bytes that
    are all zero (reported in format.trailing_zero_bytes; the classic blunt
@@ -227,7 +308,9 @@ typedef struct dvr_plot3d_options {  /* all zero: detect everything */
     int iblank;          /* DVR_P3D_DETECT, _NO, _YES; XYZ only, else ignored */
     int overflow;        /* DVR_P3D_DETECT, _NO, _YES; Q only, else ignored.
                             OVERFLOW needs Fortran record markers. */
-    dvr_allocator allocator;  /* zero: DVR_MALLOC / DVR_FREE */
+    dvr_allocator allocator;  /* everything the reader allocates (the result,
+                                 and the file's bytes in dvr_plot3d_read);
+                                 zero: DVR_MALLOC / DVR_FREE */
 } dvr_plot3d_options;
 
 typedef struct dvr_plot3d_format {   /* what was detected (or forced) */
@@ -299,8 +382,24 @@ DVR_API void dvr_plot3d_free(dvr_plot3d *p);
 DVR_API dvr_result dvr_plot3d_match(const dvr_plot3d *grid, const dvr_plot3d *data,
                                     dvr_error *err);
 
-/* Scalars derived from a Q block, with VTK's conventions (PLOT3D.md §6):
-   R = 1, rho_inf = 1, c_inf = 1, so p_inf = 1/gamma_inf and cv = 1/(g-1).
+/* Block `block` (0-based) of an XYZ file as a dvr grid, ready for
+   dvr_scene_desc.grids: *out becomes a DVR_GRID_CURVILINEAR grid of the
+   block's type and ni, nj, nk, whose x, y, z and iblank (NULL when the
+   file has none) point into xyz's arrays, and whose scalar is `scalar`:
+   point_count values of scalar_type, which must be the block's type (one
+   type per grid; dvr_plot3d_derive writes any function in it, and a
+   coordinate array of the block serves as it is). Nothing is copied: xyz
+   and scalar must outlive every scene made from the grid. Refused with
+   DVR_ERROR_INVALID_ARGUMENT: xyz, scalar or out NULL, a Q or function
+   file, a block out of range, a scalar_type other than the block's; with
+   DVR_ERROR_UNSUPPORTED: a block with fewer than 2 points along i, j or k
+   (a volume needs at least 2 each way). On failure *out is all zero. */
+DVR_API dvr_result dvr_plot3d_grid(const dvr_plot3d *xyz, int block, const void *scalar,
+                                   dvr_type scalar_type, dvr_grid *out, dvr_error *err);
+
+/* Scalars derived from a Q block, with VTK's conventions: gas constant
+   R = 1, free-stream density rho_inf = 1 and speed of sound c_inf = 1, so
+   the free-stream pressure p_inf = 1/gamma_inf and cv = 1/(g-1).
    With rho = q1 (0 replaced by 1, as VTK does), u = (q2, q3, q4)/rho,
    V2 = |u|^2, e0 = q5, g = gamma:
      p = (g-1)*(e0 - rho*V2/2). Where a formula takes the square root or the
@@ -342,63 +441,33 @@ DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
                                      double gamma, dvr_type out_type, void *out,
                                      dvr_error *err);
 
-/* ---- common ----------------------------------------------------------------- */
-#define DVR_IO__TYPE_TETRA 10
-#define DVR_IO__TYPE_HEX 12
-#define DVR_IO__TYPE_WEDGE 13
-#define DVR_IO__TYPE_PYRAMID 14
-
-DVR_IO_FN dvr_result dvr_io__vfail(dvr_error *err, dvr_result code, const char *fmt, va_list ap)
-{
-    if (err) {
-        err->code = code;
-        vsnprintf(err->message, sizeof err->message, fmt, ap);
-    }
-    return code;
+#ifdef __cplusplus
 }
+#endif
+#endif /* DVR_IO_H */
 
-DVR_IO_FN dvr_result dvr_io__fail(dvr_error *err, dvr_result code, const char *fmt, ...)
-{
-    va_list ap;
-    dvr_result r;
-    va_start(ap, fmt);
-    r = dvr_io__vfail(err, code, fmt, ap);
-    va_end(ap);
-    return r;
-}
+/* ======================================================================== */
+/*                              IMPLEMENTATION                              */
+/* ======================================================================== */
+#if defined(DVR_IMPLEMENTATION) && !defined(DVR_IO__IMPLEMENTED)
+#define DVR_IO__IMPLEMENTED
+/* dvr.h's implementation comes first (nothing happens if it is compiled
+   already): the readers use its helpers dvr__fail, dvr__ok, dvr__alloc,
+   dvr__alloc_array, dvr__free, dvr__mul_size, dvr__read_real, and DVR_DEF. */
+#include "../dvr.h"
 
-DVR_IO_FN void dvr_io_mesh_free(dvr_io_mesh *m)
-{
-    if (!m) return;
-    free(m->x);
-    free(m->y);
-    free(m->z);
-    free(m->scalar);
-    free(m->cells);
-    free(m->cell_types);
-    free(m->triangles);
-    memset(m, 0, sizeof *m);
-}
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
-DVR_IO_FN int dvr_io__mul(size_t a, size_t b, size_t *out)
-{
-    if (b && a > SIZE_MAX / b) {
-        *out = SIZE_MAX;
-        return 0;
-    }
-    *out = a * b;
-    return 1;
-}
-
-/* malloc of n * elem bytes (at least 1), NULL on overflow or failure. */
-DVR_IO_FN void *dvr_io__alloc(size_t n, size_t elem)
-{
-    size_t bytes;
-    if (!dvr_io__mul(n, elem, &bytes)) return NULL;
-    return malloc(bytes ? bytes : 1);
-}
-
-DVR_IO_FN void dvr_io__copy_name(char *dst, size_t cap, const char *src)
+/* ---- >>io-impl-common --------------------------------------------------- */
+/* dst = src, cut to cap - 1 characters. */
+static void dvr_io__copy_name(char *dst, size_t cap, const char *src)
 {
     size_t n = strlen(src);
     if (n >= cap) n = cap - 1;
@@ -406,48 +475,118 @@ DVR_IO_FN void dvr_io__copy_name(char *dst, size_t cap, const char *src)
     dst[n] = '\0';
 }
 
-DVR_IO_FN dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
-                                      dvr_error *err)
+/* ASCII only: the readers never follow the locale. */
+static int dvr_io__lower(int ch) { return ch >= 'A' && ch <= 'Z' ? ch - 'A' + 'a' : ch; }
+
+static int dvr_io__is_space(int ch)
 {
+    return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '\f' || ch == '\v';
+}
+
+/* s[0..n) equals the string word, ignoring ASCII case. */
+static int dvr_io__same_nocase(const char *s, size_t n, const char *word)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (!word[i] || dvr_io__lower((unsigned char)s[i]) != dvr_io__lower((unsigned char)word[i]))
+            return 0;
+    return word[n] == '\0';
+}
+
+/* An allocator sets both functions or neither. */
+static dvr_result dvr_io__check_allocator(const dvr_allocator *a, const char *what,
+                                          dvr_error *err)
+{
+    if (!a->alloc == !a->free) return DVR_OK;
+    return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "%s: set both alloc and free, or neither",
+                     what);
+}
+
+/* nan, inf and infinity (any case, an optional sign, nan with an optional
+   "(letters, digits, _)"): what strtod reads beyond decimal numbers,
+   hexadecimal aside. 1 and *out set if s is one of them. */
+static int dvr_io__nonfinite(const char *s, double *out)
+{
+    int neg = *s == '-';
+    size_t n, i;
+    if (*s == '+' || *s == '-') s++;
+    n = strlen(s);
+    if (dvr_io__same_nocase(s, n, "inf") || dvr_io__same_nocase(s, n, "infinity")) {
+        *out = neg ? -HUGE_VAL : HUGE_VAL;
+        return 1;
+    }
+    if (n < 3 || !dvr_io__same_nocase(s, 3, "nan")) return 0;
+    if (n > 3) {                 /* nan(n-char-sequence) */
+        if (s[3] != '(' || s[n - 1] != ')') return 0;
+        for (i = 4; i + 1 < n; i++)
+            if (!((s[i] >= '0' && s[i] <= '9') || (dvr_io__lower((unsigned char)s[i]) >= 'a'
+                                                   && dvr_io__lower((unsigned char)s[i]) <= 'z')
+                  || s[i] == '_'))
+                return 0;
+    }
+    *out = neg ? -NAN : NAN;
+    return 1;
+}
+
+#ifndef DVR_NO_STDIO
+/* The whole file at path in one allocation of a (NUL-terminated, the NUL
+   not counted in *size). A regular file is read into a buffer of its
+   size; anything else (a pipe) into one that doubles as it fills. */
+static dvr_result dvr_io__read_whole(const char *path, const dvr_allocator *a,
+                                     unsigned char **data, size_t *size, dvr_error *err)
+{
+    unsigned char *buf;
+    size_t used = 0, cap = (size_t)1 << 16;
+    long length = -1;
     FILE *fp;
-    unsigned char *buf = NULL;
-    size_t used = 0, cap = 0;
     *data = NULL;
     *size = 0;
-    if (!path) return dvr_io__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no file name given");
+    if (!path) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no file name given");
     fp = fopen(path, "rb");
-    if (!fp) return dvr_io__fail(err, DVR_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!fp) return dvr__fail(err, DVR_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (fseek(fp, 0, SEEK_END) == 0) {
+        length = ftell(fp);
+        if (fseek(fp, 0, SEEK_SET) != 0) length = -2;
+    }
+    if (length == -2 || (length >= 0 && (unsigned long)length >= (size_t)-1 / 2)) {
+        fclose(fp);
+        return length == -2 ? dvr__fail(err, DVR_ERROR_IO, "%s: cannot read: %s", path,
+                                        strerror(errno))
+                            : dvr__fail(err, DVR_ERROR_LIMIT, "%s: larger than memory can "
+                                        "address", path);
+    }
+    if (length >= 0) cap = (size_t)length + 1;
+    buf = (unsigned char *)dvr__alloc(a, cap);
     for (;;) {
-        size_t got;
-        if (cap - used < 65536 + 1) {
-            size_t ncap = cap ? cap * 2 : 1 << 20;
-            unsigned char *grown;
-            if (ncap < cap || ncap > (SIZE_MAX >> 1)) {
-                free(buf);
-                fclose(fp);
-                return dvr_io__fail(err, DVR_ERROR_LIMIT, "%s: larger than memory can address",
-                                    path);
-            }
-            grown = (unsigned char *)realloc(buf, ncap);
-            if (!grown) {
-                free(buf);
-                fclose(fp);
-                return dvr_io__fail(err, DVR_ERROR_OUT_OF_MEMORY,
-                                    "%s: out of memory reading %zu bytes", path, ncap);
-            }
-            buf = grown;
-            cap = ncap;
+        unsigned char *grown;
+        int ch;
+        if (!buf) {
+            fclose(fp);
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory reading %zu bytes",
+                             path, cap);
         }
-        got = fread(buf + used, 1, cap - used - 1, fp);
-        used += got;
-        if (got == 0) break;
+        used += fread(buf + used, 1, cap - 1 - used, fp);
+        if (used + 1 < cap || (ch = fgetc(fp)) == EOF) break;   /* the end, or an error */
+        if (cap > (size_t)-1 / 4) {
+            dvr__free(a, buf);
+            fclose(fp);
+            return dvr__fail(err, DVR_ERROR_LIMIT, "%s: larger than memory can address", path);
+        }
+        grown = (unsigned char *)dvr__alloc(a, 2 * cap);
+        if (grown) {
+            memcpy(grown, buf, used);
+            grown[used++] = (unsigned char)ch;
+        }
+        dvr__free(a, buf);
+        buf = grown;
+        cap *= 2;
     }
     if (ferror(fp)) {
         int e = errno;
-        free(buf);
+        dvr__free(a, buf);
         fclose(fp);
-        return dvr_io__fail(err, DVR_ERROR_IO, "%s: cannot read: %s", path,
-                            e ? strerror(e) : "read error");
+        return dvr__fail(err, DVR_ERROR_IO, "%s: cannot read: %s", path,
+                         e ? strerror(e) : "read error");
     }
     fclose(fp);
     buf[used] = '\0';
@@ -456,7 +595,15 @@ DVR_IO_FN dvr_result dvr_io_read_file(const char *path, unsigned char **data, si
     return DVR_OK;
 }
 
-/* ---- the cursor: tokens, numbers, binary blocks, places ------------------------ */
+DVR_DEF dvr_result dvr_io_read_file(const char *path, unsigned char **data, size_t *size,
+                                    dvr_error *err)
+{
+    static const dvr_allocator none = { NULL, NULL, NULL };
+    return dvr_io__read_whole(path, &none, data, size, err);
+}
+#endif
+
+/* ---- >>io-impl-text: the cursor, tokens, numbers, places ----------------- */
 typedef struct dvr_io__cur {
     const unsigned char *p;
     size_t n, pos;
@@ -465,12 +612,13 @@ typedef struct dvr_io__cur {
     int hash_comments;           /* '#' to the end of the line is a comment */
     const char *name;
     dvr_error *err;
+    const dvr_allocator *alloc;  /* the caller's, for everything the reader allocates */
     const unsigned char *tok;    /* the last token (NULL: end of file) */
     size_t tok_len, tok_pos, tok_line;
 } dvr_io__cur;
 
-DVR_IO_FN void dvr_io__cur_init(dvr_io__cur *c, const void *data, size_t size, const char *name,
-                             dvr_error *err)
+static void dvr_io__cur_init(dvr_io__cur *c, const void *data, size_t size, const char *name,
+                             const dvr_allocator *alloc, dvr_error *err)
 {
     memset(c, 0, sizeof *c);
     c->p = (const unsigned char *)data;
@@ -478,17 +626,25 @@ DVR_IO_FN void dvr_io__cur_init(dvr_io__cur *c, const void *data, size_t size, c
     c->line = 1;
     c->name = name ? name : "(memory)";
     c->err = err;
+    c->alloc = alloc;
+}
+
+/* count elements of elem bytes from the caller's allocator; NULL on
+   overflow or failure. */
+static void *dvr_io__alloc(const dvr_io__cur *c, size_t count, size_t elem)
+{
+    return dvr__alloc_array(c->alloc, count, elem);
 }
 
 /* "line 12" or "byte offset 3456" for a place in the data. */
-DVR_IO_FN void dvr_io__place(const dvr_io__cur *c, size_t pos, size_t line, char *buf, size_t cap)
+static void dvr_io__place(const dvr_io__cur *c, size_t pos, size_t line, char *buf, size_t cap)
 {
     if (c->binary_seen) snprintf(buf, cap, "byte offset %zu", pos);
     else snprintf(buf, cap, "line %zu", line);
 }
 
 /* The last token, quoted and escaped, or "end of file". */
-DVR_IO_FN void dvr_io__found(const dvr_io__cur *c, char *buf, size_t cap)
+static void dvr_io__found(const dvr_io__cur *c, char *buf, size_t cap)
 {
     size_t i, o = 0, len;
     if (!c->tok) {
@@ -512,7 +668,7 @@ DVR_IO_FN void dvr_io__found(const dvr_io__cur *c, char *buf, size_t cap)
 }
 
 /* Fails at the last token's place: "<name>: line N: <message>". */
-DVR_IO_FN dvr_result dvr_io__err_tok(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+static dvr_result dvr_io__err_tok(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
 {
     char place[64], msg[400];
     va_list ap;
@@ -521,11 +677,11 @@ DVR_IO_FN dvr_result dvr_io__err_tok(dvr_io__cur *c, dvr_result code, const char
     va_end(ap);
     if (c->tok) dvr_io__place(c, c->tok_pos, c->tok_line, place, sizeof place);
     else dvr_io__place(c, c->n, c->line, place, sizeof place);
-    return dvr_io__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
+    return dvr__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
 }
 
 /* Fails at the cursor's place. */
-DVR_IO_FN dvr_result dvr_io__err_here(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+static dvr_result dvr_io__err_here(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
 {
     char place[64], msg[400];
     va_list ap;
@@ -533,26 +689,21 @@ DVR_IO_FN dvr_result dvr_io__err_here(dvr_io__cur *c, dvr_result code, const cha
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     dvr_io__place(c, c->pos, c->line, place, sizeof place);
-    return dvr_io__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
+    return dvr__fail(c->err, code, "%s: %s: %s", c->name, place, msg);
 }
 
 /* Fails without a place (whole-file facts). */
-DVR_IO_FN dvr_result dvr_io__err_file(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
+static dvr_result dvr_io__err_file(dvr_io__cur *c, dvr_result code, const char *fmt, ...)
 {
     char msg[440];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    return dvr_io__fail(c->err, code, "%s: %s", c->name, msg);
+    return dvr__fail(c->err, code, "%s: %s", c->name, msg);
 }
 
-DVR_IO_FN int dvr_io__is_space(unsigned char ch)
-{
-    return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '\f' || ch == '\v';
-}
-
-DVR_IO_FN void dvr_io__skip_space(dvr_io__cur *c)
+static void dvr_io__skip_space(dvr_io__cur *c)
 {
     while (c->pos < c->n) {
         unsigned char ch = c->p[c->pos];
@@ -570,7 +721,7 @@ DVR_IO_FN void dvr_io__skip_space(dvr_io__cur *c)
 }
 
 /* The next token: 1, or 0 at the end of the data (c->tok = NULL). */
-DVR_IO_FN int dvr_io__next(dvr_io__cur *c)
+static int dvr_io__next(dvr_io__cur *c)
 {
     size_t start;
     dvr_io__skip_space(c);
@@ -593,7 +744,7 @@ DVR_IO_FN int dvr_io__next(dvr_io__cur *c)
 }
 
 /* Past the end of the current line (its '\n' included). */
-DVR_IO_FN void dvr_io__skip_line(dvr_io__cur *c)
+static void dvr_io__skip_line(dvr_io__cur *c)
 {
     while (c->pos < c->n && c->p[c->pos] != '\n') c->pos++;
     if (c->pos < c->n) {
@@ -603,7 +754,7 @@ DVR_IO_FN void dvr_io__skip_line(dvr_io__cur *c)
 }
 
 /* 1 if the rest of the current line holds only blanks. */
-DVR_IO_FN int dvr_io__line_blank_rest(const dvr_io__cur *c)
+static int dvr_io__line_blank_rest(const dvr_io__cur *c)
 {
     size_t i;
     for (i = c->pos; i < c->n && c->p[i] != '\n'; i++)
@@ -612,21 +763,13 @@ DVR_IO_FN int dvr_io__line_blank_rest(const dvr_io__cur *c)
 }
 
 /* The token equals word, ignoring ASCII case. */
-DVR_IO_FN int dvr_io__tok_is(const dvr_io__cur *c, const char *word)
+static int dvr_io__tok_is(const dvr_io__cur *c, const char *word)
 {
-    size_t i, n = strlen(word);
-    if (!c->tok || c->tok_len != n) return 0;
-    for (i = 0; i < n; i++) {
-        unsigned char a = c->tok[i], b = (unsigned char)word[i];
-        if (a >= 'A' && a <= 'Z') a = (unsigned char)(a - 'A' + 'a');
-        if (b >= 'A' && b <= 'Z') b = (unsigned char)(b - 'A' + 'a');
-        if (a != b) return 0;
-    }
-    return 1;
+    return c->tok && dvr_io__same_nocase((const char *)c->tok, c->tok_len, word);
 }
 
 /* The token as a C string in buf (0 if it does not fit). */
-DVR_IO_FN int dvr_io__tok_str(const dvr_io__cur *c, char *buf, size_t cap)
+static int dvr_io__tok_str(const dvr_io__cur *c, char *buf, size_t cap)
 {
     if (!c->tok || c->tok_len >= cap) return 0;
     memcpy(buf, c->tok, c->tok_len);
@@ -635,7 +778,7 @@ DVR_IO_FN int dvr_io__tok_str(const dvr_io__cur *c, char *buf, size_t cap)
 }
 
 /* The token as a decimal integer. */
-DVR_IO_FN int dvr_io__tok_int(const dvr_io__cur *c, long long *out)
+static int dvr_io__tok_int(const dvr_io__cur *c, long long *out)
 {
     char buf[32], *end;
     long long v;
@@ -650,18 +793,21 @@ DVR_IO_FN int dvr_io__tok_int(const dvr_io__cur *c, long long *out)
     return 1;
 }
 
-/* The token as a real (nan and inf included). */
-DVR_IO_FN int dvr_io__tok_real(const dvr_io__cur *c, double *out)
+/* The token as a real: a decimal number, read the same in every locale
+   (dvr_parse_number), or nan or inf. */
+static int dvr_io__tok_real(const dvr_io__cur *c, double *out)
 {
-    char buf[96], *end;
+    char buf[96];
+    const char *end;
     if (!dvr_io__tok_str(c, buf, sizeof buf)) return 0;
-    *out = strtod(buf, &end);
-    return end != buf && *end == '\0';
+    *out = dvr_parse_number(buf, &end);
+    if (end != buf) return *end == '\0';
+    return dvr_io__nonfinite(buf, out);
 }
 
 /* Reads an integer in [lo, hi]. The message says "expected <what> ..." with
    what formatted from fmt (only when it fails). */
-DVR_IO_FN dvr_result dvr_io__intf(dvr_io__cur *c, long long lo, long long hi, long long *out,
+static dvr_result dvr_io__intf(dvr_io__cur *c, long long lo, long long hi, long long *out,
                                const char *fmt, ...)
 {
     char found[160], what[200];
@@ -685,7 +831,7 @@ DVR_IO_FN dvr_result dvr_io__intf(dvr_io__cur *c, long long lo, long long hi, lo
 }
 
 /* Reads a real number (nan, inf included). */
-DVR_IO_FN dvr_result dvr_io__realf(dvr_io__cur *c, double *out, const char *fmt, ...)
+static dvr_result dvr_io__realf(dvr_io__cur *c, double *out, const char *fmt, ...)
 {
     char found[160], what[200];
     va_list ap;
@@ -699,7 +845,7 @@ DVR_IO_FN dvr_result dvr_io__realf(dvr_io__cur *c, double *out, const char *fmt,
 }
 
 /* Expects the keyword word (any case). */
-DVR_IO_FN dvr_result dvr_io__keyword(dvr_io__cur *c, const char *word, const char *context)
+static dvr_result dvr_io__keyword(dvr_io__cur *c, const char *word, const char *context)
 {
     char found[160];
     if (dvr_io__next(c) && dvr_io__tok_is(c, word)) return DVR_OK;
@@ -709,38 +855,44 @@ DVR_IO_FN dvr_result dvr_io__keyword(dvr_io__cur *c, const char *word, const cha
 
 /* The text still to come could hold `count` values of at least 1 character
    and a separator each (the last one without). */
-DVR_IO_FN int dvr_io__text_fits(const dvr_io__cur *c, size_t count)
+static int dvr_io__text_fits(const dvr_io__cur *c, size_t count)
 {
     size_t left = c->n - c->pos;
     return count <= left / 2 + 1 && (count == 0 || left > 0);
 }
 
 /* Counts a, b multiplied, or a message. */
-DVR_IO_FN dvr_result dvr_io__count_mul(dvr_io__cur *c, size_t a, size_t b, size_t *out,
+static dvr_result dvr_io__count_mul(dvr_io__cur *c, size_t a, size_t b, size_t *out,
                                     const char *what)
 {
-    if (dvr_io__mul(a, b, out)) return DVR_OK;
+    *out = 0;
+    if (dvr__mul_size(a, b, out)) return DVR_OK;
     return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: %zu x %zu values is more than memory can "
                            "address", what, a, b);
 }
 
-DVR_IO_FN dvr_result dvr_io__oom(dvr_io__cur *c, const char *what, size_t n, size_t elem)
+static dvr_result dvr_io__oom(dvr_io__cur *c, const char *what, size_t n, size_t elem)
 {
     return dvr_io__err_file(c, DVR_ERROR_OUT_OF_MEMORY, "out of memory for %s (%zu x %zu bytes)",
                             what, n, elem);
 }
 
-/* ---- building the grids --------------------------------------------------------- */
-DVR_IO_FN void dvr_io__idx_set(void *a, int is64, size_t i, long long v)
+
+/* ---- >>io-impl-mesh-build: the arrays and grids of a mesh ---------------- */
+static void dvr_io__idx_set(void *a, int is64, size_t i, long long v)
 {
     if (is64) ((int64_t *)a)[i] = (int64_t)v;
     else ((int32_t *)a)[i] = (int32_t)v;
 }
 
+/* Index arrays are 64-bit only when 32 bits cannot hold every point index. */
+static int dvr_io__index_is64(size_t points) { return points > INT32_MAX; }
+
 /* n values (stride apart in src) as float or double, in a new array. */
-DVR_IO_FN void *dvr_io__reals(const double *src, size_t n, size_t stride, int dbl)
+static void *dvr_io__reals(const dvr_io__cur *c, const double *src, size_t n, size_t stride,
+                           int dbl)
 {
-    void *a = dvr_io__alloc(n, dbl ? sizeof(double) : sizeof(float));
+    void *a = dvr_io__alloc(c, n, dbl ? sizeof(double) : sizeof(float));
     size_t i;
     if (!a) return NULL;
     if (dbl)
@@ -750,8 +902,19 @@ DVR_IO_FN void *dvr_io__reals(const double *src, size_t n, size_t stride, int db
     return a;
 }
 
+/* Arrays of n doubles for the points of a text format (and their scalar,
+   if with_scalar), into m; 0 if one could not be allocated. */
+static int dvr_io__alloc_points(const dvr_io__cur *c, dvr_io_mesh *m, size_t n, int with_scalar)
+{
+    m->x = dvr_io__alloc(c, n, sizeof(double));
+    m->y = dvr_io__alloc(c, n, sizeof(double));
+    m->z = dvr_io__alloc(c, n, sizeof(double));
+    if (with_scalar) m->scalar = dvr_io__alloc(c, n, sizeof(double));
+    return m->x && m->y && m->z && (!with_scalar || m->scalar);
+}
+
 /* point_count limits of dvr (3 .. 2^32-2) and cell limits, as messages. */
-DVR_IO_FN dvr_result dvr_io__check_sizes(dvr_io__cur *c, size_t points, size_t cells,
+static dvr_result dvr_io__check_sizes(dvr_io__cur *c, size_t points, size_t cells,
                                       const char *pname, const char *cname)
 {
     if (points < 3)
@@ -768,71 +931,46 @@ DVR_IO_FN dvr_result dvr_io__check_sizes(dvr_io__cur *c, size_t points, size_t c
     return DVR_OK;
 }
 
-/* Fills m->grid for the arrays already in m. */
-DVR_IO_FN void dvr_io__grid_unstructured(dvr_io_mesh *m, size_t points, size_t cells, int dbl,
-                                      int is64)
+/* m->grid for the point arrays already in m: kind, type, x, y, z, the
+   point count and the index type. */
+static dvr_grid *dvr_io__grid_points(dvr_io_mesh *m, dvr_grid_kind kind, size_t points,
+                                     int dbl, int is64)
 {
     dvr_grid *g = &m->grid;
     memset(g, 0, sizeof *g);
-    g->kind = DVR_GRID_UNSTRUCTURED;
+    g->kind = kind;
     g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
     g->x = m->x;
     g->y = m->y;
     g->z = m->z;
-    g->scalar = m->scalar;
     g->point_count = points;
     g->index_type = is64 ? DVR_INDEX_INT64 : DVR_INDEX_INT32;
+    return g;
+}
+
+static void dvr_io__grid_unstructured(dvr_io_mesh *m, size_t points, size_t cells, int dbl,
+                                      int is64)
+{
+    dvr_grid *g = dvr_io__grid_points(m, DVR_GRID_UNSTRUCTURED, points, dbl, is64);
+    g->scalar = m->scalar;
     g->cell_count = cells;
     g->cells = m->cells;
     g->cell_types = m->cell_types;
     g->scalar_on_cells = m->scalar_from_cells;
 }
 
-DVR_IO_FN void dvr_io__grid_surface(dvr_io_mesh *m, size_t points, size_t triangles, int dbl,
+static void dvr_io__grid_surface(dvr_io_mesh *m, size_t points, size_t triangles, int dbl,
                                  int is64)
 {
-    dvr_grid *g = &m->grid;
-    memset(g, 0, sizeof *g);
-    g->kind = DVR_GRID_SURFACE;
-    g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
-    g->x = m->x;
-    g->y = m->y;
-    g->z = m->z;
-    g->point_count = points;
-    g->index_type = is64 ? DVR_INDEX_INT64 : DVR_INDEX_INT32;
+    dvr_grid *g = dvr_io__grid_points(m, DVR_GRID_SURFACE, points, dbl, is64);
     g->triangle_count = triangles;
     g->triangles = m->triangles;
     g->color[0] = g->color[1] = g->color[2] = 0.8f;
     g->color[3] = 1.0f;
 }
 
-DVR_IO_FN dvr_result dvr_io__start(dvr_io_mesh *out, dvr_error *err)
-{
-    if (!out) return dvr_io__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output mesh given");
-    memset(out, 0, sizeof *out);
-    return DVR_OK;
-}
-
-/* Reads the file, then parses it with parse (which names the file). */
-typedef dvr_result (*dvr_io__parser)(const void *data, size_t size, const char *name,
-                                     const void *arg, dvr_io_mesh *out, dvr_error *err);
-
-DVR_IO_FN dvr_result dvr_io__read_with(const char *path, dvr_io__parser parse, const void *arg,
-                                    dvr_io_mesh *out, dvr_error *err)
-{
-    unsigned char *data;
-    size_t size;
-    dvr_result r = dvr_io__start(out, err);
-    if (r != DVR_OK) return r;
-    r = dvr_io_read_file(path, &data, &size, err);
-    if (r != DVR_OK) return r;
-    r = parse(data, size, path, arg, out, err);
-    free(data);
-    return r;
-}
-
 /* The first bytes are text (printable ASCII, blanks, or UTF-8 bytes). */
-DVR_IO_FN int dvr_io__looks_text(const unsigned char *p, size_t n)
+static int dvr_io__looks_text(const unsigned char *p, size_t n)
 {
     size_t i;
     if (n > 256) n = 256;
@@ -841,79 +979,89 @@ DVR_IO_FN int dvr_io__looks_text(const unsigned char *p, size_t n)
     return 1;
 }
 
-/* ---- tet OFF -------------------------------------------------------------------- */
-DVR_IO_FN dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
-                                          dvr_io_mesh *out, dvr_error *err)
+/* n points of a text format into m's arrays, "x y z" each (then "s" if
+   with_scalar); `noun` and `hint` go into the messages ("vertex",
+   " ('x y z s')"). */
+static dvr_result dvr_io__read_points(dvr_io__cur *c, dvr_io_mesh *m, size_t n, int with_scalar,
+                                      const char *noun, const char *hint)
 {
-    dvr_io__cur c, peek;
+    double *xyz[3];
+    size_t i;
+    int k;
+    dvr_result r;
+    xyz[0] = (double *)m->x;
+    xyz[1] = (double *)m->y;
+    xyz[2] = (double *)m->z;
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < 3; k++)
+            if ((r = dvr_io__realf(c, &xyz[k][i], "the %c coordinate of %s %zu of %zu%s",
+                                   'x' + k, noun, i + 1, n, hint)))
+                return r;
+        if (with_scalar && (r = dvr_io__realf(c, &((double *)m->scalar)[i], "the scalar s of %s "
+                                            "%zu of %zu%s", noun, i + 1, n, hint)))
+            return r;
+    }
+    return DVR_OK;
+}
+
+/* Nothing but blanks and comments after the last of `count` items. */
+static dvr_result dvr_io__expect_end(dvr_io__cur *c, size_t count, const char *items,
+                                     const char *item)
+{
+    char found[160];
+    if (!dvr_io__next(c)) return DVR_OK;
+    dvr_io__found(c, found, sizeof found);
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected the end of the file after %zu %s, "
+                           "found %s (is the %s count right?)", count, items, found, item);
+}
+
+/* ---- >>io-impl-tet-off --------------------------------------------------- */
+static dvr_result dvr_io__parse_tet_off(dvr_io__cur *c, dvr_io_mesh *out)
+{
+    dvr_io__cur peek;
     long long nv, nt, v;
-    size_t n, t, i, total;
-    double *xyz[3] = { NULL, NULL, NULL }, *s = NULL;
+    size_t n, t, i;
     int is64, k;
-    dvr_result r = dvr_io__start(out, err);
-    if (r != DVR_OK) return r;
-    dvr_io__cur_init(&c, data, size, name, err);
-    c.hash_comments = 1;
-    if (!dvr_io__looks_text(c.p, c.n))
-        return dvr_io__err_file(&c, DVR_ERROR_FORMAT, "not a text file (a tet OFF file starts "
+    dvr_result r;
+    c->hash_comments = 1;
+    if (!dvr_io__looks_text(c->p, c->n))
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "not a text file (a tet OFF file starts "
                                 "with 'nverts ntets')");
-    peek = c;
+    peek = *c;
     if (dvr_io__next(&peek) && (dvr_io__tok_is(&peek, "OFF") || dvr_io__tok_is(&peek, "COFF")
                                 || dvr_io__tok_is(&peek, "NOFF")))
         return dvr_io__err_tok(&peek, DVR_ERROR_FORMAT, "expected 'nverts ntets' (tet OFF), found "
                                "the 'OFF' header of a surface OFF file (read it as a surface)");
-    if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &nv, "the vertex count (tet OFF: 'nverts ntets')"))
-        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &nt, "the tetrahedron count after %lld "
+    if ((r = dvr_io__intf(c, 0, LLONG_MAX, &nv, "the vertex count (tet OFF: 'nverts ntets')"))
+        || (r = dvr_io__intf(c, 0, LLONG_MAX, &nt, "the tetrahedron count after %lld "
                              "(tet OFF: 'nverts ntets')", nv)))
         return r;
     n = (size_t)nv;
     t = (size_t)nt;
     if (nv < 4)
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices: a tetrahedral mesh needs at "
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%lld vertices: a tetrahedral mesh needs at "
                                "least 4", nv);
-    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nt > SIZE_MAX / 8 || !dvr_io__text_fits(&c, 4 * n + 4 * t))
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices (4 numbers each) and %lld "
+    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nt > SIZE_MAX / 8 || !dvr_io__text_fits(c, 4 * n + 4 * t))
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%lld vertices (4 numbers each) and %lld "
                                "tetrahedra (4 indices each) cannot fit in the %zu bytes left in "
-                               "the file (wrong counts, or a truncated file)", nv, nt, c.n - c.pos);
-    if ((r = dvr_io__check_sizes(&c, n, t, "vertices", "tetrahedra"))) return r;
-    total = 4 * t;
-    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
-    s = (double *)dvr_io__alloc(n, sizeof(double));
-    is64 = n > INT32_MAX;
-    out->cells = dvr_io__alloc(total, is64 ? 8 : 4);
-    out->cell_types = (unsigned char *)dvr_io__alloc(t, 1);
-    out->x = xyz[0];
-    out->y = xyz[1];
-    out->z = xyz[2];
-    out->scalar = s;
-    if (!xyz[0] || !xyz[1] || !xyz[2] || !s || !out->cells || !out->cell_types) {
-        r = dvr_io__oom(&c, "the mesh", n + t, 40);
-        goto fail;
-    }
-    for (i = 0; i < n; i++) {
-        for (k = 0; k < 3; k++)
-            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of vertex %zu of %zu "
-                                   "('x y z s')", 'x' + k, i + 1, n)))
-                goto fail;
-        if ((r = dvr_io__realf(&c, &s[i], "the scalar s of vertex %zu of %zu ('x y z s')", i + 1, n)))
-            goto fail;
-    }
+                               "the file (wrong counts, or a truncated file)", nv, nt, c->n - c->pos);
+    if ((r = dvr_io__check_sizes(c, n, t, "vertices", "tetrahedra"))) return r;
+    is64 = dvr_io__index_is64(n);
+    out->cells = dvr_io__alloc(c, 4 * t, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr_io__alloc(c, t, 1);
+    if (!dvr_io__alloc_points(c, out, n, 1) || !out->cells || !out->cell_types)
+        return dvr_io__oom(c, "the mesh", n + t, 40);
+    if ((r = dvr_io__read_points(c, out, n, 1, "vertex", " ('x y z s')"))) return r;
     for (i = 0; i < t; i++) {
-        out->cell_types[i] = DVR_IO__TYPE_TETRA;
+        out->cell_types[i] = DVR_CELL_TETRA;
         for (k = 0; k < 4; k++) {
-            if ((r = dvr_io__intf(&c, 0, (long long)n - 1, &v, "vertex index %d of tetrahedron %zu "
+            if ((r = dvr_io__intf(c, 0, (long long)n - 1, &v, "vertex index %d of tetrahedron %zu "
                                   "of %zu (0-based indices)", k + 1, i + 1, t)))
-                goto fail;
+                return r;
             dvr_io__idx_set(out->cells, is64, 4 * i + (size_t)k, v);
         }
     }
-    if (dvr_io__next(&c)) {
-        char found[160];
-        dvr_io__found(&c, found, sizeof found);
-        r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the end of the file after %zu "
-                            "tetrahedra, found %s (is the tetrahedron count right?)", t, found);
-        goto fail;
-    }
+    if ((r = dvr_io__expect_end(c, t, "tetrahedra", "tetrahedron"))) return r;
     out->format = DVR_IO_FORMAT_TET_OFF;
     dvr_io__copy_name(out->dataset, sizeof out->dataset, "tet OFF");
     dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name, "s");
@@ -923,280 +1071,243 @@ DVR_IO_FN dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const c
     snprintf(out->summary, sizeof out->summary, "tet OFF: %zu vertices, %zu tetrahedra, scalar s",
              n, t);
     return DVR_OK;
-fail:
-    dvr_io_mesh_free(out);
-    return r;
 }
 
-DVR_IO_FN dvr_result dvr_io__tet_off_parse_arg(const void *data, size_t size, const char *name,
-                                            const void *arg, dvr_io_mesh *out, dvr_error *err)
+/* ---- >>io-impl-off: OFF surfaces ------------------------------------------ */
+/* "OFF", then "nv nf ne". */
+static dvr_result dvr_io__off_header(dvr_io__cur *c, size_t *n, size_t *f)
 {
-    (void)arg;
-    return dvr_io_tet_off_parse(data, size, name, out, err);
-}
-
-DVR_IO_FN dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
-{
-    return dvr_io__read_with(path, dvr_io__tet_off_parse_arg, NULL, out, err);
-}
-
-/* ---- OFF surface ------------------------------------------------------------------ */
-DVR_IO_FN dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
-                                      dvr_io_mesh *out, dvr_error *err)
-{
-    dvr_io__cur c;
-    long long nv, nf, ne, cnt, v;
-    size_t n, f, i, ntri = 0, cap, used;
-    double *xyz[3] = { NULL, NULL, NULL };
-    int is64, k;
+    long long nv, nf, ne;
     char found[160];
-    dvr_result r = dvr_io__start(out, err);
-    if (r != DVR_OK) return r;
-    dvr_io__cur_init(&c, data, size, name, err);
-    c.hash_comments = 1;
-    if (!dvr_io__next(&c) || !dvr_io__tok_is(&c, "OFF")) {
-        dvr_io__found(&c, found, sizeof found);
-        if (c.tok && c.tok_len >= 3 && c.tok_len <= 5 && !memcmp(c.tok + c.tok_len - 3, "OFF", 3))
-            return dvr_io__err_tok(&c, DVR_ERROR_UNSUPPORTED, "expected the header 'OFF', found "
+    dvr_io__cur peek;
+    dvr_result r;
+    if (!dvr_io__next(c) || !dvr_io__tok_is(c, "OFF")) {
+        dvr_io__found(c, found, sizeof found);
+        if (c->tok && c->tok_len >= 3 && c->tok_len <= 5 && !memcmp(c->tok + c->tok_len - 3, "OFF", 3))
+            return dvr_io__err_tok(c, DVR_ERROR_UNSUPPORTED, "expected the header 'OFF', found "
                                    "%s: the OFF variants with colours, normals or texture "
                                    "coordinates are not read", found);
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the header 'OFF', found %s", found);
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected the header 'OFF', found %s", found);
     }
-    {
-        dvr_io__cur peek = c;
-        if (dvr_io__next(&peek) && dvr_io__tok_is(&peek, "BINARY"))
-            return dvr_io__err_tok(&peek, DVR_ERROR_UNSUPPORTED, "binary OFF is not read, only "
-                                   "the text form");
-    }
-    if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &nv, "the vertex count ('nv nf ne' after OFF)"))
-        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &nf, "the face count ('nv nf ne' after OFF)"))
-        || (r = dvr_io__intf(&c, 0, LLONG_MAX, &ne, "the edge count ('nv nf ne' after OFF)")))
+    peek = *c;
+    if (dvr_io__next(&peek) && dvr_io__tok_is(&peek, "BINARY"))
+        return dvr_io__err_tok(&peek, DVR_ERROR_UNSUPPORTED, "binary OFF is not read, only "
+                               "the text form");
+    if ((r = dvr_io__intf(c, 0, LLONG_MAX, &nv, "the vertex count ('nv nf ne' after OFF)"))
+        || (r = dvr_io__intf(c, 0, LLONG_MAX, &nf, "the face count ('nv nf ne' after OFF)"))
+        || (r = dvr_io__intf(c, 0, LLONG_MAX, &ne, "the edge count ('nv nf ne' after OFF)")))
         return r;
-    n = (size_t)nv;
-    f = (size_t)nf;
+    *n = (size_t)nv;
+    *f = (size_t)nf;
     if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nf > SIZE_MAX / 8
-        || !dvr_io__text_fits(&c, 3 * n + 4 * f))
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%lld vertices (3 numbers each) and %lld "
+        || !dvr_io__text_fits(c, 3 * *n + 4 * *f))
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%lld vertices (3 numbers each) and %lld "
                                "faces (at least 4 numbers each) cannot fit in the %zu bytes left "
                                "in the file (wrong counts, or a truncated file)", nv, nf,
-                               c.n - c.pos);
-    if ((r = dvr_io__check_sizes(&c, n, f, "vertices", "faces"))) return r;
-    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
-    out->x = xyz[0];
-    out->y = xyz[1];
-    out->z = xyz[2];
-    is64 = n > INT32_MAX;
-    cap = f;                     /* triangles, grown as needed */
-    out->triangles = dvr_io__alloc(cap, 3 * (size_t)(is64 ? 8 : 4));
-    if (!xyz[0] || !xyz[1] || !xyz[2] || !out->triangles) {
-        r = dvr_io__oom(&c, "the surface", n + f, 24);
-        goto fail;
-    }
-    for (i = 0; i < n; i++)
-        for (k = 0; k < 3; k++)
-            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of vertex %zu of %zu",
-                                   'x' + k, i + 1, n)))
-                goto fail;
-    dvr_io__skip_line(&c);       /* whatever else the last vertex line holds */
-    used = 0;
+                               c->n - c->pos);
+    return dvr_io__check_sizes(c, *n, *f, "vertices", "faces");
+}
+
+/* Room for `need` triangles in out->triangles (now `*cap`): a new array of
+   twice the size plus `extra` triangles when it is short. */
+static dvr_result dvr_io__off_room(dvr_io__cur *c, dvr_io_mesh *out, int is64, size_t used,
+                                   size_t need, size_t extra, size_t *cap)
+{
+    size_t tri = 3 * (size_t)(is64 ? 8 : 4), ncap = *cap * 2 + extra, bytes;
+    void *grown = NULL;
+    if (need <= *cap) return DVR_OK;
+    if (dvr__mul_size(ncap, tri, &bytes)) grown = dvr__alloc(c->alloc, bytes);
+    if (!grown) return dvr_io__oom(c, "the triangles", ncap, 12);
+    memcpy(grown, out->triangles, used * tri);
+    dvr__free(c->alloc, out->triangles);
+    out->triangles = grown;
+    *cap = ncap;
+    return DVR_OK;
+}
+
+/* f faces "n i0 .. i(n-1)", fan-split into *ntri triangles. */
+static dvr_result dvr_io__off_faces(dvr_io__cur *c, dvr_io_mesh *out, size_t n, size_t f,
+                                    int is64, size_t *ntri)
+{
+    size_t i, cap = f;           /* triangles, grown as needed */
+    long long cnt, v;
+    int k;
+    dvr_result r;
+    out->triangles = dvr_io__alloc(c, cap, 3 * (size_t)(is64 ? 8 : 4));
+    if (!out->triangles) return dvr_io__oom(c, "the surface", n + f, 24);
     for (i = 0; i < f; i++) {
         long long first = 0, prev = 0;
-        if ((r = dvr_io__intf(&c, 3, 1 << 20, &cnt, "the vertex count of face %zu of %zu "
+        if ((r = dvr_io__intf(c, 3, 1 << 20, &cnt, "the vertex count of face %zu of %zu "
                               "(at least 3)", i + 1, f)))
-            goto fail;
-        if (!dvr_io__text_fits(&c, (size_t)cnt)) {
-            r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "face %zu of %zu has %lld vertices, more "
-                                "than the %zu bytes left in the file can hold", i + 1, f, cnt,
-                                c.n - c.pos);
-            goto fail;
-        }
-        if (ntri + (size_t)cnt - 2 > cap) {
-            size_t ncap = cap * 2 + (size_t)cnt;
-            void *grown = NULL;
-            size_t bytes;
-            if (dvr_io__mul(ncap, 3 * (size_t)(is64 ? 8 : 4), &bytes))
-                grown = realloc(out->triangles, bytes);
-            if (!grown) {
-                r = dvr_io__oom(&c, "the triangles", ncap, 12);
-                goto fail;
-            }
-            out->triangles = grown;
-            cap = ncap;
-        }
+            return r;
+        if (!dvr_io__text_fits(c, (size_t)cnt))
+            return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "face %zu of %zu has %lld vertices, more "
+                                   "than the %zu bytes left in the file can hold", i + 1, f, cnt,
+                                   c->n - c->pos);
+        if ((r = dvr_io__off_room(c, out, is64, *ntri, *ntri + (size_t)cnt - 2, (size_t)cnt,
+                                  &cap)))
+            return r;
         for (k = 0; k < cnt; k++) {
-            if ((r = dvr_io__intf(&c, 0, (long long)n - 1, &v, "vertex index %d of face %zu of %zu "
+            if ((r = dvr_io__intf(c, 0, (long long)n - 1, &v, "vertex index %d of face %zu of %zu "
                                   "(0-based indices)", k + 1, i + 1, f)))
-                goto fail;
+                return r;
             if (k == 0) first = v;
             else if (k >= 2) {       /* fan from the first vertex */
-                dvr_io__idx_set(out->triangles, is64, 3 * ntri, first);
-                dvr_io__idx_set(out->triangles, is64, 3 * ntri + 1, prev);
-                dvr_io__idx_set(out->triangles, is64, 3 * ntri + 2, v);
-                ntri++;
+                dvr_io__idx_set(out->triangles, is64, 3 * *ntri, first);
+                dvr_io__idx_set(out->triangles, is64, 3 * *ntri + 1, prev);
+                dvr_io__idx_set(out->triangles, is64, 3 * *ntri + 2, v);
+                (*ntri)++;
             }
             prev = v;
         }
-        used++;
-        dvr_io__skip_line(&c);   /* a face colour, if any */
+        dvr_io__skip_line(c);    /* a face colour, if any */
     }
-    if (dvr_io__next(&c)) {
-        dvr_io__found(&c, found, sizeof found);
-        r = dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "expected the end of the file after %zu faces, "
-                            "found %s (is the face count right?)", f, found);
-        goto fail;
-    }
-    if (ntri >= UINT32_MAX) {
-        r = dvr_io__err_file(&c, DVR_ERROR_LIMIT, "%zu triangles: too many", ntri);
-        goto fail;
-    }
+    return DVR_OK;
+}
+
+static dvr_result dvr_io__parse_off(dvr_io__cur *c, dvr_io_mesh *out)
+{
+    size_t n, f, ntri = 0;
+    int is64;
+    dvr_result r;
+    c->hash_comments = 1;
+    if ((r = dvr_io__off_header(c, &n, &f))) return r;
+    is64 = dvr_io__index_is64(n);
+    if (!dvr_io__alloc_points(c, out, n, 0)) return dvr_io__oom(c, "the surface", n + f, 24);
+    if ((r = dvr_io__read_points(c, out, n, 0, "vertex", ""))) return r;
+    dvr_io__skip_line(c);        /* whatever else the last vertex line holds */
+    if ((r = dvr_io__off_faces(c, out, n, f, is64, &ntri))
+        || (r = dvr_io__expect_end(c, f, "faces", "face")))
+        return r;
+    if (ntri >= UINT32_MAX)
+        return dvr_io__err_file(c, DVR_ERROR_LIMIT, "%zu triangles: too many", ntri);
     out->format = DVR_IO_FORMAT_OFF;
     dvr_io__copy_name(out->dataset, sizeof out->dataset, "OFF");
     dvr_io__grid_surface(out, n, ntri, 1, is64);
     snprintf(out->summary, sizeof out->summary, "OFF surface: %zu vertices, %zu faces, %zu "
-             "triangles", n, used, ntri);
+             "triangles", n, f, ntri);
     return DVR_OK;
-fail:
-    dvr_io_mesh_free(out);
-    return r;
 }
 
-DVR_IO_FN dvr_result dvr_io__off_parse_arg(const void *data, size_t size, const char *name,
-                                        const void *arg, dvr_io_mesh *out, dvr_error *err)
-{
-    (void)arg;
-    return dvr_io_off_parse(data, size, name, out, err);
-}
+/* ---- >>io-impl-ugrid: AFLR3 UGRID (ASCII) ---------------------------------- */
+/* The header counts, in the file's order, and the volume cell kinds (the
+   counts cnt[3 + kind]), in the order the cells come. */
+enum { DVR_IO__UGRID_HEADER = 7, DVR_IO__UGRID_KINDS = 4 };
+static const char *const dvr_io__ugrid_hnames[DVR_IO__UGRID_HEADER] = {
+    "nnode", "ntri", "nquad", "ntet", "npyr", "nprz", "nhex"
+};
+static const char *const dvr_io__ugrid_knames[DVR_IO__UGRID_KINDS] = {
+    "tetrahedron", "pyramid", "prism", "hexahedron"
+};
+static const int dvr_io__ugrid_knodes[DVR_IO__UGRID_KINDS] = { 4, 5, 6, 8 };
+static const unsigned char dvr_io__ugrid_ktypes[DVR_IO__UGRID_KINDS] = {
+    DVR_CELL_TETRA, DVR_CELL_PYRAMID, DVR_CELL_WEDGE, DVR_CELL_HEXAHEDRON
+};
+/* UGRID -> VTK vertex order, per kind: vtk[k] = ugrid[perm[kind][k]] (see
+   the top of the file) */
+static const int dvr_io__ugrid_perm[DVR_IO__UGRID_KINDS][8] = {
+    { 0, 1, 2, 3 }, { 1, 0, 3, 4, 2 }, { 1, 0, 2, 4, 3, 5 }, { 0, 1, 2, 3, 4, 5, 6, 7 }
+};
 
-DVR_IO_FN dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+/* "nnode ntri nquad ntet npyr nprz nhex" into cnt, checked against the
+   size of the file; *cells and *nconn: the volume cells and their nodes. */
+static dvr_result dvr_io__ugrid_header(dvr_io__cur *c, size_t cnt[DVR_IO__UGRID_HEADER],
+                                       size_t *cells, size_t *nconn)
 {
-    return dvr_io__read_with(path, dvr_io__off_parse_arg, NULL, out, err);
-}
-
-/* ---- AFLR3 UGRID (ASCII) ------------------------------------------------------------- */
-DVR_IO_FN int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out)
-{
-    if (!name) return 0;
-    if (!strcmp(name, "x")) *out = DVR_IO_UGRID_X;
-    else if (!strcmp(name, "y")) *out = DVR_IO_UGRID_Y;
-    else if (!strcmp(name, "z")) *out = DVR_IO_UGRID_Z;
-    else if (!strcmp(name, "distance")) *out = DVR_IO_UGRID_DISTANCE;
-    else return 0;
-    return 1;
-}
-
-DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
-                                        dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
-                                        dvr_error *err)
-{
-    /* UGRID -> VTK vertex order, per kind: vtk[k] = ugrid[perm[k]] (see the top) */
-    static const int perm_tet[4] = { 0, 1, 2, 3 };
-    static const int perm_pyr[5] = { 1, 0, 3, 4, 2 };
-    static const int perm_pri[6] = { 1, 0, 2, 4, 3, 5 };
-    static const int perm_hex[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
-    static const char *const hnames[7] = { "nnode", "ntri", "nquad", "ntet", "npyr", "nprz",
-                                           "nhex" };
-    static const char *const knames[4] = { "tetrahedron", "pyramid", "prism", "hexahedron" };
-    static const int knodes[4] = { 4, 5, 6, 8 };
-    static const unsigned char ktypes[4] = { DVR_IO__TYPE_TETRA, DVR_IO__TYPE_PYRAMID,
-                                             DVR_IO__TYPE_WEDGE, DVR_IO__TYPE_HEX };
-    const int *perms[4];
-    dvr_io__cur c;
-    long long h[7], v;
-    size_t cnt[7], n, cells = 0, total = 0, nconn = 0, i, cell, off;
-    double *xyz[3] = { NULL, NULL, NULL }, *s = NULL, centre[3] = { 0, 0, 0 };
-    size_t finite = 0;
-    int is64, k, kind;
-    dvr_result r = dvr_io__start(out, err);
-    if (r != DVR_OK) return r;
-    perms[0] = perm_tet;
-    perms[1] = perm_pyr;
-    perms[2] = perm_pri;
-    perms[3] = perm_hex;
-    dvr_io__cur_init(&c, data, size, name, err);
-    if (scalar != DVR_IO_UGRID_DISTANCE && scalar != DVR_IO_UGRID_X && scalar != DVR_IO_UGRID_Y
-        && scalar != DVR_IO_UGRID_Z)
-        return dvr_io__err_file(&c, DVR_ERROR_INVALID_ARGUMENT, "unknown UGRID scalar %d",
-                                (int)scalar);
-    if (!dvr_io__looks_text(c.p, c.n))
-        return dvr_io__err_file(&c, DVR_ERROR_UNSUPPORTED, "not a text file: only ASCII UGRID is "
-                                "read (not the binary .b8/.lb8/.r8 variants)");
-    for (k = 0; k < 7; k++) {
-        if ((r = dvr_io__intf(&c, 0, LLONG_MAX, &h[k], "%s, header value %d of 7 ('nnode ntri "
-                              "nquad ntet npyr nprz nhex')", hnames[k], k + 1)))
+    long long h[DVR_IO__UGRID_HEADER];
+    size_t total;
+    int k;
+    dvr_result r;
+    *cells = *nconn = 0;
+    for (k = 0; k < DVR_IO__UGRID_HEADER; k++) {
+        if ((r = dvr_io__intf(c, 0, LLONG_MAX, &h[k], "%s, header value %d of 7 ('nnode ntri "
+                              "nquad ntet npyr nprz nhex')", dvr_io__ugrid_hnames[k], k + 1)))
             return r;
         cnt[k] = (size_t)h[k];
         if ((uint64_t)h[k] > SIZE_MAX / 64)
-            return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "%s = %lld cannot fit in the file",
-                                   hnames[k], h[k]);
+            return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s = %lld cannot fit in the file",
+                                   dvr_io__ugrid_hnames[k], h[k]);
     }
-    n = cnt[0];
     /* values to come: coordinates, faces, surface ids, cells */
-    total = 3 * n + 3 * cnt[1] + 4 * cnt[2] + cnt[1] + cnt[2];
-    for (kind = 0; kind < 4; kind++) {
-        total += (size_t)knodes[kind] * cnt[3 + kind];
-        nconn += (size_t)knodes[kind] * cnt[3 + kind];
-        cells += cnt[3 + kind];
+    total = 3 * cnt[0] + 3 * cnt[1] + 4 * cnt[2] + cnt[1] + cnt[2];
+    for (k = 0; k < DVR_IO__UGRID_KINDS; k++) {
+        total += (size_t)dvr_io__ugrid_knodes[k] * cnt[3 + k];
+        *nconn += (size_t)dvr_io__ugrid_knodes[k] * cnt[3 + k];
+        *cells += cnt[3 + k];
     }
-    if (!dvr_io__text_fits(&c, total))
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "the header (%lld %lld %lld %lld %lld %lld "
+    if (!dvr_io__text_fits(c, total))
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "the header (%lld %lld %lld %lld %lld %lld "
                                "%lld) asks for %zu values, more than the %zu bytes left in the "
                                "file can hold (wrong counts, or a truncated file)", h[0], h[1],
-                               h[2], h[3], h[4], h[5], h[6], total, c.n - c.pos);
-    if (n < 4)
-        return dvr_io__err_tok(&c, DVR_ERROR_FORMAT, "nnode = %zu: a volume mesh needs at least 4 "
-                               "nodes", n);
-    if ((r = dvr_io__check_sizes(&c, n, cells, "nodes", "volume cells (tetrahedra, pyramids, "
-                                 "prisms or hexahedra)")))
-        return r;
-    for (k = 0; k < 3; k++) xyz[k] = (double *)dvr_io__alloc(n, sizeof(double));
-    s = (double *)dvr_io__alloc(n, sizeof(double));
-    is64 = n > INT32_MAX;
-    out->x = xyz[0];
-    out->y = xyz[1];
-    out->z = xyz[2];
-    out->scalar = s;
-    out->cells = dvr_io__alloc(nconn, is64 ? 8 : 4);
-    out->cell_types = (unsigned char *)dvr_io__alloc(cells, 1);
-    if (!xyz[0] || !xyz[1] || !xyz[2] || !s || !out->cells || !out->cell_types) {
-        r = dvr_io__oom(&c, "the mesh", n + cells, 40);
-        goto fail;
-    }
-    for (i = 0; i < n; i++)
-        for (k = 0; k < 3; k++)
-            if ((r = dvr_io__realf(&c, &xyz[k][i], "the %c coordinate of node %zu of %zu", 'x' + k,
-                                   i + 1, n)))
-                goto fail;
-    for (i = 0; i < cnt[1] + cnt[2]; i++) {
+                               h[2], h[3], h[4], h[5], h[6], total, c->n - c->pos);
+    if (cnt[0] < 4)
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "nnode = %zu: a volume mesh needs at least 4 "
+                               "nodes", cnt[0]);
+    return dvr_io__check_sizes(c, cnt[0], *cells, "nodes", "volume cells (tetrahedra, "
+                               "pyramids, prisms or hexahedra)");
+}
+
+/* The boundary faces and their surface ids: checked, not kept. */
+static dvr_result dvr_io__ugrid_boundary(dvr_io__cur *c, const size_t cnt[DVR_IO__UGRID_HEADER])
+{
+    size_t i, n = cnt[0], faces = cnt[1] + cnt[2];
+    long long v;
+    int k;
+    dvr_result r;
+    for (i = 0; i < faces; i++) {
         int tri = i < cnt[1], m = tri ? 3 : 4;
         size_t idx = tri ? i : i - cnt[1];
         for (k = 0; k < m; k++)
-            if ((r = dvr_io__intf(&c, 1, (long long)n, &v, "node %d of boundary %s %zu of %zu "
+            if ((r = dvr_io__intf(c, 1, (long long)n, &v, "node %d of boundary %s %zu of %zu "
                                   "(1-based)", k + 1, tri ? "triangle" : "quad", idx + 1,
                                   tri ? cnt[1] : cnt[2])))
-                goto fail;
+                return r;
     }
-    for (i = 0; i < cnt[1] + cnt[2]; i++)
-        if ((r = dvr_io__intf(&c, LLONG_MIN, LLONG_MAX, &v, "the surface id of boundary face %zu "
-                              "of %zu", i + 1, cnt[1] + cnt[2])))
-            goto fail;
-    cell = 0;
-    off = 0;
-    for (kind = 0; kind < 4; kind++) {
-        int m = knodes[kind];
+    for (i = 0; i < faces; i++)
+        if ((r = dvr_io__intf(c, LLONG_MIN, LLONG_MAX, &v, "the surface id of boundary face %zu "
+                              "of %zu", i + 1, faces)))
+            return r;
+    return DVR_OK;
+}
+
+/* The volume cells, kind by kind, in VTK's vertex order and 0-based. */
+static dvr_result dvr_io__ugrid_cells(dvr_io__cur *c, dvr_io_mesh *out,
+                                      const size_t cnt[DVR_IO__UGRID_HEADER], int is64)
+{
+    size_t i, cell = 0, off = 0, n = cnt[0];
+    int kind, k;
+    dvr_result r;
+    for (kind = 0; kind < DVR_IO__UGRID_KINDS; kind++) {
+        int m = dvr_io__ugrid_knodes[kind];
         for (i = 0; i < cnt[3 + kind]; i++, cell++) {
             long long u[8];
             for (k = 0; k < m; k++) {
-                if ((r = dvr_io__intf(&c, 1, (long long)n, &u[k], "node %d of %s %zu of %zu "
-                                      "(1-based)", k + 1, knames[kind], i + 1, cnt[3 + kind])))
-                    goto fail;
+                if ((r = dvr_io__intf(c, 1, (long long)n, &u[k], "node %d of %s %zu of %zu "
+                                      "(1-based)", k + 1, dvr_io__ugrid_knames[kind], i + 1,
+                                      cnt[3 + kind])))
+                    return r;
             }
             for (k = 0; k < m; k++) dvr_io__idx_set(out->cells, is64, off + (size_t)k,
-                                                    u[perms[kind][k]] - 1);
+                                                    u[dvr_io__ugrid_perm[kind][k]] - 1);
             off += (size_t)m;
-            out->cell_types[cell] = ktypes[kind];
+            out->cell_types[cell] = dvr_io__ugrid_ktypes[kind];
         }
     }
-    /* whatever follows (AFLR3's optional records) is not needed */
+    return DVR_OK;
+}
+
+/* The synthesised scalar; centre: the mean of the finite nodes. */
+static void dvr_io__ugrid_scalar(dvr_io_mesh *out, size_t n, dvr_io_ugrid_scalar scalar,
+                                 double centre[3])
+{
+    const double *xyz[3];
+    double *s = (double *)out->scalar;
+    size_t i, finite = 0;
+    int k;
+    xyz[0] = (const double *)out->x;
+    xyz[1] = (const double *)out->y;
+    xyz[2] = (const double *)out->z;
+    centre[0] = centre[1] = centre[2] = 0;
     for (i = 0; i < n; i++) {
         if (isfinite(xyz[0][i]) && isfinite(xyz[1][i]) && isfinite(xyz[2][i])) {
             for (k = 0; k < 3; k++) centre[k] += xyz[k][i];
@@ -1213,6 +1324,34 @@ DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const cha
             s[i] = xyz[scalar == DVR_IO_UGRID_X ? 0 : scalar == DVR_IO_UGRID_Y ? 1 : 2][i];
         }
     }
+}
+
+static dvr_result dvr_io__parse_ugrid(dvr_io__cur *c, dvr_io_ugrid_scalar scalar,
+                                      dvr_io_mesh *out)
+{
+    size_t cnt[DVR_IO__UGRID_HEADER], n, cells, nconn;
+    double centre[3];
+    int is64;
+    dvr_result r;
+    if (scalar != DVR_IO_UGRID_DISTANCE && scalar != DVR_IO_UGRID_X && scalar != DVR_IO_UGRID_Y
+        && scalar != DVR_IO_UGRID_Z)
+        return dvr_io__err_file(c, DVR_ERROR_INVALID_ARGUMENT, "unknown UGRID scalar %d",
+                                (int)scalar);
+    if (!dvr_io__looks_text(c->p, c->n))
+        return dvr_io__err_file(c, DVR_ERROR_UNSUPPORTED, "not a text file: only ASCII UGRID is "
+                                "read (not the binary .b8/.lb8/.r8 variants)");
+    if ((r = dvr_io__ugrid_header(c, cnt, &cells, &nconn))) return r;
+    n = cnt[0];
+    is64 = dvr_io__index_is64(n);
+    out->cells = dvr_io__alloc(c, nconn, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr_io__alloc(c, cells, 1);
+    if (!dvr_io__alloc_points(c, out, n, 1) || !out->cells || !out->cell_types)
+        return dvr_io__oom(c, "the mesh", n + cells, 40);
+    if ((r = dvr_io__read_points(c, out, n, 0, "node", "")) || (r = dvr_io__ugrid_boundary(c, cnt))
+        || (r = dvr_io__ugrid_cells(c, out, cnt, is64)))
+        return r;
+    /* whatever follows (AFLR3's optional records) is not needed */
+    dvr_io__ugrid_scalar(out, n, scalar, centre);
     out->format = DVR_IO_FORMAT_UGRID;
     dvr_io__copy_name(out->dataset, sizeof out->dataset, "UGRID");
     dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name,
@@ -1235,24 +1374,8 @@ DVR_IO_FN dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const cha
                  "scalar: %s", n, cnt[1], cnt[2], cnt[3], cnt[4], cnt[5], cnt[6],
                  out->scalar_name);
     return DVR_OK;
-fail:
-    dvr_io_mesh_free(out);
-    return r;
 }
-
-DVR_IO_FN dvr_result dvr_io__ugrid_parse_arg(const void *data, size_t size, const char *name,
-                                          const void *arg, dvr_io_mesh *out, dvr_error *err)
-{
-    return dvr_io_ugrid_parse(data, size, name, *(const dvr_io_ugrid_scalar *)arg, out, err);
-}
-
-DVR_IO_FN dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
-                                       dvr_io_mesh *out, dvr_error *err)
-{
-    return dvr_io__read_with(path, dvr_io__ugrid_parse_arg, &scalar, out, err);
-}
-
-/* ---- VTK legacy: types and values ------------------------------------------------------ */
+/* ---- >>io-impl-vtk: VTK legacy, types and values ------------------------ */
 enum {
     DVR_IO__VT_BIT = 1, DVR_IO__VT_U8, DVR_IO__VT_I8, DVR_IO__VT_U16, DVR_IO__VT_I16,
     DVR_IO__VT_U32, DVR_IO__VT_I32, DVR_IO__VT_U64, DVR_IO__VT_I64, DVR_IO__VT_F32,
@@ -1301,7 +1424,7 @@ typedef struct dvr_io__vtk {
 static const char *const dvr_io__poly_kw[4] = { "VERTICES", "LINES", "POLYGONS",
                                                  "TRIANGLE_STRIPS" };
 
-DVR_IO_FN size_t dvr_io__vt_size(int t)
+static size_t dvr_io__vt_size(int t)
 {
     switch (t) {
     case DVR_IO__VT_U8: case DVR_IO__VT_I8: return 1;
@@ -1313,7 +1436,7 @@ DVR_IO_FN size_t dvr_io__vt_size(int t)
 }
 
 /* Reads a data type name; *name gets it (for messages). */
-DVR_IO_FN dvr_result dvr_io__vtk_type(dvr_io__vtk *v, int *type, char *name, size_t cap,
+static dvr_result dvr_io__vtk_type(dvr_io__vtk *v, int *type, char *name, size_t cap,
                                       const char *context)
 {
     static const struct { const char *name; int type; } table[] = {
@@ -1348,7 +1471,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_type(dvr_io__vtk *v, int *type, char *name, siz
 }
 
 /* One big-endian binary value. */
-DVR_IO_FN void dvr_io__be_value(const unsigned char *p, int t, double *d, long long *i, int *ok)
+static void dvr_io__be_value(const unsigned char *p, int t, double *d, long long *i, int *ok)
 {
     uint64_t u = 0;
     size_t k, n = dvr_io__vt_size(t);
@@ -1408,7 +1531,7 @@ DVR_IO_FN void dvr_io__be_value(const unsigned char *p, int t, double *d, long l
    once the file is known to hold them), into *idst (count integers; the
    values must be integers), or nowhere (both NULL: checked and skipped).
    what names them for messages. */
-DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, double **dst,
+static dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, double **dst,
                                         long long **idst, const char *what)
 {
     dvr_io__cur *c = &v->c;
@@ -1428,7 +1551,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
         dvr_io__skip_line(c);    /* the data starts after the header line */
         start = c->pos;
         if (t == DVR_IO__VT_BIT) bytes = count / 8 + (count % 8 != 0);
-        else if (!dvr_io__mul(count, dvr_io__vt_size(t), &bytes)) bytes = SIZE_MAX;
+        else if (!dvr__mul_size(count, dvr_io__vt_size(t), &bytes)) bytes = SIZE_MAX;
         if (bytes > c->n - start) {
             c->binary_seen = 1;
             return dvr_io__err_here(c, DVR_ERROR_FORMAT, "expected %zu bytes of %s (%zu values "
@@ -1436,9 +1559,9 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
                                     "file", bytes, what, count, t == DVR_IO__VT_BIT ? (size_t)0
                                     : dvr_io__vt_size(t), c->n - start);
         }
-        if (dst && !(d = (double *)dvr_io__alloc(count, sizeof *d)))
+        if (dst && !(d = (double *)dvr_io__alloc(c, count, sizeof *d)))
             return dvr_io__oom(c, what, count, sizeof *d);
-        if (idst && !(ix = (long long *)dvr_io__alloc(count, sizeof *ix)))
+        if (idst && !(ix = (long long *)dvr_io__alloc(c, count, sizeof *ix)))
             return dvr_io__oom(c, what, count, sizeof *ix);
         if (d || ix) {
             size_t sz = dvr_io__vt_size(t);
@@ -1456,7 +1579,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
                 if (d) d[i] = dv;
                 if (ix) {
                     if (!ok) {
-                        free(ix);
+                        dvr__free(c->alloc, ix);
                         c->pos = start + i * sz;
                         c->binary_seen = 1;
                         return dvr_io__err_here(c, DVR_ERROR_FORMAT, "%s: value %zu of %zu is "
@@ -1474,9 +1597,9 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
             return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: %zu values cannot fit in the %zu "
                                    "bytes left in the file (a wrong count, or a truncated file)",
                                    what, count, c->n - c->pos);
-        if (dst && !(d = (double *)dvr_io__alloc(count, sizeof *d)))
+        if (dst && !(d = (double *)dvr_io__alloc(c, count, sizeof *d)))
             return dvr_io__oom(c, what, count, sizeof *d);
-        if (idst && !(ix = (long long *)dvr_io__alloc(count, sizeof *ix)))
+        if (idst && !(ix = (long long *)dvr_io__alloc(c, count, sizeof *ix)))
             return dvr_io__oom(c, what, count, sizeof *ix);
         for (i = 0; i < count; i++) {
             dvr_result r;
@@ -1491,8 +1614,8 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
                 if (d) d[i] = dv;
             }
             if (r != DVR_OK) {
-                free(d);
-                free(ix);
+                dvr__free(c->alloc, d);
+                dvr__free(c->alloc, ix);
                 return r;
             }
         }
@@ -1503,7 +1626,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, dou
 }
 
 /* Skips a METADATA block (text up to a blank line) if one comes next. */
-DVR_IO_FN void dvr_io__vtk_metadata(dvr_io__vtk *v)
+static void dvr_io__vtk_metadata(dvr_io__vtk *v)
 {
     dvr_io__cur peek = v->c;
     if (!dvr_io__next(&peek) || !dvr_io__tok_is(&peek, "METADATA")) return;
@@ -1517,7 +1640,7 @@ DVR_IO_FN void dvr_io__vtk_metadata(dvr_io__vtk *v)
 }
 
 /* A count after a keyword. */
-DVR_IO_FN dvr_result dvr_io__vtk_count(dvr_io__vtk *v, size_t *out, const char *fmt,
+static dvr_result dvr_io__vtk_count(dvr_io__vtk *v, size_t *out, const char *fmt,
                                        const char *kw)
 {
     long long n;
@@ -1532,7 +1655,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_count(dvr_io__vtk *v, size_t *out, const char *
 }
 
 /* Decodes VTK's %XX escapes of names. */
-DVR_IO_FN void dvr_io__vtk_name(const dvr_io__cur *c, char *out, size_t cap)
+static void dvr_io__vtk_name(const dvr_io__cur *c, char *out, size_t cap)
 {
     size_t i, o = 0;
     for (i = 0; i < c->tok_len && o + 1 < cap; i++) {
@@ -1561,7 +1684,7 @@ DVR_IO_FN void dvr_io__vtk_name(const dvr_io__cur *c, char *out, size_t cap)
    (ncell + 1) and connectivity; the old layout (before 5.0) is "n size"
    then per cell its point count and ids; from 5.0 "noffsets nconn" then
    OFFSETS and CONNECTIVITY arrays. */
-DVR_IO_FN dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
+static dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
 {
     dvr_io__cur *c = &v->c;
     size_t a, b, i;
@@ -1615,9 +1738,9 @@ DVR_IO_FN dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
     snprintf(what, sizeof what, "%s", kw);
     if ((r = dvr_io__vtk_values(v, DVR_IO__VT_I32, b, NULL, &raw, what))) return r;
     dvr_io__vtk_metadata(v);
-    v->off[slot] = (long long *)dvr_io__alloc(a + 1, sizeof(long long));
+    v->off[slot] = (long long *)dvr_io__alloc(c, a + 1, sizeof(long long));
     if (!v->off[slot]) {
-        free(raw);
+        dvr__free(c->alloc, raw);
         return dvr_io__oom(c, kw, a + 1, sizeof(long long));
     }
     v->conn[slot] = raw;         /* compacted in place: ids only */
@@ -1650,7 +1773,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
 }
 
 /* ---- VTK legacy: arrays of POINT_DATA, CELL_DATA and FIELD ------------------------- */
-DVR_IO_FN void dvr_io__vtk_seen(dvr_io__vtk *v, const char *name)
+static void dvr_io__vtk_seen(dvr_io__vtk *v, const char *name)
 {
     size_t used = strlen(v->seen);
     const char *where = v->section == 1 ? "point" : "cell";
@@ -1664,7 +1787,7 @@ DVR_IO_FN void dvr_io__vtk_seen(dvr_io__vtk *v, const char *name)
 
 /* One array of `tuples` x `comps` values: kept as the scalar if it is the
    one wanted, else skipped. by_default: it can be the default scalar. */
-DVR_IO_FN dvr_result dvr_io__vtk_array(dvr_io__vtk *v, const char *kind, const char *name, int t,
+static dvr_result dvr_io__vtk_array(dvr_io__vtk *v, const char *kind, const char *name, int t,
                                        const char *tname, size_t comps, size_t tuples,
                                        int by_default)
 {
@@ -1704,7 +1827,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_array(dvr_io__vtk *v, const char *kind, const c
 }
 
 /* The name token of an array. */
-DVR_IO_FN dvr_result dvr_io__vtk_array_name(dvr_io__vtk *v, char *name, size_t cap,
+static dvr_result dvr_io__vtk_array_name(dvr_io__vtk *v, char *name, size_t cap,
                                             const char *kw)
 {
     char found[160];
@@ -1718,7 +1841,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_array_name(dvr_io__vtk *v, char *name, size_t c
 }
 
 /* FIELD name n, then n arrays "name comps tuples type" and their data. */
-DVR_IO_FN dvr_result dvr_io__vtk_field(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_field(dvr_io__vtk *v)
 {
     size_t n, i, comps, tuples;
     char name[128], tname[24], ctx[160];
@@ -1746,7 +1869,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_field(dvr_io__vtk *v)
 }
 
 /* One attribute keyword of a POINT_DATA or CELL_DATA section (the token). */
-DVR_IO_FN dvr_result dvr_io__vtk_attribute(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_attribute(dvr_io__vtk *v)
 {
     dvr_io__cur *c = &v->c;
     char name[128], tname[24], kw[32];
@@ -1818,21 +1941,23 @@ DVR_IO_FN dvr_result dvr_io__vtk_attribute(dvr_io__vtk *v)
 }
 
 /* ---- VTK legacy: the file ----------------------------------------------------------- */
-DVR_IO_FN void dvr_io__vtk_free(dvr_io__vtk *v)
+/* What the parse allocated on the way (the mesh's arrays aside). */
+static void dvr_io__vtk_free(dvr_io__vtk *v)
 {
+    const dvr_allocator *a = v->c.alloc;
     int k;
-    free(v->pts);
-    for (k = 0; k < 3; k++) free(v->axis[k]);
+    dvr__free(a, v->pts);
+    for (k = 0; k < 3; k++) dvr__free(a, v->axis[k]);
     for (k = 0; k < 4; k++) {
-        free(v->off[k]);
-        free(v->conn[k]);
+        dvr__free(a, v->off[k]);
+        dvr__free(a, v->conn[k]);
     }
-    free(v->types);
-    free(v->pt.v);
-    free(v->cl.v);
+    dvr__free(a, v->types);
+    dvr__free(a, v->pt.v);
+    dvr__free(a, v->cl.v);
 }
 
-DVR_IO_FN const char *dvr_io__vtk_cell_name(long long t)
+static const char *dvr_io__vtk_cell_name(long long t)
 {
     switch (t) {
     case 1: return "vertex";
@@ -1867,7 +1992,7 @@ static const char *const dvr_io__vtk_ds_names[6] = { "?", "STRUCTURED_POINTS",
     "STRUCTURED_GRID", "RECTILINEAR_GRID", "UNSTRUCTURED_GRID", "POLYDATA" };
 
 /* The points of the dataset as far as read (0: not known yet). */
-DVR_IO_FN int dvr_io__vtk_points(const dvr_io__vtk *v, size_t *out)
+static int dvr_io__vtk_points(const dvr_io__vtk *v, size_t *out)
 {
     if (v->dataset == DVR_IO__DS_UGRID || v->dataset == DVR_IO__DS_POLY) {
         *out = v->npts;
@@ -1878,7 +2003,7 @@ DVR_IO_FN int dvr_io__vtk_points(const dvr_io__vtk *v, size_t *out)
     return 1;
 }
 
-DVR_IO_FN int dvr_io__vtk_cells_known(const dvr_io__vtk *v, size_t *out)
+static int dvr_io__vtk_cells_known(const dvr_io__vtk *v, size_t *out)
 {
     int k;
     switch (v->dataset) {
@@ -1897,7 +2022,7 @@ DVR_IO_FN int dvr_io__vtk_cells_known(const dvr_io__vtk *v, size_t *out)
 }
 
 /* "# vtk DataFile Version x.y", the title, ASCII|BINARY, DATASET type. */
-DVR_IO_FN dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
 {
     static const char magic[] = "# vtk DataFile Version";
     dvr_io__cur *c = &v->c;
@@ -1913,14 +2038,12 @@ DVR_IO_FN dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
         if ((unsigned char)line[i] < 0x20 && line[i] != '\r' && line[i] != '\t') line[i] = '?';
     if (len < m || memcmp(line, magic, m) != 0) {
         for (i = 0; i < len && i < m; i++) {
-            char a = line[i], b = magic[i];
-            if (a >= 'A' && a <= 'Z') a = (char)(a - 'A' + 'a');
-            if (b >= 'A' && b <= 'Z') b = (char)(b - 'A' + 'a');
-            if (a != b) break;
+            if (dvr_io__lower((unsigned char)line[i]) != dvr_io__lower((unsigned char)magic[i]))
+                break;
         }
         if (i < m || len < m) {
             if (len > 40) line[40] = '\0';
-            return dvr_io__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected '%s x.y' (a VTK "
+            return dvr__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected '%s x.y' (a VTK "
                                 "legacy file), found '%s'", c->name, magic, c->n ? line : "");
         }
     }
@@ -1938,10 +2061,10 @@ DVR_IO_FN dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
             if (end == q) a = -1;
         }
         if (a < 0)
-            return dvr_io__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected a version number "
+            return dvr__fail(c->err, DVR_ERROR_FORMAT, "%s: line 1: expected a version number "
                                 "after '%s', found '%s'", c->name, magic, p);
         if (a < 1 || a > 5 || (a == 5 && b > 1))
-            return dvr_io__fail(c->err, DVR_ERROR_UNSUPPORTED, "%s: line 1: VTK legacy version "
+            return dvr__fail(c->err, DVR_ERROR_UNSUPPORTED, "%s: line 1: VTK legacy version "
                                 "%ld.%ld; this reader reads 1.0 .. 5.1", c->name, a, b);
         v->major = (int)a;
         v->minor = (int)b;
@@ -1977,7 +2100,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_header(dvr_io__vtk *v)
 }
 
 /* DIMENSIONS nx ny nz */
-DVR_IO_FN dvr_result dvr_io__vtk_dims(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_dims(dvr_io__vtk *v)
 {
     long long d[3];
     size_t n = 1;
@@ -1990,7 +2113,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_dims(dvr_io__vtk *v)
             return r;
     for (k = 0; k < 3; k++) {
         v->dims[k] = (size_t)d[k];
-        if (!dvr_io__mul(n, v->dims[k], &n) || n > SIZE_MAX / 64)
+        if (!dvr__mul_size(n, v->dims[k], &n) || n > SIZE_MAX / 64)
             return dvr_io__err_tok(&v->c, DVR_ERROR_FORMAT, "DIMENSIONS %lld %lld %lld: more "
                                    "points than memory can address", d[0], d[1], d[2]);
     }
@@ -2002,7 +2125,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_dims(dvr_io__vtk *v)
     return DVR_OK;
 }
 
-DVR_IO_FN dvr_result dvr_io__vtk_three(dvr_io__vtk *v, double out[3], int *has, const char *kw)
+static dvr_result dvr_io__vtk_three(dvr_io__vtk *v, double out[3], int *has, const char *kw)
 {
     int k;
     dvr_result r;
@@ -2014,7 +2137,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_three(dvr_io__vtk *v, double out[3], int *has, 
 }
 
 /* POINTS n type */
-DVR_IO_FN dvr_result dvr_io__vtk_points_kw(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_points_kw(dvr_io__vtk *v)
 {
     size_t n, count;
     int t;
@@ -2039,7 +2162,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_points_kw(dvr_io__vtk *v)
 }
 
 /* X_COORDINATES n type (and Y, Z) */
-DVR_IO_FN dvr_result dvr_io__vtk_axis(dvr_io__vtk *v, int a)
+static dvr_result dvr_io__vtk_axis(dvr_io__vtk *v, int a)
 {
     static const char *const kw[3] = { "X_COORDINATES", "Y_COORDINATES", "Z_COORDINATES" };
     size_t n;
@@ -2064,7 +2187,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_axis(dvr_io__vtk *v, int a)
 }
 
 /* CELL_TYPES n */
-DVR_IO_FN dvr_result dvr_io__vtk_types(dvr_io__vtk *v)
+static dvr_result dvr_io__vtk_types(dvr_io__vtk *v)
 {
     size_t n;
     dvr_result r;
@@ -2082,7 +2205,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_types(dvr_io__vtk *v)
 }
 
 /* The geometry keyword in the token, for the dataset; 0 in *known if it is none. */
-DVR_IO_FN dvr_result dvr_io__vtk_geometry(dvr_io__vtk *v, int *known)
+static dvr_result dvr_io__vtk_geometry(dvr_io__vtk *v, int *known)
 {
     dvr_io__cur *c = &v->c;
     int ds = v->dataset, k;
@@ -2122,7 +2245,7 @@ DVR_IO_FN dvr_result dvr_io__vtk_geometry(dvr_io__vtk *v, int *known)
 }
 
 /* POINT_DATA n or CELL_DATA n (the token). */
-DVR_IO_FN dvr_result dvr_io__vtk_section(dvr_io__vtk *v, int section, int *done)
+static dvr_result dvr_io__vtk_section(dvr_io__vtk *v, int section, int *done)
 {
     const char *kw = section == 1 ? "POINT_DATA" : "CELL_DATA";
     size_t n, want;
@@ -2147,14 +2270,15 @@ DVR_IO_FN dvr_result dvr_io__vtk_section(dvr_io__vtk *v, int section, int *done)
 }
 
 /* Each point: the mean of the finite values of the (up to 8) cells around it. */
-DVR_IO_FN double *dvr_io__cells_to_points(const double *cv, size_t ni, size_t nj, size_t nk)
+static double *dvr_io__cells_to_points(const dvr_io__cur *c, const double *cv, size_t ni,
+                                       size_t nj, size_t nk)
 {
     size_t n = ni * nj * nk, i, j, k;
-    double *s = (double *)dvr_io__alloc(n, sizeof *s);
-    unsigned char *cnt = (unsigned char *)dvr_io__alloc(n, 1);
+    double *s = (double *)dvr_io__alloc(c, n, sizeof *s);
+    unsigned char *cnt = (unsigned char *)dvr_io__alloc(c, n, 1);
     if (!s || !cnt) {
-        free(s);
-        free(cnt);
+        dvr__free(c->alloc, s);
+        dvr__free(c->alloc, cnt);
         return NULL;
     }
     memset(cnt, 0, n);
@@ -2173,18 +2297,18 @@ DVR_IO_FN double *dvr_io__cells_to_points(const double *cv, size_t ni, size_t nj
                 }
             }
     for (i = 0; i < n; i++) s[i] = cnt[i] ? s[i] / cnt[i] : NAN;
-    free(cnt);
+    dvr__free(c->alloc, cnt);
     return s;
 }
 
 /* "line 7" or "byte offset 123" of a keyword seen earlier. */
-DVR_IO_FN void dvr_io__vtk_kw_place(const dvr_io__vtk *v, int slot, char *buf, size_t cap)
+static void dvr_io__vtk_kw_place(const dvr_io__vtk *v, int slot, char *buf, size_t cap)
 {
     dvr_io__copy_name(buf, cap, v->cells_place[slot]);
 }
 
 /* UNSTRUCTURED_GRID: every cell's type, point count and indices. */
-DVR_IO_FN dvr_result dvr_io__vtk_check_cells(dvr_io__vtk *v, dvr_io_mesh *out)
+static dvr_result dvr_io__vtk_check_cells(dvr_io__vtk *v, dvr_io_mesh *out)
 {
     dvr_io__cur *c = &v->c;
     size_t nc = v->ncell[0], n, i;
@@ -2199,10 +2323,10 @@ DVR_IO_FN dvr_result dvr_io__vtk_check_cells(dvr_io__vtk *v, dvr_io_mesh *out)
         long long t = v->types[i], np = o[i + 1] - o[i], want;
         long long j;
         switch (t) {
-        case DVR_IO__TYPE_TETRA: want = 4; k = 0; break;
-        case DVR_IO__TYPE_HEX: want = 8; k = 1; break;
-        case DVR_IO__TYPE_WEDGE: want = 6; k = 2; break;
-        case DVR_IO__TYPE_PYRAMID: want = 5; k = 3; break;
+        case DVR_CELL_TETRA: want = 4; k = 0; break;
+        case DVR_CELL_HEXAHEDRON: want = 8; k = 1; break;
+        case DVR_CELL_WEDGE: want = 6; k = 2; break;
+        case DVR_CELL_PYRAMID: want = 5; k = 3; break;
         default:
             return dvr_io__err_file(c, DVR_ERROR_UNSUPPORTED, "cell %zu (0-based) has VTK cell "
                                     "type %lld (%s) in CELL_TYPES (%s); dvr reads 10 (tetra), "
@@ -2224,17 +2348,13 @@ DVR_IO_FN dvr_result dvr_io__vtk_check_cells(dvr_io__vtk *v, dvr_io_mesh *out)
     return DVR_OK;
 }
 
-/* Everything read: make the mesh. */
-DVR_IO_FN dvr_result dvr_io__vtk_build(dvr_io__vtk *v, dvr_io_mesh *out)
+/* ---- VTK legacy: from what was read to the mesh ------------------------------ */
+/* The geometry each dataset needs is there. */
+static dvr_result dvr_io__vtk_require(dvr_io__vtk *v)
 {
     dvr_io__cur *c = &v->c;
-    dvr_io__vtk_cand *cand = NULL;
-    int ds = v->dataset, dbl = 0, k;
-    size_t n = 0, i;
-    char place[64];
-    dvr_result r;
+    int ds = v->dataset, k;
     const char *dsn = dvr_io__vtk_ds_names[ds];
-    /* the geometry each dataset needs */
     if ((ds == DVR_IO__DS_POINTS || ds == DVR_IO__DS_SGRID || ds == DVR_IO__DS_RGRID)
         && !v->has_dims)
         return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a %s needs DIMENSIONS; the file has none",
@@ -2256,306 +2376,457 @@ DVR_IO_FN dvr_result dvr_io__vtk_build(dvr_io__vtk *v, dvr_io_mesh *out)
         return dvr_io__err_file(c, DVR_ERROR_FORMAT, "an UNSTRUCTURED_GRID needs CELLS and "
                                 "CELL_TYPES; %s is missing", v->has_cells[0] ? "CELL_TYPES"
                                 : "CELLS");
-    if (ds == DVR_IO__DS_UGRID && (r = dvr_io__vtk_check_cells(v, out))) return r;
-    if (ds != DVR_IO__DS_POLY) {
-        cand = v->pt.set ? &v->pt : v->cl.set ? &v->cl : NULL;
-        if (!cand && v->want)
-            return dvr_io__err_file(c, DVR_ERROR_INVALID_ARGUMENT, "no POINT_DATA or CELL_DATA "
-                                    "array named '%s' (the arrays: %s)", v->want,
-                                    v->seen[0] ? v->seen : "none");
-        if (!cand)
-            return dvr_io__err_file(c, DVR_ERROR_UNSUPPORTED, "no scalar to render: no "
-                                    "one-component SCALARS or FIELD array in the POINT_DATA or "
-                                    "CELL_DATA (the arrays: %s)", v->seen[0] ? v->seen : "none");
-        dbl = cand->dbl;
-    }
-    out->format = DVR_IO_FORMAT_VTK;
-    dvr_io__copy_name(out->dataset, sizeof out->dataset, dsn);
-    if (cand) {
-        dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name, cand->name);
-        out->scalar_from_cells = cand == &v->cl;
-        out->scalar_components = cand->comps;
-    }
-
-    if (ds == DVR_IO__DS_POINTS || ds == DVR_IO__DS_SGRID || ds == DVR_IO__DS_RGRID) {
-        dvr_grid *g = &out->grid;
-        size_t ni = v->dims[0], nj = v->dims[1], nk = v->dims[2];
-        double *sv = cand->v;
-        n = ni * nj * nk;
-        if (ds == DVR_IO__DS_SGRID) dbl = dbl || v->pts_dbl;
-        if (ds == DVR_IO__DS_RGRID) dbl = dbl || v->axis_dbl[0] || v->axis_dbl[1] || v->axis_dbl[2];
-        if (out->scalar_from_cells && !(sv = dvr_io__cells_to_points(cand->v, ni, nj, nk)))
-            return dvr_io__oom(c, "the point values", n, sizeof(double));
-        out->scalar = dvr_io__reals(sv, n, 1, dbl);
-        if (sv != cand->v) free(sv);
-        if (ds == DVR_IO__DS_SGRID) {
-            out->x = dvr_io__reals(v->pts, n, 3, dbl);
-            out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
-            out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
-        } else if (ds == DVR_IO__DS_RGRID) {
-            out->x = dvr_io__reals(v->axis[0], ni, 1, dbl);
-            out->y = dvr_io__reals(v->axis[1], nj, 1, dbl);
-            out->z = dvr_io__reals(v->axis[2], nk, 1, dbl);
-        } else {
-            double org[3] = { 0, 0, 0 }, sp[3] = { 1, 1, 1 };
-            void *ax[3];
-            for (k = 0; k < 3; k++) {
-                if (v->has_origin) org[k] = v->origin[k];
-                if (v->has_spacing) sp[k] = v->spacing[k];
-                if (!isfinite(org[k]) || !isfinite(sp[k]) || sp[k] == 0)
-                    return dvr_io__err_file(c, DVR_ERROR_FORMAT, "ORIGIN %g and spacing %g along "
-                                            "%c: expected finite numbers and a spacing other "
-                                            "than 0", org[k], sp[k], 'x' + k);
-            }
-            for (k = 0; k < 3; k++) {
-                size_t m = v->dims[k];
-                ax[k] = dvr_io__alloc(m, dbl ? sizeof(double) : sizeof(float));
-                if (!ax[k]) continue;
-                for (i = 0; i < m; i++) {
-                    double val = org[k] + (double)i * sp[k];
-                    if (dbl) ((double *)ax[k])[i] = val;
-                    else ((float *)ax[k])[i] = (float)val;
-                }
-            }
-            out->x = ax[0];
-            out->y = ax[1];
-            out->z = ax[2];
-        }
-        if (!out->x || !out->y || !out->z || !out->scalar)
-            return dvr_io__oom(c, "the grid", n, 32);
-        memset(g, 0, sizeof *g);
-        g->kind = ds == DVR_IO__DS_SGRID ? DVR_GRID_CURVILINEAR : DVR_GRID_RECTILINEAR;
-        g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
-        g->ni = (int)ni;
-        g->nj = (int)nj;
-        g->nk = (int)nk;
-        g->x = out->x;
-        g->y = out->y;
-        g->z = out->z;
-        g->scalar = out->scalar;
-        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu x %zu x %zu points; "
-                 "scalar '%s' (%s data, %s%s)", v->major, v->minor, v->binary ? "BINARY" : "ASCII",
-                 dsn, ni, nj, nk, cand->name, out->scalar_from_cells ? "cell" : "point",
-                 cand->type, cand->comps > 1 ? ", magnitude" : "");
-        return DVR_OK;
-    }
-
-    if (ds == DVR_IO__DS_UGRID) {
-        size_t nc = v->ncell[0], total = v->nconn[0], off = 0;
-        const long long *o = v->off[0], *cn = v->conn[0];
-        int is64;
-        n = v->npts;
-        dbl = dbl || v->pts_dbl;
-        is64 = n > INT32_MAX;
-        out->x = dvr_io__reals(v->pts, n, 3, dbl);
-        out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
-        out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
-        out->scalar = dvr_io__reals(cand->v, cand->n, 1, dbl);
-        out->cells = dvr_io__alloc(total, is64 ? 8 : 4);
-        out->cell_types = (unsigned char *)dvr_io__alloc(nc, 1);
-        if (!out->x || !out->y || !out->z || !out->scalar || !out->cells || !out->cell_types)
-            return dvr_io__oom(c, "the grid", n + total, 32);
-        for (i = 0; i < nc; i++) {
-            long long j;
-            out->cell_types[i] = (unsigned char)v->types[i];
-            for (j = o[i]; j < o[i + 1]; j++) dvr_io__idx_set(out->cells, is64, off++, cn[j]);
-        }
-        dvr_io__grid_unstructured(out, n, nc, dbl, is64);
-        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu points, %zu cells (%zu "
-                 "tetra, %zu hexahedra, %zu wedges, %zu pyramids); scalar '%s' (%s data, %s%s)",
-                 v->major, v->minor, v->binary ? "BINARY" : "ASCII", dsn, n, nc,
-                 out->cell_type_counts[0], out->cell_type_counts[1], out->cell_type_counts[2],
-                 out->cell_type_counts[3], cand->name, out->scalar_from_cells ? "cell" : "point",
-                 cand->type, cand->comps > 1 ? ", magnitude" : "");
-        return DVR_OK;
-    }
-
-    /* POLYDATA: a surface from POLYGONS and TRIANGLE_STRIPS */
-    {
-        size_t ntri = 0, t = 0, npoly = 0;
-        int is64, slot;
-        n = v->npts;
-        for (slot = 2; slot < 4; slot++) {
-            const long long *o = v->off[slot], *cn = v->conn[slot];
-            dvr_io__vtk_kw_place(v, slot, place, sizeof place);
-            for (i = 0; i < v->ncell[slot]; i++) {
-                long long np = o[i + 1] - o[i], j;
-                if (np < 3)
-                    return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s (%s): cell %zu (0-based) has "
-                                            "%lld points; a %s needs at least 3",
-                                            dvr_io__poly_kw[slot], place, i, np,
-                                            slot == 2 ? "polygon" : "triangle strip");
-                for (j = o[i]; j < o[i + 1]; j++)
-                    if (cn[j] < 0 || (uint64_t)cn[j] >= n)
-                        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "%s (%s): cell %zu (0-based), "
-                                                "point %lld has index %lld; expected 0 .. %zu",
-                                                dvr_io__poly_kw[slot], place, i, j - o[i] + 1,
-                                                cn[j], n ? n - 1 : 0);
-                ntri += (size_t)np - 2;
-                npoly++;
-            }
-        }
-        if (ntri == 0)
-            return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a POLYDATA surface needs POLYGONS or "
-                                    "TRIANGLE_STRIPS; the file has none");
-        if ((r = dvr_io__check_sizes(c, n, ntri, "points", "triangles"))) return r;
-        dbl = v->pts_dbl;
-        is64 = n > INT32_MAX;
-        out->x = dvr_io__reals(v->pts, n, 3, dbl);
-        out->y = dvr_io__reals(v->pts + 1, n, 3, dbl);
-        out->z = dvr_io__reals(v->pts + 2, n, 3, dbl);
-        out->triangles = dvr_io__alloc(ntri, 3 * (size_t)(is64 ? 8 : 4));
-        if (!out->x || !out->y || !out->z || !out->triangles)
-            return dvr_io__oom(c, "the surface", n + ntri, 32);
-        for (slot = 2; slot < 4; slot++) {
-            const long long *o = v->off[slot], *cn = v->conn[slot];
-            for (i = 0; i < v->ncell[slot]; i++) {
-                long long np = o[i + 1] - o[i], j;
-                const long long *p = cn + o[i];
-                for (j = 2; j < np; j++, t++) {
-                    long long a = p[0], b = p[j - 1], d = p[j];
-                    if (slot == 3) {     /* strip: alternate the winding */
-                        a = (j & 1) ? p[j - 1] : p[j - 2];
-                        b = (j & 1) ? p[j - 2] : p[j - 1];
-                    }
-                    dvr_io__idx_set(out->triangles, is64, 3 * t, a);
-                    dvr_io__idx_set(out->triangles, is64, 3 * t + 1, b);
-                    dvr_io__idx_set(out->triangles, is64, 3 * t + 2, d);
-                }
-            }
-        }
-        dvr_io__grid_surface(out, n, ntri, dbl, is64);
-        snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s POLYDATA: %zu points, %zu "
-                 "polygons and strips, %zu triangles", v->major, v->minor,
-                 v->binary ? "BINARY" : "ASCII", n, npoly, ntri);
-        return DVR_OK;
-    }
+    return DVR_OK;
 }
 
-DVR_IO_FN dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
-                                      const char *array, dvr_io_mesh *out, dvr_error *err)
+/* The scalar array of a volume: the one asked for, else the first point
+   array, else the first cell array. */
+static dvr_result dvr_io__vtk_scalar(dvr_io__vtk *v, dvr_io__vtk_cand **out)
+{
+    dvr_io__vtk_cand *cand = v->pt.set ? &v->pt : v->cl.set ? &v->cl : NULL;
+    *out = cand;
+    if (!cand && v->want)
+        return dvr_io__err_file(&v->c, DVR_ERROR_INVALID_ARGUMENT, "no POINT_DATA or CELL_DATA "
+                                "array named '%s' (the arrays: %s)", v->want,
+                                v->seen[0] ? v->seen : "none");
+    if (!cand)
+        return dvr_io__err_file(&v->c, DVR_ERROR_UNSUPPORTED, "no scalar to render: no "
+                                "one-component SCALARS or FIELD array in the POINT_DATA or "
+                                "CELL_DATA (the arrays: %s)", v->seen[0] ? v->seen : "none");
+    return DVR_OK;
+}
+
+/* STRUCTURED_POINTS: the three axes from ORIGIN and SPACING. */
+static dvr_result dvr_io__vtk_axes_from_spacing(dvr_io__vtk *v, dvr_io_mesh *out, int dbl)
+{
+    double org[3] = { 0, 0, 0 }, sp[3] = { 1, 1, 1 };
+    void *ax[3];
+    size_t i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        if (v->has_origin) org[k] = v->origin[k];
+        if (v->has_spacing) sp[k] = v->spacing[k];
+        if (!isfinite(org[k]) || !isfinite(sp[k]) || sp[k] == 0)
+            return dvr_io__err_file(&v->c, DVR_ERROR_FORMAT, "ORIGIN %g and spacing %g along "
+                                    "%c: expected finite numbers and a spacing other "
+                                    "than 0", org[k], sp[k], 'x' + k);
+    }
+    for (k = 0; k < 3; k++) {
+        size_t m = v->dims[k];
+        ax[k] = dvr_io__alloc(&v->c, m, dbl ? sizeof(double) : sizeof(float));
+        if (!ax[k]) continue;
+        for (i = 0; i < m; i++) {
+            double val = org[k] + (double)i * sp[k];
+            if (dbl) ((double *)ax[k])[i] = val;
+            else ((float *)ax[k])[i] = (float)val;
+        }
+    }
+    out->x = ax[0];
+    out->y = ax[1];
+    out->z = ax[2];
+    return DVR_OK;
+}
+
+/* STRUCTURED_POINTS, STRUCTURED_GRID, RECTILINEAR_GRID. */
+static dvr_result dvr_io__vtk_build_structured(dvr_io__vtk *v, const dvr_io__vtk_cand *cand,
+                                               dvr_io_mesh *out)
+{
+    dvr_io__cur *c = &v->c;
+    dvr_grid *g = &out->grid;
+    int ds = v->dataset, dbl = cand->dbl;
+    size_t ni = v->dims[0], nj = v->dims[1], nk = v->dims[2], n = ni * nj * nk;
+    double *sv = cand->v;
+    dvr_result r;
+    if (ds == DVR_IO__DS_SGRID) dbl = dbl || v->pts_dbl;
+    if (ds == DVR_IO__DS_RGRID) dbl = dbl || v->axis_dbl[0] || v->axis_dbl[1] || v->axis_dbl[2];
+    if (out->scalar_from_cells && !(sv = dvr_io__cells_to_points(c, cand->v, ni, nj, nk)))
+        return dvr_io__oom(c, "the point values", n, sizeof(double));
+    out->scalar = dvr_io__reals(c, sv, n, 1, dbl);
+    if (sv != cand->v) dvr__free(c->alloc, sv);
+    if (ds == DVR_IO__DS_SGRID) {
+        out->x = dvr_io__reals(c, v->pts, n, 3, dbl);
+        out->y = dvr_io__reals(c, v->pts + 1, n, 3, dbl);
+        out->z = dvr_io__reals(c, v->pts + 2, n, 3, dbl);
+    } else if (ds == DVR_IO__DS_RGRID) {
+        out->x = dvr_io__reals(c, v->axis[0], ni, 1, dbl);
+        out->y = dvr_io__reals(c, v->axis[1], nj, 1, dbl);
+        out->z = dvr_io__reals(c, v->axis[2], nk, 1, dbl);
+    } else if ((r = dvr_io__vtk_axes_from_spacing(v, out, dbl))) {
+        return r;
+    }
+    if (!out->x || !out->y || !out->z || !out->scalar)
+        return dvr_io__oom(c, "the grid", n, 32);
+    memset(g, 0, sizeof *g);
+    g->kind = ds == DVR_IO__DS_SGRID ? DVR_GRID_CURVILINEAR : DVR_GRID_RECTILINEAR;
+    g->type = dbl ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    g->ni = (int)ni;
+    g->nj = (int)nj;
+    g->nk = (int)nk;
+    g->x = out->x;
+    g->y = out->y;
+    g->z = out->z;
+    g->scalar = out->scalar;
+    snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu x %zu x %zu points; "
+             "scalar '%s' (%s data, %s%s)", v->major, v->minor, v->binary ? "BINARY" : "ASCII",
+             dvr_io__vtk_ds_names[ds], ni, nj, nk, cand->name,
+             out->scalar_from_cells ? "cell" : "point", cand->type,
+             cand->comps > 1 ? ", magnitude" : "");
+    return DVR_OK;
+}
+
+/* UNSTRUCTURED_GRID (its cells checked already). */
+static dvr_result dvr_io__vtk_build_unstructured(dvr_io__vtk *v, const dvr_io__vtk_cand *cand,
+                                                 dvr_io_mesh *out)
+{
+    dvr_io__cur *c = &v->c;
+    size_t nc = v->ncell[0], total = v->nconn[0], off = 0, n = v->npts, i;
+    const long long *o = v->off[0], *cn = v->conn[0];
+    int dbl = cand->dbl || v->pts_dbl, is64 = dvr_io__index_is64(n);
+    out->x = dvr_io__reals(c, v->pts, n, 3, dbl);
+    out->y = dvr_io__reals(c, v->pts + 1, n, 3, dbl);
+    out->z = dvr_io__reals(c, v->pts + 2, n, 3, dbl);
+    out->scalar = dvr_io__reals(c, cand->v, cand->n, 1, dbl);
+    out->cells = dvr_io__alloc(c, total, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr_io__alloc(c, nc, 1);
+    if (!out->x || !out->y || !out->z || !out->scalar || !out->cells || !out->cell_types)
+        return dvr_io__oom(c, "the grid", n + total, 32);
+    for (i = 0; i < nc; i++) {
+        long long j;
+        out->cell_types[i] = (unsigned char)v->types[i];
+        for (j = o[i]; j < o[i + 1]; j++) dvr_io__idx_set(out->cells, is64, off++, cn[j]);
+    }
+    dvr_io__grid_unstructured(out, n, nc, dbl, is64);
+    snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s %s: %zu points, %zu cells (%zu "
+             "tetra, %zu hexahedra, %zu wedges, %zu pyramids); scalar '%s' (%s data, %s%s)",
+             v->major, v->minor, v->binary ? "BINARY" : "ASCII",
+             dvr_io__vtk_ds_names[v->dataset], n, nc, out->cell_type_counts[0],
+             out->cell_type_counts[1], out->cell_type_counts[2], out->cell_type_counts[3],
+             cand->name, out->scalar_from_cells ? "cell" : "point", cand->type,
+             cand->comps > 1 ? ", magnitude" : "");
+    return DVR_OK;
+}
+
+/* POLYDATA: checks the POLYGONS and TRIANGLE_STRIPS (slots 2, 3) and
+   counts their triangles and cells. */
+static dvr_result dvr_io__vtk_count_polygons(dvr_io__vtk *v, size_t *ntri, size_t *npoly)
+{
+    size_t n = v->npts, i;
+    char place[64];
+    int slot;
+    *ntri = *npoly = 0;
+    for (slot = 2; slot < 4; slot++) {
+        const long long *o = v->off[slot], *cn = v->conn[slot];
+        dvr_io__vtk_kw_place(v, slot, place, sizeof place);
+        for (i = 0; i < v->ncell[slot]; i++) {
+            long long np = o[i + 1] - o[i], j;
+            if (np < 3)
+                return dvr_io__err_file(&v->c, DVR_ERROR_FORMAT, "%s (%s): cell %zu (0-based) "
+                                        "has %lld points; a %s needs at least 3",
+                                        dvr_io__poly_kw[slot], place, i, np,
+                                        slot == 2 ? "polygon" : "triangle strip");
+            for (j = o[i]; j < o[i + 1]; j++)
+                if (cn[j] < 0 || (uint64_t)cn[j] >= n)
+                    return dvr_io__err_file(&v->c, DVR_ERROR_FORMAT, "%s (%s): cell %zu "
+                                            "(0-based), point %lld has index %lld; expected 0 "
+                                            ".. %zu", dvr_io__poly_kw[slot], place, i,
+                                            j - o[i] + 1, cn[j], n ? n - 1 : 0);
+            *ntri += (size_t)np - 2;
+            (*npoly)++;
+        }
+    }
+    return DVR_OK;
+}
+
+/* POLYDATA: a surface from POLYGONS (fans) and TRIANGLE_STRIPS. */
+static dvr_result dvr_io__vtk_build_polydata(dvr_io__vtk *v, dvr_io_mesh *out)
+{
+    dvr_io__cur *c = &v->c;
+    size_t n = v->npts, ntri, npoly, t = 0, i;
+    int dbl = v->pts_dbl, is64 = dvr_io__index_is64(n), slot;
+    dvr_result r;
+    if ((r = dvr_io__vtk_count_polygons(v, &ntri, &npoly))) return r;
+    if (ntri == 0)
+        return dvr_io__err_file(c, DVR_ERROR_FORMAT, "a POLYDATA surface needs POLYGONS or "
+                                "TRIANGLE_STRIPS; the file has none");
+    if ((r = dvr_io__check_sizes(c, n, ntri, "points", "triangles"))) return r;
+    out->x = dvr_io__reals(c, v->pts, n, 3, dbl);
+    out->y = dvr_io__reals(c, v->pts + 1, n, 3, dbl);
+    out->z = dvr_io__reals(c, v->pts + 2, n, 3, dbl);
+    out->triangles = dvr_io__alloc(c, ntri, 3 * (size_t)(is64 ? 8 : 4));
+    if (!out->x || !out->y || !out->z || !out->triangles)
+        return dvr_io__oom(c, "the surface", n + ntri, 32);
+    for (slot = 2; slot < 4; slot++) {
+        const long long *o = v->off[slot], *cn = v->conn[slot];
+        for (i = 0; i < v->ncell[slot]; i++) {
+            long long np = o[i + 1] - o[i], j;
+            const long long *p = cn + o[i];
+            for (j = 2; j < np; j++, t++) {
+                long long a = p[0], b = p[j - 1], d = p[j];
+                if (slot == 3) {     /* strip: alternate the winding */
+                    a = (j & 1) ? p[j - 1] : p[j - 2];
+                    b = (j & 1) ? p[j - 2] : p[j - 1];
+                }
+                dvr_io__idx_set(out->triangles, is64, 3 * t, a);
+                dvr_io__idx_set(out->triangles, is64, 3 * t + 1, b);
+                dvr_io__idx_set(out->triangles, is64, 3 * t + 2, d);
+            }
+        }
+    }
+    dvr_io__grid_surface(out, n, ntri, dbl, is64);
+    snprintf(out->summary, sizeof out->summary, "VTK %d.%d %s POLYDATA: %zu points, %zu "
+             "polygons and strips, %zu triangles", v->major, v->minor,
+             v->binary ? "BINARY" : "ASCII", n, npoly, ntri);
+    return DVR_OK;
+}
+
+/* Everything read: make the mesh. */
+static dvr_result dvr_io__vtk_build(dvr_io__vtk *v, dvr_io_mesh *out)
+{
+    dvr_io__vtk_cand *cand = NULL;
+    int ds = v->dataset;
+    dvr_result r;
+    if ((r = dvr_io__vtk_require(v))) return r;
+    if (ds == DVR_IO__DS_UGRID && (r = dvr_io__vtk_check_cells(v, out))) return r;
+    if (ds != DVR_IO__DS_POLY && (r = dvr_io__vtk_scalar(v, &cand))) return r;
+    out->format = DVR_IO_FORMAT_VTK;
+    dvr_io__copy_name(out->dataset, sizeof out->dataset, dvr_io__vtk_ds_names[ds]);
+    if (ds == DVR_IO__DS_POLY) return dvr_io__vtk_build_polydata(v, out);
+    dvr_io__copy_name(out->scalar_name, sizeof out->scalar_name, cand->name);
+    out->scalar_from_cells = cand == &v->cl;
+    out->scalar_components = cand->comps;
+    if (ds == DVR_IO__DS_UGRID) return dvr_io__vtk_build_unstructured(v, cand, out);
+    return dvr_io__vtk_build_structured(v, cand, out);
+}
+
+/* The attribute keywords of a POINT_DATA or CELL_DATA section. */
+static const char *const dvr_io__vtk_attributes[] = {
+    "SCALARS", "COLOR_SCALARS", "LOOKUP_TABLE", "VECTORS", "NORMALS", "TEXTURE_COORDINATES",
+    "TENSORS", "TENSORS6", "GLOBAL_IDS", "PEDIGREE_IDS", "EDGE_FLAGS", "FIELD"
+};
+
+/* The keyword in the token, in the geometry part or a data section. */
+static dvr_result dvr_io__vtk_keyword(dvr_io__vtk *v, int *done)
+{
+    /* what a dataset's geometry part may hold, for the message */
+    static const char *const expect[6] = { "",
+        "DIMENSIONS, ORIGIN, SPACING, ASPECT_RATIO",
+        "DIMENSIONS, POINTS",
+        "DIMENSIONS, X_COORDINATES, Y_COORDINATES, Z_COORDINATES",
+        "POINTS, CELLS, CELL_TYPES",
+        "POINTS, VERTICES, LINES, POLYGONS, TRIANGLE_STRIPS" };
+    dvr_io__cur *c = &v->c;
+    char found[160];
+    size_t i;
+    int known = 0;
+    dvr_result r;
+    if (dvr_io__tok_is(c, "POINT_DATA")) return dvr_io__vtk_section(v, 1, done);
+    if (dvr_io__tok_is(c, "CELL_DATA")) return dvr_io__vtk_section(v, 2, done);
+    if (v->section == 0) {
+        r = dvr_io__vtk_geometry(v, &known);
+        if (r != DVR_OK || known) return r;
+        dvr_io__found(c, found, sizeof found);
+        return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected a keyword of a %s (%s, FIELD, "
+                               "POINT_DATA or CELL_DATA), found %s",
+                               dvr_io__vtk_ds_names[v->dataset], expect[v->dataset], found);
+    }
+    for (i = 0; i < sizeof dvr_io__vtk_attributes / sizeof dvr_io__vtk_attributes[0]; i++)
+        if (dvr_io__tok_is(c, dvr_io__vtk_attributes[i])) return dvr_io__vtk_attribute(v);
+    dvr_io__found(c, found, sizeof found);
+    return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected an attribute of the %s (SCALARS, "
+                           "VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES, COLOR_SCALARS, "
+                           "LOOKUP_TABLE, FIELD, ...) or POINT_DATA/CELL_DATA, found %s",
+                           v->section == 1 ? "POINT_DATA" : "CELL_DATA", found);
+}
+
+static dvr_result dvr_io__parse_vtk(const dvr_io__cur *c, const char *array, dvr_io_mesh *out)
 {
     dvr_io__vtk *v;
     int done[3] = { 0, 0, 0 };
-    dvr_result r = dvr_io__start(out, err);
-    if (r != DVR_OK) return r;
-    v = (dvr_io__vtk *)calloc(1, sizeof *v);
-    if (!v) return dvr_io__fail(err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
-    dvr_io__cur_init(&v->c, data, size, name, err);
+    dvr_result r;
+    v = (dvr_io__vtk *)dvr__alloc(c->alloc, sizeof *v);   /* about 2 KB: not on the stack */
+    if (!v) return dvr__fail(c->err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
+    memset(v, 0, sizeof *v);
+    v->c = *c;
     v->want = array && *array ? array : NULL;
     r = dvr_io__vtk_header(v);
-    while (r == DVR_OK && dvr_io__next(&v->c)) {
-        int known = 0;
-        dvr_io__cur *c = &v->c;
-        if (dvr_io__tok_is(c, "POINT_DATA")) {
-            r = dvr_io__vtk_section(v, 1, done);
-        } else if (dvr_io__tok_is(c, "CELL_DATA")) {
-            r = dvr_io__vtk_section(v, 2, done);
-        } else if (v->section == 0) {
-            r = dvr_io__vtk_geometry(v, &known);
-            if (r == DVR_OK && !known) {
-                static const char *const expect[6] = { "",
-                    "DIMENSIONS, ORIGIN, SPACING, ASPECT_RATIO",
-                    "DIMENSIONS, POINTS",
-                    "DIMENSIONS, X_COORDINATES, Y_COORDINATES, Z_COORDINATES",
-                    "POINTS, CELLS, CELL_TYPES",
-                    "POINTS, VERTICES, LINES, POLYGONS, TRIANGLE_STRIPS" };
-                char found[160];
-                dvr_io__found(c, found, sizeof found);
-                r = dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected a keyword of a %s (%s, FIELD, "
-                                    "POINT_DATA or CELL_DATA), found %s",
-                                    dvr_io__vtk_ds_names[v->dataset], expect[v->dataset], found);
-            }
-        } else if (dvr_io__tok_is(c, "SCALARS") || dvr_io__tok_is(c, "COLOR_SCALARS")
-                   || dvr_io__tok_is(c, "LOOKUP_TABLE") || dvr_io__tok_is(c, "VECTORS")
-                   || dvr_io__tok_is(c, "NORMALS") || dvr_io__tok_is(c, "TEXTURE_COORDINATES")
-                   || dvr_io__tok_is(c, "TENSORS") || dvr_io__tok_is(c, "TENSORS6")
-                   || dvr_io__tok_is(c, "GLOBAL_IDS") || dvr_io__tok_is(c, "PEDIGREE_IDS")
-                   || dvr_io__tok_is(c, "EDGE_FLAGS") || dvr_io__tok_is(c, "FIELD")) {
-            r = dvr_io__vtk_attribute(v);
-        } else {
-            char found[160];
-            dvr_io__found(c, found, sizeof found);
-            r = dvr_io__err_tok(c, DVR_ERROR_FORMAT, "expected an attribute of the %s (SCALARS, "
-                                "VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES, COLOR_SCALARS, "
-                                "LOOKUP_TABLE, FIELD, ...) or POINT_DATA/CELL_DATA, found %s",
-                                v->section == 1 ? "POINT_DATA" : "CELL_DATA", found);
-        }
-    }
+    while (r == DVR_OK && dvr_io__next(&v->c)) r = dvr_io__vtk_keyword(v, done);
     if (r == DVR_OK) r = dvr_io__vtk_build(v, out);
     dvr_io__vtk_free(v);
-    free(v);
-    if (r != DVR_OK) dvr_io_mesh_free(out);
+    dvr__free(c->alloc, v);
     return r;
 }
 
-typedef struct dvr_io__vtk_arg {
-    const char *array;
-} dvr_io__vtk_arg;
-
-DVR_IO_FN dvr_result dvr_io__vtk_parse_arg(const void *data, size_t size, const char *name,
-                                           const void *arg, dvr_io_mesh *out, dvr_error *err)
-{
-    return dvr_io_vtk_parse(data, size, name, ((const dvr_io__vtk_arg *)arg)->array, out, err);
-}
-
-DVR_IO_FN dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
-                                     dvr_error *err)
-{
-    dvr_io__vtk_arg a;
-    a.array = array;
-    return dvr_io__read_with(path, dvr_io__vtk_parse_arg, &a, out, err);
-}
-
-/* ---- surfaces: VTK POLYDATA or OFF ------------------------------------------------------ */
-DVR_IO_FN dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
-                                          dvr_io_mesh *out, dvr_error *err)
+/* ---- surfaces: VTK POLYDATA or OFF ------------------------------------------- */
+static dvr_result dvr_io__parse_surface(dvr_io__cur *c, dvr_io_mesh *out)
 {
     dvr_result r;
-    if (data && size >= 5 && !memcmp(data, "# vtk", 5)) {
-        r = dvr_io_vtk_parse(data, size, name, NULL, out, err);
-        if (r == DVR_OK && out->grid.kind != DVR_GRID_SURFACE) {
-            char ds[32];
-            dvr_io__copy_name(ds, sizeof ds, out->dataset);
-            dvr_io_mesh_free(out);
-            return dvr_io__fail(err, DVR_ERROR_FORMAT, "%s: a VTK %s, not POLYDATA: a surface is a "
-                                "POLYDATA file (or OFF)", name ? name : "(memory)", ds);
-        }
-        if (r == DVR_ERROR_UNSUPPORTED && err && strstr(err->message, "no scalar to render")) {
-            /* a volume without data: still not a surface */
-            return dvr_io__fail(err, DVR_ERROR_FORMAT, "%s: not a POLYDATA file: a surface is a "
-                                "VTK POLYDATA file (or OFF)", name ? name : "(memory)");
-        }
-        return r;
+    if (c->n < 5 || memcmp(c->p, "# vtk", 5)) return dvr_io__parse_off(c, out);
+    r = dvr_io__parse_vtk(c, NULL, out);
+    if (r == DVR_OK && out->grid.kind != DVR_GRID_SURFACE)
+        return dvr__fail(c->err, DVR_ERROR_FORMAT, "%s: a VTK %s, not POLYDATA: a surface is a "
+                         "POLYDATA file (or OFF)", c->name, out->dataset);
+    if (r == DVR_ERROR_UNSUPPORTED && c->err && strstr(c->err->message, "no scalar to render"))
+        /* a volume without data: still not a surface */
+        return dvr__fail(c->err, DVR_ERROR_FORMAT, "%s: not a POLYDATA file: a surface is a VTK "
+                         "POLYDATA file (or OFF)", c->name);
+    return r;
+}
+
+/* ---- >>io-impl-mesh-api: the entry points of the mesh readers -------------- */
+DVR_DEF void dvr_io_mesh_free(dvr_io_mesh *m)
+{
+    dvr_allocator a;
+    if (!m) return;
+    a = m->allocator;
+    dvr__free(&a, m->x);
+    dvr__free(&a, m->y);
+    dvr__free(&a, m->z);
+    dvr__free(&a, m->scalar);
+    dvr__free(&a, m->cells);
+    dvr__free(&a, m->cell_types);
+    dvr__free(&a, m->triangles);
+    memset(m, 0, sizeof *m);
+}
+
+DVR_DEF dvr_result dvr_io_parse(const void *data, size_t size, const char *name,
+                                dvr_io_format format, const dvr_io_options *options,
+                                dvr_io_mesh *out, dvr_error *err)
+{
+    static const dvr_io_options defaults = { { NULL, NULL, NULL }, NULL, DVR_IO_UGRID_DISTANCE };
+    const dvr_io_options *o = options ? options : &defaults;
+    dvr_io__cur c;
+    dvr_result r;
+    if (!out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output mesh given");
+    memset(out, 0, sizeof *out);
+    if ((r = dvr_io__check_allocator(&o->allocator, "dvr_io_options.allocator", err))) return r;
+    out->allocator = o->allocator;
+    dvr_io__cur_init(&c, data, size, name, &out->allocator, err);
+    switch (format) {
+    case DVR_IO_FORMAT_VTK: r = dvr_io__parse_vtk(&c, o->array, out); break;
+    case DVR_IO_FORMAT_TET_OFF: r = dvr_io__parse_tet_off(&c, out); break;
+    case DVR_IO_FORMAT_OFF: r = dvr_io__parse_off(&c, out); break;
+    case DVR_IO_FORMAT_UGRID: r = dvr_io__parse_ugrid(&c, o->ugrid_scalar, out); break;
+    case DVR_IO_FORMAT_SURFACE: r = dvr_io__parse_surface(&c, out); break;
+    default:
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_io_parse: format %d is not a "
+                         "dvr_io_format (VTK, TET_OFF, OFF, UGRID or SURFACE)", (int)format);
     }
-    return dvr_io_off_parse(data, size, name, out, err);
+    if (r != DVR_OK) dvr_io_mesh_free(out);   /* what the reader made before it failed */
+    return r;
 }
 
-DVR_IO_FN dvr_result dvr_io__surface_parse_arg(const void *data, size_t size, const char *name,
-                                               const void *arg, dvr_io_mesh *out, dvr_error *err)
+DVR_DEF dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
+                                    const char *array, dvr_io_mesh *out, dvr_error *err)
 {
-    (void)arg;
-    return dvr_io_surface_parse(data, size, name, out, err);
+    dvr_io_options o;
+    memset(&o, 0, sizeof o);
+    o.array = array;
+    return dvr_io_parse(data, size, name, DVR_IO_FORMAT_VTK, &o, out, err);
 }
 
-DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+DVR_DEF dvr_result dvr_io_tet_off_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_mesh *out, dvr_error *err)
 {
-    return dvr_io__read_with(path, dvr_io__surface_parse_arg, NULL, out, err);
+    return dvr_io_parse(data, size, name, DVR_IO_FORMAT_TET_OFF, NULL, out, err);
 }
 
-/* ---- the Plot3D reader: compiled with dvr.h's implementation ------------- */
-#if defined(DVR_IMPLEMENTATION) && !defined(DVR_IO__PLOT3D_IMPLEMENTED)
-#define DVR_IO__PLOT3D_IMPLEMENTED
-/* ---- >>impl-plot3d ----------------------------------------------------- */
-/* The Plot3D reader (PLOT3D.md §8). A Plot3D file does not say which
+DVR_DEF dvr_result dvr_io_off_parse(const void *data, size_t size, const char *name,
+                                    dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_parse(data, size, name, DVR_IO_FORMAT_OFF, NULL, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_ugrid_parse(const void *data, size_t size, const char *name,
+                                      dvr_io_ugrid_scalar scalar, dvr_io_mesh *out,
+                                      dvr_error *err)
+{
+    dvr_io_options o;
+    memset(&o, 0, sizeof o);
+    o.ugrid_scalar = scalar;
+    return dvr_io_parse(data, size, name, DVR_IO_FORMAT_UGRID, &o, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_surface_parse(const void *data, size_t size, const char *name,
+                                        dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_parse(data, size, name, DVR_IO_FORMAT_SURFACE, NULL, out, err);
+}
+
+#ifndef DVR_NO_STDIO
+DVR_DEF dvr_result dvr_io_read(const char *path, dvr_io_format format,
+                               const dvr_io_options *options, dvr_io_mesh *out,
+                               dvr_error *err)
+{
+    static const dvr_allocator none = { NULL, NULL, NULL };
+    const dvr_allocator *a = options ? &options->allocator : &none;
+    unsigned char *data;
+    size_t size;
+    dvr_result r;
+    if (!out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output mesh given");
+    memset(out, 0, sizeof *out);
+    if ((r = dvr_io__check_allocator(a, "dvr_io_options.allocator", err))
+        || (r = dvr_io__read_whole(path, a, &data, &size, err)))
+        return r;
+    r = dvr_io_parse(data, size, path, format, options, out, err);
+    dvr__free(a, data);
+    return r;
+}
+
+DVR_DEF dvr_result dvr_io_vtk_read(const char *path, const char *array, dvr_io_mesh *out,
+                                   dvr_error *err)
+{
+    dvr_io_options o;
+    memset(&o, 0, sizeof o);
+    o.array = array;
+    return dvr_io_read(path, DVR_IO_FORMAT_VTK, &o, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_tet_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_read(path, DVR_IO_FORMAT_TET_OFF, NULL, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_off_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_read(path, DVR_IO_FORMAT_OFF, NULL, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_ugrid_read(const char *path, dvr_io_ugrid_scalar scalar,
+                                     dvr_io_mesh *out, dvr_error *err)
+{
+    dvr_io_options o;
+    memset(&o, 0, sizeof o);
+    o.ugrid_scalar = scalar;
+    return dvr_io_read(path, DVR_IO_FORMAT_UGRID, &o, out, err);
+}
+
+DVR_DEF dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr_error *err)
+{
+    return dvr_io_read(path, DVR_IO_FORMAT_SURFACE, NULL, out, err);
+}
+#endif
+
+DVR_DEF int dvr_io_ugrid_scalar_from_name(const char *name, dvr_io_ugrid_scalar *out)
+{
+    if (!name) return 0;
+    if (!strcmp(name, "x")) *out = DVR_IO_UGRID_X;
+    else if (!strcmp(name, "y")) *out = DVR_IO_UGRID_Y;
+    else if (!strcmp(name, "z")) *out = DVR_IO_UGRID_Z;
+    else if (!strcmp(name, "distance")) *out = DVR_IO_UGRID_DISTANCE;
+    else return 0;
+    return 1;
+}
+
+/* ---- >>io-impl-plot3d ---------------------------------------------------- */
+/* The Plot3D reader. A Plot3D file does not say which
    variant it is, so the reader tries them all. Data flow, in the order of
    the code below:
 
-     1. input layer     dvr__p3d_in reads "records" whatever the encoding:
+     1. input layer     dvr_io__p3d_in reads "records" whatever the encoding:
                         a run of bytes (C binary), a Fortran record between
                         markers (with subrecords), or a count of numbers
-                        (ASCII, through the tokenizer dvr__p3d_tok).
-     2. the walk        dvr__p3d_walk follows one candidate layout through
+                        (ASCII, through the tokenizer dvr_io__p3d_tok).
+     2. the walk        dvr_io__p3d_walk follows one candidate layout through
                         the file: block count, dimensions, then each block's
                         records. With out == NULL it only checks: header
                         values plausible, every record where it must be,
@@ -2569,18 +2840,16 @@ DVR_IO_FN dvr_result dvr_io_surface_read(const char *path, dvr_io_mesh *out, dvr
                         fit, or two, is an error that names the closest
                         candidate or both.
      4. reading         the chosen candidate walked again, filling the output.
-     5. derived scalars dvr_plot3d_derive (PLOT3D.md §6, VTK's formulas).
+     5. derived scalars dvr_plot3d_derive (VTK's formulas).
+     6. dvr grids       dvr_plot3d_grid: a block as a curvilinear dvr_grid.
 
    Positions and sizes are size_t: the whole file is in memory, so anything
    that overflows size_t cannot be in it. */
-#include <errno.h>
-#include <locale.h>
-
-/* ---- impl-plot3d 1: failures and candidates ---- */
+/* ---- io-impl-plot3d 1: failures and candidates ---- */
 
 /* Why a candidate does not fit, and how close it came (to pick the
    candidate an error message should describe). */
-typedef struct dvr__p3d_fail {
+typedef struct dvr_io__p3d_fail {
     size_t progress;     /* bytes (ASCII: numbers) explained before the failure */
     size_t score;        /* closeness, from progress and gap (dvr_plot3d_parse) */
     int consistent;      /* 1: nothing read contradicted the candidate; the
@@ -2589,10 +2858,10 @@ typedef struct dvr__p3d_fail {
     dvr_result code;     /* DVR_ERROR_FORMAT, _LIMIT or _OUT_OF_MEMORY */
     int block_count;     /* as read by the candidate, 0 if it got no further */
     char text[320];
-} dvr__p3d_fail;
+} dvr_io__p3d_fail;
 
-/* Returns 0, so that a check can `return dvr__p3d_reject(...)`. */
-static int dvr__p3d_reject(dvr__p3d_fail *f, size_t progress, int consistent, size_t gap,
+/* Returns 0, so that a check can `return dvr_io__p3d_reject(...)`. */
+static int dvr_io__p3d_reject(dvr_io__p3d_fail *f, size_t progress, int consistent, size_t gap,
                            dvr_result code, const char *fmt, ...)
 {
     va_list ap;
@@ -2607,7 +2876,7 @@ static int dvr__p3d_reject(dvr__p3d_fail *f, size_t progress, int consistent, si
 }
 
 /* One layout hypothesis. */
-typedef struct dvr__p3d_cand {
+typedef struct dvr_io__p3d_cand {
     int encoding;        /* DVR_P3D_C_BINARY .. DVR_P3D_ASCII */
     int big_endian;
     int multi;           /* starts with a block count */
@@ -2615,10 +2884,10 @@ typedef struct dvr__p3d_cand {
     int precision;       /* bytes per real (ASCII: of the arrays) */
     int iblank;          /* XYZ */
     int overflow;        /* Q */
-} dvr__p3d_cand;
+} dvr_io__p3d_cand;
 
 /* "Fortran 4-byte markers, big-endian, multi-grid (3 blocks), 3D, float, no IBLANK" */
-static void dvr__p3d_describe(const dvr__p3d_cand *c, dvr_plot3d_kind kind, int block_count,
+static void dvr_io__p3d_describe(const dvr_io__p3d_cand *c, dvr_plot3d_kind kind, int block_count,
                               char *buf, size_t size)
 {
     static const char *const encodings[] = {
@@ -2637,7 +2906,7 @@ static void dvr__p3d_describe(const dvr__p3d_cand *c, dvr_plot3d_kind kind, int 
 
 /* Whether candidate c is one the file's nature (text or not) and the
    options allow. 0 in an option means "any". */
-static int dvr__p3d_allowed(const dvr__p3d_cand *c, const dvr_plot3d_options *o,
+static int dvr_io__p3d_allowed(const dvr_io__p3d_cand *c, const dvr_plot3d_options *o,
                             dvr_plot3d_kind kind, int ascii)
 {
     int fortran = c->encoding == DVR_P3D_FORTRAN4 || c->encoding == DVR_P3D_FORTRAN8;
@@ -2661,12 +2930,12 @@ static int dvr__p3d_allowed(const dvr__p3d_cand *c, const dvr_plot3d_options *o,
 /* Every candidate allowed, in a fixed order (C binary first, little-endian
    first, single grid first, 3D first, float first); returns the count:
    at most 3*2*2*2*2*2 = 96 binary, or 2*2*2 = 8 ASCII candidates. */
-static int dvr__p3d_candidates(const dvr_plot3d_options *o, dvr_plot3d_kind kind, int ascii,
-                               dvr__p3d_cand *list)
+static int dvr_io__p3d_candidates(const dvr_plot3d_options *o, dvr_plot3d_kind kind, int ascii,
+                               dvr_io__p3d_cand *list)
 {
     int n = 0, i;
     for (i = 0; i < 4 * 32; i++) {       /* 4 encodings x 5 yes/no properties */
-        dvr__p3d_cand c;
+        dvr_io__p3d_cand c;
         int extra = i % 2;               /* IBLANK for a grid, OVERFLOW for a Q file */
         c.encoding = DVR_P3D_C_BINARY + i / 32;
         c.big_endian = i / 16 % 2;
@@ -2676,50 +2945,44 @@ static int dvr__p3d_candidates(const dvr_plot3d_options *o, dvr_plot3d_kind kind
         c.iblank = kind == DVR_PLOT3D_XYZ && extra;
         c.overflow = kind == DVR_PLOT3D_Q && extra;
         if (extra && kind == DVR_PLOT3D_FUNCTION) continue;
-        if (dvr__p3d_allowed(&c, o, kind, ascii)) list[n++] = c;
+        if (dvr_io__p3d_allowed(&c, o, kind, ascii)) list[n++] = c;
     }
     return n;
 }
 
-/* ---- impl-plot3d 2: the ASCII tokenizer ---- */
+/* ---- io-impl-plot3d 2: the ASCII tokenizer ---- */
 /* Fortran list-directed input: numbers separated by white space or by one
    comma; `r*value` stands for r copies of value; exponents may be written
    with e, E, d or D, or (Fortran's three-digit exponents) as a bare sign:
    1.0-100. Null values (`,,` and `r*`) are not accepted. */
 
-static int dvr__p3d_is_space(int c)
-{
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
-}
-
-static int dvr__p3d_is_digit(int c) { return c >= '0' && c <= '9'; }
+static int dvr_io__p3d_is_digit(int c) { return c >= '0' && c <= '9'; }
 
 /* The characters a Plot3D text file can hold; any other byte means binary. */
-static int dvr__p3d_is_text_char(int c)
+static int dvr_io__p3d_is_text_char(int c)
 {
-    return dvr__p3d_is_digit(c) || dvr__p3d_is_space(c) || c == '+' || c == '-' || c == '.' ||
+    return dvr_io__p3d_is_digit(c) || dvr_io__is_space(c) || c == '+' || c == '-' || c == '.' ||
            c == 'e' || c == 'E' || c == 'd' || c == 'D' || c == '*' || c == ',';
 }
 
 /* Parses one number token s[0..n) (or, with out == NULL, only checks its
-   syntax). C's strtod does the conversion once the text is rewritten in
-   C's syntax ('d' -> 'e', '.' -> the locale's decimal point, so a program
-   that set a comma locale still reads "1.5"). */
-static int dvr__p3d_number(const char *s, size_t n, const char *point, double *out,
-                           int *is_int)
+   syntax). dvr_parse_number does the conversion once the text is
+   rewritten in its syntax ('d', 'D' and a bare exponent sign -> 'e'), so
+   the value is the same in every locale. */
+static int dvr_io__p3d_number(const char *s, size_t n, double *out, int *is_int)
 {
-    char buf[128], *end;
+    char buf[128];
+    const char *end;
     size_t i = 0, k = 0, digits = 0, exp_digits = 0;
     int has_point = 0, has_exp = 0;
     if (n == 0 || n > 100) return 0;
     if (s[i] == '+' || s[i] == '-') buf[k++] = s[i++];
-    while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
+    while (i < n && dvr_io__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
     if (i < n && s[i] == '.') {
-        size_t p;
-        for (p = 0; point[p]; p++) buf[k++] = point[p];
+        buf[k++] = '.';
         has_point = 1;
         i++;
-        while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
+        while (i < n && dvr_io__p3d_is_digit(s[i])) { buf[k++] = s[i++]; digits++; }
     }
     if (digits == 0) return 0;
     if (i < n && (s[i] == 'e' || s[i] == 'E' || s[i] == 'd' || s[i] == 'D')) {
@@ -2731,18 +2994,18 @@ static int dvr__p3d_number(const char *s, size_t n, const char *point, double *o
     if (has_exp) {
         buf[k++] = 'e';
         if (i < n && (s[i] == '+' || s[i] == '-')) buf[k++] = s[i++];
-        while (i < n && dvr__p3d_is_digit(s[i])) { buf[k++] = s[i++]; exp_digits++; }
+        while (i < n && dvr_io__p3d_is_digit(s[i])) { buf[k++] = s[i++]; exp_digits++; }
         if (exp_digits == 0) return 0;
     }
     if (i != n) return 0;
     *is_int = !has_point && !has_exp;
     if (!out) return 1;
     buf[k] = '\0';
-    *out = strtod(buf, &end);
-    return *end == '\0' && !isinf(*out);        /* isinf: beyond double's range */
+    *out = dvr_parse_number(buf, &end);
+    return end == buf + k && !isinf(*out);     /* isinf: beyond double's range */
 }
 
-typedef struct dvr__p3d_tok {
+typedef struct dvr_io__p3d_tok {
     const char *text;
     size_t size;
     size_t pos;          /* next character */
@@ -2750,28 +3013,25 @@ typedef struct dvr__p3d_tok {
     size_t repeat;       /* copies of value still to hand out (r*value) */
     double value;
     int is_int;
-    const char *point;   /* the current locale's decimal point, for strtod */
-} dvr__p3d_tok;
+} dvr_io__p3d_tok;
 
-static void dvr__p3d_tok_init(dvr__p3d_tok *t, const void *text, size_t size)
+static void dvr_io__p3d_tok_init(dvr_io__p3d_tok *t, const void *text, size_t size)
 {
-    const char *point = localeconv()->decimal_point;
     memset(t, 0, sizeof *t);
     t->text = (const char *)text;
     t->size = size;
     t->line = 1;
-    t->point = point && point[0] && strlen(point) <= 8 ? point : ".";
 }
 
 /* At most this many numbers per byte of text: r*value repeats could
    otherwise make a tiny file ask for any amount of memory. */
-#define DVR__P3D_ASCII_EXPANSION 64
+#define DVR_IO__P3D_ASCII_EXPANSION 64
 
 /* Next number: 1, or 0 at the end of the text, or -1 on a syntax error
    (then f says what). `limit` caps repeat counts. With v == NULL the
    syntax is checked but nothing converted (the pre-pass). */
-static int dvr__p3d_tok_next(dvr__p3d_tok *t, size_t limit, double *v, int *is_int,
-                             dvr__p3d_fail *f)
+static int dvr_io__p3d_tok_next(dvr_io__p3d_tok *t, size_t limit, double *v, int *is_int,
+                             dvr_io__p3d_fail *f)
 {
     size_t start, star = (size_t)-1, n, r = 0, i;
     int commas = 0;
@@ -2786,33 +3046,33 @@ static int dvr__p3d_tok_next(dvr__p3d_tok *t, size_t limit, double *v, int *is_i
         char c = t->text[t->pos];
         if (c == ',') {
             if (++commas > 1) {
-                dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
+                dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
                                 "ASCII line %zu: two commas with no number between them "
                                 "(Fortran null values are not supported)", t->line);
                 return -1;
             }
         } else if (c == '\n') {
             t->line++;
-        } else if (!dvr__p3d_is_space(c)) {
+        } else if (!dvr_io__is_space(c)) {
             break;
         }
         t->pos++;
     }
     if (t->pos == t->size) return 0;
     start = t->pos;
-    while (t->pos < t->size && t->text[t->pos] != ',' && !dvr__p3d_is_space(t->text[t->pos])) {
+    while (t->pos < t->size && t->text[t->pos] != ',' && !dvr_io__is_space(t->text[t->pos])) {
         if (t->text[t->pos] == '*' && star == (size_t)-1) star = t->pos;
         t->pos++;
     }
     n = t->pos - start;
     if (star == (size_t)-1) {
-        if (dvr__p3d_number(t->text + start, n, t->point, v, is_int)) return 1;
+        if (dvr_io__p3d_number(t->text + start, n, v, is_int)) return 1;
     } else {
         /* r*value: r is a positive integer without sign */
         for (i = start; i < star; i++) {
-            if (!dvr__p3d_is_digit(t->text[i])) break;
+            if (!dvr_io__p3d_is_digit(t->text[i])) break;
             if (r > (limit - (size_t)(t->text[i] - '0')) / 10) {
-                dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
+                dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
                                 "ASCII line %zu: repeat count in '%.*s' is larger than "
                                 "the %zu numbers a file of this size may hold", t->line,
                                 (int)(n < 40 ? n : 40), t->text + start, limit);
@@ -2821,14 +3081,14 @@ static int dvr__p3d_tok_next(dvr__p3d_tok *t, size_t limit, double *v, int *is_i
             r = r * 10 + (size_t)(t->text[i] - '0');
         }
         if (i == star && r >= 1 &&
-            dvr__p3d_number(t->text + star + 1, t->pos - star - 1, t->point, v, is_int)) {
+            dvr_io__p3d_number(t->text + star + 1, t->pos - star - 1, v, is_int)) {
             t->repeat = r - 1;
             t->value = v ? *v : 0.0;
             t->is_int = *is_int;
             return 1;
         }
     }
-    dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
+    dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
                     "ASCII line %zu: '%.*s' is not a number, or is out of range (expected "
                     "e.g. 1.5, -2.0E+01, 1.0D-03 or a repeat like 3*0.0)", t->line, (int)(n < 40 ? n : 40),
                     t->text + start);
@@ -2837,7 +3097,7 @@ static int dvr__p3d_tok_next(dvr__p3d_tok *t, size_t limit, double *v, int *is_i
 
 /* Skips k numbers. The pre-pass has checked the text, so only r*value
    tokens are parsed (a run may be left half used). */
-static void dvr__p3d_tok_skip(dvr__p3d_tok *t, size_t k)
+static void dvr_io__p3d_tok_skip(dvr_io__p3d_tok *t, size_t k)
 {
     while (k > 0) {
         size_t pos, line;
@@ -2850,20 +3110,20 @@ static void dvr__p3d_tok_skip(dvr__p3d_tok *t, size_t k)
         }
         pos = t->pos;
         line = t->line;
-        while (t->pos < t->size && (t->text[t->pos] == ',' || dvr__p3d_is_space(t->text[t->pos]))) {
+        while (t->pos < t->size && (t->text[t->pos] == ',' || dvr_io__is_space(t->text[t->pos]))) {
             if (t->text[t->pos] == '\n') t->line++;
             t->pos++;
         }
         if (t->pos == t->size) return;
-        while (t->pos < t->size && t->text[t->pos] != ',' && !dvr__p3d_is_space(t->text[t->pos]))
+        while (t->pos < t->size && t->text[t->pos] != ',' && !dvr_io__is_space(t->text[t->pos]))
             star |= t->text[t->pos++] == '*';
         if (star) {                      /* again, properly: the run's value is needed */
-            dvr__p3d_fail ignored;
+            dvr_io__p3d_fail ignored;
             double v;
             int is_int;
             t->pos = pos;
             t->line = line;
-            if (dvr__p3d_tok_next(t, (size_t)-1, &v, &is_int, &ignored) != 1) return;
+            if (dvr_io__p3d_tok_next(t, (size_t)-1, &v, &is_int, &ignored) != 1) return;
         }
         k--;
     }
@@ -2872,18 +3132,18 @@ static void dvr__p3d_tok_skip(dvr__p3d_tok *t, size_t k)
 /* The pre-pass over a text file: checks every token and counts the numbers
    (repeats expanded, capped). The count lets the walk check a candidate's
    layout without reading it. */
-static int dvr__p3d_count_numbers(const char *text, size_t size, size_t *count,
-                                  dvr__p3d_fail *f)
+static int dvr_io__p3d_count_numbers(const char *text, size_t size, size_t *count,
+                                  dvr_io__p3d_fail *f)
 {
-    dvr__p3d_tok t;
-    size_t limit = size > ((size_t)-1 - 4096) / DVR__P3D_ASCII_EXPANSION
-                       ? (size_t)-1 : size * DVR__P3D_ASCII_EXPANSION + 4096;
+    dvr_io__p3d_tok t;
+    size_t limit = size > ((size_t)-1 - 4096) / DVR_IO__P3D_ASCII_EXPANSION
+                       ? (size_t)-1 : size * DVR_IO__P3D_ASCII_EXPANSION + 4096;
     int is_int, r;
-    dvr__p3d_tok_init(&t, text, size);
+    dvr_io__p3d_tok_init(&t, text, size);
     *count = 0;
-    while ((r = dvr__p3d_tok_next(&t, limit, NULL, &is_int, f)) == 1) {
+    while ((r = dvr_io__p3d_tok_next(&t, limit, NULL, &is_int, f)) == 1) {
         if (1 + t.repeat > limit - *count) {
-            return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
+            return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
                                    "ASCII line %zu: the repeat counts add up to more than the "
                                    "%zu numbers a file of this size may hold", t.line, limit);
         }
@@ -2893,9 +3153,9 @@ static int dvr__p3d_count_numbers(const char *text, size_t size, size_t *count,
     return r == 0;
 }
 
-/* ---- impl-plot3d 3: the input layer (records over any encoding) ---- */
+/* ---- io-impl-plot3d 3: the input layer (records over any encoding) ---- */
 
-typedef struct dvr__p3d_in {
+typedef struct dvr_io__p3d_in {
     const unsigned char *data;
     size_t size;
     int encoding, big_endian, precision;
@@ -2907,13 +3167,13 @@ typedef struct dvr__p3d_in {
     size_t rec_left;     /* payload bytes (ASCII: numbers) left in the record */
     size_t rec_end;      /* binary: offset just past the record */
     /* ASCII */
-    dvr__p3d_tok tok;
+    dvr_io__p3d_tok tok;
     size_t numbers;      /* numbers in the file (the pre-pass count) */
     size_t numbers_left; /* not yet consumed */
-} dvr__p3d_in;
+} dvr_io__p3d_in;
 
-static void dvr__p3d_in_init(dvr__p3d_in *in, const void *data, size_t size,
-                             const dvr__p3d_cand *c, size_t numbers)
+static void dvr_io__p3d_in_init(dvr_io__p3d_in *in, const void *data, size_t size,
+                             const dvr_io__p3d_cand *c, size_t numbers)
 {
     memset(in, 0, sizeof *in);
     in->data = (const unsigned char *)data;
@@ -2922,19 +3182,19 @@ static void dvr__p3d_in_init(dvr__p3d_in *in, const void *data, size_t size,
     in->big_endian = c->big_endian;
     in->precision = c->precision;
     in->marker = c->encoding == DVR_P3D_FORTRAN4 ? 4 : c->encoding == DVR_P3D_FORTRAN8 ? 8 : 0;
-    dvr__p3d_tok_init(&in->tok, data, size);
+    dvr_io__p3d_tok_init(&in->tok, data, size);
     in->numbers = in->numbers_left = numbers;
     in->limit = numbers;
 }
 
 /* How far the reader is: bytes, or numbers consumed (ASCII). */
-static size_t dvr__p3d_where(const dvr__p3d_in *in)
+static size_t dvr_io__p3d_where(const dvr_io__p3d_in *in)
 {
     return in->encoding == DVR_P3D_ASCII ? in->numbers - in->numbers_left : in->pos;
 }
 
 /* An unsigned integer of n bytes (n <= 8) in the file's byte order. */
-static uint64_t dvr__p3d_uint(const unsigned char *p, size_t n, int big_endian)
+static uint64_t dvr_io__p3d_uint(const unsigned char *p, size_t n, int big_endian)
 {
     uint64_t v = 0;
     size_t i;
@@ -2943,16 +3203,16 @@ static uint64_t dvr__p3d_uint(const unsigned char *p, size_t n, int big_endian)
 }
 
 /* A signed record marker (4 or 8 bytes, two's complement) at offset at. */
-static int64_t dvr__p3d_marker_at(const dvr__p3d_in *in, size_t at)
+static int64_t dvr_io__p3d_marker_at(const dvr_io__p3d_in *in, size_t at)
 {
-    uint64_t u = dvr__p3d_uint(in->data + at, in->marker, in->big_endian);
+    uint64_t u = dvr_io__p3d_uint(in->data + at, in->marker, in->big_endian);
     if (in->marker == 4) return u < 0x80000000u ? (int64_t)u : (int64_t)u - ((int64_t)1 << 32);
     return u <= (uint64_t)INT64_MAX ? (int64_t)u : -(int64_t)(~u) - 1;
 }
 
 /* "block 2 of 3: the coordinates record", or "the dimensions record"
    (block < 0), for messages. */
-static const char *dvr__p3d_name(char *buf, size_t size, const char *what, int block, int nb)
+static const char *dvr_io__p3d_name(char *buf, size_t size, const char *what, int block, int nb)
 {
     if (block < 0) snprintf(buf, size, "the %s record", what);
     else snprintf(buf, size, "block %d of %d: the %s record", block + 1, nb, what);
@@ -2966,9 +3226,9 @@ static const char *dvr__p3d_name(char *buf, size_t size, const char *what, int b
    subrecord came before, which is not checked). If check_length, the
    payload must total `expected` bytes. Every marker is checked before any
    payload is used; the reader is left at the first payload byte. */
-static int dvr__p3d_open_fortran(dvr__p3d_in *in, size_t expected, int check_length,
+static int dvr_io__p3d_open_fortran(dvr_io__p3d_in *in, size_t expected, int check_length,
                                  const char *what, int block, int nb, size_t *total_out,
-                                 dvr__p3d_fail *f)
+                                 dvr_io__p3d_fail *f)
 {
     size_t m = in->marker, p = in->pos, total = 0, first_len = 0;
     int first = 1;
@@ -2979,36 +3239,36 @@ static int dvr__p3d_open_fortran(dvr__p3d_in *in, size_t expected, int check_len
         size_t len, left;
         int more;
         if (in->size - p < m)
-            return dvr__p3d_reject(f, in->pos, 1, m - (in->size - p), DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, in->pos, 1, m - (in->size - p), DVR_ERROR_FORMAT,
                                    "%s: the file ends inside its record marker at byte %zu",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb), p);
-        lead = dvr__p3d_marker_at(in, p);
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
+        lead = dvr_io__p3d_marker_at(in, p);
         if (lead == INT64_MIN)
-            return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
                                    "%s: record marker at byte %zu is not a length",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb), p);
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
         more = lead < 0;
         len64 = (uint64_t)(more ? -lead : lead);
         len = len64 > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)len64;
         if (check_length && (len > expected - total || (!more && total + len != expected))) {
             size_t says = len > SIZE_MAX - total ? SIZE_MAX : total + len;
-            return dvr__p3d_reject(f, in->pos, 0, says > expected ? says - expected : expected - says,
+            return dvr_io__p3d_reject(f, in->pos, 0, says > expected ? says - expected : expected - says,
                                    DVR_ERROR_FORMAT,
                                    "%s%s says %zu bytes, the layout needs %zu",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
                                    first ? "" : " (with its subrecords)", says, expected);
         }
         left = in->size - p - m;
         if (len > left || left - len < m)
-            return dvr__p3d_reject(f, in->pos, 1, len > left ? len - left + m : m - (left - len),
+            return dvr_io__p3d_reject(f, in->pos, 1, len > left ? len - left + m : m - (left - len),
                                    DVR_ERROR_FORMAT, "%s says %zu bytes, the file has %zu left",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb), len, left);
-        trail = dvr__p3d_marker_at(in, p + m + len);
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), len, left);
+        trail = dvr_io__p3d_marker_at(in, p + m + len);
         if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)
-            return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
                                    "%s: leading record marker %lld (byte %zu) and trailing "
                                    "marker %lld (byte %zu) differ",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
                                    (long long)lead, p, (long long)trail, p + m + len);
         if (first) first_len = len;
         total += len;
@@ -3027,45 +3287,45 @@ static int dvr__p3d_open_fortran(dvr__p3d_in *in, size_t expected, int check_len
 /* Begins a record holding n_ints 4-byte integers and n_reals reals. C
    binary: checks the bytes are there. Fortran: checks its markers and
    length. ASCII: checks enough numbers are left. */
-static int dvr__p3d_begin(dvr__p3d_in *in, size_t n_ints, size_t n_reals, const char *what,
-                          int block, int nb, dvr__p3d_fail *f)
+static int dvr_io__p3d_begin(dvr_io__p3d_in *in, size_t n_ints, size_t n_reals, const char *what,
+                          int block, int nb, dvr_io__p3d_fail *f)
 {
     size_t a, b, bytes, left = in->size - in->pos;
     char name[96];
     if (in->encoding == DVR_P3D_ASCII) {
         size_t count = n_ints + n_reals;
         if (count < n_ints || count > in->numbers_left)
-            return dvr__p3d_reject(f, dvr__p3d_where(in), 1,
+            return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1,
                                    count < n_ints ? (size_t)-1 : count - in->numbers_left,
                                    DVR_ERROR_FORMAT, "%s needs %zu numbers, the file has %zu left",
-                                   dvr__p3d_name(name, sizeof name, what, block, nb),
+                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
                                    count, in->numbers_left);
         in->rec_left = count;
         return 1;
     }
     if (!dvr__mul_size(n_ints, 4, &a) || !dvr__mul_size(n_reals, (size_t)in->precision, &b) ||
         a + b < a)
-        return dvr__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_LIMIT,
+        return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_LIMIT,
                                "%s would hold more bytes than %d bits can count",
-                               dvr__p3d_name(name, sizeof name, what, block, nb),
+                               dvr_io__p3d_name(name, sizeof name, what, block, nb),
                                (int)(sizeof(size_t) * CHAR_BIT));
     bytes = a + b;
     if (in->marker)
-        return dvr__p3d_open_fortran(in, bytes, 1, what, block, nb, NULL, f);
+        return dvr_io__p3d_open_fortran(in, bytes, 1, what, block, nb, NULL, f);
     if (bytes > left)
-        return dvr__p3d_reject(f, in->pos, 1, bytes - left, DVR_ERROR_FORMAT,
+        return dvr_io__p3d_reject(f, in->pos, 1, bytes - left, DVR_ERROR_FORMAT,
                                "%s needs %zu bytes, the file has %zu left",
-                               dvr__p3d_name(name, sizeof name, what, block, nb), bytes, left);
+                               dvr_io__p3d_name(name, sizeof name, what, block, nb), bytes, left);
     in->piece_left = in->rec_left = bytes;
     in->rec_end = in->pos + bytes;
     return 1;
 }
 
 /* Skips n numbers of an ASCII record. */
-static void dvr__p3d_skip_numbers(dvr__p3d_in *in, size_t n)
+static void dvr_io__p3d_skip_numbers(dvr_io__p3d_in *in, size_t n)
 {
     if (n > in->rec_left) n = in->rec_left;
-    dvr__p3d_tok_skip(&in->tok, n);
+    dvr_io__p3d_tok_skip(&in->tok, n);
     in->rec_left -= n;
     in->numbers_left -= n;
 }
@@ -3073,10 +3333,10 @@ static void dvr__p3d_skip_numbers(dvr__p3d_in *in, size_t n)
 /* Ends the record: whatever was not read is skipped (that is how the
    checking walk passes over data without reading it: a jump in a binary
    file, a scan without conversions in a text file). */
-static void dvr__p3d_end(dvr__p3d_in *in)
+static void dvr_io__p3d_end(dvr_io__p3d_in *in)
 {
     if (in->encoding == DVR_P3D_ASCII) {
-        dvr__p3d_skip_numbers(in, in->rec_left);
+        dvr_io__p3d_skip_numbers(in, in->rec_left);
     } else {
         in->pos = in->rec_end;
         in->piece_left = 0;
@@ -3086,7 +3346,7 @@ static void dvr__p3d_end(dvr__p3d_in *in)
 
 /* The next n (<= 8) payload bytes of the record: a pointer into the file,
    or into tmp when they straddle two subrecords. NULL past the record. */
-static const unsigned char *dvr__p3d_bytes(dvr__p3d_in *in, size_t n, unsigned char *tmp)
+static const unsigned char *dvr_io__p3d_bytes(dvr_io__p3d_in *in, size_t n, unsigned char *tmp)
 {
     size_t done = 0;
     if (n > in->rec_left) return NULL;
@@ -3102,7 +3362,7 @@ static const unsigned char *dvr__p3d_bytes(dvr__p3d_in *in, size_t n, unsigned c
         if (in->piece_left == 0) {   /* step over trailing + leading marker */
             int64_t lead;
             in->pos += in->marker;
-            lead = dvr__p3d_marker_at(in, in->pos);
+            lead = dvr_io__p3d_marker_at(in, in->pos);
             in->pos += in->marker;
             in->piece_left = (size_t)(lead < 0 ? -lead : lead);
         }
@@ -3116,19 +3376,19 @@ static const unsigned char *dvr__p3d_bytes(dvr__p3d_in *in, size_t n, unsigned c
 }
 
 /* The next ASCII number of the record. */
-static int dvr__p3d_token(dvr__p3d_in *in, double *v, int *is_int, const char *what,
-                          dvr__p3d_fail *f)
+static int dvr_io__p3d_token(dvr_io__p3d_in *in, double *v, int *is_int, const char *what,
+                          dvr_io__p3d_fail *f)
 {
     int r;
     if (in->rec_left == 0)
-        return dvr__p3d_reject(f, dvr__p3d_where(in), 0, 0, DVR_ERROR_FORMAT,
+        return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, 0, DVR_ERROR_FORMAT,
                                "%s: internal error, ASCII reader out of step", what);
-    r = dvr__p3d_tok_next(&in->tok, in->limit, v, is_int, f);
+    r = dvr_io__p3d_tok_next(&in->tok, in->limit, v, is_int, f);
     if (r != 1) {
         if (r == 0)   /* cannot happen: the pre-pass counted the numbers */
-            dvr__p3d_reject(f, dvr__p3d_where(in), 1, 1, DVR_ERROR_FORMAT,
+            dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1, 1, DVR_ERROR_FORMAT,
                             "%s: the text ends early", what);
-        f->progress = dvr__p3d_where(in);
+        f->progress = dvr_io__p3d_where(in);
         return 0;
     }
     in->rec_left--;
@@ -3137,7 +3397,7 @@ static int dvr__p3d_token(dvr__p3d_in *in, double *v, int *is_int, const char *w
 }
 
 /* One 4-byte integer (ASCII: a number written without '.' or exponent). */
-static int dvr__p3d_get_int(dvr__p3d_in *in, int32_t *v, const char *what, dvr__p3d_fail *f)
+static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what, dvr_io__p3d_fail *f)
 {
     unsigned char tmp[8];
     const unsigned char *p;
@@ -3145,28 +3405,28 @@ static int dvr__p3d_get_int(dvr__p3d_in *in, int32_t *v, const char *what, dvr__
         double d;
         int is_int;
         size_t line = in->tok.line;
-        if (!dvr__p3d_token(in, &d, &is_int, what, f)) return 0;
+        if (!dvr_io__p3d_token(in, &d, &is_int, what, f)) return 0;
         if (!is_int || d < -2147483648.0 || d > 2147483647.0)
-            return dvr__p3d_reject(f, dvr__p3d_where(in) - 1, 0, 0, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, dvr_io__p3d_where(in) - 1, 0, 0, DVR_ERROR_FORMAT,
                                    "%s: expected a 4-byte integer near line %zu, found %g",
                                    what, line, d);
         *v = (int32_t)d;
         return 1;
     }
-    p = dvr__p3d_bytes(in, 4, tmp);
+    p = dvr_io__p3d_bytes(in, 4, tmp);
     if (!p)
-        return dvr__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
+        return dvr_io__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
                                "%s: internal error, read past the record", what);
     {
-        uint64_t u = dvr__p3d_uint(p, 4, in->big_endian);
+        uint64_t u = dvr_io__p3d_uint(p, 4, in->big_endian);
         *v = u < 0x80000000u ? (int32_t)u : (int32_t)((int64_t)u - ((int64_t)1 << 32));
     }
     return 1;
 }
 
 /* n reals into dst (of type `type`), or into nothing if dst is NULL. */
-static int dvr__p3d_get_reals(dvr__p3d_in *in, size_t n, dvr_type type, void *dst,
-                              const char *what, dvr__p3d_fail *f)
+static int dvr_io__p3d_get_reals(dvr_io__p3d_in *in, size_t n, dvr_type type, void *dst,
+                              const char *what, dvr_io__p3d_fail *f)
 {
     size_t i;
     for (i = 0; i < n; i++) {
@@ -3175,19 +3435,19 @@ static int dvr__p3d_get_reals(dvr__p3d_in *in, size_t n, dvr_type type, void *ds
         int single = 0;
         if (in->encoding == DVR_P3D_ASCII) {
             int is_int;
-            if (!dvr__p3d_token(in, &d, &is_int, what, f)) return 0;
+            if (!dvr_io__p3d_token(in, &d, &is_int, what, f)) return 0;
         } else {
             unsigned char tmp[8];
-            const unsigned char *p = dvr__p3d_bytes(in, (size_t)in->precision, tmp);
+            const unsigned char *p = dvr_io__p3d_bytes(in, (size_t)in->precision, tmp);
             if (!p)
-                return dvr__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
+                return dvr_io__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
                                        "%s: internal error, read past the record", what);
             if (in->precision == 4) {   /* copy the bits: no rounding, NaNs kept */
-                uint32_t u = (uint32_t)dvr__p3d_uint(p, 4, in->big_endian);
+                uint32_t u = (uint32_t)dvr_io__p3d_uint(p, 4, in->big_endian);
                 memcpy(&s, &u, 4);
                 single = 1;
             } else {
-                uint64_t u = dvr__p3d_uint(p, 8, in->big_endian);
+                uint64_t u = dvr_io__p3d_uint(p, 8, in->big_endian);
                 memcpy(&d, &u, 8);
             }
         }
@@ -3199,13 +3459,13 @@ static int dvr__p3d_get_reals(dvr__p3d_in *in, size_t n, dvr_type type, void *ds
 }
 
 /* n integers into dst, or into nothing if dst is NULL. */
-static int dvr__p3d_get_ints(dvr__p3d_in *in, size_t n, int *dst, const char *what,
-                             dvr__p3d_fail *f)
+static int dvr_io__p3d_get_ints(dvr_io__p3d_in *in, size_t n, int *dst, const char *what,
+                             dvr_io__p3d_fail *f)
 {
     size_t i;
     for (i = 0; i < n; i++) {
         int32_t v;
-        if (!dvr__p3d_get_int(in, &v, what, f)) return 0;
+        if (!dvr_io__p3d_get_int(in, &v, what, f)) return 0;
         if (dst) dst[i] = (int)v;
     }
     return 1;
@@ -3213,20 +3473,20 @@ static int dvr__p3d_get_ints(dvr__p3d_in *in, size_t n, int *dst, const char *wh
 
 /* After the last block: the rest of the file must be empty, or zero bytes
    (binary), or no numbers (ASCII). */
-static int dvr__p3d_finish(dvr__p3d_in *in, size_t *zeros, dvr__p3d_fail *f)
+static int dvr_io__p3d_finish(dvr_io__p3d_in *in, size_t *zeros, dvr_io__p3d_fail *f)
 {
     size_t i;
     *zeros = 0;
     if (in->encoding == DVR_P3D_ASCII) {
         if (in->numbers_left > 0)
-            return dvr__p3d_reject(f, dvr__p3d_where(in), 1, in->numbers_left, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1, in->numbers_left, DVR_ERROR_FORMAT,
                                    "the layout ends after %zu numbers, but the file has %zu more",
-                                   dvr__p3d_where(in), in->numbers_left);
+                                   dvr_io__p3d_where(in), in->numbers_left);
         return 1;
     }
     for (i = in->pos; i < in->size; i++) {
         if (in->data[i] != 0)
-            return dvr__p3d_reject(f, in->pos, 1, in->size - in->pos, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, in->pos, 1, in->size - in->pos, DVR_ERROR_FORMAT,
                                    "the data ends at byte %zu, but %zu more bytes follow and "
                                    "they are not zero padding (byte %zu is 0x%02x)",
                                    in->pos, in->size - in->pos, i, in->data[i]);
@@ -3235,10 +3495,10 @@ static int dvr__p3d_finish(dvr__p3d_in *in, size_t *zeros, dvr__p3d_fail *f)
     return 1;
 }
 
-/* ---- impl-plot3d 4: the walk (one layout, checked or read) ---- */
+/* ---- io-impl-plot3d 4: the walk (one layout, checked or read) ---- */
 
 /* Allocates count values of the block's type. */
-static void *dvr__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_type type)
+static void *dvr_io__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_type type)
 {
     return dvr__alloc_array(a, count, type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float));
 }
@@ -3246,220 +3506,239 @@ static void *dvr__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_typ
 /* The dimensions of one block from the dimensions record: ni, nj, nk (nk =
    1 in 2D) and, for a function file, nvar. Checks they are >= 1 and that
    the point count fits in size_t. */
-static int dvr__p3d_block_dims(dvr__p3d_in *in, const dvr__p3d_cand *c, dvr_plot3d_kind kind,
-                               int b, int nb, int32_t d[4], size_t *points, dvr__p3d_fail *f)
+static int dvr_io__p3d_block_dims(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c, dvr_plot3d_kind kind,
+                               int b, int nb, int32_t d[4], size_t *points, dvr_io__p3d_fail *f)
 {
-    size_t where = dvr__p3d_where(in), k, n = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
+    size_t where = dvr_io__p3d_where(in), k, n = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
     d[2] = 1;
     d[3] = 0;
     for (k = 0; k < n; k++) {
-        if (!dvr__p3d_get_int(in, &d[k < (size_t)c->nd ? k : 3], "the dimensions record", f))
+        if (!dvr_io__p3d_get_int(in, &d[k < (size_t)c->nd ? k : 3], "the dimensions record", f))
             return 0;
     }
     if (d[0] < 1 || d[1] < 1 || d[2] < 1 || (kind == DVR_PLOT3D_FUNCTION && d[3] < 1)) {
         char extra[32] = "";
         if (kind == DVR_PLOT3D_FUNCTION) snprintf(extra, sizeof extra, ", nvar %ld", (long)d[3]);
         if (c->nd == 3)
-            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+            return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
                                    "block %d of %d has dimensions %ld x %ld x %ld%s; each must "
                                    "be at least 1", b + 1, nb, (long)d[0], (long)d[1],
                                    (long)d[2], extra);
-        return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+        return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
                                "block %d of %d has dimensions %ld x %ld%s; each must be at "
                                "least 1", b + 1, nb, (long)d[0], (long)d[1], extra);
     }
     if (!dvr__mul_size((size_t)d[0], (size_t)d[1], points) ||
         !dvr__mul_size(*points, (size_t)d[2], points))
-        return dvr__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_LIMIT,
+        return dvr_io__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_LIMIT,
                                "block %d of %d: %ld x %ld x %ld points are more than %d bits "
                                "can count", b + 1, nb, (long)d[0], (long)d[1], (long)d[2],
                                (int)(sizeof(size_t) * CHAR_BIT));
     return 1;
 }
 
-/* Follows candidate c through the file. out == NULL: checks only. out !=
-   NULL: allocates out->blocks and every array and reads the values (a
-   failure leaves what was allocated in out for dvr_plot3d_free). The
-   layout (PLOT3D.md §2), one bracket per record:
-       [nblocks]                         multi-grid only
-       [dims of every block]             ni nj [nk] (+ nvar: function file)
-                                         (+ nq nqc: OVERFLOW Q)
-       per block:
-         XYZ       [x.. y.. [z..] [iblank..]]
-         Q         [fsmach alpha re time]  or the OVERFLOW header, then
-                   [q1.. q2.. ... q_nq..]
-         function  [f1.. ... f_nvar..]                                    */
-static int dvr__p3d_walk(dvr__p3d_in *in, const dvr__p3d_cand *c, dvr_plot3d_kind kind,
-                         dvr_plot3d *out, size_t *zeros, dvr__p3d_fail *f)
+/* The records before the blocks: [nblocks] (multi-grid only) and the
+   dimensions record, whose every block's dimensions are checked here,
+   before anything is allocated. *dims is left on the dimensions record
+   (a copy of the reader) for the walk to read them again block by block;
+   *nb, *nq, *nqc: the block count and (OVERFLOW) variable counts. */
+static int dvr_io__p3d_walk_header(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
+                                   dvr_plot3d_kind kind, dvr_io__p3d_in *dims, int32_t *nb,
+                                   int32_t *nq, int32_t *nqc, dvr_io__p3d_fail *f)
 {
-    const dvr_allocator *a = out ? &out->allocator : NULL;
-    dvr_type type = c->precision == 8 ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
-    size_t per_block = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
-    size_t real = (size_t)c->precision, points;
-    int32_t nb = 1, nq = c->nd == 3 ? 5 : 4, nqc = 0, d[4];
+    size_t per_block = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION), n_dims, points;
+    int32_t d[4];
     int b;
-    size_t n_dims;
-    dvr__p3d_in dims;
-
+    *nb = 1;
+    *nq = c->nd == 3 ? 5 : 4;
+    *nqc = 0;
     f->block_count = 0;
-    /* Record 1 (multi-grid only): the block count. */
     if (c->multi) {
-        size_t where = dvr__p3d_where(in);
-        if (!dvr__p3d_begin(in, 1, 0, "block count", -1, 0, f)) return 0;
-        if (!dvr__p3d_get_int(in, &nb, "the block count record", f)) return 0;
-        dvr__p3d_end(in);
-        if (nb < 1)
-            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
-                                   "the block count is %ld; it must be at least 1", (long)nb);
+        size_t where = dvr_io__p3d_where(in);
+        if (!dvr_io__p3d_begin(in, 1, 0, "block count", -1, 0, f)) return 0;
+        if (!dvr_io__p3d_get_int(in, nb, "the block count record", f)) return 0;
+        dvr_io__p3d_end(in);
+        if (*nb < 1)
+            return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+                                   "the block count is %ld; it must be at least 1", (long)*nb);
     }
-    f->block_count = nb;
-
-    /* Record 2: every block's dimensions. Checked here, all of them, before
-       anything is allocated; read again block by block below, through a
-       copy of the reader (`dims`) that stays on this record. */
-    if (!dvr__mul_size((size_t)nb, per_block, &n_dims) || n_dims > (size_t)-1 - 2)
-        return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "%ld blocks' dimensions overflow size_t", (long)nb);
-    if (!dvr__p3d_begin(in, n_dims + (c->overflow ? 2 : 0), 0, "dimensions", -1, 0, f))
+    f->block_count = *nb;
+    if (!dvr__mul_size((size_t)*nb, per_block, &n_dims) || n_dims > (size_t)-1 - 2)
+        return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "%ld blocks' dimensions overflow size_t", (long)*nb);
+    if (!dvr_io__p3d_begin(in, n_dims + (c->overflow ? 2 : 0), 0, "dimensions", -1, 0, f))
         return 0;
-    dims = *in;
-    for (b = 0; b < nb; b++) {
-        if (!dvr__p3d_block_dims(in, c, kind, b, nb, d, &points, f)) return 0;
+    *dims = *in;
+    for (b = 0; b < *nb; b++) {
+        if (!dvr_io__p3d_block_dims(in, c, kind, b, *nb, d, &points, f)) return 0;
     }
     if (c->overflow) {
-        size_t where = dvr__p3d_where(in);
-        if (!dvr__p3d_get_int(in, &nq, "the dimensions record", f) ||
-            !dvr__p3d_get_int(in, &nqc, "the dimensions record", f))
+        size_t where = dvr_io__p3d_where(in);
+        if (!dvr_io__p3d_get_int(in, nq, "the dimensions record", f) ||
+            !dvr_io__p3d_get_int(in, nqc, "the dimensions record", f))
             return 0;
-        if (nq < (c->nd == 3 ? 5 : 4) || nqc < 0 || nqc > nq)
-            return dvr__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
+        if (*nq < (c->nd == 3 ? 5 : 4) || *nqc < 0 || *nqc > *nq)
+            return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
                                    "OVERFLOW nq = %ld, nqc = %ld; expected nq >= %d and "
-                                   "0 <= nqc <= nq", (long)nq, (long)nqc, c->nd == 3 ? 5 : 4);
+                                   "0 <= nqc <= nq", (long)*nq, (long)*nqc, c->nd == 3 ? 5 : 4);
     }
-    dvr__p3d_end(in);
+    dvr_io__p3d_end(in);
+    return 1;
+}
 
+/* A grid block's record [x.. y.. [z..] [iblank..]]; blk NULL: checked only. */
+static int dvr_io__p3d_walk_xyz(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
+                                const dvr_allocator *a, int b, int nb, size_t points,
+                                dvr_plot3d_block *blk, dvr_io__p3d_fail *f)
+{
+    dvr_type type = c->precision == 8 ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    size_t n_reals;
+    if (!dvr__mul_size(points, (size_t)c->nd, &n_reals))
+        return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "block %d of %d: %zu points x %d coordinates overflow "
+                               "size_t", b + 1, nb, points, c->nd);
+    if (!dvr_io__p3d_begin(in, c->iblank ? points : 0, n_reals, "coordinates", b, nb, f))
+        return 0;
+    if (blk) {
+        blk->x = dvr_io__p3d_alloc_values(a, points, type);
+        blk->y = dvr_io__p3d_alloc_values(a, points, type);
+        if (c->nd == 3) blk->z = dvr_io__p3d_alloc_values(a, points, type);
+        if (c->iblank) blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int));
+        if (!blk->x || !blk->y || (c->nd == 3 && !blk->z) || (c->iblank && !blk->iblank))
+            return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                   "out of memory for block %d (%zu points)", b + 1,
+                                   points);
+        if (!dvr_io__p3d_get_reals(in, points, type, blk->x, "x", f) ||
+            !dvr_io__p3d_get_reals(in, points, type, blk->y, "y", f) ||
+            (c->nd == 3 && !dvr_io__p3d_get_reals(in, points, type, blk->z, "z", f)) ||
+            (c->iblank && !dvr_io__p3d_get_ints(in, points, blk->iblank, "IBLANK", f)))
+            return 0;
+    } else if (c->iblank && c->encoding == DVR_P3D_ASCII) {
+        /* ASCII IBLANK values must be written as integers: part of the
+           check, it tells IBLANK from coordinates */
+        dvr_io__p3d_skip_numbers(in, n_reals);
+        if (!dvr_io__p3d_get_ints(in, points, NULL, "IBLANK", f)) return 0;
+    }
+    dvr_io__p3d_end(in);
+    return 1;
+}
+
+/* A record of n_reals values (a solution's q, a function file's f) into a
+   new array *dst (dst NULL: checked only). */
+static int dvr_io__p3d_walk_values(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
+                                   const dvr_allocator *a, int b, int nb, size_t points,
+                                   int32_t nvar, const char *what, const char *name,
+                                   void **dst, dvr_io__p3d_fail *f)
+{
+    dvr_type type = c->precision == 8 ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+    size_t n_reals;
+    if (!dvr__mul_size(points, (size_t)nvar, &n_reals))
+        return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
+                               "block %d: %ld variables of %zu points overflow size_t",
+                               b + 1, (long)nvar, points);
+    if (!dvr_io__p3d_begin(in, 0, n_reals, what, b, nb, f)) return 0;
+    if (dst) {
+        *dst = dvr_io__p3d_alloc_values(a, n_reals, type);
+        if (!*dst)
+            return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                   "out of memory for block %d (%zu values)", b + 1,
+                                   n_reals);
+        if (!dvr_io__p3d_get_reals(in, n_reals, type, *dst, name, f)) return 0;
+    }
+    dvr_io__p3d_end(in);
+    return 1;
+}
+
+/* A solution block: [fsmach alpha re time], or OVERFLOW's [fsmach alpha re
+   time gaminf beta tinf igam(int) more reals...], then [q1.. ... q_nq..]. */
+static int dvr_io__p3d_walk_q(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
+                              const dvr_allocator *a, int b, int nb, size_t points, int32_t nq,
+                              int32_t nqc, dvr_plot3d_block *blk, dvr_io__p3d_fail *f)
+{
+    size_t real = (size_t)c->precision;
+    double fs[5] = { 0, 0, 0, 0, 0 };
+    if (c->overflow) {
+        size_t len, where = dvr_io__p3d_where(in);
+        if (!dvr_io__p3d_open_fortran(in, 0, 0, "OVERFLOW header", b, nb, &len, f)) return 0;
+        if (len < 7 * real + 4 || (len - 4) % real != 0)
+            return dvr_io__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_FORMAT,
+                                   "block %d of %d: the OVERFLOW header record has %zu "
+                                   "bytes; expected 4 + %zu*n, n >= 7 (reals and one "
+                                   "integer)", b + 1, nb, len, real);
+        if (blk && !dvr_io__p3d_get_reals(in, 5, DVR_TYPE_FLOAT64, fs, "OVERFLOW header", f))
+            return 0;
+    } else {
+        if (!dvr_io__p3d_begin(in, 0, 4, "free-stream values", b, nb, f)) return 0;
+        if (blk && !dvr_io__p3d_get_reals(in, 4, DVR_TYPE_FLOAT64, fs, "free-stream", f))
+            return 0;
+    }
+    dvr_io__p3d_end(in);
+    if (blk) {
+        blk->fsmach = fs[0];
+        blk->alpha = fs[1];
+        blk->re = fs[2];
+        blk->time = fs[3];
+        blk->gamma = fs[4] > 1.0 && fs[4] < 1e30 ? fs[4] : 0.0;
+        blk->nq = nq;
+        blk->nqc = nqc;
+    }
+    return dvr_io__p3d_walk_values(in, c, a, b, nb, points, nq, "solution", "solution",
+                                   blk ? &blk->q : NULL, f);
+}
+
+/* Follows candidate c through the file (the layout: >>io-api-plot3d).
+   out == NULL: checks only. out != NULL: allocates out->blocks and every
+   array and reads the values (a failure leaves what was allocated in out
+   for dvr_plot3d_free). */
+static int dvr_io__p3d_walk(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c, dvr_plot3d_kind kind,
+                            dvr_plot3d *out, size_t *zeros, dvr_io__p3d_fail *f)
+{
+    const dvr_allocator *a = out ? &out->allocator : NULL;
+    size_t points;
+    int32_t nb, nq, nqc, d[4];
+    int b;
+    dvr_io__p3d_in dims;
+    if (!dvr_io__p3d_walk_header(in, c, kind, &dims, &nb, &nq, &nqc, f)) return 0;
     if (out) {
         out->blocks = (dvr_plot3d_block *)dvr__alloc_array(a, (size_t)nb, sizeof *out->blocks);
         if (!out->blocks)
-            return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+            return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
                                    "out of memory for %ld blocks", (long)nb);
         memset(out->blocks, 0, (size_t)nb * sizeof *out->blocks);
         out->block_count = nb;
     }
-
-    /* Then each block's records. */
     for (b = 0; b < nb; b++) {
         dvr_plot3d_block *blk = out ? &out->blocks[b] : NULL;
-        size_t n_reals;
-        if (!dvr__p3d_block_dims(&dims, c, kind, b, nb, d, &points, f)) return 0;
+        int ok;
+        if (!dvr_io__p3d_block_dims(&dims, c, kind, b, nb, d, &points, f)) return 0;
         if (blk) {
             blk->ni = d[0];
             blk->nj = d[1];
             blk->nk = d[2];
             blk->point_count = points;
-            blk->type = type;
+            blk->type = c->precision == 8 ? DVR_TYPE_FLOAT64 : DVR_TYPE_FLOAT32;
+            if (kind == DVR_PLOT3D_FUNCTION) blk->nvar = d[3];
         }
-        if (kind == DVR_PLOT3D_XYZ) {
-            /* [x.. y.. [z..] [iblank..]] */
-            if (!dvr__mul_size(points, (size_t)c->nd, &n_reals))
-                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                                       "block %d of %d: %zu points x %d coordinates overflow "
-                                       "size_t", b + 1, nb, points, c->nd);
-            if (!dvr__p3d_begin(in, c->iblank ? points : 0, n_reals, "coordinates", b, nb, f))
-                return 0;
-            if (blk) {
-                blk->x = dvr__p3d_alloc_values(a, points, type);
-                blk->y = dvr__p3d_alloc_values(a, points, type);
-                if (c->nd == 3) blk->z = dvr__p3d_alloc_values(a, points, type);
-                if (c->iblank) blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int));
-                if (!blk->x || !blk->y || (c->nd == 3 && !blk->z) || (c->iblank && !blk->iblank))
-                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                           "out of memory for block %d (%zu points)", b + 1,
-                                           points);
-                if (!dvr__p3d_get_reals(in, points, type, blk->x, "x", f) ||
-                    !dvr__p3d_get_reals(in, points, type, blk->y, "y", f) ||
-                    (c->nd == 3 && !dvr__p3d_get_reals(in, points, type, blk->z, "z", f)) ||
-                    (c->iblank && !dvr__p3d_get_ints(in, points, blk->iblank, "IBLANK", f)))
-                    return 0;
-            } else if (c->iblank && c->encoding == DVR_P3D_ASCII) {
-                /* ASCII IBLANK values must be written as integers: part of
-                   the check, it tells IBLANK from coordinates */
-                dvr__p3d_skip_numbers(in, n_reals);
-                if (!dvr__p3d_get_ints(in, points, NULL, "IBLANK", f)) return 0;
-            }
-            dvr__p3d_end(in);
-        } else if (kind == DVR_PLOT3D_Q) {
-            double fs[5] = { 0, 0, 0, 0, 0 };
-            /* [fsmach alpha re time], or OVERFLOW's [fsmach alpha re time
-               gaminf beta tinf igam(int) more reals...] (PLOT3D.md §2.5) */
-            if (c->overflow) {
-                size_t len, where = dvr__p3d_where(in);
-                if (!dvr__p3d_open_fortran(in, 0, 0, "OVERFLOW header", b, nb, &len, f)) return 0;
-                if (len < 7 * real + 4 || (len - 4) % real != 0)
-                    return dvr__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_FORMAT,
-                                           "block %d of %d: the OVERFLOW header record has %zu "
-                                           "bytes; expected 4 + %zu*n, n >= 7 (reals and one "
-                                           "integer)", b + 1, nb, len, real);
-                if (blk && !dvr__p3d_get_reals(in, 5, DVR_TYPE_FLOAT64, fs, "OVERFLOW header", f))
-                    return 0;
-            } else {
-                if (!dvr__p3d_begin(in, 0, 4, "free-stream values", b, nb, f)) return 0;
-                if (blk && !dvr__p3d_get_reals(in, 4, DVR_TYPE_FLOAT64, fs, "free-stream", f))
-                    return 0;
-            }
-            dvr__p3d_end(in);
-            /* [q1.. ... q_nq..] */
-            if (!dvr__mul_size(points, (size_t)nq, &n_reals))
-                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                                       "block %d: %ld variables of %zu points overflow size_t",
-                                       b + 1, (long)nq, points);
-            if (!dvr__p3d_begin(in, 0, n_reals, "solution", b, nb, f)) return 0;
-            if (blk) {
-                blk->fsmach = fs[0];
-                blk->alpha = fs[1];
-                blk->re = fs[2];
-                blk->time = fs[3];
-                blk->gamma = fs[4] > 1.0 && fs[4] < 1e30 ? fs[4] : 0.0;
-                blk->nq = nq;
-                blk->nqc = nqc;
-                blk->q = dvr__p3d_alloc_values(a, n_reals, type);
-                if (!blk->q)
-                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                           "out of memory for block %d (%zu values)", b + 1,
-                                           n_reals);
-                if (!dvr__p3d_get_reals(in, n_reals, type, blk->q, "solution", f)) return 0;
-            }
-            dvr__p3d_end(in);
-        } else {
-            /* [f1.. ... f_nvar..] */
-            if (!dvr__mul_size(points, (size_t)d[3], &n_reals))
-                return dvr__p3d_reject(f, dvr__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                                       "block %d: %ld variables of %zu points overflow size_t",
-                                       b + 1, (long)d[3], points);
-            if (!dvr__p3d_begin(in, 0, n_reals, "function values", b, nb, f)) return 0;
-            if (blk) {
-                blk->nvar = d[3];
-                blk->f = dvr__p3d_alloc_values(a, n_reals, type);
-                if (!blk->f)
-                    return dvr__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                           "out of memory for block %d (%zu values)", b + 1,
-                                           n_reals);
-                if (!dvr__p3d_get_reals(in, n_reals, type, blk->f, "function", f)) return 0;
-            }
-            dvr__p3d_end(in);
-        }
+        if (kind == DVR_PLOT3D_XYZ)
+            ok = dvr_io__p3d_walk_xyz(in, c, a, b, nb, points, blk, f);
+        else if (kind == DVR_PLOT3D_Q)
+            ok = dvr_io__p3d_walk_q(in, c, a, b, nb, points, nq, nqc, blk, f);
+        else
+            ok = dvr_io__p3d_walk_values(in, c, a, b, nb, points, d[3], "function values",
+                                         "function", blk ? &blk->f : NULL, f);
+        if (!ok) return 0;
     }
-    return dvr__p3d_finish(in, zeros, f);
+    return dvr_io__p3d_finish(in, zeros, f);
 }
 
-/* ---- impl-plot3d 5: detection, reading, and the other entry points ---- */
+/* ---- io-impl-plot3d 5: detection, reading, and the other entry points ---- */
 
 /* A text file: every byte is one a Plot3D ASCII file can hold. */
-static int dvr__p3d_is_text(const unsigned char *data, size_t size, size_t *bad)
+static int dvr_io__p3d_is_text(const unsigned char *data, size_t size, size_t *bad)
 {
     size_t i;
     for (i = 0; i < size; i++) {
-        if (!dvr__p3d_is_text_char(data[i])) {
+        if (!dvr_io__p3d_is_text_char(data[i])) {
             *bad = i;
             return 0;
         }
@@ -3467,14 +3746,14 @@ static int dvr__p3d_is_text(const unsigned char *data, size_t size, size_t *bad)
     return 1;
 }
 
-static const char *dvr__p3d_kind_name(dvr_plot3d_kind kind)
+static const char *dvr_io__p3d_kind_name(dvr_plot3d_kind kind)
 {
     return kind == DVR_PLOT3D_XYZ ? "grid (XYZ)" : kind == DVR_PLOT3D_Q ? "solution (Q)"
                                                                         : "function";
 }
 
 /* The option that tells two fitting candidates apart. */
-static const char *dvr__p3d_option_between(const dvr__p3d_cand *x, const dvr__p3d_cand *y)
+static const char *dvr_io__p3d_option_between(const dvr_io__p3d_cand *x, const dvr_io__p3d_cand *y)
 {
     if (x->encoding != y->encoding) return "encoding";
     if (x->big_endian != y->big_endian) return "byte_order";
@@ -3490,7 +3769,7 @@ static const char *dvr__p3d_option_between(const dvr__p3d_cand *x, const dvr__p3
    contradicted but the file's length explains those bytes, or the file
    less the bytes it lacks or has left over, whichever is more. (Numbers
    instead of bytes for ASCII.) */
-static void dvr__p3d_score(dvr__p3d_fail *f, size_t size)
+static void dvr_io__p3d_score(dvr_io__p3d_fail *f, size_t size)
 {
     size_t explained = f->gap < size ? size - f->gap : 0;
     f->score = f->consistent && explained > f->progress ? explained : f->progress;
@@ -3498,29 +3777,18 @@ static void dvr__p3d_score(dvr__p3d_fail *f, size_t size)
 
 /* x came closer than y: a higher score; on a tie, not contradicted; then
    the smaller gap. */
-static int dvr__p3d_closer(const dvr__p3d_fail *x, const dvr__p3d_fail *y)
+static int dvr_io__p3d_closer(const dvr_io__p3d_fail *x, const dvr_io__p3d_fail *y)
 {
     if (x->score != y->score) return x->score > y->score;
     if (x->consistent != y->consistent) return x->consistent;
     return x->gap < y->gap;
 }
 
-DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
-                                    const dvr_plot3d_options *options, dvr_plot3d **out,
-                                    dvr_error *err)
+/* The arguments and options of dvr_plot3d_parse; *o: the options to use. */
+static dvr_result dvr_io__p3d_arguments(const void *data, size_t size, dvr_plot3d_kind kind,
+                                        const dvr_plot3d_options *options, dvr_plot3d **out,
+                                        dvr_plot3d_options *o, dvr_error *err)
 {
-    typedef struct { int cand, block_count; size_t zeros; } fit;
-    dvr__p3d_cand cands[96];
-    fit fits[96];
-    dvr_plot3d_options o;
-    dvr__p3d_fail fail, best;
-    dvr__p3d_in in;
-    size_t numbers = 0, bad = 0;
-    int ncand, nfit = 0, nexact = 0, i, text, ascii, chosen = -1, choices, best_cand = -1;
-    char desc[160], desc2[160];
-    dvr_plot3d *p;
-
-    /* Arguments and options. */
     if (out) *out = NULL;
     if (!out || (!data && size > 0))
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_parse: %s is NULL",
@@ -3529,111 +3797,161 @@ DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_ki
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "dvr_plot3d_parse: kind %d is not DVR_PLOT3D_XYZ, _Q or _FUNCTION",
                          (int)kind);
-    if (options) o = *options;
-    else memset(&o, 0, sizeof o);
-    if (o.byte_order < 0 || o.byte_order > 2 || o.encoding < 0 || o.encoding > 4 ||
-        o.multi_grid < 0 || o.multi_grid > 2 || (o.dimensions && o.dimensions != 2 &&
-        o.dimensions != 3) || (o.precision && o.precision != 4 && o.precision != 8) ||
-        o.iblank < 0 || o.iblank > 2 || o.overflow < 0 || o.overflow > 2)
+    if (options) *o = *options;
+    else memset(o, 0, sizeof *o);
+    if (o->byte_order < 0 || o->byte_order > 2 || o->encoding < 0 || o->encoding > 4 ||
+        o->multi_grid < 0 || o->multi_grid > 2 || (o->dimensions && o->dimensions != 2 &&
+        o->dimensions != 3) || (o->precision && o->precision != 4 && o->precision != 8) ||
+        o->iblank < 0 || o->iblank > 2 || o->overflow < 0 || o->overflow > 2)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "dvr_plot3d_options: byte_order %d, encoding %d, multi_grid %d, "
                          "dimensions %d, precision %d, iblank %d, overflow %d: a value is "
-                         "out of range", o.byte_order, o.encoding, o.multi_grid, o.dimensions,
-                         o.precision, o.iblank, o.overflow);
-    if (!o.allocator.alloc != !o.allocator.free)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "dvr_plot3d_options.allocator: set both alloc and free, or neither");
-    if (size == 0)
-        return dvr__fail(err, DVR_ERROR_FORMAT, "the %s file is empty", dvr__p3d_kind_name(kind));
+                         "out of range", o->byte_order, o->encoding, o->multi_grid,
+                         o->dimensions, o->precision, o->iblank, o->overflow);
+    return dvr_io__check_allocator(&o->allocator, "dvr_plot3d_options.allocator", err);
+}
 
-    /* 1. Text or binary. A text file is counted (and its syntax checked)
-       once, here. */
-    text = dvr__p3d_is_text((const unsigned char *)data, size, &bad);
-    if (o.encoding == DVR_P3D_ASCII && !text)
-        return dvr__fail(err, DVR_ERROR_FORMAT,
-                         "the options say ASCII, but byte %zu is 0x%02x, which a Plot3D text "
-                         "file cannot hold", bad, ((const unsigned char *)data)[bad]);
-    ascii = o.encoding == DVR_P3D_ASCII || (o.encoding == DVR_P3D_DETECT && text);
-    if (ascii && !dvr__p3d_count_numbers((const char *)data, size, &numbers, &fail))
-        return dvr__fail(err, fail.code, "%s", fail.text);
+/* A candidate that fits the file: which, its block count, its zero padding. */
+typedef struct dvr_io__p3d_fit {
+    int cand, block_count;
+    size_t zeros;
+} dvr_io__p3d_fit;
 
-    /* 2. The candidates, each walked without reading data. */
-    ncand = dvr__p3d_candidates(&o, kind, ascii, cands);
-    if (ncand == 0)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "dvr_plot3d_options exclude every layout (an OVERFLOW Q file needs "
-                         "Fortran record markers)");
+/* Steps 2 and 3 of the reader: walks every candidate without reading data
+   and chooses the one that fits (an exact fit before a zero-padded one);
+   *chosen: its index in cands. No fit, or two, is the error. */
+static dvr_result dvr_io__p3d_detect(const void *data, size_t size, dvr_plot3d_kind kind,
+                                     const dvr_io__p3d_cand *cands, int ncand, size_t numbers,
+                                     int ascii, dvr_io__p3d_fit *chosen, dvr_error *err)
+{
+    dvr_io__p3d_fit fits[96];
+    dvr_io__p3d_fail fail, best;
+    dvr_io__p3d_in in;
+    int nfit = 0, nexact = 0, i, pick = -1, best_cand = -1;
+    char desc[160], desc2[160];
+    memset(chosen, 0, sizeof *chosen);
     memset(&best, 0, sizeof best);
     for (i = 0; i < ncand; i++) {
         size_t zeros;
-        dvr__p3d_in_init(&in, data, size, &cands[i], numbers);
-        if (dvr__p3d_walk(&in, &cands[i], kind, NULL, &zeros, &fail)) {
+        dvr_io__p3d_in_init(&in, data, size, &cands[i], numbers);
+        if (dvr_io__p3d_walk(&in, &cands[i], kind, NULL, &zeros, &fail)) {
             fits[nfit].cand = i;
             fits[nfit].block_count = fail.block_count;
             fits[nfit].zeros = zeros;
             nexact += zeros == 0;
             nfit++;
         } else {
-            dvr__p3d_score(&fail, ascii ? numbers : size);
-            if (best_cand < 0 || dvr__p3d_closer(&fail, &best)) {
+            dvr_io__p3d_score(&fail, ascii ? numbers : size);
+            if (best_cand < 0 || dvr_io__p3d_closer(&fail, &best)) {
                 best = fail;
                 best_cand = i;
             }
         }
     }
-
-    /* 3. The choice: exact fits first, then zero-padded fits. */
     if (nfit == 0) {
-        dvr__p3d_describe(&cands[best_cand], kind, best.block_count, desc, sizeof desc);
+        dvr_io__p3d_describe(&cands[best_cand], kind, best.block_count, desc, sizeof desc);
         return dvr__fail(err, DVR_ERROR_FORMAT,
                          "no Plot3D %s layout fits this %zu-byte file; the closest, %s: %s",
-                         dvr__p3d_kind_name(kind), size, desc, best.text);
+                         dvr_io__p3d_kind_name(kind), size, desc, best.text);
     }
-    choices = nexact > 0 ? nexact : nfit;
     for (i = 0; i < nfit; i++) {
+        const dvr_io__p3d_cand *x, *y;
         if ((fits[i].zeros == 0) != (nexact > 0)) continue;
-        if (chosen < 0) {
-            chosen = i;
-        } else {
-            const dvr__p3d_cand *x = &cands[fits[chosen].cand], *y = &cands[fits[i].cand];
-            dvr__p3d_describe(x, kind, fits[chosen].block_count, desc, sizeof desc);
-            dvr__p3d_describe(y, kind, fits[i].block_count, desc2, sizeof desc2);
-            return dvr__fail(err, DVR_ERROR_FORMAT,
-                             "%d Plot3D %s layouts fit this %zu-byte file, e.g. (1) %s and "
-                             "(2) %s; set dvr_plot3d_options.%s to choose",
-                             choices, dvr__p3d_kind_name(kind), size, desc, desc2,
-                             dvr__p3d_option_between(x, y));
+        if (pick < 0) {
+            pick = i;
+            continue;
         }
+        x = &cands[fits[pick].cand];
+        y = &cands[fits[i].cand];
+        dvr_io__p3d_describe(x, kind, fits[pick].block_count, desc, sizeof desc);
+        dvr_io__p3d_describe(y, kind, fits[i].block_count, desc2, sizeof desc2);
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "%d Plot3D %s layouts fit this %zu-byte file, e.g. (1) %s and "
+                         "(2) %s; set dvr_plot3d_options.%s to choose",
+                         nexact > 0 ? nexact : nfit, dvr_io__p3d_kind_name(kind), size, desc,
+                         desc2, dvr_io__p3d_option_between(x, y));
     }
-    {
-        const dvr__p3d_cand *c = &cands[fits[chosen].cand];
-        if (c->nd == 2) {
-            dvr__p3d_describe(c, kind, fits[chosen].block_count, desc, sizeof desc);
-            return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
-                             "this is a 2D Plot3D %s file (%s); dvr reads 3D files only",
-                             dvr__p3d_kind_name(kind), desc);
-        }
+    *chosen = fits[pick];
+    return DVR_OK;
+}
 
-        /* 4. Read it: the same walk, now filling the output. */
-        p = (dvr_plot3d *)dvr__alloc(&o.allocator, sizeof *p);
-        if (!p) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
-        memset(p, 0, sizeof *p);
-        p->kind = kind;
-        p->allocator = o.allocator;
-        dvr__p3d_in_init(&in, data, size, c, numbers);
-        if (!dvr__p3d_walk(&in, c, kind, p, &p->format.trailing_zero_bytes, &fail)) {
-            dvr_plot3d_free(p);
-            dvr__p3d_describe(c, kind, fail.block_count, desc, sizeof desc);
-            return dvr__fail(err, fail.code, "%s: %s", desc, fail.text);
-        }
-        p->format.encoding = c->encoding;
-        p->format.big_endian = c->big_endian;
-        p->format.multi_grid = c->multi;
-        p->format.precision = c->precision;
-        p->format.has_iblank = c->iblank;
-        p->format.overflow = c->overflow;
-        *out = p;
+/* Step 4: the chosen candidate walked again, filling a new dvr_plot3d. */
+static dvr_result dvr_io__p3d_read_chosen(const void *data, size_t size, dvr_plot3d_kind kind,
+                                          const dvr_io__p3d_cand *c, const dvr_io__p3d_fit *fit,
+                                          size_t numbers, const dvr_allocator *a,
+                                          dvr_plot3d **out, dvr_error *err)
+{
+    dvr_io__p3d_fail fail;
+    dvr_io__p3d_in in;
+    dvr_plot3d *p;
+    char desc[160];
+    if (c->nd == 2) {
+        dvr_io__p3d_describe(c, kind, fit->block_count, desc, sizeof desc);
+        return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
+                         "this is a 2D Plot3D %s file (%s); dvr reads 3D files only",
+                         dvr_io__p3d_kind_name(kind), desc);
     }
+    p = (dvr_plot3d *)dvr__alloc(a, sizeof *p);
+    if (!p) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "out of memory");
+    memset(p, 0, sizeof *p);
+    p->kind = kind;
+    p->allocator = *a;
+    dvr_io__p3d_in_init(&in, data, size, c, numbers);
+    if (!dvr_io__p3d_walk(&in, c, kind, p, &p->format.trailing_zero_bytes, &fail)) {
+        dvr_plot3d_free(p);
+        dvr_io__p3d_describe(c, kind, fail.block_count, desc, sizeof desc);
+        return dvr__fail(err, fail.code, "%s: %s", desc, fail.text);
+    }
+    p->format.encoding = c->encoding;
+    p->format.big_endian = c->big_endian;
+    p->format.multi_grid = c->multi;
+    p->format.precision = c->precision;
+    p->format.has_iblank = c->iblank;
+    p->format.overflow = c->overflow;
+    *out = p;
+    return DVR_OK;
+}
+
+DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
+                                    const dvr_plot3d_options *options, dvr_plot3d **out,
+                                    dvr_error *err)
+{
+    dvr_io__p3d_cand cands[96];
+    dvr_io__p3d_fit fit;
+    dvr_plot3d_options o;
+    dvr_io__p3d_fail fail;
+    size_t numbers = 0, bad = 0;
+    int ncand, text, ascii;
+    dvr_result r;
+    if ((r = dvr_io__p3d_arguments(data, size, kind, options, out, &o, err))) return r;
+    if (size == 0)
+        return dvr__fail(err, DVR_ERROR_FORMAT, "the %s file is empty",
+                         dvr_io__p3d_kind_name(kind));
+
+    /* 1. Text or binary. A text file is counted (and its syntax checked)
+       once, here. */
+    text = dvr_io__p3d_is_text((const unsigned char *)data, size, &bad);
+    if (o.encoding == DVR_P3D_ASCII && !text)
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "the options say ASCII, but byte %zu is 0x%02x, which a Plot3D text "
+                         "file cannot hold", bad, ((const unsigned char *)data)[bad]);
+    ascii = o.encoding == DVR_P3D_ASCII || (o.encoding == DVR_P3D_DETECT && text);
+    if (ascii && !dvr_io__p3d_count_numbers((const char *)data, size, &numbers, &fail))
+        return dvr__fail(err, fail.code, "%s", fail.text);
+
+    /* 2, 3. The candidates, each walked without reading data; the choice. */
+    ncand = dvr_io__p3d_candidates(&o, kind, ascii, cands);
+    if (ncand == 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_options exclude every layout (an OVERFLOW Q file needs "
+                         "Fortran record markers)");
+    if ((r = dvr_io__p3d_detect(data, size, kind, cands, ncand, numbers, ascii, &fit, err)))
+        return r;
+
+    /* 4. Read it: the same walk, now filling the output. */
+    if ((r = dvr_io__p3d_read_chosen(data, size, kind, &cands[fit.cand], &fit, numbers,
+                                     &o.allocator, out, err)))
+        return r;
     return dvr__ok(err);
 }
 
@@ -3642,43 +3960,18 @@ DVR_DEF dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
                                    const dvr_plot3d_options *options, dvr_plot3d **out,
                                    dvr_error *err)
 {
-    dvr_allocator none = { NULL, NULL, NULL };
+    static const dvr_allocator none = { NULL, NULL, NULL };
     const dvr_allocator *a = options ? &options->allocator : &none;
-    FILE *fp;
-    long length;
+    unsigned char *data;
     size_t size;
-    void *data;
     dvr_result r;
     if (out) *out = NULL;
     if (!path || !out)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_read: %s is NULL",
                          path ? "out" : "path");
-    if (!a->alloc != !a->free)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "dvr_plot3d_options.allocator: set both alloc and free, or neither");
-    fp = fopen(path, "rb");
-    if (!fp) return dvr__fail(err, DVR_ERROR_IO, "%s: cannot open: %s", path, strerror(errno));
-    if (fseek(fp, 0, SEEK_END) != 0 || (length = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0) {
-        fclose(fp);
-        return dvr__fail(err, DVR_ERROR_IO, "%s: cannot find the file's size", path);
-    }
-    if ((unsigned long)length > (size_t)-1) {
-        fclose(fp);
-        return dvr__fail(err, DVR_ERROR_LIMIT, "%s: %ld bytes do not fit in memory", path, length);
-    }
-    size = (size_t)length;
-    data = dvr__alloc(a, size);
-    if (!data) {
-        fclose(fp);
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory for %zu bytes", path,
-                         size);
-    }
-    if (fread(data, 1, size, fp) != size) {
-        dvr__free(a, data);
-        fclose(fp);
-        return dvr__fail(err, DVR_ERROR_IO, "%s: read error", path);
-    }
-    fclose(fp);
+    if ((r = dvr_io__check_allocator(a, "dvr_plot3d_options.allocator", err))
+        || (r = dvr_io__read_whole(path, a, &data, &size, err)))
+        return r;
     r = dvr_plot3d_parse(data, size, kind, options, out, err);
     dvr__free(a, data);
     if (r != DVR_OK && err) {
@@ -3720,21 +4013,21 @@ DVR_DEF dvr_result dvr_plot3d_match(const dvr_plot3d *grid, const dvr_plot3d *da
     if (grid->block_count != data->block_count)
         return dvr__fail(err, DVR_ERROR_FORMAT,
                          "the grid has %d blocks, the %s file %d", grid->block_count,
-                         dvr__p3d_kind_name(data->kind), data->block_count);
+                         dvr_io__p3d_kind_name(data->kind), data->block_count);
     for (b = 0; b < grid->block_count; b++) {
         const dvr_plot3d_block *g = &grid->blocks[b], *d = &data->blocks[b];
         if (g->ni != d->ni || g->nj != d->nj || g->nk != d->nk)
             return dvr__fail(err, DVR_ERROR_FORMAT,
                              "block %d: the grid is %d x %d x %d, the %s file %d x %d x %d",
-                             b + 1, g->ni, g->nj, g->nk, dvr__p3d_kind_name(data->kind), d->ni,
+                             b + 1, g->ni, g->nj, g->nk, dvr_io__p3d_kind_name(data->kind), d->ni,
                              d->nj, d->nk);
     }
     return dvr__ok(err);
 }
 
-/* ---- impl-plot3d 6: derived scalars (PLOT3D.md §6) ---- */
+/* ---- io-impl-plot3d 6: derived scalars ---- */
 
-static const char *const dvr__p3d_function_names[DVR_P3D_FUNCTION_COUNT][2] = {
+static const char *const dvr_io__p3d_function_names[DVR_P3D_FUNCTION_COUNT][2] = {
     /* our name, VTK's array name */
     { "density", "Density" },
     { "pressure", "Pressure" },
@@ -3751,17 +4044,7 @@ static const char *const dvr__p3d_function_names[DVR_P3D_FUNCTION_COUNT][2] = {
 
 DVR_DEF const char *dvr_plot3d_function_name(dvr_plot3d_function f)
 {
-    return (int)f >= 0 && f < DVR_P3D_FUNCTION_COUNT ? dvr__p3d_function_names[f][0] : NULL;
-}
-
-static int dvr__p3d_same_name(const char *x, const char *y)
-{
-    for (; *x && *y; x++, y++) {
-        int cx = *x >= 'A' && *x <= 'Z' ? *x - 'A' + 'a' : *x;
-        int cy = *y >= 'A' && *y <= 'Z' ? *y - 'A' + 'a' : *y;
-        if (cx != cy) return 0;
-    }
-    return *x == *y;
+    return (int)f >= 0 && f < DVR_P3D_FUNCTION_COUNT ? dvr_io__p3d_function_names[f][0] : NULL;
 }
 
 DVR_DEF dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_function *out,
@@ -3773,7 +4056,7 @@ DVR_DEF dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_fu
                          "dvr_plot3d_function_from_name: %s is NULL", name ? "out" : "name");
     for (i = 0; i < DVR_P3D_FUNCTION_COUNT; i++) {
         for (k = 0; k < 2; k++) {
-            if (dvr__p3d_same_name(name, dvr__p3d_function_names[i][k])) {
+            if (dvr_io__same_nocase(name, strlen(name), dvr_io__p3d_function_names[i][k])) {
                 *out = (dvr_plot3d_function)i;
                 return dvr__ok(err);
             }
@@ -3786,7 +4069,7 @@ DVR_DEF dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_fu
 }
 
 /* Pressure is clamped to this under square roots and logarithms. */
-#define DVR__P3D_MIN_PRESSURE 1e-30
+#define DVR_IO__P3D_MIN_PRESSURE 1e-30
 
 DVR_DEF dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_function f,
                                      double gamma, dvr_type out_type, void *out,
@@ -3803,7 +4086,7 @@ DVR_DEF dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
     if (q->kind != DVR_PLOT3D_Q)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "dvr_plot3d_derive needs a Q file, this is a %s file",
-                         dvr__p3d_kind_name(q->kind));
+                         dvr_io__p3d_kind_name(q->kind));
     if (block < 0 || block >= q->block_count)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "block %d does not exist (the file has %d blocks, numbered from 0)",
@@ -3847,7 +4130,7 @@ DVR_DEF dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
         w = mz / d;
         v2 = u * u + v * v + w * w;
         p = (g - 1.0) * (e0 - 0.5 * d * v2);
-        pc = p > DVR__P3D_MIN_PRESSURE ? p : DVR__P3D_MIN_PRESSURE;   /* for sqrt, log */
+        pc = p > DVR_IO__P3D_MIN_PRESSURE ? p : DVR_IO__P3D_MIN_PRESSURE;   /* for sqrt, log */
         switch (f) {
         case DVR_P3D_DENSITY: value = rho; break;
         case DVR_P3D_PRESSURE: value = p; break;
@@ -3871,6 +4154,45 @@ DVR_DEF dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
     }
     return dvr__ok(err);
 }
-#endif
 
-#endif /* DVR_IO_H */
+/* ---- io-impl-plot3d 7: blocks as dvr grids ---- */
+DVR_DEF dvr_result dvr_plot3d_grid(const dvr_plot3d *xyz, int block, const void *scalar,
+                                   dvr_type scalar_type, dvr_grid *out, dvr_error *err)
+{
+    static const char *const types[2] = { "float32", "float64" };
+    const dvr_plot3d_block *b;
+    if (out) memset(out, 0, sizeof *out);
+    if (!xyz || !scalar || !out)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_grid: %s is NULL",
+                         !xyz ? "xyz" : !scalar ? "scalar" : "out");
+    if (xyz->kind != DVR_PLOT3D_XYZ)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "dvr_plot3d_grid needs a grid (XYZ) file, this is a %s file",
+                         dvr_io__p3d_kind_name(xyz->kind));
+    if (block < 0 || block >= xyz->block_count)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "block %d does not exist (the file has %d blocks, numbered from 0)",
+                         block, xyz->block_count);
+    b = &xyz->blocks[block];
+    if (scalar_type != b->type)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "block %d: the scalar is %s, the coordinates %s; a grid has one type "
+                         "(derive the scalar in the block's type)", block + 1,
+                         (unsigned)scalar_type < 2 ? types[scalar_type] : "not a dvr_type",
+                         types[b->type == DVR_TYPE_FLOAT64]);
+    if (b->ni < 2 || b->nj < 2 || b->nk < 2)
+        return dvr__fail(err, DVR_ERROR_UNSUPPORTED, "block %d is %d x %d x %d; a volume needs "
+                         "at least 2 points each way", block + 1, b->ni, b->nj, b->nk);
+    out->kind = DVR_GRID_CURVILINEAR;
+    out->type = b->type;
+    out->ni = b->ni;
+    out->nj = b->nj;
+    out->nk = b->nk;
+    out->x = b->x;
+    out->y = b->y;
+    out->z = b->z;
+    out->iblank = b->iblank;
+    out->scalar = scalar;
+    return dvr__ok(err);
+}
+#endif /* DVR_IMPLEMENTATION */
