@@ -632,39 +632,6 @@ static double dvr__seconds(void)
 #endif
 }
 
-/* The one coverage test of a screen rectangle: the pixel centres c + 0.5
-   (c = 0 .. n-1) in [lo, hi), the interval widened at each end by
-   DVR__COVER_EPS (1 + |end|), more than the float rounding of the
-   per-vertex screen coordinates, so that no centre the exact polygon
-   covers is missed: [*first, *last], or 0 if none. Polygons (y-buckets),
-   faces before their triangles, and k-d tree nodes (culling) use it. */
-#define DVR__COVER_EPS 1e-6
-
-static int dvr__centres(double lo, double hi, int n, int *first, int *last)
-{
-    double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
-    double b = ceil(hi + DVR__COVER_EPS * (1 + fabs(hi)) - 0.5) - 1;
-    if (a < 0) a = 0;
-    if (b > n - 1) b = n - 1;
-    if (!(a <= b)) return 0;
-    *first = (int)a;
-    *last = (int)b;
-    return 1;
-}
-
-/* The bounding rectangle of n screen points (x, y): xmin, ymin, xmax, ymax. */
-static void dvr__screen_rect(const float *const *v, int n, double r[4])
-{
-    r[0] = r[2] = v[0][0];
-    r[1] = r[3] = v[0][1];
-    for (int k = 1; k < n; k++) {
-        if (v[k][0] < r[0]) r[0] = v[k][0];
-        if (v[k][0] > r[2]) r[2] = v[k][0];
-        if (v[k][1] < r[1]) r[1] = v[k][1];
-        if (v[k][1] > r[3]) r[3] = v[k][1];
-    }
-}
-
 /* ---- >>impl-scene ------------------------------------------------------ */
 /* The internal data model, on one screen.
 
@@ -759,389 +726,6 @@ static int64_t dvr__read_index(const void *array, dvr_index_type type, size_t i)
 static int dvr__cell_is_bad(const dvr__grid *G, size_t c)
 {
     return G->bad_cell && (G->bad_cell[c >> 3] >> (c & 7) & 1);
-}
-
-/* ---- >>impl-scan ------------------------------------------------------- */
-/* Procedure scan (paper Figure 1). The stages are declared here, in the
-   order they run, and defined below in the same order. */
-
-typedef struct dvr__tf dvr__tf;
-typedef struct dvr__frame dvr__frame;
-
-static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err);       /* §6 */
-static void dvr__view_transform(dvr__frame *f);                         /* 1 */
-static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err);   /* 2 */
-static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);        /* 3, 4 */
-
-/* The render's state. Everything a render allocates hangs off this struct
-   and is freed by dvr__frame_free; the counters feed dvr_render_stats. */
-
-struct dvr__tf {                 /* the transfer function, ready for lookups */
-    const dvr_tf_point *p;
-    size_t n;
-    double v0, inv_bin;          /* bins over [p[0].value, p[n-1].value] */
-    int bins;
-    int *bin_first;              /* per bin: the last point at or below its start */
-};
-
-/* A y-active polygon: everything the scanlines need, set up once when the
-   polygon enters the y-actives (>>impl-yactives). */
-typedef struct dvr__active {
-    uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
-    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0
-                                    and 1 start, and the planes' origin */
-    double mx, my;               /* the middle vertex: where edge 2 starts */
-    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long
-                                    one), 1 (lowest to middle), 2 (middle to highest) */
-    double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
-    double ql, qx, qy;           /* the same for q (see above) */
-    double zrow, qrow;           /* the planes at X = 0 on this scanline */
-    float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices,
-                                    rounded outwards */
-    float nrm[3];                /* surfaces: the unit normal, in the view's frame */
-    int ylast;                   /* last scanline it covers */
-    int xfirst, xlast;           /* this scanline's pixel span */
-    uint16_t grid;               /* grid index; grid_count means the restrict box */
-    unsigned char kind;          /* DVR__FACE_* */
-    unsigned char data;          /* carries scalar values (not a box face or surface) */
-} dvr__active;
-
-static float dvr__float_down(double v)
-{
-    float f = (float)v;
-    return (double)f > v ? nextafterf(f, -HUGE_VALF) : f;
-}
-
-static float dvr__float_up(double v)
-{
-    float f = (float)v;
-    return (double)f < v ? nextafterf(f, HUGE_VALF) : f;
-}
-
-enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE, DVR__FACE_MODEL };
-
-/* An x-active: one polygon at the current pixel. */
-typedef struct dvr__xactive {
-    double z;                    /* screen-z at the pixel centre */
-    double q;
-    uint64_t id;
-    int a;                       /* index into the y-actives */
-} dvr__xactive;
-
-struct dvr__frame {
-    const dvr_scene *scene;
-    const dvr_render_desc *desc;
-    dvr_image *image;
-    int W, H;
-    dvr_render_stats stats;
-    dvr_allocator alloc;         /* counts bytes for stats.peak_bytes */
-    size_t bytes_now;
-    const dvr_allocator *user_alloc;
-
-    /* view (>>impl-view) */
-    int ortho;
-    int transform;               /* dvr_transform (>>impl-view) */
-    double R[9];                 /* rotation, row major */
-    double c[3];                 /* Vbb centre */
-    double vbb[6];               /* Vbb */
-    double d;                    /* Vbb diagonal */
-    double eo, es;               /* eye to Vbb centre (world), eye to screen (pixels) */
-    double t[3];                 /* user translation */
-    double A;                    /* eo - zt: eye to the projection plane */
-    double K;                    /* es*eo/A: z_s + K is proportional to 1/depth */
-    double near_w;               /* vertices nearer than this are dropped */
-    double pixels_per_unit;      /* orthographic: s*h_s/d */
-    int has_box;
-    float box_screen[8][3];      /* the restrict box's corners on screen */
-    double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
-
-    float *screen;               /* 3 per vertex: x, y in pixels, z_s */
-    int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
-
-    /* threads (>>impl-threads) */
-    int threads;                 /* workers, the calling thread included */
-    struct dvr__work *work;      /* one per worker */
-    void (*task)(struct dvr__work *);
-    size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
-    int64_t *row_cost;           /* active polygons per scanline (H + 1) */
-    int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
-    size_t max_active;           /* the most on any scanline: sizes the buffers */
-    int band_count;              /* bands of scanlines; 0: one per worker, x4 */
-    int *band_start;             /* band_count + 1 */
-    int next_band, rows_done, cancel;
-#ifndef DVR_NO_THREADS
-    pthread_mutex_t lock;        /* guards next_band, rows_done, cancel */
-#endif
-    dvr__tf tf;
-    double eps;                  /* transparency_epsilon */
-    int rule;                    /* dvr_segment_rule, resolved */
-    double *psi_table;           /* DVR_SEGMENT_RULE_TABLE: DVR__PSI_TABLE^2 entries */
-
-    /* y-buckets (>>impl-ybuckets) */
-    size_t *ybucket_start;       /* H + 1 */
-    uint64_t *ybucket_ids;
-    int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
-    struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
-    size_t range_count;
-
-    /* previews (>>impl-preview) */
-    int preview;                 /* dvr_preview */
-    double preview_below;        /* a node error below this: drawn by its model */
-    double box_pixels;           /* model boxes larger on screen are split */
-    unsigned char *modelled;     /* per node: 1 if drawn by its model in this render */
-    float *mcorner;              /* per node: the corners it is drawn with (8) */
-    struct dvr__mbox *mbox;      /* the boxes drawn for them */
-    size_t mbox_count, mbox_cap;
-    double eye[3];               /* perspective: the eye, in world coordinates */
-};
-
-/* The state of one band of scanlines (>>impl-yactives, >>impl-xactives,
-   >>impl-pixel). A band reads the frame and writes only itself and its
-   rows of the image, so bands can run side by side. */
-typedef struct dvr__band {
-    dvr__frame *f;
-    dvr__active *ya;
-    size_t ya_count, ya_cap;
-    int *xbucket_start;          /* W + 1 */
-    int *xbucket_items;          /* indices into ya, by first pixel */
-    dvr__xactive *xa;
-    size_t xa_count;
-    int *inside;                 /* per grid: boundary crossings, enter - leave */
-    uint64_t fragments, segments, pixels_terminated;
-    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d
-       (>>impl-preview), and the model region the sight line is in */
-    double ray_o[3], ray_d[3];
-    int model_unknown;           /* 1: look the region up before the next segment */
-    long model_node;             /* the node whose model applies; -1: full detail */
-    double model_r[6];           /* its region */
-    uint64_t model_lookups;
-} dvr__band;
-
-/* Transfer-function lookups (>>impl-tf). */
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
-static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
-
-/* The seams to the extensions. A segment's colour by the segment rule
-   (>>impl-rules), which may remember something from the pixel's last
-   segment: */
-typedef struct dvr__seg_cache {
-    double v, tf[4];             /* the transfer function at value v ... */
-    size_t ix;                   /* ... and its control-point count there */
-    int ok;                      /* 0: nothing remembered yet */
-} dvr__seg_cache;
-static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
-                              double out_rgba[4]);
-/* A preview's segments in a model region take their end values from the
-   model (>>impl-preview); the last model segment's back end is remembered: */
-typedef struct dvr__model_ends {
-    size_t k;                    /* the x-active where ... */
-    long node;                   /* ... node's model had ... */
-    double v;                    /* ... this value; node -1: none */
-} dvr__model_ends;
-static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y);
-static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
-                                     double *vb);
-
-/* One worker's share of each stage. */
-typedef struct dvr__work {
-    dvr__frame *f;
-    int index, count;            /* this worker, of how many */
-    size_t *rows;                /* y-buckets: pass 1 counts per scanline, pass 2 fill positions */
-    int64_t *active;             /* y-buckets: +1 at a polygon's first row, -1 after its last */
-    int64_t *cost;               /* the same, weighted by the polygon's width in pixels */
-    uint64_t polygons_total, polygons_behind_eye;
-    int boundary_behind_eye;
-    dvr__band band;              /* scanlines */
-    dvr_result result;
-    dvr_error error;
-} dvr__work;
-
-static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
-{
-    size_t n;
-    if (!dvr__mul_size(count, size, &n) || n > SIZE_MAX - 16) return NULL;
-    {
-        unsigned char *p = (unsigned char *)dvr__alloc(f->user_alloc, n + 16);
-        if (!p) return NULL;
-        memcpy(p, &n, sizeof n);
-        f->bytes_now += n;
-        if (f->bytes_now > f->stats.peak_bytes) f->stats.peak_bytes = f->bytes_now;
-        return p + 16;
-    }
-}
-
-static void dvr__frame_release(dvr__frame *f, void *ptr)
-{
-    if (ptr) {
-        unsigned char *p = (unsigned char *)ptr - 16;
-        size_t n;
-        memcpy(&n, p, sizeof n);
-        f->bytes_now -= n;
-        dvr__free(f->user_alloc, p);
-    }
-}
-
-static void dvr__frame_free(dvr__frame *f)
-{
-    dvr__frame_release(f, f->screen);
-    dvr__frame_release(f, f->tf.bin_first);
-    dvr__frame_release(f, f->psi_table);
-    dvr__frame_release(f, f->ybucket_start);
-    dvr__frame_release(f, f->ybucket_ids);
-    dvr__frame_release(f, f->ybucket_last);
-    dvr__frame_release(f, f->ranges);
-    dvr__frame_release(f, f->modelled);
-    dvr__frame_release(f, f->mcorner);
-    dvr__frame_release(f, f->mbox);
-    dvr__frame_release(f, f->row_cost);
-    dvr__frame_release(f, f->row_width);
-    dvr__frame_release(f, f->band_start);
-    if (f->work) {
-        int t;
-        for (t = 0; t < f->threads; t++) {
-            dvr__band *b = &f->work[t].band;
-            dvr__frame_release(f, f->work[t].rows);
-            dvr__frame_release(f, f->work[t].active);
-            dvr__frame_release(f, f->work[t].cost);
-            dvr__frame_release(f, b->ya);
-            dvr__frame_release(f, b->xbucket_start);
-            dvr__frame_release(f, b->xbucket_items);
-            dvr__frame_release(f, b->xa);
-            dvr__frame_release(f, b->inside);
-        }
-        dvr__frame_release(f, f->work);
-    }
-}
-
-static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
-
-#define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
-
-/* A frame for one render: the workers and the per-vertex array. */
-static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
-                                  dvr_image *image, dvr_error *err)
-{
-    int t;
-    memset(f, 0, sizeof *f);
-    f->scene = scene;
-    f->desc = desc;
-    f->image = image;
-    f->W = image->width;
-    f->H = image->height;
-    f->user_alloc = &scene->allocator;
-    f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024
-           : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
-    f->stats.width = f->W;
-    f->stats.height = f->H;
-    f->preview = desc->preview;
-    if (f->preview == DVR_PREVIEW_MIXED && !(desc->preview_error > 0) && desc->no_culling != 2)
-        f->preview = 0;              /* no measure is below 0: the full render (no_culling 2: tests) */
-    f->threads = desc->thread_count > 1 ? desc->thread_count : 1;
-#ifdef DVR_NO_THREADS
-    f->threads = 1;
-#else
-    if (f->threads > 1 && pthread_mutex_init(&f->lock, NULL) != 0) f->threads = 1;
-#endif
-    f->work = (dvr__work *)dvr__frame_alloc(f, (size_t)f->threads, sizeof(dvr__work));
-    if (f->work) memset(f->work, 0, (size_t)f->threads * sizeof(dvr__work));
-    f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
-    if (!f->work || !f->screen)
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
-                         scene->vertex_count);
-    f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
-    f->stats.threads = f->threads;
-    for (t = 0; t < f->threads; t++) {
-        f->work[t].f = f;
-        f->work[t].index = t;
-        f->work[t].count = f->threads;
-        f->work[t].band.f = f;
-    }
-    return DVR_OK;
-}
-
-/* The driver: paper Figure 1, one call per step. */
-static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
-{
-    dvr_result r;
-    double t0 = dvr__seconds(), t1, t2, t3;
-    if ((r = dvr__view_setup(f, err)) != DVR_OK) return r;
-    if ((r = dvr__tf_prepare(f, err)) != DVR_OK) return r;
-    dvr__view_transform(f);                                  /* 1: world to screen */
-    t1 = dvr__seconds();
-    if ((r = dvr__ybuckets_build(f, err)) != DVR_OK) return r; /* 2: y-buckets */
-    t2 = dvr__seconds();
-    r = dvr__scanlines(f, err);                              /* 3, 4: scanlines */
-    t3 = dvr__seconds();
-    f->stats.seconds_transform = t1 - t0;
-    f->stats.seconds_ybuckets = t2 - t1;
-    f->stats.seconds_scanlines = t3 - t2;
-    f->stats.seconds_total = t3 - t0;
-    return r;
-}
-
-/* ---- >>impl-threads ---------------------------------------------------- */
-/* Paper §4: all three stages run on `threads` workers, the calling thread
-   being worker 0: the vertex transform (each worker a range of vertices),
-   the two-pass y-buckets (each worker a range of polygons, see
-   >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
-   one shared y-actives list behind a critical section, which limited its
-   speed-up; here the image is cut into bands of scanlines (four per
-   worker, balanced by the count of active polygons per row), workers take
-   bands in turn, and each band derives its own y-actives from the
-   y-buckets below it, so workers share nothing but a counter. Threads are
-   created per call and joined before it returns; workers never allocate
-   (every buffer is sized from pass 1's histogram first); with one worker
-   no thread is created. Images do not depend on the number of workers:
-   every pixel composites its polygons in (screen-z, polygon ID) order. */
-
-#ifndef DVR_NO_THREADS
-static void *dvr__thread_main(void *arg)
-{
-    dvr__work *w = (dvr__work *)arg;
-    w->f->task(w);
-    return NULL;
-}
-#endif
-
-/* Runs task on every worker and returns when all are done. A thread that
-   cannot be created leaves its share to the calling thread. */
-static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
-{
-    int t;
-    f->task = task;
-#ifndef DVR_NO_THREADS
-    if (f->threads > 1) {
-        pthread_t th[256];
-        int made[256];
-        for (t = 1; t < f->threads; t++)
-            made[t] = pthread_create(&th[t], NULL, dvr__thread_main, &f->work[t]) == 0;
-        task(&f->work[0]);
-        for (t = 1; t < f->threads; t++) {
-            if (made[t]) pthread_join(th[t], NULL);
-            else task(&f->work[t]);
-        }
-        return;
-    }
-#endif
-    for (t = 0; t < f->threads; t++) task(&f->work[t]);
-}
-
-static void dvr__lock(dvr__frame *f)
-{
-#ifndef DVR_NO_THREADS
-    if (f->threads > 1) pthread_mutex_lock(&f->lock);
-#else
-    (void)f;
-#endif
-}
-
-static void dvr__unlock(dvr__frame *f)
-{
-#ifndef DVR_NO_THREADS
-    if (f->threads > 1) pthread_mutex_unlock(&f->lock);
-#else
-    (void)f;
-#endif
 }
 
 /* ---- >>impl-polygons --------------------------------------------------- */
@@ -1728,51 +1312,6 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
     return DVR_OK;
 }
 
-static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3]);
-static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3]);
-
-/* ---- >>impl-kdtree ----------------------------------------------------- */
-/* Paper §5.1-5.2. The region of the root is the scene's bounding box; a
-   node splits its region in half, on x, y, z in turn (round robin, by
-   depth). A polygon goes to the left child if all its vertices lie below
-   the split, to the right if all lie above, and otherwise stays at the
-   node: it lives at the smallest node whose region wholly contains it, and
-   no polygon is cut. A node with fewer than the leaf size polygons is a
-   leaf. All polygon IDs sit in one array, Tid, in prefix order: a node's
-   own polygons, then its left subtree's, then its right subtree's, so a
-   subtree is one contiguous range; each node stores only where its own
-   polygons begin (the ends are recovered during traversal: the own range
-   ends where the left child begins, the left subtree where the right child
-   begins, the right subtree where the parent's range ends).
-
-   Which polygons go in: interior faces. Boundary faces stay out, in a
-   list of their own that is never culled: they decide whether a sight
-   line is inside its grid, also where it meets the restrict box, so
-   dropping one that is on screen would change the image. Surface
-   triangles join that list too: a preview (>>impl-preview) draws a
-   region by its model but must still draw the surfaces in it. Culling (§5.2, at render time) drops a subtree when its region
-   is outside the view frustum, or its image on screen holds no pixel
-   centre (then no polygon in it covers one), or it is farther from the
-   Vbb than the longest
-   cell diagonal (a face that far away bounds no cell that reaches the
-   Vbb, so no drawn segment or box-face value uses it). A subtree wholly
-   inside both, a leaf, or one holding fewer polygons than the cut-off is
-   taken whole. */
-
-#define DVR__KD_DEFAULT_LEAF 128
-#define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
-#define DVR__KD_MAX_DEPTH 48
-
-/* The regions of a node's children: region r halved on `axis`. */
-static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[6])
-{
-    double mid = 0.5 * (r[axis] + r[axis + 3]);
-    memcpy(lo, r, 6 * sizeof(double));
-    memcpy(hi, r, 6 * sizeof(double));
-    lo[axis + 3] = mid;
-    hi[axis] = mid;
-}
-
 /* The one way the scene's polygons are enumerated (the tree's build, the
    y-buckets without culling, the polygon counts): grid by grid, in units
    of work. A structured grid's unit is one row of faces (an axis, then a
@@ -1866,6 +1405,48 @@ static size_t dvr__scene_units(const dvr_scene *scene)
     size_t n = 0;
     for (size_t gi = 0; gi < scene->grid_count; gi++) n += dvr__grid_units(&scene->grids[gi]);
     return n;
+}
+
+/* ---- >>impl-kdtree ----------------------------------------------------- */
+/* Paper §5.1-5.2. The region of the root is the scene's bounding box; a
+   node splits its region in half, on x, y, z in turn (round robin, by
+   depth). A polygon goes to the left child if all its vertices lie below
+   the split, to the right if all lie above, and otherwise stays at the
+   node: it lives at the smallest node whose region wholly contains it, and
+   no polygon is cut. A node with fewer than the leaf size polygons is a
+   leaf. All polygon IDs sit in one array, Tid, in prefix order: a node's
+   own polygons, then its left subtree's, then its right subtree's, so a
+   subtree is one contiguous range; each node stores only where its own
+   polygons begin (the ends are recovered during traversal: the own range
+   ends where the left child begins, the left subtree where the right child
+   begins, the right subtree where the parent's range ends).
+
+   Which polygons go in: interior faces. Boundary faces stay out, in a
+   list of their own that is never culled: they decide whether a sight
+   line is inside its grid, also where it meets the restrict box, so
+   dropping one that is on screen would change the image. Surface
+   triangles join that list too: a preview (>>impl-preview) draws a
+   region by its model but must still draw the surfaces in it. Culling (§5.2, at render time) drops a subtree when its region
+   is outside the view frustum, or its image on screen holds no pixel
+   centre (then no polygon in it covers one), or it is farther from the
+   Vbb than the longest
+   cell diagonal (a face that far away bounds no cell that reaches the
+   Vbb, so no drawn segment or box-face value uses it). A subtree wholly
+   inside both, a leaf, or one holding fewer polygons than the cut-off is
+   taken whole. */
+
+#define DVR__KD_DEFAULT_LEAF 128
+#define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
+#define DVR__KD_MAX_DEPTH 48
+
+/* The regions of a node's children: region r halved on `axis`. */
+static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[6])
+{
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    memcpy(lo, r, 6 * sizeof(double));
+    memcpy(hi, r, 6 * sizeof(double));
+    lo[axis + 3] = mid;
+    hi[axis] = mid;
 }
 
 typedef struct dvr__kd_build {
@@ -2091,631 +1672,168 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
     return 0;                                /* surfaces have no cells */
 }
 
-/* ---- >>impl-models ----------------------------------------------------- */
-/* Paper §5.3: each node carries a model of the data in its region, 8
-   corner values that induce a trilinear function over it, and an error.
+/* ---- >>impl-frame ------------------------------------------------------ */
+/* A render's state, and Procedure scan (paper Figure 1): the driver and the
+   paper's loop nest, on one screen. Each step is a function of the
+   sections that follow, in the order they are called: >>impl-view (step
+   1), >>impl-cull and >>impl-ybuckets (step 2), >>impl-yactives (3, 4a),
+   >>impl-xactives (4b, 4c, the first half of 4d), >>impl-pixel (the
+   second half of 4d). >>impl-threads runs the steps on the workers and
+   wraps the loop nest with progress and cancelling; the extensions
+   (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached
+   through the few functions declared at the end of this section. */
 
-   Corner values. As in the paper, each corner is located in a grid cell
-   and the value interpolated there. Each drawable cell is cut into
-   tetrahedra (a hexahedron into 6 around its main diagonal, a wedge into
-   3, a pyramid into 2, a polyhedron into a fan per face around its
-   centroid) and the value is the tetrahedron's linear interpolant, so a
-   field linear in x, y, z comes out exactly. Location runs cell by cell,
-   which uses the tree: the tree is descended with the cell's bounding box,
-   so a cell meets only the nodes whose region it touches, and only those
-   nodes' corners inside the box are tested against its tetrahedra. Where
-   grids overlap, the smallest cell wins. A corner inside no cell (a region
-   reaching past the data, as around a curved body) takes the value of the
-   least-squares linear fit to the data vertices of its node, or of the
-   nearest ancestor whose vertices spread over enough of its region to
-   extrapolate from (a fit to a thin slab of vertices would send the far
-   corners anywhere): also exact for a linear field, and it matters only
-   inside the data, because a preview still decides what is inside a grid
-   by the boundary faces.
+typedef struct dvr__tf dvr__tf;
+typedef struct dvr__frame dvr__frame;
 
-   Error: the largest |model - data| over the data vertices in the region,
-   the L-infinity norm. Why that norm: a preview must not hide a feature,
-   and what a volume rendering shows is often a narrow range of values
-   picked out by a sharp transfer function. An L2 or mean error averages a
-   thin shock or a small vortex core away and calls the node smooth;
-   L-infinity bounds what the model gets wrong anywhere in the region, in
-   scalar units, comparable with the spacing of the transfer function's
-   control points. The vertices are the samples that define the data
-   (between them it is their interpolant).
+/* The render's state. Everything a render allocates hangs off this struct
+   and is freed by dvr__frame_free; the counters feed dvr_render_stats. */
 
-   Kept with the error: the range of the data vertices in the region, for
-   the optical measure of a preview (>>impl-preview).
-
-   Cost: per vertex two descents, per cell one; kept: 44 bytes a node. */
-
-#define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
-
-typedef struct dvr__mbuild {
-    dvr_scene *scene;
-    double *reg;                 /* 6 per node: its region */
-    uint32_t *parent;
-    double *lsq;                 /* 14 per node: sums of b b^T (10) and s b (4), b = (1, u, v, w) */
-    double *fit;                 /* 4 per node: the linear fit in the node's coordinates */
-    uint32_t *fit_node;          /* the node whose fit a node uses */
-    double *best;                /* 8 per node: size of the cell a corner was found in */
-    unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
-    int pass;                    /* 0: least squares, 1: error and data range */
-} dvr__mbuild;
-
-/* Regions and parents, in prefix order. */
-static void dvr__model_regions(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
-{
-    const dvr__node *nd = &m->scene->nodes[v];
-    int axis = depth % 3;
-    double rl[6], rr[6];
-    memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
-    m->parent[v] = parent;
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left) dvr__model_regions(m, v + 1, rl, depth + 1, (uint32_t)v);
-    if (nd->right) dvr__model_regions(m, nd->right, rr, depth + 1, (uint32_t)v);
-}
-
-/* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
-static void dvr__model_local(const double r[6], const double p[3], double u[3])
-{
-    int a;
-    for (a = 0; a < 3; a++) {
-        double h = 0.5 * (r[a + 3] - r[a]);
-        u[a] = h > 0 ? (p[a] - 0.5 * (r[a] + r[a + 3])) / h : 0.0;
-    }
-}
-
-/* The trilinear model of a node (m: its 8 corners) at world point p. */
-static double dvr__model_eval(const float *m, const double r[6], const double p[3])
-{
-    double u[3], c0, c1;
-    int a;
-    for (a = 0; a < 3; a++) {
-        double e = r[a + 3] - r[a];
-        u[a] = e > 0 ? (p[a] - r[a]) / e : 0.0;
-        if (u[a] < 0) u[a] = 0;
-        if (u[a] > 1) u[a] = 1;
-    }
-    c0 = (m[0] + (m[1] - m[0]) * u[0]) * (1 - u[1]) + (m[2] + (m[3] - m[2]) * u[0]) * u[1];
-    c1 = (m[4] + (m[5] - m[4]) * u[0]) * (1 - u[1]) + (m[6] + (m[7] - m[6]) * u[0]) * u[1];
-    return c0 + (c1 - c0) * u[2];
-}
-
-/* A data vertex: into the least squares (pass 0: only of the nodes that
-   may need a fit) or the error and data range (pass 1) of every node whose
-   closed region holds it. */
-static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p[3], double s)
-{
-    const dvr__node *nd = &m->scene->nodes[v];
-    const double *r = m->reg + 6 * v;
-    int axis = depth % 3;
-    double mid = 0.5 * (r[axis] + r[axis + 3]);
-    if (m->pass == 0) {
-        double b[4], *L = m->lsq + 14 * v;
-        int i, j, n = 0;
-        b[0] = 1;
-        dvr__model_local(r, p, b + 1);
-        for (i = 0; i < 4; i++)
-            for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
-        for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
-        if (nd->has_left && p[axis] <= mid && m->need[v + 1]) dvr__model_point(m, v + 1, depth + 1, p, s);
-        if (nd->right && p[axis] >= mid && m->need[nd->right]) dvr__model_point(m, nd->right, depth + 1, p, s);
-        return;
-    } else {
-        float *md = m->scene->model + DVR__MODEL_FLOATS * v;
-        double e = fabs(dvr__model_eval(md, r, p) - s);
-        if (e > md[8]) md[8] = dvr__float_up(e);
-        if (s < md[9]) md[9] = dvr__float_down(s);
-        if (s > md[10]) md[10] = dvr__float_up(s);
-    }
-    if (nd->has_left && p[axis] <= mid) dvr__model_point(m, v + 1, depth + 1, p, s);
-    if (nd->right && p[axis] >= mid) dvr__model_point(m, nd->right, depth + 1, p, s);
-}
-
-/* A cell as tetrahedra: point positions and values, and 4 indices each. */
-typedef struct dvr__mcell {
-    double p[9][3], s[9];
-    int tet[6][4], ntet;
-    double lo[3], hi[3], size;
-} dvr__mcell;
-
-static void dvr__model_cell_node(dvr__mbuild *m, const dvr__mcell *c, size_t v, int depth)
-{
-    const dvr__node *nd = &m->scene->nodes[v];
-    const double *r = m->reg + 6 * v;
-    int axis = depth % 3, a, in[3][2], k;
-    double mid = 0.5 * (r[axis] + r[axis + 3]);
-    for (a = 0; a < 3; a++)
-        if (c->hi[a] < r[a] || c->lo[a] > r[a + 3]) return;
-    for (a = 0; a < 3; a++) {
-        in[a][0] = c->lo[a] <= r[a] && r[a] <= c->hi[a];
-        in[a][1] = c->lo[a] <= r[a + 3] && r[a + 3] <= c->hi[a];
-    }
-    if ((in[0][0] || in[0][1]) && (in[1][0] || in[1][1]) && (in[2][0] || in[2][1]))
-        for (k = 0; k < 8; k++) {
-            double q[3];
-            int t;
-            if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1]) continue;
-            if (!(c->size < m->best[8 * v + (size_t)k])) continue;
-            q[0] = r[(k & 1) ? 3 : 0];
-            q[1] = r[(k & 2) ? 4 : 1];
-            q[2] = r[(k & 4) ? 5 : 2];
-            for (t = 0; t < c->ntet; t++) {      /* barycentric coordinates */
-                const double *A = c->p[c->tet[t][0]], *B = c->p[c->tet[t][1]];
-                const double *C = c->p[c->tet[t][2]], *D = c->p[c->tet[t][3]];
-                double e[3][3], d[3], det, l[3], tol = 1e-9;
-                int i;
-                for (i = 0; i < 3; i++) {
-                    e[0][i] = B[i] - A[i];
-                    e[1][i] = C[i] - A[i];
-                    e[2][i] = D[i] - A[i];
-                    d[i] = q[i] - A[i];
-                }
-                det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
-                    - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
-                    + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
-                if (det == 0 || !isfinite(det)) continue;
-                l[0] = (d[0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) - d[1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
-                      + d[2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) / det;
-                l[1] = (e[0][0] * (d[1] * e[2][2] - d[2] * e[2][1]) - e[0][1] * (d[0] * e[2][2] - d[2] * e[2][0])
-                      + e[0][2] * (d[0] * e[2][1] - d[1] * e[2][0])) / det;
-                l[2] = (e[0][0] * (e[1][1] * d[2] - e[1][2] * d[1]) - e[0][1] * (e[1][0] * d[2] - e[1][2] * d[0])
-                      + e[0][2] * (e[1][0] * d[1] - e[1][1] * d[0])) / det;
-                if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
-                m->scene->model[DVR__MODEL_FLOATS * v + (size_t)k] =
-                    (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
-                            + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
-                            + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
-                m->best[8 * v + (size_t)k] = c->size;
-                break;
-            }
-        }
-    if (nd->has_left && c->lo[axis] <= mid) dvr__model_cell_node(m, c, v + 1, depth + 1);
-    if (nd->right && c->hi[axis] >= mid) dvr__model_cell_node(m, c, nd->right, depth + 1);
-}
-
-/* Bounds and size of a cell whose np points are set, then its location. */
-static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
-{
-    int k, a;
-    for (k = 0; k < np; k++) {
-        if (!isfinite(c->s[k])) return;
-        for (a = 0; a < 3; a++) {
-            if (!isfinite(c->p[k][a])) return;
-            if (!k || c->p[k][a] < c->lo[a]) c->lo[a] = c->p[k][a];
-            if (!k || c->p[k][a] > c->hi[a]) c->hi[a] = c->p[k][a];
-        }
-    }
-    c->size = 0;
-    for (a = 0; a < 3; a++) c->size += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
-    dvr__model_cell_node(m, c, 0, 0);
-}
-
-/* The 6 tetrahedra of a hexahedron around its diagonal from lattice corner
-   0 to 7 (corner bits: 1 = +i, 2 = +j, 4 = +k): 0, 0+e_a, 0+e_a+e_b, 7 for
-   each order a, b of the axes. */
-static const int dvr__hex_tets[6][4] = {
-    { 0, 1, 3, 7 }, { 0, 1, 5, 7 }, { 0, 2, 3, 7 }, { 0, 2, 6, 7 }, { 0, 4, 5, 7 }, { 0, 4, 6, 7 }
+struct dvr__tf {                 /* the transfer function, ready for lookups */
+    const dvr_tf_point *p;
+    size_t n;
+    double v0, inv_bin;          /* bins over [p[0].value, p[n-1].value] */
+    int bins;
+    int *bin_first;              /* per bin: the last point at or below its start */
 };
 
-static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+/* A y-active polygon: everything the scanlines need, set up once when the
+   polygon enters the y-actives (>>impl-yactives). */
+typedef struct dvr__active {
+    uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
+    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0
+                                    and 1 start, and the planes' origin */
+    double mx, my;               /* the middle vertex: where edge 2 starts */
+    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long
+                                    one), 1 (lowest to middle), 2 (middle to highest) */
+    double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
+    double ql, qx, qy;           /* the same for q (see above) */
+    double zrow, qrow;           /* the planes at X = 0 on this scanline */
+    float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices,
+                                    rounded outwards */
+    float nrm[3];                /* surfaces: the unit normal, in the view's frame */
+    int ylast;                   /* last scanline it covers */
+    int xfirst, xlast;           /* this scanline's pixel span */
+    uint16_t grid;               /* grid index; grid_count means the restrict box */
+    unsigned char kind;          /* DVR__FACE_* */
+    unsigned char data;          /* carries scalar values (not a box face or surface) */
+} dvr__active;
+
+static float dvr__float_down(double v)
 {
-    const dvr_grid *g = &G->g;
-    dvr__mcell c;
-    int k;
-    if (dvr__is_structured(g)) {
-        long i, j, kk;
-        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, cell = 0;
-        memcpy(c.tet, dvr__hex_tets, sizeof c.tet);
-        c.ntet = 6;
-        for (kk = 0; kk + 1 < g->nk; kk++)
-            for (j = 0; j + 1 < g->nj; j++)
-                for (i = 0; i + 1 < g->ni; i++, cell++) {
-                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
-                    if (dvr__cell_is_bad(G, cell)) continue;
-                    for (k = 0; k < 8; k++) {
-                        size_t v = b + ((k & 1) ? 1 : 0) + ((k & 2) ? sj : 0) + ((k & 4) ? sk : 0);
-                        dvr__grid_point(g, v, c.p[k]);
-                        c.s[k] = dvr__grid_scalar(G, v);
-                    }
-                    dvr__model_cell(m, &c, 8);
-                }
-    } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
-        static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
-        static const int wedge[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 3, 4, 5 } };
-        static const int pyramid[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
-        size_t cell, off = 0;
-        for (cell = 0; cell < g->cell_count; cell++) {
-            int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
-            const signed char(*fl)[4];
-            dvr__cell_shape(type, &np, &nf, &fl);
-            for (k = 0; k < np; k++) {
-                int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
-                size_t v = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot);
-                dvr__grid_point(g, v, c.p[k]);
-                c.s[k] = dvr__grid_scalar(G, v);
-            }
-            off += (size_t)np;
-            if (type == DVR_CELL_HEXAHEDRON) { memcpy(c.tet, dvr__hex_tets, sizeof dvr__hex_tets); c.ntet = 6; }
-            else if (type == DVR_CELL_WEDGE) { memcpy(c.tet, wedge, sizeof wedge); c.ntet = 3; }
-            else if (type == DVR_CELL_PYRAMID) { memcpy(c.tet, pyramid, sizeof pyramid); c.ntet = 2; }
-            else { for (k = 0; k < 4; k++) c.tet[0][k] = k; c.ntet = 1; }
-            dvr__model_cell(m, &c, np);
-        }
-    } else if (g->kind == DVR_GRID_POLYHEDRAL) {
-        /* a fan of tetrahedra per face and side, around the cell's centroid
-           (the mean of its faces' points) */
-        double *cen = (double *)dvr__alloc_array(&m->scene->allocator, g->cell_count, 5 * sizeof(double));
-        size_t f, e, a0, side;
-        if (!cen) return;                     /* the corners then come from the fits */
-        for (f = 0; f < 5 * g->cell_count; f++) cen[f] = 0;
-        for (f = 0; f < g->face_count; f++) {
-            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
-                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
-                for (q = a0; q < e; q++) {
-                    size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, q);
-                    double pt[3];
-                    dvr__grid_point(g, v, pt);
-                    cen[5 * cl] += pt[0];
-                    cen[5 * cl + 1] += pt[1];
-                    cen[5 * cl + 2] += pt[2];
-                    cen[5 * cl + 3] += dvr__grid_scalar(G, v);
-                    cen[5 * cl + 4] += 1;
-                }
-            }
-        }
-        c.ntet = 1;
-        c.tet[0][0] = 0; c.tet[0][1] = 1; c.tet[0][2] = 2; c.tet[0][3] = 3;
-        for (f = 0; f < g->face_count; f++) {
-            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
-                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
-                const double *z = cen + 5 * cl;
-                if (!(z[4] > 0)) continue;
-                c.p[0][0] = z[0] / z[4]; c.p[0][1] = z[1] / z[4]; c.p[0][2] = z[2] / z[4];
-                c.s[0] = z[3] / z[4];
-                for (q = a0 + 1; q + 1 < e; q++) {
-                    size_t vv[3];
-                    vv[0] = (size_t)dvr__read_index(g->face_points, g->index_type, a0);
-                    vv[1] = (size_t)dvr__read_index(g->face_points, g->index_type, q);
-                    vv[2] = (size_t)dvr__read_index(g->face_points, g->index_type, q + 1);
-                    for (k = 0; k < 3; k++) {
-                        dvr__grid_point(g, vv[k], c.p[k + 1]);
-                        c.s[k + 1] = dvr__grid_scalar(G, vv[k]);
-                    }
-                    dvr__model_cell(m, &c, 4);
-                }
-            }
-        }
-        dvr__free(&m->scene->allocator, cen);
-    }
+    float f = (float)v;
+    return (double)f > v ? nextafterf(f, -HUGE_VALF) : f;
 }
 
-/* Solves the 4x4 normal equations of node v by Cholesky; 0 if singular. */
-static int dvr__model_fit(const double *L, double x[4])
+static float dvr__float_up(double v)
 {
-    double A[4][4], y[4];
-    int i, j, k, n = 0;
-    if (L[0] < 4) return 0;                   /* fewer than 4 vertices */
-    for (i = 0; i < 4; i++)
-        for (j = i; j < 4; j++) A[i][j] = A[j][i] = L[n++];
-    for (j = 0; j < 4; j++) {
-        double d = A[j][j];
-        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
-        /* pivot j > 0 is the count times the variance along axis j given the
-           others: below 0.05 (a uniform spread gives 1/3), the vertices fill
-           too thin a part of the region to extrapolate from */
-        if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
-        A[j][j] = sqrt(d);
-        for (i = j + 1; i < 4; i++) {
-            double s = A[i][j];
-            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
-            A[i][j] = s / A[j][j];
-        }
-    }
-    for (i = 0; i < 4; i++) {
-        double s = L[10 + i];
-        for (k = 0; k < i; k++) s -= A[i][k] * y[k];
-        y[i] = s / A[i][i];
-    }
-    for (i = 3; i >= 0; i--) {
-        double s = y[i];
-        for (k = i + 1; k < 4; k++) s -= A[k][i] * x[k];
-        x[i] = s / A[i][i];
-    }
-    return 1;
+    float f = (float)v;
+    return (double)f < v ? nextafterf(f, HUGE_VALF) : f;
 }
 
-/* Calls fn(m, p, s) for every data vertex of every grid. */
-static void dvr__model_vertices(dvr__mbuild *m)
-{
-    const dvr_scene *scene = m->scene;
-    size_t gi, v;
-    for (gi = 0; gi < scene->grid_count; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        if (G->g.kind == DVR_GRID_SURFACE) continue;
-        for (v = 0; v < G->vertex_count; v++) {
-            double p[3], s;
-            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
-            if (!dvr__point_finite(G, v, 1)) continue;
-            dvr__grid_point(&G->g, v, p);
-            s = dvr__grid_scalar(G, v);
-            if (!isfinite(s)) continue;
-            dvr__model_point(m, 0, 0, p, s);
-        }
-    }
-}
+enum { DVR__FACE_INTERIOR = 0, DVR__FACE_ENTER, DVR__FACE_LEAVE, DVR__FACE_SURFACE, DVR__FACE_MODEL };
 
-static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
-{
-    const dvr_allocator *al = &scene->allocator;
-    size_t n = scene->node_count, v;
-    dvr__mbuild m;
-    dvr_result r = DVR_OK;
-    memset(&m, 0, sizeof m);
-    m.scene = scene;
-    scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
-    m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
-    m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
-    m.lsq = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
-    m.fit = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
-    m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
-    m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
-    m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
-        r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
-        goto done;
-    }
-    dvr__model_regions(&m, 0, scene->info.bounds, 0, 0);
-    for (v = 0; v < 14 * n; v++) m.lsq[v] = 0;
-    for (v = 0; v < n; v++) {
-        scene->model[DVR__MODEL_FLOATS * v + 9] = HUGE_VALF;
-        scene->model[DVR__MODEL_FLOATS * v + 10] = -HUGE_VALF;
-    }
-    for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
-    {                                                   /* the corners, cell by cell */
-        size_t gi;
-        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
-    }
-    for (v = 0; v < n; v++) {                           /* which nodes may need a fit */
-        int k;
-        m.need[v] = 0;
-        for (k = 0; k < 8; k++)
-            if (!(m.best[8 * v + (size_t)k] < HUGE_VAL)) m.need[v] = 1;
-    }
-    for (v = n; v-- > 1;)                               /* and their ancestors (prefix order) */
-        if (m.need[v]) m.need[m.parent[v]] = 1;
-    if (m.need[0]) {
-        m.pass = 0;
-        dvr__model_vertices(&m);                        /* least squares */
-    }
-    for (v = 0; v < n; v++) {                           /* prefix order: parents first */
-        if (!m.need[v]) continue;
-        if (dvr__model_fit(m.lsq + 14 * v, m.fit + 4 * v)) m.fit_node[v] = (uint32_t)v;
-        else if (v > 0) m.fit_node[v] = m.fit_node[m.parent[v]];
-        else {                                          /* the root: the mean, or 0 */
-            m.fit[0] = m.lsq[0] > 0 ? m.lsq[10] / m.lsq[0] : 0.0;
-            m.fit[1] = m.fit[2] = m.fit[3] = 0;
-            m.fit_node[0] = 0;
-        }
-    }
-    for (v = 0; v < n; v++) {                           /* corners inside no cell */
-        const double *r6 = m.reg + 6 * v;
-        int k;
-        for (k = 0; k < 8; k++) {
-            double q[3], u[3];
-            const double *x = m.fit + 4 * m.fit_node[v];
-            if (m.best[8 * v + (size_t)k] < HUGE_VAL) continue;
-            q[0] = r6[(k & 1) ? 3 : 0];
-            q[1] = r6[(k & 2) ? 4 : 1];
-            q[2] = r6[(k & 4) ? 5 : 2];
-            dvr__model_local(m.reg + 6 * m.fit_node[v], q, u);
-            scene->model[DVR__MODEL_FLOATS * v + (size_t)k] = (float)(x[0] + x[1] * u[0] + x[2] * u[1] + x[3] * u[2]);
-        }
-        scene->model[DVR__MODEL_FLOATS * v + 8] = 0;
-    }
-    m.pass = 1;
-    dvr__model_vertices(&m);                            /* errors, data ranges */
-    scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
-    scene->info.bytes += scene->info.models_bytes;
-    for (v = 0; v < n; v++)
-        if (scene->model[DVR__MODEL_FLOATS * v + 8] > scene->info.model_error_max)
-            scene->info.model_error_max = scene->model[DVR__MODEL_FLOATS * v + 8];
-done:
-    dvr__free(al, m.reg);
-    dvr__free(al, m.parent);
-    dvr__free(al, m.lsq);
-    dvr__free(al, m.fit);
-    dvr__free(al, m.fit_node);
-    dvr__free(al, m.best);
-    dvr__free(al, m.need);
-    return r;
-}
+/* An x-active: one polygon at the current pixel. */
+typedef struct dvr__xactive {
+    double z;                    /* screen-z at the pixel centre */
+    double q;
+    uint64_t id;
+    int a;                       /* index into the y-actives */
+} dvr__xactive;
 
-/* A range of Tid, or of the boundary list, to be bucketed. */
-typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
+struct dvr__frame {
+    const dvr_scene *scene;
+    const dvr_render_desc *desc;
+    dvr_image *image;
+    int W, H;
+    dvr_render_stats stats;
+    dvr_allocator alloc;         /* counts bytes for stats.peak_bytes */
+    size_t bytes_now;
+    const dvr_allocator *user_alloc;
 
-typedef struct dvr__cull {
-    const dvr__frame *f;
-    dvr__range *out;
-    size_t n, cap;
-    double near_box[6];          /* the Vbb grown by the longest cell diagonal */
-} dvr__cull;
+    /* view (>>impl-view) */
+    int ortho;
+    int transform;               /* dvr_transform (>>impl-view) */
+    double R[9];                 /* rotation, row major */
+    double c[3];                 /* Vbb centre */
+    double vbb[6];               /* Vbb */
+    double d;                    /* Vbb diagonal */
+    double eo, es;               /* eye to Vbb centre (world), eye to screen (pixels) */
+    double t[3];                 /* user translation */
+    double A;                    /* eo - zt: eye to the projection plane */
+    double K;                    /* es*eo/A: z_s + K is proportional to 1/depth */
+    double near_w;               /* vertices nearer than this are dropped */
+    double pixels_per_unit;      /* orthographic: s*h_s/d */
+    int has_box;
+    float box_screen[8][3];      /* the restrict box's corners on screen */
+    double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
 
-/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly
-   inside both, 1 in between. */
-static int dvr__cull_test(const dvr__cull *c, const double r[6])
-{
-    const dvr__frame *f = c->f;
-    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
-    int k, in_box = 1, behind = 0;
-    for (k = 0; k < 3; k++) {
-        if (r[k + 3] < c->near_box[k] || r[k] > c->near_box[k + 3]) return 0;
-        if (r[k] < c->near_box[k] || r[k + 3] > c->near_box[k + 3]) in_box = 0;
-    }
-    for (k = 0; k < 8; k++) {
-        double p[3], q[3];
-        p[0] = r[(k & 1) ? 3 : 0];
-        p[1] = r[(k & 2) ? 4 : 1];
-        p[2] = r[(k & 4) ? 5 : 2];
-        if (!dvr__view_project(f, p, q)) {
-            behind = 1;
-            break;
-        }
-        if (q[0] < lo[0]) lo[0] = q[0];
-        if (q[0] > hi[0]) hi[0] = q[0];
-        if (q[1] < lo[1]) lo[1] = q[1];
-        if (q[1] > hi[1]) hi[1] = q[1];
-    }
-    if (behind) return 1;                /* too close to tell: look inside */
-    /* the box's image lies in the rectangle of its corners' images; if that
-       holds no pixel centre of the image, no polygon inside covers one (off
-       the image, or the many sub-pixel cells of a boundary layer seen from
-       afar) */
-    int c0, c1;
-    if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;
-    return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
-}
+    float *screen;               /* 3 per vertex: x, y in pixels, z_s */
+    int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
 
-static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
-{
-    const dvr_scene *scene = c->f->scene;
-    int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
-    if (!count) return 1;
-    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids
-        && c->out[c->n - 1].boundary == boundary) {                     /* adjacent: merge */
-        c->out[c->n - 1].count += count;
-        return 1;
-    }
-    if (c->n == c->cap) return 0;
-    c->out[c->n].ids = ids;
-    c->out[c->n].count = count;
-    c->out[c->n].boundary = boundary;
-    c->n++;
-    return 1;
-}
+    /* threads (>>impl-threads) */
+    int threads;                 /* workers, the calling thread included */
+    struct dvr__work *work;      /* one per worker */
+    void (*task)(struct dvr__work *);
+    size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
+    int64_t *row_cost;           /* active polygons per scanline (H + 1) */
+    int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
+    size_t max_active;           /* the most on any scanline: sizes the buffers */
+    int band_count;              /* bands of scanlines; 0: one per worker, x4 */
+    int *band_start;             /* band_count + 1 */
+    int next_band, rows_done, cancel;
+#ifndef DVR_NO_THREADS
+    pthread_mutex_t lock;        /* guards next_band, rows_done, cancel */
+#endif
+    dvr__tf tf;
+    double eps;                  /* transparency_epsilon */
+    int rule;                    /* dvr_segment_rule, resolved */
+    double *psi_table;           /* DVR_SEGMENT_RULE_TABLE: DVR__PSI_TABLE^2 entries */
 
-/* §5.2's traversal of node `v` whose subtree ends at `end`, region r. */
-static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth)
-{
-    const dvr_scene *scene = c->f->scene;
-    const dvr__node *nd = &scene->nodes[v];
-    size_t own_end, left_end, left = v + 1, right = nd->right;
-    int axis = depth % 3, where;
-    double rl[6], rr[6];
-    where = dvr__cull_test(c, r);
-    if (where == 0) return 1;
-    left_end = right ? scene->nodes[right].begin : end;
-    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
-    if (where == 2 || (!nd->has_left && !right) || end - nd->begin < DVR__KD_CUTOFF)
-        return dvr__cull_add(c, scene->tid + nd->begin, end - nd->begin);
-    if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
-    if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
-    return 1;
-}
+    /* y-buckets (>>impl-ybuckets) */
+    size_t *ybucket_start;       /* H + 1 */
+    uint64_t *ybucket_ids;
+    int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
+    struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
+    size_t range_count;
 
-static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside);
-static int dvr__preview_snap(dvr__frame *f);
+    /* previews (>>impl-preview) */
+    int preview;                 /* dvr_preview */
+    double preview_below;        /* a node error below this: drawn by its model */
+    double box_pixels;           /* model boxes larger on screen are split */
+    unsigned char *modelled;     /* per node: 1 if drawn by its model in this render */
+    float *mcorner;              /* per node: the corners it is drawn with (8) */
+    struct dvr__mbox *mbox;      /* the boxes drawn for them */
+    size_t mbox_count, mbox_cap;
+    double eye[3];               /* perspective: the eye, in world coordinates */
+};
 
-/* The possibly-visible list: the boundary list, then the culled Tid
-   ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
-static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
-{
-    const dvr_scene *scene = f->scene;
-    dvr__cull c;
-    int k;
-    memset(&c, 0, sizeof c);
-    c.f = f;
-    c.cap = scene->node_count + 2;
-    c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
-    if (!c.out) return (size_t)-1;
-    for (k = 0; k < 3; k++) {
-        if (f->has_box) {
-            c.near_box[k] = f->vbb[k] - scene->max_cell;
-            c.near_box[k + 3] = f->vbb[k + 3] + scene->max_cell;
-        } else {
-            c.near_box[k] = -HUGE_VAL;
-            c.near_box[k + 3] = HUGE_VAL;
-        }
-    }
-    dvr__cull_add(&c, scene->always, scene->always_count);
-    if (f->preview) {                        /* >>impl-preview */
-        double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
-        f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
-                         : f->desc->preview_error * (range > 0 ? range : 1.0);
-        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 128;
-        f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
-        if (!f->modelled) return (size_t)-1;
-        memset(f->modelled, 0, scene->node_count);
-        if (!dvr__preview_node(&c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return (size_t)-1;
-        if (f->stats.nodes_modelled && !dvr__preview_snap(f)) return (size_t)-1;
-        f->stats.model_boxes = f->mbox_count;
-    } else if (scene->node_count)
-        dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
-    *out = c.out;
-    return c.n;
-}
+/* The state of one band of scanlines (>>impl-yactives, >>impl-xactives,
+   >>impl-pixel). A band reads the frame and writes only itself and its
+   rows of the image, so bands can run side by side. */
+typedef struct dvr__band {
+    dvr__frame *f;
+    dvr__active *ya;
+    size_t ya_count, ya_cap;
+    int *xbucket_start;          /* W + 1 */
+    int *xbucket_items;          /* indices into ya, by first pixel */
+    dvr__xactive *xa;
+    size_t xa_count;
+    int *inside;                 /* per grid: boundary crossings, enter - leave */
+    uint64_t fragments, segments, pixels_terminated;
+    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d
+       (>>impl-preview), and the model region the sight line is in */
+    double ray_o[3], ray_d[3];
+    int model_unknown;           /* 1: look the region up before the next segment */
+    long model_node;             /* the node whose model applies; -1: full detail */
+    double model_r[6];           /* its region */
+    uint64_t model_lookups;
+} dvr__band;
 
-/* ---- >>impl-preview ---------------------------------------------------- */
-/* Previews: paper §5.3, and the mixture its "future implementation"
-   planned. A render with an acceptable error traverses the tree like the
-   culling above; a node whose model error is below it (in the paper's
-   mode also a leaf) is not descended: its polygons, and its subtree's,
-   are left out, and its region is drawn as a box with the trilinear
-   model instead. A box larger on screen than preview_box_pixels is split
-   in eight, recursively (the paper's on-the-fly subdivision): the model
-   is the same, but the extra faces cut the sight line into shorter
-   segments, along which the renderer takes the scalar to be linear.
-
-   How the two kinds of region meet. The model boxes are polygons like any
-   other: their 12 triangles go through the same y-buckets, y-actives and
-   x-actives, so on every sight line the box faces, the polygons kept in
-   full detail and the boundary polygons all sit in one depth order, and
-   the segments between adjacent x-actives still partition the sight
-   line. Each segment lies wholly in one kind of region, because a border
-   between the kinds is a face of a model box. So nothing is counted
-   twice and nothing is skipped: there are no cracks or overlaps by
-   construction, whatever the sizes of neighbouring boxes (a big box
-   against small ones, a T-junction, needs no stitching, since no box is
-   drawn as a closed cell on its own).
-   - Which region a segment is in: after each box face (and at the start)
-     the region is looked up once, by descending the tree with the world
-     point of the next segment's midpoint; the nodes drawn by a model are
-     marked for the render. Between box faces the region cannot change.
-     A sliver between coincident faces (two boxes meeting, or a grid face
-     lying in a box face) has its midpoint on the border, so the lookup is
-     repeated for the segment after it.
-   - A segment in a model region takes both end values from the model at
-     its end points (world = the pixel's sight line at that depth); the
-     polygons of the tree's ancestors that pass through the region, and the
-     boundary polygons, only cut it into more pieces.
-   - A segment in full detail takes its values from its polygons, as in a
-     full render. A box face carries a value too: the model's, at that
-     point. So the field is continuous across the border, and off the
-     truth by less than the acceptable error there.
-   - What is inside a grid (holes, the gaps between grids, a body inside
-     a background grid) is still decided by the boundary polygons, which
-     the tree never culls, and surfaces are never culled either. A model
-     box therefore draws only the part of its region that holds data, and
-     its corner values outside the data are an extrapolation that no
-     segment samples.
-   What the error bounds. The measures (dvr_preview_measure) bound what a
-   node's model does to the segments inside its region. At a border the
-   segments on the detailed side also take the model's value at the box
-   face, so a model's error reaches up to the next polygon into its
-   detailed neighbour too; neither measure counts that, and a sharp
-   transfer function can show it.
-   A preview at acceptable error 0 in the mixed mode draws no model (the
-   test is "below") and is the full render. */
-
-
+/* A preview's model box (>>impl-preview): its 12 triangles are polygons of
+   the restrict box's "grid" with local IDs 12 (b + 1) + t, drawn through
+   the same y-buckets, y-actives and x-actives as any polygon. */
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
-#define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
 
 typedef struct dvr__mbox {
     double r[6];                 /* the box */
@@ -2724,353 +1842,202 @@ typedef struct dvr__mbox {
     float screen[8][3];          /* its corners on screen, as the per-vertex array */
 } dvr__mbox;
 
-/* The box `r` of node v, split until it is small on screen. */
-static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
-{
-    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, P[8][3];
-    int k, behind = 0;
-    for (k = 0; k < 3; k++)                     /* outside the Vbb: no drawn segment */
-        if (r[k + 3] < f->vbb[k] || r[k] > f->vbb[k + 3]) return 1;
-    for (k = 0; k < 8; k++) {
-        double p[3];
-        p[0] = r[(k & 1) ? 3 : 0];
-        p[1] = r[(k & 2) ? 4 : 1];
-        p[2] = r[(k & 4) ? 5 : 2];
-        if (!dvr__view_project(f, p, P[k])) behind = 1;
-        if (P[k][0] < lo[0]) lo[0] = P[k][0];
-        if (P[k][0] > hi[0]) hi[0] = P[k][0];
-        if (P[k][1] < lo[1]) lo[1] = P[k][1];
-        if (P[k][1] > hi[1]) hi[1] = P[k][1];
-    }
-    if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
-    if ((behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels) && level < DVR__MBOX_MAX_SPLIT) {
-        double c[6], mid[3];
-        int o;
-        for (k = 0; k < 3; k++) mid[k] = 0.5 * (r[k] + r[k + 3]);
-        for (o = 0; o < 8; o++) {
-            for (k = 0; k < 3; k++) {
-                c[k] = (o >> k & 1) ? mid[k] : r[k];
-                c[k + 3] = (o >> k & 1) ? r[k + 3] : mid[k];
-            }
-            if (!dvr__preview_boxes(f, v, nr, c, level + 1)) return 0;
-        }
-        return 1;
-    }
-    if (f->mbox_count == f->mbox_cap) {
-        size_t cap = f->mbox_cap ? 2 * f->mbox_cap : 256;
-        dvr__mbox *m;
-        if ((cap * 12) >> DVR__GRID_SHIFT) return 0;
-        m = (dvr__mbox *)dvr__frame_alloc(f, cap, sizeof *m);
-        if (!m) return 0;
-        if (f->mbox_count) memcpy(m, f->mbox, f->mbox_count * sizeof *m);
-        dvr__frame_release(f, f->mbox);
-        f->mbox = m;
-        f->mbox_cap = cap;
-    }
-    {
-        dvr__mbox *m = &f->mbox[f->mbox_count++];
-        memcpy(m->r, r, sizeof m->r);
-        memcpy(m->nr, nr, sizeof m->nr);
-        m->node = (uint32_t)v;
-        for (k = 0; k < 8; k++) {
-            double p[3];
-            p[0] = r[(k & 1) ? 3 : 0];
-            p[1] = r[(k & 2) ? 4 : 1];
-            p[2] = r[(k & 4) ? 5 : 2];
-            dvr__view_project_f(f, p, m->screen[k]);
-        }
-    }
-    return 1;
-}
+/* Transfer-function lookups (>>impl-tf). */
+static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
+static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
 
-/* The optical measure of node v (region r): its error times the steepest
-   slope of the transfer function over the values the node can take (its
-   data and corners, widened by the error), extinction plus colour times
-   the largest extinction there, times the region's diagonal. */
-static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
-{
-    const float *md = f->scene->model + DVR__MODEL_FLOATS * v;
-    const dvr_tf_point *p = f->tf.p;
-    double e = md[8], lo = md[9], hi = md[10], s_tau = 0, s_col = 0, tau_max = 0, diag;
-    size_t i;
-    int k;
-    for (k = 0; k < 8; k++) {
-        if (md[k] < lo) lo = md[k];
-        if (md[k] > hi) hi = md[k];
-    }
-    lo -= e;
-    hi += e;
-    for (i = 0; i < f->tf.n; i++)                 /* extinction at the points inside */
-        if (p[i].value >= lo && p[i].value <= hi && p[i].tau > tau_max) tau_max = p[i].tau;
-    {
-        double t[4];
-        dvr__tf_lookup(&f->tf, lo, t);
-        if (t[3] > tau_max) tau_max = t[3];
-        dvr__tf_lookup(&f->tf, hi, t);
-        if (t[3] > tau_max) tau_max = t[3];
-    }
-    for (i = 0; i + 1 < f->tf.n; i++) {            /* slopes of the pieces that meet [lo, hi] */
-        double dv = p[i + 1].value - p[i].value, dt, dc;
-        if (p[i + 1].value < lo || p[i].value > hi) continue;
-        dt = fabs(p[i + 1].tau - p[i].tau);
-        dc = fabs(p[i + 1].r - p[i].r);
-        if (fabs(p[i + 1].g - p[i].g) > dc) dc = fabs(p[i + 1].g - p[i].g);
-        if (fabs(p[i + 1].b - p[i].b) > dc) dc = fabs(p[i + 1].b - p[i].b);
-        if (dt == 0 && dc == 0) continue;
-        if (!(dv > 0)) return HUGE_VAL;            /* a step inside: no bound */
-        if (dt / dv > s_tau) s_tau = dt / dv;
-        if (dc / dv > s_col) s_col = dc / dv;
-    }
-    diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1]) + (r[5] - r[2]) * (r[5] - r[2]));
-    if (s_tau == 0 && tau_max == 0) return 0;      /* clear whatever the model's error */
-    return e * (s_tau + s_col * tau_max) * diag;
-}
-
-/* The preview's traversal of node v (subtree ending at `end`, region r);
-   `inside`: an ancestor lies wholly in the view. Returns 0 when out of
-   memory, 1 when some of the region is drawn in full detail, 2 when none
-   is (it is drawn by models, or culled). A node's own polygons cross its
-   split plane; when neither side needs detail they would only cut model
-   segments into more pieces, so they are left out too. */
-static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside)
-{
-    dvr__frame *f = (dvr__frame *)c->f;
-    const dvr_scene *scene = f->scene;
-    const dvr__node *nd = &scene->nodes[v];
-    size_t own_end, left_end, left = v + 1, right = nd->right;
-    int axis = depth % 3, where, sl = 1, sr = 1;
-    double rl[6], rr[6];
-    where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
-    if (where == 0) return 2;
-    if ((f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
-                                                         : scene->model[DVR__MODEL_FLOATS * v + 8]) < f->preview_below
-        || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
-        f->modelled[v] = 1;
-        f->stats.nodes_modelled++;
-        return dvr__preview_boxes(f, v, r, r, 0) ? 2 : 0;
-    }
-    left_end = right ? scene->nodes[right].begin : end;
-    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left && !(sl = dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2))) return 0;
-    if (right && !(sr = dvr__preview_node(c, right, end, rr, depth + 1, where == 2))) return 0;
-    if (nd->has_left && right && sl == 2 && sr == 2) return 2;
-    return dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin) ? 1 : 0;
-}
-
-/* Continuity between model boxes. Two nodes of one size that meet share
-   their corners, located in the same data, so their models agree on the
-   shared face. A smaller node against a larger one (a T-junction) does
-   not: its corners on the larger node's face sample the data, where the
-   larger model interpolates. So before drawing, every corner of a modelled
-   node that lies on a larger modelled node takes that node's value there,
-   larger nodes first; the smaller face is then the larger model's face,
-   exactly (bilinear on a sub-rectangle of a bilinear face), and the field
-   is continuous across every box border. The price: such a node's model
-   is off the data by up to its own error plus the larger node's. */
-typedef struct dvr__mnode { uint32_t node; int depth; double r[6]; } dvr__mnode;
-
-static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6], int depth, dvr__mnode *out,
-                                 size_t *n)
-{
-    const dvr__node *nd = &f->scene->nodes[v];
-    int axis = depth % 3;
-    double rl[6], rr[6];
-    if (f->modelled[v]) {
-        out[*n].node = (uint32_t)v;
-        out[*n].depth = depth;
-        memcpy(out[*n].r, r, sizeof out[*n].r);
-        (*n)++;
-        return;
-    }
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left) dvr__preview_collect(f, v + 1, rl, depth + 1, out, n);
-    if (nd->right) dvr__preview_collect(f, nd->right, rr, depth + 1, out, n);
-}
-
-/* The largest (least deep) modelled node whose closed region holds q. */
-static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], int depth, const double q[3],
-                             long *best, int *best_depth, double best_r[6])
-{
-    const dvr__node *nd = &f->scene->nodes[v];
-    int axis = depth % 3, k;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
-    if (*best >= 0 && depth >= *best_depth) return;
-    for (k = 0; k < 3; k++)
-        if (q[k] < r[k] || q[k] > r[k + 3]) return;
-    if (f->modelled[v]) {
-        *best = (long)v;
-        *best_depth = depth;
-        memcpy(best_r, r, 6 * sizeof(double));
-        return;
-    }
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, rl, depth + 1, q, best, best_depth, best_r);
-    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, rr, depth + 1, q, best, best_depth, best_r);
-}
-
-static int dvr__mnode_cmp(const void *a, const void *b)
-{
-    const dvr__mnode *x = (const dvr__mnode *)a, *y = (const dvr__mnode *)b;
-    if (x->depth != y->depth) return x->depth < y->depth ? -1 : 1;
-    return x->node < y->node ? -1 : x->node > y->node;
-}
-
-/* The corners each modelled node is drawn with. Returns 0 when out of memory. */
-static int dvr__preview_snap(dvr__frame *f)
-{
-    const dvr_scene *scene = f->scene;
-    size_t n = 0, i;
-    dvr__mnode *list = (dvr__mnode *)dvr__frame_alloc(f, f->stats.nodes_modelled + 1, sizeof *list);
-    f->mcorner = (float *)dvr__frame_alloc(f, scene->node_count, 8 * sizeof(float));
-    if (!list || !f->mcorner) {
-        dvr__frame_release(f, list);
-        return 0;
-    }
-    dvr__preview_collect(f, 0, scene->info.bounds, 0, list, &n);
-    for (i = 0; i < n; i++)
-        memcpy(f->mcorner + 8 * (size_t)list[i].node, scene->model + DVR__MODEL_FLOATS * (size_t)list[i].node,
-               8 * sizeof(float));
-    qsort(list, n, sizeof *list, dvr__mnode_cmp);       /* larger nodes first */
-    for (i = 0; i < n; i++) {
-        int k;
-        for (k = 0; k < 8; k++) {
-            double q[3], br[6];
-            long b = -1;
-            int bd = 0;
-            q[0] = list[i].r[(k & 1) ? 3 : 0];
-            q[1] = list[i].r[(k & 2) ? 4 : 1];
-            q[2] = list[i].r[(k & 4) ? 5 : 2];
-            dvr__preview_top(f, 0, scene->info.bounds, 0, q, &b, &bd, br);
-            if (b >= 0 && bd < list[i].depth)
-                f->mcorner[8 * (size_t)list[i].node + (size_t)k] =
-                    (float)dvr__model_eval(f->mcorner + 8 * (size_t)b, br, q);
-        }
-    }
-    dvr__frame_release(f, list);
-    return 1;
-}
-
-/* The node whose model applies at world point p, and its region; -1 if p
-   is in a region drawn in full detail. */
-static long dvr__preview_find(const dvr__frame *f, const double p[3], double region[6])
-{
-    const dvr_scene *scene = f->scene;
-    double r[6];
-    size_t v = 0;
-    int depth = 0, k;
-    memcpy(r, scene->info.bounds, sizeof r);
-    for (k = 0; k < 3; k++)
-        if (!(p[k] >= r[k] && p[k] <= r[k + 3])) return -1;
-    for (;;) {
-        const dvr__node *nd = &scene->nodes[v];
-        int axis = depth % 3;
-        double mid = 0.5 * (r[axis] + r[axis + 3]);
-        if (f->modelled[v]) {
-            memcpy(region, r, sizeof r);
-            return (long)v;
-        }
-        if (p[axis] < mid) {
-            if (!nd->has_left) return -1;
-            r[axis + 3] = mid;
-            v = v + 1;
-        } else {
-            if (!nd->right) return -1;
-            r[axis] = mid;
-            v = nd->right;
-        }
-        depth++;
-    }
-}
-
-/* The pixel's sight line in world coordinates: the point at screen depth
-   z is ray_o + g * ray_d, with g = A K / (K + z) (the depth w in front of
-   the eye, from eq. (2)) in perspective and g = z in orthographic. */
-static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
-{
-    double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
-    int k;
-    if (f->ortho) {
-        double m = f->pixels_per_unit;
-        o[0] = X / m - f->t[0];
-        o[1] = Y / m - f->t[1];
-        o[2] = 0;
-        v[0] = v[1] = 0;
-        v[2] = 1 / m;
-    } else {
-        v[0] = X / f->es;
-        v[1] = Y / f->es;
-        v[2] = -1;
-    }
-    for (k = 0; k < 3; k++) {                   /* world = c + R^T view */
-        b->ray_d[k] = f->R[k] * v[0] + f->R[3 + k] * v[1] + f->R[6 + k] * v[2];
-        b->ray_o[k] = f->ortho ? f->c[k] + f->R[k] * o[0] + f->R[3 + k] * o[1] + f->R[6 + k] * o[2] : f->eye[k];
-    }
-    b->model_unknown = 1;
-    b->model_node = -1;
-    m->k = (size_t)-1;
-    m->node = -1;
-    m->v = 0;
-}
-
-static void dvr__preview_point(const dvr__frame *f, const dvr__band *b, double z, double p[3])
-{
-    double g = f->ortho ? z : f->A * f->K / (f->K + z);
-    p[0] = b->ray_o[0] + g * b->ray_d[0];
-    p[1] = b->ray_o[1] + g * b->ray_d[1];
-    p[2] = b->ray_o[2] + g * b->ray_d[2];
-}
-
-/* The current region's model at screen depth z. */
-static double dvr__preview_value(const dvr__frame *f, const dvr__band *b, double z)
-{
-    double p[3];
-    dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->mcorner + 8 * (size_t)b->model_node, b->model_r, p);
-}
-
-/* The value a model box face carries: its own node's model at that point. */
-static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z)
-{
-    const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
-    double p[3];
-    dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->mcorner + 8 * (size_t)m->node, m->nr, p);
-}
-
-/* Before segment (z1, z2) in the model state "unknown": find its region. */
-static void dvr__preview_locate(const dvr__frame *f, dvr__band *b, double z1, double z2)
-{
-    double p[3];
-    dvr__preview_point(f, b, 0.5 * (z1 + z2), p);
-    b->model_node = dvr__preview_find(f, p, b->model_r);
-    b->model_unknown = 0;
-    b->model_lookups++;
-}
-
-/* The seam of the pixels: the end values of segment (k-1, k), of length L,
-   if it lies in a model region (then 1), else 0 (full detail: the
-   polygons' values). */
+/* The seams to the extensions. A segment's colour by the segment rule
+   (>>impl-rules), which may remember something from the pixel's last
+   segment: */
+typedef struct dvr__seg_cache {
+    double v, tf[4];             /* the transfer function at value v ... */
+    size_t ix;                   /* ... and its control-point count there */
+    int ok;                      /* 0: nothing remembered yet */
+} dvr__seg_cache;
+static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
+                              double out_rgba[4]);
+static void dvr__int_psi_table_build(double *table, int n);   /* the table rule's table */
+/* A preview's segments in a model region take their end values from the
+   model (>>impl-preview); the last model segment's back end is remembered: */
+typedef struct dvr__model_ends {
+    size_t k;                    /* the x-active where ... */
+    long node;                   /* ... node's model had ... */
+    double v;                    /* ... this value; node -1: none */
+} dvr__model_ends;
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y);
+static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z);
 static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
-                                     double *vb)
+                                     double *vb);
+
+/* One worker's share of each stage. */
+typedef struct dvr__work {
+    dvr__frame *f;
+    int index, count;            /* this worker, of how many */
+    size_t *rows;                /* y-buckets: pass 1 counts per scanline, pass 2 fill positions */
+    int64_t *active;             /* y-buckets: +1 at a polygon's first row, -1 after its last */
+    int64_t *cost;               /* the same, weighted by the polygon's width in pixels */
+    uint64_t polygons_total, polygons_behind_eye;
+    int boundary_behind_eye;
+    dvr__band band;              /* scanlines */
+    dvr_result result;
+    dvr_error error;
+} dvr__work;
+
+static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
+{
+    size_t n;
+    if (!dvr__mul_size(count, size, &n) || n > SIZE_MAX - 16) return NULL;
+    {
+        unsigned char *p = (unsigned char *)dvr__alloc(f->user_alloc, n + 16);
+        if (!p) return NULL;
+        memcpy(p, &n, sizeof n);
+        f->bytes_now += n;
+        if (f->bytes_now > f->stats.peak_bytes) f->stats.peak_bytes = f->bytes_now;
+        return p + 16;
+    }
+}
+
+static void dvr__frame_release(dvr__frame *f, void *ptr)
+{
+    if (ptr) {
+        unsigned char *p = (unsigned char *)ptr - 16;
+        size_t n;
+        memcpy(&n, p, sizeof n);
+        f->bytes_now -= n;
+        dvr__free(f->user_alloc, p);
+    }
+}
+
+static void dvr__frame_free(dvr__frame *f)
+{
+    dvr__frame_release(f, f->screen);
+    dvr__frame_release(f, f->tf.bin_first);
+    dvr__frame_release(f, f->psi_table);
+    dvr__frame_release(f, f->ybucket_start);
+    dvr__frame_release(f, f->ybucket_ids);
+    dvr__frame_release(f, f->ybucket_last);
+    dvr__frame_release(f, f->ranges);
+    dvr__frame_release(f, f->modelled);
+    dvr__frame_release(f, f->mcorner);
+    dvr__frame_release(f, f->mbox);
+    dvr__frame_release(f, f->row_cost);
+    dvr__frame_release(f, f->row_width);
+    dvr__frame_release(f, f->band_start);
+    if (f->work) {
+        int t;
+        for (t = 0; t < f->threads; t++) {
+            dvr__band *b = &f->work[t].band;
+            dvr__frame_release(f, f->work[t].rows);
+            dvr__frame_release(f, f->work[t].active);
+            dvr__frame_release(f, f->work[t].cost);
+            dvr__frame_release(f, b->ya);
+            dvr__frame_release(f, b->xbucket_start);
+            dvr__frame_release(f, b->xbucket_items);
+            dvr__frame_release(f, b->xa);
+            dvr__frame_release(f, b->inside);
+        }
+        dvr__frame_release(f, f->work);
+    }
+}
+
+static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
+
+#define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
+
+/* A frame for one render: the workers and the per-vertex array. */
+static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
+                                  dvr_image *image, dvr_error *err)
+{
+    int t;
+    memset(f, 0, sizeof *f);
+    f->scene = scene;
+    f->desc = desc;
+    f->image = image;
+    f->W = image->width;
+    f->H = image->height;
+    f->user_alloc = &scene->allocator;
+    f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024
+           : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
+    f->stats.width = f->W;
+    f->stats.height = f->H;
+    f->preview = desc->preview;
+    if (f->preview == DVR_PREVIEW_MIXED && !(desc->preview_error > 0) && desc->no_culling != 2)
+        f->preview = 0;              /* no measure is below 0: the full render (no_culling 2: tests) */
+    f->threads = desc->thread_count > 1 ? desc->thread_count : 1;
+#ifdef DVR_NO_THREADS
+    f->threads = 1;
+#else
+    if (f->threads > 1 && pthread_mutex_init(&f->lock, NULL) != 0) f->threads = 1;
+#endif
+    f->work = (dvr__work *)dvr__frame_alloc(f, (size_t)f->threads, sizeof(dvr__work));
+    if (f->work) memset(f->work, 0, (size_t)f->threads * sizeof(dvr__work));
+    f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
+    if (!f->work || !f->screen)
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
+                         scene->vertex_count);
+    f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
+    f->stats.threads = f->threads;
+    for (t = 0; t < f->threads; t++) {
+        f->work[t].f = f;
+        f->work[t].index = t;
+        f->work[t].count = f->threads;
+        f->work[t].band.f = f;
+    }
+    return DVR_OK;
+}
+
+/* The steps, defined below in this order. */
+static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err);           /* §6 */
+static void dvr__view_transform(dvr__frame *f);                             /* 1 */
+static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err);       /* 2 */
+static void dvr__band_gather(dvr__band *b, int y0);                         /* 3 */
+static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err); /* 4a */
+static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4b */
+static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
+static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
+/* The workers (>>impl-threads). */
+static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
+static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
+static int dvr__band_row_done(dvr__band *b);
+
+/* The driver: paper Figure 1, one call per step. */
+static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
+{
+    dvr_result r;
+    double t0 = dvr__seconds(), t1, t2, t3;
+    if ((r = dvr__view_setup(f, err)) != DVR_OK) return r;
+    if ((r = dvr__tf_prepare(f, err)) != DVR_OK) return r;
+    dvr__view_transform(f);                                  /* 1: world to screen */
+    t1 = dvr__seconds();
+    if ((r = dvr__ybuckets_build(f, err)) != DVR_OK) return r; /* 2: y-buckets */
+    t2 = dvr__seconds();
+    r = dvr__scanlines(f, err);                              /* 3, 4: the bands of scanlines */
+    t3 = dvr__seconds();
+    f->stats.seconds_transform = t1 - t0;
+    f->stats.seconds_ybuckets = t2 - t1;
+    f->stats.seconds_scanlines = t3 - t2;
+    f->stats.seconds_total = t3 - t0;
+    return r;
+}
+
+/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band: the paper's loop
+   nest. The workers run it on bands in turn (>>impl-threads). */
+static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 {
     const dvr__frame *f = b->f;
-    const dvr__xactive *xa = b->xa;
-    if (b->model_unknown) {
-        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
-        /* a sliver between coincident faces: its midpoint lies on a border,
-           so it may name either side; ask again after it */
-        if (L < 1e-6 * f->d) b->model_unknown = 1;
+    dvr_result r;
+    dvr__band_gather(b, y0);                                      /* 3: the y-actives at y0 */
+    for (int y = y0; y < y1; y++) {                               /* 4: each scanline */
+        if ((r = dvr__yactives_update(b, y, err)) != DVR_OK) return r;  /* 4a */
+        dvr__xbuckets_build(b, y);                                /* 4b */
+        b->xa_count = 0;                                          /* 4c */
+        for (int x = 0; x < f->W; x++) {                          /* 4d: each pixel */
+            dvr__xactives_update(b, x);
+            dvr__pixel_composite(b, x, y);
+        }
+        if (!dvr__band_row_done(b)) return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled");
     }
-    if (b->model_node < 0) return 0;
-    /* the front end is the last model segment's back end when that was this
-       node's too */
-    *va = m->node == b->model_node && m->k == k - 1 ? m->v : dvr__preview_value(f, b, xa[k - 1].z);
-    *vb = dvr__preview_value(f, b, xa[k].z);
-    m->node = b->model_node;
-    m->k = k;
-    m->v = *vb;
-    return 1;
+    return DVR_OK;
 }
 
 /* ---- >>impl-view ------------------------------------------------------- */
@@ -3294,6 +2261,180 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
 {
     if ((size_t)grid == f->scene->grid_count) return f->box_screen[v];
     return f->screen + 3 * (f->scene->grids[grid].vertex_offset + v);
+}
+
+/* Which pixel centres a screen rectangle holds: the one coverage test
+   (polygons in the y-buckets, faces before their triangles, nodes when
+   culling). */
+
+/* The one coverage test of a screen rectangle: the pixel centres c + 0.5
+   (c = 0 .. n-1) in [lo, hi), the interval widened at each end by
+   DVR__COVER_EPS (1 + |end|), more than the float rounding of the
+   per-vertex screen coordinates, so that no centre the exact polygon
+   covers is missed: [*first, *last], or 0 if none. Polygons (y-buckets),
+   faces before their triangles, and k-d tree nodes (culling) use it. */
+#define DVR__COVER_EPS 1e-6
+
+static int dvr__centres(double lo, double hi, int n, int *first, int *last)
+{
+    double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
+    double b = ceil(hi + DVR__COVER_EPS * (1 + fabs(hi)) - 0.5) - 1;
+    if (a < 0) a = 0;
+    if (b > n - 1) b = n - 1;
+    if (!(a <= b)) return 0;
+    *first = (int)a;
+    *last = (int)b;
+    return 1;
+}
+
+/* The bounding rectangle of n screen points (x, y): xmin, ymin, xmax, ymax. */
+static void dvr__screen_rect(const float *const *v, int n, double r[4])
+{
+    r[0] = r[2] = v[0][0];
+    r[1] = r[3] = v[0][1];
+    for (int k = 1; k < n; k++) {
+        if (v[k][0] < r[0]) r[0] = v[k][0];
+        if (v[k][0] > r[2]) r[2] = v[k][0];
+        if (v[k][1] < r[1]) r[1] = v[k][1];
+        if (v[k][1] > r[3]) r[3] = v[k][1];
+    }
+}
+
+/* ---- >>impl-cull ------------------------------------------------------- */
+/* Paper §5.2, at render time: the k-d tree traversed against the view and
+   the restrict box gives the possibly-visible ranges of Tid. A subtree is
+   dropped when its region is outside the view frustum, or its image on
+   screen holds no pixel centre (then no polygon in it covers one), or it is
+   farther from the Vbb than the longest cell diagonal (a face that far away
+   bounds no cell that reaches the Vbb, so no drawn segment or box-face
+   value uses it). A subtree wholly inside both, a leaf, or one holding
+   fewer polygons than DVR__KD_CUTOFF is taken whole. The boundary list
+   comes first and is never culled. */
+
+/* A range of Tid, or of the boundary list, to be bucketed. */
+typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
+
+typedef struct dvr__cull {
+    const dvr__frame *f;
+    dvr__range *out;
+    size_t n, cap;
+    double near_box[6];          /* the Vbb grown by the longest cell diagonal */
+} dvr__cull;
+
+/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly
+   inside both, 1 in between. */
+static int dvr__cull_test(const dvr__cull *c, const double r[6])
+{
+    const dvr__frame *f = c->f;
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
+    int k, in_box = 1, behind = 0;
+    for (k = 0; k < 3; k++) {
+        if (r[k + 3] < c->near_box[k] || r[k] > c->near_box[k + 3]) return 0;
+        if (r[k] < c->near_box[k] || r[k + 3] > c->near_box[k + 3]) in_box = 0;
+    }
+    for (k = 0; k < 8; k++) {
+        double p[3], q[3];
+        p[0] = r[(k & 1) ? 3 : 0];
+        p[1] = r[(k & 2) ? 4 : 1];
+        p[2] = r[(k & 4) ? 5 : 2];
+        if (!dvr__view_project(f, p, q)) {
+            behind = 1;
+            break;
+        }
+        if (q[0] < lo[0]) lo[0] = q[0];
+        if (q[0] > hi[0]) hi[0] = q[0];
+        if (q[1] < lo[1]) lo[1] = q[1];
+        if (q[1] > hi[1]) hi[1] = q[1];
+    }
+    if (behind) return 1;                /* too close to tell: look inside */
+    /* the box's image lies in the rectangle of its corners' images; if that
+       holds no pixel centre of the image, no polygon inside covers one (off
+       the image, or the many sub-pixel cells of a boundary layer seen from
+       afar) */
+    int c0, c1;
+    if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;
+    return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
+}
+
+static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
+{
+    const dvr_scene *scene = c->f->scene;
+    int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
+    if (!count) return 1;
+    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids
+        && c->out[c->n - 1].boundary == boundary) {                     /* adjacent: merge */
+        c->out[c->n - 1].count += count;
+        return 1;
+    }
+    if (c->n == c->cap) return 0;
+    c->out[c->n].ids = ids;
+    c->out[c->n].count = count;
+    c->out[c->n].boundary = boundary;
+    c->n++;
+    return 1;
+}
+
+/* §5.2's traversal of node `v` whose subtree ends at `end`, region r. */
+static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth)
+{
+    const dvr_scene *scene = c->f->scene;
+    const dvr__node *nd = &scene->nodes[v];
+    size_t own_end, left_end, left = v + 1, right = nd->right;
+    int axis = depth % 3, where;
+    double rl[6], rr[6];
+    where = dvr__cull_test(c, r);
+    if (where == 0) return 1;
+    left_end = right ? scene->nodes[right].begin : end;
+    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    if (where == 2 || (!nd->has_left && !right) || end - nd->begin < DVR__KD_CUTOFF)
+        return dvr__cull_add(c, scene->tid + nd->begin, end - nd->begin);
+    if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
+    if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
+    return 1;
+}
+
+static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside);
+static int dvr__preview_snap(dvr__frame *f);
+
+/* The possibly-visible list: the boundary list, then the culled Tid
+   ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
+static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
+{
+    const dvr_scene *scene = f->scene;
+    dvr__cull c;
+    int k;
+    memset(&c, 0, sizeof c);
+    c.f = f;
+    c.cap = scene->node_count + 2;
+    c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
+    if (!c.out) return (size_t)-1;
+    for (k = 0; k < 3; k++) {
+        if (f->has_box) {
+            c.near_box[k] = f->vbb[k] - scene->max_cell;
+            c.near_box[k + 3] = f->vbb[k + 3] + scene->max_cell;
+        } else {
+            c.near_box[k] = -HUGE_VAL;
+            c.near_box[k + 3] = HUGE_VAL;
+        }
+    }
+    dvr__cull_add(&c, scene->always, scene->always_count);
+    if (f->preview) {                        /* >>impl-preview */
+        double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
+        f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
+                         : f->desc->preview_error * (range > 0 ? range : 1.0);
+        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 128;
+        f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
+        if (!f->modelled) return (size_t)-1;
+        memset(f->modelled, 0, scene->node_count);
+        if (!dvr__preview_node(&c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return (size_t)-1;
+        if (f->stats.nodes_modelled && !dvr__preview_snap(f)) return (size_t)-1;
+        f->stats.model_boxes = f->mbox_count;
+    } else if (scene->node_count)
+        dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
+    *out = c.out;
+    return c.n;
 }
 
 /* ---- >>impl-ybuckets --------------------------------------------------- */
@@ -3900,6 +3041,25 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
     return DVR_OK;
 }
 
+/* Step 3 for a band that starts at row y0 > 0: its y-actives are the
+   polygons of the y-buckets below it that still cover row y0 (a band from
+   row 0 starts empty). */
+static void dvr__band_gather(dvr__band *b, int y0)
+{
+    const dvr__frame *f = b->f;
+    int y;
+    memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
+    b->ya_count = 0;
+    for (y = 0; y < y0; y++) {
+        size_t k;
+        for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
+            if (f->ybucket_last[k] < y0) continue;
+            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
+                b->ya_count++;
+        }
+    }
+}
+
 /* ---- >>impl-xactives --------------------------------------------------- */
 /* Paper §3.3. On scanline Y (= y + 0.5) every y-active covers the pixel
    centres X = x + 0.5 with xl <= X < xr, where xl and xr are where its
@@ -3910,14 +3070,13 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
    front-to-back order: larger z_s first, ties by polygon ID. */
 
 /* Step 4b: spans and x-buckets. */
-static dvr_result dvr__xbuckets_build(dvr__band *b, int y, dvr_error *err)
+static void dvr__xbuckets_build(dvr__band *b, int y)
 {
     dvr__frame *f = b->f;
     double Y = y + 0.5;
     size_t i;
     int x, *count = b->xbucket_start;
     memset(count, 0, ((size_t)f->W + 1) * sizeof(int));
-    (void)err;
     for (i = 0; i < b->ya_count; i++) {
         dvr__active *a = &b->ya[i];
         double xa = a->lx + (Y - a->ly) * a->es[0];
@@ -3945,7 +3104,6 @@ static dvr_result dvr__xbuckets_build(dvr__band *b, int y, dvr_error *err)
     /* count[x] now holds the end of bucket x; shift back to starts */
     for (x = f->W; x > 0; x--) count[x] = count[x - 1];
     count[0] = 0;
-    return DVR_OK;
 }
 
 static void dvr__xactive_eval(const dvr__band *b, dvr__xactive *e, double X)
@@ -3992,6 +3150,474 @@ static void dvr__xactives_update(dvr__band *b, int x)
         }
         b->xa[j] = e;
     }
+}
+
+/* ---- >>impl-pixel ------------------------------------------------------ */
+/* Paper §3.4. The x-actives are walked front to back; each adjacent pair
+   bounds a segment. A segment is drawn when the sight line is inside the
+   restrict box (if there is one: its first face starts the accumulation,
+   its second stops it) and inside at least one grid (boundary faces count
+   entries and exits per grid, so the hole of a non-convex grid and the gap
+   between grids are skipped). The paper's rule: the transfer function at
+   the mean of the two end values, alpha = 1 - exp(-tau * length), colour
+   premultiplied, composited front to back:
+       C += T * rgb * alpha,   T *= 1 - alpha.
+   A restrict-box face carries no data; its value is interpolated linearly
+   along the sight line between the nearest grid polygons before and after.
+
+   Several grids: the segments between adjacent x-actives partition the
+   sight line whichever grids the polygons belong to, so where grids
+   overlap no stretch is counted twice; a segment takes its end values from
+   the two polygons that bound it, of whichever grid (the paper's rule),
+   and is drawn when the sight line is inside any grid.
+
+   Surfaces: crossing a surface triangle composites its colour, lit by a
+   headlight (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos|
+   of the angle between its world normal and the pixel's sight line, both
+   sides alike), with its alpha; an opaque surface ends
+   the sight line. The volume's segments on either side of it take its
+   value by interpolation, as at a box face. */
+
+
+/* The scalar an x-active carries at the pixel. */
+static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
+{
+    const dvr__frame *f = b->f;
+    const dvr__active *a = &b->ya[e->a];
+    double s = f->ortho ? e->q : e->q / (e->z + f->K);
+    if (s < a->slo) s = a->slo;
+    if (s > a->shi) s = a->shi;
+    return s;
+}
+
+/* World distance along the sight line between screen depths z1 >= z2,
+   eqs. (3)-(4); `secant` is 1/cos(theta) of the pixel's sight line. */
+static double dvr__segment_length(const dvr__frame *f, double z1, double z2, double secant)
+{
+    double dz = z1 - z2;
+    if (!(dz > 0)) return 0;
+    if (f->ortho) return dz / f->pixels_per_unit;
+    return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
+}
+
+/* Does x-active k carry a value: a grid polygon, or a model box's face
+   (>>impl-preview)? And which. */
+static int dvr__carries_value(const dvr__band *b, size_t k)
+{
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    return a->data || a->kind == DVR__FACE_MODEL;
+}
+
+#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
+
+static double dvr__carried_value(const dvr__band *b, size_t k)
+{
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    if (a->kind == DVR__FACE_MODEL) return dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
+    return dvr__xactive_value(b, &b->xa[k]);
+}
+
+/* Value at an x-active; for a polygon without one (a restrict-box face or
+   a surface), interpolated between the nearest polygons in front and
+   behind that carry one. */
+static double dvr__value_at(const dvr__band *b, size_t k)
+{
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
+    size_t before, after;
+    double vb, va, zb, za, t;
+    if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
+    for (before = k; before-- > 0;)
+        if (dvr__carries_value(b, before)) break;
+    for (after = k + 1; after < b->xa_count; after++)
+        if (dvr__carries_value(b, after)) break;
+    if (before == (size_t)-1 && after == b->xa_count) return 0;
+    if (before == (size_t)-1) return dvr__carried_value(b, after);
+    if (after == b->xa_count) return dvr__carried_value(b, before);
+    vb = dvr__carried_value(b, before);
+    va = dvr__carried_value(b, after);
+    zb = xa[before].z;
+    za = xa[after].z;
+    /* linear in world depth: distances from eq. (3) along the same line */
+    {
+        double l1 = dvr__segment_length(f, zb, xa[k].z, 1.0);
+        double l2 = dvr__segment_length(f, zb, za, 1.0);
+        t = l2 > 0 ? l1 / l2 : 0.0;
+    }
+    return vb + t * (va - vb);
+}
+
+/* A pixel's state while its x-actives are walked. */
+typedef struct dvr__pixel {
+    double T, C[3];              /* transparency left, colour so far */
+    double secant;               /* 1/cos(theta) of the sight line (eq. 4) */
+    int in_box, grids_inside;    /* inside the restrict box; grids the line is in */
+    double v;                    /* the value at the current x-active ... */
+    int v_ok;                    /* ... if a segment needed it already */
+    dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
+    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
+} dvr__pixel;
+
+/* The segment between x-actives k-1 and k: its end values, its colour by
+   the segment rule, composited over what lies in front. Returns 0 when the
+   pixel is done (early termination). */
+static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, size_t k)
+{
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
+    double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va, vb, rgba[4];
+    if (!(L > 0)) return 1;
+    if (!f->preview || !dvr__preview_segment_ends(b, &px->model, k, L, &va, &vb)) {
+        va = px->v_ok ? px->v : dvr__value_at(b, k - 1);       /* from the polygons */
+        vb = dvr__value_at(b, k);
+        px->v = vb;
+        px->v_ok = 2;                /* 2: set for x-active k; 1 after the next step */
+    }
+    dvr__segment_rgba(f, &px->seg, va, vb, L, rgba);
+    px->C[0] += px->T * rgba[0];
+    px->C[1] += px->T * rgba[1];
+    px->C[2] += px->T * rgba[2];
+    px->T *= 1 - rgba[3];
+    b->segments++;
+    if (px->T < f->eps) {
+        b->pixels_terminated++;
+        return 0;
+    }
+    return 1;
+}
+
+/* The sight line crosses x-active k: a surface composites its lit colour,
+   a restrict-box face starts or stops the accumulation, a grid's boundary
+   face counts an entry or an exit of that grid. Returns 0 when the pixel
+   is done (an opaque surface, or early termination). */
+static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
+{
+    const dvr__frame *f = b->f;
+    const dvr__active *a = &b->ya[b->xa[k].a];
+    if (a->kind == DVR__FACE_SURFACE) {
+        const float *rgba = f->scene->grids[a->grid].g.color;
+        double alpha = rgba[3], cosang, shade;
+        if (!px->in_box) return 1;
+        /* the sight line in the view's frame: (x_s/e_s, y_s/e_s, -1) */
+        if (f->ortho) cosang = a->nrm[2];
+        else {
+            double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
+            cosang = (a->nrm[0] * xs / f->es + a->nrm[1] * ys / f->es - a->nrm[2]) / px->secant;
+        }
+        shade = DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) * fabs(cosang);
+        px->C[0] += px->T * alpha * shade * rgba[0];
+        px->C[1] += px->T * alpha * shade * rgba[1];
+        px->C[2] += px->T * alpha * shade * rgba[2];
+        px->T *= 1 - alpha;
+        if (px->T < f->eps || px->T == 0) {
+            if (px->T > 0) b->pixels_terminated++;
+            return 0;
+        }
+    } else if ((size_t)a->grid == f->scene->grid_count) {
+        if (a->kind == DVR__FACE_ENTER) px->in_box = 1;
+        else if (a->kind == DVR__FACE_LEAVE) px->in_box = 0;
+        b->model_unknown = 1;        /* a box face: the model region may change */
+    } else if (a->kind == DVR__FACE_ENTER) {
+        if (b->inside[a->grid]++ == 0) px->grids_inside++;
+    } else if (a->kind == DVR__FACE_LEAVE) {
+        if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) px->grids_inside--;
+    }
+    return 1;
+}
+
+/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to
+   back: a segment between each adjacent pair, then the crossing. */
+static void dvr__pixel_composite(dvr__band *b, int x, int y)
+{
+    const dvr__frame *f = b->f;
+    float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
+    dvr__pixel px;
+    size_t k;
+    memset(&px, 0, sizeof px);
+    px.T = 1;
+    px.secant = 1;
+    px.in_box = !f->has_box;
+    if (!f->ortho) {
+        double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
+        px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
+    }
+    if (f->preview) dvr__preview_ray(f, b, &px.model, x, y);
+    b->fragments += b->xa_count;
+    for (k = 0; k < b->xa_count; k++) {
+        if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
+        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, k)) break;
+        if (!dvr__pixel_cross(b, &px, k, x, y)) break;
+    }
+    for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
+        int g = b->ya[b->xa[k].a].grid;
+        if ((size_t)g < f->scene->grid_count) b->inside[g] = 0;
+    }
+    out[0] = (float)px.C[0];
+    out[1] = (float)px.C[1];
+    out[2] = (float)px.C[2];
+    out[3] = (float)(1 - px.T);
+}
+
+/* ---- >>impl-threads ---------------------------------------------------- */
+/* Paper §4: all three stages run on `threads` workers, the calling thread
+   being worker 0: the vertex transform (each worker a range of vertices),
+   the two-pass y-buckets (each worker a range of polygons, see
+   >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
+   one shared y-actives list behind a critical section, which limited its
+   speed-up; here the image is cut into bands of scanlines (four per
+   worker, balanced by the count of active polygons per row), workers take
+   bands in turn, and each band derives its own y-actives from the
+   y-buckets below it, so workers share nothing but a counter. Threads are
+   created per call and joined before it returns; workers never allocate
+   (every buffer is sized from pass 1's histogram first); with one worker
+   no thread is created. Images do not depend on the number of workers:
+   every pixel composites its polygons in (screen-z, polygon ID) order. */
+
+#ifndef DVR_NO_THREADS
+static void *dvr__thread_main(void *arg)
+{
+    dvr__work *w = (dvr__work *)arg;
+    w->f->task(w);
+    return NULL;
+}
+#endif
+
+/* Runs task on every worker and returns when all are done. A thread that
+   cannot be created leaves its share to the calling thread. */
+static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
+{
+    int t;
+    f->task = task;
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) {
+        pthread_t th[256];
+        int made[256];
+        for (t = 1; t < f->threads; t++)
+            made[t] = pthread_create(&th[t], NULL, dvr__thread_main, &f->work[t]) == 0;
+        task(&f->work[0]);
+        for (t = 1; t < f->threads; t++) {
+            if (made[t]) pthread_join(th[t], NULL);
+            else task(&f->work[t]);
+        }
+        return;
+    }
+#endif
+    for (t = 0; t < f->threads; t++) task(&f->work[t]);
+}
+
+static void dvr__lock(dvr__frame *f)
+{
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) pthread_mutex_lock(&f->lock);
+#else
+    (void)f;
+#endif
+}
+
+static void dvr__unlock(dvr__frame *f)
+{
+#ifndef DVR_NO_THREADS
+    if (f->threads > 1) pthread_mutex_unlock(&f->lock);
+#else
+    (void)f;
+#endif
+}
+
+/* After each scanline of a band: counts it, calls the progress callback
+   (on the calling thread only, worker 0) and tells whether to go on (0:
+   cancelled, by the callback or because another worker failed). */
+static int dvr__band_row_done(dvr__band *b)
+{
+    dvr__frame *f = b->f;
+    const dvr_render_desc *desc = f->desc;
+    dvr__lock(f);
+    f->rows_done++;
+    int stop = f->cancel;
+    double done = (double)f->rows_done / f->H;
+    dvr__unlock(f);
+    if (b == &f->work[0].band && desc->progress && !stop && desc->progress(done, desc->progress_user)) {
+        dvr__lock(f);
+        f->cancel = 1;
+        dvr__unlock(f);
+        stop = 1;
+    }
+    return !stop;
+}
+
+/* A worker's loop: take the next band until none is left. */
+static void dvr__scanlines_task(dvr__work *w)
+{
+    dvr__frame *f = w->f;
+    w->result = DVR_OK;
+    for (;;) {
+        int band;
+        dvr__lock(f);
+        band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
+        dvr__unlock(f);
+        if (band < 0) break;
+        w->result = dvr__band_scan(&w->band, f->band_start[band], f->band_start[band + 1], &w->error);
+        if (w->result != DVR_OK) {
+            dvr__lock(f);
+            f->cancel = 1;
+            dvr__unlock(f);
+            break;
+        }
+    }
+}
+
+/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each
+   holds about the same number of active polygons. */
+static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
+{
+    int t, y, band;
+    int64_t total = 0, acc = 0;
+    dvr_result r = DVR_OK;
+    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 8 * f->threads;
+    if (f->band_count > f->H) f->band_count = f->H;
+    f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
+    if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
+    /* a row costs the pixels its polygons may cover, plus one per pixel */
+    for (y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
+    f->band_start[0] = 0;
+    for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
+        acc += f->row_width[y] + f->W;
+        if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
+    }
+    for (; band <= f->band_count; band++) f->band_start[band] = f->H;
+    for (t = 0; t < f->threads; t++) {               /* every buffer, before any worker runs */
+        dvr__band *b = &f->work[t].band;
+        size_t cap = f->max_active > 0 ? f->max_active : 1;
+        b->f = f;
+        b->ya = (dvr__active *)dvr__frame_alloc(f, cap, sizeof *b->ya);
+        b->xa = (dvr__xactive *)dvr__frame_alloc(f, cap, sizeof *b->xa);
+        b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
+        b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
+        b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
+        b->ya_cap = cap;
+        f->stats.bytes_scanlines += cap * (sizeof *b->ya + sizeof *b->xa + sizeof(int))
+                                  + ((size_t)f->W + 1) * sizeof(int) + (f->scene->grid_count + 1) * sizeof(int);
+        if (!b->ya || !b->xa || !b->xbucket_items || !b->xbucket_start || !b->inside)
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY,
+                             "render: out of memory for the scanlines (%zu active polygons on a row)",
+                             f->max_active);
+    }
+    f->next_band = f->rows_done = f->cancel = 0;
+    if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
+        return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
+    dvr__run(f, dvr__scanlines_task);
+    for (t = 0; t < f->threads; t++) {
+        dvr__work *w = &f->work[t];
+        f->stats.fragments += w->band.fragments;
+        f->stats.segments += w->band.segments;
+        f->stats.pixels_terminated += w->band.pixels_terminated;
+        f->stats.model_lookups += w->band.model_lookups;
+        /* the first worker's error that is not a consequence of another's */
+        if (w->result != DVR_OK && (r == DVR_OK || (r == DVR_ERROR_CANCELLED && w->result != r))) {
+            r = w->result;
+            if (err) *err = w->error;
+        }
+    }
+    if (r == DVR_OK && f->desc->progress) f->desc->progress(1.0, f->desc->progress_user);
+    return r;
+}
+
+/* ---- >>impl-tf --------------------------------------------------------- */
+/* Piecewise-linear lookups in O(1): the value range is cut into bins, each
+   remembering the last control point at or below its start, so a lookup
+   walks at most the few points inside one bin. */
+
+static dvr_result dvr__tf_check(const dvr_transfer_function *tf, dvr_error *err)
+{
+    size_t i;
+    if (!tf->points || tf->point_count == 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "transfer function: needs at least one control point");
+    for (i = 0; i < tf->point_count; i++) {
+        const dvr_tf_point *p = &tf->points[i];
+        if (!isfinite(p->value) || !isfinite(p->r) || !isfinite(p->g) || !isfinite(p->b)
+            || !isfinite(p->tau))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "transfer function: point %zu has a non-finite number", i);
+        if (p->r < 0 || p->g < 0 || p->b < 0 || p->tau < 0)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "transfer function: point %zu: colour and tau must be >= 0, got "
+                             "%g %g %g %g", i, p->r, p->g, p->b, p->tau);
+        if (i > 0 && p->value < tf->points[i - 1].value)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "transfer function: values must not decrease, but point %zu has "
+                             "%g after %g", i, p->value, tf->points[i - 1].value);
+    }
+    return DVR_OK;
+}
+
+static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
+{
+    dvr__tf *tf = &f->tf;
+    double span;
+    int b;
+    size_t i = 0;
+    tf->p = f->desc->tf.points;
+    tf->n = f->desc->tf.point_count;
+    tf->v0 = tf->p[0].value;
+    span = tf->p[tf->n - 1].value - tf->v0;
+    tf->bins = tf->n > 1 && span > 0 ? 1024 : 1;
+    tf->inv_bin = span > 0 ? tf->bins / span : 0;
+    tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
+    if (!tf->bin_first)
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
+    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT : (int)f->desc->segment_rule;
+    if (f->rule == DVR_SEGMENT_RULE_TABLE) {
+        f->psi_table = (double *)dvr__frame_alloc(f, (size_t)DVR__PSI_TABLE * DVR__PSI_TABLE, sizeof(double));
+        if (!f->psi_table)
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the Psi table");
+        dvr__int_psi_table_build(f->psi_table, DVR__PSI_TABLE);
+    }
+    for (b = 0; b < tf->bins; b++) {
+        double start = tf->v0 + b / tf->inv_bin;
+        if (tf->inv_bin == 0) start = tf->v0;
+        while (i + 2 < tf->n && tf->p[i + 1].value <= start) i++;
+        tf->bin_first[b] = (int)i;
+    }
+    return DVR_OK;
+}
+
+/* rgb and tau at scalar v into out (constant beyond the end points; at a
+   repeated value the later point holds; NaN gives nothing), and returns
+   how many control points have a value <= v: two segment ends with the
+   same count have no control point between them. */
+static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
+{
+    const dvr_tf_point *p = tf->p;
+    size_t n = tf->n, i;
+    double t;
+    int b;
+    if (v != v) {
+        out[0] = out[1] = out[2] = out[3] = 0;
+        return 0;
+    }
+    if (v < p[0].value || v >= p[n - 1].value) {
+        i = v < p[0].value ? 0 : n - 1;
+        out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
+        return v < p[0].value ? 0 : n;
+    }
+    b = (int)((v - tf->v0) * tf->inv_bin);
+    if (b >= tf->bins) b = tf->bins - 1;
+    if (b < 0) b = 0;
+    i = (size_t)tf->bin_first[b];
+    while (i > 0 && p[i].value > v) i--;
+    while (p[i + 1].value <= v) i++;
+    t = (v - p[i].value) / (p[i + 1].value - p[i].value);
+    out[0] = p[i].r + t * (p[i + 1].r - p[i].r);
+    out[1] = p[i].g + t * (p[i + 1].g - p[i].g);
+    out[2] = p[i].b + t * (p[i + 1].b - p[i].b);
+    out[3] = p[i].tau + t * (p[i + 1].tau - p[i].tau);
+    return i + 1;
+}
+
+/* The same without the count. */
+static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
+{
+    (void)dvr__tf_eval(tf, v, out);
 }
 
 /* ---- >>impl-rules ------------------------------------------------------ */
@@ -4582,443 +4208,852 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
 }
 
 
-/* ---- >>impl-pixel ------------------------------------------------------ */
-/* Paper §3.4. The x-actives are walked front to back; each adjacent pair
-   bounds a segment. A segment is drawn when the sight line is inside the
-   restrict box (if there is one: its first face starts the accumulation,
-   its second stops it) and inside at least one grid (boundary faces count
-   entries and exits per grid, so the hole of a non-convex grid and the gap
-   between grids are skipped). The paper's rule: the transfer function at
-   the mean of the two end values, alpha = 1 - exp(-tau * length), colour
-   premultiplied, composited front to back:
-       C += T * rgb * alpha,   T *= 1 - alpha.
-   A restrict-box face carries no data; its value is interpolated linearly
-   along the sight line between the nearest grid polygons before and after.
+/* ---- >>impl-models ----------------------------------------------------- */
+/* Paper §5.3: each node carries a model of the data in its region, 8
+   corner values that induce a trilinear function over it, and an error.
 
-   Several grids: the segments between adjacent x-actives partition the
-   sight line whichever grids the polygons belong to, so where grids
-   overlap no stretch is counted twice; a segment takes its end values from
-   the two polygons that bound it, of whichever grid (the paper's rule),
-   and is drawn when the sight line is inside any grid.
+   Corner values. As in the paper, each corner is located in a grid cell
+   and the value interpolated there. Each drawable cell is cut into
+   tetrahedra (a hexahedron into 6 around its main diagonal, a wedge into
+   3, a pyramid into 2, a polyhedron into a fan per face around its
+   centroid) and the value is the tetrahedron's linear interpolant, so a
+   field linear in x, y, z comes out exactly. Location runs cell by cell,
+   which uses the tree: the tree is descended with the cell's bounding box,
+   so a cell meets only the nodes whose region it touches, and only those
+   nodes' corners inside the box are tested against its tetrahedra. Where
+   grids overlap, the smallest cell wins. A corner inside no cell (a region
+   reaching past the data, as around a curved body) takes the value of the
+   least-squares linear fit to the data vertices of its node, or of the
+   nearest ancestor whose vertices spread over enough of its region to
+   extrapolate from (a fit to a thin slab of vertices would send the far
+   corners anywhere): also exact for a linear field, and it matters only
+   inside the data, because a preview still decides what is inside a grid
+   by the boundary faces.
 
-   Surfaces: crossing a surface triangle composites its colour, lit by a
-   headlight (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos|
-   of the angle between its world normal and the pixel's sight line, both
-   sides alike), with its alpha; an opaque surface ends
-   the sight line. The volume's segments on either side of it take its
-   value by interpolation, as at a box face. */
+   Error: the largest |model - data| over the data vertices in the region,
+   the L-infinity norm. Why that norm: a preview must not hide a feature,
+   and what a volume rendering shows is often a narrow range of values
+   picked out by a sharp transfer function. An L2 or mean error averages a
+   thin shock or a small vortex core away and calls the node smooth;
+   L-infinity bounds what the model gets wrong anywhere in the region, in
+   scalar units, comparable with the spacing of the transfer function's
+   control points. The vertices are the samples that define the data
+   (between them it is their interpolant).
 
+   Kept with the error: the range of the data vertices in the region, for
+   the optical measure of a preview (>>impl-preview).
 
-/* The scalar an x-active carries at the pixel. */
-static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
+   Cost: per vertex two descents, per cell one; kept: 44 bytes a node. */
+
+#define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
+
+typedef struct dvr__mbuild {
+    dvr_scene *scene;
+    double *reg;                 /* 6 per node: its region */
+    uint32_t *parent;
+    double *lsq;                 /* 14 per node: sums of b b^T (10) and s b (4), b = (1, u, v, w) */
+    double *fit;                 /* 4 per node: the linear fit in the node's coordinates */
+    uint32_t *fit_node;          /* the node whose fit a node uses */
+    double *best;                /* 8 per node: size of the cell a corner was found in */
+    unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
+    int pass;                    /* 0: least squares, 1: error and data range */
+} dvr__mbuild;
+
+/* Regions and parents, in prefix order. */
+static void dvr__model_regions(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
 {
-    const dvr__frame *f = b->f;
-    const dvr__active *a = &b->ya[e->a];
-    double s = f->ortho ? e->q : e->q / (e->z + f->K);
-    if (s < a->slo) s = a->slo;
-    if (s > a->shi) s = a->shi;
-    return s;
+    const dvr__node *nd = &m->scene->nodes[v];
+    int axis = depth % 3;
+    double rl[6], rr[6];
+    memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
+    m->parent[v] = parent;
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left) dvr__model_regions(m, v + 1, rl, depth + 1, (uint32_t)v);
+    if (nd->right) dvr__model_regions(m, nd->right, rr, depth + 1, (uint32_t)v);
 }
 
-/* World distance along the sight line between screen depths z1 >= z2,
-   eqs. (3)-(4); `secant` is 1/cos(theta) of the pixel's sight line. */
-static double dvr__segment_length(const dvr__frame *f, double z1, double z2, double secant)
+/* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
+static void dvr__model_local(const double r[6], const double p[3], double u[3])
 {
-    double dz = z1 - z2;
-    if (!(dz > 0)) return 0;
-    if (f->ortho) return dz / f->pixels_per_unit;
-    return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
-}
-
-/* Does x-active k carry a value: a grid polygon, or a model box's face
-   (>>impl-preview)? And which. */
-static int dvr__carries_value(const dvr__band *b, size_t k)
-{
-    const dvr__active *a = &b->ya[b->xa[k].a];
-    return a->data || a->kind == DVR__FACE_MODEL;
-}
-
-#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
-
-static double dvr__carried_value(const dvr__band *b, size_t k)
-{
-    const dvr__active *a = &b->ya[b->xa[k].a];
-    if (a->kind == DVR__FACE_MODEL) return dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
-    return dvr__xactive_value(b, &b->xa[k]);
-}
-
-/* Value at an x-active; for a polygon without one (a restrict-box face or
-   a surface), interpolated between the nearest polygons in front and
-   behind that carry one. */
-static double dvr__value_at(const dvr__band *b, size_t k)
-{
-    const dvr__frame *f = b->f;
-    const dvr__xactive *xa = b->xa;
-    size_t before, after;
-    double vb, va, zb, za, t;
-    if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
-    for (before = k; before-- > 0;)
-        if (dvr__carries_value(b, before)) break;
-    for (after = k + 1; after < b->xa_count; after++)
-        if (dvr__carries_value(b, after)) break;
-    if (before == (size_t)-1 && after == b->xa_count) return 0;
-    if (before == (size_t)-1) return dvr__carried_value(b, after);
-    if (after == b->xa_count) return dvr__carried_value(b, before);
-    vb = dvr__carried_value(b, before);
-    va = dvr__carried_value(b, after);
-    zb = xa[before].z;
-    za = xa[after].z;
-    /* linear in world depth: distances from eq. (3) along the same line */
-    {
-        double l1 = dvr__segment_length(f, zb, xa[k].z, 1.0);
-        double l2 = dvr__segment_length(f, zb, za, 1.0);
-        t = l2 > 0 ? l1 / l2 : 0.0;
-    }
-    return vb + t * (va - vb);
-}
-
-/* A pixel's state while its x-actives are walked. */
-typedef struct dvr__pixel {
-    double T, C[3];              /* transparency left, colour so far */
-    double secant;               /* 1/cos(theta) of the sight line (eq. 4) */
-    int in_box, grids_inside;    /* inside the restrict box; grids the line is in */
-    double v;                    /* the value at the current x-active ... */
-    int v_ok;                    /* ... if a segment needed it already */
-    dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
-} dvr__pixel;
-
-/* The segment between x-actives k-1 and k: its end values, its colour by
-   the segment rule, composited over what lies in front. Returns 0 when the
-   pixel is done (early termination). */
-static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, size_t k)
-{
-    const dvr__frame *f = b->f;
-    const dvr__xactive *xa = b->xa;
-    double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va, vb, rgba[4];
-    if (!(L > 0)) return 1;
-    if (!f->preview || !dvr__preview_segment_ends(b, &px->model, k, L, &va, &vb)) {
-        va = px->v_ok ? px->v : dvr__value_at(b, k - 1);       /* from the polygons */
-        vb = dvr__value_at(b, k);
-        px->v = vb;
-        px->v_ok = 2;                /* 2: set for x-active k; 1 after the next step */
-    }
-    dvr__segment_rgba(f, &px->seg, va, vb, L, rgba);
-    px->C[0] += px->T * rgba[0];
-    px->C[1] += px->T * rgba[1];
-    px->C[2] += px->T * rgba[2];
-    px->T *= 1 - rgba[3];
-    b->segments++;
-    if (px->T < f->eps) {
-        b->pixels_terminated++;
-        return 0;
-    }
-    return 1;
-}
-
-/* The sight line crosses x-active k: a surface composites its lit colour,
-   a restrict-box face starts or stops the accumulation, a grid's boundary
-   face counts an entry or an exit of that grid. Returns 0 when the pixel
-   is done (an opaque surface, or early termination). */
-static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
-{
-    const dvr__frame *f = b->f;
-    const dvr__active *a = &b->ya[b->xa[k].a];
-    if (a->kind == DVR__FACE_SURFACE) {
-        const float *rgba = f->scene->grids[a->grid].g.color;
-        double alpha = rgba[3], cosang, shade;
-        if (!px->in_box) return 1;
-        /* the sight line in the view's frame: (x_s/e_s, y_s/e_s, -1) */
-        if (f->ortho) cosang = a->nrm[2];
-        else {
-            double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
-            cosang = (a->nrm[0] * xs / f->es + a->nrm[1] * ys / f->es - a->nrm[2]) / px->secant;
-        }
-        shade = DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) * fabs(cosang);
-        px->C[0] += px->T * alpha * shade * rgba[0];
-        px->C[1] += px->T * alpha * shade * rgba[1];
-        px->C[2] += px->T * alpha * shade * rgba[2];
-        px->T *= 1 - alpha;
-        if (px->T < f->eps || px->T == 0) {
-            if (px->T > 0) b->pixels_terminated++;
-            return 0;
-        }
-    } else if ((size_t)a->grid == f->scene->grid_count) {
-        if (a->kind == DVR__FACE_ENTER) px->in_box = 1;
-        else if (a->kind == DVR__FACE_LEAVE) px->in_box = 0;
-        b->model_unknown = 1;        /* a box face: the model region may change */
-    } else if (a->kind == DVR__FACE_ENTER) {
-        if (b->inside[a->grid]++ == 0) px->grids_inside++;
-    } else if (a->kind == DVR__FACE_LEAVE) {
-        if (b->inside[a->grid] > 0 && --b->inside[a->grid] == 0) px->grids_inside--;
-    }
-    return 1;
-}
-
-/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to
-   back: a segment between each adjacent pair, then the crossing. */
-static void dvr__pixel_composite(dvr__band *b, int x, int y)
-{
-    const dvr__frame *f = b->f;
-    float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
-    dvr__pixel px;
-    size_t k;
-    memset(&px, 0, sizeof px);
-    px.T = 1;
-    px.secant = 1;
-    px.in_box = !f->has_box;
-    if (!f->ortho) {
-        double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
-        px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
-    }
-    if (f->preview) dvr__preview_ray(f, b, &px.model, x, y);
-    b->fragments += b->xa_count;
-    for (k = 0; k < b->xa_count; k++) {
-        if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
-        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, k)) break;
-        if (!dvr__pixel_cross(b, &px, k, x, y)) break;
-    }
-    for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
-        int g = b->ya[b->xa[k].a].grid;
-        if ((size_t)g < f->scene->grid_count) b->inside[g] = 0;
-    }
-    out[0] = (float)px.C[0];
-    out[1] = (float)px.C[1];
-    out[2] = (float)px.C[2];
-    out[3] = (float)(1 - px.T);
-}
-
-/* Step 3 for a band that starts at row y0 > 0: its y-actives are the
-   polygons of the y-buckets below it that still cover row y0 (a band from
-   row 0 starts empty). */
-static void dvr__band_gather(dvr__band *b, int y0)
-{
-    const dvr__frame *f = b->f;
-    int y;
-    b->ya_count = 0;
-    for (y = 0; y < y0; y++) {
-        size_t k;
-        for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
-            if (f->ybucket_last[k] < y0) continue;
-            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
-                b->ya_count++;
-        }
+    int a;
+    for (a = 0; a < 3; a++) {
+        double h = 0.5 * (r[a + 3] - r[a]);
+        u[a] = h > 0 ? (p[a] - 0.5 * (r[a] + r[a + 3])) / h : 0.0;
     }
 }
 
-/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band. */
-static dvr_result dvr__band_run(dvr__band *b, int y0, int y1, int is_caller, dvr_error *err)
+/* The trilinear model of a node (m: its 8 corners) at world point p. */
+static double dvr__model_eval(const float *m, const double r[6], const double p[3])
 {
-    dvr__frame *f = b->f;
-    const dvr_render_desc *desc = f->desc;
-    int x, y, stop;
-    dvr_result r;
-    memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
-    dvr__band_gather(b, y0);                                      /* 3 */
-    for (y = y0; y < y1; y++) {                                   /* 4 */
-        if ((r = dvr__yactives_update(b, y, err)) != DVR_OK) return r;   /* 4a */
-        if ((r = dvr__xbuckets_build(b, y, err)) != DVR_OK) return r;    /* 4b */
-        b->xa_count = 0;                                          /* 4c */
-        for (x = 0; x < f->W; x++) {                              /* 4d */
-            dvr__xactives_update(b, x);
-            dvr__pixel_composite(b, x, y);
-        }
-        dvr__lock(f);
-        f->rows_done++;
-        stop = f->cancel;
-        dvr__unlock(f);
-        if (is_caller && desc->progress && !stop) {
-            double done;
-            dvr__lock(f);
-            done = (double)f->rows_done / f->H;
-            dvr__unlock(f);
-            if (desc->progress(done, desc->progress_user)) {
-                dvr__lock(f);
-                f->cancel = 1;
-                dvr__unlock(f);
-                stop = 1;
+    double u[3], c0, c1;
+    int a;
+    for (a = 0; a < 3; a++) {
+        double e = r[a + 3] - r[a];
+        u[a] = e > 0 ? (p[a] - r[a]) / e : 0.0;
+        if (u[a] < 0) u[a] = 0;
+        if (u[a] > 1) u[a] = 1;
+    }
+    c0 = (m[0] + (m[1] - m[0]) * u[0]) * (1 - u[1]) + (m[2] + (m[3] - m[2]) * u[0]) * u[1];
+    c1 = (m[4] + (m[5] - m[4]) * u[0]) * (1 - u[1]) + (m[6] + (m[7] - m[6]) * u[0]) * u[1];
+    return c0 + (c1 - c0) * u[2];
+}
+
+/* A data vertex: into the least squares (pass 0: only of the nodes that
+   may need a fit) or the error and data range (pass 1) of every node whose
+   closed region holds it. */
+static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p[3], double s)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v;
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    if (m->pass == 0) {
+        double b[4], *L = m->lsq + 14 * v;
+        int i, j, n = 0;
+        b[0] = 1;
+        dvr__model_local(r, p, b + 1);
+        for (i = 0; i < 4; i++)
+            for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
+        for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
+        if (nd->has_left && p[axis] <= mid && m->need[v + 1]) dvr__model_point(m, v + 1, depth + 1, p, s);
+        if (nd->right && p[axis] >= mid && m->need[nd->right]) dvr__model_point(m, nd->right, depth + 1, p, s);
+        return;
+    } else {
+        float *md = m->scene->model + DVR__MODEL_FLOATS * v;
+        double e = fabs(dvr__model_eval(md, r, p) - s);
+        if (e > md[8]) md[8] = dvr__float_up(e);
+        if (s < md[9]) md[9] = dvr__float_down(s);
+        if (s > md[10]) md[10] = dvr__float_up(s);
+    }
+    if (nd->has_left && p[axis] <= mid) dvr__model_point(m, v + 1, depth + 1, p, s);
+    if (nd->right && p[axis] >= mid) dvr__model_point(m, nd->right, depth + 1, p, s);
+}
+
+/* A cell as tetrahedra: point positions and values, and 4 indices each. */
+typedef struct dvr__mcell {
+    double p[9][3], s[9];
+    int tet[6][4], ntet;
+    double lo[3], hi[3], size;
+} dvr__mcell;
+
+static void dvr__model_cell_node(dvr__mbuild *m, const dvr__mcell *c, size_t v, int depth)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v;
+    int axis = depth % 3, a, in[3][2], k;
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    for (a = 0; a < 3; a++)
+        if (c->hi[a] < r[a] || c->lo[a] > r[a + 3]) return;
+    for (a = 0; a < 3; a++) {
+        in[a][0] = c->lo[a] <= r[a] && r[a] <= c->hi[a];
+        in[a][1] = c->lo[a] <= r[a + 3] && r[a + 3] <= c->hi[a];
+    }
+    if ((in[0][0] || in[0][1]) && (in[1][0] || in[1][1]) && (in[2][0] || in[2][1]))
+        for (k = 0; k < 8; k++) {
+            double q[3];
+            int t;
+            if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1]) continue;
+            if (!(c->size < m->best[8 * v + (size_t)k])) continue;
+            q[0] = r[(k & 1) ? 3 : 0];
+            q[1] = r[(k & 2) ? 4 : 1];
+            q[2] = r[(k & 4) ? 5 : 2];
+            for (t = 0; t < c->ntet; t++) {      /* barycentric coordinates */
+                const double *A = c->p[c->tet[t][0]], *B = c->p[c->tet[t][1]];
+                const double *C = c->p[c->tet[t][2]], *D = c->p[c->tet[t][3]];
+                double e[3][3], d[3], det, l[3], tol = 1e-9;
+                int i;
+                for (i = 0; i < 3; i++) {
+                    e[0][i] = B[i] - A[i];
+                    e[1][i] = C[i] - A[i];
+                    e[2][i] = D[i] - A[i];
+                    d[i] = q[i] - A[i];
+                }
+                det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
+                    - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+                    + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+                if (det == 0 || !isfinite(det)) continue;
+                l[0] = (d[0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) - d[1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+                      + d[2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) / det;
+                l[1] = (e[0][0] * (d[1] * e[2][2] - d[2] * e[2][1]) - e[0][1] * (d[0] * e[2][2] - d[2] * e[2][0])
+                      + e[0][2] * (d[0] * e[2][1] - d[1] * e[2][0])) / det;
+                l[2] = (e[0][0] * (e[1][1] * d[2] - e[1][2] * d[1]) - e[0][1] * (e[1][0] * d[2] - e[1][2] * d[0])
+                      + e[0][2] * (e[1][0] * d[1] - e[1][1] * d[0])) / det;
+                if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
+                m->scene->model[DVR__MODEL_FLOATS * v + (size_t)k] =
+                    (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
+                            + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
+                            + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
+                m->best[8 * v + (size_t)k] = c->size;
+                break;
             }
         }
-        if (stop) return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled");
-    }
-    return DVR_OK;
+    if (nd->has_left && c->lo[axis] <= mid) dvr__model_cell_node(m, c, v + 1, depth + 1);
+    if (nd->right && c->hi[axis] >= mid) dvr__model_cell_node(m, c, nd->right, depth + 1);
 }
 
-/* A worker's loop: take the next band until none is left. */
-static void dvr__scanlines_task(dvr__work *w)
+/* Bounds and size of a cell whose np points are set, then its location. */
+static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
 {
-    dvr__frame *f = w->f;
-    w->result = DVR_OK;
-    for (;;) {
-        int band;
-        dvr__lock(f);
-        band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
-        dvr__unlock(f);
-        if (band < 0) break;
-        w->result = dvr__band_run(&w->band, f->band_start[band], f->band_start[band + 1], w->index == 0,
-                                  &w->error);
-        if (w->result != DVR_OK) {
-            dvr__lock(f);
-            f->cancel = 1;
-            dvr__unlock(f);
-            break;
+    int k, a;
+    for (k = 0; k < np; k++) {
+        if (!isfinite(c->s[k])) return;
+        for (a = 0; a < 3; a++) {
+            if (!isfinite(c->p[k][a])) return;
+            if (!k || c->p[k][a] < c->lo[a]) c->lo[a] = c->p[k][a];
+            if (!k || c->p[k][a] > c->hi[a]) c->hi[a] = c->p[k][a];
+        }
+    }
+    c->size = 0;
+    for (a = 0; a < 3; a++) c->size += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
+    dvr__model_cell_node(m, c, 0, 0);
+}
+
+/* The 6 tetrahedra of a hexahedron around its diagonal from lattice corner
+   0 to 7 (corner bits: 1 = +i, 2 = +j, 4 = +k): 0, 0+e_a, 0+e_a+e_b, 7 for
+   each order a, b of the axes. */
+static const int dvr__hex_tets[6][4] = {
+    { 0, 1, 3, 7 }, { 0, 1, 5, 7 }, { 0, 2, 3, 7 }, { 0, 2, 6, 7 }, { 0, 4, 5, 7 }, { 0, 4, 6, 7 }
+};
+
+static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+{
+    const dvr_grid *g = &G->g;
+    dvr__mcell c;
+    int k;
+    if (dvr__is_structured(g)) {
+        long i, j, kk;
+        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, cell = 0;
+        memcpy(c.tet, dvr__hex_tets, sizeof c.tet);
+        c.ntet = 6;
+        for (kk = 0; kk + 1 < g->nk; kk++)
+            for (j = 0; j + 1 < g->nj; j++)
+                for (i = 0; i + 1 < g->ni; i++, cell++) {
+                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
+                    if (dvr__cell_is_bad(G, cell)) continue;
+                    for (k = 0; k < 8; k++) {
+                        size_t v = b + ((k & 1) ? 1 : 0) + ((k & 2) ? sj : 0) + ((k & 4) ? sk : 0);
+                        dvr__grid_point(g, v, c.p[k]);
+                        c.s[k] = dvr__grid_scalar(G, v);
+                    }
+                    dvr__model_cell(m, &c, 8);
+                }
+    } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
+        static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
+        static const int wedge[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 3, 4, 5 } };
+        static const int pyramid[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
+        size_t cell, off = 0;
+        for (cell = 0; cell < g->cell_count; cell++) {
+            int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
+            const signed char(*fl)[4];
+            dvr__cell_shape(type, &np, &nf, &fl);
+            for (k = 0; k < np; k++) {
+                int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
+                size_t v = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot);
+                dvr__grid_point(g, v, c.p[k]);
+                c.s[k] = dvr__grid_scalar(G, v);
+            }
+            off += (size_t)np;
+            if (type == DVR_CELL_HEXAHEDRON) { memcpy(c.tet, dvr__hex_tets, sizeof dvr__hex_tets); c.ntet = 6; }
+            else if (type == DVR_CELL_WEDGE) { memcpy(c.tet, wedge, sizeof wedge); c.ntet = 3; }
+            else if (type == DVR_CELL_PYRAMID) { memcpy(c.tet, pyramid, sizeof pyramid); c.ntet = 2; }
+            else { for (k = 0; k < 4; k++) c.tet[0][k] = k; c.ntet = 1; }
+            dvr__model_cell(m, &c, np);
+        }
+    } else if (g->kind == DVR_GRID_POLYHEDRAL) {
+        /* a fan of tetrahedra per face and side, around the cell's centroid
+           (the mean of its faces' points) */
+        double *cen = (double *)dvr__alloc_array(&m->scene->allocator, g->cell_count, 5 * sizeof(double));
+        size_t f, e, a0, side;
+        if (!cen) return;                     /* the corners then come from the fits */
+        for (f = 0; f < 5 * g->cell_count; f++) cen[f] = 0;
+        for (f = 0; f < g->face_count; f++) {
+            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
+                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
+                for (q = a0; q < e; q++) {
+                    size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, q);
+                    double pt[3];
+                    dvr__grid_point(g, v, pt);
+                    cen[5 * cl] += pt[0];
+                    cen[5 * cl + 1] += pt[1];
+                    cen[5 * cl + 2] += pt[2];
+                    cen[5 * cl + 3] += dvr__grid_scalar(G, v);
+                    cen[5 * cl + 4] += 1;
+                }
+            }
+        }
+        c.ntet = 1;
+        c.tet[0][0] = 0; c.tet[0][1] = 1; c.tet[0][2] = 2; c.tet[0][3] = 3;
+        for (f = 0; f < g->face_count; f++) {
+            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
+                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
+                const double *z = cen + 5 * cl;
+                if (!(z[4] > 0)) continue;
+                c.p[0][0] = z[0] / z[4]; c.p[0][1] = z[1] / z[4]; c.p[0][2] = z[2] / z[4];
+                c.s[0] = z[3] / z[4];
+                for (q = a0 + 1; q + 1 < e; q++) {
+                    size_t vv[3];
+                    vv[0] = (size_t)dvr__read_index(g->face_points, g->index_type, a0);
+                    vv[1] = (size_t)dvr__read_index(g->face_points, g->index_type, q);
+                    vv[2] = (size_t)dvr__read_index(g->face_points, g->index_type, q + 1);
+                    for (k = 0; k < 3; k++) {
+                        dvr__grid_point(g, vv[k], c.p[k + 1]);
+                        c.s[k + 1] = dvr__grid_scalar(G, vv[k]);
+                    }
+                    dvr__model_cell(m, &c, 4);
+                }
+            }
+        }
+        dvr__free(&m->scene->allocator, cen);
+    }
+}
+
+/* Solves the 4x4 normal equations of node v by Cholesky; 0 if singular. */
+static int dvr__model_fit(const double *L, double x[4])
+{
+    double A[4][4], y[4];
+    int i, j, k, n = 0;
+    if (L[0] < 4) return 0;                   /* fewer than 4 vertices */
+    for (i = 0; i < 4; i++)
+        for (j = i; j < 4; j++) A[i][j] = A[j][i] = L[n++];
+    for (j = 0; j < 4; j++) {
+        double d = A[j][j];
+        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
+        /* pivot j > 0 is the count times the variance along axis j given the
+           others: below 0.05 (a uniform spread gives 1/3), the vertices fill
+           too thin a part of the region to extrapolate from */
+        if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
+        A[j][j] = sqrt(d);
+        for (i = j + 1; i < 4; i++) {
+            double s = A[i][j];
+            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
+            A[i][j] = s / A[j][j];
+        }
+    }
+    for (i = 0; i < 4; i++) {
+        double s = L[10 + i];
+        for (k = 0; k < i; k++) s -= A[i][k] * y[k];
+        y[i] = s / A[i][i];
+    }
+    for (i = 3; i >= 0; i--) {
+        double s = y[i];
+        for (k = i + 1; k < 4; k++) s -= A[k][i] * x[k];
+        x[i] = s / A[i][i];
+    }
+    return 1;
+}
+
+/* Calls fn(m, p, s) for every data vertex of every grid. */
+static void dvr__model_vertices(dvr__mbuild *m)
+{
+    const dvr_scene *scene = m->scene;
+    size_t gi, v;
+    for (gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        if (G->g.kind == DVR_GRID_SURFACE) continue;
+        for (v = 0; v < G->vertex_count; v++) {
+            double p[3], s;
+            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
+            if (!dvr__point_finite(G, v, 1)) continue;
+            dvr__grid_point(&G->g, v, p);
+            s = dvr__grid_scalar(G, v);
+            if (!isfinite(s)) continue;
+            dvr__model_point(m, 0, 0, p, s);
         }
     }
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each
-   holds about the same number of active polygons. */
-static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
+static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
 {
-    int t, y, band;
-    int64_t total = 0, acc = 0;
+    const dvr_allocator *al = &scene->allocator;
+    size_t n = scene->node_count, v;
+    dvr__mbuild m;
     dvr_result r = DVR_OK;
-    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 8 * f->threads;
-    if (f->band_count > f->H) f->band_count = f->H;
-    f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
-    if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
-    /* a row costs the pixels its polygons may cover, plus one per pixel */
-    for (y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
-    f->band_start[0] = 0;
-    for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
-        acc += f->row_width[y] + f->W;
-        if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
+    memset(&m, 0, sizeof m);
+    m.scene = scene;
+    scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
+    m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
+    m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
+    m.lsq = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
+    m.fit = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
+    m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
+    m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
+    m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
+        r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
+        goto done;
     }
-    for (; band <= f->band_count; band++) f->band_start[band] = f->H;
-    for (t = 0; t < f->threads; t++) {               /* every buffer, before any worker runs */
-        dvr__band *b = &f->work[t].band;
-        size_t cap = f->max_active > 0 ? f->max_active : 1;
-        b->f = f;
-        b->ya = (dvr__active *)dvr__frame_alloc(f, cap, sizeof *b->ya);
-        b->xa = (dvr__xactive *)dvr__frame_alloc(f, cap, sizeof *b->xa);
-        b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
-        b->xbucket_start = (int *)dvr__frame_alloc(f, (size_t)f->W + 1, sizeof(int));
-        b->inside = (int *)dvr__frame_alloc(f, f->scene->grid_count + 1, sizeof(int));
-        b->ya_cap = cap;
-        f->stats.bytes_scanlines += cap * (sizeof *b->ya + sizeof *b->xa + sizeof(int))
-                                  + ((size_t)f->W + 1) * sizeof(int) + (f->scene->grid_count + 1) * sizeof(int);
-        if (!b->ya || !b->xa || !b->xbucket_items || !b->xbucket_start || !b->inside)
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY,
-                             "render: out of memory for the scanlines (%zu active polygons on a row)",
-                             f->max_active);
+    dvr__model_regions(&m, 0, scene->info.bounds, 0, 0);
+    for (v = 0; v < 14 * n; v++) m.lsq[v] = 0;
+    for (v = 0; v < n; v++) {
+        scene->model[DVR__MODEL_FLOATS * v + 9] = HUGE_VALF;
+        scene->model[DVR__MODEL_FLOATS * v + 10] = -HUGE_VALF;
     }
-    f->next_band = f->rows_done = f->cancel = 0;
-    if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
-        return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
-    dvr__run(f, dvr__scanlines_task);
-    for (t = 0; t < f->threads; t++) {
-        dvr__work *w = &f->work[t];
-        f->stats.fragments += w->band.fragments;
-        f->stats.segments += w->band.segments;
-        f->stats.pixels_terminated += w->band.pixels_terminated;
-        f->stats.model_lookups += w->band.model_lookups;
-        /* the first worker's error that is not a consequence of another's */
-        if (w->result != DVR_OK && (r == DVR_OK || (r == DVR_ERROR_CANCELLED && w->result != r))) {
-            r = w->result;
-            if (err) *err = w->error;
+    for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
+    {                                                   /* the corners, cell by cell */
+        size_t gi;
+        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
+    }
+    for (v = 0; v < n; v++) {                           /* which nodes may need a fit */
+        int k;
+        m.need[v] = 0;
+        for (k = 0; k < 8; k++)
+            if (!(m.best[8 * v + (size_t)k] < HUGE_VAL)) m.need[v] = 1;
+    }
+    for (v = n; v-- > 1;)                               /* and their ancestors (prefix order) */
+        if (m.need[v]) m.need[m.parent[v]] = 1;
+    if (m.need[0]) {
+        m.pass = 0;
+        dvr__model_vertices(&m);                        /* least squares */
+    }
+    for (v = 0; v < n; v++) {                           /* prefix order: parents first */
+        if (!m.need[v]) continue;
+        if (dvr__model_fit(m.lsq + 14 * v, m.fit + 4 * v)) m.fit_node[v] = (uint32_t)v;
+        else if (v > 0) m.fit_node[v] = m.fit_node[m.parent[v]];
+        else {                                          /* the root: the mean, or 0 */
+            m.fit[0] = m.lsq[0] > 0 ? m.lsq[10] / m.lsq[0] : 0.0;
+            m.fit[1] = m.fit[2] = m.fit[3] = 0;
+            m.fit_node[0] = 0;
         }
     }
-    if (r == DVR_OK && f->desc->progress) f->desc->progress(1.0, f->desc->progress_user);
+    for (v = 0; v < n; v++) {                           /* corners inside no cell */
+        const double *r6 = m.reg + 6 * v;
+        int k;
+        for (k = 0; k < 8; k++) {
+            double q[3], u[3];
+            const double *x = m.fit + 4 * m.fit_node[v];
+            if (m.best[8 * v + (size_t)k] < HUGE_VAL) continue;
+            q[0] = r6[(k & 1) ? 3 : 0];
+            q[1] = r6[(k & 2) ? 4 : 1];
+            q[2] = r6[(k & 4) ? 5 : 2];
+            dvr__model_local(m.reg + 6 * m.fit_node[v], q, u);
+            scene->model[DVR__MODEL_FLOATS * v + (size_t)k] = (float)(x[0] + x[1] * u[0] + x[2] * u[1] + x[3] * u[2]);
+        }
+        scene->model[DVR__MODEL_FLOATS * v + 8] = 0;
+    }
+    m.pass = 1;
+    dvr__model_vertices(&m);                            /* errors, data ranges */
+    scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
+    scene->info.bytes += scene->info.models_bytes;
+    for (v = 0; v < n; v++)
+        if (scene->model[DVR__MODEL_FLOATS * v + 8] > scene->info.model_error_max)
+            scene->info.model_error_max = scene->model[DVR__MODEL_FLOATS * v + 8];
+done:
+    dvr__free(al, m.reg);
+    dvr__free(al, m.parent);
+    dvr__free(al, m.lsq);
+    dvr__free(al, m.fit);
+    dvr__free(al, m.fit_node);
+    dvr__free(al, m.best);
+    dvr__free(al, m.need);
     return r;
 }
 
-/* ---- >>impl-tf --------------------------------------------------------- */
-/* Piecewise-linear lookups in O(1): the value range is cut into bins, each
-   remembering the last control point at or below its start, so a lookup
-   walks at most the few points inside one bin. */
+/* ---- >>impl-preview ---------------------------------------------------- */
+/* Previews: paper §5.3, and the mixture its "future implementation"
+   planned. A render with an acceptable error traverses the tree like the
+   culling above; a node whose model error is below it (in the paper's
+   mode also a leaf) is not descended: its polygons, and its subtree's,
+   are left out, and its region is drawn as a box with the trilinear
+   model instead. A box larger on screen than preview_box_pixels is split
+   in eight, recursively (the paper's on-the-fly subdivision): the model
+   is the same, but the extra faces cut the sight line into shorter
+   segments, along which the renderer takes the scalar to be linear.
 
-static dvr_result dvr__tf_check(const dvr_transfer_function *tf, dvr_error *err)
+   How the two kinds of region meet. The model boxes are polygons like any
+   other: their 12 triangles go through the same y-buckets, y-actives and
+   x-actives, so on every sight line the box faces, the polygons kept in
+   full detail and the boundary polygons all sit in one depth order, and
+   the segments between adjacent x-actives still partition the sight
+   line. Each segment lies wholly in one kind of region, because a border
+   between the kinds is a face of a model box. So nothing is counted
+   twice and nothing is skipped: there are no cracks or overlaps by
+   construction, whatever the sizes of neighbouring boxes (a big box
+   against small ones, a T-junction, needs no stitching, since no box is
+   drawn as a closed cell on its own).
+   - Which region a segment is in: after each box face (and at the start)
+     the region is looked up once, by descending the tree with the world
+     point of the next segment's midpoint; the nodes drawn by a model are
+     marked for the render. Between box faces the region cannot change.
+     A sliver between coincident faces (two boxes meeting, or a grid face
+     lying in a box face) has its midpoint on the border, so the lookup is
+     repeated for the segment after it.
+   - A segment in a model region takes both end values from the model at
+     its end points (world = the pixel's sight line at that depth); the
+     polygons of the tree's ancestors that pass through the region, and the
+     boundary polygons, only cut it into more pieces.
+   - A segment in full detail takes its values from its polygons, as in a
+     full render. A box face carries a value too: the model's, at that
+     point. So the field is continuous across the border, and off the
+     truth by less than the acceptable error there.
+   - What is inside a grid (holes, the gaps between grids, a body inside
+     a background grid) is still decided by the boundary polygons, which
+     the tree never culls, and surfaces are never culled either. A model
+     box therefore draws only the part of its region that holds data, and
+     its corner values outside the data are an extrapolation that no
+     segment samples.
+   What the error bounds. The measures (dvr_preview_measure) bound what a
+   node's model does to the segments inside its region. At a border the
+   segments on the detailed side also take the model's value at the box
+   face, so a model's error reaches up to the next polygon into its
+   detailed neighbour too; neither measure counts that, and a sharp
+   transfer function can show it.
+   A preview at acceptable error 0 in the mixed mode draws no model (the
+   test is "below") and is the full render. */
+
+
+#define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
+
+/* The box `r` of node v, split until it is small on screen. */
+static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
 {
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, P[8][3];
+    int k, behind = 0;
+    for (k = 0; k < 3; k++)                     /* outside the Vbb: no drawn segment */
+        if (r[k + 3] < f->vbb[k] || r[k] > f->vbb[k + 3]) return 1;
+    for (k = 0; k < 8; k++) {
+        double p[3];
+        p[0] = r[(k & 1) ? 3 : 0];
+        p[1] = r[(k & 2) ? 4 : 1];
+        p[2] = r[(k & 4) ? 5 : 2];
+        if (!dvr__view_project(f, p, P[k])) behind = 1;
+        if (P[k][0] < lo[0]) lo[0] = P[k][0];
+        if (P[k][0] > hi[0]) hi[0] = P[k][0];
+        if (P[k][1] < lo[1]) lo[1] = P[k][1];
+        if (P[k][1] > hi[1]) hi[1] = P[k][1];
+    }
+    if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
+    if ((behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels) && level < DVR__MBOX_MAX_SPLIT) {
+        double c[6], mid[3];
+        int o;
+        for (k = 0; k < 3; k++) mid[k] = 0.5 * (r[k] + r[k + 3]);
+        for (o = 0; o < 8; o++) {
+            for (k = 0; k < 3; k++) {
+                c[k] = (o >> k & 1) ? mid[k] : r[k];
+                c[k + 3] = (o >> k & 1) ? r[k + 3] : mid[k];
+            }
+            if (!dvr__preview_boxes(f, v, nr, c, level + 1)) return 0;
+        }
+        return 1;
+    }
+    if (f->mbox_count == f->mbox_cap) {
+        size_t cap = f->mbox_cap ? 2 * f->mbox_cap : 256;
+        dvr__mbox *m;
+        if ((cap * 12) >> DVR__GRID_SHIFT) return 0;
+        m = (dvr__mbox *)dvr__frame_alloc(f, cap, sizeof *m);
+        if (!m) return 0;
+        if (f->mbox_count) memcpy(m, f->mbox, f->mbox_count * sizeof *m);
+        dvr__frame_release(f, f->mbox);
+        f->mbox = m;
+        f->mbox_cap = cap;
+    }
+    {
+        dvr__mbox *m = &f->mbox[f->mbox_count++];
+        memcpy(m->r, r, sizeof m->r);
+        memcpy(m->nr, nr, sizeof m->nr);
+        m->node = (uint32_t)v;
+        for (k = 0; k < 8; k++) {
+            double p[3];
+            p[0] = r[(k & 1) ? 3 : 0];
+            p[1] = r[(k & 2) ? 4 : 1];
+            p[2] = r[(k & 4) ? 5 : 2];
+            dvr__view_project_f(f, p, m->screen[k]);
+        }
+    }
+    return 1;
+}
+
+/* The optical measure of node v (region r): its error times the steepest
+   slope of the transfer function over the values the node can take (its
+   data and corners, widened by the error), extinction plus colour times
+   the largest extinction there, times the region's diagonal. */
+static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
+{
+    const float *md = f->scene->model + DVR__MODEL_FLOATS * v;
+    const dvr_tf_point *p = f->tf.p;
+    double e = md[8], lo = md[9], hi = md[10], s_tau = 0, s_col = 0, tau_max = 0, diag;
     size_t i;
-    if (!tf->points || tf->point_count == 0)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "transfer function: needs at least one control point");
-    for (i = 0; i < tf->point_count; i++) {
-        const dvr_tf_point *p = &tf->points[i];
-        if (!isfinite(p->value) || !isfinite(p->r) || !isfinite(p->g) || !isfinite(p->b)
-            || !isfinite(p->tau))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "transfer function: point %zu has a non-finite number", i);
-        if (p->r < 0 || p->g < 0 || p->b < 0 || p->tau < 0)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "transfer function: point %zu: colour and tau must be >= 0, got "
-                             "%g %g %g %g", i, p->r, p->g, p->b, p->tau);
-        if (i > 0 && p->value < tf->points[i - 1].value)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "transfer function: values must not decrease, but point %zu has "
-                             "%g after %g", i, p->value, tf->points[i - 1].value);
+    int k;
+    for (k = 0; k < 8; k++) {
+        if (md[k] < lo) lo = md[k];
+        if (md[k] > hi) hi = md[k];
     }
-    return DVR_OK;
+    lo -= e;
+    hi += e;
+    for (i = 0; i < f->tf.n; i++)                 /* extinction at the points inside */
+        if (p[i].value >= lo && p[i].value <= hi && p[i].tau > tau_max) tau_max = p[i].tau;
+    {
+        double t[4];
+        dvr__tf_lookup(&f->tf, lo, t);
+        if (t[3] > tau_max) tau_max = t[3];
+        dvr__tf_lookup(&f->tf, hi, t);
+        if (t[3] > tau_max) tau_max = t[3];
+    }
+    for (i = 0; i + 1 < f->tf.n; i++) {            /* slopes of the pieces that meet [lo, hi] */
+        double dv = p[i + 1].value - p[i].value, dt, dc;
+        if (p[i + 1].value < lo || p[i].value > hi) continue;
+        dt = fabs(p[i + 1].tau - p[i].tau);
+        dc = fabs(p[i + 1].r - p[i].r);
+        if (fabs(p[i + 1].g - p[i].g) > dc) dc = fabs(p[i + 1].g - p[i].g);
+        if (fabs(p[i + 1].b - p[i].b) > dc) dc = fabs(p[i + 1].b - p[i].b);
+        if (dt == 0 && dc == 0) continue;
+        if (!(dv > 0)) return HUGE_VAL;            /* a step inside: no bound */
+        if (dt / dv > s_tau) s_tau = dt / dv;
+        if (dc / dv > s_col) s_col = dc / dv;
+    }
+    diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1]) + (r[5] - r[2]) * (r[5] - r[2]));
+    if (s_tau == 0 && tau_max == 0) return 0;      /* clear whatever the model's error */
+    return e * (s_tau + s_col * tau_max) * diag;
 }
 
-static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
+/* The preview's traversal of node v (subtree ending at `end`, region r);
+   `inside`: an ancestor lies wholly in the view. Returns 0 when out of
+   memory, 1 when some of the region is drawn in full detail, 2 when none
+   is (it is drawn by models, or culled). A node's own polygons cross its
+   split plane; when neither side needs detail they would only cut model
+   segments into more pieces, so they are left out too. */
+static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside)
 {
-    dvr__tf *tf = &f->tf;
-    double span;
-    int b;
-    size_t i = 0;
-    tf->p = f->desc->tf.points;
-    tf->n = f->desc->tf.point_count;
-    tf->v0 = tf->p[0].value;
-    span = tf->p[tf->n - 1].value - tf->v0;
-    tf->bins = tf->n > 1 && span > 0 ? 1024 : 1;
-    tf->inv_bin = span > 0 ? tf->bins / span : 0;
-    tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
-    if (!tf->bin_first)
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
-    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT : (int)f->desc->segment_rule;
-    if (f->rule == DVR_SEGMENT_RULE_TABLE) {
-        f->psi_table = (double *)dvr__frame_alloc(f, (size_t)DVR__PSI_TABLE * DVR__PSI_TABLE, sizeof(double));
-        if (!f->psi_table)
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the Psi table");
-        dvr__int_psi_table_build(f->psi_table, DVR__PSI_TABLE);
+    dvr__frame *f = (dvr__frame *)c->f;
+    const dvr_scene *scene = f->scene;
+    const dvr__node *nd = &scene->nodes[v];
+    size_t own_end, left_end, left = v + 1, right = nd->right;
+    int axis = depth % 3, where, sl = 1, sr = 1;
+    double rl[6], rr[6];
+    where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
+    if (where == 0) return 2;
+    if ((f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
+                                                         : scene->model[DVR__MODEL_FLOATS * v + 8]) < f->preview_below
+        || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
+        f->modelled[v] = 1;
+        f->stats.nodes_modelled++;
+        return dvr__preview_boxes(f, v, r, r, 0) ? 2 : 0;
     }
-    for (b = 0; b < tf->bins; b++) {
-        double start = tf->v0 + b / tf->inv_bin;
-        if (tf->inv_bin == 0) start = tf->v0;
-        while (i + 2 < tf->n && tf->p[i + 1].value <= start) i++;
-        tf->bin_first[b] = (int)i;
-    }
-    return DVR_OK;
+    left_end = right ? scene->nodes[right].begin : end;
+    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left && !(sl = dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2))) return 0;
+    if (right && !(sr = dvr__preview_node(c, right, end, rr, depth + 1, where == 2))) return 0;
+    if (nd->has_left && right && sl == 2 && sr == 2) return 2;
+    return dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin) ? 1 : 0;
 }
 
-/* rgb and tau at scalar v into out (constant beyond the end points; at a
-   repeated value the later point holds; NaN gives nothing), and returns
-   how many control points have a value <= v: two segment ends with the
-   same count have no control point between them. */
-static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
+/* Continuity between model boxes. Two nodes of one size that meet share
+   their corners, located in the same data, so their models agree on the
+   shared face. A smaller node against a larger one (a T-junction) does
+   not: its corners on the larger node's face sample the data, where the
+   larger model interpolates. So before drawing, every corner of a modelled
+   node that lies on a larger modelled node takes that node's value there,
+   larger nodes first; the smaller face is then the larger model's face,
+   exactly (bilinear on a sub-rectangle of a bilinear face), and the field
+   is continuous across every box border. The price: such a node's model
+   is off the data by up to its own error plus the larger node's. */
+typedef struct dvr__mnode { uint32_t node; int depth; double r[6]; } dvr__mnode;
+
+static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6], int depth, dvr__mnode *out,
+                                 size_t *n)
 {
-    const dvr_tf_point *p = tf->p;
-    size_t n = tf->n, i;
-    double t;
-    int b;
-    if (v != v) {
-        out[0] = out[1] = out[2] = out[3] = 0;
+    const dvr__node *nd = &f->scene->nodes[v];
+    int axis = depth % 3;
+    double rl[6], rr[6];
+    if (f->modelled[v]) {
+        out[*n].node = (uint32_t)v;
+        out[*n].depth = depth;
+        memcpy(out[*n].r, r, sizeof out[*n].r);
+        (*n)++;
+        return;
+    }
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left) dvr__preview_collect(f, v + 1, rl, depth + 1, out, n);
+    if (nd->right) dvr__preview_collect(f, nd->right, rr, depth + 1, out, n);
+}
+
+/* The largest (least deep) modelled node whose closed region holds q. */
+static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], int depth, const double q[3],
+                             long *best, int *best_depth, double best_r[6])
+{
+    const dvr__node *nd = &f->scene->nodes[v];
+    int axis = depth % 3, k;
+    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
+    if (*best >= 0 && depth >= *best_depth) return;
+    for (k = 0; k < 3; k++)
+        if (q[k] < r[k] || q[k] > r[k + 3]) return;
+    if (f->modelled[v]) {
+        *best = (long)v;
+        *best_depth = depth;
+        memcpy(best_r, r, 6 * sizeof(double));
+        return;
+    }
+    dvr__kd_halves(r, axis, rl, rr);
+    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, rl, depth + 1, q, best, best_depth, best_r);
+    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, rr, depth + 1, q, best, best_depth, best_r);
+}
+
+static int dvr__mnode_cmp(const void *a, const void *b)
+{
+    const dvr__mnode *x = (const dvr__mnode *)a, *y = (const dvr__mnode *)b;
+    if (x->depth != y->depth) return x->depth < y->depth ? -1 : 1;
+    return x->node < y->node ? -1 : x->node > y->node;
+}
+
+/* The corners each modelled node is drawn with. Returns 0 when out of memory. */
+static int dvr__preview_snap(dvr__frame *f)
+{
+    const dvr_scene *scene = f->scene;
+    size_t n = 0, i;
+    dvr__mnode *list = (dvr__mnode *)dvr__frame_alloc(f, f->stats.nodes_modelled + 1, sizeof *list);
+    f->mcorner = (float *)dvr__frame_alloc(f, scene->node_count, 8 * sizeof(float));
+    if (!list || !f->mcorner) {
+        dvr__frame_release(f, list);
         return 0;
     }
-    if (v < p[0].value || v >= p[n - 1].value) {
-        i = v < p[0].value ? 0 : n - 1;
-        out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
-        return v < p[0].value ? 0 : n;
+    dvr__preview_collect(f, 0, scene->info.bounds, 0, list, &n);
+    for (i = 0; i < n; i++)
+        memcpy(f->mcorner + 8 * (size_t)list[i].node, scene->model + DVR__MODEL_FLOATS * (size_t)list[i].node,
+               8 * sizeof(float));
+    qsort(list, n, sizeof *list, dvr__mnode_cmp);       /* larger nodes first */
+    for (i = 0; i < n; i++) {
+        int k;
+        for (k = 0; k < 8; k++) {
+            double q[3], br[6];
+            long b = -1;
+            int bd = 0;
+            q[0] = list[i].r[(k & 1) ? 3 : 0];
+            q[1] = list[i].r[(k & 2) ? 4 : 1];
+            q[2] = list[i].r[(k & 4) ? 5 : 2];
+            dvr__preview_top(f, 0, scene->info.bounds, 0, q, &b, &bd, br);
+            if (b >= 0 && bd < list[i].depth)
+                f->mcorner[8 * (size_t)list[i].node + (size_t)k] =
+                    (float)dvr__model_eval(f->mcorner + 8 * (size_t)b, br, q);
+        }
     }
-    b = (int)((v - tf->v0) * tf->inv_bin);
-    if (b >= tf->bins) b = tf->bins - 1;
-    if (b < 0) b = 0;
-    i = (size_t)tf->bin_first[b];
-    while (i > 0 && p[i].value > v) i--;
-    while (p[i + 1].value <= v) i++;
-    t = (v - p[i].value) / (p[i + 1].value - p[i].value);
-    out[0] = p[i].r + t * (p[i + 1].r - p[i].r);
-    out[1] = p[i].g + t * (p[i + 1].g - p[i].g);
-    out[2] = p[i].b + t * (p[i + 1].b - p[i].b);
-    out[3] = p[i].tau + t * (p[i + 1].tau - p[i].tau);
-    return i + 1;
+    dvr__frame_release(f, list);
+    return 1;
 }
 
-/* The same without the count. */
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
+/* The node whose model applies at world point p, and its region; -1 if p
+   is in a region drawn in full detail. */
+static long dvr__preview_find(const dvr__frame *f, const double p[3], double region[6])
 {
-    (void)dvr__tf_eval(tf, v, out);
+    const dvr_scene *scene = f->scene;
+    double r[6];
+    size_t v = 0;
+    int depth = 0, k;
+    memcpy(r, scene->info.bounds, sizeof r);
+    for (k = 0; k < 3; k++)
+        if (!(p[k] >= r[k] && p[k] <= r[k + 3])) return -1;
+    for (;;) {
+        const dvr__node *nd = &scene->nodes[v];
+        int axis = depth % 3;
+        double mid = 0.5 * (r[axis] + r[axis + 3]);
+        if (f->modelled[v]) {
+            memcpy(region, r, sizeof r);
+            return (long)v;
+        }
+        if (p[axis] < mid) {
+            if (!nd->has_left) return -1;
+            r[axis + 3] = mid;
+            v = v + 1;
+        } else {
+            if (!nd->right) return -1;
+            r[axis] = mid;
+            v = nd->right;
+        }
+        depth++;
+    }
+}
+
+/* The pixel's sight line in world coordinates: the point at screen depth
+   z is ray_o + g * ray_d, with g = A K / (K + z) (the depth w in front of
+   the eye, from eq. (2)) in perspective and g = z in orthographic. */
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
+{
+    double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
+    int k;
+    if (f->ortho) {
+        double m = f->pixels_per_unit;
+        o[0] = X / m - f->t[0];
+        o[1] = Y / m - f->t[1];
+        o[2] = 0;
+        v[0] = v[1] = 0;
+        v[2] = 1 / m;
+    } else {
+        v[0] = X / f->es;
+        v[1] = Y / f->es;
+        v[2] = -1;
+    }
+    for (k = 0; k < 3; k++) {                   /* world = c + R^T view */
+        b->ray_d[k] = f->R[k] * v[0] + f->R[3 + k] * v[1] + f->R[6 + k] * v[2];
+        b->ray_o[k] = f->ortho ? f->c[k] + f->R[k] * o[0] + f->R[3 + k] * o[1] + f->R[6 + k] * o[2] : f->eye[k];
+    }
+    b->model_unknown = 1;
+    b->model_node = -1;
+    m->k = (size_t)-1;
+    m->node = -1;
+    m->v = 0;
+}
+
+static void dvr__preview_point(const dvr__frame *f, const dvr__band *b, double z, double p[3])
+{
+    double g = f->ortho ? z : f->A * f->K / (f->K + z);
+    p[0] = b->ray_o[0] + g * b->ray_d[0];
+    p[1] = b->ray_o[1] + g * b->ray_d[1];
+    p[2] = b->ray_o[2] + g * b->ray_d[2];
+}
+
+/* The current region's model at screen depth z. */
+static double dvr__preview_value(const dvr__frame *f, const dvr__band *b, double z)
+{
+    double p[3];
+    dvr__preview_point(f, b, z, p);
+    return dvr__model_eval(f->mcorner + 8 * (size_t)b->model_node, b->model_r, p);
+}
+
+/* The value a model box face carries: its own node's model at that point. */
+static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z)
+{
+    const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
+    double p[3];
+    dvr__preview_point(f, b, z, p);
+    return dvr__model_eval(f->mcorner + 8 * (size_t)m->node, m->nr, p);
+}
+
+/* Before segment (z1, z2) in the model state "unknown": find its region. */
+static void dvr__preview_locate(const dvr__frame *f, dvr__band *b, double z1, double z2)
+{
+    double p[3];
+    dvr__preview_point(f, b, 0.5 * (z1 + z2), p);
+    b->model_node = dvr__preview_find(f, p, b->model_r);
+    b->model_unknown = 0;
+    b->model_lookups++;
+}
+
+/* The seam of the pixels: the end values of segment (k-1, k), of length L,
+   if it lies in a model region (then 1), else 0 (full detail: the
+   polygons' values). */
+static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
+                                     double *vb)
+{
+    const dvr__frame *f = b->f;
+    const dvr__xactive *xa = b->xa;
+    if (b->model_unknown) {
+        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
+        /* a sliver between coincident faces: its midpoint lies on a border,
+           so it may name either side; ask again after it */
+        if (L < 1e-6 * f->d) b->model_unknown = 1;
+    }
+    if (b->model_node < 0) return 0;
+    /* the front end is the last model segment's back end when that was this
+       node's too */
+    *va = m->node == b->model_node && m->k == k - 1 ? m->v : dvr__preview_value(f, b, xa[k - 1].z);
+    *vb = dvr__preview_value(f, b, xa[k].z);
+    m->node = b->model_node;
+    m->k = k;
+    m->v = *vb;
+    return 1;
 }
 
 /* ---- >>impl-api -------------------------------------------------------- */
