@@ -165,6 +165,11 @@
 extern "C" {
 #endif
 
+/* Limits a caller may need. */
+#define DVR_MAX_GRIDS 65535          /* grids in a scene */
+#define DVR_MAX_IMAGE_SIZE 32768     /* pixels along each side of an image */
+#define DVR_MAX_THREADS 256          /* dvr_render_desc.thread_count */
+
 /* ---- >>api-errors ------------------------------------------------------ */
 typedef enum dvr_result {
     DVR_OK = 0,
@@ -263,7 +268,7 @@ typedef struct dvr_grid {
 /* ---- >>api-scene ------------------------------------------------------- */
 typedef struct dvr_scene_desc {
     const dvr_grid *grids;       /* copied (the structs, not the arrays) */
-    size_t grid_count;           /* 1 .. 65535 */
+    size_t grid_count;           /* 1 .. DVR_MAX_GRIDS */
     dvr_allocator allocator;     /* zero: malloc/free */
     int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf;
                                     0: 128; < 0: no tree (saves 8 bytes a polygon;
@@ -407,7 +412,7 @@ DVR_API double dvr_parse_number(const char *s, const char **end);
 
 /* ---- >>api-image ------------------------------------------------------- */
 typedef struct dvr_image {
-    int width, height;           /* 1 .. 32768 each */
+    int width, height;           /* 1 .. DVR_MAX_IMAGE_SIZE each */
     float *rgba;                 /* caller's, width*height*4 floats, rows bottom
                                     to top, premultiplied alpha */
 } dvr_image;
@@ -522,6 +527,15 @@ typedef struct dvr_render_stats {
 /* Renders the scene into image (overwriting it). stats may be NULL. */
 DVR_API dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *desc,
                               dvr_image *image, dvr_render_stats *stats, dvr_error *err);
+
+/* The description as dvr_render uses it: every field checked against the
+   scene (the same errors as dvr_render), every zero field replaced by its
+   default (the DEFAULTS table at the top of this file): scale 1, the eye
+   distance in world units, transparency_epsilon, the segment rule, the
+   thread count, preview_box_pixels; a mixed preview at error 0 becomes
+   DVR_PREVIEW_OFF. Resolving a resolved description changes nothing. */
+DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_render_desc *desc,
+                                           dvr_render_desc *out, dvr_error *err);
 
 #ifdef __cplusplus
 }
@@ -1944,7 +1958,8 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
 
 #define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
-/* A frame for one render: the workers and the per-vertex array. */
+/* A frame for one render (desc resolved by dvr_render_desc_resolve): the
+   workers and the per-vertex array. */
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
                                   dvr_image *image, dvr_error *err)
 {
@@ -1956,14 +1971,12 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
     f->W = image->width;
     f->H = image->height;
     f->user_alloc = &scene->allocator;
-    f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024
-           : desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
+    f->eps = desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
     f->stats.width = f->W;
     f->stats.height = f->H;
     f->preview = desc->preview;
-    if (f->preview == DVR_PREVIEW_MIXED && !(desc->preview_error > 0) && desc->no_culling != 2)
-        f->preview = 0;              /* no measure is below 0: the full render (no_culling 2: tests) */
-    f->threads = desc->thread_count > 1 ? desc->thread_count : 1;
+    f->rule = desc->segment_rule;
+    f->threads = desc->thread_count;
 #ifdef DVR_NO_THREADS
     f->threads = 1;
 #else
@@ -1987,7 +2000,7 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
 }
 
 /* The steps, defined below in this order. */
-static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err);           /* §6 */
+static void dvr__view_setup(dvr__frame *f);                                 /* §6 */
 static void dvr__view_transform(dvr__frame *f);                             /* 1 */
 static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err);       /* 2 */
 static void dvr__band_gather(dvr__band *b, int y0);                         /* 3 */
@@ -2005,7 +2018,7 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
 {
     dvr_result r;
     double t0 = dvr__seconds(), t1, t2, t3;
-    if ((r = dvr__view_setup(f, err)) != DVR_OK) return r;
+    dvr__view_setup(f);
     if ((r = dvr__tf_prepare(f, err)) != DVR_OK) return r;
     dvr__view_transform(f);                                  /* 1: world to screen */
     t1 = dvr__seconds();
@@ -2067,63 +2080,37 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
    Orthographic: x_s = m (x_v + x_t), z_s = m z_v, m = s h_s / d, and
    lengths are dz_s / m. */
 
-static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err)
-{
-    const dvr_view *v = &f->desc->view;
-    const dvr_scene_info *in = &f->scene->info;
-    double s = v->scale == 0 ? 1.0 : v->scale;
-    double rx, ry, rz, cx, sx, cy, sy, cz, sz;
-    int i;
-    for (i = 0; i < 3; i++) {
-        if (!isfinite(v->rotate[i]) || !isfinite(v->translate[i]))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "view: rotate and translate must be finite numbers");
-    }
-    if (!isfinite(s) || s <= 0)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "view: scale must be a positive number (0 means 1), got %g", v->scale);
-    if (!isfinite(v->eye_distance) || v->eye_distance < 0)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "view: eye_distance must be >= 0 (0 means twice the Vbb diagonal), got %g",
-                         v->eye_distance);
-    if (v->projection != DVR_PROJECTION_PERSPECTIVE && v->projection != DVR_PROJECTION_ORTHOGRAPHIC)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown projection %d",
-                         (int)v->projection);
-    f->ortho = v->projection == DVR_PROJECTION_ORTHOGRAPHIC;
-    if (v->transform != DVR_TRANSFORM_STABLE && v->transform != DVR_TRANSFORM_STABLE_FLOAT
-        && v->transform != DVR_TRANSFORM_STANDARD)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown transform %d", (int)v->transform);
-    f->transform = f->ortho ? DVR_TRANSFORM_STABLE : v->transform;
+#define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
+#define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-    /* The Vbb: the scene's bounds, clipped to the restrict box. */
-    memcpy(f->vbb, in->bounds, sizeof f->vbb);
-    f->has_box = v->has_restrict_box != 0;
-    if (f->has_box) {
-        const double *b = v->restrict_box;
-        for (i = 0; i < 3; i++) {
-            if (!isfinite(b[i]) || !isfinite(b[i + 3]) || !(b[i] < b[i + 3]))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "view: restrict box needs finite min < max on every axis; "
-                                 "axis %d has [%g, %g]", i, b[i], b[i + 3]);
-            if (b[i] > f->vbb[i]) f->vbb[i] = b[i];
-            if (b[i + 3] < f->vbb[i + 3]) f->vbb[i + 3] = b[i + 3];
-            if (!(f->vbb[i] < f->vbb[i + 3]))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "view: the restrict box [%g, %g] on axis %d does not meet "
-                                 "the scene's bounds [%g, %g]",
-                                 b[i], b[i + 3], i, in->bounds[i], in->bounds[i + 3]);
+/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its
+   centre c and its diagonal d. */
+static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
+{
+    memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
+    if (v->has_restrict_box)
+        for (int i = 0; i < 3; i++) {
+            if (v->restrict_box[i] > vbb[i]) vbb[i] = v->restrict_box[i];
+            if (v->restrict_box[i + 3] < vbb[i + 3]) vbb[i + 3] = v->restrict_box[i + 3];
         }
+    *d = 0;
+    for (int i = 0; i < 3; i++) {
+        double e = vbb[i + 3] - vbb[i];
+        c[i] = 0.5 * (vbb[i] + vbb[i + 3]);
+        *d += e * e;
     }
-    f->d = 0;
-    for (i = 0; i < 3; i++) {
-        double e = f->vbb[i + 3] - f->vbb[i];
-        f->c[i] = 0.5 * (f->vbb[i] + f->vbb[i + 3]);
-        f->d += e * e;
-    }
-    f->d = sqrt(f->d);
-    if (!(f->d > 0) || !isfinite(f->d))
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "view: the visible region has no extent (diagonal %g)", f->d);
+    *d = sqrt(*d);
+}
+
+static void dvr__view_setup(dvr__frame *f)
+{
+    const dvr_view *v = &f->desc->view;        /* resolved: checked, defaults filled in */
+    double s = v->scale, rx, ry, rz, cx, sx, cy, sy, cz, sz;
+    int i;
+    f->ortho = v->projection == DVR_PROJECTION_ORTHOGRAPHIC;
+    f->transform = f->ortho ? DVR_TRANSFORM_STABLE : v->transform;
+    f->has_box = v->has_restrict_box != 0;
+    dvr__view_vbb(f->scene, v, f->vbb, f->c, &f->d);
 
     /* R = Rz * Ry * Rx: about X first, then Y, then Z. */
     rx = v->rotate[0] * (3.14159265358979323846 / 180.0);
@@ -2138,20 +2125,13 @@ static dvr_result dvr__view_setup(dvr__frame *f, dvr_error *err)
 
     memcpy(f->t, v->translate, sizeof f->t);
     f->pixels_per_unit = s * (double)f->H / f->d;
-    f->eo = v->eye_distance > 0 ? v->eye_distance : 2.0 * f->d;
-    if (!f->ortho && f->t[2] + 0.5 * f->d + 0.05 * f->eo > f->eo)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "view: translate z = %g puts the eye inside or too near the visible "
-                         "region; it must be at most eye_distance - diagonal/2 - "
-                         "0.05*eye_distance = %g (paper §6)",
-                         f->t[2], f->eo - 0.5 * f->d - 0.05 * f->eo);
+    f->eo = v->eye_distance;
     f->es = f->eo * s * (double)f->H / f->d;                 /* eq. (1) */
     f->A = f->eo - f->t[2];
     f->K = f->es * f->eo / f->A;
-    f->near_w = 0.01 * f->eo;
+    f->near_w = DVR__NEAR_PLANE * f->eo;
     for (i = 0; i < 3; i++)                  /* the eye: view (-x_t, -y_t, A), back to world */
         f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
-    return DVR_OK;
 }
 
 /* World to screen, eq. (2), in double; x, y in image pixels (origin at
@@ -2424,7 +2404,7 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
         double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
         f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
                          : f->desc->preview_error * (range > 0 ? range : 1.0);
-        f->box_pixels = f->desc->preview_box_pixels > 0 ? f->desc->preview_box_pixels : 128;
+        f->box_pixels = f->desc->preview_box_pixels;
         f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
         if (!f->modelled) return (size_t)-1;
         memset(f->modelled, 0, scene->node_count);
@@ -3390,8 +3370,8 @@ static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
     f->task = task;
 #ifndef DVR_NO_THREADS
     if (f->threads > 1) {
-        pthread_t th[256];
-        int made[256];
+        pthread_t th[DVR_MAX_THREADS];
+        int made[DVR_MAX_THREADS];
         for (t = 1; t < f->threads; t++)
             made[t] = pthread_create(&th[t], NULL, dvr__thread_main, &f->work[t]) == 0;
         task(&f->work[0]);
@@ -3565,7 +3545,6 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
     if (!tf->bin_first)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
-    f->rule = f->desc->segment_rule == DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT : (int)f->desc->segment_rule;
     if (f->rule == DVR_SEGMENT_RULE_TABLE) {
         f->psi_table = (double *)dvr__frame_alloc(f, (size_t)DVR__PSI_TABLE * DVR__PSI_TABLE, sizeof(double));
         if (!f->psi_table)
@@ -5379,8 +5358,8 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     if (!desc) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: desc is NULL");
     if (!desc->grids || desc->grid_count == 0)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: needs at least one grid");
-    if (desc->grid_count > 65535)
-        return dvr__fail(err, DVR_ERROR_LIMIT, "scene: at most 65535 grids, got %zu", desc->grid_count);
+    if (desc->grid_count > DVR_MAX_GRIDS)
+        return dvr__fail(err, DVR_ERROR_LIMIT, "scene: at most %d grids, got %zu", DVR_MAX_GRIDS, desc->grid_count);
     if (!desc->allocator.alloc != !desc->allocator.free)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "scene: allocator needs both alloc and free, or neither");
@@ -5635,58 +5614,127 @@ DVR_DEF void dvr_image_to_rgba8(const dvr_image *image, const float background[3
     }
 }
 
+/* ---- the defaults, resolved in one place (the table at the top: DEFAULTS) */
+#define DVR__DEFAULT_EPSILON (1.0 / 1024)
+#define DVR__DEFAULT_EYE 2.0               /* eye_distance: Vbb diagonals */
+#define DVR__DEFAULT_BOX_PIXELS 128
+
+/* The view checked against the scene, its zero fields resolved. */
+static dvr_result dvr__view_resolve(const dvr_scene *scene, dvr_view *v, dvr_error *err)
+{
+    double vbb[6], c[3], d;
+    for (int i = 0; i < 3; i++)
+        if (!isfinite(v->rotate[i]) || !isfinite(v->translate[i]))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: rotate and translate must be finite numbers");
+    if (!isfinite(v->scale) || v->scale < 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "view: scale must be a positive number (0 means 1), got %g", v->scale);
+    if (!isfinite(v->eye_distance) || v->eye_distance < 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "view: eye_distance must be >= 0 (0 means twice the Vbb diagonal), got %g", v->eye_distance);
+    if (v->projection != DVR_PROJECTION_PERSPECTIVE && v->projection != DVR_PROJECTION_ORTHOGRAPHIC)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown projection %d", (int)v->projection);
+    if (v->transform != DVR_TRANSFORM_STABLE && v->transform != DVR_TRANSFORM_STABLE_FLOAT
+        && v->transform != DVR_TRANSFORM_STANDARD)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: unknown transform %d", (int)v->transform);
+    for (int i = 0; v->has_restrict_box && i < 3; i++) {
+        const double *b = v->restrict_box, *in = scene->info.bounds;
+        if (!isfinite(b[i]) || !isfinite(b[i + 3]) || !(b[i] < b[i + 3]))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: restrict box needs finite min < max on every "
+                             "axis; axis %d has [%g, %g]", i, b[i], b[i + 3]);
+        if (!((b[i] > in[i] ? b[i] : in[i]) < (b[i + 3] < in[i + 3] ? b[i + 3] : in[i + 3])))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: the restrict box [%g, %g] on axis %d does not "
+                             "meet the scene's bounds [%g, %g]", b[i], b[i + 3], i, in[i], in[i + 3]);
+    }
+    dvr__view_vbb(scene, v, vbb, c, &d);
+    if (!(d > 0) || !isfinite(d))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: the visible region has no extent (diagonal %g)", d);
+    if (v->scale == 0) v->scale = 1;
+    if (v->eye_distance == 0) v->eye_distance = DVR__DEFAULT_EYE * d;
+    if (v->projection == DVR_PROJECTION_PERSPECTIVE
+        && v->translate[2] + 0.5 * d + DVR__NEAR_MARGIN * v->eye_distance > v->eye_distance)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "view: translate z = %g puts the eye inside or too near the visible region; it must be "
+                         "at most eye_distance - diagonal/2 - %g*eye_distance = %g (paper §6)", v->translate[2],
+                         DVR__NEAR_MARGIN, v->eye_distance - 0.5 * d - DVR__NEAR_MARGIN * v->eye_distance);
+    return DVR_OK;
+}
+
+/* A preview's fields checked against the scene, its zero fields resolved;
+   a mixed preview at error 0 models nothing: the full render. */
+static dvr_result dvr__preview_resolve(const dvr_scene *scene, dvr_render_desc *rd, dvr_error *err)
+{
+    if (rd->preview == DVR_PREVIEW_OFF) return DVR_OK;
+    if (rd->preview != DVR_PREVIEW_MIXED && rd->preview != DVR_PREVIEW_MODELS)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "render: unknown preview %d; expected DVR_PREVIEW_OFF, _MIXED or _MODELS", (int)rd->preview);
+    if (!(rd->preview_error >= 0) || !isfinite(rd->preview_error))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: preview_error must be a finite number >= 0 (a "
+                         "fraction of the scalar range), got %g", rd->preview_error);
+    if (rd->preview_measure != DVR_PREVIEW_SCALAR && rd->preview_measure != DVR_PREVIEW_OPTICAL)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "render: unknown preview_measure %d; expected DVR_PREVIEW_SCALAR or _OPTICAL",
+                         (int)rd->preview_measure);
+    if (rd->preview_box_pixels < 0)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: preview_box_pixels must be >= 0 (0: %d), got %d",
+                         DVR__DEFAULT_BOX_PIXELS, rd->preview_box_pixels);
+    if (!scene->node_count || !scene->model)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "render: a preview needs the scene's k-d tree and nodal models, and this scene was created "
+                         "%s", !scene->node_count ? "without a tree (kdtree_leaf_size < 0)" : "with no_models");
+    if (rd->preview_box_pixels == 0) rd->preview_box_pixels = DVR__DEFAULT_BOX_PIXELS;
+    if (rd->preview == DVR_PREVIEW_MIXED && rd->preview_error == 0 && rd->no_culling != 2)
+        rd->preview = DVR_PREVIEW_OFF;
+    return DVR_OK;
+}
+
+DVR_DEF dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_render_desc *desc, dvr_render_desc *out,
+                                           dvr_error *err)
+{
+    dvr_result r;
+    if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: scene is NULL");
+    if (!desc || !out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: desc or out is NULL");
+    dvr_render_desc rd = *desc;
+    if ((r = dvr__tf_check(&rd.tf, err)) != DVR_OK) return r;
+    if ((r = dvr__view_resolve(scene, &rd.view, err)) != DVR_OK) return r;
+    if (rd.segment_rule != DVR_SEGMENT_RULE_DEFAULT && rd.segment_rule != DVR_SEGMENT_RULE_AVERAGE
+        && rd.segment_rule != DVR_SEGMENT_RULE_EXACT && rd.segment_rule != DVR_SEGMENT_RULE_TABLE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: unknown segment rule %d", (int)rd.segment_rule);
+    if (rd.segment_rule == DVR_SEGMENT_RULE_DEFAULT) rd.segment_rule = DVR_SEGMENT_RULE_EXACT;
+    if (rd.transparency_epsilon != rd.transparency_epsilon || rd.transparency_epsilon >= 1)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: transparency_epsilon must be below 1, got %g",
+                         rd.transparency_epsilon);
+    if (rd.transparency_epsilon == 0) rd.transparency_epsilon = DVR__DEFAULT_EPSILON;
+    if (rd.thread_count < 0 || rd.thread_count > DVR_MAX_THREADS)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: thread_count must be 0 .. %d, got %d",
+                         DVR_MAX_THREADS, rd.thread_count);
+    if (rd.thread_count == 0) rd.thread_count = 1;
+#ifdef DVR_NO_THREADS
+    rd.thread_count = 1;
+#endif
+    if ((r = dvr__preview_resolve(scene, &rd, err)) != DVR_OK) return r;
+    *out = rd;
+    return dvr__ok(err);
+}
+
 DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *desc,
                               dvr_image *image, dvr_render_stats *stats, dvr_error *err)
 {
     dvr__frame f;
+    dvr_render_desc rd;
     dvr_result r;
-    size_t npix;
     if (stats) memset(stats, 0, sizeof *stats);
     if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: scene is NULL");
     if (!desc) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: desc is NULL");
     if (!image || !image->rgba)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: image or image->rgba is NULL");
-    if (image->width < 1 || image->height < 1 || image->width > 32768 || image->height > 32768)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "render: image size must be 1..32768 each way, got %d x %d",
-                         image->width, image->height);
-    if ((r = dvr__tf_check(&desc->tf, err)) != DVR_OK) return r;
-    if (desc->segment_rule != DVR_SEGMENT_RULE_DEFAULT && desc->segment_rule != DVR_SEGMENT_RULE_AVERAGE
-        && desc->segment_rule != DVR_SEGMENT_RULE_EXACT && desc->segment_rule != DVR_SEGMENT_RULE_TABLE)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: unknown segment rule %d",
-                         (int)desc->segment_rule);
-    if (desc->transparency_epsilon != desc->transparency_epsilon || desc->transparency_epsilon >= 1)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "render: transparency_epsilon must be below 1, got %g",
-                         desc->transparency_epsilon);
-    if (desc->thread_count < 0 || desc->thread_count > 256)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "render: thread_count must be 0 .. 256, got %d", desc->thread_count);
-    if (desc->preview != DVR_PREVIEW_OFF) {
-        if (desc->preview != DVR_PREVIEW_MIXED && desc->preview != DVR_PREVIEW_MODELS)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: unknown preview %d; expected DVR_PREVIEW_OFF, _MIXED or _MODELS",
-                             (int)desc->preview);
-        if (!(desc->preview_error >= 0) || !isfinite(desc->preview_error))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: preview_error must be a finite number >= 0 (a fraction of the "
-                             "scalar range), got %g", desc->preview_error);
-        if (desc->preview_measure != DVR_PREVIEW_SCALAR && desc->preview_measure != DVR_PREVIEW_OPTICAL)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: unknown preview_measure %d; expected DVR_PREVIEW_SCALAR or _OPTICAL",
-                             (int)desc->preview_measure);
-        if (desc->preview_box_pixels < 0)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: preview_box_pixels must be >= 0 (0: 128), got %d", desc->preview_box_pixels);
-        if (!scene->node_count || !scene->model)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "render: a preview needs the scene's k-d tree and nodal models, and this "
-                             "scene was created %s", !scene->node_count ? "without a tree (kdtree_leaf_size < 0)"
-                                                                        : "with no_models");
-    }
-    npix = (size_t)image->width * (size_t)image->height;
-    memset(image->rgba, 0, npix * 4 * sizeof(float));
-    r = dvr__frame_init(&f, scene, desc, image, err);
+    if (image->width < 1 || image->height < 1 || image->width > DVR_MAX_IMAGE_SIZE
+        || image->height > DVR_MAX_IMAGE_SIZE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: image size must be 1..%d each way, got %d x %d",
+                         DVR_MAX_IMAGE_SIZE, image->width, image->height);
+    if ((r = dvr_render_desc_resolve(scene, desc, &rd, err)) != DVR_OK) return r;
+    memset(image->rgba, 0, (size_t)image->width * (size_t)image->height * 4 * sizeof(float));
+    r = dvr__frame_init(&f, scene, &rd, image, err);
     if (r == DVR_OK) r = dvr__scan(&f, err);
     dvr__frame_free(&f);
 #ifndef DVR_NO_THREADS

@@ -69,8 +69,8 @@ mutant("eq4-secant", "eq. (4): the perspective length divides by cos(theta)", "d
 mutant("eq2-zt", "eq. (2): depth e_o - z_t - z_v, the z translation", "dvr.h",
        ("    f->A = f->eo - f->t[2];\n", "    f->A = f->eo;\n"))
 mutant("eye-distance", "eye_distance is e_o (0: twice the diagonal)", "dvr.h",
-       ("f->eo = v->eye_distance > 0 ? v->eye_distance : 2.0 * f->d;",
-        "f->eo = 2.0 * f->d;"))
+       ("if (v->eye_distance == 0) v->eye_distance = DVR__DEFAULT_EYE * d;",
+        "v->eye_distance = DVR__DEFAULT_EYE * d;"))
 mutant("eq2-xt", "eq. (2): x_s = e_s (x_v + x_t) / w, the x translation", "dvr.h",
        ("out[0] = 0.5 * f->W + (xv + f->t[0]) * inv;",
         "out[0] = 0.5 * f->W + (xv - f->t[0]) * inv;"))
@@ -116,8 +116,7 @@ mutant("boundary-side", "a boundary face's enter/leave from its cell's side", "d
         "        else if (side * n[2] > 0) a->kind = DVR__FACE_ENTER;"))
 # ---- early termination, segment rules --------------------------------------
 mutant("early-termination", "transparency_epsilon 0 means 1/1024", "dvr.h",
-       ("f->eps = desc->transparency_epsilon == 0 ? 1.0 / 1024",
-        "f->eps = desc->transparency_epsilon == 0 ? 1.0 / 64"))
+       ("#define DVR__DEFAULT_EPSILON (1.0 / 1024)", "#define DVR__DEFAULT_EPSILON (1.0 / 64)"))
 mutant("exact-pieces", "the exact rule splits a segment at the control points it crosses", "dvr.h",
        ("while (i < n && p[i].value < sb) {", "while (0 && i < n && p[i].value < sb) {"))
 mutant("exact-one-piece", "one closed-form piece only when no control point lies between", "dvr.h",
@@ -125,8 +124,8 @@ mutant("exact-one-piece", "one closed-form piece only when no control point lies
 mutant("exact-series", "the thin-piece Taylor series of 1 - Psi", "dvr.h",
        ("1.72619047619047630e-02", "1.72619047619047630e-03"))
 mutant("default-rule", "the default segment rule is exact", "dvr.h",
-       ("DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_EXACT :",
-        "DVR_SEGMENT_RULE_DEFAULT ? DVR_SEGMENT_RULE_AVERAGE :"))
+       ("if (rd.segment_rule == DVR_SEGMENT_RULE_DEFAULT) rd.segment_rule = DVR_SEGMENT_RULE_EXACT;",
+        "if (rd.segment_rule == DVR_SEGMENT_RULE_DEFAULT) rd.segment_rule = DVR_SEGMENT_RULE_AVERAGE;"))
 # ---- the k-d tree and previews ---------------------------------------------
 mutant("cull-visible", "culling never drops a visible polygon", "dvr.h",
        ("if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;",

@@ -507,7 +507,8 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
               "(the cells' own longest is %.9g)", name, mc, s->max_cell, true_diag);
     tb = 1e-6 * mc + 1e-12 * extent;
     for (trial = 0; trial < 64; trial++) {
-        dvr_render_desc rd;
+        dvr_render_desc rd, rr;
+        static const dvr_tf_point one_point = { 0, 1, 1, 1, 1 };
         dvr_image im;
         dvr__frame f;
         dvr_error err;
@@ -540,10 +541,12 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
             rd.view.translate[0] = 1.1 * (frand() - 0.5) * W / mv.m;
             rd.view.translate[1] = 1.1 * (frand() - 0.5) * H / mv.m;
         }
-        rd.tf.points = NULL;
+        rd.tf.points = &one_point;
+        rd.tf.point_count = 1;
         im.width = W; im.height = H; im.rgba = px;
-        CHECK(dvr__frame_init(&f, s, &rd, &im, &err) == DVR_OK);
-        if (dvr__view_setup(&f, &err) != DVR_OK) { dvr__frame_free(&f); continue; }
+        if (dvr_render_desc_resolve(s, &rd, &rr, &err) != DVR_OK) continue;   /* a view the library refuses */
+        CHECK(dvr__frame_init(&f, s, &rr, &im, &err) == DVR_OK);
+        dvr__view_setup(&f);
         trials++;
         my_view_setup(&mv, &rd.view, in.bounds, W, H);
         nr = dvr__kdtree_visible(&f, &ranges);

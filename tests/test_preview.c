@@ -1667,7 +1667,10 @@ static float *render_marks(const dvr_scene *s, const dvr_render_desc *rd, int W,
     dvr_result r;
     im.width = W; im.height = H; im.rgba = rgba;
     memset(marks, 0, s->node_count);
-    r = dvr__frame_init(&f, s, rd, &im, &err);
+    dvr_render_desc rr;
+    memset(&f, 0, sizeof f);
+    r = dvr_render_desc_resolve(s, rd, &rr, &err);
+    if (r == DVR_OK) r = dvr__frame_init(&f, s, &rr, &im, &err);
     if (r == DVR_OK) r = dvr__scan(&f, &err);
     if (r == DVR_OK && f.modelled) memcpy(marks, f.modelled, s->node_count);
     if (st) *st = f.stats;

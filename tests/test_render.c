@@ -872,7 +872,7 @@ static void test_view_precision(void)
        length from screen depths (eq. 3, 4, in floats as stored) against the
        exact world distance. */
     dvr__frame f;
-    dvr_render_desc rd;
+    dvr_render_desc rd, rr;
     dvr_scene sc;
     view_ld V;
     long double eye[3];
@@ -891,7 +891,11 @@ static void test_view_precision(void)
     /* d = 173.2: translate z 150 + d/2 + 0.05 * 400 = 256.6 <= 400 */
     rd.view.translate[0] = 7.5; rd.view.translate[1] = -12.25; rd.view.translate[2] = 150;
     rd.view.eye_distance = 400;
-    CHECK(dvr__view_setup(&f, NULL) == DVR_OK);
+    rd.tf.points = tf_const;
+    rd.tf.point_count = 1;
+    CHECK(dvr_render_desc_resolve(&sc, &rd, &rr, NULL) == DVR_OK);
+    f.desc = &rr;
+    dvr__view_setup(&f);
     view_of(&rd.view, sc.info.bounds, f.W, f.H, &V);
     eye_ld(&V, eye);
     for (t = 0; t < 200; t++) {
@@ -933,7 +937,8 @@ static void test_view_precision(void)
             rd.view.has_restrict_box = 1;
             rd.view.restrict_box[0] = 1020; rd.view.restrict_box[1] = -3100; rd.view.restrict_box[2] = 4990;
             rd.view.restrict_box[3] = 1090; rd.view.restrict_box[4] = -2950; rd.view.restrict_box[5] = 5200;
-            CHECK(dvr__view_setup(&f, NULL) == DVR_OK);
+            CHECK(dvr_render_desc_resolve(&sc, &rd, &rr, NULL) == DVR_OK);
+            dvr__view_setup(&f);
             view_of(&rd.view, sc.info.bounds, f.W, f.H, &V);
         }
         for (t = 0; t < 1000; t++) {
@@ -1145,6 +1150,7 @@ static void test_bands(void)
         rd.view.rotate[0] = 35; rd.view.rotate[1] = -20;
         rd.tf.points = tf; rd.tf.point_count = 2;
         im.width = W; im.height = H; im.rgba = img;
+        CHECK(dvr_render_desc_resolve(s, &rd, &rd, &err) == DVR_OK);
         CHECK(dvr__frame_init(&f, s, &rd, &im, &err) == DVR_OK);
         f.band_count = n;
         CHECK(dvr__scan(&f, &err) == DVR_OK);

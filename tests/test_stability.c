@@ -182,7 +182,10 @@ static void test_boundary_layer(void)
                 f.desc = &rd;
                 f.image = &im;
                 f.W = f.H = 64;
-                CHECK(dvr__view_setup(&f, &err) == DVR_OK);
+                rd.tf.points = tf;
+                rd.tf.point_count = 3;
+                CHECK(dvr_render_desc_resolve(sc, &rd, &rd, &err) == DVR_OK);
+                dvr__view_setup(&f);
                 for (k = 0; k < NK; k++) {
                     double p[3], q[3];
                     float qf[3];
