@@ -35,8 +35,9 @@ int main(int argc, char **argv)
         dvr_plot3d_match(xyz, q, &err) != DVR_OK) goto fail;
     blocks = xyz->block_count;
 
-    /* 2. A grid per block: the coordinates as read, the density derived
-          from Q in the coordinates' real type (one type per grid). */
+    /* 2. A grid per block: the density derived from Q in the coordinates'
+          real type (one type per grid), then the block's coordinates and
+          IBLANK with it as a dvr_grid. */
     grids = calloc((size_t)blocks, sizeof *grids);
     density = calloc((size_t)blocks, sizeof *density);
     if (!grids || !density) goto oom;
@@ -44,12 +45,9 @@ int main(int argc, char **argv)
         const dvr_plot3d_block *g = &xyz->blocks[b];
         size_t bytes = g->point_count * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
         if (!(density[b] = malloc(bytes))) goto oom;
-        if (dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, g->type, density[b], &err) != DVR_OK)
+        if (dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, g->type, density[b], &err) != DVR_OK ||
+            dvr_plot3d_grid(xyz, b, density[b], g->type, &grids[b], &err) != DVR_OK)
             goto fail;
-        grids[b] = (dvr_grid){ .kind = DVR_GRID_CURVILINEAR, .type = g->type,
-                               .ni = g->ni, .nj = g->nj, .nk = g->nk,
-                               .x = g->x, .y = g->y, .z = g->z,
-                               .scalar = density[b], .iblank = g->iblank };
     }
 
     /* 3. The scene, and the default transfer function over its range. */

@@ -258,20 +258,11 @@ static void check_config(const char *dir, const char *name, mo_config *c, int sh
             const dvr_plot3d_block *b = &xyz->blocks[g];
             scal[g] = (float *)malloc(sizeof(float) * b->point_count);
             if (!scal[g] || dvr_plot3d_derive(q, g, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, scal[g], &err)
-                            != DVR_OK) {
+                            != DVR_OK
+                || dvr_plot3d_grid(xyz, g, scal[g], DVR_TYPE_FLOAT32, &grids[g], &err) != DVR_OK) {
                 all = 0;
                 break;
             }
-            grids[g].kind = DVR_GRID_CURVILINEAR;
-            grids[g].type = b->type;
-            grids[g].ni = b->ni;
-            grids[g].nj = b->nj;
-            grids[g].nk = b->nk;
-            grids[g].x = b->x;
-            grids[g].y = b->y;
-            grids[g].z = b->z;
-            grids[g].scalar = scal[g];
-            grids[g].iblank = b->iblank;
         }
         CHECK(all);
         memset(&desc, 0, sizeof desc);

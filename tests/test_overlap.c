@@ -105,11 +105,9 @@ static void test_bluntfin_blocks(void)
     CHECK(dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK);
     if (!xyz || !q) return;
     rho = (float *)malloc(xyz->blocks[0].point_count * sizeof(float));
-    dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err);
-    memset(&whole, 0, sizeof whole);
-    whole.kind = DVR_GRID_CURVILINEAR; whole.type = DVR_TYPE_FLOAT32;
-    whole.ni = xyz->blocks[0].ni; whole.nj = xyz->blocks[0].nj; whole.nk = xyz->blocks[0].nk;
-    whole.x = xyz->blocks[0].x; whole.y = xyz->blocks[0].y; whole.z = xyz->blocks[0].z; whole.scalar = rho;
+    if (dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err) != DVR_OK
+        || dvr_plot3d_grid(xyz, 0, rho, DVR_TYPE_FLOAT32, &whole, &err) != DVR_OK)
+        fprintf(stderr, "the blunt fin as a float32 grid: %s\n", err.message);   /* then no scene */
     /* two blocks whose i ranges overlap by 6 cells, identical points there */
     sub_block(&a, &whole, 0, 24);
     sub_block(&b, &whole, 18, whole.ni - 1);

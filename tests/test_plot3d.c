@@ -1339,6 +1339,83 @@ static void test_derived(void)
     CHECK(dvr_plot3d_function_from_name(NULL, &fn, &err) == DVR_ERROR_INVALID_ARGUMENT);
 }
 
+/* ---- blocks as dvr grids ------------------------------------------------------- */
+/* dvr_plot3d_grid: the fields of a curvilinear grid pointing into the
+   block, the scalar given, and a scene that takes it; each refusal. */
+static void test_block_grid(void)
+{
+    p3dw_layout l;
+    p3dw_buf buf = { NULL, 0, 0, 0 };
+    p3dw_block thin;
+    dvr_plot3d *xyz = NULL, *q = NULL, *flat = NULL;
+    dvr_grid g;
+    dvr_error err;
+    double *s;
+    int b;
+    memset(&l, 0, sizeof l);
+    l.encoding = P3DW_FORTRAN4;
+    l.multi_grid = 1;
+    l.precision = 8;
+    l.iblank = 1;
+    p3dw_xyz(&buf, &l, S.b, 2);
+    CHECK(dvr_plot3d_parse(buf.data, buf.size, DVR_PLOT3D_XYZ, NULL, &xyz, &err) == DVR_OK);
+    p3dw_free(&buf);
+    l.iblank = 0;
+    p3dw_q(&buf, &l, S.b, 2);
+    CHECK(dvr_plot3d_parse(buf.data, buf.size, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK);
+    p3dw_free(&buf);
+    if (!xyz || !q) {
+        dvr_plot3d_free(xyz);
+        dvr_plot3d_free(q);
+        return;
+    }
+    s = (double *)malloc(60 * sizeof *s);
+    for (b = 0; b < 2; b++) {
+        const dvr_plot3d_block *k = &xyz->blocks[b];
+        dvr_scene *scene = NULL;
+        dvr_scene_desc sd;
+        CHECK(dvr_plot3d_derive(q, b, DVR_P3D_PRESSURE, 0, DVR_TYPE_FLOAT64, s, &err) == DVR_OK);
+        CHECK_MSG(dvr_plot3d_grid(xyz, b, s, DVR_TYPE_FLOAT64, &g, &err) == DVR_OK, "%s",
+                  err.message);
+        CHECK(g.kind == DVR_GRID_CURVILINEAR && g.type == DVR_TYPE_FLOAT64 && g.ni == k->ni
+              && g.nj == k->nj && g.nk == k->nk && g.x == k->x && g.y == k->y && g.z == k->z
+              && g.iblank == k->iblank && g.iblank != NULL && g.scalar == s);
+        CHECK(g.point_count == 0 && g.cells == NULL && g.triangles == NULL);
+        memset(&sd, 0, sizeof sd);
+        sd.grids = &g;
+        sd.grid_count = 1;
+        CHECK_MSG(dvr_scene_create(&sd, &scene, &err) == DVR_OK, "%s", err.message);
+        if (scene) dvr_scene_destroy(scene);
+    }
+    /* refusals: each leaves *out zero */
+    CHECK(dvr_plot3d_grid(xyz, 0, s, DVR_TYPE_FLOAT32, &g, &err) == DVR_ERROR_INVALID_ARGUMENT
+          && strstr(err.message, "float32") && strstr(err.message, "float64") && g.x == NULL);
+    CHECK(dvr_plot3d_grid(xyz, 2, s, DVR_TYPE_FLOAT64, &g, &err) == DVR_ERROR_INVALID_ARGUMENT
+          && strstr(err.message, "block 2 does not exist"));
+    CHECK(dvr_plot3d_grid(xyz, -1, s, DVR_TYPE_FLOAT64, &g, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    CHECK(dvr_plot3d_grid(q, 0, s, DVR_TYPE_FLOAT64, &g, &err) == DVR_ERROR_INVALID_ARGUMENT
+          && strstr(err.message, "solution (Q)"));
+    CHECK(dvr_plot3d_grid(xyz, 0, NULL, DVR_TYPE_FLOAT64, &g, &err) == DVR_ERROR_INVALID_ARGUMENT
+          && strstr(err.message, "scalar"));
+    CHECK(dvr_plot3d_grid(NULL, 0, s, DVR_TYPE_FLOAT64, &g, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    CHECK(dvr_plot3d_grid(xyz, 0, s, DVR_TYPE_FLOAT64, NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    /* a block one point thick is no volume */
+    thin = S.b[0];
+    thin.nk = 1;
+    p3dw_xyz(&buf, &l, &thin, 1);
+    CHECK(dvr_plot3d_parse(buf.data, buf.size, DVR_PLOT3D_XYZ, NULL, &flat, &err) == DVR_OK);
+    p3dw_free(&buf);
+    if (flat) {
+        CHECK(dvr_plot3d_grid(flat, 0, flat->blocks[0].x, flat->blocks[0].type, &g, &err)
+              == DVR_ERROR_UNSUPPORTED && strstr(err.message, "block 1 is 3 x 4 x 1")
+              && g.kind == 0);
+        dvr_plot3d_free(flat);
+    }
+    free(s);
+    dvr_plot3d_free(q);
+    dvr_plot3d_free(xyz);
+}
+
 int main(void)
 {
     synth_init();
@@ -1351,5 +1428,6 @@ int main(void)
     test_absurd_headers();
     test_allocator();
     test_derived();
+    test_block_grid();
     return test_summary();
 }

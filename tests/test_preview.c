@@ -956,12 +956,8 @@ static void test_monotone(void)
         if (!xyz || !q) { dvr_plot3d_free(xyz); dvr_plot3d_free(q); return; }
         rho = (float *)malloc(xyz->blocks[0].point_count * sizeof(float));
         CHECK(dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err) == DVR_OK);
-        memset(&g, 0, sizeof g);
-        g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT32;   /* the file's floats, and rho */
-        g.ni = xyz->blocks[0].ni; g.nj = xyz->blocks[0].nj; g.nk = xyz->blocks[0].nk;
-        g.x = xyz->blocks[0].x; g.y = xyz->blocks[0].y; g.z = xyz->blocks[0].z;
-        g.scalar = rho;
-        if (xyz->blocks[0].type == DVR_TYPE_FLOAT32) {
+        /* the file's floats, and rho */
+        if (dvr_plot3d_grid(xyz, 0, rho, DVR_TYPE_FLOAT32, &g, &err) == DVR_OK) {
             s = scene_make(&g, 1, 0, 0);
             CHECK(s != NULL);
             if (s) {
@@ -971,7 +967,8 @@ static void test_monotone(void)
             }
             dvr_scene_destroy(s);
         } else {
-            CHECK_MSG(0, "blunt fin coordinates: expected float32 (the data set's README), found double");
+            CHECK_MSG(0, "blunt fin as a float32 grid (its coordinates are float32, the data set's README): %s",
+                      err.message);
         }
         free(rho);
         dvr_plot3d_free(xyz); dvr_plot3d_free(q);

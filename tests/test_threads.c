@@ -210,11 +210,9 @@ int main(void)
             int t0 = test_checks();
             dvr_grid g;
             float *rho = (float *)malloc(xyz->blocks[0].point_count * sizeof(float));
-            dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err);
-            memset(&g, 0, sizeof g);
-            g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT32;
-            g.ni = xyz->blocks[0].ni; g.nj = xyz->blocks[0].nj; g.nk = xyz->blocks[0].nk;
-            g.x = xyz->blocks[0].x; g.y = xyz->blocks[0].y; g.z = xyz->blocks[0].z; g.scalar = rho;
+            if (dvr_plot3d_derive(q, 0, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT32, rho, &err) != DVR_OK
+                || dvr_plot3d_grid(xyz, 0, rho, DVR_TYPE_FLOAT32, &g, &err) != DVR_OK)
+                fprintf(stderr, "the blunt fin as a float32 grid: %s\n", err.message);   /* then no scene */
             d.grids = &g;
             CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
             test_thread_counts(s, "blunt fin");

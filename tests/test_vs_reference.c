@@ -56,18 +56,11 @@ static int load(dataset *d, const char *xyz, const char *q, dvr_plot3d_function 
         const dvr_plot3d_block *b = &d->xyz->blocks[0];
         n = (size_t)b->ni * b->nj * b->nk;
         d->scalar = (float *)malloc(n * sizeof(float));
-        if (dvr_plot3d_derive(d->q, 0, fn, 0, DVR_TYPE_FLOAT32, d->scalar, &err) != DVR_OK) {
+        if (dvr_plot3d_derive(d->q, 0, fn, 0, DVR_TYPE_FLOAT32, d->scalar, &err) != DVR_OK
+            || dvr_plot3d_grid(d->xyz, 0, d->scalar, DVR_TYPE_FLOAT32, &d->grid, &err) != DVR_OK) {
             fprintf(stderr, "%s\n", err.message);
             return 0;
         }
-        memset(&d->grid, 0, sizeof d->grid);
-        d->grid.kind = DVR_GRID_CURVILINEAR;
-        d->grid.type = b->type;
-        d->grid.ni = b->ni; d->grid.nj = b->nj; d->grid.nk = b->nk;
-        d->grid.x = b->x; d->grid.y = b->y; d->grid.z = b->z;
-        d->grid.iblank = b->iblank;
-        if (b->type != DVR_TYPE_FLOAT32) return 0;
-        d->grid.scalar = d->scalar;
     }
     return 1;
 }
@@ -633,11 +626,8 @@ int main(void)
             for (b = 0; b < 2; b++) {
                 const dvr_plot3d_block *k = &xyz->blocks[b];
                 rho[b] = (double *)malloc(k->point_count * sizeof(double));
-                CHECK(dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT64, rho[b], &err) == DVR_OK);
-                memset(&g[b], 0, sizeof g[b]);
-                g[b].kind = DVR_GRID_CURVILINEAR; g[b].type = k->type;
-                g[b].ni = k->ni; g[b].nj = k->nj; g[b].nk = k->nk;
-                g[b].x = k->x; g[b].y = k->y; g[b].z = k->z; g[b].scalar = rho[b];
+                CHECK(dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, DVR_TYPE_FLOAT64, rho[b], &err) == DVR_OK
+                      && dvr_plot3d_grid(xyz, b, rho[b], DVR_TYPE_FLOAT64, &g[b], &err) == DVR_OK);
             }
             memset(&sd, 0, sizeof sd);
             sd.grids = g; sd.grid_count = 2;

@@ -279,21 +279,11 @@ static int load_bluntfin(const char *dir, dvr_grid *g, void **scalar, double ran
     k = &bf_xyz->blocks[0];
     real = k->type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float);
     *scalar = xcalloc(k->point_count, real);
-    if (dvr_plot3d_derive(bf_q, 0, DVR_P3D_DENSITY, 0, k->type, *scalar, &err) != DVR_OK) {
+    if (dvr_plot3d_derive(bf_q, 0, DVR_P3D_DENSITY, 0, k->type, *scalar, &err) != DVR_OK
+        || dvr_plot3d_grid(bf_xyz, 0, *scalar, k->type, g, &err) != DVR_OK) {
         snprintf(note, notelen, "blunt fin skipped: %.200s", err.message);
         return 0;
     }
-    memset(g, 0, sizeof *g);
-    g->kind = DVR_GRID_CURVILINEAR;
-    g->type = k->type;
-    g->ni = k->ni;
-    g->nj = k->nj;
-    g->nk = k->nk;
-    g->x = k->x;
-    g->y = k->y;
-    g->z = k->z;
-    g->iblank = k->iblank;
-    g->scalar = *scalar;
     range[0] = HUGE_VAL;
     range[1] = -HUGE_VAL;
     for (i = 0; i < k->point_count; i++) {

@@ -72,17 +72,10 @@ static void load_plot3d(dataset *d, const char *xyz, const char *q, dvr_plot3d_f
         size_t real = k->type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float);
         d->scalar[b] = (float *)malloc(k->point_count * real);
         if (!d->scalar[b] || dvr_plot3d_derive(d->q, b, fn, 0, k->type, d->scalar[b], &err) != DVR_OK
-            || k->ni < 2 || k->nj < 2 || k->nk < 2) {
+            || dvr_plot3d_grid(d->xyz, b, d->scalar[b], k->type, g, &err) != DVR_OK) {
             fprintf(stderr, "dvr_bench: skipping %s: block %d unusable\n", d->name, b);
             return;
         }
-        memset(g, 0, sizeof *g);
-        g->kind = DVR_GRID_CURVILINEAR;
-        g->type = k->type;
-        g->ni = k->ni; g->nj = k->nj; g->nk = k->nk;
-        g->x = k->x; g->y = k->y; g->z = k->z;
-        g->iblank = k->iblank;
-        g->scalar = d->scalar[b];
         d->grid_bytes += k->point_count * (4 * real + (k->iblank ? sizeof(int) : 0));
     }
     d->grid_count = (size_t)d->xyz->block_count;

@@ -686,6 +686,54 @@ static int cli_check_blocks(const dvr_plot3d *xyz, const dvr_plot3d *other, cons
     return 0;
 }
 
+/* The scalar of block b as the chosen function, in the grid's real type
+   (derived, converted, or an array of the files as it is). */
+static int cli_block_scalar(const cli_options *o, cli_state *s, size_t b, const void **out)
+{
+    const dvr_plot3d_block *g = &s->xyz->blocks[b];
+    size_t n = g->point_count, elem = cli_type_size(g->type);
+    dvr_error err;
+    switch (o->scalar_kind) {
+    case CLI_SCALAR_NONE:           /* --info without a scalar: any array will do */
+        *out = g->x;
+        return 0;
+    case CLI_SCALAR_COORDINATE:
+        *out = o->coordinate == 0 ? g->x : o->coordinate == 1 ? g->y : g->z;
+        return 0;
+    case CLI_SCALAR_DERIVED:
+        /* derived straight into the grid's type, whatever the Q file's */
+        if (n > SIZE_MAX / elem || !(s->scalars[b] = malloc(n * elem)))
+            return cli_error("out of memory deriving %s for block %zu", o->function_name, b + 1);
+        if (dvr_plot3d_derive(s->q, (int)b, o->derived, o->gamma, g->type, s->scalars[b], &err)
+            != DVR_OK)
+            return cli_error("%s: block %zu: %s", o->q_path, b + 1, err.message);
+        *out = s->scalars[b];
+        return 0;
+    case CLI_SCALAR_VARIABLE: {
+        const dvr_plot3d_block *h = &s->f->blocks[b];
+        const char *var;
+        if (o->variable > h->nvar)
+            return cli_error("%s: --function %s asks for variable %d, but block %zu has %d",
+                             o->f_path, o->function_name, o->variable, b + 1, h->nvar);
+        var = (const char *)h->f + (size_t)(o->variable - 1) * n * cli_type_size(h->type);
+        *out = var;
+        if (h->type == g->type) return 0;
+        /* the function file's real type differs from the grid's: convert */
+        if (n > SIZE_MAX / elem || !(s->scalars[b] = malloc(n * elem)))
+            return cli_error("out of memory converting %s for block %zu", o->f_path, b + 1);
+        for (size_t i = 0; i < n; i++) {
+            if (g->type == DVR_TYPE_FLOAT64)
+                ((double *)s->scalars[b])[i] = ((const float *)var)[i];
+            else
+                ((float *)s->scalars[b])[i] = (float)((const double *)var)[i];
+        }
+        *out = s->scalars[b];
+        return 0;
+    }
+    }
+    return cli_error("internal error: no scalar kind");
+}
+
 /* Reads the files named in o and fills s->grids, one per XYZ block. */
 static int cli_load_plot3d(const cli_options *o, cli_state *s)
 {
@@ -708,67 +756,13 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
     s->scalars = (void **)calloc(s->grid_count, sizeof *s->scalars);
     if (!s->grids || !s->scalars) return cli_error("out of memory");
 
+    /* each block as a grid (one too thin for a volume is refused before its
+       scalar is made, with x standing in), then its scalar */
     for (size_t b = 0; b < s->grid_count; b++) {
         const dvr_plot3d_block *g = &s->xyz->blocks[b];
-        dvr_grid *grid = &s->grids[b];
-        size_t n = g->point_count;
-        size_t elem = cli_type_size(g->type);
-
-        if (g->ni < 2 || g->nj < 2 || g->nk < 2)
-            return cli_error("%s: block %zu is %d x %d x %d; a volume needs at least 2 points "
-                             "each way", o->xyz_path, b + 1, g->ni, g->nj, g->nk);
-
-        grid->kind = DVR_GRID_CURVILINEAR;
-        grid->type = g->type;
-        grid->ni = g->ni;
-        grid->nj = g->nj;
-        grid->nk = g->nk;
-        grid->x = g->x;
-        grid->y = g->y;
-        grid->z = g->z;
-        grid->iblank = g->iblank;
-
-        switch (o->scalar_kind) {
-        case CLI_SCALAR_NONE:       /* --info without a scalar: any array will do */
-            grid->scalar = g->x;
-            break;
-        case CLI_SCALAR_COORDINATE:
-            grid->scalar = o->coordinate == 0 ? g->x : o->coordinate == 1 ? g->y : g->z;
-            break;
-        case CLI_SCALAR_DERIVED:
-            /* derived straight into the grid's type, whatever the Q file's */
-            if (n > SIZE_MAX / elem || !(s->scalars[b] = malloc(n * elem)))
-                return cli_error("out of memory deriving %s for block %zu", o->function_name,
-                                 b + 1);
-            if (dvr_plot3d_derive(s->q, (int)b, o->derived, o->gamma, g->type, s->scalars[b],
-                                  &err) != DVR_OK)
-                return cli_error("%s: block %zu: %s", o->q_path, b + 1, err.message);
-            grid->scalar = s->scalars[b];
-            break;
-        case CLI_SCALAR_VARIABLE: {
-            const dvr_plot3d_block *h = &s->f->blocks[b];
-            const char *var;
-            if (o->variable > h->nvar)
-                return cli_error("%s: --function %s asks for variable %d, but block %zu has %d",
-                                 o->f_path, o->function_name, o->variable, b + 1, h->nvar);
-            var = (const char *)h->f + (size_t)(o->variable - 1) * n * cli_type_size(h->type);
-            if (h->type == g->type) {
-                grid->scalar = var;
-                break;
-            }
-            /* the function file's real type differs from the grid's: convert */
-            if (n > SIZE_MAX / elem || !(s->scalars[b] = malloc(n * elem)))
-                return cli_error("out of memory converting %s for block %zu", o->f_path, b + 1);
-            for (size_t i = 0; i < n; i++) {
-                if (g->type == DVR_TYPE_FLOAT64)
-                    ((double *)s->scalars[b])[i] = ((const float *)var)[i];
-                else
-                    ((float *)s->scalars[b])[i] = (float)((const double *)var)[i];
-            }
-            grid->scalar = s->scalars[b];
-            break;
-        }
-        }
+        if (dvr_plot3d_grid(s->xyz, (int)b, g->x, g->type, &s->grids[b], &err) != DVR_OK)
+            return cli_error("%s: %s", o->xyz_path, err.message);
+        if ((rc = cli_block_scalar(o, s, b, &s->grids[b].scalar))) return rc;
     }
     return 0;
 }
