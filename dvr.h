@@ -726,6 +726,15 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
     }
 }
 
+/* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x
+   max, bit 1 y max, bit 2 z max. */
+static void dvr__box_corner(const double r[6], int c, double p[3])
+{
+    p[0] = r[(c & 1) ? 3 : 0];
+    p[1] = r[(c & 2) ? 4 : 1];
+    p[2] = r[(c & 4) ? 5 : 2];
+}
+
 static double dvr__grid_scalar(const dvr__grid *G, size_t v)
 {
     if (G->point_scalar) return G->point_scalar[v];
@@ -1856,6 +1865,9 @@ typedef struct dvr__mbox {
     float screen[8][3];          /* its corners on screen, as the per-vertex array */
 } dvr__mbox;
 
+/* The textbook transform, for comparisons (>>impl-transforms). */
+static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3]);
+
 /* Transfer-function lookups (>>impl-tf). */
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
@@ -2083,170 +2095,6 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 #define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
 #define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its
-   centre c and its diagonal d. */
-static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
-{
-    memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
-    if (v->has_restrict_box)
-        for (int i = 0; i < 3; i++) {
-            if (v->restrict_box[i] > vbb[i]) vbb[i] = v->restrict_box[i];
-            if (v->restrict_box[i + 3] < vbb[i + 3]) vbb[i + 3] = v->restrict_box[i + 3];
-        }
-    *d = 0;
-    for (int i = 0; i < 3; i++) {
-        double e = vbb[i + 3] - vbb[i];
-        c[i] = 0.5 * (vbb[i] + vbb[i + 3]);
-        *d += e * e;
-    }
-    *d = sqrt(*d);
-}
-
-static void dvr__view_setup(dvr__frame *f)
-{
-    const dvr_view *v = &f->desc->view;        /* resolved: checked, defaults filled in */
-    double s = v->scale, rx, ry, rz, cx, sx, cy, sy, cz, sz;
-    int i;
-    f->ortho = v->projection == DVR_PROJECTION_ORTHOGRAPHIC;
-    f->transform = f->ortho ? DVR_TRANSFORM_STABLE : v->transform;
-    f->has_box = v->has_restrict_box != 0;
-    dvr__view_vbb(f->scene, v, f->vbb, f->c, &f->d);
-
-    /* R = Rz * Ry * Rx: about X first, then Y, then Z. */
-    rx = v->rotate[0] * (3.14159265358979323846 / 180.0);
-    ry = v->rotate[1] * (3.14159265358979323846 / 180.0);
-    rz = v->rotate[2] * (3.14159265358979323846 / 180.0);
-    cx = cos(rx); sx = sin(rx);
-    cy = cos(ry); sy = sin(ry);
-    cz = cos(rz); sz = sin(rz);
-    f->R[0] = cz * cy; f->R[1] = cz * sy * sx - sz * cx; f->R[2] = cz * sy * cx + sz * sx;
-    f->R[3] = sz * cy; f->R[4] = sz * sy * sx + cz * cx; f->R[5] = sz * sy * cx - cz * sx;
-    f->R[6] = -sy;     f->R[7] = cy * sx;                f->R[8] = cy * cx;
-
-    memcpy(f->t, v->translate, sizeof f->t);
-    f->pixels_per_unit = s * (double)f->H / f->d;
-    f->eo = v->eye_distance;
-    f->es = f->eo * s * (double)f->H / f->d;                 /* eq. (1) */
-    f->A = f->eo - f->t[2];
-    f->K = f->es * f->eo / f->A;
-    f->near_w = DVR__NEAR_PLANE * f->eo;
-    for (i = 0; i < 3; i++)                  /* the eye: view (-x_t, -y_t, A), back to world */
-        f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
-}
-
-/* World to screen, eq. (2), in double; x, y in image pixels (origin at
-   the lower left corner). Returns 0 for a point at or behind the near plane. */
-static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3])
-{
-    double a = p[0] - f->c[0], b = p[1] - f->c[1], c = p[2] - f->c[2];
-    double xv = f->R[0] * a + f->R[1] * b + f->R[2] * c;
-    double yv = f->R[3] * a + f->R[4] * b + f->R[5] * c;
-    double zv = f->R[6] * a + f->R[7] * b + f->R[8] * c;
-    if (f->ortho) {
-        double m = f->pixels_per_unit;
-        out[0] = 0.5 * f->W + m * (xv + f->t[0]);
-        out[1] = 0.5 * f->H + m * (yv + f->t[1]);
-        out[2] = m * zv;
-    } else {
-        double w = f->A - zv;                                /* depth in front of the eye */
-        double inv;
-        if (!(w > f->near_w)) {
-            out[0] = out[1] = out[2] = NAN;
-            return 0;
-        }
-        inv = f->es / w;
-        out[0] = 0.5 * f->W + (xv + f->t[0]) * inv;
-        out[1] = 0.5 * f->H + (yv + f->t[1]) * inv;
-        out[2] = f->K * zv / w;
-    }
-    return 1;
-}
-
-/* The same, stored in floats (the per-vertex array). The standard
-   transform is computed in float arithmetic from the eye at the origin:
-   the point relative to the eye, then screen depth K A / w (= z_s + K, the
-   homogeneous 1/w scaled), so that subtracting K later gives eq. (2)'s z_s
-   with the rounding of a number near K rather than near 0. */
-static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
-{
-    double d[3];
-    if (f->transform == DVR_TRANSFORM_STANDARD) {
-        float a = (float)p[0] - (float)f->c[0], b = (float)p[1] - (float)f->c[1], c = (float)p[2] - (float)f->c[2];
-        float xe = (float)f->R[0] * a + (float)f->R[1] * b + (float)f->R[2] * c + (float)f->t[0];
-        float ye = (float)f->R[3] * a + (float)f->R[4] * b + (float)f->R[5] * c + (float)f->t[1];
-        float ze = (float)f->R[6] * a + (float)f->R[7] * b + (float)f->R[8] * c - (float)f->A;   /* eye at 0 */
-        float w = -ze;
-        if (!(w > (float)f->near_w)) {
-            out[0] = out[1] = out[2] = (float)NAN;
-            return;
-        }
-        out[0] = (float)(0.5 * f->W) + (float)f->es * xe / w;
-        out[1] = (float)(0.5 * f->H) + (float)f->es * ye / w;
-        out[2] = (float)f->K * (float)f->A / w;                   /* = z_s + K */
-        return;
-    }
-    dvr__view_project(f, p, d);
-    out[0] = (float)d[0];
-    out[1] = (float)d[1];
-    out[2] = (float)d[2];
-}
-
-/* Step 1, one worker's range of the vertices of all grids. */
-static void dvr__view_transform_task(dvr__work *w)
-{
-    const dvr__frame *f = w->f;
-    const dvr_scene *scene = f->scene;
-    size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
-           v1 = n * (size_t)(w->index + 1) / (size_t)w->count, gi, v;
-    for (gi = 0; gi < scene->grid_count; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        float *out = f->screen + 3 * G->vertex_offset;
-        size_t lo, hi;
-        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
-        lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
-        hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
-        for (v = lo; v < hi; v++) {
-            double p[3];
-            dvr__grid_point(&G->g, v, p);
-            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
-                out[3 * v] = out[3 * v + 1] = out[3 * v + 2] = (float)NAN;
-            else
-                dvr__view_project_f(f, p, out + 3 * v);
-        }
-    }
-}
-
-/* Step 1: every vertex of every grid, and the restrict box's corners. */
-static void dvr__view_transform(dvr__frame *f)
-{
-    dvr__run(f, dvr__view_transform_task);
-    if (f->has_box) {
-        int c;
-        for (c = 0; c < 8; c++) {
-            double p[3];
-            p[0] = f->vbb[(c & 1) ? 3 : 0];
-            p[1] = f->vbb[(c & 2) ? 4 : 1];
-            p[2] = f->vbb[(c & 4) ? 5 : 2];
-            dvr__view_project_f(f, p, f->box_screen[c]);
-            if (c == 0 || f->box_screen[c][0] < f->box_rect[0]) f->box_rect[0] = f->box_screen[c][0];
-            if (c == 0 || f->box_screen[c][1] < f->box_rect[1]) f->box_rect[1] = f->box_screen[c][1];
-            if (c == 0 || f->box_screen[c][0] > f->box_rect[2]) f->box_rect[2] = f->box_screen[c][0];
-            if (c == 0 || f->box_screen[c][1] > f->box_rect[3]) f->box_rect[3] = f->box_screen[c][1];
-        }
-    }
-}
-
-/* Screen position of vertex v of grid `grid` (or of box corner v). */
-static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
-{
-    if ((size_t)grid == f->scene->grid_count) return f->box_screen[v];
-    return f->screen + 3 * (f->scene->grids[grid].vertex_offset + v);
-}
-
-/* Which pixel centres a screen rectangle holds: the one coverage test
-   (polygons in the y-buckets, faces before their triangles, nodes when
-   culling). */
-
 /* The one coverage test of a screen rectangle: the pixel centres c + 0.5
    (c = 0 .. n-1) in [lo, hi), the interval widened at each end by
    DVR__COVER_EPS (1 + |end|), more than the float rounding of the
@@ -2280,6 +2128,140 @@ static void dvr__screen_rect(const float *const *v, int n, double r[4])
     }
 }
 
+/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its
+   centre c and its diagonal d. */
+static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
+{
+    memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
+    if (v->has_restrict_box)
+        for (int i = 0; i < 3; i++) {
+            if (v->restrict_box[i] > vbb[i]) vbb[i] = v->restrict_box[i];
+            if (v->restrict_box[i + 3] < vbb[i + 3]) vbb[i + 3] = v->restrict_box[i + 3];
+        }
+    *d = 0;
+    for (int i = 0; i < 3; i++) {
+        double e = vbb[i + 3] - vbb[i];
+        c[i] = 0.5 * (vbb[i] + vbb[i + 3]);
+        *d += e * e;
+    }
+    *d = sqrt(*d);
+}
+
+/* The frame's view constants from the (resolved) view. */
+static void dvr__view_setup(dvr__frame *f)
+{
+    const dvr_view *v = &f->desc->view;
+    double s = v->scale;
+    f->ortho = v->projection == DVR_PROJECTION_ORTHOGRAPHIC;
+    f->transform = f->ortho ? DVR_TRANSFORM_STABLE : v->transform;
+    f->has_box = v->has_restrict_box != 0;
+    dvr__view_vbb(f->scene, v, f->vbb, f->c, &f->d);
+    /* R = Rz * Ry * Rx: about X first, then Y, then Z */
+    double rx = v->rotate[0] * (3.14159265358979323846 / 180.0), cx = cos(rx), sx = sin(rx);
+    double ry = v->rotate[1] * (3.14159265358979323846 / 180.0), cy = cos(ry), sy = sin(ry);
+    double rz = v->rotate[2] * (3.14159265358979323846 / 180.0), cz = cos(rz), sz = sin(rz);
+    f->R[0] = cz * cy; f->R[1] = cz * sy * sx - sz * cx; f->R[2] = cz * sy * cx + sz * sx;
+    f->R[3] = sz * cy; f->R[4] = sz * sy * sx + cz * cx; f->R[5] = sz * sy * cx - cz * sx;
+    f->R[6] = -sy;     f->R[7] = cy * sx;                f->R[8] = cy * cx;
+    memcpy(f->t, v->translate, sizeof f->t);
+    f->pixels_per_unit = s * (double)f->H / f->d;
+    f->eo = v->eye_distance;
+    f->es = f->eo * s * (double)f->H / f->d;                 /* eq. (1) */
+    f->A = f->eo - f->t[2];
+    f->K = f->es * f->eo / f->A;
+    f->near_w = DVR__NEAR_PLANE * f->eo;
+    for (int i = 0; i < 3; i++)              /* the eye: view (-x_t, -y_t, A), back to world */
+        f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
+}
+
+/* World to screen, eq. (2), in double; x, y in image pixels (origin at
+   the lower left corner). Returns 0 for a point at or behind the near plane. */
+static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3])
+{
+    double a = p[0] - f->c[0], b = p[1] - f->c[1], c = p[2] - f->c[2];
+    double xv = f->R[0] * a + f->R[1] * b + f->R[2] * c;
+    double yv = f->R[3] * a + f->R[4] * b + f->R[5] * c;
+    double zv = f->R[6] * a + f->R[7] * b + f->R[8] * c;
+    if (f->ortho) {
+        double m = f->pixels_per_unit;
+        out[0] = 0.5 * f->W + m * (xv + f->t[0]);
+        out[1] = 0.5 * f->H + m * (yv + f->t[1]);
+        out[2] = m * zv;
+    } else {
+        double w = f->A - zv;                                /* depth in front of the eye */
+        if (!(w > f->near_w)) {
+            out[0] = out[1] = out[2] = NAN;
+            return 0;
+        }
+        double inv = f->es / w;
+        out[0] = 0.5 * f->W + (xv + f->t[0]) * inv;
+        out[1] = 0.5 * f->H + (yv + f->t[1]) * inv;
+        out[2] = f->K * zv / w;
+    }
+    return 1;
+}
+
+/* The same, stored in floats (the per-vertex array); the textbook
+   transform in its own way (>>impl-transforms). */
+static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
+{
+    double d[3];
+    if (f->transform == DVR_TRANSFORM_STANDARD) {
+        dvr__transform_standard(f, p, out);
+        return;
+    }
+    dvr__view_project(f, p, d);
+    out[0] = (float)d[0];
+    out[1] = (float)d[1];
+    out[2] = (float)d[2];
+}
+
+/* Step 1, one worker's range of the vertices of all grids. */
+static void dvr__view_transform_task(dvr__work *w)
+{
+    const dvr__frame *f = w->f;
+    const dvr_scene *scene = f->scene;
+    size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
+           v1 = n * (size_t)(w->index + 1) / (size_t)w->count;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        float *out = f->screen + 3 * G->vertex_offset;
+        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
+        size_t lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
+        size_t hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+        for (size_t v = lo; v < hi; v++) {
+            double p[3];
+            dvr__grid_point(&G->g, v, p);
+            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+                out[3 * v] = out[3 * v + 1] = out[3 * v + 2] = (float)NAN;
+            else
+                dvr__view_project_f(f, p, out + 3 * v);
+        }
+    }
+}
+
+/* Step 1: every vertex of every grid, and the restrict box's corners. */
+static void dvr__view_transform(dvr__frame *f)
+{
+    dvr__run(f, dvr__view_transform_task);
+    if (!f->has_box) return;
+    const float *v[8];
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        dvr__box_corner(f->vbb, c, p);
+        dvr__view_project_f(f, p, f->box_screen[c]);
+        v[c] = f->box_screen[c];
+    }
+    dvr__screen_rect(v, 8, f->box_rect);
+}
+
+/* Screen position of vertex v of grid `grid` (or of box corner v). */
+static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
+{
+    if ((size_t)grid == f->scene->grid_count) return f->box_screen[v];
+    return f->screen + 3 * (f->scene->grids[grid].vertex_offset + v);
+}
+
 /* ---- >>impl-cull ------------------------------------------------------- */
 /* Paper §5.2, at render time: the k-d tree traversed against the view and
    the restrict box gives the possibly-visible ranges of Tid. A subtree is
@@ -2307,26 +2289,20 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
 {
     const dvr__frame *f = c->f;
     double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
-    int k, in_box = 1, behind = 0;
-    for (k = 0; k < 3; k++) {
+    int in_box = 1;
+    for (int k = 0; k < 3; k++) {
         if (r[k + 3] < c->near_box[k] || r[k] > c->near_box[k + 3]) return 0;
         if (r[k] < c->near_box[k] || r[k + 3] > c->near_box[k + 3]) in_box = 0;
     }
-    for (k = 0; k < 8; k++) {
+    for (int k = 0; k < 8; k++) {
         double p[3], q[3];
-        p[0] = r[(k & 1) ? 3 : 0];
-        p[1] = r[(k & 2) ? 4 : 1];
-        p[2] = r[(k & 4) ? 5 : 2];
-        if (!dvr__view_project(f, p, q)) {
-            behind = 1;
-            break;
+        dvr__box_corner(r, k, p);
+        if (!dvr__view_project(f, p, q)) return 1;      /* too close to tell: look inside */
+        for (int a = 0; a < 2; a++) {
+            if (q[a] < lo[a]) lo[a] = q[a];
+            if (q[a] > hi[a]) hi[a] = q[a];
         }
-        if (q[0] < lo[0]) lo[0] = q[0];
-        if (q[0] > hi[0]) hi[0] = q[0];
-        if (q[1] < lo[1]) lo[1] = q[1];
-        if (q[1] > hi[1]) hi[1] = q[1];
     }
-    if (behind) return 1;                /* too close to tell: look inside */
     /* the box's image lies in the rectangle of its corners' images; if that
        holds no pixel centre of the image, no polygon inside covers one (off
        the image, or the many sub-pixel cells of a boundary layer seen from
@@ -2359,17 +2335,16 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
 {
     const dvr_scene *scene = c->f->scene;
     const dvr__node *nd = &scene->nodes[v];
-    size_t own_end, left_end, left = v + 1, right = nd->right;
-    int axis = depth % 3, where;
-    double rl[6], rr[6];
-    where = dvr__cull_test(c, r);
+    size_t left = v + 1, right = nd->right;
+    int where = dvr__cull_test(c, r);
     if (where == 0) return 1;
-    left_end = right ? scene->nodes[right].begin : end;
-    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    size_t left_end = right ? scene->nodes[right].begin : end;
+    size_t own_end = nd->has_left ? scene->nodes[left].begin : left_end;
     if (where == 2 || (!nd->has_left && !right) || end - nd->begin < DVR__KD_CUTOFF)
         return dvr__cull_add(c, scene->tid + nd->begin, end - nd->begin);
     if (!dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin)) return 0;
-    dvr__kd_halves(r, axis, rl, rr);
+    double rl[6], rr[6];
+    dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
     if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
     return 1;
@@ -2384,20 +2359,14 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 {
     const dvr_scene *scene = f->scene;
     dvr__cull c;
-    int k;
     memset(&c, 0, sizeof c);
     c.f = f;
     c.cap = scene->node_count + 2;
     c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
     if (!c.out) return (size_t)-1;
-    for (k = 0; k < 3; k++) {
-        if (f->has_box) {
-            c.near_box[k] = f->vbb[k] - scene->max_cell;
-            c.near_box[k + 3] = f->vbb[k + 3] + scene->max_cell;
-        } else {
-            c.near_box[k] = -HUGE_VAL;
-            c.near_box[k + 3] = HUGE_VAL;
-        }
+    for (int k = 0; k < 3; k++) {
+        c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;
+        c.near_box[k + 3] = f->has_box ? f->vbb[k + 3] + scene->max_cell : HUGE_VAL;
     }
     dvr__cull_add(&c, scene->always, scene->always_count);
     if (f->preview) {                        /* >>impl-preview */
@@ -2450,31 +2419,19 @@ static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *
    box of the face and of the far faces of its two cells. */
 static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
-    size_t stride[3], su, sv, corner[12];
+    size_t stride[3] = { 1, (size_t)g->ni, (size_t)g->ni * (size_t)g->nj };
+    size_t su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
     double lo[3], hi[3], p[3];
-    int i, k;
-    stride[0] = 1;
-    stride[1] = (size_t)g->ni;
-    stride[2] = (size_t)g->ni * (size_t)g->nj;
-    su = stride[dvr__axis_u[a]];
-    sv = stride[dvr__axis_v[a]];
-    for (k = 0; k < 3; k++) {                 /* an interior face has both cells */
-        size_t b = k == 0 ? base : k == 1 ? base + stride[a] : base - stride[a];
-        corner[4 * k] = b;
-        corner[4 * k + 1] = b + su;
-        corner[4 * k + 2] = b + su + sv;
-        corner[4 * k + 3] = b + sv;
-    }
-    dvr__grid_point(g, corner[0], lo);
-    memcpy(hi, lo, sizeof hi);
-    for (k = 1; k < 12; k++) {
-        dvr__grid_point(g, corner[k], p);
-        for (i = 0; i < 3; i++) {
-            if (p[i] < lo[i]) lo[i] = p[i];
-            if (p[i] > hi[i]) hi[i] = p[i];
+    for (int k = 0; k < 12; k++) {            /* the face, and the far faces of its two cells */
+        size_t b = k < 4 ? base : k < 8 ? base + stride[a] : base - stride[a];
+        int q = k & 3;
+        dvr__grid_point(g, b + (q == 1 || q == 2 ? su : 0) + (q >= 2 ? sv : 0), p);
+        for (int i = 0; i < 3; i++) {
+            if (!k || p[i] < lo[i]) lo[i] = p[i];
+            if (!k || p[i] > hi[i]) hi[i] = p[i];
         }
     }
-    for (i = 0; i < 3; i++)
+    for (int i = 0; i < 3; i++)
         if (hi[i] < f->vbb[i] || lo[i] > f->vbb[i + 3]) return 1;
     return 0;
 }
@@ -2547,38 +2504,6 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
     }
 }
 
-/* Files the polygons of a list of IDs, all boundary polygons (and
-   surfaces) or all interior ones: only their vertices are decoded. */
-static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n, int boundary)
-{
-    const dvr__frame *f = w->f;
-    const dvr_scene *scene = f->scene;
-    size_t i;
-    for (i = 0; i < n; i++) {
-        uint64_t local = ids[i] & DVR__LOCAL_MASK;
-        const dvr__grid *G = &scene->grids[ids[i] >> DVR__GRID_SHIFT];
-        const dvr_grid *g = &G->g;
-        const float *sv = f->screen + 3 * G->vertex_offset;
-        size_t v[3];
-        int k;
-        if (dvr__is_structured(g)) {
-            int a = (int)((local >> 1) % 3);
-            size_t base = (size_t)((local >> 1) / 3);
-            if (f->has_box && !boundary && dvr__face_outside_box(f, g, a, base)) {
-                if (pass == 1) w->polygons_total++;
-                continue;
-            }
-            dvr__face_triangle(g, base, a, (int)(local & 1), v);
-        } else if (g->kind == DVR_GRID_SURFACE) {
-            for (k = 0; k < 3; k++) v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * local + (uint64_t)k);
-        } else {
-            for (k = 0; k < 3; k++) v[k] = G->tri[3 * local + (uint64_t)k];
-        }
-        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i],
-                         boundary && g->kind != DVR_GRID_SURFACE);
-    }
-}
-
 /* The y-buckets' view of the scene's polygons (dvr__scene_polygons). */
 typedef struct dvr__yb { dvr__work *w; int pass; } dvr__yb;
 
@@ -2619,6 +2544,32 @@ static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, i
                                            : G->tri[3 * t + (size_t)k];
     dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
                      boundary && g->kind != DVR_GRID_SURFACE);
+}
+
+/* Files the polygons of a list of IDs, all boundary polygons (and
+   surfaces) or all interior ones: only their vertices are decoded. */
+static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n, int boundary)
+{
+    const dvr__frame *f = w->f;
+    dvr__yb y = { w, pass };
+    for (size_t i = 0; i < n; i++) {
+        uint64_t local = ids[i] & DVR__LOCAL_MASK;
+        int gi = (int)(ids[i] >> DVR__GRID_SHIFT);
+        const dvr__grid *G = &f->scene->grids[gi];
+        if (!dvr__is_structured(&G->g)) {
+            dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
+            continue;
+        }
+        int a = (int)((local >> 1) % 3);
+        size_t base = (size_t)((local >> 1) / 3), v[3];
+        if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
+            if (pass == 1) w->polygons_total++;
+            continue;
+        }
+        const float *sv = f->screen + 3 * G->vertex_offset;
+        dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
+        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i], boundary);
+    }
 }
 
 /* A preview's model boxes bx0 .. bx1-1: their faces, except that a face
@@ -4186,6 +4137,31 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
     }
 }
 
+
+/* ---- >>impl-transforms ------------------------------------------------- */
+/* The transform variants, to measure what the paper's stable transform
+   buys (dvr_transform). DVR_TRANSFORM_STABLE_FLOAT is the stable transform
+   kept in the per-vertex floats all the way (the y-actives read them as
+   they are: dvr__polygon_screen). DVR_TRANSFORM_STANDARD is the textbook
+   one (Foley et al.), computed in float arithmetic from the eye at the
+   origin: the point relative to the eye, then screen depth K A / w (= z_s
+   + K, the homogeneous 1/w scaled), so that subtracting K later gives eq.
+   (2)'s z_s with the rounding of a number near K rather than near 0. */
+static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3])
+{
+    float a = (float)p[0] - (float)f->c[0], b = (float)p[1] - (float)f->c[1], c = (float)p[2] - (float)f->c[2];
+    float xe = (float)f->R[0] * a + (float)f->R[1] * b + (float)f->R[2] * c + (float)f->t[0];
+    float ye = (float)f->R[3] * a + (float)f->R[4] * b + (float)f->R[5] * c + (float)f->t[1];
+    float ze = (float)f->R[6] * a + (float)f->R[7] * b + (float)f->R[8] * c - (float)f->A;   /* eye at 0 */
+    float w = -ze;
+    if (!(w > (float)f->near_w)) {
+        out[0] = out[1] = out[2] = (float)NAN;
+        return;
+    }
+    out[0] = (float)(0.5 * f->W) + (float)f->es * xe / w;
+    out[1] = (float)(0.5 * f->H) + (float)f->es * ye / w;
+    out[2] = (float)f->K * (float)f->A / w;                   /* = z_s + K */
+}
 
 /* ---- >>impl-models ----------------------------------------------------- */
 /* Paper §5.3: each node carries a model of the data in its region, 8

@@ -131,7 +131,8 @@ mutant("cull-visible", "culling never drops a visible polygon", "dvr.h",
        ("if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;",
         "if (!dvr__centres(lo[0], hi[0], f->W * 3 / 4, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;"))
 mutant("cull-near-box", "culling keeps faces of cells that reach into the restrict box", "dvr.h",
-       ("c.near_box[k] = f->vbb[k] - scene->max_cell;", "c.near_box[k] = f->vbb[k];"))
+       ("c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;",
+        "c.near_box[k] = f->has_box ? f->vbb[k] : -HUGE_VAL;"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))
