@@ -96,6 +96,17 @@ if run 0 --help; then
     if grep -q -- "--xyz" "$T/out" && grep -q -- "--restrict" "$T/out" \
        && grep -q "density" "$T/out"; then ok; else bad "--help does not list the options"; fi
 fi
+# the option table: every option --help names is one the parser knows, and
+# an unknown one is refused with or without '=VALUE'
+run 2 --demo --frobnicate=3 && err_is "unknown option '--frobnicate'" "unknown option with a value"
+if run 0 --help; then
+    unknown=""
+    for opt in $(grep -oE -- '--[a-z][a-z0-9-]*' "$T/out" | sort -u); do
+        (cd "$T" && "$DVR" "$opt" >/dev/null 2>"$T/opt_err")   # --demo alone writes dvr.png
+        if grep -q "unknown option" "$T/opt_err"; then unknown="$unknown $opt"; fi
+    done
+    if [ -z "$unknown" ]; then ok; else bad "--help names options the parser does not know:$unknown"; fi
+fi
 if run 0 --version; then
     if grep -q '^dvr [0-9]*\.[0-9]*\.[0-9]*$' "$T/out"; then ok; else bad "--version: $(cat "$T/out")"; fi
 fi

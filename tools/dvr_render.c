@@ -4,7 +4,8 @@
    tet OFF volumes, AFLR3 UGRID meshes and OFF/VTK surfaces (tools/dvr_io.h),
    builds one scene of every grid and surface of all of them, renders it
    with dvr.h and writes a PNG, a raw float image and/or statistics.
-   `dvr --help` lists the options.
+   `dvr --help` lists the options: each is one row of cli_option_table,
+   from which the parser, its checks and the help text all come.
 
    Exit status: 0 done, 1 an error (a file, the data, the render: one line
    "dvr: ..." on stderr), 2 bad usage (the same, for the command line).
@@ -84,125 +85,6 @@ static int cli_usage_error(const char *fmt, ...)
     return CLI_EXIT_USAGE;
 }
 
-static void cli_print_help(FILE *out)
-{
-    fputs(
-"usage: dvr --xyz FILE [--q FILE] [--f FILE] [--function NAME] [options]\n"
-"       dvr --vtk FILE [--array NAME] | --off FILE | --ugrid FILE [--ugrid-scalar S]\n"
-"           | --surface FILE [--surface-color R,G,B,A] ... [options]\n"
-"       dvr --demo [options]\n"
-"       dvr --help | --version\n"
-"\n"
-"Direct volume rendering of irregular grids, in software. Every block of a\n"
-"Plot3D multi-grid file and every file given becomes a grid of one scene.\n"
-"\n"
-"input (any number of --vtk, --off, --ugrid, --surface, with or without --xyz)\n"
-"  --vtk FILE         VTK legacy file, ASCII or BINARY, version 1.0 .. 5.1:\n"
-"                     UNSTRUCTURED_GRID (tetra, hexahedron, wedge, pyramid),\n"
-"                     STRUCTURED_GRID, RECTILINEAR_GRID, STRUCTURED_POINTS, or\n"
-"                     POLYDATA (drawn as a surface)\n"
-"  --array NAME       after --vtk: the point or cell array to render (SCALARS,\n"
-"                     FIELD, VECTORS...: several components give the magnitude;\n"
-"                     default: the first one-component point array, else cell)\n"
-"  --off FILE         tet OFF volume: 'nverts ntets', 'x y z s' per vertex, 4\n"
-"                     0-based vertex indices per tetrahedron\n"
-"  --ugrid FILE       AFLR3 UGRID (ASCII) volume mesh; it has no field, so:\n"
-"  --ugrid-scalar S   after --ugrid: x, y, z (a coordinate) or distance (from\n"
-"                     the centroid of all nodes; the default)\n"
-"  --surface FILE     a surface drawn in the volume: OFF, or VTK POLYDATA\n"
-"  --surface-color R,G,B,A\n"
-"                     after --surface: its colour and opacity, 0..1 each\n"
-"                     (default 0.8,0.8,0.8,1: opaque grey)\n"
-"  --xyz FILE         Plot3D grid file (byte order, record markers or none,\n"
-"                     ASCII, single or multi-grid, float or double, IBLANK:\n"
-"                     all detected)\n"
-"  --q FILE           Plot3D solution file; its blocks must match the grid's\n"
-"  --f FILE           Plot3D function file; its blocks must match the grid's\n"
-"  --function NAME    the scalar to render:\n"
-"                       ", out);
-    for (int f = 0; f < DVR_P3D_FUNCTION_COUNT; f++) {
-        const char *name = dvr_plot3d_function_name((dvr_plot3d_function)f);
-        fputs(name ? name : "?", out);
-        if (f + 1 < DVR_P3D_FUNCTION_COUNT)
-            fputs(f % 6 == 5 ? ",\n                       " : ", ", out);
-    }
-    fputs(
-"\n"
-"                       (derived from --q; density is the default with --q)\n"
-"                     f1, f2, ..: variable K of --f (f1 is the default with\n"
-"                       --f and no --q)\n"
-"                     x, y, z: a coordinate of the grid\n"
-"                     Without --q and --f, --function x|y|z is required.\n"
-"  --gamma G          ratio of specific heats for the derived functions\n"
-"                     (default: the Q file's OVERFLOW value, else 1.4)\n"
-"  --p3d LIST         force Plot3D properties instead of detecting them, comma-\n"
-"                     separated: le|be, c|f4|f8|ascii, single|multi,\n"
-"                     float|double, iblank|noiblank (for --xyz),\n"
-"                     overflow|nooverflow (for --q)\n"
-"  --demo             render the built-in demo scene, a twisted duct, with a\n"
-"                     transfer function of its own unless --tf; no file\n"
-"  --info             print the detected formats, block sizes, bounds and scalar\n"
-"                     range, and exit without rendering\n"
-"view\n"
-"  --size WxH         image size in pixels, 1..32768 each (default 500x500)\n"
-"  --rotate RX,RY,RZ  degrees about X, then Y, then Z (default 0,0,0)\n"
-"  --scale S          > 0; at 1 the diagonal of the visible box spans the image\n"
-"                     height (default 1)\n"
-"  --translate X,Y,Z  world units, after the rotation (default 0,0,0)\n"
-"  --eye-distance E   > 0, world units from the eye to the centre of the visible\n"
-"                     box (default: twice its diagonal)\n"
-"  --ortho            orthographic projection (default: perspective)\n"
-"  --restrict X0,Y0,Z0,X1,Y1,Z1\n"
-"                     draw only the part of the volume inside this box (world,\n"
-"                     X0 < X1, Y0 < Y1, Z0 < Z1)\n"
-"transfer function\n"
-"  --tf FILE          control points, one \"value r g b tau\" per line, values\n"
-"                     non-decreasing, '#' comments (default: a blue-cyan-green-\n"
-"                     yellow-red ramp over the scalar range)\n"
-"  --opacity F        >= 0, multiplies every tau (default 1)\n"
-"  --background R,G,B colour behind the volume in the PNG, 0..1 each\n"
-"                     (default 0,0,0)\n"
-"output\n", out);
-    fputs(
-"  --out FILE.png     the image as PNG (default dvr.png when neither --out nor\n"
-"                     --rgba is given)\n"
-"  --rgba FILE        the image as raw float32 RGBA, premultiplied alpha, little-\n"
-"                     endian, rows bottom to top, no header: W*H*16 bytes\n"
-"  --stats FILE.json  counts, times and memory of the scene and the render\n"
-"  --integrate RULE   the segment rule: exact (default: the emission-absorption\n"
-"                     integral of the linear segment), average (the paper's:\n"
-"                     the transfer function at the mean of the two end values;\n"
-"                     faster, misses narrow features), table (exact with Psi\n"
-"                     from a table)\n"
-"  --transform T      stable (default; the paper's, set up in double),\n"
-"                     stable-float or standard (eye at the origin, in float):\n"
-"                     the last two are for comparisons\n"
-"  --preview ERR      a preview (paper section 5.3): k-d tree nodes whose model\n"
-"                     error is below ERR times the scalar range are drawn by\n"
-"                     their trilinear model, the rest in full detail (0: the\n"
-"                     full render; 0.05 is a quick look)\n"
-"  --refine           with --preview: write the preview first, as NAME-preview.EXT\n"
-"                     for each of --out, --rgba and --stats, then render and\n"
-"                     write the full image under the given names\n"
-"  --preview-mode M   mixed (default; as above) or models (the paper's: the\n"
-"                     leaves are drawn by their models too)\n"
-"  --preview-measure M  scalar (default: ERR is a fraction of the scalar range)\n"
-"                     or optical (ERR bounds the change of optical depth and\n"
-"                     colour the model can make along a sight line through a\n"
-"                     node, from the transfer function's slopes)\n"
-"  --preview-box N    split a model box larger than N pixels on screen\n"
-"                     (default 128)\n"
-"  --threads N        render with N threads, 1..256 (default: the number of\n"
-"                     online CPUs, at most 256); the image does not depend on N\n"
-"  --quiet            no progress line on stderr\n"
-"  --help             this text\n"
-"  --version          the version of dvr (the same as dvr.h's)\n"
-"\n"
-"Options take their value as the next argument or after '=' (--size=64x48).\n"
-"Exit status: 0 done, 1 an error in a file, the data or the render,\n"
-"2 bad usage.\n", out);
-}
-
 /* ---- options ------------------------------------------------------------- */
 typedef enum cli_scalar_kind {
     CLI_SCALAR_NONE = 0,      /* not chosen yet (default resolved later) */
@@ -236,8 +118,8 @@ typedef struct cli_options {
     cli_input inputs[CLI_MAX_INPUTS];
     int input_count;
     int threads;                    /* 1 .. 256 (resolved from the CPUs if not given) */
-    dvr_segment_rule rule;          /* --integrate */
-    dvr_transform transform;        /* --transform */
+    int rule;                       /* --integrate: a dvr_segment_rule */
+    int transform;                  /* --transform: a dvr_transform */
     const char *function_name;      /* as given, or the default's name */
     cli_scalar_kind scalar_kind;
     dvr_plot3d_function derived;    /* CLI_SCALAR_DERIVED */
@@ -253,20 +135,22 @@ typedef struct cli_options {
     int quiet, demo, info;
     int preview, refine;            /* --preview ERR, --refine */
     double preview_error;
-    dvr_preview preview_mode;       /* --preview-mode */
+    int preview_mode;               /* --preview-mode: a dvr_preview */
     int preview_box;                /* --preview-box */
-    dvr_preview_measure preview_measure;   /* --preview-measure */
+    int preview_measure;            /* --preview-measure: a dvr_preview_measure */
     int has_measure;
+    int stop;                       /* --help or --version done: nothing more to do */
 } cli_options;
 
-/* A finite double filling all of s. */
+/* A finite number filling all of s (after leading blanks, as strtod
+   allows), read the same in every locale. */
 static int cli_parse_double(const char *s, double *out)
 {
-    char *end;
-    if (!*s) return 0;
+    const char *end;
+    while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\v' || *s == '\f' || *s == '\r') s++;
     errno = 0;
-    *out = strtod(s, &end);
-    return *end == '\0' && errno != ERANGE && isfinite(*out);
+    *out = dvr_parse_number(s, &end);
+    return end != s && *end == '\0' && errno != ERANGE && isfinite(*out);
 }
 
 /* Exactly n comma-separated finite doubles. */
@@ -283,6 +167,17 @@ static int cli_parse_list(const char *s, double *out, int n)
         if (!cli_parse_double(p, &out[i])) return 0;
         p = comma ? comma + 1 : p;
     }
+    return 1;
+}
+
+/* Exactly n comma-separated numbers in 0..1 (colours). */
+static int cli_parse_unit_list(const char *s, float *out, int n)
+{
+    double v[4];
+    if (n > 4 || !cli_parse_list(s, v, n)) return 0;
+    for (int i = 0; i < n; i++)
+        if (v[i] < 0 || v[i] > 1) return 0;
+    for (int i = 0; i < n; i++) out[i] = (float)v[i];
     return 1;
 }
 
@@ -336,242 +231,560 @@ static int cli_parse_function(const char *s, cli_options *o)
 /* --p3d LIST */
 static int cli_parse_p3d(const char *s, dvr_plot3d_options *p)
 {
+    static const struct { const char *word; size_t field; int value; } words[] = {
+        { "le", offsetof(dvr_plot3d_options, byte_order), DVR_P3D_LITTLE_ENDIAN },
+        { "be", offsetof(dvr_plot3d_options, byte_order), DVR_P3D_BIG_ENDIAN },
+        { "c", offsetof(dvr_plot3d_options, encoding), DVR_P3D_C_BINARY },
+        { "f4", offsetof(dvr_plot3d_options, encoding), DVR_P3D_FORTRAN4 },
+        { "f8", offsetof(dvr_plot3d_options, encoding), DVR_P3D_FORTRAN8 },
+        { "ascii", offsetof(dvr_plot3d_options, encoding), DVR_P3D_ASCII },
+        { "single", offsetof(dvr_plot3d_options, multi_grid), DVR_P3D_NO },
+        { "multi", offsetof(dvr_plot3d_options, multi_grid), DVR_P3D_YES },
+        { "float", offsetof(dvr_plot3d_options, precision), 4 },
+        { "double", offsetof(dvr_plot3d_options, precision), 8 },
+        { "noiblank", offsetof(dvr_plot3d_options, iblank), DVR_P3D_NO },
+        { "iblank", offsetof(dvr_plot3d_options, iblank), DVR_P3D_YES },
+        { "nooverflow", offsetof(dvr_plot3d_options, overflow), DVR_P3D_NO },
+        { "overflow", offsetof(dvr_plot3d_options, overflow), DVR_P3D_YES }
+    };
     char buf[256];
     if (strlen(s) >= sizeof buf || !*s) return 0;
     strcpy(buf, s);
     for (char *w = strtok(buf, ","); w; w = strtok(NULL, ",")) {
-        if (!strcmp(w, "le")) p->byte_order = DVR_P3D_LITTLE_ENDIAN;
-        else if (!strcmp(w, "be")) p->byte_order = DVR_P3D_BIG_ENDIAN;
-        else if (!strcmp(w, "c")) p->encoding = DVR_P3D_C_BINARY;
-        else if (!strcmp(w, "f4")) p->encoding = DVR_P3D_FORTRAN4;
-        else if (!strcmp(w, "f8")) p->encoding = DVR_P3D_FORTRAN8;
-        else if (!strcmp(w, "ascii")) p->encoding = DVR_P3D_ASCII;
-        else if (!strcmp(w, "single")) p->multi_grid = DVR_P3D_NO;
-        else if (!strcmp(w, "multi")) p->multi_grid = DVR_P3D_YES;
-        else if (!strcmp(w, "float")) p->precision = 4;
-        else if (!strcmp(w, "double")) p->precision = 8;
-        else if (!strcmp(w, "noiblank")) p->iblank = DVR_P3D_NO;
-        else if (!strcmp(w, "iblank")) p->iblank = DVR_P3D_YES;
-        else if (!strcmp(w, "nooverflow")) p->overflow = DVR_P3D_NO;
-        else if (!strcmp(w, "overflow")) p->overflow = DVR_P3D_YES;
-        else return 0;
+        size_t i = 0;
+        while (i < sizeof words / sizeof words[0] && strcmp(w, words[i].word)) i++;
+        if (i == sizeof words / sizeof words[0]) return 0;
+        *(int *)((char *)p + words[i].field) = words[i].value;
     }
     return 1;
 }
 
-/* Fills o from argv. Returns 0 to go on, or an exit status (after --help
-   and --version: 0 with *stop set). */
-static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
+/* ---- the option table ---------------------------------------------------- */
+/* Every option is one row of cli_option_table: its name, its value's name
+   in the help (NULL: it takes none), what the value must be, the field it
+   sets, and its help text. The parser, the checks and --help all come from
+   the table. */
+typedef enum cli_kind {
+    CLI_SECTION,         /* not an option: a heading of the help */
+    CLI_FLAG,            /* no value: the int field becomes 1 */
+    CLI_PATH,            /* a file name, not empty: the const char * field */
+    CLI_NUMBER,          /* a finite number: the double field; > lo, or >= lo if closed */
+    CLI_LIST,            /* count comma-separated numbers: the double[count] field */
+    CLI_INT,             /* a whole number in lo..hi: the int field */
+    CLI_CHOICE,          /* one of the words of choices: its value into the int field */
+    CLI_CUSTOM           /* the handler parses, checks and sets */
+} cli_kind;
+
+typedef struct cli_option cli_option;
+/* Parses and sets the value (NULL for a flag); 0, or the exit status of a
+   usage error (after its message). */
+typedef int (*cli_handler)(const cli_option *opt, const char *value, cli_options *o);
+
+typedef struct cli_choice {
+    const char *word;
+    int value;
+} cli_choice;
+
+struct cli_option {
+    const char *name;            /* "--size"; CLI_SECTION: the heading */
+    const char *arg;             /* "WxH" in the help; NULL: no value */
+    cli_kind kind;
+    size_t field;                /* offsetof(cli_options, the field) */
+    double lo, hi;               /* CLI_NUMBER, CLI_INT bounds */
+    int closed;                  /* CLI_NUMBER: lo itself is allowed */
+    int count;                   /* CLI_LIST: how many; CLI_CUSTOM: the handler's own number */
+    const cli_choice *choices;   /* CLI_CHOICE: ends with { NULL, 0 } */
+    const char *expect;          /* what the value must be, for the message */
+    cli_handler handle;          /* CLI_CUSTOM; else, if set, called after the field is set */
+    const char *help;            /* lines split at '\n'; a line "{functions}" lists the
+                                    derived functions */
+};
+
+#define CLI_FIELD(f) offsetof(cli_options, f)
+
+static int *cli_int_field(const cli_option *opt, cli_options *o)
 {
-    memset(o, 0, sizeof *o);
-    o->width = o->height = 500;
-    o->view.scale = 1.0;
-    o->opacity = 1.0;
-    *stop = 0;
+    return (int *)((char *)o + opt->field);
+}
 
-    for (int a = 1; a < argc; a++) {
-        const char *arg = argv[a];
+static int cli_opt_help(const cli_option *opt, const char *value, cli_options *o);
+
+static int cli_opt_version(const cli_option *opt, const char *value, cli_options *o)
+{
+    (void)opt;
+    (void)value;
+    printf("dvr %d.%d.%d\n", DVR_VERSION_MAJOR, DVR_VERSION_MINOR, DVR_VERSION_PATCH);
+    o->stop = 1;
+    return 0;
+}
+
+static int cli_opt_ortho(const cli_option *opt, const char *value, cli_options *o)
+{
+    (void)opt;
+    (void)value;
+    o->view.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+    return 0;
+}
+
+static int cli_opt_size(const cli_option *opt, const char *value, cli_options *o)
+{
+    if (cli_parse_size(value, &o->width, &o->height)) return 0;
+    return cli_usage_error("%s: expected WxH with W and H in 1..%d, got '%s'", opt->name,
+                           CLI_MAX_SIZE, value);
+}
+
+static int cli_opt_restrict(const cli_option *opt, const char *value, cli_options *o)
+{
+    double v[6];
+    if (!cli_parse_list(value, v, 6) || !(v[0] < v[3]) || !(v[1] < v[4]) || !(v[2] < v[5]))
+        return cli_usage_error("%s: expected X0,Y0,Z0,X1,Y1,Z1 with X0 < X1, Y0 < Y1, Z0 < Z1, "
+                               "got '%s'", opt->name, value);
+    o->view.has_restrict_box = 1;
+    memcpy(o->view.restrict_box, v, sizeof o->view.restrict_box);
+    return 0;
+}
+
+static int cli_opt_background(const cli_option *opt, const char *value, cli_options *o)
+{
+    if (cli_parse_unit_list(value, o->background, 3)) return 0;
+    return cli_usage_error("%s: expected R,G,B in 0..1, got '%s'", opt->name, value);
+}
+
+static int cli_opt_function(const cli_option *opt, const char *value, cli_options *o)
+{
+    if (cli_parse_function(value, o)) return 0;
+    return cli_usage_error("%s: unknown function '%s'", opt->name, value);
+}
+
+static int cli_opt_p3d(const cli_option *opt, const char *value, cli_options *o)
+{
+    if (cli_parse_p3d(value, &o->p3d)) return 0;
+    return cli_usage_error("%s: expected a comma-separated list of le, be, c, f4, f8, ascii, "
+                           "single, multi, float, double, iblank, noiblank, overflow, "
+                           "nooverflow, got '%s'", opt->name, value);
+}
+
+/* After --preview ERR, --preview-measure M: that they were given. */
+static int cli_opt_preview(const cli_option *opt, const char *value, cli_options *o)
+{
+    (void)opt;
+    (void)value;
+    o->preview = 1;
+    return 0;
+}
+
+static int cli_opt_measure(const cli_option *opt, const char *value, cli_options *o)
+{
+    (void)opt;
+    (void)value;
+    o->has_measure = 1;
+    return 0;
+}
+
+/* --vtk, --off, --ugrid, --surface FILE: a new input (opt->count: its kind). */
+static int cli_opt_input(const cli_option *opt, const char *value, cli_options *o)
+{
+    cli_input *in;
+    if (!*value) return cli_usage_error("%s needs a file name", opt->name);
+    if (o->input_count >= CLI_MAX_INPUTS)
+        return cli_usage_error("more than %d --vtk, --off, --ugrid and --surface files",
+                               CLI_MAX_INPUTS);
+    in = &o->inputs[o->input_count++];
+    in->kind = (cli_input_kind)opt->count;
+    in->path = value;
+    in->ugrid_scalar = DVR_IO_UGRID_DISTANCE;
+    in->color[0] = in->color[1] = in->color[2] = 0.8f;
+    in->color[3] = 1.0f;
+    return 0;
+}
+
+/* The input an option of one (opt->count: the kind it needs) applies to:
+   the one just before it; NULL after the message. */
+static cli_input *cli_last_input(const cli_option *opt, cli_options *o, int *rc)
+{
+    cli_input *in = o->input_count ? &o->inputs[o->input_count - 1] : NULL;
+    if (in && in->kind == (cli_input_kind)opt->count) return in;
+    *rc = cli_usage_error("%s applies to the %s FILE just before it, and there is none",
+                          opt->name, cli_input_option[opt->count]);
+    return NULL;
+}
+
+static int cli_opt_array(const cli_option *opt, const char *value, cli_options *o)
+{
+    int rc = 0;
+    cli_input *in = cli_last_input(opt, o, &rc);
+    if (!in) return rc;
+    if (in->array) return cli_usage_error("%s given twice for '%s'", opt->name, in->path);
+    if (!*value) return cli_usage_error("%s needs an array name", opt->name);
+    in->array = value;
+    return 0;
+}
+
+static int cli_opt_ugrid_scalar(const cli_option *opt, const char *value, cli_options *o)
+{
+    int rc = 0;
+    cli_input *in = cli_last_input(opt, o, &rc);
+    if (!in) return rc;
+    if (in->ugrid_scalar_name)
+        return cli_usage_error("%s given twice for '%s'", opt->name, in->path);
+    if (!dvr_io_ugrid_scalar_from_name(value, &in->ugrid_scalar))
+        return cli_usage_error("%s: expected x, y, z or distance, got '%s'", opt->name, value);
+    in->ugrid_scalar_name = value;
+    return 0;
+}
+
+static int cli_opt_surface_color(const cli_option *opt, const char *value, cli_options *o)
+{
+    int rc = 0;
+    cli_input *in = cli_last_input(opt, o, &rc);
+    if (!in) return rc;
+    if (in->has_color) return cli_usage_error("%s given twice for '%s'", opt->name, in->path);
+    if (!cli_parse_unit_list(value, in->color, 4))
+        return cli_usage_error("%s: expected R,G,B,A in 0..1, got '%s'", opt->name, value);
+    in->has_color = 1;
+    return 0;
+}
+
+static const cli_choice cli_rules[] = {
+    { "average", DVR_SEGMENT_RULE_AVERAGE }, { "exact", DVR_SEGMENT_RULE_EXACT },
+    { "table", DVR_SEGMENT_RULE_TABLE }, { NULL, 0 }
+};
+static const cli_choice cli_transforms[] = {
+    { "stable", DVR_TRANSFORM_STABLE }, { "stable-float", DVR_TRANSFORM_STABLE_FLOAT },
+    { "standard", DVR_TRANSFORM_STANDARD }, { NULL, 0 }
+};
+static const cli_choice cli_preview_modes[] = {
+    { "mixed", DVR_PREVIEW_MIXED }, { "models", DVR_PREVIEW_MODELS }, { NULL, 0 }
+};
+static const cli_choice cli_measures[] = {
+    { "scalar", DVR_PREVIEW_SCALAR }, { "optical", DVR_PREVIEW_OPTICAL }, { NULL, 0 }
+};
+
+static const cli_option cli_option_table[] = {
+    { .kind = CLI_SECTION,
+      .name = "input (any number of --vtk, --off, --ugrid, --surface, with or without --xyz)" },
+    { "--vtk", "FILE", CLI_CUSTOM, .count = CLI_INPUT_VTK, .handle = cli_opt_input,
+      .help = "VTK legacy file, ASCII or BINARY, version 1.0 .. 5.1:\n"
+              "UNSTRUCTURED_GRID (tetra, hexahedron, wedge, pyramid),\n"
+              "STRUCTURED_GRID, RECTILINEAR_GRID, STRUCTURED_POINTS, or\n"
+              "POLYDATA (drawn as a surface)" },
+    { "--array", "NAME", CLI_CUSTOM, .count = CLI_INPUT_VTK, .handle = cli_opt_array,
+      .help = "after --vtk: the point or cell array to render (SCALARS,\n"
+              "FIELD, VECTORS...: several components give the magnitude;\n"
+              "default: the first one-component point array, else cell)" },
+    { "--off", "FILE", CLI_CUSTOM, .count = CLI_INPUT_TET_OFF, .handle = cli_opt_input,
+      .help = "tet OFF volume: 'nverts ntets', 'x y z s' per vertex, 4\n"
+              "0-based vertex indices per tetrahedron" },
+    { "--ugrid", "FILE", CLI_CUSTOM, .count = CLI_INPUT_UGRID, .handle = cli_opt_input,
+      .help = "AFLR3 UGRID (ASCII) volume mesh; it has no field, so:" },
+    { "--ugrid-scalar", "S", CLI_CUSTOM, .count = CLI_INPUT_UGRID,
+      .handle = cli_opt_ugrid_scalar,
+      .help = "after --ugrid: x, y, z (a coordinate) or distance (from\n"
+              "the centroid of all nodes; the default)" },
+    { "--surface", "FILE", CLI_CUSTOM, .count = CLI_INPUT_SURFACE, .handle = cli_opt_input,
+      .help = "a surface drawn in the volume: OFF, or VTK POLYDATA" },
+    { "--surface-color", "R,G,B,A", CLI_CUSTOM, .count = CLI_INPUT_SURFACE,
+      .handle = cli_opt_surface_color,
+      .help = "after --surface: its colour and opacity, 0..1 each\n"
+              "(default 0.8,0.8,0.8,1: opaque grey)" },
+    { "--xyz", "FILE", CLI_PATH, CLI_FIELD(xyz_path),
+      .help = "Plot3D grid file (byte order, record markers or none,\n"
+              "ASCII, single or multi-grid, float or double, IBLANK:\n"
+              "all detected)" },
+    { "--q", "FILE", CLI_PATH, CLI_FIELD(q_path),
+      .help = "Plot3D solution file; its blocks must match the grid's" },
+    { "--f", "FILE", CLI_PATH, CLI_FIELD(f_path),
+      .help = "Plot3D function file; its blocks must match the grid's" },
+    { "--function", "NAME", CLI_CUSTOM, .handle = cli_opt_function,
+      .help = "the scalar to render:\n"
+              "{functions}\n"
+              "  (derived from --q; density is the default with --q)\n"
+              "f1, f2, ..: variable K of --f (f1 is the default with\n"
+              "  --f and no --q)\n"
+              "x, y, z: a coordinate of the grid\n"
+              "Without --q and --f, --function x|y|z is required." },
+    { "--gamma", "G", CLI_NUMBER, CLI_FIELD(gamma), .lo = 1, .expect = "a number > 1",
+      .help = "ratio of specific heats for the derived functions\n"
+              "(default: the Q file's OVERFLOW value, else 1.4)" },
+    { "--p3d", "LIST", CLI_CUSTOM, .handle = cli_opt_p3d,
+      .help = "force Plot3D properties instead of detecting them, comma-\n"
+              "separated: le|be, c|f4|f8|ascii, single|multi,\n"
+              "float|double, iblank|noiblank (for --xyz),\n"
+              "overflow|nooverflow (for --q)" },
+    { "--demo", NULL, CLI_FLAG, CLI_FIELD(demo),
+      .help = "render the built-in demo scene, a twisted duct, with a\n"
+              "transfer function of its own unless --tf; no file" },
+    { "--info", NULL, CLI_FLAG, CLI_FIELD(info),
+      .help = "print the detected formats, block sizes, bounds and scalar\n"
+              "range, and exit without rendering" },
+    { .kind = CLI_SECTION, .name = "view" },
+    { "--size", "WxH", CLI_CUSTOM, .handle = cli_opt_size,
+      .help = "image size in pixels, 1..32768 each (default 500x500)" },
+    { "--rotate", "RX,RY,RZ", CLI_LIST, CLI_FIELD(view.rotate), .count = 3,
+      .expect = "RX,RY,RZ (degrees)",
+      .help = "degrees about X, then Y, then Z (default 0,0,0)" },
+    { "--scale", "S", CLI_NUMBER, CLI_FIELD(view.scale), .lo = 0, .expect = "a number > 0",
+      .help = "> 0; at 1 the diagonal of the visible box spans the image\n"
+              "height (default 1)" },
+    { "--translate", "X,Y,Z", CLI_LIST, CLI_FIELD(view.translate), .count = 3,
+      .expect = "X,Y,Z", .help = "world units, after the rotation (default 0,0,0)" },
+    { "--eye-distance", "E", CLI_NUMBER, CLI_FIELD(view.eye_distance), .lo = 0,
+      .expect = "a number > 0",
+      .help = "> 0, world units from the eye to the centre of the visible\n"
+              "box (default: twice its diagonal)" },
+    { "--ortho", NULL, CLI_CUSTOM, .handle = cli_opt_ortho,
+      .help = "orthographic projection (default: perspective)" },
+    { "--restrict", "X0,Y0,Z0,X1,Y1,Z1", CLI_CUSTOM, .handle = cli_opt_restrict,
+      .help = "draw only the part of the volume inside this box (world,\n"
+              "X0 < X1, Y0 < Y1, Z0 < Z1)" },
+    { .kind = CLI_SECTION, .name = "transfer function" },
+    { "--tf", "FILE", CLI_PATH, CLI_FIELD(tf_path),
+      .help = "control points, one \"value r g b tau\" per line, values\n"
+              "non-decreasing, '#' comments (default: a blue-cyan-green-\n"
+              "yellow-red ramp over the scalar range)" },
+    { "--opacity", "F", CLI_NUMBER, CLI_FIELD(opacity), .lo = 0, .closed = 1,
+      .expect = "a number >= 0", .help = ">= 0, multiplies every tau (default 1)" },
+    { "--background", "R,G,B", CLI_CUSTOM, .handle = cli_opt_background,
+      .help = "colour behind the volume in the PNG, 0..1 each\n"
+              "(default 0,0,0)" },
+    { .kind = CLI_SECTION, .name = "output" },
+    { "--out", "FILE.png", CLI_PATH, CLI_FIELD(out_path),
+      .help = "the image as PNG (default dvr.png when neither --out nor\n"
+              "--rgba is given)" },
+    { "--rgba", "FILE", CLI_PATH, CLI_FIELD(rgba_path),
+      .help = "the image as raw float32 RGBA, premultiplied alpha, little-\n"
+              "endian, rows bottom to top, no header: W*H*16 bytes" },
+    { "--stats", "FILE.json", CLI_PATH, CLI_FIELD(stats_path),
+      .help = "counts, times and memory of the scene and the render" },
+    { "--integrate", "RULE", CLI_CHOICE, CLI_FIELD(rule), .choices = cli_rules,
+      .help = "the segment rule: exact (default: the emission-absorption\n"
+              "integral of the linear segment), average (the paper's:\n"
+              "the transfer function at the mean of the two end values;\n"
+              "faster, misses narrow features), table (exact with Psi\n"
+              "from a table)" },
+    { "--transform", "T", CLI_CHOICE, CLI_FIELD(transform), .choices = cli_transforms,
+      .help = "stable (default; the paper's, set up in double),\n"
+              "stable-float or standard (eye at the origin, in float):\n"
+              "the last two are for comparisons" },
+    { "--preview", "ERR", CLI_NUMBER, CLI_FIELD(preview_error), .lo = 0, .closed = 1,
+      .expect = "an acceptable error >= 0 (a fraction of the scalar range, e.g. 0.05)",
+      .handle = cli_opt_preview,
+      .help = "a preview (paper section 5.3): k-d tree nodes whose model\n"
+              "error is below ERR times the scalar range are drawn by\n"
+              "their trilinear model, the rest in full detail (0: the\n"
+              "full render; 0.05 is a quick look)" },
+    { "--refine", NULL, CLI_FLAG, CLI_FIELD(refine),
+      .help = "with --preview: write the preview first, as NAME-preview.EXT\n"
+              "for each of --out, --rgba and --stats, then render and\n"
+              "write the full image under the given names" },
+    { "--preview-mode", "M", CLI_CHOICE, CLI_FIELD(preview_mode),
+      .choices = cli_preview_modes,
+      .help = "mixed (default; as above) or models (the paper's: the\n"
+              "leaves are drawn by their models too)" },
+    { "--preview-measure", "M", CLI_CHOICE, CLI_FIELD(preview_measure),
+      .choices = cli_measures, .handle = cli_opt_measure,
+      .help = "scalar (default: ERR is a fraction of the scalar range)\n"
+              "or optical (ERR bounds the change of optical depth and\n"
+              "colour the model can make along a sight line through a\n"
+              "node, from the transfer function's slopes)" },
+    { "--preview-box", "N", CLI_INT, CLI_FIELD(preview_box), .lo = 1, .hi = CLI_MAX_SIZE,
+      .expect = "pixels",
+      .help = "split a model box larger than N pixels on screen\n"
+              "(default 128)" },
+    { "--threads", "N", CLI_INT, CLI_FIELD(threads), .lo = 1, .hi = CLI_MAX_THREADS,
+      .expect = "a whole number",
+      .help = "render with N threads, 1..256 (default: the number of\n"
+              "online CPUs, at most 256); the image does not depend on N" },
+    { "--quiet", NULL, CLI_FLAG, CLI_FIELD(quiet), .help = "no progress line on stderr" },
+    { "--help", NULL, CLI_CUSTOM, .handle = cli_opt_help, .help = "this text" },
+    { "--version", NULL, CLI_CUSTOM, .handle = cli_opt_version,
+      .help = "the version of dvr (the same as dvr.h's)" },
+};
+
+#define CLI_OPTION_COUNT (sizeof cli_option_table / sizeof cli_option_table[0])
+
+/* ---- --help, from the table ---------------------------------------------- */
+#define CLI_HELP_COLUMN 21       /* where the help text of an option starts */
+
+static const char cli_help_head[] =
+    "usage: dvr --xyz FILE [--q FILE] [--f FILE] [--function NAME] [options]\n"
+    "       dvr --vtk FILE [--array NAME] | --off FILE | --ugrid FILE [--ugrid-scalar S]\n"
+    "           | --surface FILE [--surface-color R,G,B,A] ... [options]\n"
+    "       dvr --demo [options]\n"
+    "       dvr --help | --version\n"
+    "\n"
+    "Direct volume rendering of irregular grids, in software. Every block of a\n"
+    "Plot3D multi-grid file and every file given becomes a grid of one scene.\n"
+    "\n";
+static const char cli_help_tail[] =
+    "\n"
+    "Options take their value as the next argument or after '=' (--size=64x48).\n"
+    "Exit status: 0 done, 1 an error in a file, the data or the render,\n"
+    "2 bad usage.\n";
+
+/* The derived functions, six a line, at the help's column plus 2. */
+static void cli_print_functions(FILE *out)
+{
+    fprintf(out, "%*s", CLI_HELP_COLUMN + 2, "");
+    for (int f = 0; f < DVR_P3D_FUNCTION_COUNT; f++) {
+        const char *name = dvr_plot3d_function_name((dvr_plot3d_function)f);
+        fputs(name ? name : "?", out);
+        if (f + 1 < DVR_P3D_FUNCTION_COUNT) {
+            if (f % 6 == 5) fprintf(out, ",\n%*s", CLI_HELP_COLUMN + 2, "");
+            else fputs(", ", out);
+        }
+    }
+    fputc('\n', out);
+}
+
+/* "  --name ARG" then the help: on the same line from CLI_HELP_COLUMN (or
+   two blanks further when the label reaches it), on the next when the label
+   is longer; every further line at CLI_HELP_COLUMN. */
+static void cli_print_option(FILE *out, const cli_option *opt)
+{
+    const char *line = opt->help;
+    int label = fprintf(out, "  %s%s%s", opt->name, opt->arg ? " " : "", opt->arg ? opt->arg : "");
+    if (label < CLI_HELP_COLUMN) fprintf(out, "%*s", CLI_HELP_COLUMN - label, "");
+    else if (label <= CLI_HELP_COLUMN + 1) fputs("  ", out);
+    else fprintf(out, "\n%*s", CLI_HELP_COLUMN, "");
+    for (int first = 1; *line; first = 0) {
+        const char *end = strchr(line, '\n');
+        size_t n = end ? (size_t)(end - line) : strlen(line);
+        if (n == 11 && !strncmp(line, "{functions}", 11)) {
+            cli_print_functions(out);
+        } else {
+            if (!first) fprintf(out, "%*s", CLI_HELP_COLUMN, "");
+            fprintf(out, "%.*s\n", (int)n, line);
+        }
+        line += end ? n + 1 : n;
+    }
+}
+
+static void cli_print_help(FILE *out)
+{
+    fputs(cli_help_head, out);
+    for (size_t i = 0; i < CLI_OPTION_COUNT; i++) {
+        const cli_option *opt = &cli_option_table[i];
+        if (opt->kind == CLI_SECTION) fprintf(out, "%s\n", opt->name);
+        else cli_print_option(out, opt);
+    }
+    fputs(cli_help_tail, out);
+}
+
+static int cli_opt_help(const cli_option *opt, const char *value, cli_options *o)
+{
+    (void)opt;
+    (void)value;
+    cli_print_help(stdout);
+    o->stop = 1;
+    return 0;
+}
+
+/* ---- parsing, from the table --------------------------------------------- */
+/* "expected average, exact or table": the words of a choice. */
+static int cli_choice_error(const cli_option *opt, const char *value)
+{
+    char words[200] = "";
+    size_t used = 0;
+    for (const cli_choice *c = opt->choices; c->word; c++)
+        used += (size_t)snprintf(words + used, sizeof words - used, "%s%s",
+                                 c == opt->choices ? "" : c[1].word ? ", " : " or ", c->word);
+    return cli_usage_error("%s: expected %s, got '%s'", opt->name, words, value);
+}
+
+/* One option with its value (NULL for a flag): the table's checks, then its
+   handler. */
+static int cli_apply(const cli_option *opt, const char *value, cli_options *o)
+{
+    void *field = (char *)o + opt->field;
+    double d;
+    int rc;
+    switch (opt->kind) {
+    case CLI_FLAG:
+        *cli_int_field(opt, o) = 1;
+        break;
+    case CLI_PATH:
+        if (!*value) return cli_usage_error("%s needs a file name", opt->name);
+        *(const char **)field = value;
+        break;
+    case CLI_NUMBER:
+        if (!cli_parse_double(value, &d) || !(opt->closed ? d >= opt->lo : d > opt->lo))
+            return cli_usage_error("%s: expected %s, got '%s'", opt->name, opt->expect, value);
+        *(double *)field = d;
+        break;
+    case CLI_LIST:
+        if (!cli_parse_list(value, (double *)field, opt->count))
+            return cli_usage_error("%s: expected %s, got '%s'", opt->name, opt->expect, value);
+        break;
+    case CLI_INT:
+        if (!cli_parse_int(value, (int)opt->lo, (int)opt->hi, cli_int_field(opt, o)))
+            return cli_usage_error("%s: expected %s in %d..%d, got '%s'", opt->name,
+                                   opt->expect, (int)opt->lo, (int)opt->hi, value);
+        break;
+    case CLI_CHOICE: {
+        const cli_choice *c = opt->choices;
+        while (c->word && strcmp(c->word, value)) c++;
+        if (!c->word) return cli_choice_error(opt, value);
+        *cli_int_field(opt, o) = c->value;
+        break;
+    }
+    case CLI_CUSTOM:
+    case CLI_SECTION:
+        break;
+    }
+    rc = opt->handle ? opt->handle(opt, value, o) : 0;
+    return rc;
+}
+
+static const cli_option *cli_find_option(const char *name)
+{
+    for (size_t i = 0; i < CLI_OPTION_COUNT; i++)
+        if (cli_option_table[i].kind != CLI_SECTION && !strcmp(cli_option_table[i].name, name))
+            return &cli_option_table[i];
+    return NULL;
+}
+
+/* Every argument, in order: "--name value", "--name=value" or "--flag". */
+static int cli_parse_options(int argc, char **argv, cli_options *o)
+{
+    for (int a = 1; a < argc && !o->stop; a++) {
+        const char *arg = argv[a], *eq, *value = NULL;
+        const cli_option *opt;
         char name[64];
-        const char *value = NULL;
-        const char *eq;
-        double v[6];
-
+        size_t len;
+        int rc;
         if (arg[0] != '-' || arg[1] != '-' || !arg[2])
             return cli_usage_error("unexpected argument '%s'", arg);
         eq = strchr(arg, '=');
-        if (eq) {
-            size_t len = (size_t)(eq - arg);
-            if (len >= sizeof name) return cli_usage_error("unknown option '%s'", arg);
-            memcpy(name, arg, len);
-            name[len] = '\0';
-            value = eq + 1;
-        } else {
-            if (strlen(arg) >= sizeof name) return cli_usage_error("unknown option '%s'", arg);
-            strcpy(name, arg);
-        }
-
-        /* options without a value */
-        if (!strcmp(name, "--help") || !strcmp(name, "--version") || !strcmp(name, "--ortho")
-            || !strcmp(name, "--quiet") || !strcmp(name, "--demo") || !strcmp(name, "--info")
-            || !strcmp(name, "--refine")) {
-            if (value) return cli_usage_error("%s takes no value", name);
-            if (!strcmp(name, "--help")) {
-                cli_print_help(stdout);
-                *stop = 1;
-                return 0;
-            }
-            if (!strcmp(name, "--version")) {
-                printf("dvr %d.%d.%d\n", DVR_VERSION_MAJOR, DVR_VERSION_MINOR,
-                       DVR_VERSION_PATCH);
-                *stop = 1;
-                return 0;
-            }
-            if (!strcmp(name, "--ortho")) o->view.projection = DVR_PROJECTION_ORTHOGRAPHIC;
-            if (!strcmp(name, "--quiet")) o->quiet = 1;
-            if (!strcmp(name, "--demo")) o->demo = 1;
-            if (!strcmp(name, "--info")) o->info = 1;
-            if (!strcmp(name, "--refine")) o->refine = 1;
-            continue;
-        }
-
-        /* options with a value */
-        if (!value) {
-            static const char *const known[] = {
-                "--xyz", "--q", "--f", "--function", "--tf", "--size", "--rotate", "--scale",
-                "--translate", "--eye-distance", "--restrict", "--out", "--rgba", "--stats",
-                "--background", "--opacity", "--gamma", "--p3d", "--vtk", "--off", "--ugrid",
-                "--surface", "--array", "--ugrid-scalar", "--surface-color", "--threads",
-                "--integrate", "--transform", "--preview", "--preview-mode", "--preview-box",
-                "--preview-measure"
-            };
-            int is_known = 0;
-            for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
-                if (!strcmp(name, known[i])) is_known = 1;
-            if (!is_known) return cli_usage_error("unknown option '%s'", name);
+        len = eq ? (size_t)(eq - arg) : strlen(arg);
+        if (len >= sizeof name) return cli_usage_error("unknown option '%s'", arg);
+        memcpy(name, arg, len);
+        name[len] = '\0';
+        if (eq) value = eq + 1;
+        if (!(opt = cli_find_option(name))) return cli_usage_error("unknown option '%s'", name);
+        if (!opt->arg && value) return cli_usage_error("%s takes no value", name);
+        if (opt->arg && !value) {
             if (a + 1 >= argc) return cli_usage_error("%s needs a value", name);
             value = argv[++a];
         }
-
-        if (!strcmp(name, "--xyz") || !strcmp(name, "--q") || !strcmp(name, "--f")
-            || !strcmp(name, "--tf") || !strcmp(name, "--out") || !strcmp(name, "--rgba")
-            || !strcmp(name, "--stats")) {
-            if (!*value) return cli_usage_error("%s needs a file name", name);
-            if (!strcmp(name, "--xyz")) o->xyz_path = value;
-            else if (!strcmp(name, "--q")) o->q_path = value;
-            else if (!strcmp(name, "--f")) o->f_path = value;
-            else if (!strcmp(name, "--tf")) o->tf_path = value;
-            else if (!strcmp(name, "--out")) o->out_path = value;
-            else if (!strcmp(name, "--rgba")) o->rgba_path = value;
-            else o->stats_path = value;
-        } else if (!strcmp(name, "--vtk") || !strcmp(name, "--off") || !strcmp(name, "--ugrid")
-                   || !strcmp(name, "--surface")) {
-            cli_input *in;
-            if (!*value) return cli_usage_error("%s needs a file name", name);
-            if (o->input_count >= CLI_MAX_INPUTS)
-                return cli_usage_error("more than %d --vtk, --off, --ugrid and --surface files",
-                                       CLI_MAX_INPUTS);
-            in = &o->inputs[o->input_count++];
-            in->kind = !strcmp(name, "--vtk") ? CLI_INPUT_VTK : !strcmp(name, "--off")
-                       ? CLI_INPUT_TET_OFF : !strcmp(name, "--ugrid") ? CLI_INPUT_UGRID
-                       : CLI_INPUT_SURFACE;
-            in->path = value;
-            in->ugrid_scalar = DVR_IO_UGRID_DISTANCE;
-            in->color[0] = in->color[1] = in->color[2] = 0.8f;
-            in->color[3] = 1.0f;
-        } else if (!strcmp(name, "--array") || !strcmp(name, "--ugrid-scalar")
-                   || !strcmp(name, "--surface-color")) {
-            cli_input_kind want = !strcmp(name, "--array") ? CLI_INPUT_VTK
-                                  : !strcmp(name, "--ugrid-scalar") ? CLI_INPUT_UGRID
-                                  : CLI_INPUT_SURFACE;
-            cli_input *in = o->input_count ? &o->inputs[o->input_count - 1] : NULL;
-            if (!in || in->kind != want)
-                return cli_usage_error("%s applies to the %s FILE just before it, and there is "
-                                       "none", name, cli_input_option[want]);
-            if (want == CLI_INPUT_VTK) {
-                if (in->array) return cli_usage_error("--array given twice for '%s'", in->path);
-                if (!*value) return cli_usage_error("--array needs an array name");
-                in->array = value;
-            } else if (want == CLI_INPUT_UGRID) {
-                if (in->ugrid_scalar_name)
-                    return cli_usage_error("--ugrid-scalar given twice for '%s'", in->path);
-                if (!dvr_io_ugrid_scalar_from_name(value, &in->ugrid_scalar))
-                    return cli_usage_error("--ugrid-scalar: expected x, y, z or distance, got "
-                                           "'%s'", value);
-                in->ugrid_scalar_name = value;
-            } else {
-                if (in->has_color)
-                    return cli_usage_error("--surface-color given twice for '%s'", in->path);
-                if (!cli_parse_list(value, v, 4) || v[0] < 0 || v[0] > 1 || v[1] < 0 || v[1] > 1
-                    || v[2] < 0 || v[2] > 1 || v[3] < 0 || v[3] > 1)
-                    return cli_usage_error("--surface-color: expected R,G,B,A in 0..1, got '%s'",
-                                           value);
-                for (int c = 0; c < 4; c++) in->color[c] = (float)v[c];
-                in->has_color = 1;
-            }
-        } else if (!strcmp(name, "--threads")) {
-            if (!cli_parse_int(value, 1, CLI_MAX_THREADS, &o->threads))
-                return cli_usage_error("--threads: expected a whole number in 1..%d, got '%s'",
-                                       CLI_MAX_THREADS, value);
-        } else if (!strcmp(name, "--function")) {
-            if (!cli_parse_function(value, o))
-                return cli_usage_error("--function: unknown function '%s'", value);
-        } else if (!strcmp(name, "--size")) {
-            if (!cli_parse_size(value, &o->width, &o->height))
-                return cli_usage_error("--size: expected WxH with W and H in 1..%d, got '%s'",
-                                       CLI_MAX_SIZE, value);
-        } else if (!strcmp(name, "--rotate")) {
-            if (!cli_parse_list(value, o->view.rotate, 3))
-                return cli_usage_error("--rotate: expected RX,RY,RZ (degrees), got '%s'", value);
-        } else if (!strcmp(name, "--translate")) {
-            if (!cli_parse_list(value, o->view.translate, 3))
-                return cli_usage_error("--translate: expected X,Y,Z, got '%s'", value);
-        } else if (!strcmp(name, "--scale")) {
-            if (!cli_parse_double(value, &o->view.scale) || !(o->view.scale > 0))
-                return cli_usage_error("--scale: expected a number > 0, got '%s'", value);
-        } else if (!strcmp(name, "--eye-distance")) {
-            if (!cli_parse_double(value, &o->view.eye_distance) || !(o->view.eye_distance > 0))
-                return cli_usage_error("--eye-distance: expected a number > 0, got '%s'", value);
-        } else if (!strcmp(name, "--restrict")) {
-            if (!cli_parse_list(value, v, 6) || !(v[0] < v[3]) || !(v[1] < v[4])
-                || !(v[2] < v[5]))
-                return cli_usage_error("--restrict: expected X0,Y0,Z0,X1,Y1,Z1 with X0 < X1, "
-                                       "Y0 < Y1, Z0 < Z1, got '%s'", value);
-            o->view.has_restrict_box = 1;
-            memcpy(o->view.restrict_box, v, sizeof o->view.restrict_box);
-        } else if (!strcmp(name, "--background")) {
-            if (!cli_parse_list(value, v, 3) || v[0] < 0 || v[0] > 1 || v[1] < 0 || v[1] > 1
-                || v[2] < 0 || v[2] > 1)
-                return cli_usage_error("--background: expected R,G,B in 0..1, got '%s'", value);
-            for (int c = 0; c < 3; c++) o->background[c] = (float)v[c];
-        } else if (!strcmp(name, "--integrate")) {
-            if (!strcmp(value, "average")) o->rule = DVR_SEGMENT_RULE_AVERAGE;
-            else if (!strcmp(value, "exact")) o->rule = DVR_SEGMENT_RULE_EXACT;
-            else if (!strcmp(value, "table")) o->rule = DVR_SEGMENT_RULE_TABLE;
-            else return cli_usage_error("--integrate: expected average, exact or table, got '%s'", value);
-        } else if (!strcmp(name, "--preview")) {
-            if (!cli_parse_double(value, &o->preview_error) || o->preview_error < 0)
-                return cli_usage_error("--preview: expected an acceptable error >= 0 (a fraction "
-                                       "of the scalar range, e.g. 0.05), got '%s'", value);
-            o->preview = 1;
-        } else if (!strcmp(name, "--preview-mode")) {
-            if (!strcmp(value, "mixed")) o->preview_mode = DVR_PREVIEW_MIXED;
-            else if (!strcmp(value, "models")) o->preview_mode = DVR_PREVIEW_MODELS;
-            else return cli_usage_error("--preview-mode: expected mixed or models, got '%s'", value);
-        } else if (!strcmp(name, "--preview-measure")) {
-            if (!strcmp(value, "scalar")) o->preview_measure = DVR_PREVIEW_SCALAR;
-            else if (!strcmp(value, "optical")) o->preview_measure = DVR_PREVIEW_OPTICAL;
-            else return cli_usage_error("--preview-measure: expected scalar or optical, got '%s'", value);
-            o->has_measure = 1;
-        } else if (!strcmp(name, "--preview-box")) {
-            if (!cli_parse_int(value, 1, CLI_MAX_SIZE, &o->preview_box))
-                return cli_usage_error("--preview-box: expected pixels in 1..%d, got '%s'", CLI_MAX_SIZE, value);
-        } else if (!strcmp(name, "--transform")) {
-            if (!strcmp(value, "stable")) o->transform = DVR_TRANSFORM_STABLE;
-            else if (!strcmp(value, "stable-float")) o->transform = DVR_TRANSFORM_STABLE_FLOAT;
-            else if (!strcmp(value, "standard")) o->transform = DVR_TRANSFORM_STANDARD;
-            else return cli_usage_error("--transform: expected stable, stable-float or standard, got '%s'", value);
-        } else if (!strcmp(name, "--opacity")) {
-            if (!cli_parse_double(value, &o->opacity) || o->opacity < 0)
-                return cli_usage_error("--opacity: expected a number >= 0, got '%s'", value);
-        } else if (!strcmp(name, "--gamma")) {
-            if (!cli_parse_double(value, &o->gamma) || !(o->gamma > 1))
-                return cli_usage_error("--gamma: expected a number > 1, got '%s'", value);
-        } else if (!strcmp(name, "--p3d")) {
-            if (!cli_parse_p3d(value, &o->p3d))
-                return cli_usage_error("--p3d: expected a comma-separated list of le, be, c, "
-                                       "f4, f8, ascii, single, multi, float, double, iblank, "
-                                       "noiblank, overflow, nooverflow, got '%s'", value);
-        }
+        if ((rc = cli_apply(opt, value, o))) return rc;
     }
+    return 0;
+}
 
-    /* what goes with what */
+/* What goes with what, once every option is in; the defaults that depend
+   on other options. */
+static int cli_check_inputs(cli_options *o)
+{
     if (o->demo) {
         if (o->xyz_path || o->q_path || o->f_path || o->input_count)
             return cli_usage_error("--demo renders the built-in scene: no --xyz, --q, --f, --vtk, "
                                    "--off, --ugrid or --surface");
         if (o->scalar_kind != CLI_SCALAR_NONE)
             return cli_usage_error("--demo has one scalar: no --function");
-    } else if (!o->xyz_path) {
+        return 0;
+    }
+    if (!o->xyz_path) {
         if (!o->input_count)
             return cli_usage_error("no input: give --xyz FILE, --vtk FILE, --off FILE, --ugrid "
                                    "FILE or --surface FILE (or --demo)");
@@ -581,31 +794,47 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
         if (o->scalar_kind != CLI_SCALAR_NONE)
             return cli_usage_error("--function chooses the scalar of a Plot3D grid: it needs "
                                    "--xyz FILE");
-    } else {
-        switch (o->scalar_kind) {
-        case CLI_SCALAR_NONE:
-            if (o->q_path) {
-                o->scalar_kind = CLI_SCALAR_DERIVED;
-                o->derived = DVR_P3D_DENSITY;
-                o->function_name = "density";
-            } else if (o->f_path) {
-                o->scalar_kind = CLI_SCALAR_VARIABLE;
-                o->variable = 1;
-                o->function_name = "f1";
-            } else if (!o->info) {
-                return cli_usage_error("no scalar: give --q FILE, --f FILE or --function x|y|z");
-            }
-            break;
-        case CLI_SCALAR_DERIVED:
-            if (!o->q_path) return cli_usage_error("--function %s needs --q FILE", o->function_name);
-            break;
-        case CLI_SCALAR_VARIABLE:
-            if (!o->f_path) return cli_usage_error("--function %s needs --f FILE", o->function_name);
-            break;
-        case CLI_SCALAR_COORDINATE:
-            break;
-        }
+        return 0;
     }
+    switch (o->scalar_kind) {
+    case CLI_SCALAR_NONE:
+        if (o->q_path) {
+            o->scalar_kind = CLI_SCALAR_DERIVED;
+            o->derived = DVR_P3D_DENSITY;
+            o->function_name = "density";
+        } else if (o->f_path) {
+            o->scalar_kind = CLI_SCALAR_VARIABLE;
+            o->variable = 1;
+            o->function_name = "f1";
+        } else if (!o->info) {
+            return cli_usage_error("no scalar: give --q FILE, --f FILE or --function x|y|z");
+        }
+        break;
+    case CLI_SCALAR_DERIVED:
+        if (!o->q_path) return cli_usage_error("--function %s needs --q FILE", o->function_name);
+        break;
+    case CLI_SCALAR_VARIABLE:
+        if (!o->f_path) return cli_usage_error("--function %s needs --f FILE", o->function_name);
+        break;
+    case CLI_SCALAR_COORDINATE:
+        break;
+    }
+    return 0;
+}
+
+/* Fills o from argv. Returns 0 to go on, or an exit status (after --help
+   and --version: 0 with *stop set). */
+static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
+{
+    int rc;
+    memset(o, 0, sizeof *o);
+    o->width = o->height = 500;
+    o->view.scale = 1.0;
+    o->opacity = 1.0;
+    rc = cli_parse_options(argc, argv, o);
+    *stop = o->stop;
+    if (rc || o->stop) return rc;
+    if ((rc = cli_check_inputs(o))) return rc;
     if (!o->out_path && !o->rgba_path) o->out_path = "dvr.png";
     if (o->refine && !o->preview) return cli_usage_error("--refine needs --preview ERR");
     if ((o->preview_mode || o->preview_box || o->has_measure) && !o->preview)
@@ -1282,8 +1511,8 @@ static int cli_run(const cli_options *o, cli_state *s)
     rd.tf.points = s->tf;
     rd.tf.point_count = s->tf_count;
     rd.thread_count = o->threads;
-    rd.segment_rule = o->rule;
-    rd.view.transform = o->transform;
+    rd.segment_rule = (dvr_segment_rule)o->rule;
+    rd.view.transform = (dvr_transform)o->transform;
     progress.start = cli_seconds();
     progress.shown = 0;
     progress.percent = -1;
@@ -1292,10 +1521,10 @@ static int cli_run(const cli_options *o, cli_state *s)
         rd.progress_user = &progress;
     }
     if (o->preview) {                        /* the preview: alone, or before the full image */
-        rd.preview = o->preview_mode;
+        rd.preview = (dvr_preview)o->preview_mode;
         rd.preview_error = o->preview_error;
         rd.preview_box_pixels = o->preview_box;
-        rd.preview_measure = o->preview_measure;
+        rd.preview_measure = (dvr_preview_measure)o->preview_measure;
         r = dvr_render(s->scene, &rd, &image, &stats, &err);
         if (progress.shown) fputc('\n', stderr);
         if (r != DVR_OK) return cli_error("%s", err.message);
