@@ -783,30 +783,33 @@ enum {
 static const int dvr__axis_u[3] = { 1, 0, 0 };
 static const int dvr__axis_v[3] = { 2, 2, 1 };
 
-/* Cell index of the cell whose lowest corner is lattice (i[0], i[1], i[2]),
-   or (size_t)-1 if there is none or it is not drawable. */
-static size_t dvr__cell_at(const dvr__grid *G, const long ijk[3])
+/* The lattice's strides: vertex (i, j, k) is i + s[1] j + s[2] k. */
+static void dvr__strides(const dvr_grid *g, size_t s[3])
+{
+    s[0] = 1;
+    s[1] = (size_t)g->ni;
+    s[2] = (size_t)g->ni * (size_t)g->nj;
+}
+
+/* Whether the cell whose lowest corner is lattice (i[0], i[1], i[2]) exists
+   and is drawable. */
+static int dvr__cell_drawn(const dvr__grid *G, const long ijk[3])
 {
     const dvr_grid *g = &G->g;
-    size_t c;
     if (ijk[0] < 0 || ijk[1] < 0 || ijk[2] < 0 || ijk[0] >= g->ni - 1 || ijk[1] >= g->nj - 1
         || ijk[2] >= g->nk - 1)
-        return (size_t)-1;
-    c = (size_t)ijk[0] + (size_t)(g->ni - 1) * ((size_t)ijk[1] + (size_t)(g->nj - 1) * (size_t)ijk[2]);
-    return dvr__cell_is_bad(G, c) ? (size_t)-1 : c;
+        return 0;
+    return !dvr__cell_is_bad(G, (size_t)ijk[0] + (size_t)(g->ni - 1) * ((size_t)ijk[1] + (size_t)(g->nj - 1)
+                                                                        * (size_t)ijk[2]));
 }
 
 /* Which sides of face (axis a, lowest corner ijk) have a drawable cell:
    bit 0 the lower side, bit 1 the upper. */
 static int dvr__face_sides(const dvr__grid *G, int a, const long ijk[3])
 {
-    long lo[3];
-    int sides = 0;
-    lo[0] = ijk[0]; lo[1] = ijk[1]; lo[2] = ijk[2];
-    if (dvr__cell_at(G, ijk) != (size_t)-1) sides |= 2;
+    long lo[3] = { ijk[0], ijk[1], ijk[2] };
     lo[a] -= 1;
-    if (dvr__cell_at(G, lo) != (size_t)-1) sides |= 1;
-    return sides;
+    return (dvr__cell_drawn(G, ijk) ? 2 : 0) | (dvr__cell_drawn(G, lo) ? 1 : 0);
 }
 
 static uint64_t dvr__polygon_id(int grid, size_t base, int a, int half)
@@ -818,12 +821,8 @@ static uint64_t dvr__polygon_id(int grid, size_t base, int a, int half)
 static void dvr__face_triangle(const dvr_grid *g, size_t base, int a, int half, size_t v[3])
 {
     size_t stride[3];
-    size_t su, sv;
-    stride[0] = 1;
-    stride[1] = (size_t)g->ni;
-    stride[2] = (size_t)g->ni * (size_t)g->nj;
-    su = stride[dvr__axis_u[a]];
-    sv = stride[dvr__axis_v[a]];
+    dvr__strides(g, stride);
+    size_t su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
     v[0] = base;
     v[1] = half ? base + su + sv : base + su;
     v[2] = half ? base + sv : base + su + sv;
@@ -837,58 +836,49 @@ static const int dvr__box_quads[6][4] = {
     { 0, 1, 3, 2 }, { 4, 5, 7, 6 }    /* z min, z max */
 };
 
-/* Decodes a polygon ID (a structured grid's or the restrict box's). */
+/* Vertex k of stored or surface triangle t of a grid. */
+static size_t dvr__tri_vertex(const dvr__grid *G, size_t t, int k)
+{
+    if (G->g.kind == DVR_GRID_SURFACE) return (size_t)dvr__read_index(G->g.triangles, G->g.index_type, 3 * t + (size_t)k);
+    return G->tri[3 * t + (size_t)k];
+}
+
+/* Decodes a polygon ID: its vertices and what kind of boundary it is. */
 static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygon *p)
 {
     uint64_t local = id & DVR__LOCAL_MASK;
     p->grid = (int)(id >> DVR__GRID_SHIFT);
-    if ((size_t)p->grid == scene->grid_count) {          /* restrict box */
-        const int *q = dvr__box_quads[(local % 12) >> 1];   /* 12 and up: model boxes */
+    if ((size_t)p->grid == scene->grid_count) {          /* the restrict box, or a model box */
+        const int *q = dvr__box_quads[(local % DVR__BOX_TRIANGLES) >> 1];
         int half = (int)(local & 1);
         p->v[0] = (size_t)q[0];
         p->v[1] = (size_t)q[half ? 2 : 1];
         p->v[2] = (size_t)q[half ? 3 : 2];
         p->boundary = DVR__BOUNDARY_BOX;
         return;
-    } else if (scene->grids[p->grid].g.kind == DVR_GRID_SURFACE) {
-        const dvr_grid *g = &scene->grids[p->grid].g;
-        int k;
-        for (k = 0; k < 3; k++) p->v[k] = (size_t)dvr__read_index(g->triangles, g->index_type, 3 * local + (uint64_t)k);
-        p->boundary = DVR__BOUNDARY_SURFACE;
-        return;
-    } else if (!dvr__is_structured(&scene->grids[p->grid].g)) {
-        const dvr__grid *G = &scene->grids[p->grid];
-        p->v[0] = G->tri[3 * local];
-        p->v[1] = G->tri[3 * local + 1];
-        p->v[2] = G->tri[3 * local + 2];
-        p->boundary = (G->tri_boundary[local >> 3] >> (local & 7) & 1) ? DVR__BOUNDARY_WOUND : 0;
-        return;
-    } else {
-        const dvr__grid *G = &scene->grids[p->grid];
-        const dvr_grid *g = &G->g;
-        int half = (int)(local & 1);
-        int a = (int)((local >> 1) % 3);
-        size_t base = (size_t)((local >> 1) / 3);
-        long ijk[3];
-        int sides;
-        ijk[0] = (long)(base % (size_t)g->ni);
-        ijk[1] = (long)((base / (size_t)g->ni) % (size_t)g->nj);
-        ijk[2] = (long)(base / ((size_t)g->ni * (size_t)g->nj));
-        dvr__face_triangle(g, base, a, half, p->v);
-        sides = dvr__face_sides(G, a, ijk);
-        p->boundary = sides != 3 ? DVR__BOUNDARY_OPPOSITE : 0;
-        if (p->boundary) {
-            size_t stride[3], ob;
-            stride[0] = 1;
-            stride[1] = (size_t)g->ni;
-            stride[2] = (size_t)g->ni * (size_t)g->nj;
-            ob = sides == 2 ? base + stride[a] : base - stride[a];
-            p->opposite[0] = ob;
-            p->opposite[1] = ob + stride[dvr__axis_u[a]];
-            p->opposite[2] = ob + stride[dvr__axis_u[a]] + stride[dvr__axis_v[a]];
-            p->opposite[3] = ob + stride[dvr__axis_v[a]];
-        }
     }
+    const dvr__grid *G = &scene->grids[p->grid];
+    const dvr_grid *g = &G->g;
+    if (!dvr__is_structured(g)) {
+        for (int k = 0; k < 3; k++) p->v[k] = dvr__tri_vertex(G, (size_t)local, k);
+        p->boundary = g->kind == DVR_GRID_SURFACE ? DVR__BOUNDARY_SURFACE
+                    : (G->tri_boundary[local >> 3] >> (local & 7) & 1) ? DVR__BOUNDARY_WOUND : 0;
+        return;
+    }
+    int a = (int)((local >> 1) % 3);
+    size_t base = (size_t)((local >> 1) / 3), stride[3];
+    long ijk[3] = { (long)(base % (size_t)g->ni), (long)((base / (size_t)g->ni) % (size_t)g->nj),
+                    (long)(base / ((size_t)g->ni * (size_t)g->nj)) };
+    dvr__face_triangle(g, base, a, (int)(local & 1), p->v);
+    int sides = dvr__face_sides(G, a, ijk);
+    p->boundary = sides != 3 ? DVR__BOUNDARY_OPPOSITE : 0;
+    if (!p->boundary) return;
+    dvr__strides(g, stride);
+    size_t ob = sides == 2 ? base + stride[a] : base - stride[a], su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
+    p->opposite[0] = ob;
+    p->opposite[1] = ob + su;
+    p->opposite[2] = ob + su + sv;
+    p->opposite[3] = ob + sv;
 }
 
 /* Unstructured grids (cells of VTK's four types) and polyhedral grids
@@ -929,8 +919,7 @@ static const signed char dvr__pyramid_faces[5][4] = { { 0, 3, 2, 1 }, { 0, 1, 4,
 
 static int dvr__cell_shape(int type, int *points, int *faces, const signed char (**f)[4])
 {
-    *points = 0;
-    *faces = 0;
+    *points = *faces = 0;
     *f = dvr__tet_faces;
     switch (type) {
     case DVR_CELL_TETRA: *points = 4; *faces = 4; *f = dvr__tet_faces; return 1;
@@ -944,16 +933,15 @@ static int dvr__cell_shape(int type, int *points, int *faces, const signed char 
 /* Newell's normal of a polygon of n points, and their centroid. */
 static void dvr__polygon_normal(const dvr_grid *g, const uint32_t *p, int n, double normal[3], double centroid[3])
 {
-    int k, a;
     double q[8][3];
-    for (k = 0; k < n; k++) dvr__grid_point(g, p[k], q[k]);
-    for (a = 0; a < 3; a++) normal[a] = centroid[a] = 0;
-    for (k = 0; k < n; k++) {
+    for (int k = 0; k < n; k++) dvr__grid_point(g, p[k], q[k]);
+    for (int a = 0; a < 3; a++) normal[a] = centroid[a] = 0;
+    for (int k = 0; k < n; k++) {
         const double *u = q[k], *w = q[(k + 1) % n];
         normal[0] += (u[1] - w[1]) * (u[2] + w[2]);
         normal[1] += (u[2] - w[2]) * (u[0] + w[0]);
         normal[2] += (u[0] - w[0]) * (u[1] + w[1]);
-        for (a = 0; a < 3; a++) centroid[a] += u[a] / n;
+        for (int a = 0; a < 3; a++) centroid[a] += u[a] / n;
     }
 }
 
@@ -962,21 +950,18 @@ static void dvr__face_orient(const dvr_grid *g, uint32_t *p, int n, const double
 {
     double nrm[3], c[3];
     dvr__polygon_normal(g, p, n, nrm, c);
-    if (nrm[0] * (c[0] - inside[0]) + nrm[1] * (c[1] - inside[1]) + nrm[2] * (c[2] - inside[2]) < 0) {
-        int k;
-        for (k = 0; k < n / 2; k++) {
+    if (nrm[0] * (c[0] - inside[0]) + nrm[1] * (c[1] - inside[1]) + nrm[2] * (c[2] - inside[2]) < 0)
+        for (int k = 0; k < n / 2; k++) {
             uint32_t t = p[k];
             p[k] = p[n - 1 - k];
             p[n - 1 - k] = t;
         }
-    }
 }
 
 static uint64_t dvr__face_hash(const uint32_t key[4])
 {
     uint64_t h = 1469598103934665603u;
-    int k;
-    for (k = 0; k < 4; k++) {
+    for (int k = 0; k < 4; k++) {
         h ^= key[k];
         h *= 1099511628211u;
         h ^= h >> 29;
@@ -986,11 +971,10 @@ static uint64_t dvr__face_hash(const uint32_t key[4])
 
 static void dvr__face_key(const dvr__face_rec *r, uint32_t key[4])
 {
-    int i, j;
     key[3] = UINT32_MAX;
-    for (i = 0; i < r->n; i++) key[i] = r->p[i];
-    for (i = 1; i < 4; i++)                      /* sort the 4 (insertion) */
-        for (j = i; j > 0 && key[j] < key[j - 1]; j--) {
+    for (int i = 0; i < r->n; i++) key[i] = r->p[i];
+    for (int i = 1; i < 4; i++)                  /* sort the 4 (insertion) */
+        for (int j = i; j > 0 && key[j] < key[j - 1]; j--) {
             uint32_t t = key[j]; key[j] = key[j - 1]; key[j - 1] = t;
         }
 }
@@ -998,11 +982,10 @@ static void dvr__face_key(const dvr__face_rec *r, uint32_t key[4])
 /* Appends a face's triangles (a quad along its smallest point's diagonal). */
 static void dvr__face_emit(dvr__grid *G, const uint32_t *p, int n, int boundary)
 {
-    int m = 0, k;
-    if (n == 4) {
-        for (k = 1; k < 4; k++) if (p[k] < p[m]) m = k;
-    }
-    for (k = 1; k + 1 < n; k++) {
+    int m = 0;
+    for (int k = 1; n == 4 && k < 4; k++)
+        if (p[k] < p[m]) m = k;
+    for (int k = 1; k + 1 < n; k++) {
         size_t t = G->tri_count++;
         G->tri[3 * t] = p[m];
         G->tri[3 * t + 1] = p[(m + k) % n];
@@ -1285,42 +1268,34 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
 static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
-    double *cnt;
-    size_t v, c, off = 0;
     G->point_scalar = (double *)dvr__alloc_array(&scene->allocator, g->point_count, sizeof(double));
-    cnt = (double *)dvr__alloc_array(&scene->allocator, g->point_count, sizeof(double));
+    double *cnt = (double *)dvr__alloc_array(&scene->allocator, g->point_count, sizeof(double));
     if (!G->point_scalar || !cnt) {
         dvr__free(&scene->allocator, cnt);
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for point scalars", gi);
     }
-    for (v = 0; v < g->point_count; v++) G->point_scalar[v] = cnt[v] = 0;
+    for (size_t v = 0; v < g->point_count; v++) G->point_scalar[v] = cnt[v] = 0;
     if (g->kind == DVR_GRID_UNSTRUCTURED) {
-        for (c = 0; c < g->cell_count; c++) {
-            int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, k;
+        size_t off = 0;
+        for (size_t c = 0; c < g->cell_count; c++) {
+            int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf;
             const signed char(*fl)[4];
             double s = dvr__read_real(g->scalar, g->type, c);
             dvr__cell_shape(type, &np, &nf, &fl);
-            if (isfinite(s))
-                for (k = 0; k < np; k++) {
-                    size_t p = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k);
-                    G->point_scalar[p] += s;
-                    cnt[p] += 1;
-                }
+            for (int k = 0; isfinite(s) && k < np; k++) {
+                size_t p = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k);
+                G->point_scalar[p] += s;
+                cnt[p] += 1;
+            }
             off += (size_t)np;
         }
     } else {
-        size_t f, k;
-        for (f = 0; f < g->face_count; f++) {
-            size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            size_t b = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            int side;
-            for (side = 0; side < 2; side++) {
-                double s;
-                if (side && f >= g->internal_face_count) break;
-                c = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f);
-                s = dvr__read_real(g->scalar, g->type, c);
-                if (!isfinite(s)) continue;
-                for (k = a; k < b; k++) {
+        for (size_t f = 0; f < g->face_count; f++) {
+            size_t a, b, cell[2];
+            dvr__face_cells(g, f, &a, &b, &cell[0], &cell[1]);
+            for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++) {
+                double s = dvr__read_real(g->scalar, g->type, cell[side]);
+                for (size_t k = a; isfinite(s) && k < b; k++) {
                     size_t p = (size_t)dvr__read_index(g->face_points, g->index_type, k);
                     G->point_scalar[p] += s;
                     cnt[p] += 1;
@@ -1328,7 +1303,7 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
             }
         }
     }
-    for (v = 0; v < g->point_count; v++)      /* a point no cell uses: NaN, never drawn */
+    for (size_t v = 0; v < g->point_count; v++)   /* a point no cell uses: NaN, never drawn */
         G->point_scalar[v] = cnt[v] > 0 ? G->point_scalar[v] / cnt[v] : NAN;
     dvr__free(&scene->allocator, cnt);
     scene->info.bytes += g->point_count * sizeof(double);
@@ -1445,18 +1420,11 @@ static size_t dvr__scene_units(const dvr_scene *scene)
    begins, the right subtree where the parent's range ends).
 
    Which polygons go in: interior faces. Boundary faces stay out, in a
-   list of their own that is never culled: they decide whether a sight
-   line is inside its grid, also where it meets the restrict box, so
-   dropping one that is on screen would change the image. Surface
-   triangles join that list too: a preview (>>impl-preview) draws a
-   region by its model but must still draw the surfaces in it. Culling (§5.2, at render time) drops a subtree when its region
-   is outside the view frustum, or its image on screen holds no pixel
-   centre (then no polygon in it covers one), or it is farther from the
-   Vbb than the longest
-   cell diagonal (a face that far away bounds no cell that reaches the
-   Vbb, so no drawn segment or box-face value uses it). A subtree wholly
-   inside both, a leaf, or one holding fewer polygons than the cut-off is
-   taken whole. */
+   list of their own that is never culled (>>impl-cull): they decide
+   whether a sight line is inside its grid, also where it meets the
+   restrict box, so dropping one that is on screen would change the image.
+   Surface triangles join that list too: a preview (>>impl-preview) draws
+   a region by its model but must still draw the surfaces in it. */
 
 #define DVR__KD_DEFAULT_LEAF 128
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
@@ -1485,12 +1453,11 @@ typedef struct dvr__kd_build {
 static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
 {
     dvr__polygon p;
-    int k, a;
     dvr__polygon_decode(scene, id, &p);
-    for (k = 0; k < 3; k++) {
+    for (int k = 0; k < 3; k++) {
         double q[3];
         dvr__grid_point(&scene->grids[p.grid].g, p.v[k], q);
-        for (a = 0; a < 3; a++) {
+        for (int a = 0; a < 3; a++) {
             float lo = (float)q[a], hi = (float)q[a];
             if ((double)lo > q[a]) lo = nextafterf(lo, -HUGE_VALF);   /* round outwards */
             if ((double)hi < q[a]) hi = nextafterf(hi, HUGE_VALF);
@@ -1543,7 +1510,7 @@ static void dvr__kd_swap(dvr__kd_build *b, size_t i, size_t j)
 static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t end, const double r[6],
                         int depth, int leaf, size_t cap)
 {
-    size_t me = scene->node_count, i, stay, lend;
+    size_t me = scene->node_count;
     int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
     if (me >= cap) return 0;
@@ -1552,14 +1519,13 @@ static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t
     scene->nodes[me].right = 0;
     scene->nodes[me].has_left = 0;
     if (end - begin < (size_t)leaf || depth >= DVR__KD_MAX_DEPTH) return 1;
-    /* three-way partition: [stay | left | right] */
-    stay = begin;
-    for (i = begin; i < end; i++) {
+    size_t stay = begin, lend;                    /* three-way partition: [stay | left | right] */
+    for (size_t i = begin; i < end; i++) {
         const float *bx = b->box + 6 * i;
         if (!((double)bx[axis + 3] < mid) && !((double)bx[axis] > mid)) dvr__kd_swap(b, i, stay++);
     }
     lend = stay;
-    for (i = stay; i < end; i++)
+    for (size_t i = stay; i < end; i++)
         if ((double)b->box[6 * i + axis + 3] < mid) dvr__kd_swap(b, i, lend++);
     dvr__kd_halves(r, axis, rl, rr);
     if (lend > stay) {
@@ -1620,6 +1586,40 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, dvr_error *err)
     return DVR_OK;
 }
 
+/* The square of box [lo, hi]'s diagonal. */
+static double dvr__diag2(const double lo[3], const double hi[3])
+{
+    return (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]);
+}
+
+/* A polyhedral grid's longest cell diagonal, from the true per-cell boxes;
+   HUGE_VAL (no culling rather than a wrong one) when out of memory. */
+static double dvr__polyhedral_max_cell(const dvr_scene *scene, const dvr_grid *g)
+{
+    double *box = (double *)dvr__alloc_array(&scene->allocator, g->cell_count, 6 * sizeof(double)), best = 0;
+    if (!box) return HUGE_VAL;
+    for (size_t c = 0; c < 6 * g->cell_count; c++) box[c] = c % 6 < 3 ? HUGE_VAL : -HUGE_VAL;
+    for (size_t f = 0; f < g->face_count; f++) {
+        size_t a, e, cell[2];
+        dvr__face_cells(g, f, &a, &e, &cell[0], &cell[1]);
+        for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++)
+            for (size_t k = a; k < e; k++) {
+                double q[3], *b = box + 6 * cell[side];
+                dvr__grid_point(g, (size_t)dvr__read_index(g->face_points, g->index_type, k), q);
+                for (int d = 0; d < 3; d++) {
+                    if (q[d] < b[d]) b[d] = q[d];
+                    if (q[d] > b[d + 3]) b[d + 3] = q[d];
+                }
+            }
+    }
+    for (size_t c = 0; c < g->cell_count; c++) {
+        double d = dvr__diag2(box + 6 * c, box + 6 * c + 3);
+        if (d > best && isfinite(d)) best = d;
+    }
+    dvr__free(&scene->allocator, box);
+    return sqrt(best);
+}
+
 /* The longest cell diagonal of a grid (an upper bound for unstructured
    cells: twice the longest face, each face at most twice its longest
    triangle). */
@@ -1627,72 +1627,36 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 {
     const dvr_grid *g = &G->g;
     double best = 0;
-    if (dvr__is_structured(g)) {
-        long i, j, k;
-        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, c = 0;
-        for (k = 0; k + 1 < g->nk; k++)
-            for (j = 0; j + 1 < g->nj; j++)
-                for (i = 0; i + 1 < g->ni; i++, c++) {
-                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)k), corner;
-                    double lo[3] = { 0, 0, 0 }, hi[3] = { 0, 0, 0 }, q[3], d;
-                    int a;
-                    if (dvr__cell_is_bad(G, c)) continue;
-                    for (corner = 0; corner < 8; corner++) {
-                        dvr__grid_point(g, b + ((corner & 1) ? 1 : 0) + ((corner & 2) ? sj : 0) + ((corner & 4) ? sk : 0), q);
-                        for (a = 0; a < 3; a++) {
-                            if (!corner || q[a] < lo[a]) lo[a] = q[a];
-                            if (!corner || q[a] > hi[a]) hi[a] = q[a];
-                        }
-                    }
-                    d = (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]);
-                    if (d > best) best = d;
-                }
-        return sqrt(best);
-    }
+    if (g->kind == DVR_GRID_POLYHEDRAL) return dvr__polyhedral_max_cell(scene, g);
     if (g->kind == DVR_GRID_UNSTRUCTURED) {
-        size_t t;
-        for (t = 0; t < G->tri_count; t++) {
+        for (size_t t = 0; t < G->tri_count; t++) {
             float b[6];
-            double d;
             dvr__polygon_box(scene, ((uint64_t)(G - scene->grids) << DVR__GRID_SHIFT) | t, b);
-            d = ((double)b[3] - b[0]) * ((double)b[3] - b[0]) + ((double)b[4] - b[1]) * ((double)b[4] - b[1])
-              + ((double)b[5] - b[2]) * ((double)b[5] - b[2]);
+            double lo[3] = { b[0], b[1], b[2] }, hi[3] = { b[3], b[4], b[5] }, d = dvr__diag2(lo, hi);
             if (d > best) best = d;
         }
         return 4 * sqrt(best);
     }
-    if (g->kind == DVR_GRID_POLYHEDRAL) {      /* the true per-cell boxes */
-        double *box = (double *)dvr__alloc_array(&scene->allocator, g->cell_count, 6 * sizeof(double));
-        size_t f, k, c;
-        if (!box) return HUGE_VAL;           /* no culling rather than a wrong one */
-        for (c = 0; c < 6 * g->cell_count; c++) box[c] = c % 6 < 3 ? HUGE_VAL : -HUGE_VAL;
-        for (f = 0; f < g->face_count; f++) {
-            size_t a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            size_t e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            int side;
-            for (side = 0; side < 2; side++) {
-                if (side && f >= g->internal_face_count) break;
-                c = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f);
-                for (k = a; k < e; k++) {
-                    double q[3];
-                    int d;
-                    dvr__grid_point(g, (size_t)dvr__read_index(g->face_points, g->index_type, k), q);
-                    for (d = 0; d < 3; d++) {
-                        if (q[d] < box[6 * c + d]) box[6 * c + d] = q[d];
-                        if (q[d] > box[6 * c + d + 3]) box[6 * c + d + 3] = q[d];
+    if (!dvr__is_structured(g)) return 0;        /* surfaces have no cells */
+    size_t stride[3], c = 0;
+    dvr__strides(g, stride);
+    for (long k = 0; k + 1 < g->nk; k++)
+        for (long j = 0; j + 1 < g->nj; j++)
+            for (long i = 0; i + 1 < g->ni; i++, c++) {
+                size_t b = (size_t)i + stride[1] * (size_t)j + stride[2] * (size_t)k;
+                double lo[3], hi[3], q[3];
+                if (dvr__cell_is_bad(G, c)) continue;
+                for (int corner = 0; corner < 8; corner++) {
+                    dvr__grid_point(g, b + (corner & 1) + ((corner & 2) ? stride[1] : 0) + ((corner & 4) ? stride[2] : 0), q);
+                    for (int a = 0; a < 3; a++) {
+                        if (!corner || q[a] < lo[a]) lo[a] = q[a];
+                        if (!corner || q[a] > hi[a]) hi[a] = q[a];
                     }
                 }
+                double d = dvr__diag2(lo, hi);
+                if (d > best) best = d;
             }
-        }
-        for (c = 0; c < g->cell_count; c++) {
-            const double *b = box + 6 * c;
-            double d = (b[3] - b[0]) * (b[3] - b[0]) + (b[4] - b[1]) * (b[4] - b[1]) + (b[5] - b[2]) * (b[5] - b[2]);
-            if (d > best && isfinite(d)) best = d;
-        }
-        dvr__free(&scene->allocator, box);
-        return sqrt(best);
-    }
-    return 0;                                /* surfaces have no cells */
+    return sqrt(best);
 }
 
 /* ---- >>impl-frame ------------------------------------------------------ */
@@ -1708,9 +1672,6 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 
 typedef struct dvr__tf dvr__tf;
 typedef struct dvr__frame dvr__frame;
-
-/* The render's state. Everything a render allocates hangs off this struct
-   and is freed by dvr__frame_free; the counters feed dvr_render_stats. */
 
 struct dvr__tf {                 /* the transfer function, ready for lookups */
     const dvr_tf_point *p;
@@ -1764,14 +1725,15 @@ typedef struct dvr__xactive {
     int a;                       /* index into the y-actives */
 } dvr__xactive;
 
+/* The render's state. Everything a render allocates hangs off it and is
+   freed by dvr__frame_free; the counters feed dvr_render_stats. */
 struct dvr__frame {
     const dvr_scene *scene;
     const dvr_render_desc *desc;
     dvr_image *image;
     int W, H;
     dvr_render_stats stats;
-    dvr_allocator alloc;         /* counts bytes for stats.peak_bytes */
-    size_t bytes_now;
+    size_t bytes_now;            /* allocated now (stats.peak_bytes: the most) */
     const dvr_allocator *user_alloc;
 
     /* view (>>impl-view) */
@@ -1802,7 +1764,7 @@ struct dvr__frame {
     int64_t *row_cost;           /* active polygons per scanline (H + 1) */
     int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
     size_t max_active;           /* the most on any scanline: sizes the buffers */
-    int band_count;              /* bands of scanlines; 0: one per worker, x4 */
+    int band_count;              /* bands of scanlines; 0: DVR__BANDS_PER_WORKER each */
     int *band_start;             /* band_count + 1 */
     int next_band, rows_done, cancel;
 #ifndef DVR_NO_THREADS
@@ -1909,18 +1871,18 @@ typedef struct dvr__work {
     dvr_error error;
 } dvr__work;
 
+/* The render's allocations carry their size in 16 bytes before them, for
+   the peak-bytes count. */
 static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 {
     size_t n;
     if (!dvr__mul_size(count, size, &n) || n > SIZE_MAX - 16) return NULL;
-    {
-        unsigned char *p = (unsigned char *)dvr__alloc(f->user_alloc, n + 16);
-        if (!p) return NULL;
-        memcpy(p, &n, sizeof n);
-        f->bytes_now += n;
-        if (f->bytes_now > f->stats.peak_bytes) f->stats.peak_bytes = f->bytes_now;
-        return p + 16;
-    }
+    unsigned char *p = (unsigned char *)dvr__alloc(f->user_alloc, n + 16);
+    if (!p) return NULL;
+    memcpy(p, &n, sizeof n);
+    f->bytes_now += n;
+    if (f->bytes_now > f->stats.peak_bytes) f->stats.peak_bytes = f->bytes_now;
+    return p + 16;
 }
 
 static void dvr__frame_release(dvr__frame *f, void *ptr)
@@ -1950,8 +1912,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->row_width);
     dvr__frame_release(f, f->band_start);
     if (f->work) {
-        int t;
-        for (t = 0; t < f->threads; t++) {
+        for (int t = 0; t < f->threads; t++) {
             dvr__band *b = &f->work[t].band;
             dvr__frame_release(f, f->work[t].rows);
             dvr__frame_release(f, f->work[t].active);
@@ -1975,7 +1936,6 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
                                   dvr_image *image, dvr_error *err)
 {
-    int t;
     memset(f, 0, sizeof *f);
     f->scene = scene;
     f->desc = desc;
@@ -2002,7 +1962,7 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
                          scene->vertex_count);
     f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
     f->stats.threads = f->threads;
-    for (t = 0; t < f->threads; t++) {
+    for (int t = 0; t < f->threads; t++) {
         f->work[t].f = f;
         f->work[t].index = t;
         f->work[t].count = f->threads;
@@ -2419,7 +2379,8 @@ static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *
    box of the face and of the far faces of its two cells. */
 static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
-    size_t stride[3] = { 1, (size_t)g->ni, (size_t)g->ni * (size_t)g->nj };
+    size_t stride[3];
+    dvr__strides(g, stride);
     size_t su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
     double lo[3], hi[3], p[3];
     for (int k = 0; k < 12; k++) {            /* the face, and the far faces of its two cells */
@@ -2539,9 +2500,7 @@ static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, i
     const dvr_grid *g = &G->g;
     const float *sv = y->w->f->screen + 3 * G->vertex_offset;
     size_t v[3];
-    for (int k = 0; k < 3; k++)
-        v[k] = g->kind == DVR_GRID_SURFACE ? (size_t)dvr__read_index(g->triangles, g->index_type, 3 * t + (size_t)k)
-                                           : G->tri[3 * t + (size_t)k];
+    for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
     dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
                      boundary && g->kind != DVR_GRID_SURFACE);
 }
@@ -3295,14 +3254,17 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
    the two-pass y-buckets (each worker a range of polygons, see
    >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
    one shared y-actives list behind a critical section, which limited its
-   speed-up; here the image is cut into bands of scanlines (four per
-   worker, balanced by the count of active polygons per row), workers take
+   speed-up; here the image is cut into bands of scanlines
+   (DVR__BANDS_PER_WORKER per worker, balanced by the pixels the active
+   polygons of each row may cover), workers take
    bands in turn, and each band derives its own y-actives from the
    y-buckets below it, so workers share nothing but a counter. Threads are
    created per call and joined before it returns; workers never allocate
    (every buffer is sized from pass 1's histogram first); with one worker
    no thread is created. Images do not depend on the number of workers:
    every pixel composites its polygons in (screen-z, polygon ID) order. */
+
+#define DVR__BANDS_PER_WORKER 8
 
 #ifndef DVR_NO_THREADS
 static void *dvr__thread_main(void *arg)
@@ -3403,7 +3365,7 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     int t, y, band;
     int64_t total = 0, acc = 0;
     dvr_result r = DVR_OK;
-    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : 8 * f->threads;
+    if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : DVR__BANDS_PER_WORKER * f->threads;
     if (f->band_count > f->H) f->band_count = f->H;
     f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
     if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
