@@ -22,128 +22,188 @@
 
        cc -std=c99 -O2 app.c -lm -lpthread
 
-   CONTENTS   (search for the marker)
-       >>doc-concepts  >>doc-algorithm  >>doc-errors
+   CONTENTS   (search for the marker; the implementation in the order the data flows)
+       >>doc-reference >>doc-defaults >>doc-threads >>doc-memory >>doc-errors
        >>api-errors >>api-memory >>api-grids >>api-scene >>api-view >>api-tf
-       >>api-image >>api-render >>api-plot3d
-       >>impl-config >>impl-util >>impl-scene >>impl-scan >>impl-threads
-       >>impl-polygons >>impl-kdtree >>impl-models >>impl-preview >>impl-view >>impl-ybuckets
-       >>impl-yactives >>impl-xactives >>impl-integrate >>impl-pixel
-       >>impl-tf >>impl-plot3d >>impl-api >>license
+       >>api-image >>api-render
+       >>impl-config >>impl-util >>impl-scene    utilities, the data model
+       >>impl-polygons >>impl-kdtree              ingestion (at scene creation)
+       >>impl-frame                               the render's state and the driver
+       >>impl-view >>impl-cull >>impl-ybuckets >>impl-yactives >>impl-xactives
+       >>impl-pixel                               the render, step by step
+       >>impl-threads                             the workers
+       >>impl-tf >>impl-rules >>impl-transforms >>impl-models >>impl-preview
+                                                  the extensions, behind small seams
+       >>impl-api >>license
 
    DVR DOES NOT
        open windows, use a GPU, keep global state, print, exit or abort, copy
        your arrays, or create threads unless asked (thread_count), and those
-       it creates are joined before dvr_render returns.
+       it creates are joined before dvr_render returns. It reads no file: the
+       readers (Plot3D, VTK, OFF, UGRID) are in tools/dvr_io.h.
 
    BUILD SWITCHES   (#define before including; "impl" = in the DVR_IMPLEMENTATION file)
        DVR_STATIC        impl: all functions static (a private copy per file)
-       DVR_NO_STDIO      impl: no file functions (the memory parsers remain)
        DVR_NO_THREADS    impl: no <pthread.h>; every render runs on the calling thread
+       DVR_NO_STDIO      the companions leave out their file functions
+                         (tools/dvr_io.h); dvr.h reads no file in any case
        DVR_MALLOC(n), DVR_FREE(p)
                          impl: what a zero dvr_allocator uses; both or neither
 
-   CONCEPTS   >>doc-concepts   (in the order the algorithm meets them)
+   CONCEPTS   (in the order the algorithm meets them)
        grid         cells with a scalar at every vertex. Curvilinear: an
-                    ni x nj x nk lattice of points, i fastest (Plot3D's
-                    order); rectilinear: the same lattice from three axis
-                    arrays. Optional IBLANK: a cell with any vertex 0 is a
-                    hole. Unstructured: points and cells (tetrahedra,
-                    hexahedra, wedges, pyramids); polyhedral: points and
-                    polygonal faces with owner and neighbour cells; both
-                    may carry cell-centred scalars. A surface is a grid of
-                    triangles with one colour. A cell with a non-finite
-                    coordinate or scalar is a hole too (counted in the
-                    statistics). A scene holds any number of grids of any
-                    kinds, intersecting or not.
-       scene        the grids, checked, with their bounds and scalar range.
-                    Immutable once built.
-       polygon      a triangle: half of a cell face. Each quadrilateral face
-                    is split along the diagonal from its (0,0) to its (1,1)
-                    corner in the face's own index directions, so the two
-                    cells that share a face share its triangles, and a
-                    shared face is one polygon.
-       polygon ID   a 64-bit integer: the grid index in the top 16 bits,
-                    then, for structured grids, (vertex*3 + direction)*2 +
-                    half, where vertex = i + ni*(j + nj*k) is the face's
-                    lowest corner and direction 0, 1, 2 is the axis the face
-                    is perpendicular to. Nothing per polygon is stored.
-       boundary     a face with a cell on one side only (the grid's surface,
-                    or a hole's). When a sight line crosses it, it enters or
-                    leaves the grid; which one is decided from the geometry
-                    of the cell behind the face, in screen space, so
-                    left-handed grids need no flag.
+                    ni x nj x nk lattice of points, i fastest (Plot3D's order);
+                    rectilinear: the same lattice from three axis arrays;
+                    optional IBLANK (a cell with any vertex 0 is a hole).
+                    Unstructured: points and cells (tetrahedra, hexahedra,
+                    wedges, pyramids); polyhedral: points and polygonal faces
+                    with owner and neighbour cells; both may carry
+                    cell-centred scalars. A surface: triangles of one colour.
+                    A cell with a non-finite coordinate or scalar is a hole
+                    too. A scene holds any number of grids of any kinds,
+                    intersecting or not.
+       polygon      a triangle: half of a cell face. A quadrilateral face of a
+                    structured grid is split along the diagonal from its
+                    (0,0) to its (1,1) corner in its own index directions (of
+                    an unstructured grid, through its smallest point index),
+                    so the two cells that share a face share its triangles.
+       polygon ID   a 64-bit integer: the grid index in the top 16 bits, then,
+                    for structured grids, (vertex*3 + direction)*2 + half,
+                    vertex = i + ni*(j + nj*k) the face's lowest corner and
+                    direction the axis it is perpendicular to; for the others
+                    the index of a stored triangle. Nothing per structured
+                    polygon is stored.
+       boundary     a face with a drawable cell on one side only. Crossing it,
+                    a sight line enters or leaves the grid, decided from the
+                    geometry of the cell behind it, so handedness needs no flag.
        view         rotation, scale, translation, eye distance, projection,
                     restrict box: everything that maps world to screen.
-       restrict box an axis-aligned box in world coordinates; only the part
-                    of the volume inside it is drawn. Its 6 faces (12
-                    triangles) are polygons too: on a sight line, the first
-                    starts the accumulation and the second stops it.
-       Vbb          the visibility bounding box: the scene's bounds clipped
-                    to the restrict box. Its centre goes to screen-z 0.
-       k-d tree     built with the scene over its interior polygons
-                    (paper §5): round-robin bisection of
-                    the scene's box, each polygon at the smallest node that
-                    wholly contains it. Tid: all their IDs in one array, in
-                    prefix order, so a subtree is one range; a node stores
-                    where its own polygons begin. Culling a render's view
-                    frustum and restrict box gives the possibly-visible
-                    ranges; boundary polygons and surfaces are never
-                    culled.
-       nodal model  per node, 8 corner values (trilinear over its region)
-                    and the largest deviation from the data inside it.
-       preview      a render in which nodes whose error is small enough
-                    are drawn by their models instead of their polygons.
+       restrict box an axis-aligned world box; only the volume inside it is
+                    drawn. Its 12 triangles are polygons too: on a sight line
+                    the first starts the accumulation, the second stops it.
+       Vbb          the scene's bounds clipped to the restrict box; its centre
+                    goes to screen-z 0.
+       k-d tree     built with the scene over its interior polygons: round-robin
+                    bisection, each polygon at the smallest node that wholly
+                    contains it, all IDs in one array Tid in prefix order (a
+                    subtree is one range; a node stores where its own begin).
+       nodal model  per node, 8 corner values (trilinear over its region) and
+                    the largest deviation from the data inside it.
+       preview      a render in which nodes whose error is small enough are
+                    drawn by their models instead of their polygons.
        transfer function   control points (value, r, g, b, tau): colour and
-                    extinction per world unit, linear between points,
-                    constant beyond the end points.
-       y-bucket     per scanline, the polygons whose lowest covered pixel
-                    centre lies on it.
-       y-actives    the polygons that cover a pixel centre on the current
-                    scanline.
-       x-bucket     per pixel of the scanline, the y-actives whose span on
-                    this scanline starts there.
-       x-actives    the polygons covering the current pixel, in screen-z
-                    order, front first.
-       segment      the stretch of a sight line between two adjacent
-                    x-actives; its colour and opacity come from the transfer
-                    function and its world length.
+                    extinction per world unit, linear between points, constant
+                    beyond the end points.
+       y-bucket     per scanline, the polygons whose lowest covered pixel centre
+                    lies on it.
+       y-actives    the polygons covering a pixel centre on the current scanline.
+       x-bucket     per pixel, the y-actives whose span on the scanline starts there.
+       x-actives    the polygons covering the current pixel, front first.
+       segment      the stretch of a sight line between two adjacent x-actives;
+                    its colour and opacity come from the transfer function and
+                    its world length.
        image        float RGBA, premultiplied, rows bottom to top.
 
-   ALGORITHM   >>doc-algorithm   (paper Figure 1; each step names its marker)
-       0. at scene creation: unique faces of unstructured and polyhedral
-          grids                                              >>impl-polygons
-          the k-d tree                                       >>impl-kdtree
-          and its nodal models                               >>impl-models
-       1. world -> screen for every vertex, eqs. (1)-(2)      >>impl-view
-       2. the possibly-visible polygons (§5.2)              >>impl-kdtree
-          (a preview: model boxes instead of some subtrees) >>impl-preview
-          into y-buckets by a two-pass counting sort        >>impl-ybuckets
-       3. for each scanline, bottom to top:
-          a. y-actives: drop the finished, set up the new    >>impl-yactives
-          b. x-buckets from the spans of the y-actives       >>impl-xactives
-          c. for each pixel, left to right: x-actives updated and kept in
-             screen-z order; segments composited front to back, lengths
-             from eqs. (3)-(4)                               >>impl-pixel
+   ALGORITHM   (paper Figure 1; each step names its marker)
+       0. scene creation: the unique faces of unstructured and polyhedral
+          grids, the k-d tree, the nodal models     >>impl-polygons >>impl-kdtree
+       1. world -> screen for every vertex, eqs. (1)-(2)            >>impl-view
+       2. the possibly-visible polygons (§5.2; a preview: model boxes for
+          some subtrees) into y-buckets by a two-pass counting sort
+                                                    >>impl-cull >>impl-ybuckets
+       3. a band of scanlines starts with the y-actives of the rows below it
+       4. for each scanline of the band, bottom to top:
+          a. y-actives: drop the finished, set up the new         >>impl-yactives
+          b. x-buckets from the spans of the y-actives            >>impl-xactives
+          c. the x-actives start empty
+          d. for each pixel, left to right: the x-actives updated and kept in
+             screen-z order; segments composited front to back, lengths from
+             eqs. (3)-(4)                             >>impl-xactives >>impl-pixel
+       The driver, dvr__scan, and the loop nest of 3 and 4, dvr__band_scan,
+       are at >>impl-frame.
 
    PIXELS AND THE FILL RULE
-       Pixel (x, y) has its centre at (x + 0.5, y + 0.5) in screen pixels,
-       y up. A triangle covers a centre when the centre lies in its closed
-       interior, except that a centre on an edge or vertex belongs only to
-       the triangle that contains the points just to its right (and, on a
-       horizontal edge, just above). So a centre on an edge shared by two
-       triangles is counted once.
+       Pixel (x, y) has its centre at (x + 0.5, y + 0.5) in screen pixels, y
+       up. A triangle covers a centre when the centre lies in its closed
+       interior, except that a centre on an edge or vertex belongs only to the
+       triangle that contains the points just to its right (and, on a
+       horizontal edge, just above): a centre on a shared edge is counted once.
+
+   REFERENCE   >>doc-reference   (the declarations below say more)
+       dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (the
+           structs are copied, the arrays are not: they must outlive the
+           scene), checks every size, index and value, finds the unique faces,
+           builds the k-d tree and the nodal models. Refuses NULLs, bad kinds
+           and types, sizes that overflow, out-of-range indices, non-manifold
+           meshes, a scene with no finite vertex. Writes *scene only on success.
+       dvr_scene_destroy(scene)  frees everything (NULL is fine).
+       dvr_scene_get_info(scene, &info)  bounds, scalar range, counts, bytes.
+       dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its
+           region and model, in prefix order, until fn returns nonzero.
+       dvr_tf_default(scene, out)  a transfer function over the scene's range.
+       dvr_tf_parse(text, length, points, capacity, &count, &err)  the text
+           format; refuses lines that are not 5 numbers, negative colours or
+           extinctions, decreasing values; names the line.
+       dvr_parse_number(s, &end)  a decimal number, whatever the locale.
+       dvr_render(scene, desc, &image, &stats, &err)  overwrites the image
+           (width x height x 4 floats) with the rendering; refuses what
+           dvr_render_desc_resolve refuses, and images of a size outside
+           1 .. DVR_MAX_IMAGE_SIZE; DVR_ERROR_CANCELLED when the progress
+           callback asks (the image then holds what was done).
+       dvr_render_desc_resolve(scene, desc, &out, &err)  the description with
+           every default filled in, checked: a non-finite view, a restrict
+           box that misses the scene, an eye inside the volume, unknown enums,
+           a bad transfer function, epsilon >= 1, too many threads, a preview
+           on a scene without models.
+       dvr_image_to_rgba8(image, background, out)  8-bit, top row first.
+       dvr_result_string(code)  a short text for a code.
+
+   DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve
+              shows the values a render uses)
+       dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree);
+                          allocator malloc/free
+       dvr_view           scale 1 (the Vbb's diagonal spans the image height);
+                          eye_distance twice the Vbb's diagonal; perspective;
+                          the stable transform; no restrict box
+       dvr_render_desc    segment_rule exact; transparency_epsilon 1/1024
+                          (< 0: never stop early); thread_count 1 (no thread
+                          is created); no culling limit; preview off;
+                          preview_measure scalar; preview_box_pixels 128
+
+   THREADS   >>doc-threads
+       dvr.h keeps no mutable global or static state. A scene is immutable once
+       created: any number of threads may render it at once, each with its own
+       image and description. A render with thread_count n > 1 runs n workers,
+       the calling thread being one of them, and joins them before it returns;
+       workers never allocate (every buffer is sized first), so an allocator
+       need not be thread-safe; the progress callback runs on the calling
+       thread. Images do not depend on the thread count.
+
+   MEMORY   >>doc-memory
+       Every allocation goes through the scene's dvr_allocator (DVR_MALLOC /
+       DVR_FREE when zero), the render's too. The scene keeps the grid structs
+       (not the arrays), per structured grid a bit per cell if it has holes, per
+       unstructured grid its unique triangles (12 bytes) and a boundary bit, the
+       k-d tree (8 bytes a polygon in Tid, 16 a node) and the models (44 bytes a
+       node): dvr_scene_info.bytes. A render allocates the per-vertex screen
+       positions (12 bytes a vertex), the y-buckets (12 bytes a polygon in view)
+       and per worker the scanline buffers; dvr_render_stats.peak_bytes. All of
+       it is freed before dvr_render returns.
 
    ERRORS   >>doc-errors
-       Every function that can fail returns a dvr_result and fills the
-       caller's dvr_error (which may be NULL) with the code and a message
-       that names what was expected and what was found.
+       Every function that can fail returns a dvr_result and fills the caller's
+       dvr_error (which may be NULL) with the code and a one-line message that
+       names what was expected and what was found. On failure the out
+       pointers are left NULL (or a count 0). Nothing aborts.
 
    REFERENCES
        J. Wilhelms, A. Van Gelder, P. Tarantino, J. Gibbs: Hierarchical and
        Parallelizable Direct Volume Rendering for Irregular and Multiple
        Grids. IEEE Visualization 1996. (Cited below as "paper".)
        N. Max: Optical models for direct volume rendering. IEEE TVCG 1995.
+       P. Williams, N. Max: A volume density optical model. VolVis 1992.
+       K. Moreland, E. Angel: A fast high accuracy volume renderer for
+       unstructured data. VolVis 2004.
 */
 #ifndef DVR_H
 #define DVR_H
@@ -388,8 +448,8 @@ typedef struct dvr_transfer_function {
 
 /* The built-in transfer function over the scene's scalar range: a blue -
    cyan - green - yellow - red ramp whose extinction grows with the value,
-   scaled so that a sight line through the middle of the scene has an
-   optical depth of about 2 at the top of the range. */
+   scaled to the scene: at the top of the range, an optical depth of 8 over
+   half the scene's diagonal. */
 DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT]);
 
 /* Parses the text format: '#' starts a comment to the end of the line;
