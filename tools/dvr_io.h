@@ -629,13 +629,6 @@ static void dvr_io__cur_init(dvr_io__cur *c, const void *data, size_t size, cons
     c->alloc = alloc;
 }
 
-/* count elements of elem bytes from the caller's allocator; NULL on
-   overflow or failure. */
-static void *dvr_io__alloc(const dvr_io__cur *c, size_t count, size_t elem)
-{
-    return dvr__alloc_array(c->alloc, count, elem);
-}
-
 /* "line 12" or "byte offset 3456" for a place in the data. */
 static void dvr_io__place(const dvr_io__cur *c, size_t pos, size_t line, char *buf, size_t cap)
 {
@@ -892,7 +885,7 @@ static int dvr_io__index_is64(size_t points) { return points > INT32_MAX; }
 static void *dvr_io__reals(const dvr_io__cur *c, const double *src, size_t n, size_t stride,
                            int dbl)
 {
-    void *a = dvr_io__alloc(c, n, dbl ? sizeof(double) : sizeof(float));
+    void *a = dvr__alloc_array(c->alloc, n, dbl ? sizeof(double) : sizeof(float));
     size_t i;
     if (!a) return NULL;
     if (dbl)
@@ -906,10 +899,10 @@ static void *dvr_io__reals(const dvr_io__cur *c, const double *src, size_t n, si
    if with_scalar), into m; 0 if one could not be allocated. */
 static int dvr_io__alloc_points(const dvr_io__cur *c, dvr_io_mesh *m, size_t n, int with_scalar)
 {
-    m->x = dvr_io__alloc(c, n, sizeof(double));
-    m->y = dvr_io__alloc(c, n, sizeof(double));
-    m->z = dvr_io__alloc(c, n, sizeof(double));
-    if (with_scalar) m->scalar = dvr_io__alloc(c, n, sizeof(double));
+    m->x = dvr__alloc_array(c->alloc, n, sizeof(double));
+    m->y = dvr__alloc_array(c->alloc, n, sizeof(double));
+    m->z = dvr__alloc_array(c->alloc, n, sizeof(double));
+    if (with_scalar) m->scalar = dvr__alloc_array(c->alloc, n, sizeof(double));
     return m->x && m->y && m->z && (!with_scalar || m->scalar);
 }
 
@@ -1041,14 +1034,16 @@ static dvr_result dvr_io__parse_tet_off(dvr_io__cur *c, dvr_io_mesh *out)
     if (nv < 4)
         return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%lld vertices: a tetrahedral mesh needs at "
                                "least 4", nv);
-    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nt > SIZE_MAX / 8 || !dvr_io__text_fits(c, 4 * n + 4 * t))
+    if ((uint64_t)nv > SIZE_MAX / 8 || (uint64_t)nt > SIZE_MAX / 8
+        || !dvr_io__text_fits(c, 4 * n + 4 * t))
         return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%lld vertices (4 numbers each) and %lld "
                                "tetrahedra (4 indices each) cannot fit in the %zu bytes left in "
-                               "the file (wrong counts, or a truncated file)", nv, nt, c->n - c->pos);
+                               "the file (wrong counts, or a truncated file)", nv, nt,
+                               c->n - c->pos);
     if ((r = dvr_io__check_sizes(c, n, t, "vertices", "tetrahedra"))) return r;
     is64 = dvr_io__index_is64(n);
-    out->cells = dvr_io__alloc(c, 4 * t, is64 ? 8 : 4);
-    out->cell_types = (unsigned char *)dvr_io__alloc(c, t, 1);
+    out->cells = dvr__alloc_array(c->alloc, 4 * t, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr__alloc_array(c->alloc, t, 1);
     if (!dvr_io__alloc_points(c, out, n, 1) || !out->cells || !out->cell_types)
         return dvr_io__oom(c, "the mesh", n + t, 40);
     if ((r = dvr_io__read_points(c, out, n, 1, "vertex", " ('x y z s')"))) return r;
@@ -1083,7 +1078,8 @@ static dvr_result dvr_io__off_header(dvr_io__cur *c, size_t *n, size_t *f)
     dvr_result r;
     if (!dvr_io__next(c) || !dvr_io__tok_is(c, "OFF")) {
         dvr_io__found(c, found, sizeof found);
-        if (c->tok && c->tok_len >= 3 && c->tok_len <= 5 && !memcmp(c->tok + c->tok_len - 3, "OFF", 3))
+        if (c->tok && c->tok_len >= 3 && c->tok_len <= 5
+            && !memcmp(c->tok + c->tok_len - 3, "OFF", 3))
             return dvr_io__err_tok(c, DVR_ERROR_UNSUPPORTED, "expected the header 'OFF', found "
                                    "%s: the OFF variants with colours, normals or texture "
                                    "coordinates are not read", found);
@@ -1133,7 +1129,7 @@ static dvr_result dvr_io__off_faces(dvr_io__cur *c, dvr_io_mesh *out, size_t n, 
     long long cnt, v;
     int k;
     dvr_result r;
-    out->triangles = dvr_io__alloc(c, cap, 3 * (size_t)(is64 ? 8 : 4));
+    out->triangles = dvr__alloc_array(c->alloc, cap, 3 * (size_t)(is64 ? 8 : 4));
     if (!out->triangles) return dvr_io__oom(c, "the surface", n + f, 24);
     for (i = 0; i < f; i++) {
         long long first = 0, prev = 0;
@@ -1343,8 +1339,8 @@ static dvr_result dvr_io__parse_ugrid(dvr_io__cur *c, dvr_io_ugrid_scalar scalar
     if ((r = dvr_io__ugrid_header(c, cnt, &cells, &nconn))) return r;
     n = cnt[0];
     is64 = dvr_io__index_is64(n);
-    out->cells = dvr_io__alloc(c, nconn, is64 ? 8 : 4);
-    out->cell_types = (unsigned char *)dvr_io__alloc(c, cells, 1);
+    out->cells = dvr__alloc_array(c->alloc, nconn, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr__alloc_array(c->alloc, cells, 1);
     if (!dvr_io__alloc_points(c, out, n, 1) || !out->cells || !out->cell_types)
         return dvr_io__oom(c, "the mesh", n + cells, 40);
     if ((r = dvr_io__read_points(c, out, n, 0, "node", "")) || (r = dvr_io__ugrid_boundary(c, cnt))
@@ -1487,7 +1483,10 @@ static void dvr_io__be_value(const unsigned char *p, int t, double *d, long long
         if (u > (uint64_t)LLONG_MAX) *ok = 0, *i = 0;
         else *i = (long long)u;
         break;
-    case DVR_IO__VT_I8: *i = u >= 0x80 ? (long long)u - 0x100 : (long long)u; *d = (double)*i; break;
+    case DVR_IO__VT_I8:
+        *i = u >= 0x80 ? (long long)u - 0x100 : (long long)u;
+        *d = (double)*i;
+        break;
     case DVR_IO__VT_I16:
         *i = u >= 0x8000 ? (long long)u - 0x10000 : (long long)u;
         *d = (double)*i;
@@ -1559,9 +1558,9 @@ static dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, double
                                     "file", bytes, what, count, t == DVR_IO__VT_BIT ? (size_t)0
                                     : dvr_io__vt_size(t), c->n - start);
         }
-        if (dst && !(d = (double *)dvr_io__alloc(c, count, sizeof *d)))
+        if (dst && !(d = (double *)dvr__alloc_array(c->alloc, count, sizeof *d)))
             return dvr_io__oom(c, what, count, sizeof *d);
-        if (idst && !(ix = (long long *)dvr_io__alloc(c, count, sizeof *ix)))
+        if (idst && !(ix = (long long *)dvr__alloc_array(c->alloc, count, sizeof *ix)))
             return dvr_io__oom(c, what, count, sizeof *ix);
         if (d || ix) {
             size_t sz = dvr_io__vt_size(t);
@@ -1597,9 +1596,9 @@ static dvr_result dvr_io__vtk_values(dvr_io__vtk *v, int t, size_t count, double
             return dvr_io__err_tok(c, DVR_ERROR_FORMAT, "%s: %zu values cannot fit in the %zu "
                                    "bytes left in the file (a wrong count, or a truncated file)",
                                    what, count, c->n - c->pos);
-        if (dst && !(d = (double *)dvr_io__alloc(c, count, sizeof *d)))
+        if (dst && !(d = (double *)dvr__alloc_array(c->alloc, count, sizeof *d)))
             return dvr_io__oom(c, what, count, sizeof *d);
-        if (idst && !(ix = (long long *)dvr_io__alloc(c, count, sizeof *ix)))
+        if (idst && !(ix = (long long *)dvr__alloc_array(c->alloc, count, sizeof *ix)))
             return dvr_io__oom(c, what, count, sizeof *ix);
         for (i = 0; i < count; i++) {
             dvr_result r;
@@ -1738,7 +1737,7 @@ static dvr_result dvr_io__vtk_cells(dvr_io__vtk *v, int slot, const char *kw)
     snprintf(what, sizeof what, "%s", kw);
     if ((r = dvr_io__vtk_values(v, DVR_IO__VT_I32, b, NULL, &raw, what))) return r;
     dvr_io__vtk_metadata(v);
-    v->off[slot] = (long long *)dvr_io__alloc(c, a + 1, sizeof(long long));
+    v->off[slot] = (long long *)dvr__alloc_array(c->alloc, a + 1, sizeof(long long));
     if (!v->off[slot]) {
         dvr__free(c->alloc, raw);
         return dvr_io__oom(c, kw, a + 1, sizeof(long long));
@@ -2239,7 +2238,8 @@ static dvr_result dvr_io__vtk_geometry(dvr_io__vtk *v, int *known)
     }
     if (ds == DVR_IO__DS_POLY)
         for (k = 0; k < 4; k++)
-            if (dvr_io__tok_is(c, dvr_io__poly_kw[k])) return dvr_io__vtk_cells(v, k, dvr_io__poly_kw[k]);
+            if (dvr_io__tok_is(c, dvr_io__poly_kw[k]))
+                return dvr_io__vtk_cells(v, k, dvr_io__poly_kw[k]);
     *known = 0;
     return DVR_OK;
 }
@@ -2274,8 +2274,8 @@ static double *dvr_io__cells_to_points(const dvr_io__cur *c, const double *cv, s
                                        size_t nj, size_t nk)
 {
     size_t n = ni * nj * nk, i, j, k;
-    double *s = (double *)dvr_io__alloc(c, n, sizeof *s);
-    unsigned char *cnt = (unsigned char *)dvr_io__alloc(c, n, 1);
+    double *s = (double *)dvr__alloc_array(c->alloc, n, sizeof *s);
+    unsigned char *cnt = (unsigned char *)dvr__alloc_array(c->alloc, n, 1);
     if (!s || !cnt) {
         dvr__free(c->alloc, s);
         dvr__free(c->alloc, cnt);
@@ -2413,7 +2413,7 @@ static dvr_result dvr_io__vtk_axes_from_spacing(dvr_io__vtk *v, dvr_io_mesh *out
     }
     for (k = 0; k < 3; k++) {
         size_t m = v->dims[k];
-        ax[k] = dvr_io__alloc(&v->c, m, dbl ? sizeof(double) : sizeof(float));
+        ax[k] = dvr__alloc_array(v->c.alloc, m, dbl ? sizeof(double) : sizeof(float));
         if (!ax[k]) continue;
         for (i = 0; i < m; i++) {
             double val = org[k] + (double)i * sp[k];
@@ -2486,8 +2486,8 @@ static dvr_result dvr_io__vtk_build_unstructured(dvr_io__vtk *v, const dvr_io__v
     out->y = dvr_io__reals(c, v->pts + 1, n, 3, dbl);
     out->z = dvr_io__reals(c, v->pts + 2, n, 3, dbl);
     out->scalar = dvr_io__reals(c, cand->v, cand->n, 1, dbl);
-    out->cells = dvr_io__alloc(c, total, is64 ? 8 : 4);
-    out->cell_types = (unsigned char *)dvr_io__alloc(c, nc, 1);
+    out->cells = dvr__alloc_array(c->alloc, total, is64 ? 8 : 4);
+    out->cell_types = (unsigned char *)dvr__alloc_array(c->alloc, nc, 1);
     if (!out->x || !out->y || !out->z || !out->scalar || !out->cells || !out->cell_types)
         return dvr_io__oom(c, "the grid", n + total, 32);
     for (i = 0; i < nc; i++) {
@@ -2552,7 +2552,7 @@ static dvr_result dvr_io__vtk_build_polydata(dvr_io__vtk *v, dvr_io_mesh *out)
     out->x = dvr_io__reals(c, v->pts, n, 3, dbl);
     out->y = dvr_io__reals(c, v->pts + 1, n, 3, dbl);
     out->z = dvr_io__reals(c, v->pts + 2, n, 3, dbl);
-    out->triangles = dvr_io__alloc(c, ntri, 3 * (size_t)(is64 ? 8 : 4));
+    out->triangles = dvr__alloc_array(c->alloc, ntri, 3 * (size_t)(is64 ? 8 : 4));
     if (!out->x || !out->y || !out->z || !out->triangles)
         return dvr_io__oom(c, "the surface", n + ntri, 32);
     for (slot = 2; slot < 4; slot++) {
@@ -2862,7 +2862,7 @@ typedef struct dvr_io__p3d_fail {
 
 /* Returns 0, so that a check can `return dvr_io__p3d_reject(...)`. */
 static int dvr_io__p3d_reject(dvr_io__p3d_fail *f, size_t progress, int consistent, size_t gap,
-                           dvr_result code, const char *fmt, ...)
+                              dvr_result code, const char *fmt, ...)
 {
     va_list ap;
     f->progress = progress;
@@ -2888,7 +2888,7 @@ typedef struct dvr_io__p3d_cand {
 
 /* "Fortran 4-byte markers, big-endian, multi-grid (3 blocks), 3D, float, no IBLANK" */
 static void dvr_io__p3d_describe(const dvr_io__p3d_cand *c, dvr_plot3d_kind kind, int block_count,
-                              char *buf, size_t size)
+                                 char *buf, size_t size)
 {
     static const char *const encodings[] = {
         "?", "C binary", "Fortran 4-byte markers", "Fortran 8-byte markers", "ASCII"
@@ -2907,7 +2907,7 @@ static void dvr_io__p3d_describe(const dvr_io__p3d_cand *c, dvr_plot3d_kind kind
 /* Whether candidate c is one the file's nature (text or not) and the
    options allow. 0 in an option means "any". */
 static int dvr_io__p3d_allowed(const dvr_io__p3d_cand *c, const dvr_plot3d_options *o,
-                            dvr_plot3d_kind kind, int ascii)
+                               dvr_plot3d_kind kind, int ascii)
 {
     int fortran = c->encoding == DVR_P3D_FORTRAN4 || c->encoding == DVR_P3D_FORTRAN8;
     if ((c->encoding == DVR_P3D_ASCII) != ascii) return 0;
@@ -2931,7 +2931,7 @@ static int dvr_io__p3d_allowed(const dvr_io__p3d_cand *c, const dvr_plot3d_optio
    first, single grid first, 3D first, float first); returns the count:
    at most 3*2*2*2*2*2 = 96 binary, or 2*2*2 = 8 ASCII candidates. */
 static int dvr_io__p3d_candidates(const dvr_plot3d_options *o, dvr_plot3d_kind kind, int ascii,
-                               dvr_io__p3d_cand *list)
+                                  dvr_io__p3d_cand *list)
 {
     int n = 0, i;
     for (i = 0; i < 4 * 32; i++) {       /* 4 encodings x 5 yes/no properties */
@@ -3031,7 +3031,7 @@ static void dvr_io__p3d_tok_init(dvr_io__p3d_tok *t, const void *text, size_t si
    (then f says what). `limit` caps repeat counts. With v == NULL the
    syntax is checked but nothing converted (the pre-pass). */
 static int dvr_io__p3d_tok_next(dvr_io__p3d_tok *t, size_t limit, double *v, int *is_int,
-                             dvr_io__p3d_fail *f)
+                                dvr_io__p3d_fail *f)
 {
     size_t start, star = (size_t)-1, n, r = 0, i;
     int commas = 0;
@@ -3047,8 +3047,8 @@ static int dvr_io__p3d_tok_next(dvr_io__p3d_tok *t, size_t limit, double *v, int
         if (c == ',') {
             if (++commas > 1) {
                 dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
-                                "ASCII line %zu: two commas with no number between them "
-                                "(Fortran null values are not supported)", t->line);
+                                   "ASCII line %zu: two commas with no number between them "
+                                   "(Fortran null values are not supported)", t->line);
                 return -1;
             }
         } else if (c == '\n') {
@@ -3073,9 +3073,9 @@ static int dvr_io__p3d_tok_next(dvr_io__p3d_tok *t, size_t limit, double *v, int
             if (!dvr_io__p3d_is_digit(t->text[i])) break;
             if (r > (limit - (size_t)(t->text[i] - '0')) / 10) {
                 dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
-                                "ASCII line %zu: repeat count in '%.*s' is larger than "
-                                "the %zu numbers a file of this size may hold", t->line,
-                                (int)(n < 40 ? n : 40), t->text + start, limit);
+                                   "ASCII line %zu: repeat count in '%.*s' is larger than "
+                                   "the %zu numbers a file of this size may hold", t->line,
+                                   (int)(n < 40 ? n : 40), t->text + start, limit);
                 return -1;
             }
             r = r * 10 + (size_t)(t->text[i] - '0');
@@ -3089,9 +3089,9 @@ static int dvr_io__p3d_tok_next(dvr_io__p3d_tok *t, size_t limit, double *v, int
         }
     }
     dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_FORMAT,
-                    "ASCII line %zu: '%.*s' is not a number, or is out of range (expected "
-                    "e.g. 1.5, -2.0E+01, 1.0D-03 or a repeat like 3*0.0)", t->line, (int)(n < 40 ? n : 40),
-                    t->text + start);
+                       "ASCII line %zu: '%.*s' is not a number, or is out of range (expected "
+                       "e.g. 1.5, -2.0E+01, 1.0D-03 or a repeat like 3*0.0)", t->line,
+                       (int)(n < 40 ? n : 40), t->text + start);
     return -1;
 }
 
@@ -3133,7 +3133,7 @@ static void dvr_io__p3d_tok_skip(dvr_io__p3d_tok *t, size_t k)
    (repeats expanded, capped). The count lets the walk check a candidate's
    layout without reading it. */
 static int dvr_io__p3d_count_numbers(const char *text, size_t size, size_t *count,
-                                  dvr_io__p3d_fail *f)
+                                     dvr_io__p3d_fail *f)
 {
     dvr_io__p3d_tok t;
     size_t limit = size > ((size_t)-1 - 4096) / DVR_IO__P3D_ASCII_EXPANSION
@@ -3144,8 +3144,8 @@ static int dvr_io__p3d_count_numbers(const char *text, size_t size, size_t *coun
     while ((r = dvr_io__p3d_tok_next(&t, limit, NULL, &is_int, f)) == 1) {
         if (1 + t.repeat > limit - *count) {
             return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_LIMIT,
-                                   "ASCII line %zu: the repeat counts add up to more than the "
-                                   "%zu numbers a file of this size may hold", t.line, limit);
+                                      "ASCII line %zu: the repeat counts add up to more than the "
+                                      "%zu numbers a file of this size may hold", t.line, limit);
         }
         *count += 1 + t.repeat;
         t.repeat = 0;
@@ -3173,7 +3173,7 @@ typedef struct dvr_io__p3d_in {
 } dvr_io__p3d_in;
 
 static void dvr_io__p3d_in_init(dvr_io__p3d_in *in, const void *data, size_t size,
-                             const dvr_io__p3d_cand *c, size_t numbers)
+                                const dvr_io__p3d_cand *c, size_t numbers)
 {
     memset(in, 0, sizeof *in);
     in->data = (const unsigned char *)data;
@@ -3227,8 +3227,8 @@ static const char *dvr_io__p3d_name(char *buf, size_t size, const char *what, in
    payload must total `expected` bytes. Every marker is checked before any
    payload is used; the reader is left at the first payload byte. */
 static int dvr_io__p3d_open_fortran(dvr_io__p3d_in *in, size_t expected, int check_length,
-                                 const char *what, int block, int nb, size_t *total_out,
-                                 dvr_io__p3d_fail *f)
+                                    const char *what, int block, int nb, size_t *total_out,
+                                    dvr_io__p3d_fail *f)
 {
     size_t m = in->marker, p = in->pos, total = 0, first_len = 0;
     int first = 1;
@@ -3240,36 +3240,38 @@ static int dvr_io__p3d_open_fortran(dvr_io__p3d_in *in, size_t expected, int che
         int more;
         if (in->size - p < m)
             return dvr_io__p3d_reject(f, in->pos, 1, m - (in->size - p), DVR_ERROR_FORMAT,
-                                   "%s: the file ends inside its record marker at byte %zu",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
+                                      "%s: the file ends inside its record marker at byte %zu",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
         lead = dvr_io__p3d_marker_at(in, p);
         if (lead == INT64_MIN)
             return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
-                                   "%s: record marker at byte %zu is not a length",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
+                                      "%s: record marker at byte %zu is not a length",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb), p);
         more = lead < 0;
         len64 = (uint64_t)(more ? -lead : lead);
         len = len64 > (uint64_t)SIZE_MAX ? SIZE_MAX : (size_t)len64;
         if (check_length && (len > expected - total || (!more && total + len != expected))) {
             size_t says = len > SIZE_MAX - total ? SIZE_MAX : total + len;
-            return dvr_io__p3d_reject(f, in->pos, 0, says > expected ? says - expected : expected - says,
-                                   DVR_ERROR_FORMAT,
-                                   "%s%s says %zu bytes, the layout needs %zu",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
-                                   first ? "" : " (with its subrecords)", says, expected);
+            return dvr_io__p3d_reject(f, in->pos, 0,
+                                      says > expected ? says - expected : expected - says,
+                                      DVR_ERROR_FORMAT,
+                                      "%s%s says %zu bytes, the layout needs %zu",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb),
+                                      first ? "" : " (with its subrecords)", says, expected);
         }
         left = in->size - p - m;
         if (len > left || left - len < m)
             return dvr_io__p3d_reject(f, in->pos, 1, len > left ? len - left + m : m - (left - len),
-                                   DVR_ERROR_FORMAT, "%s says %zu bytes, the file has %zu left",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb), len, left);
+                                      DVR_ERROR_FORMAT, "%s says %zu bytes, the file has %zu left",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb), len,
+                                      left);
         trail = dvr_io__p3d_marker_at(in, p + m + len);
         if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)
             return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_FORMAT,
-                                   "%s: leading record marker %lld (byte %zu) and trailing "
-                                   "marker %lld (byte %zu) differ",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
-                                   (long long)lead, p, (long long)trail, p + m + len);
+                                      "%s: leading record marker %lld (byte %zu) and trailing "
+                                      "marker %lld (byte %zu) differ",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb),
+                                      (long long)lead, p, (long long)trail, p + m + len);
         if (first) first_len = len;
         total += len;
         p += 2 * m + len;
@@ -3288,7 +3290,7 @@ static int dvr_io__p3d_open_fortran(dvr_io__p3d_in *in, size_t expected, int che
    binary: checks the bytes are there. Fortran: checks its markers and
    length. ASCII: checks enough numbers are left. */
 static int dvr_io__p3d_begin(dvr_io__p3d_in *in, size_t n_ints, size_t n_reals, const char *what,
-                          int block, int nb, dvr_io__p3d_fail *f)
+                             int block, int nb, dvr_io__p3d_fail *f)
 {
     size_t a, b, bytes, left = in->size - in->pos;
     char name[96];
@@ -3296,26 +3298,28 @@ static int dvr_io__p3d_begin(dvr_io__p3d_in *in, size_t n_ints, size_t n_reals, 
         size_t count = n_ints + n_reals;
         if (count < n_ints || count > in->numbers_left)
             return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1,
-                                   count < n_ints ? (size_t)-1 : count - in->numbers_left,
-                                   DVR_ERROR_FORMAT, "%s needs %zu numbers, the file has %zu left",
-                                   dvr_io__p3d_name(name, sizeof name, what, block, nb),
-                                   count, in->numbers_left);
+                                      count < n_ints ? (size_t)-1 : count - in->numbers_left,
+                                      DVR_ERROR_FORMAT,
+                                      "%s needs %zu numbers, the file has %zu left",
+                                      dvr_io__p3d_name(name, sizeof name, what, block, nb),
+                                      count, in->numbers_left);
         in->rec_left = count;
         return 1;
     }
     if (!dvr__mul_size(n_ints, 4, &a) || !dvr__mul_size(n_reals, (size_t)in->precision, &b) ||
         a + b < a)
         return dvr_io__p3d_reject(f, in->pos, 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "%s would hold more bytes than %d bits can count",
-                               dvr_io__p3d_name(name, sizeof name, what, block, nb),
-                               (int)(sizeof(size_t) * CHAR_BIT));
+                                  "%s would hold more bytes than %d bits can count",
+                                  dvr_io__p3d_name(name, sizeof name, what, block, nb),
+                                  (int)(sizeof(size_t) * CHAR_BIT));
     bytes = a + b;
     if (in->marker)
         return dvr_io__p3d_open_fortran(in, bytes, 1, what, block, nb, NULL, f);
     if (bytes > left)
         return dvr_io__p3d_reject(f, in->pos, 1, bytes - left, DVR_ERROR_FORMAT,
-                               "%s needs %zu bytes, the file has %zu left",
-                               dvr_io__p3d_name(name, sizeof name, what, block, nb), bytes, left);
+                                  "%s needs %zu bytes, the file has %zu left",
+                                  dvr_io__p3d_name(name, sizeof name, what, block, nb), bytes,
+                                  left);
     in->piece_left = in->rec_left = bytes;
     in->rec_end = in->pos + bytes;
     return 1;
@@ -3377,17 +3381,17 @@ static const unsigned char *dvr_io__p3d_bytes(dvr_io__p3d_in *in, size_t n, unsi
 
 /* The next ASCII number of the record. */
 static int dvr_io__p3d_token(dvr_io__p3d_in *in, double *v, int *is_int, const char *what,
-                          dvr_io__p3d_fail *f)
+                             dvr_io__p3d_fail *f)
 {
     int r;
     if (in->rec_left == 0)
         return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, 0, DVR_ERROR_FORMAT,
-                               "%s: internal error, ASCII reader out of step", what);
+                                  "%s: internal error, ASCII reader out of step", what);
     r = dvr_io__p3d_tok_next(&in->tok, in->limit, v, is_int, f);
     if (r != 1) {
         if (r == 0)   /* cannot happen: the pre-pass counted the numbers */
             dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1, 1, DVR_ERROR_FORMAT,
-                            "%s: the text ends early", what);
+                               "%s: the text ends early", what);
         f->progress = dvr_io__p3d_where(in);
         return 0;
     }
@@ -3397,7 +3401,8 @@ static int dvr_io__p3d_token(dvr_io__p3d_in *in, double *v, int *is_int, const c
 }
 
 /* One 4-byte integer (ASCII: a number written without '.' or exponent). */
-static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what, dvr_io__p3d_fail *f)
+static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what,
+                               dvr_io__p3d_fail *f)
 {
     unsigned char tmp[8];
     const unsigned char *p;
@@ -3408,15 +3413,15 @@ static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what,
         if (!dvr_io__p3d_token(in, &d, &is_int, what, f)) return 0;
         if (!is_int || d < -2147483648.0 || d > 2147483647.0)
             return dvr_io__p3d_reject(f, dvr_io__p3d_where(in) - 1, 0, 0, DVR_ERROR_FORMAT,
-                                   "%s: expected a 4-byte integer near line %zu, found %g",
-                                   what, line, d);
+                                      "%s: expected a 4-byte integer near line %zu, found %g",
+                                      what, line, d);
         *v = (int32_t)d;
         return 1;
     }
     p = dvr_io__p3d_bytes(in, 4, tmp);
     if (!p)
         return dvr_io__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
-                               "%s: internal error, read past the record", what);
+                                  "%s: internal error, read past the record", what);
     {
         uint64_t u = dvr_io__p3d_uint(p, 4, in->big_endian);
         *v = u < 0x80000000u ? (int32_t)u : (int32_t)((int64_t)u - ((int64_t)1 << 32));
@@ -3426,7 +3431,7 @@ static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what,
 
 /* n reals into dst (of type `type`), or into nothing if dst is NULL. */
 static int dvr_io__p3d_get_reals(dvr_io__p3d_in *in, size_t n, dvr_type type, void *dst,
-                              const char *what, dvr_io__p3d_fail *f)
+                                 const char *what, dvr_io__p3d_fail *f)
 {
     size_t i;
     for (i = 0; i < n; i++) {
@@ -3441,7 +3446,7 @@ static int dvr_io__p3d_get_reals(dvr_io__p3d_in *in, size_t n, dvr_type type, vo
             const unsigned char *p = dvr_io__p3d_bytes(in, (size_t)in->precision, tmp);
             if (!p)
                 return dvr_io__p3d_reject(f, in->pos, 0, 0, DVR_ERROR_FORMAT,
-                                       "%s: internal error, read past the record", what);
+                                          "%s: internal error, read past the record", what);
             if (in->precision == 4) {   /* copy the bits: no rounding, NaNs kept */
                 uint32_t u = (uint32_t)dvr_io__p3d_uint(p, 4, in->big_endian);
                 memcpy(&s, &u, 4);
@@ -3460,7 +3465,7 @@ static int dvr_io__p3d_get_reals(dvr_io__p3d_in *in, size_t n, dvr_type type, vo
 
 /* n integers into dst, or into nothing if dst is NULL. */
 static int dvr_io__p3d_get_ints(dvr_io__p3d_in *in, size_t n, int *dst, const char *what,
-                             dvr_io__p3d_fail *f)
+                                dvr_io__p3d_fail *f)
 {
     size_t i;
     for (i = 0; i < n; i++) {
@@ -3479,17 +3484,18 @@ static int dvr_io__p3d_finish(dvr_io__p3d_in *in, size_t *zeros, dvr_io__p3d_fai
     *zeros = 0;
     if (in->encoding == DVR_P3D_ASCII) {
         if (in->numbers_left > 0)
-            return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1, in->numbers_left, DVR_ERROR_FORMAT,
-                                   "the layout ends after %zu numbers, but the file has %zu more",
-                                   dvr_io__p3d_where(in), in->numbers_left);
+            return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 1, in->numbers_left,
+                                      DVR_ERROR_FORMAT, "the layout ends after %zu numbers, but "
+                                      "the file has %zu more",
+                                      dvr_io__p3d_where(in), in->numbers_left);
         return 1;
     }
     for (i = in->pos; i < in->size; i++) {
         if (in->data[i] != 0)
             return dvr_io__p3d_reject(f, in->pos, 1, in->size - in->pos, DVR_ERROR_FORMAT,
-                                   "the data ends at byte %zu, but %zu more bytes follow and "
-                                   "they are not zero padding (byte %zu is 0x%02x)",
-                                   in->pos, in->size - in->pos, i, in->data[i]);
+                                      "the data ends at byte %zu, but %zu more bytes follow and "
+                                      "they are not zero padding (byte %zu is 0x%02x)",
+                                      in->pos, in->size - in->pos, i, in->data[i]);
     }
     *zeros = in->size - in->pos;
     return 1;
@@ -3506,8 +3512,9 @@ static void *dvr_io__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_
 /* The dimensions of one block from the dimensions record: ni, nj, nk (nk =
    1 in 2D) and, for a function file, nvar. Checks they are >= 1 and that
    the point count fits in size_t. */
-static int dvr_io__p3d_block_dims(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c, dvr_plot3d_kind kind,
-                               int b, int nb, int32_t d[4], size_t *points, dvr_io__p3d_fail *f)
+static int dvr_io__p3d_block_dims(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
+                                  dvr_plot3d_kind kind, int b, int nb, int32_t d[4],
+                                  size_t *points, dvr_io__p3d_fail *f)
 {
     size_t where = dvr_io__p3d_where(in), k, n = (size_t)c->nd + (kind == DVR_PLOT3D_FUNCTION);
     d[2] = 1;
@@ -3521,19 +3528,19 @@ static int dvr_io__p3d_block_dims(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
         if (kind == DVR_PLOT3D_FUNCTION) snprintf(extra, sizeof extra, ", nvar %ld", (long)d[3]);
         if (c->nd == 3)
             return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
-                                   "block %d of %d has dimensions %ld x %ld x %ld%s; each must "
-                                   "be at least 1", b + 1, nb, (long)d[0], (long)d[1],
-                                   (long)d[2], extra);
+                                      "block %d of %d has dimensions %ld x %ld x %ld%s; each must "
+                                      "be at least 1", b + 1, nb, (long)d[0], (long)d[1],
+                                      (long)d[2], extra);
         return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
-                               "block %d of %d has dimensions %ld x %ld%s; each must be at "
-                               "least 1", b + 1, nb, (long)d[0], (long)d[1], extra);
+                                  "block %d of %d has dimensions %ld x %ld%s; each must be at "
+                                  "least 1", b + 1, nb, (long)d[0], (long)d[1], extra);
     }
     if (!dvr__mul_size((size_t)d[0], (size_t)d[1], points) ||
         !dvr__mul_size(*points, (size_t)d[2], points))
         return dvr_io__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "block %d of %d: %ld x %ld x %ld points are more than %d bits "
-                               "can count", b + 1, nb, (long)d[0], (long)d[1], (long)d[2],
-                               (int)(sizeof(size_t) * CHAR_BIT));
+                                  "block %d of %d: %ld x %ld x %ld points are more than %d bits "
+                                  "can count", b + 1, nb, (long)d[0], (long)d[1], (long)d[2],
+                                  (int)(sizeof(size_t) * CHAR_BIT));
     return 1;
 }
 
@@ -3560,12 +3567,12 @@ static int dvr_io__p3d_walk_header(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c
         dvr_io__p3d_end(in);
         if (*nb < 1)
             return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
-                                   "the block count is %ld; it must be at least 1", (long)*nb);
+                                      "the block count is %ld; it must be at least 1", (long)*nb);
     }
     f->block_count = *nb;
     if (!dvr__mul_size((size_t)*nb, per_block, &n_dims) || n_dims > (size_t)-1 - 2)
         return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "%ld blocks' dimensions overflow size_t", (long)*nb);
+                                  "%ld blocks' dimensions overflow size_t", (long)*nb);
     if (!dvr_io__p3d_begin(in, n_dims + (c->overflow ? 2 : 0), 0, "dimensions", -1, 0, f))
         return 0;
     *dims = *in;
@@ -3579,8 +3586,8 @@ static int dvr_io__p3d_walk_header(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c
             return 0;
         if (*nq < (c->nd == 3 ? 5 : 4) || *nqc < 0 || *nqc > *nq)
             return dvr_io__p3d_reject(f, where, 0, 0, DVR_ERROR_FORMAT,
-                                   "OVERFLOW nq = %ld, nqc = %ld; expected nq >= %d and "
-                                   "0 <= nqc <= nq", (long)*nq, (long)*nqc, c->nd == 3 ? 5 : 4);
+                                      "OVERFLOW nq = %ld, nqc = %ld; expected nq >= %d and "
+                                      "0 <= nqc <= nq", (long)*nq, (long)*nqc, c->nd == 3 ? 5 : 4);
     }
     dvr_io__p3d_end(in);
     return 1;
@@ -3595,8 +3602,8 @@ static int dvr_io__p3d_walk_xyz(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
     size_t n_reals;
     if (!dvr__mul_size(points, (size_t)c->nd, &n_reals))
         return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "block %d of %d: %zu points x %d coordinates overflow "
-                               "size_t", b + 1, nb, points, c->nd);
+                                  "block %d of %d: %zu points x %d coordinates overflow "
+                                  "size_t", b + 1, nb, points, c->nd);
     if (!dvr_io__p3d_begin(in, c->iblank ? points : 0, n_reals, "coordinates", b, nb, f))
         return 0;
     if (blk) {
@@ -3606,8 +3613,8 @@ static int dvr_io__p3d_walk_xyz(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
         if (c->iblank) blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int));
         if (!blk->x || !blk->y || (c->nd == 3 && !blk->z) || (c->iblank && !blk->iblank))
             return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                   "out of memory for block %d (%zu points)", b + 1,
-                                   points);
+                                      "out of memory for block %d (%zu points)", b + 1,
+                                      points);
         if (!dvr_io__p3d_get_reals(in, points, type, blk->x, "x", f) ||
             !dvr_io__p3d_get_reals(in, points, type, blk->y, "y", f) ||
             (c->nd == 3 && !dvr_io__p3d_get_reals(in, points, type, blk->z, "z", f)) ||
@@ -3634,15 +3641,15 @@ static int dvr_io__p3d_walk_values(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c
     size_t n_reals;
     if (!dvr__mul_size(points, (size_t)nvar, &n_reals))
         return dvr_io__p3d_reject(f, dvr_io__p3d_where(in), 0, (size_t)-1, DVR_ERROR_LIMIT,
-                               "block %d: %ld variables of %zu points overflow size_t",
-                               b + 1, (long)nvar, points);
+                                  "block %d: %ld variables of %zu points overflow size_t",
+                                  b + 1, (long)nvar, points);
     if (!dvr_io__p3d_begin(in, 0, n_reals, what, b, nb, f)) return 0;
     if (dst) {
         *dst = dvr_io__p3d_alloc_values(a, n_reals, type);
         if (!*dst)
             return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                   "out of memory for block %d (%zu values)", b + 1,
-                                   n_reals);
+                                      "out of memory for block %d (%zu values)", b + 1,
+                                      n_reals);
         if (!dvr_io__p3d_get_reals(in, n_reals, type, *dst, name, f)) return 0;
     }
     dvr_io__p3d_end(in);
@@ -3662,9 +3669,9 @@ static int dvr_io__p3d_walk_q(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
         if (!dvr_io__p3d_open_fortran(in, 0, 0, "OVERFLOW header", b, nb, &len, f)) return 0;
         if (len < 7 * real + 4 || (len - 4) % real != 0)
             return dvr_io__p3d_reject(f, where, 0, (size_t)-1, DVR_ERROR_FORMAT,
-                                   "block %d of %d: the OVERFLOW header record has %zu "
-                                   "bytes; expected 4 + %zu*n, n >= 7 (reals and one "
-                                   "integer)", b + 1, nb, len, real);
+                                      "block %d of %d: the OVERFLOW header record has %zu "
+                                      "bytes; expected 4 + %zu*n, n >= 7 (reals and one "
+                                      "integer)", b + 1, nb, len, real);
         if (blk && !dvr_io__p3d_get_reals(in, 5, DVR_TYPE_FLOAT64, fs, "OVERFLOW header", f))
             return 0;
     } else {
@@ -3703,7 +3710,7 @@ static int dvr_io__p3d_walk(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c, dvr_p
         out->blocks = (dvr_plot3d_block *)dvr__alloc_array(a, (size_t)nb, sizeof *out->blocks);
         if (!out->blocks)
             return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                   "out of memory for %ld blocks", (long)nb);
+                                      "out of memory for %ld blocks", (long)nb);
         memset(out->blocks, 0, (size_t)nb * sizeof *out->blocks);
         out->block_count = nb;
     }
