@@ -1411,8 +1411,8 @@ static size_t dvr__grid_units(const dvr__grid *G)
 }
 
 /* Units [u0, u1) of grid gi. */
-static void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, size_t u1, dvr__face_fn face, dvr__tri_fn tri,
-                               void *user)
+static inline void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, size_t u1, dvr__face_fn face,
+                                      dvr__tri_fn tri, void *user)
 {
     const dvr_grid *g = &G->g;
     if (!dvr__is_structured(g)) {
@@ -1446,8 +1446,8 @@ static void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, size_t u1,
 }
 
 /* Units [u0, u1) of the whole scene, grid after grid. */
-static void dvr__scene_polygons(const dvr_scene *scene, size_t u0, size_t u1, dvr__face_fn face, dvr__tri_fn tri,
-                                void *user)
+static inline void dvr__scene_polygons(const dvr_scene *scene, size_t u0, size_t u1, dvr__face_fn face,
+                                       dvr__tri_fn tri, void *user)
 {
     size_t u = 0;
     for (size_t gi = 0; gi < scene->grid_count && u < u1; gi++) {
@@ -2123,7 +2123,7 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
    faces before their triangles, and k-d tree nodes (culling) use it. */
 #define DVR__COVER_EPS 1e-6
 
-static int dvr__centres(double lo, double hi, int n, int *first, int *last)
+static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
 {
     double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
     double b = ceil(hi + DVR__COVER_EPS * (1 + fabs(hi)) - 0.5) - 1;
@@ -2136,7 +2136,7 @@ static int dvr__centres(double lo, double hi, int n, int *first, int *last)
 }
 
 /* The bounding rectangle of n screen points (x, y): xmin, ymin, xmax, ymax. */
-static void dvr__screen_rect(const float *const *v, int n, double r[4])
+static inline void dvr__screen_rect(const float *const *v, int n, double r[4])
 {
     r[0] = r[2] = v[0][0];
     r[1] = r[3] = v[0][1];
@@ -3176,6 +3176,7 @@ static double dvr__value_at(const dvr__band *b, size_t k)
     const dvr__xactive *xa = b->xa;
     size_t before, after;
     double vb, va, zb, za, t;
+    if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);    /* the common case */
     if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
     for (before = k; before-- > 0;)
         if (dvr__carries_value(b, before)) break;
@@ -3204,26 +3205,25 @@ typedef struct dvr__pixel {
     int in_box, grids_inside;    /* inside the restrict box; grids the line is in */
     double v;                    /* the value at the current x-active ... */
     int v_ok;                    /* ... if a segment needed it already */
-    dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
-} dvr__pixel;
+} dvr__pixel;                    /* (the extensions' memory is kept apart, so that
+                                    this stays in registers) */
 
 /* The segment between x-actives k-1 and k: its end values, its colour by
    the segment rule, composited over what lies in front. Returns 0 when the
    pixel is done (early termination). */
-static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, size_t k)
+static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg, dvr__model_ends *model, size_t k)
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
     double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va, vb, rgba[4];
     if (!(L > 0)) return 1;
-    if (!f->preview || !dvr__preview_segment_ends(b, &px->model, k, L, &va, &vb)) {
+    if (!f->preview || !dvr__preview_segment_ends(b, model, k, L, &va, &vb)) {
         va = px->v_ok ? px->v : dvr__value_at(b, k - 1);       /* from the polygons */
         vb = dvr__value_at(b, k);
         px->v = vb;
         px->v_ok = 2;                /* 2: set for x-active k; 1 after the next step */
     }
-    dvr__segment_rgba(f, &px->seg, va, vb, L, rgba);
+    dvr__segment_rgba(f, seg, va, vb, L, rgba);
     px->C[0] += px->T * rgba[0];
     px->C[1] += px->T * rgba[1];
     px->C[2] += px->T * rgba[2];
@@ -3282,8 +3282,11 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     const dvr__frame *f = b->f;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     dvr__pixel px;
+    dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
+    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
     size_t k;
     memset(&px, 0, sizeof px);
+    seg.ok = 0;
     px.T = 1;
     px.secant = 1;
     px.in_box = !f->has_box;
@@ -3291,11 +3294,11 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
-    if (f->preview) dvr__preview_ray(f, b, &px.model, x, y);
+    if (f->preview) dvr__preview_ray(f, b, &model, x, y);
     b->fragments += b->xa_count;
     for (k = 0; k < b->xa_count; k++) {
         if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
-        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, k)) break;
+        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, &seg, &model, k)) break;
         if (!dvr__pixel_cross(b, &px, k, x, y)) break;
     }
     for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
