@@ -3634,12 +3634,7 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
    >= 10: the asymptotic series, 14 terms (the next < 1e-17). x < 0 by
    symmetry. tests/test_integrate.c bounds each against long-double
    quadrature, and the exact rule against an independent quadrature of the
-   definition.
-
-   THE TABLE's error (bilinear in g = x/(1+x)) decays like n^-2 for depths
-   up to ~10 but only like n^-1/2 beyond: for small a, Psi ~ sqrt(pi/2b) =
-   sqrt(pi (1-g)/(2g)), a square root at g -> 1 that bilinear cells cannot
-   follow. */
+   definition. */
 
 #define DVR__INT_SERIES_MAX 0.08     /* Taylor series for max(a, b) <= this */
 #define DVR__INT_GL_N 8              /* Gauss-Legendre points ... */
@@ -3741,6 +3736,24 @@ static const double dvr__int_inv_k[14] = {
     1.0 / 8, 1.0 / 9, 1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13
 };
 
+/* f(x) for 0 <= x < 10, where f' = sign 2x f + beta (erfcx: +1, -2/sqrt(pi);
+   D: -1, 1): the Taylor series about the nearest x0 = k/8 from f(x0) =
+   tab[k], by (j+1) c_{j+1} = sign (2 x0 c_j + 2 c_{j-1}). */
+static double dvr__int_taylor(const double tab[81], double x, double sign, double beta)
+{
+    int k = (int)(x * 8 + 0.5);
+    double x0 = k * 0.125, h = x - x0, p = h, cm = tab[k];
+    double c = sign * (2 * x0 * cm) + beta, s = cm + c * h;
+    for (int j = 1; j < 13; j++) {
+        double cn = sign * (2 * x0 * c + 2 * cm) * dvr__int_inv_k[j + 1];
+        cm = c;
+        c = cn;
+        p *= h;
+        s += c * p;
+    }
+    return s;
+}
+
 /* erfcx(x) = exp(x^2) erfc(x). */
 static double dvr__int_erfcx(double x)
 {
@@ -3748,62 +3761,28 @@ static double dvr__int_erfcx(double x)
         double y = -x;
         return y > 26.7 ? HUGE_VAL : 2 * exp(y * y) - dvr__int_erfcx(y);
     }
-    if (x < 10) {                                /* Taylor about x0 = k/8 */
-        int k = (int)(x * 8 + 0.5), j;
-        double x0 = k * 0.125, h = x - x0, p = h;
-        double cm = dvr__int_erfcx_tab[k];
-        double c = 2 * x0 * cm - 1.12837916709551257390;    /* 2/sqrt(pi) */
-        double s = cm + c * h;
-        for (j = 1; j < 13; j++) {               /* (j+1) c_{j+1} = 2 x0 c_j + 2 c_{j-1} */
-            double cn = (2 * x0 * c + 2 * cm) * dvr__int_inv_k[j + 1];
-            cm = c;
-            c = cn;
-            p *= h;
-            s += c * p;
-        }
-        return s;
-    }
+    if (x < 10) return dvr__int_taylor(dvr__int_erfcx_tab, x, 1, -1.12837916709551257390);  /* -2/sqrt(pi) */
     if (x > 1e150) return 0.56418958354775628695 / x;      /* 1/sqrt(pi) */
-    {   /* asymptotic: (1/(x sqrt(pi))) sum (-1)^k (2k-1)!! / (2x^2)^k */
-        double u = 0.5 / (x * x), s = 1;
-        int k;
-        for (k = 13; k >= 1; k--) s = 1 - (2 * k - 1) * u * s;
-        return s * 0.56418958354775628695 / x;
-    }
+    double u = 0.5 / (x * x), s = 1;             /* (1/(x sqrt(pi))) sum (-1)^k (2k-1)!! / (2x^2)^k */
+    for (int k = 13; k >= 1; k--) s = 1 - (2 * k - 1) * u * s;
+    return s * 0.56418958354775628695 / x;
 }
 
 /* Dawson's integral D(x) = exp(-x^2) integral_0^x exp(t^2) dt. */
 static double dvr__int_dawson(double x)
 {
     if (x < 0) return -dvr__int_dawson(-x);
-    if (x < 10) {
-        int k = (int)(x * 8 + 0.5), j;
-        double x0 = k * 0.125, h = x - x0, p = h;
-        double cm = dvr__int_dawson_tab[k];
-        double c = 1 - 2 * x0 * cm;
-        double s = cm + c * h;
-        for (j = 1; j < 13; j++) {               /* (j+1) c_{j+1} = -2 x0 c_j - 2 c_{j-1} */
-            double cn = -(2 * x0 * c + 2 * cm) * dvr__int_inv_k[j + 1];
-            cm = c;
-            c = cn;
-            p *= h;
-            s += c * p;
-        }
-        return s;
-    }
+    if (x < 10) return dvr__int_taylor(dvr__int_dawson_tab, x, -1, 1);
     if (x > 1e150) return 0.5 / x;
-    {   /* asymptotic: (1/(2x)) sum (2k-1)!! / (2x^2)^k */
-        double u = 0.5 / (x * x), s = 1;
-        int k;
-        for (k = 13; k >= 1; k--) s = 1 + (2 * k - 1) * u * s;
-        return s * 0.5 / x;
-    }
+    double u = 0.5 / (x * x), s = 1;             /* (1/(2x)) sum (2k-1)!! / (2x^2)^k */
+    for (int k = 13; k >= 1; k--) s = 1 + (2 * k - 1) * u * s;
+    return s * 0.5 / x;
 }
 
 /* ---- Psi -------------------------------------------------------------- */
 
-/* Everything one piece needs, each computed without cancellation where
-   possible: psi, 1 - psi, psi - zeta, zeta = exp(-(a+b)/2), 1 - zeta. */
+/* Everything one piece needs: psi, 1 - psi, psi - zeta, zeta = exp(-(a+b)/2),
+   alpha = 1 - zeta. */
 typedef struct dvr__int_psiv {
     double psi, omp, pmz, zeta, alpha;
 } dvr__int_psiv;
@@ -3823,11 +3802,77 @@ static void dvr__int_zeta(double h, dvr__int_psiv *r)
     }
 }
 
+/* The parts from 1 - Psi (the series and Gauss-Legendre branches). */
+static void dvr__int_psiv_omp(dvr__int_psiv *r, double omp)
+{
+    r->omp = omp;
+    r->psi = 1 - omp;
+    r->pmz = r->alpha - omp;                     /* cancels by at most 3x */
+}
+
+/* The parts from Psi (the closed forms and the table), zeta <= Psi <= 1. */
+static void dvr__int_psiv_psi(dvr__int_psiv *r, double psi)
+{
+    if (psi > 1) psi = 1;
+    if (psi < r->zeta) psi = r->zeta;
+    r->psi = psi;
+    r->omp = 1 - psi;
+    r->pmz = psi - r->zeta;
+}
+
+/* 1 - Psi for m <= DVR__INT_SERIES_MAX: sum_j b^j Q_j(a), Horner. */
+static double dvr__int_psi_series(double a, double b)
+{
+    const double *c = dvr__int_ser;
+    double q0 = a * (c[0] + a * (c[1] + a * (c[2] + a * (c[3] + a * (c[4] + a * (c[5] + a * (c[6]
+                + a * (c[7] + a * c[8]))))))));
+    double q1 = c[9] + a * (c[10] + a * (c[11] + a * (c[12] + a * (c[13] + a * (c[14] + a * (c[15]
+                + a * (c[16] + a * c[17])))))));
+    double q2 = c[18] + a * (c[19] + a * (c[20] + a * (c[21] + a * (c[22] + a * (c[23]
+                + a * (c[24] + a * c[25]))))));
+    double q3 = c[26] + a * (c[27] + a * (c[28] + a * (c[29] + a * (c[30] + a * (c[31] + a * c[32])))));
+    double q4 = c[33] + a * (c[34] + a * (c[35] + a * (c[36] + a * (c[37] + a * c[38]))));
+    double q5 = c[39] + a * (c[40] + a * (c[41] + a * (c[42] + a * c[43])));
+    double q6 = c[44] + a * (c[45] + a * (c[46] + a * c[47]));
+    double q7 = c[48] + a * (c[49] + a * c[50]);
+    double q8 = c[51] + a * c[52];
+    return q0 + b * (q1 + b * (q2 + b * (q3 + b * (q4 + b * (q5 + b * (q6 + b * (q7 + b * (q8
+           + b * c[53]))))))));
+}
+
+/* 1 - Psi for m <= DVR__INT_GL_MAX: Gauss-Legendre, each node by expm1. */
+static double dvr__int_psi_gl(double a, double d)
+{
+    double omp = 0;
+    for (int i = 0; i < DVR__INT_GL_N; i++) {
+        double t = dvr__int_gl_t[i];
+        omp -= dvr__int_gl_w[i] * expm1(-t * (a + 0.5 * d * t));
+    }
+    return omp;
+}
+
+/* Psi for m > DVR__INT_GL_MAX by the closed forms. */
+static double dvr__int_psi_closed(double a, double b, double zeta)
+{
+    double d = b - a;
+    if (fabs(d) <= DVR__INT_HOMOGENEOUS_D) {     /* sum_k q^k/k! M_2k(a), q = -d/2; a >= GL_MAX - 1e-3 */
+        double ea = exp(-a), ia = 1 / a, M[9], q = -0.5 * d;
+        M[0] = -expm1(-a) * ia;
+        for (int k = 1; k <= 8; k++) M[k] = (k * M[k - 1] - ea) * ia;
+        return M[0] + q * (M[2] + q * 0.5 * (M[4] + q * (1.0 / 3) * (M[6] + q * 0.25 * M[8])));
+    }
+    if (d > 0) {
+        double s = 1.41421356237309504880 * sqrt(d);
+        return 1.77245385090551602730 / s * (dvr__int_erfcx(a / s) - zeta * dvr__int_erfcx(b / s));
+    }
+    double s = 1.41421356237309504880 * sqrt(-d);
+    return 2 / s * (dvr__int_dawson(a / s) - zeta * dvr__int_dawson(b / s));
+}
+
 /* a, b >= 0 (+inf allowed). */
 static void dvr__int_psi_eval(double a, double b, dvr__int_psiv *r)
 {
-    double m = a > b ? a : b, d = b - a;
-    int i;
+    double m = a > b ? a : b;
     dvr__int_zeta(0.5 * a + 0.5 * b, r);
     if (!(m <= DBL_MAX)) {                       /* an infinite end: Psi -> 0 */
         r->psi = 0;
@@ -3835,61 +3880,13 @@ static void dvr__int_psi_eval(double a, double b, dvr__int_psiv *r)
         r->pmz = 0;
         return;
     }
-    if (m <= DVR__INT_SERIES_MAX) {              /* thin: the Taylor series, no exp at all */
-        const double *c = dvr__int_ser;          /* sum_j b^j Q_j(a), Horner */
-        double q0 = a * (c[0] + a * (c[1] + a * (c[2] + a * (c[3] + a * (c[4] + a * (c[5] + a * (c[6]
-                    + a * (c[7] + a * c[8]))))))));
-        double q1 = c[9] + a * (c[10] + a * (c[11] + a * (c[12] + a * (c[13] + a * (c[14] + a * (c[15]
-                    + a * (c[16] + a * c[17])))))));
-        double q2 = c[18] + a * (c[19] + a * (c[20] + a * (c[21] + a * (c[22] + a * (c[23]
-                    + a * (c[24] + a * c[25]))))));
-        double q3 = c[26] + a * (c[27] + a * (c[28] + a * (c[29] + a * (c[30] + a * (c[31] + a * c[32])))));
-        double q4 = c[33] + a * (c[34] + a * (c[35] + a * (c[36] + a * (c[37] + a * c[38]))));
-        double q5 = c[39] + a * (c[40] + a * (c[41] + a * (c[42] + a * c[43])));
-        double q6 = c[44] + a * (c[45] + a * (c[46] + a * c[47]));
-        double q7 = c[48] + a * (c[49] + a * c[50]);
-        double q8 = c[51] + a * c[52];
-        double omp = q0 + b * (q1 + b * (q2 + b * (q3 + b * (q4 + b * (q5 + b * (q6 + b * (q7 + b * (q8
-                     + b * c[53]))))))));
-        r->omp = omp;
-        r->psi = 1 - omp;
-        r->pmz = r->alpha - omp;
-    } else if (m <= DVR__INT_GL_MAX) {           /* Gauss-Legendre, 1 - Psi by expm1 */
-        double omp = 0;
-        for (i = 0; i < DVR__INT_GL_N; i++) {
-            double t = dvr__int_gl_t[i];
-            omp -= dvr__int_gl_w[i] * expm1(-t * (a + 0.5 * d * t));
-        }
-        r->omp = omp;
-        r->psi = 1 - omp;
-        r->pmz = r->alpha - omp;                 /* cancels by at most 3x */
-    } else {
-        double psi;
-        if (fabs(d) <= DVR__INT_HOMOGENEOUS_D) {
-            /* Psi = sum_k q^k/k! M_2k(a), q = -d/2; a >= GL_MAX - 1e-3 */
-            double ea = exp(-a), ia = 1 / a, M[9], q = -0.5 * d;
-            int k;
-            M[0] = -expm1(-a) * ia;
-            for (k = 1; k <= 8; k++) M[k] = (k * M[k - 1] - ea) * ia;
-            psi = M[0] + q * (M[2] + q * 0.5 * (M[4] + q * (1.0 / 3) * (M[6] + q * 0.25 * M[8])));
-        } else if (d > 0) {
-            double s = 1.41421356237309504880 * sqrt(d);
-            psi = 1.77245385090551602730 / s * (dvr__int_erfcx(a / s) - r->zeta * dvr__int_erfcx(b / s));
-        } else {
-            double s = 1.41421356237309504880 * sqrt(-d);
-            psi = 2 / s * (dvr__int_dawson(a / s) - r->zeta * dvr__int_dawson(b / s));
-        }
-        if (psi > 1) psi = 1;
-        if (psi < r->zeta) psi = r->zeta;        /* zeta <= Psi <= 1 always */
-        r->psi = psi;
-        r->omp = 1 - psi;
-        r->pmz = psi - r->zeta;
-    }
+    if (m <= DVR__INT_SERIES_MAX) dvr__int_psiv_omp(r, dvr__int_psi_series(a, b));
+    else if (m <= DVR__INT_GL_MAX) dvr__int_psiv_omp(r, dvr__int_psi_gl(a, b - a));
+    else dvr__int_psiv_psi(r, dvr__int_psi_closed(a, b, r->zeta));
     if (r->pmz < 0) r->pmz = 0;
     if (r->omp < 0) r->omp = 0;
 }
 
-/* Psi(a, b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt, a, b >= 0. */
 static double dvr__int_psi(double a, double b)
 {
     dvr__int_psiv r;
@@ -3897,76 +3894,74 @@ static double dvr__int_psi(double a, double b)
     return r.psi;
 }
 
+/* ---- the Psi table (partial pre-integration) ------------------------- */
+
+/* table[i*n + j] = Psi(x(i), x(j)), x(i) = g/(1-g), g = i/(n-1): the last
+   row and column are x = infinity, Psi = 0. n >= 2; n*n doubles. The
+   error of the lookup (bilinear in g = x/(1+x)) decays like n^-2 for
+   depths up to ~10 but only like n^-1/2 beyond: for small a, Psi ~
+   sqrt(pi/2b) = sqrt(pi (1-g)/(2g)), a square root at g -> 1 that bilinear
+   cells cannot follow. */
+static double dvr__int_table_depth(int i, int n)
+{
+    double g = (double)i / (n - 1);
+    return i == n - 1 ? HUGE_VAL : g / (1 - g);
+}
+
+static void dvr__int_psi_table_build(double *table, int n)
+{
+    for (int i = 0; i < n; i++) {
+        double a = dvr__int_table_depth(i, n);
+        for (int j = 0; j < n; j++)
+            table[(size_t)i * (size_t)n + (size_t)j] = dvr__int_psi(a, dvr__int_table_depth(j, n));
+    }
+}
+
+/* The table cell of depth x on one axis, and *t, how far x is into it. */
+static int dvr__int_table_cell(double x, int n, double *t)
+{
+    double g = x > 0 ? (x <= DBL_MAX ? x / (1 + x) : 1) : 0, f = g * (n - 1);
+    int i = (int)f;
+    if (i > n - 2) i = n - 2;
+    *t = f - i;
+    return i;
+}
+
+static double dvr__int_psi_table(const double *table, int n, double a, double b)
+{
+    double ta, tb;
+    int ia = dvr__int_table_cell(a, n, &ta), ib = dvr__int_table_cell(b, n, &tb);
+    const double *r0 = table + (size_t)ia * (size_t)n + (size_t)ib, *r1 = r0 + n;
+    return (1 - ta) * ((1 - tb) * r0[0] + tb * r0[1]) + ta * ((1 - tb) * r1[0] + tb * r1[1]);
+}
+
 /* ---- one piece -------------------------------------------------------- */
 
 /* A piece of length l >= 0 with linear tau and colour: front (tau_f, c_f),
-   back (tau_b, c_b). out_rgba: premultiplied colour c = c_b (Psi - zeta) +
-   c_f (1 - Psi) and alpha = 1 - zeta. Returns zeta, the piece's
-   transparency (exact even when alpha rounds to 1). */
-static double dvr__int_piece_psiv(const dvr__int_psiv *r, const double c_f[3], const double c_b[3],
-                                  double out_rgba[4])
+   back (tau_b, c_b), Psi exact (table NULL) or from a table of tn x tn
+   (zeta and alpha exact either way). out_rgba: c and alpha (ONE PIECE).
+   Returns zeta, the piece's transparency (exact even when alpha rounds to
+   1). */
+static double dvr__int_piece_from(const double *table, int tn, double tau_f, const double c_f[3], double tau_b,
+                                  const double c_b[3], double l, double out_rgba[4])
 {
-    int k;
-    for (k = 0; k < 3; k++) out_rgba[k] = c_b[k] * r->pmz + c_f[k] * r->omp;
-    out_rgba[3] = r->alpha;
-    return r->zeta;
+    dvr__int_psiv r;
+    double a = tau_f > 0 && l > 0 ? tau_f * l : 0, b = tau_b > 0 && l > 0 ? tau_b * l : 0;
+    if (table) {
+        dvr__int_zeta(0.5 * a + 0.5 * b, &r);
+        dvr__int_psiv_psi(&r, dvr__int_psi_table(table, tn, a, b));
+    } else {
+        dvr__int_psi_eval(a, b, &r);
+    }
+    for (int k = 0; k < 3; k++) out_rgba[k] = c_b[k] * r.pmz + c_f[k] * r.omp;
+    out_rgba[3] = r.alpha;
+    return r.zeta;
 }
 
 static double dvr__int_piece(double tau_f, const double c_f[3], double tau_b, const double c_b[3],
                              double l, double out_rgba[4])
 {
-    dvr__int_psiv r;
-    double a = tau_f > 0 && l > 0 ? tau_f * l : 0, b = tau_b > 0 && l > 0 ? tau_b * l : 0;
-    dvr__int_psi_eval(a, b, &r);
-    return dvr__int_piece_psiv(&r, c_f, c_b, out_rgba);
-}
-
-/* ---- the Psi table (partial pre-integration) ------------------------- */
-
-/* table[i*n + j] = Psi(x(i), x(j)), x(i) = g/(1-g), g = i/(n-1): the last
-   row and column are x = infinity, Psi = 0. n >= 2; n*n doubles. */
-static void dvr__int_psi_table_build(double *table, int n)
-{
-    int i, j;
-    for (i = 0; i < n; i++) {
-        double gi = (double)i / (n - 1), a = i == n - 1 ? HUGE_VAL : gi / (1 - gi);
-        for (j = 0; j < n; j++) {
-            double gj = (double)j / (n - 1), b = j == n - 1 ? HUGE_VAL : gj / (1 - gj);
-            table[(size_t)i * (size_t)n + (size_t)j] = dvr__int_psi(a, b);
-        }
-    }
-}
-
-static double dvr__int_psi_table(const double *table, int n, double a, double b)
-{
-    double ga = a > 0 ? (a <= DBL_MAX ? a / (1 + a) : 1) : 0;
-    double gb = b > 0 ? (b <= DBL_MAX ? b / (1 + b) : 1) : 0;
-    double fa = ga * (n - 1), fb = gb * (n - 1), ta, tb;
-    int ia = (int)fa, ib = (int)fb;
-    const double *r0, *r1;
-    if (ia > n - 2) ia = n - 2;
-    if (ib > n - 2) ib = n - 2;
-    ta = fa - ia;
-    tb = fb - ib;
-    r0 = table + (size_t)ia * (size_t)n + (size_t)ib;
-    r1 = r0 + n;
-    return (1 - ta) * ((1 - tb) * r0[0] + tb * r0[1]) + ta * ((1 - tb) * r1[0] + tb * r1[1]);
-}
-
-/* The same piece with Psi from the table (zeta, alpha exact). */
-static double dvr__int_piece_table(const double *table, int tn, double tau_f, const double c_f[3],
-                                   double tau_b, const double c_b[3], double l, double out_rgba[4])
-{
-    dvr__int_psiv r;
-    double a = tau_f > 0 && l > 0 ? tau_f * l : 0, b = tau_b > 0 && l > 0 ? tau_b * l : 0;
-    double psi = dvr__int_psi_table(table, tn, a, b);
-    dvr__int_zeta(0.5 * a + 0.5 * b, &r);
-    if (psi > 1) psi = 1;
-    if (psi < r.zeta) psi = r.zeta;
-    r.psi = psi;
-    r.omp = 1 - psi;
-    r.pmz = psi - r.zeta;
-    return dvr__int_piece_psiv(&r, c_f, c_b, out_rgba);
+    return dvr__int_piece_from(NULL, 0, tau_f, c_f, tau_b, c_b, l, out_rgba);
 }
 
 /* ---- the transfer function, one-sided -------------------------------- */
@@ -3997,10 +3992,7 @@ static size_t dvr__int_tf_search(const dvr_tf_point *p, size_t n, double v, int 
 
 static void dvr__int_tf_copy(const dvr_tf_point *p, double out[4])
 {
-    out[0] = p->r;
-    out[1] = p->g;
-    out[2] = p->b;
-    out[3] = p->tau;
+    out[0] = p->r; out[1] = p->g; out[2] = p->b; out[3] = p->tau;
 }
 
 /* rgb, tau at v from its bracket: i = dvr__int_tf_search(p, n, v, side),
@@ -4008,12 +4000,11 @@ static void dvr__int_tf_copy(const dvr_tf_point *p, double out[4])
    p[i].value (side <= 0). Constant beyond the end points. */
 static void dvr__int_tf_at(const dvr_tf_point *p, size_t n, size_t i, double v, double out[4])
 {
-    double t;
     if (i == 0 || i == n) {
         dvr__int_tf_copy(&p[i == 0 ? 0 : n - 1], out);
         return;
     }
-    t = (v - p[i - 1].value) / (p[i].value - p[i - 1].value);
+    double t = (v - p[i - 1].value) / (p[i].value - p[i - 1].value);
     out[0] = (1 - t) * p[i - 1].r + t * p[i].r;
     out[1] = (1 - t) * p[i - 1].g + t * p[i].g;
     out[2] = (1 - t) * p[i - 1].b + t * p[i].b;
@@ -4040,41 +4031,32 @@ typedef struct dvr__int_acc {
 
 static void dvr__int_acc_piece(dvr__int_acc *acc, const double f[4], const double b[4], double l)
 {
-    double rgba[4], zeta;
     if (!(l > 0)) return;
-    zeta = acc->table ? dvr__int_piece_table(acc->table, acc->tn, f[3], f, b[3], b, l, rgba)
-                      : dvr__int_piece(f[3], f, b[3], b, l, rgba);
-    acc->c[0] += acc->T * rgba[0];
-    acc->c[1] += acc->T * rgba[1];
-    acc->c[2] += acc->T * rgba[2];
+    double rgba[4];
+    double zeta = dvr__int_piece_from(acc->table, acc->tn, f[3], f, b[3], b, l, rgba);
+    for (int k = 0; k < 3; k++) acc->c[k] += acc->T * rgba[k];
     acc->A += acc->T * rgba[3];
     acc->T *= zeta;
 }
 
-/* Walks the pieces front to back. sf, sb: scalar at the front and back; L:
-   world length. A segment with L <= 0, NaN ends or no points is empty.
-   Piece lengths come from differences of adjacent scalar values, not of
-   positions u in [0, 1]: 1 - u loses the relative accuracy of a short last
-   piece (a 1e-5 piece at 1e8 extinction gave 4e-13 errors that way). */
+/* Walks the pieces front to back. Piece lengths come from differences of
+   adjacent scalar values, not of positions u in [0, 1]: 1 - u loses the
+   relative accuracy of a short last piece (a 1e-5 piece at 1e8 extinction
+   gave 4e-13 errors that way). */
 static void dvr__int_segment_walk(const dvr_tf_point *p, size_t n, double sf, double sb, double L,
                                   const double *table, int tn, double out_rgba[4])
 {
-    dvr__int_acc acc;
-    double front[4], back[4], v0 = sf, ds;
     out_rgba[0] = out_rgba[1] = out_rgba[2] = out_rgba[3] = 0;
     if (n == 0 || !p || !(L > 0) || sf != sf || sb != sb) return;
     if (L > DBL_MAX) L = DBL_MAX;
-    acc.c[0] = acc.c[1] = acc.c[2] = 0;
-    acc.T = 1;
-    acc.A = 0;
-    acc.table = table;
-    acc.tn = tn;
+    dvr__int_acc acc = { { 0, 0, 0 }, 1, 0, table, tn };
+    double front[4], back[4], v0 = sf;
     if (sf == sb) {
         dvr__int_tf_side(p, n, sf, 1, front);
         dvr__int_acc_piece(&acc, front, front, L);
     } else if (sf < sb) {                        /* ascending: split points in order */
         size_t i = dvr__int_tf_search(p, n, sf, 1);      /* first value > sf */
-        ds = sb - sf;
+        double ds = sb - sf;
         dvr__int_tf_at(p, n, i, sf, front);
         while (i < n && p[i].value < sb) {
             size_t j = i;
@@ -4090,7 +4072,7 @@ static void dvr__int_segment_walk(const dvr_tf_point *p, size_t n, double sf, do
         dvr__int_acc_piece(&acc, front, back, v0 == sf ? L : (sb - v0) / ds * L);
     } else {                                     /* descending */
         size_t i = dvr__int_tf_search(p, n, sf, -1);     /* first value >= sf */
-        ds = sf - sb;
+        double ds = sf - sb;
         dvr__int_tf_at(p, n, i, sf, front);
         while (i > 0 && p[i - 1].value > sb) {
             size_t j = i - 1, k = i - 1;         /* k: last, j: first with this value */
@@ -4105,21 +4087,19 @@ static void dvr__int_segment_walk(const dvr_tf_point *p, size_t n, double sf, do
         dvr__int_tf_side(p, n, sb, 1, back);
         dvr__int_acc_piece(&acc, front, back, v0 == sf ? L : (v0 - sb) / ds * L);
     }
-    out_rgba[0] = acc.c[0];
-    out_rgba[1] = acc.c[1];
-    out_rgba[2] = acc.c[2];
+    memcpy(out_rgba, acc.c, sizeof acc.c);
     out_rgba[3] = acc.A < 1 ? acc.A : 1;
 }
 
-/* The exact emission-absorption integral of a segment through the
-   piecewise-linear transfer function tf[0..n-1]: premultiplied rgb, alpha. */
+/* The exact rule: sf, sb the scalar at the front and back, L the world
+   length, tf[0..n-1] the transfer function. */
 static void dvr__int_segment_exact(const dvr_tf_point *tf, size_t n, double sf, double sb, double L,
                                    double out_rgba[4])
 {
     dvr__int_segment_walk(tf, n, sf, sb, L, NULL, 0, out_rgba);
 }
 
-/* The same with Psi from a table built by dvr__int_psi_table_build(table, tn). */
+/* The table rule, the table built by dvr__int_psi_table_build(table, tn). */
 static void dvr__int_segment_table(const double *table, int tn, const dvr_tf_point *tf, size_t n,
                                    double sf, double sb, double L, double out_rgba[4])
 {
@@ -4128,9 +4108,7 @@ static void dvr__int_segment_table(const double *table, int tn, const dvr_tf_poi
 
 /* ---- the seam: a segment by the frame's rule ------------------------- */
 
-/* Segment (va at the front, vb at the back, world length L) as premultiplied
-   rgb and alpha. The average rule is the paper's (§3.4): the transfer
-   function at the mean value, alpha = 1 - exp(-tau L). The exact rule
+/* Segment: va at the front, vb at the back, world length L. The exact rule
    remembers the transfer function at the last segment's back value, which
    is usually this one's front value: then it looks up only the back end,
    and when no control point lies between the two (the same count of
@@ -4139,18 +4117,14 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
                               double out_rgba[4])
 {
     if (f->rule == DVR_SEGMENT_RULE_AVERAGE) {
-        double alpha;
         dvr__tf_lookup(&f->tf, 0.5 * (va + vb), out_rgba);
-        alpha = -expm1(-out_rgba[3] * L);
-        out_rgba[0] *= alpha;
-        out_rgba[1] *= alpha;
-        out_rgba[2] *= alpha;
+        double alpha = -expm1(-out_rgba[3] * L);
+        for (int k = 0; k < 3; k++) out_rgba[k] *= alpha;
         out_rgba[3] = alpha;
     } else if (f->rule == DVR_SEGMENT_RULE_EXACT) {
         double back[4];
-        size_t ix;
         if (!c->ok || c->v != va) c->ix = dvr__tf_eval(&f->tf, va, c->tf);
-        ix = dvr__tf_eval(&f->tf, vb, back);
+        size_t ix = dvr__tf_eval(&f->tf, vb, back);
         if (c->ix == ix) dvr__int_piece(c->tf[3], c->tf, back[3], back, L, out_rgba);
         else dvr__int_segment_exact(f->tf.p, f->tf.n, va, vb, L, out_rgba);
         memcpy(c->tf, back, sizeof back);
@@ -4161,7 +4135,6 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
         dvr__int_segment_table(f->psi_table, DVR__PSI_TABLE, f->tf.p, f->tf.n, va, vb, L, out_rgba);
     }
 }
-
 
 /* ---- >>impl-transforms ------------------------------------------------- */
 /* The transform variants, to measure what the paper's stable transform
@@ -5054,29 +5027,28 @@ DVR_DEF const char *dvr_result_string(dvr_result r)
     return "unknown result";
 }
 
-/* Checks one grid's description; sets *out_n to its vertex count. */
+/* ---- grids: the checks ------------------------------------------------ */
+/* Each checks one grid's description and sets *out_n to its vertex count. */
+
 /* UNSTRUCTURED, POLYHEDRAL, SURFACE: the arrays that must be there. */
 static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
 {
     if (g->index_type != DVR_INDEX_INT32 && g->index_type != DVR_INDEX_INT64)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: index_type must be DVR_INDEX_INT32 or DVR_INDEX_INT64, got %d",
-                         gi, (int)g->index_type);
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: index_type must be DVR_INDEX_INT32 or "
+                         "DVR_INDEX_INT64, got %d", gi, (int)g->index_type);
     if (g->point_count < 3 || g->point_count >= UINT32_MAX)
         return dvr__fail(err, g->point_count < 3 ? DVR_ERROR_INVALID_ARGUMENT : DVR_ERROR_LIMIT,
                          "grid %zu: point_count must be 3 .. 2^32-2, got %zu", gi, g->point_count);
     if (!g->x || !g->y || !g->z)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: x, y and z must be given", gi);
     if (g->kind == DVR_GRID_SURFACE) {
-        int c;
         if (!g->triangles || g->triangle_count == 0)
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "grid %zu: a surface needs triangles and triangle_count >= 1", gi);
-        for (c = 0; c < 4; c++)
+        for (int c = 0; c < 4; c++)
             if (!(g->color[c] >= 0 && g->color[c] <= 1))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "grid %zu: surface colour components must be in [0, 1], "
-                                 "component %d is %g", gi, c, (double)g->color[c]);
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: surface colour components must "
+                                 "be in [0, 1], component %d is %g", gi, c, (double)g->color[c]);
         if (g->triangle_count > DVR__LOCAL_MASK)
             return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: too many triangles", gi);
     } else {
@@ -5090,109 +5062,113 @@ static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *o
         if (g->kind == DVR_GRID_POLYHEDRAL
             && (!g->face_offsets || !g->face_points || !g->owner || g->face_count == 0
                 || (g->internal_face_count && !g->neighbour) || g->internal_face_count > g->face_count))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "grid %zu: a polyhedral grid needs face_count >= 1, face_offsets, "
-                             "face_points, owner, and neighbour for its internal_face_count (%zu) "
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: a polyhedral grid needs face_count >= 1, "
+                             "face_offsets, face_points, owner, and neighbour for its internal_face_count (%zu) "
                              "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
     }
     *out_n = g->point_count;
     return DVR_OK;
 }
 
+/* RECTILINEAR: each axis finite and strictly monotonic. */
+static dvr_result dvr__grid_check_axes(const dvr_grid *g, size_t gi, dvr_error *err)
+{
+    const void *ax[3] = { g->x, g->y, g->z };
+    int nn[3] = { g->ni, g->nj, g->nk };
+    for (int a = 0; a < 3; a++) {
+        double prev = dvr__read_real(ax[a], g->type, 0), dir = 0;
+        if (!isfinite(prev))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: rectilinear axis %c value 0 is not finite", gi, 'x' + a);
+        for (int i = 1; i < nn[a]; i++) {
+            double v = dvr__read_real(ax[a], g->type, (size_t)i), step = v - prev;
+            if (!isfinite(v) || step == 0 || (dir != 0 && step * dir < 0))
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: rectilinear axis %c must be finite "
+                                 "and strictly monotonic, but value %d is %g after %g", gi, 'x' + a, i, v, prev);
+            dir = step;
+            prev = v;
+        }
+    }
+    return DVR_OK;
+}
+
 static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
 {
     size_t n, faces;
-    if (g->kind != DVR_GRID_CURVILINEAR && g->kind != DVR_GRID_RECTILINEAR
-        && g->kind != DVR_GRID_UNSTRUCTURED && g->kind != DVR_GRID_POLYHEDRAL
-        && g->kind != DVR_GRID_SURFACE)
+    if (g->kind < DVR_GRID_CURVILINEAR || g->kind > DVR_GRID_SURFACE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: kind must be one of DVR_GRID_CURVILINEAR, _RECTILINEAR, "
                          "_UNSTRUCTURED, _POLYHEDRAL, _SURFACE; got %d", gi, (int)g->kind);
     if (g->type != DVR_TYPE_FLOAT32 && g->type != DVR_TYPE_FLOAT64)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d",
-                         gi, (int)g->type);
+                         "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d", gi, (int)g->type);
     if (!dvr__is_structured(g)) return dvr__grid_check_points(g, gi, out_n, err);
     if (g->ni < 2 || g->nj < 2 || g->nk < 2)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: needs at least 2 vertices in each direction, got %d x %d x %d",
-                         gi, g->ni, g->nj, g->nk);
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: needs at least 2 vertices in each "
+                         "direction, got %d x %d x %d", gi, g->ni, g->nj, g->nk);
     if (!g->x || !g->y || !g->z || !g->scalar)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: x, y, z and scalar must all be given (a NULL was found)", gi);
     if (!dvr__mul_size((size_t)g->ni, (size_t)g->nj, &n) || !dvr__mul_size(n, (size_t)g->nk, &n)
-        || !dvr__mul_size(n, 6, &faces) || (uint64_t)faces > DVR__LOCAL_MASK
-        || n > SIZE_MAX / 16)
-        return dvr__fail(err, DVR_ERROR_LIMIT,
-                         "grid %zu: %d x %d x %d vertices is more than polygon IDs can address",
-                         gi, g->ni, g->nj, g->nk);
+        || !dvr__mul_size(n, 6, &faces) || (uint64_t)faces > DVR__LOCAL_MASK || n > SIZE_MAX / 16)
+        return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: %d x %d x %d vertices is more than polygon IDs "
+                         "can address", gi, g->ni, g->nj, g->nk);
     if (g->kind == DVR_GRID_RECTILINEAR) {
-        const void *ax[3];
-        int nn[3], a, i;
-        ax[0] = g->x; ax[1] = g->y; ax[2] = g->z;
-        nn[0] = g->ni; nn[1] = g->nj; nn[2] = g->nk;
-        for (a = 0; a < 3; a++) {
-            double prev = dvr__read_real(ax[a], g->type, 0), dir = 0;
-            if (!isfinite(prev))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "grid %zu: rectilinear axis %c value 0 is not finite", gi, 'x' + a);
-            for (i = 1; i < nn[a]; i++) {
-                double v = dvr__read_real(ax[a], g->type, (size_t)i);
-                double step = v - prev;
-                if (!isfinite(v) || step == 0 || (dir != 0 && step * dir < 0))
-                    return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                     "grid %zu: rectilinear axis %c must be finite and strictly "
-                                     "monotonic, but value %d is %g after %g",
-                                     gi, 'x' + a, i, v, prev);
-                dir = step;
-                prev = v;
-            }
-        }
+        dvr_result r = dvr__grid_check_axes(g, gi, err);
+        if (r != DVR_OK) return r;
     }
     *out_n = n;
     return DVR_OK;
 }
 
-/* Marks cells that cannot be drawn (IBLANK hole, or a non-finite vertex),
-   fills the bounds and scalar range, and counts polygons. */
-/* UNSTRUCTURED, POLYHEDRAL, SURFACE: bounds, scalar range, unique faces. */
+/* ---- grids: the preparation ------------------------------------------ */
+/* Each fills the bounds (finite points) and scalar range (finite values of
+   cells that are drawn), counts polygons, cells and vertices, and, for a
+   structured grid, marks the cells that cannot be drawn. */
+
+static void dvr__scene_add_point(dvr_scene_info *in, const double p[3])
+{
+    for (int a = 0; a < 3; a++) {
+        if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
+        if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
+    }
+}
+
+static void dvr__scene_add_scalar(dvr_scene_info *in, double s)
+{
+    if (s < in->scalar_range[0]) in->scalar_range[0] = s;
+    if (s > in->scalar_range[1]) in->scalar_range[1] = s;
+}
+
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the
+   cells' indices), point scalars from cell scalars, and a surface's
+   triangle indices. */
 static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
     dvr_scene_info *in = &scene->info;
-    dvr_result r;
-    size_t v;
-    if (g->kind != DVR_GRID_SURFACE) {   /* the faces (which checks the indices), then the scalars */
-        r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
-                                             : dvr__faces_build(scene, G, gi, err);
+    int surface = g->kind == DVR_GRID_SURFACE;
+    if (!surface) {
+        dvr_result r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
+                                                        : dvr__faces_build(scene, G, gi, err);
         if (r == DVR_OK && g->scalar_on_cells) r = dvr__cell_scalars_to_points(scene, G, gi, err);
         if (r != DVR_OK) return r;
     }
-    for (v = 0; v < g->point_count; v++) {
+    for (size_t v = 0; v < g->point_count; v++) {
         double p[3];
-        int a;
         dvr__grid_point(g, v, p);
         if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
-        for (a = 0; a < 3; a++) {
-            if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
-            if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
-        }
-        if (g->kind != DVR_GRID_SURFACE) {
-            double s = dvr__grid_scalar(G, v);
-            if (isfinite(s)) {
-                if (s < in->scalar_range[0]) in->scalar_range[0] = s;
-                if (s > in->scalar_range[1]) in->scalar_range[1] = s;
-            }
-        }
+        dvr__scene_add_point(in, p);
+        if (surface) continue;
+        double s = dvr__grid_scalar(G, v);
+        if (isfinite(s)) dvr__scene_add_scalar(in, s);
     }
-    if (g->kind == DVR_GRID_SURFACE) {
-        size_t t;
-        for (t = 0; t < 3 * g->triangle_count; t++) {
+    if (surface) {
+        for (size_t t = 0; t < 3 * g->triangle_count; t++) {
             int64_t i = dvr__read_index(g->triangles, g->index_type, t);
             if (i < 0 || (uint64_t)i >= g->point_count)
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "grid %zu: triangle %zu has point index %lld; expected 0 .. %zu",
-                                 gi, t / 3, (long long)i, g->point_count - 1);
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: triangle %zu has point index %lld; "
+                                 "expected 0 .. %zu", gi, t / 3, (long long)i, g->point_count - 1);
         }
         in->polygon_count += g->triangle_count;
         return DVR_OK;
@@ -5203,96 +5179,85 @@ static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_
     return DVR_OK;
 }
 
+/* Structured: G->bad_cell, a bit for every cell with a flagged vertex,
+   counted as a hole if any vertex is a hole, else as invalid. */
+static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const unsigned char *vflag, dvr_error *err)
+{
+    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, nk = (size_t)G->g.nk, sj = ni, sk = ni * nj;
+    size_t bytes = (G->cell_count + 7) / 8, c = 0;
+    dvr_scene_info *in = &scene->info;
+    G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, bytes);
+    if (!G->bad_cell) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    memset(G->bad_cell, 0, bytes);
+    for (size_t k = 0; k + 1 < nk; k++)
+        for (size_t j = 0; j + 1 < nj; j++)
+            for (size_t i = 0; i + 1 < ni; i++, c++) {
+                size_t b = i + ni * (j + nj * k);
+                int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
+                      | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj] | vflag[b + sk + sj + 1];
+                if (!f) continue;
+                G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
+                if (f & 1) in->hole_cell_count++;
+                else in->invalid_cell_count++;
+            }
+    in->bytes += bytes;
+    return DVR_OK;
+}
+
 static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
 {
     (void)G, (void)gi, (void)axis, (void)base, (void)sides;
     ++*(uint64_t *)user;
 }
 
+/* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a
+   non-finite position or scalar. */
 static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
-    const size_t N = G->vertex_count;
-    size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, v, c;
-    size_t bad_vertices = 0;
-    unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, N); /* 1 hole, 2 invalid */
+    size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, bad_vertices = 0;
     dvr_scene_info *in = &scene->info;
+    unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, G->vertex_count);
     if (!vflag) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
-    for (v = 0; v < N; v++) {
-        double p[3], s;
-        int finite_p;
+    for (size_t v = 0; v < G->vertex_count; v++) {
+        double p[3];
         dvr__grid_point(g, v, p);
-        s = dvr__grid_scalar(G, v);
-        finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+        double s = dvr__grid_scalar(G, v);
+        int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
         vflag[v] = 0;
         if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;
         else if (!finite_p || !isfinite(s)) vflag[v] = 2;
         if (vflag[v]) bad_vertices++;
-        if (finite_p) {
-            int a;
-            for (a = 0; a < 3; a++) {
-                if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
-                if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
-            }
-        }
-        if (!vflag[v]) {
-            if (s < in->scalar_range[0]) in->scalar_range[0] = s;
-            if (s > in->scalar_range[1]) in->scalar_range[1] = s;
-        }
+        if (finite_p) dvr__scene_add_point(in, p);
+        if (!vflag[v]) dvr__scene_add_scalar(in, s);
     }
-    if (bad_vertices) {
-        size_t cells = G->cell_count, i, j, k;
-        G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, (cells + 7) / 8);
-        if (!G->bad_cell) {
-            dvr__free(&scene->allocator, vflag);
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
-        }
-        memset(G->bad_cell, 0, (cells + 7) / 8);
-        c = 0;
-        for (k = 0; k + 1 < nk; k++)
-            for (j = 0; j + 1 < nj; j++)
-                for (i = 0; i + 1 < ni; i++, c++) {
-                    size_t b = i + ni * (j + nj * k), sj = ni, sk = ni * nj;
-                    int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
-                          | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj]
-                          | vflag[b + sk + sj + 1];
-                    if (f) {
-                        G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
-                        if (f & 1) in->hole_cell_count++;
-                        else in->invalid_cell_count++;
-                    }
-                }
-        in->bytes += (cells + 7) / 8;
-    }
+    dvr_result r = bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, err) : DVR_OK;
     dvr__free(&scene->allocator, vflag);
-
-    /* polygons: two per drawn face */
-    if (!G->bad_cell) {
-        in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1)
-                                  + (ni - 1) * (nj - 1) * nk);
+    if (r != DVR_OK) return r;
+    if (!G->bad_cell) {                          /* two polygons per drawn face */
+        in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk);
     } else {
         uint64_t faces = 0;
         dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
         in->polygon_count += 2 * faces;
     }
-    in->vertex_count += N;
+    in->vertex_count += G->vertex_count;
     in->cell_count += G->cell_count;
     return DVR_OK;
 }
 
+/* ---- scenes ----------------------------------------------------------- */
+
 DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
 {
-    size_t i;
-    dvr_allocator a;
     if (!scene) return;
-    a = scene->allocator;
-    if (scene->grids)
-        for (i = 0; i < scene->grid_count; i++) {
-            dvr__free(&a, scene->grids[i].bad_cell);
-            dvr__free(&a, scene->grids[i].tri);
-            dvr__free(&a, scene->grids[i].tri_boundary);
-            dvr__free(&a, scene->grids[i].point_scalar);
-        }
+    dvr_allocator a = scene->allocator;
+    for (size_t i = 0; scene->grids && i < scene->grid_count; i++) {
+        dvr__free(&a, scene->grids[i].bad_cell);
+        dvr__free(&a, scene->grids[i].tri);
+        dvr__free(&a, scene->grids[i].tri_boundary);
+        dvr__free(&a, scene->grids[i].point_scalar);
+    }
     dvr__free(&a, scene->grids);
     dvr__free(&a, scene->tid);
     dvr__free(&a, scene->always);
@@ -5313,8 +5278,6 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
     const dvr_scene *scene = vs->scene;
     const dvr__node *nd = &scene->nodes[v];
     dvr_node_info in;
-    int axis = depth % 3, k;
-    double rl[6], rr[6];
     if (vs->stop) return;
     memset(&in, 0, sizeof in);
     in.index = v;
@@ -5324,61 +5287,61 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
     in.is_leaf = !nd->has_left && !nd->right;
     in.has_model = scene->model != NULL;
     if (scene->model) {
-        for (k = 0; k < 8; k++) in.corner[k] = scene->model[DVR__MODEL_FLOATS * v + (size_t)k];
-        in.error = scene->model[DVR__MODEL_FLOATS * v + 8];
-        in.data_min = scene->model[DVR__MODEL_FLOATS * v + 9];
-        in.data_max = scene->model[DVR__MODEL_FLOATS * v + 10];
+        const float *m = scene->model + DVR__MODEL_FLOATS * v;
+        for (int k = 0; k < 8; k++) in.corner[k] = m[k];
+        in.error = m[8];
+        in.data_min = m[9];
+        in.data_max = m[10];
     }
     if (vs->fn(&in, vs->user)) {
         vs->stop = 1;
         return;
     }
-    dvr__kd_halves(r, axis, rl, rr);
+    double rl[6], rr[6];
+    dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left) dvr__visit_node(vs, v + 1, nd->right ? scene->nodes[nd->right].begin : end, rl, depth + 1);
     if (nd->right) dvr__visit_node(vs, nd->right, end, rr, depth + 1);
 }
 
 DVR_DEF void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *, void *), void *user)
 {
-    dvr__visit vs;
     if (!scene || !fn || !scene->node_count) return;
-    vs.scene = scene;
-    vs.fn = fn;
-    vs.user = user;
-    vs.stop = 0;
+    dvr__visit vs = { scene, fn, user, 0 };
     dvr__visit_node(&vs, 0, scene->tid_count, scene->info.bounds, 0);
 }
 
-DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_scene, dvr_error *err)
+/* The description and every grid in it. */
+static dvr_result dvr__scene_check(const dvr_scene_desc *desc, dvr_error *err)
 {
-    dvr_scene *scene;
-    size_t i, offset = 0;
-    dvr_result r;
-    if (!out_scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: out_scene is NULL");
-    *out_scene = NULL;
-    if (!desc) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: desc is NULL");
     if (!desc->grids || desc->grid_count == 0)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: needs at least one grid");
     if (desc->grid_count > DVR_MAX_GRIDS)
         return dvr__fail(err, DVR_ERROR_LIMIT, "scene: at most %d grids, got %zu", DVR_MAX_GRIDS, desc->grid_count);
     if (!desc->allocator.alloc != !desc->allocator.free)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "scene: allocator needs both alloc and free, or neither");
-    for (i = 0; i < desc->grid_count; i++) {
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: allocator needs both alloc and free, or neither");
+    size_t total = 0;
+    for (size_t i = 0; i < desc->grid_count; i++) {
         size_t n = 0;
-        if ((r = dvr__grid_check(&desc->grids[i], i, &n, err)) != DVR_OK) return r;
-        if (offset > SIZE_MAX / 16 - n)
-            return dvr__fail(err, DVR_ERROR_LIMIT, "scene: too many vertices in all");
-        offset += n;
+        dvr_result r = dvr__grid_check(&desc->grids[i], i, &n, err);
+        if (r != DVR_OK) return r;
+        if (total > SIZE_MAX / 16 - n) return dvr__fail(err, DVR_ERROR_LIMIT, "scene: too many vertices in all");
+        total += n;
     }
-    scene = (dvr_scene *)dvr__alloc(&desc->allocator, sizeof *scene);
-    if (!scene) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    return DVR_OK;
+}
+
+/* The scene and its grids, zeroed, with empty bounds and scalar range;
+   NULL when out of memory. */
+static dvr_scene *dvr__scene_alloc(const dvr_scene_desc *desc)
+{
+    dvr_scene *scene = (dvr_scene *)dvr__alloc(&desc->allocator, sizeof *scene);
+    if (!scene) return NULL;
     memset(scene, 0, sizeof *scene);
     scene->allocator = desc->allocator;
     scene->grids = (dvr__grid *)dvr__alloc_array(&scene->allocator, desc->grid_count, sizeof(dvr__grid));
     if (!scene->grids) {
         dvr__free(&scene->allocator, scene);
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+        return NULL;
     }
     memset(scene->grids, 0, desc->grid_count * sizeof(dvr__grid));
     scene->grid_count = desc->grid_count;
@@ -5387,13 +5350,20 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     scene->info.scalar_range[0] = HUGE_VAL;
     scene->info.scalar_range[1] = -HUGE_VAL;
     scene->info.bytes = sizeof *scene + desc->grid_count * sizeof(dvr__grid);
-    offset = 0;
-    for (i = 0; i < desc->grid_count; i++) {
+    return scene;
+}
+
+/* Every grid in turn, each one's vertices numbered after the last's. */
+static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_desc *desc, dvr_error *err)
+{
+    size_t offset = 0;
+    for (size_t i = 0; i < desc->grid_count; i++) {
         dvr__grid *G = &scene->grids[i];
         const dvr_grid *g = &desc->grids[i];
+        int structured = dvr__is_structured(g);
         G->g = *g;
         G->vertex_offset = offset;
-        if (dvr__is_structured(g)) {
+        if (structured) {
             G->vertex_count = (size_t)g->ni * (size_t)g->nj * (size_t)g->nk;
             G->cell_count = (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1);
         } else {
@@ -5401,37 +5371,52 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
             G->cell_count = g->cell_count;
         }
         offset += G->vertex_count;
-        r = dvr__is_structured(g) ? dvr__grid_prepare(scene, G, err)
-                                  : dvr__grid_prepare_points(scene, G, i, err);
-        if (r != DVR_OK) {
-            dvr_scene_destroy(scene);
-            return r;
-        }
+        dvr_result r = structured ? dvr__grid_prepare(scene, G, err) : dvr__grid_prepare_points(scene, G, i, err);
+        if (r != DVR_OK) return r;
     }
     scene->vertex_count = offset;
-    if (!(scene->info.bounds[0] <= scene->info.bounds[3])) {
-        dvr_scene_destroy(scene);
+    if (!(scene->info.bounds[0] <= scene->info.bounds[3]))
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: no vertex has finite coordinates");
-    }
     if (!(scene->info.scalar_range[0] <= scene->info.scalar_range[1]))
         scene->info.scalar_range[0] = scene->info.scalar_range[1] = 0;
-    for (i = 0; i < desc->grid_count; i++) {
+    for (size_t i = 0; i < desc->grid_count; i++) {
         double m = dvr__grid_max_cell(scene, &scene->grids[i]);
         if (m > scene->max_cell) scene->max_cell = m;
     }
-    if (desc->kdtree_leaf_size >= 0) {
-        double t0 = dvr__seconds(), t1;
-        r = dvr__kdtree_build(scene, desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF, err);
-        t1 = dvr__seconds();
-        scene->info.seconds_kdtree = t1 - t0;
-        if (r == DVR_OK && !desc->no_models && scene->node_count) {
-            r = dvr__models_build(scene, err);
-            scene->info.seconds_models = dvr__seconds() - t1;
-        }
-        if (r != DVR_OK) {
-            dvr_scene_destroy(scene);
-            return r;
-        }
+    return DVR_OK;
+}
+
+/* The k-d tree (unless kdtree_leaf_size < 0) and its nodal models (unless
+   no_models), each timed. */
+static dvr_result dvr__scene_tree_build(dvr_scene *scene, const dvr_scene_desc *desc, dvr_error *err)
+{
+    if (desc->kdtree_leaf_size < 0) return DVR_OK;
+    int leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
+    double t0 = dvr__seconds();
+    dvr_result r = dvr__kdtree_build(scene, leaf, err);
+    double t1 = dvr__seconds();
+    scene->info.seconds_kdtree = t1 - t0;
+    if (r == DVR_OK && !desc->no_models && scene->node_count) {
+        r = dvr__models_build(scene, err);
+        scene->info.seconds_models = dvr__seconds() - t1;
+    }
+    return r;
+}
+
+DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_scene, dvr_error *err)
+{
+    if (!out_scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: out_scene is NULL");
+    *out_scene = NULL;
+    if (!desc) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: desc is NULL");
+    dvr_result r = dvr__scene_check(desc, err);
+    if (r != DVR_OK) return r;
+    dvr_scene *scene = dvr__scene_alloc(desc);
+    if (!scene) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    r = dvr__scene_grids_prepare(scene, desc, err);
+    if (r == DVR_OK) r = dvr__scene_tree_build(scene, desc, err);
+    if (r != DVR_OK) {
+        dvr_scene_destroy(scene);
+        return r;
     }
     *out_scene = scene;
     return dvr__ok(err);
@@ -5440,12 +5425,11 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
 DVR_DEF void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info)
 {
     if (!out_info) return;
-    if (!scene) {
-        memset(out_info, 0, sizeof *out_info);
-        return;
-    }
-    *out_info = scene->info;
+    if (scene) *out_info = scene->info;
+    else memset(out_info, 0, sizeof *out_info);
 }
+
+/* ---- transfer functions and images ------------------------------------ */
 
 DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT])
 {
@@ -5453,8 +5437,7 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
         { 0.10, 0.20, 0.90 }, { 0.00, 0.75, 1.00 }, { 0.20, 0.90, 0.30 },
         { 1.00, 0.90, 0.10 }, { 1.00, 0.50, 0.00 }, { 0.95, 0.10, 0.05 } };
     static const double tau[DVR_TF_DEFAULT_POINT_COUNT] = { 0.02, 0.25, 0.5, 0.75, 0.9, 1.0 };
-    double lo = 0, hi = 1, diag = 1, top;
-    int i;
+    double lo = 0, hi = 1, diag = 1;
     if (scene) {
         const dvr_scene_info *in = &scene->info;
         lo = in->scalar_range[0];
@@ -5465,13 +5448,10 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
         if (!(diag > 0) || !isfinite(diag)) diag = 1;
     }
     if (!(hi > lo)) hi = lo + 1;
-    top = 16.0 / diag;                 /* optical depth 8 over half a diagonal */
-    for (i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++) {
-        out[i].value = lo + (hi - lo) * i / (DVR_TF_DEFAULT_POINT_COUNT - 1);
-        out[i].r = rgb[i][0];
-        out[i].g = rgb[i][1];
-        out[i].b = rgb[i][2];
-        out[i].tau = top * tau[i];
+    double top = 16.0 / diag;          /* optical depth 8 over half a diagonal */
+    for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++) {
+        out[i] = (dvr_tf_point){ lo + (hi - lo) * i / (DVR_TF_DEFAULT_POINT_COUNT - 1), rgb[i][0], rgb[i][1],
+                                 rgb[i][2], top * tau[i] };
     }
 }
 
@@ -5519,6 +5499,44 @@ DVR_DEF double dvr_parse_number(const char *s, const char **end)
     return strtod(buf, NULL);
 }
 
+/* One line of a transfer-function file, in buf: *out_k = 0 for a blank or
+   comment line, else 5 with the point, checked, in v (prev: the previous
+   point's value). */
+static dvr_result dvr__tf_parse_line(char *buf, size_t line, double prev, double v[5], int *out_k, dvr_error *err)
+{
+    char *hash = strchr(buf, '#');
+    if (hash) *hash = '\0';
+    const char *s = buf;
+    int k = 0;
+    for (;;) {
+        while (*s == ' ' || *s == '\t' || *s == '\r' || *s == ',') s++;
+        if (!*s) break;
+        const char *e;
+        double x = dvr_parse_number(s, &e);
+        if (e == s)
+            return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu: expected a number, found \"%.20s\"", line, s);
+        if (k == 5)
+            return dvr__fail(err, DVR_ERROR_FORMAT,
+                             "tf: line %zu: expected 5 numbers (value r g b tau), found more", line);
+        v[k++] = x;
+        s = e;
+    }
+    *out_k = k;
+    if (k == 0) return DVR_OK;
+    if (k != 5)
+        return dvr__fail(err, DVR_ERROR_FORMAT,
+                         "tf: line %zu: expected 5 numbers (value r g b tau), found %d", line, k);
+    for (int i = 0; i < 5; i++)
+        if (!isfinite(v[i]))
+            return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu: number %d is not finite", line, i + 1);
+    if (v[1] < 0 || v[2] < 0 || v[3] < 0 || v[4] < 0)
+        return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu: r, g, b and tau must be >= 0", line);
+    if (v[0] < prev)
+        return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu: value %g is below the previous point's %g "
+                         "(values must not decrease)", line, v[0], prev);
+    return DVR_OK;
+}
+
 DVR_DEF dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *points,
                                 size_t capacity, size_t *out_count, dvr_error *err)
 {
@@ -5529,83 +5547,39 @@ DVR_DEF dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *p
     if (capacity && !points) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "tf: points is NULL");
     while (pos < length) {
         char buf[512];
-        size_t end = pos, n;
-        double v[5];
-        int k = 0;
-        const char *s;
+        size_t end = pos;
         line++;
         while (end < length && text[end] != '\n') end++;
-        n = end - pos;
-        if (n >= sizeof buf)
+        if (end - pos >= sizeof buf)
             return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu is longer than %zu characters",
                              line, sizeof buf - 1);
-        memcpy(buf, text + pos, n);
-        buf[n] = '\0';
+        memcpy(buf, text + pos, end - pos);
+        buf[end - pos] = '\0';
         pos = end + 1;
-        {
-            char *hash = strchr(buf, '#');
-            if (hash) *hash = '\0';
-        }
-        s = buf;
-        for (;;) {
-            const char *e;
-            double x;
-            while (*s == ' ' || *s == '\t' || *s == '\r' || *s == ',') s++;
-            if (!*s) break;
-            x = dvr_parse_number(s, &e);
-            if (e == s)
-                return dvr__fail(err, DVR_ERROR_FORMAT,
-                                 "tf: line %zu: expected a number, found \"%.20s\"", line, s);
-            if (k == 5)
-                return dvr__fail(err, DVR_ERROR_FORMAT,
-                                 "tf: line %zu: expected 5 numbers (value r g b tau), found more",
-                                 line);
-            v[k++] = x;
-            s = e;
-        }
+        double v[5];
+        int k;
+        dvr_result r = dvr__tf_parse_line(buf, line, prev, v, &k, err);
+        if (r != DVR_OK) return r;
         if (k == 0) continue;
-        if (k != 5)
-            return dvr__fail(err, DVR_ERROR_FORMAT,
-                             "tf: line %zu: expected 5 numbers (value r g b tau), found %d", line, k);
-        for (k = 0; k < 5; k++)
-            if (!isfinite(v[k]))
-                return dvr__fail(err, DVR_ERROR_FORMAT, "tf: line %zu: number %d is not finite",
-                                 line, k + 1);
-        if (v[1] < 0 || v[2] < 0 || v[3] < 0 || v[4] < 0)
-            return dvr__fail(err, DVR_ERROR_FORMAT,
-                             "tf: line %zu: r, g, b and tau must be >= 0", line);
-        if (v[0] < prev)
-            return dvr__fail(err, DVR_ERROR_FORMAT,
-                             "tf: line %zu: value %g is below the previous point's %g "
-                             "(values must not decrease)", line, v[0], prev);
         prev = v[0];
-        if (count < capacity) {
-            points[count].value = v[0];
-            points[count].r = v[1];
-            points[count].g = v[2];
-            points[count].b = v[3];
-            points[count].tau = v[4];
-        }
+        if (count < capacity) points[count] = (dvr_tf_point){ v[0], v[1], v[2], v[3], v[4] };
         count++;
     }
     if (count == 0)
-        return dvr__fail(err, DVR_ERROR_FORMAT, "tf: no control points (expected lines of "
-                                                "\"value r g b tau\")");
+        return dvr__fail(err, DVR_ERROR_FORMAT, "tf: no control points (expected lines of \"value r g b tau\")");
     if (out_count) *out_count = count;
     return dvr__ok(err);
 }
 
-DVR_DEF void dvr_image_to_rgba8(const dvr_image *image, const float background[3],
-                                unsigned char *out)
+DVR_DEF void dvr_image_to_rgba8(const dvr_image *image, const float background[3], unsigned char *out)
 {
-    int x, y, c;
     if (!image || !image->rgba || !out) return;
-    for (y = 0; y < image->height; y++) {
+    for (int y = 0; y < image->height; y++) {
         const float *row = image->rgba + 4 * (size_t)(image->height - 1 - y) * (size_t)image->width;
         unsigned char *o = out + 4 * (size_t)y * (size_t)image->width;
-        for (x = 0; x < image->width; x++) {
+        for (int x = 0; x < image->width; x++) {
             float a = row[4 * x + 3];
-            for (c = 0; c < 3; c++) {
+            for (int c = 0; c < 3; c++) {
                 float v = row[4 * x + c] + (1 - a) * (background ? background[c] : 0.0f);
                 v = v < 0 ? 0 : v > 1 ? 1 : v;
                 o[4 * x + c] = (unsigned char)(v * 255.0f + 0.5f);
@@ -5692,10 +5666,10 @@ static dvr_result dvr__preview_resolve(const dvr_scene *scene, dvr_render_desc *
 DVR_DEF dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_render_desc *desc, dvr_render_desc *out,
                                            dvr_error *err)
 {
-    dvr_result r;
     if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: scene is NULL");
     if (!desc || !out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: desc or out is NULL");
     dvr_render_desc rd = *desc;
+    dvr_result r;
     if ((r = dvr__tf_check(&rd.tf, err)) != DVR_OK) return r;
     if ((r = dvr__view_resolve(scene, &rd.view, err)) != DVR_OK) return r;
     if (rd.segment_rule != DVR_SEGMENT_RULE_DEFAULT && rd.segment_rule != DVR_SEGMENT_RULE_AVERAGE
@@ -5721,9 +5695,6 @@ DVR_DEF dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_ren
 DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *desc,
                               dvr_image *image, dvr_render_stats *stats, dvr_error *err)
 {
-    dvr__frame f;
-    dvr_render_desc rd;
-    dvr_result r;
     if (stats) memset(stats, 0, sizeof *stats);
     if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: scene is NULL");
     if (!desc) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: desc is NULL");
@@ -5733,8 +5704,11 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
         || image->height > DVR_MAX_IMAGE_SIZE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: image size must be 1..%d each way, got %d x %d",
                          DVR_MAX_IMAGE_SIZE, image->width, image->height);
-    if ((r = dvr_render_desc_resolve(scene, desc, &rd, err)) != DVR_OK) return r;
+    dvr_render_desc rd;
+    dvr_result r = dvr_render_desc_resolve(scene, desc, &rd, err);
+    if (r != DVR_OK) return r;
     memset(image->rgba, 0, (size_t)image->width * (size_t)image->height * 4 * sizeof(float));
+    dvr__frame f;
     r = dvr__frame_init(&f, scene, &rd, image, err);
     if (r == DVR_OK) r = dvr__scan(&f, err);
     dvr__frame_free(&f);
