@@ -4165,40 +4165,57 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
 /* Paper §5.3: each node carries a model of the data in its region, 8
    corner values that induce a trilinear function over it, and an error.
 
-   Corner values. As in the paper, each corner is located in a grid cell
-   and the value interpolated there. Each drawable cell is cut into
-   tetrahedra (a hexahedron into 6 around its main diagonal, a wedge into
-   3, a pyramid into 2, a polyhedron into a fan per face around its
-   centroid) and the value is the tetrahedron's linear interpolant, so a
-   field linear in x, y, z comes out exactly. Location runs cell by cell,
-   which uses the tree: the tree is descended with the cell's bounding box,
-   so a cell meets only the nodes whose region it touches, and only those
-   nodes' corners inside the box are tested against its tetrahedra. Where
-   grids overlap, the smallest cell wins. A corner inside no cell (a region
-   reaching past the data, as around a curved body) takes the value of the
-   least-squares linear fit to the data vertices of its node, or of the
-   nearest ancestor whose vertices spread over enough of its region to
-   extrapolate from (a fit to a thin slab of vertices would send the far
-   corners anywhere): also exact for a linear field, and it matters only
-   inside the data, because a preview still decides what is inside a grid
-   by the boundary faces.
+   Corners. As in the paper, each corner is located in a grid cell and the
+   value interpolated there: each drawable cell is cut into tetrahedra (a
+   hexahedron into 6 around its main diagonal, a wedge into 3, a pyramid
+   into 2, a polyhedron into a fan per face around its centroid) and the
+   value is the tetrahedron's linear interpolant, so a field linear in x,
+   y, z comes out exactly. Cells are located one by one, descending the
+   tree with the cell's bounding box: a cell meets only the nodes whose
+   region it touches, and is tested only against their corners inside the
+   box. Where grids overlap, the smallest cell wins. A corner inside no
+   cell (a region reaching past the data, as around a curved body) takes
+   the value of the least-squares linear fit to the data vertices of its
+   node, or of the nearest ancestor whose vertices spread over enough of
+   its region to extrapolate from (a fit to a thin slab of vertices would
+   send the far corners anywhere). That is exact for a linear field too,
+   and matters only inside the data: a preview still decides what is
+   inside a grid by the boundary faces.
 
-   Error: the largest |model - data| over the data vertices in the region,
-   the L-infinity norm. Why that norm: a preview must not hide a feature,
+   Error: the largest |model - data| over the data vertices in the region
+   (the samples that define the data; between them it is their
+   interpolant), the L-infinity norm. A preview must not hide a feature,
    and what a volume rendering shows is often a narrow range of values
-   picked out by a sharp transfer function. An L2 or mean error averages a
-   thin shock or a small vortex core away and calls the node smooth;
+   picked out by a sharp transfer function: an L2 or mean error averages a
+   thin shock or a small vortex core away and calls the node smooth, while
    L-infinity bounds what the model gets wrong anywhere in the region, in
    scalar units, comparable with the spacing of the transfer function's
-   control points. The vertices are the samples that define the data
-   (between them it is their interpolant).
-
-   Kept with the error: the range of the data vertices in the region, for
-   the optical measure of a preview (>>impl-preview).
-
-   Cost: per vertex two descents, per cell one; kept: 44 bytes a node. */
+   control points. Kept with the error: the data vertices' range in the
+   region, for the optical measure (>>impl-preview). Cost: per vertex two
+   descents, per cell one; kept: 44 bytes a node. */
 
 #define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
+
+static float *dvr__model_of(const dvr_scene *scene, size_t v)
+{
+    return scene->model + DVR__MODEL_FLOATS * v;
+}
+
+/* Whether the closed region r meets the box [lo, hi]. */
+static int dvr__region_meets(const double r[6], const double lo[3], const double hi[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (hi[a] < r[a] || lo[a] > r[a + 3]) return 0;
+    return 1;
+}
+
+/* A cell as tetrahedra: point positions and values, and 4 indices each. */
+typedef struct dvr__mcell {
+    double p[9][3], s[9];
+    const int (*tet)[4];
+    int ntet;
+    double box[6], size;         /* bounding box, and its diagonal squared */
+} dvr__mcell;
 
 typedef struct dvr__mbuild {
     dvr_scene *scene;
@@ -4210,26 +4227,14 @@ typedef struct dvr__mbuild {
     double *best;                /* 8 per node: size of the cell a corner was found in */
     unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
     int pass;                    /* 0: least squares, 1: error and data range */
+    double p[3], s;              /* the data vertex being added */
+    const dvr__mcell *cell;      /* the cell being located; NULL: a vertex */
 } dvr__mbuild;
-
-/* Regions and parents, in prefix order. */
-static void dvr__model_regions(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
-{
-    const dvr__node *nd = &m->scene->nodes[v];
-    int axis = depth % 3;
-    double rl[6], rr[6];
-    memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
-    m->parent[v] = parent;
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left) dvr__model_regions(m, v + 1, rl, depth + 1, (uint32_t)v);
-    if (nd->right) dvr__model_regions(m, nd->right, rr, depth + 1, (uint32_t)v);
-}
 
 /* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
 static void dvr__model_local(const double r[6], const double p[3], double u[3])
 {
-    int a;
-    for (a = 0; a < 3; a++) {
+    for (int a = 0; a < 3; a++) {
         double h = 0.5 * (r[a + 3] - r[a]);
         u[a] = h > 0 ? (p[a] - 0.5 * (r[a] + r[a + 3])) / h : 0.0;
     }
@@ -4238,283 +4243,330 @@ static void dvr__model_local(const double r[6], const double p[3], double u[3])
 /* The trilinear model of a node (m: its 8 corners) at world point p. */
 static double dvr__model_eval(const float *m, const double r[6], const double p[3])
 {
-    double u[3], c0, c1;
-    int a;
-    for (a = 0; a < 3; a++) {
+    double u[3];
+    for (int a = 0; a < 3; a++) {
         double e = r[a + 3] - r[a];
         u[a] = e > 0 ? (p[a] - r[a]) / e : 0.0;
         if (u[a] < 0) u[a] = 0;
         if (u[a] > 1) u[a] = 1;
     }
-    c0 = (m[0] + (m[1] - m[0]) * u[0]) * (1 - u[1]) + (m[2] + (m[3] - m[2]) * u[0]) * u[1];
-    c1 = (m[4] + (m[5] - m[4]) * u[0]) * (1 - u[1]) + (m[6] + (m[7] - m[6]) * u[0]) * u[1];
+    double c0 = (m[0] + (m[1] - m[0]) * u[0]) * (1 - u[1]) + (m[2] + (m[3] - m[2]) * u[0]) * u[1];
+    double c1 = (m[4] + (m[5] - m[4]) * u[0]) * (1 - u[1]) + (m[6] + (m[7] - m[6]) * u[0]) * u[1];
     return c0 + (c1 - c0) * u[2];
 }
 
-/* A data vertex: into the least squares (pass 0: only of the nodes that
-   may need a fit) or the error and data range (pass 1) of every node whose
-   closed region holds it. */
-static void dvr__model_point(dvr__mbuild *m, size_t v, int depth, const double p[3], double s)
+/* Node v and its subtree before the corners are located: regions and
+   parents, no sums, no corner found, empty data ranges. */
+static void dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    float *md = dvr__model_of(m->scene, v);
+    double rl[6], rr[6];
+    memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
+    m->parent[v] = parent;
+    for (int i = 0; i < 14; i++) m->lsq[14 * v + (size_t)i] = 0;
+    for (int k = 0; k < 8; k++) m->best[8 * v + (size_t)k] = HUGE_VAL;
+    md[9] = HUGE_VALF;
+    md[10] = -HUGE_VALF;
+    dvr__kd_halves(r, depth % 3, rl, rr);
+    if (nd->has_left) dvr__model_init(m, v + 1, rl, depth + 1, (uint32_t)v);
+    if (nd->right) dvr__model_init(m, nd->right, rr, depth + 1, (uint32_t)v);
+}
+
+/* The data vertex (m->p, m->s) into node v's least squares (pass 0, only
+   of the nodes that may need a fit) or its error and data range (pass 1).
+   Returns 1 to go on into the children. */
+static int dvr__model_point(dvr__mbuild *m, size_t v, const double r[6])
+{
+    if (m->pass == 0) {
+        if (!m->need[v]) return 0;
+        double b[4] = { 1 }, *L = m->lsq + 14 * v;
+        dvr__model_local(r, m->p, b + 1);
+        for (int i = 0, n = 0; i < 4; i++)
+            for (int j = i; j < 4; j++) L[n++] += b[i] * b[j];
+        for (int i = 0; i < 4; i++) L[10 + i] += m->s * b[i];
+    } else {
+        float *md = dvr__model_of(m->scene, v);
+        double e = fabs(dvr__model_eval(md, r, m->p) - m->s);
+        if (e > md[8]) md[8] = dvr__float_up(e);
+        if (m->s < md[9]) md[9] = dvr__float_down(m->s);
+        if (m->s > md[10]) md[10] = dvr__float_up(m->s);
+    }
+    return 1;
+}
+
+/* The determinant of the rows a, b, c. */
+static double dvr__model_det3(const double a[3], const double b[3], const double c[3])
+{
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+         + a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+/* The value at q of the first of the cell's tetrahedra that holds it (its
+   barycentric coordinates within 1e-9), into *out; 0 if none holds it. */
+static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
+{
+    for (int t = 0; t < c->ntet; t++) {
+        const double *A = c->p[c->tet[t][0]];
+        double e[3][3], d[3], l[3], tol = 1e-9;             /* edges from A, and q - A */
+        for (int i = 0; i < 3; i++) {
+            for (int j = 0; j < 3; j++) e[j][i] = c->p[c->tet[t][j + 1]][i] - A[i];
+            d[i] = q[i] - A[i];
+        }
+        double det = dvr__model_det3(e[0], e[1], e[2]);
+        if (det == 0 || !isfinite(det)) continue;
+        l[0] = dvr__model_det3(d, e[1], e[2]) / det;
+        l[1] = dvr__model_det3(e[0], d, e[2]) / det;
+        l[2] = dvr__model_det3(e[0], e[1], d) / det;
+        if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
+        *out = (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
+                       + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
+                       + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
+        return 1;
+    }
+    return 0;
+}
+
+/* The cell being located (m->cell) at node v: if v's region meets the
+   cell's box, its corners inside the box and not yet found in a smaller
+   cell are tried against the cell's tetrahedra. Returns 1 to go on into
+   the children. */
+static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
+{
+    const dvr__mcell *c = m->cell;
+    int in[3][2];                /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
+    if (!dvr__region_meets(r, c->box, c->box + 3)) return 0;
+    for (int a = 0; a < 3; a++) {
+        in[a][0] = c->box[a] <= r[a] && r[a] <= c->box[a + 3];
+        in[a][1] = c->box[a] <= r[a + 3] && r[a + 3] <= c->box[a + 3];
+        if (!in[a][0] && !in[a][1]) return 1;
+    }
+    for (int k = 0; k < 8; k++) {
+        double *best = m->best + 8 * v + (size_t)k, q[3];
+        if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1] || !(c->size < *best)) continue;
+        dvr__box_corner(r, k, q);
+        if (dvr__mcell_value(c, q, dvr__model_of(m->scene, v) + k)) *best = c->size;
+    }
+    return 1;
+}
+
+/* The descent of a cell (m->cell set) or a data vertex through node v and,
+   left first, each child whose closed region can meet the box [lo, hi]
+   (the cell's, or lo = hi = the vertex), while the visit returns 1. */
+static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth, const double lo[3], const double hi[3])
 {
     const dvr__node *nd = &m->scene->nodes[v];
     const double *r = m->reg + 6 * v;
     int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]);
-    if (m->pass == 0) {
-        double b[4], *L = m->lsq + 14 * v;
-        int i, j, n = 0;
-        b[0] = 1;
-        dvr__model_local(r, p, b + 1);
-        for (i = 0; i < 4; i++)
-            for (j = i; j < 4; j++) L[n++] += b[i] * b[j];
-        for (i = 0; i < 4; i++) L[10 + i] += s * b[i];
-        if (nd->has_left && p[axis] <= mid && m->need[v + 1]) dvr__model_point(m, v + 1, depth + 1, p, s);
-        if (nd->right && p[axis] >= mid && m->need[nd->right]) dvr__model_point(m, nd->right, depth + 1, p, s);
-        return;
-    } else {
-        float *md = m->scene->model + DVR__MODEL_FLOATS * v;
-        double e = fabs(dvr__model_eval(md, r, p) - s);
-        if (e > md[8]) md[8] = dvr__float_up(e);
-        if (s < md[9]) md[9] = dvr__float_down(s);
-        if (s > md[10]) md[10] = dvr__float_up(s);
-    }
-    if (nd->has_left && p[axis] <= mid) dvr__model_point(m, v + 1, depth + 1, p, s);
-    if (nd->right && p[axis] >= mid) dvr__model_point(m, nd->right, depth + 1, p, s);
+    if (!(m->cell ? dvr__model_cell_node(m, v, r) : dvr__model_point(m, v, r))) return;
+    if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1, lo, hi);
+    if (nd->right && hi[axis] >= mid) dvr__model_descend(m, nd->right, depth + 1, lo, hi);
 }
 
-/* A cell as tetrahedra: point positions and values, and 4 indices each. */
-typedef struct dvr__mcell {
-    double p[9][3], s[9];
-    int tet[6][4], ntet;
-    double lo[3], hi[3], size;
-} dvr__mcell;
-
-static void dvr__model_cell_node(dvr__mbuild *m, const dvr__mcell *c, size_t v, int depth)
+/* Point k of a cell: vertex v of grid G. */
+static void dvr__mcell_set(dvr__mcell *c, int k, const dvr__grid *G, size_t v)
 {
-    const dvr__node *nd = &m->scene->nodes[v];
-    const double *r = m->reg + 6 * v;
-    int axis = depth % 3, a, in[3][2], k;
-    double mid = 0.5 * (r[axis] + r[axis + 3]);
-    for (a = 0; a < 3; a++)
-        if (c->hi[a] < r[a] || c->lo[a] > r[a + 3]) return;
-    for (a = 0; a < 3; a++) {
-        in[a][0] = c->lo[a] <= r[a] && r[a] <= c->hi[a];
-        in[a][1] = c->lo[a] <= r[a + 3] && r[a + 3] <= c->hi[a];
-    }
-    if ((in[0][0] || in[0][1]) && (in[1][0] || in[1][1]) && (in[2][0] || in[2][1]))
-        for (k = 0; k < 8; k++) {
-            double q[3];
-            int t;
-            if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1]) continue;
-            if (!(c->size < m->best[8 * v + (size_t)k])) continue;
-            q[0] = r[(k & 1) ? 3 : 0];
-            q[1] = r[(k & 2) ? 4 : 1];
-            q[2] = r[(k & 4) ? 5 : 2];
-            for (t = 0; t < c->ntet; t++) {      /* barycentric coordinates */
-                const double *A = c->p[c->tet[t][0]], *B = c->p[c->tet[t][1]];
-                const double *C = c->p[c->tet[t][2]], *D = c->p[c->tet[t][3]];
-                double e[3][3], d[3], det, l[3], tol = 1e-9;
-                int i;
-                for (i = 0; i < 3; i++) {
-                    e[0][i] = B[i] - A[i];
-                    e[1][i] = C[i] - A[i];
-                    e[2][i] = D[i] - A[i];
-                    d[i] = q[i] - A[i];
-                }
-                det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
-                    - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
-                    + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
-                if (det == 0 || !isfinite(det)) continue;
-                l[0] = (d[0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) - d[1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
-                      + d[2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])) / det;
-                l[1] = (e[0][0] * (d[1] * e[2][2] - d[2] * e[2][1]) - e[0][1] * (d[0] * e[2][2] - d[2] * e[2][0])
-                      + e[0][2] * (d[0] * e[2][1] - d[1] * e[2][0])) / det;
-                l[2] = (e[0][0] * (e[1][1] * d[2] - e[1][2] * d[1]) - e[0][1] * (e[1][0] * d[2] - e[1][2] * d[0])
-                      + e[0][2] * (e[1][0] * d[1] - e[1][1] * d[0])) / det;
-                if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
-                m->scene->model[DVR__MODEL_FLOATS * v + (size_t)k] =
-                    (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
-                            + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
-                            + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
-                m->best[8 * v + (size_t)k] = c->size;
-                break;
-            }
-        }
-    if (nd->has_left && c->lo[axis] <= mid) dvr__model_cell_node(m, c, v + 1, depth + 1);
-    if (nd->right && c->hi[axis] >= mid) dvr__model_cell_node(m, c, nd->right, depth + 1);
+    dvr__grid_point(&G->g, v, c->p[k]);
+    c->s[k] = dvr__grid_scalar(G, v);
 }
 
-/* Bounds and size of a cell whose np points are set, then its location. */
+/* A cell whose np points are set: its box and size, then its location. A
+   cell with a point or value not finite is left out. */
 static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
 {
-    int k, a;
-    for (k = 0; k < np; k++) {
+    for (int k = 0; k < np; k++) {
         if (!isfinite(c->s[k])) return;
-        for (a = 0; a < 3; a++) {
+        for (int a = 0; a < 3; a++) {
             if (!isfinite(c->p[k][a])) return;
-            if (!k || c->p[k][a] < c->lo[a]) c->lo[a] = c->p[k][a];
-            if (!k || c->p[k][a] > c->hi[a]) c->hi[a] = c->p[k][a];
+            if (!k || c->p[k][a] < c->box[a]) c->box[a] = c->p[k][a];
+            if (!k || c->p[k][a] > c->box[a + 3]) c->box[a + 3] = c->p[k][a];
         }
     }
     c->size = 0;
-    for (a = 0; a < 3; a++) c->size += (c->hi[a] - c->lo[a]) * (c->hi[a] - c->lo[a]);
-    dvr__model_cell_node(m, c, 0, 0);
+    for (int a = 0; a < 3; a++) c->size += (c->box[a + 3] - c->box[a]) * (c->box[a + 3] - c->box[a]);
+    m->cell = c;
+    dvr__model_descend(m, 0, 0, c->box, c->box + 3);
+    m->cell = NULL;
 }
 
-/* The 6 tetrahedra of a hexahedron around its diagonal from lattice corner
-   0 to 7 (corner bits: 1 = +i, 2 = +j, 4 = +k): 0, 0+e_a, 0+e_a+e_b, 7 for
-   each order a, b of the axes. */
+/* The cuts into tetrahedra, by point index in VTK order, but a
+   hexahedron's in lattice order (corner bits: 1 = +i, 2 = +j, 4 = +k).
+   Its 6 tetrahedra go around the diagonal from corner 0 to 7: 0, 0+e_a,
+   0+e_a+e_b, 7 for each order a, b of the axes. */
 static const int dvr__hex_tets[6][4] = {
     { 0, 1, 3, 7 }, { 0, 1, 5, 7 }, { 0, 2, 3, 7 }, { 0, 2, 6, 7 }, { 0, 4, 5, 7 }, { 0, 4, 6, 7 }
 };
+static const int dvr__wedge_tets[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 3, 4, 5 } };
+static const int dvr__pyramid_tets[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
+static const int dvr__tetra_tets[1][4] = { { 0, 1, 2, 3 } };
 
-static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+/* A polyhedral grid's cells as fans of tetrahedra from the cell's centroid
+   (the mean of its faces' points) to each face, taken once for each cell
+   it bounds (its owner, and its neighbour if internal): pass 0 sums x, y,
+   z, scalar and count per cell, pass 1 locates the fans. */
+static void dvr__model_locate_fans(dvr__mbuild *m, const dvr__grid *G)
 {
     const dvr_grid *g = &G->g;
-    dvr__mcell c;
-    int k;
-    if (dvr__is_structured(g)) {
-        long i, j, kk;
-        size_t ni = (size_t)g->ni, sj = ni, sk = ni * (size_t)g->nj, cell = 0;
-        memcpy(c.tet, dvr__hex_tets, sizeof c.tet);
-        c.ntet = 6;
-        for (kk = 0; kk + 1 < g->nk; kk++)
-            for (j = 0; j + 1 < g->nj; j++)
-                for (i = 0; i + 1 < g->ni; i++, cell++) {
-                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
-                    if (dvr__cell_is_bad(G, cell)) continue;
-                    for (k = 0; k < 8; k++) {
-                        size_t v = b + ((k & 1) ? 1 : 0) + ((k & 2) ? sj : 0) + ((k & 4) ? sk : 0);
-                        dvr__grid_point(g, v, c.p[k]);
-                        c.s[k] = dvr__grid_scalar(G, v);
+    const dvr_allocator *al = &m->scene->allocator;
+    dvr__mcell c = { .tet = dvr__tetra_tets, .ntet = 1 };
+    double *cen = (double *)dvr__alloc_array(al, g->cell_count, 5 * sizeof(double));
+    if (!cen) return;                         /* the corners then come from the fits */
+    for (size_t i = 0; i < 5 * g->cell_count; i++) cen[i] = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t f = 0; f < g->face_count; f++) {
+            size_t a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
+            size_t e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
+            for (size_t side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
+                size_t cell = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f);
+                double *z = cen + 5 * cell;
+                if (pass == 0) {
+                    for (size_t q = a0; q < e; q++) {     /* the face's points, read as point 1 */
+                        dvr__mcell_set(&c, 1, G, (size_t)dvr__read_index(g->face_points, g->index_type, q));
+                        for (int a = 0; a < 3; a++) z[a] += c.p[1][a];
+                        z[3] += c.s[1];
+                        z[4] += 1;
                     }
+                } else if (z[4] > 0) {
+                    for (int a = 0; a < 3; a++) c.p[0][a] = z[a] / z[4];
+                    c.s[0] = z[3] / z[4];
+                    for (size_t q = a0 + 1; q + 1 < e; q++) {
+                        size_t at[3] = { a0, q, q + 1 };
+                        for (int k = 0; k < 3; k++)
+                            dvr__mcell_set(&c, k + 1, G,
+                                           (size_t)dvr__read_index(g->face_points, g->index_type, at[k]));
+                        dvr__model_cell(m, &c, 4);
+                    }
+                }
+            }
+        }
+    dvr__free(al, cen);
+}
+
+/* The corners, located cell by cell in grid G. */
+static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+{
+    static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
+    const dvr_grid *g = &G->g;
+    dvr__mcell c = { .tet = dvr__hex_tets, .ntet = 6 };
+    if (dvr__is_structured(g)) {
+        size_t ni = (size_t)g->ni, sk = ni * (size_t)g->nj, cell = 0;
+        for (long kk = 0; kk + 1 < g->nk; kk++)
+            for (long j = 0; j + 1 < g->nj; j++)
+                for (long i = 0; i + 1 < g->ni; i++, cell++) {
+                    if (dvr__cell_is_bad(G, cell)) continue;
+                    size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
+                    for (int k = 0; k < 8; k++)          /* lattice corner k */
+                        dvr__mcell_set(&c, k, G,
+                                       b + ((k & 1) ? 1 : 0) + ((k & 2) ? ni : 0) + ((k & 4) ? sk : 0));
                     dvr__model_cell(m, &c, 8);
                 }
     } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
-        static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
-        static const int wedge[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 3, 4, 5 } };
-        static const int pyramid[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
-        size_t cell, off = 0;
-        for (cell = 0; cell < g->cell_count; cell++) {
+        for (size_t cell = 0, off = 0; cell < g->cell_count; cell++) {
             int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
             const signed char(*fl)[4];
             dvr__cell_shape(type, &np, &nf, &fl);
-            for (k = 0; k < np; k++) {
+            for (int k = 0; k < np; k++) {
                 int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
-                size_t v = (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot);
-                dvr__grid_point(g, v, c.p[k]);
-                c.s[k] = dvr__grid_scalar(G, v);
+                dvr__mcell_set(&c, k, G, (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot));
             }
             off += (size_t)np;
-            if (type == DVR_CELL_HEXAHEDRON) { memcpy(c.tet, dvr__hex_tets, sizeof dvr__hex_tets); c.ntet = 6; }
-            else if (type == DVR_CELL_WEDGE) { memcpy(c.tet, wedge, sizeof wedge); c.ntet = 3; }
-            else if (type == DVR_CELL_PYRAMID) { memcpy(c.tet, pyramid, sizeof pyramid); c.ntet = 2; }
-            else { for (k = 0; k < 4; k++) c.tet[0][k] = k; c.ntet = 1; }
+            if (type == DVR_CELL_HEXAHEDRON) { c.tet = dvr__hex_tets; c.ntet = 6; }
+            else if (type == DVR_CELL_WEDGE) { c.tet = dvr__wedge_tets; c.ntet = 3; }
+            else if (type == DVR_CELL_PYRAMID) { c.tet = dvr__pyramid_tets; c.ntet = 2; }
+            else { c.tet = dvr__tetra_tets; c.ntet = 1; }
             dvr__model_cell(m, &c, np);
         }
-    } else if (g->kind == DVR_GRID_POLYHEDRAL) {
-        /* a fan of tetrahedra per face and side, around the cell's centroid
-           (the mean of its faces' points) */
-        double *cen = (double *)dvr__alloc_array(&m->scene->allocator, g->cell_count, 5 * sizeof(double));
-        size_t f, e, a0, side;
-        if (!cen) return;                     /* the corners then come from the fits */
-        for (f = 0; f < 5 * g->cell_count; f++) cen[f] = 0;
-        for (f = 0; f < g->face_count; f++) {
-            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
-                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
-                for (q = a0; q < e; q++) {
-                    size_t v = (size_t)dvr__read_index(g->face_points, g->index_type, q);
-                    double pt[3];
-                    dvr__grid_point(g, v, pt);
-                    cen[5 * cl] += pt[0];
-                    cen[5 * cl + 1] += pt[1];
-                    cen[5 * cl + 2] += pt[2];
-                    cen[5 * cl + 3] += dvr__grid_scalar(G, v);
-                    cen[5 * cl + 4] += 1;
-                }
-            }
+    } else if (g->kind == DVR_GRID_POLYHEDRAL)
+        dvr__model_locate_fans(m, G);
+}
+
+/* Every data vertex of every grid, through the nodes whose closed region
+   holds it (dvr__model_point). */
+static void dvr__model_vertices(dvr__mbuild *m)
+{
+    const dvr_scene *scene = m->scene;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        if (G->g.kind == DVR_GRID_SURFACE) continue;
+        for (size_t v = 0; v < G->vertex_count; v++) {
+            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
+            if (!dvr__point_finite(G, v, 1)) continue;
+            dvr__grid_point(&G->g, v, m->p);
+            m->s = dvr__grid_scalar(G, v);
+            if (!isfinite(m->s)) continue;
+            dvr__model_descend(m, 0, 0, m->p, m->p);
         }
-        c.ntet = 1;
-        c.tet[0][0] = 0; c.tet[0][1] = 1; c.tet[0][2] = 2; c.tet[0][3] = 3;
-        for (f = 0; f < g->face_count; f++) {
-            a0 = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
-            e = (size_t)dvr__read_index(g->face_offsets, g->index_type, f + 1);
-            for (side = 0; side < 2 && (side == 0 || f < g->internal_face_count); side++) {
-                size_t cl = (size_t)dvr__read_index(side ? g->neighbour : g->owner, g->index_type, f), q;
-                const double *z = cen + 5 * cl;
-                if (!(z[4] > 0)) continue;
-                c.p[0][0] = z[0] / z[4]; c.p[0][1] = z[1] / z[4]; c.p[0][2] = z[2] / z[4];
-                c.s[0] = z[3] / z[4];
-                for (q = a0 + 1; q + 1 < e; q++) {
-                    size_t vv[3];
-                    vv[0] = (size_t)dvr__read_index(g->face_points, g->index_type, a0);
-                    vv[1] = (size_t)dvr__read_index(g->face_points, g->index_type, q);
-                    vv[2] = (size_t)dvr__read_index(g->face_points, g->index_type, q + 1);
-                    for (k = 0; k < 3; k++) {
-                        dvr__grid_point(g, vv[k], c.p[k + 1]);
-                        c.s[k + 1] = dvr__grid_scalar(G, vv[k]);
-                    }
-                    dvr__model_cell(m, &c, 4);
-                }
-            }
-        }
-        dvr__free(&m->scene->allocator, cen);
     }
 }
 
-/* Solves the 4x4 normal equations of node v by Cholesky; 0 if singular. */
-static int dvr__model_fit(const double *L, double x[4])
+/* Solves the 4x4 normal equations L by Cholesky; 0 if singular. */
+static int dvr__model_solve(const double *L, double x[4])
 {
     double A[4][4], y[4];
-    int i, j, k, n = 0;
     if (L[0] < 4) return 0;                   /* fewer than 4 vertices */
-    for (i = 0; i < 4; i++)
-        for (j = i; j < 4; j++) A[i][j] = A[j][i] = L[n++];
-    for (j = 0; j < 4; j++) {
+    for (int i = 0, n = 0; i < 4; i++)
+        for (int j = i; j < 4; j++) A[i][j] = A[j][i] = L[n++];
+    for (int j = 0; j < 4; j++) {
         double d = A[j][j];
-        for (k = 0; k < j; k++) d -= A[j][k] * A[j][k];
+        for (int k = 0; k < j; k++) d -= A[j][k] * A[j][k];
         /* pivot j > 0 is the count times the variance along axis j given the
            others: below 0.05 (a uniform spread gives 1/3), the vertices fill
            too thin a part of the region to extrapolate from */
         if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
         A[j][j] = sqrt(d);
-        for (i = j + 1; i < 4; i++) {
+        for (int i = j + 1; i < 4; i++) {
             double s = A[i][j];
-            for (k = 0; k < j; k++) s -= A[i][k] * A[j][k];
+            for (int k = 0; k < j; k++) s -= A[i][k] * A[j][k];
             A[i][j] = s / A[j][j];
         }
     }
-    for (i = 0; i < 4; i++) {
+    for (int i = 0; i < 4; i++) {
         double s = L[10 + i];
-        for (k = 0; k < i; k++) s -= A[i][k] * y[k];
+        for (int k = 0; k < i; k++) s -= A[i][k] * y[k];
         y[i] = s / A[i][i];
     }
-    for (i = 3; i >= 0; i--) {
+    for (int i = 3; i >= 0; i--) {
         double s = y[i];
-        for (k = i + 1; k < 4; k++) s -= A[k][i] * x[k];
+        for (int k = i + 1; k < 4; k++) s -= A[k][i] * x[k];
         x[i] = s / A[i][i];
     }
     return 1;
 }
 
-/* Calls fn(m, p, s) for every data vertex of every grid. */
-static void dvr__model_vertices(dvr__mbuild *m)
+/* The fits, and from them the corners inside no cell. A node may need a
+   fit when it or a descendant has such a corner; the fits are solved in
+   prefix order (parents first), and a node whose own is singular takes
+   its parent's. The errors start at 0. */
+static void dvr__model_fits(dvr__mbuild *m)
 {
-    const dvr_scene *scene = m->scene;
-    size_t gi, v;
-    for (gi = 0; gi < scene->grid_count; gi++) {
-        const dvr__grid *G = &scene->grids[gi];
-        if (G->g.kind == DVR_GRID_SURFACE) continue;
-        for (v = 0; v < G->vertex_count; v++) {
-            double p[3], s;
-            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
-            if (!dvr__point_finite(G, v, 1)) continue;
-            dvr__grid_point(&G->g, v, p);
-            s = dvr__grid_scalar(G, v);
-            if (!isfinite(s)) continue;
-            dvr__model_point(m, 0, 0, p, s);
+    size_t n = m->scene->node_count;
+    for (size_t v = 0; v < n; v++) {
+        m->need[v] = 0;
+        for (int k = 0; k < 8; k++)
+            if (!(m->best[8 * v + (size_t)k] < HUGE_VAL)) m->need[v] = 1;
+    }
+    for (size_t v = n; v-- > 1;)
+        if (m->need[v]) m->need[m->parent[v]] = 1;
+    if (m->need[0]) dvr__model_vertices(m);             /* pass 0: the least squares */
+    for (size_t v = 0; v < n; v++) {
+        float *md = dvr__model_of(m->scene, v);
+        md[8] = 0;
+        if (!m->need[v]) continue;
+        if (dvr__model_solve(m->lsq + 14 * v, m->fit + 4 * v)) m->fit_node[v] = (uint32_t)v;
+        else if (v > 0) m->fit_node[v] = m->fit_node[m->parent[v]];
+        else {                                          /* the root: the mean, or 0 */
+            m->fit[0] = m->lsq[0] > 0 ? m->lsq[10] / m->lsq[0] : 0.0;
+            m->fit[1] = m->fit[2] = m->fit[3] = 0;
+            m->fit_node[0] = 0;
+        }
+        const double *x = m->fit + 4 * m->fit_node[v], *xr = m->reg + 6 * m->fit_node[v];
+        for (int k = 0; k < 8; k++) {
+            double q[3], u[3];
+            if (m->best[8 * v + (size_t)k] < HUGE_VAL) continue;
+            dvr__box_corner(m->reg + 6 * v, k, q);
+            dvr__model_local(xr, q, u);
+            md[k] = (float)(x[0] + x[1] * u[0] + x[2] * u[1] + x[3] * u[2]);
         }
     }
 }
@@ -4522,11 +4574,9 @@ static void dvr__model_vertices(dvr__mbuild *m)
 static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
 {
     const dvr_allocator *al = &scene->allocator;
-    size_t n = scene->node_count, v;
-    dvr__mbuild m;
+    size_t n = scene->node_count;
+    dvr__mbuild m = { .scene = scene };
     dvr_result r = DVR_OK;
-    memset(&m, 0, sizeof m);
-    m.scene = scene;
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
@@ -4535,66 +4585,21 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
     m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need)
         r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
-        goto done;
+    else {
+        dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
+        for (size_t gi = 0; gi < scene->grid_count; gi++)
+            dvr__model_locate_grid(&m, &scene->grids[gi]);
+        dvr__model_fits(&m);
+        m.pass = 1;
+        dvr__model_vertices(&m);                        /* errors, data ranges */
+        scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
+        scene->info.bytes += scene->info.models_bytes;
+        for (size_t v = 0; v < n; v++)
+            if (dvr__model_of(scene, v)[8] > scene->info.model_error_max)
+                scene->info.model_error_max = dvr__model_of(scene, v)[8];
     }
-    dvr__model_regions(&m, 0, scene->info.bounds, 0, 0);
-    for (v = 0; v < 14 * n; v++) m.lsq[v] = 0;
-    for (v = 0; v < n; v++) {
-        scene->model[DVR__MODEL_FLOATS * v + 9] = HUGE_VALF;
-        scene->model[DVR__MODEL_FLOATS * v + 10] = -HUGE_VALF;
-    }
-    for (v = 0; v < 8 * n; v++) m.best[v] = HUGE_VAL;
-    {                                                   /* the corners, cell by cell */
-        size_t gi;
-        for (gi = 0; gi < scene->grid_count; gi++) dvr__model_locate_grid(&m, &scene->grids[gi]);
-    }
-    for (v = 0; v < n; v++) {                           /* which nodes may need a fit */
-        int k;
-        m.need[v] = 0;
-        for (k = 0; k < 8; k++)
-            if (!(m.best[8 * v + (size_t)k] < HUGE_VAL)) m.need[v] = 1;
-    }
-    for (v = n; v-- > 1;)                               /* and their ancestors (prefix order) */
-        if (m.need[v]) m.need[m.parent[v]] = 1;
-    if (m.need[0]) {
-        m.pass = 0;
-        dvr__model_vertices(&m);                        /* least squares */
-    }
-    for (v = 0; v < n; v++) {                           /* prefix order: parents first */
-        if (!m.need[v]) continue;
-        if (dvr__model_fit(m.lsq + 14 * v, m.fit + 4 * v)) m.fit_node[v] = (uint32_t)v;
-        else if (v > 0) m.fit_node[v] = m.fit_node[m.parent[v]];
-        else {                                          /* the root: the mean, or 0 */
-            m.fit[0] = m.lsq[0] > 0 ? m.lsq[10] / m.lsq[0] : 0.0;
-            m.fit[1] = m.fit[2] = m.fit[3] = 0;
-            m.fit_node[0] = 0;
-        }
-    }
-    for (v = 0; v < n; v++) {                           /* corners inside no cell */
-        const double *r6 = m.reg + 6 * v;
-        int k;
-        for (k = 0; k < 8; k++) {
-            double q[3], u[3];
-            const double *x = m.fit + 4 * m.fit_node[v];
-            if (m.best[8 * v + (size_t)k] < HUGE_VAL) continue;
-            q[0] = r6[(k & 1) ? 3 : 0];
-            q[1] = r6[(k & 2) ? 4 : 1];
-            q[2] = r6[(k & 4) ? 5 : 2];
-            dvr__model_local(m.reg + 6 * m.fit_node[v], q, u);
-            scene->model[DVR__MODEL_FLOATS * v + (size_t)k] = (float)(x[0] + x[1] * u[0] + x[2] * u[1] + x[3] * u[2]);
-        }
-        scene->model[DVR__MODEL_FLOATS * v + 8] = 0;
-    }
-    m.pass = 1;
-    dvr__model_vertices(&m);                            /* errors, data ranges */
-    scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
-    scene->info.bytes += scene->info.models_bytes;
-    for (v = 0; v < n; v++)
-        if (scene->model[DVR__MODEL_FLOATS * v + 8] > scene->info.model_error_max)
-            scene->info.model_error_max = scene->model[DVR__MODEL_FLOATS * v + 8];
-done:
     dvr__free(al, m.reg);
     dvr__free(al, m.parent);
     dvr__free(al, m.lsq);
@@ -4609,112 +4614,109 @@ done:
 /* Previews: paper §5.3, and the mixture its "future implementation"
    planned. A render with an acceptable error traverses the tree like the
    culling above; a node whose model error is below it (in the paper's
-   mode also a leaf) is not descended: its polygons, and its subtree's,
-   are left out, and its region is drawn as a box with the trilinear
-   model instead. A box larger on screen than preview_box_pixels is split
-   in eight, recursively (the paper's on-the-fly subdivision): the model
-   is the same, but the extra faces cut the sight line into shorter
-   segments, along which the renderer takes the scalar to be linear.
+   mode, DVR_PREVIEW_MODELS, also any leaf) is not descended: its polygons,
+   and its subtree's, are left out, and its region is drawn as a box with
+   the trilinear model instead. A box larger on screen than
+   preview_box_pixels is split in eight, recursively (the paper's
+   on-the-fly subdivision): the model is the same, but the extra faces cut
+   the sight line into shorter segments, along which the renderer takes
+   the scalar to be linear. At acceptable error 0 the mixed mode draws no
+   model (the test is "below"): it is the full render.
 
    How the two kinds of region meet. The model boxes are polygons like any
    other: their 12 triangles go through the same y-buckets, y-actives and
    x-actives, so on every sight line the box faces, the polygons kept in
-   full detail and the boundary polygons all sit in one depth order, and
-   the segments between adjacent x-actives still partition the sight
-   line. Each segment lies wholly in one kind of region, because a border
-   between the kinds is a face of a model box. So nothing is counted
-   twice and nothing is skipped: there are no cracks or overlaps by
-   construction, whatever the sizes of neighbouring boxes (a big box
-   against small ones, a T-junction, needs no stitching, since no box is
-   drawn as a closed cell on its own).
-   - Which region a segment is in: after each box face (and at the start)
-     the region is looked up once, by descending the tree with the world
-     point of the next segment's midpoint; the nodes drawn by a model are
-     marked for the render. Between box faces the region cannot change.
-     A sliver between coincident faces (two boxes meeting, or a grid face
-     lying in a box face) has its midpoint on the border, so the lookup is
+   full detail and the boundary polygons sit in one depth order, and the
+   segments between adjacent x-actives still partition the sight line.
+   Each segment lies wholly in one kind of region, because a border
+   between the kinds is a box face. So nothing is counted twice or
+   skipped: no cracks or overlaps by construction, whatever the sizes of
+   neighbouring boxes (a big box against small ones, a T-junction, needs
+   no stitching, since no box is drawn as a closed cell on its own).
+   - Which region a segment is in is looked up at the start and after each
+     box face (between box faces it cannot change), by descending the tree
+     with the world point of the next segment's midpoint; the nodes drawn
+     by a model are marked for the render. A sliver between coincident
+     faces (two boxes meeting, or a grid face lying in a box face) has its
+     midpoint on the border, so it may name either side: the lookup is
      repeated for the segment after it.
    - A segment in a model region takes both end values from the model at
      its end points (world = the pixel's sight line at that depth); the
-     polygons of the tree's ancestors that pass through the region, and the
-     boundary polygons, only cut it into more pieces.
-   - A segment in full detail takes its values from its polygons, as in a
-     full render. A box face carries a value too: the model's, at that
-     point. So the field is continuous across the border, and off the
-     truth by less than the acceptable error there.
-   - What is inside a grid (holes, the gaps between grids, a body inside
-     a background grid) is still decided by the boundary polygons, which
-     the tree never culls, and surfaces are never culled either. A model
-     box therefore draws only the part of its region that holds data, and
-     its corner values outside the data are an extrapolation that no
-     segment samples.
-   What the error bounds. The measures (dvr_preview_measure) bound what a
-   node's model does to the segments inside its region. At a border the
-   segments on the detailed side also take the model's value at the box
-   face, so a model's error reaches up to the next polygon into its
-   detailed neighbour too; neither measure counts that, and a sharp
-   transfer function can show it.
-   A preview at acceptable error 0 in the mixed mode draws no model (the
-   test is "below") and is the full render. */
-
+     polygons of the tree's ancestors that pass through the region, and
+     the boundary polygons, only cut it into more pieces. A segment in
+     full detail takes its values from its polygons, as in a full render;
+     a box face carries the model's value at that point, so the field is
+     continuous across the border, and off the truth by less than the
+     acceptable error there.
+   - What is inside a grid (holes, the gaps between grids, a body inside a
+     background grid) is still decided by the boundary polygons, which the
+     tree never culls (nor the surfaces). So a model box draws only the
+     part of its region that holds data, and its corner values outside the
+     data are an extrapolation that no segment samples.
+   What the error bounds: the measures (dvr_preview_measure) bound what a
+   node's model does to the segments inside its region. The segments on
+   the detailed side of a border take the model's value at the box face
+   too, so a model's error reaches up to the next polygon into its
+   detailed neighbour; neither measure counts that, and a sharp transfer
+   function can show it. */
 
 #define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
 
-/* The box `r` of node v, split until it is small on screen. */
-static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
+/* Appends box r of node v (region nr) to the frame's model boxes; 0 when
+   out of memory or out of local polygon IDs. */
+static int dvr__preview_box_add(dvr__frame *f, size_t v, const double nr[6], const double r[6])
 {
-    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, P[8][3];
-    int k, behind = 0;
-    for (k = 0; k < 3; k++)                     /* outside the Vbb: no drawn segment */
-        if (r[k + 3] < f->vbb[k] || r[k] > f->vbb[k + 3]) return 1;
-    for (k = 0; k < 8; k++) {
-        double p[3];
-        p[0] = r[(k & 1) ? 3 : 0];
-        p[1] = r[(k & 2) ? 4 : 1];
-        p[2] = r[(k & 4) ? 5 : 2];
-        if (!dvr__view_project(f, p, P[k])) behind = 1;
-        if (P[k][0] < lo[0]) lo[0] = P[k][0];
-        if (P[k][0] > hi[0]) hi[0] = P[k][0];
-        if (P[k][1] < lo[1]) lo[1] = P[k][1];
-        if (P[k][1] > hi[1]) hi[1] = P[k][1];
-    }
-    if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
-    if ((behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels) && level < DVR__MBOX_MAX_SPLIT) {
-        double c[6], mid[3];
-        int o;
-        for (k = 0; k < 3; k++) mid[k] = 0.5 * (r[k] + r[k + 3]);
-        for (o = 0; o < 8; o++) {
-            for (k = 0; k < 3; k++) {
-                c[k] = (o >> k & 1) ? mid[k] : r[k];
-                c[k + 3] = (o >> k & 1) ? r[k + 3] : mid[k];
-            }
-            if (!dvr__preview_boxes(f, v, nr, c, level + 1)) return 0;
-        }
-        return 1;
-    }
     if (f->mbox_count == f->mbox_cap) {
         size_t cap = f->mbox_cap ? 2 * f->mbox_cap : 256;
-        dvr__mbox *m;
-        if ((cap * 12) >> DVR__GRID_SHIFT) return 0;
-        m = (dvr__mbox *)dvr__frame_alloc(f, cap, sizeof *m);
-        if (!m) return 0;
-        if (f->mbox_count) memcpy(m, f->mbox, f->mbox_count * sizeof *m);
+        if ((cap * DVR__BOX_TRIANGLES) >> DVR__GRID_SHIFT) return 0;
+        dvr__mbox *grown = (dvr__mbox *)dvr__frame_alloc(f, cap, sizeof *grown);
+        if (!grown) return 0;
+        if (f->mbox_count) memcpy(grown, f->mbox, f->mbox_count * sizeof *grown);
         dvr__frame_release(f, f->mbox);
-        f->mbox = m;
+        f->mbox = grown;
         f->mbox_cap = cap;
     }
-    {
-        dvr__mbox *m = &f->mbox[f->mbox_count++];
-        memcpy(m->r, r, sizeof m->r);
-        memcpy(m->nr, nr, sizeof m->nr);
-        m->node = (uint32_t)v;
-        for (k = 0; k < 8; k++) {
-            double p[3];
-            p[0] = r[(k & 1) ? 3 : 0];
-            p[1] = r[(k & 2) ? 4 : 1];
-            p[2] = r[(k & 4) ? 5 : 2];
-            dvr__view_project_f(f, p, m->screen[k]);
+    dvr__mbox *m = &f->mbox[f->mbox_count++];
+    memcpy(m->r, r, sizeof m->r);
+    memcpy(m->nr, nr, sizeof m->nr);
+    m->node = (uint32_t)v;
+    for (int k = 0; k < 8; k++) {
+        double p[3];
+        dvr__box_corner(r, k, p);
+        dvr__view_project_f(f, p, m->screen[k]);
+    }
+    return 1;
+}
+
+/* The box r of node v (region nr), split until it is small on screen.
+   Returns 0 when out of memory. */
+static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
+{
+    if (!dvr__region_meets(f->vbb, r, r + 3)) return 1;   /* outside the Vbb: no drawn segment */
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
+    int behind = 0;
+    for (int k = 0; k < 8; k++) {
+        double p[3], P[3];
+        dvr__box_corner(r, k, p);
+        if (!dvr__view_project(f, p, P)) behind = 1;
+        if (P[0] < lo[0]) lo[0] = P[0];
+        if (P[0] > hi[0]) hi[0] = P[0];
+        if (P[1] < lo[1]) lo[1] = P[1];
+        if (P[1] > hi[1]) hi[1] = P[1];
+    }
+    if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
+    if (!(behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels)
+        || level >= DVR__MBOX_MAX_SPLIT)
+        return dvr__preview_box_add(f, v, nr, r);
+    double mid[3];
+    for (int k = 0; k < 3; k++) mid[k] = 0.5 * (r[k] + r[k + 3]);
+    for (int o = 0; o < 8; o++) {                 /* octant o: bit k picks the high half on axis k */
+        double c[6];
+        for (int k = 0; k < 3; k++) {
+            c[k] = (o >> k & 1) ? mid[k] : r[k];
+            c[k + 3] = (o >> k & 1) ? r[k + 3] : mid[k];
         }
+        if (!dvr__preview_boxes(f, v, nr, c, level + 1)) return 0;
     }
     return 1;
 }
@@ -4725,40 +4727,35 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
    the largest extinction there, times the region's diagonal. */
 static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
 {
-    const float *md = f->scene->model + DVR__MODEL_FLOATS * v;
+    const float *md = dvr__model_of(f->scene, v);
     const dvr_tf_point *p = f->tf.p;
-    double e = md[8], lo = md[9], hi = md[10], s_tau = 0, s_col = 0, tau_max = 0, diag;
-    size_t i;
-    int k;
-    for (k = 0; k < 8; k++) {
+    double e = md[8], lo = md[9], hi = md[10], s_tau = 0, s_col = 0, tau_max = 0, t[4];
+    for (int k = 0; k < 8; k++) {
         if (md[k] < lo) lo = md[k];
         if (md[k] > hi) hi = md[k];
     }
     lo -= e;
     hi += e;
-    for (i = 0; i < f->tf.n; i++)                 /* extinction at the points inside */
+    for (size_t i = 0; i < f->tf.n; i++)          /* extinction at the points inside, and at the ends */
         if (p[i].value >= lo && p[i].value <= hi && p[i].tau > tau_max) tau_max = p[i].tau;
-    {
-        double t[4];
-        dvr__tf_lookup(&f->tf, lo, t);
-        if (t[3] > tau_max) tau_max = t[3];
-        dvr__tf_lookup(&f->tf, hi, t);
-        if (t[3] > tau_max) tau_max = t[3];
-    }
-    for (i = 0; i + 1 < f->tf.n; i++) {            /* slopes of the pieces that meet [lo, hi] */
-        double dv = p[i + 1].value - p[i].value, dt, dc;
+    dvr__tf_lookup(&f->tf, lo, t);
+    if (t[3] > tau_max) tau_max = t[3];
+    dvr__tf_lookup(&f->tf, hi, t);
+    if (t[3] > tau_max) tau_max = t[3];
+    for (size_t i = 0; i + 1 < f->tf.n; i++) {    /* slopes of the pieces that meet [lo, hi] */
         if (p[i + 1].value < lo || p[i].value > hi) continue;
-        dt = fabs(p[i + 1].tau - p[i].tau);
-        dc = fabs(p[i + 1].r - p[i].r);
+        double dv = p[i + 1].value - p[i].value, dt = fabs(p[i + 1].tau - p[i].tau);
+        double dc = fabs(p[i + 1].r - p[i].r);
         if (fabs(p[i + 1].g - p[i].g) > dc) dc = fabs(p[i + 1].g - p[i].g);
         if (fabs(p[i + 1].b - p[i].b) > dc) dc = fabs(p[i + 1].b - p[i].b);
         if (dt == 0 && dc == 0) continue;
-        if (!(dv > 0)) return HUGE_VAL;            /* a step inside: no bound */
+        if (!(dv > 0)) return HUGE_VAL;           /* a step inside: no bound */
         if (dt / dv > s_tau) s_tau = dt / dv;
         if (dc / dv > s_col) s_col = dc / dv;
     }
-    diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1]) + (r[5] - r[2]) * (r[5] - r[2]));
-    if (s_tau == 0 && tau_max == 0) return 0;      /* clear whatever the model's error */
+    if (s_tau == 0 && tau_max == 0) return 0;     /* clear whatever the model's error */
+    double diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1])
+                       + (r[5] - r[2]) * (r[5] - r[2]));
     return e * (s_tau + s_col * tau_max) * diag;
 }
 
@@ -4773,21 +4770,21 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     dvr__frame *f = (dvr__frame *)c->f;
     const dvr_scene *scene = f->scene;
     const dvr__node *nd = &scene->nodes[v];
-    size_t own_end, left_end, left = v + 1, right = nd->right;
-    int axis = depth % 3, where, sl = 1, sr = 1;
-    double rl[6], rr[6];
-    where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
+    size_t left = v + 1, right = nd->right;
+    int where = inside ? 2 : f->desc->no_culling == 1 ? 1 : dvr__cull_test(c, r);
     if (where == 0) return 2;
-    if ((f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
-                                                         : scene->model[DVR__MODEL_FLOATS * v + 8]) < f->preview_below
-        || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
+    double error = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? dvr__preview_optical(f, v, r)
+                                                                  : dvr__model_of(scene, v)[8];
+    if (error < f->preview_below || (f->preview == DVR_PREVIEW_MODELS && !nd->has_left && !right)) {
         f->modelled[v] = 1;
         f->stats.nodes_modelled++;
         return dvr__preview_boxes(f, v, r, r, 0) ? 2 : 0;
     }
-    left_end = right ? scene->nodes[right].begin : end;
-    own_end = nd->has_left ? scene->nodes[left].begin : left_end;
-    dvr__kd_halves(r, axis, rl, rr);
+    size_t left_end = right ? scene->nodes[right].begin : end;
+    size_t own_end = nd->has_left ? scene->nodes[left].begin : left_end;
+    double rl[6], rr[6];
+    int sl = 1, sr = 1;
+    dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left && !(sl = dvr__preview_node(c, left, left_end, rl, depth + 1, where == 2))) return 0;
     if (right && !(sr = dvr__preview_node(c, right, end, rr, depth + 1, where == 2))) return 0;
     if (nd->has_left && right && sl == 2 && sr == 2) return 2;
@@ -4806,43 +4803,36 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
    is off the data by up to its own error plus the larger node's. */
 typedef struct dvr__mnode { uint32_t node; int depth; double r[6]; } dvr__mnode;
 
-static void dvr__preview_collect(const dvr__frame *f, size_t v, const double r[6], int depth, dvr__mnode *out,
-                                 size_t *n)
-{
-    const dvr__node *nd = &f->scene->nodes[v];
-    int axis = depth % 3;
-    double rl[6], rr[6];
-    if (f->modelled[v]) {
-        out[*n].node = (uint32_t)v;
-        out[*n].depth = depth;
-        memcpy(out[*n].r, r, sizeof out[*n].r);
-        (*n)++;
-        return;
-    }
-    dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left) dvr__preview_collect(f, v + 1, rl, depth + 1, out, n);
-    if (nd->right) dvr__preview_collect(f, nd->right, rr, depth + 1, out, n);
-}
+typedef struct dvr__msnap {
+    const dvr__frame *f;
+    dvr__mnode *list;            /* the modelled nodes; or, */
+    size_t n;
+    const double *q;             /* for corner q, the largest modelled node holding it */
+    dvr__mnode best;
+    int found;
+} dvr__msnap;
 
-/* The largest (least deep) modelled node whose closed region holds q. */
-static void dvr__preview_top(const dvr__frame *f, size_t v, const double r[6], int depth, const double q[3],
-                             long *best, int *best_depth, double best_r[6])
+/* The modelled nodes in node v's subtree (region r): all of them into the
+   list (s->q NULL), or the largest (least deep) whose closed region holds
+   q. */
+static void dvr__preview_descend(dvr__msnap *s, size_t v, const double r[6], int depth)
 {
-    const dvr__node *nd = &f->scene->nodes[v];
-    int axis = depth % 3, k;
+    const dvr__node *nd = &s->f->scene->nodes[v];
+    const double *q = s->q;
+    int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
-    if (*best >= 0 && depth >= *best_depth) return;
-    for (k = 0; k < 3; k++)
-        if (q[k] < r[k] || q[k] > r[k + 3]) return;
-    if (f->modelled[v]) {
-        *best = (long)v;
-        *best_depth = depth;
-        memcpy(best_r, r, 6 * sizeof(double));
+    if (q && ((s->found && depth >= s->best.depth) || !dvr__region_meets(r, q, q))) return;
+    if (s->f->modelled[v]) {
+        dvr__mnode *o = q ? &s->best : &s->list[s->n++];
+        o->node = (uint32_t)v;
+        o->depth = depth;
+        memcpy(o->r, r, sizeof o->r);
+        s->found = 1;
         return;
     }
     dvr__kd_halves(r, axis, rl, rr);
-    if (nd->has_left && q[axis] <= mid) dvr__preview_top(f, v + 1, rl, depth + 1, q, best, best_depth, best_r);
-    if (nd->right && q[axis] >= mid) dvr__preview_top(f, nd->right, rr, depth + 1, q, best, best_depth, best_r);
+    if (nd->has_left && (!q || q[axis] <= mid)) dvr__preview_descend(s, v + 1, rl, depth + 1);
+    if (nd->right && (!q || q[axis] >= mid)) dvr__preview_descend(s, nd->right, rr, depth + 1);
 }
 
 static int dvr__mnode_cmp(const void *a, const void *b)
@@ -4856,34 +4846,31 @@ static int dvr__mnode_cmp(const void *a, const void *b)
 static int dvr__preview_snap(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
-    size_t n = 0, i;
-    dvr__mnode *list = (dvr__mnode *)dvr__frame_alloc(f, f->stats.nodes_modelled + 1, sizeof *list);
+    dvr__msnap s = { .f = f };
+    s.list = (dvr__mnode *)dvr__frame_alloc(f, f->stats.nodes_modelled + 1, sizeof *s.list);
     f->mcorner = (float *)dvr__frame_alloc(f, scene->node_count, 8 * sizeof(float));
-    if (!list || !f->mcorner) {
-        dvr__frame_release(f, list);
+    if (!s.list || !f->mcorner) {
+        dvr__frame_release(f, s.list);
         return 0;
     }
-    dvr__preview_collect(f, 0, scene->info.bounds, 0, list, &n);
-    for (i = 0; i < n; i++)
-        memcpy(f->mcorner + 8 * (size_t)list[i].node, scene->model + DVR__MODEL_FLOATS * (size_t)list[i].node,
+    dvr__preview_descend(&s, 0, scene->info.bounds, 0);
+    for (size_t i = 0; i < s.n; i++)
+        memcpy(f->mcorner + 8 * (size_t)s.list[i].node, dvr__model_of(scene, s.list[i].node),
                8 * sizeof(float));
-    qsort(list, n, sizeof *list, dvr__mnode_cmp);       /* larger nodes first */
-    for (i = 0; i < n; i++) {
-        int k;
-        for (k = 0; k < 8; k++) {
-            double q[3], br[6];
-            long b = -1;
-            int bd = 0;
-            q[0] = list[i].r[(k & 1) ? 3 : 0];
-            q[1] = list[i].r[(k & 2) ? 4 : 1];
-            q[2] = list[i].r[(k & 4) ? 5 : 2];
-            dvr__preview_top(f, 0, scene->info.bounds, 0, q, &b, &bd, br);
-            if (b >= 0 && bd < list[i].depth)
-                f->mcorner[8 * (size_t)list[i].node + (size_t)k] =
-                    (float)dvr__model_eval(f->mcorner + 8 * (size_t)b, br, q);
+    qsort(s.list, s.n, sizeof *s.list, dvr__mnode_cmp);       /* larger nodes first */
+    for (size_t i = 0; i < s.n; i++)
+        for (int k = 0; k < 8; k++) {
+            const dvr__mnode *a = &s.list[i];
+            double q[3];
+            dvr__box_corner(a->r, k, q);
+            s.q = q;
+            s.found = 0;
+            dvr__preview_descend(&s, 0, scene->info.bounds, 0);
+            if (s.found && s.best.depth < a->depth)
+                f->mcorner[8 * (size_t)a->node + (size_t)k] =
+                    (float)dvr__model_eval(f->mcorner + 8 * (size_t)s.best.node, s.best.r, q);
         }
-    }
-    dvr__frame_release(f, list);
+    dvr__frame_release(f, s.list);
     return 1;
 }
 
@@ -4894,18 +4881,13 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
     const dvr_scene *scene = f->scene;
     double r[6];
     size_t v = 0;
-    int depth = 0, k;
     memcpy(r, scene->info.bounds, sizeof r);
-    for (k = 0; k < 3; k++)
+    for (int k = 0; k < 3; k++)
         if (!(p[k] >= r[k] && p[k] <= r[k + 3])) return -1;
-    for (;;) {
+    for (int depth = 0; !f->modelled[v]; depth++) {
         const dvr__node *nd = &scene->nodes[v];
         int axis = depth % 3;
         double mid = 0.5 * (r[axis] + r[axis + 3]);
-        if (f->modelled[v]) {
-            memcpy(region, r, sizeof r);
-            return (long)v;
-        }
         if (p[axis] < mid) {
             if (!nd->has_left) return -1;
             r[axis + 3] = mid;
@@ -4915,8 +4897,9 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
             r[axis] = mid;
             v = nd->right;
         }
-        depth++;
     }
+    memcpy(region, r, sizeof r);
+    return (long)v;
 }
 
 /* The pixel's sight line in world coordinates: the point at screen depth
@@ -4925,63 +4908,47 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
 static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
 {
     double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
-    int k;
     if (f->ortho) {
-        double m = f->pixels_per_unit;
-        o[0] = X / m - f->t[0];
-        o[1] = Y / m - f->t[1];
-        o[2] = 0;
+        double ppu = f->pixels_per_unit;
+        o[0] = X / ppu - f->t[0];
+        o[1] = Y / ppu - f->t[1];
         v[0] = v[1] = 0;
-        v[2] = 1 / m;
+        v[2] = 1 / ppu;
     } else {
         v[0] = X / f->es;
         v[1] = Y / f->es;
         v[2] = -1;
     }
-    for (k = 0; k < 3; k++) {                   /* world = c + R^T view */
+    for (int k = 0; k < 3; k++) {                 /* world = c + R^T view */
         b->ray_d[k] = f->R[k] * v[0] + f->R[3 + k] * v[1] + f->R[6 + k] * v[2];
         b->ray_o[k] = f->ortho ? f->c[k] + f->R[k] * o[0] + f->R[3 + k] * o[1] + f->R[6 + k] * o[2] : f->eye[k];
     }
     b->model_unknown = 1;
     b->model_node = -1;
-    m->k = (size_t)-1;
-    m->node = -1;
-    m->v = 0;
+    *m = (dvr__model_ends){ .k = (size_t)-1, .node = -1, .v = 0 };
 }
 
+/* The world point at screen depth z of the pixel's sight line. */
 static void dvr__preview_point(const dvr__frame *f, const dvr__band *b, double z, double p[3])
 {
     double g = f->ortho ? z : f->A * f->K / (f->K + z);
-    p[0] = b->ray_o[0] + g * b->ray_d[0];
-    p[1] = b->ray_o[1] + g * b->ray_d[1];
-    p[2] = b->ray_o[2] + g * b->ray_d[2];
+    for (int k = 0; k < 3; k++) p[k] = b->ray_o[k] + g * b->ray_d[k];
 }
 
-/* The current region's model at screen depth z. */
-static double dvr__preview_value(const dvr__frame *f, const dvr__band *b, double z)
+/* Node v's model as drawn (r: its region) at screen depth z. */
+static double dvr__preview_model_at(const dvr__frame *f, const dvr__band *b, long v, const double r[6],
+                                    double z)
 {
     double p[3];
     dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->mcorner + 8 * (size_t)b->model_node, b->model_r, p);
+    return dvr__model_eval(f->mcorner + 8 * (size_t)v, r, p);
 }
 
 /* The value a model box face carries: its own node's model at that point. */
 static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z)
 {
-    const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - 12) / 12];
-    double p[3];
-    dvr__preview_point(f, b, z, p);
-    return dvr__model_eval(f->mcorner + 8 * (size_t)m->node, m->nr, p);
-}
-
-/* Before segment (z1, z2) in the model state "unknown": find its region. */
-static void dvr__preview_locate(const dvr__frame *f, dvr__band *b, double z1, double z2)
-{
-    double p[3];
-    dvr__preview_point(f, b, 0.5 * (z1 + z2), p);
-    b->model_node = dvr__preview_find(f, p, b->model_r);
-    b->model_unknown = 0;
-    b->model_lookups++;
+    const dvr__mbox *m = &f->mbox[((id & DVR__LOCAL_MASK) - DVR__BOX_TRIANGLES) / DVR__BOX_TRIANGLES];
+    return dvr__preview_model_at(f, b, (long)m->node, m->nr, z);
 }
 
 /* The seam of the pixels: the end values of segment (k-1, k), of length L,
@@ -4992,17 +4959,20 @@ static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k,
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
-    if (b->model_unknown) {
-        dvr__preview_locate(f, b, xa[k - 1].z, xa[k].z);
-        /* a sliver between coincident faces: its midpoint lies on a border,
-           so it may name either side; ask again after it */
-        if (L < 1e-6 * f->d) b->model_unknown = 1;
+    if (b->model_unknown) {                       /* find the region, from the segment's midpoint */
+        double p[3];
+        dvr__preview_point(f, b, 0.5 * (xa[k - 1].z + xa[k].z), p);
+        b->model_node = dvr__preview_find(f, p, b->model_r);
+        b->model_unknown = 0;
+        b->model_lookups++;
+        if (L < 1e-6 * f->d) b->model_unknown = 1;   /* a sliver: ask again after it */
     }
     if (b->model_node < 0) return 0;
     /* the front end is the last model segment's back end when that was this
        node's too */
-    *va = m->node == b->model_node && m->k == k - 1 ? m->v : dvr__preview_value(f, b, xa[k - 1].z);
-    *vb = dvr__preview_value(f, b, xa[k].z);
+    *va = m->node == b->model_node && m->k == k - 1
+              ? m->v : dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k - 1].z);
+    *vb = dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k].z);
     m->node = b->model_node;
     m->k = k;
     m->v = *vb;
