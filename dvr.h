@@ -1913,6 +1913,7 @@ typedef struct dvr__model_ends {
     double v;                    /* ... this value; node -1: none */
 } dvr__model_ends;
 static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y);
+static void dvr__ybuckets_mboxes(struct dvr__work *w, int pass, size_t bx0, size_t bx1);
 static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z);
 static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
                                      double *vb);
@@ -2370,8 +2371,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     return 1;
 }
 
-static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside);
-static int dvr__preview_snap(dvr__frame *f);
+static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
 
 /* The possibly-visible list: the boundary list, then the culled Tid
    ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
@@ -2389,17 +2389,8 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
         c.near_box[k + 3] = f->has_box ? f->vbb[k + 3] + scene->max_cell : HUGE_VAL;
     }
     dvr__cull_add(&c, scene->always, scene->always_count);
-    if (f->preview) {                        /* >>impl-preview */
-        double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
-        f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
-                         : f->desc->preview_error * (range > 0 ? range : 1.0);
-        f->box_pixels = f->desc->preview_box_pixels;
-        f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
-        if (!f->modelled) return (size_t)-1;
-        memset(f->modelled, 0, scene->node_count);
-        if (!dvr__preview_node(&c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return (size_t)-1;
-        if (f->stats.nodes_modelled && !dvr__preview_snap(f)) return (size_t)-1;
-        f->stats.model_boxes = f->mbox_count;
+    if (f->preview) {                        /* a preview's own traversal */
+        if (!dvr__preview_select(&c)) return (size_t)-1;
     } else if (scene->node_count)
         dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
     *out = c.out;
@@ -2588,25 +2579,6 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
         const float *sv = f->screen + 3 * G->vertex_offset;
         dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
         dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i], boundary);
-    }
-}
-
-/* A preview's model boxes bx0 .. bx1-1: their faces, except that a face
-   inside its node is drawn once, as the min face of the boxes on its far
-   side, which tile it. */
-static void dvr__ybuckets_mboxes(dvr__work *w, int pass, size_t bx0, size_t bx1)
-{
-    const dvr__frame *f = w->f;
-    for (size_t bx = bx0; bx < bx1; bx++) {
-        const float (*sc)[3] = (const float (*)[3])f->mbox[bx].screen;
-        for (uint64_t t = 0; t < DVR__BOX_TRIANGLES; t++) {
-            const int *q = dvr__box_quads[t >> 1];
-            int half = (int)(t & 1), axis = (int)(t >> 2);
-            if ((t >> 1 & 1) && f->mbox[bx].r[axis + 3] != f->mbox[bx].nr[axis + 3]) continue;
-            dvr__ybucket_put(w, pass, sc[q[0]], sc[q[half ? 2 : 1]], sc[q[half ? 3 : 2]],
-                             ((uint64_t)f->scene->grid_count << DVR__GRID_SHIFT)
-                                 | (DVR__BOX_TRIANGLES * (bx + 1) + t), 0);
-        }
     }
 }
 
@@ -4977,6 +4949,46 @@ static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k,
     m->k = k;
     m->v = *vb;
     return 1;
+}
+
+/* The preview's part of step 2 (from dvr__kdtree_visible): the measure's
+   threshold, the traversal that marks the nodes drawn by their models and
+   collects the polygons kept in full detail, then the models' corners made
+   continuous. Returns 0 when out of memory. */
+static int dvr__preview_select(dvr__cull *c)
+{
+    dvr__frame *f = (dvr__frame *)c->f;
+    const dvr_scene *scene = f->scene;
+    double range = scene->info.scalar_range[1] - scene->info.scalar_range[0];
+    f->preview_below = f->desc->preview_measure == DVR_PREVIEW_OPTICAL ? f->desc->preview_error
+                     : f->desc->preview_error * (range > 0 ? range : 1.0);
+    f->box_pixels = f->desc->preview_box_pixels;
+    f->modelled = (unsigned char *)dvr__frame_alloc(f, scene->node_count, 1);
+    if (!f->modelled) return 0;
+    memset(f->modelled, 0, scene->node_count);
+    if (!dvr__preview_node(c, 0, scene->tid_count, scene->info.bounds, 0, 0)) return 0;
+    if (f->stats.nodes_modelled && !dvr__preview_snap(f)) return 0;
+    f->stats.model_boxes = f->mbox_count;
+    return 1;
+}
+
+/* A preview's model boxes bx0 .. bx1-1: their faces, except that a face
+   inside its node is drawn once, as the min face of the boxes on its far
+   side, which tile it. */
+static void dvr__ybuckets_mboxes(dvr__work *w, int pass, size_t bx0, size_t bx1)
+{
+    const dvr__frame *f = w->f;
+    for (size_t bx = bx0; bx < bx1; bx++) {
+        const float (*sc)[3] = (const float (*)[3])f->mbox[bx].screen;
+        for (uint64_t t = 0; t < DVR__BOX_TRIANGLES; t++) {
+            const int *q = dvr__box_quads[t >> 1];
+            int half = (int)(t & 1), axis = (int)(t >> 2);
+            if ((t >> 1 & 1) && f->mbox[bx].r[axis + 3] != f->mbox[bx].nr[axis + 3]) continue;
+            dvr__ybucket_put(w, pass, sc[q[0]], sc[q[half ? 2 : 1]], sc[q[half ? 3 : 2]],
+                             ((uint64_t)f->scene->grid_count << DVR__GRID_SHIFT)
+                                 | (DVR__BOX_TRIANGLES * (bx + 1) + t), 0);
+        }
+    }
 }
 
 /* ---- >>impl-api -------------------------------------------------------- */
