@@ -27,7 +27,7 @@
        >>api-errors >>api-memory >>api-grids >>api-scene >>api-view >>api-tf
        >>api-image >>api-render
        >>impl-config >>impl-util >>impl-scene    utilities, the data model
-       >>impl-polygons >>impl-kdtree              ingestion (at scene creation)
+       >>impl-polygons >>impl-grids >>impl-kdtree ingestion (at scene creation)
        >>impl-frame                               the render's state and the driver
        >>impl-view >>impl-cull >>impl-ybuckets >>impl-yactives >>impl-xactives
        >>impl-pixel                               the render, step by step
@@ -105,8 +105,9 @@
        image        float RGBA, premultiplied, rows bottom to top.
 
    ALGORITHM   (paper Figure 1; each step names its marker)
-       0. scene creation: the unique faces of unstructured and polyhedral
-          grids, the k-d tree, the nodal models     >>impl-polygons >>impl-kdtree
+       0. scene creation: the grids checked, the unique faces of unstructured
+          and polyhedral grids, the k-d tree, the nodal models
+                                      >>impl-grids >>impl-polygons >>impl-kdtree
        1. world -> screen for every vertex, eqs. (1)-(2)            >>impl-view
        2. the possibly-visible polygons (§5.2; a preview: model boxes for
           some subtrees) into y-buckets by a two-pass counting sort
@@ -1463,6 +1464,231 @@ static size_t dvr__scene_units(const dvr_scene *scene)
     size_t n = 0;
     for (size_t gi = 0; gi < scene->grid_count; gi++) n += dvr__grid_units(&scene->grids[gi]);
     return n;
+}
+
+/* ---- >>impl-grids ----------------------------------------------------- */
+/* Scene creation, grid by grid: the description checked (every size, index
+   and value, before anything is allocated for it), then prepared: bounds,
+   scalar range, the holes of a structured grid (a bit per cell), the unique
+   faces of the others (>>impl-polygons), and the polygon counts. */
+
+/* ---- grids: the checks ------------------------------------------------ */
+/* Each checks one grid's description and sets *out_n to its vertex count. */
+
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the arrays that must be there. */
+static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
+{
+    if (g->index_type != DVR_INDEX_INT32 && g->index_type != DVR_INDEX_INT64)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: index_type must be DVR_INDEX_INT32 or "
+                         "DVR_INDEX_INT64, got %d", gi, (int)g->index_type);
+    if (g->point_count < 3 || g->point_count >= UINT32_MAX)
+        return dvr__fail(err, g->point_count < 3 ? DVR_ERROR_INVALID_ARGUMENT : DVR_ERROR_LIMIT,
+                         "grid %zu: point_count must be 3 .. 2^32-2, got %zu", gi, g->point_count);
+    if (!g->x || !g->y || !g->z)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: x, y and z must be given", gi);
+    if (g->kind == DVR_GRID_SURFACE) {
+        if (!g->triangles || g->triangle_count == 0)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: a surface needs triangles and triangle_count >= 1", gi);
+        for (int c = 0; c < 4; c++)
+            if (!(g->color[c] >= 0 && g->color[c] <= 1))
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: surface colour components must "
+                                 "be in [0, 1], component %d is %g", gi, c, (double)g->color[c]);
+        if (g->triangle_count > DVR__LOCAL_MASK)
+            return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: too many triangles", gi);
+    } else {
+        if (!g->scalar)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: scalar must be given", gi);
+        if (g->cell_count == 0 || g->cell_count >= UINT32_MAX)
+            return dvr__fail(err, g->cell_count ? DVR_ERROR_LIMIT : DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: cell_count must be 1 .. 2^32-2, got %zu", gi, g->cell_count);
+        if (g->kind == DVR_GRID_UNSTRUCTURED && !g->cells)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: cells must be given", gi);
+        if (g->kind == DVR_GRID_POLYHEDRAL
+            && (!g->face_offsets || !g->face_points || !g->owner || g->face_count == 0
+                || (g->internal_face_count && !g->neighbour) || g->internal_face_count > g->face_count))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: a polyhedral grid needs face_count >= 1, "
+                             "face_offsets, face_points, owner, and neighbour for its internal_face_count (%zu) "
+                             "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
+    }
+    *out_n = g->point_count;
+    return DVR_OK;
+}
+
+/* RECTILINEAR: each axis finite and strictly monotonic. */
+static dvr_result dvr__grid_check_axes(const dvr_grid *g, size_t gi, dvr_error *err)
+{
+    const void *ax[3] = { g->x, g->y, g->z };
+    int nn[3] = { g->ni, g->nj, g->nk };
+    for (int a = 0; a < 3; a++) {
+        double prev = dvr__read_real(ax[a], g->type, 0), dir = 0;
+        if (!isfinite(prev))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: rectilinear axis %c value 0 is not finite", gi, 'x' + a);
+        for (int i = 1; i < nn[a]; i++) {
+            double v = dvr__read_real(ax[a], g->type, (size_t)i), step = v - prev;
+            if (!isfinite(v) || step == 0 || (dir != 0 && step * dir < 0))
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: rectilinear axis %c must be finite "
+                                 "and strictly monotonic, but value %d is %g after %g", gi, 'x' + a, i, v, prev);
+            dir = step;
+            prev = v;
+        }
+    }
+    return DVR_OK;
+}
+
+static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
+{
+    size_t n, faces;
+    if (g->kind < DVR_GRID_CURVILINEAR || g->kind > DVR_GRID_SURFACE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "grid %zu: kind must be one of DVR_GRID_CURVILINEAR, _RECTILINEAR, "
+                         "_UNSTRUCTURED, _POLYHEDRAL, _SURFACE; got %d", gi, (int)g->kind);
+    if (g->type != DVR_TYPE_FLOAT32 && g->type != DVR_TYPE_FLOAT64)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d", gi, (int)g->type);
+    if (!dvr__is_structured(g)) return dvr__grid_check_points(g, gi, out_n, err);
+    if (g->ni < 2 || g->nj < 2 || g->nk < 2)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: needs at least 2 vertices in each "
+                         "direction, got %d x %d x %d", gi, g->ni, g->nj, g->nk);
+    if (!g->x || !g->y || !g->z || !g->scalar)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "grid %zu: x, y, z and scalar must all be given (a NULL was found)", gi);
+    if (!dvr__mul_size((size_t)g->ni, (size_t)g->nj, &n) || !dvr__mul_size(n, (size_t)g->nk, &n)
+        || !dvr__mul_size(n, 6, &faces) || (uint64_t)faces > DVR__LOCAL_MASK || n > SIZE_MAX / 16)
+        return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: %d x %d x %d vertices is more than polygon IDs "
+                         "can address", gi, g->ni, g->nj, g->nk);
+    if (g->kind == DVR_GRID_RECTILINEAR) {
+        dvr_result r = dvr__grid_check_axes(g, gi, err);
+        if (r != DVR_OK) return r;
+    }
+    *out_n = n;
+    return DVR_OK;
+}
+
+/* ---- grids: the preparation ------------------------------------------ */
+/* Each fills the bounds (finite points) and scalar range (finite values of
+   cells that are drawn), counts polygons, cells and vertices, and, for a
+   structured grid, marks the cells that cannot be drawn. */
+
+static void dvr__scene_add_point(dvr_scene_info *in, const double p[3])
+{
+    for (int a = 0; a < 3; a++) {
+        if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
+        if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
+    }
+}
+
+static void dvr__scene_add_scalar(dvr_scene_info *in, double s)
+{
+    if (s < in->scalar_range[0]) in->scalar_range[0] = s;
+    if (s > in->scalar_range[1]) in->scalar_range[1] = s;
+}
+
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the
+   cells' indices), point scalars from cell scalars, and a surface's
+   triangle indices. */
+static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    dvr_scene_info *in = &scene->info;
+    int surface = g->kind == DVR_GRID_SURFACE;
+    if (!surface) {
+        dvr_result r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
+                                                        : dvr__faces_build(scene, G, gi, err);
+        if (r == DVR_OK && g->scalar_on_cells) r = dvr__cell_scalars_to_points(scene, G, gi, err);
+        if (r != DVR_OK) return r;
+    }
+    for (size_t v = 0; v < g->point_count; v++) {
+        double p[3];
+        dvr__grid_point(g, v, p);
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+        dvr__scene_add_point(in, p);
+        if (surface) continue;
+        double s = dvr__grid_scalar(G, v);
+        if (isfinite(s)) dvr__scene_add_scalar(in, s);
+    }
+    if (surface) {
+        for (size_t t = 0; t < 3 * g->triangle_count; t++) {
+            int64_t i = dvr__read_index(g->triangles, g->index_type, t);
+            if (i < 0 || (uint64_t)i >= g->point_count)
+                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: triangle %zu has point index %lld; "
+                                 "expected 0 .. %zu", gi, t / 3, (long long)i, g->point_count - 1);
+        }
+        in->polygon_count += g->triangle_count;
+        return DVR_OK;
+    }
+    in->polygon_count += G->tri_count;
+    in->cell_count += g->cell_count;
+    in->vertex_count += g->point_count;
+    return DVR_OK;
+}
+
+/* Structured: G->bad_cell, a bit for every cell with a flagged vertex,
+   counted as a hole if any vertex is a hole, else as invalid. */
+static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const unsigned char *vflag, dvr_error *err)
+{
+    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, nk = (size_t)G->g.nk, sj = ni, sk = ni * nj;
+    size_t bytes = (G->cell_count + 7) / 8, c = 0;
+    dvr_scene_info *in = &scene->info;
+    G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, bytes);
+    if (!G->bad_cell) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    memset(G->bad_cell, 0, bytes);
+    for (size_t k = 0; k + 1 < nk; k++)
+        for (size_t j = 0; j + 1 < nj; j++)
+            for (size_t i = 0; i + 1 < ni; i++, c++) {
+                size_t b = i + ni * (j + nj * k);
+                int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
+                      | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj] | vflag[b + sk + sj + 1];
+                if (!f) continue;
+                G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
+                if (f & 1) in->hole_cell_count++;
+                else in->invalid_cell_count++;
+            }
+    in->bytes += bytes;
+    return DVR_OK;
+}
+
+static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
+{
+    (void)G, (void)gi, (void)axis, (void)base, (void)sides;
+    ++*(uint64_t *)user;
+}
+
+/* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a
+   non-finite position or scalar. */
+static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, bad_vertices = 0;
+    dvr_scene_info *in = &scene->info;
+    unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, G->vertex_count);
+    if (!vflag) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    for (size_t v = 0; v < G->vertex_count; v++) {
+        double p[3];
+        dvr__grid_point(g, v, p);
+        double s = dvr__grid_scalar(G, v);
+        int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+        vflag[v] = 0;
+        if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;
+        else if (!finite_p || !isfinite(s)) vflag[v] = 2;
+        if (vflag[v]) bad_vertices++;
+        if (finite_p) dvr__scene_add_point(in, p);
+        if (!vflag[v]) dvr__scene_add_scalar(in, s);
+    }
+    dvr_result r = bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, err) : DVR_OK;
+    dvr__free(&scene->allocator, vflag);
+    if (r != DVR_OK) return r;
+    if (!G->bad_cell) {                          /* two polygons per drawn face */
+        in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk);
+    } else {
+        uint64_t faces = 0;
+        dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
+        in->polygon_count += 2 * faces;
+    }
+    in->vertex_count += G->vertex_count;
+    in->cell_count += G->cell_count;
+    return DVR_OK;
 }
 
 /* ---- >>impl-kdtree ----------------------------------------------------- */
@@ -5007,225 +5233,6 @@ DVR_DEF const char *dvr_result_string(dvr_result r)
     case DVR_ERROR_CANCELLED: return "cancelled";
     }
     return "unknown result";
-}
-
-/* ---- grids: the checks ------------------------------------------------ */
-/* Each checks one grid's description and sets *out_n to its vertex count. */
-
-/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the arrays that must be there. */
-static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
-{
-    if (g->index_type != DVR_INDEX_INT32 && g->index_type != DVR_INDEX_INT64)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: index_type must be DVR_INDEX_INT32 or "
-                         "DVR_INDEX_INT64, got %d", gi, (int)g->index_type);
-    if (g->point_count < 3 || g->point_count >= UINT32_MAX)
-        return dvr__fail(err, g->point_count < 3 ? DVR_ERROR_INVALID_ARGUMENT : DVR_ERROR_LIMIT,
-                         "grid %zu: point_count must be 3 .. 2^32-2, got %zu", gi, g->point_count);
-    if (!g->x || !g->y || !g->z)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: x, y and z must be given", gi);
-    if (g->kind == DVR_GRID_SURFACE) {
-        if (!g->triangles || g->triangle_count == 0)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "grid %zu: a surface needs triangles and triangle_count >= 1", gi);
-        for (int c = 0; c < 4; c++)
-            if (!(g->color[c] >= 0 && g->color[c] <= 1))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: surface colour components must "
-                                 "be in [0, 1], component %d is %g", gi, c, (double)g->color[c]);
-        if (g->triangle_count > DVR__LOCAL_MASK)
-            return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: too many triangles", gi);
-    } else {
-        if (!g->scalar)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: scalar must be given", gi);
-        if (g->cell_count == 0 || g->cell_count >= UINT32_MAX)
-            return dvr__fail(err, g->cell_count ? DVR_ERROR_LIMIT : DVR_ERROR_INVALID_ARGUMENT,
-                             "grid %zu: cell_count must be 1 .. 2^32-2, got %zu", gi, g->cell_count);
-        if (g->kind == DVR_GRID_UNSTRUCTURED && !g->cells)
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: cells must be given", gi);
-        if (g->kind == DVR_GRID_POLYHEDRAL
-            && (!g->face_offsets || !g->face_points || !g->owner || g->face_count == 0
-                || (g->internal_face_count && !g->neighbour) || g->internal_face_count > g->face_count))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: a polyhedral grid needs face_count >= 1, "
-                             "face_offsets, face_points, owner, and neighbour for its internal_face_count (%zu) "
-                             "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
-    }
-    *out_n = g->point_count;
-    return DVR_OK;
-}
-
-/* RECTILINEAR: each axis finite and strictly monotonic. */
-static dvr_result dvr__grid_check_axes(const dvr_grid *g, size_t gi, dvr_error *err)
-{
-    const void *ax[3] = { g->x, g->y, g->z };
-    int nn[3] = { g->ni, g->nj, g->nk };
-    for (int a = 0; a < 3; a++) {
-        double prev = dvr__read_real(ax[a], g->type, 0), dir = 0;
-        if (!isfinite(prev))
-            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                             "grid %zu: rectilinear axis %c value 0 is not finite", gi, 'x' + a);
-        for (int i = 1; i < nn[a]; i++) {
-            double v = dvr__read_real(ax[a], g->type, (size_t)i), step = v - prev;
-            if (!isfinite(v) || step == 0 || (dir != 0 && step * dir < 0))
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: rectilinear axis %c must be finite "
-                                 "and strictly monotonic, but value %d is %g after %g", gi, 'x' + a, i, v, prev);
-            dir = step;
-            prev = v;
-        }
-    }
-    return DVR_OK;
-}
-
-static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
-{
-    size_t n, faces;
-    if (g->kind < DVR_GRID_CURVILINEAR || g->kind > DVR_GRID_SURFACE)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: kind must be one of DVR_GRID_CURVILINEAR, _RECTILINEAR, "
-                         "_UNSTRUCTURED, _POLYHEDRAL, _SURFACE; got %d", gi, (int)g->kind);
-    if (g->type != DVR_TYPE_FLOAT32 && g->type != DVR_TYPE_FLOAT64)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d", gi, (int)g->type);
-    if (!dvr__is_structured(g)) return dvr__grid_check_points(g, gi, out_n, err);
-    if (g->ni < 2 || g->nj < 2 || g->nk < 2)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: needs at least 2 vertices in each "
-                         "direction, got %d x %d x %d", gi, g->ni, g->nj, g->nk);
-    if (!g->x || !g->y || !g->z || !g->scalar)
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                         "grid %zu: x, y, z and scalar must all be given (a NULL was found)", gi);
-    if (!dvr__mul_size((size_t)g->ni, (size_t)g->nj, &n) || !dvr__mul_size(n, (size_t)g->nk, &n)
-        || !dvr__mul_size(n, 6, &faces) || (uint64_t)faces > DVR__LOCAL_MASK || n > SIZE_MAX / 16)
-        return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: %d x %d x %d vertices is more than polygon IDs "
-                         "can address", gi, g->ni, g->nj, g->nk);
-    if (g->kind == DVR_GRID_RECTILINEAR) {
-        dvr_result r = dvr__grid_check_axes(g, gi, err);
-        if (r != DVR_OK) return r;
-    }
-    *out_n = n;
-    return DVR_OK;
-}
-
-/* ---- grids: the preparation ------------------------------------------ */
-/* Each fills the bounds (finite points) and scalar range (finite values of
-   cells that are drawn), counts polygons, cells and vertices, and, for a
-   structured grid, marks the cells that cannot be drawn. */
-
-static void dvr__scene_add_point(dvr_scene_info *in, const double p[3])
-{
-    for (int a = 0; a < 3; a++) {
-        if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
-        if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
-    }
-}
-
-static void dvr__scene_add_scalar(dvr_scene_info *in, double s)
-{
-    if (s < in->scalar_range[0]) in->scalar_range[0] = s;
-    if (s > in->scalar_range[1]) in->scalar_range[1] = s;
-}
-
-/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the
-   cells' indices), point scalars from cell scalars, and a surface's
-   triangle indices. */
-static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
-{
-    const dvr_grid *g = &G->g;
-    dvr_scene_info *in = &scene->info;
-    int surface = g->kind == DVR_GRID_SURFACE;
-    if (!surface) {
-        dvr_result r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
-                                                        : dvr__faces_build(scene, G, gi, err);
-        if (r == DVR_OK && g->scalar_on_cells) r = dvr__cell_scalars_to_points(scene, G, gi, err);
-        if (r != DVR_OK) return r;
-    }
-    for (size_t v = 0; v < g->point_count; v++) {
-        double p[3];
-        dvr__grid_point(g, v, p);
-        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
-        dvr__scene_add_point(in, p);
-        if (surface) continue;
-        double s = dvr__grid_scalar(G, v);
-        if (isfinite(s)) dvr__scene_add_scalar(in, s);
-    }
-    if (surface) {
-        for (size_t t = 0; t < 3 * g->triangle_count; t++) {
-            int64_t i = dvr__read_index(g->triangles, g->index_type, t);
-            if (i < 0 || (uint64_t)i >= g->point_count)
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: triangle %zu has point index %lld; "
-                                 "expected 0 .. %zu", gi, t / 3, (long long)i, g->point_count - 1);
-        }
-        in->polygon_count += g->triangle_count;
-        return DVR_OK;
-    }
-    in->polygon_count += G->tri_count;
-    in->cell_count += g->cell_count;
-    in->vertex_count += g->point_count;
-    return DVR_OK;
-}
-
-/* Structured: G->bad_cell, a bit for every cell with a flagged vertex,
-   counted as a hole if any vertex is a hole, else as invalid. */
-static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const unsigned char *vflag, dvr_error *err)
-{
-    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, nk = (size_t)G->g.nk, sj = ni, sk = ni * nj;
-    size_t bytes = (G->cell_count + 7) / 8, c = 0;
-    dvr_scene_info *in = &scene->info;
-    G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, bytes);
-    if (!G->bad_cell) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
-    memset(G->bad_cell, 0, bytes);
-    for (size_t k = 0; k + 1 < nk; k++)
-        for (size_t j = 0; j + 1 < nj; j++)
-            for (size_t i = 0; i + 1 < ni; i++, c++) {
-                size_t b = i + ni * (j + nj * k);
-                int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
-                      | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj] | vflag[b + sk + sj + 1];
-                if (!f) continue;
-                G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
-                if (f & 1) in->hole_cell_count++;
-                else in->invalid_cell_count++;
-            }
-    in->bytes += bytes;
-    return DVR_OK;
-}
-
-static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
-{
-    (void)G, (void)gi, (void)axis, (void)base, (void)sides;
-    ++*(uint64_t *)user;
-}
-
-/* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a
-   non-finite position or scalar. */
-static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
-{
-    const dvr_grid *g = &G->g;
-    size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, bad_vertices = 0;
-    dvr_scene_info *in = &scene->info;
-    unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, G->vertex_count);
-    if (!vflag) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
-    for (size_t v = 0; v < G->vertex_count; v++) {
-        double p[3];
-        dvr__grid_point(g, v, p);
-        double s = dvr__grid_scalar(G, v);
-        int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
-        vflag[v] = 0;
-        if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;
-        else if (!finite_p || !isfinite(s)) vflag[v] = 2;
-        if (vflag[v]) bad_vertices++;
-        if (finite_p) dvr__scene_add_point(in, p);
-        if (!vflag[v]) dvr__scene_add_scalar(in, s);
-    }
-    dvr_result r = bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, err) : DVR_OK;
-    dvr__free(&scene->allocator, vflag);
-    if (r != DVR_OK) return r;
-    if (!G->bad_cell) {                          /* two polygons per drawn face */
-        in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk);
-    } else {
-        uint64_t faces = 0;
-        dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
-        in->polygon_count += 2 * faces;
-    }
-    in->vertex_count += G->vertex_count;
-    in->cell_count += G->cell_count;
-    return DVR_OK;
 }
 
 /* ---- scenes ----------------------------------------------------------- */
