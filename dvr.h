@@ -251,8 +251,8 @@ typedef struct dvr_error {
 DVR_API const char *dvr_result_string(dvr_result r);
 
 /* ---- >>api-memory ------------------------------------------------------ */
-/* Zero: DVR_MALLOC / DVR_FREE (malloc, free). Set both or neither. The
-   scene keeps a copy, so dvr_scene_destroy needs no allocator. */
+/* Zero: DVR_MALLOC / DVR_FREE (malloc, free). Set both or neither. The scene keeps a copy, so
+   dvr_scene_destroy needs no allocator. */
 typedef struct dvr_allocator {
     void *(*alloc)(size_t size, void *user);
     void (*free)(void *ptr, void *user);
@@ -407,12 +407,10 @@ typedef enum dvr_transform {
     DVR_TRANSFORM_STANDARD
 } dvr_transform;
 
-/* World to screen (paper §6). The Vbb's centre is moved to the origin,
-   rotated about X, then Y, then Z (degrees, right-handed), the eye placed
-   at (0, 0, eye_distance) looking down -z, the translation applied, and
-   the result scaled so that at scale 1 the Vbb's diagonal spans the image
-   height on the plane through the Vbb's centre. Every field's zero is its
-   default. */
+/* World to screen (paper §6). The Vbb's centre is moved to the origin, rotated about X, then Y,
+   then Z (degrees, right-handed), the eye placed at (0, 0, eye_distance) looking down -z, the
+   translation applied, and the result scaled so that at scale 1 the Vbb's diagonal spans the image
+   height on the plane through the Vbb's centre. Every field's zero is its default. */
 typedef struct dvr_view {
     double rotate[3];            /* degrees about X, Y, Z, applied in that order */
     double scale;                /* 0: 1 */
@@ -447,10 +445,9 @@ typedef struct dvr_transfer_function {
 
 #define DVR_TF_DEFAULT_POINT_COUNT 6
 
-/* The built-in transfer function over the scene's scalar range: a blue -
-   cyan - green - yellow - red ramp whose extinction grows with the value,
-   scaled to the scene: at the top of the range, an optical depth of 8 over
-   half the scene's diagonal. */
+/* The built-in transfer function over the scene's scalar range: a blue - cyan - green - yellow -
+   red ramp whose extinction grows with the value, scaled to the scene: at the top of the range, an
+   optical depth of 8 over half the scene's diagonal. */
 DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT]);
 
 /* Parses the text format: '#' starts a comment to the end of the line;
@@ -638,8 +635,8 @@ DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_ren
 #endif
 
 /* ---- >>impl-util ------------------------------------------------------- */
-/* Fills err (if any) and returns code. The message is formatted once, here,
-   so every error path is one line. */
+/* Fills err (if any) and returns code. The message is formatted once, here, so every error path is
+   one line. */
 static dvr_result dvr__fail(dvr_error *err, dvr_result code, const char *fmt, ...)
 {
     if (err) {
@@ -710,14 +707,13 @@ static double dvr__seconds(void)
 /* ---- >>impl-scene ------------------------------------------------------ */
 /* The internal data model, on one screen.
 
-   A scene is the caller's grid structs plus what is cheap to derive once
-   and needed by every render: bounds, scalar range, and, only for grids
-   that have holes, one bit per cell saying "do not draw this cell". No
-   polygon is stored: a structured grid's polygons are enumerated from the
+   A scene is the caller's grid structs plus what is cheap to derive once and needed by every
+   render: bounds, scalar range, and, only for grids that have holes, one bit per cell saying "do
+   not draw this cell". No polygon is stored: a structured grid's polygons are enumerated from the
    lattice, and a polygon ID is decoded back into its vertices.
 
-   A render owns a dvr__frame: the view's constants, the screen position of
-   every vertex (3 floats), the y-buckets, and the scanline state. */
+   A render owns a dvr__frame: the view's constants, the screen position of every vertex (3 floats),
+   the y-buckets, and the scanline state. */
 
 #define DVR__GRID_SHIFT 48
 #define DVR__BOX_TRIANGLES 12     /* a box (restrict or model): 6 faces, 2 triangles each */
@@ -730,9 +726,9 @@ typedef struct dvr__grid {
     size_t cell_count;
     unsigned char *bad_cell;     /* structured: 1 bit per cell (hole or invalid);
                                     NULL: none */
-    /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once, because
-       finding them is the expensive part (>>impl-polygons). A boundary
-       triangle is wound counter-clockwise seen from outside its grid. */
+    /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once, because finding them is the
+       expensive part (>>impl-polygons). A boundary triangle is wound counter-clockwise seen from
+       outside its grid. */
     uint32_t *tri;               /* 3 point indices per triangle */
     unsigned char *tri_boundary; /* 1 bit per triangle */
     size_t tri_count;
@@ -744,8 +740,8 @@ static int dvr__is_structured(const dvr_grid *g)
     return g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR;
 }
 
-/* A k-d tree node (>>impl-kdtree). Nodes are stored in prefix order, so a
-   node's left child, if any, is the next node. */
+/* A k-d tree node (>>impl-kdtree). Nodes are stored in prefix order, so a node's left child, if
+   any, is the next node. */
 typedef struct dvr__node {
     uint64_t begin;              /* offset in Tid of this node's own polygons */
     uint32_t right;              /* index of the right child; 0: none */
@@ -787,8 +783,8 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
     }
 }
 
-/* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x
-   max, bit 1 y max, bit 2 z max. */
+/* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x max, bit 1 y max, bit 2 z
+   max. */
 static void dvr__box_corner(const double r[6], int c, double p[3])
 {
     p[0] = r[(c & 1) ? 3 : 0];
@@ -852,8 +848,7 @@ static void dvr__strides(const dvr_grid *g, size_t s[3])
     s[2] = (size_t)g->ni * (size_t)g->nj;
 }
 
-/* Whether the cell whose lowest corner is lattice (i[0], i[1], i[2]) exists
-   and is drawable. */
+/* Whether the cell whose lowest corner is lattice (i[0], i[1], i[2]) exists and is drawable. */
 static int dvr__cell_drawn(const dvr__grid *G, const long ijk[3])
 {
     const dvr_grid *g = &G->g;
@@ -864,8 +859,8 @@ static int dvr__cell_drawn(const dvr__grid *G, const long ijk[3])
                                                                         * (size_t)ijk[2]));
 }
 
-/* Which sides of face (axis a, lowest corner ijk) have a drawable cell:
-   bit 0 the lower side, bit 1 the upper. */
+/* Which sides of face (axis a, lowest corner ijk) have a drawable cell: bit 0 the lower side, bit 1
+   the upper. */
 static int dvr__face_sides(const dvr__grid *G, int a, const long ijk[3])
 {
     long lo[3] = { ijk[0], ijk[1], ijk[2] };
@@ -889,8 +884,8 @@ static void dvr__face_triangle(const dvr_grid *g, size_t base, int a, int half, 
     v[2] = half ? base + sv : base + su + sv;
 }
 
-/* The restrict box: corner c has bit 0 = x max, bit 1 = y max, bit 2 = z max.
-   Faces as corner quadruples, each split (q0,q1,q2), (q0,q2,q3). */
+/* The restrict box: corner c has bit 0 = x max, bit 1 = y max, bit 2 = z max. Faces as corner
+   quadruples, each split (q0,q1,q2), (q0,q2,q3). */
 static const int dvr__box_quads[6][4] = {
     { 0, 2, 6, 4 }, { 1, 3, 7, 5 },   /* x min, x max */
     { 0, 1, 5, 4 }, { 2, 3, 7, 6 },   /* y min, y max */
@@ -942,9 +937,8 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
     p->opposite[3] = ob + sv;
 }
 
-/* Unstructured grids (cells of VTK's four types) and polyhedral grids
-   (OpenFOAM's faces with owner and neighbour): the unique faces are found
-   once, at scene creation, and stored as triangles.
+/* Unstructured grids (cells of VTK's four types) and polyhedral grids (OpenFOAM's faces with owner
+   and neighbour): the unique faces are found once, at scene creation, and stored as triangles.
 
    Cells: every face of every drawable cell becomes a record holding its
    points in cyclic order, wound counter-clockwise seen from outside its
@@ -957,10 +951,9 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
    split along the diagonal through its smallest point index, so the two
    cells that share it split it the same way.
 
-   Polyhedral grids list each face once already: it is fan-triangulated
-   from its first point, and a boundary face is wound outward of its owner
-   (again from the geometry: the owner's centroid is the mean of its
-   faces' centroids). */
+   Polyhedral grids list each face once already: it is fan-triangulated from its first point, and a
+   boundary face is wound outward of its owner (again from the geometry: the owner's centroid is the
+   mean of its faces' centroids). */
 
 typedef struct dvr__face_rec {
     uint32_t p[4];               /* cyclic order, outward of its cell; p[3] unused for a triangle */
@@ -1063,8 +1056,8 @@ static int dvr__point_finite(const dvr__grid *G, size_t v, int need_scalar)
     return !need_scalar || G->g.scalar_on_cells || isfinite(dvr__grid_scalar(G, v));
 }
 
-/* Pass 1 over the cells: their types and point indices checked, and the
-   number of face records they make. */
+/* Pass 1 over the cells: their types and point indices checked, and the number of face records they
+   make. */
 static dvr_result dvr__cells_check(const dvr_grid *g, size_t gi, size_t *records, dvr_error *err)
 {
     size_t off = 0, nrec = 0;
@@ -1121,8 +1114,8 @@ static int dvr__face_match(dvr__face_rec *rec, uint32_t *slot, size_t cap, size_
     }
 }
 
-/* Pass 2: every face of every drawable cell as a record, wound outward by
-   the cell's geometry, matched in the hash table. */
+/* Pass 2: every face of every drawable cell as a record, wound outward by the cell's geometry,
+   matched in the hash table. */
 static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t gi, dvr__face_rec *rec, uint32_t *slot,
                                    size_t cap, size_t *out_nrec, dvr_error *err)
 {
@@ -1235,8 +1228,8 @@ static dvr_result dvr__faces_check(const dvr_grid *g, size_t gi, dvr_error *err)
     return DVR_OK;
 }
 
-/* Face f's points [*a, *b) in face_points, its owner and its neighbour
-   ((size_t)-1 for a boundary face). */
+/* Face f's points [*a, *b) in face_points, its owner and its neighbour ((size_t)-1 for a boundary
+   face). */
 static void dvr__face_cells(const dvr_grid *g, size_t f, size_t *a, size_t *b, size_t *o, size_t *nb)
 {
     *a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
@@ -1245,8 +1238,8 @@ static void dvr__face_cells(const dvr_grid *g, size_t f, size_t *a, size_t *b, s
     *nb = f < g->internal_face_count ? (size_t)dvr__read_index(g->neighbour, g->index_type, f) : (size_t)-1;
 }
 
-/* Per cell: the sum of its faces' centroids and their count (centre, 4
-   each), and whether a point of it is not finite (bad, counted). */
+/* Per cell: the sum of its faces' centroids and their count (centre, 4 each), and whether a point
+   of it is not finite (bad, counted). */
 static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centre, unsigned char *bad)
 {
     const dvr_grid *g = &G->g;
@@ -1323,9 +1316,8 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     return res;
 }
 
-/* scalar_on_cells: each point gets the mean of the cells that use it
-   (polyhedral grids: of the cells on either side of each face around it,
-   counted once per face). */
+/* scalar_on_cells: each point gets the mean of the cells that use it (polyhedral grids: of the
+   cells on either side of each face around it, counted once per face). */
 static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -1467,10 +1459,9 @@ static size_t dvr__scene_units(const dvr_scene *scene)
 }
 
 /* ---- >>impl-grids ----------------------------------------------------- */
-/* Scene creation, grid by grid: the description checked (every size, index
-   and value, before anything is allocated for it), then prepared: bounds,
-   scalar range, the holes of a structured grid (a bit per cell), the unique
-   faces of the others (>>impl-polygons), and the polygon counts. */
+/* Scene creation, grid by grid: the description checked (every size, index and value, before
+   anything is allocated for it), then prepared: bounds, scalar range, the holes of a structured
+   grid (a bit per cell), the unique faces of the others (>>impl-polygons), and the polygon counts. */
 
 /* ---- grids: the checks ------------------------------------------------ */
 /* Each checks one grid's description and sets *out_n to its vertex count. */
@@ -1567,9 +1558,9 @@ static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, d
 }
 
 /* ---- grids: the preparation ------------------------------------------ */
-/* Each fills the bounds (finite points) and scalar range (finite values of
-   cells that are drawn), counts polygons, cells and vertices, and, for a
-   structured grid, marks the cells that cannot be drawn. */
+/* Each fills the bounds (finite points) and scalar range (finite values of cells that are drawn),
+   counts polygons, cells and vertices, and, for a structured grid, marks the cells that cannot be
+   drawn. */
 
 static void dvr__scene_add_point(dvr_scene_info *in, const double p[3])
 {
@@ -1585,9 +1576,8 @@ static void dvr__scene_add_scalar(dvr_scene_info *in, double s)
     if (s > in->scalar_range[1]) in->scalar_range[1] = s;
 }
 
-/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the
-   cells' indices), point scalars from cell scalars, and a surface's
-   triangle indices. */
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the cells' indices), point
+   scalars from cell scalars, and a surface's triangle indices. */
 static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -1655,8 +1645,7 @@ static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, si
     ++*(uint64_t *)user;
 }
 
-/* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a
-   non-finite position or scalar. */
+/* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a non-finite position or scalar. */
 static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -1705,12 +1694,11 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
    ends where the left child begins, the left subtree where the right child
    begins, the right subtree where the parent's range ends).
 
-   Which polygons go in: interior faces. Boundary faces stay out, in a
-   list of their own that is never culled (>>impl-cull): they decide
-   whether a sight line is inside its grid, also where it meets the
-   restrict box, so dropping one that is on screen would change the image.
-   Surface triangles join that list too: a preview (>>impl-preview) draws
-   a region by its model but must still draw the surfaces in it. */
+   Which polygons go in: interior faces. Boundary faces stay out, in a list of their own that is
+   never culled (>>impl-cull): they decide whether a sight line is inside its grid, also where it
+   meets the restrict box, so dropping one that is on screen would change the image. Surface
+   triangles join that list too: a preview (>>impl-preview) draws a region by its model but must
+   still draw the surfaces in it. */
 
 #define DVR__KD_DEFAULT_LEAF 128
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
@@ -1791,8 +1779,8 @@ static void dvr__kd_swap(dvr__kd_build *b, size_t i, size_t j)
     memcpy(b->box + 6 * j, f, sizeof f);
 }
 
-/* Builds the subtree over Tid[begin, end) with region `r` at `depth`,
-   appending its nodes in prefix order. Returns 0 when out of node space. */
+/* Builds the subtree over Tid[begin, end) with region `r` at `depth`, appending its nodes in prefix
+   order. Returns 0 when out of node space. */
 static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t end, const double r[6],
                         int depth, int leaf, size_t cap)
 {
@@ -1906,9 +1894,8 @@ static double dvr__polyhedral_max_cell(const dvr_scene *scene, const dvr_grid *g
     return sqrt(best);
 }
 
-/* The longest cell diagonal of a grid (an upper bound for unstructured
-   cells: twice the longest face, each face at most twice its longest
-   triangle). */
+/* The longest cell diagonal of a grid (an upper bound for unstructured cells: twice the longest
+   face, each face at most twice its longest triangle). */
 static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 {
     const dvr_grid *g = &G->g;
@@ -1967,8 +1954,8 @@ struct dvr__tf {                 /* the transfer function, ready for lookups */
     int *bin_first;              /* per bin: the last point at or below its start */
 };
 
-/* A y-active polygon: everything the scanlines need, set up once when the
-   polygon enters the y-actives (>>impl-yactives). */
+/* A y-active polygon: everything the scanlines need, set up once when the polygon enters the
+   y-actives (>>impl-yactives). */
 typedef struct dvr__active {
     uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
     double lx, ly;               /* the lowest vertex (screen pixels): where edges 0
@@ -2079,9 +2066,8 @@ struct dvr__frame {
     double eye[3];               /* perspective: the eye, in world coordinates */
 };
 
-/* The state of one band of scanlines (>>impl-yactives, >>impl-xactives,
-   >>impl-pixel). A band reads the frame and writes only itself and its
-   rows of the image, so bands can run side by side. */
+/* The state of one band of scanlines (>>impl-yactives, >>impl-xactives, >>impl-pixel). A band reads
+   the frame and writes only itself and its rows of the image, so bands can run side by side. */
 typedef struct dvr__band {
     dvr__frame *f;
     dvr__active *ya;
@@ -2092,8 +2078,8 @@ typedef struct dvr__band {
     size_t xa_count;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
-    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d
-       (>>impl-preview), and the model region the sight line is in */
+    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d (>>impl-preview), and the
+       model region the sight line is in */
     double ray_o[3], ray_d[3];
     int model_unknown;           /* 1: look the region up before the next segment */
     long model_node;             /* the node whose model applies; -1: full detail */
@@ -2101,9 +2087,9 @@ typedef struct dvr__band {
     uint64_t model_lookups;
 } dvr__band;
 
-/* A preview's model box (>>impl-preview): its 12 triangles are polygons of
-   the restrict box's "grid" with local IDs 12 (b + 1) + t, drawn through
-   the same y-buckets, y-actives and x-actives as any polygon. */
+/* A preview's model box (>>impl-preview): its 12 triangles are polygons of the restrict box's
+   "grid" with local IDs 12 (b + 1) + t, drawn through the same y-buckets, y-actives and x-actives
+   as any polygon. */
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
 
 typedef struct dvr__mbox {
@@ -2120,9 +2106,8 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
 static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
 static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
 
-/* The seams to the extensions. A segment's colour by the segment rule
-   (>>impl-rules), which may remember something from the pixel's last
-   segment: */
+/* The seams to the extensions. A segment's colour by the segment rule (>>impl-rules), which may
+   remember something from the pixel's last segment: */
 typedef struct dvr__seg_cache {
     double v, tf[4];             /* the transfer function at value v ... */
     size_t ix;                   /* ... and its control-point count there */
@@ -2158,8 +2143,7 @@ typedef struct dvr__work {
     dvr_error error;
 } dvr__work;
 
-/* The render's allocations carry their size in 16 bytes before them, for
-   the peak-bytes count. */
+/* The render's allocations carry their size in 16 bytes before them, for the peak-bytes count. */
 static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 {
     size_t n;
@@ -2218,8 +2202,8 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
 
 #define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
-/* A frame for one render (desc resolved by dvr_render_desc_resolve): the
-   workers and the per-vertex array. */
+/* A frame for one render (desc resolved by dvr_render_desc_resolve): the workers and the per-vertex
+   array. */
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
                                   dvr_image *image, dvr_error *err)
 {
@@ -2292,8 +2276,8 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
     return r;
 }
 
-/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band: the paper's loop
-   nest. The workers run it on bands in turn (>>impl-threads). */
+/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band: the paper's loop nest. The workers run it
+   on bands in turn (>>impl-threads). */
 static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 {
     const dvr__frame *f = b->f;
@@ -2313,21 +2297,19 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 }
 
 /* ---- >>impl-view ------------------------------------------------------- */
-/* Paper §6, the numerically stable perspective. With (x_v, y_v, z_v) the
-   point after centring the Vbb at the origin and rotating, (x_t, y_t, z_t)
-   the user translation, e_o the eye distance, d the Vbb diagonal, h_s the
-   image height and s the scale:
+/* Paper §6, the numerically stable perspective. With (x_v, y_v, z_v) the point after centring the
+   Vbb at the origin and rotating, (x_t, y_t, z_t) the user translation, e_o the eye distance, d the
+   Vbb diagonal, h_s the image height and s the scale:
 
        e_s = e_o * s * h_s / d                                       (1)
        x_s = e_s (x_v + x_t) / (e_o - z_t - z_v)                     (2)
        y_s = e_s (y_v + y_t) / (e_o - z_t - z_v)
        z_s = e_s z_v e_o / ((e_o - z_t)(e_o - z_t - z_v))
 
-   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows
-   towards the eye. With A = e_o - z_t and w = A - z_v (the depth of the
-   point in front of the eye), z_s = K z_v / w with K = e_s e_o / A, and
-   z_s + K = K A / w: z_s + K is proportional to 1/w. That gives the two
-   facts the scanlines use:
+   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows towards the eye. With A
+   = e_o - z_t and w = A - z_v (the depth of the point in front of the eye), z_s = K z_v / w with K
+   = e_s e_o / A, and z_s + K = K A / w: z_s + K is proportional to 1/w. That gives the two facts
+   the scanlines use:
    - on a planar triangle 1/w, hence z_s, is linear in screen x and y, and
      so is (scalar / w), hence q = scalar * (z_s + K): the scalar at a pixel
      is q / (z_s + K), interpolated perspective-correctly;
@@ -2342,12 +2324,11 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 #define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
 #define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-/* The one coverage test of a screen rectangle: the pixel centres c + 0.5
-   (c = 0 .. n-1) in [lo, hi), the interval widened at each end by
-   DVR__COVER_EPS (1 + |end|), more than the float rounding of the
-   per-vertex screen coordinates, so that no centre the exact polygon
-   covers is missed: [*first, *last], or 0 if none. Polygons (y-buckets),
-   faces before their triangles, and k-d tree nodes (culling) use it. */
+/* The one coverage test of a screen rectangle: the pixel centres c + 0.5 (c = 0 .. n-1) in [lo,
+   hi), the interval widened at each end by DVR__COVER_EPS (1 + |end|), more than the float rounding
+   of the per-vertex screen coordinates, so that no centre the exact polygon covers is missed:
+   [*first, *last], or 0 if none. Polygons (y-buckets), faces before their triangles, and k-d tree
+   nodes (culling) use it. */
 #define DVR__COVER_EPS 1e-6
 
 static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
@@ -2375,8 +2356,8 @@ static inline void dvr__screen_rect(const float *const *v, int n, double r[4])
     }
 }
 
-/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its
-   centre c and its diagonal d. */
+/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its centre c and its diagonal
+   d. */
 static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
 {
     memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
@@ -2510,15 +2491,13 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
 }
 
 /* ---- >>impl-cull ------------------------------------------------------- */
-/* Paper §5.2, at render time: the k-d tree traversed against the view and
-   the restrict box gives the possibly-visible ranges of Tid. A subtree is
-   dropped when its region is outside the view frustum, or its image on
-   screen holds no pixel centre (then no polygon in it covers one), or it is
-   farther from the Vbb than the longest cell diagonal (a face that far away
-   bounds no cell that reaches the Vbb, so no drawn segment or box-face
-   value uses it). A subtree wholly inside both, a leaf, or one holding
-   fewer polygons than DVR__KD_CUTOFF is taken whole. The boundary list
-   comes first and is never culled. */
+/* Paper §5.2, at render time: the k-d tree traversed against the view and the restrict box gives
+   the possibly-visible ranges of Tid. A subtree is dropped when its region is outside the view
+   frustum, or its image on screen holds no pixel centre (then no polygon in it covers one), or it
+   is farther from the Vbb than the longest cell diagonal (a face that far away bounds no cell that
+   reaches the Vbb, so no drawn segment or box-face value uses it). A subtree wholly inside both, a
+   leaf, or one holding fewer polygons than DVR__KD_CUTOFF is taken whole. The boundary list comes
+   first and is never culled. */
 
 /* A range of Tid, or of the boundary list, to be bucketed. */
 typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
@@ -2530,8 +2509,8 @@ typedef struct dvr__cull {
     double near_box[6];          /* the Vbb grown by the longest cell diagonal */
 } dvr__cull;
 
-/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly
-   inside both, 1 in between. */
+/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly inside both, 1 in
+   between. */
 static int dvr__cull_test(const dvr__cull *c, const double r[6])
 {
     const dvr__frame *f = c->f;
@@ -2599,8 +2578,8 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
 
 static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
 
-/* The possibly-visible list: the boundary list, then the culled Tid
-   ranges. Returns the number of ranges, or (size_t)-1 when out of memory. */
+/* The possibly-visible list: the boundary list, then the culled Tid ranges. Returns the number of
+   ranges, or (size_t)-1 when out of memory. */
 static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 {
     const dvr_scene *scene = f->scene;
@@ -2649,11 +2628,10 @@ static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *
     return dvr__centres(r[0], r[2], f->W, x0, x1) && dvr__centres(r[1], r[3], f->H, y0, y1);
 }
 
-/* With a restrict box, an interior face can be dropped when neither of its
-   cells reaches into the Vbb: then no sight line needs it, neither to be
-   inside the box nor to interpolate the value where it enters the box
-   (which takes the faces of the cell it enters in). The test: the bounding
-   box of the face and of the far faces of its two cells. */
+/* With a restrict box, an interior face can be dropped when neither of its cells reaches into the
+   Vbb: then no sight line needs it, neither to be inside the box nor to interpolate the value where
+   it enters the box (which takes the faces of the cell it enters in). The test: the bounding box of
+   the face and of the far faces of its two cells. */
 static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
     size_t stride[3];
@@ -2682,12 +2660,11 @@ static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const floa
         || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
 }
 
-/* The y-buckets' units of work, in a fixed order: the polygons (the k-d
-   tree's possibly-visible ranges, DVR__TRI_UNIT IDs to a unit, or else the
-   scene's own units, >>impl-polygons), a preview's model boxes
-   (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker
-   takes a contiguous range of units, so the polygons of each y-bucket come
-   out in the same order for any number of workers. */
+/* The y-buckets' units of work, in a fixed order: the polygons (the k-d tree's possibly-visible
+   ranges, DVR__TRI_UNIT IDs to a unit, or else the scene's own units, >>impl-polygons), a preview's
+   model boxes (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker takes a
+   contiguous range of units, so the polygons of each y-bucket come out in the same order for any
+   number of workers. */
 static size_t dvr__units_count(const dvr__frame *f)
 {
     size_t n = 0;
@@ -2710,8 +2687,8 @@ static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b,
     return !dvr__centres(r[0], r[2], f->W, &c0, &c1) || !dvr__centres(r[1], r[3], f->H, &c0, &c1);
 }
 
-/* Files one triangle: pass 1 counts it into its first scanline and into
-   the active-row histogram, pass 2 stores its ID. */
+/* Files one triangle: pass 1 counts it into its first scanline and into the active-row histogram,
+   pass 2 stores its ID. */
 static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const float *p1, const float *p2,
                              uint64_t id, int boundary)
 {
@@ -2727,8 +2704,8 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         return;
     }
     if (!dvr__triangle_span(f, p0, p1, p2, &x0, &x1, &y0, &y1)) return;
-    /* Boundary faces stay wherever the box is on screen: they tell whether
-       the sight line is inside the grid where it enters the box. */
+    /* Boundary faces stay wherever the box is on screen: they tell whether the sight line is inside
+       the grid where it enters the box. */
     if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) return;
     if (pass == 1) {
         w->rows[y0 + 1]++;
@@ -2756,8 +2733,7 @@ static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, siz
         if (y->pass == 1) w->polygons_total += 2;
         return;
     }
-    /* most faces of a fine grid cover no pixel centre: test the quad once
-       before its two triangles */
+    /* most faces of a fine grid cover no pixel centre: test the quad once before its two triangles */
     dvr__face_triangle(&G->g, base, a, 0, q);               /* v00, v10, v11 */
     q[3] = q[0] + q[2] - q[1];                               /* v01 */
     if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
@@ -2782,8 +2758,8 @@ static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, i
                      boundary && g->kind != DVR_GRID_SURFACE);
 }
 
-/* Files the polygons of a list of IDs, all boundary polygons (and
-   surfaces) or all interior ones: only their vertices are decoded. */
+/* Files the polygons of a list of IDs, all boundary polygons (and surfaces) or all interior ones:
+   only their vertices are decoded. */
 static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n, int boundary)
 {
     const dvr__frame *f = w->f;
@@ -2891,9 +2867,8 @@ static int dvr__ybuckets_select(dvr__frame *f)
     return 1;
 }
 
-/* After pass 1: the workers' counts summed per scanline into the y-bucket
-   offsets, the active polygons per row (which sizes the scanline buffers)
-   and their widths (which balance the bands). */
+/* After pass 1: the workers' counts summed per scanline into the y-bucket offsets, the active
+   polygons per row (which sizes the scanline buffers) and their widths (which balance the bands). */
 static void dvr__ybuckets_histogram(dvr__frame *f)
 {
     memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
@@ -2977,18 +2952,15 @@ oom:
 }
 
 /* ---- >>impl-yactives --------------------------------------------------- */
-/* Paper §3.2. Before scanline y, the y-actives lose the polygons whose last
-   scanline was y - 1 and gain y's y-bucket. A polygon entering the
-   y-actives is set up once: its three edges, its screen-z plane and its q
-   plane (q = scalar * (z_s + K) in perspective, the scalar itself in
-   orthographic: both are linear in screen x and y, see >>impl-view), and,
-   for a boundary face, whether a sight line crossing it enters or leaves
-   its grid.
+/* Paper §3.2. Before scanline y, the y-actives lose the polygons whose last scanline was y - 1 and
+   gain y's y-bucket. A polygon entering the y-actives is set up once: its three edges, its screen-z
+   plane and its q plane (q = scalar * (z_s + K) in perspective, the scalar itself in orthographic:
+   both are linear in screen x and y, see >>impl-view), and, for a boundary face, whether a sight
+   line crossing it enters or leaves its grid.
 
-   Edges are evaluated as x(Y) = lower.x + (Y - lower.y) * dx/dy with the
-   lower end chosen by (y, then x): two triangles sharing an edge compute
-   the same x from the same numbers, which with the half-open spans of
-   >>impl-xactives makes the fill rule exact. */
+   Edges are evaluated as x(Y) = lower.x + (Y - lower.y) * dx/dy with the lower end chosen by (y,
+   then x): two triangles sharing an edge compute the same x from the same numbers, which with the
+   half-open spans of >>impl-xactives makes the fill rule exact. */
 
 static double dvr__edge_slope(const double *lo, const double *hi)
 {
@@ -3066,8 +3038,7 @@ static void dvr__yactive_planes(const dvr__frame *f, dvr__active *a, double P[3]
     a->shi = dvr__float_up(shi);
 }
 
-/* The edges, from the vertices sorted bottom to top, and the planes'
-   values at the lowest vertex. */
+/* The edges, from the vertices sorted bottom to top, and the planes' values at the lowest vertex. */
 static void dvr__yactive_edges(const dvr__frame *f, dvr__active *a, double P[3][3], const double q[3])
 {
     const double *lo = P[0], *mid = P[1], *hi = P[2];
@@ -3088,8 +3059,8 @@ static void dvr__yactive_edges(const dvr__frame *f, dvr__active *a, double P[3][
     if (a->ylast > f->H - 1) a->ylast = f->H - 1;
 }
 
-/* A surface's unit normal, rotated into the view's frame (where the
-   pixels' sight lines are easy to write down) for the headlight. */
+/* A surface's unit normal, rotated into the view's frame (where the pixels' sight lines are easy to
+   write down) for the headlight. */
 static void dvr__yactive_normal(const dvr__frame *f, dvr__active *a, double W[3][3])
 {
     double u[3], v[3], n[3];
@@ -3122,8 +3093,8 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
     if (mb) {
         a->kind = DVR__FACE_MODEL;    /* no inside: the pixel looks its region up */
     } else if (p->boundary == DVR__BOUNDARY_WOUND) {
-        /* counter-clockwise from outside: it faces the viewer (det > 0, the
-           screen map preserves orientation) exactly where sight lines enter */
+        /* counter-clockwise from outside: it faces the viewer (det > 0, the screen map preserves
+           orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
     } else if (p->boundary == DVR__BOUNDARY_SURFACE) {
         dvr__yactive_normal(f, a, W);
@@ -3189,9 +3160,8 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
     return DVR_OK;
 }
 
-/* Step 3 for a band that starts at row y0 > 0: its y-actives are the
-   polygons of the y-buckets below it that still cover row y0 (a band from
-   row 0 starts empty). */
+/* Step 3 for a band that starts at row y0 > 0: its y-actives are the polygons of the y-buckets
+   below it that still cover row y0 (a band from row 0 starts empty). */
 static void dvr__band_gather(dvr__band *b, int y0)
 {
     const dvr__frame *f = b->f;
@@ -3348,8 +3318,7 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
     return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
 }
 
-/* Does x-active k carry a value: a grid polygon, or a model box's face
-   (>>impl-preview)? And which. */
+/* Does x-active k carry a value: a grid polygon, or a model box's face (>>impl-preview)? And which. */
 static int dvr__carries_value(const dvr__band *b, size_t k)
 {
     const dvr__active *a = &b->ya[b->xa[k].a];
@@ -3406,9 +3375,8 @@ typedef struct dvr__pixel {
 } dvr__pixel;                    /* (the extensions' memory is kept apart, so that
                                     this stays in registers) */
 
-/* The segment between x-actives k-1 and k: its end values, its colour by
-   the segment rule, composited over what lies in front. Returns 0 when the
-   pixel is done (early termination). */
+/* The segment between x-actives k-1 and k: its end values, its colour by the segment rule,
+   composited over what lies in front. Returns 0 when the pixel is done (early termination). */
 static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg, dvr__model_ends *model, size_t k)
 {
     const dvr__frame *f = b->f;
@@ -3434,10 +3402,9 @@ static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg,
     return 1;
 }
 
-/* The sight line crosses x-active k: a surface composites its lit colour,
-   a restrict-box face starts or stops the accumulation, a grid's boundary
-   face counts an entry or an exit of that grid. Returns 0 when the pixel
-   is done (an opaque surface, or early termination). */
+/* The sight line crosses x-active k: a surface composites its lit colour, a restrict-box face
+   starts or stops the accumulation, a grid's boundary face counts an entry or an exit of that grid.
+   Returns 0 when the pixel is done (an opaque surface, or early termination). */
 static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
 {
     const dvr__frame *f = b->f;
@@ -3473,8 +3440,8 @@ static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y
     return 1;
 }
 
-/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to
-   back: a segment between each adjacent pair, then the crossing. */
+/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to back: a segment between
+   each adjacent pair, then the crossing. */
 static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
     const dvr__frame *f = b->f;
@@ -3536,8 +3503,8 @@ static void *dvr__thread_main(void *arg)
 }
 #endif
 
-/* Runs task on every worker and returns when all are done. A thread that
-   cannot be created leaves its share to the calling thread. */
+/* Runs task on every worker and returns when all are done. A thread that cannot be created leaves
+   its share to the calling thread. */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
 {
     int t;
@@ -3577,9 +3544,9 @@ static void dvr__unlock(dvr__frame *f)
 #endif
 }
 
-/* After each scanline of a band: counts it, calls the progress callback
-   (on the calling thread only, worker 0) and tells whether to go on (0:
-   cancelled, by the callback or because another worker failed). */
+/* After each scanline of a band: counts it, calls the progress callback (on the calling thread
+   only, worker 0) and tells whether to go on (0: cancelled, by the callback or because another
+   worker failed). */
 static int dvr__band_row_done(dvr__band *b)
 {
     dvr__frame *f = b->f;
@@ -3619,8 +3586,8 @@ static void dvr__scanlines_task(dvr__work *w)
     }
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each
-   holds about the same number of active polygons. */
+/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each holds about the same
+   number of active polygons. */
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 {
     int t, y, band;
@@ -3676,9 +3643,8 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 }
 
 /* ---- >>impl-tf --------------------------------------------------------- */
-/* Piecewise-linear lookups in O(1): the value range is cut into bins, each
-   remembering the last control point at or below its start, so a lookup
-   walks at most the few points inside one bin. */
+/* Piecewise-linear lookups in O(1): the value range is cut into bins, each remembering the last
+   control point at or below its start, so a lookup walks at most the few points inside one bin. */
 
 static dvr_result dvr__tf_check(const dvr_transfer_function *tf, dvr_error *err)
 {
@@ -3774,14 +3740,13 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
 }
 
 /* ---- >>impl-rules ------------------------------------------------------ */
-/* The segment rules: what a segment contributes to its pixel. The seam the
-   pixels call is dvr__segment_rgba, at the end of this section.
+/* The segment rules: what a segment contributes to its pixel. The seam the pixels call is
+   dvr__segment_rgba, at the end of this section.
 
-   THE MODEL. Emission-absorption, particle form (Max 1995). Along a
-   segment of world length L, s in [0, L] from the front, the scalar is
-   linear from sf to sb, tau(s) and the colour C(s) come from the transfer
-   function (piecewise linear in the scalar, constant beyond the end points,
-   a repeated value a step whose later point holds at and above it), and
+   THE MODEL. Emission-absorption, particle form (Max 1995). Along a segment of world length L, s in
+   [0, L] from the front, the scalar is linear from sf to sb, tau(s) and the colour C(s) come from
+   the transfer function (piecewise linear in the scalar, constant beyond the end points, a repeated
+   value a step whose later point holds at and above it), and
 
        I = integral_0^L C(s) tau(s) exp(-integral_0^s tau) ds,
        T = exp(-integral_0^L tau),   output (I premultiplied, alpha = 1 - T).
@@ -3795,19 +3760,18 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
               colour linear along it, in closed form (dvr__int_piece;
               Williams & Max 1992), composited front to back
      table    dvr__int_segment_table: the same with Psi from a table that
-              does not depend on the transfer function (partial
-              pre-integration, Moreland & Angel 2004), bilinear lookup
+              does not depend on the transfer function (partial pre-integration, Moreland & Angel
+              2004), bilinear lookup
    An empty segment (L <= 0, L or an end NaN, no points) gives 0, 0, 0, 0;
    sf == sb gives the homogeneous segment at the value there. The output is
    finite with alpha in [0, 1] and colour >= 0 for any such input. Nothing
    here allocates or keeps state; everything is in double.
 
-   ONE PIECE. Optical depths a = tau_f l, b = tau_b l at its ends, zeta =
-   exp(-(a+b)/2), alpha = 1 - zeta,
-       Psi(a,b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt,
-       c = C_b (Psi - zeta) + C_f (1 - Psi).
-   1 - Psi and Psi - zeta are computed each without cancellation where it
-   matters (thin pieces keep c/alpha = C to 1e-15, not 1e-16/alpha).
+   ONE PIECE. Optical depths a = tau_f l, b = tau_b l at its ends, zeta = exp(-(a+b)/2), alpha = 1 -
+   zeta,
+       Psi(a,b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt, c = C_b (Psi - zeta) + C_f (1 - Psi).
+   1 - Psi and Psi - zeta are computed each without cancellation where it matters (thin pieces keep
+   c/alpha = C to 1e-15, not 1e-16/alpha).
 
    PSI, by branch (dvr__int_psi_eval), m = max(a, b), d = b - a:
      m <= 0.08     a Taylor series in a and b to order 9, no exp at all
@@ -3815,23 +3779,19 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
      m <= 1        8-point Gauss-Legendre on the smooth integrand (8 points
                    are good to 1e-16 only up to m = 1)
      |d| <= 1e-3   about the homogeneous case: Psi = sum_k (-d/2)^k/k!
-                   M_2k(a), M_k = integral t^k exp(-a t) dt, M_0 =
-                   -expm1(-a)/a (a > 0.999 here, so the upward recurrence
-                   for M_k is stable enough), to k = 4
+                   M_2k(a), M_k = integral t^k exp(-a t) dt, M_0 = -expm1(-a)/a (a > 0.999 here, so
+                   the upward recurrence for M_k is stable enough), to k = 4
      d > 0         Psi = sqrt(pi)/s (erfcx(a/s) - zeta erfcx(b/s)), s = sqrt(2d)
      d < 0         Psi = 2/s (D(a/s) - zeta D(b/s)), s = sqrt(-2d), D Dawson
-   zeta enters the closed forms directly: exp(x_a^2 - x_b^2) from the
-   scaled arguments would cancel catastrophically. In the closed-form
-   branches a + b > 1, so the two terms cancel by at most ~2.5x. An
-   infinite a or b gives Psi = 0.
+   zeta enters the closed forms directly: exp(x_a^2 - x_b^2) from the scaled arguments would cancel
+   catastrophically. In the closed-form branches a + b > 1, so the two terms cancel by at most
+   ~2.5x. An infinite a or b gives Psi = 0.
 
-   ERFCX, DAWSON. For 0 <= x < 10: Taylor series about the nearest x0 =
-   k/8 (|x - x0| <= 1/16, 13 terms) from the function's value at x0 (a
-   table of 81 values from 40-digit arithmetic, rounded) and the
-   recurrences of erfcx' = 2x erfcx - 2/sqrt(pi) and D' = 1 - 2x D. For x
-   >= 10: the asymptotic series, 14 terms (the next < 1e-17). x < 0 by
-   symmetry. tests/test_integrate.c bounds each against long-double
-   quadrature, and the exact rule against an independent quadrature of the
+   ERFCX, DAWSON. For 0 <= x < 10: Taylor series about the nearest x0 = k/8 (|x - x0| <= 1/16, 13
+   terms) from the function's value at x0 (a table of 81 values from 40-digit arithmetic, rounded)
+   and the recurrences of erfcx' = 2x erfcx - 2/sqrt(pi) and D' = 1 - 2x D. For x >= 10: the
+   asymptotic series, 14 terms (the next < 1e-17). x < 0 by symmetry. tests/test_integrate.c bounds
+   each against long-double quadrature, and the exact rule against an independent quadrature of the
    definition. */
 
 #define DVR__INT_SERIES_MAX 0.08     /* Taylor series for max(a, b) <= this */
@@ -3979,8 +3939,7 @@ static double dvr__int_dawson(double x)
 
 /* ---- Psi -------------------------------------------------------------- */
 
-/* Everything one piece needs: psi, 1 - psi, psi - zeta, zeta = exp(-(a+b)/2),
-   alpha = 1 - zeta. */
+/* Everything one piece needs: psi, 1 - psi, psi - zeta, zeta = exp(-(a+b)/2), alpha = 1 - zeta. */
 typedef struct dvr__int_psiv {
     double psi, omp, pmz, zeta, alpha;
 } dvr__int_psiv;
@@ -4135,11 +4094,9 @@ static double dvr__int_psi_table(const double *table, int n, double a, double b)
 
 /* ---- one piece -------------------------------------------------------- */
 
-/* A piece of length l >= 0 with linear tau and colour: front (tau_f, c_f),
-   back (tau_b, c_b), Psi exact (table NULL) or from a table of tn x tn
-   (zeta and alpha exact either way). out_rgba: c and alpha (ONE PIECE).
-   Returns zeta, the piece's transparency (exact even when alpha rounds to
-   1). */
+/* A piece of length l >= 0 with linear tau and colour: front (tau_f, c_f), back (tau_b, c_b), Psi
+   exact (table NULL) or from a table of tn x tn (zeta and alpha exact either way). out_rgba: c and
+   alpha (ONE PIECE). Returns zeta, the piece's transparency (exact even when alpha rounds to 1). */
 static double dvr__int_piece_from(const double *table, int tn, double tau_f, const double c_f[3], double tau_b,
                                   const double c_b[3], double l, double out_rgba[4])
 {
@@ -4193,9 +4150,9 @@ static void dvr__int_tf_copy(const dvr_tf_point *p, double out[4])
     out[0] = p->r; out[1] = p->g; out[2] = p->b; out[3] = p->tau;
 }
 
-/* rgb, tau at v from its bracket: i = dvr__int_tf_search(p, n, v, side),
-   so p[i-1].value <= v < p[i].value (side > 0) or p[i-1].value < v <=
-   p[i].value (side <= 0). Constant beyond the end points. */
+/* rgb, tau at v from its bracket: i = dvr__int_tf_search(p, n, v, side), so p[i-1].value <= v <
+   p[i].value (side > 0) or p[i-1].value < v <= p[i].value (side <= 0). Constant beyond the end
+   points. */
 static void dvr__int_tf_at(const dvr_tf_point *p, size_t n, size_t i, double v, double out[4])
 {
     if (i == 0 || i == n) {
@@ -4209,9 +4166,8 @@ static void dvr__int_tf_at(const dvr_tf_point *p, size_t n, size_t i, double v, 
     out[3] = (1 - t) * p[i - 1].tau + t * p[i].tau;
 }
 
-/* rgb, tau at v, the limit from above (side > 0: what the renderer's
-   lookup returns, the later point holding at a repeated value) or from
-   below (side < 0). */
+/* rgb, tau at v, the limit from above (side > 0: what the renderer's lookup returns, the later
+   point holding at a repeated value) or from below (side < 0). */
 static void dvr__int_tf_side(const dvr_tf_point *p, size_t n, double v, int side, double out[4])
 {
     dvr__int_tf_at(p, n, dvr__int_tf_search(p, n, v, side), v, out);
@@ -4237,10 +4193,9 @@ static void dvr__int_acc_piece(dvr__int_acc *acc, const double f[4], const doubl
     acc->T *= zeta;
 }
 
-/* Walks the pieces front to back. Piece lengths come from differences of
-   adjacent scalar values, not of positions u in [0, 1]: 1 - u loses the
-   relative accuracy of a short last piece (a 1e-5 piece at 1e8 extinction
-   gave 4e-13 errors that way). */
+/* Walks the pieces front to back. Piece lengths come from differences of adjacent scalar values,
+   not of positions u in [0, 1]: 1 - u loses the relative accuracy of a short last piece (a 1e-5
+   piece at 1e8 extinction gave 4e-13 errors that way). */
 static void dvr__int_segment_walk(const dvr_tf_point *p, size_t n, double sf, double sb, double L,
                                   const double *table, int tn, double out_rgba[4])
 {
@@ -4289,8 +4244,8 @@ static void dvr__int_segment_walk(const dvr_tf_point *p, size_t n, double sf, do
     out_rgba[3] = acc.A < 1 ? acc.A : 1;
 }
 
-/* The exact rule: sf, sb the scalar at the front and back, L the world
-   length, tf[0..n-1] the transfer function. */
+/* The exact rule: sf, sb the scalar at the front and back, L the world length, tf[0..n-1] the
+   transfer function. */
 static void dvr__int_segment_exact(const dvr_tf_point *tf, size_t n, double sf, double sb, double L,
                                    double out_rgba[4])
 {
@@ -4306,11 +4261,10 @@ static void dvr__int_segment_table(const double *table, int tn, const dvr_tf_poi
 
 /* ---- the seam: a segment by the frame's rule ------------------------- */
 
-/* Segment: va at the front, vb at the back, world length L. The exact rule
-   remembers the transfer function at the last segment's back value, which
-   is usually this one's front value: then it looks up only the back end,
-   and when no control point lies between the two (the same count of
-   points at or below each), the segment is one closed-form piece. */
+/* Segment: va at the front, vb at the back, world length L. The exact rule remembers the transfer
+   function at the last segment's back value, which is usually this one's front value: then it looks
+   up only the back end, and when no control point lies between the two (the same count of points at
+   or below each), the segment is one closed-form piece. */
 static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
                               double out_rgba[4])
 {
@@ -4335,14 +4289,12 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
 }
 
 /* ---- >>impl-transforms ------------------------------------------------- */
-/* The transform variants, to measure what the paper's stable transform
-   buys (dvr_transform). DVR_TRANSFORM_STABLE_FLOAT is the stable transform
-   kept in the per-vertex floats all the way (the y-actives read them as
-   they are: dvr__polygon_screen). DVR_TRANSFORM_STANDARD is the textbook
-   one (Foley et al.), computed in float arithmetic from the eye at the
-   origin: the point relative to the eye, then screen depth K A / w (= z_s
-   + K, the homogeneous 1/w scaled), so that subtracting K later gives eq.
-   (2)'s z_s with the rounding of a number near K rather than near 0. */
+/* The transform variants, to measure what the paper's stable transform buys (dvr_transform).
+   DVR_TRANSFORM_STABLE_FLOAT is the stable transform kept in the per-vertex floats all the way (the
+   y-actives read them as they are: dvr__polygon_screen). DVR_TRANSFORM_STANDARD is the textbook one
+   (Foley et al.), computed in float arithmetic from the eye at the origin: the point relative to
+   the eye, then screen depth K A / w (= z_s + K, the homogeneous 1/w scaled), so that subtracting K
+   later gives eq. (2)'s z_s with the rounding of a number near K rather than near 0. */
 static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3])
 {
     float a = (float)p[0] - (float)f->c[0], b = (float)p[1] - (float)f->c[1], c = (float)p[2] - (float)f->c[2];
@@ -4360,25 +4312,21 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
 }
 
 /* ---- >>impl-models ----------------------------------------------------- */
-/* Paper §5.3: each node carries a model of the data in its region, 8
-   corner values that induce a trilinear function over it, and an error.
+/* Paper §5.3: each node carries a model of the data in its region, 8 corner values that induce a
+   trilinear function over it, and an error.
 
-   Corners. As in the paper, each corner is located in a grid cell and the
-   value interpolated there: each drawable cell is cut into tetrahedra (a
-   hexahedron into 6 around its main diagonal, a wedge into 3, a pyramid
-   into 2, a polyhedron into a fan per face around its centroid) and the
-   value is the tetrahedron's linear interpolant, so a field linear in x,
-   y, z comes out exactly. Cells are located one by one, descending the
-   tree with the cell's bounding box: a cell meets only the nodes whose
-   region it touches, and is tested only against their corners inside the
-   box. Where grids overlap, the smallest cell wins. A corner inside no
-   cell (a region reaching past the data, as around a curved body) takes
-   the value of the least-squares linear fit to the data vertices of its
-   node, or of the nearest ancestor whose vertices spread over enough of
-   its region to extrapolate from (a fit to a thin slab of vertices would
-   send the far corners anywhere). That is exact for a linear field too,
-   and matters only inside the data: a preview still decides what is
-   inside a grid by the boundary faces.
+   Corners. As in the paper, each corner is located in a grid cell and the value interpolated there:
+   each drawable cell is cut into tetrahedra (a hexahedron into 6 around its main diagonal, a wedge
+   into 3, a pyramid into 2, a polyhedron into a fan per face around its centroid) and the value is
+   the tetrahedron's linear interpolant, so a field linear in x, y, z comes out exactly. Cells are
+   located one by one, descending the tree with the cell's bounding box: a cell meets only the nodes
+   whose region it touches, and is tested only against their corners inside the box. Where grids
+   overlap, the smallest cell wins. A corner inside no cell (a region reaching past the data, as
+   around a curved body) takes the value of the least-squares linear fit to the data vertices of its
+   node, or of the nearest ancestor whose vertices spread over enough of its region to extrapolate
+   from (a fit to a thin slab of vertices would send the far corners anywhere). That is exact for a
+   linear field too, and matters only inside the data: a preview still decides what is inside a grid
+   by the boundary faces.
 
    Error: the largest |model - data| over the data vertices in the region
    (the samples that define the data; between them it is their
@@ -4453,8 +4401,8 @@ static double dvr__model_eval(const float *m, const double r[6], const double p[
     return c0 + (c1 - c0) * u[2];
 }
 
-/* Node v and its subtree before the corners are located: regions and
-   parents, no sums, no corner found, empty data ranges. */
+/* Node v and its subtree before the corners are located: regions and parents, no sums, no corner
+   found, empty data ranges. */
 static void dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
 {
     const dvr__node *nd = &m->scene->nodes[v];
@@ -4569,8 +4517,8 @@ static void dvr__mcell_set(dvr__mcell *c, int k, const dvr__grid *G, size_t v)
     c->s[k] = dvr__grid_scalar(G, v);
 }
 
-/* A cell whose np points are set: its box and size, then its location. A
-   cell with a point or value not finite is left out. */
+/* A cell whose np points are set: its box and size, then its location. A cell with a point or value
+   not finite is left out. */
 static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
 {
     for (int k = 0; k < np; k++) {
@@ -4588,10 +4536,9 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
     m->cell = NULL;
 }
 
-/* The cuts into tetrahedra, by point index in VTK order, but a
-   hexahedron's in lattice order (corner bits: 1 = +i, 2 = +j, 4 = +k).
-   Its 6 tetrahedra go around the diagonal from corner 0 to 7: 0, 0+e_a,
-   0+e_a+e_b, 7 for each order a, b of the axes. */
+/* The cuts into tetrahedra, by point index in VTK order, but a hexahedron's in lattice order
+   (corner bits: 1 = +i, 2 = +j, 4 = +k). Its 6 tetrahedra go around the diagonal from corner 0 to
+   7: 0, 0+e_a, 0+e_a+e_b, 7 for each order a, b of the axes. */
 static const int dvr__hex_tets[6][4] = {
     { 0, 1, 3, 7 }, { 0, 1, 5, 7 }, { 0, 2, 3, 7 }, { 0, 2, 6, 7 }, { 0, 4, 5, 7 }, { 0, 4, 6, 7 }
 };
@@ -4599,10 +4546,9 @@ static const int dvr__wedge_tets[3][4] = { { 0, 1, 2, 3 }, { 1, 2, 3, 4 }, { 2, 
 static const int dvr__pyramid_tets[2][4] = { { 0, 1, 2, 4 }, { 0, 2, 3, 4 } };
 static const int dvr__tetra_tets[1][4] = { { 0, 1, 2, 3 } };
 
-/* A polyhedral grid's cells as fans of tetrahedra from the cell's centroid
-   (the mean of its faces' points) to each face, taken once for each cell
-   it bounds (its owner, and its neighbour if internal): pass 0 sums x, y,
-   z, scalar and count per cell, pass 1 locates the fans. */
+/* A polyhedral grid's cells as fans of tetrahedra from the cell's centroid (the mean of its faces'
+   points) to each face, taken once for each cell it bounds (its owner, and its neighbour if
+   internal): pass 0 sums x, y, z, scalar and count per cell, pass 1 locates the fans. */
 static void dvr__model_locate_fans(dvr__mbuild *m, const dvr__grid *G)
 {
     const dvr_grid *g = &G->g;
@@ -4679,8 +4625,8 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
         dvr__model_locate_fans(m, G);
 }
 
-/* Every data vertex of every grid, through the nodes whose closed region
-   holds it (dvr__model_point). */
+/* Every data vertex of every grid, through the nodes whose closed region holds it
+   (dvr__model_point). */
 static void dvr__model_vertices(dvr__mbuild *m)
 {
     const dvr_scene *scene = m->scene;
@@ -4708,9 +4654,9 @@ static int dvr__model_solve(const double *L, double x[4])
     for (int j = 0; j < 4; j++) {
         double d = A[j][j];
         for (int k = 0; k < j; k++) d -= A[j][k] * A[j][k];
-        /* pivot j > 0 is the count times the variance along axis j given the
-           others: below 0.05 (a uniform spread gives 1/3), the vertices fill
-           too thin a part of the region to extrapolate from */
+        /* pivot j > 0 is the count times the variance along axis j given the others: below 0.05 (a
+           uniform spread gives 1/3), the vertices fill too thin a part of the region to extrapolate
+           from */
         if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
         A[j][j] = sqrt(d);
         for (int i = j + 1; i < 4; i++) {
@@ -4821,16 +4767,14 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
    the scalar to be linear. At acceptable error 0 the mixed mode draws no
    model (the test is "below"): it is the full render.
 
-   How the two kinds of region meet. The model boxes are polygons like any
-   other: their 12 triangles go through the same y-buckets, y-actives and
-   x-actives, so on every sight line the box faces, the polygons kept in
-   full detail and the boundary polygons sit in one depth order, and the
-   segments between adjacent x-actives still partition the sight line.
-   Each segment lies wholly in one kind of region, because a border
-   between the kinds is a box face. So nothing is counted twice or
-   skipped: no cracks or overlaps by construction, whatever the sizes of
-   neighbouring boxes (a big box against small ones, a T-junction, needs
-   no stitching, since no box is drawn as a closed cell on its own).
+   How the two kinds of region meet. The model boxes are polygons like any other: their 12 triangles
+   go through the same y-buckets, y-actives and x-actives, so on every sight line the box faces, the
+   polygons kept in full detail and the boundary polygons sit in one depth order, and the segments
+   between adjacent x-actives still partition the sight line. Each segment lies wholly in one kind
+   of region, because a border between the kinds is a box face. So nothing is counted twice or
+   skipped: no cracks or overlaps by construction, whatever the sizes of neighbouring boxes (a big
+   box against small ones, a T-junction, needs no stitching, since no box is drawn as a closed cell
+   on its own).
    - Which region a segment is in is looked up at the start and after each
      box face (between box faces it cannot change), by descending the tree
      with the world point of the next segment's midpoint; the nodes drawn
@@ -4847,10 +4791,9 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
      continuous across the border, and off the truth by less than the
      acceptable error there.
    - What is inside a grid (holes, the gaps between grids, a body inside a
-     background grid) is still decided by the boundary polygons, which the
-     tree never culls (nor the surfaces). So a model box draws only the
-     part of its region that holds data, and its corner values outside the
-     data are an extrapolation that no segment samples.
+     background grid) is still decided by the boundary polygons, which the tree never culls (nor the
+     surfaces). So a model box draws only the part of its region that holds data, and its corner
+     values outside the data are an extrapolation that no segment samples.
    What the error bounds: the measures (dvr_preview_measure) bound what a
    node's model does to the segments inside its region. The segments on
    the detailed side of a border take the model's value at the box face
@@ -4886,8 +4829,7 @@ static int dvr__preview_box_add(dvr__frame *f, size_t v, const double nr[6], con
     return 1;
 }
 
-/* The box r of node v (region nr), split until it is small on screen.
-   Returns 0 when out of memory. */
+/* The box r of node v (region nr), split until it is small on screen. Returns 0 when out of memory. */
 static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const double r[6], int level)
 {
     if (!dvr__region_meets(f->vbb, r, r + 3)) return 1;   /* outside the Vbb: no drawn segment */
@@ -4919,10 +4861,9 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
     return 1;
 }
 
-/* The optical measure of node v (region r): its error times the steepest
-   slope of the transfer function over the values the node can take (its
-   data and corners, widened by the error), extinction plus colour times
-   the largest extinction there, times the region's diagonal. */
+/* The optical measure of node v (region r): its error times the steepest slope of the transfer
+   function over the values the node can take (its data and corners, widened by the error),
+   extinction plus colour times the largest extinction there, times the region's diagonal. */
 static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
 {
     const float *md = dvr__model_of(f->scene, v);
@@ -5100,9 +5041,9 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
     return (long)v;
 }
 
-/* The pixel's sight line in world coordinates: the point at screen depth
-   z is ray_o + g * ray_d, with g = A K / (K + z) (the depth w in front of
-   the eye, from eq. (2)) in perspective and g = z in orthographic. */
+/* The pixel's sight line in world coordinates: the point at screen depth z is ray_o + g * ray_d,
+   with g = A K / (K + z) (the depth w in front of the eye, from eq. (2)) in perspective and g = z
+   in orthographic. */
 static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
 {
     double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
@@ -5149,9 +5090,8 @@ static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, u
     return dvr__preview_model_at(f, b, (long)m->node, m->nr, z);
 }
 
-/* The seam of the pixels: the end values of segment (k-1, k), of length L,
-   if it lies in a model region (then 1), else 0 (full detail: the
-   polygons' values). */
+/* The seam of the pixels: the end values of segment (k-1, k), of length L, if it lies in a model
+   region (then 1), else 0 (full detail: the polygons' values). */
 static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
                                      double *vb)
 {
@@ -5166,8 +5106,7 @@ static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k,
         if (L < 1e-6 * f->d) b->model_unknown = 1;   /* a sliver: ask again after it */
     }
     if (b->model_node < 0) return 0;
-    /* the front end is the last model segment's back end when that was this
-       node's too */
+    /* the front end is the last model segment's back end when that was this node's too */
     *va = m->node == b->model_node && m->k == k - 1
               ? m->v : dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k - 1].z);
     *vb = dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k].z);
@@ -5177,10 +5116,9 @@ static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k,
     return 1;
 }
 
-/* The preview's part of step 2 (from dvr__kdtree_visible): the measure's
-   threshold, the traversal that marks the nodes drawn by their models and
-   collects the polygons kept in full detail, then the models' corners made
-   continuous. Returns 0 when out of memory. */
+/* The preview's part of step 2 (from dvr__kdtree_visible): the measure's threshold, the traversal
+   that marks the nodes drawn by their models and collects the polygons kept in full detail, then
+   the models' corners made continuous. Returns 0 when out of memory. */
 static int dvr__preview_select(dvr__cull *c)
 {
     dvr__frame *f = (dvr__frame *)c->f;
@@ -5198,9 +5136,8 @@ static int dvr__preview_select(dvr__cull *c)
     return 1;
 }
 
-/* A preview's model boxes bx0 .. bx1-1: their faces, except that a face
-   inside its node is drawn once, as the min face of the boxes on its far
-   side, which tile it. */
+/* A preview's model boxes bx0 .. bx1-1: their faces, except that a face inside its node is drawn
+   once, as the min face of the boxes on its far side, which tile it. */
 static void dvr__ybuckets_mboxes(dvr__work *w, int pass, size_t bx0, size_t bx1)
 {
     const dvr__frame *f = w->f;
@@ -5375,8 +5312,7 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
     return DVR_OK;
 }
 
-/* The k-d tree (unless kdtree_leaf_size < 0) and its nodal models (unless
-   no_models), each timed. */
+/* The k-d tree (unless kdtree_leaf_size < 0) and its nodal models (unless no_models), each timed. */
 static dvr_result dvr__scene_tree_build(dvr_scene *scene, const dvr_scene_desc *desc, dvr_error *err)
 {
     if (desc->kdtree_leaf_size < 0) return DVR_OK;
@@ -5444,11 +5380,10 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
     }
 }
 
-/* The digits go to strtod with no decimal point in them, as an integer and
-   a shifted exponent ("12.5e-3" as "125e-4"), so no locale can change what
-   it reads, and strtod still rounds correctly. Past 767 significant digits
-   (more than any double needs to be told from its neighbours) the rest is
-   kept as one sticky digit, so rounding stays right. */
+/* The digits go to strtod with no decimal point in them, as an integer and a shifted exponent
+   ("12.5e-3" as "125e-4"), so no locale can change what it reads, and strtod still rounds
+   correctly. Past 767 significant digits (more than any double needs to be told from its
+   neighbours) the rest is kept as one sticky digit, so rounding stays right. */
 DVR_DEF double dvr_parse_number(const char *s, const char **end)
 {
     enum { KEEP = 767 };
@@ -5488,9 +5423,8 @@ DVR_DEF double dvr_parse_number(const char *s, const char **end)
     return strtod(buf, NULL);
 }
 
-/* One line of a transfer-function file, in buf: *out_k = 0 for a blank or
-   comment line, else 5 with the point, checked, in v (prev: the previous
-   point's value). */
+/* One line of a transfer-function file, in buf: *out_k = 0 for a blank or comment line, else 5 with
+   the point, checked, in v (prev: the previous point's value). */
 static dvr_result dvr__tf_parse_line(char *buf, size_t line, double prev, double v[5], int *out_k, dvr_error *err)
 {
     char *hash = strchr(buf, '#');
@@ -5713,18 +5647,16 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
 /* ---- >>license ---------------------------------------------------------
    This file is available under two licences; choose whichever you prefer.
    A. MIT License. Copyright (c) 2026 the dvr authors. Permission is hereby
-      granted, free of charge, to any person obtaining a copy of this
-      software and associated documentation files (the "Software"), to deal
-      in the Software without restriction, including without limitation the
-      rights to use, copy, modify, merge, publish, distribute, sublicense,
-      and/or sell copies of the Software, and to permit persons to whom the
-      Software is furnished to do so, subject to the following conditions:
-      The above copyright notice and this permission notice shall be
-      included in all copies or substantial portions of the Software.
+      granted, free of charge, to any person obtaining a copy of this software and associated
+      documentation files (the "Software"), to deal in the Software without restriction, including
+      without limitation the rights to use, copy, modify, merge, publish, distribute, sublicense,
+      and/or sell copies of the Software, and to permit persons to whom the Software is furnished to
+      do so, subject to the following conditions: The above copyright notice and this permission
+      notice shall be included in all copies or substantial portions of the Software.
    B. Public domain (www.unlicense.org): this is free and unencumbered
       software released into the public domain; anyone is free to copy,
       modify, publish, use, compile, sell, or distribute it, for any
       purpose, by any means.
-   THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND, EXPRESS
-   OR IMPLIED. IN NO EVENT SHALL THE AUTHORS BE LIABLE FOR ANY CLAIM,
-   DAMAGES OR OTHER LIABILITY ARISING FROM THE SOFTWARE OR ITS USE. */
+   THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND, EXPRESS OR IMPLIED. IN NO EVENT
+   SHALL THE AUTHORS BE LIABLE FOR ANY CLAIM, DAMAGES OR OTHER LIABILITY ARISING FROM THE SOFTWARE
+   OR ITS USE. */
