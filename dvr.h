@@ -4097,8 +4097,8 @@ static double dvr__int_psi_table(const double *table, int n, double a, double b)
 /* A piece of length l >= 0 with linear tau and colour: front (tau_f, c_f), back (tau_b, c_b), Psi
    exact (table NULL) or from a table of tn x tn (zeta and alpha exact either way). out_rgba: c and
    alpha (ONE PIECE). Returns zeta, the piece's transparency (exact even when alpha rounds to 1). */
-static double dvr__int_piece_from(const double *table, int tn, double tau_f, const double c_f[3], double tau_b,
-                                  const double c_b[3], double l, double out_rgba[4])
+static inline double dvr__int_piece_from(const double *table, int tn, double tau_f, const double c_f[3], double tau_b,
+                                         const double c_b[3], double l, double out_rgba[4])
 {
     dvr__int_psiv r;
     double a = tau_f > 0 && l > 0 ? tau_f * l : 0, b = tau_b > 0 && l > 0 ? tau_b * l : 0;
