@@ -267,14 +267,13 @@ typedef enum dvr_type {
 
 typedef enum dvr_grid_kind {
     DVR_GRID_CURVILINEAR = 1,  /* x, y, z, scalar: ni*nj*nk values each, i fastest */
-    DVR_GRID_RECTILINEAR,      /* x: ni, y: nj, z: nk axis values (monotonic);
-                                  scalar: ni*nj*nk, i fastest */
-    DVR_GRID_UNSTRUCTURED,     /* points and cells: tetrahedra, hexahedra, wedges,
-                                  pyramids, in VTK's vertex order */
-    DVR_GRID_POLYHEDRAL,       /* points and polygonal faces with an owner and (for
-                                  interior faces) a neighbour cell: OpenFOAM's layout */
-    DVR_GRID_SURFACE           /* points and triangles with one RGBA colour: a
-                                  surface drawn among the volume, e.g. a body's wall */
+    DVR_GRID_RECTILINEAR,      /* x: ni, y: nj, z: nk axis values (monotonic); scalar: ni*nj*nk, i fastest */
+    DVR_GRID_UNSTRUCTURED,     /* points and cells: tetrahedra, hexahedra, wedges, pyramids, in VTK's
+                                  vertex order */
+    DVR_GRID_POLYHEDRAL,       /* points and polygonal faces with an owner and (for interior faces) a
+                                  neighbour cell: OpenFOAM's layout */
+    DVR_GRID_SURFACE           /* points and triangles with one RGBA colour: a surface drawn among the
+                                  volume, e.g. a body's wall */
 } dvr_grid_kind;
 
 typedef enum dvr_cell_type {   /* VTK's numbers and vertex orders */
@@ -299,31 +298,29 @@ typedef struct dvr_grid {
     int ni, nj, nk;              /* vertices per direction, each >= 2 */
     const void *x, *y, *z;       /* every kind */
     const void *scalar;          /* one value per vertex (not for SURFACE) */
-    const int *iblank;           /* optional, ni*nj*nk; NULL: no holes. A cell
-                                    with any vertex 0 is a hole. */
+    const int *iblank;           /* optional, ni*nj*nk; NULL: no holes. A cell with any vertex 0 is a hole. */
     /* UNSTRUCTURED, POLYHEDRAL, SURFACE */
     size_t point_count;          /* x, y, z (and scalar) hold point_count values */
     dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
     size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL */
-    const void *cells;           /* UNSTRUCTURED: point indices, cell after cell
-                                    (4, 8, 6 or 5 per cell, by its type) */
+    const void *cells;           /* UNSTRUCTURED: point indices, cell after cell (4, 8, 6 or 5 per cell, by
+                                    its type) */
     const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all
                                     tetrahedra */
-    int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value
-                                    per cell (finite-volume data); each point gets
-                                    the mean of the cells that use it */
+    int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value per cell
+                                    (finite-volume data); each point gets the mean of the cells that use it */
     size_t face_count;           /* POLYHEDRAL */
-    const void *face_offsets;    /* face_count + 1 entries: face f's points are
-                                    face_points[face_offsets[f] .. face_offsets[f+1]) */
+    const void *face_offsets;    /* face_count + 1 entries: face f's points are face_points[face_offsets[f]
+                                    .. face_offsets[f+1]) */
     const void *face_points;
     const void *owner;           /* face_count cells */
-    const void *neighbour;       /* internal_face_count cells: the first
-                                    internal_face_count faces are interior */
+    const void *neighbour;       /* internal_face_count cells: the first internal_face_count faces are
+                                    interior */
     size_t internal_face_count;
     size_t triangle_count;       /* SURFACE */
     const void *triangles;       /* 3 point indices per triangle */
-    float color[4];              /* SURFACE: r, g, b, alpha in [0, 1]; alpha 1 is
-                                    opaque and ends the sight line */
+    float color[4];              /* SURFACE: r, g, b, alpha in [0, 1]; alpha 1 is opaque and ends the sight
+                                    line */
 } dvr_grid;
 
 /* ---- >>api-scene ------------------------------------------------------- */
@@ -331,11 +328,10 @@ typedef struct dvr_scene_desc {
     const dvr_grid *grids;       /* copied (the structs, not the arrays) */
     size_t grid_count;           /* 1 .. DVR_MAX_GRIDS */
     dvr_allocator allocator;     /* zero: malloc/free */
-    int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf;
-                                    0: 128; < 0: no tree (saves 8 bytes a polygon;
-                                    nothing is culled, no preview) */
-    int no_models;               /* 1: no nodal models (saves their build time and
-                                    44 bytes a node; previews are then refused) */
+    int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf; 0: 128; < 0: no tree
+                                    (saves 8 bytes a polygon; nothing is culled, no preview) */
+    int no_models;               /* 1: no nodal models (saves their build time and 44 bytes a node;
+                                    previews are then refused) */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -349,11 +345,10 @@ typedef struct dvr_scene_info {
     uint64_t invalid_cell_count; /* cells skipped for a NaN or Inf */
     uint64_t polygon_count;      /* triangles the renderer considers */
     uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree */
-    uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary
-                                    polygons, which it never culls) */
+    uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary polygons, which it never
+                                    culls) */
     size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
-    size_t models_bytes;         /* the nodal models (8 corner values and an error
-                                    per node); 0: none */
+    size_t models_bytes;         /* the nodal models (8 corner values and an error per node); 0: none */
     double model_error_max;      /* the largest node error (scalar units) */
     double seconds_kdtree;       /* building the tree */
     double seconds_models;       /* building the nodal models */
@@ -414,13 +409,11 @@ typedef enum dvr_transform {
 typedef struct dvr_view {
     double rotate[3];            /* degrees about X, Y, Z, applied in that order */
     double scale;                /* 0: 1 */
-    double translate[3];         /* world units, after rotation; translate[2]
-                                    must satisfy translate[2] + d/2 +
-                                    0.05*eye_distance <= eye_distance (d: Vbb
-                                    diagonal), which keeps the Vbb in front
-                                    of the eye */
-    double eye_distance;         /* e_o, world units from the eye to the Vbb's
-                                    centre; 0: 2*d. Ignored by orthographic. */
+    double translate[3];         /* world units, after rotation; translate[2] must satisfy translate[2] +
+                                    d/2 + 0.05*eye_distance <= eye_distance (d: Vbb diagonal), which keeps
+                                    the Vbb in front of the eye */
+    double eye_distance;         /* e_o, world units from the eye to the Vbb's centre; 0: 2*d. Ignored by
+                                    orthographic. */
     dvr_projection projection;
     dvr_transform transform;     /* for comparisons: DVR_TRANSFORM_STANDARD */
     int has_restrict_box;
@@ -438,8 +431,7 @@ typedef struct dvr_tf_point {
 } dvr_tf_point;
 
 typedef struct dvr_transfer_function {
-    const dvr_tf_point *points;  /* values non-decreasing; a repeated value
-                                    makes a step */
+    const dvr_tf_point *points;  /* values non-decreasing; a repeated value makes a step */
     size_t point_count;          /* >= 1 */
 } dvr_transfer_function;
 
@@ -471,8 +463,8 @@ DVR_API double dvr_parse_number(const char *s, const char **end);
 /* ---- >>api-image ------------------------------------------------------- */
 typedef struct dvr_image {
     int width, height;           /* 1 .. DVR_MAX_IMAGE_SIZE each */
-    float *rgba;                 /* caller's, width*height*4 floats, rows bottom
-                                    to top, premultiplied alpha */
+    float *rgba;                 /* caller's, width*height*4 floats, rows bottom to top, premultiplied
+                                    alpha */
 } dvr_image;
 
 /* 8-bit RGBA, rows top to bottom (as image files want), the image composited
@@ -482,19 +474,15 @@ DVR_API void dvr_image_to_rgba8(const dvr_image *image, const float background[3
 
 /* ---- >>api-render ------------------------------------------------------ */
 typedef enum dvr_segment_rule {
-    DVR_SEGMENT_RULE_DEFAULT = 0,  /* = DVR_SEGMENT_RULE_EXACT: accurate to rounding
-                                      for every transfer function, at about 1.5
-                                      times the average rule's time (make chart) */
-    DVR_SEGMENT_RULE_AVERAGE,      /* paper §3.4: the transfer function at the
-                                      mean of the two end values */
-    DVR_SEGMENT_RULE_EXACT,        /* the emission-absorption integral of the
-                                      segment, the scalar linear along it, the
-                                      transfer function piecewise linear: split at
-                                      its control points, each piece in closed form
-                                      (Williams & Max 1992; Moreland & Angel 2004) */
-    DVR_SEGMENT_RULE_TABLE         /* the same with Psi from a table that does not
-                                      depend on the transfer function (partial
-                                      pre-integration) */
+    DVR_SEGMENT_RULE_DEFAULT = 0,  /* = DVR_SEGMENT_RULE_EXACT: accurate to rounding for every transfer
+                                      function, at about 1.5 times the average rule's time (make chart) */
+    DVR_SEGMENT_RULE_AVERAGE,      /* paper §3.4: the transfer function at the mean of the two end values */
+    DVR_SEGMENT_RULE_EXACT,        /* the emission-absorption integral of the segment, the scalar linear
+                                      along it, the transfer function piecewise linear: split at its
+                                      control points, each piece in closed form (Williams & Max 1992;
+                                      Moreland & Angel 2004) */
+    DVR_SEGMENT_RULE_TABLE         /* the same with Psi from a table that does not depend on the transfer
+                                      function (partial pre-integration) */
 } dvr_segment_rule;
 
 /* Previews (paper §5.3 and beyond): the k-d tree is traversed from the
@@ -507,58 +495,49 @@ typedef enum dvr_segment_rule {
    meet without cracks or double counting, and stay continuous. */
 typedef enum dvr_preview {
     DVR_PREVIEW_OFF = 0,           /* the full render */
-    DVR_PREVIEW_MIXED,             /* nodes within the error drawn by their model, the
-                                      rest in full detail with their polygons: at
-                                      error 0 this is the full render */
-    DVR_PREVIEW_MODELS             /* the paper's preview: traversal also stops at the
-                                      leaves, so every region with a node is drawn
-                                      by a model */
+    DVR_PREVIEW_MIXED,             /* nodes within the error drawn by their model, the rest in full detail
+                                      with their polygons: at error 0 this is the full render */
+    DVR_PREVIEW_MODELS             /* the paper's preview: traversal also stops at the leaves, so every
+                                      region with a node is drawn by a model */
 } dvr_preview;
 
 /* What preview_error measures. */
 typedef enum dvr_preview_measure {
-    DVR_PREVIEW_SCALAR = 0,        /* a node's model error, as a fraction of the
-                                      scene's scalar range */
-    DVR_PREVIEW_OPTICAL            /* what the model error can do to the image: the
-                                      error times the steepest slope of the transfer
-                                      function over the node's values (extinction,
-                                      plus colour times extinction) times the node's
-                                      diagonal. A bound, to first order, on the change
-                                      of optical depth and of colour along any sight
-                                      line through the node; a node whose values all
-                                      map to zero extinction is always modelled */
+    DVR_PREVIEW_SCALAR = 0,        /* a node's model error, as a fraction of the scene's scalar range */
+    DVR_PREVIEW_OPTICAL            /* what the model error can do to the image: the error times the
+                                      steepest slope of the transfer function over the node's values
+                                      (extinction, plus colour times extinction) times the node's diagonal.
+                                      A bound, to first order, on the change of optical depth and of colour
+                                      along any sight line through the node; a node whose values all map to
+                                      zero extinction is always modelled */
 } dvr_preview_measure;
 
 typedef struct dvr_render_desc {
     dvr_view view;
     dvr_transfer_function tf;
     dvr_segment_rule segment_rule;
-    int no_culling;                /* 1: ignore the scene's k-d tree (every polygon
-                                      is considered; the image is the same); 2: use
-                                      its list even when it culls little, and keep a
-                                      mixed preview on its own path (its traversal,
-                                      region lookups and per-pixel code) even at
-                                      error 0 or when it models no node, where it
-                                      would otherwise be rendered as the full render
-                                      it equals (tests compare the two) */
-    double transparency_epsilon;   /* a pixel stops when its remaining
-                                      transparency falls below this; 0:
-                                      1/1024 (the error it allows is below
-                                      a quarter of an 8-bit step); < 0: never */
-    int thread_count;              /* workers, the calling thread included; 0 or 1:
-                                      no thread is created (see >>impl-threads) */
+    int no_culling;                /* 1: ignore the scene's k-d tree (every polygon is considered; the
+                                      image is the same); 2: use its list even when it culls little, and
+                                      keep a mixed preview on its own path (its traversal, region lookups
+                                      and per-pixel code) even at error 0 or when it models no node, where
+                                      it would otherwise be rendered as the full render it equals (tests
+                                      compare the two) */
+    double transparency_epsilon;   /* a pixel stops when its remaining transparency falls below this; 0:
+                                      1/1024 (the error it allows is below a quarter of an 8-bit step); <
+                                      0: never */
+    int thread_count;              /* workers, the calling thread included; 0 or 1: no thread is created
+                                      (see >>impl-threads) */
     /* Optional: called from the calling thread with the fraction done (0..1)
        every few scanlines and once at the end; a nonzero return stops the
        render with DVR_ERROR_CANCELLED (the image then holds what was done). */
     int (*progress)(double fraction_done, void *user);
     void *progress_user;
     dvr_preview preview;
-    double preview_error;          /* acceptable error (>= 0): a node is drawn by its
-                                      model when its measure (preview_measure) is
-                                      below this: by default its model error below
-                                      preview_error times the scalar range */
-    int preview_box_pixels;        /* a model box wider or taller than this on screen
-                                      is split in eight; 0: 128 */
+    double preview_error;          /* acceptable error (>= 0): a node is drawn by its model when its
+                                      measure (preview_measure) is below this: by default its model error
+                                      below preview_error times the scalar range */
+    int preview_box_pixels;        /* a model box wider or taller than this on screen is split in eight; 0:
+                                      128 */
     dvr_preview_measure preview_measure;
 } dvr_render_desc;
 
@@ -576,8 +555,8 @@ typedef struct dvr_render_stats {
     size_t bytes_ybuckets;         /*           the y-buckets */
     size_t bytes_scanlines;        /*           the scanline buffers of all workers */
     int threads;                   /* workers used */
-    uint64_t nodes_modelled;       /* previews: nodes drawn by their model (those outside
-                                      the visible box draw no box) */
+    uint64_t nodes_modelled;       /* previews: nodes drawn by their model (those outside the visible box
+                                      draw no box) */
     uint64_t model_boxes;          /*           boxes drawn for them (after splitting) */
     uint64_t model_lookups;        /*           point locations in the tree */
 } dvr_render_stats;
@@ -724,8 +703,7 @@ typedef struct dvr__grid {
     size_t vertex_offset;        /* first vertex in the frame's screen array */
     size_t vertex_count;
     size_t cell_count;
-    unsigned char *bad_cell;     /* structured: 1 bit per cell (hole or invalid);
-                                    NULL: none */
+    unsigned char *bad_cell;     /* structured: 1 bit per cell (hole or invalid); NULL: none */
     /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once, because finding them is the
        expensive part (>>impl-polygons). A boundary triangle is wound counter-clockwise seen from
        outside its grid. */
@@ -755,16 +733,14 @@ struct dvr_scene {
     size_t vertex_count;         /* all grids */
     dvr_scene_info info;
     /* k-d tree (>>impl-kdtree) */
-    uint64_t *tid;               /* interior polygons and surface triangles, in
-                                    prefix order of the tree */
+    uint64_t *tid;               /* interior polygons and surface triangles, in prefix order of the tree */
     size_t tid_count;
     dvr__node *nodes;
     size_t node_count;
-    uint64_t *always;            /* boundary polygons and surface triangles: never
-                                    culled by the tree */
+    uint64_t *always;            /* boundary polygons and surface triangles: never culled by the tree */
     size_t always_count;
-    float *model;                /* nodal models (>>impl-models): per node 8 corner
-                                    values, then the error; NULL: none */
+    float *model;                /* nodal models (>>impl-models): per node 8 corner values, then the error;
+                                    NULL: none */
     double max_cell;             /* the longest cell diagonal of any grid */
 };
 
@@ -826,8 +802,8 @@ typedef struct dvr__polygon {
     size_t v[3];                 /* vertex indices within the grid */
     int grid;
     int boundary;                /* 0 interior; else DVR__BOUNDARY_* */
-    size_t opposite[4];          /* structured: the corners of the opposite face of
-                                    the boundary face's cell, for the inside test */
+    size_t opposite[4];          /* structured: the corners of the opposite face of the boundary face's
+                                    cell, for the inside test */
 } dvr__polygon;
 
 enum {
@@ -1958,16 +1934,15 @@ struct dvr__tf {                 /* the transfer function, ready for lookups */
    y-actives (>>impl-yactives). */
 typedef struct dvr__active {
     uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
-    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0
-                                    and 1 start, and the planes' origin */
+    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0 and 1 start, and the
+                                    planes' origin */
     double mx, my;               /* the middle vertex: where edge 2 starts */
-    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long
-                                    one), 1 (lowest to middle), 2 (middle to highest) */
+    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long one), 1 (lowest to
+                                    middle), 2 (middle to highest) */
     double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
     double ql, qx, qy;           /* the same for q (see above) */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
-    float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices,
-                                    rounded outwards */
+    float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices, rounded outwards */
     float nrm[3];                /* surfaces: the unit normal, in the view's frame */
     int ylast;                   /* last scanline it covers */
     int xfirst, xlast;           /* this scanline's pixel span */
@@ -3372,8 +3347,7 @@ typedef struct dvr__pixel {
     int in_box, grids_inside;    /* inside the restrict box; grids the line is in */
     double v;                    /* the value at the current x-active ... */
     int v_ok;                    /* ... if a segment needed it already */
-} dvr__pixel;                    /* (the extensions' memory is kept apart, so that
-                                    this stays in registers) */
+} dvr__pixel;                    /* (the extensions' memory is kept apart, so that this stays in registers) */
 
 /* The segment between x-actives k-1 and k: its end values, its colour by the segment rule,
    composited over what lies in front. Returns 0 when the pixel is done (early termination). */
@@ -4176,9 +4150,8 @@ static void dvr__int_tf_side(const dvr_tf_point *p, size_t n, double v, int side
 /* ---- segments --------------------------------------------------------- */
 
 typedef struct dvr__int_acc {
-    double c[3], T, A;                 /* colour so far, transparency, opacity (A =
-                                          1 - T, summed so it keeps its relative
-                                          accuracy when thin) */
+    double c[3], T, A;                 /* colour so far, transparency, opacity (A = 1 - T, summed so it
+                                          keeps its relative accuracy when thin) */
     const double *table;               /* NULL: exact Psi */
     int tn;
 } dvr__int_acc;
