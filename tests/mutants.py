@@ -29,9 +29,17 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-SUITES = ["test_render", "test_unstructured", "test_overlap", "test_threads", "test_kdtree",
-          "test_plot3d", "test_reference", "test_vs_reference", "test_make_overset",
-          "test_stability", "test_readers", "test_integrate", "test_preview"]
+def makefile_tests():
+    """The suites `make test` runs: the Makefile's TESTS list."""
+    with open(os.path.join(ROOT, "Makefile")) as f:
+        for line in f:
+            m = re.match(r"^TESTS\s*=\s*(.*)$", line)
+            if m:
+                return m.group(1).split()
+    sys.exit("mutants: no TESTS line in the Makefile")
+
+
+SUITES = makefile_tests()
 CLI = "test_cli"
 
 # Each mutation: a name, the claim it breaks (what the README or the header
