@@ -133,10 +133,14 @@
    REFERENCE   >>doc-reference   (the declarations below say more)
        dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (the
            structs are copied, the arrays are not: they must outlive the
-           scene), checks every size, index and value, finds the unique faces,
-           builds the k-d tree and the nodal models. Refuses NULLs, bad kinds
-           and types, sizes that overflow, out-of-range indices, non-manifold
-           meshes, a scene with no finite vertex. Writes *scene only on success.
+           scene), checks every size, index and value, finds the unique faces;
+           the k-d tree and the nodal models wait for the first render that
+           uses them (or are built here with DVR_HIERARCHY_AT_CREATE). Refuses
+           NULLs, bad kinds and types, sizes that overflow, out-of-range
+           indices, non-manifold meshes, a scene with no finite vertex. Writes
+           *scene only on success.
+       dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models
+           now, if they are not built; under the scene's lock.
        dvr_scene_destroy(scene)  frees everything (NULL is fine).
        dvr_scene_get_info(scene, &info)  bounds, scalar range, counts, bytes.
        dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its
@@ -162,7 +166,7 @@
    DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve
               shows the values a render uses)
        dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree);
-                          allocator malloc/free
+                          hierarchy on demand; allocator malloc/free
        dvr_view           scale 1 (the Vbb's diagonal spans the image height);
                           eye_distance twice the Vbb's diagonal; perspective;
                           the stable transform; no restrict box
@@ -173,8 +177,11 @@
 
    THREADS   >>doc-threads
        dvr.h keeps no mutable global or static state. A scene is immutable once
-       created: any number of threads may render it at once, each with its own
-       image and description. A render with thread_count n > 1 runs n workers,
+       created, but for its k-d tree and nodal models, which are built once, on
+       demand, under the scene's lock: any number of threads may render it at
+       once, each with its own image and description. With DVR_NO_THREADS there
+       is no lock: renders of one scene from several threads then need
+       DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render with thread_count n > 1 runs n workers,
        the calling thread being one of them, and joins them before it returns;
        workers never allocate (every buffer is sized first), so an allocator
        need not be thread-safe; the progress callback runs on the calling
@@ -186,7 +193,7 @@
        (not the arrays), per structured grid a bit per cell if it has holes, per
        unstructured grid its unique triangles (12 bytes) and a boundary bit, the
        k-d tree (8 bytes a polygon in Tid, 16 a node) and the models (44 bytes a
-       node): dvr_scene_info.bytes. A render allocates the per-vertex screen
+       node), once built: dvr_scene_info.bytes. A render allocates the per-vertex screen
        positions (12 bytes a vertex), the y-buckets (12 bytes a polygon in view)
        and per worker the scanline buffers; dvr_render_stats.peak_bytes. All of
        it is freed before dvr_render returns.
@@ -324,6 +331,15 @@ typedef struct dvr_grid {
 } dvr_grid;
 
 /* ---- >>api-scene ------------------------------------------------------- */
+/* When a scene builds its k-d tree and nodal models (>>doc-threads). */
+typedef enum dvr_hierarchy {
+    DVR_HIERARCHY_ON_DEMAND = 0,   /* the tree by the first render that can cull with it (a preview, a
+                                      restrict box, or a view that does not show the whole scene), or by
+                                      dvr_scene_visit_nodes; the models by the first preview; each once,
+                                      under the scene's lock */
+    DVR_HIERARCHY_AT_CREATE        /* both by dvr_scene_create */
+} dvr_hierarchy;
+
 typedef struct dvr_scene_desc {
     const dvr_grid *grids;       /* copied (the structs, not the arrays) */
     size_t grid_count;           /* 1 .. DVR_MAX_GRIDS */
@@ -332,6 +348,7 @@ typedef struct dvr_scene_desc {
                                     (saves 8 bytes a polygon; nothing is culled, no preview) */
     int no_models;               /* 1: no nodal models (saves their build time and 44 bytes a node;
                                     previews are then refused) */
+    dvr_hierarchy hierarchy;     /* when the tree and the models are built; 0: on demand */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -344,7 +361,7 @@ typedef struct dvr_scene_info {
     uint64_t hole_cell_count;    /* IBLANK holes */
     uint64_t invalid_cell_count; /* cells skipped for a NaN or Inf */
     uint64_t polygon_count;      /* triangles the renderer considers */
-    uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree */
+    uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree (not yet, with DVR_HIERARCHY_ON_DEMAND) */
     uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary polygons, which it never
                                     culls) */
     size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
@@ -359,6 +376,12 @@ DVR_API dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
                                     dvr_error *err);
 DVR_API void dvr_scene_destroy(dvr_scene *scene);
 DVR_API void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info);
+
+/* Builds now what the scene's description asks for and is not built yet: the k-d tree (unless
+   kdtree_leaf_size < 0) and its nodal models (unless no_models). A scene stays usable when this
+   fails (out of memory): renders that need no tree still work. Threads: safe, under the scene's
+   lock. */
+DVR_API dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *err);
 
 /* One k-d tree node with its nodal model (paper §5.3), for inspection.
    The model is trilinear over the node's region: corner c (bit 0: x max,
@@ -377,7 +400,8 @@ typedef struct dvr_node_info {
     double data_min, data_max;   /* of the data vertices in the region (min > max: none) */
 } dvr_node_info;
 
-/* Calls fn for every node in prefix order until it returns nonzero. */
+/* Calls fn for every node in prefix order until it returns nonzero; builds the tree and models first
+   if they are not built (nothing is visited if that fails). */
 DVR_API void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *node, void *user),
                                    void *user);
 
@@ -742,6 +766,14 @@ struct dvr_scene {
     float *model;                /* nodal models (>>impl-models): per node 8 corner values, then the error;
                                     NULL: none */
     double max_cell;             /* the longest cell diagonal of any grid */
+    /* what is built on demand (>>impl-api); the flags are read and written under the lock */
+    int leaf;                    /* the tree's leaf size; < 0: no tree */
+    int no_models;
+    int tree_built, models_built;
+#ifndef DVR_NO_THREADS
+    pthread_mutex_t lock;
+    int has_lock;
+#endif
 };
 
 /* Vertex (i,j,k) of a structured grid: world position and scalar. */
@@ -2226,6 +2258,8 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err); /* 
 static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4b */
 static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
 static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
+/* The scene's tree and models, built once, on demand (>>impl-api). */
+static int dvr__hierarchy(const dvr_scene *scene, int models, int build, dvr_error *err, dvr_result *out);
 /* The workers (>>impl-threads). */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
@@ -2816,11 +2850,27 @@ static void dvr__ybuckets_task2(dvr__work *w)
    out of memory. */
 #define DVR__CULL_KEEP 6
 
+/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and
+   the whole scene is on screen with no restrict box (then only sub-pixel subtrees could go, and
+   walking every polygon costs less than building the tree); otherwise the tree, built now if
+   need be (if that fails, the render goes on without it: the image is the same). */
+static int dvr__ybuckets_tree(dvr__frame *f)
+{
+    const dvr_scene *scene = f->scene;
+    if (f->desc->no_culling == 1 && !f->preview) return 0;
+    if (dvr__hierarchy(scene, 0, 0, NULL, NULL)) return 1;
+    if (scene->leaf < 0) return 0;
+    dvr__cull c = { .f = f, .near_box = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL } };
+    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__cull_test(&c, scene->info.bounds) == 2)
+        return 0;
+    return dvr__hierarchy(scene, 0, 1, NULL, NULL);
+}
+
 static int dvr__ybuckets_select(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     int keep_path = f->desc->no_culling == 2;
-    if (!scene->node_count || (f->desc->no_culling == 1 && !f->preview)) return 1;
+    if (!dvr__ybuckets_tree(f)) return 1;
     f->range_count = dvr__kdtree_visible(f, &f->ranges);
     if (f->range_count == (size_t)-1) return 0;
     if (f->preview && !f->stats.nodes_modelled && !keep_path) {
@@ -4702,9 +4752,11 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
     m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need)
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
         r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
-    else {
+        dvr__free(al, scene->model);
+        scene->model = NULL;
+    } else {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
         for (size_t gi = 0; gi < scene->grid_count; gi++)
             dvr__model_locate_grid(&m, &scene->grids[gi]);
@@ -5162,6 +5214,9 @@ DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
     dvr__free(&a, scene->always);
     dvr__free(&a, scene->nodes);
     dvr__free(&a, scene->model);
+#ifndef DVR_NO_THREADS
+    if (scene->has_lock) pthread_mutex_destroy(&scene->lock);
+#endif
     dvr__free(&a, scene);
 }
 
@@ -5204,7 +5259,7 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
 
 DVR_DEF void dvr_scene_visit_nodes(const dvr_scene *scene, int (*fn)(const dvr_node_info *, void *), void *user)
 {
-    if (!scene || !fn || !scene->node_count) return;
+    if (!scene || !fn || dvr_scene_build_hierarchy(scene, NULL) != DVR_OK || !scene->node_count) return;
     dvr__visit vs = { scene, fn, user, 0 };
     dvr__visit_node(&vs, 0, scene->tid_count, scene->info.bounds, 0);
 }
@@ -5218,6 +5273,10 @@ static dvr_result dvr__scene_check(const dvr_scene_desc *desc, dvr_error *err)
         return dvr__fail(err, DVR_ERROR_LIMIT, "scene: at most %d grids, got %zu", DVR_MAX_GRIDS, desc->grid_count);
     if (!desc->allocator.alloc != !desc->allocator.free)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: allocator needs both alloc and free, or neither");
+    if (desc->hierarchy != DVR_HIERARCHY_ON_DEMAND && desc->hierarchy != DVR_HIERARCHY_AT_CREATE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "scene: unknown hierarchy %d; expected DVR_HIERARCHY_ON_DEMAND or _AT_CREATE",
+                         (int)desc->hierarchy);
     size_t total = 0;
     for (size_t i = 0; i < desc->grid_count; i++) {
         size_t n = 0;
@@ -5285,20 +5344,67 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
     return DVR_OK;
 }
 
-/* The k-d tree (unless kdtree_leaf_size < 0) and its nodal models (unless no_models), each timed. */
-static dvr_result dvr__scene_tree_build(dvr_scene *scene, const dvr_scene_desc *desc, dvr_error *err)
+/* The hierarchy, built once, on demand or at creation. The scene is immutable for its users: the
+   tree and the models are added under its lock, and every render reads whether they are there under
+   the same lock, so what a render then reads of them was written before it looked. */
+static void dvr__scene_lock(const dvr_scene *scene, int lock)
 {
-    if (desc->kdtree_leaf_size < 0) return DVR_OK;
-    int leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
-    double t0 = dvr__seconds();
-    dvr_result r = dvr__kdtree_build(scene, leaf, err);
-    double t1 = dvr__seconds();
-    scene->info.seconds_kdtree = t1 - t0;
-    if (r == DVR_OK && !desc->no_models && scene->node_count) {
-        r = dvr__models_build(scene, err);
-        scene->info.seconds_models = dvr__seconds() - t1;
+#ifndef DVR_NO_THREADS
+    dvr_scene *s = (dvr_scene *)scene;
+    if (s->has_lock) (void)(lock ? pthread_mutex_lock(&s->lock) : pthread_mutex_unlock(&s->lock));
+#else
+    (void)scene;
+    (void)lock;
+#endif
+}
+
+/* Under the lock: the tree (unless kdtree_leaf_size < 0), then, if `models`, its nodal models
+   (unless no_models), each timed; what fails is freed again, so a later call may try once more. */
+static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, dvr_error *err)
+{
+    const dvr_allocator *al = &scene->allocator;
+    if (!scene->tree_built && scene->leaf >= 0) {
+        double t0 = dvr__seconds();
+        dvr_result r = dvr__kdtree_build(scene, scene->leaf, err);
+        scene->info.seconds_kdtree = dvr__seconds() - t0;
+        if (r != DVR_OK) {
+            dvr__free(al, scene->tid);
+            dvr__free(al, scene->always);
+            dvr__free(al, scene->nodes);
+            scene->tid = scene->always = NULL;
+            scene->nodes = NULL;
+            scene->tid_count = scene->always_count = scene->node_count = 0;
+            return r;
+        }
+        scene->tree_built = 1;
     }
-    return r;
+    if (models && scene->tree_built && !scene->models_built && !scene->no_models && scene->node_count) {
+        double t0 = dvr__seconds();
+        dvr_result r = dvr__models_build(scene, err);
+        scene->info.seconds_models = dvr__seconds() - t0;
+        if (r != DVR_OK) return r;
+        scene->models_built = 1;
+    }
+    return DVR_OK;
+}
+
+/* Whether the tree is built (and, if `models`, the models), building them first if `build`. */
+static int dvr__hierarchy(const dvr_scene *scene, int models, int build, dvr_error *err, dvr_result *out)
+{
+    dvr__scene_lock(scene, 1);
+    dvr_result r = build ? dvr__hierarchy_build((dvr_scene *)scene, models, err) : DVR_OK;
+    int have = scene->tree_built && (!models || scene->models_built);
+    dvr__scene_lock(scene, 0);
+    if (out) *out = r;
+    return have;
+}
+
+DVR_DEF dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *err)
+{
+    if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: scene is NULL");
+    dvr_result r;
+    dvr__hierarchy(scene, 1, 1, err, &r);
+    return r == DVR_OK ? dvr__ok(err) : r;
 }
 
 DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_scene, dvr_error *err)
@@ -5310,8 +5416,13 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     if (r != DVR_OK) return r;
     dvr_scene *scene = dvr__scene_alloc(desc);
     if (!scene) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
+    scene->leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
+    scene->no_models = desc->no_models != 0;
+#ifndef DVR_NO_THREADS
+    scene->has_lock = pthread_mutex_init(&scene->lock, NULL) == 0;
+#endif
     r = dvr__scene_grids_prepare(scene, desc, err);
-    if (r == DVR_OK) r = dvr__scene_tree_build(scene, desc, err);
+    if (r == DVR_OK && desc->hierarchy == DVR_HIERARCHY_AT_CREATE) r = dvr__hierarchy_build(scene, 1, err);
     if (r != DVR_OK) {
         dvr_scene_destroy(scene);
         return r;
@@ -5323,8 +5434,11 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
 DVR_DEF void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info)
 {
     if (!out_info) return;
-    if (scene) *out_info = scene->info;
-    else memset(out_info, 0, sizeof *out_info);
+    memset(out_info, 0, sizeof *out_info);
+    if (!scene) return;
+    dvr__scene_lock(scene, 1);
+    *out_info = scene->info;
+    dvr__scene_lock(scene, 0);
 }
 
 /* ---- transfer functions and images ------------------------------------ */
@@ -5549,10 +5663,10 @@ static dvr_result dvr__preview_resolve(const dvr_scene *scene, dvr_render_desc *
     if (rd->preview_box_pixels < 0)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "render: preview_box_pixels must be >= 0 (0: %d), got %d",
                          DVR__DEFAULT_BOX_PIXELS, rd->preview_box_pixels);
-    if (!scene->node_count || !scene->model)
+    if (scene->leaf < 0 || scene->no_models)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "render: a preview needs the scene's k-d tree and nodal models, and this scene was created "
-                         "%s", !scene->node_count ? "without a tree (kdtree_leaf_size < 0)" : "with no_models");
+                         "%s", scene->leaf < 0 ? "without a tree (kdtree_leaf_size < 0)" : "with no_models");
     if (rd->preview_box_pixels == 0) rd->preview_box_pixels = DVR__DEFAULT_BOX_PIXELS;
     if (rd->preview == DVR_PREVIEW_MIXED && rd->preview_error == 0 && rd->no_culling != 2)
         rd->preview = DVR_PREVIEW_OFF;
@@ -5603,6 +5717,10 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
     dvr_render_desc rd;
     dvr_result r = dvr_render_desc_resolve(scene, desc, &rd, err);
     if (r != DVR_OK) return r;
+    if (rd.preview != DVR_PREVIEW_OFF) {                  /* the models, built on the first preview */
+        dvr__hierarchy(scene, 1, 1, err, &r);
+        if (r != DVR_OK) return r;
+    }
     memset(image->rgba, 0, (size_t)image->width * (size_t)image->height * 4 * sizeof(float));
     dvr__frame f;
     r = dvr__frame_init(&f, scene, &rd, image, err);

@@ -141,6 +141,11 @@ mutant("cull-visible", "culling never drops a visible polygon", "dvr.h",
 mutant("cull-near-box", "culling keeps faces of cells that reach into the restrict box", "dvr.h",
        ("c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;",
         "c.near_box[k] = f->has_box ? f->vbb[k] : -HUGE_VAL;"))
+mutant("hierarchy-never", "a render that can cull builds the tree it needs (on demand)", "dvr.h",
+       ("    return dvr__hierarchy(scene, 0, 1, NULL, NULL);\n}", "    return 0;\n}"))
+mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
+       ("dvr__cull_test(&c, scene->info.bounds) == 2)\n        return 0;",
+        "dvr__cull_test(&c, scene->info.bounds) == 3)\n        return 0;"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))

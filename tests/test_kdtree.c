@@ -79,6 +79,7 @@ static dvr_scene *scene_of(const dvr_grid *g, size_t n, int leaf)
     dvr_error err;
     memset(&d, 0, sizeof d);
     d.grids = g; d.grid_count = n; d.kdtree_leaf_size = leaf;
+    d.hierarchy = DVR_HIERARCHY_AT_CREATE;   /* the layout tests read the tree right away */
     if (dvr_scene_create(&d, &s, &err) != DVR_OK) fprintf(stderr, "scene: %s\n", err.message);
     return s;
 }
@@ -690,6 +691,96 @@ static void test_same_image(const dvr_scene *s, const char *name)
     CHECK_MSG(culled >= 3, "%s: the tree culled in only %d of 8 views", name, culled);
 }
 
+/* ---- 5. built on demand ----------------------------------------------- */
+
+/* A scene built on demand builds no tree for a render that shows the whole scene (nothing to cull
+   but sub-pixel subtrees), builds it for one zoomed in or with a restrict box, and the models for a
+   preview, and never changes an image: each is compared with the same render of a scene built at
+   creation. */
+static int render_same(const dvr_scene *lazy, const dvr_scene *eager, const dvr_render_desc *rd)
+{
+    float *i1 = (float *)calloc(60 * 50 * 4, sizeof(float)), *i2 = (float *)calloc(60 * 50 * 4, sizeof(float));
+    dvr_image im = { 60, 50, i1 };
+    dvr_error err;
+    int ok = dvr_render(lazy, rd, &im, NULL, &err) == DVR_OK;
+    im.rgba = i2;
+    ok = ok && dvr_render(eager, rd, &im, NULL, &err) == DVR_OK;
+    ok = ok && memcmp(i1, i2, 60 * 50 * 4 * sizeof(float)) == 0;
+    free(i1); free(i2);
+    return ok;
+}
+
+static void test_on_demand(const dvr_grid *g)
+{
+    static const dvr_tf_point tf[3] = { { -1, 0.1, 0.2, 1.0, 0.8 }, { 0.8, 0.2, 1.0, 0.3, 2.5 }, { 3, 1.0, 0.3, 0.1, 6.0 } };
+    dvr_scene_desc d;
+    dvr_scene *lazy = NULL, *eager = NULL;
+    dvr_scene_info in, ie;
+    dvr_error err;
+    memset(&d, 0, sizeof d);
+    d.grids = g; d.grid_count = 1; d.kdtree_leaf_size = 16;
+    d.hierarchy = (dvr_hierarchy)7;
+    CHECK_MSG(dvr_scene_create(&d, &lazy, &err) == DVR_ERROR_INVALID_ARGUMENT && !lazy
+              && strstr(err.message, "hierarchy"), "an unknown hierarchy is refused: %s", err.message);
+    d.hierarchy = DVR_HIERARCHY_AT_CREATE;
+    CHECK(dvr_scene_create(&d, &eager, &err) == DVR_OK);
+    d.hierarchy = DVR_HIERARCHY_ON_DEMAND;
+    CHECK(dvr_scene_create(&d, &lazy, &err) == DVR_OK);
+    if (!lazy || !eager) return;
+    dvr_scene_get_info(eager, &ie);
+    dvr_render_desc rd;
+    memset(&rd, 0, sizeof rd);
+    rd.tf.points = tf; rd.tf.point_count = 3;
+    rd.view.rotate[0] = 30; rd.view.rotate[1] = -20;
+    CHECK_MSG(render_same(lazy, eager, &rd), "on demand: the whole scene in view gives another image");
+    dvr_scene_get_info(lazy, &in);
+    CHECK_MSG(in.kdtree_nodes == 0 && in.bytes < ie.bytes, "on demand: a view of the whole scene built %llu nodes",
+              (unsigned long long)in.kdtree_nodes);
+    rd.view.scale = 4;                               /* zoomed in: the tree culls */
+    CHECK_MSG(render_same(lazy, eager, &rd), "on demand: the zoomed view gives another image");
+    dvr_scene_get_info(lazy, &in);
+    CHECK_MSG(in.kdtree_nodes == ie.kdtree_nodes && in.kdtree_bytes == ie.kdtree_bytes && in.models_bytes == 0,
+              "on demand, zoomed in: %llu nodes, %zu model bytes; expected %llu nodes and no models yet",
+              (unsigned long long)in.kdtree_nodes, in.models_bytes, (unsigned long long)ie.kdtree_nodes);
+    rd.view.scale = 1;
+    rd.preview = DVR_PREVIEW_MIXED;
+    rd.preview_error = 0.05;
+    CHECK_MSG(render_same(lazy, eager, &rd), "on demand: a preview gives another image");
+    dvr_scene_get_info(lazy, &in);
+    CHECK_MSG(in.models_bytes == ie.models_bytes && in.models_bytes > 0 && in.bytes == ie.bytes
+              && in.model_error_max == ie.model_error_max, "on demand, a preview: %zu model bytes (expected %zu)",
+              in.models_bytes, ie.models_bytes);
+    CHECK(dvr_scene_build_hierarchy(lazy, &err) == DVR_OK);          /* built: nothing more */
+    dvr_scene_get_info(lazy, &in);
+    CHECK(in.bytes == ie.bytes && in.kdtree_nodes == ie.kdtree_nodes);
+    CHECK(dvr_scene_build_hierarchy(NULL, &err) == DVR_ERROR_INVALID_ARGUMENT);
+    dvr_scene_destroy(lazy);
+    lazy = NULL;
+    CHECK(dvr_scene_create(&d, &lazy, &err) == DVR_OK);              /* a restrict box builds it too */
+    memset(&rd.preview, 0, sizeof rd.preview);
+    rd.preview_error = 0;
+    rd.view.has_restrict_box = 1;
+    for (int a = 0; a < 3; a++) {
+        rd.view.restrict_box[a] = ie.bounds[a] + 0.3 * (ie.bounds[a + 3] - ie.bounds[a]);
+        rd.view.restrict_box[a + 3] = ie.bounds[a] + 0.7 * (ie.bounds[a + 3] - ie.bounds[a]);
+    }
+    CHECK_MSG(lazy && render_same(lazy, eager, &rd), "on demand: the restrict box gives another image");
+    dvr_scene_get_info(lazy, &in);
+    CHECK_MSG(in.kdtree_nodes == ie.kdtree_nodes && in.models_bytes == 0, "on demand, a restrict box: %llu nodes",
+              (unsigned long long)in.kdtree_nodes);
+    dvr_scene_destroy(lazy);
+    d.kdtree_leaf_size = -1;                                         /* no tree: never built */
+    CHECK(dvr_scene_create(&d, &lazy, &err) == DVR_OK);
+    rd.view.has_restrict_box = 0;
+    rd.view.scale = 4;
+    CHECK_MSG(lazy && render_same(lazy, eager, &rd), "no tree: the zoomed view gives another image");
+    CHECK(dvr_scene_build_hierarchy(lazy, &err) == DVR_OK);
+    dvr_scene_get_info(lazy, &in);
+    CHECK(in.kdtree_nodes == 0);
+    dvr_scene_destroy(lazy);
+    dvr_scene_destroy(eager);
+}
+
 int main(void)
 {
     mesh a, b;
@@ -729,6 +820,7 @@ int main(void)
         CHECK(sn && in.kdtree_nodes == 0);
         dvr_scene_destroy(sn);
     }
+    test_on_demand(&a.g);
     dvr_scene_destroy(sa); dvr_scene_destroy(sb); dvr_scene_destroy(sc);
     mesh_free(&a); mesh_free(&b);
     return test_summary();

@@ -232,6 +232,7 @@ static dvr_scene *scene_make(const dvr_grid *g, size_t count, int leaf, int no_m
     d.grid_count = count;
     d.kdtree_leaf_size = leaf;
     d.no_models = no_models;
+    d.hierarchy = DVR_HIERARCHY_AT_CREATE;   /* the tests read the tree and models right away */
     if (dvr_scene_create(&d, &s, &err) != DVR_OK) {
         fprintf(stderr, "scene: %s\n", err.message);
         return NULL;

@@ -139,6 +139,96 @@ static void test_concurrent(const dvr_scene *s)
     }
 }
 
+/* A scene built on demand, rendered by several threads at once, each render needing the tree (a zoom,
+   a restrict box) or the models too (a preview): the tree and the models are built once, under the
+   scene's lock, and every image is the one the same render gives on a scene built at creation. */
+typedef struct {
+    const dvr_scene *s;
+    dvr_render_desc rd;
+    float *img;
+    dvr_result r;
+} demand_job;
+
+static void *demand_main(void *arg)
+{
+    demand_job *j = (demand_job *)arg;
+    dvr_image im = { 64, 64, j->img };
+    dvr_error err;
+    j->r = dvr_render(j->s, &j->rd, &im, NULL, &err);
+    if (j->r != DVR_OK) fprintf(stderr, "render: %s\n", err.message);
+    return NULL;
+}
+
+static void test_on_demand_concurrent(const dvr_grid *g)
+{
+    enum { N = 6 };
+    dvr_scene *eager = NULL, *lazy = NULL;
+    dvr_scene_desc d;
+    dvr_error err;
+    dvr_scene_info ie, il;
+    demand_job jobs[N];
+    pthread_t th[N];
+    float *want[N];
+    int i;
+    memset(&d, 0, sizeof d);
+    d.grids = g;
+    d.grid_count = 1;
+    d.kdtree_leaf_size = 16;
+    d.hierarchy = DVR_HIERARCHY_AT_CREATE;
+    CHECK(dvr_scene_create(&d, &eager, &err) == DVR_OK);
+    d.hierarchy = DVR_HIERARCHY_ON_DEMAND;
+    CHECK(dvr_scene_create(&d, &lazy, &err) == DVR_OK);
+    if (!eager || !lazy) return;
+    dvr_scene_get_info(eager, &ie);
+    dvr_scene_get_info(lazy, &il);
+    CHECK_MSG(ie.kdtree_nodes > 10 && il.kdtree_nodes == 0 && il.models_bytes == 0,
+              "at creation: %llu nodes built eagerly, %llu on demand (expected none yet)",
+              (unsigned long long)ie.kdtree_nodes, (unsigned long long)il.kdtree_nodes);
+    for (i = 0; i < N; i++) {
+        dvr_render_desc *rd = &jobs[i].rd;
+        memset(&jobs[i], 0, sizeof jobs[i]);
+        jobs[i].s = lazy;
+        rd->tf.points = tf;
+        rd->tf.point_count = 3;
+        rd->view.rotate[0] = 15.0 * i;
+        rd->view.rotate[1] = -20.0;
+        rd->thread_count = 1 + i % 2;
+        if (i % 3 == 0) rd->view.scale = 3;                       /* zoomed in: culls */
+        if (i % 3 == 1) {                                          /* a restrict box */
+            rd->view.has_restrict_box = 1;
+            for (int a = 0; a < 3; a++) {
+                rd->view.restrict_box[a] = ie.bounds[a] + 0.25 * (ie.bounds[a + 3] - ie.bounds[a]);
+                rd->view.restrict_box[a + 3] = ie.bounds[a] + 0.8 * (ie.bounds[a + 3] - ie.bounds[a]);
+            }
+        }
+        if (i % 3 == 2) {                                          /* a preview: the models too */
+            rd->preview = DVR_PREVIEW_MIXED;
+            rd->preview_error = 0.05;
+        }
+        jobs[i].img = (float *)calloc(64 * 64 * 4, sizeof(float));
+        want[i] = (float *)calloc(64 * 64 * 4, sizeof(float));
+        dvr_image im = { 64, 64, want[i] };
+        CHECK(dvr_render(eager, rd, &im, NULL, &err) == DVR_OK);
+    }
+    for (i = 0; i < N; i++) CHECK(pthread_create(&th[i], NULL, demand_main, &jobs[i]) == 0);
+    for (i = 0; i < N; i++) pthread_join(th[i], NULL);
+    for (i = 0; i < N; i++) {
+        CHECK(jobs[i].r == DVR_OK);
+        CHECK_MSG(memcmp(jobs[i].img, want[i], 64 * 64 * 4 * sizeof(float)) == 0,
+                  "on demand, concurrent render %d differs from the same render of a scene built at creation", i);
+        free(jobs[i].img);
+        free(want[i]);
+    }
+    dvr_scene_get_info(lazy, &il);
+    CHECK_MSG(il.kdtree_nodes == ie.kdtree_nodes && il.kdtree_polygons == ie.kdtree_polygons
+              && il.models_bytes == ie.models_bytes && il.bytes == ie.bytes,
+              "built on demand: %llu nodes, %zu model bytes, %zu bytes; at creation %llu, %zu, %zu",
+              (unsigned long long)il.kdtree_nodes, il.models_bytes, il.bytes, (unsigned long long)ie.kdtree_nodes,
+              ie.models_bytes, ie.bytes);
+    dvr_scene_destroy(eager);
+    dvr_scene_destroy(lazy);
+}
+
 /* progress: on the calling thread, non-decreasing, ends at 1; cancel */
 typedef struct { pthread_t caller; int calls, wrong_thread, decreasing; double last; int cancel_at; } progress_log;
 
@@ -197,6 +287,7 @@ int main(void)
     CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
     test_thread_counts(s, "warped cube");
     test_concurrent(s);
+    test_on_demand_concurrent(&c.g);
     test_progress(s);
     dvr_scene_destroy(s);
     cube_free(&c);

@@ -1486,7 +1486,8 @@ static int cli_run(const cli_options *o, cli_state *s)
         s->scene = NULL;
         return cli_error("%s", err.message);
     }
-    if (o->info) {
+    if (o->info) {                             /* the tree and models are built on demand: now */
+        if (dvr_scene_build_hierarchy(s->scene, &err) != DVR_OK) return cli_error("%s", err.message);
         cli_print_info(o, s);
         return 0;
     }
