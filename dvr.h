@@ -349,6 +349,8 @@ typedef struct dvr_scene_desc {
     int no_models;               /* 1: no nodal models (saves their build time and 44 bytes a node;
                                     previews are then refused) */
     dvr_hierarchy hierarchy;     /* when the tree and the models are built; 0: on demand */
+    int thread_count;            /* workers that build them at creation or in dvr_scene_build_hierarchy
+                                    (1 .. DVR_MAX_THREADS; 0: 1); a render that builds them uses its own */
 } dvr_scene_desc;
 
 typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
@@ -707,6 +709,41 @@ static double dvr__seconds(void)
 #endif
 }
 
+/* Runs fn(ctx, 0) .. fn(ctx, n - 1) at once, on n - 1 new threads and the calling thread, and
+   returns when all are done; a share whose thread cannot be created runs on the calling thread. */
+typedef struct dvr__share { void (*fn)(void *, int); void *ctx; int index; } dvr__share;
+
+#ifndef DVR_NO_THREADS
+static void *dvr__share_main(void *arg)
+{
+    dvr__share *s = (dvr__share *)arg;
+    s->fn(s->ctx, s->index);
+    return NULL;
+}
+#endif
+
+static void dvr__parallel(int n, void (*fn)(void *ctx, int index), void *ctx)
+{
+#ifndef DVR_NO_THREADS
+    if (n > 1) {
+        pthread_t th[DVR_MAX_THREADS];
+        dvr__share share[DVR_MAX_THREADS];
+        int made[DVR_MAX_THREADS];
+        for (int t = 1; t < n; t++) {
+            share[t] = (dvr__share){ fn, ctx, t };
+            made[t] = pthread_create(&th[t], NULL, dvr__share_main, &share[t]) == 0;
+        }
+        fn(ctx, 0);
+        for (int t = 1; t < n; t++) {
+            if (made[t]) pthread_join(th[t], NULL);
+            else fn(ctx, t);
+        }
+        return;
+    }
+#endif
+    for (int t = 0; t < n; t++) fn(ctx, t);
+}
+
 /* ---- >>impl-scene ------------------------------------------------------ */
 /* The internal data model, on one screen.
 
@@ -770,6 +807,7 @@ struct dvr_scene {
     int leaf;                    /* the tree's leaf size; < 0: no tree */
     int no_models;
     int tree_built, models_built;
+    int threads;                 /* workers for building them at creation or by dvr_scene_build_hierarchy */
 #ifndef DVR_NO_THREADS
     pthread_mutex_t lock;
     int has_lock;
@@ -2259,7 +2297,8 @@ static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4
 static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
 static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
 /* The scene's tree and models, built once, on demand (>>impl-api). */
-static int dvr__hierarchy(const dvr_scene *scene, int models, int build, dvr_error *err, dvr_result *out);
+static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int threads, dvr_error *err,
+                          dvr_result *out);
 /* The workers (>>impl-threads). */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
@@ -2858,12 +2897,12 @@ static int dvr__ybuckets_tree(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     if (f->desc->no_culling == 1 && !f->preview) return 0;
-    if (dvr__hierarchy(scene, 0, 0, NULL, NULL)) return 1;
+    if (dvr__hierarchy(scene, 0, 0, 1, NULL, NULL)) return 1;
     if (scene->leaf < 0) return 0;
     dvr__cull c = { .f = f, .near_box = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL } };
     if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__cull_test(&c, scene->info.bounds) == 2)
         return 0;
-    return dvr__hierarchy(scene, 0, 1, NULL, NULL);
+    return dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
 }
 
 static int dvr__ybuckets_select(dvr__frame *f)
@@ -3472,7 +3511,7 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     dvr__pixel px;
     dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    dvr__model_ends model;       /* a preview's model values (>>impl-preview) */
+    dvr__model_ends model = { 0, 0, 0 };   /* a preview's model values (>>impl-preview) */
     size_t k;
     memset(&px, 0, sizeof px);
     seg.ok = 0;
@@ -3518,36 +3557,17 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
 
 #define DVR__BANDS_PER_WORKER 8
 
-#ifndef DVR_NO_THREADS
-static void *dvr__thread_main(void *arg)
+static void dvr__run_one(void *ctx, int t)
 {
-    dvr__work *w = (dvr__work *)arg;
-    w->f->task(w);
-    return NULL;
+    dvr__frame *f = (dvr__frame *)ctx;
+    f->task(&f->work[t]);
 }
-#endif
 
-/* Runs task on every worker and returns when all are done. A thread that cannot be created leaves
-   its share to the calling thread. */
+/* Runs task on every worker and returns when all are done. */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
 {
-    int t;
     f->task = task;
-#ifndef DVR_NO_THREADS
-    if (f->threads > 1) {
-        pthread_t th[DVR_MAX_THREADS];
-        int made[DVR_MAX_THREADS];
-        for (t = 1; t < f->threads; t++)
-            made[t] = pthread_create(&th[t], NULL, dvr__thread_main, &f->work[t]) == 0;
-        task(&f->work[0]);
-        for (t = 1; t < f->threads; t++) {
-            if (made[t]) pthread_join(th[t], NULL);
-            else task(&f->work[t]);
-        }
-        return;
-    }
-#endif
-    for (t = 0; t < f->threads; t++) task(&f->work[t]);
+    dvr__parallel(f->threads, dvr__run_one, f);
 }
 
 static void dvr__lock(dvr__frame *f)
@@ -4396,9 +4416,15 @@ typedef struct dvr__mbuild {
     double *best;                /* 8 per node: size of the cell a corner was found in */
     unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
     int pass;                    /* 0: least squares, 1: error and data range */
+    uint16_t *owner;             /* per node: the worker that updates it; DVR__MODEL_TOP: a node above
+                                    the workers' subtrees, updated by worker 0; NULL: one worker */
+    int worker;
+    /* per worker: */
     double p[3], s;              /* the data vertex being added */
     const dvr__mcell *cell;      /* the cell being located; NULL: a vertex */
 } dvr__mbuild;
+
+#define DVR__MODEL_TOP 0xFFFFu
 
 /* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
 static void dvr__model_local(const double r[6], const double p[3], double u[3])
@@ -4445,16 +4471,17 @@ static void dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int dep
 /* The data vertex (m->p, m->s) into node v's least squares (pass 0, only
    of the nodes that may need a fit) or its error and data range (pass 1).
    Returns 1 to go on into the children. */
-static int dvr__model_point(dvr__mbuild *m, size_t v, const double r[6])
+static int dvr__model_point(dvr__mbuild *m, size_t v, const double r[6], int update)
 {
     if (m->pass == 0) {
         if (!m->need[v]) return 0;
+        if (!update) return 1;
         double b[4] = { 1 }, *L = m->lsq + 14 * v;
         dvr__model_local(r, m->p, b + 1);
         for (int i = 0, n = 0; i < 4; i++)
             for (int j = i; j < 4; j++) L[n++] += b[i] * b[j];
         for (int i = 0; i < 4; i++) L[10 + i] += m->s * b[i];
-    } else {
+    } else if (update) {
         float *md = dvr__model_of(m->scene, v);
         double e = fabs(dvr__model_eval(md, r, m->p) - m->s);
         if (e > md[8]) md[8] = dvr__float_up(e);
@@ -4500,11 +4527,12 @@ static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
    cell's box, its corners inside the box and not yet found in a smaller
    cell are tried against the cell's tetrahedra. Returns 1 to go on into
    the children. */
-static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
+static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6], int update)
 {
     const dvr__mcell *c = m->cell;
     int in[3][2];                /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
     if (!dvr__region_meets(r, c->box, c->box + 3)) return 0;
+    if (!update) return 1;
     for (int a = 0; a < 3; a++) {
         in[a][0] = c->box[a] <= r[a] && r[a] <= c->box[a + 3];
         in[a][1] = c->box[a] <= r[a + 3] && r[a + 3] <= c->box[a + 3];
@@ -4521,14 +4549,17 @@ static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
 
 /* The descent of a cell (m->cell set) or a data vertex through node v and,
    left first, each child whose closed region can meet the box [lo, hi]
-   (the cell's, or lo = hi = the vertex), while the visit returns 1. */
+   (the cell's, or lo = hi = the vertex), while the visit returns 1. A worker
+   updates only its own nodes and does not enter another's subtree. */
 static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth, const double lo[3], const double hi[3])
 {
     const dvr__node *nd = &m->scene->nodes[v];
     const double *r = m->reg + 6 * v;
-    int axis = depth % 3;
+    int axis = depth % 3, own = m->owner ? m->owner[v] : m->worker;
     double mid = 0.5 * (r[axis] + r[axis + 3]);
-    if (!(m->cell ? dvr__model_cell_node(m, v, r) : dvr__model_point(m, v, r))) return;
+    if (own != m->worker && own != (int)DVR__MODEL_TOP) return;
+    int update = own == m->worker || m->worker == 0;
+    if (!(m->cell ? dvr__model_cell_node(m, v, r, update) : dvr__model_point(m, v, r, update))) return;
     if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1, lo, hi);
     if (nd->right && hi[axis] >= mid) dvr__model_descend(m, nd->right, depth + 1, lo, hi);
 }
@@ -4701,11 +4732,8 @@ static int dvr__model_solve(const double *L, double x[4])
     return 1;
 }
 
-/* The fits, and from them the corners inside no cell. A node may need a
-   fit when it or a descendant has such a corner; the fits are solved in
-   prefix order (parents first), and a node whose own is singular takes
-   its parent's. The errors start at 0. */
-static void dvr__model_fits(dvr__mbuild *m)
+/* Which nodes may need a fit: those that, or a descendant of which, have a corner in no cell. */
+static int dvr__model_need(dvr__mbuild *m)
 {
     size_t n = m->scene->node_count;
     for (size_t v = 0; v < n; v++) {
@@ -4715,7 +4743,15 @@ static void dvr__model_fits(dvr__mbuild *m)
     }
     for (size_t v = n; v-- > 1;)
         if (m->need[v]) m->need[m->parent[v]] = 1;
-    if (m->need[0]) dvr__model_vertices(m);             /* pass 0: the least squares */
+    return m->need[0];
+}
+
+/* The fits (their sums made by pass 0), and from them the corners inside no cell. The fits are
+   solved in prefix order (parents first), and a node whose own is singular takes its parent's.
+   The errors start at 0. */
+static void dvr__model_fits(dvr__mbuild *m)
+{
+    size_t n = m->scene->node_count;
     for (size_t v = 0; v < n; v++) {
         float *md = dvr__model_of(m->scene, v);
         md[8] = 0;
@@ -4738,12 +4774,58 @@ static void dvr__model_fits(dvr__mbuild *m)
     }
 }
 
-static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
+/* The workers' shares of the nodes: subtrees of at most `chunk` polygons, each whole to one worker,
+   by where it lies in Tid; the nodes above them are DVR__MODEL_TOP. */
+static void dvr__model_mark(uint16_t *owner, const dvr_scene *scene, size_t v, uint16_t w)
+{
+    const dvr__node *nd = &scene->nodes[v];
+    owner[v] = w;
+    if (nd->has_left) dvr__model_mark(owner, scene, v + 1, w);
+    if (nd->right) dvr__model_mark(owner, scene, nd->right, w);
+}
+
+static void dvr__model_own(uint16_t *owner, const dvr_scene *scene, size_t v, size_t end, size_t chunk, int workers)
+{
+    const dvr__node *nd = &scene->nodes[v];
+    size_t count = end - nd->begin;
+    if (count <= chunk || (!nd->has_left && !nd->right)) {
+        size_t w = (nd->begin + count / 2) * (size_t)workers / (scene->tid_count ? scene->tid_count : 1);
+        dvr__model_mark(owner, scene, v, (uint16_t)(w < (size_t)workers ? w : (size_t)workers - 1));
+        return;
+    }
+    owner[v] = DVR__MODEL_TOP;
+    size_t left_end = nd->right ? scene->nodes[nd->right].begin : end;
+    if (nd->has_left) dvr__model_own(owner, scene, v + 1, left_end, chunk, workers);
+    if (nd->right) dvr__model_own(owner, scene, nd->right, end, chunk, workers);
+}
+
+/* One worker's part of a pass: every cell (pass < 0) or every data vertex, through its nodes. */
+static void dvr__models_share(void *ctx, int t)
+{
+    dvr__mbuild *m = (dvr__mbuild *)ctx + t;
+    if (m->pass >= 0) dvr__model_vertices(m);
+    else
+        for (size_t gi = 0; gi < m->scene->grid_count; gi++) dvr__model_locate_grid(m, &m->scene->grids[gi]);
+}
+
+/* A pass on `workers` workers: the cells' (pass < 0), the least squares' (0), the errors' (1). Each
+   worker sees every cell or vertex but updates only its own nodes, in the same order as one worker
+   would, so the models do not depend on the number of workers. */
+static void dvr__models_pass(dvr__mbuild *w, int workers, int pass)
+{
+    for (int t = 0; t < workers; t++) w[t].pass = pass;
+    dvr__parallel(workers, dvr__models_share, w);
+}
+
+static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *err)
 {
     const dvr_allocator *al = &scene->allocator;
     size_t n = scene->node_count;
-    dvr__mbuild m = { .scene = scene };
+    dvr__mbuild m = { .scene = scene }, *w = NULL;
     dvr_result r = DVR_OK;
+    int workers = threads > 1 && n > 1 ? threads : 1;
+    w = (dvr__mbuild *)dvr__alloc_array(al, (size_t)workers, sizeof(dvr__mbuild));
+    if (workers > 1) m.owner = (uint16_t *)dvr__alloc_array(al, n, sizeof(uint16_t));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
@@ -4752,17 +4834,23 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
     m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need) {
+    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need || !w
+        || (workers > 1 && !m.owner)) {
         r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
         dvr__free(al, scene->model);
         scene->model = NULL;
     } else {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
-        for (size_t gi = 0; gi < scene->grid_count; gi++)
-            dvr__model_locate_grid(&m, &scene->grids[gi]);
+        if (m.owner) dvr__model_own(m.owner, scene, 0, scene->tid_count, scene->tid_count / (4 * (size_t)workers) + 1,
+                                    workers);
+        for (int t = 0; t < workers; t++) {
+            w[t] = m;
+            w[t].worker = t;
+        }
+        dvr__models_pass(w, workers, -1);                /* the corners, cell by cell */
+        if (dvr__model_need(&m)) dvr__models_pass(w, workers, 0);   /* the least squares */
         dvr__model_fits(&m);
-        m.pass = 1;
-        dvr__model_vertices(&m);                        /* errors, data ranges */
+        dvr__models_pass(w, workers, 1);                 /* errors, data ranges */
         scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
         scene->info.bytes += scene->info.models_bytes;
         for (size_t v = 0; v < n; v++)
@@ -4776,6 +4864,8 @@ static dvr_result dvr__models_build(dvr_scene *scene, dvr_error *err)
     dvr__free(al, m.fit_node);
     dvr__free(al, m.best);
     dvr__free(al, m.need);
+    dvr__free(al, m.owner);
+    dvr__free(al, w);
     return r;
 }
 
@@ -5273,6 +5363,9 @@ static dvr_result dvr__scene_check(const dvr_scene_desc *desc, dvr_error *err)
         return dvr__fail(err, DVR_ERROR_LIMIT, "scene: at most %d grids, got %zu", DVR_MAX_GRIDS, desc->grid_count);
     if (!desc->allocator.alloc != !desc->allocator.free)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: allocator needs both alloc and free, or neither");
+    if (desc->thread_count < 0 || desc->thread_count > DVR_MAX_THREADS)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: thread_count must be 0 .. %d, got %d",
+                         DVR_MAX_THREADS, desc->thread_count);
     if (desc->hierarchy != DVR_HIERARCHY_ON_DEMAND && desc->hierarchy != DVR_HIERARCHY_AT_CREATE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "scene: unknown hierarchy %d; expected DVR_HIERARCHY_ON_DEMAND or _AT_CREATE",
@@ -5360,7 +5453,7 @@ static void dvr__scene_lock(const dvr_scene *scene, int lock)
 
 /* Under the lock: the tree (unless kdtree_leaf_size < 0), then, if `models`, its nodal models
    (unless no_models), each timed; what fails is freed again, so a later call may try once more. */
-static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, dvr_error *err)
+static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, int threads, dvr_error *err)
 {
     const dvr_allocator *al = &scene->allocator;
     if (!scene->tree_built && scene->leaf >= 0) {
@@ -5380,7 +5473,7 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, dvr_error *
     }
     if (models && scene->tree_built && !scene->models_built && !scene->no_models && scene->node_count) {
         double t0 = dvr__seconds();
-        dvr_result r = dvr__models_build(scene, err);
+        dvr_result r = dvr__models_build(scene, threads, err);
         scene->info.seconds_models = dvr__seconds() - t0;
         if (r != DVR_OK) return r;
         scene->models_built = 1;
@@ -5388,11 +5481,13 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, dvr_error *
     return DVR_OK;
 }
 
-/* Whether the tree is built (and, if `models`, the models), building them first if `build`. */
-static int dvr__hierarchy(const dvr_scene *scene, int models, int build, dvr_error *err, dvr_result *out)
+/* Whether the tree is built (and, if `models`, the models), building them first, on `threads`
+   workers, if `build`. */
+static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int threads, dvr_error *err,
+                          dvr_result *out)
 {
     dvr__scene_lock(scene, 1);
-    dvr_result r = build ? dvr__hierarchy_build((dvr_scene *)scene, models, err) : DVR_OK;
+    dvr_result r = build ? dvr__hierarchy_build((dvr_scene *)scene, models, threads, err) : DVR_OK;
     int have = scene->tree_built && (!models || scene->models_built);
     dvr__scene_lock(scene, 0);
     if (out) *out = r;
@@ -5403,7 +5498,7 @@ DVR_DEF dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *
 {
     if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: scene is NULL");
     dvr_result r;
-    dvr__hierarchy(scene, 1, 1, err, &r);
+    dvr__hierarchy(scene, 1, 1, scene->threads, err, &r);
     return r == DVR_OK ? dvr__ok(err) : r;
 }
 
@@ -5418,11 +5513,13 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     if (!scene) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
     scene->leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
     scene->no_models = desc->no_models != 0;
+    scene->threads = desc->thread_count > 1 ? desc->thread_count : 1;
 #ifndef DVR_NO_THREADS
     scene->has_lock = pthread_mutex_init(&scene->lock, NULL) == 0;
 #endif
     r = dvr__scene_grids_prepare(scene, desc, err);
-    if (r == DVR_OK && desc->hierarchy == DVR_HIERARCHY_AT_CREATE) r = dvr__hierarchy_build(scene, 1, err);
+    if (r == DVR_OK && desc->hierarchy == DVR_HIERARCHY_AT_CREATE)
+        r = dvr__hierarchy_build(scene, 1, scene->threads, err);
     if (r != DVR_OK) {
         dvr_scene_destroy(scene);
         return r;
@@ -5567,7 +5664,7 @@ DVR_DEF dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *p
         buf[end - pos] = '\0';
         pos = end + 1;
         double v[5];
-        int k;
+        int k = 0;
         dvr_result r = dvr__tf_parse_line(buf, line, prev, v, &k, err);
         if (r != DVR_OK) return r;
         if (k == 0) continue;
@@ -5718,7 +5815,7 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
     dvr_result r = dvr_render_desc_resolve(scene, desc, &rd, err);
     if (r != DVR_OK) return r;
     if (rd.preview != DVR_PREVIEW_OFF) {                  /* the models, built on the first preview */
-        dvr__hierarchy(scene, 1, 1, err, &r);
+        dvr__hierarchy(scene, 1, 1, rd.thread_count, err, &r);
         if (r != DVR_OK) return r;
     }
     memset(image->rgba, 0, (size_t)image->width * (size_t)image->height * 4 * sizeof(float));

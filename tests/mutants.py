@@ -146,6 +146,8 @@ mutant("hierarchy-never", "a render that can cull builds the tree it needs (on d
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
        ("dvr__cull_test(&c, scene->info.bounds) == 2)\n        return 0;",
         "dvr__cull_test(&c, scene->info.bounds) == 3)\n        return 0;"))
+mutant("model-top-nodes", "the models do not depend on the number of workers that build them", "dvr.h",
+       ("    int update = own == m->worker || m->worker == 0;", "    int update = own == m->worker;"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))

@@ -1315,6 +1315,67 @@ static void test_threads(void)
     grid_free(&b);
 }
 
+/* The models do not depend on how many workers build them: every node's region, corners, error and
+   data range are the same bits for 1, 2, 3 and 7 workers, on a warped grid with holes in its
+   IBLANK, a bent grid that leaves corners outside the data (the least-squares fits), tetrahedra,
+   and the three together (overlapping). */
+static void test_build_threads(void)
+{
+    grid_buf a, b, c;
+    dvr_grid all[3];
+    make_box_grid(&a, 14, 0.5, 7);
+    set_field(&a, f_wavy);
+    make_bent_grid(&b, 12);
+    set_field(&b, f_smooth);
+    make_tets(&c, 6);
+    all[0] = a.g; all[1] = b.g; all[2] = c.g;
+    static const char *names[4] = { "warped grid", "bent grid", "tetrahedra", "all three" };
+    for (int k = 0; k < 4; k++) {
+        node_list ref;
+        memset(&ref, 0, sizeof ref);
+        for (int t = 0; t < 4; t++) {
+            static const int threads[4] = { 1, 2, 3, 7 };
+            dvr_scene_desc d;
+            dvr_scene *s = NULL;
+            dvr_error err;
+            memset(&d, 0, sizeof d);
+            d.grids = k < 3 ? &all[k] : all;
+            d.grid_count = k < 3 ? 1 : 3;
+            d.kdtree_leaf_size = 8;
+            d.hierarchy = DVR_HIERARCHY_AT_CREATE;
+            d.thread_count = threads[t];
+            CHECK(dvr_scene_create(&d, &s, &err) == DVR_OK);
+            if (!s) continue;
+            node_list l = nodes_of(s);
+            if (t == 0) {
+                ref = l;
+                CHECK_MSG(ref.n > 20, "%s: only %zu nodes", names[k], ref.n);
+            } else {
+                size_t differ = 0;
+                for (size_t i = 0; i < l.n && i < ref.n; i++)
+                    if (memcmp(l.v[i].region, ref.v[i].region, sizeof ref.v[i].region)
+                        || memcmp(l.v[i].corner, ref.v[i].corner, sizeof ref.v[i].corner)
+                        || memcmp(&l.v[i].error, &ref.v[i].error, sizeof(double))
+                        || memcmp(&l.v[i].data_min, &ref.v[i].data_min, sizeof(double))
+                        || memcmp(&l.v[i].data_max, &ref.v[i].data_max, sizeof(double)))
+                        differ++;
+                CHECK_MSG(l.n == ref.n && differ == 0, "%s: %d workers give %zu nodes (1 worker %zu), %zu differ",
+                          names[k], threads[t], l.n, ref.n, differ);
+                free(l.v);
+            }
+            dvr_scene_destroy(s);
+        }
+        free(ref.v);
+    }
+    dvr_scene_desc d;
+    dvr_scene *s = NULL;
+    dvr_error err;
+    memset(&d, 0, sizeof d);
+    d.grids = all; d.grid_count = 1; d.thread_count = -1;
+    CHECK_MSG(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && !s, "thread_count -1 is refused");
+    grid_free(&a); grid_free(&b); grid_free(&c);
+}
+
 /* =========================================================================
    7. Restrict box
    ========================================================================= */
@@ -1983,6 +2044,7 @@ int main(void)
     test_linear_images();
     test_half_and_half();
     test_threads();
+    test_build_threads();
     test_restrict_box();
     test_surface();
     test_iblank_hole();
