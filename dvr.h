@@ -1760,23 +1760,12 @@ static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[
     hi[axis] = mid;
 }
 
-typedef struct dvr__kd_build {
-    const dvr_scene *scene;
-    uint64_t *tid;
-    float *box;                  /* 6 per Tid entry: the polygon's world bounding box */
-    size_t n;
-    uint64_t *always;
-    size_t n_always;
-    int count_only;
-} dvr__kd_build;
-
-static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
+/* The float box of a triangle's vertices v of grid g, rounded outwards. */
+static void dvr__tri_box(const dvr_grid *g, const size_t v[3], float box[6])
 {
-    dvr__polygon p;
-    dvr__polygon_decode(scene, id, &p);
     for (int k = 0; k < 3; k++) {
         double q[3];
-        dvr__grid_point(&scene->grids[p.grid].g, p.v[k], q);
+        dvr__grid_point(g, v[k], q);
         for (int a = 0; a < 3; a++) {
             float lo = (float)q[a], hi = (float)q[a];
             if ((double)lo > q[a]) lo = nextafterf(lo, -HUGE_VALF);   /* round outwards */
@@ -1787,123 +1776,360 @@ static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
     }
 }
 
-static void dvr__kd_collect(dvr__kd_build *b, uint64_t id, int boundary)
+static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
 {
-    if (boundary) {
-        if (!b->count_only) b->always[b->n_always] = id;
-        b->n_always++;
-    } else {
-        if (!b->count_only) {
-            b->tid[b->n] = id;
-            dvr__polygon_box(b->scene, id, b->box + 6 * b->n);
-        }
-        b->n++;
+    dvr__polygon p;
+    dvr__polygon_decode(scene, id, &p);
+    dvr__tri_box(&scene->grids[p.grid].g, p.v, box);
+}
+
+/* Building the tree. A polygon's node follows from its box alone: from the root down it goes left
+   when its box lies below the split, right when above, and stops at the split that cuts it (or at
+   depth DVR__KD_MAX_DEPTH). The node's index in the prefix order of the complete tree of that depth
+   is the polygon's key: a node's key, then its left subtree's, then its right subtree's. Sorted by
+   key, the polygons are in Tid's order, and the tree is read off the sorted keys: a node with fewer
+   than the leaf size in its subtree is a leaf and keeps them all, in key order. So the build is a
+   key per polygon (on the workers) and one sort (its buckets on the workers), and the tree is the
+   one a partitioning node by node would make.
+
+   The key without descending. The splits a polygon meets on axis a are those of depths a, a + 3, ...
+   (DVR__KD_LEVELS of them), and their values depend only on the turns taken on that axis: all of
+   them, in order, are one table per axis, each 0.5 (lo + hi) of its interval as the descent computes
+   it. On each axis the box's ends are placed among the splits (a guess from the position, then a
+   comparison or two); the first split on the way down that falls within the box is the one among
+   those between the two ends with the most trailing zero bits of its in-order index; if none does,
+   the box never straddles on that axis, and the place of its ends is its path. The axes' paths,
+   interleaved, end at the first straddle of any. Where a table does not increase strictly (an axis
+   of zero extent) every key comes from the descent itself. */
+
+#define DVR__KD_LEVELS 16                      /* per axis: DVR__KD_MAX_DEPTH / 3 */
+#define DVR__KD_SPLITS (1L << DVR__KD_LEVELS)  /* per axis: splits 1 .. DVR__KD_SPLITS - 1, in order */
+
+/* The key of box `box` (the definition, by descending from the scene's bounds). */
+static uint64_t dvr__kd_key_descend(const double bounds[6], const float box[6])
+{
+    double r[6];
+    uint64_t key = 0;
+    memcpy(r, bounds, sizeof r);
+    for (int d = 0; d < DVR__KD_MAX_DEPTH; d++) {
+        int a = d % 3;
+        double mid = 0.5 * (r[a] + r[a + 3]);
+        if ((double)box[a + 3] < mid) {
+            key += 1;                                           /* the left child: the next node */
+            r[a + 3] = mid;
+        } else if ((double)box[a] > mid) {
+            key += UINT64_C(1) << (DVR__KD_MAX_DEPTH - d);      /* past the left subtree */
+            r[a] = mid;
+        } else
+            break;
     }
+    return key;
+}
+
+typedef struct dvr__kd_build {
+    dvr_scene *scene;
+    double *split[3];            /* per axis DVR__KD_SPLITS + 1 values: -inf, the splits in order, +inf */
+    double lo[3], scale[3];      /* a value x lies near split (x - lo) * scale */
+    int tables;                  /* 0: keys by descending */
+    uint64_t *key, *tid, *always;
+    size_t *at;                  /* per worker: interior and boundary counts, then where it fills */
+    int workers, fill;
+} dvr__kd_build;
+
+typedef struct dvr__kd_work { dvr__kd_build *b; size_t in, bd; } dvr__kd_work;
+
+static void dvr__kd_splits(double *t, long i, long half, double lo, double hi)
+{
+    double mid = 0.5 * (lo + hi);
+    t[i] = mid;
+    if (!half) return;
+    dvr__kd_splits(t, i - half, half / 2, lo, mid);
+    dvr__kd_splits(t, i + half, half / 2, mid, hi);
+}
+
+/* The number of splits on axis a below x (le 0), or at or below it (le 1). */
+static long dvr__kd_place(const dvr__kd_build *b, int a, double x, int le)
+{
+    const double *t = b->split[a];
+    double g = (x - b->lo[a]) * b->scale[a];
+    long j = g > 0 ? (g < DVR__KD_SPLITS - 1 ? (long)g : DVR__KD_SPLITS - 1) : 0;
+    while (j > 0 && !(le ? t[j] <= x : t[j] < x)) j--;
+    while (j < DVR__KD_SPLITS - 1 && (le ? t[j + 1] <= x : t[j + 1] < x)) j++;
+    return j;
+}
+
+/* Bit k of x (< 2^16) at bit 3k. */
+static uint64_t dvr__kd_spread(uint64_t x)
+{
+    x = (x | x << 16) & UINT64_C(0x0000ff0000ff);
+    x = (x | x << 8) & UINT64_C(0x00f00f00f00f);
+    x = (x | x << 4) & UINT64_C(0x0c30c30c30c3);
+    return (x | x << 2) & UINT64_C(0x249249249249);
+}
+
+/* The position of the highest set bit of x, 0 < x < 2^16. */
+static int dvr__kd_high_bit(unsigned long x)
+{
+    int p = 0;
+    if (x >> 8) x >>= 8, p += 8;
+    if (x >> 4) x >>= 4, p += 4;
+    if (x >> 2) x >>= 2, p += 2;
+    return p + (int)(x >> 1);
+}
+
+static uint64_t dvr__kd_key(const dvr__kd_build *b, const float box[6])
+{
+    if (!b->tables) return dvr__kd_key_descend(b->scene->info.bounds, box);
+    int stop = DVR__KD_MAX_DEPTH;
+    uint64_t path[3];
+    for (int a = 0; a < 3; a++) {
+        long i0 = dvr__kd_place(b, a, box[a], 0) + 1, i1 = dvr__kd_place(b, a, box[a + 3], 1);
+        int level = DVR__KD_LEVELS;
+        path[a] = (uint64_t)(i0 - 1);                      /* no split within the box: its interval */
+        if (i0 <= i1) {                                    /* the straddling split nearest the root */
+            long s = i1;             /* past the common prefix p: p itself if it is i0, else p + 2^k */
+            if (i0 != i1) {
+                int k = dvr__kd_high_bit((unsigned long)(i0 ^ i1));
+                long p = i1 & ~((2L << k) - 1);
+                s = p == i0 ? p : p | (1L << k);
+            }
+            level = DVR__KD_LEVELS - 1 - dvr__kd_high_bit((unsigned long)(s & -s));
+            path[a] = (uint64_t)s;
+        }
+        if (3 * level + a < stop) stop = 3 * level + a;
+    }
+    /* the turn at depth d = 3 t + a is bit (15 - t) of path[a]: bit 47 - d of the interleaved word */
+    uint64_t B = dvr__kd_spread(path[0]) << 2 | dvr__kd_spread(path[1]) << 1 | dvr__kd_spread(path[2]);
+    B &= ~((UINT64_C(1) << (DVR__KD_MAX_DEPTH - stop)) - 1);
+    uint64_t ones = B - ((B >> 1) & UINT64_C(0x5555555555555555));            /* the bits set in B */
+    ones = (ones & UINT64_C(0x3333333333333333)) + ((ones >> 2) & UINT64_C(0x3333333333333333));
+    ones = (((ones + (ones >> 4)) & UINT64_C(0x0f0f0f0f0f0f0f0f)) * UINT64_C(0x0101010101010101)) >> 56;
+    return (uint64_t)stop + 2 * B - ones;               /* 1 per turn, and 2^(48-d) - 1 per right turn */
+}
+
+static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr_grid *g, const size_t v[3])
+{
+    dvr__kd_build *b = w->b;
+    if (boundary) {
+        if (b->fill) b->always[w->bd] = id;
+        w->bd++;
+        return;
+    }
+    if (b->fill) {
+        float box[6];
+        dvr__tri_box(g, v, box);
+        b->tid[w->in] = id;
+        b->key[w->in] = dvr__kd_key(b, box);
+    }
+    w->in++;
 }
 
 static void dvr__kd_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
 {
-    (void)G;
-    dvr__kd_collect((dvr__kd_build *)user, dvr__polygon_id(gi, base, axis, 0), sides != 3);
-    dvr__kd_collect((dvr__kd_build *)user, dvr__polygon_id(gi, base, axis, 1), sides != 3);
+    for (int half = 0; half < 2; half++) {
+        size_t v[3];
+        dvr__face_triangle(&G->g, base, axis, half, v);
+        dvr__kd_collect((dvr__kd_work *)user, dvr__polygon_id(gi, base, axis, half), sides != 3, &G->g, v);
+    }
 }
 
 static void dvr__kd_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
 {
-    (void)G;
-    dvr__kd_collect((dvr__kd_build *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary);
+    size_t v[3];
+    for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
+    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, &G->g, v);
 }
 
-static void dvr__kd_swap(dvr__kd_build *b, size_t i, size_t j)
+/* Worker t's units of the scene's polygons: counted (pass 1), then filled with their keys. */
+static void dvr__kd_share(void *ctx, int t)
 {
-    uint64_t t = b->tid[i];
-    float f[6];
-    b->tid[i] = b->tid[j];
-    b->tid[j] = t;
-    memcpy(f, b->box + 6 * i, sizeof f);
-    memcpy(b->box + 6 * i, b->box + 6 * j, sizeof f);
-    memcpy(b->box + 6 * j, f, sizeof f);
+    dvr__kd_build *b = (dvr__kd_build *)ctx;
+    size_t n = dvr__scene_units(b->scene);
+    dvr__kd_work w = { b, b->at[2 * t], b->at[2 * t + 1] };
+    dvr__scene_polygons(b->scene, n * (size_t)t / (size_t)b->workers, n * (size_t)(t + 1) / (size_t)b->workers,
+                        dvr__kd_face, dvr__kd_tri, &w);
+    if (!b->fill) {
+        b->at[2 * t] = w.in;
+        b->at[2 * t + 1] = w.bd;
+    }
 }
 
-/* Builds the subtree over Tid[begin, end) with region `r` at `depth`, appending its nodes in prefix
-   order. Returns 0 when out of node space. */
-static int dvr__kd_node(dvr_scene *scene, dvr__kd_build *b, size_t begin, size_t end, const double r[6],
-                        int depth, int leaf, size_t cap)
+/* One pass of an in-place most-significant-byte-first radix sort (American flag sort) of key[0, n),
+   id with it, on the byte at `shift`; count[256] and start[257] are filled. */
+static void dvr__kd_sort_byte(uint64_t *key, uint64_t *id, size_t n, int shift, size_t *count, size_t *start)
 {
-    size_t me = scene->node_count;
-    int axis = depth % 3;
-    double mid = 0.5 * (r[axis] + r[axis + 3]), rl[6], rr[6];
-    if (me >= cap) return 0;
-    scene->node_count++;
-    scene->nodes[me].begin = begin;
-    scene->nodes[me].right = 0;
-    scene->nodes[me].has_left = 0;
-    if (end - begin < (size_t)leaf || depth >= DVR__KD_MAX_DEPTH) return 1;
-    size_t stay = begin, lend;                    /* three-way partition: [stay | left | right] */
-    for (size_t i = begin; i < end; i++) {
-        const float *bx = b->box + 6 * i;
-        if (!((double)bx[axis + 3] < mid) && !((double)bx[axis] > mid)) dvr__kd_swap(b, i, stay++);
+    size_t next[256];
+    for (int d = 0; d < 256; d++) count[d] = 0;
+    for (size_t i = 0; i < n; i++) count[(key[i] >> shift) & 255]++;
+    start[0] = 0;
+    for (int d = 0; d < 256; d++) start[d + 1] = start[d] + count[d];
+    for (int d = 0; d < 256; d++) next[d] = start[d];
+    for (int d = 0; d < 256; d++)
+        while (next[d] < start[d + 1]) {
+            uint64_t k = key[next[d]], v = id[next[d]];
+            for (int e = (int)((k >> shift) & 255); e != d; e = (int)((k >> shift) & 255)) {
+                uint64_t k2 = key[next[e]], v2 = id[next[e]];
+                key[next[e]] = k;
+                id[next[e]] = v;
+                next[e]++;
+                k = k2;
+                v = v2;
+            }
+            key[next[d]] = k;
+            id[next[d]] = v;
+            next[d]++;
+        }
+}
+
+/* Sorts key[0, n) (id with it) on the bytes at `shift` and below; small ranges by insertion. */
+static void dvr__kd_sort(uint64_t *key, uint64_t *id, size_t n, int shift)
+{
+    if (n < 32) {
+        for (size_t i = 1; i < n; i++)
+            for (size_t j = i; j > 0 && key[j] < key[j - 1]; j--) {
+                uint64_t k = key[j], v = id[j];
+                key[j] = key[j - 1];
+                id[j] = id[j - 1];
+                key[j - 1] = k;
+                id[j - 1] = v;
+            }
+        return;
     }
-    lend = stay;
-    for (size_t i = stay; i < end; i++)
-        if ((double)b->box[6 * i + axis + 3] < mid) dvr__kd_swap(b, i, lend++);
-    dvr__kd_halves(r, axis, rl, rr);
-    if (lend > stay) {
-        scene->nodes[me].has_left = 1;
-        if (!dvr__kd_node(scene, b, stay, lend, rl, depth + 1, leaf, cap)) return 0;
+    size_t count[256], start[257];
+    dvr__kd_sort_byte(key, id, n, shift, count, start);
+    for (int d = 0; shift > 0 && d < 256; d++)                     /* the last byte: bits 0 .. 7 */
+        if (count[d] > 1) dvr__kd_sort(key + start[d], id + start[d], count[d], shift > 8 ? shift - 8 : 0);
+}
+
+#define DVR__KD_TOP_SHIFT 41     /* keys are < 2^49: their top byte */
+
+/* After the top byte, worker t sorts the buckets whose middle lies in the t-th share of Tid. */
+typedef struct dvr__kd_sorting { uint64_t *key, *id; size_t n, count[256], start[257]; int workers; } dvr__kd_sorting;
+
+static void dvr__kd_sort_share(void *ctx, int t)
+{
+    dvr__kd_sorting *s = (dvr__kd_sorting *)ctx;
+    for (int d = 0; d < 256; d++) {
+        size_t b = s->start[d], e = s->start[d + 1];
+        if (e - b > 1 && (b + e) / 2 * (size_t)s->workers / s->n == (size_t)t)
+            dvr__kd_sort(s->key + b, s->id + b, e - b, DVR__KD_TOP_SHIFT - 8);
     }
-    if (end > lend) {
-        scene->nodes[me].right = (uint32_t)scene->node_count;
-        if (!dvr__kd_node(scene, b, lend, end, rr, depth + 1, leaf, cap)) return 0;
+}
+
+static void dvr__kd_sort_all(uint64_t *key, uint64_t *id, size_t n, int workers)
+{
+    dvr__kd_sorting s = { .key = key, .id = id, .n = n, .workers = workers };
+    if (n < 32 || workers < 2) {
+        dvr__kd_sort(key, id, n, DVR__KD_TOP_SHIFT);
+        return;
+    }
+    dvr__kd_sort_byte(key, id, n, DVR__KD_TOP_SHIFT, s.count, s.start);
+    dvr__parallel(workers, dvr__kd_sort_share, &s);
+}
+
+/* The first of key[b, e) (sorted) that is >= k. */
+static size_t dvr__kd_lower(const uint64_t *key, size_t b, size_t e, uint64_t k)
+{
+    while (b < e) {
+        size_t m = b + (e - b) / 2;
+        if (key[m] < k) b = m + 1;
+        else e = m;
+    }
+    return b;
+}
+
+/* The nodes, read off the sorted keys: the node of key K at `depth` over Tid[b, e), and its subtree,
+   in prefix order; only counted while nodes is NULL. */
+typedef struct dvr__kd_shape { dvr__node *nodes; size_t n; const uint64_t *key; int leaf; } dvr__kd_shape;
+
+static void dvr__kd_node(dvr__kd_shape *s, size_t b, size_t e, uint64_t K, int depth)
+{
+    size_t me = s->n++;
+    if (s->nodes) s->nodes[me] = (dvr__node){ b, 0, 0 };
+    if (e - b < (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;
+    uint64_t right = K + (UINT64_C(1) << (DVR__KD_MAX_DEPTH - depth));     /* the right child's key */
+    size_t own = dvr__kd_lower(s->key, b, e, K + 1), mid = dvr__kd_lower(s->key, own, e, right);
+    if (mid > own) {
+        if (s->nodes) s->nodes[me].has_left = 1;
+        dvr__kd_node(s, own, mid, K + 1, depth + 1);
+    }
+    if (e > mid) {
+        if (s->nodes) s->nodes[me].right = (uint32_t)s->n;
+        dvr__kd_node(s, mid, e, right, depth + 1);
+    }
+}
+
+/* The split tables, unless an axis has too little extent for them to increase strictly. */
+static int dvr__kd_tables(dvr__kd_build *b)
+{
+    const double *r = b->scene->info.bounds;
+    for (int a = 0; a < 3; a++) {
+        double *t = b->split[a];
+        t[0] = -HUGE_VAL;
+        t[DVR__KD_SPLITS] = HUGE_VAL;
+        dvr__kd_splits(t, DVR__KD_SPLITS / 2, DVR__KD_SPLITS / 4, r[a], r[a + 3]);
+        for (long i = 1; i < DVR__KD_SPLITS; i++)
+            if (!(t[i] > t[i - 1])) return 0;
+        b->lo[a] = r[a];
+        b->scale[a] = (double)DVR__KD_SPLITS / (r[a + 3] - r[a]);
+        if (!isfinite(b->scale[a])) return 0;
     }
     return 1;
 }
 
-static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, dvr_error *err)
+static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr_error *err)
 {
-    dvr__kd_build b;
     const dvr_allocator *al = &scene->allocator;
-    size_t cap;
-    memset(&b, 0, sizeof b);
-    b.scene = scene;
-    b.count_only = 1;
-    dvr__scene_polygons(scene, 0, SIZE_MAX, dvr__kd_face, dvr__kd_tri, &b);
-    cap = 2 * (b.n / (size_t)(leaf > 1 ? leaf / 2 : 1)) + 64;     /* leaves hold >= leaf/2 mostly */
-    if (cap > UINT32_MAX) cap = UINT32_MAX;
-    scene->tid = (uint64_t *)dvr__alloc_array(al, b.n, sizeof(uint64_t));
-    scene->always = (uint64_t *)dvr__alloc_array(al, b.n_always, sizeof(uint64_t));
-    b.box = (float *)dvr__alloc_array(al, b.n, 6 * sizeof(float));
-    scene->nodes = (dvr__node *)dvr__alloc_array(al, cap, sizeof(dvr__node));
-    if (!scene->tid || !scene->always || !b.box || !scene->nodes) {
-        dvr__free(al, b.box);
-        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree (%zu polygons)", b.n);
+    int W = threads > 1 ? threads : 1;
+    dvr__kd_build b = { .scene = scene, .workers = W };
+    dvr_result r = DVR_OK;
+    size_t in = 0, bd = 0;
+    b.at = (size_t *)dvr__alloc_array(al, 2 * (size_t)W, sizeof(size_t));
+    for (int a = 0; a < 3; a++) b.split[a] = (double *)dvr__alloc_array(al, DVR__KD_SPLITS + 1, sizeof(double));
+    if (!b.at || !b.split[0] || !b.split[1] || !b.split[2]) goto oom;
+    for (int t = 0; t < 2 * W; t++) b.at[t] = 0;
+    dvr__parallel(W, dvr__kd_share, &b);                   /* count */
+    for (int t = 0; t < W; t++) {
+        size_t ni = b.at[2 * t], nb = b.at[2 * t + 1];
+        b.at[2 * t] = in;
+        b.at[2 * t + 1] = bd;
+        in += ni;
+        bd += nb;
     }
+    scene->tid = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
+    scene->always = (uint64_t *)dvr__alloc_array(al, bd, sizeof(uint64_t));
+    b.key = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
+    if (!scene->tid || !scene->always || !b.key) goto oom;
     b.tid = scene->tid;
     b.always = scene->always;
-    b.n = b.n_always = 0;
-    b.count_only = 0;
-    dvr__scene_polygons(scene, 0, SIZE_MAX, dvr__kd_face, dvr__kd_tri, &b);
-    scene->tid_count = b.n;
-    scene->always_count = b.n_always;
-    scene->node_count = 0;
-    for (;;) {   /* the node estimate holds in practice; if not, grow and rebuild */
-        if (dvr__kd_node(scene, &b, 0, b.n, scene->info.bounds, 0, leaf, cap)) break;
-        dvr__free(al, scene->nodes);
-        cap *= 2;
-        scene->nodes = (dvr__node *)dvr__alloc_array(al, cap, sizeof(dvr__node));
-        scene->node_count = 0;
-        if (!scene->nodes || cap > UINT32_MAX) {
-            dvr__free(al, b.box);
-            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree nodes");
-        }
-    }
-    dvr__free(al, b.box);
+    b.tables = dvr__kd_tables(&b);
+    b.fill = 1;
+    dvr__parallel(W, dvr__kd_share, &b);                   /* fill, with the keys */
+    scene->tid_count = in;
+    scene->always_count = bd;
+    dvr__kd_sort_all(b.key, scene->tid, in, W);
+    dvr__kd_shape sh = { NULL, 0, b.key, leaf };
+    dvr__kd_node(&sh, 0, in, 0, 0);                        /* count the nodes */
+    if (sh.n > UINT32_MAX) goto oom;
+    scene->nodes = (dvr__node *)dvr__alloc_array(al, sh.n, sizeof(dvr__node));
+    if (!scene->nodes) goto oom;
+    scene->node_count = sh.n;
+    sh.nodes = scene->nodes;
+    sh.n = 0;
+    dvr__kd_node(&sh, 0, in, 0, 0);
     scene->info.kdtree_nodes = scene->node_count;
     scene->info.kdtree_polygons = scene->tid_count;
     scene->info.kdtree_bytes = (scene->tid_count + scene->always_count) * sizeof(uint64_t)
-                             + cap * sizeof(dvr__node);
+                             + scene->node_count * sizeof(dvr__node);
     scene->info.bytes += scene->info.kdtree_bytes;
-    return DVR_OK;
+    goto done;
+oom:
+    r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree (%zu polygons)", in + bd);
+done:
+    dvr__free(al, b.at);
+    dvr__free(al, b.key);
+    for (int a = 0; a < 3; a++) dvr__free(al, b.split[a]);
+    return r;
 }
 
 /* The square of box [lo, hi]'s diagonal. */
@@ -5458,7 +5684,7 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, int threads
     const dvr_allocator *al = &scene->allocator;
     if (!scene->tree_built && scene->leaf >= 0) {
         double t0 = dvr__seconds();
-        dvr_result r = dvr__kdtree_build(scene, scene->leaf, err);
+        dvr_result r = dvr__kdtree_build(scene, scene->leaf, threads, err);
         scene->info.seconds_kdtree = dvr__seconds() - t0;
         if (r != DVR_OK) {
             dvr__free(al, scene->tid);

@@ -142,12 +142,17 @@ mutant("cull-near-box", "culling keeps faces of cells that reach into the restri
        ("c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;",
         "c.near_box[k] = f->has_box ? f->vbb[k] : -HUGE_VAL;"))
 mutant("hierarchy-never", "a render that can cull builds the tree it needs (on demand)", "dvr.h",
-       ("    return dvr__hierarchy(scene, 0, 1, NULL, NULL);\n}", "    return 0;\n}"))
+       ("    return dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);\n}", "    return 0;\n}"))
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
        ("dvr__cull_test(&c, scene->info.bounds) == 2)\n        return 0;",
         "dvr__cull_test(&c, scene->info.bounds) == 3)\n        return 0;"))
 mutant("model-top-nodes", "the models do not depend on the number of workers that build them", "dvr.h",
        ("    int update = own == m->worker || m->worker == 0;", "    int update = own == m->worker;"))
+mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons than the leaf size", "dvr.h",
+       ("    if (e - b < (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;",
+        "    if (e - b <= (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;"))
+mutant("kd-key-straddle", "a polygon's key from the split tables is its node's (the descent's)", "dvr.h",
+       ("                s = p == i0 ? p : p | (1L << k);", "                s = p | (1L << k);"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))

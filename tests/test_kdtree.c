@@ -86,7 +86,7 @@ static dvr_scene *scene_of(const dvr_grid *g, size_t n, int leaf)
 
 /* ---- 1. the layout ---------------------------------------------------- */
 
-typedef struct { const dvr_scene *s; int bad_region, bad_smallest, bad_order; size_t visited; } walk;
+typedef struct { const dvr_scene *s; int bad_region, bad_smallest, bad_order, bad_leaf; size_t visited; } walk;
 
 /* Walks node v over Tid[begin_expected .. end), checking that the node's
    own polygons lie in its region and in neither child's region. */
@@ -121,9 +121,13 @@ static void walk_node(walk *w, size_t v, size_t end, const double r[6], int dept
         if (nd->has_left || right) {
             /* stored here only if it fits in neither child */
             if ((double)b[axis + 3] < mid || (double)b[axis] > mid) w->bad_smallest++;
+        } else if (end - nd->begin >= (size_t)w->s->leaf && depth < 48) {
+            /* a leaf this full only when none of its polygons fits in a child */
+            if ((double)b[axis + 3] < mid || (double)b[axis] > mid) w->bad_leaf++;
         }
         w->visited++;
     }
+    if ((nd->has_left || right) && end - nd->begin < (size_t)w->s->leaf) w->bad_leaf++;   /* split too small */
     if (nd->has_left) walk_node(w, v + 1, left_end, rl, depth + 1, own_end);
     if (right) walk_node(w, right, end, rr, depth + 1, left_end);
 }
@@ -132,6 +136,48 @@ static int cmp_u64(const void *a, const void *b)
 {
     uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
     return x < y ? -1 : x > y;
+}
+
+/* ---- 1b. the keys ----------------------------------------------------- */
+
+/* A polygon's key (its node's place in prefix order) from the split tables, against the definition:
+   the descent from the root comparing the box with each split. Every polygon of the scene, then
+   random boxes, boxes whose ends are split values themselves, and points. */
+static void test_keys(const dvr_scene *s, const char *name)
+{
+    dvr__kd_build b;
+    memset(&b, 0, sizeof b);
+    b.scene = (dvr_scene *)s;
+    for (int a = 0; a < 3; a++) b.split[a] = (double *)malloc((DVR__KD_SPLITS + 1) * sizeof(double));
+    b.tables = dvr__kd_tables(&b);
+    CHECK_MSG(b.tables, "%s: the split tables are not strictly increasing", name);
+    size_t bad = 0, n = 0;
+    for (size_t i = 0; i < s->tid_count; i++, n++) {
+        float box[6];
+        dvr__polygon_box(s, s->tid[i], box);
+        if (dvr__kd_key(&b, box) != dvr__kd_key_descend(s->info.bounds, box)) bad++;
+    }
+    const double *r = s->info.bounds;
+    for (int i = 0; i < 200000; i++, n++) {
+        float box[6];
+        for (int a = 0; a < 3; a++) {
+            double u = frand(), v = frand(), w = r[a + 3] - r[a];
+            if (i % 4 == 1) u = v;                                   /* a point */
+            if (i % 4 == 2) v = u + 1e-3 * frand();                  /* a small box */
+            double lo = r[a] + w * (u < v ? u : v), hi = r[a] + w * (u < v ? v : u);
+            if (i % 4 == 3) {                                        /* ends on split values */
+                long j = 1 + (long)(frand() * (DVR__KD_SPLITS - 2)), k = j + (long)(frand() * 4);
+                lo = b.split[a][j];
+                hi = b.split[a][k < DVR__KD_SPLITS ? k : j];
+            }
+            box[a] = (float)lo;
+            box[a + 3] = (float)hi;
+            if (box[a + 3] < box[a]) box[a + 3] = box[a];
+        }
+        if (dvr__kd_key(&b, box) != dvr__kd_key_descend(s->info.bounds, box)) bad++;
+    }
+    CHECK_MSG(bad == 0, "%s: %zu of %zu keys from the tables differ from the descent", name, bad, n);
+    for (int a = 0; a < 3; a++) free(b.split[a]);
 }
 
 static void test_layout(const dvr_scene *s, const char *name)
@@ -146,6 +192,8 @@ static void test_layout(const dvr_scene *s, const char *name)
     memset(&w, 0, sizeof w);
     w.s = s;
     walk_node(&w, 0, s->tid_count, in.bounds, 0, 0);
+    CHECK_MSG(w.bad_leaf == 0, "%s: %d nodes break the leaf rule (a node is a leaf when its subtree holds "
+              "fewer than %d polygons, and otherwise split)", name, w.bad_leaf, s->leaf);
     CHECK_MSG(w.bad_region == 0 && w.bad_smallest == 0 && w.bad_order == 0,
               "%s: %d outside their node, %d not at the smallest node, %d order faults", name,
               w.bad_region, w.bad_smallest, w.bad_order);
@@ -797,6 +845,26 @@ int main(void)
         test_layout(sa, "curvilinear");
         test_layout(sb, "tetrahedra");
         test_layout(sc, "both");
+        test_keys(sa, "curvilinear");
+        test_keys(sb, "tetrahedra");
+        test_keys(sc, "both");
+        {   /* a rectilinear grid over [0, 1]^3: its faces lie on the splits themselves */
+            float ax[17], sc17[17 * 17 * 17];
+            for (int i = 0; i < 17; i++) ax[i] = (float)i / 16;
+            for (int i = 0; i < 17 * 17 * 17; i++) sc17[i] = (float)(i % 7);
+            dvr_grid rg;
+            memset(&rg, 0, sizeof rg);
+            rg.kind = DVR_GRID_RECTILINEAR; rg.type = DVR_TYPE_FLOAT32;
+            rg.ni = rg.nj = rg.nk = 17;
+            rg.x = ax; rg.y = ax; rg.z = ax; rg.scalar = sc17;
+            dvr_scene *sr = scene_of(&rg, 1, 4);
+            CHECK(sr != NULL);
+            if (sr) {
+                test_keys(sr, "rectilinear on the splits");
+                test_layout(sr, "rectilinear on the splits");
+            }
+            dvr_scene_destroy(sr);
+        }
         const mesh *ma[1], *mb[1], *mab[2];
         ma[0] = &a; mb[0] = &b; mab[0] = &a; mab[1] = &b;
         coverage cov;
