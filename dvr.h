@@ -4642,10 +4642,14 @@ typedef struct dvr__mbuild {
     double *best;                /* 8 per node: size of the cell a corner was found in */
     unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
     int pass;                    /* 0: least squares, 1: error and data range */
-    uint16_t *owner;             /* per node: the worker that updates it; DVR__MODEL_TOP: a node above
-                                    the workers' subtrees, updated by worker 0; NULL: one worker */
+    uint16_t *owner;             /* pass 0: per node, the worker that updates it; DVR__MODEL_TOP: a node
+                                    above the workers' subtrees, updated by worker 0; NULL: any */
     int worker;
     /* per worker: */
+    size_t item0, item1;         /* passes -1, 1: its cells or vertices (dvr__model_item) */
+    double *my_best;             /* 8 per node: as best, for its cells */
+    float *my_corner;            /* 8 per node: the corner values found there */
+    float *my_err;               /* 3 per node: error, data min, data max over its vertices */
     double p[3], s;              /* the data vertex being added */
     const dvr__mcell *cell;      /* the cell being located; NULL: a vertex */
 } dvr__mbuild;
@@ -4708,11 +4712,11 @@ static int dvr__model_point(dvr__mbuild *m, size_t v, const double r[6], int upd
             for (int j = i; j < 4; j++) L[n++] += b[i] * b[j];
         for (int i = 0; i < 4; i++) L[10 + i] += m->s * b[i];
     } else if (update) {
-        float *md = dvr__model_of(m->scene, v);
-        double e = fabs(dvr__model_eval(md, r, m->p) - m->s);
-        if (e > md[8]) md[8] = dvr__float_up(e);
-        if (m->s < md[9]) md[9] = dvr__float_down(m->s);
-        if (m->s > md[10]) md[10] = dvr__float_up(m->s);
+        float *me = m->my_err + 3 * v;
+        double e = fabs(dvr__model_eval(dvr__model_of(m->scene, v), r, m->p) - m->s);
+        if (e > me[0]) me[0] = dvr__float_up(e);
+        if (m->s < me[1]) me[1] = dvr__float_down(m->s);
+        if (m->s > me[2]) me[2] = dvr__float_up(m->s);
     }
     return 1;
 }
@@ -4765,10 +4769,10 @@ static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6], int
         if (!in[a][0] && !in[a][1]) return 1;
     }
     for (int k = 0; k < 8; k++) {
-        double *best = m->best + 8 * v + (size_t)k, q[3];
+        double *best = m->my_best + 8 * v + (size_t)k, q[3];
         if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1] || !(c->size < *best)) continue;
         dvr__box_corner(r, k, q);
-        if (dvr__mcell_value(c, q, dvr__model_of(m->scene, v) + k)) *best = c->size;
+        if (dvr__mcell_value(c, q, m->my_corner + 8 * v + k)) *best = c->size;
     }
     return 1;
 }
@@ -4867,8 +4871,23 @@ static void dvr__model_locate_fans(dvr__mbuild *m, const dvr__grid *G)
     dvr__free(al, cen);
 }
 
-/* The corners, located cell by cell in grid G. */
-static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
+/* The items of grid G a pass shares out: its cells (cells), or its vertices; a polyhedral grid's cells
+   are one item. */
+static size_t dvr__model_items(const dvr__grid *G, int cells)
+{
+    if (G->g.kind == DVR_GRID_SURFACE) return 0;
+    if (!cells) return G->vertex_count;
+    return G->g.kind == DVR_GRID_POLYHEDRAL ? 1 : G->cell_count;
+}
+
+/* Whether item `it` is the worker's. */
+static int dvr__model_mine(const dvr__mbuild *m, size_t it)
+{
+    return it >= m->item0 && it < m->item1;
+}
+
+/* The corners, located cell by cell in grid G, whose first item is `it`. */
+static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it)
 {
     static const int hex_vtk[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };   /* lattice corner -> VTK point */
     const dvr_grid *g = &G->g;
@@ -4878,7 +4897,7 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
         for (long kk = 0; kk + 1 < g->nk; kk++)
             for (long j = 0; j + 1 < g->nj; j++)
                 for (long i = 0; i + 1 < g->ni; i++, cell++) {
-                    if (dvr__cell_is_bad(G, cell)) continue;
+                    if (!dvr__model_mine(m, it + cell) || dvr__cell_is_bad(G, cell)) continue;
                     size_t b = (size_t)i + ni * ((size_t)j + (size_t)g->nj * (size_t)kk);
                     for (int k = 0; k < 8; k++)          /* lattice corner k */
                         dvr__mcell_set(&c, k, G,
@@ -4890,6 +4909,10 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
             int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
             const signed char(*fl)[4];
             dvr__cell_shape(type, &np, &nf, &fl);
+            if (!dvr__model_mine(m, it + cell)) {
+                off += (size_t)np;
+                continue;
+            }
             for (int k = 0; k < np; k++) {
                 int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
                 dvr__mcell_set(&c, k, G, (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot));
@@ -4901,7 +4924,7 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
             else { c.tet = dvr__tetra_tets; c.ntet = 1; }
             dvr__model_cell(m, &c, np);
         }
-    } else if (g->kind == DVR_GRID_POLYHEDRAL)
+    } else if (g->kind == DVR_GRID_POLYHEDRAL && dvr__model_mine(m, it))
         dvr__model_locate_fans(m, G);
 }
 
@@ -4910,10 +4933,11 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G)
 static void dvr__model_vertices(dvr__mbuild *m)
 {
     const dvr_scene *scene = m->scene;
-    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+    for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 0), gi++) {
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
         for (size_t v = 0; v < G->vertex_count; v++) {
+            if (!dvr__model_mine(m, it + v)) continue;
             if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
             if (!dvr__point_finite(G, v, 1)) continue;
             dvr__grid_point(&G->g, v, m->p);
@@ -5025,22 +5049,61 @@ static void dvr__model_own(uint16_t *owner, const dvr_scene *scene, size_t v, si
     if (nd->right) dvr__model_own(owner, scene, nd->right, end, chunk, workers);
 }
 
-/* One worker's part of a pass: every cell (pass < 0) or every data vertex, through its nodes. */
+/* One worker's part of a pass: its cells (pass < 0), every vertex through its own nodes (pass 0), or
+   its vertices (pass 1), into its own arrays where the pass has them. */
 static void dvr__models_share(void *ctx, int t)
 {
     dvr__mbuild *m = (dvr__mbuild *)ctx + t;
-    if (m->pass >= 0) dvr__model_vertices(m);
-    else
-        for (size_t gi = 0; gi < m->scene->grid_count; gi++) dvr__model_locate_grid(m, &m->scene->grids[gi]);
+    size_t n = m->scene->node_count;
+    if (m->pass < 0) {
+        for (size_t i = 0; i < 8 * n; i++) m->my_best[i] = HUGE_VAL;
+        for (size_t gi = 0, it = 0; gi < m->scene->grid_count; it += dvr__model_items(&m->scene->grids[gi], 1), gi++)
+            dvr__model_locate_grid(m, &m->scene->grids[gi], it);
+        return;
+    }
+    for (size_t v = 0; m->pass == 1 && v < n; v++) {
+        m->my_err[3 * v] = 0;
+        m->my_err[3 * v + 1] = HUGE_VALF;
+        m->my_err[3 * v + 2] = -HUGE_VALF;
+    }
+    dvr__model_vertices(m);
 }
 
-/* A pass on `workers` workers: the cells' (pass < 0), the least squares' (0), the errors' (1). Each
-   worker sees every cell or vertex but updates only its own nodes, in the same order as one worker
-   would, so the models do not depend on the number of workers. */
+/* A pass on `workers` workers: the cells' (pass < 0), the least squares' (0), the errors' (1). The
+   cells and the vertices of passes -1 and 1 are shared out in order, each worker keeping its own
+   smallest cells per corner or its own error and range per node, and these are merged as one
+   worker would have found them: the smallest cell, the first of equals; the largest error. Pass 0's
+   sums depend on their order, so there every worker sees every vertex and adds it only to its own
+   nodes (m->owner). Either way the models do not depend on the number of workers. */
 static void dvr__models_pass(dvr__mbuild *w, int workers, int pass)
 {
-    for (int t = 0; t < workers; t++) w[t].pass = pass;
+    const dvr_scene *scene = w[0].scene;
+    size_t items = 0, n = scene->node_count;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) items += dvr__model_items(&scene->grids[gi], pass < 0);
+    for (int t = 0; t < workers; t++) {
+        w[t].pass = pass;
+        w[t].item0 = pass == 0 ? 0 : items * (size_t)t / (size_t)workers;
+        w[t].item1 = pass == 0 ? items : items * (size_t)(t + 1) / (size_t)workers;
+        if (pass != 0) w[t].owner = NULL;
+    }
     dvr__parallel(workers, dvr__models_share, w);
+    for (size_t v = 0; pass != 0 && v < n; v++) {
+        float *md = dvr__model_of(scene, v);
+        for (int t = 0; t < workers; t++) {
+            if (pass > 0) {
+                const float *e = w[t].my_err + 3 * v;
+                if (e[0] > md[8]) md[8] = e[0];
+                if (e[1] < md[9]) md[9] = e[1];
+                if (e[2] > md[10]) md[10] = e[2];
+                continue;
+            }
+            for (int k = 0; k < 8; k++)
+                if (w[t].my_best[8 * v + (size_t)k] < w[0].best[8 * v + (size_t)k]) {
+                    w[0].best[8 * v + (size_t)k] = w[t].my_best[8 * v + (size_t)k];
+                    md[k] = w[t].my_corner[8 * v + (size_t)k];
+                }
+        }
+    }
 }
 
 static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *err)
@@ -5050,8 +5113,12 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     dvr__mbuild m = { .scene = scene }, *w = NULL;
     dvr_result r = DVR_OK;
     int workers = threads > 1 && n > 1 ? threads : 1;
-    w = (dvr__mbuild *)dvr__alloc_array(al, (size_t)workers, sizeof(dvr__mbuild));
+    size_t W = (size_t)workers;
+    w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
     if (workers > 1) m.owner = (uint16_t *)dvr__alloc_array(al, n, sizeof(uint16_t));
+    double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
+    float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
+    float *my_err = (float *)dvr__alloc_array(al, W * n, 3 * sizeof(float));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
@@ -5061,20 +5128,25 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
     m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
     if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need || !w
-        || (workers > 1 && !m.owner)) {
+        || (workers > 1 && !m.owner) || !my_best || !my_corner || !my_err) {
         r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
         dvr__free(al, scene->model);
         scene->model = NULL;
     } else {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
-        if (m.owner) dvr__model_own(m.owner, scene, 0, scene->tid_count, scene->tid_count / (4 * (size_t)workers) + 1,
-                                    workers);
+        if (m.owner) dvr__model_own(m.owner, scene, 0, scene->tid_count, scene->tid_count / (4 * W) + 1, workers);
         for (int t = 0; t < workers; t++) {
             w[t] = m;
             w[t].worker = t;
+            w[t].my_best = my_best + 8 * n * (size_t)t;
+            w[t].my_corner = my_corner + 8 * n * (size_t)t;
+            w[t].my_err = my_err + 3 * n * (size_t)t;
         }
         dvr__models_pass(w, workers, -1);                /* the corners, cell by cell */
-        if (dvr__model_need(&m)) dvr__models_pass(w, workers, 0);   /* the least squares */
+        if (dvr__model_need(&m)) {                       /* the least squares */
+            for (int t = 0; t < workers; t++) w[t].owner = m.owner;
+            dvr__models_pass(w, workers, 0);
+        }
         dvr__model_fits(&m);
         dvr__models_pass(w, workers, 1);                 /* errors, data ranges */
         scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
@@ -5091,6 +5163,9 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     dvr__free(al, m.best);
     dvr__free(al, m.need);
     dvr__free(al, m.owner);
+    dvr__free(al, my_best);
+    dvr__free(al, my_corner);
+    dvr__free(al, my_err);
     dvr__free(al, w);
     return r;
 }
