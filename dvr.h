@@ -576,6 +576,8 @@ typedef struct dvr_render_stats {
     uint64_t segments;             /* segments composited */
     uint64_t pixels_terminated;    /* pixels stopped by transparency_epsilon */
     double seconds_transform, seconds_ybuckets, seconds_scanlines, seconds_total;
+    double seconds_hierarchy;      /* building the scene's tree or models, when this render did (on demand;
+                                      not in seconds_total) */
     size_t peak_bytes;             /* the most the render had allocated at once */
     size_t bytes_vertices;         /* of those: the transformed vertices */
     size_t bytes_ybuckets;         /*           the y-buckets */
@@ -2544,9 +2546,9 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
     r = dvr__scanlines(f, err);                              /* 3, 4: the bands of scanlines */
     t3 = dvr__seconds();
     f->stats.seconds_transform = t1 - t0;
-    f->stats.seconds_ybuckets = t2 - t1;
+    f->stats.seconds_ybuckets = t2 - t1 - f->stats.seconds_hierarchy;
     f->stats.seconds_scanlines = t3 - t2;
-    f->stats.seconds_total = t3 - t0;
+    f->stats.seconds_total = t3 - t0 - f->stats.seconds_hierarchy;
     return r;
 }
 
@@ -3128,7 +3130,10 @@ static int dvr__ybuckets_tree(dvr__frame *f)
     dvr__cull c = { .f = f, .near_box = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL } };
     if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__cull_test(&c, scene->info.bounds) == 2)
         return 0;
-    return dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
+    double t0 = dvr__seconds();
+    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
+    f->stats.seconds_hierarchy += dvr__seconds() - t0;
+    return have;
 }
 
 static int dvr__ybuckets_select(dvr__frame *f)
@@ -6115,10 +6120,12 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
     dvr_render_desc rd;
     dvr_result r = dvr_render_desc_resolve(scene, desc, &rd, err);
     if (r != DVR_OK) return r;
+    double built = dvr__seconds();
     if (rd.preview != DVR_PREVIEW_OFF) {                  /* the models, built on the first preview */
         dvr__hierarchy(scene, 1, 1, rd.thread_count, err, &r);
         if (r != DVR_OK) return r;
     }
+    built = dvr__seconds() - built;
     memset(image->rgba, 0, (size_t)image->width * (size_t)image->height * 4 * sizeof(float));
     dvr__frame f;
     r = dvr__frame_init(&f, scene, &rd, image, err);
@@ -6127,6 +6134,7 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
 #ifndef DVR_NO_THREADS
     if (f.threads > 1) pthread_mutex_destroy(&f.lock);
 #endif
+    f.stats.seconds_hierarchy += built;
     if (stats) *stats = f.stats;
     return r == DVR_OK ? dvr__ok(err) : r;
 }

@@ -67,6 +67,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "05_preview: %s\n", err.message);
         return 1;
     }
+    if (dvr_scene_build_hierarchy(scene, &err) != DVR_OK) {    /* else the first preview builds them */
+        fprintf(stderr, "05_preview: %s\n", err.message);
+        return 1;
+    }
     dvr_scene_info info;
     dvr_scene_get_info(scene, &info);
     printf("%llu tree nodes; models built in %.3f s\n", (unsigned long long)info.kdtree_nodes,

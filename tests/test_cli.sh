@@ -163,6 +163,18 @@ if d["width"] != 80 or d["height"] != 60:
     print("size %sx%s, expected 80x60" % (d["width"], d["height"])); sys.exit(1)
 if d["scene"]["vertices"] <= 0 or d["polygons_total"] <= 0:
     print("empty scene"); sys.exit(1)
+job, mem = d.get("job", {}), d.get("memory", {})
+missing = [k for k in ["read", "derive", "scene", "kdtree", "models", "preview_render", "preview_written_at",
+                       "render", "write", "total"] if k not in job]
+missing += ["memory." + k for k in ["inputs", "scalars", "scene", "kdtree", "models", "render_peak", "image",
+                                    "peak_rss"] if k not in mem]
+if missing:
+    print("missing job/memory: " + ", ".join(missing)); sys.exit(1)
+if not (0 < job["render"] <= job["total"]) or mem["image"] != 80 * 60 * 16 or mem["peak_rss"] <= mem["image"]:
+    print("job/memory: render %s of total %s s, image %s bytes, peak %s" % (job["render"], job["total"],
+          mem["image"], mem["peak_rss"])); sys.exit(1)
+if mem["kdtree"] != 0 or job["kdtree"] != 0:
+    print("a render of the whole scene built the tree"); sys.exit(1)
 EOF
         then ok; else bad "--stats JSON lacks fields"; fi
     else
@@ -389,6 +401,14 @@ if run 0 --demo --size 64x48 --quiet --preview 0.2 --refine --out "$T/r.png" --r
     if cmp -s "$T/r-preview.rgba" "$T/p.rgba"; then ok; else bad "--refine: the preview differs from --preview alone"; fi
     if grep -q '"preview"' "$T/r-preview.json" && ! grep -q '"preview"' "$T/r.json"; then ok
     else bad "--refine: only the preview's stats should carry the preview block"; fi
+    # the preview written before the full image: its time within the job's, and the tree built for it
+    if command -v python3 >/dev/null 2>&1; then
+        if python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))['job']
+sys.exit(0 if 0 < d['preview_written_at'] < d['total'] and d['kdtree'] > 0 and d['models'] > 0 else 1)" "$T/r.json"
+        then ok; else bad "--refine: the job's preview_written_at, kdtree and models: $(grep job "$T/r.json")"; fi
+    else skip 1 "no python3: --refine job times not checked"; fi
 fi
 if run 0 --demo --size 64x48 --quiet --preview 0.1 --preview-mode models --preview-box 16 --out "$T/m.png"; then
     if is_png "$T/m.png"; then ok; else bad "--preview-mode models: no PNG"; fi

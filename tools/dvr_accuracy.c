@@ -432,6 +432,7 @@ static void preview_sweep(const scene *s, const dvr_scene *sc, acc_result *A, in
     dvr_scene_info info;
     double range;
     int k;
+    dvr_scene_build_hierarchy(sc, NULL);     /* built before the timing (else the first preview builds it) */
     dvr_scene_get_info(sc, &info);
     range = info.scalar_range[1] - info.scalar_range[0];
     A->tree_nodes = info.kdtree_nodes;

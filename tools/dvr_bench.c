@@ -502,6 +502,8 @@ int main(int argc, char **argv)
         memset(&sd, 0, sizeof sd);
         sd.grids = sets[5].grids;
         sd.grid_count = sets[5].grid_count;
+        sd.hierarchy = DVR_HIERARCHY_AT_CREATE;   /* renders timed without the build */
+        sd.thread_count = ncpu;
         if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
             fprintf(stderr, "dvr_bench: %s\n", err.message);
             return 1;
@@ -622,6 +624,8 @@ int main(int argc, char **argv)
             memset(&sd, 0, sizeof sd);
             sd.grids = d->grids;
             sd.grid_count = d->grid_count;
+            sd.hierarchy = DVR_HIERARCHY_AT_CREATE;
+            sd.thread_count = ncpu;
             if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
                 fprintf(stderr, "dvr_bench: %s\n", err.message);
                 return 1;
@@ -693,6 +697,8 @@ int main(int argc, char **argv)
         memset(&sd, 0, sizeof sd);
         sd.grids = sets[i].grids;
         sd.grid_count = sets[i].grid_count;
+        sd.hierarchy = DVR_HIERARCHY_AT_CREATE;
+        sd.thread_count = ncpu;
         if (dvr_scene_create(&sd, &scene, &err) != DVR_OK) {
             fprintf(stderr, "dvr_bench: %s: %s\n", sets[i].name, err.message);
             return 1;

@@ -44,6 +44,7 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#include <sys/resource.h>
 
 #define CLI_EXIT_ERROR 1
 #define CLI_EXIT_USAGE 2
@@ -852,6 +853,8 @@ static int cli_parse_args(int argc, char **argv, cli_options *o, int *stop)
 
 /* ---- input --------------------------------------------------------------- */
 /* Everything the run allocates, freed in reverse order by cli_state_free. */
+static double cli_seconds(void);
+
 typedef struct cli_state {
     dvr_plot3d *xyz, *q, *f;
     demo_scene demo;
@@ -866,6 +869,8 @@ typedef struct cli_state {
     size_t tf_count;
     float *rgba;
     unsigned char *rgb8;
+    /* the whole job, for --stats: wall seconds of each stage */
+    double t_start, t_read, t_derive, t_scene, t_render, t_preview, t_write, t_preview_at;
 } cli_state;
 
 static void cli_state_free(cli_state *s)
@@ -969,10 +974,12 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
     int rc;
     dvr_error err;
 
+    double t0 = cli_seconds();
     if ((rc = cli_read_plot3d(o->xyz_path, DVR_PLOT3D_XYZ, o, &s->xyz))) return rc;
     if (o->q_path && (rc = cli_read_plot3d(o->q_path, DVR_PLOT3D_Q, o, &s->q))) return rc;
     if (o->f_path && (rc = cli_read_plot3d(o->f_path, DVR_PLOT3D_FUNCTION, o, &s->f)))
         return rc;
+    s->t_read += cli_seconds() - t0;
     if (s->xyz->block_count < 1)
         return cli_error("%s: no blocks", o->xyz_path);
     if (s->q && (rc = cli_check_blocks(s->xyz, s->q, o->xyz_path, o->q_path))) return rc;
@@ -987,11 +994,17 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
 
     /* each block as a grid (one too thin for a volume is refused before its
        scalar is made, with x standing in), then its scalar */
+    t0 = cli_seconds();
     for (size_t b = 0; b < s->grid_count; b++) {
         const dvr_plot3d_block *g = &s->xyz->blocks[b];
         if (dvr_plot3d_grid(s->xyz, (int)b, g->x, g->type, &s->grids[b], &err) != DVR_OK)
             return cli_error("%s: %s", o->xyz_path, err.message);
         if ((rc = cli_block_scalar(o, s, b, &s->grids[b].scalar))) return rc;
+    }
+    s->t_derive += cli_seconds() - t0;
+    if (o->scalar_kind == CLI_SCALAR_DERIVED && !o->info) {   /* the scalars are derived: Q is done with */
+        dvr_plot3d_free(s->q);
+        s->q = NULL;
     }
     return 0;
 }
@@ -1001,6 +1014,7 @@ static int cli_load_plot3d(const cli_options *o, cli_state *s)
 static int cli_load_meshes(const cli_options *o, cli_state *s)
 {
     if (!o->input_count) return 0;
+    double t0 = cli_seconds();
     if (!s->grids && !(s->grids = (dvr_grid *)calloc((size_t)o->input_count, sizeof *s->grids)))
         return cli_error("out of memory");
     s->meshes = (dvr_io_mesh *)calloc((size_t)o->input_count, sizeof *s->meshes);
@@ -1026,6 +1040,7 @@ static int cli_load_meshes(const cli_options *o, cli_state *s)
             memcpy(m->grid.color, in->color, sizeof m->grid.color);
         s->grids[s->grid_count++] = m->grid;
     }
+    s->t_read += cli_seconds() - t0;
     return 0;
 }
 
@@ -1303,6 +1318,60 @@ static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *im
     return cli_close(sink.fp, path, sink.failed);
 }
 
+/* The bytes of the arrays a grid refers to. */
+static size_t cli_grid_bytes(const dvr_grid *g)
+{
+    size_t real = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, index = g->index_type == DVR_INDEX_INT64 ? 8 : 4;
+    if (g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR) {
+        size_t n = (size_t)g->ni * (size_t)g->nj * (size_t)g->nk;
+        size_t xyz = g->kind == DVR_GRID_RECTILINEAR ? (size_t)g->ni + (size_t)g->nj + (size_t)g->nk : 3 * n;
+        return real * xyz + (g->iblank ? n * sizeof(int) : 0);
+    }
+    size_t b = 3 * real * g->point_count + (g->scalar ? real * (g->scalar_on_cells ? g->cell_count : g->point_count) : 0);
+    if (g->kind == DVR_GRID_SURFACE) return b + 3 * index * g->triangle_count;
+    if (g->kind == DVR_GRID_UNSTRUCTURED) return b + g->cell_count * (8 * index + (g->cell_types ? 1 : 0));
+    return b + (g->face_count + 1) * index + 2 * g->face_count * index;   /* polyhedral, without face points */
+}
+
+/* The bytes a Plot3D file holds once read. */
+static size_t cli_plot3d_bytes(const dvr_plot3d *p)
+{
+    size_t b = 0;
+    for (int i = 0; p && i < p->block_count; i++) {
+        const dvr_plot3d_block *k = &p->blocks[i];
+        size_t real = k->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+        if (p->kind == DVR_PLOT3D_XYZ) b += 3 * real * k->point_count + (k->iblank ? k->point_count * sizeof(int) : 0);
+        else if (p->kind == DVR_PLOT3D_Q) b += (size_t)k->nq * real * k->point_count;
+        else b += (size_t)k->nvar * real * k->point_count;
+    }
+    return b;
+}
+
+/* The "job" and "memory" parts of --stats: every stage of the whole process, and where the memory
+   went (the peak resident size is the operating system's). */
+static void cli_write_job(FILE *fp, const cli_state *s, const dvr_render_stats *st)
+{
+    dvr_scene_info info;
+    struct rusage ru;
+    size_t inputs = cli_plot3d_bytes(s->xyz) + cli_plot3d_bytes(s->q) + cli_plot3d_bytes(s->f), scalars = 0;
+    dvr_scene_get_info(s->scene, &info);
+    for (size_t i = 0; i < s->mesh_count; i++) inputs += cli_grid_bytes(&s->meshes[i].grid);
+    for (size_t b = 0; s->scalars && b < s->block_count; b++)
+        if (s->scalars[b])
+            scalars += s->grids[b].ni * (size_t)s->grids[b].nj * (size_t)s->grids[b].nk
+                     * (s->grids[b].type == DVR_TYPE_FLOAT64 ? 8 : 4);
+    long rss = getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss : 0;
+    fprintf(fp, "  \"job\": {\"read\": %.6f, \"derive\": %.6f, \"scene\": %.6f, \"kdtree\": %.6f, "
+                "\"models\": %.6f, \"preview_render\": %.6f, \"preview_written_at\": %.6f, \"render\": %.6f, "
+                "\"write\": %.6f, \"total\": %.6f},\n",
+            s->t_read, s->t_derive, s->t_scene, info.seconds_kdtree, info.seconds_models, s->t_preview,
+            s->t_preview_at, s->t_render, s->t_write, cli_seconds() - s->t_start);
+    fprintf(fp, "  \"memory\": {\"inputs\": %zu, \"scalars\": %zu, \"scene\": %zu, \"kdtree\": %zu, "
+                "\"models\": %zu, \"render_peak\": %zu, \"image\": %zu, \"peak_rss\": %lld},\n",
+            inputs, scalars, info.bytes, info.kdtree_bytes, info.models_bytes, st->peak_bytes,
+            (size_t)st->width * (size_t)st->height * 4 * sizeof(float), (long long)rss * 1024);
+}
+
 /* Raw float32 RGBA, little-endian whatever the host, rows bottom to top. */
 static int cli_write_rgba(const char *path, const dvr_image *image)
 {
@@ -1413,7 +1482,9 @@ static int cli_write_stats(const cli_options *o, const cli_state *s, const dvr_r
         }
         fputs("}", fp);
     }
-    fprintf(fp, "]},\n  \"threads\": %d\n}\n", o->threads);
+    fprintf(fp, "]},\n");
+    cli_write_job(fp, s, st);
+    fprintf(fp, "  \"threads\": %d\n}\n", o->threads);
     failed = ferror(fp) != 0;
     return cli_close(fp, path, failed);
 }
@@ -1448,8 +1519,10 @@ static int cli_write_outputs(const cli_options *o, cli_state *s, const dvr_image
             if (!made[i]) rc = cli_error("out of memory");
             paths[i] = made[i];
         }
+    double t0 = cli_seconds();
     if (!rc && paths[0]) rc = cli_write_png(o, s, image, paths[0]);
     if (!rc && paths[1]) rc = cli_write_rgba(paths[1], image);
+    s->t_write += cli_seconds() - t0;
     if (!rc && paths[2]) rc = cli_write_stats(o, s, stats, paths[2], preview);
     if (!rc && refine && !o->quiet) fprintf(stderr, "dvr: preview written%s%s%s%s%s%s\n",
                                             paths[0] ? " to " : "", paths[0] ? paths[0] : "",
@@ -1482,10 +1555,12 @@ static int cli_run(const cli_options *o, cli_state *s)
     sd.grids = s->grids;
     sd.grid_count = s->grid_count;
     sd.no_models = !o->preview && !o->info;    /* only previews use the nodal models */
+    double t0 = cli_seconds();
     if (dvr_scene_create(&sd, &s->scene, &err) != DVR_OK) {
         s->scene = NULL;
         return cli_error("%s", err.message);
     }
+    s->t_scene = cli_seconds() - t0;
     if (o->info) {                             /* the tree and models are built on demand: now */
         if (dvr_scene_build_hierarchy(s->scene, &err) != DVR_OK) return cli_error("%s", err.message);
         cli_print_info(o, s);
@@ -1526,17 +1601,22 @@ static int cli_run(const cli_options *o, cli_state *s)
         rd.preview_error = o->preview_error;
         rd.preview_box_pixels = o->preview_box;
         rd.preview_measure = (dvr_preview_measure)o->preview_measure;
+        t0 = cli_seconds();
         r = dvr_render(s->scene, &rd, &image, &stats, &err);
+        s->t_preview = cli_seconds() - t0 - stats.seconds_hierarchy;
         if (progress.shown) fputc('\n', stderr);
         if (r != DVR_OK) return cli_error("%s", err.message);
         if ((rc = cli_write_outputs(o, s, &image, &stats, 1, o->refine))) return rc;
+        s->t_preview_at = cli_seconds() - s->t_start;
         if (!o->refine) return 0;
         rd.preview = DVR_PREVIEW_OFF;
         progress.start = cli_seconds();
         progress.shown = 0;
         progress.percent = -1;
     }
+    t0 = cli_seconds();
     r = dvr_render(s->scene, &rd, &image, &stats, &err);
+    s->t_render = cli_seconds() - t0 - stats.seconds_hierarchy;
     if (progress.shown) fputc('\n', stderr);
     if (r != DVR_OK) return cli_error("%s", err.message);
 
@@ -1553,6 +1633,7 @@ int main(int argc, char **argv)
     rc = cli_parse_args(argc, argv, &opts, &stop);
     if (!rc && !stop) {
         memset(&state, 0, sizeof state);
+        state.t_start = cli_seconds();
         rc = cli_run(&opts, &state);
         cli_state_free(&state);
     }
