@@ -1471,15 +1471,22 @@ static inline void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, siz
             u += rows;
             continue;
         }
+        /* cells numbered i + (ni-1) (j + (nj-1) k): the one above a face has its lowest corner, the one
+           below is a step of sc[a] back */
+        size_t sc[3] = { 1, (size_t)n[0] - 1, ((size_t)n[0] - 1) * ((size_t)n[1] - 1) };
         for (size_t row = u0 > u ? u0 - u : 0; row < rows && u + row < u1; row++) {
             long ijk[3];
             ijk[2] = (long)row / J;
             ijk[1] = (long)row % J;
-            for (ijk[0] = 0; ijk[0] < I; ijk[0]++) {
-                size_t base = (size_t)ijk[0] + (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
-                int sides = G->bad_cell ? dvr__face_sides(G, a, ijk)
-                                        : (ijk[a] > 0 ? 1 : 0) | (ijk[a] < n[a] - 1 ? 2 : 0);
-                if (sides) face(user, G, gi, a, base, sides);
+            size_t base = (size_t)n[0] * ((size_t)ijk[1] + (size_t)n[1] * (size_t)ijk[2]);
+            size_t cell = sc[1] * (size_t)ijk[1] + sc[2] * (size_t)ijk[2];
+            for (ijk[0] = 0; ijk[0] < I; ijk[0]++, base++, cell++) {
+                int above = ijk[a] < n[a] - 1, below = ijk[a] > 0;
+                if (G->bad_cell) {
+                    above = above && !dvr__cell_is_bad(G, cell);
+                    below = below && !dvr__cell_is_bad(G, cell - sc[a]);
+                }
+                if (above || below) face(user, G, gi, a, base, (above ? 2 : 0) | (below ? 1 : 0));
             }
         }
         u += rows;
