@@ -334,9 +334,9 @@ typedef struct dvr_grid {
 /* When a scene builds its k-d tree and nodal models (>>doc-threads). */
 typedef enum dvr_hierarchy {
     DVR_HIERARCHY_ON_DEMAND = 0,   /* the tree by the first render that can cull with it (a preview, a
-                                      restrict box, or a view that does not show the whole scene), or by
-                                      dvr_scene_visit_nodes; the models by the first preview; each once,
-                                      under the scene's lock */
+                                      restrict box, or a view that leaves 40% or more of the scene's
+                                      screen rectangle off the image), or by dvr_scene_visit_nodes; the
+                                      models by the first preview; each once, under the scene's lock */
     DVR_HIERARCHY_AT_CREATE        /* both by dvr_scene_create */
 } dvr_hierarchy;
 
@@ -804,7 +804,7 @@ struct dvr_scene {
     size_t always_count;
     float *model;                /* nodal models (>>impl-models): per node 8 corner values, then the error;
                                     NULL: none */
-    double max_cell;             /* the longest cell diagonal of any grid */
+    double max_cell;             /* the longest cell diagonal of any grid (with the tree) */
     /* what is built on demand (>>impl-api); the flags are read and written under the lock */
     int leaf;                    /* the tree's leaf size; < 0: no tree */
     int no_models;
@@ -3124,18 +3124,36 @@ static void dvr__ybuckets_task2(dvr__work *w)
    out of memory. */
 #define DVR__CULL_KEEP 6
 
-/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and
-   the whole scene is on screen with no restrict box (then only sub-pixel subtrees could go, and
-   walking every polygon costs less than building the tree); otherwise the tree, built now if
-   need be (if that fails, the render goes on without it: the image is the same). */
+/* The part of the scene's screen rectangle that lies on the image; 0 if a corner is too near the
+   eye to project. */
+static double dvr__ybuckets_on_image(const dvr__frame *f)
+{
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, p[3], q[3];
+    for (int k = 0; k < 8; k++) {
+        dvr__box_corner(f->scene->info.bounds, k, p);
+        if (!dvr__view_project(f, p, q)) return 0;
+        for (int a = 0; a < 2; a++) {
+            if (q[a] < lo[a]) lo[a] = q[a];
+            if (q[a] > hi[a]) hi[a] = q[a];
+        }
+    }
+    double w = fmin(hi[0], f->W) - fmax(lo[0], 0), h = fmin(hi[1], f->H) - fmax(lo[1], 0);
+    double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    return w > 0 && h > 0 && area > 0 ? w * h / area : 0;
+}
+
+/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and,
+   with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on the
+   image (then culling would keep about as much, and walking every polygon costs less than building
+   the tree); otherwise the tree, built now if need be (if that fails, the render goes on without
+   it: the image is the same). */
 static int dvr__ybuckets_tree(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     if (f->desc->no_culling == 1 && !f->preview) return 0;
     if (dvr__hierarchy(scene, 0, 0, 1, NULL, NULL)) return 1;
     if (scene->leaf < 0) return 0;
-    dvr__cull c = { .f = f, .near_box = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL } };
-    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__cull_test(&c, scene->info.bounds) == 2)
+    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__ybuckets_on_image(f) * 10 >= DVR__CULL_KEEP)
         return 0;
     double t0 = dvr__seconds();
     int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
@@ -5743,10 +5761,6 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: no vertex has finite coordinates");
     if (!(scene->info.scalar_range[0] <= scene->info.scalar_range[1]))
         scene->info.scalar_range[0] = scene->info.scalar_range[1] = 0;
-    for (size_t i = 0; i < desc->grid_count; i++) {
-        double m = dvr__grid_max_cell(scene, &scene->grids[i]);
-        if (m > scene->max_cell) scene->max_cell = m;
-    }
     return DVR_OK;
 }
 
@@ -5781,6 +5795,10 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, int threads
             scene->nodes = NULL;
             scene->tid_count = scene->always_count = scene->node_count = 0;
             return r;
+        }
+        for (size_t i = 0; i < scene->grid_count; i++) {      /* for culling with a restrict box */
+            double m = dvr__grid_max_cell(scene, &scene->grids[i]);
+            if (m > scene->max_cell) scene->max_cell = m;
         }
         scene->tree_built = 1;
     }

@@ -142,10 +142,10 @@ mutant("cull-near-box", "culling keeps faces of cells that reach into the restri
        ("c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;",
         "c.near_box[k] = f->has_box ? f->vbb[k] : -HUGE_VAL;"))
 mutant("hierarchy-never", "a render that can cull builds the tree it needs (on demand)", "dvr.h",
-       ("    return dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);\n}", "    return 0;\n}"))
+       ("    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);", "    int have = 0;"))
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
-       ("dvr__cull_test(&c, scene->info.bounds) == 2)\n        return 0;",
-        "dvr__cull_test(&c, scene->info.bounds) == 3)\n        return 0;"))
+       ("dvr__ybuckets_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
+        "dvr__ybuckets_on_image(f) * 10 >= 11)\n        return 0;"))
 mutant("model-top-nodes", "the models do not depend on the number of workers that build them", "dvr.h",
        ("    int update = own == m->worker || m->worker == 0;", "    int update = own == m->worker;"))
 mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons than the leaf size", "dvr.h",
@@ -160,6 +160,9 @@ mutant("model-corner", "a model corner is the tetrahedral interpolant at the cor
 mutant("p3d-byte-order", "Plot3D integers in the file's byte order", "tools/dvr_io.h",
        ("for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? i : n - 1 - i];",
         "for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? n - 1 - i : i];"))
+mutant("p3d-real-run", "Plot3D reals in the file's byte order, read a subrecord at a time", "tools/dvr_io.h",
+       ("    int native = in->big_endian == !*(const unsigned char *)&one;",
+        "    int native = in->big_endian != !*(const unsigned char *)&one;"))
 mutant("p3d-record-marker", "a Fortran record's trailing marker must match its leading one", "tools/dvr_io.h",
        ("if (trail == INT64_MIN || (uint64_t)(trail < 0 ? -trail : trail) != len64)",
         "if (trail == INT64_MIN)"))

@@ -3430,11 +3430,49 @@ static int dvr_io__p3d_get_int(dvr_io__p3d_in *in, int32_t *v, const char *what,
 }
 
 /* n reals into dst (of type `type`), or into nothing if dst is NULL. */
+/* Binary: the values of [*i, n) that lie whole in the current subrecord, at once (a straight copy
+   when the file's reals are the host's floats). */
+static void dvr_io__p3d_run(dvr_io__p3d_in *in, size_t n, dvr_type type, void *dst, size_t *i)
+{
+    const uint16_t one = 1;
+    size_t prec = (size_t)in->precision, m = in->piece_left / prec;
+    if (m > n - *i) m = n - *i;
+    if (m * prec > in->rec_left) m = in->rec_left / prec;
+    const unsigned char *p = in->data + in->pos;
+    int native = in->big_endian == !*(const unsigned char *)&one;
+    if (!dst) {
+    } else if (native && prec == 4 && type == DVR_TYPE_FLOAT32) {
+        memcpy((float *)dst + *i, p, m * 4);
+    } else if (native && prec == 8 && type == DVR_TYPE_FLOAT64) {
+        memcpy((double *)dst + *i, p, m * 8);
+    } else {
+        for (size_t k = 0; k < m; k++) {
+            uint64_t u = dvr_io__p3d_uint(p + k * prec, (int)prec, in->big_endian);
+            uint32_t u4 = (uint32_t)u;
+            float s;
+            double d;
+            memcpy(&s, &u4, 4);
+            memcpy(&d, &u, 8);
+            double v = prec == 4 ? (double)s : d;
+            if (type == DVR_TYPE_FLOAT32) ((float *)dst)[*i + k] = prec == 4 ? s : (float)v;
+            else ((double *)dst)[*i + k] = v;
+        }
+    }
+    in->pos += m * prec;
+    in->piece_left -= m * prec;
+    in->rec_left -= m * prec;
+    *i += m;
+}
+
 static int dvr_io__p3d_get_reals(dvr_io__p3d_in *in, size_t n, dvr_type type, void *dst,
                                  const char *what, dvr_io__p3d_fail *f)
 {
     size_t i;
     for (i = 0; i < n; i++) {
+        if (in->encoding != DVR_P3D_ASCII) {    /* the whole values of this subrecord at once */
+            dvr_io__p3d_run(in, n, type, dst, &i);
+            if (i == n) break;
+        }
         double d = 0.0;
         float s = 0.0f;
         int single = 0;
