@@ -94,7 +94,7 @@ pictures: $(B)/dvr
 
 # make bench: the paper's tables (tools/bench/results.md, .csv, summary.md,
 # and the README's table), then the accuracy charts.
-bench: $(B)/dvr_bench chart
+bench: $(B)/dvr_bench $(B)/dvr chart
 	$(B)/dvr_bench
 
 # make chart: time against error for each segment rule, and the standard

@@ -228,7 +228,9 @@ def run_suite(tree, suite, data, timeout):
     if s is None:
         return {"caught": True, "why": "no summary (exit %d)" % r.returncode, "seconds": dt}
     if s[1] > 0:
-        return {"caught": True, "why": "%d failed" % s[1], "seconds": dt, "passed": s[0]}
+        fails = [l for l in (r.stdout + r.stderr).splitlines() if "failed" in l.lower() or "FAIL" in l]
+        return {"caught": True, "why": "%d failed" % s[1], "seconds": dt, "passed": s[0],
+                "detail": "\n".join(fails[:5])}
     if r.returncode != 0:
         return {"caught": True, "why": "exit %d" % r.returncode, "seconds": dt}
     return {"caught": False, "seconds": dt, "passed": s[0]}
@@ -316,6 +318,9 @@ def main(argv):
     if bad:
         log("mutants: the unmutated tree fails in %s: fix that first (%s)" % (
             ", ".join(bad), "; ".join("%s: %s" % (s, base[s]["why"]) for s in bad)))
+        for s in bad:
+            if base[s].get("detail"):
+                log(base[s]["detail"])
         return 1
     log("mutants: unmutated: every suite passes (%d checks, %.0f s)" % (
         sum(r.get("passed", 0) for r in base.values()), time.time() - start))

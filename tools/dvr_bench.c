@@ -26,6 +26,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 typedef struct {
@@ -375,6 +377,138 @@ static int splice_readme(const char *readme, const char *summary)
     return ok;
 }
 
+/* ---- the whole job ---------------------------------------------------------
+   The command-line renderer run as a user runs it, from reading the files to writing the PNG: its
+   --stats "job" and "memory" parts, medians of `runs` processes, and the wall time around each. */
+#define JOB_KEYS 10
+static const char *job_keys[JOB_KEYS] = { "read", "derive", "scene", "kdtree", "models", "preview_render",
+                                          "preview_written_at", "render", "write", "total" };
+
+typedef struct { double v[JOB_KEYS], wall, rss; } job_row;
+
+static double job_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The number after "key": in text, or -1. */
+static double job_number(const char *text, const char *key)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\": ", key);
+    const char *p = strstr(text, pat);
+    return p ? strtod(p + strlen(pat), NULL) : -1;
+}
+
+static int job_run(const char *cli, const char *args, int threads, int runs, job_row *out)
+{
+    double v[JOB_KEYS][16], wall[16], rss[16];
+    char cmd[4096];
+    if (runs > 16) runs = 16;
+    snprintf(cmd, sizeof cmd, "'%s' %s --threads %d --out build/bench_job.png --stats build/bench_job.json --quiet",
+             cli, args, threads);
+    for (int r = 0; r < runs; r++) {
+        double t0 = job_seconds();
+        if (system(cmd) != 0) {
+            fprintf(stderr, "dvr_bench: failed: %s\n", cmd);
+            return 0;
+        }
+        wall[r] = job_seconds() - t0;
+        long len;
+        char *text = slurp("build/bench_job.json", &len);
+        if (!text) return 0;
+        const char *job = strstr(text, "\"job\":");
+        for (int k = 0; k < JOB_KEYS; k++) v[k][r] = job ? job_number(job, job_keys[k]) : -1;
+        rss[r] = job_number(text, "peak_rss");
+        free(text);
+    }
+    for (int k = 0; k < JOB_KEYS; k++) out->v[k] = median(v[k], runs);
+    out->wall = median(wall, runs);
+    out->rss = median(rss, runs);
+    return 1;
+}
+
+static void job_section(const char *cli, const char *dir, int quick, int runs, int ncpu, FILE *md, FILE *csv,
+                        FILE *sum)
+{
+    char fin[1200], big[600], tfpath[] = "build/bench_shuttle.tf";
+    FILE *tf = fopen(tfpath, "w");
+    for (size_t i = 0; tf && i < 5; i++)
+        fprintf(tf, "%g %g %g %g %g\n", shuttle_tf[i].value, shuttle_tf[i].r, shuttle_tf[i].g, shuttle_tf[i].b,
+                shuttle_tf[i].tau);
+    if (tf) fclose(tf);
+    snprintf(fin, sizeof fin, "--xyz '%s/bluntfin/bluntfinxyz.bin' --q '%s/bluntfin/bluntfinq.bin'", dir, dir);
+    const char *names[3] = { "blunt fin", "shuttle-sized overset", "10 million points" };
+    const char *args[3] = { fin, "--xyz build/bench_shuttle.xyz --q build/bench_shuttle.q --tf build/bench_shuttle.tf",
+                            "--xyz build/bench_10m.xyz --q build/bench_10m.q --tf build/bench_shuttle.tf" };
+    const char *files[3][2] = { { NULL, NULL }, { "build/bench_shuttle.xyz", "build/bench_shuttle.q" },
+                                { "build/bench_10m.xyz", "build/bench_10m.q" } };
+    char fp1[1100], fp2[1100];
+    snprintf(fp1, sizeof fp1, "%s/bluntfin/bluntfinxyz.bin", dir);
+    snprintf(fp2, sizeof fp2, "%s/bluntfin/bluntfinq.bin", dir);
+    files[0][0] = fp1;
+    files[0][1] = fp2;
+    snprintf(big, sizeof big, "build/bench_10m.xyz");
+    if (!quick) {
+        mo_config c;
+        mo_stats st[MO_GRID_COUNT];
+        char e[512];
+        mo_config_shuttle(&c);
+        mo_config_scaled(&c, 10000000);
+        fprintf(stderr, "dvr_bench: writing the 10-million-point set to build/bench_10m.xyz, .q\n");
+        if (!mo_write(&c, "build/bench_10m.xyz", "build/bench_10m.q", st, e, sizeof e))
+            fprintf(stderr, "dvr_bench: skipping the 10-million-point set: %s\n", e);
+    }
+    fprintf(md, "## The whole job: the command-line renderer, stage by stage\n\n"
+                "`build/dvr` run as a user runs it (500 x 500, rotation (-90, -10, 0), the default exact rule; the "
+                "shuttle-sized sets with the transfer function of Figure 5), medians of %d processes: seconds of "
+                "each stage from its `--stats` (`job`), the wall time of the whole process, and its peak resident "
+                "size against the size of its files. `preview` runs `--preview 0.3 --refine`: the k-d tree and the "
+                "models are built for it, and `preview at` is when its file was written.\n\n"
+                "| set | mode | threads | read | derive | scene | k-d tree | models | preview | preview at | render | "
+                "write | in process | wall | wall / render | peak MiB | files MiB |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", runs);
+    fprintf(sum, "The whole job, `build/dvr` from files to PNG, 500 x 500 (wall seconds; render alone; peak "
+                 "resident MiB against the files):\n\n| set | threads | full render: wall | render | peak / files | "
+                 "preview 0.3 --refine: preview written | full written |\n|---|---|---|---|---|---|---|\n");
+    for (int d = 0; d < 3; d++) {
+        struct stat sa, sb;
+        if (stat(files[d][0], &sa) != 0 || stat(files[d][1], &sb) != 0) {
+            fprintf(md, "| %s | skipped: no %s |||||||||||||||\n", names[d], files[d][0]);
+            continue;
+        }
+        double mb = (double)(sa.st_size + sb.st_size) / 1048576.0;
+        int maxt = ncpu < 2 ? 1 : 2;
+        for (int t = 1; t <= maxt; t++) {
+            job_row full, prev;
+            char pa[1400];
+            snprintf(pa, sizeof pa, "%s --rotate -90,-10,0 --size 500x500", args[d]);
+            if (!job_run(cli, pa, t, runs, &full)) continue;
+            snprintf(pa, sizeof pa, "%s --rotate -90,-10,0 --size 500x500 --preview 0.3 --refine", args[d]);
+            if (!job_run(cli, pa, t, runs, &prev)) continue;
+            for (int m = 0; m < 2; m++) {
+                const job_row *r = m ? &prev : &full;
+                fprintf(md, "| %s | %s | %d |", names[d], m ? "preview" : "full", t);
+                for (int k = 0; k < JOB_KEYS; k++) fprintf(md, " %.3f |", r->v[k]);
+                fprintf(md, " %.3f | %.2f | %.1f | %.1f |\n", r->wall, r->v[7] > 0 ? r->wall / r->v[7] : 0,
+                        r->rss / 1048576.0, mb);
+                fprintf(csv, "job,\"%s\",%s,%d", names[d], m ? "preview" : "full", t);
+                for (int k = 0; k < JOB_KEYS; k++) fprintf(csv, ",%.6f", r->v[k]);
+                fprintf(csv, ",%.6f,%.0f,%.0f\n", r->wall, r->rss, mb * 1048576.0);
+            }
+            fprintf(sum, "| %s | %d | %.3f | %.3f | %.0f / %.0f | %.3f | %.3f |\n", names[d], t, full.wall,
+                    full.v[7], full.rss / 1048576.0, mb, prev.v[6], prev.wall);
+        }
+    }
+    fprintf(md, "\n");
+    fprintf(sum, "\n");
+    remove("build/bench_10m.xyz");                    /* 360 MB: not kept */
+    remove("build/bench_10m.q");
+    (void)big;
+}
+
 static const char *mib(size_t b, char *buf)
 {
     sprintf(buf, "%.2f", b / 1048576.0);
@@ -384,7 +518,7 @@ static const char *mib(size_t b, char *buf)
 int main(int argc, char **argv)
 {
     const char *dir = "../shared/data", *out = "tools/bench";
-    int runs = 5, quick = 0, preview_only = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
+    int runs = 5, quick = 0, preview_only = 0, job_only = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
     static const double fig5_scales[4] = { 1.00, 2.07, 3.00, 5.16 };
     static const double fig6_scales[2] = { 1.0, 5.0 };
     dataset sets[10];
@@ -398,8 +532,10 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
         else if (!strcmp(argv[i], "--quick")) quick = 1;
         else if (!strcmp(argv[i], "--preview-only")) preview_only = 1;
+        else if (!strcmp(argv[i], "--job-only")) job_only = 1;
         else {
-            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick] [--preview-only]\n");
+            fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick] [--preview-only] "
+                            "[--job-only]\n");
             return 2;
         }
     }
@@ -490,6 +626,22 @@ int main(int argc, char **argv)
     fprintf(sum, "Machine: %s, %d online CPUs; 500 x 500, rotation (-90, -10, 0), the paper's (average) segment "
                  "rule, medians of %d runs. "
                  "Full tables: `tools/bench/results.md`.\n\n", cpu, ncpu, runs);
+
+    /* ---- the whole job, through the command-line renderer beside this program ---- */
+    if (!preview_only) {
+        char cli[1100];
+        const char *slash = strrchr(argv[0], '/');
+        snprintf(cli, sizeof cli, "%.*sdvr", slash ? (int)(slash - argv[0] + 1) : 0, argv[0]);
+        if (access(cli, X_OK) == 0) job_section(cli, dir, quick, runs > 3 ? 3 : runs, ncpu, md, csv, sum);
+        else fprintf(md, "## The whole job\n\nSkipped: no command-line renderer at %s (make build/dvr).\n\n", cli);
+    }
+    if (job_only) {
+        fclose(md);
+        fclose(csv);
+        fclose(sum);
+        fprintf(stderr, "dvr_bench: --job-only: the README is left alone\n");
+        return 0;
+    }
 
     /* ---- Figure 5 ---- */
     if (sets[5].ok && !preview_only) {
