@@ -4671,20 +4671,20 @@ typedef struct dvr__mbuild {
     uint32_t *fit_node;          /* the node whose fit a node uses */
     double *best;                /* 8 per node: size of the cell a corner was found in */
     unsigned char *need;         /* per node: it or a descendant has a corner in no cell */
-    int pass;                    /* 0: least squares, 1: error and data range */
-    uint16_t *owner;             /* pass 0: per node, the worker that updates it; DVR__MODEL_TOP: a node
-                                    above the workers' subtrees, updated by worker 0; NULL: any */
-    int worker;
+    unsigned char *depth;        /* per node */
+    size_t *end;                 /* per node: the node after its subtree */
+    /* the data vertices by the node where their descent ends (dvr__model_bucket) */
+    uint64_t *entry;             /* (copy << 56) | (grid << 40) | vertex */
+    size_t *start;               /* per node + 1: where its entries begin */
+    int pass;                    /* what the workers do (dvr__models_share) */
+    int worker, workers;
     /* per worker: */
-    size_t item0, item1;         /* passes -1, 1: its cells or vertices (dvr__model_item) */
+    size_t item0, item1;         /* its cells or vertices (dvr__model_items) */
+    size_t *at;                  /* per node: its entries counted, then where it fills them */
     double *my_best;             /* 8 per node: as best, for its cells */
     float *my_corner;            /* 8 per node: the corner values found there */
-    float *my_err;               /* 3 per node: error, data min, data max over its vertices */
-    double p[3], s;              /* the data vertex being added */
-    const dvr__mcell *cell;      /* the cell being located; NULL: a vertex */
+    const dvr__mcell *cell;      /* the cell being located */
 } dvr__mbuild;
-
-#define DVR__MODEL_TOP 0xFFFFu
 
 /* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
 static void dvr__model_local(const double r[6], const double p[3], double u[3])
@@ -4712,43 +4712,54 @@ static double dvr__model_eval(const float *m, const double r[6], const double p[
 
 /* Node v and its subtree before the corners are located: regions and parents, no sums, no corner
    found, empty data ranges. */
-static void dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
+static size_t dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int depth, uint32_t parent)
 {
     const dvr__node *nd = &m->scene->nodes[v];
     float *md = dvr__model_of(m->scene, v);
     double rl[6], rr[6];
     memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
     m->parent[v] = parent;
+    m->depth[v] = (unsigned char)depth;
     for (int i = 0; i < 14; i++) m->lsq[14 * v + (size_t)i] = 0;
     for (int k = 0; k < 8; k++) m->best[8 * v + (size_t)k] = HUGE_VAL;
     md[9] = HUGE_VALF;
     md[10] = -HUGE_VALF;
     dvr__kd_halves(r, depth % 3, rl, rr);
-    if (nd->has_left) dvr__model_init(m, v + 1, rl, depth + 1, (uint32_t)v);
-    if (nd->right) dvr__model_init(m, nd->right, rr, depth + 1, (uint32_t)v);
+    size_t e = v + 1;
+    if (nd->has_left) e = dvr__model_init(m, v + 1, rl, depth + 1, (uint32_t)v);
+    if (nd->right) e = dvr__model_init(m, nd->right, rr, depth + 1, (uint32_t)v);
+    return m->end[v] = e;
 }
 
-/* The data vertex (m->p, m->s) into node v's least squares (pass 0, only
-   of the nodes that may need a fit) or its error and data range (pass 1).
-   Returns 1 to go on into the children. */
-static int dvr__model_point(dvr__mbuild *m, size_t v, const double r[6], int update)
+/* The data vertices of node v's closed region (its entries, each vertex once: a copy made where a
+   descent split on a plane counts only below that plane's node) into its least squares (pass 0) or
+   its error and data range (pass 1). */
+static void dvr__model_node(dvr__mbuild *m, size_t v)
 {
-    if (m->pass == 0) {
-        if (!m->need[v]) return 0;
-        if (!update) return 1;
-        double b[4] = { 1 }, *L = m->lsq + 14 * v;
-        dvr__model_local(r, m->p, b + 1);
-        for (int i = 0, n = 0; i < 4; i++)
-            for (int j = i; j < 4; j++) L[n++] += b[i] * b[j];
-        for (int i = 0; i < 4; i++) L[10 + i] += m->s * b[i];
-    } else if (update) {
-        float *me = m->my_err + 3 * v;
-        double e = fabs(dvr__model_eval(dvr__model_of(m->scene, v), r, m->p) - m->s);
-        if (e > me[0]) me[0] = dvr__float_up(e);
-        if (m->s < me[1]) me[1] = dvr__float_down(m->s);
-        if (m->s > me[2]) me[2] = dvr__float_up(m->s);
+    const dvr_scene *scene = m->scene;
+    const double *r = m->reg + 6 * v;
+    float *md = dvr__model_of(scene, v);
+    double *L = m->lsq + 14 * v;
+    for (size_t e = m->start[v]; e < m->start[m->end[v]]; e++) {
+        uint64_t x = m->entry[e];
+        if ((x >> 56) > m->depth[v]) continue;               /* the copy below a split: not here */
+        const dvr__grid *G = &scene->grids[(x >> 40) & 0xffff];
+        size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
+        double p[3], s = dvr__grid_scalar(G, k);
+        dvr__grid_point(&G->g, k, p);
+        if (m->pass == 0) {
+            double b[4] = { 1 };
+            dvr__model_local(r, p, b + 1);
+            for (int a = 0, n = 0; a < 4; a++)
+                for (int c = a; c < 4; c++) L[n++] += b[a] * b[c];
+            for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
+            continue;
+        }
+        double err = fabs(dvr__model_eval(md, r, p) - s);
+        if (err > md[8]) md[8] = dvr__float_up(err);
+        if (s < md[9]) md[9] = dvr__float_down(s);
+        if (s > md[10]) md[10] = dvr__float_up(s);
     }
-    return 1;
 }
 
 /* The determinant of the rows a, b, c. */
@@ -4787,12 +4798,11 @@ static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
    cell's box, its corners inside the box and not yet found in a smaller
    cell are tried against the cell's tetrahedra. Returns 1 to go on into
    the children. */
-static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6], int update)
+static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
 {
     const dvr__mcell *c = m->cell;
     int in[3][2];                /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
     if (!dvr__region_meets(r, c->box, c->box + 3)) return 0;
-    if (!update) return 1;
     for (int a = 0; a < 3; a++) {
         in[a][0] = c->box[a] <= r[a] && r[a] <= c->box[a + 3];
         in[a][1] = c->box[a] <= r[a + 3] && r[a + 3] <= c->box[a + 3];
@@ -4807,19 +4817,15 @@ static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6], int
     return 1;
 }
 
-/* The descent of a cell (m->cell set) or a data vertex through node v and,
-   left first, each child whose closed region can meet the box [lo, hi]
-   (the cell's, or lo = hi = the vertex), while the visit returns 1. A worker
-   updates only its own nodes and does not enter another's subtree. */
+/* The descent of the cell being located through node v and, left first, each child whose closed
+   region can meet the box [lo, hi], while the visit returns 1. */
 static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth, const double lo[3], const double hi[3])
 {
     const dvr__node *nd = &m->scene->nodes[v];
     const double *r = m->reg + 6 * v;
-    int axis = depth % 3, own = m->owner ? m->owner[v] : m->worker;
+    int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]);
-    if (own != m->worker && own != (int)DVR__MODEL_TOP) return;
-    int update = own == m->worker || m->worker == 0;
-    if (!(m->cell ? dvr__model_cell_node(m, v, r, update) : dvr__model_point(m, v, r, update))) return;
+    if (!dvr__model_cell_node(m, v, r)) return;
     if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1, lo, hi);
     if (nd->right && hi[axis] >= mid) dvr__model_descend(m, nd->right, depth + 1, lo, hi);
 }
@@ -4958,22 +4964,41 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it
         dvr__model_locate_fans(m, G);
 }
 
-/* Every data vertex of every grid, through the nodes whose closed region holds it
-   (dvr__model_point). */
-static void dvr__model_vertices(dvr__mbuild *m)
+/* Where the descent of data vertex p ends (a node without the child it would go on to), into
+   m->at: counted (fill 0) or filled with id. On a split plane the descent goes both ways: the right
+   one is a copy, marked with the depth of that split plus 1 (it counts only below it). */
+static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[3], uint64_t copy, uint64_t id,
+                           int fill)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v;
+    int axis = depth % 3;
+    double mid = 0.5 * (r[axis] + r[axis + 3]);
+    int left = nd->has_left && p[axis] <= mid, right = nd->right && p[axis] >= mid;
+    if (!left && !right) {
+        if (fill) m->entry[m->at[v]] = copy << 56 | id;
+        m->at[v]++;
+        return;
+    }
+    if (left) dvr__model_end(m, v + 1, depth + 1, p, copy, id, fill);
+    if (right) dvr__model_end(m, nd->right, depth + 1, p, left ? (uint64_t)depth + 1 : copy, id, fill);
+}
+
+/* The worker's data vertices (of every grid but surfaces, drawn, finite) to where their descents
+   end: counted, or filled. */
+static void dvr__model_bucket(dvr__mbuild *m, int fill)
 {
     const dvr_scene *scene = m->scene;
     for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 0), gi++) {
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
         for (size_t v = 0; v < G->vertex_count; v++) {
+            double p[3];
             if (!dvr__model_mine(m, it + v)) continue;
             if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
-            if (!dvr__point_finite(G, v, 1)) continue;
-            dvr__grid_point(&G->g, v, m->p);
-            m->s = dvr__grid_scalar(G, v);
-            if (!isfinite(m->s)) continue;
-            dvr__model_descend(m, 0, 0, m->p, m->p);
+            if (!dvr__point_finite(G, v, 1) || !isfinite(dvr__grid_scalar(G, v))) continue;
+            dvr__grid_point(&G->g, v, p);
+            dvr__model_end(m, 0, 0, p, 0, (uint64_t)gi << 40 | v, fill);
         }
     }
 }
@@ -5054,86 +5079,86 @@ static void dvr__model_fits(dvr__mbuild *m)
     }
 }
 
-/* The workers' shares of the nodes: subtrees of at most `chunk` polygons, each whole to one worker,
-   by where it lies in Tid; the nodes above them are DVR__MODEL_TOP. */
-static void dvr__model_mark(uint16_t *owner, const dvr_scene *scene, size_t v, uint16_t w)
-{
-    const dvr__node *nd = &scene->nodes[v];
-    owner[v] = w;
-    if (nd->has_left) dvr__model_mark(owner, scene, v + 1, w);
-    if (nd->right) dvr__model_mark(owner, scene, nd->right, w);
-}
-
-static void dvr__model_own(uint16_t *owner, const dvr_scene *scene, size_t v, size_t end, size_t chunk, int workers)
-{
-    const dvr__node *nd = &scene->nodes[v];
-    size_t count = end - nd->begin;
-    if (count <= chunk || (!nd->has_left && !nd->right)) {
-        size_t w = (nd->begin + count / 2) * (size_t)workers / (scene->tid_count ? scene->tid_count : 1);
-        dvr__model_mark(owner, scene, v, (uint16_t)(w < (size_t)workers ? w : (size_t)workers - 1));
-        return;
-    }
-    owner[v] = DVR__MODEL_TOP;
-    size_t left_end = nd->right ? scene->nodes[nd->right].begin : end;
-    if (nd->has_left) dvr__model_own(owner, scene, v + 1, left_end, chunk, workers);
-    if (nd->right) dvr__model_own(owner, scene, nd->right, end, chunk, workers);
-}
-
-/* One worker's part of a pass: its cells (pass < 0), every vertex through its own nodes (pass 0), or
-   its vertices (pass 1), into its own arrays where the pass has them. */
+/* What a worker does in each pass (m->pass): -1 its cells; 2 its vertices counted where their
+   descents end, 3 filled there; 0 and 1 its nodes' sums or errors. */
 static void dvr__models_share(void *ctx, int t)
 {
     dvr__mbuild *m = (dvr__mbuild *)ctx + t;
-    size_t n = m->scene->node_count;
+    const dvr_scene *scene = m->scene;
+    size_t n = scene->node_count;
     if (m->pass < 0) {
         for (size_t i = 0; i < 8 * n; i++) m->my_best[i] = HUGE_VAL;
-        for (size_t gi = 0, it = 0; gi < m->scene->grid_count; it += dvr__model_items(&m->scene->grids[gi], 1), gi++)
-            dvr__model_locate_grid(m, &m->scene->grids[gi], it);
-        return;
+        for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 1), gi++)
+            dvr__model_locate_grid(m, &scene->grids[gi], it);
+    } else if (m->pass >= 2) {
+        if (m->pass == 2)
+            for (size_t v = 0; v < n; v++) m->at[v] = 0;
+        dvr__model_bucket(m, m->pass == 3);
+    } else {                                 /* the nodes whose work is centred in this worker's share */
+        size_t total = 0, before = 0;
+        for (size_t v = 0; v < n; v++) total += m->start[m->end[v]] - m->start[v];
+        if (!total) total = 1;
+        for (size_t v = 0; v < n; v++) {
+            size_t w = m->start[m->end[v]] - m->start[v];
+            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t && (m->pass == 1 || m->need[v]))
+                dvr__model_node(m, v);
+            before += w;
+        }
     }
-    for (size_t v = 0; m->pass == 1 && v < n; v++) {
-        m->my_err[3 * v] = 0;
-        m->my_err[3 * v + 1] = HUGE_VALF;
-        m->my_err[3 * v + 2] = -HUGE_VALF;
-    }
-    dvr__model_vertices(m);
 }
 
-/* A pass on `workers` workers: the cells' (pass < 0), the least squares' (0), the errors' (1). The
-   cells and the vertices of passes -1 and 1 are shared out in order, each worker keeping its own
-   smallest cells per corner or its own error and range per node, and these are merged as one
-   worker would have found them: the smallest cell, the first of equals; the largest error. Pass 0's
-   sums depend on their order, so there every worker sees every vertex and adds it only to its own
-   nodes (m->owner). Either way the models do not depend on the number of workers. */
-static void dvr__models_pass(dvr__mbuild *w, int workers, int pass)
+/* One pass on the workers: -1 and 2, 3 over the cells or vertices shared out in order; 0 and 1 over
+   the nodes, shared out by their work (their entries, the entries of each subtree being contiguous). */
+static void dvr__models_pass(dvr__mbuild *w, int pass)
 {
     const dvr_scene *scene = w[0].scene;
-    size_t items = 0, n = scene->node_count;
+    size_t items = 0;
+    int workers = w[0].workers;
     for (size_t gi = 0; gi < scene->grid_count; gi++) items += dvr__model_items(&scene->grids[gi], pass < 0);
     for (int t = 0; t < workers; t++) {
         w[t].pass = pass;
-        w[t].item0 = pass == 0 ? 0 : items * (size_t)t / (size_t)workers;
-        w[t].item1 = pass == 0 ? items : items * (size_t)(t + 1) / (size_t)workers;
-        if (pass != 0) w[t].owner = NULL;
+        w[t].item0 = items * (size_t)t / (size_t)workers;
+        w[t].item1 = items * (size_t)(t + 1) / (size_t)workers;
     }
     dvr__parallel(workers, dvr__models_share, w);
-    for (size_t v = 0; pass != 0 && v < n; v++) {
-        float *md = dvr__model_of(scene, v);
-        for (int t = 0; t < workers; t++) {
-            if (pass > 0) {
-                const float *e = w[t].my_err + 3 * v;
-                if (e[0] > md[8]) md[8] = e[0];
-                if (e[1] < md[9]) md[9] = e[1];
-                if (e[2] > md[10]) md[10] = e[2];
-                continue;
-            }
+}
+
+/* The cells' corners merged as one worker would have found them: the smallest cell, the first of
+   equals (the workers took the cells in order). */
+static void dvr__models_merge(dvr__mbuild *w)
+{
+    const dvr_scene *scene = w[0].scene;
+    for (size_t v = 0; v < scene->node_count; v++)
+        for (int t = 0; t < w[0].workers; t++)
             for (int k = 0; k < 8; k++)
                 if (w[t].my_best[8 * v + (size_t)k] < w[0].best[8 * v + (size_t)k]) {
                     w[0].best[8 * v + (size_t)k] = w[t].my_best[8 * v + (size_t)k];
-                    md[k] = w[t].my_corner[8 * v + (size_t)k];
+                    dvr__model_of(scene, v)[k] = w[t].my_corner[8 * v + (size_t)k];
                 }
+}
+
+/* The vertices by where their descents end: counted per worker, the counts turned into fill
+   positions (node by node, worker by worker: each node's entries in vertex order), filled. 0 when
+   out of memory. */
+static int dvr__models_buckets(dvr__mbuild *w)
+{
+    const dvr_scene *scene = w[0].scene;
+    size_t n = scene->node_count, pos = 0;
+    dvr__models_pass(w, 2);
+    for (size_t v = 0; v < n; v++) {
+        w[0].start[v] = pos;
+        for (int t = 0; t < w[0].workers; t++) {
+            size_t c = w[t].at[v];
+            w[t].at[v] = pos;
+            pos += c;
         }
     }
+    w[0].start[n] = pos;
+    w[0].entry = (uint64_t *)dvr__alloc_array(&scene->allocator, pos, sizeof(uint64_t));
+    if (!w[0].entry) return 0;
+    for (int t = 0; t < w[0].workers; t++) w[t].entry = w[0].entry;
+    dvr__models_pass(w, 3);
+    return 1;
 }
 
 static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *err)
@@ -5145,10 +5170,9 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     int workers = threads > 1 && n > 1 ? threads : 1;
     size_t W = (size_t)workers;
     w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
-    if (workers > 1) m.owner = (uint16_t *)dvr__alloc_array(al, n, sizeof(uint16_t));
     double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
     float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
-    float *my_err = (float *)dvr__alloc_array(al, W * n, 3 * sizeof(float));
+    size_t *at = (size_t *)dvr__alloc_array(al, W * n, sizeof(size_t));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
@@ -5157,46 +5181,42 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
     m.need = (unsigned char *)dvr__alloc_array(al, n, 1);
-    if (!scene->model || !m.reg || !m.parent || !m.lsq || !m.fit || !m.fit_node || !m.best || !m.need || !w
-        || (workers > 1 && !m.owner) || !my_best || !my_corner || !my_err) {
-        r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
-        dvr__free(al, scene->model);
-        scene->model = NULL;
-    } else {
+    m.depth = (unsigned char *)dvr__alloc_array(al, n, 1);
+    m.end = (size_t *)dvr__alloc_array(al, n, sizeof(size_t));
+    m.start = (size_t *)dvr__alloc_array(al, n + 1, sizeof(size_t));
+    int ok = scene->model && m.reg && m.parent && m.lsq && m.fit && m.fit_node && m.best && m.need && m.depth
+             && m.end && m.start && w && my_best && my_corner && at;
+    if (ok) {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
-        if (m.owner) dvr__model_own(m.owner, scene, 0, scene->tid_count, scene->tid_count / (4 * W) + 1, workers);
         for (int t = 0; t < workers; t++) {
             w[t] = m;
             w[t].worker = t;
+            w[t].workers = workers;
             w[t].my_best = my_best + 8 * n * (size_t)t;
             w[t].my_corner = my_corner + 8 * n * (size_t)t;
-            w[t].my_err = my_err + 3 * n * (size_t)t;
+            w[t].at = at + n * (size_t)t;
         }
-        dvr__models_pass(w, workers, -1);                /* the corners, cell by cell */
-        if (dvr__model_need(&m)) {                       /* the least squares */
-            for (int t = 0; t < workers; t++) w[t].owner = m.owner;
-            dvr__models_pass(w, workers, 0);
-        }
+        dvr__models_pass(w, -1);                         /* the corners, cell by cell */
+        dvr__models_merge(w);
+        ok = dvr__models_buckets(w);
+    }
+    if (ok) {
+        if (dvr__model_need(&m)) dvr__models_pass(w, 0);    /* the least squares */
         dvr__model_fits(&m);
-        dvr__models_pass(w, workers, 1);                 /* errors, data ranges */
+        dvr__models_pass(w, 1);                          /* errors, data ranges */
         scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
         scene->info.bytes += scene->info.models_bytes;
         for (size_t v = 0; v < n; v++)
             if (dvr__model_of(scene, v)[8] > scene->info.model_error_max)
                 scene->info.model_error_max = dvr__model_of(scene, v)[8];
+    } else {
+        r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the nodal models (%zu nodes)", n);
+        dvr__free(al, scene->model);
+        scene->model = NULL;
     }
-    dvr__free(al, m.reg);
-    dvr__free(al, m.parent);
-    dvr__free(al, m.lsq);
-    dvr__free(al, m.fit);
-    dvr__free(al, m.fit_node);
-    dvr__free(al, m.best);
-    dvr__free(al, m.need);
-    dvr__free(al, m.owner);
-    dvr__free(al, my_best);
-    dvr__free(al, my_corner);
-    dvr__free(al, my_err);
-    dvr__free(al, w);
+    void *tmp[] = { m.reg, m.parent, m.lsq, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+                    w ? w[0].entry : NULL, my_best, my_corner, at, w };
+    for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;
 }
 
@@ -5909,6 +5929,7 @@ DVR_DEF double dvr_parse_number(const char *s, const char **end)
     int digits = 0, sticky = 0;
     if (end) *end = s;
     if (!s) return 0;
+    int negative = *p == '-';
     if (*p == '+' || *p == '-') buf[k++] = *p++;
     for (; *p >= '0' && *p <= '9'; p++, digits++) {
         if (kept == 0 && *p == '0') continue;          /* leading zeros */
@@ -5932,7 +5953,7 @@ DVR_DEF double dvr_parse_number(const char *s, const char **end)
         if (neg) e = -e;
     }
     if (end) *end = p;
-    if (kept == 0) return buf[0] == '-' ? -0.0 : 0.0;
+    if (kept == 0) return negative ? -0.0 : 0.0;
     if (sticky) buf[k++] = '1', shift--;
     snprintf(buf + k, sizeof buf - k, "e%ld", e + shift);
     return strtod(buf, NULL);

@@ -146,8 +146,9 @@ mutant("hierarchy-never", "a render that can cull builds the tree it needs (on d
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
        ("dvr__ybuckets_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
         "dvr__ybuckets_on_image(f) * 10 >= 11)\n        return 0;"))
-mutant("model-top-nodes", "the models do not depend on the number of workers that build them", "dvr.h",
-       ("    int update = own == m->worker || m->worker == 0;", "    int update = own == m->worker;"))
+mutant("model-node-shares", "the models do not depend on the number of workers that build them", "dvr.h",
+       ("            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t && (m->pass == 1 || m->need[v]))",
+        "            if ((before + w / 2) * (size_t)m->workers / total == 0 && (m->pass == 1 || m->need[v]))"))
 mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons than the leaf size", "dvr.h",
        ("    if (e - b < (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;",
         "    if (e - b <= (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;"))
@@ -157,6 +158,8 @@ mutant("model-corner", "a model corner is the tetrahedral interpolant at the cor
        ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
         "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))
 # ---- readers ----------------------------------------------------------------
+mutant("parse-zero-sign", "a number's text decides its sign, zeros too", "dvr.h",
+       ("    if (kept == 0) return negative ? -0.0 : 0.0;", "    if (kept == 0) return 0.0;"))
 mutant("p3d-byte-order", "Plot3D integers in the file's byte order", "tools/dvr_io.h",
        ("for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? i : n - 1 - i];",
         "for (i = 0; i < n; i++) v = v << 8 | p[big_endian ? n - 1 - i : i];"))

@@ -326,6 +326,22 @@ int main(int argc, char **argv)
                       "%s", texts[i], v, name);
         }
     }
+    {   /* the sign of a zero is the text's own, whatever was parsed before it */
+        static const char *const zeros[] = { "0", "-0", "0.000", "-0.0e5", "+0", "00.0" };
+        static const int negative[] = { 0, 1, 0, 1, 0, 0 };
+        int wrong_sign = 0;
+        for (i = 0; i < sizeof zeros / sizeof zeros[0]; i++)
+            for (int before = 0; before < 2; before++) {
+                (void)dvr_parse_number(before ? "-7.5" : "7.5", NULL);
+                double z = dvr_parse_number(zeros[i], NULL);
+                if (z != 0 || (signbit(z) != 0) != negative[i]) {
+                    wrong_sign++;
+                    fprintf(stderr, "dvr_parse_number(\"%s\") = %g after \"%s\"\n", zeros[i], z,
+                            before ? "-7.5" : "7.5");
+                }
+            }
+        CHECK_MSG(wrong_sign == 0, "%d zeros parsed with the wrong sign", wrong_sign);
+    }
 
     /* 5. Every reader again: the same values, bit for bit (the messages
        printed in the C locale again, so that they show decimal points). */
