@@ -4675,6 +4675,7 @@ typedef struct dvr__mbuild {
     size_t *end;                 /* per node: the node after its subtree */
     /* the data vertices by the node where their descent ends (dvr__model_bucket) */
     uint64_t *entry;             /* (copy << 56) | (grid << 40) | vertex */
+    float *cache;                /* 4 per entry: x, y, z, scalar, where the grid's are floats */
     size_t *start;               /* per node + 1: where its entries begin */
     int pass;                    /* what the workers do (dvr__models_share) */
     int worker, workers;
@@ -4682,6 +4683,8 @@ typedef struct dvr__mbuild {
     size_t item0, item1;         /* its cells or vertices (dvr__model_items) */
     size_t *at;                  /* per node: its entries counted, then where it fills them */
     double *my_best;             /* 8 per node: as best, for its cells */
+    size_t *my_item;             /* 8 per node: the cell (its item) that gave it */
+    size_t item;                 /* the cell being located, as an item */
     float *my_corner;            /* 8 per node: the corner values found there */
     const dvr__mcell *cell;      /* the cell being located */
 } dvr__mbuild;
@@ -4731,6 +4734,13 @@ static size_t dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int d
     return m->end[v] = e;
 }
 
+/* Whether a grid's vertices are copied beside their entries (exactly, as floats), so that the
+   nodes read them in order rather than all over the grid's arrays. */
+static int dvr__model_cached(const dvr__grid *G)
+{
+    return G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar;
+}
+
 /* The data vertices of node v's closed region (its entries, each vertex once: a copy made where a
    descent split on a plane counts only below that plane's node) into its least squares (pass 0) or
    its error and data range (pass 1). */
@@ -4739,27 +4749,57 @@ static void dvr__model_node(dvr__mbuild *m, size_t v)
     const dvr_scene *scene = m->scene;
     const double *r = m->reg + 6 * v;
     float *md = dvr__model_of(scene, v);
-    double *L = m->lsq + 14 * v;
+    double *L = m->lsq + 14 * v, c[3], inv[3], lo[3], ie[3];
+    for (int a = 0; a < 3; a++) {            /* the node's coordinates: [-1, 1] (fits), [0, 1] (model) */
+        double h = 0.5 * (r[a + 3] - r[a]);
+        c[a] = 0.5 * (r[a] + r[a + 3]);
+        inv[a] = h > 0 ? 1 / h : 0;
+        lo[a] = r[a];
+        ie[a] = h > 0 ? 0.5 / h : 0;
+    }
+    double S[14] = { 0 }, err = md[8], smin = md[9], smax = md[10];
     for (size_t e = m->start[v]; e < m->start[m->end[v]]; e++) {
         uint64_t x = m->entry[e];
         if ((x >> 56) > m->depth[v]) continue;               /* the copy below a split: not here */
         const dvr__grid *G = &scene->grids[(x >> 40) & 0xffff];
-        size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
-        double p[3], s = dvr__grid_scalar(G, k);
-        dvr__grid_point(&G->g, k, p);
+        double p[3], s;
+        if (dvr__model_cached(G)) {                          /* the entries' copy, in their order */
+            const float *q = m->cache + 4 * e;
+            p[0] = q[0];
+            p[1] = q[1];
+            p[2] = q[2];
+            s = q[3];
+        } else {
+            size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
+            dvr__grid_point(&G->g, k, p);
+            s = dvr__grid_scalar(G, k);
+        }
         if (m->pass == 0) {
-            double b[4] = { 1 };
-            dvr__model_local(r, p, b + 1);
+            double b[4] = { 1, (p[0] - c[0]) * inv[0], (p[1] - c[1]) * inv[1], (p[2] - c[2]) * inv[2] };
             for (int a = 0, n = 0; a < 4; a++)
-                for (int c = a; c < 4; c++) L[n++] += b[a] * b[c];
-            for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
+                for (int d = a; d < 4; d++) S[n++] += b[a] * b[d];
+            for (int a = 0; a < 4; a++) S[10 + a] += s * b[a];
             continue;
         }
-        double err = fabs(dvr__model_eval(md, r, p) - s);
-        if (err > md[8]) md[8] = dvr__float_up(err);
-        if (s < md[9]) md[9] = dvr__float_down(s);
-        if (s > md[10]) md[10] = dvr__float_up(s);
+        double u[3];
+        for (int a = 0; a < 3; a++) {
+            u[a] = (p[a] - lo[a]) * ie[a];
+            u[a] = u[a] < 0 ? 0 : u[a] > 1 ? 1 : u[a];
+        }
+        double c0 = (md[0] + (md[1] - md[0]) * u[0]) * (1 - u[1]) + (md[2] + (md[3] - md[2]) * u[0]) * u[1];
+        double c1 = (md[4] + (md[5] - md[4]) * u[0]) * (1 - u[1]) + (md[6] + (md[7] - md[6]) * u[0]) * u[1];
+        double d = fabs(c0 + (c1 - c0) * u[2] - s);
+        if (d > err) err = d;
+        if (s < smin) smin = s;
+        if (s > smax) smax = s;
     }
+    if (m->pass == 0) {
+        for (int a = 0; a < 14; a++) L[a] += S[a];
+        return;
+    }
+    md[8] = dvr__float_up(err);
+    md[9] = smin < HUGE_VAL ? dvr__float_down(smin) : HUGE_VALF;
+    md[10] = smax > -HUGE_VAL ? dvr__float_up(smax) : -HUGE_VALF;
 }
 
 /* The determinant of the rows a, b, c. */
@@ -4812,7 +4852,10 @@ static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
         double *best = m->my_best + 8 * v + (size_t)k, q[3];
         if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1] || !(c->size < *best)) continue;
         dvr__box_corner(r, k, q);
-        if (dvr__mcell_value(c, q, m->my_corner + 8 * v + k)) *best = c->size;
+        if (dvr__mcell_value(c, q, m->my_corner + 8 * v + k)) {
+            *best = c->size;
+            m->my_item[8 * v + (size_t)k] = m->item;
+        }
     }
     return 1;
 }
@@ -4916,9 +4959,16 @@ static size_t dvr__model_items(const dvr__grid *G, int cells)
     return G->g.kind == DVR_GRID_POLYHEDRAL ? 1 : G->cell_count;
 }
 
-/* Whether item `it` is the worker's. */
-static int dvr__model_mine(const dvr__mbuild *m, size_t it)
+/* Whether item `it` is the worker's: cells in chunks dealt round (their costs vary over the
+   grids), vertices in one run (their order matters, dvr__models_buckets). */
+#define DVR__MODEL_CHUNK 1024
+
+static int dvr__model_mine(dvr__mbuild *m, size_t it)
 {
+    if (m->pass < 0) {
+        m->item = it;
+        return (it / DVR__MODEL_CHUNK) % (size_t)m->workers == (size_t)m->worker;
+    }
     return it >= m->item0 && it < m->item1;
 }
 
@@ -5080,7 +5130,8 @@ static void dvr__model_fits(dvr__mbuild *m)
 }
 
 /* What a worker does in each pass (m->pass): -1 its cells; 2 its vertices counted where their
-   descents end, 3 filled there; 0 and 1 its nodes' sums or errors. */
+   descents end, 3 filled there, 4 its share of the entries' copies; 0 and 1 its nodes' sums or
+   errors. */
 static void dvr__models_share(void *ctx, int t)
 {
     dvr__mbuild *m = (dvr__mbuild *)ctx + t;
@@ -5090,6 +5141,20 @@ static void dvr__models_share(void *ctx, int t)
         for (size_t i = 0; i < 8 * n; i++) m->my_best[i] = HUGE_VAL;
         for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 1), gi++)
             dvr__model_locate_grid(m, &scene->grids[gi], it);
+    } else if (m->pass == 4) {                /* its share of the entries' copies */
+        size_t ne = m->start[n];
+        for (size_t e = ne * (size_t)t / (size_t)m->workers; e < ne * (size_t)(t + 1) / (size_t)m->workers; e++) {
+            const dvr__grid *G = &scene->grids[(m->entry[e] >> 40) & 0xffff];
+            size_t k = (size_t)(m->entry[e] & ((UINT64_C(1) << 40) - 1));
+            double p[3];
+            if (!dvr__model_cached(G)) continue;
+            dvr__grid_point(&G->g, k, p);
+            float *q = m->cache + 4 * e;
+            q[0] = (float)p[0];
+            q[1] = (float)p[1];
+            q[2] = (float)p[2];
+            q[3] = (float)dvr__grid_scalar(G, k);
+        }
     } else if (m->pass >= 2) {
         if (m->pass == 2)
             for (size_t v = 0; v < n; v++) m->at[v] = 0;
@@ -5123,18 +5188,20 @@ static void dvr__models_pass(dvr__mbuild *w, int pass)
     dvr__parallel(workers, dvr__models_share, w);
 }
 
-/* The cells' corners merged as one worker would have found them: the smallest cell, the first of
-   equals (the workers took the cells in order). */
+/* The cells' corners merged as one worker would have found them: the smallest cell, of equals the
+   first (each worker keeps the first of its own, and the cell's item says which came first). */
 static void dvr__models_merge(dvr__mbuild *w)
 {
     const dvr_scene *scene = w[0].scene;
-    for (size_t v = 0; v < scene->node_count; v++)
-        for (int t = 0; t < w[0].workers; t++)
-            for (int k = 0; k < 8; k++)
-                if (w[t].my_best[8 * v + (size_t)k] < w[0].best[8 * v + (size_t)k]) {
-                    w[0].best[8 * v + (size_t)k] = w[t].my_best[8 * v + (size_t)k];
-                    dvr__model_of(scene, v)[k] = w[t].my_corner[8 * v + (size_t)k];
-                }
+    for (size_t c = 0; c < 8 * scene->node_count; c++) {
+        int best = 0;
+        for (int t = 1; t < w[0].workers; t++)
+            if (w[t].my_best[c] < w[best].my_best[c]
+                || (w[t].my_best[c] == w[best].my_best[c] && w[t].my_item[c] < w[best].my_item[c]))
+                best = t;
+        w[0].best[c] = w[best].my_best[c];
+        if (w[best].my_best[c] < HUGE_VAL) dvr__model_of(scene, c / 8)[c % 8] = w[best].my_corner[c];
+    }
 }
 
 /* The vertices by where their descents end: counted per worker, the counts turned into fill
@@ -5155,9 +5222,14 @@ static int dvr__models_buckets(dvr__mbuild *w)
     }
     w[0].start[n] = pos;
     w[0].entry = (uint64_t *)dvr__alloc_array(&scene->allocator, pos, sizeof(uint64_t));
-    if (!w[0].entry) return 0;
-    for (int t = 0; t < w[0].workers; t++) w[t].entry = w[0].entry;
+    w[0].cache = (float *)dvr__alloc_array(&scene->allocator, pos, 4 * sizeof(float));
+    if (!w[0].entry || !w[0].cache) return 0;
+    for (int t = 0; t < w[0].workers; t++) {
+        w[t].entry = w[0].entry;
+        w[t].cache = w[0].cache;
+    }
     dvr__models_pass(w, 3);
+    dvr__models_pass(w, 4);
     return 1;
 }
 
@@ -5171,6 +5243,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     size_t W = (size_t)workers;
     w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
     double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
+    size_t *my_item = (size_t *)dvr__alloc_array(al, W * n, 8 * sizeof(size_t));
     float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
     size_t *at = (size_t *)dvr__alloc_array(al, W * n, sizeof(size_t));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
@@ -5185,7 +5258,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.end = (size_t *)dvr__alloc_array(al, n, sizeof(size_t));
     m.start = (size_t *)dvr__alloc_array(al, n + 1, sizeof(size_t));
     int ok = scene->model && m.reg && m.parent && m.lsq && m.fit && m.fit_node && m.best && m.need && m.depth
-             && m.end && m.start && w && my_best && my_corner && at;
+             && m.end && m.start && w && my_best && my_item && my_corner && at;
     if (ok) {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
         for (int t = 0; t < workers; t++) {
@@ -5193,6 +5266,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
             w[t].worker = t;
             w[t].workers = workers;
             w[t].my_best = my_best + 8 * n * (size_t)t;
+            w[t].my_item = my_item + 8 * n * (size_t)t;
             w[t].my_corner = my_corner + 8 * n * (size_t)t;
             w[t].at = at + n * (size_t)t;
         }
@@ -5215,7 +5289,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         scene->model = NULL;
     }
     void *tmp[] = { m.reg, m.parent, m.lsq, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
-                    w ? w[0].entry : NULL, my_best, my_corner, at, w };
+                    w ? w[0].entry : NULL, w ? w[0].cache : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;
 }
