@@ -193,10 +193,13 @@
        (not the arrays), per structured grid a bit per cell if it has holes, per
        unstructured grid its unique triangles (12 bytes) and a boundary bit, the
        k-d tree (8 bytes a polygon in Tid, 16 a node) and the models (44 bytes a
-       node), once built: dvr_scene_info.bytes. A render allocates the per-vertex screen
-       positions (12 bytes a vertex), the y-buckets (12 bytes a polygon in view)
-       and per worker the scanline buffers; dvr_render_stats.peak_bytes. All of
-       it is freed before dvr_render returns.
+       node), once built: dvr_scene_info.bytes. While they are built: 8 bytes a
+       polygon of keys; 24 bytes a data vertex, about 280 bytes a node and, per
+       worker, 168 bytes a node.
+       A render allocates the per-vertex screen positions (12 bytes a vertex),
+       the y-buckets (12 bytes a polygon in view) and per worker the scanline
+       buffers; dvr_render_stats.peak_bytes. All of it is freed before
+       dvr_render returns.
 
    ERRORS   >>doc-errors
        Every function that can fail returns a dvr_result and fills the caller's
@@ -4636,8 +4639,13 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
    L-infinity bounds what the model gets wrong anywhere in the region, in
    scalar units, comparable with the spacing of the transfer function's
    control points. Kept with the error: the data vertices' range in the
-   region, for the optical measure (>>impl-preview). Cost: per vertex two
-   descents, per cell one; kept: 44 bytes a node. */
+   region, for the optical measure (>>impl-preview).
+
+   Cost: per cell one descent (the cells dealt round to the workers); per data vertex one descent
+   to where it ends, counted and then filled into a list of entries in node order (with a copy of
+   the vertex beside it), so a subtree's vertices are one run of the list; then per node one pass
+   over its run, for its sums and for its error (the nodes shared out among the workers). Kept: 44
+   bytes a node. */
 
 #define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
 
