@@ -5949,6 +5949,10 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     scene->threads = desc->thread_count > 1 ? desc->thread_count : 1;
 #ifndef DVR_NO_THREADS
     scene->has_lock = pthread_mutex_init(&scene->lock, NULL) == 0;
+    if (!scene->has_lock) {
+        dvr_scene_destroy(scene);
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: cannot create its lock (pthread_mutex_init)");
+    }
 #endif
     r = dvr__scene_grids_prepare(scene, desc, err);
     if (r == DVR_OK && desc->hierarchy == DVR_HIERARCHY_AT_CREATE)
