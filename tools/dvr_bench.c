@@ -470,8 +470,8 @@ static void job_section(const char *cli, const char *dir, int quick, int runs, i
                 "| set | mode | threads | read | derive | scene | k-d tree | models | preview | preview at | render | "
                 "write | in process | wall | wall / render | peak MiB | files MiB |\n"
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", runs);
-    fprintf(sum, "The whole job, `build/dvr` from files to PNG, 500 x 500 (wall seconds; render alone; peak "
-                 "resident MiB against the files):\n\n| set | threads | full render: wall | render | peak / files | "
+    fprintf(sum, "The whole job, `build/dvr` from files to PNG, 500 x 500, its default (exact) segment rule "
+                 "(wall seconds; render alone; peak resident MiB against the files):\n\n| set | threads | full render: wall | render | peak / files | "
                  "preview 0.3 --refine: preview written | full written |\n|---|---|---|---|---|---|---|\n");
     for (int d = 0; d < 3; d++) {
         struct stat sa, sb;
