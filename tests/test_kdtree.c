@@ -180,7 +180,15 @@ static void test_keys(const dvr_scene *s, const char *name)
     for (int a = 0; a < 3; a++) free(b.split[a]);
 }
 
+/* min_nodes: a tree this small would test little (a flat scene stops at the split across it) */
+static void test_layout_min(const dvr_scene *s, const char *name, size_t min_nodes);
+
 static void test_layout(const dvr_scene *s, const char *name)
+{
+    test_layout_min(s, name, 11);
+}
+
+static void test_layout_min(const dvr_scene *s, const char *name, size_t min_nodes)
 {
     walk w;
     uint64_t *all, *ids;
@@ -188,7 +196,7 @@ static void test_layout(const dvr_scene *s, const char *name)
     size_t n = 0, i, dup = 0, missing = 0;
     dvr_scene_info in;
     dvr_scene_get_info(s, &in);
-    CHECK_MSG(s->node_count > 10, "%s: only %zu nodes", name, s->node_count);
+    CHECK_MSG(s->node_count >= min_nodes, "%s: only %zu nodes", name, s->node_count);
     memset(&w, 0, sizeof w);
     w.s = s;
     walk_node(&w, 0, s->tid_count, in.bounds, 0, 0);
@@ -889,6 +897,24 @@ int main(void)
         dvr_scene_destroy(sn);
     }
     test_on_demand(&a.g);
+    {   /* a flat grid (every z the same): no split tables, every key by the descent */
+        mesh f;
+        make_structured(&f, 12);
+        for (size_t v = 0; v < (size_t)12 * 12 * 12; v++) f.z[v] = 0.5;
+        dvr_scene *sf = scene_of(&f.g, 1, 16);
+        CHECK(sf != NULL);
+        if (sf) {
+            dvr__kd_build kb;
+            memset(&kb, 0, sizeof kb);
+            kb.scene = sf;
+            for (int ax = 0; ax < 3; ax++) kb.split[ax] = (double *)malloc((DVR__KD_SPLITS + 1) * sizeof(double));
+            CHECK_MSG(!dvr__kd_tables(&kb), "a scene of zero extent in z has split tables");
+            for (int ax = 0; ax < 3; ax++) free(kb.split[ax]);
+            test_layout_min(sf, "flat", 3);
+        }
+        dvr_scene_destroy(sf);
+        mesh_free(&f);
+    }
     dvr_scene_destroy(sa); dvr_scene_destroy(sb); dvr_scene_destroy(sc);
     mesh_free(&a); mesh_free(&b);
     return test_summary();
