@@ -2537,6 +2537,7 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4
 /* The scene's tree and models, built once, on demand (>>impl-api). */
 static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int threads, dvr_error *err,
                           dvr_result *out);
+static int dvr__hierarchy_for(dvr__frame *f);
 /* The workers (>>impl-threads). */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
@@ -3127,48 +3128,11 @@ static void dvr__ybuckets_task2(dvr__work *w)
    out of memory. */
 #define DVR__CULL_KEEP 6
 
-/* The part of the scene's screen rectangle that lies on the image; 0 if a corner is too near the
-   eye to project. */
-static double dvr__ybuckets_on_image(const dvr__frame *f)
-{
-    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, p[3], q[3];
-    for (int k = 0; k < 8; k++) {
-        dvr__box_corner(f->scene->info.bounds, k, p);
-        if (!dvr__view_project(f, p, q)) return 0;
-        for (int a = 0; a < 2; a++) {
-            if (q[a] < lo[a]) lo[a] = q[a];
-            if (q[a] > hi[a]) hi[a] = q[a];
-        }
-    }
-    double w = fmin(hi[0], f->W) - fmax(lo[0], 0), h = fmin(hi[1], f->H) - fmax(lo[1], 0);
-    double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-    return w > 0 && h > 0 && area > 0 ? w * h / area : 0;
-}
-
-/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and,
-   with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on the
-   image (then culling would keep about as much, and walking every polygon costs less than building
-   the tree); otherwise the tree, built now if need be (if that fails, the render goes on without
-   it: the image is the same). */
-static int dvr__ybuckets_tree(dvr__frame *f)
-{
-    const dvr_scene *scene = f->scene;
-    if (f->desc->no_culling == 1 && !f->preview) return 0;
-    if (dvr__hierarchy(scene, 0, 0, 1, NULL, NULL)) return 1;
-    if (scene->leaf < 0) return 0;
-    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__ybuckets_on_image(f) * 10 >= DVR__CULL_KEEP)
-        return 0;
-    double t0 = dvr__seconds();
-    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
-    f->stats.seconds_hierarchy += dvr__seconds() - t0;
-    return have;
-}
-
 static int dvr__ybuckets_select(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     int keep_path = f->desc->no_culling == 2;
-    if (!dvr__ybuckets_tree(f)) return 1;
+    if (!dvr__hierarchy_for(f)) return 1;                  /* >>impl-api */
     f->range_count = dvr__kdtree_visible(f, &f->ranges);
     if (f->range_count == (size_t)-1) return 0;
     if (f->preview && !f->stats.nodes_modelled && !keep_path) {
@@ -5924,6 +5888,43 @@ static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int thr
     int have = scene->tree_built && (!models || scene->models_built);
     dvr__scene_lock(scene, 0);
     if (out) *out = r;
+    return have;
+}
+
+/* The part of the scene's screen rectangle that lies on the image; 0 if a corner is too near the
+   eye to project. */
+static double dvr__hierarchy_on_image(const dvr__frame *f)
+{
+    double lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL }, p[3], q[3];
+    for (int k = 0; k < 8; k++) {
+        dvr__box_corner(f->scene->info.bounds, k, p);
+        if (!dvr__view_project(f, p, q)) return 0;
+        for (int a = 0; a < 2; a++) {
+            if (q[a] < lo[a]) lo[a] = q[a];
+            if (q[a] > hi[a]) hi[a] = q[a];
+        }
+    }
+    double w = fmin(hi[0], f->W) - fmax(lo[0], 0), h = fmin(hi[1], f->H) - fmax(lo[1], 0);
+    double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    return w > 0 && h > 0 && area > 0 ? w * h / area : 0;
+}
+
+/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and,
+   with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on the
+   image (then culling would keep about as much, and walking every polygon costs less than building
+   the tree); otherwise the tree, built now if need be (if that fails, the render goes on without
+   it: the image is the same). */
+static int dvr__hierarchy_for(dvr__frame *f)
+{
+    const dvr_scene *scene = f->scene;
+    if (f->desc->no_culling == 1 && !f->preview) return 0;
+    if (dvr__hierarchy(scene, 0, 0, 1, NULL, NULL)) return 1;
+    if (scene->leaf < 0) return 0;
+    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)
+        return 0;
+    double t0 = dvr__seconds();
+    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
+    f->stats.seconds_hierarchy += dvr__seconds() - t0;
     return have;
 }
 

@@ -144,8 +144,8 @@ mutant("cull-near-box", "culling keeps faces of cells that reach into the restri
 mutant("hierarchy-never", "a render that can cull builds the tree it needs (on demand)", "dvr.h",
        ("    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);", "    int have = 0;"))
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
-       ("dvr__ybuckets_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
-        "dvr__ybuckets_on_image(f) * 10 >= 11)\n        return 0;"))
+       ("dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
+        "dvr__hierarchy_on_image(f) * 10 >= 11)\n        return 0;"))
 mutant("model-node-shares", "the models do not depend on the number of workers that build them", "dvr.h",
        ("            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t && (m->pass == 1 || m->need[v]))",
         "            if ((before + w / 2) * (size_t)m->workers / total == 0 && (m->pass == 1 || m->need[v]))"))
