@@ -181,8 +181,8 @@
        demand, under the scene's lock: any number of threads may render it at
        once, each with its own image and description. With DVR_NO_THREADS there
        is no lock: renders of one scene from several threads then need
-       DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render with thread_count n > 1 runs n workers,
-       the calling thread being one of them, and joins them before it returns;
+       DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render
+       with thread_count n > 1 runs n workers, the calling thread being one of them, and joins them before it returns;
        workers never allocate (every buffer is sized first), so an allocator
        need not be thread-safe; the progress callback runs on the calling
        thread. Images do not depend on the thread count.
@@ -2367,6 +2367,10 @@ typedef struct dvr__band {
     int model_unknown;           /* 1: look the region up before the next segment */
     long model_node;             /* the node whose model applies; -1: full detail */
     double model_r[6];           /* its region */
+    /* the last model segment's back end: at x-active model_k, node model_last's value model_v */
+    size_t model_k;
+    long model_last;             /* -1: none */
+    double model_v;
     uint64_t model_lookups;
 } dvr__band;
 
@@ -2399,18 +2403,11 @@ typedef struct dvr__seg_cache {
 static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va, double vb, double L,
                               double out_rgba[4]);
 static void dvr__int_psi_table_build(double *table, int n);   /* the table rule's table */
-/* A preview's segments in a model region take their end values from the
-   model (>>impl-preview); the last model segment's back end is remembered: */
-typedef struct dvr__model_ends {
-    size_t k;                    /* the x-active where ... */
-    long node;                   /* ... node's model had ... */
-    double v;                    /* ... this value; node -1: none */
-} dvr__model_ends;
-static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y);
+/* A preview's segments in a model region take their end values from the model (>>impl-preview). */
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, int x, int y);
 static void dvr__ybuckets_mboxes(struct dvr__work *w, int pass, size_t bx0, size_t bx1);
 static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, uint64_t id, double z);
-static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
-                                     double *vb);
+static int dvr__preview_segment_ends(dvr__band *b, size_t k, double L, double *va, double *vb);
 
 /* One worker's share of each stage. */
 typedef struct dvr__work {
@@ -3663,13 +3660,13 @@ typedef struct dvr__pixel {
 
 /* The segment between x-actives k-1 and k: its end values, its colour by the segment rule,
    composited over what lies in front. Returns 0 when the pixel is done (early termination). */
-static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg, dvr__model_ends *model, size_t k)
+static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg, size_t k)
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
     double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va, vb, rgba[4];
     if (!(L > 0)) return 1;
-    if (!f->preview || !dvr__preview_segment_ends(b, model, k, L, &va, &vb)) {
+    if (!f->preview || !dvr__preview_segment_ends(b, k, L, &va, &vb)) {
         va = px->v_ok ? px->v : dvr__value_at(b, k - 1);       /* from the polygons */
         vb = dvr__value_at(b, k);
         px->v = vb;
@@ -3734,7 +3731,6 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
     dvr__pixel px;
     dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    dvr__model_ends model = { 0, 0, 0 };   /* a preview's model values (>>impl-preview) */
     size_t k;
     memset(&px, 0, sizeof px);
     seg.ok = 0;
@@ -3745,11 +3741,11 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
-    if (f->preview) dvr__preview_ray(f, b, &model, x, y);
+    if (f->preview) dvr__preview_ray(f, b, x, y);
     b->fragments += b->xa_count;
     for (k = 0; k < b->xa_count; k++) {
         if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
-        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, &seg, &model, k)) break;
+        if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, &seg, k)) break;
         if (!dvr__pixel_cross(b, &px, k, x, y)) break;
     }
     for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
@@ -4721,15 +4717,7 @@ static void dvr__model_node(dvr__mbuild *m, size_t v)
     const dvr_scene *scene = m->scene;
     const double *r = m->reg + 6 * v;
     float *md = dvr__model_of(scene, v);
-    double *L = m->lsq + 14 * v, c[3], inv[3], lo[3], ie[3];
-    for (int a = 0; a < 3; a++) {            /* the node's coordinates: [-1, 1] (fits), [0, 1] (model) */
-        double h = 0.5 * (r[a + 3] - r[a]);
-        c[a] = 0.5 * (r[a] + r[a + 3]);
-        inv[a] = h > 0 ? 1 / h : 0;
-        lo[a] = r[a];
-        ie[a] = h > 0 ? 0.5 / h : 0;
-    }
-    double S[14] = { 0 }, err = md[8], smin = md[9], smax = md[10];
+    double *L = m->lsq + 14 * v, err = md[8], smin = md[9], smax = md[10];
     for (size_t e = m->start[v]; e < m->start[m->end[v]]; e++) {
         uint64_t x = m->entry[e];
         if ((x >> 56) > m->depth[v]) continue;               /* the copy below a split: not here */
@@ -4747,28 +4735,19 @@ static void dvr__model_node(dvr__mbuild *m, size_t v)
             s = dvr__grid_scalar(G, k);
         }
         if (m->pass == 0) {
-            double b[4] = { 1, (p[0] - c[0]) * inv[0], (p[1] - c[1]) * inv[1], (p[2] - c[2]) * inv[2] };
+            double b[4] = { 1 };
+            dvr__model_local(r, p, b + 1);
             for (int a = 0, n = 0; a < 4; a++)
-                for (int d = a; d < 4; d++) S[n++] += b[a] * b[d];
-            for (int a = 0; a < 4; a++) S[10 + a] += s * b[a];
+                for (int c = a; c < 4; c++) L[n++] += b[a] * b[c];
+            for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
             continue;
         }
-        double u[3];
-        for (int a = 0; a < 3; a++) {
-            u[a] = (p[a] - lo[a]) * ie[a];
-            u[a] = u[a] < 0 ? 0 : u[a] > 1 ? 1 : u[a];
-        }
-        double c0 = (md[0] + (md[1] - md[0]) * u[0]) * (1 - u[1]) + (md[2] + (md[3] - md[2]) * u[0]) * u[1];
-        double c1 = (md[4] + (md[5] - md[4]) * u[0]) * (1 - u[1]) + (md[6] + (md[7] - md[6]) * u[0]) * u[1];
-        double d = fabs(c0 + (c1 - c0) * u[2] - s);
+        double d = fabs(dvr__model_eval(md, r, p) - s);
         if (d > err) err = d;
         if (s < smin) smin = s;
         if (s > smax) smax = s;
     }
-    if (m->pass == 0) {
-        for (int a = 0; a < 14; a++) L[a] += S[a];
-        return;
-    }
+    if (m->pass == 0) return;
     md[8] = dvr__float_up(err);
     md[9] = smin < HUGE_VAL ? dvr__float_down(smin) : HUGE_VALF;
     md[10] = smax > -HUGE_VAL ? dvr__float_up(smax) : -HUGE_VALF;
@@ -4986,10 +4965,11 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it
         dvr__model_locate_fans(m, G);
 }
 
-/* Where the descent of data vertex p ends (a node without the child it would go on to), into
-   m->at: counted (fill 0) or filled with id. On a split plane the descent goes both ways: the right
-   one is a copy, marked with the depth of that split plus 1 (it counts only below it). */
-static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[3], uint64_t copy, uint64_t id,
+/* Where the descent of data vertex p (value s) ends (a node without the child it would go on to),
+   into m->at: counted (fill 0), or filled with id and, as floats where that is exact (cached), the
+   vertex. On a split plane the descent goes both ways: the right one is a copy, marked with the
+   depth of that split plus 1 (it counts only below it). */
+static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[4], uint64_t copy, uint64_t id,
                            int fill)
 {
     const dvr__node *nd = &m->scene->nodes[v];
@@ -4998,7 +4978,11 @@ static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[3
     double mid = 0.5 * (r[axis] + r[axis + 3]);
     int left = nd->has_left && p[axis] <= mid, right = nd->right && p[axis] >= mid;
     if (!left && !right) {
-        if (fill) m->entry[m->at[v]] = copy << 56 | id;
+        if (fill) {
+            float *q = m->cache + 4 * m->at[v];
+            m->entry[m->at[v]] = copy << 56 | id;
+            for (int k = 0; k < 4; k++) q[k] = (float)p[k];
+        }
         m->at[v]++;
         return;
     }
@@ -5015,10 +4999,10 @@ static void dvr__model_bucket(dvr__mbuild *m, int fill)
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
         for (size_t v = 0; v < G->vertex_count; v++) {
-            double p[3];
+            double p[4];                                       /* x, y, z, scalar */
             if (!dvr__model_mine(m, it + v)) continue;
             if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
-            if (!dvr__point_finite(G, v, 1) || !isfinite(dvr__grid_scalar(G, v))) continue;
+            if (!dvr__point_finite(G, v, 1) || !isfinite(p[3] = dvr__grid_scalar(G, v))) continue;
             dvr__grid_point(&G->g, v, p);
             dvr__model_end(m, 0, 0, p, 0, (uint64_t)gi << 40 | v, fill);
         }
@@ -5102,8 +5086,7 @@ static void dvr__model_fits(dvr__mbuild *m)
 }
 
 /* What a worker does in each pass (m->pass): -1 its cells; 2 its vertices counted where their
-   descents end, 3 filled there, 4 its share of the entries' copies; 0 and 1 its nodes' sums or
-   errors. */
+   descents end, 3 filled there; 0 and 1 its nodes' sums or errors. */
 static void dvr__models_share(void *ctx, int t)
 {
     dvr__mbuild *m = (dvr__mbuild *)ctx + t;
@@ -5113,20 +5096,6 @@ static void dvr__models_share(void *ctx, int t)
         for (size_t i = 0; i < 8 * n; i++) m->my_best[i] = HUGE_VAL;
         for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 1), gi++)
             dvr__model_locate_grid(m, &scene->grids[gi], it);
-    } else if (m->pass == 4) {                /* its share of the entries' copies */
-        size_t ne = m->start[n];
-        for (size_t e = ne * (size_t)t / (size_t)m->workers; e < ne * (size_t)(t + 1) / (size_t)m->workers; e++) {
-            const dvr__grid *G = &scene->grids[(m->entry[e] >> 40) & 0xffff];
-            size_t k = (size_t)(m->entry[e] & ((UINT64_C(1) << 40) - 1));
-            double p[3];
-            if (!dvr__model_cached(G)) continue;
-            dvr__grid_point(&G->g, k, p);
-            float *q = m->cache + 4 * e;
-            q[0] = (float)p[0];
-            q[1] = (float)p[1];
-            q[2] = (float)p[2];
-            q[3] = (float)dvr__grid_scalar(G, k);
-        }
     } else if (m->pass >= 2) {
         if (m->pass == 2)
             for (size_t v = 0; v < n; v++) m->at[v] = 0;
@@ -5201,7 +5170,6 @@ static int dvr__models_buckets(dvr__mbuild *w)
         w[t].cache = w[0].cache;
     }
     dvr__models_pass(w, 3);
-    dvr__models_pass(w, 4);
     return 1;
 }
 
@@ -5556,7 +5524,7 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
 /* The pixel's sight line in world coordinates: the point at screen depth z is ray_o + g * ray_d,
    with g = A K / (K + z) (the depth w in front of the eye, from eq. (2)) in perspective and g = z
    in orthographic. */
-static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends *m, int x, int y)
+static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, int x, int y)
 {
     double X = x + 0.5 - 0.5 * f->W, Y = y + 0.5 - 0.5 * f->H, v[3], o[3] = { 0, 0, 0 };
     if (f->ortho) {
@@ -5576,7 +5544,7 @@ static void dvr__preview_ray(const dvr__frame *f, dvr__band *b, dvr__model_ends 
     }
     b->model_unknown = 1;
     b->model_node = -1;
-    *m = (dvr__model_ends){ .k = (size_t)-1, .node = -1, .v = 0 };
+    b->model_last = -1;
 }
 
 /* The world point at screen depth z of the pixel's sight line. */
@@ -5604,8 +5572,7 @@ static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, u
 
 /* The seam of the pixels: the end values of segment (k-1, k), of length L, if it lies in a model
    region (then 1), else 0 (full detail: the polygons' values). */
-static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k, double L, double *va,
-                                     double *vb)
+static int dvr__preview_segment_ends(dvr__band *b, size_t k, double L, double *va, double *vb)
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
@@ -5619,12 +5586,12 @@ static int dvr__preview_segment_ends(dvr__band *b, dvr__model_ends *m, size_t k,
     }
     if (b->model_node < 0) return 0;
     /* the front end is the last model segment's back end when that was this node's too */
-    *va = m->node == b->model_node && m->k == k - 1
-              ? m->v : dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k - 1].z);
+    *va = b->model_last == b->model_node && b->model_k == k - 1
+              ? b->model_v : dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k - 1].z);
     *vb = dvr__preview_model_at(f, b, b->model_node, b->model_r, xa[k].z);
-    m->node = b->model_node;
-    m->k = k;
-    m->v = *vb;
+    b->model_last = b->model_node;
+    b->model_k = k;
+    b->model_v = *vb;
     return 1;
 }
 
