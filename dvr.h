@@ -37,184 +37,142 @@
        >>impl-api >>license
 
    DVR DOES NOT
-       open windows, use a GPU, keep global state, print, exit or abort, copy
-       your arrays, or create threads unless asked (thread_count), and those
-       it creates are joined before dvr_render returns. It reads no file: the
-       readers (Plot3D, VTK, OFF, UGRID) are in tools/dvr_io.h.
+       open windows, use a GPU, keep global state, print, exit or abort, copy your arrays, or
+       create threads unless asked (>>doc-threads). It reads no file: the readers (Plot3D, VTK,
+       OFF, UGRID) are in tools/dvr_io.h.
 
    BUILD SWITCHES   (#define before including; "impl" = in the DVR_IMPLEMENTATION file)
        DVR_STATIC        impl: all functions static (a private copy per file)
        DVR_NO_THREADS    impl: no <pthread.h>; every render runs on the calling thread
-       DVR_NO_STDIO      the companions leave out their file functions
-                         (tools/dvr_io.h); dvr.h reads no file in any case
-       DVR_MALLOC(n), DVR_FREE(p)
-                         impl: what a zero dvr_allocator uses; both or neither
+       DVR_NO_STDIO      tools/dvr_io.h leaves out its file functions (dvr.h reads no file)
+       DVR_MALLOC(n), DVR_FREE(p)   impl: what a zero dvr_allocator uses; both or neither
 
    CONCEPTS   (in the order the algorithm meets them)
-       grid         cells with a scalar at every vertex. Curvilinear: an
-                    ni x nj x nk lattice of points, i fastest (Plot3D's order);
-                    rectilinear: the same lattice from three axis arrays;
-                    optional IBLANK (a cell with any vertex 0 is a hole).
-                    Unstructured: points and cells (tetrahedra, hexahedra,
-                    wedges, pyramids); polyhedral: points and polygonal faces
-                    with owner and neighbour cells; both may carry
-                    cell-centred scalars. A surface: triangles of one colour.
-                    A cell with a non-finite coordinate or scalar is a hole
-                    too. A scene holds any number of grids of any kinds,
-                    intersecting or not.
-       polygon      a triangle: half of a cell face. A quadrilateral face of a
-                    structured grid is split along the diagonal from its
-                    (0,0) to its (1,1) corner in its own index directions (of
-                    an unstructured grid, through its smallest point index),
-                    so the two cells that share a face share its triangles.
-       polygon ID   a 64-bit integer: the grid index in the top 16 bits, then,
-                    for structured grids, (vertex*3 + direction)*2 + half,
-                    vertex = i + ni*(j + nj*k) the face's lowest corner and
-                    direction the axis it is perpendicular to; for the others
-                    the index of a stored triangle. Nothing per structured
-                    polygon is stored.
-       boundary     a face with a drawable cell on one side only. Crossing it,
-                    a sight line enters or leaves the grid, decided from the
-                    geometry of the cell behind it, so handedness needs no flag.
-       view         rotation, scale, translation, eye distance, projection,
-                    restrict box: everything that maps world to screen.
-       restrict box an axis-aligned world box; only the volume inside it is
-                    drawn. Its 12 triangles are polygons too: on a sight line
-                    the first starts the accumulation, the second stops it.
-       Vbb          the scene's bounds clipped to the restrict box; its centre
-                    goes to screen-z 0.
-       k-d tree     built with the scene over its interior polygons: round-robin
-                    bisection, each polygon at the smallest node that wholly
-                    contains it, all IDs in one array Tid in prefix order (a
-                    subtree is one range; a node stores where its own begin).
-       nodal model  per node, 8 corner values (trilinear over its region) and
-                    the largest deviation from the data inside it.
-       preview      a render in which nodes whose error is small enough are
-                    drawn by their models instead of their polygons.
-       transfer function   control points (value, r, g, b, tau): colour and
-                    extinction per world unit, linear between points, constant
-                    beyond the end points.
-       y-bucket     per scanline, the polygons whose lowest covered pixel centre
-                    lies on it.
+       grid         cells with a scalar at every vertex: curvilinear or rectilinear (a lattice, i
+                    fastest, as Plot3D), unstructured, polyhedral, or a surface of triangles
+                    (>>api-grids). A hole: a cell with an IBLANK 0 vertex or a non-finite coordinate
+                    or scalar. A scene holds any number of grids of any kinds, intersecting or not.
+       polygon      a triangle: half of a cell face. A quadrilateral face of a structured grid is
+                    split along the diagonal from its (0,0) to its (1,1) corner in its own index
+                    directions (of an unstructured grid, through its smallest point index), so
+                    the two cells that share a face share its triangles.
+       polygon ID   a 64-bit integer: the grid index in the top 16 bits, then, for structured
+                    grids, (vertex*3 + direction)*2 + half, vertex = i + ni*(j + nj*k) the face's
+                    lowest corner and direction the axis it is perpendicular to; for the others
+                    the index of a stored triangle. Nothing per structured polygon is stored.
+       boundary     a face with a drawable cell on one side only. Crossing it, a sight line enters
+                    or leaves the grid, by the geometry of the cell behind it (no handedness flag).
+       view         everything that maps world to screen (dvr_view, >>api-view).
+       restrict box an axis-aligned world box; only the volume inside is drawn. Its 12 triangles are
+                    polygons: on a sight line the first starts compositing, the second stops it.
+       Vbb          the scene's bounds clipped to the restrict box; its centre goes to screen-z 0.
+       k-d tree     built over the interior polygons, each at the smallest node that wholly
+                    contains it, all IDs in one array Tid in prefix order (>>impl-kdtree).
+       nodal model  per node, a trilinear model over its region and its error (dvr_node_info).
+       preview      a render that draws nodes of small enough error by their models (dvr_preview).
+       transfer function   colour and extinction, piecewise linear in the scalar (>>api-tf).
+       y-bucket     per scanline, the polygons whose lowest covered pixel centre lies on it.
        y-actives    the polygons covering a pixel centre on the current scanline.
        x-bucket     per pixel, the y-actives whose span on the scanline starts there.
        x-actives    the polygons covering the current pixel, front first.
-       segment      the stretch of a sight line between two adjacent x-actives;
-                    its colour and opacity come from the transfer function and
-                    its world length.
+       segment      the stretch of a sight line between two adjacent x-actives; its colour and
+                    opacity come from the transfer function and its world length.
        image        float RGBA, premultiplied, rows bottom to top.
 
    ALGORITHM   (paper Figure 1; each step names its marker)
-       0. scene creation: the grids checked, the unique faces of unstructured
-          and polyhedral grids, the k-d tree, the nodal models
-                                      >>impl-grids >>impl-polygons >>impl-kdtree
-       1. world -> screen for every vertex, eqs. (1)-(2)            >>impl-view
-       2. the possibly-visible polygons (§5.2; a preview: model boxes for
-          some subtrees) into y-buckets by a two-pass counting sort
-                                                    >>impl-cull >>impl-ybuckets
+       0. scene creation: the grids checked, the unique faces of unstructured and polyhedral
+          grids, the k-d tree, the nodal models       >>impl-grids >>impl-polygons >>impl-kdtree
+       1. world -> screen for every vertex, eqs. (1)-(2)                            >>impl-view
+       2. the possibly-visible polygons (§5.2; a preview: model boxes for some subtrees) into
+          y-buckets by a two-pass counting sort                     >>impl-cull >>impl-ybuckets
        3. a band of scanlines starts with the y-actives of the rows below it
        4. for each scanline of the band, bottom to top:
-          a. y-actives: drop the finished, set up the new         >>impl-yactives
-          b. x-buckets from the spans of the y-actives            >>impl-xactives
+          a. y-actives: drop the finished, set up the new                       >>impl-yactives
+          b. x-buckets from the spans of the y-actives                          >>impl-xactives
           c. the x-actives start empty
-          d. for each pixel, left to right: the x-actives updated and kept in
-             screen-z order; segments composited front to back, lengths from
-             eqs. (3)-(4)                             >>impl-xactives >>impl-pixel
-       The driver, dvr__scan, and the loop nest of 3 and 4, dvr__band_scan,
-       are at >>impl-frame.
+          d. for each pixel, left to right: the x-actives updated and kept in screen-z order;
+             segments composited front to back, lengths by eqs. (3)-(4) >>impl-xactives >>impl-pixel
+       The driver, dvr__scan, and the loop nest of 3 and 4, dvr__band_scan, are at >>impl-frame.
 
    PIXELS AND THE FILL RULE
-       Pixel (x, y) has its centre at (x + 0.5, y + 0.5) in screen pixels, y
-       up. A triangle covers a centre when the centre lies in its closed
-       interior, except that a centre on an edge or vertex belongs only to the
-       triangle that contains the points just to its right (and, on a
-       horizontal edge, just above): a centre on a shared edge is counted once.
+       Pixel (x, y) has its centre at (x + 0.5, y + 0.5) in screen pixels, y up. A triangle
+       covers a centre when the centre lies in its closed interior, except that a centre on an
+       edge or vertex belongs only to the triangle that contains the points just to its right
+       (and, on a horizontal edge, just above): a centre on a shared edge is counted once.
 
    REFERENCE   >>doc-reference   (the declarations below say more)
-       dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (the
-           structs are copied, the arrays are not: they must outlive the
-           scene), checks every size, index and value, finds the unique faces;
-           the k-d tree and the nodal models wait for the first render that
-           uses them (or are built here with DVR_HIERARCHY_AT_CREATE). Refuses
-           NULLs, bad kinds and types, sizes that overflow, out-of-range
-           indices, non-manifold meshes, a scene with no finite vertex. Writes
-           *scene only on success.
-       dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models
-           now, if they are not built; under the scene's lock.
+       dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (the structs are copied,
+           the arrays are not: they must outlive the scene), checks every size, index and value,
+           finds the unique faces; the k-d tree and the nodal models wait for the first render
+           that uses them (or are built here with DVR_HIERARCHY_AT_CREATE). Refuses NULLs, bad
+           kinds and types, sizes that overflow, out-of-range indices, non-manifold meshes, a
+           scene with no finite vertex. Writes *scene only on success.
+       dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if they are
+           not built; under the scene's lock.
        dvr_scene_destroy(scene)  frees everything (NULL is fine).
        dvr_scene_get_info(scene, &info)  bounds, scalar range, counts, bytes.
-       dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its
-           region and model, in prefix order, until fn returns nonzero.
+       dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its region and model, in
+           prefix order, until fn returns nonzero.
        dvr_tf_default(scene, out)  a transfer function over the scene's range.
-       dvr_tf_parse(text, length, points, capacity, &count, &err)  the text
-           format; refuses lines that are not 5 numbers, negative colours or
-           extinctions, decreasing values; names the line.
+       dvr_tf_parse(text, length, points, capacity, &count, &err)  the text format; refuses lines
+           that are not 5 numbers, negative colours or extinctions, decreasing values; names the
+           line.
        dvr_parse_number(s, &end)  a decimal number, whatever the locale.
-       dvr_render(scene, desc, &image, &stats, &err)  overwrites the image
-           (width x height x 4 floats) with the rendering; refuses what
-           dvr_render_desc_resolve refuses, and images of a size outside
-           1 .. DVR_MAX_IMAGE_SIZE; DVR_ERROR_CANCELLED when the progress
-           callback asks (the image then holds what was done).
-       dvr_render_desc_resolve(scene, desc, &out, &err)  the description with
-           every default filled in, checked: a non-finite view, a restrict
-           box that misses the scene, an eye inside the volume, unknown enums,
-           a bad transfer function, epsilon >= 1, too many threads, a preview
-           on a scene without models.
+       dvr_render(scene, desc, &image, &stats, &err)  overwrites the image (width x height x 4
+           floats) with the rendering; refuses what dvr_render_desc_resolve refuses, and images of
+           a size outside 1 .. DVR_MAX_IMAGE_SIZE; DVR_ERROR_CANCELLED when the progress callback
+           asks (the image then holds what was done).
+       dvr_render_desc_resolve(scene, desc, &out, &err)  the description with every default
+           filled in, checked: a non-finite view, a restrict box that misses the scene, an eye
+           inside the volume, unknown enums, a bad transfer function, epsilon >= 1, too many
+           threads, a preview on a scene without models.
        dvr_image_to_rgba8(image, background, out)  8-bit, top row first.
        dvr_result_string(code)  a short text for a code.
 
-   DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve
-              shows the values a render uses)
-       dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree);
-                          hierarchy on demand; allocator malloc/free
-       dvr_view           scale 1 (the Vbb's diagonal spans the image height);
-                          eye_distance twice the Vbb's diagonal; perspective;
-                          the stable transform; no restrict box
-       dvr_render_desc    segment_rule exact; transparency_epsilon 1/1024
-                          (< 0: never stop early); thread_count 1 (no thread
-                          is created); no culling limit; preview off;
-                          preview_measure scalar; preview_box_pixels 128
+   DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve shows the values
+              a render uses)
+       dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree); hierarchy on demand;
+                          allocator malloc/free
+       dvr_view           scale 1 (the Vbb's diagonal spans the image height); eye_distance twice
+                          the Vbb's diagonal; perspective; the stable transform; no restrict box
+       dvr_render_desc    segment_rule exact; transparency_epsilon 1/1024 (< 0: never stop
+                          early); thread_count 1 (no thread is created); no culling limit;
+                          preview off; preview_measure scalar; preview_box_pixels 128
 
    THREADS   >>doc-threads
-       dvr.h keeps no mutable global or static state. A scene is immutable once
-       created, but for its k-d tree and nodal models, which are built once, on
-       demand, under the scene's lock: any number of threads may render it at
-       once, each with its own image and description. With DVR_NO_THREADS there
-       is no lock: renders of one scene from several threads then need
-       DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render
-       with thread_count n > 1 runs n workers, the calling thread being one of them, and joins them before it returns;
-       workers never allocate (every buffer is sized first), so an allocator
-       need not be thread-safe; the progress callback runs on the calling
-       thread. Images do not depend on the thread count.
+       dvr.h keeps no mutable global or static state. A scene is immutable once created, but for
+       its k-d tree and nodal models, which are built once, on demand, under the scene's lock: any
+       number of threads may render it at once, each with its own image and description. With
+       DVR_NO_THREADS there is no lock: renders of one scene from several threads then need
+       DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render with thread_count
+       n > 1 runs n workers, the calling thread being one of them, and joins them before it
+       returns; workers never allocate (every buffer is sized first), so an allocator need not be
+       thread-safe; the progress callback runs on the calling thread. Images do not depend on the
+       thread count.
 
    MEMORY   >>doc-memory
-       Every allocation goes through the scene's dvr_allocator (DVR_MALLOC /
-       DVR_FREE when zero), the render's too. The scene keeps the grid structs
-       (not the arrays), per structured grid a bit per cell if it has holes, per
-       unstructured grid its unique triangles (12 bytes) and a boundary bit, the
-       k-d tree (8 bytes a polygon in Tid, 16 a node) and the models (44 bytes a
-       node), once built: dvr_scene_info.bytes. While they are built: 8 bytes a
-       polygon of keys; 24 bytes a data vertex, about 280 bytes a node and, per
-       worker, 168 bytes a node.
-       A render allocates the per-vertex screen positions (12 bytes a vertex),
-       the y-buckets (12 bytes a polygon in view) and per worker the scanline
-       buffers; dvr_render_stats.peak_bytes. All of it is freed before
-       dvr_render returns.
+       Every allocation goes through the scene's dvr_allocator (DVR_MALLOC / DVR_FREE when zero),
+       the render's too. The scene keeps the grid structs (not the arrays), per structured grid a
+       bit per cell if it has holes, per unstructured grid its unique triangles (12 bytes) and a
+       boundary bit, the k-d tree (8 bytes a polygon in Tid, 16 a node) and the models (44 bytes a
+       node), once built: dvr_scene_info.bytes. While they are built: 8 bytes a polygon of keys;
+       24 bytes a data vertex, about 280 bytes a node and, per worker, 168 bytes a node.
+       A render allocates the per-vertex screen positions (12 bytes a vertex), the y-buckets (12
+       bytes a polygon in view) and per worker the scanline buffers: dvr_render_stats.peak_bytes.
+       All of it is freed before dvr_render returns.
 
    ERRORS   >>doc-errors
-       Every function that can fail returns a dvr_result and fills the caller's
-       dvr_error (which may be NULL) with the code and a one-line message that
-       names what was expected and what was found. On failure the out
-       pointers are left NULL (or a count 0). Nothing aborts.
+       Every function that can fail returns a dvr_result and fills the caller's dvr_error (which
+       may be NULL) with the code and a one-line message that names what was expected and what
+       was found. On failure the out pointers are left NULL (or a count 0). Nothing aborts.
 
    REFERENCES
-       J. Wilhelms, A. Van Gelder, P. Tarantino, J. Gibbs: Hierarchical and
-       Parallelizable Direct Volume Rendering for Irregular and Multiple
-       Grids. IEEE Visualization 1996. (Cited below as "paper".)
+       J. Wilhelms, A. Van Gelder, P. Tarantino, J. Gibbs: Hierarchical and Parallelizable Direct
+       Volume Rendering for Irregular and Multiple Grids. IEEE Visualization 1996 ("paper" below).
        N. Max: Optical models for direct volume rendering. IEEE TVCG 1995.
        P. Williams, N. Max: A volume density optical model. VolVis 1992.
-       K. Moreland, E. Angel: A fast high accuracy volume renderer for
-       unstructured data. VolVis 2004.
+       K. Moreland, E. Angel: A fast high accuracy volume renderer for unstructured data.
+       VolVis 2004.
 */
 #ifndef DVR_H
 #define DVR_H
@@ -258,6 +216,7 @@ typedef struct dvr_error {
     char message[512];
 } dvr_error;
 
+/* A short text for a code: "ok", "out of memory", ... */
 DVR_API const char *dvr_result_string(dvr_result r);
 
 /* ---- >>api-memory ------------------------------------------------------ */
@@ -278,12 +237,9 @@ typedef enum dvr_type {
 typedef enum dvr_grid_kind {
     DVR_GRID_CURVILINEAR = 1,  /* x, y, z, scalar: ni*nj*nk values each, i fastest */
     DVR_GRID_RECTILINEAR,      /* x: ni, y: nj, z: nk axis values (monotonic); scalar: ni*nj*nk, i fastest */
-    DVR_GRID_UNSTRUCTURED,     /* points and cells: tetrahedra, hexahedra, wedges, pyramids, in VTK's
-                                  vertex order */
-    DVR_GRID_POLYHEDRAL,       /* points and polygonal faces with an owner and (for interior faces) a
-                                  neighbour cell: OpenFOAM's layout */
-    DVR_GRID_SURFACE           /* points and triangles with one RGBA colour: a surface drawn among the
-                                  volume, e.g. a body's wall */
+    DVR_GRID_UNSTRUCTURED,     /* points and cells: tetrahedra, hexahedra, wedges, pyramids */
+    DVR_GRID_POLYHEDRAL,       /* points, polygonal faces, owner and neighbour cells (OpenFOAM's) */
+    DVR_GRID_SURFACE           /* triangles of one RGBA colour, drawn among the volume */
 } dvr_grid_kind;
 
 typedef enum dvr_cell_type {   /* VTK's numbers and vertex orders */
@@ -298,9 +254,8 @@ typedef enum dvr_index_type {
     DVR_INDEX_INT64
 } dvr_index_type;
 
-/* A grid points at the caller's arrays; nothing is copied, so the arrays
-   must outlive every scene made from them. Fill the fields of its kind and
-   leave the others zero. */
+/* A grid points at the caller's arrays; nothing is copied, so the arrays must outlive every scene
+   made from them. Fill the fields of its kind and leave the others zero. */
 typedef struct dvr_grid {
     dvr_grid_kind kind;
     dvr_type type;               /* of x, y, z and scalar */
@@ -313,10 +268,8 @@ typedef struct dvr_grid {
     size_t point_count;          /* x, y, z (and scalar) hold point_count values */
     dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
     size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL */
-    const void *cells;           /* UNSTRUCTURED: point indices, cell after cell (4, 8, 6 or 5 per cell, by
-                                    its type) */
-    const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all
-                                    tetrahedra */
+    const void *cells;           /* UNSTRUCTURED: point indices, cell after cell (per its type) */
+    const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all tetrahedra */
     int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value per cell
                                     (finite-volume data); each point gets the mean of the cells that use it */
     size_t face_count;           /* POLYHEDRAL */
@@ -324,22 +277,20 @@ typedef struct dvr_grid {
                                     .. face_offsets[f+1]) */
     const void *face_points;
     const void *owner;           /* face_count cells */
-    const void *neighbour;       /* internal_face_count cells: the first internal_face_count faces are
-                                    interior */
+    const void *neighbour;       /* a cell per interior face: the first internal_face_count faces */
     size_t internal_face_count;
     size_t triangle_count;       /* SURFACE */
     const void *triangles;       /* 3 point indices per triangle */
-    float color[4];              /* SURFACE: r, g, b, alpha in [0, 1]; alpha 1 is opaque and ends the sight
-                                    line */
+    float color[4];              /* SURFACE: RGBA, each in [0, 1]; alpha 1 ends the sight line */
 } dvr_grid;
 
 /* ---- >>api-scene ------------------------------------------------------- */
 /* When a scene builds its k-d tree and nodal models (>>doc-threads). */
 typedef enum dvr_hierarchy {
-    DVR_HIERARCHY_ON_DEMAND = 0,   /* the tree by the first render that can cull with it (a preview, a
-                                      restrict box, or a view that leaves 40% or more of the scene's
-                                      screen rectangle off the image), or by dvr_scene_visit_nodes; the
-                                      models by the first preview; each once, under the scene's lock */
+    DVR_HIERARCHY_ON_DEMAND = 0,   /* the tree by the first render that can cull with it (a preview,
+                                      a restrict box, or 40% or more of the scene's screen rectangle
+                                      off the image) or by dvr_scene_visit_nodes; the models by the
+                                      first preview */
     DVR_HIERARCHY_AT_CREATE        /* both by dvr_scene_create */
 } dvr_hierarchy;
 
@@ -367,8 +318,7 @@ typedef struct dvr_scene_info {
     uint64_t invalid_cell_count; /* cells skipped for a NaN or Inf */
     uint64_t polygon_count;      /* triangles the renderer considers */
     uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree (not yet, with DVR_HIERARCHY_ON_DEMAND) */
-    uint64_t kdtree_polygons;    /* polygons in the tree (the rest are boundary polygons, which it never
-                                    culls) */
+    uint64_t kdtree_polygons;    /* polygons in the tree; the rest (boundary) are never culled */
     size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
     size_t models_bytes;         /* the nodal models (8 corner values and an error per node); 0: none */
     double model_error_max;      /* the largest node error (scalar units) */
@@ -377,22 +327,21 @@ typedef struct dvr_scene_info {
     size_t bytes;                /* what the scene allocated */
 } dvr_scene_info;
 
+/* Create, destroy, inspect (>>doc-reference). */
 DVR_API dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_scene,
                                     dvr_error *err);
 DVR_API void dvr_scene_destroy(dvr_scene *scene);
 DVR_API void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info);
 
 /* Builds now what the scene's description asks for and is not built yet: the k-d tree (unless
-   kdtree_leaf_size < 0) and its nodal models (unless no_models). A scene stays usable when this
-   fails (out of memory): renders that need no tree still work. Threads: safe, under the scene's
-   lock. */
+   kdtree_leaf_size < 0) and its nodal models (unless no_models). When this fails (out of memory),
+   the scene stays usable: renders that need no tree still work. Safe from any thread. */
 DVR_API dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *err);
 
-/* One k-d tree node with its nodal model (paper §5.3), for inspection.
-   The model is trilinear over the node's region: corner c (bit 0: x max,
-   bit 1: y max, bit 2: z max) has value corner[c]; the error is the
-   largest |model - data| over the data vertices in the region (L-infinity,
-   scalar units; see >>impl-models for why this norm). */
+/* One k-d tree node with its nodal model (paper §5.3), for inspection. The model is trilinear over
+   the node's region: corner c (bit 0: x max, bit 1: y max, bit 2: z max) has value corner[c]; the
+   error is the largest |model - data| over the data vertices in the region (L-infinity, scalar
+   units; >>impl-models says why this norm). */
 typedef struct dvr_node_info {
     size_t index;                /* in prefix order; 0 is the root */
     int depth;                   /* the root is 0; the split axis is depth % 3 */
@@ -416,15 +365,12 @@ typedef enum dvr_projection {
     DVR_PROJECTION_ORTHOGRAPHIC
 } dvr_projection;
 
-/* How screen coordinates are computed and kept. DVR_TRANSFORM_STABLE (the
-   default) is the paper's §6: the Vbb's centre goes to screen-z 0, and the
-   y-actives are set up in double from the world coordinates. The other two
-   exist to measure what that buys: DVR_TRANSFORM_STABLE_FLOAT keeps the
-   stable screen coordinates as floats all the way (as the paper did), and
-   DVR_TRANSFORM_STANDARD is the textbook transform with the eye at the
-   origin (Foley et al.), screen depth proportional to 1/depth, computed
-   and kept in float: depths then cluster far from 0 and lose their low
-   bits. Perspective only; orthographic views ignore it. */
+/* How screen coordinates are computed and kept. DVR_TRANSFORM_STABLE (the default) is paper §6:
+   the Vbb's centre goes to screen-z 0, and the y-actives are set up in double from the world
+   coordinates. The other two measure what that buys: DVR_TRANSFORM_STABLE_FLOAT keeps the stable
+   screen coordinates as floats all the way (as the paper did); DVR_TRANSFORM_STANDARD is the
+   textbook transform (Foley et al.), eye at the origin, screen depth proportional to 1/depth, in
+   float: depths then cluster far from 0 and lose their low bits. Orthographic views ignore it. */
 typedef enum dvr_transform {
     DVR_TRANSFORM_STABLE = 0,
     DVR_TRANSFORM_STABLE_FLOAT,
@@ -438,9 +384,8 @@ typedef enum dvr_transform {
 typedef struct dvr_view {
     double rotate[3];            /* degrees about X, Y, Z, applied in that order */
     double scale;                /* 0: 1 */
-    double translate[3];         /* world units, after rotation; translate[2] must satisfy translate[2] +
-                                    d/2 + 0.05*eye_distance <= eye_distance (d: Vbb diagonal), which keeps
-                                    the Vbb in front of the eye */
+    double translate[3];         /* world units, after rotation; translate[2] <= 0.95*eye_distance -
+                                    d/2 (d: the Vbb diagonal) keeps the Vbb in front of the eye */
     double eye_distance;         /* e_o, world units from the eye to the Vbb's centre; 0: 2*d. Ignored by
                                     orthographic. */
     dvr_projection projection;
@@ -450,10 +395,9 @@ typedef struct dvr_view {
 } dvr_view;
 
 /* ---- >>api-tf ---------------------------------------------------------- */
-/* Transfer function: piecewise linear in the scalar, constant outside the
-   first and last control points. r, g, b in [0, 1] are the colour emitted
-   per unit of opacity (the particle model: a segment of length L with
-   constant tau has alpha = 1 - exp(-tau*L) and premultiplied colour
+/* Transfer function: piecewise linear in the scalar, constant outside the first and last control
+   points. r, g, b in [0, 1] are the colour emitted per unit of opacity (the particle model: a
+   segment of length L with constant tau has alpha = 1 - exp(-tau*L) and premultiplied colour
    rgb*alpha); tau >= 0 is the extinction per world unit. */
 typedef struct dvr_tf_point {
     double value, r, g, b, tau;
@@ -471,33 +415,28 @@ typedef struct dvr_transfer_function {
    optical depth of 8 over half the scene's diagonal. */
 DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT]);
 
-/* Parses the text format: '#' starts a comment to the end of the line;
-   every other non-blank line is one control point "value r g b tau".
-   Writes at most `capacity` points and sets *out_count to how many the
-   text holds (call with capacity 0 to count). Errors name the line.
-   Numbers are read by dvr_parse_number, whatever the locale. */
+/* Parses the text format: '#' starts a comment to the end of the line; every other non-blank line
+   is one control point "value r g b tau" (numbers as dvr_parse_number reads them). Writes at most
+   `capacity` points and sets *out_count to how many the text holds (capacity 0 counts). */
 DVR_API dvr_result dvr_tf_parse(const char *text, size_t length, dvr_tf_point *points,
                                 size_t capacity, size_t *out_count, dvr_error *err);
 
-/* Reads one decimal number at s: an optional sign, digits with an optional
-   '.' among or after them, an optional exponent (e or E, an optional sign,
-   digits). The value is strtod's in the "C" locale, correctly rounded,
-   whatever the program's LC_NUMERIC says (a host that set a comma-decimal
-   locale still reads "0.25"). Sets *end (if not NULL) just past the number
-   and returns its value; with no number at s, *end = s and 0 is returned.
-   Beyond double's range: +-HUGE_VAL or 0, as strtod. No leading space,
+/* Reads one decimal number at s: an optional sign, digits with an optional '.' among or after
+   them, an optional exponent (e or E, an optional sign, digits). The value is strtod's in the "C"
+   locale, correctly rounded, whatever LC_NUMERIC says (a comma-decimal locale still reads "0.25").
+   Sets *end (if not NULL) just past the number and returns its value; with no number at s, *end = s
+   and 0 is returned. Beyond double's range: +-HUGE_VAL or 0, as strtod. No leading space,
    hexadecimal, "inf" or "nan". */
 DVR_API double dvr_parse_number(const char *s, const char **end);
 
 /* ---- >>api-image ------------------------------------------------------- */
 typedef struct dvr_image {
     int width, height;           /* 1 .. DVR_MAX_IMAGE_SIZE each */
-    float *rgba;                 /* caller's, width*height*4 floats, rows bottom to top, premultiplied
-                                    alpha */
+    float *rgba;                 /* width*height*4 floats, premultiplied, bottom row first */
 } dvr_image;
 
-/* 8-bit RGBA, rows top to bottom (as image files want), the image composited
-   over an opaque background colour (0..1 each); alpha 255. */
+/* 8-bit RGBA, top row first (as image files want): the image over an opaque background colour
+   (0..1 each); alpha 255. */
 DVR_API void dvr_image_to_rgba8(const dvr_image *image, const float background[3],
                                 unsigned char *out);
 
@@ -514,14 +453,12 @@ typedef enum dvr_segment_rule {
                                       function (partial pre-integration) */
 } dvr_segment_rule;
 
-/* Previews (paper §5.3 and beyond): the k-d tree is traversed from the
-   root; a node whose measure (preview_measure) is below the acceptable
-   error is drawn as one box with its trilinear model (split on the fly
-   into boxes of about preview_box_pixels on screen) instead of its
-   polygons, and its subtree is not visited. The sight lines composite
-   boxes and polygons in one depth order, so no visibility sort of the
-   nodes is needed. See >>impl-preview for how the two kinds of region
-   meet without cracks or double counting, and stay continuous. */
+/* Previews (paper §5.3 and beyond): the k-d tree is traversed from the root; a node whose measure
+   (preview_measure) is below the acceptable error is drawn as one box with its trilinear model
+   (split on the fly into boxes of about preview_box_pixels on screen) instead of its polygons, and
+   its subtree is not visited. Sight lines composite boxes and polygons in one depth order, so the
+   nodes need no visibility sort. >>impl-preview: how the two kinds of region meet without cracks or
+   double counting, and stay continuous. */
 typedef enum dvr_preview {
     DVR_PREVIEW_OFF = 0,           /* the full render */
     DVR_PREVIEW_MIXED,             /* nodes within the error drawn by their model, the rest in full detail
@@ -533,40 +470,34 @@ typedef enum dvr_preview {
 /* What preview_error measures. */
 typedef enum dvr_preview_measure {
     DVR_PREVIEW_SCALAR = 0,        /* a node's model error, as a fraction of the scene's scalar range */
-    DVR_PREVIEW_OPTICAL            /* what the model error can do to the image: the error times the
-                                      steepest slope of the transfer function over the node's values
-                                      (extinction, plus colour times extinction) times the node's diagonal.
-                                      A bound, to first order, on the change of optical depth and of colour
-                                      along any sight line through the node; a node whose values all map to
-                                      zero extinction is always modelled */
+    DVR_PREVIEW_OPTICAL            /* the error times the steepest slope of the transfer function
+                                      over the node's values (extinction, plus colour times
+                                      extinction) times the node's diagonal: to first order, a bound
+                                      on the change of optical depth and colour along any sight line
+                                      through the node; one whose values all map to zero extinction
+                                      is always modelled */
 } dvr_preview_measure;
 
 typedef struct dvr_render_desc {
     dvr_view view;
     dvr_transfer_function tf;
     dvr_segment_rule segment_rule;
-    int no_culling;                /* 1: ignore the scene's k-d tree (every polygon is considered; the
-                                      image is the same); 2: use its list even when it culls little, and
-                                      keep a mixed preview on its own path (its traversal, region lookups
-                                      and per-pixel code) even at error 0 or when it models no node, where
-                                      it would otherwise be rendered as the full render it equals (tests
-                                      compare the two) */
-    double transparency_epsilon;   /* a pixel stops when its remaining transparency falls below this; 0:
-                                      1/1024 (the error it allows is below a quarter of an 8-bit step); <
-                                      0: never */
+    int no_culling;                /* 1: ignore the scene's k-d tree (the image is the same); 2: use
+                                      its list even when it culls little, and keep a mixed preview
+                                      on its own path even at error 0 or when it models no node
+                                      (tests compare it with the full render it then equals) */
+    double transparency_epsilon;   /* a pixel stops once its remaining transparency is below this;
+                                      0: 1/1024 (under a quarter of an 8-bit step); < 0: never */
     int thread_count;              /* workers, the calling thread included; 0 or 1: no thread is created
                                       (see >>impl-threads) */
-    /* Optional: called from the calling thread with the fraction done (0..1)
-       every few scanlines and once at the end; a nonzero return stops the
-       render with DVR_ERROR_CANCELLED (the image then holds what was done). */
+    /* Optional: called on the calling thread with the fraction done (0..1) every few scanlines and
+       once at the end; a nonzero return stops the render with DVR_ERROR_CANCELLED. */
     int (*progress)(double fraction_done, void *user);
     void *progress_user;
     dvr_preview preview;
-    double preview_error;          /* acceptable error (>= 0): a node is drawn by its model when its
-                                      measure (preview_measure) is below this: by default its model error
-                                      below preview_error times the scalar range */
-    int preview_box_pixels;        /* a model box wider or taller than this on screen is split in eight; 0:
-                                      128 */
+    double preview_error;          /* >= 0: a node is drawn by its model when its measure is below
+                                      this (by default: its model error over the scalar range) */
+    int preview_box_pixels;        /* a model box wider or taller on screen is split in 8; 0: 128 */
     dvr_preview_measure preview_measure;
 } dvr_render_desc;
 
@@ -596,12 +527,9 @@ typedef struct dvr_render_stats {
 DVR_API dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *desc,
                               dvr_image *image, dvr_render_stats *stats, dvr_error *err);
 
-/* The description as dvr_render uses it: every field checked against the
-   scene (the same errors as dvr_render), every zero field replaced by its
-   default (the DEFAULTS table at the top of this file): scale 1, the eye
-   distance in world units, transparency_epsilon, the segment rule, the
-   thread count, preview_box_pixels; a mixed preview at error 0 becomes
-   DVR_PREVIEW_OFF. Resolving a resolved description changes nothing. */
+/* The description as dvr_render uses it: every field checked against the scene (the same errors as
+   dvr_render), every zero field replaced by its default (>>doc-defaults; the eye distance in world
+   units); a mixed preview at error 0 becomes DVR_PREVIEW_OFF. Resolving twice changes nothing. */
 DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_render_desc *desc,
                                            dvr_render_desc *out, dvr_error *err);
 
@@ -617,9 +545,7 @@ DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_ren
 #define DVR__IMPLEMENTED
 
 /* ---- >>impl-config ----------------------------------------------------- */
-#include <errno.h>
 #include <float.h>
-#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -645,8 +571,7 @@ DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_ren
 #endif
 
 /* ---- >>impl-util ------------------------------------------------------- */
-/* Fills err (if any) and returns code. The message is formatted once, here, so every error path is
-   one line. */
+/* Fills err (if any) and returns code: every error path is one call. */
 static dvr_result dvr__fail(dvr_error *err, dvr_result code, const char *fmt, ...)
 {
     if (err) {
@@ -750,15 +675,11 @@ static void dvr__parallel(int n, void (*fn)(void *ctx, int index), void *ctx)
 }
 
 /* ---- >>impl-scene ------------------------------------------------------ */
-/* The internal data model, on one screen.
-
-   A scene is the caller's grid structs plus what is cheap to derive once and needed by every
-   render: bounds, scalar range, and, only for grids that have holes, one bit per cell saying "do
-   not draw this cell". No polygon is stored: a structured grid's polygons are enumerated from the
-   lattice, and a polygon ID is decoded back into its vertices.
-
-   A render owns a dvr__frame: the view's constants, the screen position of every vertex (3 floats),
-   the y-buckets, and the scanline state. */
+/* The internal data model. A scene is the caller's grid structs plus what is cheap to derive once
+   and needed by every render: bounds, scalar range, one bit per cell "do not draw" (only for grids
+   with holes), the unique triangles of unstructured grids, and the hierarchy. No structured polygon
+   is stored: they are enumerated from the lattice, and an ID is decoded back into its vertices. A
+   render owns a dvr__frame (>>impl-frame). */
 
 #define DVR__GRID_SHIFT 48
 #define DVR__BOX_TRIANGLES 12     /* a box (restrict or model): 6 faces, 2 triangles each */
@@ -770,9 +691,8 @@ typedef struct dvr__grid {
     size_t vertex_count;
     size_t cell_count;
     unsigned char *bad_cell;     /* structured: 1 bit per cell (hole or invalid); NULL: none */
-    /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once, because finding them is the
-       expensive part (>>impl-polygons). A boundary triangle is wound counter-clockwise seen from
-       outside its grid. */
+    /* UNSTRUCTURED, POLYHEDRAL: the unique triangles, found once (the expensive part,
+       >>impl-polygons); a boundary triangle is counter-clockwise seen from outside its grid. */
     uint32_t *tri;               /* 3 point indices per triangle */
     unsigned char *tri_boundary; /* 1 bit per triangle */
     size_t tri_count;
@@ -805,8 +725,7 @@ struct dvr_scene {
     size_t node_count;
     uint64_t *always;            /* boundary polygons and surface triangles: never culled by the tree */
     size_t always_count;
-    float *model;                /* nodal models (>>impl-models): per node 8 corner values, then the error;
-                                    NULL: none */
+    float *model;                /* the nodal models, DVR__MODEL_FLOATS a node; NULL: none */
     double max_cell;             /* the longest cell diagonal of any grid (with the tree) */
     /* what is built on demand (>>impl-api); the flags are read and written under the lock */
     int leaf;                    /* the tree's leaf size; < 0: no tree */
@@ -819,7 +738,7 @@ struct dvr_scene {
 #endif
 };
 
-/* Vertex (i,j,k) of a structured grid: world position and scalar. */
+/* The world position of vertex v (= i + ni*(j + nj*k)) of a structured grid. */
 static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
 {
     if (g->kind == DVR_GRID_RECTILINEAR) {
@@ -834,8 +753,7 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
     }
 }
 
-/* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x max, bit 1 y max, bit 2 z
-   max. */
+/* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x max, bit 1 y, bit 2 z. */
 static void dvr__box_corner(const double r[6], int c, double p[3])
 {
     p[0] = r[(c & 1) ? 3 : 0];
@@ -5685,18 +5603,14 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
 {
     const dvr_scene *scene = vs->scene;
     const dvr__node *nd = &scene->nodes[v];
-    dvr_node_info in;
     if (vs->stop) return;
-    memset(&in, 0, sizeof in);
-    in.index = v;
-    in.depth = depth;
+    dvr_node_info in = { .index = v, .depth = depth, .polygons = end - nd->begin,
+                         .is_leaf = !nd->has_left && !nd->right,
+                         .has_model = scene->model != NULL };
     memcpy(in.region, r, sizeof in.region);
-    in.polygons = end - nd->begin;
-    in.is_leaf = !nd->has_left && !nd->right;
-    in.has_model = scene->model != NULL;
     if (scene->model) {
         const float *m = scene->model + DVR__MODEL_FLOATS * v;
-        for (int k = 0; k < 8; k++) in.corner[k] = m[k];
+        memcpy(in.corner, m, sizeof in.corner);
         in.error = m[8];
         in.data_min = m[9];
         in.data_max = m[10];
@@ -5745,8 +5659,7 @@ static dvr_result dvr__scene_check(const dvr_scene_desc *desc, dvr_error *err)
     return DVR_OK;
 }
 
-/* The scene and its grids, zeroed, with empty bounds and scalar range;
-   NULL when out of memory. */
+/* The scene and its grids, zeroed, with empty bounds and scalar range; NULL when out of memory. */
 static dvr_scene *dvr__scene_alloc(const dvr_scene_desc *desc)
 {
     dvr_scene *scene = (dvr_scene *)dvr__alloc(&desc->allocator, sizeof *scene);
@@ -5778,13 +5691,10 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
         int structured = dvr__is_structured(g);
         G->g = *g;
         G->vertex_offset = offset;
-        if (structured) {
-            G->vertex_count = (size_t)g->ni * (size_t)g->nj * (size_t)g->nk;
-            G->cell_count = (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1);
-        } else {
-            G->vertex_count = g->point_count;
-            G->cell_count = g->cell_count;
-        }
+        G->vertex_count = structured ? (size_t)g->ni * (size_t)g->nj * (size_t)g->nk
+                                     : g->point_count;
+        G->cell_count = structured ? (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1)
+                                   : g->cell_count;
         offset += G->vertex_count;
         dvr_result r = structured ? dvr__grid_prepare(scene, G, err) : dvr__grid_prepare_points(scene, G, i, err);
         if (r != DVR_OK) return r;
@@ -5797,9 +5707,9 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
     return DVR_OK;
 }
 
-/* The hierarchy, built once, on demand or at creation. The scene is immutable for its users: the
-   tree and the models are added under its lock, and every render reads whether they are there under
-   the same lock, so what a render then reads of them was written before it looked. */
+/* The hierarchy, built once, on demand or at creation. The tree and the models are added under the
+   scene's lock, and a render reads whether they are there under the same lock, so what it then
+   reads of them was written before it looked. */
 static void dvr__scene_lock(const dvr_scene *scene, int lock)
 {
 #ifndef DVR_NO_THREADS
@@ -5876,11 +5786,10 @@ static double dvr__hierarchy_on_image(const dvr__frame *f)
     return w > 0 && h > 0 && area > 0 ? w * h / area : 0;
 }
 
-/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built and,
-   with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on the
-   image (then culling would keep about as much, and walking every polygon costs less than building
-   the tree); otherwise the tree, built now if need be (if that fails, the render goes on without
-   it: the image is the same). */
+/* Whether the render culls with the tree: not when asked not to, nor when the tree is not built
+   and, with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on
+   the image (culling would keep about as much: walking the polygons costs less than building the
+   tree); else the tree, built now if need be (without it if that fails: the image is the same). */
 static int dvr__hierarchy_for(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
@@ -5963,10 +5872,9 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
     }
     if (!(hi > lo)) hi = lo + 1;
     double top = 16.0 / diag;          /* optical depth 8 over half a diagonal */
-    for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++) {
+    for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++)
         out[i] = (dvr_tf_point){ lo + (hi - lo) * i / (DVR_TF_DEFAULT_POINT_COUNT - 1), rgb[i][0], rgb[i][1],
                                  rgb[i][2], top * tau[i] };
-    }
 }
 
 /* The digits go to strtod with no decimal point in them, as an integer and a shifted exponent
@@ -6148,8 +6056,8 @@ static dvr_result dvr__view_resolve(const dvr_scene *scene, dvr_view *v, dvr_err
     return DVR_OK;
 }
 
-/* A preview's fields checked against the scene, its zero fields resolved;
-   a mixed preview at error 0 models nothing: the full render. */
+/* A preview's fields checked against the scene, its zero fields resolved; a mixed preview at error
+   0 models nothing: the full render. */
 static dvr_result dvr__preview_resolve(const dvr_scene *scene, dvr_render_desc *rd, dvr_error *err)
 {
     if (rd->preview == DVR_PREVIEW_OFF) return DVR_OK;
@@ -6243,17 +6151,16 @@ DVR_DEF dvr_result dvr_render(const dvr_scene *scene, const dvr_render_desc *des
 
 /* ---- >>license ---------------------------------------------------------
    This file is available under two licences; choose whichever you prefer.
-   A. MIT License. Copyright (c) 2026 the dvr authors. Permission is hereby
-      granted, free of charge, to any person obtaining a copy of this software and associated
-      documentation files (the "Software"), to deal in the Software without restriction, including
-      without limitation the rights to use, copy, modify, merge, publish, distribute, sublicense,
-      and/or sell copies of the Software, and to permit persons to whom the Software is furnished to
-      do so, subject to the following conditions: The above copyright notice and this permission
-      notice shall be included in all copies or substantial portions of the Software.
-   B. Public domain (www.unlicense.org): this is free and unencumbered
-      software released into the public domain; anyone is free to copy,
-      modify, publish, use, compile, sell, or distribute it, for any
-      purpose, by any means.
+   A. MIT License. Copyright (c) 2026 the dvr authors. Permission is hereby granted, free of charge,
+      to any person obtaining a copy of this software and associated documentation files (the
+      "Software"), to deal in the Software without restriction, including without limitation the
+      rights to use, copy, modify, merge, publish, distribute, sublicense, and/or sell copies of the
+      Software, and to permit persons to whom the Software is furnished to do so, subject to the
+      following conditions: The above copyright notice and this permission notice shall be included
+      in all copies or substantial portions of the Software.
+   B. Public domain (www.unlicense.org): this is free and unencumbered software released into the
+      public domain; anyone is free to copy, modify, publish, use, compile, sell, or distribute it,
+      for any purpose, by any means.
    THE SOFTWARE IS PROVIDED "AS IS", WITHOUT WARRANTY OF ANY KIND, EXPRESS OR IMPLIED. IN NO EVENT
    SHALL THE AUTHORS BE LIABLE FOR ANY CLAIM, DAMAGES OR OTHER LIABILITY ARISING FROM THE SOFTWARE
    OR ITS USE. */
