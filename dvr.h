@@ -101,36 +101,33 @@
        (and, on a horizontal edge, just above): a centre on a shared edge is counted once.
 
    REFERENCE   >>doc-reference   (the declarations below say more)
-       dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (the structs are copied,
-           the arrays are not: they must outlive the scene), checks every size, index and value,
-           finds the unique faces; the k-d tree and the nodal models wait for the first render
-           that uses them (or are built here with DVR_HIERARCHY_AT_CREATE). Refuses NULLs, bad
-           kinds and types, sizes that overflow, out-of-range indices, non-manifold meshes, a
-           scene with no finite vertex. Writes *scene only on success.
-       dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if they are
-           not built; under the scene's lock.
+       dvr_scene_create(desc, &scene, &err)  reads the grid descriptions (it copies the structs, not
+           the arrays: those must outlive the scene), checks every size, index and value, finds the
+           unique faces; the k-d tree and the nodal models wait for the first render that uses them
+           (or DVR_HIERARCHY_AT_CREATE). Refuses NULLs, bad kinds and types, sizes that overflow,
+           out-of-range indices, non-manifold meshes, a scene with no finite vertex. Writes *scene
+           only on success.
+       dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if not built.
        dvr_scene_destroy(scene)  frees everything (NULL is fine).
        dvr_scene_get_info(scene, &info)  bounds, scalar range, counts, bytes.
        dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its region and model, in
            prefix order, until fn returns nonzero.
        dvr_tf_default(scene, out)  a transfer function over the scene's range.
-       dvr_tf_parse(text, length, points, capacity, &count, &err)  the text format; refuses lines
-           that are not 5 numbers, negative colours or extinctions, decreasing values; names the
-           line.
+       dvr_tf_parse(text, length, points, capacity, &count, &err)  the text format; refuses, naming
+           the line, a line that is not 5 numbers, a negative colour or tau, a decreasing value.
        dvr_parse_number(s, &end)  a decimal number, whatever the locale.
        dvr_render(scene, desc, &image, &stats, &err)  overwrites the image (width x height x 4
-           floats) with the rendering; refuses what dvr_render_desc_resolve refuses, and images of
-           a size outside 1 .. DVR_MAX_IMAGE_SIZE; DVR_ERROR_CANCELLED when the progress callback
-           asks (the image then holds what was done).
-       dvr_render_desc_resolve(scene, desc, &out, &err)  the description with every default
-           filled in, checked: a non-finite view, a restrict box that misses the scene, an eye
+           floats); refuses what dvr_render_desc_resolve does, and an image side outside
+           1 .. DVR_MAX_IMAGE_SIZE; DVR_ERROR_CANCELLED when the progress callback asks (the image
+           then holds what was done).
+       dvr_render_desc_resolve(scene, desc, &out, &err)  the description with every default filled
+           in, checked: refuses a non-finite view, a restrict box that misses the scene, an eye
            inside the volume, unknown enums, a bad transfer function, epsilon >= 1, too many
            threads, a preview on a scene without models.
        dvr_image_to_rgba8(image, background, out)  8-bit, top row first.
        dvr_result_string(code)  a short text for a code.
 
-   DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve shows the values
-              a render uses)
+   DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve shows them)
        dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree); hierarchy on demand;
                           allocator malloc/free
        dvr_view           scale 1 (the Vbb's diagonal spans the image height); eye_distance twice
@@ -300,8 +297,7 @@ typedef struct dvr_scene_desc {
     dvr_allocator allocator;     /* zero: malloc/free */
     int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf; 0: 128; < 0: no tree
                                     (saves 8 bytes a polygon; nothing is culled, no preview) */
-    int no_models;               /* 1: no nodal models (saves their build time and 44 bytes a node;
-                                    previews are then refused) */
+    int no_models;               /* 1: no nodal models, so no previews (saves their build time) */
     dvr_hierarchy hierarchy;     /* when the tree and the models are built; 0: on demand */
     int thread_count;            /* workers that build them at creation or in dvr_scene_build_hierarchy
                                     (1 .. DVR_MAX_THREADS; 0: 1); a render that builds them uses its own */
@@ -5570,7 +5566,6 @@ DVR_DEF const char *dvr_result_string(dvr_result r)
 }
 
 /* ---- scenes ----------------------------------------------------------- */
-
 DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
 {
     if (!scene) return;
@@ -5615,10 +5610,8 @@ static void dvr__visit_node(dvr__visit *vs, size_t v, size_t end, const double r
         in.data_min = m[9];
         in.data_max = m[10];
     }
-    if (vs->fn(&in, vs->user)) {
-        vs->stop = 1;
-        return;
-    }
+    vs->stop = vs->fn(&in, vs->user) != 0;
+    if (vs->stop) return;
     double rl[6], rr[6];
     dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left) dvr__visit_node(vs, v + 1, nd->right ? scene->nodes[nd->right].begin : end, rl, depth + 1);
@@ -5853,7 +5846,6 @@ DVR_DEF void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info
 }
 
 /* ---- transfer functions and images ------------------------------------ */
-
 DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT])
 {
     static const double rgb[DVR_TF_DEFAULT_POINT_COUNT][3] = {
