@@ -373,10 +373,10 @@ typedef enum dvr_transform {
     DVR_TRANSFORM_STANDARD
 } dvr_transform;
 
-/* World to screen (paper §6). The Vbb's centre is moved to the origin, rotated about X, then Y,
-   then Z (degrees, right-handed), the eye placed at (0, 0, eye_distance) looking down -z, the
-   translation applied, and the result scaled so that at scale 1 the Vbb's diagonal spans the image
-   height on the plane through the Vbb's centre. Every field's zero is its default. */
+/* World to screen (paper §6): the Vbb's centre moved to the origin, rotated (right-handed) about X,
+   then Y, then Z, the eye placed at (0, 0, eye_distance) looking down -z, the translation applied,
+   and the result scaled so that at scale 1 the Vbb's diagonal spans the image height on the plane
+   through the Vbb's centre. Every field's zero is its default. */
 typedef struct dvr_view {
     double rotate[3];            /* degrees about X, Y, Z, applied in that order */
     double scale;                /* 0: 1 */
@@ -700,8 +700,7 @@ static int dvr__is_structured(const dvr_grid *g)
     return g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR;
 }
 
-/* A k-d tree node (>>impl-kdtree). Nodes are stored in prefix order, so a node's left child, if
-   any, is the next node. */
+/* A k-d tree node (>>impl-kdtree); nodes are in prefix order, so a left child is the next node. */
 typedef struct dvr__node {
     uint64_t begin;              /* offset in Tid of this node's own polygons */
     uint32_t right;              /* index of the right child; 0: none */
@@ -715,7 +714,7 @@ struct dvr_scene {
     size_t vertex_count;         /* all grids */
     dvr_scene_info info;
     /* k-d tree (>>impl-kdtree) */
-    uint64_t *tid;               /* interior polygons and surface triangles, in prefix order of the tree */
+    uint64_t *tid;               /* interior polygons, in prefix order of the tree */
     size_t tid_count;
     dvr__node *nodes;
     size_t node_count;
