@@ -10,12 +10,22 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale
+TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update
 TOOLS    = $(B)/dvr $(B)/make_overset
-EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview
+EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview $(B)/06_insitu
+# The Fortran module and its examples, built when there is a Fortran compiler (make's own
+# default FC, f77, is taken to mean gfortran).
+ifeq ($(origin FC),default)
+FC = gfortran
+endif
+FFLAGS  ?= -O2 -g
+DVR_FFLAGS = -std=f2008 -Wall -Wextra
+HAVE_FC := $(shell command -v $(FC) >/dev/null 2>&1 && echo yes)
+FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
-.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header
+.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN))
+fortran: $(FORTRAN)
 
 $(B):
 	@mkdir -p $(B) $(B)/asan
@@ -38,18 +48,36 @@ $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/%: examples/%.c $(HDR) tools/dvr_io.h | $(B) stb
-	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) $< -o $@ $(LDFLAGS) $(LDLIBS)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
-$(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
-	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+# Fortran: dvr.h compiled once as C (with its PNG writer), the module, then each program.
+$(B)/fortran/dvr_c.o: $(HDR) | $(B) stb
+	@mkdir -p $(B)/fortran
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -DDVR_IMPLEMENTATION -DDVR_PNG -isystem $(STB_DIR) -c -x c dvr.h -o $@
+$(B)/fortran/dvr.o: tools/dvr.f90 | $(B)
+	@mkdir -p $(B)/fortran
+	$(FC) $(DVR_FFLAGS) $(FFLAGS) -J$(B)/fortran -c $< -o $@
+FORTRAN_LIB = $(B)/fortran/dvr.o $(B)/fortran/dvr_c.o
+$(B)/%: examples/%.f90 $(FORTRAN_LIB)
+	$(FC) $(DVR_FFLAGS) $(FFLAGS) -I$(B)/fortran $< $(FORTRAN_LIB) -o $@ $(LDFLAGS) $(LDLIBS)
+$(B)/fortran/%: tests/fortran/%.f90 $(FORTRAN_LIB)
+	$(FC) $(DVR_FFLAGS) $(FFLAGS) -I$(B)/fortran $< $(FORTRAN_LIB) -o $@ $(LDFLAGS) $(LDLIBS)
+$(B)/fortran/layout_c: tests/fortran/layout.c $(HDR) | $(B)
+	@mkdir -p $(B)/fortran
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@
+$(B)/fortran/layout_f: tests/fortran/layout.f90 $(FORTRAN_LIB)
+	$(FC) $(DVR_FFLAGS) $(FFLAGS) -I$(B)/fortran $< $(FORTRAN_LIB) -o $@ $(LDFLAGS) $(LDLIBS)
 
-$(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B)
-	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+$(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B) stb
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B) stb
+	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 # the threaded renderer (full and preview) under ThreadSanitizer
-$(B)/tsan/test_%: tests/test_%.c tests/test.h $(HDR) | $(B)
+$(B)/tsan/test_%: tests/test_%.c tests/test.h $(HDR) | $(B) stb
 	@mkdir -p $(B)/tsan
-	$(CC) $(DVR_CFLAGS) -O1 -g -fsanitize=thread -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+	$(CC) $(DVR_CFLAGS) -O1 -g -fsanitize=thread -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 # The header on its own: warnings are errors, C++ for the public part, and
 # DVR_STATIC twice in one program.
@@ -69,8 +97,8 @@ check-header: | $(B)
 # make test: every test, then every test again under ASan+UBSan, the
 # threads and preview tests under TSan, the command line, and a check that
 # every mutation of make mutants still applies to the code.
-test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview "sh tests/test_cli.sh $(B)/dvr" "python3 tests/mutants.py --check"
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "python3 tests/mutants.py --check"
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
 # every suite rebuilt and run against each; each must be caught (the table:

@@ -46,6 +46,9 @@
        DVR_NO_THREADS    impl: no <pthread.h>; every render runs on the calling thread
        DVR_NO_STDIO      tools/dvr_io.h leaves out its file functions (dvr.h reads no file)
        DVR_MALLOC(n), DVR_FREE(p)   impl: what a zero dvr_allocator uses; both or neither
+       DVR_PNG           impl: dvr_image_write_png writes files, with a private (static) copy of
+                         stb_image_write.h, which must be on the include path (Debian: libstb-dev,
+                         -isystem /usr/include/stb; DVR_STB_IMAGE_WRITE "path" names another)
 
    CONCEPTS   (in the order the algorithm meets them)
        grid         cells with a scalar at every vertex: curvilinear or rectilinear (a lattice, i
@@ -108,11 +111,18 @@
            out-of-range indices, non-manifold meshes, a scene with no finite vertex. Writes *scene
            only on success.
        dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if not built.
+       dvr_scene_update_scalars(scene, grid, scalar, &err), dvr_scene_update_points(scene, grid, x,
+           y, z, &err)  in situ: a grid's new values or positions (same layout; NULL: the same
+           array, new contents). Renders after them equal renders of a scene created anew from
+           the same arrays, bit for bit. Refuse what dvr_scene_create does, a grid index out of
+           range, scalars for a surface; on any error the scene is as it was.
        dvr_scene_destroy(scene)  frees everything (NULL is fine).
        dvr_scene_get_info(scene, &info)  bounds, scalar range, counts, bytes.
        dvr_scene_visit_nodes(scene, fn, user)  every k-d tree node with its region and model, in
            prefix order, until fn returns nonzero.
        dvr_tf_default(scene, out)  a transfer function over the scene's range.
+       dvr_tf_colormap(name, lo, hi, tau_lo, tau_hi, out, &count, &err)  a named colour map over a
+           fixed range (frames of a time series share it); refuses an unknown name, lo >= hi.
        dvr_tf_parse(text, length, points, capacity, &count, &err)  the text format; refuses, naming
            the line, a line that is not 5 numbers, a negative colour or tau, a decreasing value.
        dvr_parse_number(s, &end)  a decimal number, whatever the locale.
@@ -125,6 +135,7 @@
            inside the volume, unknown enums, a bad transfer function, epsilon >= 1, too many
            threads, a preview on a scene without models.
        dvr_image_to_rgba8(image, background, out)  8-bit, top row first.
+       dvr_image_write_png(image, background, path, &err)  a PNG file (with DVR_PNG).
        dvr_result_string(code)  a short text for a code.
 
    DEFAULTS   >>doc-defaults   (a zero field means this; dvr_render_desc_resolve shows them)
@@ -261,6 +272,12 @@ typedef struct dvr_grid {
     const void *x, *y, *z;       /* every kind */
     const void *scalar;          /* one value per vertex (not for SURFACE) */
     const int *iblank;           /* optional, ni*nj*nk; NULL: no holes. A cell with any vertex 0 is a hole. */
+    int array_dims[3];           /* optional: the arrays hold a larger lattice, array_dims[0] x [1] x [2]
+                                    vertices (a block with ghost layers, a Fortran array's parent), and
+                                    the grid is the window from array_first; so for x, y, z (rectilinear:
+                                    axes of array_dims[a] values), scalar and iblank alike. 0: the
+                                    arrays hold just the grid */
+    int array_first[3];          /* with array_dims: the window's first vertex, 0-based */
     /* UNSTRUCTURED, POLYHEDRAL, SURFACE */
     size_t point_count;          /* x, y, z (and scalar) hold point_count values */
     dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
@@ -303,7 +320,7 @@ typedef struct dvr_scene_desc {
                                     (1 .. DVR_MAX_THREADS; 0: 1); a render that builds them uses its own */
 } dvr_scene_desc;
 
-typedef struct dvr_scene dvr_scene;    /* opaque, immutable once created */
+typedef struct dvr_scene dvr_scene;    /* opaque, immutable but for the update functions */
 
 typedef struct dvr_scene_info {
     double bounds[6];            /* xmin, ymin, zmin, xmax, ymax, zmax (finite points) */
@@ -333,6 +350,21 @@ DVR_API void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info
    kdtree_leaf_size < 0) and its nodal models (unless no_models). When this fails (out of memory),
    the scene stays usable: renders that need no tree still work. Safe from any thread. */
 DVR_API dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *err);
+
+/* In situ, every few steps of a simulation: grid `grid` (0-based) now reads its scalars from
+   `scalar` (same type and layout; NULL: the same array, new contents). The scene recomputes what
+   depends on them: the scalar range, the cells a non-finite value leaves out, cell-to-point means,
+   and whatever of the tree and the models it had built. Every render after it equals, bit for
+   bit, the render of a scene created anew from the same arrays. Errors as dvr_scene_create's, and
+   a grid out of range or a surface (no scalars); on any error the scene is exactly as it was. Not
+   concurrent with renders or other calls on the same scene. */
+DVR_API dvr_result dvr_scene_update_scalars(dvr_scene *scene, size_t grid, const void *scalar,
+                                            dvr_error *err);
+
+/* The same for new positions of grid `grid`: same topology, same layout (a NULL keeps that array,
+   with new contents). The tree is rebuilt if the scene had one (or DVR_HIERARCHY_AT_CREATE). */
+DVR_API dvr_result dvr_scene_update_points(dvr_scene *scene, size_t grid, const void *x,
+                                           const void *y, const void *z, dvr_error *err);
 
 /* One k-d tree node with its nodal model (paper §5.3), for inspection. The model is trilinear over
    the node's region: corner c (bit 0: x max, bit 1: y max, bit 2: z max) has value corner[c]; the
@@ -411,6 +443,17 @@ typedef struct dvr_transfer_function {
    optical depth of 8 over half the scene's diagonal. */
 DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT]);
 
+#define DVR_TF_COLORMAP_MAX_POINTS 32
+
+/* A transfer function from a named colour map over the fixed range [lo, hi], so that the frames of
+   a time series share their colours: "viridis", "magma", "inferno", "plasma" (van der Walt and
+   Smith, 2015), "cividis" (Nunez, Anderton and Renslow, 2018) or "cool-to-warm" (Moreland, 2009).
+   The colours are the published tables within half an 8-bit step; the extinction ramps linearly
+   from tau_lo at lo to tau_hi at hi (per world unit). Writes *out_count points. */
+DVR_API dvr_result dvr_tf_colormap(const char *name, double lo, double hi, double tau_lo,
+                                   double tau_hi, dvr_tf_point out[DVR_TF_COLORMAP_MAX_POINTS],
+                                   size_t *out_count, dvr_error *err);
+
 /* Parses the text format: '#' starts a comment to the end of the line; every other non-blank line
    is one control point "value r g b tau" (numbers as dvr_parse_number reads them). Writes at most
    `capacity` points and sets *out_count to how many the text holds (capacity 0 counts). */
@@ -435,6 +478,11 @@ typedef struct dvr_image {
    (0..1 each); alpha 255. */
 DVR_API void dvr_image_to_rgba8(const dvr_image *image, const float background[3],
                                 unsigned char *out);
+
+/* The image as an 8-bit RGBA PNG file, dvr_image_to_rgba8's pixels (background NULL: black).
+   Where the implementation was compiled without DVR_PNG: DVR_ERROR_UNSUPPORTED. */
+DVR_API dvr_result dvr_image_write_png(const dvr_image *image, const float background[3],
+                                       const char *path, dvr_error *err);
 
 /* ---- >>api-render ------------------------------------------------------ */
 typedef enum dvr_segment_rule {
@@ -550,6 +598,14 @@ DVR_API dvr_result dvr_render_desc_resolve(const dvr_scene *scene, const dvr_ren
 #include <time.h>
 #ifndef DVR_NO_THREADS
 #include <pthread.h>
+#endif
+#ifdef DVR_PNG                    /* dvr_image_write_png's encoder, a private copy */
+#ifndef DVR_STB_IMAGE_WRITE
+#define DVR_STB_IMAGE_WRITE "stb_image_write.h"
+#endif
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include DVR_STB_IMAGE_WRITE
 #endif
 
 #if defined(DVR_MALLOC) != defined(DVR_FREE)
@@ -693,6 +749,7 @@ typedef struct dvr__grid {
     unsigned char *tri_boundary; /* 1 bit per triangle */
     size_t tri_count;
     double *point_scalar;        /* scalar_on_cells: the per-point means */
+    dvr_scene_info part;         /* this grid's share of the scene's info (dvr__scene_sum) */
 } dvr__grid;
 
 static int dvr__is_structured(const dvr_grid *g)
@@ -726,6 +783,7 @@ struct dvr_scene {
     int leaf;                    /* the tree's leaf size; < 0: no tree */
     int no_models;
     int tree_built, models_built;
+    int at_create;               /* DVR_HIERARCHY_AT_CREATE: updates rebuild both at once */
     int threads;                 /* workers for building them at creation or by dvr_scene_build_hierarchy */
 #ifndef DVR_NO_THREADS
     pthread_mutex_t lock;
@@ -733,18 +791,29 @@ struct dvr_scene {
 #endif
 };
 
-/* The world position of vertex v (= i + ni*(j + nj*k)) of a structured grid. */
+/* Where vertex v (= i + ni*(j + nj*k)) of a structured grid is in its arrays: v, or its place in
+   the larger lattice the grid is a window of (array_dims). */
+static size_t dvr__grid_at(const dvr_grid *g, size_t v)
+{
+    if (!g->array_dims[0]) return v;
+    size_t ni = (size_t)g->ni, nj = (size_t)g->nj, i = v % ni, j = v / ni % nj, k = v / (ni * nj);
+    return (size_t)g->array_first[0] + i + (size_t)g->array_dims[0]
+           * ((size_t)g->array_first[1] + j + (size_t)g->array_dims[1] * ((size_t)g->array_first[2] + k));
+}
+
+/* The world position of vertex v of a grid (structured: v = i + ni*(j + nj*k)). */
 static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
 {
     if (g->kind == DVR_GRID_RECTILINEAR) {
         size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
-        p[0] = dvr__read_real(g->x, g->type, v % ni);
-        p[1] = dvr__read_real(g->y, g->type, (v / ni) % nj);
-        p[2] = dvr__read_real(g->z, g->type, v / (ni * nj));
+        p[0] = dvr__read_real(g->x, g->type, (size_t)g->array_first[0] + v % ni);
+        p[1] = dvr__read_real(g->y, g->type, (size_t)g->array_first[1] + v / ni % nj);
+        p[2] = dvr__read_real(g->z, g->type, (size_t)g->array_first[2] + v / (ni * nj));
     } else {
-        p[0] = dvr__read_real(g->x, g->type, v);
-        p[1] = dvr__read_real(g->y, g->type, v);
-        p[2] = dvr__read_real(g->z, g->type, v);
+        size_t m = g->kind == DVR_GRID_CURVILINEAR ? dvr__grid_at(g, v) : v;
+        p[0] = dvr__read_real(g->x, g->type, m);
+        p[1] = dvr__read_real(g->y, g->type, m);
+        p[2] = dvr__read_real(g->z, g->type, m);
     }
 }
 
@@ -759,7 +828,8 @@ static void dvr__box_corner(const double r[6], int c, double p[3])
 static double dvr__grid_scalar(const dvr__grid *G, size_t v)
 {
     if (G->point_scalar) return G->point_scalar[v];
-    return G->g.scalar ? dvr__read_real(G->g.scalar, G->g.type, v) : 0.0;
+    if (!G->g.scalar) return 0.0;
+    return dvr__read_real(G->g.scalar, G->g.type, dvr__is_structured(&G->g) ? dvr__grid_at(&G->g, v) : v);
 }
 
 static int64_t dvr__read_index(const void *array, dvr_index_type type, size_t i)
@@ -5565,16 +5635,20 @@ DVR_DEF const char *dvr_result_string(dvr_result r)
 }
 
 /* ---- scenes ----------------------------------------------------------- */
+/* What a grid's preparation allocated. */
+static void dvr__grid_release(const dvr_allocator *a, dvr__grid *G)
+{
+    dvr__free(a, G->bad_cell);
+    dvr__free(a, G->tri);
+    dvr__free(a, G->tri_boundary);
+    dvr__free(a, G->point_scalar);
+}
+
 DVR_DEF void dvr_scene_destroy(dvr_scene *scene)
 {
     if (!scene) return;
     dvr_allocator a = scene->allocator;
-    for (size_t i = 0; scene->grids && i < scene->grid_count; i++) {
-        dvr__free(&a, scene->grids[i].bad_cell);
-        dvr__free(&a, scene->grids[i].tri);
-        dvr__free(&a, scene->grids[i].tri_boundary);
-        dvr__free(&a, scene->grids[i].point_scalar);
-    }
+    for (size_t i = 0; scene->grids && i < scene->grid_count; i++) dvr__grid_release(&a, &scene->grids[i]);
     dvr__free(&a, scene->grids);
     dvr__free(&a, scene->tid);
     dvr__free(&a, scene->always);
@@ -5651,7 +5725,7 @@ static dvr_result dvr__scene_check(const dvr_scene_desc *desc, dvr_error *err)
     return DVR_OK;
 }
 
-/* The scene and its grids, zeroed, with empty bounds and scalar range; NULL when out of memory. */
+/* The scene and its grids, zeroed; NULL when out of memory. */
 static dvr_scene *dvr__scene_alloc(const dvr_scene_desc *desc)
 {
     dvr_scene *scene = (dvr_scene *)dvr__alloc(&desc->allocator, sizeof *scene);
@@ -5665,12 +5739,64 @@ static dvr_scene *dvr__scene_alloc(const dvr_scene_desc *desc)
     }
     memset(scene->grids, 0, desc->grid_count * sizeof(dvr__grid));
     scene->grid_count = desc->grid_count;
-    scene->info.bounds[0] = scene->info.bounds[1] = scene->info.bounds[2] = HUGE_VAL;
-    scene->info.bounds[3] = scene->info.bounds[4] = scene->info.bounds[5] = -HUGE_VAL;
-    scene->info.scalar_range[0] = HUGE_VAL;
-    scene->info.scalar_range[1] = -HUGE_VAL;
-    scene->info.bytes = sizeof *scene + desc->grid_count * sizeof(dvr__grid);
     return scene;
+}
+
+/* Empty bounds and scalar range, zero counts. */
+static void dvr__info_empty(dvr_scene_info *in)
+{
+    memset(in, 0, sizeof *in);
+    in->bounds[0] = in->bounds[1] = in->bounds[2] = in->scalar_range[0] = HUGE_VAL;
+    in->bounds[3] = in->bounds[4] = in->bounds[5] = in->scalar_range[1] = -HUGE_VAL;
+}
+
+/* Grid G (its struct g set) prepared, into its own share of the info. */
+static dvr_result dvr__grid_setup(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
+{
+    const dvr_grid *g = &G->g;
+    int structured = dvr__is_structured(g);
+    G->vertex_count = structured ? (size_t)g->ni * (size_t)g->nj * (size_t)g->nk : g->point_count;
+    G->cell_count = structured ? (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1)
+                               : g->cell_count;
+    dvr__info_empty(&G->part);
+    return structured ? dvr__grid_prepare(scene, G, err) : dvr__grid_prepare_points(scene, G, gi, err);
+}
+
+/* The scene's info from its grids' shares, in grid order (the same values, bit for bit, as one
+   pass over every grid), beside what its tree and models hold. */
+static dvr_result dvr__scene_sum(dvr_scene *scene, dvr_error *err)
+{
+    dvr_scene_info *in = &scene->info, keep = *in;
+    dvr__info_empty(in);
+    in->kdtree_nodes = keep.kdtree_nodes;
+    in->kdtree_polygons = keep.kdtree_polygons;
+    in->kdtree_bytes = keep.kdtree_bytes;
+    in->models_bytes = keep.models_bytes;
+    in->model_error_max = keep.model_error_max;
+    in->seconds_kdtree = keep.seconds_kdtree;
+    in->seconds_models = keep.seconds_models;
+    in->bytes = sizeof *scene + scene->grid_count * sizeof(dvr__grid) + keep.kdtree_bytes + keep.models_bytes;
+    for (size_t i = 0; i < scene->grid_count; i++) {
+        const dvr_scene_info *p = &scene->grids[i].part;
+        if (p->bounds[0] <= p->bounds[3]) {
+            dvr__scene_add_point(in, p->bounds);
+            dvr__scene_add_point(in, p->bounds + 3);
+        }
+        if (p->scalar_range[0] <= p->scalar_range[1]) {
+            dvr__scene_add_scalar(in, p->scalar_range[0]);
+            dvr__scene_add_scalar(in, p->scalar_range[1]);
+        }
+        in->vertex_count += p->vertex_count;
+        in->cell_count += p->cell_count;
+        in->hole_cell_count += p->hole_cell_count;
+        in->invalid_cell_count += p->invalid_cell_count;
+        in->polygon_count += p->polygon_count;
+        in->bytes += p->bytes;
+    }
+    if (!(in->scalar_range[0] <= in->scalar_range[1])) in->scalar_range[0] = in->scalar_range[1] = 0;
+    if (!(in->bounds[0] <= in->bounds[3]))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: no vertex has finite coordinates");
+    return DVR_OK;
 }
 
 /* Every grid in turn, each one's vertices numbered after the last's. */
@@ -5679,24 +5805,14 @@ static dvr_result dvr__scene_grids_prepare(dvr_scene *scene, const dvr_scene_des
     size_t offset = 0;
     for (size_t i = 0; i < desc->grid_count; i++) {
         dvr__grid *G = &scene->grids[i];
-        const dvr_grid *g = &desc->grids[i];
-        int structured = dvr__is_structured(g);
-        G->g = *g;
+        G->g = desc->grids[i];
         G->vertex_offset = offset;
-        G->vertex_count = structured ? (size_t)g->ni * (size_t)g->nj * (size_t)g->nk
-                                     : g->point_count;
-        G->cell_count = structured ? (size_t)(g->ni - 1) * (size_t)(g->nj - 1) * (size_t)(g->nk - 1)
-                                   : g->cell_count;
-        offset += G->vertex_count;
-        dvr_result r = structured ? dvr__grid_prepare(scene, G, err) : dvr__grid_prepare_points(scene, G, i, err);
+        dvr_result r = dvr__grid_setup(scene, G, i, err);
         if (r != DVR_OK) return r;
+        offset += G->vertex_count;
     }
     scene->vertex_count = offset;
-    if (!(scene->info.bounds[0] <= scene->info.bounds[3]))
-        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "scene: no vertex has finite coordinates");
-    if (!(scene->info.scalar_range[0] <= scene->info.scalar_range[1]))
-        scene->info.scalar_range[0] = scene->info.scalar_range[1] = 0;
-    return DVR_OK;
+    return dvr__scene_sum(scene, err);
 }
 
 /* The hierarchy, built once, on demand or at creation. The tree and the models are added under the
@@ -5816,6 +5932,7 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     scene->leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
     scene->no_models = desc->no_models != 0;
     scene->threads = desc->thread_count > 1 ? desc->thread_count : 1;
+    scene->at_create = desc->hierarchy == DVR_HIERARCHY_AT_CREATE;
 #ifndef DVR_NO_THREADS
     scene->has_lock = pthread_mutex_init(&scene->lock, NULL) == 0;
     if (!scene->has_lock) {
@@ -5844,6 +5961,127 @@ DVR_DEF void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info
     dvr__scene_lock(scene, 0);
 }
 
+/* ---- scenes updated in place ------------------------------------------ */
+/* A grid's new arrays are prepared as at creation into a new dvr__grid, beside the old one; then it
+   takes the old one's place, the scene's info is summed again, and what was built of the tree and
+   the models (all of it with DVR_HIERARCHY_AT_CREATE) is built again when what it was made of
+   changed: the tree when the positions or the drawn cells changed, the models always. If any of
+   that fails, the old grid, info, tree and models are put back. */
+
+/* Whether two preparations of a grid give the same polygons (the same drawn cells). */
+static int dvr__grid_same_polygons(const dvr__grid *a, const dvr__grid *b)
+{
+    if (dvr__is_structured(&a->g))
+        return !a->bad_cell == !b->bad_cell
+               && (!a->bad_cell || memcmp(a->bad_cell, b->bad_cell, (a->cell_count + 7) / 8) == 0);
+    if (a->g.kind == DVR_GRID_SURFACE) return 1;
+    return a->tri_count == b->tri_count && memcmp(a->tri, b->tri, 3 * a->tri_count * sizeof(uint32_t)) == 0
+           && memcmp(a->tri_boundary, b->tri_boundary, (a->tri_count + 7) / 8) == 0;
+}
+
+/* Grid gi becomes *T; on success *T holds the old grid, on failure still the new one (the caller
+   releases it either way). */
+static dvr_result dvr__scene_swap_grid(dvr_scene *s, size_t gi, dvr__grid *T, int tree, dvr_error *err)
+{
+    dvr__grid old = s->grids[gi];
+    dvr_scene old_s = *s;                 /* the tree, models and info as they were (its lock unused) */
+    int rebuild_tree = s->tree_built || s->at_create, rebuild_models = s->models_built || s->at_create;
+    s->grids[gi] = *T;
+    if (tree) {
+        s->tid = s->always = NULL;
+        s->nodes = NULL;
+        s->tid_count = s->always_count = s->node_count = 0;
+        s->max_cell = 0;
+        s->tree_built = 0;
+        s->info.kdtree_nodes = s->info.kdtree_polygons = 0;
+        s->info.kdtree_bytes = 0;
+    }
+    s->model = NULL;
+    s->models_built = 0;
+    s->info.models_bytes = 0;
+    s->info.model_error_max = 0;
+    dvr_result r = dvr__scene_sum(s, err);
+    if (r == DVR_OK && (rebuild_tree || rebuild_models))
+        r = dvr__hierarchy_build(s, rebuild_models, s->threads, err);
+    if (r != DVR_OK) {
+        dvr__free(&s->allocator, s->model);
+        if (tree) {
+            dvr__free(&s->allocator, s->tid);
+            dvr__free(&s->allocator, s->always);
+            dvr__free(&s->allocator, s->nodes);
+        }
+        s->grids[gi] = old;
+        s->tid = old_s.tid;
+        s->always = old_s.always;
+        s->nodes = old_s.nodes;
+        s->model = old_s.model;
+        s->tid_count = old_s.tid_count;
+        s->always_count = old_s.always_count;
+        s->node_count = old_s.node_count;
+        s->max_cell = old_s.max_cell;
+        s->tree_built = old_s.tree_built;
+        s->models_built = old_s.models_built;
+        s->info = old_s.info;
+        return r;
+    }
+    dvr__free(&s->allocator, old_s.model);
+    if (tree) {
+        dvr__free(&s->allocator, old_s.tid);
+        dvr__free(&s->allocator, old_s.always);
+        dvr__free(&s->allocator, old_s.nodes);
+    }
+    *T = old;
+    return DVR_OK;
+}
+
+/* Grid gi with the struct g, prepared and swapped in; `tree`: the positions changed. */
+static dvr_result dvr__scene_update(dvr_scene *scene, size_t gi, const dvr_grid *g, int tree, dvr_error *err)
+{
+    size_t n;
+    dvr_result r = dvr__grid_check(g, gi, &n, err);
+    if (r != DVR_OK) return r;
+    dvr__grid T;
+    memset(&T, 0, sizeof T);
+    T.g = *g;
+    T.vertex_offset = scene->grids[gi].vertex_offset;
+    r = dvr__grid_setup(scene, &T, gi, err);
+    if (r == DVR_OK) r = dvr__scene_swap_grid(scene, gi, &T, tree || !dvr__grid_same_polygons(&scene->grids[gi], &T), err);
+    dvr__grid_release(&scene->allocator, &T);
+    return r == DVR_OK ? dvr__ok(err) : r;
+}
+
+static dvr_result dvr__update_check(const dvr_scene *scene, size_t gi, dvr_error *err)
+{
+    if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "update: scene is NULL");
+    if (gi >= scene->grid_count)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "update: grid %zu, but the scene has grids 0 .. %zu",
+                         gi, scene->grid_count - 1);
+    return DVR_OK;
+}
+
+DVR_DEF dvr_result dvr_scene_update_scalars(dvr_scene *scene, size_t grid, const void *scalar, dvr_error *err)
+{
+    dvr_result r = dvr__update_check(scene, grid, err);
+    if (r != DVR_OK) return r;
+    dvr_grid g = scene->grids[grid].g;
+    if (g.kind == DVR_GRID_SURFACE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "update: grid %zu is a surface, which has no scalars", grid);
+    if (scalar) g.scalar = scalar;
+    return dvr__scene_update(scene, grid, &g, 0, err);
+}
+
+DVR_DEF dvr_result dvr_scene_update_points(dvr_scene *scene, size_t grid, const void *x, const void *y,
+                                           const void *z, dvr_error *err)
+{
+    dvr_result r = dvr__update_check(scene, grid, err);
+    if (r != DVR_OK) return r;
+    dvr_grid g = scene->grids[grid].g;
+    if (x) g.x = x;
+    if (y) g.y = y;
+    if (z) g.z = z;
+    return dvr__scene_update(scene, grid, &g, 1, err);
+}
+
 /* ---- transfer functions and images ------------------------------------ */
 DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT])
 {
@@ -5866,6 +6104,101 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
     for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++)
         out[i] = (dvr_tf_point){ lo + (hi - lo) * i / (DVR_TF_DEFAULT_POINT_COUNT - 1), rgb[i][0], rgb[i][1],
                                  rgb[i][2], top * tau[i] };
+}
+
+/* ---- colour maps ------------------------------------------------------ */
+/* The knots of each map: the published table, linearly interpolated, reduced to the fewest knots
+   that give it back within half an 8-bit step (tools/make_colormaps.py writes these tables and
+   names the sources). */
+static const unsigned short dvr__cmap_knots[][4] = {    /* t, r, g, b in 1/10000 */
+    /* viridis */
+    { 0, 2670, 49, 3294 }, { 275, 2760, 442, 3702 }, { 784, 2832, 1157, 4361 },
+    { 1255, 2788, 1755, 4834 }, { 1725, 2651, 2330, 5166 }, { 2275, 2412, 2965, 5397 },
+    { 3059, 2031, 3797, 5539 }, { 4314, 1519, 5007, 5576 }, { 5137, 1244, 5780, 5483 },
+    { 5569, 1197, 6185, 5363 }, { 5882, 1281, 6477, 5235 }, { 6196, 1501, 6766, 5066 },
+    { 6510, 1858, 7049, 4853 }, { 6902, 2461, 7389, 4520 }, { 7333, 3278, 7740, 4066 },
+    { 7843, 4401, 8111, 3410 }, { 8431, 5857, 8467, 2499 }, { 9137, 7729, 8779, 1311 },
+    { 9373, 8353, 8860, 1026 }, { 9529, 8762, 8911, 952 }, { 9686, 9162, 8961, 1007 },
+    { 9882, 9649, 9023, 1239 }, { 10000, 9932, 9062, 1439 },
+    /* magma */
+    { 0, 15, 5, 139 }, { 157, 60, 48, 371 }, { 471, 248, 207, 1007 },
+    { 1020, 834, 562, 2208 }, { 1373, 1294, 679, 3054 }, { 1725, 1848, 657, 3880 },
+    { 1961, 2253, 604, 4317 }, { 2196, 2654, 602, 4618 }, { 2510, 3167, 717, 4854 },
+    { 2980, 3904, 1004, 5019 }, { 3647, 4943, 1415, 5080 }, { 4314, 6009, 1777, 5004 },
+    { 4941, 7035, 2106, 4790 }, { 5569, 8048, 2499, 4421 }, { 6039, 8742, 2919, 4062 },
+    { 6431, 9219, 3411, 3774 }, { 6784, 9531, 3976, 3614 }, { 7098, 9716, 4542, 3610 },
+    { 7412, 9835, 5133, 3742 }, { 7804, 9922, 5875, 4063 }, { 8275, 9968, 6755, 4613 },
+    { 8824, 9967, 7768, 5410 }, { 9451, 9921, 8915, 6471 }, { 10000, 9871, 9914, 7495 },
+    /* inferno */
+    { 0, 15, 5, 139 }, { 118, 45, 34, 309 }, { 431, 224, 172, 973 },
+    { 745, 564, 346, 1684 }, { 1098, 1046, 470, 2534 }, { 1412, 1558, 446, 3253 },
+    { 1647, 1973, 384, 3675 }, { 1882, 2383, 366, 3964 }, { 2196, 2908, 456, 4186 },
+    { 2627, 3603, 692, 4315 }, { 3176, 4474, 1016, 4311 }, { 3765, 5409, 1347, 4151 },
+    { 4353, 6340, 1690, 3837 }, { 4941, 7241, 2097, 3374 }, { 5529, 8071, 2627, 2789 },
+    { 6078, 8737, 3269, 2169 }, { 6627, 9265, 4054, 1503 }, { 7137, 9613, 4887, 843 },
+    { 7529, 9784, 5579, 349 }, { 7686, 9829, 5866, 247 }, { 7843, 9860, 6158, 256 },
+    { 8000, 9876, 6453, 399 }, { 8235, 9875, 6904, 800 }, { 8588, 9812, 7591, 1569 },
+    { 8902, 9698, 8208, 2387 }, { 9176, 9568, 8741, 3240 }, { 9412, 9476, 9174, 4107 },
+    { 9608, 9479, 9493, 4914 }, { 9804, 9618, 9759, 5719 }, { 10000, 9884, 9984, 6449 },
+    /* plasma */
+    { 0, 504, 298, 5280 }, { 118, 862, 261, 5427 }, { 353, 1406, 217, 5670 },
+    { 824, 2280, 160, 6049 }, { 1451, 3314, 63, 6413 }, { 1961, 4116, 6, 6577 },
+    { 2353, 4715, 57, 6599 }, { 2667, 5179, 216, 6541 }, { 3020, 5682, 558, 6395 },
+    { 3569, 6410, 1165, 6021 }, { 4353, 7319, 2050, 5316 }, { 5255, 8197, 3068, 4483 },
+    { 6196, 8961, 4157, 3664 }, { 7020, 9492, 5178, 2957 }, { 7725, 9806, 6130, 2346 },
+    { 8353, 9938, 7047, 1830 }, { 8824, 9925, 7780, 1529 }, { 9176, 9840, 8353, 1425 },
+    { 9529, 9684, 8946, 1470 }, { 9804, 9517, 9417, 1529 }, { 9922, 9442, 9619, 1469 },
+    { 10000, 9400, 9752, 1313 },
+    /* cividis */
+    { 0, 0, 1351, 3048 }, { 510, 0, 1708, 3931 }, { 745, 0, 1869, 4355 },
+    { 824, 0, 1910, 4411 }, { 902, 36, 1959, 4416 }, { 1059, 584, 2066, 4395 },
+    { 1216, 956, 2176, 4366 }, { 1490, 1429, 2370, 4314 }, { 1961, 2044, 2698, 4251 },
+    { 2745, 2871, 3241, 4234 }, { 3765, 3808, 3952, 4357 }, { 4627, 4551, 4567, 4590 },
+    { 5059, 4923, 4882, 4715 }, { 5843, 5668, 5467, 4700 }, { 6706, 6522, 6137, 4537 },
+    { 7529, 7365, 6806, 4240 }, { 8235, 8111, 7408, 3852 }, { 8824, 8751, 7931, 3397 },
+    { 9294, 9277, 8365, 2906 }, { 9647, 9685, 8698, 2413 }, { 9843, 9922, 8884, 2055 },
+    { 9882, 9948, 8930, 2034 }, { 10000, 9957, 9093, 2178 },
+    /* cool-to-warm */
+    { 0, 2300, 2990, 7540 }, { 586, 2994, 4002, 8400 }, { 1133, 3681, 4908, 9056 },
+    { 1641, 4352, 5702, 9519 }, { 2148, 5046, 6431, 9831 }, { 2617, 5695, 7034, 9978 },
+    { 3086, 6341, 7557, 9987 }, { 3555, 6970, 7989, 9859 }, { 4062, 7616, 8343, 9569 },
+    { 4570, 8208, 8569, 9131 }, { 5000, 8654, 8654, 8653 }, { 5469, 9118, 8388, 7979 },
+    { 5938, 9446, 8010, 7268 }, { 6445, 9650, 7481, 6474 }, { 6953, 9699, 6838, 5672 },
+    { 7461, 9597, 6091, 4879 }, { 7969, 9348, 5251, 4110 }, { 8516, 8924, 4248, 3323 },
+    { 9062, 8350, 3131, 2592 }, { 9453, 7856, 2221, 2111 }, { 9688, 7529, 1575, 1839 },
+    { 9844, 7299, 1034, 1666 }, { 9922, 7181, 677, 1582 }, { 9961, 7121, 442, 1541 },
+    { 10000, 7060, 160, 1500 },
+};
+static const struct { const char *name; int first, count; } dvr__cmaps[] = {
+    { "viridis", 0, 23 }, { "magma", 23, 24 }, { "inferno", 47, 30 },
+    { "plasma", 77, 22 }, { "cividis", 99, 23 }, { "cool-to-warm", 122, 25 }
+};
+
+DVR_DEF dvr_result dvr_tf_colormap(const char *name, double lo, double hi, double tau_lo, double tau_hi,
+                                   dvr_tf_point out[DVR_TF_COLORMAP_MAX_POINTS], size_t *out_count,
+                                   dvr_error *err)
+{
+    if (!name || !out || !out_count)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "colormap: name, out and out_count must be given");
+    if (!(lo < hi) || !isfinite(lo) || !isfinite(hi))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "colormap: needs finite lo < hi, got [%g, %g]", lo, hi);
+    if (!(tau_lo >= 0) || !(tau_hi >= 0) || !isfinite(tau_lo) || !isfinite(tau_hi))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                         "colormap: tau_lo and tau_hi must be finite and >= 0, got %g and %g", tau_lo, tau_hi);
+    size_t m = 0, count = sizeof dvr__cmaps / sizeof dvr__cmaps[0];
+    while (m < count && strcmp(name, dvr__cmaps[m].name) != 0) m++;
+    if (m == count)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "colormap: unknown map '%.64s'; the maps are viridis, "
+                         "magma, inferno, plasma, cividis and cool-to-warm", name);
+    for (int k = 0; k < dvr__cmaps[m].count; k++) {
+        const unsigned short *q = dvr__cmap_knots[dvr__cmaps[m].first + k];
+        double t = q[0] / 10000.0;
+        int last = k + 1 == dvr__cmaps[m].count;
+        out[k] = (dvr_tf_point){ last ? hi : lo + (hi - lo) * t, q[1] / 10000.0, q[2] / 10000.0,
+                                 q[3] / 10000.0, last ? tau_hi : tau_lo + (tau_hi - tau_lo) * t };
+    }
+    *out_count = (size_t)dvr__cmaps[m].count;
+    return dvr__ok(err);
 }
 
 /* The digits go to strtod with no decimal point in them, as an integer and a shifted exponent
@@ -5999,6 +6332,30 @@ DVR_DEF void dvr_image_to_rgba8(const dvr_image *image, const float background[3
             o[4 * x + 3] = 255;
         }
     }
+}
+
+DVR_DEF dvr_result dvr_image_write_png(const dvr_image *image, const float background[3], const char *path,
+                                       dvr_error *err)
+{
+    if (!image || !image->rgba || !path)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "png: image, its rgba and path must be given");
+    if (image->width < 1 || image->height < 1 || image->width > DVR_MAX_IMAGE_SIZE
+        || image->height > DVR_MAX_IMAGE_SIZE)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "png: image size %d x %d is outside 1 .. %d",
+                         image->width, image->height, DVR_MAX_IMAGE_SIZE);
+#ifdef DVR_PNG
+    unsigned char *px = (unsigned char *)DVR_MALLOC(4 * (size_t)image->width * (size_t)image->height);
+    if (!px) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "png: out of memory");
+    dvr_image_to_rgba8(image, background, px);
+    int ok = stbi_write_png(path, image->width, image->height, 4, px, 4 * image->width);
+    DVR_FREE(px);
+    if (!ok) return dvr__fail(err, DVR_ERROR_IO, "png: cannot write '%s'", path);
+    return dvr__ok(err);
+#else
+    (void)background;
+    return dvr__fail(err, DVR_ERROR_UNSUPPORTED, "png: dvr.h was compiled without DVR_PNG (define it where "
+                     "DVR_IMPLEMENTATION is, with stb_image_write.h on the include path)");
+#endif
 }
 
 /* ---- the defaults, resolved in one place (the table at the top: DEFAULTS) */

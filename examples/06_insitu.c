@@ -1,0 +1,207 @@
+/* 06_insitu: a simulation that renders itself every few steps.
+
+       build/06_insitu [--move] [--steps N] [--every K] [--frames PREFIX] [--size N]
+
+   A small explicit solver on an overset pair: a Cartesian background grid with an IBLANK hole
+   and a curvilinear O-grid around a cylinder. Dye is carried by the potential flow past the
+   cylinder, by semi-Lagrangian steps (each point takes the value at its departure point, from the
+   O-grid near the body and from the background elsewhere). Every K steps the scene takes the new
+   values through dvr_scene_update_scalars and renders a frame, PREFIX0000.png and on; the colours
+   come from one fixed colour map, so every frame shares them. With --move the cylinder heaves up
+   and down and the O-grid follows it through dvr_scene_update_points. Prints per frame the
+   solver's time per step and the update and render times. */
+#define DVR_IMPLEMENTATION
+#define DVR_PNG
+#include "dvr.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+enum { BI = 97, BJ = 65, BK = 9, OI = 73, OJ = 25, OK = BK };
+#define X0 (-4.0)
+#define X1 8.0
+#define Y0 (-4.0)
+#define Y1 4.0
+#define Z0 (-1.0)
+#define Z1 1.0
+#define R0 1.0        /* the cylinder */
+#define R1 2.5        /* the O-grid's outer radius */
+#define AMPLITUDE 0.5 /* of the heave, with --move */
+#define PI 3.14159265358979323846
+
+typedef struct { double cy; float *x, *y, *z; } ogrid;   /* the O-grid at one instant */
+
+static float bx[BI], by[BJ], bz[BK];    /* background: axis arrays */
+static int hole[BI * BJ * BK];
+static float *bs[2], *os[2];            /* scalars, this step and the next */
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void o_place(ogrid *o, double cy)   /* the O-grid's points around (0, cy) */
+{
+    o->cy = cy;
+    for (int k = 0; k < OK; k++)
+        for (int j = 0; j < OJ; j++)
+            for (int i = 0; i < OI; i++) {
+                double t = 2 * PI * i / (OI - 1), r = R0 + (R1 - R0) * j / (OJ - 1);
+                size_t v = (size_t)i + OI * ((size_t)j + OJ * (size_t)k);
+                o->x[v] = (float)(r * cos(t));
+                o->y[v] = (float)(cy + r * sin(t));
+                o->z[v] = bz[k];
+            }
+}
+
+static float dye0(double x, double y, double z)   /* five blobs upstream, thinner to the span's ends */
+{
+    double s = 0;
+    for (int b = 0; b < 5; b++) s += exp(-((x + 2.8) * (x + 2.8) + (y + 1.6 - 0.8 * b) * (y + 1.6 - 0.8 * b)) / 0.08);
+    return (float)(s * exp(-z * z / 0.6));
+}
+
+static void flow(double cy, double x, double y, double *u, double *v)  /* potential flow, U = 1 */
+{
+    double X = x, Y = y - cy, r2 = X * X + Y * Y;
+    if (r2 < R0 * R0) { *u = *v = 0; return; }
+    *u = 1 - R0 * R0 * (X * X - Y * Y) / (r2 * r2);
+    *v = -2 * R0 * R0 * X * Y / (r2 * r2);
+}
+
+static double lerp2(const float *s, int ni, int nj, int k, double fi, double fj)
+{
+    int i = (int)fi, j = (int)fj;
+    if (i > ni - 2) i = ni - 2;
+    if (j > nj - 2) j = nj - 2;
+    double a = fi - i, b = fj - j;
+    const float *p = s + (size_t)i + (size_t)ni * ((size_t)j + (size_t)nj * (size_t)k);
+    return (1 - b) * ((1 - a) * p[0] + a * p[1]) + b * ((1 - a) * p[ni] + a * p[ni + 1]);
+}
+
+/* The old field at (x, y) in plane k: from the O-grid near the body, else the background. */
+static double donor(double cy, int k, double x, double y)
+{
+    double X = x, Y = y - cy, r = sqrt(X * X + Y * Y);
+    if (r < R0) return 0;
+    if (r < R1 - 0.2) {
+        double t = atan2(Y, X);
+        if (t < 0) t += 2 * PI;
+        return lerp2(os[0], OI, OJ, k, t / (2 * PI) * (OI - 1), (r - R0) / (R1 - R0) * (OJ - 1));
+    }
+    double fi = (x - X0) / (X1 - X0) * (BI - 1), fj = (y - Y0) / (Y1 - Y0) * (BJ - 1);
+    if (fi < 0 || fj < 0 || fi > BI - 1 || fj > BJ - 1) return 0;
+    return lerp2(bs[0], BI, BJ, k, fi, fj);
+}
+
+/* One semi-Lagrangian step of length dt; the cylinder moves from cy0 to o->cy. */
+static void step(double dt, double cy0, const ogrid *o)
+{
+    for (int k = 0; k < BK; k++)
+        for (int j = 0; j < BJ; j++)
+            for (int i = 0; i < BI; i++) {
+                double u, v;
+                flow(o->cy, bx[i], by[j], &u, &v);
+                bs[1][i + BI * (j + BJ * k)] = (float)donor(cy0, k, bx[i] - u * dt, by[j] - v * dt);
+            }
+    for (size_t p = 0; p < (size_t)OI * OJ * OK; p++) {
+        double u, v;
+        flow(o->cy, o->x[p], o->y[p], &u, &v);
+        os[1][p] = (float)donor(cy0, (int)(p / (OI * OJ)), o->x[p] - u * dt, o->y[p] - v * dt);
+    }
+    float *t = bs[0]; bs[0] = bs[1]; bs[1] = t;
+    t = os[0]; os[0] = os[1]; os[1] = t;
+}
+
+int main(int argc, char **argv)
+{
+    int move = 0, steps = 240, every = 20, size = 400;
+    const char *prefix = "insitu";
+    for (int a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--move")) move = 1;
+        else if (!strcmp(argv[a], "--steps") && a + 1 < argc) steps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--every") && a + 1 < argc) every = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--frames") && a + 1 < argc) prefix = argv[++a];
+        else if (!strcmp(argv[a], "--size") && a + 1 < argc) size = atoi(argv[++a]);
+        else { fprintf(stderr, "usage: %s [--move] [--steps N] [--every K] [--frames PREFIX] "
+                               "[--size N]\n", argv[0]); return 2; }
+    }
+    if (steps < 1 || every < 1 || size < 16 || size > 4096) { fprintf(stderr, "bad option\n"); return 2; }
+
+    for (int i = 0; i < BI; i++) bx[i] = (float)(X0 + (X1 - X0) * i / (BI - 1));
+    for (int j = 0; j < BJ; j++) by[j] = (float)(Y0 + (Y1 - Y0) * j / (BJ - 1));
+    for (int k = 0; k < BK; k++) bz[k] = (float)(Z0 + (Z1 - Z0) * k / (BK - 1));
+    size_t nb = (size_t)BI * BJ * BK, no = (size_t)OI * OJ * OK;
+    ogrid o[2];
+    for (int b = 0; b < 2; b++) {
+        bs[b] = calloc(nb, sizeof(float));
+        os[b] = calloc(no, sizeof(float));
+        o[b].x = malloc(no * sizeof(float)); o[b].y = malloc(no * sizeof(float));
+        o[b].z = malloc(no * sizeof(float));
+        if (!bs[b] || !os[b] || !o[b].x || !o[b].y || !o[b].z) { fprintf(stderr, "out of memory\n"); return 1; }
+    }
+    /* The hole: background points within R0 + 0.1 of any place the cylinder's axis visits. */
+    for (size_t p = 0; p < nb; p++) {
+        double x = bx[p % BI], y = by[p / BI % BJ], d = fabs(y) - (move ? AMPLITUDE : 0);
+        hole[p] = sqrt(x * x + (d > 0 ? d * d : 0)) > R0 + 0.1;
+    }
+    for (size_t p = 0; p < nb; p++) bs[0][p] = dye0(bx[p % BI], by[p / BI % BJ], bz[p / (BI * BJ)]);
+    o_place(&o[0], 0.0);
+    for (size_t p = 0; p < no; p++) os[0][p] = dye0(o[0].x[p], o[0].y[p], o[0].z[p]);
+
+    dvr_grid g[2] = {
+        { .kind = DVR_GRID_RECTILINEAR, .ni = BI, .nj = BJ, .nk = BK, .x = bx, .y = by, .z = bz,
+          .scalar = bs[0], .iblank = hole },
+        { .kind = DVR_GRID_CURVILINEAR, .ni = OI, .nj = OJ, .nk = OK, .x = o[0].x, .y = o[0].y,
+          .z = o[0].z, .scalar = os[0] } };
+    dvr_scene *scene;
+    dvr_error err;
+    if (dvr_scene_create(&(dvr_scene_desc){ .grids = g, .grid_count = 2 }, &scene, &err)) {
+        fprintf(stderr, "%s\n", err.message); return 1;
+    }
+    dvr_tf_point tf[DVR_TF_COLORMAP_MAX_POINTS];
+    size_t tf_count;
+    if (dvr_tf_colormap("viridis", 0.05, 1.0, 0.0, 6.0, tf, &tf_count, &err)) {
+        fprintf(stderr, "%s\n", err.message); return 1;
+    }
+    tf[0].tau = 0;   /* below 0.05: clear */
+    float *rgba = malloc((size_t)size * size * 4 * sizeof(float));
+    if (!rgba) { fprintf(stderr, "out of memory\n"); return 1; }
+    dvr_image image = { size, size, rgba };
+    dvr_render_desc rd = { .view = { .rotate = { -35, 0, 0 }, .scale = 1.3 },
+                           .tf = { tf, tf_count }, .thread_count = 2 };
+    double dt = 0.02, t_step = 0;
+    int cur = 0;
+    for (int s = 1; s <= steps; s++) {
+        double t0 = now(), cy0 = o[cur].cy;
+        if (move) {
+            cur = !cur;
+            o_place(&o[cur], AMPLITUDE * sin(2 * PI * s * dt / 2.0));
+        }
+        step(dt, cy0, &o[cur]);
+        t_step += now() - t0;
+        if (s % every) continue;
+        double t1 = now();
+        int rc = dvr_scene_update_scalars(scene, 0, bs[0], &err) ||
+                 dvr_scene_update_scalars(scene, 1, os[0], &err) ||
+                 (move && dvr_scene_update_points(scene, 1, o[cur].x, o[cur].y, o[cur].z, &err));
+        double t2 = now();
+        if (!rc) rc = dvr_render(scene, &rd, &image, NULL, &err);
+        double t3 = now();
+        char path[4096];
+        snprintf(path, sizeof path, "%s%04d.png", prefix, s / every - 1);
+        if (!rc) rc = dvr_image_write_png(&image, (const float[3]){ 1, 1, 1 }, path, &err);
+        if (rc) { fprintf(stderr, "%s\n", err.message); return 1; }
+        printf("frame %d (step %d): solver %.4f s per step, update %.4f s, render %.4f s -> %s\n",
+               s / every - 1, s, t_step / every, t2 - t1, t3 - t2, path);
+        t_step = 0;
+    }
+    dvr_scene_destroy(scene);
+    for (int b = 0; b < 2; b++) { free(bs[b]); free(os[b]); free(o[b].x); free(o[b].y); free(o[b].z); }
+    free(rgba);
+    return 0;
+}
