@@ -3911,11 +3911,10 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 
 static dvr_result dvr__tf_check(const dvr_transfer_function *tf, dvr_error *err)
 {
-    size_t i;
     if (!tf->points || tf->point_count == 0)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "transfer function: needs at least one control point");
-    for (i = 0; i < tf->point_count; i++) {
+    for (size_t i = 0; i < tf->point_count; i++) {
         const dvr_tf_point *p = &tf->points[i];
         if (!isfinite(p->value) || !isfinite(p->r) || !isfinite(p->g) || !isfinite(p->b)
             || !isfinite(p->tau))
@@ -3933,16 +3932,14 @@ static dvr_result dvr__tf_check(const dvr_transfer_function *tf, dvr_error *err)
     return DVR_OK;
 }
 
+/* The lookup bins, and the table rule's Psi table. */
 static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
 {
     dvr__tf *tf = &f->tf;
-    double span;
-    int b;
-    size_t i = 0;
     tf->p = f->desc->tf.points;
     tf->n = f->desc->tf.point_count;
     tf->v0 = tf->p[0].value;
-    span = tf->p[tf->n - 1].value - tf->v0;
+    double span = tf->p[tf->n - 1].value - tf->v0;
     tf->bins = tf->n > 1 && span > 0 ? 1024 : 1;
     tf->inv_bin = span > 0 ? tf->bins / span : 0;
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
@@ -3954,19 +3951,18 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
             return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the Psi table");
         dvr__int_psi_table_build(f->psi_table, DVR__PSI_TABLE);
     }
-    for (b = 0; b < tf->bins; b++) {
-        double start = tf->v0 + b / tf->inv_bin;
-        if (tf->inv_bin == 0) start = tf->v0;
+    size_t i = 0;
+    for (int b = 0; b < tf->bins; b++) {
+        double start = tf->inv_bin == 0 ? tf->v0 : tf->v0 + b / tf->inv_bin;
         while (i + 2 < tf->n && tf->p[i + 1].value <= start) i++;
         tf->bin_first[b] = (int)i;
     }
     return DVR_OK;
 }
 
-/* rgb and tau at scalar v into out (constant beyond the end points; at a
-   repeated value the later point holds; NaN gives nothing), and returns
-   how many control points have a value <= v: two segment ends with the
-   same count have no control point between them. */
+/* rgb and tau at scalar v into out (constant beyond the end points; at a repeated value the later
+   point holds; NaN gives 0), and returns how many control points have a value <= v: two segment
+   ends with the same count have no control point between them. */
 static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
 {
     const dvr_tf_point *p = tf->p;
@@ -4003,59 +3999,39 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
 }
 
 /* ---- >>impl-rules ------------------------------------------------------ */
-/* The segment rules: what a segment contributes to its pixel. The seam the pixels call is
-   dvr__segment_rgba, at the end of this section.
+/* The segment rules (dvr_segment_rule, >>api-render): what a segment contributes to its pixel,
+   through dvr__segment_rgba (the seam, at the end of this section).
 
    THE MODEL. Emission-absorption, particle form (Max 1995). Along a segment of world length L, s in
    [0, L] from the front, the scalar is linear from sf to sb, tau(s) and the colour C(s) come from
-   the transfer function (piecewise linear in the scalar, constant beyond the end points, a repeated
-   value a step whose later point holds at and above it), and
+   the transfer function (>>api-tf), and the output is I (premultiplied) and alpha = 1 - T:
+       I = integral_0^L C(s) tau(s) exp(-integral_0^s tau) ds,   T = exp(-integral_0^L tau).
+   The average rule takes tau and C at (sf + sb)/2 (alpha = 1 - exp(-tau L)); the exact rule splits
+   the segment at every control point strictly between sf and sb (at a step: different values
+   either side), takes each piece, tau and colour linear along it, in closed form (Williams & Max
+   1992), and composites them front to back; the table rule is the exact one with Psi bilinear from
+   a table (partial pre-integration, Moreland & Angel 2004). An empty segment (L <= 0, L or an end
+   NaN, no points) gives 0, 0, 0, 0. The output (out_rgba: premultiplied r, g, b, then alpha) is
+   finite, with alpha in [0, 1] and colour >= 0, for any such input. Nothing here allocates or keeps
+   state; everything is in double.
 
-       I = integral_0^L C(s) tau(s) exp(-integral_0^s tau) ds,
-       T = exp(-integral_0^L tau),   output (I premultiplied, alpha = 1 - T).
-
-   THE RULES (out_rgba: premultiplied r, g, b, then alpha)
-     average  the paper's (§3.4): the transfer function at (sf + sb)/2,
-              alpha = 1 - exp(-tau L)
-     exact    dvr__int_segment_exact: the segment is split at every control
-              point strictly between sf and sb (a step: different values
-              left and right of the split), each piece, with tau and the
-              colour linear along it, in closed form (dvr__int_piece;
-              Williams & Max 1992), composited front to back
-     table    dvr__int_segment_table: the same with Psi from a table that
-              does not depend on the transfer function (partial pre-integration, Moreland & Angel
-              2004), bilinear lookup
-   An empty segment (L <= 0, L or an end NaN, no points) gives 0, 0, 0, 0;
-   sf == sb gives the homogeneous segment at the value there. The output is
-   finite with alpha in [0, 1] and colour >= 0 for any such input. Nothing
-   here allocates or keeps state; everything is in double.
-
-   ONE PIECE. Optical depths a = tau_f l, b = tau_b l at its ends, zeta = exp(-(a+b)/2), alpha = 1 -
-   zeta,
-       Psi(a,b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt, c = C_b (Psi - zeta) + C_f (1 - Psi).
-   1 - Psi and Psi - zeta are computed each without cancellation where it matters (thin pieces keep
-   c/alpha = C to 1e-15, not 1e-16/alpha).
+   ONE PIECE. Optical depths a = tau_f l, b = tau_b l at its ends, zeta = exp(-(a+b)/2), alpha =
+   1 - zeta, Psi(a,b) = integral_0^1 exp(-a t - (b-a) t^2/2) dt, colour c = C_b (Psi - zeta) + C_f
+   (1 - Psi). 1 - Psi and Psi - zeta are each computed without cancellation where it matters (thin
+   pieces keep c/alpha = C to 1e-15, not 1e-16/alpha).
 
    PSI, by branch (dvr__int_psi_eval), m = max(a, b), d = b - a:
-     m <= 0.08     a Taylor series in a and b to order 9, no exp at all
-                   (truncation <= 1.5e-16 relative to 1 - Psi)
-     m <= 1        8-point Gauss-Legendre on the smooth integrand (8 points
-                   are good to 1e-16 only up to m = 1)
-     |d| <= 1e-3   about the homogeneous case: Psi = sum_k (-d/2)^k/k!
-                   M_2k(a), M_k = integral t^k exp(-a t) dt, M_0 = -expm1(-a)/a (a > 0.999 here, so
-                   the upward recurrence for M_k is stable enough), to k = 4
-     d > 0         Psi = sqrt(pi)/s (erfcx(a/s) - zeta erfcx(b/s)), s = sqrt(2d)
-     d < 0         Psi = 2/s (D(a/s) - zeta D(b/s)), s = sqrt(-2d), D Dawson
+     m <= 0.08    a Taylor series in a and b to order 9, no exp (truncation <= 1.5e-16 of 1 - Psi)
+     m <= 1       8-point Gauss-Legendre on the smooth integrand (good to 1e-16 only up to m = 1)
+     |d| <= 1e-3  about the homogeneous case: Psi = sum_k (-d/2)^k/k! M_2k(a) to k = 4, M_k =
+                  integral t^k exp(-a t) dt, M_0 = -expm1(-a)/a (a > 0.999 here, so the upward
+                  recurrence for M_k is stable enough)
+     d > 0        Psi = sqrt(pi)/s (erfcx(a/s) - zeta erfcx(b/s)), s = sqrt(2d)
+     d < 0        Psi = 2/s (D(a/s) - zeta D(b/s)), s = sqrt(-2d), D Dawson
    zeta enters the closed forms directly: exp(x_a^2 - x_b^2) from the scaled arguments would cancel
-   catastrophically. In the closed-form branches a + b > 1, so the two terms cancel by at most
-   ~2.5x. An infinite a or b gives Psi = 0.
-
-   ERFCX, DAWSON. For 0 <= x < 10: Taylor series about the nearest x0 = k/8 (|x - x0| <= 1/16, 13
-   terms) from the function's value at x0 (a table of 81 values from 40-digit arithmetic, rounded)
-   and the recurrences of erfcx' = 2x erfcx - 2/sqrt(pi) and D' = 1 - 2x D. For x >= 10: the
-   asymptotic series, 14 terms (the next < 1e-17). x < 0 by symmetry. tests/test_integrate.c bounds
-   each against long-double quadrature, and the exact rule against an independent quadrature of the
-   definition. */
+   catastrophically. There a + b > 1, so the two terms cancel by at most ~2.5x. An infinite a or b
+   gives Psi = 0. tests/test_integrate.c bounds the exact rule against an independent quadrature
+   of the definition, and erfcx and D (below) against long-double quadrature. */
 
 #define DVR__INT_SERIES_MAX 0.08     /* Taylor series for max(a, b) <= this */
 #define DVR__INT_GL_N 8              /* Gauss-Legendre points ... */
@@ -4063,7 +4039,6 @@ static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4])
 #define DVR__INT_HOMOGENEOUS_D 1e-3  /* series about d = 0 for |b - a| <= this */
 
 /* ---- tables ---------------------------------------------------------- */
-
 /* erfcx(k/8) and D(k/8), k = 0..80, from 40-digit mpmath values. */
 static const double dvr__int_erfcx_tab[81] = {
     1.00000000000000000e+00, 8.73221845082150838e-01, 7.70346547730996756e-01, 6.85857233101292874e-01,
@@ -4122,13 +4097,11 @@ static const double dvr__int_gl_w[8] = {
     1.81341891689180995e-01, 1.56853322938943635e-01, 1.11190517226687241e-01, 5.06142681451881293e-02,
 };
 
-/* Thin pieces: 1 - Psi = sum_{1 <= i+j <= 9} c_ij a^i b^j + O(max(a,b)^10),
-   from E(t) = a (t - t^2/2) + b t^2/2 and 1 - Psi = -sum_k (-1)^k/k!
-   integral E^k: c_ij = (-1)^(k+1)/(i! j!) integral_0^1 (t - t^2/2)^i
-   (t^2/2)^j dt, k = i + j (exact rationals, rounded). Every term of one
-   order has the same sign (both basis functions are >= 0), so nothing
-   cancels inside an order. By powers of b, each by increasing powers of a;
-   the first row starts at a^1. */
+/* Thin pieces: 1 - Psi = sum_{1 <= i+j <= 9} c_ij a^i b^j + O(max(a,b)^10), from E(t) = a (t -
+   t^2/2) + b t^2/2 and 1 - Psi = -sum_k (-1)^k/k! integral E^k: c_ij = (-1)^(k+1)/(i! j!)
+   integral_0^1 (t - t^2/2)^i (t^2/2)^j dt, k = i + j (exact rationals, rounded). The terms of one
+   order have one sign (both basis functions are >= 0), so nothing cancels inside an order. By
+   powers of b, each by increasing powers of a; the first row starts at a^1. */
 static const double dvr__int_ser[54] = {
     3.33333333333333315e-01, -6.66666666666666657e-02, 9.52380952380952467e-03, -1.05820105820105827e-03,
     9.62000962000961955e-05, -7.40000740000739972e-06, 4.93333826667159988e-07, -2.90196368627741191e-08,
@@ -4151,15 +4124,15 @@ static const double dvr__int_ser[54] = {
 };
 
 /* ---- erfcx and Dawson ------------------------------------------------- */
-
 static const double dvr__int_inv_k[14] = {
-    0, 1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7,
-    1.0 / 8, 1.0 / 9, 1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13
+    0, 1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10,
+    1.0 / 11, 1.0 / 12, 1.0 / 13
 };
 
-/* f(x) for 0 <= x < 10, where f' = sign 2x f + beta (erfcx: +1, -2/sqrt(pi);
-   D: -1, 1): the Taylor series about the nearest x0 = k/8 from f(x0) =
-   tab[k], by (j+1) c_{j+1} = sign (2 x0 c_j + 2 c_{j-1}). */
+/* erfcx or D at 0 <= x < 10: f' = sign 2x f + beta (erfcx: +1, -2/sqrt(pi); D: -1, 1), so the
+   Taylor series about the nearest x0 = k/8 (|x - x0| <= 1/16, 13 terms) from f(x0) = tab[k] has
+   (j+1) c_{j+1} = sign (2 x0 c_j + 2 c_{j-1}). For x >= 10 the callers sum the asymptotic series,
+   14 terms (the next < 1e-17); x < 0 by symmetry. */
 static double dvr__int_taylor(const double tab[81], double x, double sign, double beta)
 {
     int k = (int)(x * 8 + 0.5);
@@ -4201,11 +4174,8 @@ static double dvr__int_dawson(double x)
 }
 
 /* ---- Psi -------------------------------------------------------------- */
-
 /* Everything one piece needs: psi, 1 - psi, psi - zeta, zeta = exp(-(a+b)/2), alpha = 1 - zeta. */
-typedef struct dvr__int_psiv {
-    double psi, omp, pmz, zeta, alpha;
-} dvr__int_psiv;
+typedef struct dvr__int_psiv { double psi, omp, pmz, zeta, alpha; } dvr__int_psiv;
 
 static void dvr__int_zeta(double h, dvr__int_psiv *r)
 {
@@ -4281,11 +4251,9 @@ static double dvr__int_psi_closed(double a, double b, double zeta)
         for (int k = 1; k <= 8; k++) M[k] = (k * M[k - 1] - ea) * ia;
         return M[0] + q * (M[2] + q * 0.5 * (M[4] + q * (1.0 / 3) * (M[6] + q * 0.25 * M[8])));
     }
-    if (d > 0) {
-        double s = 1.41421356237309504880 * sqrt(d);
+    double s = 1.41421356237309504880 * sqrt(fabs(d));
+    if (d > 0)
         return 1.77245385090551602730 / s * (dvr__int_erfcx(a / s) - zeta * dvr__int_erfcx(b / s));
-    }
-    double s = 1.41421356237309504880 * sqrt(-d);
     return 2 / s * (dvr__int_dawson(a / s) - zeta * dvr__int_dawson(b / s));
 }
 
@@ -4294,13 +4262,8 @@ static void dvr__int_psi_eval(double a, double b, dvr__int_psiv *r)
 {
     double m = a > b ? a : b;
     dvr__int_zeta(0.5 * a + 0.5 * b, r);
-    if (!(m <= DBL_MAX)) {                       /* an infinite end: Psi -> 0 */
-        r->psi = 0;
-        r->omp = 1;
-        r->pmz = 0;
-        return;
-    }
-    if (m <= DVR__INT_SERIES_MAX) dvr__int_psiv_omp(r, dvr__int_psi_series(a, b));
+    if (!(m <= DBL_MAX)) dvr__int_psiv_psi(r, 0);    /* an infinite end: zeta = Psi = 0 */
+    else if (m <= DVR__INT_SERIES_MAX) dvr__int_psiv_omp(r, dvr__int_psi_series(a, b));
     else if (m <= DVR__INT_GL_MAX) dvr__int_psiv_omp(r, dvr__int_psi_gl(a, b - a));
     else dvr__int_psiv_psi(r, dvr__int_psi_closed(a, b, r->zeta));
     if (r->pmz < 0) r->pmz = 0;
@@ -4315,13 +4278,10 @@ static double dvr__int_psi(double a, double b)
 }
 
 /* ---- the Psi table (partial pre-integration) ------------------------- */
-
-/* table[i*n + j] = Psi(x(i), x(j)), x(i) = g/(1-g), g = i/(n-1): the last
-   row and column are x = infinity, Psi = 0. n >= 2; n*n doubles. The
-   error of the lookup (bilinear in g = x/(1+x)) decays like n^-2 for
-   depths up to ~10 but only like n^-1/2 beyond: for small a, Psi ~
-   sqrt(pi/2b) = sqrt(pi (1-g)/(2g)), a square root at g -> 1 that bilinear
-   cells cannot follow. */
+/* table[i*n + j] = Psi(x(i), x(j)), x(i) = g/(1-g), g = i/(n-1): the last row and column are x =
+   infinity, Psi = 0. n >= 2; n*n doubles. The error of the lookup (bilinear in g = x/(1+x)) decays
+   like n^-2 for depths up to ~10 but only like n^-1/2 beyond: for small a, Psi ~ sqrt(pi/2b) =
+   sqrt(pi (1-g)/(2g)), a square root at g -> 1 that bilinear cells cannot follow. */
 static double dvr__int_table_depth(int i, int n)
 {
     double g = (double)i / (n - 1);
@@ -4356,7 +4316,6 @@ static double dvr__int_psi_table(const double *table, int n, double a, double b)
 }
 
 /* ---- one piece -------------------------------------------------------- */
-
 /* A piece of length l >= 0 with linear tau and colour: front (tau_f, c_f), back (tau_b, c_b), Psi
    exact (table NULL) or from a table of tn x tn (zeta and alpha exact either way). out_rgba: c and
    alpha (ONE PIECE). Returns zeta, the piece's transparency (exact even when alpha rounds to 1). */
@@ -4383,11 +4342,9 @@ static double dvr__int_piece(double tau_f, const double c_f[3], double tau_b, co
 }
 
 /* ---- the transfer function, one-sided -------------------------------- */
-
-/* First index whose value is > v (side > 0) or >= v (side <= 0); n if none.
-   Branch-free halving (the compare picks the half by a conditional move):
-   a branchy binary search over a 6-point TF costs ~13 ns in mispredictions
-   on random segments. */
+/* First index whose value is > v (side > 0) or >= v (side <= 0); n if none. Branch-free halving
+   (the compare picks the half by a conditional move): a branchy binary search over a 6-point TF
+   costs ~13 ns in mispredictions on random segments. */
 static size_t dvr__int_tf_search(const dvr_tf_point *p, size_t n, double v, int side)
 {
     const dvr_tf_point *base = p;
@@ -4437,7 +4394,6 @@ static void dvr__int_tf_side(const dvr_tf_point *p, size_t n, double v, int side
 }
 
 /* ---- segments --------------------------------------------------------- */
-
 typedef struct dvr__int_acc {
     double c[3], T, A;                 /* colour so far, transparency, opacity (A = 1 - T, summed so it
                                           keeps its relative accuracy when thin) */
@@ -4522,7 +4478,6 @@ static void dvr__int_segment_table(const double *table, int tn, const dvr_tf_poi
 }
 
 /* ---- the seam: a segment by the frame's rule ------------------------- */
-
 /* Segment: va at the front, vb at the back, world length L. The exact rule remembers the transfer
    function at the last segment's back value, which is usually this one's front value: then it looks
    up only the back end, and when no control point lies between the two (the same count of points at
@@ -4551,19 +4506,16 @@ static void dvr__segment_rgba(const dvr__frame *f, dvr__seg_cache *c, double va,
 }
 
 /* ---- >>impl-transforms ------------------------------------------------- */
-/* The transform variants, to measure what the paper's stable transform buys (dvr_transform).
-   DVR_TRANSFORM_STABLE_FLOAT is the stable transform kept in the per-vertex floats all the way (the
-   y-actives read them as they are: dvr__polygon_screen). DVR_TRANSFORM_STANDARD is the textbook one
-   (Foley et al.), computed in float arithmetic from the eye at the origin: the point relative to
-   the eye, then screen depth K A / w (= z_s + K, the homogeneous 1/w scaled), so that subtracting K
-   later gives eq. (2)'s z_s with the rounding of a number near K rather than near 0. */
+/* The variants of dvr_transform, for comparisons. STABLE_FLOAT is the stable transform kept in the
+   per-vertex floats (the y-actives read them as they are: dvr__polygon_screen). STANDARD is the
+   textbook one (Foley et al.) in float from the eye at the origin, screen depth K A / w (= z_s +
+   K, the homogeneous 1/w scaled): subtracting K later gives eq. (2)'s z_s rounded near K, not 0. */
 static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3])
 {
     float a = (float)p[0] - (float)f->c[0], b = (float)p[1] - (float)f->c[1], c = (float)p[2] - (float)f->c[2];
     float xe = (float)f->R[0] * a + (float)f->R[1] * b + (float)f->R[2] * c + (float)f->t[0];
     float ye = (float)f->R[3] * a + (float)f->R[4] * b + (float)f->R[5] * c + (float)f->t[1];
-    float ze = (float)f->R[6] * a + (float)f->R[7] * b + (float)f->R[8] * c - (float)f->A;   /* eye at 0 */
-    float w = -ze;
+    float w = (float)f->A - ((float)f->R[6] * a + (float)f->R[7] * b + (float)f->R[8] * c);
     if (!(w > (float)f->near_w)) {
         out[0] = out[1] = out[2] = (float)NAN;
         return;
@@ -4580,35 +4532,27 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
    Corners. As in the paper, each corner is located in a grid cell and the value interpolated there:
    each drawable cell is cut into tetrahedra (a hexahedron into 6 around its main diagonal, a wedge
    into 3, a pyramid into 2, a polyhedron into a fan per face around its centroid) and the value is
-   the tetrahedron's linear interpolant, so a field linear in x, y, z comes out exactly. Cells are
-   located one by one, descending the tree with the cell's bounding box: a cell meets only the nodes
-   whose region it touches, and is tested only against their corners inside the box. Where grids
-   overlap, the smallest cell wins. A corner inside no cell (a region reaching past the data, as
-   around a curved body) takes the value of the least-squares linear fit to the data vertices of its
-   node, or of the nearest ancestor whose vertices spread over enough of its region to extrapolate
-   from (a fit to a thin slab of vertices would send the far corners anywhere). That is exact for a
-   linear field too, and matters only inside the data: a preview still decides what is inside a grid
-   by the boundary faces.
+   the tetrahedron's linear interpolant, so a field linear in x, y, z comes out exactly. Each cell
+   descends the tree with its bounding box, and is tested only against the corners inside it. Where
+   grids overlap, the smallest cell wins. A corner inside no cell (a region reaching past the data,
+   as around a curved body) takes the value of the least-squares linear fit to the data vertices of
+   its node, or of the nearest ancestor whose vertices spread over enough of its region to
+   extrapolate from (a fit to a thin slab would send the far corners anywhere): exact for a linear
+   field too, and only ever sampled inside the data, which a preview finds by the boundary faces.
 
-   Error: the largest |model - data| over the data vertices in the region
-   (the samples that define the data; between them it is their
-   interpolant), the L-infinity norm. A preview must not hide a feature,
-   and what a volume rendering shows is often a narrow range of values
-   picked out by a sharp transfer function: an L2 or mean error averages a
-   thin shock or a small vortex core away and calls the node smooth, while
-   L-infinity bounds what the model gets wrong anywhere in the region, in
-   scalar units, comparable with the spacing of the transfer function's
-   control points. Kept with the error: the data vertices' range in the
-   region, for the optical measure (>>impl-preview).
+   Error: the largest |model - data| over the data vertices in the region (between them the data is
+   their interpolant), the L-infinity norm. A preview must not hide a feature, and a sharp transfer
+   function often picks out a narrow range of values: an L2 or mean error averages a thin shock or
+   a small vortex core away and calls the node smooth, while L-infinity bounds what the model gets
+   wrong anywhere in the region, in scalar units, comparable with the spacing of the control
+   points. Kept with it: the data vertices' range in the region, for the optical measure
+   (>>impl-preview).
 
-   Cost: per cell one descent (the cells dealt round to the workers); per data vertex one descent
-   to where it ends, counted and then filled into a list of entries in node order (with a copy of
-   the vertex beside it), so a subtree's vertices are one run of the list; then per node one pass
-   over its run, for its sums and for its error (the nodes shared out among the workers). Kept: 44
-   bytes a node. */
+   Cost: one descent per cell and per data vertex (the vertices listed by node, a subtree's in one
+   run, with a float copy of each beside it to read in order), then per node one pass over its run
+   for its sums and one for its error. */
 
 #define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
-
 static float *dvr__model_of(const dvr_scene *scene, size_t v)
 {
     return scene->model + DVR__MODEL_FLOATS * v;
@@ -4702,13 +4646,6 @@ static size_t dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int d
     return m->end[v] = e;
 }
 
-/* Whether a grid's vertices are copied beside their entries (exactly, as floats), so that the
-   nodes read them in order rather than all over the grid's arrays. */
-static int dvr__model_cached(const dvr__grid *G)
-{
-    return G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar;
-}
-
 /* The data vertices of node v's closed region (its entries, each vertex once: a copy made where a
    descent split on a plane counts only below that plane's node) into its least squares (pass 0) or
    its error and data range (pass 1). */
@@ -4723,11 +4660,9 @@ static void dvr__model_node(dvr__mbuild *m, size_t v)
         if ((x >> 56) > m->depth[v]) continue;               /* the copy below a split: not here */
         const dvr__grid *G = &scene->grids[(x >> 40) & 0xffff];
         double p[3], s;
-        if (dvr__model_cached(G)) {                          /* the entries' copy, in their order */
+        if (G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar) {   /* the entries' copy is exact */
             const float *q = m->cache + 4 * e;
-            p[0] = q[0];
-            p[1] = q[1];
-            p[2] = q[2];
+            for (int a = 0; a < 3; a++) p[a] = q[a];
             s = q[3];
         } else {
             size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
@@ -4760,15 +4695,16 @@ static double dvr__model_det3(const double a[3], const double b[3], const double
          + a[2] * (b[0] * c[1] - b[1] * c[0]);
 }
 
-/* The value at q of the first of the cell's tetrahedra that holds it (its
-   barycentric coordinates within 1e-9), into *out; 0 if none holds it. */
+/* The value at q of the first of the cell's tetrahedra that holds it (its barycentric coordinates
+   within 1e-9), into *out; 0 if none holds it. */
 static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
 {
     for (int t = 0; t < c->ntet; t++) {
-        const double *A = c->p[c->tet[t][0]];
+        const int *T = c->tet[t];
+        const double *A = c->p[T[0]], *s = c->s;
         double e[3][3], d[3], l[3], tol = 1e-9;             /* edges from A, and q - A */
         for (int i = 0; i < 3; i++) {
-            for (int j = 0; j < 3; j++) e[j][i] = c->p[c->tet[t][j + 1]][i] - A[i];
+            for (int j = 0; j < 3; j++) e[j][i] = c->p[T[j + 1]][i] - A[i];
             d[i] = q[i] - A[i];
         }
         double det = dvr__model_det3(e[0], e[1], e[2]);
@@ -4777,29 +4713,29 @@ static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
         l[1] = dvr__model_det3(e[0], d, e[2]) / det;
         l[2] = dvr__model_det3(e[0], e[1], d) / det;
         if (l[0] < -tol || l[1] < -tol || l[2] < -tol || l[0] + l[1] + l[2] > 1 + tol) continue;
-        *out = (float)(c->s[c->tet[t][0]] + l[0] * (c->s[c->tet[t][1]] - c->s[c->tet[t][0]])
-                       + l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])
-                       + l[2] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]]));
+        *out = (float)(s[T[0]] + l[0] * (s[T[1]] - s[T[0]]) + l[1] * (s[T[2]] - s[T[0]])
+                       + l[2] * (s[T[3]] - s[T[0]]));
         return 1;
     }
     return 0;
 }
 
-/* The cell being located (m->cell) at node v: if v's region meets the
-   cell's box, its corners inside the box and not yet found in a smaller
-   cell are tried against the cell's tetrahedra. Returns 1 to go on into
-   the children. */
-static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
+/* The descent of the cell being located (m->cell) through node v and, left first, each child whose
+   closed region meets the cell's box: at each node, its corners inside the box and not yet found in
+   a smaller cell are tried against the cell's tetrahedra. */
+static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth)
 {
     const dvr__mcell *c = m->cell;
-    int in[3][2];                /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
-    if (!dvr__region_meets(r, c->box, c->box + 3)) return 0;
-    for (int a = 0; a < 3; a++) {
-        in[a][0] = c->box[a] <= r[a] && r[a] <= c->box[a + 3];
-        in[a][1] = c->box[a] <= r[a + 3] && r[a + 3] <= c->box[a + 3];
-        if (!in[a][0] && !in[a][1]) return 1;
+    const dvr__node *nd = &m->scene->nodes[v];
+    const double *r = m->reg + 6 * v, *lo = c->box, *hi = c->box + 3;
+    int in[3][2], a = 0;         /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
+    if (!dvr__region_meets(r, lo, hi)) return;
+    for (; a < 3; a++) {
+        in[a][0] = lo[a] <= r[a] && r[a] <= hi[a];
+        in[a][1] = lo[a] <= r[a + 3] && r[a + 3] <= hi[a];
+        if (!in[a][0] && !in[a][1]) break;                  /* no corner in the box */
     }
-    for (int k = 0; k < 8; k++) {
+    for (int k = 0; a == 3 && k < 8; k++) {
         double *best = m->my_best + 8 * v + (size_t)k, q[3];
         if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1] || !(c->size < *best)) continue;
         dvr__box_corner(r, k, q);
@@ -4808,20 +4744,10 @@ static int dvr__model_cell_node(dvr__mbuild *m, size_t v, const double r[6])
             m->my_item[8 * v + (size_t)k] = m->item;
         }
     }
-    return 1;
-}
-
-/* The descent of the cell being located through node v and, left first, each child whose closed
-   region can meet the box [lo, hi], while the visit returns 1. */
-static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth, const double lo[3], const double hi[3])
-{
-    const dvr__node *nd = &m->scene->nodes[v];
-    const double *r = m->reg + 6 * v;
     int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]);
-    if (!dvr__model_cell_node(m, v, r)) return;
-    if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1, lo, hi);
-    if (nd->right && hi[axis] >= mid) dvr__model_descend(m, nd->right, depth + 1, lo, hi);
+    if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1);
+    if (nd->right && hi[axis] >= mid) dvr__model_descend(m, nd->right, depth + 1);
 }
 
 /* Point k of a cell: vertex v of grid G. */
@@ -4843,10 +4769,9 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
             if (!k || c->p[k][a] > c->box[a + 3]) c->box[a + 3] = c->p[k][a];
         }
     }
-    c->size = 0;
-    for (int a = 0; a < 3; a++) c->size += (c->box[a + 3] - c->box[a]) * (c->box[a + 3] - c->box[a]);
+    c->size = dvr__diag2(c->box, c->box + 3);
     m->cell = c;
-    dvr__model_descend(m, 0, 0, c->box, c->box + 3);
+    dvr__model_descend(m, 0, 0);
     m->cell = NULL;
 }
 
@@ -4901,8 +4826,8 @@ static void dvr__model_locate_fans(dvr__mbuild *m, const dvr__grid *G)
     dvr__free(al, cen);
 }
 
-/* The items of grid G a pass shares out: its cells (cells), or its vertices; a polyhedral grid's cells
-   are one item. */
+/* The items of grid G a pass shares out: its cells, or its vertices; a polyhedral grid's cells are
+   one item. */
 static size_t dvr__model_items(const dvr__grid *G, int cells)
 {
     if (G->g.kind == DVR_GRID_SURFACE) return 0;
@@ -4913,7 +4838,6 @@ static size_t dvr__model_items(const dvr__grid *G, int cells)
 /* Whether item `it` is the worker's: cells in chunks dealt round (their costs vary over the
    grids), vertices in one run (their order matters, dvr__models_buckets). */
 #define DVR__MODEL_CHUNK 1024
-
 static int dvr__model_mine(dvr__mbuild *m, size_t it)
 {
     if (m->pass < 0) {
@@ -4942,19 +4866,16 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it
                     dvr__model_cell(m, &c, 8);
                 }
     } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
-        for (size_t cell = 0, off = 0; cell < g->cell_count; cell++) {
-            int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA, np, nf;
-            const signed char(*fl)[4];
+        int np = 0, nf;
+        const signed char(*fl)[4];
+        for (size_t cell = 0, off = 0; cell < g->cell_count; off += (size_t)np, cell++) {
+            int type = g->cell_types ? g->cell_types[cell] : DVR_CELL_TETRA;
             dvr__cell_shape(type, &np, &nf, &fl);
-            if (!dvr__model_mine(m, it + cell)) {
-                off += (size_t)np;
-                continue;
-            }
+            if (!dvr__model_mine(m, it + cell)) continue;
             for (int k = 0; k < np; k++) {
                 int slot = type == DVR_CELL_HEXAHEDRON ? hex_vtk[k] : k;
                 dvr__mcell_set(&c, k, G, (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)slot));
             }
-            off += (size_t)np;
             if (type == DVR_CELL_HEXAHEDRON) { c.tet = dvr__hex_tets; c.ntet = 6; }
             else if (type == DVR_CELL_WEDGE) { c.tet = dvr__wedge_tets; c.ntet = 3; }
             else if (type == DVR_CELL_PYRAMID) { c.tet = dvr__pyramid_tets; c.ntet = 2; }
@@ -4965,10 +4886,10 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it
         dvr__model_locate_fans(m, G);
 }
 
-/* Where the descent of data vertex p (value s) ends (a node without the child it would go on to),
-   into m->at: counted (fill 0), or filled with id and, as floats where that is exact (cached), the
-   vertex. On a split plane the descent goes both ways: the right one is a copy, marked with the
-   depth of that split plus 1 (it counts only below it). */
+/* Where the descent of data vertex p (x, y, z, value) ends (a node without the child it would go
+   on to), into m->at: counted (fill 0), or filled with id and the vertex as floats. On a split
+   plane the descent goes both ways: the right one is a copy, marked with the depth of that split
+   plus 1 (it counts only below it). */
 static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[4], uint64_t copy, uint64_t id,
                            int fill)
 {
@@ -4999,7 +4920,7 @@ static void dvr__model_bucket(dvr__mbuild *m, int fill)
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
         for (size_t v = 0; v < G->vertex_count; v++) {
-            double p[4];                                       /* x, y, z, scalar */
+            double p[4];
             if (!dvr__model_mine(m, it + v)) continue;
             if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
             if (!dvr__point_finite(G, v, 1) || !isfinite(p[3] = dvr__grid_scalar(G, v))) continue;
@@ -5009,7 +4930,9 @@ static void dvr__model_bucket(dvr__mbuild *m, int fill)
     }
 }
 
-/* Solves the 4x4 normal equations L by Cholesky; 0 if singular. */
+/* Solves the 4x4 normal equations L by Cholesky; 0 if singular, or if the vertices fill too thin a
+   part of the region to extrapolate from: pivot j > 0 is the count times the variance along axis j
+   given the others, and must exceed 0.05 times the count (a uniform spread gives 1/3). */
 static int dvr__model_solve(const double *L, double x[4])
 {
     double A[4][4], y[4];
@@ -5019,9 +4942,6 @@ static int dvr__model_solve(const double *L, double x[4])
     for (int j = 0; j < 4; j++) {
         double d = A[j][j];
         for (int k = 0; k < j; k++) d -= A[j][k] * A[j][k];
-        /* pivot j > 0 is the count times the variance along axis j given the others: below 0.05 (a
-           uniform spread gives 1/3), the vertices fill too thin a part of the region to extrapolate
-           from */
         if (!(d > (j ? 0.05 : 0.5) * L[0])) return 0;
         A[j][j] = sqrt(d);
         for (int i = j + 1; i < 4; i++) {
@@ -5177,11 +5097,11 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
 {
     const dvr_allocator *al = &scene->allocator;
     size_t n = scene->node_count;
-    dvr__mbuild m = { .scene = scene }, *w = NULL;
+    dvr__mbuild m = { .scene = scene };
     dvr_result r = DVR_OK;
     int workers = threads > 1 && n > 1 ? threads : 1;
     size_t W = (size_t)workers;
-    w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
+    dvr__mbuild *w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
     double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
     size_t *my_item = (size_t *)dvr__alloc_array(al, W * n, 8 * sizeof(size_t));
     float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
@@ -5235,56 +5155,30 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
 }
 
 /* ---- >>impl-preview ---------------------------------------------------- */
-/* Previews: paper §5.3, and the mixture its "future implementation"
-   planned. A render with an acceptable error traverses the tree like the
-   culling above; a node whose model error is below it (in the paper's
-   mode, DVR_PREVIEW_MODELS, also any leaf) is not descended: its polygons,
-   and its subtree's, are left out, and its region is drawn as a box with
-   the trilinear model instead. A box larger on screen than
-   preview_box_pixels is split in eight, recursively (the paper's
-   on-the-fly subdivision): the model is the same, but the extra faces cut
-   the sight line into shorter segments, along which the renderer takes
-   the scalar to be linear. At acceptable error 0 the mixed mode draws no
-   model (the test is "below"): it is the full render.
+/* Previews (dvr_preview, >>api-render): paper §5.3, and the mixture its "future implementation"
+   planned. A node is drawn by its model when its measure is below the acceptable error (in
+   DVR_PREVIEW_MODELS also when it is a leaf); the extra faces of a box split on screen cut the
+   sight line into shorter segments, along which the scalar is taken to be linear.
 
-   How the two kinds of region meet. The model boxes are polygons like any other: their 12 triangles
-   go through the same y-buckets, y-actives and x-actives, so on every sight line the box faces, the
-   polygons kept in full detail and the boundary polygons sit in one depth order, and the segments
-   between adjacent x-actives still partition the sight line. Each segment lies wholly in one kind
-   of region, because a border between the kinds is a box face. So nothing is counted twice or
-   skipped: no cracks or overlaps by construction, whatever the sizes of neighbouring boxes (a big
-   box against small ones, a T-junction, needs no stitching, since no box is drawn as a closed cell
-   on its own).
-   - Which region a segment is in is looked up at the start and after each
-     box face (between box faces it cannot change), by descending the tree
-     with the world point of the next segment's midpoint; the nodes drawn
-     by a model are marked for the render. A sliver between coincident
-     faces (two boxes meeting, or a grid face lying in a box face) has its
-     midpoint on the border, so it may name either side: the lookup is
-     repeated for the segment after it.
-   - A segment in a model region takes both end values from the model at
-     its end points (world = the pixel's sight line at that depth); the
-     polygons of the tree's ancestors that pass through the region, and
-     the boundary polygons, only cut it into more pieces. A segment in
-     full detail takes its values from its polygons, as in a full render;
-     a box face carries the model's value at that point, so the field is
-     continuous across the border, and off the truth by less than the
-     acceptable error there.
-   - What is inside a grid (holes, the gaps between grids, a body inside a
-     background grid) is still decided by the boundary polygons, which the tree never culls (nor the
-     surfaces). So a model box draws only the part of its region that holds data, and its corner
-     values outside the data are an extrapolation that no segment samples.
-   What the error bounds: the measures (dvr_preview_measure) bound what a
-   node's model does to the segments inside its region. The segments on
-   the detailed side of a border take the model's value at the box face
-   too, so a model's error reaches up to the next polygon into its
-   detailed neighbour; neither measure counts that, and a sharp transfer
-   function can show it. */
+   How the two kinds of region meet. The boxes' 12 triangles go through the same y-buckets,
+   y-actives and x-actives as every polygon, so the segments between adjacent x-actives still
+   partition each sight line, and each lies wholly in one kind of region (a border between the
+   kinds is a box face): no cracks or overlaps by construction, whatever the sizes of neighbouring
+   boxes. A segment in a model region takes both end values from the model (the polygons passing
+   through the region only cut it into more pieces); one in full detail takes them from its
+   polygons, and a box face carries the model's value there, so the field is continuous across the
+   border. What is inside a grid is still decided by the boundary polygons, which are never culled:
+   a box draws only the part of its region that holds data.
+
+   What the error bounds: a node's measure (dvr_preview_measure) bounds what its model does to the
+   segments inside its region. The segments on the detailed side of a border take the model's value
+   at the box face too, so a model's error reaches up to the next polygon into its detailed
+   neighbour; neither measure counts that, and a sharp transfer function can show it. */
 
 #define DVR__MBOX_MAX_SPLIT 6    /* a node's box is split at most 6 times (8^6 boxes) */
 
-/* Appends box r of node v (region nr) to the frame's model boxes; 0 when
-   out of memory or out of local polygon IDs. */
+/* Appends box r of node v (region nr) to the frame's model boxes; 0 when out of memory or out of
+   local polygon IDs. */
 static int dvr__preview_box_add(dvr__frame *f, size_t v, const double nr[6], const double r[6])
 {
     if (f->mbox_count == f->mbox_cap) {
@@ -5319,10 +5213,10 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
         double p[3], P[3];
         dvr__box_corner(r, k, p);
         if (!dvr__view_project(f, p, P)) behind = 1;
-        if (P[0] < lo[0]) lo[0] = P[0];
-        if (P[0] > hi[0]) hi[0] = P[0];
-        if (P[1] < lo[1]) lo[1] = P[1];
-        if (P[1] > hi[1]) hi[1] = P[1];
+        for (int a = 0; a < 2; a++) {
+            if (P[a] < lo[a]) lo[a] = P[a];
+            if (P[a] > hi[a]) hi[a] = P[a];
+        }
     }
     if (!behind && (hi[0] < 0 || lo[0] > f->W || hi[1] < 0 || lo[1] > f->H)) return 1;   /* off the image */
     if (!(behind || hi[0] - lo[0] > f->box_pixels || hi[1] - lo[1] > f->box_pixels)
@@ -5341,9 +5235,8 @@ static int dvr__preview_boxes(dvr__frame *f, size_t v, const double nr[6], const
     return 1;
 }
 
-/* The optical measure of node v (region r): its error times the steepest slope of the transfer
-   function over the values the node can take (its data and corners, widened by the error),
-   extinction plus colour times the largest extinction there, times the region's diagonal. */
+/* The optical measure of node v (region r), as DVR_PREVIEW_OPTICAL says, over the values the node
+   can take: its data range and its corners, widened by its error. */
 static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r[6])
 {
     const float *md = dvr__model_of(f->scene, v);
@@ -5362,28 +5255,24 @@ static double dvr__preview_optical(const dvr__frame *f, size_t v, const double r
     dvr__tf_lookup(&f->tf, hi, t);
     if (t[3] > tau_max) tau_max = t[3];
     for (size_t i = 0; i + 1 < f->tf.n; i++) {    /* slopes of the pieces that meet [lo, hi] */
-        if (p[i + 1].value < lo || p[i].value > hi) continue;
-        double dv = p[i + 1].value - p[i].value, dt = fabs(p[i + 1].tau - p[i].tau);
-        double dc = fabs(p[i + 1].r - p[i].r);
-        if (fabs(p[i + 1].g - p[i].g) > dc) dc = fabs(p[i + 1].g - p[i].g);
-        if (fabs(p[i + 1].b - p[i].b) > dc) dc = fabs(p[i + 1].b - p[i].b);
+        const dvr_tf_point *p0 = &p[i], *p1 = &p[i + 1];
+        if (p1->value < lo || p0->value > hi) continue;
+        double dv = p1->value - p0->value, dt = fabs(p1->tau - p0->tau);
+        double dc = fmax(fabs(p1->r - p0->r), fmax(fabs(p1->g - p0->g), fabs(p1->b - p0->b)));
         if (dt == 0 && dc == 0) continue;
         if (!(dv > 0)) return HUGE_VAL;           /* a step inside: no bound */
         if (dt / dv > s_tau) s_tau = dt / dv;
         if (dc / dv > s_col) s_col = dc / dv;
     }
     if (s_tau == 0 && tau_max == 0) return 0;     /* clear whatever the model's error */
-    double diag = sqrt((r[3] - r[0]) * (r[3] - r[0]) + (r[4] - r[1]) * (r[4] - r[1])
-                       + (r[5] - r[2]) * (r[5] - r[2]));
-    return e * (s_tau + s_col * tau_max) * diag;
+    return e * (s_tau + s_col * tau_max) * sqrt(dvr__diag2(r, r + 3));
 }
 
-/* The preview's traversal of node v (subtree ending at `end`, region r);
-   `inside`: an ancestor lies wholly in the view. Returns 0 when out of
-   memory, 1 when some of the region is drawn in full detail, 2 when none
-   is (it is drawn by models, or culled). A node's own polygons cross its
-   split plane; when neither side needs detail they would only cut model
-   segments into more pieces, so they are left out too. */
+/* The preview's traversal of node v (subtree ending at `end`, region r); `inside`: an ancestor lies
+   wholly in the view. Returns 0 when out of memory, 1 when some of the region is drawn in full
+   detail, 2 when none is (it is drawn by models, or culled). A node's own polygons cross its split
+   plane; when neither side needs detail they would only cut model segments into more pieces, so
+   they are left out too. */
 static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[6], int depth, int inside)
 {
     dvr__frame *f = (dvr__frame *)c->f;
@@ -5410,16 +5299,14 @@ static int dvr__preview_node(dvr__cull *c, size_t v, size_t end, const double r[
     return dvr__cull_add(c, scene->tid + nd->begin, own_end - nd->begin) ? 1 : 0;
 }
 
-/* Continuity between model boxes. Two nodes of one size that meet share
-   their corners, located in the same data, so their models agree on the
-   shared face. A smaller node against a larger one (a T-junction) does
-   not: its corners on the larger node's face sample the data, where the
-   larger model interpolates. So before drawing, every corner of a modelled
-   node that lies on a larger modelled node takes that node's value there,
-   larger nodes first; the smaller face is then the larger model's face,
-   exactly (bilinear on a sub-rectangle of a bilinear face), and the field
-   is continuous across every box border. The price: such a node's model
-   is off the data by up to its own error plus the larger node's. */
+/* Continuity between model boxes. Two nodes of one size that meet share their corners, located in
+   the same data, so their models agree on the shared face. A smaller node against a larger one (a
+   T-junction) does not: its corners on the larger node's face sample the data, where the larger
+   model interpolates. So before drawing, every corner of a modelled node that lies on a larger
+   modelled node takes that node's value there, larger nodes first; the smaller face is then the
+   larger model's face, exactly (bilinear on a sub-rectangle of a bilinear face), and the field is
+   continuous across every box border. The price: such a node's model is off the data by up to its
+   own error plus the larger node's. */
 typedef struct dvr__mnode { uint32_t node; int depth; double r[6]; } dvr__mnode;
 
 typedef struct dvr__msnap {
@@ -5431,9 +5318,8 @@ typedef struct dvr__msnap {
     int found;
 } dvr__msnap;
 
-/* The modelled nodes in node v's subtree (region r): all of them into the
-   list (s->q NULL), or the largest (least deep) whose closed region holds
-   q. */
+/* The modelled nodes in node v's subtree (region r): all of them into the list (s->q NULL), or the
+   largest (least deep) whose closed region holds q. */
 static void dvr__preview_descend(dvr__msnap *s, size_t v, const double r[6], int depth)
 {
     const dvr__node *nd = &s->f->scene->nodes[v];
@@ -5493,8 +5379,8 @@ static int dvr__preview_snap(dvr__frame *f)
     return 1;
 }
 
-/* The node whose model applies at world point p, and its region; -1 if p
-   is in a region drawn in full detail. */
+/* The node whose model applies at world point p, and its region; -1 if p is in a region drawn in
+   full detail. */
 static long dvr__preview_find(const dvr__frame *f, const double p[3], double region[6])
 {
     const dvr_scene *scene = f->scene;
@@ -5507,15 +5393,10 @@ static long dvr__preview_find(const dvr__frame *f, const double p[3], double reg
         const dvr__node *nd = &scene->nodes[v];
         int axis = depth % 3;
         double mid = 0.5 * (r[axis] + r[axis + 3]);
-        if (p[axis] < mid) {
-            if (!nd->has_left) return -1;
-            r[axis + 3] = mid;
-            v = v + 1;
-        } else {
-            if (!nd->right) return -1;
-            r[axis] = mid;
-            v = nd->right;
-        }
+        int high = !(p[axis] < mid);                   /* on the right child's side */
+        if (high ? !nd->right : !nd->has_left) return -1;
+        r[high ? axis : axis + 3] = mid;
+        v = high ? nd->right : v + 1;
     }
     memcpy(region, r, sizeof r);
     return (long)v;
@@ -5571,18 +5452,21 @@ static double dvr__preview_face_value(const dvr__frame *f, const dvr__band *b, u
 }
 
 /* The seam of the pixels: the end values of segment (k-1, k), of length L, if it lies in a model
-   region (then 1), else 0 (full detail: the polygons' values). */
+   region (then 1), else 0 (full detail: the polygons' values). The region is looked up at the
+   start and after each box face (between box faces it cannot change), at the segment's midpoint.
+   A sliver between coincident faces (two boxes meeting, a grid face in a box face) has its
+   midpoint on the border, so it may name either side: the lookup is repeated after it. */
 static int dvr__preview_segment_ends(dvr__band *b, size_t k, double L, double *va, double *vb)
 {
     const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
-    if (b->model_unknown) {                       /* find the region, from the segment's midpoint */
+    if (b->model_unknown) {
         double p[3];
         dvr__preview_point(f, b, 0.5 * (xa[k - 1].z + xa[k].z), p);
         b->model_node = dvr__preview_find(f, p, b->model_r);
         b->model_unknown = 0;
         b->model_lookups++;
-        if (L < 1e-6 * f->d) b->model_unknown = 1;   /* a sliver: ask again after it */
+        if (L < 1e-6 * f->d) b->model_unknown = 1;   /* a sliver */
     }
     if (b->model_node < 0) return 0;
     /* the front end is the last model segment's back end when that was this node's too */

@@ -158,8 +158,8 @@ mutant("kd-key-flat", "a scene of zero extent on an axis gets its keys by the de
        ("    if (!b->tables) return dvr__kd_key_descend(b->scene->info.bounds, box);",
         "    if (!b->tables) return 0;"))
 mutant("model-corner", "a model corner is the tetrahedral interpolant at the corner", "dvr.h",
-       ("+ l[1] * (c->s[c->tet[t][2]] - c->s[c->tet[t][0]])",
-        "+ l[1] * (c->s[c->tet[t][3]] - c->s[c->tet[t][0]])"))
+       ("+ l[1] * (s[T[2]] - s[T[0]])",
+        "+ l[1] * (s[T[3]] - s[T[0]])"))
 # ---- readers ----------------------------------------------------------------
 mutant("parse-zero-sign", "a number's text decides its sign, zeros too", "dvr.h",
        ("    if (kept == 0) return negative ? -0.0 : 0.0;", "    if (kept == 0) return 0.0;"))
