@@ -4905,7 +4905,7 @@ static void dvr__model_bucket(dvr__mbuild *m, int fill)
         for (size_t v = 0; v < G->vertex_count; v++) {
             double p[4];
             if (!dvr__model_mine(m, it + v)) continue;
-            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[v] == 0) continue;
+            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[dvr__grid_at(&G->g, v)] == 0) continue;
             if (!dvr__point_finite(G, v, 1) || !isfinite(p[3] = dvr__grid_scalar(G, v))) continue;
             dvr__grid_point(&G->g, v, p);
             dvr__model_end(m, 0, 0, p, 0, (uint64_t)gi << 40 | v, fill);
@@ -5085,6 +5085,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     int workers = threads > 1 && n > 1 ? threads : 1;
     size_t W = (size_t)workers;
     dvr__mbuild *w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
+    if (w) memset(w, 0, W * sizeof *w);               /* freed below even when nothing was built */
     double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
     size_t *my_item = (size_t *)dvr__alloc_array(al, W * n, 8 * sizeof(size_t));
     float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
