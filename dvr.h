@@ -860,25 +860,19 @@ static int dvr__cell_is_bad(const dvr__grid *G, size_t c)
 }
 
 /* ---- >>impl-polygons --------------------------------------------------- */
-/* Paper §3.1. Structured grids: a face perpendicular to axis a whose lowest
-   corner is lattice vertex `base` spans the other two axes u < v. Its
-   corners are v00 = base, v10 = base + e_u, v11 = base + e_u + e_v,
-   v01 = base + e_v, and its two triangles (half 0 and 1) are
-   (v00, v10, v11) and (v00, v11, v01). The face lies between the cell
-   below it in a (whose a-index is base_a - 1) and the cell above it (a-index
-   base_a); it is drawn if either is a drawable cell, and it is a boundary
-   face if exactly one is.
-
-   The restrict box is "grid" number grid_count with local IDs 0..11; a
-   preview's model boxes (>>impl-preview) follow it, box b with local IDs
-   12 + 12 b .. 23 + 12 b, in the same corner order. */
+/* Paper §3.1. Structured grids: the face perpendicular to axis a with lowest corner `base` spans
+   the other two axes u < v: corners v00 = base, v10 = base + e_u, v11 = base + e_u + e_v, v01 =
+   base + e_v; triangles (half 0, 1) (v00, v10, v11) and (v00, v11, v01). It lies between the cell
+   below it in a (a-index base_a - 1) and the cell above (a-index base_a); it is drawn if either
+   cell is drawable, and it is a boundary face if exactly one is.
+   The restrict box is "grid" grid_count, local IDs 0..11; a preview's model box b (>>impl-preview)
+   follows, local IDs 12 + 12 b .. 23 + 12 b, in the same corner order. */
 
 typedef struct dvr__polygon {
     size_t v[3];                 /* vertex indices within the grid */
     int grid;
     int boundary;                /* 0 interior; else DVR__BOUNDARY_* */
-    size_t opposite[4];          /* structured: the corners of the opposite face of the boundary face's
-                                    cell, for the inside test */
+    size_t opposite[4];          /* structured: its cell's opposite face, for the inside test */
 } dvr__polygon;
 
 enum {
@@ -899,24 +893,15 @@ static void dvr__strides(const dvr_grid *g, size_t s[3])
     s[2] = (size_t)g->ni * (size_t)g->nj;
 }
 
-/* Whether the cell whose lowest corner is lattice (i[0], i[1], i[2]) exists and is drawable. */
-static int dvr__cell_drawn(const dvr__grid *G, const long ijk[3])
+/* Which sides of the face (axis a, lowest corner base) have a drawable cell: bit 1 the one above,
+   bit 0 the one below. Cells are numbered i + (ni-1) (j + (nj-1) k) by their lowest corner. */
+static int dvr__face_sides(const dvr__grid *G, int a, size_t base)
 {
-    const dvr_grid *g = &G->g;
-    if (ijk[0] < 0 || ijk[1] < 0 || ijk[2] < 0 || ijk[0] >= g->ni - 1 || ijk[1] >= g->nj - 1
-        || ijk[2] >= g->nk - 1)
-        return 0;
-    return !dvr__cell_is_bad(G, (size_t)ijk[0] + (size_t)(g->ni - 1) * ((size_t)ijk[1] + (size_t)(g->nj - 1)
-                                                                        * (size_t)ijk[2]));
-}
-
-/* Which sides of face (axis a, lowest corner ijk) have a drawable cell: bit 0 the lower side, bit 1
-   the upper. */
-static int dvr__face_sides(const dvr__grid *G, int a, const long ijk[3])
-{
-    long lo[3] = { ijk[0], ijk[1], ijk[2] };
-    lo[a] -= 1;
-    return (dvr__cell_drawn(G, ijk) ? 2 : 0) | (dvr__cell_drawn(G, lo) ? 1 : 0);
+    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, n[3] = { ni, nj, (size_t)G->g.nk };
+    size_t ijk[3] = { base % ni, base / ni % nj, base / (ni * nj) };
+    size_t sc[3] = { 1, ni - 1, (ni - 1) * (nj - 1) }, c = ijk[0] + sc[1] * ijk[1] + sc[2] * ijk[2];
+    int above = ijk[a] + 1 < n[a] && !dvr__cell_is_bad(G, c);
+    return (above ? 2 : 0) | (ijk[a] > 0 && !dvr__cell_is_bad(G, c - sc[a]) ? 1 : 0);
 }
 
 static uint64_t dvr__polygon_id(int grid, size_t base, int a, int half)
@@ -957,10 +942,9 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
     p->grid = (int)(id >> DVR__GRID_SHIFT);
     if ((size_t)p->grid == scene->grid_count) {          /* the restrict box, or a model box */
         const int *q = dvr__box_quads[(local % DVR__BOX_TRIANGLES) >> 1];
-        int half = (int)(local & 1);
         p->v[0] = (size_t)q[0];
-        p->v[1] = (size_t)q[half ? 2 : 1];
-        p->v[2] = (size_t)q[half ? 3 : 2];
+        p->v[1] = (size_t)q[1 + (local & 1)];
+        p->v[2] = (size_t)q[2 + (local & 1)];
         p->boundary = DVR__BOUNDARY_BOX;
         return;
     }
@@ -973,38 +957,28 @@ static void dvr__polygon_decode(const dvr_scene *scene, uint64_t id, dvr__polygo
         return;
     }
     int a = (int)((local >> 1) % 3);
-    size_t base = (size_t)((local >> 1) / 3), stride[3];
-    long ijk[3] = { (long)(base % (size_t)g->ni), (long)((base / (size_t)g->ni) % (size_t)g->nj),
-                    (long)(base / ((size_t)g->ni * (size_t)g->nj)) };
+    size_t base = (size_t)((local >> 1) / 3), s[3];
+    int sides = dvr__face_sides(G, a, base);
     dvr__face_triangle(g, base, a, (int)(local & 1), p->v);
-    int sides = dvr__face_sides(G, a, ijk);
     p->boundary = sides != 3 ? DVR__BOUNDARY_OPPOSITE : 0;
     if (!p->boundary) return;
-    dvr__strides(g, stride);
-    size_t ob = sides == 2 ? base + stride[a] : base - stride[a], su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
-    p->opposite[0] = ob;
-    p->opposite[1] = ob + su;
-    p->opposite[2] = ob + su + sv;
-    p->opposite[3] = ob + sv;
+    dvr__strides(g, s);
+    size_t ob = sides == 2 ? base + s[a] : base - s[a];
+    dvr__face_triangle(g, ob, a, 0, p->opposite);         /* its v00, v10, v11, then v01 */
+    p->opposite[3] = ob + s[dvr__axis_v[a]];
 }
 
-/* Unstructured grids (cells of VTK's four types) and polyhedral grids (OpenFOAM's faces with owner
-   and neighbour): the unique faces are found once, at scene creation, and stored as triangles.
-
-   Cells: every face of every drawable cell becomes a record holding its
-   points in cyclic order, wound counter-clockwise seen from outside its
-   cell: the winding comes from the geometry (the face's normal against the
-   direction from the cell's centroid), never from the input's order, so
-   inverted cells are fine. Records meet in a hash table keyed by their
-   sorted points: a face met twice is interior and is stored once; a face
-   met once is a boundary face and keeps its outward winding; a face met a
-   third time makes the mesh non-manifold, an error. A quadrilateral is
-   split along the diagonal through its smallest point index, so the two
-   cells that share it split it the same way.
-
-   Polyhedral grids list each face once already: it is fan-triangulated from its first point, and a
-   boundary face is wound outward of its owner (again from the geometry: the owner's centroid is the
-   mean of its faces' centroids). */
+/* Unstructured grids (VTK's four cell types) and polyhedral grids (OpenFOAM's faces with owner and
+   neighbour): the unique faces are found once, at scene creation, and stored as triangles.
+   Cells: each face of each drawable cell is a record of its points in cyclic order, wound
+   counter-clockwise seen from outside by the geometry (its normal against the direction from the
+   cell's centroid), never by the input's order, so inverted cells are fine. Records meet in a hash
+   table keyed by their sorted points: a face met once is a boundary face (outward winding kept),
+   twice an interior face (stored once), a third time a non-manifold mesh (an error). A
+   quadrilateral is split along the diagonal through its smallest point index, so the cells that
+   share it agree.
+   Polyhedral faces are listed once already: each is fan-triangulated from its first point, a
+   boundary face wound outward of its drawn cell (whose centroid is the mean of its faces'). */
 
 typedef struct dvr__face_rec {
     uint32_t p[4];               /* cyclic order, outward of its cell; p[3] unused for a triangle */
@@ -1035,26 +1009,19 @@ static int dvr__cell_shape(int type, int *points, int *faces, const signed char 
     return 0;
 }
 
-/* Newell's normal of a polygon of n points, and their centroid. */
-static void dvr__polygon_normal(const dvr_grid *g, const uint32_t *p, int n, double normal[3], double centroid[3])
-{
-    double q[8][3];
-    for (int k = 0; k < n; k++) dvr__grid_point(g, p[k], q[k]);
-    for (int a = 0; a < 3; a++) normal[a] = centroid[a] = 0;
-    for (int k = 0; k < n; k++) {
-        const double *u = q[k], *w = q[(k + 1) % n];
-        normal[0] += (u[1] - w[1]) * (u[2] + w[2]);
-        normal[1] += (u[2] - w[2]) * (u[0] + w[0]);
-        normal[2] += (u[0] - w[0]) * (u[1] + w[1]);
-        for (int a = 0; a < 3; a++) centroid[a] += u[a] / n;
-    }
-}
-
-/* Makes a face record wind outward: away from `inside`. */
+/* Makes a polygon of n points wind outward, away from `inside`: Newell's normal against the
+   direction from `inside` to the points' centroid. */
 static void dvr__face_orient(const dvr_grid *g, uint32_t *p, int n, const double inside[3])
 {
-    double nrm[3], c[3];
-    dvr__polygon_normal(g, p, n, nrm, c);
+    double q[8][3], nrm[3] = { 0, 0, 0 }, c[3] = { 0, 0, 0 };
+    for (int k = 0; k < n; k++) dvr__grid_point(g, p[k], q[k]);
+    for (int k = 0; k < n; k++) {
+        const double *u = q[k], *w = q[(k + 1) % n];
+        nrm[0] += (u[1] - w[1]) * (u[2] + w[2]);
+        nrm[1] += (u[2] - w[2]) * (u[0] + w[0]);
+        nrm[2] += (u[0] - w[0]) * (u[1] + w[1]);
+        for (int a = 0; a < 3; a++) c[a] += u[a] / n;
+    }
     if (nrm[0] * (c[0] - inside[0]) + nrm[1] * (c[1] - inside[1]) + nrm[2] * (c[2] - inside[2]) < 0)
         for (int k = 0; k < n / 2; k++) {
             uint32_t t = p[k];
@@ -1107,11 +1074,10 @@ static int dvr__point_finite(const dvr__grid *G, size_t v, int need_scalar)
     return !need_scalar || G->g.scalar_on_cells || isfinite(dvr__grid_scalar(G, v));
 }
 
-/* Pass 1 over the cells: their types and point indices checked, and the number of face records they
-   make. */
+/* Pass 1: the cells' types and point indices checked; *records: the face records they make. */
 static dvr_result dvr__cells_check(const dvr_grid *g, size_t gi, size_t *records, dvr_error *err)
 {
-    size_t off = 0, nrec = 0;
+    size_t off = 0;
     *records = 0;
     for (size_t c = 0; c < g->cell_count; c++) {
         int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf;
@@ -1129,49 +1095,43 @@ static dvr_result dvr__cells_check(const dvr_grid *g, size_t gi, size_t *records
                                  gi, c, k, (long long)v, g->point_count - 1);
         }
         off += (size_t)np;
-        nrec += (size_t)nf;
+        *records += (size_t)nf;
     }
-    if (nrec > UINT32_MAX - 1)
+    if (*records > UINT32_MAX - 1)
         return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: more than 2^32 cell faces", gi);
-    *records = nrec;
     return DVR_OK;
 }
 
-/* Record x into the hash table (cap slots): a face met for the first time
-   takes a slot; met the second time, both records are marked (the twin is
-   dropped); a third time is an error: returns 0, *other the first cell. */
-static int dvr__face_match(dvr__face_rec *rec, uint32_t *slot, size_t cap, size_t *nrec, dvr__face_rec *x,
-                           uint32_t *other)
+/* Record i into the hash table (cap slots): a face met for the first time takes a slot; met the
+   second time, both records are marked (record i, the twin, is dropped). Returns UINT32_MAX, or,
+   for a face met a third time (an error), the cell of its first record. */
+static uint32_t dvr__face_match(dvr__face_rec *rec, uint32_t *slot, size_t cap, size_t i)
 {
     uint32_t key[4], okey[4];
-    dvr__face_key(x, key);
+    dvr__face_key(&rec[i], key);
     for (uint64_t h = dvr__face_hash(key) & (cap - 1);; h = (h + 1) & (cap - 1)) {
         if (!slot[h]) {
-            slot[h] = (uint32_t)(*nrec + 1);
-            (*nrec)++;
-            return 1;
+            slot[h] = (uint32_t)(i + 1);
+            return UINT32_MAX;
         }
         dvr__face_rec *y = &rec[slot[h] - 1];
         dvr__face_key(y, okey);
         if (memcmp(key, okey, sizeof key)) continue;
-        if (y->seen) {
-            *other = y->cell;
-            return 0;
-        }
+        if (y->seen) return y->cell;
         y->seen = 1;
-        x->seen = 2;
-        (*nrec)++;
-        return 1;
+        rec[i].seen = 2;
+        return UINT32_MAX;
     }
 }
 
 /* Pass 2: every face of every drawable cell as a record, wound outward by the cell's geometry,
-   matched in the hash table. */
+   matched in the hash table (cap slots, cleared here). */
 static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t gi, dvr__face_rec *rec, uint32_t *slot,
                                    size_t cap, size_t *out_nrec, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
     size_t off = 0, nrec = 0;
+    memset(slot, 0, cap * sizeof *slot);
     for (size_t c = 0; c < g->cell_count; c++) {
         int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA, np, nf, ok = 1;
         const signed char(*fl)[4];
@@ -1194,28 +1154,23 @@ static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t 
         }
         for (int f = 0; f < nf; f++) {
             dvr__face_rec *x = &rec[nrec];
+            *x = (dvr__face_rec){ .p[3] = UINT32_MAX, .cell = (uint32_t)c };
             x->n = (unsigned char)(fl[f][3] < 0 ? 3 : 4);
             for (int k = 0; k < x->n; k++) x->p[k] = pts[(int)fl[f][k]];
-            x->p[3] = x->n == 4 ? x->p[3] : UINT32_MAX;
-            x->cell = (uint32_t)c;
-            x->seen = 0;
             dvr__face_orient(g, x->p, x->n, centre);
-            uint32_t other;
-            if (!dvr__face_match(rec, slot, cap, &nrec, x, &other)) {
-                uint32_t key[4];
-                dvr__face_key(x, key);
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
-                                 "grid %zu: non-manifold mesh: the face with points %u %u %u belongs to "
-                                 "cell %u, another cell and cell %zu (a face may have at most two)",
-                                 gi, key[0], key[1], key[2], (unsigned)other, c);
-            }
+            uint32_t other = dvr__face_match(rec, slot, cap, nrec++), key[4];
+            if (other == UINT32_MAX) continue;
+            dvr__face_key(x, key);
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
+                             "grid %zu: non-manifold mesh: the face with points %u %u %u belongs "
+                             "to cell %u, another cell and cell %zu (a face may have at most two)",
+                             gi, key[0], key[1], key[2], (unsigned)other, c);
         }
     }
     *out_nrec = nrec;
     return DVR_OK;
 }
 
-/* Allocates G's triangle list for ntri triangles. */
 static dvr_result dvr__tri_alloc(dvr_scene *scene, dvr__grid *G, size_t gi, size_t ntri, dvr_error *err)
 {
     G->tri = (uint32_t *)dvr__alloc_array(&scene->allocator, ntri, 3 * sizeof(uint32_t));
@@ -1238,10 +1193,7 @@ static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     dvr__face_rec *rec = (dvr__face_rec *)dvr__alloc_array(al, nrec, sizeof *rec);
     uint32_t *slot = (uint32_t *)dvr__alloc_array(al, cap, sizeof *slot);
     if (!rec || !slot) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory finding faces", gi);
-    if (res == DVR_OK) {
-        memset(slot, 0, cap * sizeof *slot);
-        res = dvr__cells_faces(scene, G, gi, rec, slot, cap, &nrec, err);
-    }
+    else res = dvr__cells_faces(scene, G, gi, rec, slot, cap, &nrec, err);
     for (size_t r = 0; res == DVR_OK && r < nrec; r++)
         if (rec[r].seen != 2) ntri += (size_t)rec[r].n - 2;
     if (res == DVR_OK) res = dvr__tri_alloc(scene, G, gi, ntri, err);
@@ -1279,8 +1231,7 @@ static dvr_result dvr__faces_check(const dvr_grid *g, size_t gi, dvr_error *err)
     return DVR_OK;
 }
 
-/* Face f's points [*a, *b) in face_points, its owner and its neighbour ((size_t)-1 for a boundary
-   face). */
+/* Face f's points [*a, *b) in face_points, its owner and neighbour ((size_t)-1: boundary face). */
 static void dvr__face_cells(const dvr_grid *g, size_t f, size_t *a, size_t *b, size_t *o, size_t *nb)
 {
     *a = (size_t)dvr__read_index(g->face_offsets, g->index_type, f);
@@ -1308,8 +1259,7 @@ static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centr
             dvr__grid_point(g, v, q);
             fc[0] += q[0] / (double)(b - a); fc[1] += q[1] / (double)(b - a); fc[2] += q[2] / (double)(b - a);
         }
-        for (int side = 0; side < 2; side++) {
-            if (cell[side] == (size_t)-1) continue;
+        for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++) {
             if (!finite) bad[cell[side]] = 1;
             for (int k = 0; k < 3; k++) centre[4 * cell[side] + (size_t)k] += fc[k];
             centre[4 * cell[side] + 3] += 1;
@@ -1321,8 +1271,8 @@ static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centr
     }
 }
 
-/* A polyhedral grid's faces of drawable cells, fan-triangulated from their
-   first point; a boundary face wound outward of its drawn cell. */
+/* A polyhedral grid's faces of drawable cells, fan-triangulated from their first point (pass 0
+   counts the triangles, pass 1 stores them); a boundary face wound outward of its drawn cell. */
 static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -1333,34 +1283,28 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     double *centre = (double *)dvr__alloc_array(al, g->cell_count, 4 * sizeof(double));
     unsigned char *bad = (unsigned char *)dvr__alloc(al, g->cell_count);
     if (!centre || !bad) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory", gi);
-    if (res == DVR_OK) {
-        dvr__faces_cells(scene, G, centre, bad);
+    else dvr__faces_cells(scene, G, centre, bad);
+    for (int pass = 0; res == DVR_OK && pass < 2; pass++) {
         for (size_t f = 0; f < g->face_count; f++) {
             size_t a, b, o, nb;
             dvr__face_cells(g, f, &a, &b, &o, &nb);
-            if (!bad[o] || (nb != (size_t)-1 && !bad[nb])) ntri += b - a - 2;
-        }
-        res = dvr__tri_alloc(scene, G, gi, ntri, err);
-    }
-    for (size_t f = 0; res == DVR_OK && f < g->face_count; f++) {
-        size_t a, b, o, nb;
-        dvr__face_cells(g, f, &a, &b, &o, &nb);
-        int lo = !bad[o], ln = nb != (size_t)-1 && !bad[nb];
-        if (!lo && !ln) continue;
-        for (size_t t = a + 1; t + 1 < b; t++) {          /* a fan from the first point */
-            uint32_t pts[3];
-            pts[0] = (uint32_t)dvr__read_index(g->face_points, g->index_type, a);
-            pts[1] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t);
-            pts[2] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t + 1);
-            if (lo && ln) dvr__face_emit(G, pts, 3, 0);
-            else {
-                size_t cc = lo ? o : nb;
-                double in[3];
-                for (int k = 0; k < 3; k++) in[k] = centre[4 * cc + (size_t)k] / centre[4 * cc + 3];
-                dvr__face_orient(g, pts, 3, in);
-                dvr__face_emit(G, pts, 3, 1);
+            int lo = !bad[o], ln = nb != (size_t)-1 && !bad[nb];
+            if (!lo && !ln) continue;
+            if (!pass) ntri += b - a - 2;
+            const double *m = centre + 4 * (lo ? o : nb);          /* its drawn cell's sums */
+            for (size_t t = a + 1; pass && t + 1 < b; t++) {       /* a fan from the first point */
+                uint32_t pts[3];
+                pts[0] = (uint32_t)dvr__read_index(g->face_points, g->index_type, a);
+                pts[1] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t);
+                pts[2] = (uint32_t)dvr__read_index(g->face_points, g->index_type, t + 1);
+                if (lo != ln) {
+                    double in[3] = { m[0] / m[3], m[1] / m[3], m[2] / m[3] };
+                    dvr__face_orient(g, pts, 3, in);
+                }
+                dvr__face_emit(G, pts, 3, lo != ln);
             }
         }
+        if (!pass) res = dvr__tri_alloc(scene, G, gi, ntri, err);
     }
     dvr__free(al, centre);
     dvr__free(al, bad);
@@ -1414,28 +1358,23 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
     return DVR_OK;
 }
 
-/* The one way the scene's polygons are enumerated (the tree's build, the
-   y-buckets without culling, the polygon counts): grid by grid, in units
-   of work. A structured grid's unit is one row of faces (an axis, then a
-   layer and a row across the other two axes: the i loop), visited face by
-   face: `face` gets the face's axis, lowest corner and sides (bit 0: a
-   drawable cell below it, bit 1: above; faces with neither are left out),
-   and stands for its two triangles. Stored triangles (unstructured,
-   polyhedral, surface) come DVR__TRI_UNIT to a unit, each to `tri` with
-   its boundary bit (a surface's triangles count as boundary). Units come
-   in a fixed order, so a range of them is the same work for any number of
-   workers. */
+/* The one way the scene's polygons are enumerated (the tree's build, the y-buckets without culling,
+   the polygon counts): grid by grid, in units of work, in a fixed order, so a range of units is
+   the same work for any number of workers. A structured grid's unit is a row of faces (an axis, a
+   layer, a row: the i loop); `face` gets each face's axis, lowest corner and sides (as
+   dvr__face_sides; faces with neither are left out) and stands for its two triangles. Stored
+   triangles come DVR__TRI_UNIT to a unit, each to `tri` with its boundary bit (a surface's are all
+   boundary). */
 #define DVR__TRI_UNIT 1024
-
 typedef void (*dvr__face_fn)(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides);
 typedef void (*dvr__tri_fn)(void *user, const dvr__grid *G, int gi, size_t t, int boundary);
 
-/* Rows of faces perpendicular to axis a: (K, J) layers and rows, I faces a row. */
-static void dvr__face_rows(const dvr_grid *g, int a, long *K, long *J, long *I)
+/* Faces perpendicular to axis a: returns their rows (layers of J rows), I faces a row. */
+static size_t dvr__face_rows(const dvr_grid *g, int a, long *J, long *I)
 {
-    *K = a == 2 ? g->nk : g->nk - 1;
     *J = a == 1 ? g->nj : g->nj - 1;
     *I = a == 0 ? g->ni : g->ni - 1;
+    return (size_t)(a == 2 ? g->nk : g->nk - 1) * (size_t)*J;
 }
 
 static size_t dvr__grid_units(const dvr__grid *G)
@@ -1447,9 +1386,8 @@ static size_t dvr__grid_units(const dvr__grid *G)
     }
     size_t n = 0;
     for (int a = 0; a < 3; a++) {
-        long K, J, I;
-        dvr__face_rows(g, a, &K, &J, &I);
-        n += (size_t)K * (size_t)J;
+        long J, I;
+        n += dvr__face_rows(g, a, &J, &I);
     }
     return n;
 }
@@ -1467,15 +1405,9 @@ static inline void dvr__grid_polygons(const dvr__grid *G, int gi, size_t u0, siz
     }
     size_t u = 0;
     for (int a = 0; a < 3 && u < u1; a++) {
-        long K, J, I, n[3] = { g->ni, g->nj, g->nk };
-        dvr__face_rows(g, a, &K, &J, &I);
-        size_t rows = (size_t)K * (size_t)J;
-        if (u + rows <= u0) {                    /* the whole axis lies before the range */
-            u += rows;
-            continue;
-        }
-        /* cells numbered i + (ni-1) (j + (nj-1) k): the one above a face has its lowest corner, the one
-           below is a step of sc[a] back */
+        long J, I, n[3] = { g->ni, g->nj, g->nk };
+        size_t rows = dvr__face_rows(g, a, &J, &I);
+        /* cells numbered as in dvr__face_sides: the one below a face is sc[a] back */
         size_t sc[3] = { 1, (size_t)n[0] - 1, ((size_t)n[0] - 1) * ((size_t)n[1] - 1) };
         for (size_t row = u0 > u ? u0 - u : 0; row < rows && u + row < u1; row++) {
             long ijk[3];
@@ -1518,11 +1450,10 @@ static size_t dvr__scene_units(const dvr_scene *scene)
 
 /* ---- >>impl-grids ----------------------------------------------------- */
 /* Scene creation, grid by grid: the description checked (every size, index and value, before
-   anything is allocated for it), then prepared: bounds, scalar range, the holes of a structured
-   grid (a bit per cell), the unique faces of the others (>>impl-polygons), and the polygon counts. */
-
-/* ---- grids: the checks ------------------------------------------------ */
-/* Each checks one grid's description and sets *out_n to its vertex count. */
+   anything is allocated for it; *out_n: its vertex count), then prepared: the bounds of the finite
+   points, the scalar range of the finite values of drawn cells, the holes of a structured grid (a
+   bit per cell), the unique faces of the others (>>impl-polygons), the polygon, cell and vertex
+   counts. */
 
 /* UNSTRUCTURED, POLYHEDRAL, SURFACE: the arrays that must be there. */
 static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *out_n, dvr_error *err)
@@ -1607,68 +1538,50 @@ static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, d
         || !dvr__mul_size(n, 6, &faces) || (uint64_t)faces > DVR__LOCAL_MASK || n > SIZE_MAX / 16)
         return dvr__fail(err, DVR_ERROR_LIMIT, "grid %zu: %d x %d x %d vertices is more than polygon IDs "
                          "can address", gi, g->ni, g->nj, g->nk);
-    if (g->kind == DVR_GRID_RECTILINEAR) {
-        dvr_result r = dvr__grid_check_axes(g, gi, err);
-        if (r != DVR_OK) return r;
-    }
     *out_n = n;
-    return DVR_OK;
+    return g->kind == DVR_GRID_RECTILINEAR ? dvr__grid_check_axes(g, gi, err) : DVR_OK;
 }
 
-/* ---- grids: the preparation ------------------------------------------ */
-/* Each fills the bounds (finite points) and scalar range (finite values of cells that are drawn),
-   counts polygons, cells and vertices, and, for a structured grid, marks the cells that cannot be
-   drawn. */
-
-static void dvr__scene_add_point(dvr_scene_info *in, const double p[3])
+/* Widens range r (n lows, then n highs) to take in the n values p. */
+static void dvr__widen(double *r, int n, const double *p)
 {
-    for (int a = 0; a < 3; a++) {
-        if (p[a] < in->bounds[a]) in->bounds[a] = p[a];
-        if (p[a] > in->bounds[a + 3]) in->bounds[a + 3] = p[a];
+    for (int a = 0; a < n; a++) {
+        if (p[a] < r[a]) r[a] = p[a];
+        if (p[a] > r[a + n]) r[a + n] = p[a];
     }
 }
 
-static void dvr__scene_add_scalar(dvr_scene_info *in, double s)
-{
-    if (s < in->scalar_range[0]) in->scalar_range[0] = s;
-    if (s > in->scalar_range[1]) in->scalar_range[1] = s;
-}
-
-/* UNSTRUCTURED, POLYHEDRAL, SURFACE: the unique faces (which checks the cells' indices), point
-   scalars from cell scalars, and a surface's triangle indices. */
+/* UNSTRUCTURED, POLYHEDRAL, SURFACE: a surface's triangle indices checked, or the unique faces
+   (which checks the cells' indices) and the point scalars from cell scalars. */
 static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
     dvr_scene_info *in = &scene->info;
     int surface = g->kind == DVR_GRID_SURFACE;
+    for (size_t t = 0; surface && t < 3 * g->triangle_count; t++) {
+        int64_t i = dvr__read_index(g->triangles, g->index_type, t);
+        if (i < 0 || (uint64_t)i >= g->point_count)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: triangle %zu has point "
+                             "index %lld; expected 0 .. %zu", gi, t / 3, (long long)i,
+                             g->point_count - 1);
+    }
     if (!surface) {
         dvr_result r = g->kind == DVR_GRID_UNSTRUCTURED ? dvr__cells_build(scene, G, gi, err)
                                                         : dvr__faces_build(scene, G, gi, err);
         if (r == DVR_OK && g->scalar_on_cells) r = dvr__cell_scalars_to_points(scene, G, gi, err);
         if (r != DVR_OK) return r;
+        in->cell_count += g->cell_count;
+        in->vertex_count += g->point_count;
     }
+    in->polygon_count += surface ? g->triangle_count : G->tri_count;
     for (size_t v = 0; v < g->point_count; v++) {
         double p[3];
         dvr__grid_point(g, v, p);
         if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
-        dvr__scene_add_point(in, p);
-        if (surface) continue;
-        double s = dvr__grid_scalar(G, v);
-        if (isfinite(s)) dvr__scene_add_scalar(in, s);
+        dvr__widen(in->bounds, 3, p);
+        double s = surface ? NAN : dvr__grid_scalar(G, v);
+        if (isfinite(s)) dvr__widen(in->scalar_range, 1, &s);
     }
-    if (surface) {
-        for (size_t t = 0; t < 3 * g->triangle_count; t++) {
-            int64_t i = dvr__read_index(g->triangles, g->index_type, t);
-            if (i < 0 || (uint64_t)i >= g->point_count)
-                return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: triangle %zu has point index %lld; "
-                                 "expected 0 .. %zu", gi, t / 3, (long long)i, g->point_count - 1);
-        }
-        in->polygon_count += g->triangle_count;
-        return DVR_OK;
-    }
-    in->polygon_count += G->tri_count;
-    in->cell_count += g->cell_count;
-    in->vertex_count += g->point_count;
     return DVR_OK;
 }
 
@@ -1716,47 +1629,35 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
         dvr__grid_point(g, v, p);
         double s = dvr__grid_scalar(G, v);
         int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
-        vflag[v] = 0;
-        if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;
-        else if (!finite_p || !isfinite(s)) vflag[v] = 2;
-        if (vflag[v]) bad_vertices++;
-        if (finite_p) dvr__scene_add_point(in, p);
-        if (!vflag[v]) dvr__scene_add_scalar(in, s);
+        vflag[v] = g->iblank && g->iblank[v] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
+        bad_vertices += vflag[v] != 0;
+        if (finite_p) dvr__widen(in->bounds, 3, p);
+        if (!vflag[v]) dvr__widen(in->scalar_range, 1, &s);
     }
     dvr_result r = bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, err) : DVR_OK;
     dvr__free(&scene->allocator, vflag);
     if (r != DVR_OK) return r;
-    if (!G->bad_cell) {                          /* two polygons per drawn face */
-        in->polygon_count += 2 * (ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk);
-    } else {
-        uint64_t faces = 0;
-        dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
-        in->polygon_count += 2 * faces;
-    }
+    uint64_t faces = 0;                          /* drawn faces, two polygons each */
+    if (G->bad_cell) dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
+    else faces = ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk;
+    in->polygon_count += 2 * faces;
     in->vertex_count += G->vertex_count;
     in->cell_count += G->cell_count;
     return DVR_OK;
 }
 
 /* ---- >>impl-kdtree ----------------------------------------------------- */
-/* Paper §5.1-5.2. The region of the root is the scene's bounding box; a
-   node splits its region in half, on x, y, z in turn (round robin, by
-   depth). A polygon goes to the left child if all its vertices lie below
-   the split, to the right if all lie above, and otherwise stays at the
-   node: it lives at the smallest node whose region wholly contains it, and
-   no polygon is cut. A node with fewer than the leaf size polygons is a
-   leaf. All polygon IDs sit in one array, Tid, in prefix order: a node's
-   own polygons, then its left subtree's, then its right subtree's, so a
-   subtree is one contiguous range; each node stores only where its own
-   polygons begin (the ends are recovered during traversal: the own range
-   ends where the left child begins, the left subtree where the right child
-   begins, the right subtree where the parent's range ends).
-
-   Which polygons go in: interior faces. Boundary faces stay out, in a list of their own that is
-   never culled (>>impl-cull): they decide whether a sight line is inside its grid, also where it
-   meets the restrict box, so dropping one that is on screen would change the image. Surface
-   triangles join that list too: a preview (>>impl-preview) draws a region by its model but must
-   still draw the surfaces in it. */
+/* Paper §5.1-5.2. The root's region is the scene's bounding box; a node halves its region on x, y,
+   z in turn (round robin, by depth). A polygon goes to the left child if all its vertices lie below
+   the split, to the right if all lie above, else it stays: it lives at the smallest node whose
+   region wholly contains it, and no polygon is cut. A node with fewer than the leaf size polygons
+   is a leaf. Tid holds all polygon IDs in prefix order (a node's own, its left subtree's, its right
+   subtree's), so a subtree is one range; a node stores where its own begin (they end where the left
+   child begins, the left subtree where the right child begins, the right where the parent's ends).
+   Interior faces only: boundary faces go to a list that is never culled (>>impl-cull), as they
+   decide whether a sight line is inside its grid, also where it meets the restrict box. Surface
+   triangles join that list: a preview (>>impl-preview) draws a region by its model but must still
+   draw the surfaces in it. */
 
 #define DVR__KD_DEFAULT_LEAF 128
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
@@ -1795,25 +1696,20 @@ static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
     dvr__tri_box(&scene->grids[p.grid].g, p.v, box);
 }
 
-/* Building the tree. A polygon's node follows from its box alone: from the root down it goes left
-   when its box lies below the split, right when above, and stops at the split that cuts it (or at
-   depth DVR__KD_MAX_DEPTH). The node's index in the prefix order of the complete tree of that depth
-   is the polygon's key: a node's key, then its left subtree's, then its right subtree's. Sorted by
-   key, the polygons are in Tid's order, and the tree is read off the sorted keys: a node with fewer
-   than the leaf size in its subtree is a leaf and keeps them all, in key order. So the build is a
-   key per polygon (on the workers) and one sort (its buckets on the workers), and the tree is the
-   one a partitioning node by node would make.
-
-   The key without descending. The splits a polygon meets on axis a are those of depths a, a + 3, ...
-   (DVR__KD_LEVELS of them), and their values depend only on the turns taken on that axis: all of
-   them, in order, are one table per axis, each 0.5 (lo + hi) of its interval as the descent computes
-   it. On each axis the box's ends are placed among the splits (a guess from the position, then a
-   comparison or two); the first split on the way down that falls within the box is the one among
-   those between the two ends with the most trailing zero bits of its in-order index; if none does,
-   the box never straddles on that axis, and the place of its ends is its path. The axes' paths,
-   interleaved, end at the first straddle of any. Where a table does not increase strictly (an axis
-   of zero extent) every key comes from the descent itself. */
-
+/* Building the tree. A polygon's node follows from its box alone (the descent: left while below the
+   split, right while above, to the split that cuts it or to depth DVR__KD_MAX_DEPTH); the node's
+   index in the prefix order of the complete tree of that depth is the polygon's key. Sorted by key,
+   the polygons are in Tid's order, and the tree is read off the sorted keys (a node with fewer than
+   the leaf size in its subtree is a leaf). So the build is a key per polygon and one sort, both on
+   the workers, and it makes the tree a partitioning node by node would.
+   The key without descending: the splits met on axis a (depths a, a + 3, ..., DVR__KD_LEVELS of
+   them) depend only on the turns taken on that axis, so they are one table per axis, in order,
+   each 0.5 (lo + hi) of its interval as the descent computes it. Each end of the box is placed
+   among them (a guess from the position, then a comparison or two); the first split on the way
+   down within the box is the one between the ends with the most trailing zero bits in its in-order
+   index; with none, the box never straddles on that axis and the place of its ends is its path.
+   The axes' paths, interleaved, end at the first straddle of any. Where a table does not increase
+   strictly (an axis of zero extent) every key comes from the descent itself. */
 #define DVR__KD_LEVELS 16                      /* per axis: DVR__KD_MAX_DEPTH / 3 */
 #define DVR__KD_SPLITS (1L << DVR__KD_LEVELS)  /* per axis: splits 1 .. DVR__KD_SPLITS - 1, in order */
 
@@ -1843,11 +1739,10 @@ typedef struct dvr__kd_build {
     double *split[3];            /* per axis DVR__KD_SPLITS + 1 values: -inf, the splits in order, +inf */
     double lo[3], scale[3];      /* a value x lies near split (x - lo) * scale */
     int tables;                  /* 0: keys by descending */
-    uint64_t *key, *tid, *always;
+    uint64_t *key;               /* per polygon of scene->tid */
     size_t *at;                  /* per worker: interior and boundary counts, then where it fills */
     int workers, fill;
 } dvr__kd_build;
-
 typedef struct dvr__kd_work { dvr__kd_build *b; size_t in, bd; } dvr__kd_work;
 
 static void dvr__kd_splits(double *t, long i, long half, double lo, double hi)
@@ -1923,14 +1818,14 @@ static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dv
 {
     dvr__kd_build *b = w->b;
     if (boundary) {
-        if (b->fill) b->always[w->bd] = id;
+        if (b->fill) b->scene->always[w->bd] = id;
         w->bd++;
         return;
     }
     if (b->fill) {
         float box[6];
         dvr__tri_box(g, v, box);
-        b->tid[w->in] = id;
+        b->scene->tid[w->in] = id;
         b->key[w->in] = dvr__kd_key(b, box);
     }
     w->in++;
@@ -2095,30 +1990,27 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     int W = threads > 1 ? threads : 1;
     dvr__kd_build b = { .scene = scene, .workers = W };
     dvr_result r = DVR_OK;
-    size_t in = 0, bd = 0;
+    size_t n[2] = { 0, 0 }, in;                            /* interior, boundary */
     b.at = (size_t *)dvr__alloc_array(al, 2 * (size_t)W, sizeof(size_t));
     for (int a = 0; a < 3; a++) b.split[a] = (double *)dvr__alloc_array(al, DVR__KD_SPLITS + 1, sizeof(double));
     if (!b.at || !b.split[0] || !b.split[1] || !b.split[2]) goto oom;
     for (int t = 0; t < 2 * W; t++) b.at[t] = 0;
     dvr__parallel(W, dvr__kd_share, &b);                   /* count */
-    for (int t = 0; t < W; t++) {
-        size_t ni = b.at[2 * t], nb = b.at[2 * t + 1];
-        b.at[2 * t] = in;
-        b.at[2 * t + 1] = bd;
-        in += ni;
-        bd += nb;
+    for (int t = 0; t < 2 * W; t++) {                      /* where each worker fills */
+        size_t c = b.at[t];
+        b.at[t] = n[t & 1];
+        n[t & 1] += c;
     }
+    in = n[0];
     scene->tid = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
-    scene->always = (uint64_t *)dvr__alloc_array(al, bd, sizeof(uint64_t));
+    scene->always = (uint64_t *)dvr__alloc_array(al, n[1], sizeof(uint64_t));
     b.key = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
     if (!scene->tid || !scene->always || !b.key) goto oom;
-    b.tid = scene->tid;
-    b.always = scene->always;
     b.tables = dvr__kd_tables(&b);
     b.fill = 1;
     dvr__parallel(W, dvr__kd_share, &b);                   /* fill, with the keys */
     scene->tid_count = in;
-    scene->always_count = bd;
+    scene->always_count = n[1];
     dvr__kd_sort_all(b.key, scene->tid, in, W);
     dvr__kd_shape sh = { NULL, 0, b.key, leaf };
     dvr__kd_node(&sh, 0, in, 0, 0);                        /* count the nodes */
@@ -2136,7 +2028,8 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     scene->info.bytes += scene->info.kdtree_bytes;
     goto done;
 oom:
-    r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree (%zu polygons)", in + bd);
+    r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory for the k-d tree "
+                  "(%zu polygons)", n[0] + n[1]);
 done:
     dvr__free(al, b.at);
     dvr__free(al, b.key);
@@ -2162,12 +2055,9 @@ static double dvr__polyhedral_max_cell(const dvr_scene *scene, const dvr_grid *g
         dvr__face_cells(g, f, &a, &e, &cell[0], &cell[1]);
         for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++)
             for (size_t k = a; k < e; k++) {
-                double q[3], *b = box + 6 * cell[side];
+                double q[3];
                 dvr__grid_point(g, (size_t)dvr__read_index(g->face_points, g->index_type, k), q);
-                for (int d = 0; d < 3; d++) {
-                    if (q[d] < b[d]) b[d] = q[d];
-                    if (q[d] > b[d + 3]) b[d + 3] = q[d];
-                }
+                dvr__widen(box + 6 * cell[side], 3, q);
             }
     }
     for (size_t c = 0; c < g->cell_count; c++) {
@@ -2201,16 +2091,14 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
         for (long j = 0; j + 1 < g->nj; j++)
             for (long i = 0; i + 1 < g->ni; i++, c++) {
                 size_t b = (size_t)i + stride[1] * (size_t)j + stride[2] * (size_t)k;
-                double lo[3], hi[3], q[3];
+                double r[6] = { HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
                 if (dvr__cell_is_bad(G, c)) continue;
-                for (int corner = 0; corner < 8; corner++) {
+                for (int corner = 0; corner < 8; corner++) {       /* a drawn cell's are finite */
+                    double q[3];
                     dvr__grid_point(g, b + (corner & 1) + ((corner & 2) ? stride[1] : 0) + ((corner & 4) ? stride[2] : 0), q);
-                    for (int a = 0; a < 3; a++) {
-                        if (!corner || q[a] < lo[a]) lo[a] = q[a];
-                        if (!corner || q[a] > hi[a]) hi[a] = q[a];
-                    }
+                    dvr__widen(r, 3, q);
                 }
-                double d = dvr__diag2(lo, hi);
+                double d = dvr__diag2(r, r + 3);
                 if (d > best) best = d;
             }
     return sqrt(best);
