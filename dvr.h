@@ -1109,7 +1109,7 @@ static uint32_t dvr__face_match(dvr__face_rec *rec, uint32_t *slot, size_t cap, 
 
 /* Pass 2: every face of every drawable cell as a record, wound outward by the cell's geometry,
    matched in the hash table (cap slots, cleared here). */
-static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t gi, dvr__face_rec *rec, uint32_t *slot,
+static dvr_result dvr__cells_faces(dvr__grid *G, size_t gi, dvr__face_rec *rec, uint32_t *slot,
                                    size_t cap, size_t *out_nrec, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
@@ -1127,7 +1127,7 @@ static dvr_result dvr__cells_faces(dvr_scene *scene, const dvr__grid *G, size_t 
         }
         off += (size_t)np;
         if (!ok || (g->scalar_on_cells && !isfinite(dvr__read_real(g->scalar, g->type, c)))) {
-            scene->info.invalid_cell_count++;
+            G->part.invalid_cell_count++;
             continue;
         }
         for (int k = 0; k < np; k++) {
@@ -1161,7 +1161,7 @@ static dvr_result dvr__tri_alloc(dvr_scene *scene, dvr__grid *G, size_t gi, size
     if (!G->tri || !G->tri_boundary)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory for %zu triangles", gi, ntri);
     memset(G->tri_boundary, 0, (ntri + 7) / 8);
-    scene->info.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
+    G->part.bytes += ntri * 3 * sizeof(uint32_t) + (ntri + 7) / 8;
     return DVR_OK;
 }
 
@@ -1176,7 +1176,7 @@ static dvr_result dvr__cells_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     dvr__face_rec *rec = (dvr__face_rec *)dvr__alloc_array(al, nrec, sizeof *rec);
     uint32_t *slot = (uint32_t *)dvr__alloc_array(al, cap, sizeof *slot);
     if (!rec || !slot) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory finding faces", gi);
-    else res = dvr__cells_faces(scene, G, gi, rec, slot, cap, &nrec, err);
+    else res = dvr__cells_faces(G, gi, rec, slot, cap, &nrec, err);
     for (size_t r = 0; res == DVR_OK && r < nrec; r++)
         if (rec[r].seen != 2) ntri += (size_t)rec[r].n - 2;
     if (res == DVR_OK) res = dvr__tri_alloc(scene, G, gi, ntri, err);
@@ -1225,7 +1225,7 @@ static void dvr__face_cells(const dvr_grid *g, size_t f, size_t *a, size_t *b, s
 
 /* Per cell: the sum of its faces' centroids and their count (centre, 4 each), and whether a point
    of it is not finite (bad, counted). */
-static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centre, unsigned char *bad)
+static void dvr__faces_cells(dvr__grid *G, double *centre, unsigned char *bad)
 {
     const dvr_grid *g = &G->g;
     memset(centre, 0, g->cell_count * 4 * sizeof(double));
@@ -1250,7 +1250,7 @@ static void dvr__faces_cells(dvr_scene *scene, const dvr__grid *G, double *centr
     }
     for (size_t k = 0; k < g->cell_count; k++) {
         if (g->scalar_on_cells && !isfinite(dvr__read_real(g->scalar, g->type, k))) bad[k] = 1;
-        if (bad[k]) scene->info.invalid_cell_count++;
+        if (bad[k]) G->part.invalid_cell_count++;
     }
 }
 
@@ -1266,7 +1266,7 @@ static dvr_result dvr__faces_build(dvr_scene *scene, dvr__grid *G, size_t gi, dv
     double *centre = (double *)dvr__alloc_array(al, g->cell_count, 4 * sizeof(double));
     unsigned char *bad = (unsigned char *)dvr__alloc(al, g->cell_count);
     if (!centre || !bad) res = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "grid %zu: out of memory", gi);
-    else dvr__faces_cells(scene, G, centre, bad);
+    else dvr__faces_cells(G, centre, bad);
     for (int pass = 0; res == DVR_OK && pass < 2; pass++) {
         for (size_t f = 0; f < g->face_count; f++) {
             size_t a, b, o, nb;
@@ -1337,7 +1337,7 @@ static dvr_result dvr__cell_scalars_to_points(dvr_scene *scene, dvr__grid *G, si
     for (size_t v = 0; v < g->point_count; v++)   /* a point no cell uses: NaN, never drawn */
         G->point_scalar[v] = cnt[v] > 0 ? G->point_scalar[v] / cnt[v] : NAN;
     dvr__free(&scene->allocator, cnt);
-    scene->info.bytes += g->point_count * sizeof(double);
+    G->part.bytes += g->point_count * sizeof(double);
     return DVR_OK;
 }
 
@@ -1484,12 +1484,13 @@ static dvr_result dvr__grid_check_axes(const dvr_grid *g, size_t gi, dvr_error *
     const void *ax[3] = { g->x, g->y, g->z };
     int nn[3] = { g->ni, g->nj, g->nk };
     for (int a = 0; a < 3; a++) {
-        double prev = dvr__read_real(ax[a], g->type, 0), dir = 0;
+        size_t f = (size_t)g->array_first[a];
+        double prev = dvr__read_real(ax[a], g->type, f), dir = 0;
         if (!isfinite(prev))
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                              "grid %zu: rectilinear axis %c value 0 is not finite", gi, 'x' + a);
         for (int i = 1; i < nn[a]; i++) {
-            double v = dvr__read_real(ax[a], g->type, (size_t)i), step = v - prev;
+            double v = dvr__read_real(ax[a], g->type, f + (size_t)i), step = v - prev;
             if (!isfinite(v) || step == 0 || (dir != 0 && step * dir < 0))
                 return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: rectilinear axis %c must be finite "
                                  "and strictly monotonic, but value %d is %g after %g", gi, 'x' + a, i, v, prev);
@@ -1510,10 +1511,23 @@ static dvr_result dvr__grid_check(const dvr_grid *g, size_t gi, size_t *out_n, d
     if (g->type != DVR_TYPE_FLOAT32 && g->type != DVR_TYPE_FLOAT64)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: type must be DVR_TYPE_FLOAT32 or DVR_TYPE_FLOAT64, got %d", gi, (int)g->type);
-    if (!dvr__is_structured(g)) return dvr__grid_check_points(g, gi, out_n, err);
+    int window = g->array_dims[0] || g->array_dims[1] || g->array_dims[2] || g->array_first[0]
+                 || g->array_first[1] || g->array_first[2];
+    if (!dvr__is_structured(g))
+        return window ? dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: array_dims and array_first "
+                                  "are for structured grids only", gi)
+                      : dvr__grid_check_points(g, gi, out_n, err);
     if (g->ni < 2 || g->nj < 2 || g->nk < 2)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: needs at least 2 vertices in each "
                          "direction, got %d x %d x %d", gi, g->ni, g->nj, g->nk);
+    const int nn[3] = { g->ni, g->nj, g->nk };
+    for (int a = 0; window && a < 3; a++)
+        if (g->array_first[a] < 0 || g->array_dims[a] < nn[a] || g->array_first[a] > g->array_dims[a] - nn[a]
+            || !dvr__mul_size((size_t)g->array_dims[0] * (size_t)g->array_dims[1], (size_t)g->array_dims[2], &n))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: the window from array_first (%d, %d, %d) "
+                             "of %d x %d x %d vertices does not fit array_dims %d x %d x %d", gi,
+                             g->array_first[0], g->array_first[1], g->array_first[2], g->ni, g->nj, g->nk,
+                             g->array_dims[0], g->array_dims[1], g->array_dims[2]);
     if (!g->x || !g->y || !g->z || !g->scalar)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT,
                          "grid %zu: x, y, z and scalar must all be given (a NULL was found)", gi);
@@ -1539,7 +1553,7 @@ static void dvr__widen(double *r, int n, const double *p)
 static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_t gi, dvr_error *err)
 {
     const dvr_grid *g = &G->g;
-    dvr_scene_info *in = &scene->info;
+    dvr_scene_info *in = &G->part;
     int surface = g->kind == DVR_GRID_SURFACE;
     for (size_t t = 0; surface && t < 3 * g->triangle_count; t++) {
         int64_t i = dvr__read_index(g->triangles, g->index_type, t);
@@ -1574,7 +1588,7 @@ static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const uns
 {
     size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, nk = (size_t)G->g.nk, sj = ni, sk = ni * nj;
     size_t bytes = (G->cell_count + 7) / 8, c = 0;
-    dvr_scene_info *in = &scene->info;
+    dvr_scene_info *in = &G->part;
     G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, bytes);
     if (!G->bad_cell) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
     memset(G->bad_cell, 0, bytes);
@@ -1604,7 +1618,7 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
 {
     const dvr_grid *g = &G->g;
     size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, bad_vertices = 0;
-    dvr_scene_info *in = &scene->info;
+    dvr_scene_info *in = &G->part;
     unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, G->vertex_count);
     if (!vflag) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
     for (size_t v = 0; v < G->vertex_count; v++) {
@@ -1612,7 +1626,7 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
         dvr__grid_point(g, v, p);
         double s = dvr__grid_scalar(G, v);
         int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
-        vflag[v] = g->iblank && g->iblank[v] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
+        vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
         bad_vertices += vflag[v] != 0;
         if (finite_p) dvr__widen(in->bounds, 3, p);
         if (!vflag[v]) dvr__widen(in->scalar_range, 1, &s);
@@ -5552,12 +5566,12 @@ static dvr_result dvr__scene_sum(dvr_scene *scene, dvr_error *err)
     for (size_t i = 0; i < scene->grid_count; i++) {
         const dvr_scene_info *p = &scene->grids[i].part;
         if (p->bounds[0] <= p->bounds[3]) {
-            dvr__scene_add_point(in, p->bounds);
-            dvr__scene_add_point(in, p->bounds + 3);
+            dvr__widen(in->bounds, 3, p->bounds);
+            dvr__widen(in->bounds, 3, p->bounds + 3);
         }
         if (p->scalar_range[0] <= p->scalar_range[1]) {
-            dvr__scene_add_scalar(in, p->scalar_range[0]);
-            dvr__scene_add_scalar(in, p->scalar_range[1]);
+            dvr__widen(in->scalar_range, 1, p->scalar_range);
+            dvr__widen(in->scalar_range, 1, p->scalar_range + 1);
         }
         in->vertex_count += p->vertex_count;
         in->cell_count += p->cell_count;

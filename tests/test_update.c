@@ -473,7 +473,7 @@ static void test_windows(void)
     memset(&d, 0, sizeof d);
     d.grids = v.g; d.grid_count = 1;
     dvr_scene *s = NULL;
-    v.g[0].array_first[0] = G + 1;                     /* past the end */
+    v.g[0].array_first[0] = D - N + 1;                 /* past the end */
     CHECK(dvr_scene_create(&d, &s, &err) == DVR_ERROR_INVALID_ARGUMENT && !s);
     CHECK_MSG(strstr(err.message, "array_dims") != NULL, "%s", err.message);
     v.g[0].array_first[0] = -1;
