@@ -2217,15 +2217,11 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 }
 
 /* ---- >>impl-frame ------------------------------------------------------ */
-/* A render's state, and Procedure scan (paper Figure 1): the driver and the
-   paper's loop nest, on one screen. Each step is a function of the
-   sections that follow, in the order they are called: >>impl-view (step
-   1), >>impl-cull and >>impl-ybuckets (step 2), >>impl-yactives (3, 4a),
-   >>impl-xactives (4b, 4c, the first half of 4d), >>impl-pixel (the
-   second half of 4d). >>impl-threads runs the steps on the workers and
-   wraps the loop nest with progress and cancelling; the extensions
-   (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached
-   through the few functions declared at the end of this section. */
+/* A render's state, and Procedure scan (paper Figure 1, the steps of ALGORITHM at the top): the
+   driver and the loop nest on one screen. Each step is a function of the sections that follow, in
+   the order they are called. >>impl-threads runs the steps on the workers; the extensions
+   (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached through the few functions
+   declared at the end of this section. */
 
 typedef struct dvr__tf dvr__tf;
 typedef struct dvr__frame dvr__frame;
@@ -2242,13 +2238,11 @@ struct dvr__tf {                 /* the transfer function, ready for lookups */
    y-actives (>>impl-yactives). */
 typedef struct dvr__active {
     uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
-    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0 and 1 start, and the
-                                    planes' origin */
-    double mx, my;               /* the middle vertex: where edge 2 starts */
-    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long one), 1 (lowest to
-                                    middle), 2 (middle to highest) */
+    double lx, ly;               /* lowest vertex (pixels): edges 0, 1 and the planes start here */
+    double mx, my;               /* middle vertex: edge 2 starts here */
+    double es[3];                /* dx/dy of edges 0 (lowest-highest), 1 (lowest-middle), 2 */
     double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
-    double ql, qx, qy;           /* the same for q (see above) */
+    double ql, qx, qy;           /* the same for q (>>impl-yactives) */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
     float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices, rounded outwards */
     float nrm[3];                /* surfaces: the unit normal, in the view's frame */
@@ -2281,8 +2275,8 @@ typedef struct dvr__xactive {
     int a;                       /* index into the y-actives */
 } dvr__xactive;
 
-/* The render's state. Everything a render allocates hangs off it and is
-   freed by dvr__frame_free; the counters feed dvr_render_stats. */
+/* The render's state. Everything a render allocates hangs off it and is freed by dvr__frame_free;
+   the counters feed dvr_render_stats. */
 struct dvr__frame {
     const dvr_scene *scene;
     const dvr_render_desc *desc;
@@ -2291,7 +2285,6 @@ struct dvr__frame {
     dvr_render_stats stats;
     size_t bytes_now;            /* allocated now (stats.peak_bytes: the most) */
     const dvr_allocator *user_alloc;
-
     /* view (>>impl-view) */
     int ortho;
     int transform;               /* dvr_transform (>>impl-view) */
@@ -2308,10 +2301,8 @@ struct dvr__frame {
     int has_box;
     float box_screen[8][3];      /* the restrict box's corners on screen */
     double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
-
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
     int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
-
     /* threads (>>impl-threads) */
     int threads;                 /* workers, the calling thread included */
     struct dvr__work *work;      /* one per worker */
@@ -2330,14 +2321,13 @@ struct dvr__frame {
     double eps;                  /* transparency_epsilon */
     int rule;                    /* dvr_segment_rule, resolved */
     double *psi_table;           /* DVR_SEGMENT_RULE_TABLE: DVR__PSI_TABLE^2 entries */
-
     /* y-buckets (>>impl-ybuckets) */
+    int ybucket_pass;            /* the pass the workers run: 1 counts, 2 fills */
     size_t *ybucket_start;       /* H + 1 */
     uint64_t *ybucket_ids;
     int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
     struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
-    size_t range_count;
-
+    size_t range_count;          /* (when ranges is not NULL) */
     /* previews (>>impl-preview) */
     int preview;                 /* dvr_preview */
     double preview_below;        /* a node error below this: drawn by its model */
@@ -2449,33 +2439,17 @@ static void dvr__frame_release(dvr__frame *f, void *ptr)
 
 static void dvr__frame_free(dvr__frame *f)
 {
-    dvr__frame_release(f, f->screen);
-    dvr__frame_release(f, f->tf.bin_first);
-    dvr__frame_release(f, f->psi_table);
-    dvr__frame_release(f, f->ybucket_start);
-    dvr__frame_release(f, f->ybucket_ids);
-    dvr__frame_release(f, f->ybucket_last);
-    dvr__frame_release(f, f->ranges);
-    dvr__frame_release(f, f->modelled);
-    dvr__frame_release(f, f->mcorner);
-    dvr__frame_release(f, f->mbox);
-    dvr__frame_release(f, f->row_cost);
-    dvr__frame_release(f, f->row_width);
-    dvr__frame_release(f, f->band_start);
-    if (f->work) {
-        for (int t = 0; t < f->threads; t++) {
-            dvr__band *b = &f->work[t].band;
-            dvr__frame_release(f, f->work[t].rows);
-            dvr__frame_release(f, f->work[t].active);
-            dvr__frame_release(f, f->work[t].cost);
-            dvr__frame_release(f, b->ya);
-            dvr__frame_release(f, b->xbucket_start);
-            dvr__frame_release(f, b->xbucket_items);
-            dvr__frame_release(f, b->xa);
-            dvr__frame_release(f, b->inside);
-        }
-        dvr__frame_release(f, f->work);
+    void *own[] = { f->screen, f->tf.bin_first, f->psi_table, f->ybucket_start, f->ybucket_ids,
+                    f->ybucket_last, f->ranges, f->modelled, f->mcorner, f->mbox, f->row_cost,
+                    f->row_width, f->band_start };
+    for (size_t i = 0; i < sizeof own / sizeof *own; i++) dvr__frame_release(f, own[i]);
+    for (int t = 0; f->work && t < f->threads; t++) {
+        dvr__work *w = &f->work[t];
+        void *per[] = { w->rows, w->active, w->cost, w->band.ya, w->band.xbucket_start,
+                        w->band.xbucket_items, w->band.xa, w->band.inside };
+        for (size_t i = 0; i < sizeof per / sizeof *per; i++) dvr__frame_release(f, per[i]);
     }
+    dvr__frame_release(f, f->work);
 }
 
 static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
@@ -2506,19 +2480,14 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
     if (f->threads > 1 && pthread_mutex_init(&f->lock, NULL) != 0) f->threads = 1;
 #endif
     f->work = (dvr__work *)dvr__frame_alloc(f, (size_t)f->threads, sizeof(dvr__work));
-    if (f->work) memset(f->work, 0, (size_t)f->threads * sizeof(dvr__work));
+    for (int t = 0; f->work && t < f->threads; t++)
+        f->work[t] = (dvr__work){ .f = f, .index = t, .count = f->threads, .band.f = f };
     f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
     if (!f->work || !f->screen)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
                          scene->vertex_count);
     f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
     f->stats.threads = f->threads;
-    for (int t = 0; t < f->threads; t++) {
-        f->work[t].f = f;
-        f->work[t].index = t;
-        f->work[t].count = f->threads;
-        f->work[t].band.f = f;
-    }
     return DVR_OK;
 }
 
@@ -2590,29 +2559,23 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
        y_s = e_s (y_v + y_t) / (e_o - z_t - z_v)
        z_s = e_s z_v e_o / ((e_o - z_t)(e_o - z_t - z_v))
 
-   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows towards the eye. With A
-   = e_o - z_t and w = A - z_v (the depth of the point in front of the eye), z_s = K z_v / w with K
-   = e_s e_o / A, and z_s + K = K A / w: z_s + K is proportional to 1/w. That gives the two facts
-   the scanlines use:
-   - on a planar triangle 1/w, hence z_s, is linear in screen x and y, and
-     so is (scalar / w), hence q = scalar * (z_s + K): the scalar at a pixel
-     is q / (z_s + K), interpolated perspective-correctly;
+   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows towards the eye. With
+   A = e_o - z_t and w = A - z_v (the depth in front of the eye), z_s = K z_v / w with
+   K = e_s e_o / A, and z_s + K = K A / w is proportional to 1/w. Hence:
+   - on a planar triangle 1/w, so z_s, is linear in screen x and y, and so is scalar / w, so
+     q = scalar * (z_s + K): the scalar at a pixel is q / (z_s + K), perspective-correct;
    - eq. (3): z_v2 - z_v1 = e_o e_s (z_s2 - z_s1) / ((K + z_s2)(K + z_s1)).
-   Eq. (4) divides by cos(theta) of the sight line; for the ray through
-   screen point (x_s, y_s) (measured from the image centre) it is
-   1/cos(theta) = sqrt(1 + (x_s^2 + y_s^2) / e_s^2), the same value as the
-   paper's form in world coordinates, computed once per pixel.
-   Orthographic: x_s = m (x_v + x_t), z_s = m z_v, m = s h_s / d, and
-   lengths are dz_s / m. */
+   Eq. (4) divides by cos(theta) of the sight line: through screen point (x_s, y_s), from the
+   image centre, 1/cos(theta) = sqrt(1 + (x_s^2 + y_s^2) / e_s^2), the paper's value, once a pixel.
+   Orthographic: x_s = m (x_v + x_t), z_s = m z_v, m = s h_s / d, and lengths are dz_s / m. */
 
 #define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
 #define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-/* The one coverage test of a screen rectangle: the pixel centres c + 0.5 (c = 0 .. n-1) in [lo,
-   hi), the interval widened at each end by DVR__COVER_EPS (1 + |end|), more than the float rounding
-   of the per-vertex screen coordinates, so that no centre the exact polygon covers is missed:
-   [*first, *last], or 0 if none. Polygons (y-buckets), faces before their triangles, and k-d tree
-   nodes (culling) use it. */
+/* The one coverage test of a screen rectangle (y-buckets, quads, k-d tree nodes): the pixel
+   centres c + 0.5 (c = 0 .. n-1) in [lo, hi), widened at each end by DVR__COVER_EPS (1 + |end|),
+   more than the float rounding of the per-vertex array, so that no centre the exact polygon covers
+   is missed: [*first, *last], or 0 if none. */
 #define DVR__COVER_EPS 1e-6
 
 static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
@@ -2640,8 +2603,7 @@ static inline void dvr__screen_rect(const float *const *v, int n, double r[4])
     }
 }
 
-/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its centre c and its diagonal
-   d. */
+/* The Vbb (the scene's bounds, clipped to the restrict box if any), its centre c, diagonal d. */
 static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
 {
     memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
@@ -2686,8 +2648,8 @@ static void dvr__view_setup(dvr__frame *f)
         f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
 }
 
-/* World to screen, eq. (2), in double; x, y in image pixels (origin at
-   the lower left corner). Returns 0 for a point at or behind the near plane. */
+/* World to screen, eq. (2), in double; x, y in image pixels (origin at the lower left corner).
+   Returns 0 for a point at or behind the near plane. */
 static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3])
 {
     double a = p[0] - f->c[0], b = p[1] - f->c[1], c = p[2] - f->c[2];
@@ -2713,8 +2675,7 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], double out[
     return 1;
 }
 
-/* The same, stored in floats (the per-vertex array); the textbook
-   transform in its own way (>>impl-transforms). */
+/* The same in floats (the per-vertex array); the textbook transform (>>impl-transforms). */
 static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
 {
     double d[3];
@@ -2723,9 +2684,7 @@ static void dvr__view_project_f(const dvr__frame *f, const double p[3], float ou
         return;
     }
     dvr__view_project(f, p, d);
-    out[0] = (float)d[0];
-    out[1] = (float)d[1];
-    out[2] = (float)d[2];
+    for (int k = 0; k < 3; k++) out[k] = (float)d[k];
 }
 
 /* Step 1, one worker's range of the vertices of all grids. */
@@ -2793,8 +2752,7 @@ typedef struct dvr__cull {
     double near_box[6];          /* the Vbb grown by the longest cell diagonal */
 } dvr__cull;
 
-/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly inside both, 1 in
-   between. */
+/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 inside both, 1 in between. */
 static int dvr__cull_test(const dvr__cull *c, const double r[6])
 {
     const dvr__frame *f = c->f;
@@ -2813,30 +2771,26 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
             if (q[a] > hi[a]) hi[a] = q[a];
         }
     }
-    /* the box's image lies in the rectangle of its corners' images; if that
-       holds no pixel centre of the image, no polygon inside covers one (off
-       the image, or the many sub-pixel cells of a boundary layer seen from
-       afar) */
+    /* the box's image lies in the rectangle of its corners' images; if that holds no pixel centre,
+       no polygon inside covers one (off the image, or a boundary layer's sub-pixel cells afar) */
     int c0, c1;
     if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;
     return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
 }
 
+/* Appends a range, merged with the last one when adjacent; 0 when the list is full. */
 static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
 {
     const dvr_scene *scene = c->f->scene;
     int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
+    dvr__range *last = &c->out[c->n ? c->n - 1 : 0];
     if (!count) return 1;
-    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids
-        && c->out[c->n - 1].boundary == boundary) {                     /* adjacent: merge */
-        c->out[c->n - 1].count += count;
+    if (c->n && last->ids + last->count == ids && last->boundary == boundary) {
+        last->count += count;
         return 1;
     }
     if (c->n == c->cap) return 0;
-    c->out[c->n].ids = ids;
-    c->out[c->n].count = count;
-    c->out[c->n].boundary = boundary;
-    c->n++;
+    c->out[c->n++] = (dvr__range){ ids, count, boundary };
     return 1;
 }
 
@@ -2856,8 +2810,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     double rl[6], rr[6];
     dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
-    if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
-    return 1;
+    return !right || dvr__cull_node(c, right, end, rr, depth + 1);
 }
 
 static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
@@ -2867,10 +2820,7 @@ static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
 static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 {
     const dvr_scene *scene = f->scene;
-    dvr__cull c;
-    memset(&c, 0, sizeof c);
-    c.f = f;
-    c.cap = scene->node_count + 2;
+    dvr__cull c = { f, NULL, 0, scene->node_count + 2, { 0 } };
     c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
     if (!c.out) return (size_t)-1;
     for (int k = 0; k < 3; k++) {
@@ -2887,22 +2837,17 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 }
 
 /* ---- >>impl-ybuckets --------------------------------------------------- */
-/* Paper §3.2 and §4: each triangle goes to the y-bucket of the lowest
-   scanline whose pixel centre it covers. Pass 1 counts per scanline, the
-   counts become offsets into one array, and pass 2 recomputes each
-   triangle's scanline and stores its ID: recomputing is cheaper than
-   storing a scanline per polygon. The per-vertex screen positions are
-   floats (12 bytes a vertex); a y-active's set-up projects its three
-   vertices again in double, so coverage and depths have double precision
-   while the array stays small. A triangle is dropped when its bounding
-   box holds no pixel centre of the image, when it lies outside the restrict
-   box, or when a vertex is at or behind the near plane (counted; that can
-   happen only with a restrict box, since the Vbb is always in front of the
-   eye). A boundary polygon behind the near plane is an error instead: the
-   sight lines' inside/outside counts would start wrong. */
+/* Paper §3.2 and §4: each triangle goes to the y-bucket of the lowest scanline whose pixel centre
+   it covers. Pass 1 counts per scanline, the counts become offsets into one array, and pass 2
+   recomputes each triangle's scanline and stores its ID: recomputing is cheaper than storing a
+   scanline per polygon. A triangle is dropped when its bounding box holds no pixel centre of the
+   image, when it lies outside the restrict box, or when a vertex is at or behind the near plane
+   (counted; only a restrict box allows that, the Vbb is always in front of the eye). A boundary
+   polygon behind the near plane is an error instead: the sight lines' inside/outside counts would
+   start wrong. */
 
-/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a
-   triangle's bounding box covers; 0 if none (or off the image). */
+/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a triangle's bounding box
+   covers; 0 if none (or off the image). */
 static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *b, const float *c,
                               int *x0, int *x1, int *y0, int *y1)
 {
@@ -2944,23 +2889,8 @@ static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const floa
         || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
 }
 
-/* The y-buckets' units of work, in a fixed order: the polygons (the k-d tree's possibly-visible
-   ranges, DVR__TRI_UNIT IDs to a unit, or else the scene's own units, >>impl-polygons), a preview's
-   model boxes (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker takes a
-   contiguous range of units, so the polygons of each y-bucket come out in the same order for any
-   number of workers. */
-static size_t dvr__units_count(const dvr__frame *f)
-{
-    size_t n = 0;
-    if (f->ranges)
-        for (size_t r = 0; r < f->range_count; r++) n += (f->ranges[r].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
-    else n = dvr__scene_units(f->scene);
-    return n + (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT + (f->has_box ? 1 : 0);
-}
-
-/* 1 if a quad's four (finite) screen vertices bound no pixel centre, so
-   neither of its triangles can cover one; 0 otherwise, and for a vertex at
-   or behind the near plane (the triangles then take the careful path). */
+/* 1 if a quad's four (finite) screen vertices bound no pixel centre, so neither of its triangles
+   can cover one; 0 otherwise, and for a vertex behind the near plane (then the careful path). */
 static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b, const float *c, const float *d)
 {
     const float *v[4] = { a, b, c, d };
@@ -3009,24 +2939,20 @@ typedef struct dvr__yb { dvr__work *w; int pass; } dvr__yb;
 static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, size_t base, int sides)
 {
     dvr__yb *y = (dvr__yb *)user;
-    dvr__work *w = y->w;
-    const dvr__frame *f = w->f;
+    const dvr__frame *f = y->w->f;
     const float *sv = f->screen + 3 * G->vertex_offset;
     size_t q[4], v[3];
-    if (f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base)) {
-        if (y->pass == 1) w->polygons_total += 2;
-        return;
-    }
     /* most faces of a fine grid cover no pixel centre: test the quad once before its two triangles */
     dvr__face_triangle(&G->g, base, a, 0, q);               /* v00, v10, v11 */
     q[3] = q[0] + q[2] - q[1];                               /* v01 */
-    if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
-        if (y->pass == 1) w->polygons_total += 2;
+    if ((f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base))
+        || dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
+        if (y->pass == 1) y->w->polygons_total += 2;
         return;
     }
     for (int half = 0; half < 2; half++) {
         dvr__face_triangle(&G->g, base, a, half, v);
-        dvr__ybucket_put(w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
+        dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
                          dvr__polygon_id(gi, base, a, half), sides != 3);
     }
 }
@@ -3034,12 +2960,11 @@ static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, siz
 static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
 {
     dvr__yb *y = (dvr__yb *)user;
-    const dvr_grid *g = &G->g;
     const float *sv = y->w->f->screen + 3 * G->vertex_offset;
-    size_t v[3];
-    for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
-    dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
-                     boundary && g->kind != DVR_GRID_SURFACE);
+    const float *p[3];
+    for (int k = 0; k < 3; k++) p[k] = sv + 3 * dvr__tri_vertex(G, t, k);
+    dvr__ybucket_put(y->w, y->pass, p[0], p[1], p[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
+                     boundary && G->g.kind != DVR_GRID_SURFACE);
 }
 
 /* Files the polygons of a list of IDs, all boundary polygons (and surfaces) or all interior ones:
@@ -3050,26 +2975,28 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
     dvr__yb y = { w, pass };
     for (size_t i = 0; i < n; i++) {
         uint64_t local = ids[i] & DVR__LOCAL_MASK;
-        int gi = (int)(ids[i] >> DVR__GRID_SHIFT);
+        int gi = (int)(ids[i] >> DVR__GRID_SHIFT), a = (int)((local >> 1) % 3);
         const dvr__grid *G = &f->scene->grids[gi];
+        size_t base = (size_t)((local >> 1) / 3), v[3];
         if (!dvr__is_structured(&G->g)) {
             dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
-            continue;
-        }
-        int a = (int)((local >> 1) % 3);
-        size_t base = (size_t)((local >> 1) / 3), v[3];
-        if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
+        } else if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
             if (pass == 1) w->polygons_total++;
-            continue;
+        } else {
+            const float *sv = f->screen + 3 * G->vertex_offset;
+            dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
+            dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i],
+                             boundary);
         }
-        const float *sv = f->screen + 3 * G->vertex_offset;
-        dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
-        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i], boundary);
     }
 }
 
-/* One pass over units [u0, u1) (dvr__units_count's order). */
-static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
+/* The y-buckets' units of work, in a fixed order: the polygons (the k-d tree's possibly-visible
+   ranges, DVR__TRI_UNIT IDs to a unit, or else the scene's own units, >>impl-polygons), a preview's
+   model boxes (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker takes a
+   contiguous range of units, so the polygons of each y-bucket come out in the same order for any
+   number of workers. One pass over units [u0, u1); returns the number of units (pass 0 counts). */
+static size_t dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
 {
     const dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
@@ -3083,9 +3010,7 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
             }
         }
     } else {                                 /* every polygon, from the lattices and lists */
-        dvr__yb y;
-        y.w = w;
-        y.pass = pass;
+        dvr__yb y = { w, pass };
         u = dvr__scene_units(scene);
         if (u0 < u) dvr__scene_polygons(scene, u0, u1 < u ? u1 : u, dvr__ybucket_face, dvr__ybucket_tri, &y);
     }
@@ -3100,29 +3025,22 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
             dvr__ybucket_put(w, pass, f->box_screen[p.v[0]], f->box_screen[p.v[1]], f->box_screen[p.v[2]], id, 0);
         }
     }
+    return u + (f->has_box ? 1 : 0);
 }
 
-static void dvr__ybuckets_task1(dvr__work *w)
+/* A worker's share of the units, in pass f->ybucket_pass. */
+static void dvr__ybuckets_task(dvr__work *w)
 {
     size_t n = w->f->unit_count;
-    dvr__ybuckets_units(w, 1, n * (size_t)w->index / (size_t)w->count,
+    dvr__ybuckets_units(w, w->f->ybucket_pass, n * (size_t)w->index / (size_t)w->count,
                         n * (size_t)(w->index + 1) / (size_t)w->count);
 }
 
-static void dvr__ybuckets_task2(dvr__work *w)
-{
-    size_t n = w->f->unit_count;
-    dvr__ybuckets_units(w, 2, n * (size_t)w->index / (size_t)w->count,
-                        n * (size_t)(w->index + 1) / (size_t)w->count);
-}
-
-/* What step 2 files (paper §5.2): the k-d tree's possibly-visible ranges,
-   or, when they would keep DVR__CULL_KEEP in 10 of the polygons or more,
-   every polygon from the lattices and lists: walking those is cheaper than
-   decoding IDs, and the image is the same. A preview takes its own
-   traversal; one that models no node is the full render and is rendered
-   as one (no_culling 2 keeps it on its path, for tests). Returns 0 when
-   out of memory. */
+/* What step 2 files (paper §5.2): the k-d tree's possibly-visible ranges, or, when they would keep
+   DVR__CULL_KEEP in 10 of the polygons or more, every polygon from the lattices and lists: walking
+   those is cheaper than decoding IDs, and the image is the same. A preview takes its own traversal;
+   one that models no node is the full render and is rendered as one (no_culling 2 keeps it on its
+   path, for tests). Returns 0 when out of memory. */
 #define DVR__CULL_KEEP 6
 
 static int dvr__ybuckets_select(dvr__frame *f)
@@ -3131,22 +3049,19 @@ static int dvr__ybuckets_select(dvr__frame *f)
     int keep_path = f->desc->no_culling == 2;
     if (!dvr__hierarchy_for(f)) return 1;                  /* >>impl-api */
     f->range_count = dvr__kdtree_visible(f, &f->ranges);
-    if (f->range_count == (size_t)-1) return 0;
-    if (f->preview && !f->stats.nodes_modelled && !keep_path) {
+    if (f->preview && f->range_count != (size_t)-1 && !f->stats.nodes_modelled && !keep_path) {
         f->preview = 0;
         dvr__frame_release(f, f->ranges);
         f->ranges = NULL;
-        f->range_count = 0;
         if (f->desc->no_culling == 1) return 1;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
-        if (f->range_count == (size_t)-1) return 0;
     }
+    if (f->range_count == (size_t)-1) return 0;
     size_t kept = 0;
     for (size_t r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
     if (!keep_path && !f->preview && kept * 10 >= (scene->tid_count + scene->always_count) * DVR__CULL_KEEP) {
         dvr__frame_release(f, f->ranges);
         f->ranges = NULL;
-        f->range_count = 0;
     }
     return 1;
 }
@@ -3158,7 +3073,6 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
     memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
     memset(f->row_cost, 0, ((size_t)f->H + 1) * sizeof(int64_t));
     memset(f->row_width, 0, ((size_t)f->H + 1) * sizeof(int64_t));
-    f->max_active = 0;
     for (int t = 0; t < f->threads; t++) {
         const dvr__work *w = &f->work[t];
         f->stats.polygons_total += w->polygons_total;
@@ -3186,14 +3100,14 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
     }
 }
 
-/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline;
-   the counts become one shared array partitioned by scanline and, within
-   a scanline, by worker; pass 2 in parallel recomputes and fills. */
+/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline; the counts become one
+   shared array partitioned by scanline and, within a scanline, by worker; pass 2 in parallel
+   recomputes and fills. */
 static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     size_t H1 = (size_t)f->H + 1;
     if (!dvr__ybuckets_select(f)) goto oom;
-    f->unit_count = dvr__units_count(f);
+    f->unit_count = dvr__ybuckets_units(&f->work[0], 0, SIZE_MAX, SIZE_MAX);
     f->ybucket_start = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
     f->row_cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
     f->row_width = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
@@ -3208,7 +3122,8 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         memset(w->active, 0, H1 * sizeof(int64_t));
         memset(w->cost, 0, H1 * sizeof(int64_t));
     }
-    dvr__run(f, dvr__ybuckets_task1);                      /* pass 1 */
+    f->ybucket_pass = 1;
+    dvr__run(f, dvr__ybuckets_task);
     dvr__ybuckets_histogram(f);
     if (f->boundary_behind_eye)
         return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
@@ -3221,14 +3136,15 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     f->ybucket_last = (int32_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(int32_t));
     if (!f->ybucket_ids || !f->ybucket_last) goto oom;
     f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t)) + H1 * sizeof(size_t);
-    dvr__run(f, dvr__ybuckets_task2);                      /* pass 2 */
-    for (int t = 0; t < f->threads; t++) {
-        dvr__frame_release(f, f->work[t].rows);
-        dvr__frame_release(f, f->work[t].active);
-        dvr__frame_release(f, f->work[t].cost);
-        f->work[t].rows = NULL;
-        f->work[t].active = NULL;
-        f->work[t].cost = NULL;
+    f->ybucket_pass = 2;
+    dvr__run(f, dvr__ybuckets_task);
+    for (int t = 0; t < f->threads; t++) {                 /* the counts are done with */
+        dvr__work *w = &f->work[t];
+        dvr__frame_release(f, w->rows);
+        dvr__frame_release(f, w->active);
+        dvr__frame_release(f, w->cost);
+        w->rows = NULL;
+        w->active = w->cost = NULL;
     }
     return DVR_OK;
 oom:
