@@ -2379,10 +2379,6 @@ typedef struct dvr__mbox {
 /* The textbook transform, for comparisons (>>impl-transforms). */
 static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3]);
 
-/* Transfer-function lookups (>>impl-tf). */
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
-static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
-
 /* The seams to the extensions. A segment's colour by the segment rule (>>impl-rules), which may
    remember something from the pixel's last segment: */
 typedef struct dvr__seg_cache {
@@ -2428,13 +2424,12 @@ static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 
 static void dvr__frame_release(dvr__frame *f, void *ptr)
 {
-    if (ptr) {
-        unsigned char *p = (unsigned char *)ptr - 16;
-        size_t n;
-        memcpy(&n, p, sizeof n);
-        f->bytes_now -= n;
-        dvr__free(f->user_alloc, p);
-    }
+    if (!ptr) return;
+    unsigned char *p = (unsigned char *)ptr - 16;
+    size_t n;
+    memcpy(&n, p, sizeof n);
+    f->bytes_now -= n;
+    dvr__free(f->user_alloc, p);
 }
 
 static void dvr__frame_free(dvr__frame *f)
@@ -2500,9 +2495,7 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err); /* 
 static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4b */
 static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
 static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
-/* The scene's tree and models, built once, on demand (>>impl-api). */
-static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int threads, dvr_error *err,
-                          dvr_result *out);
+/* Whether the render culls with the scene's k-d tree, built on demand (>>impl-api). */
 static int dvr__hierarchy_for(dvr__frame *f);
 /* The workers (>>impl-threads). */
 static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
@@ -2846,17 +2839,6 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
    polygon behind the near plane is an error instead: the sight lines' inside/outside counts would
    start wrong. */
 
-/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a triangle's bounding box
-   covers; 0 if none (or off the image). */
-static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *b, const float *c,
-                              int *x0, int *x1, int *y0, int *y1)
-{
-    const float *v[3] = { a, b, c };
-    double r[4];
-    dvr__screen_rect(v, 3, r);
-    return dvr__centres(r[0], r[2], f->W, x0, x1) && dvr__centres(r[1], r[3], f->H, y0, y1);
-}
-
 /* With a restrict box, an interior face can be dropped when neither of its cells reaches into the
    Vbb: then no sight line needs it, neither to be inside the box nor to interpolate the value where
    it enters the box (which takes the faces of the cell it enters in). The test: the bounding box of
@@ -2881,14 +2863,6 @@ static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, 
     return 0;
 }
 
-/* With a restrict box, nothing outside its screen rectangle is drawn. */
-static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const float *b, const float *c)
-{
-    const double *r = f->box_rect;
-    return (a[0] < r[0] && b[0] < r[0] && c[0] < r[0]) || (a[0] > r[2] && b[0] > r[2] && c[0] > r[2])
-        || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
-}
-
 /* 1 if a quad's four (finite) screen vertices bound no pixel centre, so neither of its triangles
    can cover one; 0 otherwise, and for a vertex behind the near plane (then the careful path). */
 static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b, const float *c, const float *d)
@@ -2902,11 +2876,14 @@ static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b,
 }
 
 /* Files one triangle: pass 1 counts it into its first scanline and into the active-row histogram,
-   pass 2 stores its ID. */
+   pass 2 stores its ID. Its rows and columns are those of the pixel centres in its bounding box. */
 static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const float *p1, const float *p2,
                              uint64_t id, int boundary)
 {
     dvr__frame *f = w->f;
+    const float *v[3] = { p0, p1, p2 };
+    const double *box = f->box_rect;
+    double r[4];
     int x0, x1, y0, y1;
     if (pass == 1) w->polygons_total++;
     if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
@@ -2917,10 +2894,12 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         }
         return;
     }
-    if (!dvr__triangle_span(f, p0, p1, p2, &x0, &x1, &y0, &y1)) return;
-    /* Boundary faces stay wherever the box is on screen: they tell whether the sight line is inside
-       the grid where it enters the box. */
-    if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) return;
+    dvr__screen_rect(v, 3, r);
+    if (!dvr__centres(r[0], r[2], f->W, &x0, &x1)
+        || !dvr__centres(r[1], r[3], f->H, &y0, &y1)) return;
+    /* with a restrict box, nothing off its screen rectangle is drawn; boundary faces stay wherever
+       the box is on screen: they tell whether the sight line is inside the grid where it enters */
+    if (f->has_box && (r[2] < box[0] || r[0] > box[2] || r[3] < box[1] || r[1] > box[3])) return;
     if (pass == 1) {
         w->rows[y0 + 1]++;
         w->active[y0]++;
@@ -3172,14 +3151,12 @@ static int dvr__below(const double *a, const double *b)
     return a[1] < b[1] || (a[1] == b[1] && a[0] < b[0]);
 }
 
-/* The seam to the polygon kinds and the transform variants: polygon id's
-   three vertices in world coordinates (W), their scalars (s: 0 for a box
-   face or a surface) and their screen positions (P: x, y in pixels, z_s),
-   and the model box it is a face of (*mb, else NULL). The stable transform
-   projects the world positions again in double (so coverage and depth
-   have double precision while the per-vertex array stays float); the
-   others take the per-vertex floats as they are. Returns 0 for a vertex at
-   or behind the near plane. */
+/* The seam to the polygon kinds and the transform variants: polygon id's three vertices in world
+   coordinates (W), their scalars (s: 0 for a box face or a surface), their screen positions (P: x,
+   y in pixels, z_s), and the model box it is a face of (*mb, else NULL). The stable transform
+   projects the world positions again in double, so coverage and depth have double precision while
+   the per-vertex array stays float (12 bytes a vertex); the others take the per-vertex floats as
+   they are. Returns 0 for a vertex at or behind the near plane. */
 static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p, double W[3][3], double s[3],
                                double P[3][3], const dvr__mbox **mb)
 {
@@ -3191,10 +3168,7 @@ static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p
     for (int k = 0; k < 3; k++) {
         double *w = W[k];
         if ((size_t)p->grid == scene->grid_count) {              /* a box's corner */
-            const double *r = *mb ? (*mb)->r : f->vbb;
-            w[0] = r[(p->v[k] & 1) ? 3 : 0];
-            w[1] = r[(p->v[k] & 2) ? 4 : 1];
-            w[2] = r[(p->v[k] & 4) ? 5 : 2];
+            dvr__box_corner(*mb ? (*mb)->r : f->vbb, (int)p->v[k], w);
             s[k] = 0.0;
         } else {
             dvr__grid_point(&scene->grids[p->grid].g, p->v[k], w);
@@ -3213,77 +3187,11 @@ static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p
     return 1;
 }
 
-/* The screen-z plane and the q plane (q = scalar (z_s + K) in perspective,
-   the scalar in orthographic; both are linear on screen), and the ranges
-   of z and of the scalar at the vertices, rounded outwards. */
-static void dvr__yactive_planes(const dvr__frame *f, dvr__active *a, double P[3][3], const double s[3],
-                                const double e1[3], const double e2[3], double det, double q[3])
-{
-    a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
-    a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
-    for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
-    double dq1 = q[1] - q[0], dq2 = q[2] - q[0];
-    a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
-    a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
-    double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
-    for (int k = 1; k < 3; k++) {
-        if (P[k][2] < zlo) zlo = P[k][2];
-        if (P[k][2] > zhi) zhi = P[k][2];
-        if (s[k] < slo) slo = s[k];
-        if (s[k] > shi) shi = s[k];
-    }
-    a->zlo = dvr__float_down(zlo);
-    a->zhi = dvr__float_up(zhi);
-    a->slo = dvr__float_down(slo);
-    a->shi = dvr__float_up(shi);
-}
-
-/* The edges, from the vertices sorted bottom to top, and the planes' values at the lowest vertex. */
-static void dvr__yactive_edges(const dvr__frame *f, dvr__active *a, double P[3][3], const double q[3])
-{
-    const double *lo = P[0], *mid = P[1], *hi = P[2];
-    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
-    if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
-    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
-    a->lx = lo[0];
-    a->ly = lo[1];
-    a->mx = mid[0];
-    a->my = mid[1];
-    a->es[0] = dvr__edge_slope(lo, hi);
-    a->es[1] = dvr__edge_slope(lo, mid);
-    a->es[2] = dvr__edge_slope(mid, hi);
-    int li = (int)((lo - P[0]) / 3);
-    a->zl = P[li][2];
-    a->ql = q[li];
-    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
-    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
-}
-
-/* A surface's unit normal, rotated into the view's frame (where the pixels' sight lines are easy to
-   write down) for the headlight. */
-static void dvr__yactive_normal(const dvr__frame *f, dvr__active *a, double W[3][3])
-{
-    double u[3], v[3], n[3];
-    for (int k = 0; k < 3; k++) {
-        u[k] = W[1][k] - W[0][k];
-        v[k] = W[2][k] - W[0][k];
-    }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 0)) len = 1;
-    for (int k = 0; k < 3; k++)
-        a->nrm[k] = (float)((f->R[3 * k] * n[0] + f->R[3 * k + 1] * n[1] + f->R[3 * k + 2] * n[2]) / len);
-}
-
-/* What crossing the polygon does to a sight line (going to -z on screen):
-   nothing (interior), enter or leave its grid or the restrict box (a
-   boundary face), composite a surface, or change a preview's model region.
-   For a structured grid's or the box's boundary face: compare the side of
-   the cell behind it (its opposite face's centre, or the box's centre)
-   with the side the viewer is on; the screen map keeps planes planar and
-   sides sides, so this holds for any handedness. */
+/* What crossing the polygon does to a sight line (going to -z on screen): nothing (interior),
+   enter or leave its grid or the restrict box (a boundary face), composite a surface, or change a
+   preview's model region. For a structured grid's or the box's boundary face: compare the side of
+   the cell behind it (its opposite face's centre, or the box's centre) with the viewer's side; the
+   screen map keeps planes planar and sides sides, so this holds for any handedness. */
 static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__polygon *p, const dvr__mbox *mb,
                               double W[3][3], double P[3][3], const double e1[3],
                               const double e2[3], double det)
@@ -3297,7 +3205,22 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
            orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
     } else if (p->boundary == DVR__BOUNDARY_SURFACE) {
-        dvr__yactive_normal(f, a, W);
+        /* the unit normal for the headlight, rotated into the view's frame (where the pixels'
+           sight lines are easy to write down) */
+        double u[3], v[3], n[3];
+        for (int k = 0; k < 3; k++) {
+            u[k] = W[1][k] - W[0][k];
+            v[k] = W[2][k] - W[0][k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(len > 0)) len = 1;
+        for (int k = 0; k < 3; k++) {
+            const double *row = f->R + 3 * k;
+            a->nrm[k] = (float)((row[0] * n[0] + row[1] * n[1] + row[2] * n[2]) / len);
+        }
         a->kind = DVR__FACE_SURFACE;
     } else if (p->boundary) {
         double n[3], side = 0, in[3] = { 0, 0, 0 };
@@ -3320,7 +3243,8 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
     }
 }
 
-/* Sets up y-active `a` for polygon `id`; returns 0 if the triangle is
+/* Sets up y-active `a` for polygon `id`: its screen-z and q planes, the ranges of z and of the
+   scalar at its vertices (rounded outwards), its edges and its kind. Returns 0 if the triangle is
    degenerate on screen (it then covers no pixel centre). */
 static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 {
@@ -3336,66 +3260,90 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     if (det == 0 || !isfinite(det)) return 0;
     a->id = id;
     a->grid = (uint16_t)p.grid;
-    dvr__yactive_planes(f, a, P, s, e1, e2, det, q);
-    dvr__yactive_edges(f, a, P, q);
+    a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
+    a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
+    for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
+    double dq1 = q[1] - q[0], dq2 = q[2] - q[0];
+    a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
+    a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
+    double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
+    for (int k = 1; k < 3; k++) {
+        if (P[k][2] < zlo) zlo = P[k][2];
+        if (P[k][2] > zhi) zhi = P[k][2];
+        if (s[k] < slo) slo = s[k];
+        if (s[k] > shi) shi = s[k];
+    }
+    a->zlo = dvr__float_down(zlo);
+    a->zhi = dvr__float_up(zhi);
+    a->slo = dvr__float_down(slo);
+    a->shi = dvr__float_up(shi);
+    const double *lo = P[0], *mid = P[1], *hi = P[2];        /* the edges, bottom to top */
+    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
+    if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
+    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
+    a->lx = lo[0];
+    a->ly = lo[1];
+    a->mx = mid[0];
+    a->my = mid[1];
+    a->es[0] = dvr__edge_slope(lo, hi);
+    a->es[1] = dvr__edge_slope(lo, mid);
+    a->es[2] = dvr__edge_slope(mid, hi);
+    int li = (int)((lo - P[0]) / 3);                         /* the planes start at the lowest */
+    a->zl = P[li][2];
+    a->ql = q[li];
+    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
+    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
     dvr__yactive_kind(f, a, &p, mb, W, P, e1, e2, det);
     return 1;
+}
+
+/* Sets up the polygon of y-bucket entry k as the next y-active, kept if it covers row y. */
+static void dvr__yactive_add(dvr__band *b, size_t k, int y)
+{
+    dvr__active *a = &b->ya[b->ya_count];
+    if (dvr__yactive_setup(b->f, b->f->ybucket_ids[k], a) && a->ylast >= y) b->ya_count++;
 }
 
 /* Step 4a. */
 static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
 {
-    dvr__frame *f = b->f;
-    size_t i, keep = 0, k;
-    size_t first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
-    for (i = 0; i < b->ya_count; i++)                 /* drop the finished */
+    const dvr__frame *f = b->f;
+    size_t keep = 0, first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
+    for (size_t i = 0; i < b->ya_count; i++)          /* drop the finished */
         if (b->ya[i].ylast >= y) b->ya[keep++] = b->ya[i];
     b->ya_count = keep;
-    if (keep + (last - first) > b->ya_cap)      /* cannot happen: sized by pass 1 */
+    if (keep + (last - first) > b->ya_cap)            /* cannot happen: sized by pass 1 */
         return dvr__fail(err, DVR_ERROR_LIMIT, "render: internal: y-actives overflow at scanline %d", y);
-    for (k = first; k < last; k++)                     /* add this scanline's bucket */
-        if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count])
-            && b->ya[b->ya_count].ylast >= y)
-            b->ya_count++;
+    for (size_t k = first; k < last; k++) dvr__yactive_add(b, k, y);    /* this scanline's bucket */
     return DVR_OK;
 }
 
 /* Step 3 for a band that starts at row y0 > 0: its y-actives are the polygons of the y-buckets
-   below it that still cover row y0 (a band from row 0 starts empty). */
+   below it (entries 0 .. ybucket_start[y0] - 1) that still cover row y0. */
 static void dvr__band_gather(dvr__band *b, int y0)
 {
     const dvr__frame *f = b->f;
-    int y;
     memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
     b->ya_count = 0;
-    for (y = 0; y < y0; y++) {
-        size_t k;
-        for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
-            if (f->ybucket_last[k] < y0) continue;
-            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
-                b->ya_count++;
-        }
-    }
+    for (size_t k = 0; k < f->ybucket_start[y0]; k++)
+        if (f->ybucket_last[k] >= y0) dvr__yactive_add(b, k, y0);
 }
 
 /* ---- >>impl-xactives --------------------------------------------------- */
-/* Paper §3.3. On scanline Y (= y + 0.5) every y-active covers the pixel
-   centres X = x + 0.5 with xl <= X < xr, where xl and xr are where its
-   edges cross Y; it goes into the x-bucket of its first pixel. Across the
-   scanline, the x-actives lose the polygons whose span has ended, the
-   survivors get their z and q at the new pixel, the new x-bucket is added,
-   and an insertion sort (cheap: the list was sorted a pixel ago) restores
-   front-to-back order: larger z_s first, ties by polygon ID. */
+/* Paper §3.3. On scanline Y (= y + 0.5) every y-active covers the pixel centres X = x + 0.5 with
+   xl <= X < xr, where xl and xr are where its edges cross Y; it goes into the x-bucket of its first
+   pixel. Across the scanline, the x-actives lose the polygons whose span has ended, the survivors
+   get their z and q at the new pixel, the new x-bucket is added, and an insertion sort (cheap: the
+   list was sorted a pixel ago) restores front-to-back order: larger z_s first, ties by ID. */
 
 /* Step 4b: spans and x-buckets. */
 static void dvr__xbuckets_build(dvr__band *b, int y)
 {
     dvr__frame *f = b->f;
     double Y = y + 0.5;
-    size_t i;
-    int x, *count = b->xbucket_start;
+    int *count = b->xbucket_start;
     memset(count, 0, ((size_t)f->W + 1) * sizeof(int));
-    for (i = 0; i < b->ya_count; i++) {
+    for (size_t i = 0; i < b->ya_count; i++) {
         dvr__active *a = &b->ya[i];
         double xa = a->lx + (Y - a->ly) * a->es[0];
         double xb = Y < a->my ? a->lx + (Y - a->ly) * a->es[1] : a->mx + (Y - a->my) * a->es[2];
@@ -3403,8 +3351,7 @@ static void dvr__xbuckets_build(dvr__band *b, int y)
         double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;
         a->xfirst = 1;
         a->xlast = 0;
-        if (Y < a->ly) continue;              /* the bucket's bounding box reached
-                                                    this row, the triangle not yet */
+        if (Y < a->ly) continue;              /* its bounding box reached this row, it not yet */
         if (lo < 0) lo = 0;
         if (hi > f->W - 1) hi = f->W - 1;
         if (!(lo <= hi)) continue;
@@ -3414,13 +3361,13 @@ static void dvr__xbuckets_build(dvr__band *b, int y)
         a->qrow = a->ql + a->qy * (Y - a->ly) - a->qx * a->lx;
         count[a->xfirst + 1]++;
     }
-    for (x = 0; x < f->W; x++) count[x + 1] += count[x];
-    for (i = 0; i < b->ya_count; i++) {
+    for (int x = 0; x < f->W; x++) count[x + 1] += count[x];
+    for (size_t i = 0; i < b->ya_count; i++) {
         const dvr__active *a = &b->ya[i];
         if (a->xfirst <= a->xlast) b->xbucket_items[count[a->xfirst]++] = (int)i;
     }
     /* count[x] now holds the end of bucket x; shift back to starts */
-    for (x = f->W; x > 0; x--) count[x] = count[x - 1];
+    for (int x = f->W; x > 0; x--) count[x] = count[x - 1];
     count[0] = 0;
 }
 
@@ -3443,15 +3390,14 @@ static int dvr__xactive_before(const dvr__xactive *a, const dvr__xactive *b)
 static void dvr__xactives_update(dvr__band *b, int x)
 {
     double X = x + 0.5;
-    size_t i, keep = 0;
-    int k;
-    for (i = 0; i < b->xa_count; i++) {             /* drop the ended, move the rest */
+    size_t keep = 0;
+    for (size_t i = 0; i < b->xa_count; i++) {      /* drop the ended, move the rest */
         dvr__xactive e = b->xa[i];
         if (b->ya[e.a].xlast < x) continue;
         dvr__xactive_eval(b, &e, X);
         b->xa[keep++] = e;
     }
-    for (k = b->xbucket_start[x]; k < b->xbucket_start[x + 1]; k++) {  /* add the new */
+    for (int k = b->xbucket_start[x]; k < b->xbucket_start[x + 1]; k++) {  /* add the new */
         dvr__xactive e;
         e.a = b->xbucket_items[k];
         e.id = b->ya[e.a].id;
@@ -3459,7 +3405,7 @@ static void dvr__xactives_update(dvr__band *b, int x)
         b->xa[keep++] = e;
     }
     b->xa_count = keep;
-    for (i = 1; i < keep; i++) {                      /* insertion sort, front first */
+    for (size_t i = 1; i < keep; i++) {               /* insertion sort, front first */
         dvr__xactive e = b->xa[i];
         size_t j = i;
         while (j > 0 && dvr__xactive_before(&e, &b->xa[j - 1])) {
@@ -3471,31 +3417,24 @@ static void dvr__xactives_update(dvr__band *b, int x)
 }
 
 /* ---- >>impl-pixel ------------------------------------------------------ */
-/* Paper §3.4. The x-actives are walked front to back; each adjacent pair
-   bounds a segment. A segment is drawn when the sight line is inside the
-   restrict box (if there is one: its first face starts the accumulation,
-   its second stops it) and inside at least one grid (boundary faces count
-   entries and exits per grid, so the hole of a non-convex grid and the gap
-   between grids are skipped). The paper's rule: the transfer function at
-   the mean of the two end values, alpha = 1 - exp(-tau * length), colour
-   premultiplied, composited front to back:
+/* Paper §3.4. The x-actives are walked front to back; each adjacent pair bounds a segment. A
+   segment is drawn when the sight line is inside the restrict box (if any: its first face starts
+   the accumulation, its second stops it) and inside at least one grid (boundary faces count entries
+   and exits per grid, so the hole of a non-convex grid and the gap between grids are skipped). The
+   paper's rule: the transfer function at the mean of the two end values, alpha = 1 - exp(-tau *
+   length), colour premultiplied, composited front to back:
        C += T * rgb * alpha,   T *= 1 - alpha.
-   A restrict-box face carries no data; its value is interpolated linearly
-   along the sight line between the nearest grid polygons before and after.
+   A restrict-box face carries no data; its value is interpolated linearly along the sight line
+   between the nearest grid polygons before and after.
 
-   Several grids: the segments between adjacent x-actives partition the
-   sight line whichever grids the polygons belong to, so where grids
-   overlap no stretch is counted twice; a segment takes its end values from
-   the two polygons that bound it, of whichever grid (the paper's rule),
-   and is drawn when the sight line is inside any grid.
+   Several grids: the segments between adjacent x-actives partition the sight line whichever grids
+   the polygons belong to, so where grids overlap no stretch is counted twice; a segment takes its
+   end values from the two polygons that bound it, of whichever grid (the paper's rule).
 
-   Surfaces: crossing a surface triangle composites its colour, lit by a
-   headlight (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos|
-   of the angle between its world normal and the pixel's sight line, both
-   sides alike), with its alpha; an opaque surface ends
-   the sight line. The volume's segments on either side of it take its
-   value by interpolation, as at a box face. */
-
+   Surfaces: crossing a surface triangle composites its colour with its alpha, lit by a headlight
+   (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos| of the angle between its normal and
+   the sight line, both sides alike); an opaque surface ends the sight line. The volume's segments
+   on either side of it take its value by interpolation, as at a box face. */
 
 /* The scalar an x-active carries at the pixel. */
 static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
@@ -3508,8 +3447,8 @@ static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
     return s;
 }
 
-/* World distance along the sight line between screen depths z1 >= z2,
-   eqs. (3)-(4); `secant` is 1/cos(theta) of the pixel's sight line. */
+/* World distance along the sight line between screen depths z1 >= z2, eqs. (3)-(4); `secant` is
+   1/cos(theta) of the pixel's sight line. */
 static double dvr__segment_length(const dvr__frame *f, double z1, double z2, double secant)
 {
     double dz = z1 - z2;
@@ -3518,51 +3457,34 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
     return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
 }
 
-/* Does x-active k carry a value: a grid polygon, or a model box's face (>>impl-preview)? And which. */
-static int dvr__carries_value(const dvr__band *b, size_t k)
+/* Whether x-active k carries a value (a grid polygon, or a model box's face, >>impl-preview), and
+   that value in *v. */
+static int dvr__carried_value(const dvr__band *b, size_t k, double *v)
 {
     const dvr__active *a = &b->ya[b->xa[k].a];
-    return a->data || a->kind == DVR__FACE_MODEL;
+    if (a->kind == DVR__FACE_MODEL) *v = dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
+    else if (a->data) *v = dvr__xactive_value(b, &b->xa[k]);
+    else return 0;
+    return 1;
 }
 
-#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
-
-static double dvr__carried_value(const dvr__band *b, size_t k)
-{
-    const dvr__active *a = &b->ya[b->xa[k].a];
-    if (a->kind == DVR__FACE_MODEL) return dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
-    return dvr__xactive_value(b, &b->xa[k]);
-}
-
-/* Value at an x-active; for a polygon without one (a restrict-box face or
-   a surface), interpolated between the nearest polygons in front and
-   behind that carry one. */
+/* Value at an x-active; for a polygon without one (a restrict-box face or a surface), interpolated
+   between the nearest polygons in front and behind that carry one. */
 static double dvr__value_at(const dvr__band *b, size_t k)
 {
-    const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
-    size_t before, after;
-    double vb, va, zb, za, t;
+    double vb, va;
     if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);    /* the common case */
-    if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
-    for (before = k; before-- > 0;)
-        if (dvr__carries_value(b, before)) break;
-    for (after = k + 1; after < b->xa_count; after++)
-        if (dvr__carries_value(b, after)) break;
-    if (before == (size_t)-1 && after == b->xa_count) return 0;
-    if (before == (size_t)-1) return dvr__carried_value(b, after);
-    if (after == b->xa_count) return dvr__carried_value(b, before);
-    vb = dvr__carried_value(b, before);
-    va = dvr__carried_value(b, after);
-    zb = xa[before].z;
-    za = xa[after].z;
+    if (dvr__carried_value(b, k, &vb)) return vb;
+    size_t before = k, after = k + 1;
+    while (before-- > 0 && !dvr__carried_value(b, before, &vb)) continue;
+    while (after < b->xa_count && !dvr__carried_value(b, after, &va)) after++;
+    if (before == (size_t)-1) return after == b->xa_count ? 0 : va;
+    if (after == b->xa_count) return vb;
     /* linear in world depth: distances from eq. (3) along the same line */
-    {
-        double l1 = dvr__segment_length(f, zb, xa[k].z, 1.0);
-        double l2 = dvr__segment_length(f, zb, za, 1.0);
-        t = l2 > 0 ? l1 / l2 : 0.0;
-    }
-    return vb + t * (va - vb);
+    double l1 = dvr__segment_length(b->f, xa[before].z, xa[k].z, 1.0);
+    double l2 = dvr__segment_length(b->f, xa[before].z, xa[after].z, 1.0);
+    return vb + (l2 > 0 ? l1 / l2 : 0.0) * (va - vb);
 }
 
 /* A pixel's state while its x-actives are walked. */
@@ -3600,6 +3522,8 @@ static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg,
     }
     return 1;
 }
+
+#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
 
 /* The sight line crosses x-active k: a surface composites its lit colour, a restrict-box face
    starts or stops the accumulation, a grid's boundary face counts an entry or an exit of that grid.
@@ -3645,29 +3569,21 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
     const dvr__frame *f = b->f;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
-    dvr__pixel px;
+    dvr__pixel px = { .T = 1, .secant = 1, .in_box = !f->has_box };
     dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    size_t k;
-    memset(&px, 0, sizeof px);
     seg.ok = 0;
-    px.T = 1;
-    px.secant = 1;
-    px.in_box = !f->has_box;
     if (!f->ortho) {
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
     if (f->preview) dvr__preview_ray(f, b, x, y);
     b->fragments += b->xa_count;
-    for (k = 0; k < b->xa_count; k++) {
+    for (size_t k = 0; k < b->xa_count; k++) {
         if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
         if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, &seg, k)) break;
         if (!dvr__pixel_cross(b, &px, k, x, y)) break;
     }
-    for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
-        int g = b->ya[b->xa[k].a].grid;
-        if ((size_t)g < f->scene->grid_count) b->inside[g] = 0;
-    }
+    for (size_t k = 0; k < b->xa_count; k++) b->inside[b->ya[b->xa[k].a].grid] = 0;  /* reset */
     out[0] = (float)px.C[0];
     out[1] = (float)px.C[1];
     out[2] = (float)px.C[2];
@@ -3675,20 +3591,15 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
 }
 
 /* ---- >>impl-threads ---------------------------------------------------- */
-/* Paper §4: all three stages run on `threads` workers, the calling thread
-   being worker 0: the vertex transform (each worker a range of vertices),
-   the two-pass y-buckets (each worker a range of polygons, see
-   >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
-   one shared y-actives list behind a critical section, which limited its
-   speed-up; here the image is cut into bands of scanlines
-   (DVR__BANDS_PER_WORKER per worker, balanced by the pixels the active
-   polygons of each row may cover), workers take
-   bands in turn, and each band derives its own y-actives from the
-   y-buckets below it, so workers share nothing but a counter. Threads are
-   created per call and joined before it returns; workers never allocate
-   (every buffer is sized from pass 1's histogram first); with one worker
-   no thread is created. Images do not depend on the number of workers:
-   every pixel composites its polygons in (screen-z, polygon ID) order. */
+/* Paper §4: all three stages run on `threads` workers, the calling thread being worker 0: the
+   vertex transform (each worker a range of vertices), the two-pass y-buckets (each a range of
+   units, >>impl-ybuckets), and the scanlines. For the scanlines the paper kept one shared y-actives
+   list behind a critical section, which limited its speed-up; here the image is cut into bands of
+   scanlines (DVR__BANDS_PER_WORKER per worker, balanced by the pixels the active polygons of each
+   row may cover), workers take bands in turn, and each band derives its own y-actives from the
+   y-buckets below it, so workers share nothing but a counter. Workers never allocate: every buffer
+   is sized from pass 1's histogram first (the rest: >>doc-threads). Images do not depend on the
+   number of workers: every pixel composites its polygons in (screen-z, polygon ID) order. */
 
 #define DVR__BANDS_PER_WORKER 8
 
@@ -3709,18 +3620,16 @@ static void dvr__lock(dvr__frame *f)
 {
 #ifndef DVR_NO_THREADS
     if (f->threads > 1) pthread_mutex_lock(&f->lock);
-#else
-    (void)f;
 #endif
+    (void)f;
 }
 
 static void dvr__unlock(dvr__frame *f)
 {
 #ifndef DVR_NO_THREADS
     if (f->threads > 1) pthread_mutex_unlock(&f->lock);
-#else
-    (void)f;
 #endif
+    (void)f;
 }
 
 /* After each scanline of a band: counts it, calls the progress callback (on the calling thread
@@ -3744,32 +3653,24 @@ static int dvr__band_row_done(dvr__band *b)
     return !stop;
 }
 
-/* A worker's loop: take the next band until none is left. */
+/* A worker's loop: take the next band until none is left, or a band failed (which stops all). */
 static void dvr__scanlines_task(dvr__work *w)
 {
     dvr__frame *f = w->f;
     w->result = DVR_OK;
     for (;;) {
-        int band;
         dvr__lock(f);
-        band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
+        if (w->result != DVR_OK) f->cancel = 1;
+        int band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
         dvr__unlock(f);
-        if (band < 0) break;
+        if (band < 0) return;
         w->result = dvr__band_scan(&w->band, f->band_start[band], f->band_start[band + 1], &w->error);
-        if (w->result != DVR_OK) {
-            dvr__lock(f);
-            f->cancel = 1;
-            dvr__unlock(f);
-            break;
-        }
     }
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each holds about the same
-   number of active polygons. */
+/* Steps 3 and 4: the scanlines, bottom to top, in bands of about the same cost. */
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 {
-    int t, y, band;
     int64_t total = 0, acc = 0;
     dvr_result r = DVR_OK;
     if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : DVR__BANDS_PER_WORKER * f->threads;
@@ -3777,17 +3678,17 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
     if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
     /* a row costs the pixels its polygons may cover, plus one per pixel */
-    for (y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
+    for (int y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
     f->band_start[0] = 0;
-    for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
+    int band = 1;
+    for (int y = 0; y < f->H && band < f->band_count; y++) {
         acc += f->row_width[y] + f->W;
         if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
     }
     for (; band <= f->band_count; band++) f->band_start[band] = f->H;
-    for (t = 0; t < f->threads; t++) {               /* every buffer, before any worker runs */
+    for (int t = 0; t < f->threads; t++) {           /* every buffer, before any worker runs */
         dvr__band *b = &f->work[t].band;
         size_t cap = f->max_active > 0 ? f->max_active : 1;
-        b->f = f;
         b->ya = (dvr__active *)dvr__frame_alloc(f, cap, sizeof *b->ya);
         b->xa = (dvr__xactive *)dvr__frame_alloc(f, cap, sizeof *b->xa);
         b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
@@ -3805,7 +3706,7 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
         return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
     dvr__run(f, dvr__scanlines_task);
-    for (t = 0; t < f->threads; t++) {
+    for (int t = 0; t < f->threads; t++) {
         dvr__work *w = &f->work[t];
         f->stats.fragments += w->band.fragments;
         f->stats.segments += w->band.segments;

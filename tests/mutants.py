@@ -93,9 +93,11 @@ mutant("fill-rule-right-edge", "a pixel centre on a shared edge belongs to one t
        ("double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;",
         "double lo = ceil(xl - 0.5), hi = floor(xr - 0.5);"))
 mutant("ybucket-row", "a triangle goes to the y-bucket of its lowest covered scanline", "dvr.h",
-       ("&& dvr__centres(r[1], r[3], f->H, y0, y1);", "&& dvr__centres(r[1] + 1, r[3], f->H, y0, y1);"))
+       ("|| !dvr__centres(r[1], r[3], f->H, &y0, &y1)) return;",
+        "|| !dvr__centres(r[1] + 1, r[3], f->H, &y0, &y1)) return;"))
 mutant("band-split", "each band starts with the y-actives of the rows below it", "dvr.h",
-       ("if (f->ybucket_last[k] < y0) continue;", "if (f->ybucket_last[k] <= y0) continue;"))
+       ("if (f->ybucket_last[k] >= y0) dvr__yactive_add(b, k, y0);",
+        "if (f->ybucket_last[k] > y0) dvr__yactive_add(b, k, y0);"))
 # ---- inside, holes, overlap, the restrict box ----------------------------
 mutant("inside-parity", "boundary crossings counted per grid (not a parity)", "dvr.h",
        ("    } else if (a->kind == DVR__FACE_ENTER) {\n"
@@ -113,7 +115,7 @@ mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
        ("if (g->iblank && g->iblank[v] == 0) vflag[v] = 1;",
         "if (g->iblank && g->iblank[v] == 0 && 0) vflag[v] = 1;"))
 mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
-       ("px.in_box = !f->has_box;", "px.in_box = 1;"))
+       (".in_box = !f->has_box };", ".in_box = 1 };"))
 mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
        ("else if (a->kind == DVR__FACE_LEAVE) px->in_box = 0;",
         "else if (a->kind == DVR__FACE_LEAVE) px->in_box = 1;"))
