@@ -2217,22 +2217,18 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 }
 
 /* ---- >>impl-frame ------------------------------------------------------ */
-/* A render's state, and Procedure scan (paper Figure 1, the steps of ALGORITHM at the top): the
-   driver and the loop nest on one screen. Each step is a function of the sections that follow, in
-   the order they are called. >>impl-threads runs the steps on the workers; the extensions
-   (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached through the few functions
-   declared at the end of this section. */
+/* A render's state, and Procedure scan (paper Figure 1; ALGORITHM at the top): the driver and the
+   loop nest on one screen, each step a function of the sections that follow, in call order. The
+   extensions (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached through the few
+   functions declared here. */
 
-typedef struct dvr__tf dvr__tf;
-typedef struct dvr__frame dvr__frame;
-
-struct dvr__tf {                 /* the transfer function, ready for lookups */
+typedef struct dvr__tf {         /* the transfer function, ready for lookups */
     const dvr_tf_point *p;
     size_t n;
     double v0, inv_bin;          /* bins over [p[0].value, p[n-1].value] */
     int bins;
     int *bin_first;              /* per bin: the last point at or below its start */
-};
+} dvr__tf;
 
 /* A y-active polygon: everything the scanlines need, set up once when the polygon enters the
    y-actives (>>impl-yactives). */
@@ -2277,7 +2273,7 @@ typedef struct dvr__xactive {
 
 /* The render's state. Everything a render allocates hangs off it and is freed by dvr__frame_free;
    the counters feed dvr_render_stats. */
-struct dvr__frame {
+typedef struct dvr__frame {
     const dvr_scene *scene;
     const dvr_render_desc *desc;
     dvr_image *image;
@@ -2305,8 +2301,7 @@ struct dvr__frame {
     int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
     /* threads (>>impl-threads) */
     int threads;                 /* workers, the calling thread included */
-    struct dvr__work *work;      /* one per worker */
-    void (*task)(struct dvr__work *);
+    struct dvr__work *work;      /* one per worker; dvr__parallel (>>impl-util) runs them */
     size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
     int64_t *row_cost;           /* active polygons per scanline (H + 1) */
     int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
@@ -2337,7 +2332,7 @@ struct dvr__frame {
     struct dvr__mbox *mbox;      /* the boxes drawn for them */
     size_t mbox_count, mbox_cap;
     double eye[3];               /* perspective: the eye, in world coordinates */
-};
+} dvr__frame;
 
 /* The state of one band of scanlines (>>impl-yactives, >>impl-xactives, >>impl-pixel). A band reads
    the frame and writes only itself and its rows of the image, so bands can run side by side. */
@@ -2365,8 +2360,7 @@ typedef struct dvr__band {
 } dvr__band;
 
 /* A preview's model box (>>impl-preview): its 12 triangles are polygons of the restrict box's
-   "grid" with local IDs 12 (b + 1) + t, drawn through the same y-buckets, y-actives and x-actives
-   as any polygon. */
+   "grid" with local IDs 12 (b + 1) + t, drawn like any polygon. */
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
 
 typedef struct dvr__mbox {
@@ -2451,24 +2445,16 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
 
 #define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
-/* A frame for one render (desc resolved by dvr_render_desc_resolve): the workers and the per-vertex
-   array. */
+/* A frame for one render (desc resolved by dvr_render_desc_resolve): workers, screen array. */
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
                                   dvr_image *image, dvr_error *err)
 {
-    memset(f, 0, sizeof *f);
-    f->scene = scene;
-    f->desc = desc;
-    f->image = image;
-    f->W = image->width;
-    f->H = image->height;
-    f->user_alloc = &scene->allocator;
-    f->eps = desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
-    f->stats.width = f->W;
-    f->stats.height = f->H;
-    f->preview = desc->preview;
-    f->rule = desc->segment_rule;
-    f->threads = desc->thread_count;
+    *f = (dvr__frame){ .scene = scene, .desc = desc, .image = image, .W = image->width,
+                       .H = image->height, .user_alloc = &scene->allocator,
+                       .stats = { .width = image->width, .height = image->height },
+                       .eps = desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon,
+                       .preview = desc->preview, .rule = desc->segment_rule,
+                       .threads = desc->thread_count };
 #ifdef DVR_NO_THREADS
     f->threads = 1;
 #else
@@ -2498,7 +2484,6 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4
 /* Whether the render culls with the scene's k-d tree, built on demand (>>impl-api). */
 static int dvr__hierarchy_for(dvr__frame *f);
 /* The workers (>>impl-threads). */
-static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
 static int dvr__band_row_done(dvr__band *b);
 
@@ -2522,8 +2507,7 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
     return r;
 }
 
-/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band: the paper's loop nest. The workers run it
-   on bands in turn (>>impl-threads). */
+/* Steps 3 and 4 for scanlines y0 .. y1-1 of one band (>>impl-threads): the paper's loop nest. */
 static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 {
     const dvr__frame *f = b->f;
@@ -2565,10 +2549,10 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 #define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
 #define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-/* The one coverage test of a screen rectangle (y-buckets, quads, k-d tree nodes): the pixel
-   centres c + 0.5 (c = 0 .. n-1) in [lo, hi), widened at each end by DVR__COVER_EPS (1 + |end|),
-   more than the float rounding of the per-vertex array, so that no centre the exact polygon covers
-   is missed: [*first, *last], or 0 if none. */
+/* The one coverage test of a screen rectangle (y-buckets, quads, k-d tree nodes): the pixel centres
+   c + 0.5 (c = 0 .. n-1) in [lo, hi), widened at each end by DVR__COVER_EPS (1 + |end|), more than
+   the per-vertex array's float rounding, so no centre the exact polygon covers is missed:
+   [*first, *last], or 0 if none. */
 #define DVR__COVER_EPS 1e-6
 
 static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
@@ -2680,10 +2664,11 @@ static void dvr__view_project_f(const dvr__frame *f, const double p[3], float ou
     for (int k = 0; k < 3; k++) out[k] = (float)d[k];
 }
 
-/* Step 1, one worker's range of the vertices of all grids. */
-static void dvr__view_transform_task(dvr__work *w)
+/* Step 1, worker t's range of the vertices of all grids. */
+static void dvr__view_transform_task(void *frame, int t)
 {
-    const dvr__frame *f = w->f;
+    const dvr__frame *f = (const dvr__frame *)frame;
+    const dvr__work *w = &f->work[t];
     const dvr_scene *scene = f->scene;
     size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
            v1 = n * (size_t)(w->index + 1) / (size_t)w->count;
@@ -2707,7 +2692,7 @@ static void dvr__view_transform_task(dvr__work *w)
 /* Step 1: every vertex of every grid, and the restrict box's corners. */
 static void dvr__view_transform(dvr__frame *f)
 {
-    dvr__run(f, dvr__view_transform_task);
+    dvr__parallel(f->threads, dvr__view_transform_task, f);
     if (!f->has_box) return;
     const float *v[8];
     for (int c = 0; c < 8; c++) {
@@ -2729,11 +2714,10 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
 /* ---- >>impl-cull ------------------------------------------------------- */
 /* Paper §5.2, at render time: the k-d tree traversed against the view and the restrict box gives
    the possibly-visible ranges of Tid. A subtree is dropped when its region is outside the view
-   frustum, or its image on screen holds no pixel centre (then no polygon in it covers one), or it
-   is farther from the Vbb than the longest cell diagonal (a face that far away bounds no cell that
-   reaches the Vbb, so no drawn segment or box-face value uses it). A subtree wholly inside both, a
-   leaf, or one holding fewer polygons than DVR__KD_CUTOFF is taken whole. The boundary list comes
-   first and is never culled. */
+   frustum, or its image holds no pixel centre, or it is farther from the Vbb than the longest cell
+   diagonal (a face that far bounds no cell that reaches the Vbb). A subtree wholly inside both, a
+   leaf, or one of fewer than DVR__KD_CUTOFF polygons is taken whole. The boundary list comes first
+   and is never culled. */
 
 /* A range of Tid, or of the boundary list, to be bucketed. */
 typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
@@ -2832,17 +2816,14 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 /* ---- >>impl-ybuckets --------------------------------------------------- */
 /* Paper §3.2 and §4: each triangle goes to the y-bucket of the lowest scanline whose pixel centre
    it covers. Pass 1 counts per scanline, the counts become offsets into one array, and pass 2
-   recomputes each triangle's scanline and stores its ID: recomputing is cheaper than storing a
-   scanline per polygon. A triangle is dropped when its bounding box holds no pixel centre of the
-   image, when it lies outside the restrict box, or when a vertex is at or behind the near plane
-   (counted; only a restrict box allows that, the Vbb is always in front of the eye). A boundary
-   polygon behind the near plane is an error instead: the sight lines' inside/outside counts would
-   start wrong. */
+   recomputes each triangle's scanline (cheaper than storing it) and stores its ID. A triangle is
+   dropped when its bounding box holds no pixel centre, when it lies outside the restrict box, or
+   when a vertex is at or behind the near plane (counted; only a restrict box allows that). A
+   boundary polygon there is an error: the sight lines' inside/outside counts would start wrong. */
 
 /* With a restrict box, an interior face can be dropped when neither of its cells reaches into the
-   Vbb: then no sight line needs it, neither to be inside the box nor to interpolate the value where
-   it enters the box (which takes the faces of the cell it enters in). The test: the bounding box of
-   the face and of the far faces of its two cells. */
+   Vbb: no sight line needs it, to be inside the box or for the value where it enters the box. The
+   test: the bounding box of the face and of the far faces of its two cells. */
 static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
     size_t stride[3];
@@ -3007,9 +2988,10 @@ static size_t dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
     return u + (f->has_box ? 1 : 0);
 }
 
-/* A worker's share of the units, in pass f->ybucket_pass. */
-static void dvr__ybuckets_task(dvr__work *w)
+/* Worker t's share of the units, in pass f->ybucket_pass. */
+static void dvr__ybuckets_task(void *frame, int t)
 {
+    dvr__work *w = &((dvr__frame *)frame)->work[t];
     size_t n = w->f->unit_count;
     dvr__ybuckets_units(w, w->f->ybucket_pass, n * (size_t)w->index / (size_t)w->count,
                         n * (size_t)(w->index + 1) / (size_t)w->count);
@@ -3068,9 +3050,7 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
         if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
         if (y > 0) f->row_width[y] += f->row_width[y - 1];    /* their widths: pixels to cover */
         if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
-    }
-    for (int y = 0; y < f->H; y++) {                       /* where each worker fills */
-        size_t pos = f->ybucket_start[y];
+        size_t pos = f->ybucket_start[y];                  /* where each worker fills */
         for (int t = 0; t < f->threads; t++) {
             size_t n = f->work[t].rows[y + 1];
             f->work[t].rows[y] = pos;
@@ -3079,9 +3059,8 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
     }
 }
 
-/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline; the counts become one
-   shared array partitioned by scanline and, within a scanline, by worker; pass 2 in parallel
-   recomputes and fills. */
+/* Step 2 (paper §4): pass 1 counts per worker and scanline; the counts become one array partitioned
+   by scanline and, within a scanline, by worker; pass 2 recomputes and fills. */
 static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     size_t H1 = (size_t)f->H + 1;
@@ -3102,7 +3081,7 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         memset(w->cost, 0, H1 * sizeof(int64_t));
     }
     f->ybucket_pass = 1;
-    dvr__run(f, dvr__ybuckets_task);
+    dvr__parallel(f->threads, dvr__ybuckets_task, f);
     dvr__ybuckets_histogram(f);
     if (f->boundary_behind_eye)
         return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
@@ -3116,7 +3095,7 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     if (!f->ybucket_ids || !f->ybucket_last) goto oom;
     f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t)) + H1 * sizeof(size_t);
     f->ybucket_pass = 2;
-    dvr__run(f, dvr__ybuckets_task);
+    dvr__parallel(f->threads, dvr__ybuckets_task, f);
     for (int t = 0; t < f->threads; t++) {                 /* the counts are done with */
         dvr__work *w = &f->work[t];
         dvr__frame_release(f, w->rows);
@@ -3133,10 +3112,8 @@ oom:
 /* ---- >>impl-yactives --------------------------------------------------- */
 /* Paper §3.2. Before scanline y, the y-actives lose the polygons whose last scanline was y - 1 and
    gain y's y-bucket. A polygon entering the y-actives is set up once: its three edges, its screen-z
-   plane and its q plane (q = scalar * (z_s + K) in perspective, the scalar itself in orthographic:
-   both are linear in screen x and y, see >>impl-view), and, for a boundary face, whether a sight
-   line crossing it enters or leaves its grid.
-
+   plane and its q plane (q = scalar * (z_s + K), the scalar itself in orthographic, >>impl-view),
+   and, for a boundary face, whether a sight line crossing it enters or leaves its grid.
    Edges are evaluated as x(Y) = lower.x + (Y - lower.y) * dx/dy with the lower end chosen by (y,
    then x): two triangles sharing an edge compute the same x from the same numbers, which with the
    half-open spans of >>impl-xactives makes the fill rule exact. */
@@ -3151,12 +3128,11 @@ static int dvr__below(const double *a, const double *b)
     return a[1] < b[1] || (a[1] == b[1] && a[0] < b[0]);
 }
 
-/* The seam to the polygon kinds and the transform variants: polygon id's three vertices in world
-   coordinates (W), their scalars (s: 0 for a box face or a surface), their screen positions (P: x,
-   y in pixels, z_s), and the model box it is a face of (*mb, else NULL). The stable transform
-   projects the world positions again in double, so coverage and depth have double precision while
-   the per-vertex array stays float (12 bytes a vertex); the others take the per-vertex floats as
-   they are. Returns 0 for a vertex at or behind the near plane. */
+/* The seam to the polygon kinds and transform variants: polygon id's vertices in world coordinates
+   (W), their scalars (s: 0 for a box face or a surface), their screen positions (P: x, y, z_s) and
+   its model box (*mb, else NULL). The stable transform projects again in double, so coverage and
+   depth have double precision while the per-vertex array stays float; the others take the floats.
+   Returns 0 for a vertex at or behind the near plane. */
 static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p, double W[3][3], double s[3],
                                double P[3][3], const dvr__mbox **mb)
 {
@@ -3243,9 +3219,8 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
     }
 }
 
-/* Sets up y-active `a` for polygon `id`: its screen-z and q planes, the ranges of z and of the
-   scalar at its vertices (rounded outwards), its edges and its kind. Returns 0 if the triangle is
-   degenerate on screen (it then covers no pixel centre). */
+/* Sets up y-active `a` for polygon `id`: its planes, the ranges of z and of the scalar at its
+   vertices (rounded outwards), its edges and kind. 0 if degenerate on screen (covers nothing). */
 static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 {
     dvr__polygon p;
@@ -3526,8 +3501,8 @@ static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg,
 #define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
 
 /* The sight line crosses x-active k: a surface composites its lit colour, a restrict-box face
-   starts or stops the accumulation, a grid's boundary face counts an entry or an exit of that grid.
-   Returns 0 when the pixel is done (an opaque surface, or early termination). */
+   starts or stops the accumulation, a boundary face counts an entry or exit of its grid. Returns 0
+   when the pixel is done (an opaque surface, or early termination). */
 static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
 {
     const dvr__frame *f = b->f;
@@ -3563,8 +3538,7 @@ static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y
     return 1;
 }
 
-/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to back: a segment between
-   each adjacent pair, then the crossing. */
+/* Step 4d, second half: pixel (x, y) from its x-actives, front to back: segment, then crossing. */
 static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
     const dvr__frame *f = b->f;
@@ -3603,19 +3577,6 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
 
 #define DVR__BANDS_PER_WORKER 8
 
-static void dvr__run_one(void *ctx, int t)
-{
-    dvr__frame *f = (dvr__frame *)ctx;
-    f->task(&f->work[t]);
-}
-
-/* Runs task on every worker and returns when all are done. */
-static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
-{
-    f->task = task;
-    dvr__parallel(f->threads, dvr__run_one, f);
-}
-
 static void dvr__lock(dvr__frame *f)
 {
 #ifndef DVR_NO_THREADS
@@ -3632,9 +3593,8 @@ static void dvr__unlock(dvr__frame *f)
     (void)f;
 }
 
-/* After each scanline of a band: counts it, calls the progress callback (on the calling thread
-   only, worker 0) and tells whether to go on (0: cancelled, by the callback or because another
-   worker failed). */
+/* After each scanline of a band: counts it, calls the progress callback (worker 0, the calling
+   thread, only) and tells whether to go on (0: cancelled, by the callback or a failed worker). */
 static int dvr__band_row_done(dvr__band *b)
 {
     dvr__frame *f = b->f;
@@ -3653,10 +3613,11 @@ static int dvr__band_row_done(dvr__band *b)
     return !stop;
 }
 
-/* A worker's loop: take the next band until none is left, or a band failed (which stops all). */
-static void dvr__scanlines_task(dvr__work *w)
+/* Worker t's loop: take the next band until none is left, or a band failed (which stops all). */
+static void dvr__scanlines_task(void *frame, int t)
 {
-    dvr__frame *f = w->f;
+    dvr__frame *f = (dvr__frame *)frame;
+    dvr__work *w = &f->work[t];
     w->result = DVR_OK;
     for (;;) {
         dvr__lock(f);
@@ -3705,7 +3666,7 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     f->next_band = f->rows_done = f->cancel = 0;
     if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
         return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
-    dvr__run(f, dvr__scanlines_task);
+    dvr__parallel(f->threads, dvr__scanlines_task, f);
     for (int t = 0; t < f->threads; t++) {
         dvr__work *w = &f->work[t];
         f->stats.fragments += w->band.fragments;
