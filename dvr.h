@@ -2346,8 +2346,7 @@ typedef struct dvr__band {
     size_t xa_count;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
-    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d (>>impl-preview), and the
-       model region the sight line is in */
+    /* previews (>>impl-preview): the sight line, world = ray_o + g(z_s) ray_d, its model region */
     double ray_o[3], ray_d[3];
     int model_unknown;           /* 1: look the region up before the next segment */
     long model_node;             /* the node whose model applies; -1: full detail */
@@ -2362,7 +2361,6 @@ typedef struct dvr__band {
 /* A preview's model box (>>impl-preview): its 12 triangles are polygons of the restrict box's
    "grid" with local IDs 12 (b + 1) + t, drawn like any polygon. */
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
-
 typedef struct dvr__mbox {
     double r[6];                 /* the box */
     double nr[6];                /* its node's region (the model's frame) */
@@ -2441,8 +2439,7 @@ static void dvr__frame_free(dvr__frame *f)
     dvr__frame_release(f, f->work);
 }
 
-static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
-
+static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);        /* >>impl-tf */
 #define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
 /* A frame for one render (desc resolved by dvr_render_desc_resolve): workers, screen array. */
@@ -2481,10 +2478,7 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err); /* 
 static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4b */
 static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
 static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
-/* Whether the render culls with the scene's k-d tree, built on demand (>>impl-api). */
-static int dvr__hierarchy_for(dvr__frame *f);
-/* The workers (>>impl-threads). */
-static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
+static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);   /* 3, 4 (>>impl-threads) */
 static int dvr__band_row_done(dvr__band *b);
 
 /* The driver: paper Figure 1, one call per step. */
@@ -2554,7 +2548,6 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
    the per-vertex array's float rounding, so no centre the exact polygon covers is missed:
    [*first, *last], or 0 if none. */
 #define DVR__COVER_EPS 1e-6
-
 static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
 {
     double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
@@ -2895,7 +2888,6 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
 
 /* The y-buckets' view of the scene's polygons (dvr__scene_polygons). */
 typedef struct dvr__yb { dvr__work *w; int pass; } dvr__yb;
-
 static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, size_t base, int sides)
 {
     dvr__yb *y = (dvr__yb *)user;
@@ -3003,7 +2995,7 @@ static void dvr__ybuckets_task(void *frame, int t)
    one that models no node is the full render and is rendered as one (no_culling 2 keeps it on its
    path, for tests). Returns 0 when out of memory. */
 #define DVR__CULL_KEEP 6
-
+static int dvr__hierarchy_for(dvr__frame *f);           /* whether to cull (>>impl-api) */
 static int dvr__ybuckets_select(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
