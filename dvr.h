@@ -2102,38 +2102,28 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
 }
 
 /* ---- >>impl-frame ------------------------------------------------------ */
-/* A render's state, and Procedure scan (paper Figure 1): the driver and the
-   paper's loop nest, on one screen. Each step is a function of the
-   sections that follow, in the order they are called: >>impl-view (step
-   1), >>impl-cull and >>impl-ybuckets (step 2), >>impl-yactives (3, 4a),
-   >>impl-xactives (4b, 4c, the first half of 4d), >>impl-pixel (the
-   second half of 4d). >>impl-threads runs the steps on the workers and
-   wraps the loop nest with progress and cancelling; the extensions
-   (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached
-   through the few functions declared at the end of this section. */
+/* A render's state, and Procedure scan (paper Figure 1; ALGORITHM at the top): the driver and the
+   loop nest on one screen, each step a function of the sections that follow, in call order. The
+   extensions (>>impl-tf, >>impl-rules, >>impl-models, >>impl-preview) are reached through the few
+   functions declared here. */
 
-typedef struct dvr__tf dvr__tf;
-typedef struct dvr__frame dvr__frame;
-
-struct dvr__tf {                 /* the transfer function, ready for lookups */
+typedef struct dvr__tf {         /* the transfer function, ready for lookups */
     const dvr_tf_point *p;
     size_t n;
     double v0, inv_bin;          /* bins over [p[0].value, p[n-1].value] */
     int bins;
     int *bin_first;              /* per bin: the last point at or below its start */
-};
+} dvr__tf;
 
 /* A y-active polygon: everything the scanlines need, set up once when the polygon enters the
    y-actives (>>impl-yactives). */
 typedef struct dvr__active {
     uint64_t id;                 /* polygon ID: ties in screen-z are broken by it */
-    double lx, ly;               /* the lowest vertex (screen pixels): where edges 0 and 1 start, and the
-                                    planes' origin */
-    double mx, my;               /* the middle vertex: where edge 2 starts */
-    double es[3];                /* dx/dy of edge 0 (lowest to highest, the long one), 1 (lowest to
-                                    middle), 2 (middle to highest) */
+    double lx, ly;               /* lowest vertex (pixels): edges 0, 1 and the planes start here */
+    double mx, my;               /* middle vertex: edge 2 starts here */
+    double es[3];                /* dx/dy of edges 0 (lowest-highest), 1 (lowest-middle), 2 */
     double zl, zx, zy;           /* screen-z plane: zl + zx*(X-lx) + zy*(Y-ly) */
-    double ql, qx, qy;           /* the same for q (see above) */
+    double ql, qx, qy;           /* the same for q (>>impl-yactives) */
     double zrow, qrow;           /* the planes at X = 0 on this scanline */
     float zlo, zhi, slo, shi;    /* ranges of z and of the scalar at the vertices, rounded outwards */
     float nrm[3];                /* surfaces: the unit normal, in the view's frame */
@@ -2166,9 +2156,9 @@ typedef struct dvr__xactive {
     int a;                       /* index into the y-actives */
 } dvr__xactive;
 
-/* The render's state. Everything a render allocates hangs off it and is
-   freed by dvr__frame_free; the counters feed dvr_render_stats. */
-struct dvr__frame {
+/* The render's state. Everything a render allocates hangs off it and is freed by dvr__frame_free;
+   the counters feed dvr_render_stats. */
+typedef struct dvr__frame {
     const dvr_scene *scene;
     const dvr_render_desc *desc;
     dvr_image *image;
@@ -2176,7 +2166,6 @@ struct dvr__frame {
     dvr_render_stats stats;
     size_t bytes_now;            /* allocated now (stats.peak_bytes: the most) */
     const dvr_allocator *user_alloc;
-
     /* view (>>impl-view) */
     int ortho;
     int transform;               /* dvr_transform (>>impl-view) */
@@ -2193,14 +2182,11 @@ struct dvr__frame {
     int has_box;
     float box_screen[8][3];      /* the restrict box's corners on screen */
     double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
-
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
     int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
-
     /* threads (>>impl-threads) */
     int threads;                 /* workers, the calling thread included */
-    struct dvr__work *work;      /* one per worker */
-    void (*task)(struct dvr__work *);
+    struct dvr__work *work;      /* one per worker; dvr__parallel (>>impl-util) runs them */
     size_t unit_count;           /* units of polygons (>>impl-ybuckets) */
     int64_t *row_cost;           /* active polygons per scanline (H + 1) */
     int64_t *row_width;          /* the sum of their widths (H + 1): the band balance */
@@ -2215,14 +2201,13 @@ struct dvr__frame {
     double eps;                  /* transparency_epsilon */
     int rule;                    /* dvr_segment_rule, resolved */
     double *psi_table;           /* DVR_SEGMENT_RULE_TABLE: DVR__PSI_TABLE^2 entries */
-
     /* y-buckets (>>impl-ybuckets) */
+    int ybucket_pass;            /* the pass the workers run: 1 counts, 2 fills */
     size_t *ybucket_start;       /* H + 1 */
     uint64_t *ybucket_ids;
     int32_t *ybucket_last;       /* per ID: the last row its bounding box reaches */
     struct dvr__range *ranges;   /* the k-d tree's possibly-visible list, or NULL */
-    size_t range_count;
-
+    size_t range_count;          /* (when ranges is not NULL) */
     /* previews (>>impl-preview) */
     int preview;                 /* dvr_preview */
     double preview_below;        /* a node error below this: drawn by its model */
@@ -2232,7 +2217,7 @@ struct dvr__frame {
     struct dvr__mbox *mbox;      /* the boxes drawn for them */
     size_t mbox_count, mbox_cap;
     double eye[3];               /* perspective: the eye, in world coordinates */
-};
+} dvr__frame;
 
 /* The state of one band of scanlines (>>impl-yactives, >>impl-xactives, >>impl-pixel). A band reads
    the frame and writes only itself and its rows of the image, so bands can run side by side. */
@@ -2246,8 +2231,7 @@ typedef struct dvr__band {
     size_t xa_count;
     int *inside;                 /* per grid: boundary crossings, enter - leave */
     uint64_t fragments, segments, pixels_terminated;
-    /* previews: the pixel's sight line, world = ray_o + g(z_s) * ray_d (>>impl-preview), and the
-       model region the sight line is in */
+    /* previews (>>impl-preview): the sight line, world = ray_o + g(z_s) ray_d, its model region */
     double ray_o[3], ray_d[3];
     int model_unknown;           /* 1: look the region up before the next segment */
     long model_node;             /* the node whose model applies; -1: full detail */
@@ -2260,10 +2244,8 @@ typedef struct dvr__band {
 } dvr__band;
 
 /* A preview's model box (>>impl-preview): its 12 triangles are polygons of the restrict box's
-   "grid" with local IDs 12 (b + 1) + t, drawn through the same y-buckets, y-actives and x-actives
-   as any polygon. */
+   "grid" with local IDs 12 (b + 1) + t, drawn like any polygon. */
 #define DVR__MBOX_UNIT 64        /* model boxes per unit of y-bucket work */
-
 typedef struct dvr__mbox {
     double r[6];                 /* the box */
     double nr[6];                /* its node's region (the model's frame) */
@@ -2273,10 +2255,6 @@ typedef struct dvr__mbox {
 
 /* The textbook transform, for comparisons (>>impl-transforms). */
 static void dvr__transform_standard(const dvr__frame *f, const double p[3], float out[3]);
-
-/* Transfer-function lookups (>>impl-tf). */
-static void dvr__tf_lookup(const dvr__tf *tf, double v, double out[4]);
-static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4]);
 
 /* The seams to the extensions. A segment's colour by the segment rule (>>impl-rules), which may
    remember something from the pixel's last segment: */
@@ -2323,87 +2301,56 @@ static void *dvr__frame_alloc(dvr__frame *f, size_t count, size_t size)
 
 static void dvr__frame_release(dvr__frame *f, void *ptr)
 {
-    if (ptr) {
-        unsigned char *p = (unsigned char *)ptr - 16;
-        size_t n;
-        memcpy(&n, p, sizeof n);
-        f->bytes_now -= n;
-        dvr__free(f->user_alloc, p);
-    }
+    if (!ptr) return;
+    unsigned char *p = (unsigned char *)ptr - 16;
+    size_t n;
+    memcpy(&n, p, sizeof n);
+    f->bytes_now -= n;
+    dvr__free(f->user_alloc, p);
 }
 
 static void dvr__frame_free(dvr__frame *f)
 {
-    dvr__frame_release(f, f->screen);
-    dvr__frame_release(f, f->tf.bin_first);
-    dvr__frame_release(f, f->psi_table);
-    dvr__frame_release(f, f->ybucket_start);
-    dvr__frame_release(f, f->ybucket_ids);
-    dvr__frame_release(f, f->ybucket_last);
-    dvr__frame_release(f, f->ranges);
-    dvr__frame_release(f, f->modelled);
-    dvr__frame_release(f, f->mcorner);
-    dvr__frame_release(f, f->mbox);
-    dvr__frame_release(f, f->row_cost);
-    dvr__frame_release(f, f->row_width);
-    dvr__frame_release(f, f->band_start);
-    if (f->work) {
-        for (int t = 0; t < f->threads; t++) {
-            dvr__band *b = &f->work[t].band;
-            dvr__frame_release(f, f->work[t].rows);
-            dvr__frame_release(f, f->work[t].active);
-            dvr__frame_release(f, f->work[t].cost);
-            dvr__frame_release(f, b->ya);
-            dvr__frame_release(f, b->xbucket_start);
-            dvr__frame_release(f, b->xbucket_items);
-            dvr__frame_release(f, b->xa);
-            dvr__frame_release(f, b->inside);
-        }
-        dvr__frame_release(f, f->work);
+    void *own[] = { f->screen, f->tf.bin_first, f->psi_table, f->ybucket_start, f->ybucket_ids,
+                    f->ybucket_last, f->ranges, f->modelled, f->mcorner, f->mbox, f->row_cost,
+                    f->row_width, f->band_start };
+    for (size_t i = 0; i < sizeof own / sizeof *own; i++) dvr__frame_release(f, own[i]);
+    for (int t = 0; f->work && t < f->threads; t++) {
+        dvr__work *w = &f->work[t];
+        void *per[] = { w->rows, w->active, w->cost, w->band.ya, w->band.xbucket_start,
+                        w->band.xbucket_items, w->band.xa, w->band.inside };
+        for (size_t i = 0; i < sizeof per / sizeof *per; i++) dvr__frame_release(f, per[i]);
     }
+    dvr__frame_release(f, f->work);
 }
 
-static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);
-
+static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err);        /* >>impl-tf */
 #define DVR__PSI_TABLE 256       /* DVR_SEGMENT_RULE_TABLE: entries per axis */
 
-/* A frame for one render (desc resolved by dvr_render_desc_resolve): the workers and the per-vertex
-   array. */
+/* A frame for one render (desc resolved by dvr_render_desc_resolve): workers, screen array. */
 static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const dvr_render_desc *desc,
                                   dvr_image *image, dvr_error *err)
 {
-    memset(f, 0, sizeof *f);
-    f->scene = scene;
-    f->desc = desc;
-    f->image = image;
-    f->W = image->width;
-    f->H = image->height;
-    f->user_alloc = &scene->allocator;
-    f->eps = desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon;
-    f->stats.width = f->W;
-    f->stats.height = f->H;
-    f->preview = desc->preview;
-    f->rule = desc->segment_rule;
-    f->threads = desc->thread_count;
+    *f = (dvr__frame){ .scene = scene, .desc = desc, .image = image, .W = image->width,
+                       .H = image->height, .user_alloc = &scene->allocator,
+                       .stats = { .width = image->width, .height = image->height },
+                       .eps = desc->transparency_epsilon < 0 ? 0 : desc->transparency_epsilon,
+                       .preview = desc->preview, .rule = desc->segment_rule,
+                       .threads = desc->thread_count };
 #ifdef DVR_NO_THREADS
     f->threads = 1;
 #else
     if (f->threads > 1 && pthread_mutex_init(&f->lock, NULL) != 0) f->threads = 1;
 #endif
     f->work = (dvr__work *)dvr__frame_alloc(f, (size_t)f->threads, sizeof(dvr__work));
-    if (f->work) memset(f->work, 0, (size_t)f->threads * sizeof(dvr__work));
+    for (int t = 0; f->work && t < f->threads; t++)
+        f->work[t] = (dvr__work){ .f = f, .index = t, .count = f->threads, .band.f = f };
     f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
     if (!f->work || !f->screen)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
                          scene->vertex_count);
     f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
     f->stats.threads = f->threads;
-    for (int t = 0; t < f->threads; t++) {
-        f->work[t].f = f;
-        f->work[t].index = t;
-        f->work[t].count = f->threads;
-        f->work[t].band.f = f;
-    }
     return DVR_OK;
 }
 
@@ -2416,13 +2363,7 @@ static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err); /* 
 static void dvr__xbuckets_build(dvr__band *b, int y);                       /* 4b */
 static void dvr__xactives_update(dvr__band *b, int x);                      /* 4d */
 static void dvr__pixel_composite(dvr__band *b, int x, int y);               /* 4d */
-/* The scene's tree and models, built once, on demand (>>impl-api). */
-static int dvr__hierarchy(const dvr_scene *scene, int models, int build, int threads, dvr_error *err,
-                          dvr_result *out);
-static int dvr__hierarchy_for(dvr__frame *f);
-/* The workers (>>impl-threads). */
-static void dvr__run(dvr__frame *f, void (*task)(dvr__work *));
-static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);
+static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err);   /* 3, 4 (>>impl-threads) */
 static int dvr__band_row_done(dvr__band *b);
 
 /* The driver: paper Figure 1, one call per step. */
@@ -2445,8 +2386,7 @@ static dvr_result dvr__scan(dvr__frame *f, dvr_error *err)
     return r;
 }
 
-/* Steps 3 and 4 for the scanlines y0 .. y1-1 of one band: the paper's loop nest. The workers run it
-   on bands in turn (>>impl-threads). */
+/* Steps 3 and 4 for scanlines y0 .. y1-1 of one band (>>impl-threads): the paper's loop nest. */
 static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
 {
     const dvr__frame *f = b->f;
@@ -2475,31 +2415,24 @@ static dvr_result dvr__band_scan(dvr__band *b, int y0, int y1, dvr_error *err)
        y_s = e_s (y_v + y_t) / (e_o - z_t - z_v)
        z_s = e_s z_v e_o / ((e_o - z_t)(e_o - z_t - z_v))
 
-   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows towards the eye. With A
-   = e_o - z_t and w = A - z_v (the depth of the point in front of the eye), z_s = K z_v / w with K
-   = e_s e_o / A, and z_s + K = K A / w: z_s + K is proportional to 1/w. That gives the two facts
-   the scanlines use:
-   - on a planar triangle 1/w, hence z_s, is linear in screen x and y, and
-     so is (scalar / w), hence q = scalar * (z_s + K): the scalar at a pixel
-     is q / (z_s + K), interpolated perspective-correctly;
+   so the Vbb's centre has z_s = 0, where floats are densest, and z_s grows towards the eye. With
+   A = e_o - z_t and w = A - z_v (the depth in front of the eye), z_s = K z_v / w with
+   K = e_s e_o / A, and z_s + K = K A / w is proportional to 1/w. Hence:
+   - on a planar triangle 1/w, so z_s, is linear in screen x and y, and so is scalar / w, so
+     q = scalar * (z_s + K): the scalar at a pixel is q / (z_s + K), perspective-correct;
    - eq. (3): z_v2 - z_v1 = e_o e_s (z_s2 - z_s1) / ((K + z_s2)(K + z_s1)).
-   Eq. (4) divides by cos(theta) of the sight line; for the ray through
-   screen point (x_s, y_s) (measured from the image centre) it is
-   1/cos(theta) = sqrt(1 + (x_s^2 + y_s^2) / e_s^2), the same value as the
-   paper's form in world coordinates, computed once per pixel.
-   Orthographic: x_s = m (x_v + x_t), z_s = m z_v, m = s h_s / d, and
-   lengths are dz_s / m. */
+   Eq. (4) divides by cos(theta) of the sight line: through screen point (x_s, y_s), from the
+   image centre, 1/cos(theta) = sqrt(1 + (x_s^2 + y_s^2) / e_s^2), the paper's value, once a pixel.
+   Orthographic: x_s = m (x_v + x_t), z_s = m z_v, m = s h_s / d, and lengths are dz_s / m. */
 
 #define DVR__NEAR_PLANE 0.01     /* vertices nearer the eye than this times e_o are dropped */
 #define DVR__NEAR_MARGIN 0.05    /* the Vbb must stay this times e_o in front of the eye */
 
-/* The one coverage test of a screen rectangle: the pixel centres c + 0.5 (c = 0 .. n-1) in [lo,
-   hi), the interval widened at each end by DVR__COVER_EPS (1 + |end|), more than the float rounding
-   of the per-vertex screen coordinates, so that no centre the exact polygon covers is missed:
-   [*first, *last], or 0 if none. Polygons (y-buckets), faces before their triangles, and k-d tree
-   nodes (culling) use it. */
+/* The one coverage test of a screen rectangle (y-buckets, quads, k-d tree nodes): the pixel centres
+   c + 0.5 (c = 0 .. n-1) in [lo, hi), widened at each end by DVR__COVER_EPS (1 + |end|), more than
+   the per-vertex array's float rounding, so no centre the exact polygon covers is missed:
+   [*first, *last], or 0 if none. */
 #define DVR__COVER_EPS 1e-6
-
 static inline int dvr__centres(double lo, double hi, int n, int *first, int *last)
 {
     double a = ceil(lo - DVR__COVER_EPS * (1 + fabs(lo)) - 0.5);
@@ -2525,8 +2458,7 @@ static inline void dvr__screen_rect(const float *const *v, int n, double r[4])
     }
 }
 
-/* The Vbb (the scene's bounds, clipped to the restrict box, if any), its centre c and its diagonal
-   d. */
+/* The Vbb (the scene's bounds, clipped to the restrict box if any), its centre c, diagonal d. */
 static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
 {
     memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
@@ -2571,8 +2503,8 @@ static void dvr__view_setup(dvr__frame *f)
         f->eye[i] = f->c[i] - f->R[i] * f->t[0] - f->R[3 + i] * f->t[1] + f->R[6 + i] * f->A;
 }
 
-/* World to screen, eq. (2), in double; x, y in image pixels (origin at
-   the lower left corner). Returns 0 for a point at or behind the near plane. */
+/* World to screen, eq. (2), in double; x, y in image pixels (origin at the lower left corner).
+   Returns 0 for a point at or behind the near plane. */
 static int dvr__view_project(const dvr__frame *f, const double p[3], double out[3])
 {
     double a = p[0] - f->c[0], b = p[1] - f->c[1], c = p[2] - f->c[2];
@@ -2598,8 +2530,7 @@ static int dvr__view_project(const dvr__frame *f, const double p[3], double out[
     return 1;
 }
 
-/* The same, stored in floats (the per-vertex array); the textbook
-   transform in its own way (>>impl-transforms). */
+/* The same in floats (the per-vertex array); the textbook transform (>>impl-transforms). */
 static void dvr__view_project_f(const dvr__frame *f, const double p[3], float out[3])
 {
     double d[3];
@@ -2608,15 +2539,14 @@ static void dvr__view_project_f(const dvr__frame *f, const double p[3], float ou
         return;
     }
     dvr__view_project(f, p, d);
-    out[0] = (float)d[0];
-    out[1] = (float)d[1];
-    out[2] = (float)d[2];
+    for (int k = 0; k < 3; k++) out[k] = (float)d[k];
 }
 
-/* Step 1, one worker's range of the vertices of all grids. */
-static void dvr__view_transform_task(dvr__work *w)
+/* Step 1, worker t's range of the vertices of all grids. */
+static void dvr__view_transform_task(void *frame, int t)
 {
-    const dvr__frame *f = w->f;
+    const dvr__frame *f = (const dvr__frame *)frame;
+    const dvr__work *w = &f->work[t];
     const dvr_scene *scene = f->scene;
     size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
            v1 = n * (size_t)(w->index + 1) / (size_t)w->count;
@@ -2640,7 +2570,7 @@ static void dvr__view_transform_task(dvr__work *w)
 /* Step 1: every vertex of every grid, and the restrict box's corners. */
 static void dvr__view_transform(dvr__frame *f)
 {
-    dvr__run(f, dvr__view_transform_task);
+    dvr__parallel(f->threads, dvr__view_transform_task, f);
     if (!f->has_box) return;
     const float *v[8];
     for (int c = 0; c < 8; c++) {
@@ -2662,11 +2592,10 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
 /* ---- >>impl-cull ------------------------------------------------------- */
 /* Paper §5.2, at render time: the k-d tree traversed against the view and the restrict box gives
    the possibly-visible ranges of Tid. A subtree is dropped when its region is outside the view
-   frustum, or its image on screen holds no pixel centre (then no polygon in it covers one), or it
-   is farther from the Vbb than the longest cell diagonal (a face that far away bounds no cell that
-   reaches the Vbb, so no drawn segment or box-face value uses it). A subtree wholly inside both, a
-   leaf, or one holding fewer polygons than DVR__KD_CUTOFF is taken whole. The boundary list comes
-   first and is never culled. */
+   frustum, or its image holds no pixel centre, or it is farther from the Vbb than the longest cell
+   diagonal (a face that far bounds no cell that reaches the Vbb). A subtree wholly inside both, a
+   leaf, or one of fewer than DVR__KD_CUTOFF polygons is taken whole. The boundary list comes first
+   and is never culled. */
 
 /* A range of Tid, or of the boundary list, to be bucketed. */
 typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
@@ -2678,8 +2607,7 @@ typedef struct dvr__cull {
     double near_box[6];          /* the Vbb grown by the longest cell diagonal */
 } dvr__cull;
 
-/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 wholly inside both, 1 in
-   between. */
+/* Where a world box lies: 0 outside the view (or the grown Vbb), 2 inside both, 1 in between. */
 static int dvr__cull_test(const dvr__cull *c, const double r[6])
 {
     const dvr__frame *f = c->f;
@@ -2698,30 +2626,26 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
             if (q[a] > hi[a]) hi[a] = q[a];
         }
     }
-    /* the box's image lies in the rectangle of its corners' images; if that
-       holds no pixel centre of the image, no polygon inside covers one (off
-       the image, or the many sub-pixel cells of a boundary layer seen from
-       afar) */
+    /* the box's image lies in the rectangle of its corners' images; if that holds no pixel centre,
+       no polygon inside covers one (off the image, or a boundary layer's sub-pixel cells afar) */
     int c0, c1;
     if (!dvr__centres(lo[0], hi[0], f->W, &c0, &c1) || !dvr__centres(lo[1], hi[1], f->H, &c0, &c1)) return 0;
     return in_box && lo[0] >= 0 && hi[0] <= f->W && lo[1] >= 0 && hi[1] <= f->H ? 2 : 1;
 }
 
+/* Appends a range, merged with the last one when adjacent; 0 when the list is full. */
 static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
 {
     const dvr_scene *scene = c->f->scene;
     int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
+    dvr__range *last = &c->out[c->n ? c->n - 1 : 0];
     if (!count) return 1;
-    if (c->n && c->out[c->n - 1].ids + c->out[c->n - 1].count == ids
-        && c->out[c->n - 1].boundary == boundary) {                     /* adjacent: merge */
-        c->out[c->n - 1].count += count;
+    if (c->n && last->ids + last->count == ids && last->boundary == boundary) {
+        last->count += count;
         return 1;
     }
     if (c->n == c->cap) return 0;
-    c->out[c->n].ids = ids;
-    c->out[c->n].count = count;
-    c->out[c->n].boundary = boundary;
-    c->n++;
+    c->out[c->n++] = (dvr__range){ ids, count, boundary };
     return 1;
 }
 
@@ -2741,8 +2665,7 @@ static int dvr__cull_node(dvr__cull *c, size_t v, size_t end, const double r[6],
     double rl[6], rr[6];
     dvr__kd_halves(r, depth % 3, rl, rr);
     if (nd->has_left && !dvr__cull_node(c, left, left_end, rl, depth + 1)) return 0;
-    if (right && !dvr__cull_node(c, right, end, rr, depth + 1)) return 0;
-    return 1;
+    return !right || dvr__cull_node(c, right, end, rr, depth + 1);
 }
 
 static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
@@ -2752,10 +2675,7 @@ static int dvr__preview_select(dvr__cull *c);           /* >>impl-preview */
 static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 {
     const dvr_scene *scene = f->scene;
-    dvr__cull c;
-    memset(&c, 0, sizeof c);
-    c.f = f;
-    c.cap = scene->node_count + 2;
+    dvr__cull c = { f, NULL, 0, scene->node_count + 2, { 0 } };
     c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
     if (!c.out) return (size_t)-1;
     for (int k = 0; k < 3; k++) {
@@ -2772,35 +2692,16 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 }
 
 /* ---- >>impl-ybuckets --------------------------------------------------- */
-/* Paper §3.2 and §4: each triangle goes to the y-bucket of the lowest
-   scanline whose pixel centre it covers. Pass 1 counts per scanline, the
-   counts become offsets into one array, and pass 2 recomputes each
-   triangle's scanline and stores its ID: recomputing is cheaper than
-   storing a scanline per polygon. The per-vertex screen positions are
-   floats (12 bytes a vertex); a y-active's set-up projects its three
-   vertices again in double, so coverage and depths have double precision
-   while the array stays small. A triangle is dropped when its bounding
-   box holds no pixel centre of the image, when it lies outside the restrict
-   box, or when a vertex is at or behind the near plane (counted; that can
-   happen only with a restrict box, since the Vbb is always in front of the
-   eye). A boundary polygon behind the near plane is an error instead: the
-   sight lines' inside/outside counts would start wrong. */
-
-/* The columns [*x0, *x1] and scanlines [*y0, *y1] of pixel centres a
-   triangle's bounding box covers; 0 if none (or off the image). */
-static int dvr__triangle_span(const dvr__frame *f, const float *a, const float *b, const float *c,
-                              int *x0, int *x1, int *y0, int *y1)
-{
-    const float *v[3] = { a, b, c };
-    double r[4];
-    dvr__screen_rect(v, 3, r);
-    return dvr__centres(r[0], r[2], f->W, x0, x1) && dvr__centres(r[1], r[3], f->H, y0, y1);
-}
+/* Paper §3.2 and §4: each triangle goes to the y-bucket of the lowest scanline whose pixel centre
+   it covers. Pass 1 counts per scanline, the counts become offsets into one array, and pass 2
+   recomputes each triangle's scanline (cheaper than storing it) and stores its ID. A triangle is
+   dropped when its bounding box holds no pixel centre, when it lies outside the restrict box, or
+   when a vertex is at or behind the near plane (counted; only a restrict box allows that). A
+   boundary polygon there is an error: the sight lines' inside/outside counts would start wrong. */
 
 /* With a restrict box, an interior face can be dropped when neither of its cells reaches into the
-   Vbb: then no sight line needs it, neither to be inside the box nor to interpolate the value where
-   it enters the box (which takes the faces of the cell it enters in). The test: the bounding box of
-   the face and of the far faces of its two cells. */
+   Vbb: no sight line needs it, to be inside the box or for the value where it enters the box. The
+   test: the bounding box of the face and of the far faces of its two cells. */
 static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
 {
     size_t stride[3];
@@ -2821,31 +2722,8 @@ static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, 
     return 0;
 }
 
-/* With a restrict box, nothing outside its screen rectangle is drawn. */
-static int dvr__triangle_off_box(const dvr__frame *f, const float *a, const float *b, const float *c)
-{
-    const double *r = f->box_rect;
-    return (a[0] < r[0] && b[0] < r[0] && c[0] < r[0]) || (a[0] > r[2] && b[0] > r[2] && c[0] > r[2])
-        || (a[1] < r[1] && b[1] < r[1] && c[1] < r[1]) || (a[1] > r[3] && b[1] > r[3] && c[1] > r[3]);
-}
-
-/* The y-buckets' units of work, in a fixed order: the polygons (the k-d tree's possibly-visible
-   ranges, DVR__TRI_UNIT IDs to a unit, or else the scene's own units, >>impl-polygons), a preview's
-   model boxes (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker takes a
-   contiguous range of units, so the polygons of each y-bucket come out in the same order for any
-   number of workers. */
-static size_t dvr__units_count(const dvr__frame *f)
-{
-    size_t n = 0;
-    if (f->ranges)
-        for (size_t r = 0; r < f->range_count; r++) n += (f->ranges[r].count + DVR__TRI_UNIT - 1) / DVR__TRI_UNIT;
-    else n = dvr__scene_units(f->scene);
-    return n + (f->mbox_count + DVR__MBOX_UNIT - 1) / DVR__MBOX_UNIT + (f->has_box ? 1 : 0);
-}
-
-/* 1 if a quad's four (finite) screen vertices bound no pixel centre, so
-   neither of its triangles can cover one; 0 otherwise, and for a vertex at
-   or behind the near plane (the triangles then take the careful path). */
+/* 1 if a quad's four (finite) screen vertices bound no pixel centre, so neither of its triangles
+   can cover one; 0 otherwise, and for a vertex behind the near plane (then the careful path). */
 static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b, const float *c, const float *d)
 {
     const float *v[4] = { a, b, c, d };
@@ -2857,11 +2735,14 @@ static int dvr__quad_misses(const dvr__frame *f, const float *a, const float *b,
 }
 
 /* Files one triangle: pass 1 counts it into its first scanline and into the active-row histogram,
-   pass 2 stores its ID. */
+   pass 2 stores its ID. Its rows and columns are those of the pixel centres in its bounding box. */
 static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const float *p1, const float *p2,
                              uint64_t id, int boundary)
 {
     dvr__frame *f = w->f;
+    const float *v[3] = { p0, p1, p2 };
+    const double *box = f->box_rect;
+    double r[4];
     int x0, x1, y0, y1;
     if (pass == 1) w->polygons_total++;
     if (isnan(p0[0]) || isnan(p1[0]) || isnan(p2[0])) {
@@ -2872,10 +2753,12 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
         }
         return;
     }
-    if (!dvr__triangle_span(f, p0, p1, p2, &x0, &x1, &y0, &y1)) return;
-    /* Boundary faces stay wherever the box is on screen: they tell whether the sight line is inside
-       the grid where it enters the box. */
-    if (f->has_box && dvr__triangle_off_box(f, p0, p1, p2)) return;
+    dvr__screen_rect(v, 3, r);
+    if (!dvr__centres(r[0], r[2], f->W, &x0, &x1)
+        || !dvr__centres(r[1], r[3], f->H, &y0, &y1)) return;
+    /* with a restrict box, nothing off its screen rectangle is drawn; boundary faces stay wherever
+       the box is on screen: they tell whether the sight line is inside the grid where it enters */
+    if (f->has_box && (r[2] < box[0] || r[0] > box[2] || r[3] < box[1] || r[1] > box[3])) return;
     if (pass == 1) {
         w->rows[y0 + 1]++;
         w->active[y0]++;
@@ -2890,28 +2773,23 @@ static void dvr__ybucket_put(dvr__work *w, int pass, const float *p0, const floa
 
 /* The y-buckets' view of the scene's polygons (dvr__scene_polygons). */
 typedef struct dvr__yb { dvr__work *w; int pass; } dvr__yb;
-
 static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, size_t base, int sides)
 {
     dvr__yb *y = (dvr__yb *)user;
-    dvr__work *w = y->w;
-    const dvr__frame *f = w->f;
+    const dvr__frame *f = y->w->f;
     const float *sv = f->screen + 3 * G->vertex_offset;
     size_t q[4], v[3];
-    if (f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base)) {
-        if (y->pass == 1) w->polygons_total += 2;
-        return;
-    }
     /* most faces of a fine grid cover no pixel centre: test the quad once before its two triangles */
     dvr__face_triangle(&G->g, base, a, 0, q);               /* v00, v10, v11 */
     q[3] = q[0] + q[2] - q[1];                               /* v01 */
-    if (dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
-        if (y->pass == 1) w->polygons_total += 2;
+    if ((f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base))
+        || dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
+        if (y->pass == 1) y->w->polygons_total += 2;
         return;
     }
     for (int half = 0; half < 2; half++) {
         dvr__face_triangle(&G->g, base, a, half, v);
-        dvr__ybucket_put(w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
+        dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2],
                          dvr__polygon_id(gi, base, a, half), sides != 3);
     }
 }
@@ -2919,12 +2797,11 @@ static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, siz
 static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
 {
     dvr__yb *y = (dvr__yb *)user;
-    const dvr_grid *g = &G->g;
     const float *sv = y->w->f->screen + 3 * G->vertex_offset;
-    size_t v[3];
-    for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
-    dvr__ybucket_put(y->w, y->pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
-                     boundary && g->kind != DVR_GRID_SURFACE);
+    const float *p[3];
+    for (int k = 0; k < 3; k++) p[k] = sv + 3 * dvr__tri_vertex(G, t, k);
+    dvr__ybucket_put(y->w, y->pass, p[0], p[1], p[2], ((uint64_t)gi << DVR__GRID_SHIFT) | t,
+                     boundary && G->g.kind != DVR_GRID_SURFACE);
 }
 
 /* Files the polygons of a list of IDs, all boundary polygons (and surfaces) or all interior ones:
@@ -2935,26 +2812,28 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
     dvr__yb y = { w, pass };
     for (size_t i = 0; i < n; i++) {
         uint64_t local = ids[i] & DVR__LOCAL_MASK;
-        int gi = (int)(ids[i] >> DVR__GRID_SHIFT);
+        int gi = (int)(ids[i] >> DVR__GRID_SHIFT), a = (int)((local >> 1) % 3);
         const dvr__grid *G = &f->scene->grids[gi];
+        size_t base = (size_t)((local >> 1) / 3), v[3];
         if (!dvr__is_structured(&G->g)) {
             dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
-            continue;
-        }
-        int a = (int)((local >> 1) % 3);
-        size_t base = (size_t)((local >> 1) / 3), v[3];
-        if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
+        } else if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
             if (pass == 1) w->polygons_total++;
-            continue;
+        } else {
+            const float *sv = f->screen + 3 * G->vertex_offset;
+            dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
+            dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i],
+                             boundary);
         }
-        const float *sv = f->screen + 3 * G->vertex_offset;
-        dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
-        dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i], boundary);
     }
 }
 
-/* One pass over units [u0, u1) (dvr__units_count's order). */
-static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
+/* The y-buckets' units of work, in a fixed order: the polygons (the k-d tree's possibly-visible
+   ranges, DVR__TRI_UNIT IDs to a unit, or else the scene's own units, >>impl-polygons), a preview's
+   model boxes (DVR__MBOX_UNIT to a unit) and the restrict box (one unit). A worker takes a
+   contiguous range of units, so the polygons of each y-bucket come out in the same order for any
+   number of workers. One pass over units [u0, u1); returns the number of units (pass 0 counts). */
+static size_t dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
 {
     const dvr__frame *f = w->f;
     const dvr_scene *scene = f->scene;
@@ -2968,9 +2847,7 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
             }
         }
     } else {                                 /* every polygon, from the lattices and lists */
-        dvr__yb y;
-        y.w = w;
-        y.pass = pass;
+        dvr__yb y = { w, pass };
         u = dvr__scene_units(scene);
         if (u0 < u) dvr__scene_polygons(scene, u0, u1 < u ? u1 : u, dvr__ybucket_face, dvr__ybucket_tri, &y);
     }
@@ -2985,53 +2862,44 @@ static void dvr__ybuckets_units(dvr__work *w, int pass, size_t u0, size_t u1)
             dvr__ybucket_put(w, pass, f->box_screen[p.v[0]], f->box_screen[p.v[1]], f->box_screen[p.v[2]], id, 0);
         }
     }
+    return u + (f->has_box ? 1 : 0);
 }
 
-static void dvr__ybuckets_task1(dvr__work *w)
+/* Worker t's share of the units, in pass f->ybucket_pass. */
+static void dvr__ybuckets_task(void *frame, int t)
 {
+    dvr__work *w = &((dvr__frame *)frame)->work[t];
     size_t n = w->f->unit_count;
-    dvr__ybuckets_units(w, 1, n * (size_t)w->index / (size_t)w->count,
+    dvr__ybuckets_units(w, w->f->ybucket_pass, n * (size_t)w->index / (size_t)w->count,
                         n * (size_t)(w->index + 1) / (size_t)w->count);
 }
 
-static void dvr__ybuckets_task2(dvr__work *w)
-{
-    size_t n = w->f->unit_count;
-    dvr__ybuckets_units(w, 2, n * (size_t)w->index / (size_t)w->count,
-                        n * (size_t)(w->index + 1) / (size_t)w->count);
-}
-
-/* What step 2 files (paper §5.2): the k-d tree's possibly-visible ranges,
-   or, when they would keep DVR__CULL_KEEP in 10 of the polygons or more,
-   every polygon from the lattices and lists: walking those is cheaper than
-   decoding IDs, and the image is the same. A preview takes its own
-   traversal; one that models no node is the full render and is rendered
-   as one (no_culling 2 keeps it on its path, for tests). Returns 0 when
-   out of memory. */
+/* What step 2 files (paper §5.2): the k-d tree's possibly-visible ranges, or, when they would keep
+   DVR__CULL_KEEP in 10 of the polygons or more, every polygon from the lattices and lists: walking
+   those is cheaper than decoding IDs, and the image is the same. A preview takes its own traversal;
+   one that models no node is the full render and is rendered as one (no_culling 2 keeps it on its
+   path, for tests). Returns 0 when out of memory. */
 #define DVR__CULL_KEEP 6
-
+static int dvr__hierarchy_for(dvr__frame *f);           /* whether to cull (>>impl-api) */
 static int dvr__ybuckets_select(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     int keep_path = f->desc->no_culling == 2;
     if (!dvr__hierarchy_for(f)) return 1;                  /* >>impl-api */
     f->range_count = dvr__kdtree_visible(f, &f->ranges);
-    if (f->range_count == (size_t)-1) return 0;
-    if (f->preview && !f->stats.nodes_modelled && !keep_path) {
+    if (f->preview && f->range_count != (size_t)-1 && !f->stats.nodes_modelled && !keep_path) {
         f->preview = 0;
         dvr__frame_release(f, f->ranges);
         f->ranges = NULL;
-        f->range_count = 0;
         if (f->desc->no_culling == 1) return 1;
         f->range_count = dvr__kdtree_visible(f, &f->ranges);
-        if (f->range_count == (size_t)-1) return 0;
     }
+    if (f->range_count == (size_t)-1) return 0;
     size_t kept = 0;
     for (size_t r = 0; r < f->range_count; r++) kept += f->ranges[r].count;
     if (!keep_path && !f->preview && kept * 10 >= (scene->tid_count + scene->always_count) * DVR__CULL_KEEP) {
         dvr__frame_release(f, f->ranges);
         f->ranges = NULL;
-        f->range_count = 0;
     }
     return 1;
 }
@@ -3043,7 +2911,6 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
     memset(f->ybucket_start, 0, ((size_t)f->H + 1) * sizeof(size_t));
     memset(f->row_cost, 0, ((size_t)f->H + 1) * sizeof(int64_t));
     memset(f->row_width, 0, ((size_t)f->H + 1) * sizeof(int64_t));
-    f->max_active = 0;
     for (int t = 0; t < f->threads; t++) {
         const dvr__work *w = &f->work[t];
         f->stats.polygons_total += w->polygons_total;
@@ -3060,9 +2927,7 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
         if (y > 0) f->row_cost[y] += f->row_cost[y - 1];      /* active polygons on row y */
         if (y > 0) f->row_width[y] += f->row_width[y - 1];    /* their widths: pixels to cover */
         if ((size_t)f->row_cost[y] > f->max_active) f->max_active = (size_t)f->row_cost[y];
-    }
-    for (int y = 0; y < f->H; y++) {                       /* where each worker fills */
-        size_t pos = f->ybucket_start[y];
+        size_t pos = f->ybucket_start[y];                  /* where each worker fills */
         for (int t = 0; t < f->threads; t++) {
             size_t n = f->work[t].rows[y + 1];
             f->work[t].rows[y] = pos;
@@ -3071,14 +2936,13 @@ static void dvr__ybuckets_histogram(dvr__frame *f)
     }
 }
 
-/* Step 2 (paper §4): pass 1 in parallel counts, per worker and scanline;
-   the counts become one shared array partitioned by scanline and, within
-   a scanline, by worker; pass 2 in parallel recomputes and fills. */
+/* Step 2 (paper §4): pass 1 counts per worker and scanline; the counts become one array partitioned
+   by scanline and, within a scanline, by worker; pass 2 recomputes and fills. */
 static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
 {
     size_t H1 = (size_t)f->H + 1;
     if (!dvr__ybuckets_select(f)) goto oom;
-    f->unit_count = dvr__units_count(f);
+    f->unit_count = dvr__ybuckets_units(&f->work[0], 0, SIZE_MAX, SIZE_MAX);
     f->ybucket_start = (size_t *)dvr__frame_alloc(f, H1, sizeof(size_t));
     f->row_cost = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
     f->row_width = (int64_t *)dvr__frame_alloc(f, H1, sizeof(int64_t));
@@ -3093,7 +2957,8 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
         memset(w->active, 0, H1 * sizeof(int64_t));
         memset(w->cost, 0, H1 * sizeof(int64_t));
     }
-    dvr__run(f, dvr__ybuckets_task1);                      /* pass 1 */
+    f->ybucket_pass = 1;
+    dvr__parallel(f->threads, dvr__ybuckets_task, f);
     dvr__ybuckets_histogram(f);
     if (f->boundary_behind_eye)
         return dvr__fail(err, DVR_ERROR_UNSUPPORTED,
@@ -3106,14 +2971,15 @@ static dvr_result dvr__ybuckets_build(dvr__frame *f, dvr_error *err)
     f->ybucket_last = (int32_t *)dvr__frame_alloc(f, f->ybucket_start[f->H], sizeof(int32_t));
     if (!f->ybucket_ids || !f->ybucket_last) goto oom;
     f->stats.bytes_ybuckets = f->ybucket_start[f->H] * (sizeof(uint64_t) + sizeof(int32_t)) + H1 * sizeof(size_t);
-    dvr__run(f, dvr__ybuckets_task2);                      /* pass 2 */
-    for (int t = 0; t < f->threads; t++) {
-        dvr__frame_release(f, f->work[t].rows);
-        dvr__frame_release(f, f->work[t].active);
-        dvr__frame_release(f, f->work[t].cost);
-        f->work[t].rows = NULL;
-        f->work[t].active = NULL;
-        f->work[t].cost = NULL;
+    f->ybucket_pass = 2;
+    dvr__parallel(f->threads, dvr__ybuckets_task, f);
+    for (int t = 0; t < f->threads; t++) {                 /* the counts are done with */
+        dvr__work *w = &f->work[t];
+        dvr__frame_release(f, w->rows);
+        dvr__frame_release(f, w->active);
+        dvr__frame_release(f, w->cost);
+        w->rows = NULL;
+        w->active = w->cost = NULL;
     }
     return DVR_OK;
 oom:
@@ -3123,10 +2989,8 @@ oom:
 /* ---- >>impl-yactives --------------------------------------------------- */
 /* Paper §3.2. Before scanline y, the y-actives lose the polygons whose last scanline was y - 1 and
    gain y's y-bucket. A polygon entering the y-actives is set up once: its three edges, its screen-z
-   plane and its q plane (q = scalar * (z_s + K) in perspective, the scalar itself in orthographic:
-   both are linear in screen x and y, see >>impl-view), and, for a boundary face, whether a sight
-   line crossing it enters or leaves its grid.
-
+   plane and its q plane (q = scalar * (z_s + K), the scalar itself in orthographic, >>impl-view),
+   and, for a boundary face, whether a sight line crossing it enters or leaves its grid.
    Edges are evaluated as x(Y) = lower.x + (Y - lower.y) * dx/dy with the lower end chosen by (y,
    then x): two triangles sharing an edge compute the same x from the same numbers, which with the
    half-open spans of >>impl-xactives makes the fill rule exact. */
@@ -3141,14 +3005,11 @@ static int dvr__below(const double *a, const double *b)
     return a[1] < b[1] || (a[1] == b[1] && a[0] < b[0]);
 }
 
-/* The seam to the polygon kinds and the transform variants: polygon id's
-   three vertices in world coordinates (W), their scalars (s: 0 for a box
-   face or a surface) and their screen positions (P: x, y in pixels, z_s),
-   and the model box it is a face of (*mb, else NULL). The stable transform
-   projects the world positions again in double (so coverage and depth
-   have double precision while the per-vertex array stays float); the
-   others take the per-vertex floats as they are. Returns 0 for a vertex at
-   or behind the near plane. */
+/* The seam to the polygon kinds and transform variants: polygon id's vertices in world coordinates
+   (W), their scalars (s: 0 for a box face or a surface), their screen positions (P: x, y, z_s) and
+   its model box (*mb, else NULL). The stable transform projects again in double, so coverage and
+   depth have double precision while the per-vertex array stays float; the others take the floats.
+   Returns 0 for a vertex at or behind the near plane. */
 static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p, double W[3][3], double s[3],
                                double P[3][3], const dvr__mbox **mb)
 {
@@ -3160,10 +3021,7 @@ static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p
     for (int k = 0; k < 3; k++) {
         double *w = W[k];
         if ((size_t)p->grid == scene->grid_count) {              /* a box's corner */
-            const double *r = *mb ? (*mb)->r : f->vbb;
-            w[0] = r[(p->v[k] & 1) ? 3 : 0];
-            w[1] = r[(p->v[k] & 2) ? 4 : 1];
-            w[2] = r[(p->v[k] & 4) ? 5 : 2];
+            dvr__box_corner(*mb ? (*mb)->r : f->vbb, (int)p->v[k], w);
             s[k] = 0.0;
         } else {
             dvr__grid_point(&scene->grids[p->grid].g, p->v[k], w);
@@ -3182,77 +3040,11 @@ static int dvr__polygon_screen(const dvr__frame *f, uint64_t id, dvr__polygon *p
     return 1;
 }
 
-/* The screen-z plane and the q plane (q = scalar (z_s + K) in perspective,
-   the scalar in orthographic; both are linear on screen), and the ranges
-   of z and of the scalar at the vertices, rounded outwards. */
-static void dvr__yactive_planes(const dvr__frame *f, dvr__active *a, double P[3][3], const double s[3],
-                                const double e1[3], const double e2[3], double det, double q[3])
-{
-    a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
-    a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
-    for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
-    double dq1 = q[1] - q[0], dq2 = q[2] - q[0];
-    a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
-    a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
-    double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
-    for (int k = 1; k < 3; k++) {
-        if (P[k][2] < zlo) zlo = P[k][2];
-        if (P[k][2] > zhi) zhi = P[k][2];
-        if (s[k] < slo) slo = s[k];
-        if (s[k] > shi) shi = s[k];
-    }
-    a->zlo = dvr__float_down(zlo);
-    a->zhi = dvr__float_up(zhi);
-    a->slo = dvr__float_down(slo);
-    a->shi = dvr__float_up(shi);
-}
-
-/* The edges, from the vertices sorted bottom to top, and the planes' values at the lowest vertex. */
-static void dvr__yactive_edges(const dvr__frame *f, dvr__active *a, double P[3][3], const double q[3])
-{
-    const double *lo = P[0], *mid = P[1], *hi = P[2];
-    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
-    if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
-    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
-    a->lx = lo[0];
-    a->ly = lo[1];
-    a->mx = mid[0];
-    a->my = mid[1];
-    a->es[0] = dvr__edge_slope(lo, hi);
-    a->es[1] = dvr__edge_slope(lo, mid);
-    a->es[2] = dvr__edge_slope(mid, hi);
-    int li = (int)((lo - P[0]) / 3);
-    a->zl = P[li][2];
-    a->ql = q[li];
-    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
-    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
-}
-
-/* A surface's unit normal, rotated into the view's frame (where the pixels' sight lines are easy to
-   write down) for the headlight. */
-static void dvr__yactive_normal(const dvr__frame *f, dvr__active *a, double W[3][3])
-{
-    double u[3], v[3], n[3];
-    for (int k = 0; k < 3; k++) {
-        u[k] = W[1][k] - W[0][k];
-        v[k] = W[2][k] - W[0][k];
-    }
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 0)) len = 1;
-    for (int k = 0; k < 3; k++)
-        a->nrm[k] = (float)((f->R[3 * k] * n[0] + f->R[3 * k + 1] * n[1] + f->R[3 * k + 2] * n[2]) / len);
-}
-
-/* What crossing the polygon does to a sight line (going to -z on screen):
-   nothing (interior), enter or leave its grid or the restrict box (a
-   boundary face), composite a surface, or change a preview's model region.
-   For a structured grid's or the box's boundary face: compare the side of
-   the cell behind it (its opposite face's centre, or the box's centre)
-   with the side the viewer is on; the screen map keeps planes planar and
-   sides sides, so this holds for any handedness. */
+/* What crossing the polygon does to a sight line (going to -z on screen): nothing (interior),
+   enter or leave its grid or the restrict box (a boundary face), composite a surface, or change a
+   preview's model region. For a structured grid's or the box's boundary face: compare the side of
+   the cell behind it (its opposite face's centre, or the box's centre) with the viewer's side; the
+   screen map keeps planes planar and sides sides, so this holds for any handedness. */
 static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__polygon *p, const dvr__mbox *mb,
                               double W[3][3], double P[3][3], const double e1[3],
                               const double e2[3], double det)
@@ -3266,7 +3058,22 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
            orientation) exactly where sight lines enter */
         a->kind = det > 0 ? DVR__FACE_ENTER : DVR__FACE_LEAVE;
     } else if (p->boundary == DVR__BOUNDARY_SURFACE) {
-        dvr__yactive_normal(f, a, W);
+        /* the unit normal for the headlight, rotated into the view's frame (where the pixels'
+           sight lines are easy to write down) */
+        double u[3], v[3], n[3];
+        for (int k = 0; k < 3; k++) {
+            u[k] = W[1][k] - W[0][k];
+            v[k] = W[2][k] - W[0][k];
+        }
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+        double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(len > 0)) len = 1;
+        for (int k = 0; k < 3; k++) {
+            const double *row = f->R + 3 * k;
+            a->nrm[k] = (float)((row[0] * n[0] + row[1] * n[1] + row[2] * n[2]) / len);
+        }
         a->kind = DVR__FACE_SURFACE;
     } else if (p->boundary) {
         double n[3], side = 0, in[3] = { 0, 0, 0 };
@@ -3289,8 +3096,8 @@ static void dvr__yactive_kind(const dvr__frame *f, dvr__active *a, const dvr__po
     }
 }
 
-/* Sets up y-active `a` for polygon `id`; returns 0 if the triangle is
-   degenerate on screen (it then covers no pixel centre). */
+/* Sets up y-active `a` for polygon `id`: its planes, the ranges of z and of the scalar at its
+   vertices (rounded outwards), its edges and kind. 0 if degenerate on screen (covers nothing). */
 static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
 {
     dvr__polygon p;
@@ -3305,66 +3112,90 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     if (det == 0 || !isfinite(det)) return 0;
     a->id = id;
     a->grid = (uint16_t)p.grid;
-    dvr__yactive_planes(f, a, P, s, e1, e2, det, q);
-    dvr__yactive_edges(f, a, P, q);
+    a->zx = (e1[2] * e2[1] - e2[2] * e1[1]) / det;
+    a->zy = (e1[0] * e2[2] - e2[0] * e1[2]) / det;
+    for (int k = 0; k < 3; k++) q[k] = f->ortho ? s[k] : s[k] * (P[k][2] + f->K);
+    double dq1 = q[1] - q[0], dq2 = q[2] - q[0];
+    a->qx = (dq1 * e2[1] - dq2 * e1[1]) / det;
+    a->qy = (e1[0] * dq2 - e2[0] * dq1) / det;
+    double zlo = P[0][2], zhi = P[0][2], slo = s[0], shi = s[0];
+    for (int k = 1; k < 3; k++) {
+        if (P[k][2] < zlo) zlo = P[k][2];
+        if (P[k][2] > zhi) zhi = P[k][2];
+        if (s[k] < slo) slo = s[k];
+        if (s[k] > shi) shi = s[k];
+    }
+    a->zlo = dvr__float_down(zlo);
+    a->zhi = dvr__float_up(zhi);
+    a->slo = dvr__float_down(slo);
+    a->shi = dvr__float_up(shi);
+    const double *lo = P[0], *mid = P[1], *hi = P[2];        /* the edges, bottom to top */
+    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
+    if (dvr__below(hi, mid)) { const double *t = mid; mid = hi; hi = t; }
+    if (dvr__below(mid, lo)) { const double *t = lo; lo = mid; mid = t; }
+    a->lx = lo[0];
+    a->ly = lo[1];
+    a->mx = mid[0];
+    a->my = mid[1];
+    a->es[0] = dvr__edge_slope(lo, hi);
+    a->es[1] = dvr__edge_slope(lo, mid);
+    a->es[2] = dvr__edge_slope(mid, hi);
+    int li = (int)((lo - P[0]) / 3);                         /* the planes start at the lowest */
+    a->zl = P[li][2];
+    a->ql = q[li];
+    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
+    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
     dvr__yactive_kind(f, a, &p, mb, W, P, e1, e2, det);
     return 1;
+}
+
+/* Sets up the polygon of y-bucket entry k as the next y-active, kept if it covers row y. */
+static void dvr__yactive_add(dvr__band *b, size_t k, int y)
+{
+    dvr__active *a = &b->ya[b->ya_count];
+    if (dvr__yactive_setup(b->f, b->f->ybucket_ids[k], a) && a->ylast >= y) b->ya_count++;
 }
 
 /* Step 4a. */
 static dvr_result dvr__yactives_update(dvr__band *b, int y, dvr_error *err)
 {
-    dvr__frame *f = b->f;
-    size_t i, keep = 0, k;
-    size_t first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
-    for (i = 0; i < b->ya_count; i++)                 /* drop the finished */
+    const dvr__frame *f = b->f;
+    size_t keep = 0, first = f->ybucket_start[y], last = f->ybucket_start[y + 1];
+    for (size_t i = 0; i < b->ya_count; i++)          /* drop the finished */
         if (b->ya[i].ylast >= y) b->ya[keep++] = b->ya[i];
     b->ya_count = keep;
-    if (keep + (last - first) > b->ya_cap)      /* cannot happen: sized by pass 1 */
+    if (keep + (last - first) > b->ya_cap)            /* cannot happen: sized by pass 1 */
         return dvr__fail(err, DVR_ERROR_LIMIT, "render: internal: y-actives overflow at scanline %d", y);
-    for (k = first; k < last; k++)                     /* add this scanline's bucket */
-        if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count])
-            && b->ya[b->ya_count].ylast >= y)
-            b->ya_count++;
+    for (size_t k = first; k < last; k++) dvr__yactive_add(b, k, y);    /* this scanline's bucket */
     return DVR_OK;
 }
 
 /* Step 3 for a band that starts at row y0 > 0: its y-actives are the polygons of the y-buckets
-   below it that still cover row y0 (a band from row 0 starts empty). */
+   below it (entries 0 .. ybucket_start[y0] - 1) that still cover row y0. */
 static void dvr__band_gather(dvr__band *b, int y0)
 {
     const dvr__frame *f = b->f;
-    int y;
     memset(b->inside, 0, (f->scene->grid_count + 1) * sizeof(int));
     b->ya_count = 0;
-    for (y = 0; y < y0; y++) {
-        size_t k;
-        for (k = f->ybucket_start[y]; k < f->ybucket_start[y + 1]; k++) {
-            if (f->ybucket_last[k] < y0) continue;
-            if (dvr__yactive_setup(f, f->ybucket_ids[k], &b->ya[b->ya_count]) && b->ya[b->ya_count].ylast >= y0)
-                b->ya_count++;
-        }
-    }
+    for (size_t k = 0; k < f->ybucket_start[y0]; k++)
+        if (f->ybucket_last[k] >= y0) dvr__yactive_add(b, k, y0);
 }
 
 /* ---- >>impl-xactives --------------------------------------------------- */
-/* Paper §3.3. On scanline Y (= y + 0.5) every y-active covers the pixel
-   centres X = x + 0.5 with xl <= X < xr, where xl and xr are where its
-   edges cross Y; it goes into the x-bucket of its first pixel. Across the
-   scanline, the x-actives lose the polygons whose span has ended, the
-   survivors get their z and q at the new pixel, the new x-bucket is added,
-   and an insertion sort (cheap: the list was sorted a pixel ago) restores
-   front-to-back order: larger z_s first, ties by polygon ID. */
+/* Paper §3.3. On scanline Y (= y + 0.5) every y-active covers the pixel centres X = x + 0.5 with
+   xl <= X < xr, where xl and xr are where its edges cross Y; it goes into the x-bucket of its first
+   pixel. Across the scanline, the x-actives lose the polygons whose span has ended, the survivors
+   get their z and q at the new pixel, the new x-bucket is added, and an insertion sort (cheap: the
+   list was sorted a pixel ago) restores front-to-back order: larger z_s first, ties by ID. */
 
 /* Step 4b: spans and x-buckets. */
 static void dvr__xbuckets_build(dvr__band *b, int y)
 {
     dvr__frame *f = b->f;
     double Y = y + 0.5;
-    size_t i;
-    int x, *count = b->xbucket_start;
+    int *count = b->xbucket_start;
     memset(count, 0, ((size_t)f->W + 1) * sizeof(int));
-    for (i = 0; i < b->ya_count; i++) {
+    for (size_t i = 0; i < b->ya_count; i++) {
         dvr__active *a = &b->ya[i];
         double xa = a->lx + (Y - a->ly) * a->es[0];
         double xb = Y < a->my ? a->lx + (Y - a->ly) * a->es[1] : a->mx + (Y - a->my) * a->es[2];
@@ -3372,8 +3203,7 @@ static void dvr__xbuckets_build(dvr__band *b, int y)
         double lo = ceil(xl - 0.5), hi = ceil(xr - 0.5) - 1;
         a->xfirst = 1;
         a->xlast = 0;
-        if (Y < a->ly) continue;              /* the bucket's bounding box reached
-                                                    this row, the triangle not yet */
+        if (Y < a->ly) continue;              /* its bounding box reached this row, it not yet */
         if (lo < 0) lo = 0;
         if (hi > f->W - 1) hi = f->W - 1;
         if (!(lo <= hi)) continue;
@@ -3383,13 +3213,13 @@ static void dvr__xbuckets_build(dvr__band *b, int y)
         a->qrow = a->ql + a->qy * (Y - a->ly) - a->qx * a->lx;
         count[a->xfirst + 1]++;
     }
-    for (x = 0; x < f->W; x++) count[x + 1] += count[x];
-    for (i = 0; i < b->ya_count; i++) {
+    for (int x = 0; x < f->W; x++) count[x + 1] += count[x];
+    for (size_t i = 0; i < b->ya_count; i++) {
         const dvr__active *a = &b->ya[i];
         if (a->xfirst <= a->xlast) b->xbucket_items[count[a->xfirst]++] = (int)i;
     }
     /* count[x] now holds the end of bucket x; shift back to starts */
-    for (x = f->W; x > 0; x--) count[x] = count[x - 1];
+    for (int x = f->W; x > 0; x--) count[x] = count[x - 1];
     count[0] = 0;
 }
 
@@ -3412,15 +3242,14 @@ static int dvr__xactive_before(const dvr__xactive *a, const dvr__xactive *b)
 static void dvr__xactives_update(dvr__band *b, int x)
 {
     double X = x + 0.5;
-    size_t i, keep = 0;
-    int k;
-    for (i = 0; i < b->xa_count; i++) {             /* drop the ended, move the rest */
+    size_t keep = 0;
+    for (size_t i = 0; i < b->xa_count; i++) {      /* drop the ended, move the rest */
         dvr__xactive e = b->xa[i];
         if (b->ya[e.a].xlast < x) continue;
         dvr__xactive_eval(b, &e, X);
         b->xa[keep++] = e;
     }
-    for (k = b->xbucket_start[x]; k < b->xbucket_start[x + 1]; k++) {  /* add the new */
+    for (int k = b->xbucket_start[x]; k < b->xbucket_start[x + 1]; k++) {  /* add the new */
         dvr__xactive e;
         e.a = b->xbucket_items[k];
         e.id = b->ya[e.a].id;
@@ -3428,7 +3257,7 @@ static void dvr__xactives_update(dvr__band *b, int x)
         b->xa[keep++] = e;
     }
     b->xa_count = keep;
-    for (i = 1; i < keep; i++) {                      /* insertion sort, front first */
+    for (size_t i = 1; i < keep; i++) {               /* insertion sort, front first */
         dvr__xactive e = b->xa[i];
         size_t j = i;
         while (j > 0 && dvr__xactive_before(&e, &b->xa[j - 1])) {
@@ -3440,31 +3269,24 @@ static void dvr__xactives_update(dvr__band *b, int x)
 }
 
 /* ---- >>impl-pixel ------------------------------------------------------ */
-/* Paper §3.4. The x-actives are walked front to back; each adjacent pair
-   bounds a segment. A segment is drawn when the sight line is inside the
-   restrict box (if there is one: its first face starts the accumulation,
-   its second stops it) and inside at least one grid (boundary faces count
-   entries and exits per grid, so the hole of a non-convex grid and the gap
-   between grids are skipped). The paper's rule: the transfer function at
-   the mean of the two end values, alpha = 1 - exp(-tau * length), colour
-   premultiplied, composited front to back:
+/* Paper §3.4. The x-actives are walked front to back; each adjacent pair bounds a segment. A
+   segment is drawn when the sight line is inside the restrict box (if any: its first face starts
+   the accumulation, its second stops it) and inside at least one grid (boundary faces count entries
+   and exits per grid, so the hole of a non-convex grid and the gap between grids are skipped). The
+   paper's rule: the transfer function at the mean of the two end values, alpha = 1 - exp(-tau *
+   length), colour premultiplied, composited front to back:
        C += T * rgb * alpha,   T *= 1 - alpha.
-   A restrict-box face carries no data; its value is interpolated linearly
-   along the sight line between the nearest grid polygons before and after.
+   A restrict-box face carries no data; its value is interpolated linearly along the sight line
+   between the nearest grid polygons before and after.
 
-   Several grids: the segments between adjacent x-actives partition the
-   sight line whichever grids the polygons belong to, so where grids
-   overlap no stretch is counted twice; a segment takes its end values from
-   the two polygons that bound it, of whichever grid (the paper's rule),
-   and is drawn when the sight line is inside any grid.
+   Several grids: the segments between adjacent x-actives partition the sight line whichever grids
+   the polygons belong to, so where grids overlap no stretch is counted twice; a segment takes its
+   end values from the two polygons that bound it, of whichever grid (the paper's rule).
 
-   Surfaces: crossing a surface triangle composites its colour, lit by a
-   headlight (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos|
-   of the angle between its world normal and the pixel's sight line, both
-   sides alike), with its alpha; an opaque surface ends
-   the sight line. The volume's segments on either side of it take its
-   value by interpolation, as at a box face. */
-
+   Surfaces: crossing a surface triangle composites its colour with its alpha, lit by a headlight
+   (DVR__HEADLIGHT_AMBIENT + (1 - DVR__HEADLIGHT_AMBIENT) |cos| of the angle between its normal and
+   the sight line, both sides alike); an opaque surface ends the sight line. The volume's segments
+   on either side of it take its value by interpolation, as at a box face. */
 
 /* The scalar an x-active carries at the pixel. */
 static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
@@ -3477,8 +3299,8 @@ static double dvr__xactive_value(const dvr__band *b, const dvr__xactive *e)
     return s;
 }
 
-/* World distance along the sight line between screen depths z1 >= z2,
-   eqs. (3)-(4); `secant` is 1/cos(theta) of the pixel's sight line. */
+/* World distance along the sight line between screen depths z1 >= z2, eqs. (3)-(4); `secant` is
+   1/cos(theta) of the pixel's sight line. */
 static double dvr__segment_length(const dvr__frame *f, double z1, double z2, double secant)
 {
     double dz = z1 - z2;
@@ -3487,51 +3309,34 @@ static double dvr__segment_length(const dvr__frame *f, double z1, double z2, dou
     return f->eo * f->es * dz / ((f->K + z1) * (f->K + z2)) * secant;
 }
 
-/* Does x-active k carry a value: a grid polygon, or a model box's face (>>impl-preview)? And which. */
-static int dvr__carries_value(const dvr__band *b, size_t k)
+/* Whether x-active k carries a value (a grid polygon, or a model box's face, >>impl-preview), and
+   that value in *v. */
+static int dvr__carried_value(const dvr__band *b, size_t k, double *v)
 {
     const dvr__active *a = &b->ya[b->xa[k].a];
-    return a->data || a->kind == DVR__FACE_MODEL;
+    if (a->kind == DVR__FACE_MODEL) *v = dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
+    else if (a->data) *v = dvr__xactive_value(b, &b->xa[k]);
+    else return 0;
+    return 1;
 }
 
-#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
-
-static double dvr__carried_value(const dvr__band *b, size_t k)
-{
-    const dvr__active *a = &b->ya[b->xa[k].a];
-    if (a->kind == DVR__FACE_MODEL) return dvr__preview_face_value(b->f, b, b->xa[k].id, b->xa[k].z);
-    return dvr__xactive_value(b, &b->xa[k]);
-}
-
-/* Value at an x-active; for a polygon without one (a restrict-box face or
-   a surface), interpolated between the nearest polygons in front and
-   behind that carry one. */
+/* Value at an x-active; for a polygon without one (a restrict-box face or a surface), interpolated
+   between the nearest polygons in front and behind that carry one. */
 static double dvr__value_at(const dvr__band *b, size_t k)
 {
-    const dvr__frame *f = b->f;
     const dvr__xactive *xa = b->xa;
-    size_t before, after;
-    double vb, va, zb, za, t;
+    double vb, va;
     if (b->ya[xa[k].a].data) return dvr__xactive_value(b, &xa[k]);    /* the common case */
-    if (dvr__carries_value(b, k)) return dvr__carried_value(b, k);
-    for (before = k; before-- > 0;)
-        if (dvr__carries_value(b, before)) break;
-    for (after = k + 1; after < b->xa_count; after++)
-        if (dvr__carries_value(b, after)) break;
-    if (before == (size_t)-1 && after == b->xa_count) return 0;
-    if (before == (size_t)-1) return dvr__carried_value(b, after);
-    if (after == b->xa_count) return dvr__carried_value(b, before);
-    vb = dvr__carried_value(b, before);
-    va = dvr__carried_value(b, after);
-    zb = xa[before].z;
-    za = xa[after].z;
+    if (dvr__carried_value(b, k, &vb)) return vb;
+    size_t before = k, after = k + 1;
+    while (before-- > 0 && !dvr__carried_value(b, before, &vb)) continue;
+    while (after < b->xa_count && !dvr__carried_value(b, after, &va)) after++;
+    if (before == (size_t)-1) return after == b->xa_count ? 0 : va;
+    if (after == b->xa_count) return vb;
     /* linear in world depth: distances from eq. (3) along the same line */
-    {
-        double l1 = dvr__segment_length(f, zb, xa[k].z, 1.0);
-        double l2 = dvr__segment_length(f, zb, za, 1.0);
-        t = l2 > 0 ? l1 / l2 : 0.0;
-    }
-    return vb + t * (va - vb);
+    double l1 = dvr__segment_length(b->f, xa[before].z, xa[k].z, 1.0);
+    double l2 = dvr__segment_length(b->f, xa[before].z, xa[after].z, 1.0);
+    return vb + (l2 > 0 ? l1 / l2 : 0.0) * (va - vb);
 }
 
 /* A pixel's state while its x-actives are walked. */
@@ -3570,9 +3375,11 @@ static int dvr__pixel_segment(dvr__band *b, dvr__pixel *px, dvr__seg_cache *seg,
     return 1;
 }
 
+#define DVR__HEADLIGHT_AMBIENT 0.2   /* a surface's shade: this + the rest times |cos| */
+
 /* The sight line crosses x-active k: a surface composites its lit colour, a restrict-box face
-   starts or stops the accumulation, a grid's boundary face counts an entry or an exit of that grid.
-   Returns 0 when the pixel is done (an opaque surface, or early termination). */
+   starts or stops the accumulation, a boundary face counts an entry or exit of its grid. Returns 0
+   when the pixel is done (an opaque surface, or early termination). */
 static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y)
 {
     const dvr__frame *f = b->f;
@@ -3608,35 +3415,26 @@ static int dvr__pixel_cross(dvr__band *b, dvr__pixel *px, size_t k, int x, int y
     return 1;
 }
 
-/* Step 4d, second half: composite pixel (x, y) from its x-actives, front to back: a segment between
-   each adjacent pair, then the crossing. */
+/* Step 4d, second half: pixel (x, y) from its x-actives, front to back: segment, then crossing. */
 static void dvr__pixel_composite(dvr__band *b, int x, int y)
 {
     const dvr__frame *f = b->f;
     float *out = f->image->rgba + 4 * ((size_t)y * (size_t)f->W + (size_t)x);
-    dvr__pixel px;
+    dvr__pixel px = { .T = 1, .secant = 1, .in_box = !f->has_box };
     dvr__seg_cache seg;          /* the segment rule's memory (>>impl-rules) */
-    size_t k;
-    memset(&px, 0, sizeof px);
     seg.ok = 0;
-    px.T = 1;
-    px.secant = 1;
-    px.in_box = !f->has_box;
     if (!f->ortho) {
         double xs = x + 0.5 - 0.5 * f->W, ys = y + 0.5 - 0.5 * f->H;
         px.secant = sqrt(1.0 + (xs * xs + ys * ys) / (f->es * f->es));
     }
     if (f->preview) dvr__preview_ray(f, b, x, y);
     b->fragments += b->xa_count;
-    for (k = 0; k < b->xa_count; k++) {
+    for (size_t k = 0; k < b->xa_count; k++) {
         if (px.v_ok) px.v_ok--;      /* the value at k-1 carries over to segment (k-1, k) only */
         if (k > 0 && px.in_box && px.grids_inside > 0 && !dvr__pixel_segment(b, &px, &seg, k)) break;
         if (!dvr__pixel_cross(b, &px, k, x, y)) break;
     }
-    for (k = 0; k < b->xa_count; k++) {                 /* reset the counters touched */
-        int g = b->ya[b->xa[k].a].grid;
-        if ((size_t)g < f->scene->grid_count) b->inside[g] = 0;
-    }
+    for (size_t k = 0; k < b->xa_count; k++) b->inside[b->ya[b->xa[k].a].grid] = 0;  /* reset */
     out[0] = (float)px.C[0];
     out[1] = (float)px.C[1];
     out[2] = (float)px.C[2];
@@ -3644,57 +3442,36 @@ static void dvr__pixel_composite(dvr__band *b, int x, int y)
 }
 
 /* ---- >>impl-threads ---------------------------------------------------- */
-/* Paper §4: all three stages run on `threads` workers, the calling thread
-   being worker 0: the vertex transform (each worker a range of vertices),
-   the two-pass y-buckets (each worker a range of polygons, see
-   >>impl-ybuckets), and the scanlines. For the scanlines the paper kept
-   one shared y-actives list behind a critical section, which limited its
-   speed-up; here the image is cut into bands of scanlines
-   (DVR__BANDS_PER_WORKER per worker, balanced by the pixels the active
-   polygons of each row may cover), workers take
-   bands in turn, and each band derives its own y-actives from the
-   y-buckets below it, so workers share nothing but a counter. Threads are
-   created per call and joined before it returns; workers never allocate
-   (every buffer is sized from pass 1's histogram first); with one worker
-   no thread is created. Images do not depend on the number of workers:
-   every pixel composites its polygons in (screen-z, polygon ID) order. */
+/* Paper §4: all three stages run on `threads` workers, the calling thread being worker 0: the
+   vertex transform (each worker a range of vertices), the two-pass y-buckets (each a range of
+   units, >>impl-ybuckets), and the scanlines. For the scanlines the paper kept one shared y-actives
+   list behind a critical section, which limited its speed-up; here the image is cut into bands of
+   scanlines (DVR__BANDS_PER_WORKER per worker, balanced by the pixels the active polygons of each
+   row may cover), workers take bands in turn, and each band derives its own y-actives from the
+   y-buckets below it, so workers share nothing but a counter. Workers never allocate: every buffer
+   is sized from pass 1's histogram first (the rest: >>doc-threads). Images do not depend on the
+   number of workers: every pixel composites its polygons in (screen-z, polygon ID) order. */
 
 #define DVR__BANDS_PER_WORKER 8
-
-static void dvr__run_one(void *ctx, int t)
-{
-    dvr__frame *f = (dvr__frame *)ctx;
-    f->task(&f->work[t]);
-}
-
-/* Runs task on every worker and returns when all are done. */
-static void dvr__run(dvr__frame *f, void (*task)(dvr__work *))
-{
-    f->task = task;
-    dvr__parallel(f->threads, dvr__run_one, f);
-}
 
 static void dvr__lock(dvr__frame *f)
 {
 #ifndef DVR_NO_THREADS
     if (f->threads > 1) pthread_mutex_lock(&f->lock);
-#else
-    (void)f;
 #endif
+    (void)f;
 }
 
 static void dvr__unlock(dvr__frame *f)
 {
 #ifndef DVR_NO_THREADS
     if (f->threads > 1) pthread_mutex_unlock(&f->lock);
-#else
-    (void)f;
 #endif
+    (void)f;
 }
 
-/* After each scanline of a band: counts it, calls the progress callback (on the calling thread
-   only, worker 0) and tells whether to go on (0: cancelled, by the callback or because another
-   worker failed). */
+/* After each scanline of a band: counts it, calls the progress callback (worker 0, the calling
+   thread, only) and tells whether to go on (0: cancelled, by the callback or a failed worker). */
 static int dvr__band_row_done(dvr__band *b)
 {
     dvr__frame *f = b->f;
@@ -3713,32 +3490,25 @@ static int dvr__band_row_done(dvr__band *b)
     return !stop;
 }
 
-/* A worker's loop: take the next band until none is left. */
-static void dvr__scanlines_task(dvr__work *w)
+/* Worker t's loop: take the next band until none is left, or a band failed (which stops all). */
+static void dvr__scanlines_task(void *frame, int t)
 {
-    dvr__frame *f = w->f;
+    dvr__frame *f = (dvr__frame *)frame;
+    dvr__work *w = &f->work[t];
     w->result = DVR_OK;
     for (;;) {
-        int band;
         dvr__lock(f);
-        band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
+        if (w->result != DVR_OK) f->cancel = 1;
+        int band = f->next_band < f->band_count && !f->cancel ? f->next_band++ : -1;
         dvr__unlock(f);
-        if (band < 0) break;
+        if (band < 0) return;
         w->result = dvr__band_scan(&w->band, f->band_start[band], f->band_start[band + 1], &w->error);
-        if (w->result != DVR_OK) {
-            dvr__lock(f);
-            f->cancel = 1;
-            dvr__unlock(f);
-            break;
-        }
     }
 }
 
-/* Steps 3 and 4: the scanlines, bottom to top, in bands cut so that each holds about the same
-   number of active polygons. */
+/* Steps 3 and 4: the scanlines, bottom to top, in bands of about the same cost. */
 static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
 {
-    int t, y, band;
     int64_t total = 0, acc = 0;
     dvr_result r = DVR_OK;
     if (f->band_count <= 0) f->band_count = f->threads == 1 ? 1 : DVR__BANDS_PER_WORKER * f->threads;
@@ -3746,17 +3516,17 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     f->band_start = (int *)dvr__frame_alloc(f, (size_t)f->band_count + 1, sizeof(int));
     if (!f->band_start) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the bands");
     /* a row costs the pixels its polygons may cover, plus one per pixel */
-    for (y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
+    for (int y = 0; y < f->H; y++) total += f->row_width[y] + f->W;
     f->band_start[0] = 0;
-    for (y = 0, band = 1; y < f->H && band < f->band_count; y++) {
+    int band = 1;
+    for (int y = 0; y < f->H && band < f->band_count; y++) {
         acc += f->row_width[y] + f->W;
         if (acc * f->band_count >= total * band && y + 1 > f->band_start[band - 1]) f->band_start[band++] = y + 1;
     }
     for (; band <= f->band_count; band++) f->band_start[band] = f->H;
-    for (t = 0; t < f->threads; t++) {               /* every buffer, before any worker runs */
+    for (int t = 0; t < f->threads; t++) {           /* every buffer, before any worker runs */
         dvr__band *b = &f->work[t].band;
         size_t cap = f->max_active > 0 ? f->max_active : 1;
-        b->f = f;
         b->ya = (dvr__active *)dvr__frame_alloc(f, cap, sizeof *b->ya);
         b->xa = (dvr__xactive *)dvr__frame_alloc(f, cap, sizeof *b->xa);
         b->xbucket_items = (int *)dvr__frame_alloc(f, cap, sizeof(int));
@@ -3773,8 +3543,8 @@ static dvr_result dvr__scanlines(dvr__frame *f, dvr_error *err)
     f->next_band = f->rows_done = f->cancel = 0;
     if (f->desc->progress && f->desc->progress(0.0, f->desc->progress_user))
         return dvr__fail(err, DVR_ERROR_CANCELLED, "render: cancelled before the scanlines");
-    dvr__run(f, dvr__scanlines_task);
-    for (t = 0; t < f->threads; t++) {
+    dvr__parallel(f->threads, dvr__scanlines_task, f);
+    for (int t = 0; t < f->threads; t++) {
         dvr__work *w = &f->work[t];
         f->stats.fragments += w->band.fragments;
         f->stats.segments += w->band.segments;
