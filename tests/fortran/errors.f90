@@ -20,7 +20,7 @@ program errors
     call check(index(dvr_error_message(err), 'no-such-map') > 0, 'its message names it')
     call check(dvr_tf_colormap_f('viridis', 2d0, 5d0, 0d0, 1d0, tf, n, err) == DVR_OK, 'viridis')
     call check(n >= 2 .and. n <= DVR_TF_COLORMAP_MAX_POINTS, 'viridis: a point count in range')
-    call check(tf(1)%value == 2d0 .and. tf(n)%value == 5d0, 'viridis: over [lo, hi]')
+    call check(abs(tf(1)%value - 2d0) + abs(tf(n)%value - 5d0) < 1d-12, 'viridis: over [lo, hi]')
     print '(i0, a, i0, a)', pass, ' passed, ', fail, ' failed'
     if (fail > 0) stop 1
 

@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include "dvr.h"
 
-#define F(s, f) printf(#s " " #f " %zu\n", offsetof(s, f))
+#define F(s, f) printf(#s " " #f " %zu %zu\n", offsetof(s, f), sizeof(((s *)0)->f))
 
 int main(void)
 {

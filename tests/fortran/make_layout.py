@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """make_layout.py: writes layout.c and layout.f90, which print the size of every public struct of
-dvr.h and the offset of each of its fields, from C (offsetof) and from the Fortran module
+dvr.h and the offset and size of each of its fields, from C (offsetof) and from the Fortran module
 (c_sizeof, c_loc). tests/test_fortran.sh compares their output. The field lists below name every
 field of dvr.h's structs: a field missing from tools/dvr.f90 fails to compile there, a field
 missing here still changes the size."""
@@ -39,7 +39,7 @@ c = ['/* layout.c: every public struct of dvr.h, its size and each field\'s offs
      '   layout.f90 prints the same of the Fortran module\'s types; tests/test_fortran.sh compares',
      '   the two. Written by make_layout.py. */',
      '#include <stddef.h>', '#include <stdio.h>', '#include "dvr.h"', '',
-     '#define F(s, f) printf(#s " " #f " %zu\\n", offsetof(s, f))', '', 'int main(void)', '{']
+     '#define F(s, f) printf(#s " " #f " %zu %zu\\n", offsetof(s, f), sizeof(((s *)0)->f))', '', 'int main(void)', '{']
 f = ['! layout.f90: the sizes and field offsets of the Fortran module\'s types (see layout.c).',
      '! Written by make_layout.py.', 'program layout', '    use dvr', '    implicit none']
 for s in S:
@@ -51,7 +51,8 @@ for s, fields in S.items():
     f.append('    b = transfer(c_loc(v_%s), b)' % s)
     for x in fields:
         c.append('    F(%s, %s);' % (s, x))
-        f.append('    print "(a, i0)", "%s %s ", transfer(c_loc(v_%s%%%s), b) - b' % (s, x, s, x))
+        f.append('    print "(a, i0, a, i0)", "%s %s ", &\n'
+                 '        transfer(c_loc(v_%s%%%s), b) - b, " ", c_sizeof(v_%s%%%s)' % (s, x, s, x, s, x))
 c += ['    return 0;', '}']
 f.append('end program layout')
 open('layout.c', 'w').write('\n'.join(c) + '\n')
