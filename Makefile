@@ -115,14 +115,19 @@ demo: $(B)/dvr
 	@echo "demo image: $(B)/demo.png"
 
 # The README's picture of the blunt fin.
-pictures: $(B)/dvr
+pictures: $(B)/dvr $(B)/06_insitu $(B)/png_strip
 	$(B)/dvr --xyz ../shared/data/bluntfin/bluntfinxyz.bin --q ../shared/data/bluntfin/bluntfinq.bin \
 	  --rotate -90,-10,0 --size 500x500 --preview 0.1 --refine --out examples/bluntfin.png --quiet
-	@echo "wrote examples/bluntfin-preview.png and examples/bluntfin.png"
+	$(B)/06_insitu --move --steps 200 --every 50 --size 300 --frames $(B)/insitu_ >/dev/null
+	$(B)/png_strip examples/insitu.png $(B)/insitu_0000.png $(B)/insitu_0001.png $(B)/insitu_0002.png $(B)/insitu_0003.png
+	@echo "wrote examples/bluntfin-preview.png, examples/bluntfin.png and examples/insitu.png"
+
+$(B)/png_strip: tools/png_strip.c | $(B) stb
+	$(CC) $(CFLAGS) -isystem $(STB_DIR) $< -o $@ -lm
 
 # make bench: the paper's tables (tools/bench/results.md, .csv, summary.md,
 # and the README's table), then the accuracy charts.
-bench: $(B)/dvr_bench $(B)/dvr chart
+bench: $(B)/dvr_bench $(B)/dvr $(B)/06_insitu chart
 	$(B)/dvr_bench
 
 # make chart: time against error for each segment rule, and the standard

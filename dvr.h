@@ -148,9 +148,10 @@
                           preview off; preview_measure scalar; preview_box_pixels 128
 
    THREADS   >>doc-threads
-       dvr.h keeps no mutable global or static state. A scene is immutable once created, but for
-       its k-d tree and nodal models, which are built once, on demand, under the scene's lock: any
-       number of threads may render it at once, each with its own image and description. With
+       dvr.h keeps no mutable global or static state. A scene changes only in the update
+       functions (dvr_scene_update_*: never while a render or another call uses it) and, for its
+       k-d tree and nodal models, which are built on demand, under the scene's lock: any number of
+       threads may render it at once, each with its own image and description. With
        DVR_NO_THREADS there is no lock: renders of one scene from several threads then need
        DVR_HIERARCHY_AT_CREATE or dvr_scene_build_hierarchy first. A render with thread_count
        n > 1 runs n workers, the calling thread being one of them, and joins them before it
@@ -353,16 +354,18 @@ DVR_API dvr_result dvr_scene_build_hierarchy(const dvr_scene *scene, dvr_error *
 
 /* In situ, every few steps of a simulation: grid `grid` (0-based) now reads its scalars from
    `scalar` (same type and layout; NULL: the same array, new contents). The scene recomputes what
-   depends on them: the scalar range, the cells a non-finite value leaves out, cell-to-point means,
-   and whatever of the tree and the models it had built. Every render after it equals, bit for
-   bit, the render of a scene created anew from the same arrays. Errors as dvr_scene_create's, and
+   depends on them: the scalar range, the cells a non-finite value leaves out, cell-to-point means;
+   the models, and the tree if the drawn cells changed, are built again when next needed (by a
+   render that uses them, or dvr_scene_build_hierarchy after the last update of a time step).
+   Every render after it equals, bit for bit, the render of a scene created anew from the same
+   arrays. Errors as dvr_scene_create's, and
    a grid out of range or a surface (no scalars); on any error the scene is exactly as it was. Not
    concurrent with renders or other calls on the same scene. */
 DVR_API dvr_result dvr_scene_update_scalars(dvr_scene *scene, size_t grid, const void *scalar,
                                             dvr_error *err);
 
 /* The same for new positions of grid `grid`: same topology, same layout (a NULL keeps that array,
-   with new contents). The tree is rebuilt if the scene had one (or DVR_HIERARCHY_AT_CREATE). */
+   with new contents); the tree and the models are built again when next needed. */
 DVR_API dvr_result dvr_scene_update_points(dvr_scene *scene, size_t grid, const void *x,
                                            const void *y, const void *z, dvr_error *err);
 
@@ -750,6 +753,7 @@ typedef struct dvr__grid {
     size_t tri_count;
     double *point_scalar;        /* scalar_on_cells: the per-point means */
     dvr_scene_info part;         /* this grid's share of the scene's info (dvr__scene_sum) */
+    size_t nonfinite_points;     /* vertices with a non-finite coordinate */
 } dvr__grid;
 
 static int dvr__is_structured(const dvr_grid *g)
@@ -783,7 +787,6 @@ struct dvr_scene {
     int leaf;                    /* the tree's leaf size; < 0: no tree */
     int no_models;
     int tree_built, models_built;
-    int at_create;               /* DVR_HIERARCHY_AT_CREATE: updates rebuild both at once */
     int threads;                 /* workers for building them at creation or by dvr_scene_build_hierarchy */
 #ifndef DVR_NO_THREADS
     pthread_mutex_t lock;
@@ -1574,7 +1577,10 @@ static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_
     for (size_t v = 0; v < g->point_count; v++) {
         double p[3];
         dvr__grid_point(g, v, p);
-        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
+            G->nonfinite_points++;
+            continue;
+        }
         dvr__widen(in->bounds, 3, p);
         double s = surface ? NAN : dvr__grid_scalar(G, v);
         if (isfinite(s)) dvr__widen(in->scalar_range, 1, &s);
@@ -1628,6 +1634,7 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
         int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
         vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
         bad_vertices += vflag[v] != 0;
+        G->nonfinite_points += !finite_p;
         if (finite_p) dvr__widen(in->bounds, 3, p);
         if (!vflag[v]) dvr__widen(in->scalar_range, 1, &s);
     }
@@ -5489,7 +5496,6 @@ DVR_DEF dvr_result dvr_scene_create(const dvr_scene_desc *desc, dvr_scene **out_
     scene->leaf = desc->kdtree_leaf_size ? desc->kdtree_leaf_size : DVR__KD_DEFAULT_LEAF;
     scene->no_models = desc->no_models != 0;
     scene->threads = desc->thread_count > 1 ? desc->thread_count : 1;
-    scene->at_create = desc->hierarchy == DVR_HIERARCHY_AT_CREATE;
 #ifndef DVR_NO_THREADS
     scene->has_lock = pthread_mutex_init(&scene->lock, NULL) == 0;
     if (!scene->has_lock) {
@@ -5519,11 +5525,12 @@ DVR_DEF void dvr_scene_get_info(const dvr_scene *scene, dvr_scene_info *out_info
 }
 
 /* ---- scenes updated in place ------------------------------------------ */
-/* A grid's new arrays are prepared as at creation into a new dvr__grid, beside the old one; then it
-   takes the old one's place, the scene's info is summed again, and what was built of the tree and
-   the models (all of it with DVR_HIERARCHY_AT_CREATE) is built again when what it was made of
-   changed: the tree when the positions or the drawn cells changed, the models always. If any of
-   that fails, the old grid, info, tree and models are put back. */
+/* A grid's new arrays are prepared as at creation into a new dvr__grid beside the old one, which
+   it then replaces; the scene's info is summed again, and what was made of what changed is
+   dropped: the models always, the tree when the positions or the drawn cells changed. Both are
+   built again when next needed (>>doc-threads), so a time step that updates every grid pays for
+   them once. A scalar update that leaves the drawn cells as they were (finite positions, no
+   non-finite value before or after) only reads the new values, for the range. */
 
 /* Whether two preparations of a grid give the same polygons (the same drawn cells). */
 static int dvr__grid_same_polygons(const dvr__grid *a, const dvr__grid *b)
@@ -5536,57 +5543,42 @@ static int dvr__grid_same_polygons(const dvr__grid *a, const dvr__grid *b)
            && memcmp(a->tri_boundary, b->tri_boundary, (a->tri_count + 7) / 8) == 0;
 }
 
-/* Grid gi becomes *T; on success *T holds the old grid, on failure still the new one (the caller
-   releases it either way). */
-static dvr_result dvr__scene_swap_grid(dvr_scene *s, size_t gi, dvr__grid *T, int tree, dvr_error *err)
+/* The tree (if `tree`) and the models freed and marked as not built. */
+static void dvr__hierarchy_drop(dvr_scene *s, int tree)
 {
-    dvr__grid old = s->grids[gi];
-    dvr_scene old_s = *s;                 /* the tree, models and info as they were (its lock unused) */
-    int rebuild_tree = s->tree_built || s->at_create, rebuild_models = s->models_built || s->at_create;
-    s->grids[gi] = *T;
-    if (tree) {
-        s->tid = s->always = NULL;
-        s->nodes = NULL;
-        s->tid_count = s->always_count = s->node_count = 0;
-        s->max_cell = 0;
-        s->tree_built = 0;
-        s->info.kdtree_nodes = s->info.kdtree_polygons = 0;
-        s->info.kdtree_bytes = 0;
-    }
+    dvr__free(&s->allocator, s->model);
     s->model = NULL;
     s->models_built = 0;
     s->info.models_bytes = 0;
     s->info.model_error_max = 0;
+    if (!tree) return;
+    dvr__free(&s->allocator, s->tid);
+    dvr__free(&s->allocator, s->always);
+    dvr__free(&s->allocator, s->nodes);
+    s->tid = s->always = NULL;
+    s->nodes = NULL;
+    s->tid_count = s->always_count = s->node_count = 0;
+    s->max_cell = 0;
+    s->tree_built = 0;
+    s->info.kdtree_nodes = s->info.kdtree_polygons = 0;
+    s->info.kdtree_bytes = 0;
+}
+
+/* Grid gi becomes *T, and *T the old grid (the caller releases it); `tree`: the tree is stale. On
+   failure (no finite vertex is left) nothing changes. */
+static dvr_result dvr__scene_swap_grid(dvr_scene *s, size_t gi, dvr__grid *T, int tree, dvr_error *err)
+{
+    dvr__grid old = s->grids[gi];
+    dvr_scene_info info = s->info;
+    s->grids[gi] = *T;
     dvr_result r = dvr__scene_sum(s, err);
-    if (r == DVR_OK && (rebuild_tree || rebuild_models))
-        r = dvr__hierarchy_build(s, rebuild_models, s->threads, err);
     if (r != DVR_OK) {
-        dvr__free(&s->allocator, s->model);
-        if (tree) {
-            dvr__free(&s->allocator, s->tid);
-            dvr__free(&s->allocator, s->always);
-            dvr__free(&s->allocator, s->nodes);
-        }
         s->grids[gi] = old;
-        s->tid = old_s.tid;
-        s->always = old_s.always;
-        s->nodes = old_s.nodes;
-        s->model = old_s.model;
-        s->tid_count = old_s.tid_count;
-        s->always_count = old_s.always_count;
-        s->node_count = old_s.node_count;
-        s->max_cell = old_s.max_cell;
-        s->tree_built = old_s.tree_built;
-        s->models_built = old_s.models_built;
-        s->info = old_s.info;
+        s->info = info;
         return r;
     }
-    dvr__free(&s->allocator, old_s.model);
-    if (tree) {
-        dvr__free(&s->allocator, old_s.tid);
-        dvr__free(&s->allocator, old_s.always);
-        dvr__free(&s->allocator, old_s.nodes);
-    }
+    dvr__hierarchy_drop(s, tree);
+    dvr__scene_sum(s, NULL);                   /* the bytes without what was dropped */
     *T = old;
     return DVR_OK;
 }
@@ -5607,6 +5599,25 @@ static dvr_result dvr__scene_update(dvr_scene *scene, size_t gi, const dvr_grid 
     return r == DVR_OK ? dvr__ok(err) : r;
 }
 
+/* The new point scalars' range, if they leave the drawn cells as they are: the positions all
+   finite, no cell left out for a non-finite value before, none now (an IBLANK 0 vertex aside). */
+static int dvr__scalars_keep_cells(const dvr__grid *G, const void *scalar, double range[2])
+{
+    const dvr_grid *g = &G->g;
+    int structured = dvr__is_structured(g);
+    if (G->nonfinite_points || G->part.invalid_cell_count || g->scalar_on_cells) return 0;
+    range[0] = HUGE_VAL;
+    range[1] = -HUGE_VAL;
+    for (size_t v = 0; v < G->vertex_count; v++) {
+        size_t m = structured ? dvr__grid_at(g, v) : v;
+        if (structured && g->iblank && g->iblank[m] == 0) continue;
+        double x = dvr__read_real(scalar, g->type, m);
+        if (!isfinite(x)) return 0;
+        dvr__widen(range, 1, &x);
+    }
+    return 1;
+}
+
 static dvr_result dvr__update_check(const dvr_scene *scene, size_t gi, dvr_error *err)
 {
     if (!scene) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "update: scene is NULL");
@@ -5624,7 +5635,11 @@ DVR_DEF dvr_result dvr_scene_update_scalars(dvr_scene *scene, size_t grid, const
     if (g.kind == DVR_GRID_SURFACE)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "update: grid %zu is a surface, which has no scalars", grid);
     if (scalar) g.scalar = scalar;
-    return dvr__scene_update(scene, grid, &g, 0, err);
+    dvr__grid T = scene->grids[grid];
+    if (!dvr__scalars_keep_cells(&T, g.scalar, T.part.scalar_range)) return dvr__scene_update(scene, grid, &g, 0, err);
+    T.g.scalar = g.scalar;                     /* the same cells: T shares the grid's arrays */
+    r = dvr__scene_swap_grid(scene, grid, &T, 0, err);
+    return r == DVR_OK ? dvr__ok(err) : r;
 }
 
 DVR_DEF dvr_result dvr_scene_update_points(dvr_scene *scene, size_t grid, const void *x, const void *y,

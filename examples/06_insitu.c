@@ -7,9 +7,10 @@
    cylinder, by semi-Lagrangian steps (each point takes the value at its departure point, from the
    O-grid near the body and from the background elsewhere). Every K steps the scene takes the new
    values through dvr_scene_update_scalars and renders a frame, PREFIX0000.png and on; the colours
-   come from one fixed colour map, so every frame shares them. With --move the cylinder heaves up
-   and down and the O-grid follows it through dvr_scene_update_points. Prints per frame the
-   solver's time per step and the update and render times. */
+   come from one fixed colour map, so every frame shares them. The cylinder's wall is an opaque
+   surface made of the O-grid's innermost points. With --move the cylinder heaves up and down, and
+   the O-grid and the wall follow it through dvr_scene_update_points. Prints per frame the solver's
+   time per step and the update and render times. */
 #define DVR_IMPLEMENTATION
 #define DVR_PNG
 #include "dvr.h"
@@ -19,29 +20,21 @@
 #include <string.h>
 #include <time.h>
 
-enum { BI = 97, BJ = 65, BK = 9, OI = 73, OJ = 25, OK = BK };
-#define X0 (-4.0)
-#define X1 8.0
-#define Y0 (-4.0)
-#define Y1 4.0
-#define Z0 (-1.0)
-#define Z1 1.0
-#define R0 1.0        /* the cylinder */
-#define R1 2.5        /* the O-grid's outer radius */
-#define AMPLITUDE 0.5 /* of the heave, with --move */
-#define PI 3.14159265358979323846
+enum { BI = 73, BJ = 65, BK = 9, OI = 73, OJ = 25, OK = BK };
+static const double X0 = -4, X1 = 5, Y0 = -4, Y1 = 4, Z0 = -1, Z1 = 1;   /* the background */
+static const double R0 = 1, R1 = 2.5;    /* the cylinder, and the O-grid's outer radius */
+static const double AMPLITUDE = 0.5, PI = 3.14159265358979323846;   /* of the heave, with --move */
 
 typedef struct { double cy; float *x, *y, *z; } ogrid;   /* the O-grid at one instant */
 
 static float bx[BI], by[BJ], bz[BK];    /* background: axis arrays */
-static int hole[BI * BJ * BK];
+static int hole[BI * BJ * BK], wall[6 * (OI - 1) * (OK - 1)];
 static float *bs[2], *os[2];            /* scalars, this step and the next */
 
 static double now(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    return clock_gettime(CLOCK_MONOTONIC, &t) ? 0 : (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 static void o_place(ogrid *o, double cy)   /* the O-grid's points around (0, cy) */
@@ -58,7 +51,7 @@ static void o_place(ogrid *o, double cy)   /* the O-grid's points around (0, cy)
             }
 }
 
-static float dye0(double x, double y, double z)   /* five blobs upstream, thinner to the span's ends */
+static float dye0(double x, double y, double z)   /* five blobs upstream, thinner at the ends */
 {
     double s = 0;
     for (int b = 0; b < 5; b++) s += exp(-((x + 2.8) * (x + 2.8) + (y + 1.6 - 0.8 * b) * (y + 1.6 - 0.8 * b)) / 0.08);
@@ -67,17 +60,14 @@ static float dye0(double x, double y, double z)   /* five blobs upstream, thinne
 
 static void flow(double cy, double x, double y, double *u, double *v)  /* potential flow, U = 1 */
 {
-    double X = x, Y = y - cy, r2 = X * X + Y * Y;
-    if (r2 < R0 * R0) { *u = *v = 0; return; }
-    *u = 1 - R0 * R0 * (X * X - Y * Y) / (r2 * r2);
-    *v = -2 * R0 * R0 * X * Y / (r2 * r2);
+    double Y = y - cy, r2 = x * x + Y * Y, k = r2 < R0 * R0 ? 0 : R0 * R0 / (r2 * r2);
+    *u = r2 < R0 * R0 ? 0 : 1 - k * (x * x - Y * Y);
+    *v = -2 * k * x * Y;
 }
 
 static double lerp2(const float *s, int ni, int nj, int k, double fi, double fj)
 {
-    int i = (int)fi, j = (int)fj;
-    if (i > ni - 2) i = ni - 2;
-    if (j > nj - 2) j = nj - 2;
+    int i = fi < ni - 2 ? (int)fi : ni - 2, j = fj < nj - 2 ? (int)fj : nj - 2;
     double a = fi - i, b = fj - j;
     const float *p = s + (size_t)i + (size_t)ni * ((size_t)j + (size_t)nj * (size_t)k);
     return (1 - b) * ((1 - a) * p[0] + a * p[1]) + b * ((1 - a) * p[ni] + a * p[ni + 1]);
@@ -86,10 +76,9 @@ static double lerp2(const float *s, int ni, int nj, int k, double fi, double fj)
 /* The old field at (x, y) in plane k: from the O-grid near the body, else the background. */
 static double donor(double cy, int k, double x, double y)
 {
-    double X = x, Y = y - cy, r = sqrt(X * X + Y * Y);
+    double Y = y - cy, r = sqrt(x * x + Y * Y), t = atan2(Y, x);
     if (r < R0) return 0;
     if (r < R1 - 0.2) {
-        double t = atan2(Y, X);
         if (t < 0) t += 2 * PI;
         return lerp2(os[0], OI, OJ, k, t / (2 * PI) * (OI - 1), (r - R0) / (R1 - R0) * (OJ - 1));
     }
@@ -113,8 +102,8 @@ static void step(double dt, double cy0, const ogrid *o)
         flow(o->cy, o->x[p], o->y[p], &u, &v);
         os[1][p] = (float)donor(cy0, (int)(p / (OI * OJ)), o->x[p] - u * dt, o->y[p] - v * dt);
     }
-    float *t = bs[0]; bs[0] = bs[1]; bs[1] = t;
-    t = os[0]; os[0] = os[1]; os[1] = t;
+    float *t = bs[0], *u = os[0];
+    bs[0] = bs[1], bs[1] = t, os[0] = os[1], os[1] = u;
 }
 
 int main(int argc, char **argv)
@@ -131,6 +120,12 @@ int main(int argc, char **argv)
                                "[--size N]\n", argv[0]); return 2; }
     }
     if (steps < 1 || every < 1 || size < 16 || size > 4096) { fprintf(stderr, "bad option\n"); return 2; }
+    int nw = 0;                                   /* the wall: quads of the O-grid's ring j = 0 */
+    for (int k = 0; k + 1 < OK; k++)
+        for (int i = 0; i + 1 < OI; i++) {
+            int v = i + OI * OJ * k, q[6] = { v, v + 1, v + 1 + OI * OJ, v, v + 1 + OI * OJ, v + OI * OJ };
+            for (int c = 0; c < 6; c++) wall[nw++] = q[c];
+        }
 
     for (int i = 0; i < BI; i++) bx[i] = (float)(X0 + (X1 - X0) * i / (BI - 1));
     for (int j = 0; j < BJ; j++) by[j] = (float)(Y0 + (Y1 - Y0) * j / (BJ - 1));
@@ -148,30 +143,27 @@ int main(int argc, char **argv)
     for (size_t p = 0; p < nb; p++) {
         double x = bx[p % BI], y = by[p / BI % BJ], d = fabs(y) - (move ? AMPLITUDE : 0);
         hole[p] = sqrt(x * x + (d > 0 ? d * d : 0)) > R0 + 0.1;
+        bs[0][p] = dye0(x, y, bz[p / (BI * BJ)]);
     }
-    for (size_t p = 0; p < nb; p++) bs[0][p] = dye0(bx[p % BI], by[p / BI % BJ], bz[p / (BI * BJ)]);
     o_place(&o[0], 0.0);
     for (size_t p = 0; p < no; p++) os[0][p] = dye0(o[0].x[p], o[0].y[p], o[0].z[p]);
-
-    dvr_grid g[2] = {
+    dvr_grid g[3] = {
         { .kind = DVR_GRID_RECTILINEAR, .ni = BI, .nj = BJ, .nk = BK, .x = bx, .y = by, .z = bz,
           .scalar = bs[0], .iblank = hole },
         { .kind = DVR_GRID_CURVILINEAR, .ni = OI, .nj = OJ, .nk = OK, .x = o[0].x, .y = o[0].y,
-          .z = o[0].z, .scalar = os[0] } };
+          .z = o[0].z, .scalar = os[0] },
+        { .kind = DVR_GRID_SURFACE, .point_count = no, .x = o[0].x, .y = o[0].y, .z = o[0].z,
+          .triangle_count = (size_t)nw / 3, .triangles = wall, .color = { 0.6f, 0.6f, 0.65f, 1 } } };
     dvr_scene *scene;
     dvr_error err;
-    if (dvr_scene_create(&(dvr_scene_desc){ .grids = g, .grid_count = 2 }, &scene, &err)) {
-        fprintf(stderr, "%s\n", err.message); return 1;
-    }
-    dvr_tf_point tf[DVR_TF_COLORMAP_MAX_POINTS];
+    dvr_tf_point tf[DVR_TF_COLORMAP_MAX_POINTS];   /* one colour map over a fixed range */
     size_t tf_count;
-    if (dvr_tf_colormap("viridis", 0.05, 1.0, 0.0, 6.0, tf, &tf_count, &err)) {
+    if (dvr_scene_create(&(dvr_scene_desc){ .grids = g, .grid_count = 3 }, &scene, &err)
+        || dvr_tf_colormap("viridis", 0.02, 0.45, 0.0, 8.0, tf, &tf_count, &err)) {
         fprintf(stderr, "%s\n", err.message); return 1;
     }
-    tf[0].tau = 0;   /* below 0.05: clear */
-    float *rgba = malloc((size_t)size * size * 4 * sizeof(float));
-    if (!rgba) { fprintf(stderr, "out of memory\n"); return 1; }
-    dvr_image image = { size, size, rgba };
+    dvr_image image = { size, size, malloc((size_t)size * size * 4 * sizeof(float)) };
+    if (!image.rgba) { fprintf(stderr, "out of memory\n"); return 1; }
     dvr_render_desc rd = { .view = { .rotate = { -35, 0, 0 }, .scale = 1.3 },
                            .tf = { tf, tf_count }, .thread_count = 2 };
     double dt = 0.02, t_step = 0;
@@ -186,9 +178,9 @@ int main(int argc, char **argv)
         t_step += now() - t0;
         if (s % every) continue;
         double t1 = now();
-        int rc = dvr_scene_update_scalars(scene, 0, bs[0], &err) ||
-                 dvr_scene_update_scalars(scene, 1, os[0], &err) ||
-                 (move && dvr_scene_update_points(scene, 1, o[cur].x, o[cur].y, o[cur].z, &err));
+        int rc = dvr_scene_update_scalars(scene, 0, bs[0], &err) || dvr_scene_update_scalars(scene, 1, os[0], &err);
+        for (size_t m = 1; move && !rc && m < 3; m++)
+            rc = dvr_scene_update_points(scene, m, o[cur].x, o[cur].y, o[cur].z, &err);
         double t2 = now();
         if (!rc) rc = dvr_render(scene, &rd, &image, NULL, &err);
         double t3 = now();
@@ -202,6 +194,6 @@ int main(int argc, char **argv)
     }
     dvr_scene_destroy(scene);
     for (int b = 0; b < 2; b++) { free(bs[b]); free(os[b]); free(o[b].x); free(o[b].y); free(o[b].z); }
-    free(rgba);
+    free(image.rgba);
     return 0;
 }

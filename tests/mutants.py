@@ -112,8 +112,8 @@ mutant("overlap-twice", "where grids overlap no stretch is counted twice", "dvr.
        ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va",
         "double L = px->grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va"))
 mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
-       ("vflag[v] = g->iblank && g->iblank[v] == 0 ? 1 :",
-        "vflag[v] = g->iblank && g->iblank[v] == 0 && 0 ? 1 :"))
+       ("vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 :",
+        "vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 && 0 ? 1 :"))
 mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
        (".in_box = !f->has_box };", ".in_box = 1 };"))
 mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
@@ -176,6 +176,23 @@ mutant("p3d-record-marker", "a Fortran record's trailing marker must match its l
         "if (trail == INT64_MIN)"))
 mutant("vtk-byte-order", "VTK legacy binary is big-endian", "tools/dvr_io.h",
        ("for (k = 0; k < n; k++) u = (u << 8) | p[k];", "for (k = 0; k < n; k++) u = (u << 8) | p[n - 1 - k];"))
+
+# in situ: updates, windows, colour maps
+mutant("update-range", "a scalar update that keeps the cells takes the new range", "dvr.h",
+       ("        dvr__widen(range, 1, &x);\n    }\n    return 1;", "        (void)x;\n    }\n    return 1;"))
+mutant("update-same-cells", "a scalar update that changes the drawn cells drops the tree", "dvr.h",
+       ("    if (dvr__is_structured(&a->g))\n        return !a->bad_cell == !b->bad_cell",
+        "    if (1) return 1;\n    if (dvr__is_structured(&a->g))\n        return !a->bad_cell == !b->bad_cell"))
+mutant("update-pointer", "dvr_scene_update_scalars reads the new array", "dvr.h",
+       ("    if (scalar) g.scalar = scalar;", "    (void)scalar;"))
+mutant("update-models", "an update drops the models made of the old values", "dvr.h",
+       ("    dvr__hierarchy_drop(s, tree);", "    (void)tree;"))
+mutant("window", "a grid inside a larger array is read through its window", "dvr.h",
+       ("    if (!g->array_dims[0]) return v;", "    if (1) return v;"))
+mutant("sum-polygons", "the scene's polygon count adds every grid's", "dvr.h",
+       ("        in->polygon_count += p->polygon_count;", "        in->polygon_count += i ? 0 : p->polygon_count;"))
+mutant("colormap-knot", "the colour maps follow their published tables", "dvr.h",
+       ("{ 4314, 1519, 5007, 5576 }", "{ 4314, 1619, 5007, 5576 }"))
 
 
 # ---- the runner ---------------------------------------------------------------

@@ -308,6 +308,13 @@ static void test_updates_equal_new_scenes(void)
             CHECK(upd_p(s, &w) == DVR_OK);
             check_same(s, &w, (dvr_hierarchy)h, what);
 
+            if (w.g[0].kind != DVR_GRID_RECTILINEAR) {  /* a point pushed through its neighbours: folded cells */
+                w.x[0][n / 3] += 0.7; w.y[0][n / 3] -= 0.4;
+                snprintf(what, sizeof what, "case %d, hierarchy %d, folded cells", c, h);
+                CHECK(upd_p(s, &w) == DVR_OK);
+                check_same(s, &w, (dvr_hierarchy)h, what);
+            }
+
             w.s[0][1] = NAN; w.s[0][n / 2] = INFINITY;  /* cells become invalid */
             snprintf(what, sizeof what, "case %d, hierarchy %d, non-finite scalars", c, h);
             CHECK(upd_s(s, &w, 0) == DVR_OK);
@@ -435,6 +442,17 @@ static void test_windows(void)
     dvr_error err;
     CHECK(b && dvr_scene_update_scalars(b, 0, NULL, &err) == DVR_OK);
     if (b) check_same(b, &w, DVR_HIERARCHY_ON_DEMAND, "an updated window");
+    for (int k = 0; k < N; k++)                        /* and its points moved */
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) {
+                size_t p = (size_t)i + N * ((size_t)j + N * (size_t)k);
+                w.x[0][p] += 0.1 * sin(w.y[0][p]);
+                w.z[0][p] -= 0.05 * w.x[0][p];
+                bx[(size_t)(i + G) + D * ((size_t)(j + 1) + D * (size_t)(k + 3))] = w.x[0][p];
+                bz[(size_t)(i + G) + D * ((size_t)(j + 1) + D * (size_t)(k + 3))] = w.z[0][p];
+            }
+    CHECK(b && dvr_scene_update_points(b, 0, NULL, NULL, NULL, &err) == DVR_OK);
+    if (b) check_same(b, &w, DVR_HIERARCHY_ON_DEMAND, "a window's points moved");
     dvr_scene_destroy(a); dvr_scene_destroy(b);
 
     /* a rectilinear window: the axes are windows of longer axis arrays */

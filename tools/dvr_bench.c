@@ -221,6 +221,166 @@ static int measure_culling(const dvr_scene *scene, const dvr_tf_point *tf, size_
     return ok;
 }
 
+/* ---- in situ: updates against renders and scene creation ---- */
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+typedef struct { double render, create, scalars, points, models, scalars_models; } insitu_row;
+
+/* On one scene (its grids' scalars alternate between their own arrays and copies scaled by 1.001,
+   so each update has new values to take): medians of `runs` of a full 500 x 500 render (exact rule,
+   ncpu threads), a scene creation, dvr_scene_update_scalars and dvr_scene_update_points over every
+   grid, the models' build, and the scalar update of a scene that has its models. */
+static int insitu_measure(const dvr_grid *grids, size_t n, int ncpu, int runs, insitu_row *out)
+{
+    dvr_grid g[16];
+    float *alt[16] = { 0 };
+    double t[6][16];
+    dvr_scene_desc sd;
+    dvr_scene *s = NULL, *m = NULL;
+    dvr_error err;
+    dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+    float *rgba = (float *)malloc(500 * 500 * 4 * sizeof(float));
+    int ok = rgba != NULL && n <= 16 && runs <= 16;
+    memcpy(g, grids, n * sizeof *g);
+    for (size_t i = 0; ok && i < n; i++) {
+        size_t nv = (size_t)g[i].ni * g[i].nj * g[i].nk;
+        ok = g[i].type == DVR_TYPE_FLOAT32 && (alt[i] = (float *)malloc(nv * sizeof(float))) != NULL;
+        for (size_t v = 0; ok && v < nv; v++) alt[i][v] = 1.001f * ((const float *)g[i].scalar)[v];
+    }
+    memset(&sd, 0, sizeof sd);
+    sd.grids = g;
+    sd.grid_count = n;
+    sd.thread_count = ncpu;
+    ok = ok && dvr_scene_create(&sd, &s, &err) == DVR_OK && dvr_scene_create(&sd, &m, &err) == DVR_OK
+         && dvr_scene_build_hierarchy(m, &err) == DVR_OK;
+    if (ok) dvr_tf_default(s, tf);
+    dvr_render_desc rd;
+    memset(&rd, 0, sizeof rd);
+    rd.view.rotate[0] = -90;
+    rd.view.rotate[1] = -10;
+    rd.tf.points = tf;
+    rd.tf.point_count = DVR_TF_DEFAULT_POINT_COUNT;
+    rd.thread_count = ncpu;
+    dvr_image im = { 500, 500, rgba };
+    for (int r = 0; ok && r < runs; r++) {
+        double t0 = now_s();
+        ok = dvr_render(s, &rd, &im, NULL, &err) == DVR_OK;
+        double t1 = now_s();
+        dvr_scene *c = NULL;
+        ok = ok && dvr_scene_create(&sd, &c, &err) == DVR_OK;
+        double t2 = now_s();
+        dvr_scene_destroy(c);
+        double t3 = now_s();
+        for (size_t i = 0; ok && i < n; i++)
+            ok = dvr_scene_update_scalars(s, i, r % 2 ? grids[i].scalar : alt[i], &err) == DVR_OK;
+        double t4 = now_s();
+        for (size_t i = 0; ok && i < n; i++) ok = dvr_scene_update_points(s, i, NULL, NULL, NULL, &err) == DVR_OK;
+        double t5 = now_s();
+        for (size_t i = 0; ok && i < n; i++)
+            ok = dvr_scene_update_scalars(m, i, r % 2 ? grids[i].scalar : alt[i], &err) == DVR_OK;
+        double t6 = now_s();
+        dvr_scene_info info;
+        dvr_scene_get_info(m, &info);
+        t[0][r] = t1 - t0, t[1][r] = t2 - t1, t[2][r] = t4 - t3, t[3][r] = t5 - t4;
+        t[4][r] = info.seconds_models, t[5][r] = t6 - t5;
+    }
+    if (!ok) fprintf(stderr, "dvr_bench: in situ: %s\n", err.message);
+    if (ok) {
+        out->render = median(t[0], runs), out->create = median(t[1], runs), out->scalars = median(t[2], runs);
+        out->points = median(t[3], runs), out->models = median(t[4], runs);
+        out->scalars_models = median(t[5], runs);
+    }
+    dvr_scene_destroy(s);
+    dvr_scene_destroy(m);
+    for (size_t i = 0; i < n; i++) free(alt[i]);
+    free(rgba);
+    return ok;
+}
+
+/* Two overlapping warped blocks of 70 x 70 x 66 points (646,800 in all), float32. */
+static int two_blocks(float **arrays, dvr_grid g[2])
+{
+    const int ni = 70, nj = 70, nk = 66;
+    size_t nv = (size_t)ni * nj * nk;
+    for (int b = 0; b < 2; b++) {
+        float *a = (float *)malloc(4 * nv * sizeof(float));
+        if (!a) return 0;
+        arrays[b] = a;
+        for (size_t v = 0; v < nv; v++) {
+            double u = (double)(v % ni) / (ni - 1), w = (double)(v / ni % nj) / (nj - 1);
+            double z = (double)(v / ((size_t)ni * nj)) / (nk - 1);
+            a[v] = (float)(u + 0.6 * b + 0.05 * sin(6 * w));
+            a[nv + v] = (float)(w + 0.04 * cos(5 * u));
+            a[2 * nv + v] = (float)(z + 0.3 * b);
+            a[3 * nv + v] = (float)(sin(7 * u) * cos(5 * w) + z);
+        }
+        memset(&g[b], 0, sizeof g[b]);
+        g[b].kind = DVR_GRID_CURVILINEAR;
+        g[b].ni = ni, g[b].nj = nj, g[b].nk = nk;
+        g[b].x = a, g[b].y = a + nv, g[b].z = a + 2 * nv, g[b].scalar = a + 3 * nv;
+    }
+    return 1;
+}
+
+/* The in-situ example's frames: its median solver step, update and render (from its printout). */
+static int insitu_frames(const char *exe, int move, double out[3])
+{
+    char cmd[1400], line[512];
+    double v[3][64];
+    int n = 0;
+    snprintf(cmd, sizeof cmd, "%s %s--steps 200 --every 20 --frames build/bench_insitu_", exe, move ? "--move " : "");
+    FILE *p = popen(cmd, "r");
+    while (p && fgets(line, sizeof line, p) && n < 64)
+        if (sscanf(strstr(line, "solver") ? strstr(line, "solver") : "", "solver %lf s per step, update %lf s, "
+                   "render %lf", &v[0][n], &v[1][n], &v[2][n]) == 3) n++;
+    if (!p || pclose(p) != 0 || n == 0) return 0;
+    for (int k = 0; k < 3; k++) out[k] = median(v[k], n);
+    return 1;
+}
+
+static void insitu_section(const dataset *shuttle, const char *exe, int ncpu, int runs, FILE *md, FILE *sum)
+{
+    insitu_row rows[2];
+    int have[2] = { 0, 0 };
+    float *arrays[2] = { 0, 0 };
+    dvr_grid two[2];
+    const char *names[2] = { "two blocks (646,800 points)", "shuttle-sized set (9 grids)" };
+    if (two_blocks(arrays, two)) have[0] = insitu_measure(two, 2, ncpu, runs, &rows[0]);
+    if (shuttle->ok) have[1] = insitu_measure(shuttle->grids, shuttle->grid_count, ncpu, runs, &rows[1]);
+    free(arrays[0]);
+    free(arrays[1]);
+    const char *head = "| scene | render | scene creation | update_scalars (x render) | update_points (x render) "
+                       "| models build | update_scalars with models (built again by the next preview) |\n|---|---:|---:|---:|---:|---:|---:|\n";
+    fprintf(md, "## In situ: updates\n\nSeconds, medians of %d, %d threads; a 500 x 500 render (exact rule); "
+                "the updates over every grid of the scene.\n\n%s", runs, ncpu, head);
+    fprintf(sum, "In situ (%d threads, seconds; updates over every grid, against one 500 x 500 render):\n\n%s",
+            ncpu, head);
+    for (int k = 0; k < 2; k++) {
+        if (!have[k]) continue;
+        const insitu_row *r = &rows[k];
+        for (int f = 0; f < 2; f++)
+            fprintf(f ? sum : md, "| %s | %.4f | %.4f | %.4f (%.3f) | %.4f (%.3f) | %.4f | %.4f |\n", names[k],
+                    r->render, r->create, r->scalars, r->scalars / r->render, r->points, r->points / r->render,
+                    r->models, r->scalars_models);
+    }
+    double fr[2][3];
+    int fok[2] = { insitu_frames(exe, 0, fr[0]), insitu_frames(exe, 1, fr[1]) };
+    for (int f = 0; f < 2; f++) {
+        FILE *o = f ? sum : md;
+        fprintf(o, "\nThe in-situ example (examples/06_insitu.c, 400 x 400, 2 threads), per frame, seconds:\n\n"
+                   "| frames | solver step | updates | render |\n|---|---:|---:|---:|\n");
+        for (int k = 0; k < 2; k++)
+            if (fok[k]) fprintf(o, "| %s | %.4f | %.4f | %.4f |\n", k ? "moving O-grid" : "fixed grids", fr[k][0],
+                                fr[k][1], fr[k][2]);
+        fprintf(o, "\n");
+    }
+}
+
 /* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
 typedef struct {
     double error;                /* acceptable error (per the measure) */
@@ -518,7 +678,7 @@ static const char *mib(size_t b, char *buf)
 int main(int argc, char **argv)
 {
     const char *dir = "../shared/data", *out = "tools/bench";
-    int runs = 5, quick = 0, preview_only = 0, job_only = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
+    int runs = 5, quick = 0, preview_only = 0, job_only = 0, insitu_only = 0, ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN), i, s, t;
     static const double fig5_scales[4] = { 1.00, 2.07, 3.00, 5.16 };
     static const double fig6_scales[2] = { 1.0, 5.0 };
     dataset sets[10];
@@ -533,9 +693,10 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--quick")) quick = 1;
         else if (!strcmp(argv[i], "--preview-only")) preview_only = 1;
         else if (!strcmp(argv[i], "--job-only")) job_only = 1;
+        else if (!strcmp(argv[i], "--insitu-only")) insitu_only = 1;
         else {
             fprintf(stderr, "usage: dvr_bench [--runs N] [--data DIR] [--out DIR] [--quick] [--preview-only] "
-                            "[--job-only]\n");
+                            "[--job-only] [--insitu-only]\n");
             return 2;
         }
     }
@@ -627,8 +788,23 @@ int main(int argc, char **argv)
                  "rule, medians of %d runs. "
                  "Full tables: `tools/bench/results.md`.\n\n", cpu, ncpu, runs);
 
+    /* ---- in situ: updates, and the in-situ example's frames ---- */
+    if (!preview_only && !job_only) {
+        char exe[1100];
+        const char *slash = strrchr(argv[0], '/');
+        snprintf(exe, sizeof exe, "%.*s06_insitu", slash ? (int)(slash - argv[0] + 1) : 0, argv[0]);
+        insitu_section(&sets[5], exe, ncpu, runs, md, sum);
+    }
+    if (insitu_only) {
+        fclose(md);
+        fclose(csv);
+        fclose(sum);
+        fprintf(stderr, "dvr_bench: --insitu-only: the README is left alone\n");
+        return 0;
+    }
+
     /* ---- the whole job, through the command-line renderer beside this program ---- */
-    if (!preview_only) {
+    if (!preview_only && !insitu_only) {
         char cli[1100];
         const char *slash = strrchr(argv[0], '/');
         snprintf(cli, sizeof cli, "%.*sdvr", slash ? (int)(slash - argv[0] + 1) : 0, argv[0]);
