@@ -118,7 +118,7 @@ demo: $(B)/dvr
 pictures: $(B)/dvr $(B)/06_insitu $(B)/png_strip
 	$(B)/dvr --xyz ../shared/data/bluntfin/bluntfinxyz.bin --q ../shared/data/bluntfin/bluntfinq.bin \
 	  --rotate -90,-10,0 --size 500x500 --preview 0.1 --refine --out examples/bluntfin.png --quiet
-	$(B)/06_insitu --move --steps 200 --every 50 --size 300 --frames $(B)/insitu_ >/dev/null
+	$(B)/06_insitu --move --steps 160 --every 40 --size 300 --frames $(B)/insitu_ >/dev/null
 	$(B)/png_strip examples/insitu.png $(B)/insitu_0000.png $(B)/insitu_0001.png $(B)/insitu_0002.png $(B)/insitu_0003.png
 	@echo "wrote examples/bluntfin-preview.png, examples/bluntfin.png and examples/insitu.png"
 

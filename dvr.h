@@ -2684,6 +2684,7 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
     const dvr_scene *scene = f->scene;
     dvr__cull c = { f, NULL, 0, scene->node_count + 2, { 0 } };
     c.out = (dvr__range *)dvr__frame_alloc(f, c.cap, sizeof(dvr__range));
+    *out = c.out;                            /* the frame frees it, whatever happens below */
     if (!c.out) return (size_t)-1;
     for (int k = 0; k < 3; k++) {
         c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;
@@ -2694,7 +2695,6 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
         if (!dvr__preview_select(&c)) return (size_t)-1;
     } else if (scene->node_count)
         dvr__cull_node(&c, 0, scene->tid_count, scene->info.bounds, 0);
-    *out = c.out;
     return c.n;
 }
 
