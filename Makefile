@@ -21,10 +21,13 @@ endif
 FFLAGS  ?= -O2 -g
 DVR_FFLAGS = -std=f2008 -Wall -Wextra
 HAVE_FC := $(shell command -v $(FC) >/dev/null 2>&1 && echo yes)
+# MPI (tools/dvr_mpi.h): its test, built when there is an MPI compiler.
+MPICC   ?= mpicc
+HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN))
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi)
 fortran: $(FORTRAN)
 
 $(B):
@@ -49,6 +52,9 @@ $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
 
 $(B)/%: examples/%.c $(HDR) tools/dvr_io.h | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
+	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 # Fortran: dvr.h compiled once as C (with its PNG writer), the module, then each program.
 $(B)/fortran/dvr_c.o: $(HDR) | $(B) stb
@@ -98,7 +104,7 @@ check-header: | $(B)
 # threads and preview tests under TSan, the command line, and a check that
 # every mutation of make mutants still applies to the code.
 test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "python3 tests/mutants.py --check"
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
 # every suite rebuilt and run against each; each must be caught (the table:

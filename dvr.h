@@ -68,7 +68,8 @@
        view         everything that maps world to screen (dvr_view, >>api-view).
        restrict box an axis-aligned world box; only the volume inside is drawn. Its 12 triangles are
                     polygons: on a sight line the first starts compositing, the second stops it.
-       Vbb          the scene's bounds clipped to the restrict box; its centre goes to screen-z 0.
+       Vbb          the scene's bounds clipped to the restrict box; its centre goes to screen-z 0
+                    (or the view box's, when one frames the view: dvr_view.view_box).
        k-d tree     built over the interior polygons, each at the smallest node that wholly
                     contains it, all IDs in one array Tid in prefix order (>>impl-kdtree).
        nodal model  per node, a trilinear model over its region and its error (dvr_node_info).
@@ -423,6 +424,10 @@ typedef struct dvr_view {
     dvr_transform transform;     /* for comparisons: DVR_TRANSFORM_STANDARD */
     int has_restrict_box;
     double restrict_box[6];      /* xmin, ymin, zmin, xmax, ymax, zmax (world) */
+    int has_view_box;            /* 1: the view is framed on view_box (its centre and diagonal) instead
+                                    of the Vbb, so that renders of parts of a scene line up (sort-last
+                                    rendering: tools/dvr_mpi.h) */
+    double view_box[6];
 } dvr_view;
 
 /* ---- >>api-tf ---------------------------------------------------------- */
@@ -2465,7 +2470,8 @@ static inline void dvr__screen_rect(const float *const *v, int n, double r[4])
     }
 }
 
-/* The Vbb (the scene's bounds, clipped to the restrict box if any), its centre c, diagonal d. */
+/* The Vbb (the scene's bounds, clipped to the restrict box if any), and the centre c and diagonal
+   d of the box the view is framed on: the Vbb, or the view box. */
 static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[6], double c[3], double *d)
 {
     memcpy(vbb, scene->info.bounds, 6 * sizeof(double));
@@ -2474,10 +2480,11 @@ static void dvr__view_vbb(const dvr_scene *scene, const dvr_view *v, double vbb[
             if (v->restrict_box[i] > vbb[i]) vbb[i] = v->restrict_box[i];
             if (v->restrict_box[i + 3] < vbb[i + 3]) vbb[i + 3] = v->restrict_box[i + 3];
         }
+    const double *frame = v->has_view_box ? v->view_box : vbb;
     *d = 0;
     for (int i = 0; i < 3; i++) {
-        double e = vbb[i + 3] - vbb[i];
-        c[i] = 0.5 * (vbb[i] + vbb[i + 3]);
+        double e = frame[i + 3] - frame[i];
+        c[i] = 0.5 * (frame[i] + frame[i + 3]);
         *d += e * e;
     }
     *d = sqrt(*d);
@@ -5962,6 +5969,10 @@ static dvr_result dvr__view_resolve(const dvr_scene *scene, dvr_view *v, dvr_err
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: the restrict box [%g, %g] on axis %d does not "
                              "meet the scene's bounds [%g, %g]", b[i], b[i + 3], i, in[i], in[i + 3]);
     }
+    for (int i = 0; v->has_view_box && i < 3; i++)
+        if (!isfinite(v->view_box[i]) || !isfinite(v->view_box[i + 3]) || !(v->view_box[i] <= v->view_box[i + 3]))
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: view_box needs finite min <= max on every "
+                             "axis; axis %d has [%g, %g]", i, v->view_box[i], v->view_box[i + 3]);
     dvr__view_vbb(scene, v, vbb, c, &d);
     if (!(d > 0) || !isfinite(d))
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "view: the visible region has no extent (diagonal %g)", d);

@@ -117,6 +117,8 @@ module dvr
         integer(c_int) :: transform = DVR_TRANSFORM_STABLE
         integer(c_int) :: has_restrict_box = 0
         real(c_double) :: restrict_box(6) = 0
+        integer(c_int) :: has_view_box = 0
+        real(c_double) :: view_box(6) = 0
     end type
 
     type, bind(C) :: dvr_tf_point

@@ -88,6 +88,8 @@ int main(void)
     F(dvr_view, transform);
     F(dvr_view, has_restrict_box);
     F(dvr_view, restrict_box);
+    F(dvr_view, has_view_box);
+    F(dvr_view, view_box);
     printf("dvr_tf_point size %zu\n", sizeof(dvr_tf_point));
     F(dvr_tf_point, value);
     F(dvr_tf_point, r);

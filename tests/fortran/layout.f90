@@ -174,6 +174,10 @@ program layout
         transfer(c_loc(v_dvr_view%has_restrict_box), b) - b, " ", c_sizeof(v_dvr_view%has_restrict_box)
     print "(a, i0, a, i0)", "dvr_view restrict_box ", &
         transfer(c_loc(v_dvr_view%restrict_box), b) - b, " ", c_sizeof(v_dvr_view%restrict_box)
+    print "(a, i0, a, i0)", "dvr_view has_view_box ", &
+        transfer(c_loc(v_dvr_view%has_view_box), b) - b, " ", c_sizeof(v_dvr_view%has_view_box)
+    print "(a, i0, a, i0)", "dvr_view view_box ", &
+        transfer(c_loc(v_dvr_view%view_box), b) - b, " ", c_sizeof(v_dvr_view%view_box)
     print "(a, i0)", "dvr_tf_point size ", c_sizeof(v_dvr_tf_point)
     b = transfer(c_loc(v_dvr_tf_point), b)
     print "(a, i0, a, i0)", "dvr_tf_point value ", &

@@ -20,7 +20,7 @@ S = {
     'dvr_node_info': ['index', 'depth', 'region', 'polygons', 'is_leaf', 'has_model', 'corner',
                       'error', 'data_min', 'data_max'],
     'dvr_view': ['rotate', 'scale', 'translate', 'eye_distance', 'projection', 'transform',
-                 'has_restrict_box', 'restrict_box'],
+                 'has_restrict_box', 'restrict_box', 'has_view_box', 'view_box'],
     'dvr_tf_point': ['value', 'r', 'g', 'b', 'tau'],
     'dvr_transfer_function': ['points', 'point_count'],
     'dvr_image': ['width', 'height', 'rgba'],

@@ -1,0 +1,267 @@
+/* Sort-last over MPI (tools/dvr_mpi.h), run by tests/test_mpi.sh on 1 to 8 ranks: the composited
+   image equals one node's render of all the grids to 1e-5 per channel (exact rule, no early
+   termination), for grids that overlap in space and are held by different ranks, with IBLANK,
+   perspective and orthographic, zoomed, with a restrict box, with ranks that hold nothing and
+   ranks whose data is out of view; the two overlapping blunt-fin blocks from ../shared/data. The
+   naive sort-last (each rank renders its own grids, composited by rank) differs there. Errors on
+   one rank reach every rank. Prints the summary of all ranks on rank 0. */
+#define DVR_IMPLEMENTATION
+#include "../dvr.h"
+#include "../tools/dvr_io.h"
+#include "../tools/dvr_mpi.h"
+#include "test.h"
+#include <string.h>
+
+enum { W = 64, H = 56 };
+static int rank, size;
+
+typedef struct { dvr_grid g[3]; float *f[4]; double *d[4]; int *ib; } world;
+
+/* Three grids that overlap: a warped curvilinear block (float), a second one shifted into it
+   (double, with an IBLANK hole), and a rectilinear block across both. */
+static void world_make(world *w)
+{
+    memset(w, 0, sizeof *w);
+    const int n0 = 13, n1 = 11;
+    size_t v0 = (size_t)n0 * n0 * n0, v1 = (size_t)n1 * n1 * n1;
+    for (int a = 0; a < 4; a++) {
+        w->f[a] = (float *)malloc(v0 * sizeof(float));
+        w->d[a] = (double *)malloc(v1 * sizeof(double));
+    }
+    w->ib = (int *)malloc(v1 * sizeof(int));
+    for (size_t v = 0; v < v0; v++) {
+        double u = (double)(v % n0) / (n0 - 1), s = (double)(v / n0 % n0) / (n0 - 1), t = (double)(v / (n0 * n0)) / (n0 - 1);
+        w->f[0][v] = (float)(u + 0.06 * sin(4 * s));
+        w->f[1][v] = (float)(s + 0.05 * cos(3 * t));
+        w->f[2][v] = (float)t;
+        w->f[3][v] = (float)(sin(3 * u) * cos(2 * s) + t);
+    }
+    for (size_t v = 0; v < v1; v++) {
+        double u = (double)(v % n1) / (n1 - 1), s = (double)(v / n1 % n1) / (n1 - 1), t = (double)(v / (n1 * n1)) / (n1 - 1);
+        w->d[0][v] = 0.45 + 0.8 * u;
+        w->d[1][v] = 0.3 + 0.8 * s + 0.04 * sin(5 * u);
+        w->d[2][v] = 0.2 + 0.9 * t;
+        w->d[3][v] = 1.5 - u * s + 0.5 * t;
+        w->ib[v] = !(v % n1 > 3 && v % n1 < 6 && v / n1 % n1 > 4 && v / n1 % n1 < 8);
+    }
+    w->g[0] = (dvr_grid){ .kind = DVR_GRID_CURVILINEAR, .type = DVR_TYPE_FLOAT32, .ni = n0, .nj = n0, .nk = n0,
+                          .x = w->f[0], .y = w->f[1], .z = w->f[2], .scalar = w->f[3] };
+    w->g[1] = (dvr_grid){ .kind = DVR_GRID_CURVILINEAR, .type = DVR_TYPE_FLOAT64, .ni = n1, .nj = n1, .nk = n1,
+                          .x = w->d[0], .y = w->d[1], .z = w->d[2], .scalar = w->d[3], .iblank = w->ib };
+    static double rx[9], ry[8], rz[7], rs[9 * 8 * 7];
+    for (int i = 0; i < 9; i++) rx[i] = -0.2 + 0.17 * i + 0.004 * i * i;
+    for (int j = 0; j < 8; j++) ry[j] = 0.35 + 0.1 * j;
+    for (int k = 0; k < 7; k++) rz[k] = 0.1 + 0.15 * k;
+    for (int v = 0; v < 9 * 8 * 7; v++) rs[v] = 0.5 + 0.4 * sin(rx[v % 9] * 4 + ry[v / 9 % 8] * 2) + rz[v / 72];
+    w->g[2] = (dvr_grid){ .kind = DVR_GRID_RECTILINEAR, .type = DVR_TYPE_FLOAT64, .ni = 9, .nj = 8, .nk = 7,
+                          .x = rx, .y = ry, .z = rz, .scalar = rs };
+}
+
+static void world_free(world *w)
+{
+    for (int a = 0; a < 4; a++) { free(w->f[a]); free(w->d[a]); }
+    free(w->ib);
+}
+
+static const dvr_tf_point tf[4] = { { 0.0, 0.1, 0.3, 1.0, 1.5 }, { 0.7, 0.2, 1.0, 0.4, 3.0 },
+                                    { 1.2, 1.0, 0.8, 0.1, 5.0 }, { 2.0, 1.0, 0.2, 0.1, 8.0 } };
+
+static dvr_render_desc desc_for(int view)
+{
+    dvr_render_desc rd;
+    memset(&rd, 0, sizeof rd);
+    rd.tf.points = tf;
+    rd.tf.point_count = 4;
+    rd.segment_rule = DVR_SEGMENT_RULE_EXACT;
+    rd.transparency_epsilon = -1;
+    rd.view.rotate[0] = 30; rd.view.rotate[1] = -40; rd.view.rotate[2] = 10;
+    if (view == 1) rd.view.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+    if (view == 2) { rd.view.scale = 2.5; rd.view.translate[0] = 0.2; rd.view.translate[1] = -0.1; }
+    if (view == 3) {
+        rd.view.has_restrict_box = 1;
+        double b[6] = { 0.2, 0.25, 0.15, 1.1, 0.95, 0.9 };
+        memcpy(rd.view.restrict_box, b, sizeof b);
+    }
+    if (view == 4) { rd.view.scale = 4; rd.view.translate[0] = 0.5; rd.view.rotate[1] = 70; }   /* part out of view */
+    return rd;
+}
+
+static double maxdiff(const float *a, const float *b, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++) m = fmax(m, fabs((double)a[i] - (double)b[i]));
+    return m;
+}
+
+/* The grids this rank holds: grid g on rank g % size (with 2 or more ranks, the overlapping grids 0
+   and 1 are held apart; the last rank of 3 or more holds... whatever g % size gives, often none). */
+static size_t mine(const dvr_grid *all, size_t n, dvr_grid *out)
+{
+    size_t m = 0;
+    for (size_t g = 0; g < n; g++)
+        if ((int)(g % (size_t)size) == rank) out[m++] = all[g];
+    return m;
+}
+
+/* One node's image of all the grids (on rank 0), against the distributed one. */
+static void compare(const char *what, const dvr_grid *all, size_t n, int views)
+{
+    dvr_grid my[16];
+    size_t m = mine(all, n, my);
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, NULL, &ms, &err);
+    CHECK_MSG(r == DVR_OK, "%s: %s", what, err.message);
+    dvr_scene *one = NULL;
+    if (rank == 0) {
+        dvr_scene_desc sd;
+        memset(&sd, 0, sizeof sd);
+        sd.grids = all;
+        sd.grid_count = n;
+        CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+    }
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    for (int v = 0; ms && v < views; v++) {
+        dvr_render_desc rd = desc_for(v);
+        dvr_image im = { W, H, a };
+        dvr_mpi_stats st;
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &im : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s, view %d: %s", what, v, err.message);
+        if (rank != 0) continue;
+        dvr_image ib = { W, H, b };
+        CHECK(dvr_render(one, &rd, &ib, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, W * H * 4), sum = 0;
+        if (getenv("DVR_MPI_DEBUG"))
+            for (size_t i = 0; i < W * H * 4; i++)
+                if (fabs(a[i] - b[i]) > 1e-5)
+                    fprintf(stderr, "view %d pixel (%zu, %zu) channel %zu: %.7g vs %.7g\n", v, i / 4 % W, i / 4 / W, i % 4, a[i], b[i]);
+        for (size_t i = 0; i < W * H * 4; i++) sum += b[i];
+        CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
+                  v, size, d, sum);
+    }
+    free(a);
+    free(b);
+    dvr_scene_destroy(one);
+    dvr_mpi_scene_destroy(ms);
+}
+
+/* The naive sort-last: each rank renders its own grids (framed alike), composited in rank order.
+   Where overlapping grids are held by different ranks, it counts the overlap twice. */
+static void test_naive_differs(const world *w)
+{
+    if (size < 2) return;
+    dvr_grid my[3];
+    size_t m = mine(w->g, 2, my);                      /* the two overlapping curvilinear grids */
+    dvr_render_desc rd = desc_for(0);
+    dvr_error err;
+    dvr_scene_desc sd;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = w->g;
+    sd.grid_count = 2;
+    dvr_scene *all = NULL;
+    CHECK(dvr_scene_create(&sd, &all, &err) == DVR_OK);
+    dvr_scene_info in;
+    dvr_scene_get_info(all, &in);
+    rd.view.has_view_box = 1;
+    memcpy(rd.view.view_box, in.bounds, sizeof in.bounds);
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *acc = (float *)calloc(W * H * 4, sizeof(float));
+    float *every = rank == 0 ? (float *)calloc((size_t)size * W * H * 4, sizeof(float)) : NULL;
+    if (m) {
+        sd.grids = my;
+        sd.grid_count = m;
+        dvr_scene *s = NULL;
+        CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
+        dvr_image im = { W, H, a };
+        CHECK(s && dvr_render(s, &rd, &im, NULL, &err) == DVR_OK);
+        dvr_scene_destroy(s);
+    }
+    MPI_Gather(a, W * H * 4, MPI_FLOAT, every, W * H * 4, MPI_FLOAT, 0, MPI_COMM_WORLD);
+    if (rank == 0) {
+        for (int q = 0; q < size; q++)
+            for (size_t p = 0; p < W * H; p++) {
+                float *d = acc + 4 * p, t = 1 - d[3];
+                for (int k = 0; k < 4; k++) d[k] += t * every[(size_t)q * W * H * 4 + 4 * p + k];
+            }
+        rd.view.has_view_box = 0;
+        dvr_image ib = { W, H, a };
+        CHECK(dvr_render(all, &rd, &ib, NULL, &err) == DVR_OK);
+        double d = maxdiff(acc, a, W * H * 4);
+        CHECK_MSG(d > 1e-2, "the naive sort-last should count the overlap twice, yet differs by only %.3g", d);
+        printf("naive sort-last on %d ranks: largest difference %.3f (dvr_mpi: below 1e-5)\n", size, d);
+    }
+    free(a);
+    free(acc);
+    free(every);
+    dvr_scene_destroy(all);
+}
+
+/* An error on one rank is every rank's error, naming that rank. */
+static void test_errors(const world *w)
+{
+    dvr_grid bad = w->g[0];
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    if (rank == size - 1) bad.ni = 1;
+    dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, &bad, 1, NULL, &ms, &err);
+    char want[32];
+    snprintf(want, sizeof want, "rank %d: grid 0", size - 1);
+    CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, want), "%d: %s", (int)r, err.message);
+    dvr_grid tet;
+    memset(&tet, 0, sizeof tet);
+    tet.kind = DVR_GRID_UNSTRUCTURED;
+    r = dvr_mpi_scene_create(MPI_COMM_WORLD, &tet, rank == 0 ? 1 : 0, NULL, &ms, &err);
+    CHECK_MSG(r == DVR_ERROR_UNSUPPORTED && !ms && strstr(err.message, "rank 0"), "%d: %s", (int)r, err.message);
+}
+
+static void test_bluntfin_blocks(void)
+{
+    const char *dir = test_data_dir();
+    char px[1024], pq[1024];
+    snprintf(px, sizeof px, "%s/plot3d_multiblock_bluntfin/multi-bin.xyz", dir);
+    snprintf(pq, sizeof pq, "%s/plot3d_multiblock_bluntfin/multi-bin.q", dir);
+    dvr_plot3d *xyz = NULL, *q = NULL;
+    dvr_error err;
+    FILE *f = fopen(px, "rb");
+    if (!f) {                                    /* the checks below: 2 reads, compare()'s */
+        SKIP(rank == 0 ? 13 : 6, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
+        return;
+    }
+    fclose(f);
+    CHECK(dvr_plot3d_read(px, DVR_PLOT3D_XYZ, NULL, &xyz, &err) == DVR_OK);
+    CHECK(dvr_plot3d_read(pq, DVR_PLOT3D_Q, NULL, &q, &err) == DVR_OK);
+    dvr_grid g[2];
+    float *rho[2] = { 0, 0 };
+    for (size_t b = 0; xyz && q && b < 2 && b < (size_t)xyz->block_count; b++) {
+        size_t n = (size_t)xyz->blocks[b].ni * xyz->blocks[b].nj * xyz->blocks[b].nk;
+        rho[b] = (float *)malloc(n * sizeof(double));
+        if (dvr_plot3d_derive(q, b, DVR_P3D_DENSITY, 0, xyz->blocks[b].type, rho[b], &err) != DVR_OK
+            || dvr_plot3d_grid(xyz, b, rho[b], xyz->blocks[b].type, &g[b], &err) != DVR_OK)
+            fprintf(stderr, "%s\n", err.message);
+    }
+    compare("blunt-fin blocks", g, 2, 3);
+    free(rho[0]);
+    free(rho[1]);
+    dvr_plot3d_free(xyz);
+    dvr_plot3d_free(q);
+}
+
+int main(int argc, char **argv)
+{
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    world w;
+    world_make(&w);
+    compare("three overlapping grids", w.g, 3, 5);
+    compare("one grid", w.g + 1, 1, 2);
+    test_naive_differs(&w);
+    test_errors(&w);
+    test_bluntfin_blocks();
+    world_free(&w);
+    (void)test_summary;                          /* the counts of every rank are summed instead */
+    int mine_counts[3] = { test_passed, test_failed, test_skipped }, sums[3];
+    MPI_Reduce(mine_counts, sums, 3, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
+    if (rank == 0) printf("%d passed, %d failed, %d skipped (%d ranks)\n", sums[0], sums[1], sums[2], size);
+    MPI_Finalize();
+    return rank == 0 ? sums[1] != 0 : 0;
+}

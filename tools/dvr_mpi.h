@@ -1,0 +1,804 @@
+/* dvr_mpi.h - sort-last rendering of dvr scenes over MPI, exact for overlapping grids.
+
+   A companion of dvr.h that uses only its public API and <mpi.h>. Include it after dvr.h; in the
+   file that defines DVR_IMPLEMENTATION it brings its own implementation too (DVR_STATIC makes its
+   functions static as well).
+
+       dvr_mpi_scene *ms;
+       dvr_mpi_scene_create(MPI_COMM_WORLD, my_grids, my_grid_count, NULL, &ms, &err);  // collective
+       dvr_mpi_render(ms, &render_desc, &image, 0, &stats, &err);   // collective; image on rank 0
+       dvr_mpi_scene_destroy(ms);
+
+   HOW (space is decomposed, not grids)
+       1. The global bounds (every rank's finite points), and a sample of every rank's points.
+       2. A k-d tree over the samples gives each rank one box, splitting the ranks in two halves
+          at the weighted quantile of the samples on the longest axis, down to one rank a box;
+          every rank computes the same tree from the same samples. Neighbouring boxes share
+          their split plane: the same double.
+       3. Every cell goes to every rank whose closed box, widened by the longest cell diagonal
+          of all grids, its bounding box touches, never clipped: a structured block travels as
+          the index sub-block of those cells, with its IBLANK, so it stays structured. (The
+          widening brings the polygons nearest to a box face along a sight line, of every grid:
+          the value at the face is interpolated between them, as on one node.) All material of a box, of every
+          grid, is then on one rank, so grids that overlap in space are resolved there as on
+          one node (the segments between adjacent polygons partition each sight line).
+       4. Each rank renders its own scene with the restrict box set to its box and the view
+          framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
+          is drawn by exactly one rank and the screens line up.
+       5. Compositing: each rank's image is cut to the rectangle of its non-empty pixels and
+          gathered to the root, which composites them, premultiplied, "over", front to back in
+          the order of the k-d tree for the view (at a split, the child on the eye's side of
+          the plane is in front; orthographic: the side the view direction comes from).
+       The decomposition and the migrated blocks are kept in the dvr_mpi_scene: a new view
+       moves nothing but pixels.
+
+   EXACTNESS
+       With the exact segment rule and no early termination, the result equals one node's render
+       of all the grids up to rounding (a segment cut at a box face is integrated in two
+       pieces): tests/test_mpi.c checks 1e-5 per channel. Early termination inside one box cannot
+       know what lies in front of it, so a zero transparency_epsilon means "never stop early"
+       here (as a negative one does); a positive one is used on each rank as given, and can then
+       stop a pixel early by at most that much per rank.
+
+   LIMITS OF THIS VERSION
+       Curvilinear and rectilinear grids (others: DVR_ERROR_UNSUPPORTED); no preview; the root
+       gathers the rectangles (no binary swap yet); the grids' scalars are copied with them, so
+       a change of values means a new dvr_mpi_scene. Errors are collective: a failure on any
+       rank is returned by every rank, naming the rank. */
+#ifndef DVR_MPI_H
+#define DVR_MPI_H
+
+#include <mpi.h>
+
+#ifndef DVR_H
+#error "include dvr.h before tools/dvr_mpi.h"
+#endif
+
+#ifdef DVR_STATIC
+#define DVR_MPI_API static
+#else
+#define DVR_MPI_API extern
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct dvr_mpi_scene dvr_mpi_scene;
+
+typedef struct dvr_mpi_stats {
+    double box[6];                 /* this rank's box */
+    uint64_t cells_sent, cells_kept;   /* migration: cells sent to other ranks, kept here */
+    size_t bytes_sent, bytes_received; /* migration */
+    size_t composite_bytes_sent;   /* this rank's rectangle (at the root: what it received) */
+    double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
+    double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
+} dvr_mpi_stats;
+
+/* Collective. Each rank passes the grids it holds (any number, 0 too; they may overlap other
+   ranks' grids); the arrays are read here and not kept. desc (may be NULL) gives the options of the
+   ranks' scenes (allocator, tree, threads); its grids are ignored. */
+DVR_MPI_API dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids, size_t grid_count,
+                                            const dvr_scene_desc *desc, dvr_mpi_scene **out,
+                                            dvr_error *err);
+
+/* Collective: renders and composites; the image (width x height as desc asks, premultiplied) is
+   written on rank `root` only (the others may pass NULL, or an image of the same size, which is
+   left holding their own part). stats may be NULL. */
+DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_desc *desc, dvr_image *image,
+                                      int root, dvr_mpi_stats *stats, dvr_error *err);
+
+DVR_MPI_API void dvr_mpi_scene_destroy(dvr_mpi_scene *scene);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* DVR_MPI_H */
+
+#if defined(DVR_IMPLEMENTATION) && !defined(DVR_MPI_IMPLEMENTED)
+#define DVR_MPI_IMPLEMENTED
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef DVR_STATIC
+#define DVR_MPI_DEF static
+#else
+#define DVR_MPI_DEF
+#endif
+
+#define DVR_MPI__SAMPLES 4096    /* points per rank for the decomposition */
+
+typedef struct dvr_mpi__node {   /* the k-d tree of boxes: leaves are ranks */
+    int axis, left, right, rank; /* rank >= 0: a leaf; else children left, right */
+    double split;
+} dvr_mpi__node;
+
+struct dvr_mpi_scene {
+    MPI_Comm comm;
+    int rank, size;
+    double bounds[6];            /* global */
+    double reach;                /* the longest cell diagonal of any rank's grids */
+    dvr_mpi__node *nodes;        /* 2 size - 1 */
+    double *boxes;               /* 6 per rank */
+    dvr_scene *scene;            /* this rank's (NULL: no cell touches its box) */
+    dvr_grid *grids;
+    size_t grid_count;
+    unsigned char *storage;      /* the received blocks, which the grids point into */
+    dvr_mpi_stats stats;
+};
+
+static double dvr_mpi__now(void) { return MPI_Wtime(); }
+
+static double dvr_mpi__real(const void *a, dvr_type t, size_t i)
+{
+    return t == DVR_TYPE_FLOAT64 ? ((const double *)a)[i] : (double)((const float *)a)[i];
+}
+
+/* Every rank's result and message: the first failing rank's error, on all (collective). */
+static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, dvr_error *err)
+{
+    int rank, mine = r == DVR_OK ? INT32_MAX : 0, first;
+    MPI_Comm_rank(comm, &rank);
+    if (r != DVR_OK) mine = rank;
+    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+    if (first == INT32_MAX) return DVR_OK;
+    dvr_error e;
+    memset(&e, 0, sizeof e);
+    if (rank == first && err) e = *err;
+    e.code = r;
+    MPI_Bcast(&e, (int)sizeof e, MPI_BYTE, first, comm);
+    if (err) {
+        *err = e;
+        if (strncmp(err->message, "rank ", 5) != 0) {
+            char m[sizeof e.message];
+            snprintf(m, sizeof m, "rank %d: %.480s", first, e.message);
+            memcpy(err->message, m, sizeof m);
+        }
+    }
+    return e.code;
+}
+
+static dvr_result dvr_mpi__fail(dvr_error *err, dvr_result code, const char *what)
+{
+    if (err) {
+        err->code = code;
+        snprintf(err->message, sizeof err->message, "%s", what);
+    }
+    return code;
+}
+
+/* Vertex (i, j, k) of a structured grid, through its window. */
+static size_t dvr_mpi__at(const dvr_grid *g, size_t i, size_t j, size_t k)
+{
+    if (!g->array_dims[0]) return i + (size_t)g->ni * (j + (size_t)g->nj * k);
+    return (size_t)g->array_first[0] + i + (size_t)g->array_dims[0]
+           * ((size_t)g->array_first[1] + j + (size_t)g->array_dims[1] * ((size_t)g->array_first[2] + k));
+}
+
+static void dvr_mpi__point(const dvr_grid *g, size_t i, size_t j, size_t k, double p[3])
+{
+    if (g->kind == DVR_GRID_RECTILINEAR) {
+        p[0] = dvr_mpi__real(g->x, g->type, (size_t)g->array_first[0] + i);
+        p[1] = dvr_mpi__real(g->y, g->type, (size_t)g->array_first[1] + j);
+        p[2] = dvr_mpi__real(g->z, g->type, (size_t)g->array_first[2] + k);
+        return;
+    }
+    size_t m = dvr_mpi__at(g, i, j, k);
+    p[0] = dvr_mpi__real(g->x, g->type, m);
+    p[1] = dvr_mpi__real(g->y, g->type, m);
+    p[2] = dvr_mpi__real(g->z, g->type, m);
+}
+
+/* ---- 1, 2: bounds, samples, the tree of boxes ---------------------------- */
+
+typedef struct { double p[3], w, axis; } dvr_mpi__sample;   /* axis: the one sorted on */
+
+static int dvr_mpi__cmp(const void *a, const void *b)
+{
+    const dvr_mpi__sample *s = (const dvr_mpi__sample *)a, *t = (const dvr_mpi__sample *)b;
+    double x = s->p[(int)s->axis], y = t->p[(int)s->axis];
+    if (x != y) return x < y ? -1 : 1;
+    for (int k = 0; k < 3; k++)                        /* a total order: the same on every rank */
+        if (s->p[k] != t->p[k]) return s->p[k] < t->p[k] ? -1 : 1;
+    return s->w < t->w ? -1 : s->w > t->w;
+}
+
+/* Ranks r0 .. r1-1 share region r and samples s[0 .. n-1]: node `at`, then its subtree. */
+static int dvr_mpi__split(dvr_mpi_scene *ms, int *at, int r0, int r1, const double r[6], dvr_mpi__sample *s,
+                          size_t n)
+{
+    int me = (*at)++;
+    dvr_mpi__node *nd = &ms->nodes[me];
+    if (r1 - r0 == 1) {
+        nd->rank = r0;
+        memcpy(ms->boxes + 6 * r0, r, 6 * sizeof(double));
+        return me;
+    }
+    int a = 0;
+    for (int k = 1; k < 3; k++)
+        if (r[k + 3] - r[k] > r[a + 3] - r[a]) a = k;
+    int nl = (r1 - r0) / 2;
+    double total = 0, acc = 0, split = 0.5 * (r[a] + r[a + 3]);
+    size_t cut = 0;
+    for (size_t i = 0; i < n; i++) s[i].axis = a;
+    qsort(s, n, sizeof *s, dvr_mpi__cmp);
+    for (size_t i = 0; i < n; i++) total += s[i].w;
+    for (; cut < n && acc + s[cut].w <= total * nl / (r1 - r0); cut++) acc += s[cut].w;
+    if (n && cut > 0 && cut < n) split = 0.5 * (s[cut - 1].p[a] + s[cut].p[a]);
+    if (!(split > r[a] && split < r[a + 3])) split = 0.5 * (r[a] + r[a + 3]);
+    size_t nleft = 0;
+    while (nleft < n && s[nleft].p[a] < split) nleft++;
+    double lo[6], hi[6];
+    memcpy(lo, r, sizeof lo);
+    memcpy(hi, r, sizeof hi);
+    lo[a + 3] = hi[a] = split;
+    nd->rank = -1;
+    nd->axis = a;
+    nd->split = split;
+    nd->left = dvr_mpi__split(ms, at, r0, r0 + nl, lo, s, nleft);
+    nd->right = dvr_mpi__split(ms, at, r0 + nl, r1, hi, s + nleft, n - nleft);
+    return me;
+}
+
+static double dvr_mpi__reach(const dvr_grid *grids, size_t n);
+
+/* The global bounds, the longest cell diagonal and the tree of boxes (the same on every rank). */
+static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+{
+    double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
+    size_t total = 0;
+    for (size_t g = 0; g < n; g++) total += (size_t)grids[g].ni * grids[g].nj * grids[g].nk;
+    size_t step = total / DVR_MPI__SAMPLES + 1, count = 0, v = 0;
+    dvr_mpi__sample *mine = (dvr_mpi__sample *)malloc((total / step + n + 1) * sizeof *mine);
+    dvr_result r = mine ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (size_t g = 0; r == DVR_OK && g < n; g++) {
+        const dvr_grid *G = &grids[g];
+        for (size_t k = 0; k < (size_t)G->nk; k++)
+            for (size_t j = 0; j < (size_t)G->nj; j++)
+                for (size_t i = 0; i < (size_t)G->ni; i++, v++) {
+                    double p[3];
+                    dvr_mpi__point(G, i, j, k, p);
+                    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+                    for (int a = 0; a < 3; a++) {
+                        if (p[a] < lo[a]) lo[a] = p[a];
+                        if (p[a] > hi[a]) hi[a] = p[a];
+                    }
+                    if (v % step) continue;
+                    memcpy(mine[count].p, p, sizeof p);
+                    mine[count].axis = 0;
+                    mine[count++].w = (double)step;
+                }
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r != DVR_OK) {
+        free(mine);
+        return r;
+    }
+    double reach = dvr_mpi__reach(grids, n);
+    MPI_Allreduce(&reach, &ms->reach, 1, MPI_DOUBLE, MPI_MAX, ms->comm);
+    MPI_Allreduce(lo, ms->bounds, 3, MPI_DOUBLE, MPI_MIN, ms->comm);
+    MPI_Allreduce(hi, ms->bounds + 3, 3, MPI_DOUBLE, MPI_MAX, ms->comm);
+    const int F = (int)(sizeof(dvr_mpi__sample) / sizeof(double));
+    int c = (int)count * F, *counts = (int *)malloc((size_t)ms->size * sizeof(int));
+    int *offs = (int *)malloc((size_t)ms->size * sizeof(int));
+    ms->nodes = (dvr_mpi__node *)calloc((size_t)(2 * ms->size - 1), sizeof(dvr_mpi__node));
+    ms->boxes = (double *)calloc((size_t)ms->size * 6, sizeof(double));
+    int ok = counts && offs && ms->nodes && ms->boxes;
+    r = dvr_mpi__agree(ms->comm, ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
+                       err);
+    long long all = 0;
+    dvr_mpi__sample *s = NULL;
+    if (r == DVR_OK) {
+        MPI_Allgather(&c, 1, MPI_INT, counts, 1, MPI_INT, ms->comm);
+        for (int q = 0; q < ms->size; q++) offs[q] = (int)all, all += counts[q];
+        s = (dvr_mpi__sample *)malloc((size_t)(all / F + 1) * sizeof *s);
+        r = dvr_mpi__agree(ms->comm, s ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
+                           err);
+    }
+    if (r == DVR_OK) {
+        MPI_Allgatherv(mine, c, MPI_DOUBLE, s, counts, offs, MPI_DOUBLE, ms->comm);
+        if (!(ms->bounds[0] <= ms->bounds[3]))
+            r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: no rank has a vertex with finite coordinates");
+        int at = 0;
+        if (r == DVR_OK) dvr_mpi__split(ms, &at, 0, ms->size, ms->bounds, s, (size_t)(all / F));
+    }
+    free(mine);
+    free(s);
+    free(counts);
+    free(offs);
+    return r;
+}
+
+/* ---- 3: migration --------------------------------------------------------- */
+
+/* The closed box b meets the closed box [lo, hi]. */
+static int dvr_mpi__meets(const double *b, const double lo[3], const double hi[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (hi[a] < b[a] || lo[a] > b[a + 3]) return 0;
+    return 1;
+}
+
+/* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every leaf box the
+   cell's bounding box [lo, hi] touches. */
+static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], int i, int j,
+                           int k, int *range)
+{
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    if (nd->rank >= 0) {
+        if (!dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) return;
+        int *r = range + 6 * nd->rank, c[3] = { i, j, k };
+        for (int a = 0; a < 3; a++) {
+            if (c[a] < r[a]) r[a] = c[a];
+            if (c[a] > r[a + 3]) r[a + 3] = c[a];
+        }
+        return;
+    }
+    if (lo[nd->axis] <= nd->split) dvr_mpi__touch(ms, nd->left, lo, hi, i, j, k, range);
+    if (hi[nd->axis] >= nd->split) dvr_mpi__touch(ms, nd->right, lo, hi, i, j, k, range);
+}
+
+/* A sub-block as it travels: this header, then x, y, z (rectilinear: the axes), the scalar, and the
+   IBLANK if any, each padded to 8 bytes. */
+typedef struct { int kind, type, ni, nj, nk, has_iblank; } dvr_mpi__head;
+
+static size_t dvr_mpi__pad(size_t n) { return (n + 7) & ~(size_t)7; }
+
+static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
+{
+    size_t nv = (size_t)h->ni * h->nj * h->nk, e = h->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    size_t axes = h->kind == DVR_GRID_RECTILINEAR ? (size_t)(h->ni + h->nj + h->nk) : 3 * nv;
+    return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(axes * e) + dvr_mpi__pad(nv * e)
+           + (h->has_iblank ? dvr_mpi__pad(nv * sizeof(int)) : 0);
+}
+
+/* Writes the sub-block of cells r (i0 j0 k0 i1 j1 k1) of grid g at out; returns its size. */
+static size_t dvr_mpi__pack(const dvr_grid *g, const int *r, unsigned char *out)
+{
+    dvr_mpi__head h = { g->kind, g->type, r[3] - r[0] + 2, r[4] - r[1] + 2, r[5] - r[2] + 2, g->iblank != NULL };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, nv = (size_t)h.ni * h.nj * h.nk, at = 0;
+    memcpy(out, &h, sizeof h);
+    at += dvr_mpi__pad(sizeof h);
+    unsigned char *p = out + at;
+    if (g->kind == DVR_GRID_RECTILINEAR) {
+        const void *ax[3] = { g->x, g->y, g->z };
+        int n[3] = { h.ni, h.nj, h.nk };
+        for (int a = 0; a < 3; a++)
+            for (int i = 0; i < n[a]; i++, p += e)
+                memcpy(p, (const unsigned char *)ax[a] + e * ((size_t)g->array_first[a] + (size_t)(r[a] + i)), e);
+        at += dvr_mpi__pad((size_t)(h.ni + h.nj + h.nk) * e);
+    } else {
+        const void *ax[3] = { g->x, g->y, g->z };
+        for (int a = 0; a < 3; a++)
+            for (int k = 0; k < h.nk; k++)
+                for (int j = 0; j < h.nj; j++)
+                    for (int i = 0; i < h.ni; i++, p += e)
+                        memcpy(p, (const unsigned char *)ax[a]
+                                  + e * dvr_mpi__at(g, (size_t)(r[0] + i), (size_t)(r[1] + j), (size_t)(r[2] + k)), e);
+        at += dvr_mpi__pad(3 * nv * e);
+    }
+    p = out + at;
+    for (int k = 0; k < h.nk; k++)
+        for (int j = 0; j < h.nj; j++)
+            for (int i = 0; i < h.ni; i++, p += e)
+                memcpy(p, (const unsigned char *)g->scalar
+                          + e * dvr_mpi__at(g, (size_t)(r[0] + i), (size_t)(r[1] + j), (size_t)(r[2] + k)), e);
+    at += dvr_mpi__pad(nv * e);
+    if (g->iblank) {
+        int *q = (int *)(out + at);
+        for (int k = 0; k < h.nk; k++)
+            for (int j = 0; j < h.nj; j++)
+                for (int i = 0; i < h.ni; i++)
+                    *q++ = g->iblank[dvr_mpi__at(g, (size_t)(r[0] + i), (size_t)(r[1] + j), (size_t)(r[2] + k))];
+        at += dvr_mpi__pad(nv * sizeof(int));
+    }
+    return at;
+}
+
+/* The grid a received sub-block describes (pointing into it). */
+static void dvr_mpi__unpack(const unsigned char *in, dvr_grid *g)
+{
+    dvr_mpi__head h;
+    memcpy(&h, in, sizeof h);
+    size_t e = h.type == DVR_TYPE_FLOAT64 ? 8 : 4, nv = (size_t)h.ni * h.nj * h.nk, at = dvr_mpi__pad(sizeof h);
+    memset(g, 0, sizeof *g);
+    g->kind = (dvr_grid_kind)h.kind;
+    g->type = (dvr_type)h.type;
+    g->ni = h.ni, g->nj = h.nj, g->nk = h.nk;
+    size_t axes = h.kind == DVR_GRID_RECTILINEAR ? 0 : nv;
+    g->x = in + at;
+    g->y = in + at + e * (axes ? nv : (size_t)h.ni);
+    g->z = in + at + e * (axes ? 2 * nv : (size_t)(h.ni + h.nj));
+    at += dvr_mpi__pad((axes ? 3 * nv : (size_t)(h.ni + h.nj + h.nk)) * e);
+    g->scalar = in + at;
+    at += dvr_mpi__pad(nv * e);
+    if (h.has_iblank) g->iblank = (const int *)(const void *)(in + at);
+}
+
+/* The bounding box of cell (i, j, k); 0 if a corner is not finite. */
+static int dvr_mpi__cell_box(const dvr_grid *G, int i, int j, int k, double lo[3], double hi[3])
+{
+    int finite = 1;
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        dvr_mpi__point(G, (size_t)(i + (c & 1)), (size_t)(j + (c >> 1 & 1)), (size_t)(k + (c >> 2)), p);
+        for (int a = 0; a < 3; a++) {
+            finite &= isfinite(p[a]) != 0;
+            if (c == 0 || p[a] < lo[a]) lo[a] = p[a];
+            if (c == 0 || p[a] > hi[a]) hi[a] = p[a];
+        }
+    }
+    return finite;
+}
+
+/* The longest cell diagonal of the local grids. */
+static double dvr_mpi__reach(const dvr_grid *grids, size_t n)
+{
+    double m = 0, lo[3], hi[3];
+    for (size_t g = 0; g < n; g++)
+        for (int k = 0; k + 1 < grids[g].nk; k++)
+            for (int j = 0; j + 1 < grids[g].nj; j++)
+                for (int i = 0; i + 1 < grids[g].ni; i++)
+                    if (dvr_mpi__cell_box(&grids[g], i, j, k, lo, hi)) {
+                        double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
+                                        + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+                        if (d > m) m = d;
+                    }
+    return m;
+}
+
+/* Cell ranges of every local grid for every rank (6 ints each; i0 > i1: none). */
+static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size_t n)
+{
+    int P = ms->size, *range = (int *)malloc(n * (size_t)P * 6 * sizeof(int) + 1);
+    for (size_t g = 0; range && g < n; g++) {
+        const dvr_grid *G = &grids[g];
+        int *rg = range + 6 * (size_t)P * g;
+        for (int q = 0; q < P; q++) {
+            int *r = rg + 6 * q;
+            r[0] = r[1] = r[2] = INT32_MAX;
+            r[3] = r[4] = r[5] = -1;
+        }
+        for (int k = 0; k + 1 < G->nk; k++)
+            for (int j = 0; j + 1 < G->nj; j++)
+                for (int i = 0; i + 1 < G->ni; i++) {
+                    double lo[3], hi[3];
+                    if (!dvr_mpi__cell_box(G, i, j, k, lo, hi)) continue;
+                    for (int a = 0; a < 3; a++) lo[a] -= ms->reach, hi[a] += ms->reach;
+                    dvr_mpi__touch(ms, 0, lo, hi, i, j, k, rg);
+                }
+    }
+    return range;
+}
+
+/* Every local grid's sub-blocks to the ranks whose boxes they touch; the received ones become this
+   rank's grids. */
+static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+{
+    int P = ms->size;
+    int *range = dvr_mpi__ranges(ms, grids, n), *scount = (int *)calloc((size_t)P, sizeof(int));
+    int *rcount = (int *)calloc((size_t)P, sizeof(int)), *soff = (int *)calloc((size_t)P, sizeof(int));
+    int *roff = (int *)calloc((size_t)P, sizeof(int)), *nblocks = (int *)calloc((size_t)P, sizeof(int));
+    size_t *bytes = (size_t *)calloc((size_t)P, sizeof(size_t));
+    unsigned char *send = NULL;
+    dvr_result r = range && scount && rcount && soff && roff && nblocks && bytes ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (size_t g = 0; r == DVR_OK && g < n; g++)
+        for (int q = 0; q < P; q++) {
+            const int *c = range + 6 * ((size_t)P * g + (size_t)q);
+            if (c[0] > c[3]) continue;
+            dvr_mpi__head h = { grids[g].kind, grids[g].type, c[3] - c[0] + 2, c[4] - c[1] + 2, c[5] - c[2] + 2,
+                                grids[g].iblank != NULL };
+            bytes[q] += dvr_mpi__block_bytes(&h);
+            uint64_t cells = (uint64_t)(c[3] - c[0] + 1) * (uint64_t)(c[4] - c[1] + 1) * (uint64_t)(c[5] - c[2] + 1);
+            if (q == ms->rank) ms->stats.cells_kept += cells;
+            else ms->stats.cells_sent += cells;
+        }
+    size_t total = 0;
+    for (int q = 0; r == DVR_OK && q < P; q++) {
+        if (bytes[q] > (size_t)INT32_MAX || total > (size_t)INT32_MAX - bytes[q])
+            r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: more than 2 GiB of blocks for one exchange");
+        else soff[q] = (int)total, scount[q] = (int)bytes[q], total += bytes[q];
+    }
+    if (r == DVR_OK && !(send = (unsigned char *)malloc(total + 1)))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (int q = 0; r == DVR_OK && q < P; q++) {
+        size_t at = (size_t)soff[q];
+        for (size_t g = 0; g < n; g++) {
+            const int *c = range + 6 * ((size_t)P * g + (size_t)q);
+            if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
+        }
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r == DVR_OK) {
+        MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
+        long long in = 0;
+        for (int q = 0; q < P; q++) roff[q] = (int)in, in += rcount[q];
+        if (in > INT32_MAX) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: more than 2 GiB of blocks to receive");
+        else if (!(ms->storage = (unsigned char *)malloc((size_t)in + 8)))
+            r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+        r = dvr_mpi__agree(ms->comm, r, err);
+        if (r == DVR_OK) {
+            MPI_Alltoallv(send, scount, soff, MPI_BYTE, ms->storage, rcount, roff, MPI_BYTE, ms->comm);
+            ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
+            ms->stats.bytes_received = (size_t)(in - rcount[ms->rank]);
+            size_t count = 0;
+            for (size_t at = 0; at < (size_t)in; count++) {
+                dvr_mpi__head h;
+                memcpy(&h, ms->storage + at, sizeof h);
+                at += dvr_mpi__block_bytes(&h);
+            }
+            ms->grids = (dvr_grid *)calloc(count + 1, sizeof(dvr_grid));
+            if (!ms->grids) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+            for (size_t at = 0; ms->grids && at < (size_t)in; ms->grid_count++) {
+                dvr_mpi__unpack(ms->storage + at, &ms->grids[ms->grid_count]);
+                dvr_mpi__head h;
+                memcpy(&h, ms->storage + at, sizeof h);
+                at += dvr_mpi__block_bytes(&h);
+            }
+        }
+    }
+    free(range);
+    free(scount);
+    free(rcount);
+    free(soff);
+    free(roff);
+    free(nblocks);
+    free(bytes);
+    free(send);
+    return r;
+}
+
+DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
+{
+    if (!ms) return;
+    dvr_scene_destroy(ms->scene);
+    free(ms->nodes);
+    free(ms->boxes);
+    free(ms->grids);
+    free(ms->storage);
+    free(ms);
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids, size_t grid_count,
+                                            const dvr_scene_desc *desc, dvr_mpi_scene **out, dvr_error *err)
+{
+    dvr_result r = DVR_OK;
+    if (!out) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: out is NULL");
+    else *out = NULL;
+    for (size_t g = 0; r == DVR_OK && g < grid_count; g++)
+        if (grids[g].kind != DVR_GRID_CURVILINEAR && grids[g].kind != DVR_GRID_RECTILINEAR)
+            r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: only curvilinear and rectilinear grids are "
+                              "distributed in this version");
+    if (r == DVR_OK && grid_count && !grids) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: grids is NULL");
+    if (r == DVR_OK && grid_count) {         /* each grid checked as dvr_scene_create checks it */
+        dvr_scene_desc d;
+        memset(&d, 0, sizeof d);
+        d.grids = grids;
+        d.grid_count = grid_count;
+        d.kdtree_leaf_size = -1;
+        dvr_scene *probe = NULL;
+        r = dvr_scene_create(&d, &probe, err);
+        dvr_scene_destroy(probe);
+    }
+    dvr_mpi_scene *ms = r == DVR_OK ? (dvr_mpi_scene *)calloc(1, sizeof *ms) : NULL;
+    if (r == DVR_OK && !ms) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    r = dvr_mpi__agree(comm, r, err);
+    if (r != DVR_OK) {
+        free(ms);
+        return r;
+    }
+    ms->comm = comm;
+    MPI_Comm_rank(comm, &ms->rank);
+    MPI_Comm_size(comm, &ms->size);
+    double t0 = dvr_mpi__now();
+    r = dvr_mpi__decompose(ms, grids, grid_count, err);
+    double t1 = dvr_mpi__now();
+    if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
+    double t2 = dvr_mpi__now();
+    if (r == DVR_OK && ms->grid_count) {
+        dvr_scene_desc d;
+        if (desc) d = *desc;
+        else memset(&d, 0, sizeof d);
+        d.grids = ms->grids;
+        d.grid_count = ms->grid_count;
+        r = dvr_scene_create(&d, &ms->scene, err);
+    }
+    r = dvr_mpi__agree(comm, r, err);
+    if (r != DVR_OK) {
+        dvr_mpi_scene_destroy(ms);
+        return r;
+    }
+    memcpy(ms->stats.box, ms->boxes + 6 * ms->rank, sizeof ms->stats.box);
+    ms->stats.seconds_decompose = t1 - t0;
+    ms->stats.seconds_migrate = t2 - t1;
+    ms->stats.seconds_scene = dvr_mpi__now() - t2;
+    *out = ms;
+    return DVR_OK;
+}
+
+/* ---- 4, 5: render, composite -------------------------------------------- */
+
+/* The ranks front to back for the view: at a split, the child on the eye's side first. */
+static void dvr_mpi__order(const dvr_mpi_scene *ms, int v, const double eye[3], const double dir[3], int ortho,
+                           int *order, int *n)
+{
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    if (nd->rank >= 0) {
+        order[(*n)++] = nd->rank;
+        return;
+    }
+    int left_first = ortho ? dir[nd->axis] > 0 : eye[nd->axis] < nd->split;
+    dvr_mpi__order(ms, left_first ? nd->left : nd->right, eye, dir, ortho, order, n);
+    dvr_mpi__order(ms, left_first ? nd->right : nd->left, eye, dir, ortho, order, n);
+}
+
+/* The eye (perspective) and the viewing direction in world coordinates, as dvr.h places them: the
+   view box's centre moved to the origin, rotated about X, then Y, then Z, the eye at (0, 0,
+   eye_distance) after the translation, looking down -z. */
+static void dvr_mpi__eye(const dvr_view *v, const double box[6], double eye[3], double dir[3])
+{
+    const double deg = 3.14159265358979323846 / 180.0;
+    double cx = cos(v->rotate[0] * deg), sx = sin(v->rotate[0] * deg), cy = cos(v->rotate[1] * deg);
+    double sy = sin(v->rotate[1] * deg), cz = cos(v->rotate[2] * deg), sz = sin(v->rotate[2] * deg);
+    double R[9] = { cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx, sz * cy, sz * sy * sx + cz * cx,
+                    sz * sy * cx - cz * sx, -sy, cy * sx, cy * cx };
+    double d = 0, c[3];
+    for (int i = 0; i < 3; i++) {
+        c[i] = 0.5 * (box[i] + box[i + 3]);
+        d += (box[i + 3] - box[i]) * (box[i + 3] - box[i]);
+    }
+    double eo = v->eye_distance > 0 ? v->eye_distance : 2.0 * sqrt(d), A = eo - v->translate[2];
+    for (int i = 0; i < 3; i++) {
+        eye[i] = c[i] - R[i] * v->translate[0] - R[3 + i] * v->translate[1] + R[6 + i] * A;
+        dir[i] = -R[6 + i];
+    }
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
+                                      dvr_mpi_stats *stats, dvr_error *err)
+{
+    if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
+    dvr_result r = DVR_OK;
+    if (!desc) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: desc is NULL");
+    else if (root < 0 || root >= ms->size) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: root out of range");
+    else if (desc->preview != DVR_PREVIEW_OFF)
+        r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: previews are not distributed in this version");
+    else if (ms->rank == root && (!image || !image->rgba || image->width < 1 || image->height < 1))
+        r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
+    int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r != DVR_OK) return r;
+    MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
+    size_t np = (size_t)wh[0] * (size_t)wh[1];
+    double t0 = dvr_mpi__now();
+
+    /* 4: this rank's part, the view framed on the global Vbb */
+    dvr_render_desc rd = *desc;
+    double vbb[6], *box = ms->boxes + 6 * ms->rank;
+    memcpy(vbb, ms->bounds, sizeof vbb);
+    int empty = ms->scene == NULL;
+    for (int a = 0; a < 3; a++) {
+        if (desc->view.has_restrict_box) {
+            if (desc->view.restrict_box[a] > vbb[a]) vbb[a] = desc->view.restrict_box[a];
+            if (desc->view.restrict_box[a + 3] < vbb[a + 3]) vbb[a + 3] = desc->view.restrict_box[a + 3];
+        }
+    }
+    rd.view.has_view_box = 1;
+    memcpy(rd.view.view_box, vbb, sizeof vbb);
+    rd.view.has_restrict_box = 1;
+    for (int a = 0; a < 3; a++) {
+        rd.view.restrict_box[a] = box[a] > vbb[a] ? box[a] : vbb[a];
+        rd.view.restrict_box[a + 3] = box[a + 3] < vbb[a + 3] ? box[a + 3] : vbb[a + 3];
+        if (!(rd.view.restrict_box[a] < rd.view.restrict_box[a + 3])) empty = 1;
+    }
+    if (!empty) {                            /* the restrict box must meet this rank's scene */
+        dvr_scene_info in;
+        dvr_scene_get_info(ms->scene, &in);
+        for (int a = 0; a < 3; a++)
+            if (!((rd.view.restrict_box[a] > in.bounds[a] ? rd.view.restrict_box[a] : in.bounds[a])
+                  < (rd.view.restrict_box[a + 3] < in.bounds[a + 3] ? rd.view.restrict_box[a + 3] : in.bounds[a + 3])))
+                empty = 1;
+    }
+    if (rd.transparency_epsilon == 0) rd.transparency_epsilon = -1;
+    float *mine = ms->rank == root ? image->rgba : (image && image->rgba && image->width == wh[0]
+                                                    && image->height == wh[1] ? image->rgba : NULL);
+    int own = mine == NULL;
+    if (own && !(mine = (float *)malloc(np * 4 * sizeof(float) + 16)))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    if (r == DVR_OK) {
+        dvr_image im = { wh[0], wh[1], mine };
+        if (empty) memset(mine, 0, np * 4 * sizeof(float));
+        else r = dvr_render(ms->scene, &rd, &im, NULL, err);
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    double t1 = dvr_mpi__now();
+
+    /* 5: the rectangle of non-empty pixels, gathered to the root and composited in view order */
+    int rect[4] = { wh[0], wh[1], -1, -1 };     /* x0, y0, x1, y1 (inclusive) */
+    for (size_t p = 0; r == DVR_OK && p < np; p++) {
+        const float *c = mine + 4 * p;
+        if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) continue;
+        int x = (int)(p % (size_t)wh[0]), y = (int)(p / (size_t)wh[0]);
+        if (x < rect[0]) rect[0] = x;
+        if (y < rect[1]) rect[1] = y;
+        if (x > rect[2]) rect[2] = x;
+        if (y > rect[3]) rect[3] = y;
+    }
+    int rw = rect[2] >= rect[0] ? rect[2] - rect[0] + 1 : 0, rh = rect[3] >= rect[1] ? rect[3] - rect[1] + 1 : 0;
+    long long cnt = 4LL * rw * rh;
+    float *part = NULL;
+    if (r == DVR_OK && cnt > INT32_MAX) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image part over 2^31 floats");
+    if (r == DVR_OK && ms->rank != root && !(part = (float *)malloc((size_t)cnt * sizeof(float) + 16)))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (int y = 0; part && y < rh; y++)
+        memcpy(part + 4 * (size_t)y * (size_t)rw, mine + 4 * ((size_t)(rect[1] + y) * (size_t)wh[0] + (size_t)rect[0]),
+               4 * (size_t)rw * sizeof(float));
+    int *rects = ms->rank == root ? (int *)malloc((size_t)ms->size * 4 * sizeof(int)) : NULL;
+    int *counts = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
+    int *offs = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
+    int *order = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
+    if (r == DVR_OK && ms->rank == root && (!rects || !counts || !offs || !order))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r == DVR_OK) {
+        int mr[4] = { rect[0], rect[1], rw, rh };
+        MPI_Gather(mr, 4, MPI_INT, rects, 4, MPI_INT, root, ms->comm);
+        float *parts = NULL;
+        long long total = 0;
+        if (ms->rank == root) {
+            for (int q = 0; q < ms->size; q++) {
+                counts[q] = q == root ? 0 : 4 * rects[4 * q + 2] * rects[4 * q + 3];
+                offs[q] = (int)total;
+                total += counts[q];
+            }
+            if (total > INT32_MAX || !(parts = (float *)malloc((size_t)total * sizeof(float) + 16)))
+                r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the parts");
+        }
+        int go = r == DVR_OK;
+        MPI_Bcast(&go, 1, MPI_INT, root, ms->comm);
+        if (go) {
+            MPI_Gatherv(part, ms->rank == root ? 0 : (int)cnt, MPI_FLOAT, parts, counts, offs, MPI_FLOAT, root,
+                        ms->comm);
+            ms->stats.composite_bytes_sent = ms->rank == root ? (size_t)total * sizeof(float)
+                                                              : (size_t)cnt * sizeof(float);
+        }
+        if (go && ms->rank == root) {         /* front to back: C += T * c, T *= 1 - a */
+            double eye[3], dir[3];
+            int n = 0;
+            dvr_mpi__eye(&desc->view, vbb, eye, dir);
+            dvr_mpi__order(ms, 0, eye, dir, desc->view.projection == DVR_PROJECTION_ORTHOGRAPHIC, order, &n);
+            float *acc = (float *)calloc(np * 4 + 4, sizeof(float));
+            if (!acc) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+            for (int o = 0; acc && o < n; o++) {
+                int q = order[o], *qr = rects + 4 * q;
+                const float *src = q == root ? NULL : parts + offs[q];
+                for (int y = 0; y < qr[3]; y++)
+                    for (int x = 0; x < qr[2]; x++) {
+                        size_t p = (size_t)(qr[1] + y) * (size_t)wh[0] + (size_t)(qr[0] + x);
+                        const float *c = src ? src + 4 * ((size_t)y * (size_t)qr[2] + (size_t)x) : mine + 4 * p;
+                        float *d = acc + 4 * p, t = 1 - d[3];
+                        for (int k = 0; k < 4; k++) d[k] += t * c[k];
+                    }
+            }
+            if (acc) memcpy(image->rgba, acc, np * 4 * sizeof(float));
+            free(acc);
+        }
+        free(parts);
+        r = dvr_mpi__agree(ms->comm, r, err);
+    }
+    free(part);
+    free(rects);
+    free(counts);
+    free(offs);
+    free(order);
+    if (own) free(mine);
+    ms->stats.seconds_render = t1 - t0;
+    ms->stats.seconds_composite = dvr_mpi__now() - t1;
+    if (stats) *stats = ms->stats;
+    return r;
+}
+
+#endif /* DVR_IMPLEMENTATION */
