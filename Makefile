@@ -27,7 +27,7 @@ HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi)
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi)
 fortran: $(FORTRAN)
 
 $(B):
@@ -52,6 +52,9 @@ $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
 
 $(B)/%: examples/%.c $(HDR) tools/dvr_io.h | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/dvr_mpi: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h tools/dvr_mpi.h $(HDR) | $(B) stb
+	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -DDVR_CLI_MPI -I. -I$(dir $(STB_DIR)) -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)

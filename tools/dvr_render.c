@@ -11,7 +11,12 @@
    "dvr: ..." on stderr), 2 bad usage (the same, for the command line).
 
    cc -std=c99 -O2 -I. tools/dvr_render.c -o build/dvr -lm -lpthread
-   (stb_image_write.h from /usr/include/stb, Debian package libstb-dev) */
+   (stb_image_write.h from /usr/include/stb, Debian package libstb-dev)
+
+   Built with mpicc and -DDVR_CLI_MPI it is build/dvr_mpi: `mpirun -n N build/dvr_mpi` takes the
+   same options; every rank reads the Plot3D files and keeps blocks rank, rank + N, ...; the
+   grids are redistributed and rendered by tools/dvr_mpi.h, and rank 0 writes --out, --rgba and
+   --stats. Not distributed yet: meshes (--vtk, --off, --ugrid, --surface), --preview, --info. */
 #ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L   /* clock_gettime */
 #endif
@@ -20,6 +25,9 @@
 #include "dvr.h"
 #include "demo_scene.h"
 #include "dvr_io.h"
+#ifdef DVR_CLI_MPI               /* build/dvr_mpi: the same program, sort-last over MPI */
+#include "dvr_mpi.h"
+#endif
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -120,6 +128,7 @@ typedef struct cli_options {
     int input_count;
     int threads;                    /* 1 .. 256 (resolved from the CPUs if not given) */
     int rule;                       /* --integrate: a dvr_segment_rule */
+    double epsilon;                 /* --transparency-epsilon (0: the default) */
     int transform;                  /* --transform: a dvr_transform */
     const char *function_name;      /* as given, or the default's name */
     cli_scalar_kind scalar_kind;
@@ -345,6 +354,17 @@ static int cli_opt_restrict(const cli_option *opt, const char *value, cli_option
     return 0;
 }
 
+static int cli_opt_epsilon(const cli_option *opt, const char *value, cli_options *o)
+{
+    double e;
+    if (cli_parse_double(value, &e) && e < 1 && e != 0) {
+        o->epsilon = e;
+        return 0;
+    }
+    return cli_usage_error("%s: expected a number below 1, not 0 (negative: never stop early), got '%s'",
+                           opt->name, value);
+}
+
 static int cli_opt_background(const cli_option *opt, const char *value, cli_options *o)
 {
     if (cli_parse_unit_list(value, o->background, 3)) return 0;
@@ -563,6 +583,9 @@ static const cli_option cli_option_table[] = {
               "the transfer function at the mean of the two end values;\n"
               "faster, misses narrow features), table (exact with Psi\n"
               "from a table)" },
+    { "--transparency-epsilon", "E", CLI_CUSTOM, .handle = cli_opt_epsilon,
+      .help = "a pixel stops when its remaining transparency falls below\n"
+              "E (default 1/1024; negative: never stop early)" },
     { "--transform", "T", CLI_CHOICE, CLI_FIELD(transform), .choices = cli_transforms,
       .help = "stable (default; the paper's, set up in double),\n"
               "stable-float or standard (eye at the origin, in float):\n"
@@ -1533,6 +1556,82 @@ static int cli_write_outputs(const cli_options *o, cli_state *s, const dvr_image
     return rc;
 }
 
+#ifdef DVR_CLI_MPI
+/* Every rank's rc, agreed: the largest (an error anywhere stops all). */
+static int cli_agree(int rc)
+{
+    int all = rc;
+    MPI_Allreduce(&rc, &all, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return all;
+}
+
+static int cli_run_mpi(const cli_options *o, cli_state *s)
+{
+    int rank, size, rc = 0;
+    dvr_error err;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (o->input_count || o->preview || o->info || o->demo || !o->xyz_path)
+        return cli_usage_error("dvr_mpi: needs --xyz; --vtk, --off, --ugrid, --surface, --demo, --preview and "
+                               "--info are not distributed in this version");
+    if ((rc = cli_agree(cli_load_plot3d(o, s)))) return rc;
+    dvr_scene_desc sd;                          /* every grid, for the transfer function's range */
+    memset(&sd, 0, sizeof sd);
+    sd.grids = s->grids;
+    sd.grid_count = s->grid_count;
+    sd.kdtree_leaf_size = -1;
+    if (dvr_scene_create(&sd, &s->scene, &err) != DVR_OK) {
+        s->scene = NULL;
+        rc = cli_error("%s", err.message);
+    }
+    if ((rc = cli_agree(rc)) || (rc = cli_agree(cli_load_tf(o, s)))) return rc;
+    dvr_grid *mine = (dvr_grid *)calloc(s->grid_count + 1, sizeof *mine);
+    size_t n = 0;
+    for (size_t b = (size_t)rank; mine && b < s->grid_count; b += (size_t)size) mine[n++] = s->grids[b];
+    dvr_mpi_scene *ms = NULL;
+    double t0 = cli_seconds();
+    memset(&sd, 0, sizeof sd);
+    sd.thread_count = o->threads;
+    rc = cli_agree(mine ? 0 : cli_error("out of memory"));
+    if (!rc && dvr_mpi_scene_create(MPI_COMM_WORLD, mine, n, &sd, &ms, &err) != DVR_OK)
+        rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
+    free(mine);
+    s->t_scene = cli_seconds() - t0;
+    dvr_image image = { o->width, o->height, NULL };
+    if (!rc && rank == 0 && !(s->rgba = image.rgba = (float *)malloc((size_t)o->width * o->height * 4 * sizeof(float))))
+        rc = cli_error("out of memory for the image");
+    if ((rc = cli_agree(rc))) {
+        dvr_mpi_scene_destroy(ms);
+        return rc;
+    }
+    dvr_render_desc rd;
+    memset(&rd, 0, sizeof rd);
+    rd.view = o->view;
+    rd.view.transform = (dvr_transform)o->transform;
+    rd.tf.points = s->tf;
+    rd.tf.point_count = s->tf_count;
+    rd.thread_count = o->threads;
+    rd.segment_rule = (dvr_segment_rule)o->rule;
+    rd.transparency_epsilon = o->epsilon;
+    dvr_mpi_stats ms_stats;
+    t0 = cli_seconds();
+    if (dvr_mpi_render(ms, &rd, rank == 0 ? &image : NULL, 0, &ms_stats, &err) != DVR_OK)
+        rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
+    s->t_render = cli_seconds() - t0;
+    dvr_mpi_scene_destroy(ms);
+    if (!rc && rank == 0) {
+        dvr_render_stats st;
+        memset(&st, 0, sizeof st);
+        st.width = o->width;
+        st.height = o->height;
+        st.seconds_total = s->t_render;
+        st.threads = o->threads;
+        rc = cli_write_outputs(o, s, &image, &st, 0, 0);
+    }
+    return cli_agree(rc);
+}
+#endif
+
 /* ---- main ---------------------------------------------------------------- */
 static int cli_run(const cli_options *o, cli_state *s)
 {
@@ -1589,6 +1688,7 @@ static int cli_run(const cli_options *o, cli_state *s)
     rd.tf.point_count = s->tf_count;
     rd.thread_count = o->threads;
     rd.segment_rule = (dvr_segment_rule)o->rule;
+    rd.transparency_epsilon = o->epsilon;
     rd.view.transform = (dvr_transform)o->transform;
     progress.start = cli_seconds();
     progress.shown = 0;
@@ -1631,13 +1731,24 @@ int main(int argc, char **argv)
     cli_state state;
     int stop, rc;
 
+#ifdef DVR_CLI_MPI
+    MPI_Init(&argc, &argv);
+#endif
     rc = cli_parse_args(argc, argv, &opts, &stop);
     if (!rc && !stop) {
         memset(&state, 0, sizeof state);
         state.t_start = cli_seconds();
+#ifdef DVR_CLI_MPI
+        rc = cli_run_mpi(&opts, &state);
+        (void)cli_run;
+#else
         rc = cli_run(&opts, &state);
+#endif
         cli_state_free(&state);
     }
+#ifdef DVR_CLI_MPI
+    MPI_Finalize();
+#endif
     /* --help, --version, --info write to stdout: a full disk is an error too */
     if ((fflush(stdout) != 0 || ferror(stdout)) && !rc)
         rc = cli_error("cannot write to standard output");
