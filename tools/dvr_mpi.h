@@ -657,28 +657,14 @@ static void dvr_mpi__eye(const dvr_view *v, const double box[6], double eye[3], 
     }
 }
 
-DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
-                                      dvr_mpi_stats *stats, dvr_error *err)
+/* This rank's render description: the view framed on the global Vbb (vbb, out), its box as the
+   restrict box, no early termination unless asked. Returns 1 if the box holds nothing to draw. */
+static int dvr_mpi__part_desc(const dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_render_desc *out,
+                              double vbb[6])
 {
-    if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
-    dvr_result r = DVR_OK;
-    if (!desc) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: desc is NULL");
-    else if (root < 0 || root >= ms->size) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: root out of range");
-    else if (desc->preview != DVR_PREVIEW_OFF)
-        r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: previews are not distributed in this version");
-    else if (ms->rank == root && (!image || !image->rgba || image->width < 1 || image->height < 1))
-        r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
-    int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
-    r = dvr_mpi__agree(ms->comm, r, err);
-    if (r != DVR_OK) return r;
-    MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
-    size_t np = (size_t)wh[0] * (size_t)wh[1];
-    double t0 = dvr_mpi__now();
-
-    /* 4: this rank's part, the view framed on the global Vbb */
     dvr_render_desc rd = *desc;
-    double vbb[6], *box = ms->boxes + 6 * ms->rank;
-    memcpy(vbb, ms->bounds, sizeof vbb);
+    const double *box = ms->boxes + 6 * ms->rank;
+    memcpy(vbb, ms->bounds, 6 * sizeof(double));
     int empty = ms->scene == NULL;
     for (int a = 0; a < 3; a++) {
         if (desc->view.has_restrict_box) {
@@ -687,7 +673,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         }
     }
     rd.view.has_view_box = 1;
-    memcpy(rd.view.view_box, vbb, sizeof vbb);
+    memcpy(rd.view.view_box, vbb, 6 * sizeof(double));
     rd.view.has_restrict_box = 1;
     for (int a = 0; a < 3; a++) {
         rd.view.restrict_box[a] = box[a] > vbb[a] ? box[a] : vbb[a];
@@ -703,20 +689,17 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
                 empty = 1;
     }
     if (rd.transparency_epsilon == 0) rd.transparency_epsilon = -1;
-    float *mine = ms->rank == root ? image->rgba : (image && image->rgba && image->width == wh[0]
-                                                    && image->height == wh[1] ? image->rgba : NULL);
-    int own = mine == NULL;
-    if (own && !(mine = (float *)malloc(np * 4 * sizeof(float) + 16)))
-        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    if (r == DVR_OK) {
-        dvr_image im = { wh[0], wh[1], mine };
-        if (empty) memset(mine, 0, np * 4 * sizeof(float));
-        else r = dvr_render(ms->scene, &rd, &im, NULL, err);
-    }
-    r = dvr_mpi__agree(ms->comm, r, err);
-    double t1 = dvr_mpi__now();
+    *out = rd;
+    return empty;
+}
 
-    /* 5: the rectangle of non-empty pixels, gathered to the root and composited in view order */
+/* Step 5: the rectangle of this rank's non-empty pixels (mine, w x h), gathered to the root and
+   composited there front to back in the tree's order for the view, into image. */
+static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const int wh[2], int root,
+                                     const dvr_render_desc *desc, const double vbb[6], dvr_image *image,
+                                     dvr_result r, dvr_error *err)
+{
+    size_t np = (size_t)wh[0] * (size_t)wh[1];
     int rect[4] = { wh[0], wh[1], -1, -1 };     /* x0, y0, x1, y1 (inclusive) */
     for (size_t p = 0; r == DVR_OK && p < np; p++) {
         const float *c = mine + 4 * p;
@@ -794,6 +777,46 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     free(counts);
     free(offs);
     free(order);
+    return r;
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
+                                      dvr_mpi_stats *stats, dvr_error *err)
+{
+    if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
+    dvr_result r = DVR_OK;
+    if (!desc) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: desc is NULL");
+    else if (root < 0 || root >= ms->size) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: root out of range");
+    else if (desc->preview != DVR_PREVIEW_OFF)
+        r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: previews are not distributed in this version");
+    else if (ms->rank == root && (!image || !image->rgba || image->width < 1 || image->height < 1))
+        r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
+    int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r != DVR_OK) return r;
+    MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
+    size_t np = (size_t)wh[0] * (size_t)wh[1];
+    double t0 = dvr_mpi__now();
+
+    /* 4: this rank's part, the view framed on the global Vbb */
+    dvr_render_desc rd;
+    double vbb[6];
+    int empty = dvr_mpi__part_desc(ms, desc, &rd, vbb);
+    float *mine = ms->rank == root ? image->rgba : (image && image->rgba && image->width == wh[0]
+                                                    && image->height == wh[1] ? image->rgba : NULL);
+    int own = mine == NULL;
+    if (own && !(mine = (float *)malloc(np * 4 * sizeof(float) + 16)))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    if (r == DVR_OK) {
+        dvr_image im = { wh[0], wh[1], mine };
+        if (empty) memset(mine, 0, np * 4 * sizeof(float));
+        else r = dvr_render(ms->scene, &rd, &im, NULL, err);
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    double t1 = dvr_mpi__now();
+
+    /* 5 */
+    r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
     if (own) free(mine);
     ms->stats.seconds_render = t1 - t0;
     ms->stats.seconds_composite = dvr_mpi__now() - t1;
