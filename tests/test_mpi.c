@@ -103,7 +103,19 @@ static size_t mine(const dvr_grid *all, size_t n, dvr_grid *out)
     return m;
 }
 
-/* One node's image of all the grids (on rank 0), against the distributed one. */
+/* Every grid's scalars, in place: v -> 0.8 v + 0.1 (a time step). */
+static void step_scalars(const dvr_grid *all, size_t n)
+{
+    for (size_t g = 0; g < n; g++) {
+        size_t nv = (size_t)all[g].ni * all[g].nj * all[g].nk;
+        for (size_t v = 0; v < nv; v++)
+            if (all[g].type == DVR_TYPE_FLOAT64) ((double *)(uintptr_t)all[g].scalar)[v] = 0.8 * ((const double *)all[g].scalar)[v] + 0.1;
+            else ((float *)(uintptr_t)all[g].scalar)[v] = 0.8f * ((const float *)all[g].scalar)[v] + 0.1f;
+    }
+}
+
+/* One node's image of all the grids (on rank 0), against the distributed one; then a scalar time
+   step (dvr_mpi_update_scalars: no topology travels) against a new one-node scene. */
 static void compare(const char *what, const dvr_grid *all, size_t n, int views)
 {
     dvr_grid my[16];
@@ -138,6 +150,35 @@ static void compare(const char *what, const dvr_grid *all, size_t n, int views)
         for (size_t i = 0; i < W * H * 4; i++) sum += b[i];
         CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
                   v, size, d, sum);
+    }
+    if (ms) {
+        dvr_mpi_stats st0, st;
+        dvr_mpi_render(ms, &(dvr_render_desc){ .tf = { tf, 4 } }, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st0, &err);
+        step_scalars(all, n);
+        r = dvr_mpi_update_scalars(ms, NULL, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s: update: %s", what, err.message);
+        size_t scalar_bytes = 0, block_bytes = st0.bytes_sent;
+        for (size_t g = 0; g < m; g++) scalar_bytes += (size_t)my[g].ni * my[g].nj * my[g].nk * (my[g].type ? 8 : 4);
+        CHECK_MSG(st.bytes_sent < block_bytes || block_bytes == 0, "%s: a scalar step sent %zu bytes, the blocks %zu",
+                  what, st.bytes_sent, block_bytes);
+        if (rank == 0) printf("%s, %d ranks: rank 0 sent %zu bytes of blocks, %zu of scalars for a time step\n", what,
+                              size, block_bytes, st.bytes_sent);
+        dvr_render_desc rd = desc_for(0);
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s: render after the update: %s", what, err.message);
+        if (rank == 0) {
+            dvr_scene *fresh = NULL;
+            dvr_scene_desc sd;
+            memset(&sd, 0, sizeof sd);
+            sd.grids = all;
+            sd.grid_count = n;
+            CHECK(dvr_scene_create(&sd, &fresh, &err) == DVR_OK);
+            CHECK(fresh && dvr_render(fresh, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+            double d = maxdiff(a, b, W * H * 4);
+            CHECK_MSG(d <= 1e-5, "%s: after a scalar step, %d ranks: largest difference %.3g", what, size, d);
+            dvr_scene_destroy(fresh);
+        }
+        (void)scalar_bytes;
     }
     free(a);
     free(b);
@@ -223,7 +264,7 @@ static void test_bluntfin_blocks(void)
     dvr_error err;
     FILE *f = fopen(px, "rb");
     if (!f) {                                    /* the checks below: 2 reads, compare()'s */
-        SKIP(rank == 0 ? 13 : 6, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
+        SKIP(rank == 0 ? 18 : 8, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
         return;
     }
     fclose(f);

@@ -88,6 +88,13 @@ DVR_MPI_API dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
 DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_desc *desc, dvr_image *image,
                                       int root, dvr_mpi_stats *stats, dvr_error *err);
 
+/* Collective, a scalar-only time step: each rank's grids take new scalars (scalars[g] for its grid
+   g, same layout; NULL, or a NULL entry: the same array as at creation, new contents). Only the
+   scalars of the sub-blocks travel (stats->bytes_sent: this step's), each rank's scene is updated
+   in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene. */
+DVR_MPI_API dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *scene, const void *const *scalars,
+                                              dvr_mpi_stats *stats, dvr_error *err);
+
 DVR_MPI_API void dvr_mpi_scene_destroy(dvr_mpi_scene *scene);
 
 #ifdef __cplusplus
@@ -126,6 +133,9 @@ struct dvr_mpi_scene {
     dvr_grid *grids;
     size_t grid_count;
     unsigned char *storage;      /* the received blocks, which the grids point into */
+    dvr_grid *local;             /* the grids this rank passed (for scalar updates) */
+    size_t local_count;
+    int *range;                  /* per local grid and rank: the cells sent (dvr_mpi__ranges) */
     dvr_mpi_stats stats;
 };
 
@@ -483,7 +493,11 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     int *roff = (int *)calloc((size_t)P, sizeof(int)), *nblocks = (int *)calloc((size_t)P, sizeof(int));
     size_t *bytes = (size_t *)calloc((size_t)P, sizeof(size_t));
     unsigned char *send = NULL;
-    dvr_result r = range && scount && rcount && soff && roff && nblocks && bytes ? DVR_OK
+    ms->range = range;
+    ms->local = (dvr_grid *)malloc((n + 1) * sizeof(dvr_grid));
+    if (ms->local && n) memcpy(ms->local, grids, n * sizeof(dvr_grid));
+    ms->local_count = n;
+    dvr_result r = range && scount && rcount && soff && roff && nblocks && bytes && ms->local ? DVR_OK
                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++)
         for (int q = 0; q < P; q++) {
@@ -540,7 +554,6 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
             }
         }
     }
-    free(range);
     free(scount);
     free(rcount);
     free(soff);
@@ -559,6 +572,8 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     free(ms->boxes);
     free(ms->grids);
     free(ms->storage);
+    free(ms->local);
+    free(ms->range);
     free(ms);
 }
 
@@ -617,6 +632,80 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     ms->stats.seconds_scene = dvr_mpi__now() - t2;
     *out = ms;
     return DVR_OK;
+}
+
+/* The scalars of sub-block c of grid g, packed at out; returns their bytes. */
+static size_t dvr_mpi__pack_scalars(const dvr_grid *g, const void *scalar, const int *c, unsigned char *out)
+{
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0;
+    for (int k = c[2]; k <= c[5] + 1; k++)
+        for (int j = c[1]; j <= c[4] + 1; j++)
+            for (int i = c[0]; i <= c[3] + 1; i++, at += e)
+                memcpy(out + at, (const unsigned char *)scalar + e * dvr_mpi__at(g, (size_t)i, (size_t)j, (size_t)k), e);
+    return at;
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *const *scalars, dvr_mpi_stats *stats,
+                                              dvr_error *err)
+{
+    if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
+    int P = ms->size;
+    int *scount = (int *)calloc((size_t)P, sizeof(int)), *rcount = (int *)calloc((size_t)P, sizeof(int));
+    int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));
+    size_t total = 0, in = 0;
+    dvr_result r = scount && rcount && soff && roff ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (int q = 0; r == DVR_OK && q < P; q++) {          /* the bytes per rank, as migrated */
+        size_t b = 0;
+        for (size_t g = 0; g < ms->local_count; g++) {
+            const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
+            if (c[0] <= c[3])
+                b += (size_t)(c[3] - c[0] + 2) * (size_t)(c[4] - c[1] + 2) * (size_t)(c[5] - c[2] + 2)
+                     * (ms->local[g].type == DVR_TYPE_FLOAT64 ? 8 : 4);
+        }
+        if (b > (size_t)INT32_MAX - total) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: over 2 GiB of scalars");
+        else soff[q] = (int)total, scount[q] = (int)b, total += b;
+    }
+    unsigned char *send = r == DVR_OK ? (unsigned char *)malloc(total + 1) : NULL, *recv = NULL;
+    if (r == DVR_OK && !send) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (int q = 0; r == DVR_OK && q < P; q++) {
+        size_t at = (size_t)soff[q];
+        for (size_t g = 0; g < ms->local_count; g++) {
+            const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
+            const void *sc = scalars && scalars[g] ? scalars[g] : ms->local[g].scalar;
+            if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
+        }
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r == DVR_OK) {
+        MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
+        for (int q = 0; q < P; q++) roff[q] = (int)in, in += (size_t)rcount[q];
+        if (!(recv = (unsigned char *)malloc(in + 1))) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+        r = dvr_mpi__agree(ms->comm, r, err);
+    }
+    if (r == DVR_OK) {
+        MPI_Alltoallv(send, scount, soff, MPI_BYTE, recv, rcount, roff, MPI_BYTE, ms->comm);
+        size_t at = 0;                           /* the blocks arrive in the order they first did */
+        for (size_t i = 0; i < ms->grid_count; i++) {
+            const dvr_grid *g = &ms->grids[i];
+            size_t b = (size_t)g->ni * g->nj * g->nk * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
+            memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
+            at += b;
+            if (r == DVR_OK) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
+        }
+        ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
+        ms->stats.bytes_received = in - (size_t)rcount[ms->rank];
+        r = dvr_mpi__agree(ms->comm, r, err);
+    }
+    for (size_t g = 0; r == DVR_OK && scalars && g < ms->local_count; g++)
+        if (scalars[g]) ms->local[g].scalar = scalars[g];
+    free(scount);
+    free(rcount);
+    free(soff);
+    free(roff);
+    free(send);
+    free(recv);
+    if (stats) *stats = ms->stats;
+    return r;
 }
 
 /* ---- 4, 5: render, composite -------------------------------------------- */
