@@ -27,7 +27,7 @@ HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi)
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu)
 fortran: $(FORTRAN)
 
 $(B):
@@ -50,11 +50,14 @@ $(B)/dvr: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h $(HDR) | $(B) stb
 $(B)/make_overset: tools/make_overset.c tools/make_overset.h $(HDR) | $(B)
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
-$(B)/%: examples/%.c $(HDR) tools/dvr_io.h | $(B) stb
+$(B)/%: examples/%.c $(HDR) tools/dvr_io.h examples/insitu_flow.h | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. -I$(dir $(STB_DIR)) -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/dvr_mpi: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h tools/dvr_mpi.h $(HDR) | $(B) stb
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -DDVR_CLI_MPI -I. -I$(dir $(STB_DIR)) -Itools $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/09_mpi_insitu: examples/09_mpi_insitu.c examples/insitu_flow.h tools/dvr_mpi.h $(HDR) | $(B) stb
+	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)

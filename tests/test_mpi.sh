@@ -51,5 +51,13 @@ print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" 
 else
     skipped=$((skipped + 13)); echo "skip: 13 checks: no $B/dvr_mpi or no $D"
 fi
+# the MPI time loop: runs, and writes its frames
+if [ -x "$B/09_mpi_insitu" ]; then
+    if timeout 120 mpirun $root --oversubscribe -n 2 "$B/09_mpi_insitu" --steps 40 --every 20 --frames "$T/f" \
+        >"$T/o9" 2>&1 && [ -s "$T/f0001.png" ]; then pass=$((pass + 1))
+    else fail=$((fail + 1)); echo "FAIL: 09_mpi_insitu: $(tail -c 300 "$T/o9")"; fi
+else
+    skipped=$((skipped + 1)); echo "skip: 1 check: no $B/09_mpi_insitu"
+fi
 echo "$pass passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ]

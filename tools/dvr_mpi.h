@@ -73,6 +73,7 @@ typedef struct dvr_mpi_stats {
     size_t composite_bytes_sent;   /* this rank's rectangle (at the root: what it received) */
     double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
     double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
+    double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root) */
 } dvr_mpi_stats;
 
 /* Collective. Each rank passes the grids it holds (any number, 0 too; they may overlap other
@@ -902,7 +903,11 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         else r = dvr_render(ms->scene, &rd, &im, NULL, err);
     }
     r = dvr_mpi__agree(ms->comm, r, err);
-    double t1 = dvr_mpi__now();
+    double t1 = dvr_mpi__now(), mine_t = t1 - t0, sum_t = 0, max_t = 0;
+    MPI_Reduce(&mine_t, &max_t, 1, MPI_DOUBLE, MPI_MAX, root, ms->comm);
+    MPI_Reduce(&mine_t, &sum_t, 1, MPI_DOUBLE, MPI_SUM, root, ms->comm);
+    ms->stats.seconds_render_max = max_t;
+    ms->stats.seconds_render_mean = sum_t / ms->size;
 
     /* 5 */
     r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
