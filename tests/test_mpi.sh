@@ -51,6 +51,23 @@ print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" 
 else
     skipped=$((skipped + 13)); echo "skip: 13 checks: no $B/dvr_mpi or no $D"
 fi
+# the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr
+if [ -x "$B/dvr_mpi" ] && [ -x "$B/make_overset" ] && "$B/make_overset" --preset shuttle --out "$T/sh" >/dev/null 2>&1; then
+    printf '0.70 0.1 0.2 1.0 40\n0.97 0.0 0.7 1.0 4\n1.00 0.5 0.5 0.5 0\n1.03 1.0 0.8 0.1 4\n1.34 1.0 0.1 0.0 40\n' >"$T/sh.tf"
+    set -- --xyz "$T/sh.xyz" --q "$T/sh.q" --tf "$T/sh.tf" --rotate -90,-10,0 --size 200x200 --transparency-epsilon -1 --quiet
+    "$B/dvr" "$@" --rgba "$T/one"
+    timeout 300 mpirun $root --oversubscribe -n 8 "$B/dvr_mpi" "$@" --threads 1 --rgba "$T/many"
+    d=$(python3 -c "import struct,sys
+a=open(sys.argv[1],'rb').read(); b=open(sys.argv[2],'rb').read()
+x=struct.unpack('%df'%(len(a)//4),a); y=struct.unpack('%df'%(len(b)//4),b)
+print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" "$T/one" "$T/many" 2>/dev/null || echo 1)
+    if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$d"; then pass=$((pass + 1))
+    else fail=$((fail + 1)); echo "FAIL: dvr_mpi on 8 ranks differs from dvr on the shuttle-sized set by $d"; fi
+    rm -f "$T/sh.xyz" "$T/sh.q"
+else
+    skipped=$((skipped + 1)); echo "skip: 1 check: no $B/dvr_mpi or $B/make_overset"
+fi
+
 # the MPI time loop: runs, and writes its frames
 if [ -x "$B/09_mpi_insitu" ]; then
     if timeout 120 mpirun $root --oversubscribe -n 2 "$B/09_mpi_insitu" --steps 40 --every 20 --frames "$T/f" \

@@ -40,6 +40,13 @@
        here (as a negative one does); a positive one is used on each rank as given, and can then
        stop a pixel early by at most that much per rank.
 
+   GRID ORDER
+       Each rank's scene holds the blocks it received in the order of the ranks that sent them,
+       and of those ranks' grids: as if the ranks' grids were concatenated, rank 0's first. Where
+       polygons of different grids coincide (overset grids sharing a surface), that order decides
+       which grid's value a segment takes, as on one node; to reproduce one node's render of
+       grids g0, g1, ..., give each rank a contiguous run of them, in rank order.
+
    LIMITS OF THIS VERSION
        Curvilinear and rectilinear grids (others: DVR_ERROR_UNSUPPORTED); no preview; the root
        gathers the rectangles (no binary swap yet); the grids' scalars are copied with them, so
@@ -73,7 +80,10 @@ typedef struct dvr_mpi_stats {
     size_t composite_bytes_sent;   /* this rank's rectangle (at the root: what it received) */
     double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
     double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
-    double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root) */
+    double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root): the
+                                                                  processor time of each rank's own
+                                                                  dvr_render, so ranks sharing cores
+                                                                  still show the balance */
 } dvr_mpi_stats;
 
 /* Collective. Each rank passes the grids it holds (any number, 0 too; they may overlap other
@@ -109,6 +119,7 @@ DVR_MPI_API void dvr_mpi_scene_destroy(dvr_mpi_scene *scene);
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #ifdef DVR_STATIC
 #define DVR_MPI_DEF static
@@ -141,6 +152,11 @@ struct dvr_mpi_scene {
 };
 
 static double dvr_mpi__now(void) { return MPI_Wtime(); }
+
+static double dvr_mpi__cpu(void)         /* this process's processor time, seconds */
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
 
 static double dvr_mpi__real(const void *a, dvr_type t, size_t i)
 {
@@ -620,6 +636,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
         else memset(&d, 0, sizeof d);
         d.grids = ms->grids;
         d.grid_count = ms->grid_count;
+        d.no_models = 1;                     /* no previews here; the tree is used by every render */
+        d.hierarchy = DVR_HIERARCHY_AT_CREATE;
         r = dvr_scene_create(&d, &ms->scene, err);
     }
     r = dvr_mpi__agree(comm, r, err);
@@ -892,6 +910,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     dvr_render_desc rd;
     double vbb[6];
     int empty = dvr_mpi__part_desc(ms, desc, &rd, vbb);
+    double cpu = 0;
     float *mine = ms->rank == root ? image->rgba : (image && image->rgba && image->width == wh[0]
                                                     && image->height == wh[1] ? image->rgba : NULL);
     int own = mine == NULL;
@@ -900,10 +919,14 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     if (r == DVR_OK) {
         dvr_image im = { wh[0], wh[1], mine };
         if (empty) memset(mine, 0, np * 4 * sizeof(float));
-        else r = dvr_render(ms->scene, &rd, &im, NULL, err);
+        else {
+            double c0 = dvr_mpi__cpu();
+            r = dvr_render(ms->scene, &rd, &im, NULL, err);
+            cpu = dvr_mpi__cpu() - c0;
+        }
     }
     r = dvr_mpi__agree(ms->comm, r, err);
-    double t1 = dvr_mpi__now(), mine_t = t1 - t0, sum_t = 0, max_t = 0;
+    double t1 = dvr_mpi__now(), mine_t = cpu, sum_t = 0, max_t = 0;
     MPI_Reduce(&mine_t, &max_t, 1, MPI_DOUBLE, MPI_MAX, root, ms->comm);
     MPI_Reduce(&mine_t, &sum_t, 1, MPI_DOUBLE, MPI_SUM, root, ms->comm);
     ms->stats.seconds_render_max = max_t;

@@ -14,7 +14,7 @@
    (stb_image_write.h from /usr/include/stb, Debian package libstb-dev)
 
    Built with mpicc and -DDVR_CLI_MPI it is build/dvr_mpi: `mpirun -n N build/dvr_mpi` takes the
-   same options; every rank reads the Plot3D files and keeps blocks rank, rank + N, ...; the
+   same options; every rank reads the Plot3D files and keeps a contiguous run of the blocks; the
    grids are redistributed and rendered by tools/dvr_mpi.h, and rank 0 writes --out, --rgba and
    --stats. Not distributed yet: meshes (--vtk, --off, --ugrid, --surface), --preview, --info. */
 #ifndef _POSIX_C_SOURCE
@@ -1587,7 +1587,10 @@ static int cli_run_mpi(const cli_options *o, cli_state *s)
     if ((rc = cli_agree(rc)) || (rc = cli_agree(cli_load_tf(o, s)))) return rc;
     dvr_grid *mine = (dvr_grid *)calloc(s->grid_count + 1, sizeof *mine);
     size_t n = 0;
-    for (size_t b = (size_t)rank; mine && b < s->grid_count; b += (size_t)size) mine[n++] = s->grids[b];
+    /* a contiguous run of blocks per rank: in rank order the grids are then in the files' order, which
+       is the order in which coincident polygons of different grids are taken, as in build/dvr */
+    size_t b0 = s->grid_count * (size_t)rank / (size_t)size, b1 = s->grid_count * (size_t)(rank + 1) / (size_t)size;
+    for (size_t b = b0; mine && b < b1; b++) mine[n++] = s->grids[b];
     dvr_mpi_scene *ms = NULL;
     double t0 = cli_seconds();
     memset(&sd, 0, sizeof sd);
