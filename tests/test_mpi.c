@@ -116,7 +116,13 @@ static void step_scalars(const dvr_grid *all, size_t n)
 
 /* One node's image of all the grids (on rank 0), against the distributed one; then a scalar time
    step (dvr_mpi_update_scalars: no topology travels) against a new one-node scene. */
+static void compare_views(const char *what, const dvr_grid *all, size_t n, int views, int update);
 static void compare(const char *what, const dvr_grid *all, size_t n, int views)
+{
+    compare_views(what, all, n, views, 1);
+}
+
+static void compare_views(const char *what, const dvr_grid *all, size_t n, int views, int update)
 {
     dvr_grid my[16];
     size_t m = mine(all, n, my);
@@ -151,7 +157,7 @@ static void compare(const char *what, const dvr_grid *all, size_t n, int views)
         CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
                   v, size, d, sum);
     }
-    if (ms) {
+    if (ms && update) {
         dvr_mpi_stats st0, st;
         dvr_mpi_render(ms, &(dvr_render_desc){ .tf = { tf, 4 } }, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st0, &err);
         step_scalars(all, n);
@@ -249,9 +255,37 @@ static void test_errors(const world *w)
     CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, want), "%d: %s", (int)r, err.message);
     dvr_grid tet;
     memset(&tet, 0, sizeof tet);
-    tet.kind = DVR_GRID_UNSTRUCTURED;
+    tet.kind = DVR_GRID_POLYHEDRAL;
     r = dvr_mpi_scene_create(MPI_COMM_WORLD, &tet, rank == 0 ? 1 : 0, NULL, &ms, &err);
     CHECK_MSG(r == DVR_ERROR_UNSUPPORTED && !ms && strstr(err.message, "rank 0"), "%d: %s", (int)r, err.message);
+}
+
+/* Grid 0 of the world as an unstructured mesh of hexahedra, with the other two grids. */
+static void test_unstructured(const world *w)
+{
+    const int n = w->g[0].ni, m = n - 1;
+    size_t nc = (size_t)m * m * m;
+    int *cells = (int *)malloc(nc * 8 * sizeof(int));
+    unsigned char *types = (unsigned char *)malloc(nc);
+    for (size_t c = 0; c < nc; c++) {
+        int i = (int)(c % m), j = (int)(c / m % m), k = (int)(c / ((size_t)m * m));
+        int b = i + n * (j + n * k), sj = n, sk = n * n;
+        int h[8] = { b, b + 1, b + 1 + sj, b + sj, b + sk, b + 1 + sk, b + 1 + sj + sk, b + sj + sk };
+        memcpy(cells + 8 * c, h, sizeof h);
+        types[c] = DVR_CELL_HEXAHEDRON;
+    }
+    dvr_grid g[3] = { w->g[0], w->g[1], w->g[2] };
+    memset(&g[0], 0, sizeof g[0]);
+    g[0].kind = DVR_GRID_UNSTRUCTURED;
+    g[0].type = DVR_TYPE_FLOAT32;
+    g[0].point_count = (size_t)n * n * n;
+    g[0].x = w->f[0], g[0].y = w->f[1], g[0].z = w->f[2], g[0].scalar = w->f[3];
+    g[0].cell_count = nc;
+    g[0].cells = cells;
+    g[0].cell_types = types;
+    compare_views("hexahedra with two structured grids", g, 3, 4, 0);
+    free(cells);
+    free(types);
 }
 
 static void test_bluntfin_blocks(void)
@@ -286,6 +320,26 @@ static void test_bluntfin_blocks(void)
     dvr_plot3d_free(q);
 }
 
+/* post.vtk, 8,750 tetrahedra, all on rank 0 at first (the migration spreads them). */
+static void test_post_vtk(void)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
+    FILE *f = fopen(path, "rb");
+    if (!f) {                                    /* 1 read, then compare_views(3 views)'s */
+        SKIP(rank == 0 ? 9 : 4, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
+        return;
+    }
+    fclose(f);
+    dvr_io_mesh mesh;
+    dvr_error err;
+    dvr_result r = dvr_io_vtk_read(path, NULL, &mesh, &err);
+    CHECK_MSG(r == DVR_OK, "%s", err.message);
+    if (r != DVR_OK) return;
+    compare_views("post.vtk", &mesh.grid, 1, 3, 0);
+    dvr_io_mesh_free(&mesh);
+}
+
 int main(int argc, char **argv)
 {
     MPI_Init(&argc, &argv);
@@ -297,7 +351,9 @@ int main(int argc, char **argv)
     compare("one grid", w.g + 1, 1, 2);
     test_naive_differs(&w);
     test_errors(&w);
+    test_unstructured(&w);
     test_bluntfin_blocks();
+    test_post_vtk();
     world_free(&w);
     (void)test_summary;                          /* the counts of every rank are summed instead */
     int mine_counts[3] = { test_passed, test_failed, test_skipped }, sums[3];

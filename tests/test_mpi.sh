@@ -22,20 +22,21 @@ for n in 1 2 3 4 5 8; do
     [ "$rc" -ne 0 ] && [ "$f" -eq 0 ] && { echo "FAIL: $n ranks: status $rc"; f=1; }
     pass=$((pass + p)); fail=$((fail + f)); skipped=$((skipped + ${s:-0}))
 done
-# build/dvr_mpi against build/dvr: the two overlapping blunt-fin blocks (exact rule, no early
-# termination), perspective, orthographic, a restrict box, on 1 to 4 ranks; then an error on every
+# build/dvr_mpi against build/dvr (exact rule, no early termination) on 1 to 4 ranks: the two
+# overlapping blunt-fin blocks (perspective, orthographic, a restrict box), post.vtk, the bullet; then an error on every
 # rank (a missing file) ends the run with status 1 and no hang.
 DATA=${DVR_DATA:-../shared/data}
 D=$DATA/plot3d_multiblock_bluntfin
 T=$(mktemp -d "${TMPDIR:-/tmp}/dvr_mpi.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
 if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
-    for v in "--rotate -90,-10,0" "--rotate 30,40,0 --ortho" "--rotate -60,20,0 --restrict -1,0,0,4,6,4"; do
-        "$B/dvr" --xyz "$D/multi-bin.xyz" --q "$D/multi-bin.q" $v --size 160x140 --transparency-epsilon -1 \
-            --rgba "$T/one" --quiet
+    P3D="--xyz $D/multi-bin.xyz --q $D/multi-bin.q"
+    for v in "$P3D --rotate -90,-10,0" "$P3D --rotate 30,40,0 --ortho" "$P3D --rotate -60,20,0 --restrict -1,0,0,4,6,4" \
+             "--vtk $DATA/post_tetra_vtk/post.vtk --rotate 30,20,0" "--ugrid $DATA/bullet_ugrid/bullet-inviscid.ugrid --rotate 0,60,0"; do
+        "$B/dvr" $v --size 160x140 --transparency-epsilon -1 --rgba "$T/one" --quiet
         for n in 1 2 3 4; do
-            timeout 120 mpirun $root --oversubscribe -n $n "$B/dvr_mpi" --xyz "$D/multi-bin.xyz" --q "$D/multi-bin.q" \
-                $v --size 160x140 --transparency-epsilon -1 --rgba "$T/many" --quiet
+            timeout 120 mpirun $root --oversubscribe -n $n "$B/dvr_mpi" $v --size 160x140 --transparency-epsilon -1 \
+                --rgba "$T/many" --quiet
             d=$(python3 -c "import struct,sys
 a=open(sys.argv[1],'rb').read(); b=open(sys.argv[2],'rb').read()
 x=struct.unpack('%df'%(len(a)//4),a); y=struct.unpack('%df'%(len(b)//4),b)
@@ -49,7 +50,7 @@ print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" 
     if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q "none.xyz" "$T/out"; then pass=$((pass + 1))
     else fail=$((fail + 1)); echo "FAIL: dvr_mpi with a missing file: status $rc: $(head -c 300 "$T/out")"; fi
 else
-    skipped=$((skipped + 13)); echo "skip: 13 checks: no $B/dvr_mpi or no $D"
+    skipped=$((skipped + 21)); echo "skip: 21 checks: no $B/dvr_mpi or no $D"
 fi
 # the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr
 if [ -x "$B/dvr_mpi" ] && [ -x "$B/make_overset" ] && "$B/make_overset" --preset shuttle --out "$T/sh" >/dev/null 2>&1; then

@@ -48,10 +48,11 @@
        grids g0, g1, ..., give each rank a contiguous run of them, in rank order.
 
    LIMITS OF THIS VERSION
-       Curvilinear and rectilinear grids (others: DVR_ERROR_UNSUPPORTED); no preview; the root
-       gathers the rectangles (no binary swap yet); the grids' scalars are copied with them, so
-       a change of values means a new dvr_mpi_scene. Errors are collective: a failure on any
-       rank is returned by every rank, naming the rank. */
+       Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
+       DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
+       order (so a quadrilateral face is split as on one node); no preview; the root gathers the
+       rectangles (no binary swap yet); dvr_mpi_update_scalars for structured grids only. Errors
+       are collective: a failure on any rank is returned by every rank, naming the rank. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
 
@@ -148,6 +149,7 @@ struct dvr_mpi_scene {
     dvr_grid *local;             /* the grids this rank passed (for scalar updates) */
     size_t local_count;
     int *range;                  /* per local grid and rank: the cells sent (dvr_mpi__ranges) */
+    unsigned char **mask;        /* per local unstructured grid: per rank and cell, 1 if sent */
     dvr_mpi_stats stats;
 };
 
@@ -218,6 +220,38 @@ static void dvr_mpi__point(const dvr_grid *g, size_t i, size_t j, size_t k, doub
     p[2] = dvr_mpi__real(g->z, g->type, m);
 }
 
+static int64_t dvr_mpi__index(const void *a, dvr_index_type t, size_t i)
+{
+    return t == DVR_INDEX_INT64 ? ((const int64_t *)a)[i] : (int64_t)((const int32_t *)a)[i];
+}
+
+static size_t dvr_mpi__vertices(const dvr_grid *g)
+{
+    return g->kind == DVR_GRID_UNSTRUCTURED ? g->point_count : (size_t)g->ni * g->nj * g->nk;
+}
+
+/* Vertex v of any grid (structured: v = i + ni*(j + nj*k)). */
+static void dvr_mpi__vertex(const dvr_grid *g, size_t v, double p[3])
+{
+    if (g->kind != DVR_GRID_UNSTRUCTURED) {
+        size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
+        dvr_mpi__point(g, v % ni, v / ni % nj, v / (ni * nj), p);
+        return;
+    }
+    p[0] = dvr_mpi__real(g->x, g->type, v);
+    p[1] = dvr_mpi__real(g->y, g->type, v);
+    p[2] = dvr_mpi__real(g->z, g->type, v);
+}
+
+/* The points of an unstructured grid's cell c, whose first index is at *at (advanced). */
+static int dvr_mpi__cell(const dvr_grid *g, size_t c, size_t *at, size_t pts[8])
+{
+    int t = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA;
+    int n = t == DVR_CELL_HEXAHEDRON ? 8 : t == DVR_CELL_WEDGE ? 6 : t == DVR_CELL_PYRAMID ? 5 : 4;
+    for (int k = 0; k < n; k++) pts[k] = (size_t)dvr_mpi__index(g->cells, g->index_type, (*at)++);
+    return n;
+}
+
 /* ---- 1, 2: bounds, samples, the tree of boxes ---------------------------- */
 
 typedef struct { double p[3], w, axis; } dvr_mpi__sample;   /* axis: the one sorted on */
@@ -276,27 +310,24 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
 {
     double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
     size_t total = 0;
-    for (size_t g = 0; g < n; g++) total += (size_t)grids[g].ni * grids[g].nj * grids[g].nk;
+    for (size_t g = 0; g < n; g++) total += dvr_mpi__vertices(&grids[g]);
     size_t step = total / DVR_MPI__SAMPLES + 1, count = 0, v = 0;
     dvr_mpi__sample *mine = (dvr_mpi__sample *)malloc((total / step + n + 1) * sizeof *mine);
     dvr_result r = mine ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++) {
-        const dvr_grid *G = &grids[g];
-        for (size_t k = 0; k < (size_t)G->nk; k++)
-            for (size_t j = 0; j < (size_t)G->nj; j++)
-                for (size_t i = 0; i < (size_t)G->ni; i++, v++) {
-                    double p[3];
-                    dvr_mpi__point(G, i, j, k, p);
-                    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
-                    for (int a = 0; a < 3; a++) {
-                        if (p[a] < lo[a]) lo[a] = p[a];
-                        if (p[a] > hi[a]) hi[a] = p[a];
-                    }
-                    if (v % step) continue;
-                    memcpy(mine[count].p, p, sizeof p);
-                    mine[count].axis = 0;
-                    mine[count++].w = (double)step;
-                }
+        for (size_t u = 0, nv = dvr_mpi__vertices(&grids[g]); u < nv; u++, v++) {
+            double p[3];
+            dvr_mpi__vertex(&grids[g], u, p);
+            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+            for (int a = 0; a < 3; a++) {
+                if (p[a] < lo[a]) lo[a] = p[a];
+                if (p[a] > hi[a]) hi[a] = p[a];
+            }
+            if (v % step) continue;
+            memcpy(mine[count].p, p, sizeof p);
+            mine[count].axis = 0;
+            mine[count++].w = (double)step;
+        }
     }
     r = dvr_mpi__agree(ms->comm, r, err);
     if (r != DVR_OK) {
@@ -375,7 +406,12 @@ static size_t dvr_mpi__pad(size_t n) { return (n + 7) & ~(size_t)7; }
 
 static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
 {
-    size_t nv = (size_t)h->ni * h->nj * h->nk, e = h->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    size_t e = h->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    if (h->kind == DVR_GRID_UNSTRUCTURED)    /* ni points, nj cells, nk indices; has_iblank: cell scalars */
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e)
+               + dvr_mpi__pad((size_t)(h->has_iblank ? h->nj : h->ni) * e) + dvr_mpi__pad((size_t)h->nk * 4)
+               + dvr_mpi__pad((size_t)h->nj);
+    size_t nv = (size_t)h->ni * h->nj * h->nk;
     size_t axes = h->kind == DVR_GRID_RECTILINEAR ? (size_t)(h->ni + h->nj + h->nk) : 3 * nv;
     return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(axes * e) + dvr_mpi__pad(nv * e)
            + (h->has_iblank ? dvr_mpi__pad(nv * sizeof(int)) : 0);
@@ -431,6 +467,23 @@ static void dvr_mpi__unpack(const unsigned char *in, dvr_grid *g)
     memcpy(&h, in, sizeof h);
     size_t e = h.type == DVR_TYPE_FLOAT64 ? 8 : 4, nv = (size_t)h.ni * h.nj * h.nk, at = dvr_mpi__pad(sizeof h);
     memset(g, 0, sizeof *g);
+    if (h.kind == DVR_GRID_UNSTRUCTURED) {
+        size_t np = (size_t)h.ni, nc = (size_t)h.nj;
+        g->kind = DVR_GRID_UNSTRUCTURED;
+        g->type = (dvr_type)h.type;
+        g->point_count = np;
+        g->cell_count = nc;
+        g->scalar_on_cells = h.has_iblank;
+        g->x = in + at, g->y = in + at + e * np, g->z = in + at + 2 * e * np;
+        at += dvr_mpi__pad(3 * np * e);
+        g->scalar = in + at;
+        at += dvr_mpi__pad((h.has_iblank ? nc : np) * e);
+        g->cells = in + at;
+        g->index_type = DVR_INDEX_INT32;
+        at += dvr_mpi__pad((size_t)h.nk * 4);
+        g->cell_types = in + at;
+        return;
+    }
     g->kind = (dvr_grid_kind)h.kind;
     g->type = (dvr_type)h.type;
     g->ni = h.ni, g->nj = h.nj, g->nk = h.nk;
@@ -460,10 +513,35 @@ static int dvr_mpi__cell_box(const dvr_grid *G, int i, int j, int k, double lo[3
     return finite;
 }
 
+/* The bounding box of an unstructured cell (its first index at *at, advanced); 0 if not finite. */
+static int dvr_mpi__ucell_box(const dvr_grid *g, size_t c, size_t *at, double lo[3], double hi[3])
+{
+    size_t pts[8];
+    int n = dvr_mpi__cell(g, c, at, pts), finite = 1;
+    for (int k = 0; k < n; k++) {
+        double p[3];
+        if (pts[k] >= g->point_count) return 0;
+        dvr_mpi__vertex(g, pts[k], p);
+        for (int a = 0; a < 3; a++) {
+            finite &= isfinite(p[a]) != 0;
+            if (k == 0 || p[a] < lo[a]) lo[a] = p[a];
+            if (k == 0 || p[a] > hi[a]) hi[a] = p[a];
+        }
+    }
+    return finite;
+}
+
 /* The longest cell diagonal of the local grids. */
 static double dvr_mpi__reach(const dvr_grid *grids, size_t n)
 {
     double m = 0, lo[3], hi[3];
+    for (size_t g = 0; g < n; g++)
+        for (size_t c = 0, at = 0; grids[g].kind == DVR_GRID_UNSTRUCTURED && c < grids[g].cell_count; c++)
+            if (dvr_mpi__ucell_box(&grids[g], c, &at, lo, hi)) {
+                double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
+                                + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+                if (d > m) m = d;
+            }
     for (size_t g = 0; g < n; g++)
         for (int k = 0; k + 1 < grids[g].nk; k++)
             for (int j = 0; j + 1 < grids[g].nj; j++)
@@ -500,6 +578,74 @@ static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size
     return range;
 }
 
+/* Leaf boxes that the (widened) box [lo, hi] touches: mask[rank * stride] = 1. */
+static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3],
+                                unsigned char *mask, size_t stride)
+{
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    if (nd->rank >= 0) {
+        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) mask[(size_t)nd->rank * stride] = 1;
+        return;
+    }
+    if (lo[nd->axis] <= nd->split) dvr_mpi__touch_mask(ms, nd->left, lo, hi, mask, stride);
+    if (hi[nd->axis] >= nd->split) dvr_mpi__touch_mask(ms, nd->right, lo, hi, mask, stride);
+}
+
+/* Per rank and cell of an unstructured grid, whether the cell goes there (P x cell_count bytes). */
+static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g)
+{
+    size_t nc = g->cell_count, at = 0;
+    unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
+    for (size_t c = 0; m && c < nc; c++) {
+        double lo[3], hi[3];
+        if (!dvr_mpi__ucell_box(g, c, &at, lo, hi)) continue;
+        for (int a = 0; a < 3; a++) lo[a] -= ms->reach, hi[a] += ms->reach;
+        dvr_mpi__touch_mask(ms, 0, lo, hi, m + c, nc);
+    }
+    return m;
+}
+
+/* The cells of unstructured grid g marked in m (cell_count bytes) as a block: its header (map:
+   point_count ints, scratch), and, if out, the block itself. */
+static dvr_mpi__head dvr_mpi__upack(const dvr_grid *g, const unsigned char *m, int *map, unsigned char *out)
+{
+    dvr_mpi__head h = { DVR_GRID_UNSTRUCTURED, g->type, 0, 0, 0, g->scalar_on_cells != 0 };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
+    for (size_t v = 0; v < g->point_count; v++) map[v] = -1;
+    for (size_t c = 0; c < g->cell_count; c++) {
+        int n = dvr_mpi__cell(g, c, &at, pts);
+        if (!m[c]) continue;
+        h.nj++;
+        h.nk += n;
+        for (int k = 0; k < n; k++) map[pts[k]] = 0;
+    }
+    for (size_t v = 0; v < g->point_count; v++)  /* numbered in their order: a quadrilateral face is */
+        if (map[v] == 0) map[v] = ++h.ni;        /* split through its smallest index, as on one node */
+    for (size_t v = 0; v < g->point_count; v++) map[v] -= map[v] > 0;
+    if (!out) return h;
+    memcpy(out, &h, sizeof h);
+    unsigned char *xyz = out + dvr_mpi__pad(sizeof h), *sc = xyz + dvr_mpi__pad(3 * (size_t)h.ni * e);
+    int32_t *cells = (int32_t *)(void *)(sc + dvr_mpi__pad((size_t)(h.has_iblank ? h.nj : h.ni) * e));
+    unsigned char *types = (unsigned char *)cells + dvr_mpi__pad((size_t)h.nk * 4);
+    const void *ax[3] = { g->x, g->y, g->z };
+    for (size_t v = 0; v < g->point_count; v++) {
+        if (map[v] < 0) continue;
+        for (int a = 0; a < 3; a++)
+            memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
+        if (!h.has_iblank) memcpy(sc + e * (size_t)map[v], (const unsigned char *)g->scalar + e * v, e);
+    }
+    at = 0;
+    for (size_t c = 0, oc = 0; c < g->cell_count; c++) {
+        int n = dvr_mpi__cell(g, c, &at, pts);
+        if (!m[c]) continue;
+        for (int k = 0; k < n; k++) *cells++ = map[pts[k]];
+        types[oc] = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA;
+        if (h.has_iblank) memcpy(sc + e * oc, (const unsigned char *)g->scalar + e * c, e);
+        oc++;
+    }
+    return h;
+}
+
 /* Every local grid's sub-blocks to the ranks whose boxes they touch; the received ones become this
    rank's grids. */
 static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
@@ -514,11 +660,25 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     ms->local = (dvr_grid *)malloc((n + 1) * sizeof(dvr_grid));
     if (ms->local && n) memcpy(ms->local, grids, n * sizeof(dvr_grid));
     ms->local_count = n;
-    dvr_result r = range && scount && rcount && soff && roff && nblocks && bytes && ms->local ? DVR_OK
-                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    ms->mask = (unsigned char **)calloc(n + 1, sizeof *ms->mask);
+    size_t most = 0;                             /* the largest unstructured grid's points */
+    for (size_t g = 0; ms->mask && g < n; g++)
+        if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
+    int *map = (int *)malloc((most + 1) * sizeof(int));
+    int ok = range && scount && rcount && soff && roff && nblocks && bytes && ms->local && ms->mask && map;
+    for (size_t g = 0; ok && g < n; g++)
+        if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g])) != NULL;
+    dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++)
         for (int q = 0; q < P; q++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
+            if (ms->mask[g]) {
+                dvr_mpi__head h = dvr_mpi__upack(&grids[g], ms->mask[g] + (size_t)q * grids[g].cell_count, map, NULL);
+                if (h.nj) bytes[q] += dvr_mpi__block_bytes(&h);
+                if (q == ms->rank) ms->stats.cells_kept += (uint64_t)h.nj;
+                else ms->stats.cells_sent += (uint64_t)h.nj;
+                continue;
+            }
             if (c[0] > c[3]) continue;
             dvr_mpi__head h = { grids[g].kind, grids[g].type, c[3] - c[0] + 2, c[4] - c[1] + 2, c[5] - c[2] + 2,
                                 grids[g].iblank != NULL };
@@ -539,7 +699,13 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         size_t at = (size_t)soff[q];
         for (size_t g = 0; g < n; g++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
-            if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
+            if (ms->mask[g]) {
+                const unsigned char *m = ms->mask[g] + (size_t)q * grids[g].cell_count;
+                dvr_mpi__head h = dvr_mpi__upack(&grids[g], m, map, NULL);
+                if (!h.nj) continue;
+                dvr_mpi__upack(&grids[g], m, map, send + at);
+                at += dvr_mpi__block_bytes(&h);
+            } else if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
         }
     }
     r = dvr_mpi__agree(ms->comm, r, err);
@@ -578,6 +744,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     free(nblocks);
     free(bytes);
     free(send);
+    free(map);
     return r;
 }
 
@@ -589,6 +756,8 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     free(ms->boxes);
     free(ms->grids);
     free(ms->storage);
+    for (size_t g = 0; ms->mask && g < ms->local_count; g++) free(ms->mask[g]);
+    free(ms->mask);
     free(ms->local);
     free(ms->range);
     free(ms);
@@ -601,9 +770,10 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     if (!out) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: out is NULL");
     else *out = NULL;
     for (size_t g = 0; r == DVR_OK && g < grid_count; g++)
-        if (grids[g].kind != DVR_GRID_CURVILINEAR && grids[g].kind != DVR_GRID_RECTILINEAR)
-            r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: only curvilinear and rectilinear grids are "
-                              "distributed in this version");
+        if (grids[g].kind != DVR_GRID_CURVILINEAR && grids[g].kind != DVR_GRID_RECTILINEAR
+            && grids[g].kind != DVR_GRID_UNSTRUCTURED)
+            r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: only curvilinear, rectilinear and unstructured "
+                              "grids are distributed in this version");
     if (r == DVR_OK && grid_count && !grids) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: grids is NULL");
     if (r == DVR_OK && grid_count) {         /* each grid checked as dvr_scene_create checks it */
         dvr_scene_desc d;
@@ -668,6 +838,12 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
                                               dvr_error *err)
 {
     if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
+    dvr_result u = DVR_OK;
+    for (size_t g = 0; g < ms->local_count; g++)
+        if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED)
+            u = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: scalar updates of unstructured grids are not "
+                              "distributed in this version: create a new dvr_mpi_scene");
+    if ((u = dvr_mpi__agree(ms->comm, u, err)) != DVR_OK) return u;
     int P = ms->size;
     int *scount = (int *)calloc((size_t)P, sizeof(int)), *rcount = (int *)calloc((size_t)P, sizeof(int));
     int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));

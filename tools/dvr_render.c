@@ -14,9 +14,10 @@
    (stb_image_write.h from /usr/include/stb, Debian package libstb-dev)
 
    Built with mpicc and -DDVR_CLI_MPI it is build/dvr_mpi: `mpirun -n N build/dvr_mpi` takes the
-   same options; every rank reads the Plot3D files and keeps a contiguous run of the blocks; the
-   grids are redistributed and rendered by tools/dvr_mpi.h, and rank 0 writes --out, --rgba and
-   --stats. Not distributed yet: meshes (--vtk, --off, --ugrid, --surface), --preview, --info. */
+   same options; every rank reads the input files and keeps a contiguous run of the grids (the
+   Plot3D blocks, then the meshes); the grids are redistributed and rendered by tools/dvr_mpi.h,
+   and rank 0 writes --out, --rgba and --stats. Not distributed yet: surfaces, --preview, --info,
+   --demo. */
 #ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L   /* clock_gettime */
 #endif
@@ -1571,10 +1572,10 @@ static int cli_run_mpi(const cli_options *o, cli_state *s)
     dvr_error err;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
-    if (o->input_count || o->preview || o->info || o->demo || !o->xyz_path)
-        return cli_usage_error("dvr_mpi: needs --xyz; --vtk, --off, --ugrid, --surface, --demo, --preview and "
-                               "--info are not distributed in this version");
-    if ((rc = cli_agree(cli_load_plot3d(o, s)))) return rc;
+    if (o->preview || o->info || o->demo)
+        return cli_usage_error("dvr_mpi: --demo, --preview and --info are not distributed in this version");
+    if (o->xyz_path && (rc = cli_agree(cli_load_plot3d(o, s)))) return rc;
+    if ((rc = cli_agree(cli_load_meshes(o, s)))) return rc;
     dvr_scene_desc sd;                          /* every grid, for the transfer function's range */
     memset(&sd, 0, sizeof sd);
     sd.grids = s->grids;
