@@ -157,6 +157,19 @@ static void compare_views(const char *what, const dvr_grid *all, size_t n, int v
         CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
                   v, size, d, sum);
     }
+    if (ms) {                                /* early termination: each rank stops its own pixels */
+        dvr_render_desc rd = desc_for(0);
+        rd.transparency_epsilon = 1.0 / 64;
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, NULL, &err);
+        CHECK_MSG(r == DVR_OK, "%s: with early termination: %s", what, err.message);
+        if (rank == 0) {
+            rd.transparency_epsilon = -1;
+            CHECK(dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+            double d = maxdiff(a, b, W * H * 4), bound = size / 64.0 + 1e-5;
+            CHECK_MSG(d <= bound, "%s: early termination on %d ranks: %.3g over its bound %.3g (ranks x epsilon)",
+                      what, size, d, bound);
+        }
+    }
     if (ms && update) {
         dvr_mpi_stats st0, st;
         dvr_mpi_render(ms, &(dvr_render_desc){ .tf = { tf, 4 } }, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st0, &err);
@@ -298,7 +311,7 @@ static void test_bluntfin_blocks(void)
     dvr_error err;
     FILE *f = fopen(px, "rb");
     if (!f) {                                    /* the checks below: 2 reads, compare()'s */
-        SKIP(rank == 0 ? 18 : 8, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
+        SKIP(rank == 0 ? 20 : 9, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -327,7 +340,7 @@ static void test_post_vtk(void)
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     FILE *f = fopen(path, "rb");
     if (!f) {                                    /* 1 read, then compare_views(3 views)'s */
-        SKIP(rank == 0 ? 9 : 4, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
+        SKIP(rank == 0 ? 11 : 5, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
         return;
     }
     fclose(f);
