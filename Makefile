@@ -21,13 +21,16 @@ endif
 FFLAGS  ?= -O2 -g
 DVR_FFLAGS = -std=f2008 -Wall -Wextra
 HAVE_FC := $(shell command -v $(FC) >/dev/null 2>&1 && echo yes)
-# MPI (tools/dvr_mpi.h): its test, built when there is an MPI compiler.
+# MPI (tools/dvr_mpi.h): its test, build/dvr_mpi and the MPI example, built when there is an MPI
+# compiler; with a Fortran one too, the Fortran module of dvr_mpi.h and its test.
 MPICC   ?= mpicc
+MPIFC   ?= mpifort
 HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
+HAVE_MPIFC := $(shell command -v $(MPIFC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu)
+all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu) $(if $(and $(HAVE_MPIFC),$(HAVE_FC)),$(B)/fortran/test_mpi_f)
 fortran: $(FORTRAN)
 
 $(B):
@@ -58,6 +61,15 @@ $(B)/dvr_mpi: tools/dvr_render.c tools/demo_scene.h tools/dvr_io.h tools/dvr_mpi
 
 $(B)/09_mpi_insitu: examples/09_mpi_insitu.c examples/insitu_flow.h tools/dvr_mpi.h $(HDR) | $(B) stb
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/fortran/dvr_mpi_c.o: $(HDR) tools/dvr_mpi.h | $(B) stb
+	@mkdir -p $(B)/fortran
+	printf '#include "dvr.h"\n#include "tools/dvr_mpi.h"\n' > $(B)/fortran/dvr_mpi_c.c
+	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -DDVR_IMPLEMENTATION -DDVR_PNG -isystem $(STB_DIR) -I. -c $(B)/fortran/dvr_mpi_c.c -o $@
+$(B)/fortran/dvr_mpi.o: tools/dvr_mpi.f90 $(B)/fortran/dvr.o
+	$(MPIFC) $(DVR_FFLAGS) $(FFLAGS) -J$(B)/fortran -I$(B)/fortran -c $< -o $@
+$(B)/fortran/test_mpi_f: tests/fortran/mpi.f90 $(B)/fortran/dvr.o $(B)/fortran/dvr_mpi.o $(B)/fortran/dvr_mpi_c.o
+	$(MPIFC) -O2 -g -Wall -I$(B)/fortran $< $(B)/fortran/dvr.o $(B)/fortran/dvr_mpi.o $(B)/fortran/dvr_mpi_c.o -o $@ $(LDFLAGS) $(LDLIBS)
 
 $(B)/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)

@@ -69,6 +69,19 @@ else
     skipped=$((skipped + 1)); echo "skip: 1 check: no $B/dvr_mpi or $B/make_overset"
 fi
 
+# the MPI module from Fortran (tools/dvr_mpi.f90): its own checks, on 1 to 3 ranks
+if [ -x "$B/fortran/test_mpi_f" ]; then
+    for n in 1 2 3; do
+        out=$(timeout 120 mpirun $root --oversubscribe -n $n "$B/fortran/test_mpi_f" 2>&1)
+        line=$(printf '%s\n' "$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -n 1)
+        p=$(echo "$line" | sed -nE 's/^([0-9]+) passed.*/\1/p'); f=$(echo "$line" | sed -nE 's/^[0-9]+ passed, ([0-9]+) failed.*/\1/p')
+        if [ -n "$p" ] && [ "$f" -eq 0 ]; then pass=$((pass + p))
+        else fail=$((fail + 1)); echo "FAIL: Fortran MPI test on $n ranks: $(printf '%s' "$out" | grep FAIL | head -3)"; fi
+    done
+else
+    skipped=$((skipped + 1)); echo "skip: 1 check: no $B/fortran/test_mpi_f (needs mpifort and gfortran)"
+fi
+
 # the MPI time loop: runs, and writes its frames
 if [ -x "$B/09_mpi_insitu" ]; then
     if timeout 120 mpirun $root --oversubscribe -n 2 "$B/09_mpi_insitu" --steps 40 --every 20 --frames "$T/f" \

@@ -94,6 +94,10 @@ DVR_MPI_API dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
                                             const dvr_scene_desc *desc, dvr_mpi_scene **out,
                                             dvr_error *err);
 
+/* The same with Fortran's communicator (MPI_Fint; tools/dvr_mpi.f90 binds it). */
+DVR_MPI_API dvr_result dvr_mpi_scene_create_f(MPI_Fint comm, const dvr_grid *grids, size_t grid_count,
+                                              const dvr_scene_desc *desc, dvr_mpi_scene **out, dvr_error *err);
+
 /* Collective: renders and composites; the image (width x height as desc asks, premultiplied) is
    written on rank `root` only (the others may pass NULL, or an image of the same size, which is
    left holding their own part). stats may be NULL. */
@@ -901,6 +905,12 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
     free(recv);
     if (stats) *stats = ms->stats;
     return r;
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_scene_create_f(MPI_Fint comm, const dvr_grid *grids, size_t grid_count,
+                                              const dvr_scene_desc *desc, dvr_mpi_scene **out, dvr_error *err)
+{
+    return dvr_mpi_scene_create(MPI_Comm_f2c(comm), grids, grid_count, desc, out, err);
 }
 
 /* ---- 4, 5: render, composite -------------------------------------------- */
