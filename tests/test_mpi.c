@@ -266,6 +266,17 @@ static void test_errors(const world *w)
     char want[32];
     snprintf(want, sizeof want, "rank %d: grid 0", size - 1);
     CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, want), "%d: %s", (int)r, err.message);
+    /* ranks that disagree on the view: refused on every rank, not a hang */
+    dvr_mpi_scene *ok = NULL;
+    CHECK(dvr_mpi_scene_create(MPI_COMM_WORLD, w->g, rank == 0 ? 1 : 0, NULL, &ok, &err) == DVR_OK);
+    dvr_render_desc rd = desc_for(0);
+    if (rank == size - 1) rd.view.rotate[1] += 1;
+    float *img = rank == 0 ? (float *)calloc(W * H * 4, sizeof(float)) : NULL;
+    r = dvr_mpi_render(ok, &rd, rank == 0 ? &(dvr_image){ W, H, img } : NULL, 0, NULL, &err);
+    CHECK_MSG(size == 1 ? r == DVR_OK : r == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "different"),
+              "%d: %s", (int)r, err.message);
+    free(img);
+    dvr_mpi_scene_destroy(ok);
     dvr_grid tet;
     memset(&tet, 0, sizeof tet);
     tet.kind = DVR_GRID_POLYHEDRAL;

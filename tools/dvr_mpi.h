@@ -1074,6 +1074,35 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
     return r;
 }
 
+static uint64_t dvr_mpi__mix(uint64_t h, const void *p, size_t n)   /* FNV-1a */
+{
+    for (size_t i = 0; i < n; i++) h = (h ^ ((const unsigned char *)p)[i]) * UINT64_C(1099511628211);
+    return h;
+}
+
+/* What every rank must agree on: the view, the transfer function, the rule, epsilon, the root
+   (field by field: no padding bytes). */
+static uint64_t dvr_mpi__desc_hash(const dvr_render_desc *d, int root)
+{
+    const dvr_view *v = &d->view;
+    uint64_t h = dvr_mpi__mix(UINT64_C(14695981039346656037), &root, sizeof root);
+    h = dvr_mpi__mix(h, v->rotate, sizeof v->rotate);
+    h = dvr_mpi__mix(h, &v->scale, sizeof v->scale);
+    h = dvr_mpi__mix(h, v->translate, sizeof v->translate);
+    h = dvr_mpi__mix(h, &v->eye_distance, sizeof v->eye_distance);
+    int e[4] = { (int)v->projection, (int)v->transform, v->has_restrict_box, (int)d->segment_rule };
+    h = dvr_mpi__mix(h, e, sizeof e);
+    if (v->has_restrict_box) h = dvr_mpi__mix(h, v->restrict_box, sizeof v->restrict_box);
+    h = dvr_mpi__mix(h, &d->transparency_epsilon, sizeof d->transparency_epsilon);
+    h = dvr_mpi__mix(h, &d->tf.point_count, sizeof d->tf.point_count);
+    for (size_t i = 0; d->tf.points && i < d->tf.point_count; i++) {
+        const dvr_tf_point *t = &d->tf.points[i];
+        double f[5] = { t->value, t->r, t->g, t->b, t->tau };
+        h = dvr_mpi__mix(h, f, sizeof f);
+    }
+    return h;
+}
+
 DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
                                       dvr_mpi_stats *stats, dvr_error *err)
 {
@@ -1086,6 +1115,12 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     else if (ms->rank == root && (!image || !image->rgba || image->width < 1 || image->height < 1))
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
     int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
+    unsigned long long h = desc ? (unsigned long long)dvr_mpi__desc_hash(desc, root) : 0, lo = 0, hi = 0;
+    MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, ms->comm);
+    MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, ms->comm);
+    if (r == DVR_OK && lo != hi)
+        r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different render "
+                          "descriptions (view, transfer function, segment rule, epsilon or root)");
     r = dvr_mpi__agree(ms->comm, r, err);
     if (r != DVR_OK) return r;
     MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
