@@ -151,7 +151,7 @@ $(B)/png_strip: tools/png_strip.c | $(B) stb
 
 # make bench: the paper's tables (tools/bench/results.md, .csv, summary.md,
 # and the README's table), then the accuracy charts.
-bench: $(B)/dvr_bench $(B)/dvr $(B)/06_insitu chart
+bench: $(B)/dvr_bench $(B)/dvr $(B)/06_insitu $(if $(HAVE_MPI),$(B)/dvr_mpi) chart
 	$(B)/dvr_bench
 
 # make chart: time against error for each segment rule, and the standard

@@ -381,6 +381,78 @@ static void insitu_section(const dataset *shuttle, const char *exe, int ncpu, in
     }
 }
 
+/* ---- beyond one node: build/dvr_mpi measured here, then a model ---- */
+typedef struct { double render, mean, max, composite; int ok; } mpi_row;
+
+static int mpi_run(const char *exe, int ranks, const char *xyz, const char *q, mpi_row *out)
+{
+    char cmd[3000], line[1024];
+    snprintf(cmd, sizeof cmd, "mpirun %s --oversubscribe -n %d %s --xyz %s --q %s --tf build/bench_mpi.tf "
+             "--rotate -90,-10,0 --threads 1 --rgba build/bench_mpi.rgba 2>&1", getuid() == 0 ? "--allow-run-as-root" : "",
+             ranks, exe, xyz, q);
+    FILE *p = popen(cmd, "r");
+    out->ok = 0;
+    while (p && fgets(line, sizeof line, p)) {
+        const char *m = strstr(line, "render ");
+        if (strstr(line, "dvr_mpi:") && m && sscanf(m, "render %lf s, per rank %lf s mean, %lf s max", &out->render,
+                                                    &out->mean, &out->max) == 3) {
+            const char *c = strstr(line, "compositing ");
+            out->ok = c && sscanf(c, "compositing %lf", &out->composite) == 1;
+        }
+    }
+    return p && pclose(p) == 0 && out->ok;
+}
+
+/* Measured on 1, 2, 4, 8 ranks (the shuttle-sized set, 500 x 500, exact rule): the render (wall: on
+   this machine the ranks share its cores), each rank's own render (processor time: the balance),
+   the compositing. Then the model: a 10^9-cell set at 2048 x 2048 on P ranks, from the measured
+   cost per fragment, a stated network and the binary-swap volume. */
+static void mpi_section(const dataset *shuttle, const char *exe, const timing *one, FILE *md, FILE *sum)
+{
+    if (!shuttle->ok || access(exe, X_OK) != 0 || system("command -v mpirun >/dev/null 2>&1") != 0) {
+        fprintf(md, "## Beyond one node (MPI)\n\nSkipped: no build/dvr_mpi or no mpirun.\n\n");
+        return;
+    }
+    FILE *tf = fopen("build/bench_mpi.tf", "w");
+    for (int i = 0; tf && i < 5; i++)
+        fprintf(tf, "%.17g %.17g %.17g %.17g %.17g\n", shuttle_tf[i].value, shuttle_tf[i].r, shuttle_tf[i].g,
+                shuttle_tf[i].b, shuttle_tf[i].tau);
+    if (tf) fclose(tf);
+    static const int ranks[4] = { 1, 2, 4, 8 };
+    mpi_row rows[4];
+    for (int f = 0; f < 2; f++) {
+        FILE *o = f ? sum : md;
+        fprintf(o, "%sbuild/dvr_mpi on this machine (the shuttle-sized set, 500 x 500, exact rule, one thread a rank; "
+                   "the ranks share the cores, so the wall time does not fall; each rank's own render is processor "
+                   "time):\n\n| ranks | render (wall) | per rank, mean | per rank, max | max / mean | compositing |\n"
+                   "|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
+    }
+    for (int k = 0; k < 4; k++) {
+        if (!mpi_run(exe, ranks[k], "build/bench_shuttle.xyz", "build/bench_shuttle.q", &rows[k])) continue;
+        for (int f = 0; f < 2; f++)
+            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f |\n", ranks[k], rows[k].render, rows[k].mean,
+                    rows[k].max, rows[k].max / rows[k].mean, rows[k].composite);
+    }
+    /* the model */
+    double cf = one->st.fragments ? one->scanlines / (double)one->st.fragments : 0;   /* s per fragment */
+    double cells = 1e9, px = 2048.0 * 2048.0, depth = cbrt(cells), frags = 0.5 * px * depth;
+    double alpha = 2e-6, beta = 10e9, image = px * 16;
+    for (int f = 0; f < 2; f++) {
+        FILE *o = f ? sum : md;
+        fprintf(o, "\nModel, 10^9 cells at 2048 x 2048: about %.2g fragments (a sight line crosses cells^(1/3) cells, "
+                   "half the pixels covered), %.3g s per fragment (measured above, one thread), perfect balance; "
+                   "binary swap moves %.0f MiB per rank in all, over a network of %.0f us latency and %.0f GB/s "
+                   "(stated, not measured). IceT's radix-k composites 64 Mpixel in about 0.08 s on 32K processes "
+                   "(Kendall et al. 2010).\n\n| ranks | render | compositing | total | parallel efficiency |\n"
+                   "|---:|---:|---:|---:|---:|\n", frags, cf, image / (1 << 20), alpha * 1e6, beta / 1e9);
+        for (int P = 1; P <= 4096; P *= 4) {
+            double tr = frags * cf / P, tc = P > 1 ? log2(P) * alpha + image * (1 - 1.0 / P) / beta : 0;
+            fprintf(o, "| %d | %.3g | %.3g | %.3g | %.2f |\n", P, tr, tc, tr + tc, (frags * cf) / (P * (tr + tc)));
+        }
+        fprintf(o, "\n");
+    }
+}
+
 /* ---- previews (paper §5.3): time and image error against the acceptable error ---- */
 typedef struct {
     double error;                /* acceptable error (per the measure) */
@@ -883,6 +955,23 @@ int main(int argc, char **argv)
             fprintf(sum, " %.2f / %.2f%s", tm[s][1].scanlines / tm[s][ncpu].scanlines,
                     tm[s][1].total / tm[s][ncpu].total, s < 3 ? "," : ".");
         fprintf(sum, " The paper: 54, 113, 138, 174 s on one 150 MHz processor, 17, 34, 42, 53 s on four.\n\n");
+        /* ---- beyond one node: the cost per fragment of the exact rule, one thread, then dvr_mpi ---- */
+        {
+            dvr_render_desc rd;
+            timing ex;
+            float *img = (float *)malloc(500 * 500 * 4 * sizeof(float));
+            memset(&rd, 0, sizeof rd);
+            rd.view.rotate[0] = -90;
+            rd.view.rotate[1] = -10;
+            rd.tf.points = shuttle_tf;
+            rd.tf.point_count = 5;
+            rd.thread_count = 1;
+            char exe[1100];
+            const char *slash = strrchr(argv[0], '/');
+            snprintf(exe, sizeof exe, "%.*sdvr_mpi", slash ? (int)(slash - argv[0] + 1) : 0, argv[0]);
+            if (img && time_desc(scene, &rd, 3, img, &ex)) mpi_section(&sets[5], exe, &ex, md, sum);
+            free(img);
+        }
         /* ---- Figure 7: the hierarchy's speed-up when zoomed in ---- */
         {
             static const double fig7_scales[5] = { 1, 4, 16, 64, 256 };
