@@ -15,8 +15,8 @@
           at the weighted quantile of the samples on the longest axis, down to one rank a box;
           every rank computes the same tree from the same samples. Neighbouring boxes share
           their split plane: the same double.
-       3. Every cell goes to every rank whose closed box, widened by the longest cell diagonal
-          of all grids, its bounding box touches, never clipped: a structured block travels as
+       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of
+          the cells (of every grid) that touch it, its bounding box touches, never clipped: a structured block travels as
           the index sub-block of those cells, with its IBLANK, so it stays structured. (The
           widening brings the polygons nearest to a box face along a sight line, of every grid:
           the value at the face is interpolated between them, as on one node.) All material of a box, of every
@@ -143,7 +143,8 @@ struct dvr_mpi_scene {
     MPI_Comm comm;
     int rank, size;
     double bounds[6];            /* global */
-    double reach;                /* the longest cell diagonal of any rank's grids */
+    double *reach;               /* per rank: the longest diagonal of the cells that touch its box */
+    double reach_max;
     dvr_mpi__node *nodes;        /* 2 size - 1 */
     double *boxes;               /* 6 per rank */
     dvr_scene *scene;            /* this rank's (NULL: no cell touches its box) */
@@ -307,9 +308,7 @@ static int dvr_mpi__split(dvr_mpi_scene *ms, int *at, int r0, int r1, const doub
     return me;
 }
 
-static double dvr_mpi__reach(const dvr_grid *grids, size_t n);
-
-/* The global bounds, the longest cell diagonal and the tree of boxes (the same on every rank). */
+/* The global bounds and the tree of boxes (the same on every rank). */
 static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
 {
     double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
@@ -338,8 +337,6 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
         free(mine);
         return r;
     }
-    double reach = dvr_mpi__reach(grids, n);
-    MPI_Allreduce(&reach, &ms->reach, 1, MPI_DOUBLE, MPI_MAX, ms->comm);
     MPI_Allreduce(lo, ms->bounds, 3, MPI_DOUBLE, MPI_MIN, ms->comm);
     MPI_Allreduce(hi, ms->bounds + 3, 3, MPI_DOUBLE, MPI_MAX, ms->comm);
     const int F = (int)(sizeof(dvr_mpi__sample) / sizeof(double));
@@ -383,6 +380,15 @@ static int dvr_mpi__meets(const double *b, const double lo[3], const double hi[3
     return 1;
 }
 
+/* Whether the box of rank q, widened by its reach, meets the closed box [lo, hi]. */
+static int dvr_mpi__leaf_meets(const dvr_mpi_scene *ms, int q, const double lo[3], const double hi[3])
+{
+    const double *b = ms->boxes + 6 * q, w = ms->reach[q];
+    for (int a = 0; a < 3; a++)
+        if (hi[a] < b[a] - w || lo[a] > b[a + 3] + w) return 0;
+    return 1;
+}
+
 /* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every leaf box the
    cell's bounding box [lo, hi] touches. */
 static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], int i, int j,
@@ -390,7 +396,7 @@ static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], c
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
     if (nd->rank >= 0) {
-        if (!dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) return;
+        if (!dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) return;
         int *r = range + 6 * nd->rank, c[3] = { i, j, k };
         for (int a = 0; a < 3; a++) {
             if (c[a] < r[a]) r[a] = c[a];
@@ -398,8 +404,8 @@ static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], c
         }
         return;
     }
-    if (lo[nd->axis] <= nd->split) dvr_mpi__touch(ms, nd->left, lo, hi, i, j, k, range);
-    if (hi[nd->axis] >= nd->split) dvr_mpi__touch(ms, nd->right, lo, hi, i, j, k, range);
+    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch(ms, nd->left, lo, hi, i, j, k, range);
+    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch(ms, nd->right, lo, hi, i, j, k, range);
 }
 
 /* A sub-block as it travels: this header, then x, y, z (rectilinear: the axes), the scalar, and the
@@ -535,28 +541,53 @@ static int dvr_mpi__ucell_box(const dvr_grid *g, size_t c, size_t *at, double lo
     return finite;
 }
 
-/* The longest cell diagonal of the local grids. */
-static double dvr_mpi__reach(const dvr_grid *grids, size_t n)
+/* Raises reach[q] to d for every leaf box q that the closed box [lo, hi] touches. */
+static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double d,
+                                  double *reach)
 {
-    double m = 0, lo[3], hi[3];
-    for (size_t g = 0; g < n; g++)
-        for (size_t c = 0, at = 0; grids[g].kind == DVR_GRID_UNSTRUCTURED && c < grids[g].cell_count; c++)
-            if (dvr_mpi__ucell_box(&grids[g], c, &at, lo, hi)) {
-                double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
-                                + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-                if (d > m) m = d;
-            }
-    for (size_t g = 0; g < n; g++)
-        for (int k = 0; k + 1 < grids[g].nk; k++)
-            for (int j = 0; j + 1 < grids[g].nj; j++)
-                for (int i = 0; i + 1 < grids[g].ni; i++)
-                    if (dvr_mpi__cell_box(&grids[g], i, j, k, lo, hi)) {
-                        double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
-                                        + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-                        if (d > m) m = d;
-                    }
-    return m;
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    if (nd->rank >= 0) {
+        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi) && d > reach[nd->rank]) reach[nd->rank] = d;
+        return;
+    }
+    if (lo[nd->axis] <= nd->split) dvr_mpi__reach_leaves(ms, nd->left, lo, hi, d, reach);
+    if (hi[nd->axis] >= nd->split) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, d, reach);
 }
+
+/* Per box, the longest diagonal of the cells (of every rank's grids) that touch it: how far the box
+   is widened for the migration. A sight line through a box face lies, just before and after it,
+   in a cell that touches the box; the nearest polygons of other grids there lie in that cell. */
+static dvr_result dvr_mpi__reaches(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+{
+    double *mine = (double *)calloc((size_t)ms->size, sizeof(double)), lo[3], hi[3];
+    ms->reach = (double *)calloc((size_t)ms->size, sizeof(double));
+    dvr_result r = dvr_mpi__agree(ms->comm, mine && ms->reach ? DVR_OK
+                                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"), err);
+    if (r != DVR_OK) {
+        free(mine);
+        return r;
+    }
+    for (size_t g = 0; g < n; g++) {
+        const dvr_grid *G = &grids[g];
+        size_t cells = G->kind == DVR_GRID_UNSTRUCTURED ? G->cell_count
+                     : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1), at = 0;
+        for (size_t c = 0; c < cells; c++) {
+            int ok = G->kind == DVR_GRID_UNSTRUCTURED ? dvr_mpi__ucell_box(G, c, &at, lo, hi)
+                   : dvr_mpi__cell_box(G, (int)(c % (size_t)(G->ni - 1)), (int)(c / (size_t)(G->ni - 1) % (size_t)(G->nj - 1)),
+                                       (int)(c / ((size_t)(G->ni - 1) * (size_t)(G->nj - 1))), lo, hi);
+            if (!ok) continue;
+            double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
+                            + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+            dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
+        }
+    }
+    MPI_Allreduce(mine, ms->reach, ms->size, MPI_DOUBLE, MPI_MAX, ms->comm);
+    for (int q = 0; q < ms->size; q++)
+        if (ms->reach[q] > ms->reach_max) ms->reach_max = ms->reach[q];
+    free(mine);
+    return DVR_OK;
+}
+
 
 /* Cell ranges of every local grid for every rank (6 ints each; i0 > i1: none). */
 static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size_t n)
@@ -574,9 +605,7 @@ static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size
             for (int j = 0; j + 1 < G->nj; j++)
                 for (int i = 0; i + 1 < G->ni; i++) {
                     double lo[3], hi[3];
-                    if (!dvr_mpi__cell_box(G, i, j, k, lo, hi)) continue;
-                    for (int a = 0; a < 3; a++) lo[a] -= ms->reach, hi[a] += ms->reach;
-                    dvr_mpi__touch(ms, 0, lo, hi, i, j, k, rg);
+                    if (dvr_mpi__cell_box(G, i, j, k, lo, hi)) dvr_mpi__touch(ms, 0, lo, hi, i, j, k, rg);
                 }
     }
     return range;
@@ -588,11 +617,11 @@ static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double lo[
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
     if (nd->rank >= 0) {
-        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) mask[(size_t)nd->rank * stride] = 1;
+        if (dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) mask[(size_t)nd->rank * stride] = 1;
         return;
     }
-    if (lo[nd->axis] <= nd->split) dvr_mpi__touch_mask(ms, nd->left, lo, hi, mask, stride);
-    if (hi[nd->axis] >= nd->split) dvr_mpi__touch_mask(ms, nd->right, lo, hi, mask, stride);
+    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch_mask(ms, nd->left, lo, hi, mask, stride);
+    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch_mask(ms, nd->right, lo, hi, mask, stride);
 }
 
 /* Per rank and cell of an unstructured grid, whether the cell goes there (P x cell_count bytes). */
@@ -602,9 +631,7 @@ static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g)
     unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
     for (size_t c = 0; m && c < nc; c++) {
         double lo[3], hi[3];
-        if (!dvr_mpi__ucell_box(g, c, &at, lo, hi)) continue;
-        for (int a = 0; a < 3; a++) lo[a] -= ms->reach, hi[a] += ms->reach;
-        dvr_mpi__touch_mask(ms, 0, lo, hi, m + c, nc);
+        if (dvr_mpi__ucell_box(g, c, &at, lo, hi)) dvr_mpi__touch_mask(ms, 0, lo, hi, m + c, nc);
     }
     return m;
 }
@@ -758,6 +785,7 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     dvr_scene_destroy(ms->scene);
     free(ms->nodes);
     free(ms->boxes);
+    free(ms->reach);
     free(ms->grids);
     free(ms->storage);
     for (size_t g = 0; ms->mask && g < ms->local_count; g++) free(ms->mask[g]);
@@ -802,6 +830,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     double t0 = dvr_mpi__now();
     r = dvr_mpi__decompose(ms, grids, grid_count, err);
     double t1 = dvr_mpi__now();
+    if (r == DVR_OK) r = dvr_mpi__reaches(ms, grids, grid_count, err);
     if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
     double t2 = dvr_mpi__now();
     if (r == DVR_OK && ms->grid_count) {
