@@ -2726,6 +2726,9 @@ static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, 
         size_t b = k < 4 ? base : k < 8 ? base + stride[a] : base - stride[a];
         int q = k & 3;
         dvr__grid_point(g, b + (q == 1 || q == 2 ? su : 0) + (q >= 2 ? sv : 0), p);
+        if (!k && p[0] >= f->vbb[0] && p[0] <= f->vbb[3] && p[1] >= f->vbb[1] && p[1] <= f->vbb[4]
+            && p[2] >= f->vbb[2] && p[2] <= f->vbb[5])
+            return 0;                         /* a corner in the Vbb: the common case, decided */
         for (int i = 0; i < 3; i++) {
             if (!k || p[i] < lo[i]) lo[i] = p[i];
             if (!k || p[i] > hi[i]) hi[i] = p[i];

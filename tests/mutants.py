@@ -191,6 +191,9 @@ mutant("window", "a grid inside a larger array is read through its window", "dvr
        ("    if (!g->array_dims[0]) return v;", "    if (1) return v;"))
 mutant("sum-polygons", "the scene's polygon count adds every grid's", "dvr.h",
        ("        in->polygon_count += p->polygon_count;", "        in->polygon_count += i ? 0 : p->polygon_count;"))
+mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb is kept", "dvr.h",
+       ("            return 0;                         /* a corner in the Vbb: the common case, decided */",
+        "            return 1;                         /* a corner in the Vbb: the common case, decided */"))
 mutant("colormap-knot", "the colour maps follow their published tables", "dvr.h",
        ("{ 4314, 1519, 5007, 5576 }", "{ 4314, 1619, 5007, 5576 }"))
 
