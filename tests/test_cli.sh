@@ -414,5 +414,23 @@ if run 0 --demo --size 64x48 --quiet --preview 0.1 --preview-mode models --previ
     if is_png "$T/m.png"; then ok; else bad "--preview-mode models: no PNG"; fi
 fi
 
+# --colormap over --range, --tf-out: the written function renders the same image; viridis starts at
+# its published first entry (0.267004, 0.004874, 0.329415) at LO
+if run 0 --demo --size 64x48 --quiet --colormap viridis --range 0.1,0.9 --tf-out "$T/cm.tf" --rgba "$T/cm.rgba"; then
+    if run 0 --demo --size 64x48 --quiet --tf "$T/cm.tf" --rgba "$T/cm2.rgba" && cmp -s "$T/cm.rgba" "$T/cm2.rgba"; then ok
+    else bad "--tf-out: rendering the written transfer function gives another image"; fi
+    first=$(grep -v '^#' "$T/cm.tf" | awk '$1 >= 0.1 { print; exit }')
+    if echo "$first" | awk '{ d = ($2 - 0.267004)^2 + ($3 - 0.004874)^2 + ($4 - 0.329415)^2; exit !($1 == 0.1 && d < 1e-6) }'; then ok
+    else bad "--colormap viridis --range 0.1,0.9: the point at 0.1 is '$first'"; fi
+fi
+if run 2 --demo --colormap jet; then
+    if grep -q "unknown map 'jet'" "$T/err" && grep -q viridis "$T/err"; then ok; else bad "--colormap jet: $(cat "$T/err")"; fi
+fi
+if run 2 --demo --colormap viridis --range 1,0; then ok; fi
+# --background none: an RGBA PNG (colour type 6 in its header), its alpha the image's
+if run 0 --demo --size 64x48 --quiet --background none --out "$T/t.png"; then
+    if [ "$(od -An -tu1 -j25 -N1 "$T/t.png" | tr -d ' ')" = 6 ]; then ok; else bad "--background none: not an RGBA PNG"; fi
+fi
+
 echo "$pass passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ]

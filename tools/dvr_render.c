@@ -142,6 +142,11 @@ typedef struct cli_options {
     dvr_view view;
     double opacity;
     float background[3];
+    int transparent;                /* --background none: the PNG keeps the image's alpha */
+    const char *colormap;           /* --colormap NAME */
+    int has_range;                  /* --range LO,HI */
+    double range[2];
+    const char *tf_out_path;        /* --tf-out FILE */
     const char *out_path, *rgba_path, *stats_path;
     int quiet, demo, info;
     int preview, refine;            /* --preview ERR, --refine */
@@ -366,8 +371,21 @@ static int cli_opt_epsilon(const cli_option *opt, const char *value, cli_options
                            opt->name, value);
 }
 
+static int cli_opt_range(const cli_option *opt, const char *value, cli_options *o)
+{
+    if (cli_parse_list(value, o->range, 2) && o->range[0] < o->range[1]) {
+        o->has_range = 1;
+        return 0;
+    }
+    return cli_usage_error("%s: expected LO,HI with LO < HI, got '%s'", opt->name, value);
+}
+
 static int cli_opt_background(const cli_option *opt, const char *value, cli_options *o)
 {
+    if (!strcmp(value, "none")) {
+        o->transparent = 1;
+        return 0;
+    }
     if (cli_parse_unit_list(value, o->background, 3)) return 0;
     return cli_usage_error("%s: expected R,G,B in 0..1, got '%s'", opt->name, value);
 }
@@ -566,9 +584,20 @@ static const cli_option cli_option_table[] = {
               "yellow-red ramp over the scalar range)" },
     { "--opacity", "F", CLI_NUMBER, CLI_FIELD(opacity), .lo = 0, .closed = 1,
       .expect = "a number >= 0", .help = ">= 0, multiplies every tau (default 1)" },
+    { "--colormap", "NAME", CLI_PATH, CLI_FIELD(colormap),
+      .help = "colours from a named map: viridis, magma, inferno, plasma,\n"
+              "cividis or cool-to-warm, over --range (default: the\n"
+              "scalar range); the extinction from --tf if given, else the\n"
+              "default's ramp" },
+    { "--range", "LO,HI", CLI_CUSTOM, .handle = cli_opt_range,
+      .help = "the values --colormap spans, LO < HI (fixed: frames of a\n"
+              "time series share their colours)" },
+    { "--tf-out", "FILE", CLI_PATH, CLI_FIELD(tf_out_path),
+      .help = "write the transfer function used, in the --tf format" },
     { "--background", "R,G,B", CLI_CUSTOM, .handle = cli_opt_background,
       .help = "colour behind the volume in the PNG, 0..1 each\n"
-              "(default 0,0,0)" },
+              "(default 0,0,0); none: a transparent PNG that keeps the\n"
+              "image's alpha" },
     { .kind = CLI_SECTION, .name = "output" },
     { "--out", "FILE.png", CLI_PATH, CLI_FIELD(out_path),
       .help = "the image as PNG (default dvr.png when neither --out nor\n"
@@ -1129,6 +1158,66 @@ static const char *cli_strip_prefix(const char *message, const char *prefix)
     return strncmp(message, prefix, n) == 0 ? message + n : message;
 }
 
+/* Component k (0 r, 1 g, 2 b, 3 tau) of a transfer function at value v: linear between its
+   points, constant beyond its ends. */
+static double cli_tf_at(const dvr_tf_point *p, size_t n, double v, int k)
+{
+    size_t i = 0;
+    while (i + 1 < n && p[i + 1].value < v) i++;
+    if (i + 1 >= n || v <= p[i].value) {
+        const dvr_tf_point *q = v <= p[0].value ? &p[0] : &p[i];
+        return k == 0 ? q->r : k == 1 ? q->g : k == 2 ? q->b : q->tau;
+    }
+    const dvr_tf_point *a = &p[i], *b = &p[i + 1];
+    double t = b->value > a->value ? (v - a->value) / (b->value - a->value) : 1;
+    double x[4] = { a->r, a->g, a->b, a->tau }, y[4] = { b->r, b->g, b->b, b->tau };
+    return x[k] + t * (y[k] - x[k]);
+}
+
+/* --colormap: the colours of the named map over --range (or the scalar range), the extinction of the
+   transfer function loaded so far (--tf, or the default): the two sets of control points merged in
+   value order, each point's colour from the map and its tau from the loaded function (so a step in
+   the --tf file stays a step). */
+static int cli_apply_colormap(const cli_options *o, cli_state *s)
+{
+    dvr_tf_point cm[DVR_TF_COLORMAP_MAX_POINTS];
+    size_t ncm = 0, n = s->tf_count, k = 0;
+    dvr_scene_info in;
+    dvr_error err;
+    dvr_scene_get_info(s->scene, &in);
+    double lo = o->has_range ? o->range[0] : in.scalar_range[0], hi = o->has_range ? o->range[1] : in.scalar_range[1];
+    if (!(hi > lo)) hi = lo + 1;
+    if (dvr_tf_colormap(o->colormap, lo, hi, 0, 0, cm, &ncm, &err) != DVR_OK)
+        return cli_usage_error("--colormap: %s", cli_strip_prefix(err.message, "colormap: "));
+    dvr_tf_point *out = (dvr_tf_point *)malloc((ncm + n) * sizeof *out);
+    if (!out) return cli_error("out of memory");
+    for (size_t i = 0, j = 0; i < ncm || j < n;) {
+        int from_map = j >= n || (i < ncm && cm[i].value < s->tf[j].value);
+        double v = from_map ? cm[i].value : s->tf[j].value;
+        double tau = from_map ? cli_tf_at(s->tf, n, v, 3) : s->tf[j].tau;
+        out[k++] = (dvr_tf_point){ v, cli_tf_at(cm, ncm, v, 0), cli_tf_at(cm, ncm, v, 1), cli_tf_at(cm, ncm, v, 2), tau };
+        if (from_map) i++;
+        else j++;
+    }
+    free(s->tf);
+    s->tf = out;
+    s->tf_count = k;
+    return 0;
+}
+
+static int cli_close(FILE *fp, const char *path, int failed);
+
+/* --tf-out: the transfer function in the --tf format, every digit kept. */
+static int cli_write_tf(const char *path, const dvr_tf_point *p, size_t n)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp) return cli_error("cannot create '%s': %s", path, strerror(errno));
+    int failed = fprintf(fp, "# value r g b tau (tau: extinction per world unit), written by dvr --tf-out\n") < 0;
+    for (size_t i = 0; i < n && !failed; i++)
+        failed = fprintf(fp, "%.17g %.17g %.17g %.17g %.17g\n", p[i].value, p[i].r, p[i].g, p[i].b, p[i].tau) < 0;
+    return cli_close(fp, path, failed);
+}
+
 static int cli_load_tf(const cli_options *o, cli_state *s)
 {
     dvr_error err;
@@ -1168,8 +1257,12 @@ static int cli_load_tf(const cli_options *o, cli_state *s)
         free(text);
         if (s->tf_count > count) s->tf_count = count;
     }
+    if (o->colormap) {
+        int rc = cli_apply_colormap(o, s);
+        if (rc) return rc;
+    }
     for (size_t i = 0; i < s->tf_count; i++) s->tf[i].tau *= o->opacity;
-    return 0;
+    return o->tf_out_path ? cli_write_tf(o->tf_out_path, s->tf, s->tf_count) : 0;
 }
 
 /* ---- --info -------------------------------------------------------------- */
@@ -1323,19 +1416,34 @@ static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *im
     free(s->rgb8);
     s->rgb8 = (unsigned char *)malloc(n * 4);
     if (!s->rgb8) return cli_error("out of memory converting the image");
-    dvr_image_to_rgba8(image, o->background, s->rgb8);
-    for (size_t i = 0; i < n; i++) {   /* alpha is 255 everywhere: keep RGB */
-        s->rgb8[3 * i + 0] = s->rgb8[4 * i + 0];
-        s->rgb8[3 * i + 1] = s->rgb8[4 * i + 1];
-        s->rgb8[3 * i + 2] = s->rgb8[4 * i + 2];
+    int channels = o->transparent ? 4 : 3;
+    if (o->transparent) {                /* straight (not premultiplied) colour and the alpha, top row first */
+        for (int y = 0; y < image->height; y++)
+            for (int x = 0; x < image->width; x++) {
+                const float *c = image->rgba + 4 * ((size_t)(image->height - 1 - y) * image->width + (size_t)x);
+                unsigned char *d = s->rgb8 + 4 * ((size_t)y * image->width + (size_t)x);
+                float a = c[3] < 0 ? 0 : c[3] > 1 ? 1 : c[3];
+                for (int k = 0; k < 3; k++) {
+                    float v = a > 0 ? c[k] / a : 0;
+                    d[k] = (unsigned char)((v < 0 ? 0 : v > 1 ? 1 : v) * 255.0f + 0.5f);
+                }
+                d[3] = (unsigned char)(a * 255.0f + 0.5f);
+            }
+    } else {
+        dvr_image_to_rgba8(image, o->background, s->rgb8);
+        for (size_t i = 0; i < n; i++) {   /* alpha is 255 everywhere: keep RGB */
+            s->rgb8[3 * i + 0] = s->rgb8[4 * i + 0];
+            s->rgb8[3 * i + 1] = s->rgb8[4 * i + 1];
+            s->rgb8[3 * i + 2] = s->rgb8[4 * i + 2];
+        }
     }
     sink.fp = fopen(path, "wb");
     sink.failed = 0;
     if (!sink.fp) return cli_error("cannot create '%s': %s", path, strerror(errno));
     errno = 0;
     stbi_write_force_png_filter = 4;   /* Paeth on every row: 2% larger than trying all five, 20% faster */
-    ok = stbi_write_png_to_func(cli_sink_write, &sink, image->width, image->height, 3, s->rgb8,
-                                image->width * 3);
+    ok = stbi_write_png_to_func(cli_sink_write, &sink, image->width, image->height, channels, s->rgb8,
+                                image->width * channels);
     if (!ok && !sink.failed) {
         fclose(sink.fp);
         return cli_error("cannot encode the PNG for '%s' (out of memory?)", path);
