@@ -25,10 +25,12 @@
        4. Each rank renders its own scene with the restrict box set to its box and the view
           framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
           is drawn by exactly one rank and the screens line up.
-       5. Compositing: each rank's image is cut to the rectangle of its non-empty pixels and
-          gathered to the root, which composites them, premultiplied, "over", front to back in
-          the order of the k-d tree for the view (at a split, the child on the eye's side of
-          the plane is in front; orthographic: the side the view direction comes from).
+       5. Compositing, direct send: the image is cut into one band of rows per rank; each rank
+          sends every band the part of its rectangle of non-empty pixels that falls there, and
+          composites its own band, premultiplied, "over", front to back in the order of the k-d
+          tree for the view (at a split, the child on the eye's side of the plane is in front;
+          orthographic: the side the view direction comes from); the bands are gathered to the
+          root. A rank sends at most its rectangle and its band.
        The decomposition and the migrated blocks are kept in the dvr_mpi_scene: a new view
        moves nothing but pixels.
 
@@ -50,8 +52,8 @@
    LIMITS OF THIS VERSION
        Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
        DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview; the root gathers the
-       rectangles (no binary swap yet); dvr_mpi_update_scalars for structured grids only. Errors
+       order (so a quadrilateral face is split as on one node); no preview; compositing by direct send
+       (no binary swap yet); dvr_mpi_update_scalars for structured grids only. Errors
        are collective: a failure on any rank is returned by every rank, naming the rank. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
@@ -1016,90 +1018,98 @@ static int dvr_mpi__part_desc(const dvr_mpi_scene *ms, const dvr_render_desc *de
     return empty;
 }
 
-/* Step 5: the rectangle of this rank's non-empty pixels (mine, w x h), gathered to the root and
-   composited there front to back in the tree's order for the view, into image. */
+/* Step 5, direct send: the image is cut into one band of rows per rank; every rank sends each band
+   the part of its rectangle of non-empty pixels that falls in it, composites its own band from all
+   the ranks' parts front to back in the tree's order for the view, and the bands are gathered to
+   the root. A rank sends at most its rectangle and its band: under two image sizes in all. */
+static int dvr_mpi__band(int q, int P, int H) { return (int)((long long)H * q / P); }   /* first row */
+
 static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const int wh[2], int root,
                                      const dvr_render_desc *desc, const double vbb[6], dvr_image *image,
                                      dvr_result r, dvr_error *err)
 {
-    size_t np = (size_t)wh[0] * (size_t)wh[1];
-    int rect[4] = { wh[0], wh[1], -1, -1 };     /* x0, y0, x1, y1 (inclusive) */
-    for (size_t p = 0; r == DVR_OK && p < np; p++) {
+    int P = ms->size, W = wh[0], H = wh[1], me = ms->rank;
+    int rect[4] = { W, H, -1, -1 };              /* x0, y0, x1, y1 (inclusive) */
+    for (size_t p = 0; r == DVR_OK && p < (size_t)W * (size_t)H; p++) {
         const float *c = mine + 4 * p;
         if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) continue;
-        int x = (int)(p % (size_t)wh[0]), y = (int)(p / (size_t)wh[0]);
+        int x = (int)(p % (size_t)W), y = (int)(p / (size_t)W);
         if (x < rect[0]) rect[0] = x;
         if (y < rect[1]) rect[1] = y;
         if (x > rect[2]) rect[2] = x;
         if (y > rect[3]) rect[3] = y;
     }
-    int rw = rect[2] >= rect[0] ? rect[2] - rect[0] + 1 : 0, rh = rect[3] >= rect[1] ? rect[3] - rect[1] + 1 : 0;
-    long long cnt = 4LL * rw * rh;
-    float *part = NULL;
-    if (r == DVR_OK && cnt > INT32_MAX) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image part over 2^31 floats");
-    if (r == DVR_OK && ms->rank != root && !(part = (float *)malloc((size_t)cnt * sizeof(float) + 16)))
-        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    for (int y = 0; part && y < rh; y++)
-        memcpy(part + 4 * (size_t)y * (size_t)rw, mine + 4 * ((size_t)(rect[1] + y) * (size_t)wh[0] + (size_t)rect[0]),
-               4 * (size_t)rw * sizeof(float));
-    int *rects = ms->rank == root ? (int *)malloc((size_t)ms->size * 4 * sizeof(int)) : NULL;
-    int *counts = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
-    int *offs = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
-    int *order = ms->rank == root ? (int *)malloc((size_t)ms->size * sizeof(int)) : NULL;
-    if (r == DVR_OK && ms->rank == root && (!rects || !counts || !offs || !order))
+    if (r == DVR_OK && 4LL * W * H > INT32_MAX)
+        r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image of over 2^31 floats is not composited in this version");
+    int *rects = (int *)malloc((size_t)P * 4 * sizeof(int)), *order = (int *)malloc((size_t)P * sizeof(int));
+    int *sc = (int *)calloc((size_t)P, sizeof(int)), *so = (int *)calloc((size_t)P, sizeof(int));
+    int *rc = (int *)calloc((size_t)P, sizeof(int)), *ro = (int *)calloc((size_t)P, sizeof(int));
+    if (r == DVR_OK && (!rects || !order || !sc || !so || !rc || !ro))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     r = dvr_mpi__agree(ms->comm, r, err);
+    float *send = NULL, *recv = NULL, *band = NULL, *all = NULL;
     if (r == DVR_OK) {
-        int mr[4] = { rect[0], rect[1], rw, rh };
-        MPI_Gather(mr, 4, MPI_INT, rects, 4, MPI_INT, root, ms->comm);
-        float *parts = NULL;
-        long long total = 0;
-        if (ms->rank == root) {
-            for (int q = 0; q < ms->size; q++) {
-                counts[q] = q == root ? 0 : 4 * rects[4 * q + 2] * rects[4 * q + 3];
-                offs[q] = (int)total;
-                total += counts[q];
-            }
-            if (total > INT32_MAX || !(parts = (float *)malloc((size_t)total * sizeof(float) + 16)))
-                r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the parts");
+        MPI_Allgather(rect, 4, MPI_INT, rects, 4, MPI_INT, ms->comm);
+        long long st = 0, rt = 0;                /* floats: each rectangle's rows in each band */
+        for (int q = 0; q < P; q++) {
+            int y0 = dvr_mpi__band(q, P, H), y1 = dvr_mpi__band(q + 1, P, H) - 1;
+            int a = rect[1] > y0 ? rect[1] : y0, b = rect[3] < y1 ? rect[3] : y1;
+            so[q] = (int)st, sc[q] = b >= a ? 4 * (rect[2] - rect[0] + 1) * (b - a + 1) : 0, st += sc[q];
+            const int *t = rects + 4 * q;
+            int my0 = dvr_mpi__band(me, P, H), my1 = dvr_mpi__band(me + 1, P, H) - 1;
+            a = t[1] > my0 ? t[1] : my0, b = t[3] < my1 ? t[3] : my1;
+            ro[q] = (int)rt, rc[q] = b >= a ? 4 * (t[2] - t[0] + 1) * (b - a + 1) : 0, rt += rc[q];
         }
-        int go = r == DVR_OK;
-        MPI_Bcast(&go, 1, MPI_INT, root, ms->comm);
-        if (go) {
-            MPI_Gatherv(part, ms->rank == root ? 0 : (int)cnt, MPI_FLOAT, parts, counts, offs, MPI_FLOAT, root,
-                        ms->comm);
-            ms->stats.composite_bytes_sent = ms->rank == root ? (size_t)total * sizeof(float)
-                                                              : (size_t)cnt * sizeof(float);
-        }
-        if (go && ms->rank == root) {         /* front to back: C += T * c, T *= 1 - a */
+        int bh = dvr_mpi__band(me + 1, P, H) - dvr_mpi__band(me, P, H);
+        send = (float *)malloc((size_t)st * sizeof(float) + 16);
+        recv = (float *)malloc((size_t)rt * sizeof(float) + 16);
+        band = (float *)calloc((size_t)4 * (size_t)W * (size_t)bh + 4, sizeof(float));
+        if (st > INT32_MAX || rt > INT32_MAX || !send || !recv || !band)
+            r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
+        for (int q = 0; r == DVR_OK && q < P; q++)   /* my rectangle, cut at the bands */
+            for (int y = rect[1], at = so[q]; sc[q] && y <= rect[3]; y++)
+                if (y >= dvr_mpi__band(q, P, H) && y < dvr_mpi__band(q + 1, P, H)) {
+                    memcpy(send + at, mine + 4 * ((size_t)y * (size_t)W + (size_t)rect[0]),
+                           4 * (size_t)(rect[2] - rect[0] + 1) * sizeof(float));
+                    at += 4 * (rect[2] - rect[0] + 1);
+                }
+        r = dvr_mpi__agree(ms->comm, r, err);
+        if (r == DVR_OK) {
+            MPI_Alltoallv(send, sc, so, MPI_FLOAT, recv, rc, ro, MPI_FLOAT, ms->comm);
+            ms->stats.composite_bytes_sent = (size_t)(st - sc[me]) * sizeof(float);
             double eye[3], dir[3];
-            int n = 0;
+            int n = 0, y0 = dvr_mpi__band(me, P, H);
             dvr_mpi__eye(&desc->view, vbb, eye, dir);
             dvr_mpi__order(ms, 0, eye, dir, desc->view.projection == DVR_PROJECTION_ORTHOGRAPHIC, order, &n);
-            float *acc = (float *)calloc(np * 4 + 4, sizeof(float));
-            if (!acc) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-            for (int o = 0; acc && o < n; o++) {
-                int q = order[o], *qr = rects + 4 * q;
-                const float *src = q == root ? NULL : parts + offs[q];
-                for (int y = 0; y < qr[3]; y++)
-                    for (int x = 0; x < qr[2]; x++) {
-                        size_t p = (size_t)(qr[1] + y) * (size_t)wh[0] + (size_t)(qr[0] + x);
-                        const float *c = src ? src + 4 * ((size_t)y * (size_t)qr[2] + (size_t)x) : mine + 4 * p;
-                        float *d = acc + 4 * p, t = 1 - d[3];
-                        for (int k = 0; k < 4; k++) d[k] += t * c[k];
-                    }
+            for (int o = 0; o < n; o++) {        /* front to back: C += T c, T *= 1 - a */
+                int q = order[o];
+                const int *t = rects + 4 * q;
+                int a = t[1] > y0 ? t[1] : y0, w = t[2] - t[0] + 1;
+                for (int k = 0; k < rc[q] / 4; k++) {
+                    int y = a + k / w, x = t[0] + k % w;
+                    const float *c = recv + ro[q] + 4 * k;
+                    float *d = band + 4 * ((size_t)(y - y0) * (size_t)W + (size_t)x), tr = 1 - d[3];
+                    for (int m = 0; m < 4; m++) d[m] += tr * c[m];
+                }
             }
-            if (acc) memcpy(image->rgba, acc, np * 4 * sizeof(float));
-            free(acc);
+            for (int q = 0; q < P; q++) {        /* the bands to the root */
+                rc[q] = 4 * W * (dvr_mpi__band(q + 1, P, H) - dvr_mpi__band(q, P, H));
+                ro[q] = 4 * W * dvr_mpi__band(q, P, H);
+            }
+            all = me == root ? image->rgba : NULL;
+            MPI_Gatherv(band, 4 * W * bh, MPI_FLOAT, all, rc, ro, MPI_FLOAT, root, ms->comm);
+            if (me != root) ms->stats.composite_bytes_sent += (size_t)(4 * W * bh) * sizeof(float);
         }
-        free(parts);
-        r = dvr_mpi__agree(ms->comm, r, err);
     }
-    free(part);
+    free(send);
+    free(recv);
+    free(band);
     free(rects);
-    free(counts);
-    free(offs);
     free(order);
+    free(sc);
+    free(so);
+    free(rc);
+    free(ro);
     return r;
 }
 
