@@ -143,7 +143,8 @@
        dvr_scene_desc     kdtree_leaf_size 128 polygons (< 0: no tree); hierarchy on demand;
                           allocator malloc/free
        dvr_view           scale 1 (the Vbb's diagonal spans the image height); eye_distance twice
-                          the Vbb's diagonal; perspective; the stable transform; no restrict box
+                          the Vbb's diagonal; perspective; the stable transform; no restrict box;
+                          no view box (the Vbb frames the view)
        dvr_render_desc    segment_rule exact; transparency_epsilon 1/1024 (< 0: never stop
                           early); thread_count 1 (no thread is created); no culling limit;
                           preview off; preview_measure scalar; preview_box_pixels 128
