@@ -27,6 +27,14 @@ done
 # rank (a missing file) ends the run with status 1 and no hang.
 DATA=${DVR_DATA:-../shared/data}
 D=$DATA/plot3d_multiblock_bluntfin
+# maxdiff A B: the largest difference of two raw float images (1 if their sizes differ or A is blank)
+maxdiff() {
+    python3 -c "import struct,sys
+a=open(sys.argv[1],'rb').read(); b=open(sys.argv[2],'rb').read()
+x=struct.unpack('%df'%(len(a)//4),a); y=struct.unpack('%df'%(len(b)//4),b)
+print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" "$1" "$2" 2>/dev/null || echo 1
+}
+close() { python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$1"; }
 T=$(mktemp -d "${TMPDIR:-/tmp}/dvr_mpi.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
 if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
@@ -37,11 +45,8 @@ if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
         for n in 1 2 3 4; do
             timeout 120 mpirun $root --oversubscribe -n $n "$B/dvr_mpi" $v --size 160x140 --transparency-epsilon -1 \
                 --rgba "$T/many" --quiet
-            d=$(python3 -c "import struct,sys
-a=open(sys.argv[1],'rb').read(); b=open(sys.argv[2],'rb').read()
-x=struct.unpack('%df'%(len(a)//4),a); y=struct.unpack('%df'%(len(b)//4),b)
-print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" "$T/one" "$T/many" 2>/dev/null || echo 1)
-            if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$d"; then pass=$((pass + 1))
+            d=$(maxdiff "$T/one" "$T/many")
+            if close "$d"; then pass=$((pass + 1))
             else fail=$((fail + 1)); echo "FAIL: dvr_mpi on $n ranks ($v) differs from dvr by $d"; fi
         done
     done
@@ -58,11 +63,8 @@ if [ -x "$B/dvr_mpi" ] && [ -x "$B/make_overset" ] && "$B/make_overset" --preset
     set -- --xyz "$T/sh.xyz" --q "$T/sh.q" --tf "$T/sh.tf" --rotate -90,-10,0 --size 200x200 --transparency-epsilon -1 --quiet
     "$B/dvr" "$@" --rgba "$T/one"
     timeout 300 mpirun $root --oversubscribe -n 8 "$B/dvr_mpi" "$@" --threads 1 --rgba "$T/many"
-    d=$(python3 -c "import struct,sys
-a=open(sys.argv[1],'rb').read(); b=open(sys.argv[2],'rb').read()
-x=struct.unpack('%df'%(len(a)//4),a); y=struct.unpack('%df'%(len(b)//4),b)
-print(max(abs(p-q) for p,q in zip(x,y)) if len(a)==len(b) and sum(x)>1 else 1)" "$T/one" "$T/many" 2>/dev/null || echo 1)
-    if python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$d"; then pass=$((pass + 1))
+    d=$(maxdiff "$T/one" "$T/many")
+    if close "$d"; then pass=$((pass + 1))
     else fail=$((fail + 1)); echo "FAIL: dvr_mpi on 8 ranks differs from dvr on the shuttle-sized set by $d"; fi
     rm -f "$T/sh.xyz" "$T/sh.q"
 else
