@@ -11,6 +11,8 @@ if ! command -v mpirun >/dev/null 2>&1 || [ ! -x "$B/test_mpi" ]; then
 fi
 root=""
 [ "$(id -u)" = 0 ] && root="--allow-run-as-root"
+# more ranks than cores; no single-copy shared memory (containers often forbid it: ptrace)
+export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 for n in 1 2 3 4 5 8; do
     out=$(OMPI_MCA_rmaps_base_oversubscribe=1 timeout 300 mpirun $root --oversubscribe -n $n "$B/test_mpi" 2>&1); rc=$?
     printf '%s\n' "$out" | grep -v '^$' | tail -n 12
