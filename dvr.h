@@ -800,8 +800,8 @@ struct dvr_scene {
 #endif
 };
 
-/* Where vertex v (= i + ni*(j + nj*k)) of a structured grid is in its arrays: v, or its place in
-   the larger lattice the grid is a window of (array_dims). */
+/* Where vertex v of a grid is in its arrays: v, or, for a structured grid that is a window of a
+   larger lattice (array_dims; refused for the other kinds), the place of v = i + ni*(j + nj*k). */
 static size_t dvr__grid_at(const dvr_grid *g, size_t v)
 {
     if (!g->array_dims[0]) return v;
@@ -819,7 +819,7 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
         p[1] = dvr__read_real(g->y, g->type, (size_t)g->array_first[1] + v / ni % nj);
         p[2] = dvr__read_real(g->z, g->type, (size_t)g->array_first[2] + v / (ni * nj));
     } else {
-        size_t m = g->kind == DVR_GRID_CURVILINEAR ? dvr__grid_at(g, v) : v;
+        size_t m = dvr__grid_at(g, v);
         p[0] = dvr__read_real(g->x, g->type, m);
         p[1] = dvr__read_real(g->y, g->type, m);
         p[2] = dvr__read_real(g->z, g->type, m);
@@ -838,7 +838,7 @@ static double dvr__grid_scalar(const dvr__grid *G, size_t v)
 {
     if (G->point_scalar) return G->point_scalar[v];
     if (!G->g.scalar) return 0.0;
-    return dvr__read_real(G->g.scalar, G->g.type, dvr__is_structured(&G->g) ? dvr__grid_at(&G->g, v) : v);
+    return dvr__read_real(G->g.scalar, G->g.type, dvr__grid_at(&G->g, v));
 }
 
 static int64_t dvr__read_index(const void *array, dvr_index_type type, size_t i)
@@ -5615,13 +5615,13 @@ static dvr_result dvr__scene_update(dvr_scene *scene, size_t gi, const dvr_grid 
 static int dvr__scalars_keep_cells(const dvr__grid *G, const void *scalar, double range[2])
 {
     const dvr_grid *g = &G->g;
-    int structured = dvr__is_structured(g);
+    const int *iblank = dvr__is_structured(g) ? g->iblank : NULL;
     if (G->nonfinite_points || G->part.invalid_cell_count || g->scalar_on_cells) return 0;
     range[0] = HUGE_VAL;
     range[1] = -HUGE_VAL;
     for (size_t v = 0; v < G->vertex_count; v++) {
-        size_t m = structured ? dvr__grid_at(g, v) : v;
-        if (structured && g->iblank && g->iblank[m] == 0) continue;
+        size_t m = dvr__grid_at(g, v);
+        if (iblank && iblank[m] == 0) continue;
         double x = dvr__read_real(scalar, g->type, m);
         if (!isfinite(x)) return 0;
         dvr__widen(range, 1, &x);

@@ -176,8 +176,7 @@ static void compare_views(const char *what, const dvr_grid *all, size_t n, int v
         step_scalars(all, n);
         r = dvr_mpi_update_scalars(ms, NULL, &st, &err);
         CHECK_MSG(r == DVR_OK, "%s: update: %s", what, err.message);
-        size_t scalar_bytes = 0, block_bytes = st0.bytes_sent;
-        for (size_t g = 0; g < m; g++) scalar_bytes += (size_t)my[g].ni * my[g].nj * my[g].nk * (my[g].type ? 8 : 4);
+        size_t block_bytes = st0.bytes_sent;
         CHECK_MSG(st.bytes_sent < block_bytes || block_bytes == 0, "%s: a scalar step sent %zu bytes, the blocks %zu",
                   what, st.bytes_sent, block_bytes);
         if (rank == 0) printf("%s, %d ranks: rank 0 sent %zu bytes of blocks, %zu of scalars for a time step\n", what,
@@ -197,7 +196,6 @@ static void compare_views(const char *what, const dvr_grid *all, size_t n, int v
             CHECK_MSG(d <= 1e-5, "%s: after a scalar step, %d ranks: largest difference %.3g", what, size, d);
             dvr_scene_destroy(fresh);
         }
-        (void)scalar_bytes;
     }
     free(a);
     free(b);

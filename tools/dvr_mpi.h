@@ -686,7 +686,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     int P = ms->size;
     int *range = dvr_mpi__ranges(ms, grids, n), *scount = (int *)calloc((size_t)P, sizeof(int));
     int *rcount = (int *)calloc((size_t)P, sizeof(int)), *soff = (int *)calloc((size_t)P, sizeof(int));
-    int *roff = (int *)calloc((size_t)P, sizeof(int)), *nblocks = (int *)calloc((size_t)P, sizeof(int));
+    int *roff = (int *)calloc((size_t)P, sizeof(int));
     size_t *bytes = (size_t *)calloc((size_t)P, sizeof(size_t));
     unsigned char *send = NULL;
     ms->range = range;
@@ -698,7 +698,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     for (size_t g = 0; ms->mask && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
     int *map = (int *)malloc((most + 1) * sizeof(int));
-    int ok = range && scount && rcount && soff && roff && nblocks && bytes && ms->local && ms->mask && map;
+    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map;
     for (size_t g = 0; ok && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g])) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
@@ -774,7 +774,6 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     free(rcount);
     free(soff);
     free(roff);
-    free(nblocks);
     free(bytes);
     free(send);
     free(map);
