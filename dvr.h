@@ -445,11 +445,19 @@ typedef struct dvr_transfer_function {
     size_t point_count;          /* >= 1 */
 } dvr_transfer_function;
 
-#define DVR_TF_DEFAULT_POINT_COUNT 6
+#define DVR_TF_DEFAULT_POINT_COUNT 16
 
-/* The built-in transfer function over the scene's scalar range: a blue - cyan - green - yellow -
-   red ramp whose extinction grows with the value, scaled to the scene: at the top of the range, an
-   optical depth of 8 over half the scene's diagonal. */
+/* The built-in transfer function, made from the scene's own values so that its structure shows.
+   A histogram of the drawn vertices' scalars (256 bins over the scalar range, each vertex weighted
+   by the volume about it; at most about 2^20 samples) gives the dominant value, such as a free
+   stream: its fullest bin. The bins about it holding at least half as much are the clear band:
+   tau = 0 there, so what fills most of the space does not hide the rest. Away from the band, tau
+   grows as the square root of the distance, to tau_top at either end of the range; tau_top makes
+   the volume's mean optical depth over half the scene's diagonal 1.75, so the opacity follows the
+   scene's size and how much of it departs. The colour is viridis by value, spread over the 1st to
+   the 99th percentile of the volume outside the band. 16 points (lo, hi, the band's edges, the
+   mode, 11 even steps of the colours), deterministic; one pass over the samples. No scene (NULL):
+   the same rule on [0, 1] with no values, a ramp from 0. */
 DVR_API void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT]);
 
 #define DVR_TF_COLORMAP_MAX_POINTS 32
@@ -5666,29 +5674,6 @@ DVR_DEF dvr_result dvr_scene_update_points(dvr_scene *scene, size_t grid, const 
 }
 
 /* ---- transfer functions and images ------------------------------------ */
-DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT])
-{
-    static const double rgb[DVR_TF_DEFAULT_POINT_COUNT][3] = {
-        { 0.10, 0.20, 0.90 }, { 0.00, 0.75, 1.00 }, { 0.20, 0.90, 0.30 },
-        { 1.00, 0.90, 0.10 }, { 1.00, 0.50, 0.00 }, { 0.95, 0.10, 0.05 } };
-    static const double tau[DVR_TF_DEFAULT_POINT_COUNT] = { 0.02, 0.25, 0.5, 0.75, 0.9, 1.0 };
-    double lo = 0, hi = 1, diag = 1;
-    if (scene) {
-        const dvr_scene_info *in = &scene->info;
-        lo = in->scalar_range[0];
-        hi = in->scalar_range[1];
-        diag = sqrt((in->bounds[3] - in->bounds[0]) * (in->bounds[3] - in->bounds[0])
-                    + (in->bounds[4] - in->bounds[1]) * (in->bounds[4] - in->bounds[1])
-                    + (in->bounds[5] - in->bounds[2]) * (in->bounds[5] - in->bounds[2]));
-        if (!(diag > 0) || !isfinite(diag)) diag = 1;
-    }
-    if (!(hi > lo)) hi = lo + 1;
-    double top = 16.0 / diag;          /* optical depth 8 over half a diagonal */
-    for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++)
-        out[i] = (dvr_tf_point){ lo + (hi - lo) * i / (DVR_TF_DEFAULT_POINT_COUNT - 1), rgb[i][0], rgb[i][1],
-                                 rgb[i][2], top * tau[i] };
-}
-
 /* ---- colour maps ------------------------------------------------------ */
 /* The knots of each map: the published table, linearly interpolated, reduced to the fewest knots
    that give it back within half an 8-bit step (tools/make_colormaps.py writes these tables and
@@ -5782,6 +5767,150 @@ DVR_DEF dvr_result dvr_tf_colormap(const char *name, double lo, double hi, doubl
     }
     *out_count = (size_t)dvr__cmaps[m].count;
     return dvr__ok(err);
+}
+
+/* Component-wise value of a transfer function at v (r, g, b, tau): linear between its points,
+   constant beyond its ends. */
+static void dvr__tf_at(const dvr_tf_point *p, size_t n, double v, double out[4])
+{
+    size_t i = 0;
+    while (i + 1 < n && p[i + 1].value < v) i++;
+    const dvr_tf_point *a = &p[i], *b = i + 1 < n ? &p[i + 1] : &p[i];
+    double t = v <= a->value || !(b->value > a->value) ? 0 : v >= b->value ? 1 : (v - a->value) / (b->value - a->value);
+    out[0] = a->r + t * (b->r - a->r);
+    out[1] = a->g + t * (b->g - a->g);
+    out[2] = a->b + t * (b->b - a->b);
+    out[3] = a->tau + t * (b->tau - a->tau);
+}
+
+/* The default's histogram: DVR__HIST_BINS bins over [lo, hi] of the scalars of the drawn
+   vertices, each weighted by the volume about it, so that a grid's clustering near walls does not
+   outweigh the space it fills: structured, the product of the distances to the next vertex along
+   i, j and k; unstructured and polyhedral, the cube of the longest edge of each unique triangle
+   given to its corners. At most about 2^20 samples: every stride-th. */
+enum { DVR__HIST_BINS = 256 };
+static double dvr__dist(const double a[3], const double b[3])
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+static void dvr__hist_add(double hist[DVR__HIST_BINS], double lo, double w, double s, double weight, double *total)
+{
+    if (!(s >= lo) || !(weight > 0) || !isfinite(weight)) return;
+    int b = (int)fmin((s - lo) * w, DVR__HIST_BINS - 1);
+    if (b >= DVR__HIST_BINS) return;
+    hist[b] += weight;
+    *total += weight;
+}
+static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, double hist[DVR__HIST_BINS])
+{
+    size_t samples = 0;
+    for (size_t gi = 0; gi < scene->grid_count; gi++)
+        samples += scene->grids[gi].g.kind == DVR_GRID_SURFACE ? 0 : scene->grids[gi].tri_count ? scene->grids[gi].tri_count : scene->grids[gi].vertex_count;
+    size_t stride = samples / (1u << 20) + 1;
+    double total = 0, w = DVR__HIST_BINS / (hi - lo);
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        const dvr_grid *g = &G->g;
+        if (g->kind == DVR_GRID_SURFACE) continue;
+        if (g->kind == DVR_GRID_CURVILINEAR || g->kind == DVR_GRID_RECTILINEAR) {
+            size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk;
+            for (size_t v = 0; v < G->vertex_count; v += stride) {
+                if (g->iblank && g->iblank[dvr__grid_at(g, v)] == 0) continue;
+                size_t i = v % ni, j = v / ni % nj, k = v / (ni * nj);
+                size_t n[3] = { i + 1 < ni ? v + 1 : v - 1, j + 1 < nj ? v + ni : v - ni, k + 1 < nk ? v + ni * nj : v - ni * nj };
+                double p[3], q[3], vol = 1;
+                dvr__grid_point(g, v, p);
+                for (int a = 0; a < 3; a++) {
+                    dvr__grid_point(g, n[a], q);
+                    vol *= dvr__dist(p, q);
+                }
+                dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), vol, &total);
+            }
+        } else {
+            for (size_t t = 0; t < G->tri_count; t += stride) {
+                double p[3][3], e = 0;
+                for (int c = 0; c < 3; c++) dvr__grid_point(g, G->tri[3 * t + c], p[c]);
+                for (int c = 0; c < 3; c++) e = fmax(e, dvr__dist(p[c], p[(c + 1) % 3]));
+                for (int c = 0; c < 3; c++) dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, G->tri[3 * t + c]), e * e * e, &total);
+            }
+        }
+    }
+    return total;
+}
+
+/* How far v departs from the clear band [c0, c1] towards the end of the range on its side: 0 in the
+   band, 1 at lo or hi, as the square root of the distance (so that small departures show). */
+static double dvr__tf_departure(double v, double lo, double c0, double c1, double hi)
+{
+    return v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0.0;
+}
+
+/* The value below which a fraction q of the histogram's weight outside bins b0..b1 lies (from the
+   top with from_top). */
+static double dvr__tf_quantile(const double hist[DVR__HIST_BINS], int b0, int b1, double q, int from_top,
+                               double lo, double bw)
+{
+    double out = 0, acc = 0;
+    for (int b = 0; b < DVR__HIST_BINS; b++) out += b < b0 || b > b1 ? hist[b] : 0;
+    for (int i = 0; i < DVR__HIST_BINS; i++) {
+        int b = from_top ? DVR__HIST_BINS - 1 - i : i;
+        acc += b < b0 || b > b1 ? hist[b] : 0;
+        if (acc > q * out) return lo + (b + from_top) * bw;
+    }
+    return from_top ? lo : lo + DVR__HIST_BINS * bw;
+}
+
+DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFAULT_POINT_COUNT])
+{
+    double lo = 0, hi = 1, diag = 1, hist[DVR__HIST_BINS] = { 0 }, total = 0;
+    if (scene) {
+        const dvr_scene_info *in = &scene->info;
+        lo = in->scalar_range[0];
+        hi = in->scalar_range[1];
+        diag = sqrt((in->bounds[3] - in->bounds[0]) * (in->bounds[3] - in->bounds[0])
+                    + (in->bounds[4] - in->bounds[1]) * (in->bounds[4] - in->bounds[1])
+                    + (in->bounds[5] - in->bounds[2]) * (in->bounds[5] - in->bounds[2]));
+        if (!(diag > 0) || !isfinite(diag)) diag = 1;
+    }
+    if (!(hi > lo) || !isfinite(hi - lo)) hi = lo + 1;
+    if (scene) total = dvr__tf_histogram(scene, lo, hi, hist);
+    double bw = (hi - lo) / DVR__HIST_BINS;
+    /* the dominant value: the fullest bin (the first of equals); the clear band: the bins about it
+       that hold at least half as much */
+    int m = 0, b0, b1;
+    for (int b = 1; b < DVR__HIST_BINS; b++) if (hist[b] > hist[m]) m = b;
+    for (b0 = m; b0 > 0 && hist[b0 - 1] >= 0.5 * hist[m]; b0--) {}
+    for (b1 = m; b1 + 1 < DVR__HIST_BINS && hist[b1 + 1] >= 0.5 * hist[m]; b1++) {}
+    double c0 = lo + b0 * bw, mode = lo + (m + 0.5) * bw, c1 = b1 + 1 == DVR__HIST_BINS ? hi : lo + (b1 + 1) * bw;
+    if (!(total > 0)) c0 = mode = c1 = lo;     /* no values: a ramp from lo */
+    /* the extinction: tau_top * departure, with tau_top such that the mean optical depth of the
+       volume, over half the scene's diagonal, is 2 (the mean departure taken at least 0.02) */
+    double mean = 0;
+    for (int b = 0; b < DVR__HIST_BINS; b++) mean += hist[b] * dvr__tf_departure(lo + (b + 0.5) * bw, lo, c0, c1, hi);
+    mean = total > 0 ? fmax(mean / total, 0.02) : 0.5;
+    double tau_top = 1.75 / (mean * 0.5 * diag);
+    /* the colours: viridis over the values of the departed volume, from its 1st to its 99th
+       percentile (clamped beyond) */
+    double k0 = total > 0 ? dvr__tf_quantile(hist, b0, b1, 0.01, 0, lo, bw) : lo;
+    double k1 = total > 0 ? dvr__tf_quantile(hist, b0, b1, 0.01, 1, lo, bw) : hi;
+    if (!(k1 > k0)) k0 = lo, k1 = hi;
+    dvr_tf_point cm[DVR_TF_COLORMAP_MAX_POINTS];
+    size_t ncm = 0;
+    dvr_tf_colormap("viridis", k0, k1, 0, 0, cm, &ncm, NULL);
+    /* the knots: lo, hi, the band's edges and the mode, and 11 evenly over [k0, k1], in order */
+    enum { EVEN = DVR_TF_DEFAULT_POINT_COUNT - 5 };
+    double knot[DVR_TF_DEFAULT_POINT_COUNT] = { lo, hi, c0, mode, c1 };
+    for (int i = 0; i < EVEN; i++) knot[5 + i] = k0 + (k1 - k0) * i / (EVEN - 1);
+    for (int i = 1; i < DVR_TF_DEFAULT_POINT_COUNT; i++)        /* insertion sort */
+        for (int j = i; j > 0 && knot[j] < knot[j - 1]; j--) {
+            double t = knot[j];
+            knot[j] = knot[j - 1], knot[j - 1] = t;
+        }
+    for (int i = 0; i < DVR_TF_DEFAULT_POINT_COUNT; i++) {
+        double c[4], v = fmin(fmax(knot[i], lo), hi);
+        dvr__tf_at(cm, ncm, v, c);
+        out[i] = (dvr_tf_point){ v, c[0], c[1], c[2], tau_top * dvr__tf_departure(v, lo, c0, c1, hi) };
+    }
 }
 
 /* The digits go to strtod with no decimal point in them, as an integer and a shifted exponent

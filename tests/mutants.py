@@ -194,6 +194,12 @@ mutant("sum-polygons", "the scene's polygon count adds every grid's", "dvr.h",
 mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb is kept", "dvr.h",
        ("            return 0;                         /* a corner in the Vbb: the common case, decided */",
         "            return 1;                         /* a corner in the Vbb: the common case, decided */"))
+mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
+       ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), vol, &total);",
+        "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol, &total);"))
+mutant("tf-clear-band", "the default keeps the values about the dominant one clear", "dvr.h",
+       ("    return v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0.0;",
+        "    return v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0.01;"))
 mutant("colormap-knot", "the colour maps follow their published tables", "dvr.h",
        ("{ 4314, 1519, 5007, 5576 }", "{ 4314, 1619, 5007, 5576 }"))
 

@@ -700,6 +700,120 @@ static void test_rectilinear(void)
     dvr_scene_destroy(scv);
 }
 
+/* ---- the default transfer function ------------------------------------- */
+/* tau (k = 4) or a colour (k = 1..3) of a transfer function at v: linear between points. */
+static double tf_eval(const dvr_tf_point *p, int n, double v, int k)
+{
+    int i = 0;
+    while (i + 1 < n && p[i + 1].value < v) i++;
+    const double *a = &p[i].value, *b = &p[i + 1 < n ? i + 1 : i].value;
+    double t = v <= a[0] || !(b[0] > a[0]) ? 0 : v >= b[0] ? 1 : (v - a[0]) / (b[0] - a[0]);
+    return a[k] + t * (b[k] - a[k]);
+}
+
+/* A cube [0, 2h*20]^3 on a uniform rectilinear lattice (every vertex the same volume): a free
+   stream of 1 with a bump up to 3 and a layer down to 0. */
+static double tf_field(double x, double y, double z, double L)
+{
+    double r = sqrt((x - L / 2) * (x - L / 2) + (y - L / 2) * (y - L / 2) + (z - L / 2) * (z - L / 2));
+    if (r < 0.25 * L) return 1 + 2 * (0.25 * L - r) / (0.25 * L);
+    if (x < 0.2 * L) return 1 - (0.2 * L - x) / (0.2 * L);
+    return 1;
+}
+
+static void test_tf_default(void)
+{
+    enum { N = 21, P = DVR_TF_DEFAULT_POINT_COUNT };
+    double ax[N], ax2[N], *sc = (double *)malloc(N * N * N * sizeof(double));
+    dvr_tf_point tf[P], tf2[P];
+    for (int i = 0; i < N; i++) ax[i] = 0.1 * i, ax2[i] = 0.2 * i;
+    for (int k = 0; k < N; k++)
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) sc[i + N * (j + N * k)] = tf_field(ax[i], ax[j], ax[k], 2.0);
+    dvr_grid g;
+    memset(&g, 0, sizeof g);
+    g.kind = DVR_GRID_RECTILINEAR; g.type = DVR_TYPE_FLOAT64;
+    g.ni = g.nj = g.nk = N; g.x = g.y = g.z = ax; g.scalar = sc;
+    dvr_scene *s = scene_of(&g, 1);
+    CHECK(s != NULL);
+    if (!s) { free(sc); return; }
+    dvr_tf_default(s, tf);
+    /* The rule, computed here from its statement: equal weights, 256 bins over [0, 3]. */
+    double lo = 0, hi = 3, bw = (hi - lo) / 256, hist[256] = { 0 }, total = 0;
+    for (int v = 0; v < N * N * N; v++) {
+        int b = (int)((sc[v] - lo) / bw);
+        hist[b > 255 ? 255 : b] += 1, total += 1;
+    }
+    int m = 0, b0, b1;
+    for (int b = 1; b < 256; b++) if (hist[b] > hist[m]) m = b;
+    for (b0 = m; b0 > 0 && 2 * hist[b0 - 1] >= hist[m]; b0--) {}
+    for (b1 = m; b1 < 255 && 2 * hist[b1 + 1] >= hist[m]; b1++) {}
+    double c0 = lo + b0 * bw, c1 = lo + (b1 + 1) * bw, mean = 0;
+    CHECK_MSG(m == (int)(1.0 / bw), "the dominant bin is %d; expected the free stream's, %d", m, (int)(1.0 / bw));
+    for (int b = 0; b < 256; b++) {
+        double v = lo + (b + 0.5) * bw;
+        mean += hist[b] * (v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0);
+    }
+    mean /= total;
+    double top = 1.75 / (mean * 0.5 * sqrt(3.0 * 2 * 2));
+    int ordered = 1, finite = 1;
+    for (int i = 0; i < P; i++) {
+        ordered &= i == 0 || tf[i].value >= tf[i - 1].value;
+        finite &= isfinite(tf[i].tau) && tf[i].tau >= 0 && tf[i].r >= 0 && tf[i].r <= 1;
+    }
+    CHECK(ordered && finite);
+    CHECK_MSG(tf[0].value == lo && tf[P - 1].value == hi, "the points span [%g, %g]; expected [0, 3]",
+              tf[0].value, tf[P - 1].value);
+    CHECK_MSG(tf_eval(tf, P, 1.0, 4) == 0, "tau at the free stream is %g; expected 0", tf_eval(tf, P, 1.0, 4));
+    CHECK_MSG(fabs(tf[0].tau - top) <= 1e-12 * top && fabs(tf[P - 1].tau - top) <= 1e-12 * top,
+              "tau at the ends is %.17g and %.17g; expected %.17g", tf[0].tau, tf[P - 1].tau, top);
+    CHECK_MSG(fabs(tf_eval(tf, P, 2.0, 4) - top * sqrt((2.0 - c1) / (hi - c1))) <= 0.02 * top,
+              "tau at 2 is %g; expected about %g", tf_eval(tf, P, 2.0, 4), top * sqrt((2.0 - c1) / (hi - c1)));
+    for (double v = lo; v < c0; v += 0.01) CHECK(tf_eval(tf, P, v, 4) >= tf_eval(tf, P, v + 0.01, 4) - 1e-12);
+    /* viridis by value: its first colour at the bottom, its last at the top */
+    CHECK(fabs(tf[0].r - 0.2670) < 1e-9 && fabs(tf[0].b - 0.3294) < 1e-9);
+    CHECK(fabs(tf[P - 1].r - 0.9932) < 1e-9 && fabs(tf[P - 1].g - 0.9062) < 1e-9);
+    /* The opacity follows the scene's size: twice as large, half the tau, the same values. */
+    g.x = g.y = g.z = ax2;
+    dvr_scene *s2 = scene_of(&g, 1);
+    CHECK(s2 != NULL);
+    if (s2) {
+        dvr_tf_default(s2, tf2);
+        int half = 1;
+        for (int i = 0; i < P; i++) half &= tf2[i].value == tf[i].value && fabs(2 * tf2[i].tau - tf[i].tau) <= 1e-12 * top;
+        CHECK_MSG(half, "a scene twice as large has tau %g at the top; expected %g", tf2[P - 1].tau, tf[P - 1].tau / 2);
+        dvr_scene_destroy(s2);
+    }
+    /* Weighted by volume: a thin layer of many vertices (value 0, x < 0.01) beside a large space of
+       few (value 1). By count the layer would dominate; by volume the space does, and stays clear. */
+    {
+        double bx[16], *s3 = (double *)malloc(16 * 4 * 4 * sizeof(double)), by[4] = { 0, 1, 2, 3 };
+        for (int i = 0; i < 16; i++) bx[i] = i < 11 ? 0.001 * i : 0.01 + (i - 10) * 0.2;
+        for (int v = 0; v < 16 * 16; v++) s3[v] = bx[v % 16] <= 0.01 ? 0.0 : bx[v % 16] < 0.3 ? 0.5 : 1.0;
+        dvr_grid g3;
+        memset(&g3, 0, sizeof g3);
+        g3.kind = DVR_GRID_RECTILINEAR; g3.type = DVR_TYPE_FLOAT64;
+        g3.ni = 16; g3.nj = g3.nk = 4; g3.x = bx; g3.y = g3.z = by; g3.scalar = s3;
+        dvr_scene *s3s = scene_of(&g3, 1);
+        CHECK(s3s != NULL);
+        if (s3s) {
+            dvr_tf_default(s3s, tf2);
+            CHECK_MSG(tf_eval(tf2, P, 1.0, 4) == 0 && tf_eval(tf2, P, 0.0, 4) > 0,
+                      "tau is %g at the space's value and %g at the layer's; expected 0 and > 0",
+                      tf_eval(tf2, P, 1.0, 4), tf_eval(tf2, P, 0.0, 4));
+            dvr_scene_destroy(s3s);
+        }
+        free(s3);
+    }
+    /* No scene: a finite ramp over [0, 1]. */
+    dvr_tf_default(NULL, tf2);
+    ordered = 1;
+    for (int i = 0; i < P; i++) ordered &= (i == 0 || tf2[i].value >= tf2[i - 1].value) && isfinite(tf2[i].tau);
+    CHECK(ordered && tf2[0].value == 0 && tf2[P - 1].value == 1 && tf2[P - 1].tau > tf2[0].tau);
+    dvr_scene_destroy(s);
+    free(sc);
+}
+
 /* ---- 6. restrict box, early termination ------------------------------- */
 static void test_restrict_box(void)
 {
@@ -1252,5 +1366,6 @@ int main(void)
     test_bad_input();
     test_tf_parse();
     test_tf_lookup();
+    test_tf_default();
     return test_summary();
 }

@@ -36,6 +36,28 @@ typedef struct {
     dvr_grid grid;
 } dataset;
 
+/* The transfer function these comparisons were measured with (the margins above): a blue - cyan -
+   green - yellow - red ramp over the scene's scalar range whose tau rises to an optical depth of 8
+   over half the scene's diagonal. Kept here, apart from dvr_tf_default, so that the bounds stay
+   tied to the function they were measured with. */
+#define RAMP_COUNT 6
+static void ramp_tf(const dvr_scene *s, dvr_tf_point tf[RAMP_COUNT])
+{
+    static const double rgb[RAMP_COUNT][3] = {
+        { 0.10, 0.20, 0.90 }, { 0.00, 0.75, 1.00 }, { 0.20, 0.90, 0.30 },
+        { 1.00, 0.90, 0.10 }, { 1.00, 0.50, 0.00 }, { 0.95, 0.10, 0.05 } };
+    static const double tau[RAMP_COUNT] = { 0.02, 0.25, 0.5, 0.75, 0.9, 1.0 };
+    dvr_scene_info in;
+    dvr_scene_get_info(s, &in);
+    double lo = in.scalar_range[0], hi = in.scalar_range[1], d = 0;
+    for (int a = 0; a < 3; a++) d += (in.bounds[a + 3] - in.bounds[a]) * (in.bounds[a + 3] - in.bounds[a]);
+    d = sqrt(d);
+    if (!(hi > lo)) hi = lo + 1;
+    for (int i = 0; i < RAMP_COUNT; i++)
+        tf[i] = (dvr_tf_point){ lo + (hi - lo) * i / (RAMP_COUNT - 1), rgb[i][0], rgb[i][1], rgb[i][2],
+                                16.0 / d * tau[i] };
+}
+
 static int load(dataset *d, const char *xyz, const char *q, dvr_plot3d_function fn)
 {
     char px[512], pq[512];
@@ -440,19 +462,19 @@ int main(void)
     if (load(&fin, "bluntfin/bluntfinxyz.bin", "bluntfin/bluntfinq.bin", DVR_P3D_DENSITY)) {
         dvr_scene *s;
         dvr_scene_desc sd;
-        dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+        dvr_tf_point tf[RAMP_COUNT];
         dvr_view v;
         dvr_error err;
         memset(&sd, 0, sizeof sd);
         sd.grids = &fin.grid;
         sd.grid_count = 1;
         CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
-        dvr_tf_default(s, tf);
+        ramp_tf(s, tf);
         dvr_scene_destroy(s);
         memset(&v, 0, sizeof v);
         v.rotate[0] = -90; v.rotate[1] = -10;
-        compare("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
-        compare_exact("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+        compare("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, RAMP_COUNT, 96, 96);
+        compare_exact("blunt fin, perspective (-90,-10,0)", &fin.grid, &v, tf, RAMP_COUNT, 64, 64);
         {   /* a sharp transfer function: a 1% peak in density */
             static const dvr_tf_point peak[5] = { { 0.19, 0.1, 0.2, 0.9, 0.0 }, { 1.45, 0.1, 0.2, 0.9, 0.0 },
                                                   { 1.50, 1.0, 0.8, 0.1, 8.0 }, { 1.55, 0.1, 0.2, 0.9, 0.0 },
@@ -461,12 +483,12 @@ int main(void)
         }
         v.rotate[0] = 30; v.rotate[1] = 50; v.scale = 1.6;
         v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
-        compare("blunt fin, orthographic (30,50,0) scale 1.6", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
+        compare("blunt fin, orthographic (30,50,0) scale 1.6", &fin.grid, &v, tf, RAMP_COUNT, 80, 80);
         v.projection = DVR_PROJECTION_PERSPECTIVE;
         v.has_restrict_box = 1;
         v.restrict_box[0] = -3; v.restrict_box[1] = 0.5; v.restrict_box[2] = -1;
         v.restrict_box[3] = 6; v.restrict_box[4] = 5; v.restrict_box[5] = 4;
-        compare("blunt fin, restrict box", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80);
+        compare("blunt fin, restrict box", &fin.grid, &v, tf, RAMP_COUNT, 80, 80);
         {   /* The view's translation and the eye distance. translate is in
                world units after the rotation; in perspective a z translation
                moves the Vbb towards the eye, which changes the projection
@@ -479,18 +501,18 @@ int main(void)
             v.rotate[0] = -70; v.rotate[1] = 15;
             v.translate[0] = 0.1 * d; v.translate[1] = -0.06 * d; v.translate[2] = 0.3 * d;
             compare("blunt fin, perspective, translate (0.1, -0.06, 0.3) d", &fin.grid, &v, tf,
-                    DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+                    RAMP_COUNT, 64, 64);
             memset(v.translate, 0, sizeof v.translate);
             v.eye_distance = 1.2 * d;
-            compare("blunt fin, perspective, eye distance 1.2 d", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+            compare("blunt fin, perspective, eye distance 1.2 d", &fin.grid, &v, tf, RAMP_COUNT, 64, 64);
             v.eye_distance = 3 * d;
-            compare("blunt fin, perspective, eye distance 3 d", &fin.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+            compare("blunt fin, perspective, eye distance 3 d", &fin.grid, &v, tf, RAMP_COUNT, 64, 64);
             /* far eye, the Vbb brought to 6 d from it: A = e_o - z_t differs
                from e_o by a quarter */
             v.eye_distance = 8 * d;
             v.translate[0] = -0.05 * d; v.translate[1] = 0.08 * d; v.translate[2] = 2 * d;
             compare("blunt fin, perspective, eye distance 8 d, translate (-0.05, 0.08, 2) d", &fin.grid, &v, tf,
-                    DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+                    RAMP_COUNT, 64, 64);
             /* orthographic: x, y shift the image; z and the eye distance do nothing */
             memset(&v, 0, sizeof v);
             v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
@@ -498,7 +520,7 @@ int main(void)
             v.translate[0] = 0.12 * d; v.translate[1] = -0.08 * d; v.translate[2] = 0.5 * d;
             v.eye_distance = 5 * d;
             compare("blunt fin, orthographic, translate (0.12, -0.08, 0.5) d", &fin.grid, &v, tf,
-                    DVR_TF_DEFAULT_POINT_COUNT, 64, 64);
+                    RAMP_COUNT, 64, 64);
         }
         {   /* Overlapping grids: the blunt fin as two blocks whose i ranges
                overlap by 10 cells (identical points there; i runs around the
@@ -518,12 +540,12 @@ int main(void)
             v.rotate[0] = -30; v.rotate[1] = 70; v.scale = 1.3;
             two[0] = a.g; two[1] = b.g;
             compare_grids("blunt fin as two blocks overlapping by 10 cells, perspective (-30,70,0)", two, 2, &v, tf,
-                          DVR_TF_DEFAULT_POINT_COUNT, 80, 80, &res);
+                          RAMP_COUNT, 80, 80, &res);
             check_overlap("blunt fin as two blocks overlapping by 10 cells", &res);
             two[1] = c.g;
             v.rotate[0] = -20; v.rotate[1] = 110;
             compare_grids("blunt fin, a fine block and a coarse grid overlapping, perspective (-20,110,0)", two, 2, &v,
-                          tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80, &res);
+                          tf, RAMP_COUNT, 80, 80, &res);
             check_overlap("blunt fin, a fine block and a coarse grid overlapping", &res);
             block_free(&a); block_free(&b); block_free(&c);
         }
@@ -618,7 +640,7 @@ int main(void)
             dvr_grid g[2];
             cmp_result res;
             double *rho[2];
-            dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+            dvr_tf_point tf[RAMP_COUNT];
             dvr_scene *s;
             dvr_scene_desc sd;
             dvr_view v;
@@ -632,17 +654,17 @@ int main(void)
             memset(&sd, 0, sizeof sd);
             sd.grids = g; sd.grid_count = 2;
             CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
-            dvr_tf_default(s, tf);
+            ramp_tf(s, tf);
             dvr_scene_destroy(s);
             memset(&v, 0, sizeof v);
             v.rotate[0] = -90; v.rotate[1] = -10;
-            compare_grids("two-block blunt fin, perspective (-90,-10,0)", g, 2, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96,
+            compare_grids("two-block blunt fin, perspective (-90,-10,0)", g, 2, &v, tf, RAMP_COUNT, 96, 96,
                           &res);
             printf("two-block blunt fin, perspective: %ld of %ld segments inside both blocks\n", res.st.overlap_segments,
                    res.st.segments);
             free(res.img); free(res.ref);
             v.rotate[0] = 35; v.rotate[1] = 60; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
-            compare_grids("two-block blunt fin, orthographic (35,60,0)", g, 2, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 80, 80, NULL);
+            compare_grids("two-block blunt fin, orthographic (35,60,0)", g, 2, &v, tf, RAMP_COUNT, 80, 80, NULL);
             free(rho[0]); free(rho[1]);
         } else CHECK_MSG(0, "the multi-block Plot3D set: expected 2 blocks and their Q read, got %d blocks (%s)",
                          xyz ? xyz->block_count : 0, err.message);
@@ -657,23 +679,23 @@ int main(void)
         dvr_error err;
         snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
         if (dvr_io_vtk_read(path, NULL, &m, &err) == DVR_OK) {
-            dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT];
+            dvr_tf_point tf[RAMP_COUNT];
             dvr_scene *s;
             dvr_scene_desc sd;
             dvr_view v;
             memset(&sd, 0, sizeof sd);
             sd.grids = &m.grid; sd.grid_count = 1;
             CHECK(dvr_scene_create(&sd, &s, &err) == DVR_OK);
-            dvr_tf_default(s, tf);
+            ramp_tf(s, tf);
             dvr_scene_destroy(s);
             memset(&v, 0, sizeof v);
             v.rotate[0] = -60; v.rotate[1] = 20;
             /* post.vtk has a non-conforming seam (coincident faces split along
                different diagonals): at equal depth either order is right, and
                the two renderers may differ there by up to ~1e-3 */
-            compare("post.vtk, perspective (-60,20,0)", &m.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+            compare("post.vtk, perspective (-60,20,0)", &m.grid, &v, tf, RAMP_COUNT, 96, 96);
             v.rotate[0] = 0; v.rotate[1] = 0; v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
-            compare("post.vtk, orthographic along z", &m.grid, &v, tf, DVR_TF_DEFAULT_POINT_COUNT, 96, 96);
+            compare("post.vtk, orthographic along z", &m.grid, &v, tf, RAMP_COUNT, 96, 96);
             dvr_io_mesh_free(&m);
         } else CHECK_MSG(0, "post.vtk could not be read: %s", err.message);
         snprintf(path, sizeof path, "%s/bullet_ugrid/bullet-inviscid.ugrid", test_data_dir());

@@ -41,7 +41,7 @@ module dvr
     integer(c_int), parameter :: DVR_PREVIEW_OFF = 0, DVR_PREVIEW_MIXED = 1, DVR_PREVIEW_MODELS = 2
     integer(c_int), parameter :: DVR_PREVIEW_SCALAR = 0, DVR_PREVIEW_OPTICAL = 1
     ! sizes of the arrays some functions fill
-    integer, parameter :: DVR_TF_DEFAULT_POINT_COUNT = 6, DVR_TF_COLORMAP_MAX_POINTS = 32
+    integer, parameter :: DVR_TF_DEFAULT_POINT_COUNT = 16, DVR_TF_COLORMAP_MAX_POINTS = 32
 
     type, bind(C) :: dvr_error
         integer(c_int) :: code = 0

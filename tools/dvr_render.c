@@ -580,8 +580,9 @@ static const cli_option cli_option_table[] = {
     { .kind = CLI_SECTION, .name = "transfer function" },
     { "--tf", "FILE", CLI_PATH, CLI_FIELD(tf_path),
       .help = "control points, one \"value r g b tau\" per line, values\n"
-              "non-decreasing, '#' comments (default: a blue-cyan-green-\n"
-              "yellow-red ramp over the scalar range)" },
+              "non-decreasing, '#' comments (default: made from the\n"
+              "scene's values: the dominant value clear, departures from it\n"
+              "visible, viridis by value)" },
     { "--opacity", "F", CLI_NUMBER, CLI_FIELD(opacity), .lo = 0, .closed = 1,
       .expect = "a number >= 0", .help = ">= 0, multiplies every tau (default 1)" },
     { "--colormap", "NAME", CLI_PATH, CLI_FIELD(colormap),
