@@ -138,13 +138,13 @@ demo: $(B)/dvr
 	$(B)/dvr --demo --out $(B)/demo.png
 	@echo "demo image: $(B)/demo.png"
 
-# The README's picture of the blunt fin.
-pictures: $(B)/dvr $(B)/06_insitu $(B)/png_strip
-	$(B)/dvr --xyz ../shared/data/bluntfin/bluntfinxyz.bin --q ../shared/data/bluntfin/bluntfinq.bin \
-	  --rotate -90,-10,0 --size 500x500 --preview 0.1 --refine --out examples/bluntfin.png --quiet
+# The README's pictures (tools/pictures.py: the shared data sets, with their times and the
+# default transfer function's survey, tools/bench/tf_survey.md) and the in-situ strip.
+pictures: $(B)/dvr $(B)/make_overset $(B)/06_insitu $(B)/png_strip
+	python3 tools/pictures.py --bin $(B)
 	$(B)/06_insitu --move --steps 160 --every 40 --size 300 --frames $(B)/insitu_ >/dev/null
 	$(B)/png_strip examples/insitu.png $(B)/insitu_0000.png $(B)/insitu_0001.png $(B)/insitu_0002.png $(B)/insitu_0003.png
-	@echo "wrote examples/bluntfin-preview.png, examples/bluntfin.png and examples/insitu.png"
+	@echo "wrote examples/insitu.png"
 
 $(B)/png_strip: tools/png_strip.c | $(B) stb
 	$(CC) $(CFLAGS) -isystem $(STB_DIR) $< -o $@ -lm
