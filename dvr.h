@@ -1758,6 +1758,7 @@ typedef struct dvr__kd_build {
     double lo[3], scale[3];      /* a value x lies near split (x - lo) * scale */
     int tables;                  /* 0: keys by descending */
     uint64_t *key;               /* per polygon of scene->tid */
+    uint16_t *vplace;            /* 6 per vertex of the scene (dvr__kd_place_task); NULL: none */
     size_t *at;                  /* per worker: interior and boundary counts, then where it fills */
     int workers, fill;
 } dvr__kd_build;
@@ -1802,13 +1803,14 @@ static int dvr__kd_high_bit(unsigned long x)
     return p + (int)(x >> 1);
 }
 
-static uint64_t dvr__kd_key(const dvr__kd_build *b, const float box[6])
+/* The key from the box's places on each axis: place[a] of its low end (le 0), place[a + 3] of its
+   high end (le 1). */
+static uint64_t dvr__kd_key_placed(const long place[6])
 {
-    if (!b->tables) return dvr__kd_key_descend(b->scene->info.bounds, box);
     int stop = DVR__KD_MAX_DEPTH;
     uint64_t path[3];
     for (int a = 0; a < 3; a++) {
-        long i0 = dvr__kd_place(b, a, box[a], 0) + 1, i1 = dvr__kd_place(b, a, box[a + 3], 1);
+        long i0 = place[a] + 1, i1 = place[a + 3];
         int level = DVR__KD_LEVELS;
         path[a] = (uint64_t)(i0 - 1);                      /* no split within the box: its interval */
         if (i0 <= i1) {                                    /* the straddling split nearest the root */
@@ -1832,7 +1834,76 @@ static uint64_t dvr__kd_key(const dvr__kd_build *b, const float box[6])
     return (uint64_t)stop + 2 * B - ones;               /* 1 per turn, and 2^(48-d) - 1 per right turn */
 }
 
-static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr_grid *g, const size_t v[3])
+static uint64_t dvr__kd_key(const dvr__kd_build *b, const float box[6])
+{
+    if (!b->tables) return dvr__kd_key_descend(b->scene->info.bounds, box);
+    long place[6];
+    for (int a = 0; a < 3; a++) {
+        place[a] = dvr__kd_place(b, a, box[a], 0);
+        place[a + 3] = dvr__kd_place(b, a, box[a + 3], 1);
+    }
+    return dvr__kd_key_placed(place);
+}
+
+/* The places of every vertex of the scene (at vertex_offset + v), 6 each: on each axis, of its
+   coordinate rounded down to a float as a box's low end, and rounded up as its high end, as
+   dvr__tri_box rounds. Places grow with the value, so a triangle's box has the least of its
+   corners' low places and the greatest of their high ones: the places are found once a vertex
+   instead of once a corner. A vertex not finite: 0xffff and 0 on x (its triangles' keys come from
+   their boxes). */
+static void dvr__kd_place_task(void *ctx, int t)
+{
+    dvr__kd_build *b = (dvr__kd_build *)ctx;
+    const dvr_scene *scene = b->scene;
+    size_t n = scene->vertex_count, v0 = n * (size_t)t / (size_t)b->workers, v1 = n * (size_t)(t + 1) / (size_t)b->workers;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
+        size_t lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
+        size_t hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+        for (size_t v = lo; v < hi; v++) {
+            uint16_t *P = b->vplace + 6 * (G->vertex_offset + v);
+            double q[3];
+            dvr__grid_point(&G->g, v, q);
+            if (!isfinite(q[0]) || !isfinite(q[1]) || !isfinite(q[2])) {
+                P[0] = 0xffff, P[3] = 0;
+                continue;
+            }
+            for (int a = 0; a < 3; a++) {
+                float l = (float)q[a], h = l;
+                if ((double)l > q[a]) l = nextafterf(l, -HUGE_VALF);
+                if ((double)h < q[a]) h = nextafterf(h, HUGE_VALF);
+                P[a] = (uint16_t)dvr__kd_place(b, a, l, 0);
+                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);
+            }
+        }
+    }
+}
+
+/* The key of the triangle of grid G with vertices v: from its corners' places, or from its box. */
+static uint64_t dvr__kd_key_of(const dvr__kd_build *b, const dvr__grid *G, const size_t v[3])
+{
+    const uint16_t *P[3];
+    int placed = b->vplace != NULL;
+    for (int k = 0; placed && k < 3; k++) {
+        P[k] = b->vplace + 6 * (G->vertex_offset + v[k]);
+        placed = P[k][0] != 0xffff || P[k][3] != 0;
+    }
+    if (!placed) {
+        float box[6];
+        dvr__tri_box(&G->g, v, box);
+        return dvr__kd_key(b, box);
+    }
+    long place[6];
+    for (int a = 0; a < 3; a++) {
+        unsigned l = P[0][a] < P[1][a] ? P[0][a] : P[1][a], h = P[0][a + 3] > P[1][a + 3] ? P[0][a + 3] : P[1][a + 3];
+        place[a] = P[2][a] < l ? P[2][a] : l;
+        place[a + 3] = P[2][a + 3] > h ? P[2][a + 3] : h;
+    }
+    return dvr__kd_key_placed(place);
+}
+
+static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr__grid *G, const size_t v[3])
 {
     dvr__kd_build *b = w->b;
     if (boundary) {
@@ -1841,10 +1912,8 @@ static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dv
         return;
     }
     if (b->fill) {
-        float box[6];
-        dvr__tri_box(g, v, box);
         b->scene->tid[w->in] = id;
-        b->key[w->in] = dvr__kd_key(b, box);
+        b->key[w->in] = dvr__kd_key_of(b, G, v);
     }
     w->in++;
 }
@@ -1854,7 +1923,7 @@ static void dvr__kd_face(void *user, const dvr__grid *G, int gi, int axis, size_
     for (int half = 0; half < 2; half++) {
         size_t v[3];
         dvr__face_triangle(&G->g, base, axis, half, v);
-        dvr__kd_collect((dvr__kd_work *)user, dvr__polygon_id(gi, base, axis, half), sides != 3, &G->g, v);
+        dvr__kd_collect((dvr__kd_work *)user, dvr__polygon_id(gi, base, axis, half), sides != 3, G, v);
     }
 }
 
@@ -1862,7 +1931,7 @@ static void dvr__kd_tri(void *user, const dvr__grid *G, int gi, size_t t, int bo
 {
     size_t v[3];
     for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
-    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, &G->g, v);
+    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, G, v);
 }
 
 /* Worker t's units of the scene's polygons: counted (pass 1), then filled with their keys. */
@@ -2025,8 +2094,12 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     b.key = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
     if (!scene->tid || !scene->always || !b.key) goto oom;
     b.tables = dvr__kd_tables(&b);
+    if (b.tables) b.vplace = (uint16_t *)dvr__alloc_array(al, scene->vertex_count, 6 * sizeof(uint16_t));
+    if (b.vplace) dvr__parallel(W, dvr__kd_place_task, &b);   /* NULL: each key from its box */
     b.fill = 1;
     dvr__parallel(W, dvr__kd_share, &b);                   /* fill, with the keys */
+    dvr__free(al, b.vplace);
+    b.vplace = NULL;
     scene->tid_count = in;
     scene->always_count = n[1];
     dvr__kd_sort_all(b.key, scene->tid, in, W);

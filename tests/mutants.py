@@ -194,6 +194,9 @@ mutant("sum-polygons", "the scene's polygon count adds every grid's", "dvr.h",
 mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb is kept", "dvr.h",
        ("            return 0;                         /* a corner in the Vbb: the common case, decided */",
         "            return 1;                         /* a corner in the Vbb: the common case, decided */"))
+mutant("kd-vertex-place", "a vertex's high place among the splits counts the splits at it", "dvr.h",
+       ("                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);",
+        "                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 0);"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
        ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), vol, &total);",
         "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol, &total);"))

@@ -152,11 +152,23 @@ static void test_keys(const dvr_scene *s, const char *name)
     b.tables = dvr__kd_tables(&b);
     CHECK_MSG(b.tables, "%s: the split tables are not strictly increasing", name);
     size_t bad = 0, n = 0;
+    size_t bad_placed = 0;
+    b.workers = 1;
+    b.vplace = (uint16_t *)malloc(6 * sizeof(uint16_t) * (s->vertex_count ? s->vertex_count : 1));
+    dvr__kd_place_task(&b, 0);
     for (size_t i = 0; i < s->tid_count; i++, n++) {
         float box[6];
+        dvr__polygon p;
         dvr__polygon_box(s, s->tid[i], box);
-        if (dvr__kd_key(&b, box) != dvr__kd_key_descend(s->info.bounds, box)) bad++;
+        uint64_t want = dvr__kd_key_descend(s->info.bounds, box);
+        if (dvr__kd_key(&b, box) != want) bad++;
+        dvr__polygon_decode(s, s->tid[i], &p);      /* the key from the corners' places, as the build makes it */
+        if (dvr__kd_key_of(&b, &s->grids[p.grid], p.v) != want) bad_placed++;
     }
+    free(b.vplace);
+    b.vplace = NULL;
+    CHECK_MSG(bad_placed == 0, "%s: %zu of %zu keys from the vertices' places differ from the descent", name,
+              bad_placed, s->tid_count);
     const double *r = s->info.bounds;
     for (int i = 0; i < 200000; i++, n++) {
         float box[6];
