@@ -449,7 +449,7 @@ typedef struct dvr_transfer_function {
 
 /* The built-in transfer function, made from the scene's own values so that its structure shows.
    A histogram of the drawn vertices' scalars (256 bins over the scalar range, each vertex weighted
-   by the volume about it; at most about 2^20 samples) gives the dominant value, such as a free
+   by the volume about it; at most about 2^18 samples) gives the dominant value, such as a free
    stream: its fullest bin. The bins about it holding at least half as much are the clear band:
    tau = 0 there, so what fills most of the space does not hide the rest. Away from the band, tau
    grows as the square root of the distance, to tau_top at either end of the range; tau_top makes
@@ -5860,7 +5860,7 @@ static void dvr__tf_at(const dvr_tf_point *p, size_t n, double v, double out[4])
    vertices, each weighted by the volume about it, so that a grid's clustering near walls does not
    outweigh the space it fills: structured, the product of the distances to the next vertex along
    i, j and k; unstructured and polyhedral, the cube of the longest edge of each unique triangle
-   given to its corners. At most about 2^20 samples: every stride-th. */
+   given to its corners. At most about 2^18 samples: every stride-th. */
 enum { DVR__HIST_BINS = 256 };
 static double dvr__dist(const double a[3], const double b[3])
 {
@@ -5879,7 +5879,7 @@ static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, do
     size_t samples = 0;
     for (size_t gi = 0; gi < scene->grid_count; gi++)
         samples += scene->grids[gi].g.kind == DVR_GRID_SURFACE ? 0 : scene->grids[gi].tri_count ? scene->grids[gi].tri_count : scene->grids[gi].vertex_count;
-    size_t stride = samples / (1u << 20) + 1;
+    size_t stride = samples / (1u << 18) + 1;
     double total = 0, w = DVR__HIST_BINS / (hi - lo);
     for (size_t gi = 0; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
@@ -5891,13 +5891,13 @@ static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, do
                 if (g->iblank && g->iblank[dvr__grid_at(g, v)] == 0) continue;
                 size_t i = v % ni, j = v / ni % nj, k = v / (ni * nj);
                 size_t n[3] = { i + 1 < ni ? v + 1 : v - 1, j + 1 < nj ? v + ni : v - ni, k + 1 < nk ? v + ni * nj : v - ni * nj };
-                double p[3], q[3], vol = 1;
+                double p[3], q[3], vol2 = 1;
                 dvr__grid_point(g, v, p);
                 for (int a = 0; a < 3; a++) {
                     dvr__grid_point(g, n[a], q);
-                    vol *= dvr__dist(p, q);
+                    vol2 *= (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
                 }
-                dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), vol, &total);
+                dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);
             }
         } else {
             for (size_t t = 0; t < G->tri_count; t += stride) {

@@ -198,8 +198,8 @@ mutant("kd-vertex-place", "a vertex's high place among the splits counts the spl
        ("                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);",
         "                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 0);"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
-       ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), vol, &total);",
-        "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol, &total);"))
+       ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);",
+        "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol2, &total);"))
 mutant("tf-clear-band", "the default keeps the values about the dominant one clear", "dvr.h",
        ("    return v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0.0;",
         "    return v < c0 ? sqrt((c0 - v) / (c0 - lo)) : v > c1 ? sqrt((v - c1) / (hi - c1)) : 0.01;"))
