@@ -5877,8 +5877,12 @@ static void dvr__hist_add(double hist[DVR__HIST_BINS], double lo, double w, doub
 static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, double hist[DVR__HIST_BINS])
 {
     size_t samples = 0;
-    for (size_t gi = 0; gi < scene->grid_count; gi++)
-        samples += scene->grids[gi].g.kind == DVR_GRID_SURFACE ? 0 : scene->grids[gi].tri_count ? scene->grids[gi].tri_count : scene->grids[gi].vertex_count;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        dvr_grid_kind k = G->g.kind;
+        samples += k == DVR_GRID_SURFACE ? 0 : k == DVR_GRID_UNSTRUCTURED ? G->g.cell_count
+                 : k == DVR_GRID_POLYHEDRAL ? G->tri_count : G->vertex_count;
+    }
     size_t stride = samples / (1u << 18) + 1;
     double total = 0, w = DVR__HIST_BINS / (hi - lo);
     for (size_t gi = 0; gi < scene->grid_count; gi++) {
@@ -5898,6 +5902,30 @@ static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, do
                     vol2 *= (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
                 }
                 dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);
+            }
+        } else if (g->kind == DVR_GRID_UNSTRUCTURED) {
+            /* a cell's volume from the edges at point 0, exact for an affine cell, shared by its points */
+            static const signed char edge[4][4] = {          /* tetra, hexahedron, wedge, pyramid */
+                { 1, 2, 3, 6 }, { 1, 3, 4, 1 }, { 1, 2, 3, 2 }, { 1, 3, 4, 3 } };
+            int np = 0, nf;
+            const signed char(*fl)[4];
+            for (size_t c = 0, off = 0; c < g->cell_count; off += (size_t)np, c++) {
+                int type = g->cell_types ? g->cell_types[c] : DVR_CELL_TETRA;
+                dvr__cell_shape(type, &np, &nf, &fl);
+                if (c % stride) continue;
+                const signed char *e = edge[type == DVR_CELL_HEXAHEDRON ? 1 : type == DVR_CELL_WEDGE ? 2
+                                            : type == DVR_CELL_PYRAMID ? 3 : 0];
+                double p[4][3];
+                for (int k = 0; k < 4; k++)
+                    dvr__grid_point(g, (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)(k ? e[k - 1] : 0)), p[k]);
+                double d[3][3];
+                for (int k = 0; k < 3; k++)
+                    for (int a = 0; a < 3; a++) d[k][a] = p[k + 1][a] - p[0][a];
+                double vol = fabs(d[0][0] * (d[1][1] * d[2][2] - d[1][2] * d[2][1]) - d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0])
+                                  + d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0])) / e[3] / np;
+                for (int k = 0; k < np; k++)
+                    dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, (size_t)dvr__read_index(g->cells, g->index_type, off + (size_t)k)),
+                                  vol, &total);
             }
         } else {
             for (size_t t = 0; t < G->tri_count; t += stride) {

@@ -803,6 +803,34 @@ static void test_tf_default(void)
                       tf_eval(tf2, P, 1.0, 4), tf_eval(tf2, P, 0.0, 4));
             dvr_scene_destroy(s3s);
         }
+        /* the same lattice as hexahedra of an unstructured grid: each cell's volume shared by its points */
+        double *px = (double *)malloc(3 * 256 * sizeof(double)), *py = px + 256, *pz = px + 512;
+        int *cells = (int *)malloc(15 * 3 * 3 * 8 * sizeof(int)), nc = 0;
+        unsigned char types[15 * 3 * 3];
+        for (int v = 0; v < 256; v++) px[v] = bx[v % 16], py[v] = by[v / 16 % 4], pz[v] = by[v / 64];
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++)
+                for (int i = 0; i < 15; i++, nc++) {
+                    int b = i + 16 * (j + 4 * k), q[8] = { b, b + 1, b + 17, b + 16, b + 64, b + 65, b + 81, b + 80 };
+                    memcpy(cells + 8 * nc, q, sizeof q);
+                    types[nc] = DVR_CELL_HEXAHEDRON;
+                }
+        dvr_grid gu;
+        memset(&gu, 0, sizeof gu);
+        gu.kind = DVR_GRID_UNSTRUCTURED; gu.type = DVR_TYPE_FLOAT64; gu.index_type = DVR_INDEX_INT32;
+        gu.point_count = 256; gu.x = px; gu.y = py; gu.z = pz; gu.scalar = s3;
+        gu.cell_count = (size_t)nc; gu.cells = cells; gu.cell_types = types;
+        dvr_scene *su = scene_of(&gu, 1);
+        CHECK(su != NULL);
+        if (su) {
+            dvr_tf_default(su, tf2);
+            CHECK_MSG(tf_eval(tf2, P, 1.0, 4) == 0 && tf_eval(tf2, P, 0.0, 4) > 0,
+                      "hexahedra: tau is %g at the space's value and %g at the layer's; expected 0 and > 0",
+                      tf_eval(tf2, P, 1.0, 4), tf_eval(tf2, P, 0.0, 4));
+            dvr_scene_destroy(su);
+        }
+        free(px);
+        free(cells);
         free(s3);
     }
     /* No scene: a finite ramp over [0, 1]. */
