@@ -10,7 +10,7 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update test_alloc
+TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update test_alloc test_memcap
 TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview $(B)/06_insitu
 # The Fortran module and its examples, built when there is a Fortran compiler (make's own
@@ -122,7 +122,7 @@ check-header: | $(B)
 # threads and preview tests under TSan, the command line, and a check that
 # every mutation of make mutants still applies to the code.
 test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_memcap.sh $(B)" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
 # every suite rebuilt and run against each; each must be caught (the table:

@@ -1482,6 +1482,13 @@ static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *o
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: a polyhedral grid needs face_count >= 1, "
                              "face_offsets, face_points, owner, and neighbour for its internal_face_count (%zu) "
                              "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
+        /* A polyhedral cell exists only as an owner or neighbour of a face, and no array of
+           cell_count entries backs the count (but the scalars, on cells): every cell needs a face
+           side, so the faces bound the count, and the per-cell memory, before anything is read. */
+        if (g->kind == DVR_GRID_POLYHEDRAL && g->cell_count > g->face_count + g->internal_face_count)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: cell_count %zu is more than the "
+                             "%zu face sides (face_count + internal_face_count) can give a face each", gi,
+                             g->cell_count, g->face_count + g->internal_face_count);
     }
     *out_n = g->point_count;
     return DVR_OK;

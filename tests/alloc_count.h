@@ -44,15 +44,15 @@ typedef struct ac_counter {
 
 #define AC_MAGIC 0x5a17c0de5a17c0deULL
 
-static void ac_init(ac_counter *c)
+static inline void ac_init(ac_counter *c)
 {
     memset(c, 0, sizeof *c);
     pthread_mutex_init(&c->lock, NULL);
 }
 
-static void ac_destroy(ac_counter *c) { pthread_mutex_destroy(&c->lock); }
+static inline void ac_destroy(ac_counter *c) { pthread_mutex_destroy(&c->lock); }
 
-static void ac_hold(ac_counter *c, int held)
+static inline void ac_hold(ac_counter *c, int held)
 {
     pthread_mutex_lock(&c->lock);
     c->held = held;
@@ -60,7 +60,7 @@ static void ac_hold(ac_counter *c, int held)
 }
 
 /* New counting: calls, sites and the peak start again; live blocks stay. */
-static void ac_reset(ac_counter *c, long fail_at)
+static inline void ac_reset(ac_counter *c, long fail_at)
 {
     pthread_mutex_lock(&c->lock);
     c->calls = 0;
@@ -74,7 +74,7 @@ static void ac_reset(ac_counter *c, long fail_at)
 }
 
 #ifdef AC_SITES
-static uint64_t ac_site_hash(void)
+static inline uint64_t ac_site_hash(void)
 {
     void *frames[12];
     int n = backtrace(frames, 12);
@@ -90,7 +90,7 @@ static uint64_t ac_site_hash(void)
 }
 #endif
 
-static void *ac_alloc(size_t n, void *user)
+static inline void *ac_alloc(size_t n, void *user)
 {
     ac_counter *c = (ac_counter *)user;
     unsigned char *p = NULL;
@@ -124,7 +124,7 @@ static void *ac_alloc(size_t n, void *user)
     return p ? p + 16 : NULL;
 }
 
-static void ac_free(void *ptr, void *user)
+static inline void ac_free(void *ptr, void *user)
 {
     ac_counter *c = (ac_counter *)user;
     unsigned char *p;
@@ -146,7 +146,7 @@ static void ac_free(void *ptr, void *user)
     free(p);
 }
 
-static dvr_allocator ac_allocator(ac_counter *c)
+static inline dvr_allocator ac_allocator(ac_counter *c)
 {
     dvr_allocator a;
     a.alloc = ac_alloc;
