@@ -29,7 +29,7 @@ HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
 HAVE_MPIFC := $(shell command -v $(MPIFC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
-.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
+.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran soak
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu) $(if $(and $(HAVE_MPIFC),$(HAVE_FC)),$(B)/fortran/test_mpi_f)
 fortran: $(FORTRAN)
 
@@ -98,6 +98,18 @@ $(B)/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) 
 $(B)/asan/test_%: tests/test_%.c tests/test.h $(HDR) $(wildcard tests/*.h tools/*.h) | $(B) stb
 	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. -isystem $(STB_DIR) $< -o $@ $(LDFLAGS) $(LDLIBS)
 
+# make soak: SOAK_RENDERS renders of random small scenes from 4 threads, cancelled at random
+# (tests/soak.c), under ASan (LeakSanitizer) and plainly (resident memory); make test runs 300.
+SOAK_RENDERS ?= 10000
+soak: $(B)/soak $(B)/asan/soak
+	@sh tests/run.sh "$(B)/asan/soak $(SOAK_RENDERS)" "$(B)/soak $(SOAK_RENDERS)"
+
+$(B)/soak: tests/soak.c tests/test.h tests/alloc_count.h $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
+$(B)/asan/soak: tests/soak.c tests/test.h tests/alloc_count.h $(HDR) | $(B)
+	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+
 # the threaded renderer (full and preview) under ThreadSanitizer
 $(B)/tsan/test_%: tests/test_%.c tests/test.h $(HDR) | $(B) stb
 	@mkdir -p $(B)/tsan
@@ -121,8 +133,8 @@ check-header: | $(B)
 # make test: every test, then every test again under ASan+UBSan, the
 # threads and preview tests under TSan, the command line, and a check that
 # every mutation of make mutants still applies to the code.
-test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_memcap.sh $(B)" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/soak $(B)/asan/soak $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_memcap.sh $(B)" "$(B)/soak 300" "$(B)/asan/soak 300" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
 # every suite rebuilt and run against each; each must be caught (the table:

@@ -109,8 +109,8 @@
            the arrays: those must outlive the scene), checks every size, index and value, finds the
            unique faces; the k-d tree and the nodal models wait for the first render that uses them
            (or DVR_HIERARCHY_AT_CREATE). Refuses NULLs, bad kinds and types, sizes that overflow,
-           out-of-range indices, non-manifold meshes, a scene with no finite vertex. Writes *scene
-           only on success.
+           out-of-range indices, non-manifold meshes, a polyhedral cell_count its faces cannot give
+           a face each, a scene with no finite vertex. Writes *scene only on success.
        dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if not built.
        dvr_scene_update_scalars(scene, grid, scalar, &err), dvr_scene_update_points(scene, grid, x,
            y, z, &err)  in situ: a grid's new values or positions (same layout; NULL: the same
@@ -284,7 +284,8 @@ typedef struct dvr_grid {
     /* UNSTRUCTURED, POLYHEDRAL, SURFACE */
     size_t point_count;          /* x, y, z (and scalar) hold point_count values */
     dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
-    size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL */
+    size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL (at most face_count + internal_face_count:
+                                    every cell needs a face) */
     const void *cells;           /* UNSTRUCTURED: point indices, cell after cell (per its type) */
     const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all tetrahedra */
     int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value per cell
