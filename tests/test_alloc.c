@@ -87,8 +87,7 @@ static void sweep(job *j)
                                      j->what, n, N, C.live - base);
         }
         ac_reset(&C, 0);
-        memset(&e, 0, sizeof e);
-        if (j->run(j, &e) != DVR_OK || !j->keep(j, 0)) {
+        if (j->run(j, &e) != DVR_OK || !j->keep(j, 0) || e.code != DVR_OK || e.message[0]) {
             unrecovered++;
             if (unrecovered <= 3) fprintf(stderr, "%s: after allocation %ld failed, the next call %s\n",
                                           j->what, n, e.code ? e.message : "gives another result");

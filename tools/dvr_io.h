@@ -52,7 +52,8 @@
        DVR_ERROR_INVALID_ARGUMENT (no array of the asked name, bad options),
        DVR_ERROR_OUT_OF_MEMORY, DVR_ERROR_LIMIT (more points or cells than
        dvr addresses). Non-finite coordinates and values are kept (dvr
-       skips the cells that use them).
+       skips the cells that use them). On success err holds DVR_OK and an
+       empty message, as with dvr.h's functions.
 
    THE MESH FORMATS   >>io-api-mesh
    Every mesh reader reads a whole file into memory and parses it into a
@@ -2712,7 +2713,7 @@ DVR_DEF dvr_result dvr_io_parse(const void *data, size_t size, const char *name,
                          "dvr_io_format (VTK, TET_OFF, OFF, UGRID or SURFACE)", (int)format);
     }
     if (r != DVR_OK) dvr_io_mesh_free(out);   /* what the reader made before it failed */
-    return r;
+    return r == DVR_OK ? dvr__ok(err) : r;    /* success clears err, as in dvr.h */
 }
 
 DVR_DEF dvr_result dvr_io_vtk_parse(const void *data, size_t size, const char *name,
