@@ -115,6 +115,7 @@ static void sweep(job *j)
 enum { NI = 5, NJ = 4, NK = 3 };
 static double cx[NI * NJ * NK], cy[NI * NJ * NK], cz[NI * NJ * NK], cs[NI * NJ * NK], cs2[NI * NJ * NK];
 static int cib[NI * NJ * NK];
+static double cz2[NI * NJ * NK], ucs2[4] = { 4, NAN, 2, 1 };
 static double ax[NI], ay[NJ], az[NK];
 /* two cubes stacked: points i + 2j + 4k (i, j in 0..1, k in 0..2), and an apex above */
 static double ux[13], uy[13], uz[13], us[13], us2[13], ux2[13];
@@ -151,6 +152,7 @@ static void grids_init(void)
                 cs[v] = cx[v] * cx[v] + cy[v] + 0.5 * cz[v];
                 cs2[v] = v == 17 ? NAN : 1 + cx[v] - cz[v];
                 cib[v] = v != 26;
+                cz2[v] = cz[v] * (1 + 0.1 * cx[v]);
             }
     for (i = 0; i < NI; i++) ax[i] = i * i / 8.0;
     for (j = 0; j < NJ; j++) ay[j] = j / 3.0;
@@ -648,6 +650,14 @@ static void test_updates(void)
     uj->grid = 2; uj->points = 1; uj->a = ux2;
     uj->gnew[2].x = ux2;
     update_sweep("dvr_scene_update_points: polyhedral", uj);
+    uj->gnew[2].x = ux;
+    uj->grid = 2; uj->points = 0; uj->a = ucs2;
+    uj->gnew[2].scalar = ucs2;
+    update_sweep("dvr_scene_update_scalars: polyhedral cells", uj);
+    uj->gnew[2].scalar = ucs;
+    uj->grid = 0; uj->points = 1; uj->a = NULL; uj->b = NULL; uj->c = cz2;
+    uj->gnew[0].z = cz2;
+    update_sweep("dvr_scene_update_points: curvilinear", uj);
     free(uj);
 }
 
