@@ -197,6 +197,24 @@ mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb 
 mutant("colormap-knot", "the colour maps follow their published tables", "dvr.h",
        ("{ 4314, 1519, 5007, 5576 }", "{ 4314, 1619, 5007, 5576 }"))
 
+# memory: allocation failures, sizes the input can justify
+mutant("oom-face-scratch", "a failed allocation leaks nothing (scene creation)", "dvr.h",
+       ("    dvr__free(al, rec);\n    dvr__free(al, slot);", "    dvr__free(al, rec);"))
+mutant("oom-frame", "a failed allocation leaks nothing (renders)", "dvr.h",
+       ("f->row_width, f->band_start };", "f->row_width };"))
+mutant("oom-tree-retry", "a lazy tree that failed for memory is built by a later render", "dvr.h",
+       ("            scene->tid_count = scene->always_count = scene->node_count = 0;\n            return r;",
+        "            scene->tid_count = scene->always_count = scene->node_count = 0;\n            scene->leaf = -1;\n"
+        "            return r;"))
+mutant("oom-io-mesh", "a reader that fails leaves the mesh empty and leaks nothing", "tools/dvr_io.h",
+       ("    if (r != DVR_OK) dvr_io_mesh_free(out);   /* what the reader made before it failed */",
+        "    (void)0;"))
+mutant("io-err-cleared", "a reader that succeeds clears the caller's dvr_error", "tools/dvr_io.h",
+       ("    return r == DVR_OK ? dvr__ok(err) : r;    /* success clears err, as in dvr.h */", "    return r;"))
+mutant("polyhedral-cells", "a polyhedral cell_count beyond its faces is refused before any memory", "dvr.h",
+       ("if (g->kind == DVR_GRID_POLYHEDRAL && g->cell_count > g->face_count + g->internal_face_count)",
+        "if (0)"))
+
 
 # ---- the runner ---------------------------------------------------------------
 
