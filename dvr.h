@@ -109,8 +109,8 @@
            the arrays: those must outlive the scene), checks every size, index and value, finds the
            unique faces; the k-d tree and the nodal models wait for the first render that uses them
            (or DVR_HIERARCHY_AT_CREATE). Refuses NULLs, bad kinds and types, sizes that overflow,
-           out-of-range indices, non-manifold meshes, a scene with no finite vertex. Writes *scene
-           only on success.
+           out-of-range indices, non-manifold meshes, a polyhedral cell_count its faces cannot give
+           a face each, a scene with no finite vertex. Writes *scene only on success.
        dvr_scene_build_hierarchy(scene, &err)  builds the tree and the models now, if not built.
        dvr_scene_update_scalars(scene, grid, scalar, &err), dvr_scene_update_points(scene, grid, x,
            y, z, &err)  in situ: a grid's new values or positions (same layout; NULL: the same
@@ -284,7 +284,8 @@ typedef struct dvr_grid {
     /* UNSTRUCTURED, POLYHEDRAL, SURFACE */
     size_t point_count;          /* x, y, z (and scalar) hold point_count values */
     dvr_index_type index_type;   /* of cells, face_*, owner, neighbour, triangles */
-    size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL */
+    size_t cell_count;           /* UNSTRUCTURED, POLYHEDRAL (at most face_count + internal_face_count:
+                                    every cell needs a face) */
     const void *cells;           /* UNSTRUCTURED: point indices, cell after cell (per its type) */
     const unsigned char *cell_types; /* UNSTRUCTURED: DVR_CELL_* per cell; NULL: all tetrahedra */
     int scalar_on_cells;         /* UNSTRUCTURED, POLYHEDRAL: scalar holds one value per cell
@@ -1490,6 +1491,13 @@ static dvr_result dvr__grid_check_points(const dvr_grid *g, size_t gi, size_t *o
             return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: a polyhedral grid needs face_count >= 1, "
                              "face_offsets, face_points, owner, and neighbour for its internal_face_count (%zu) "
                              "<= face_count (%zu) interior faces", gi, g->internal_face_count, g->face_count);
+        /* A polyhedral cell exists only as an owner or neighbour of a face, and no array of
+           cell_count entries backs the count (but the scalars, on cells): every cell needs a face
+           side, so the faces bound the count, and the per-cell memory, before anything is read. */
+        if (g->kind == DVR_GRID_POLYHEDRAL && g->cell_count > g->face_count + g->internal_face_count)
+            return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "grid %zu: cell_count %zu is more than the "
+                             "%zu face sides (face_count + internal_face_count) can give a face each", gi,
+                             g->cell_count, g->face_count + g->internal_face_count);
     }
     *out_n = g->point_count;
     return DVR_OK;
