@@ -2102,8 +2102,11 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     b.key = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
     if (!scene->tid || !scene->always || !b.key) goto oom;
     b.tables = dvr__kd_tables(&b);
-    if (b.tables) b.vplace = (uint16_t *)dvr__alloc_array(al, scene->vertex_count, 6 * sizeof(uint16_t));
-    if (b.vplace) dvr__parallel(W, dvr__kd_place_task, &b);   /* NULL: each key from its box */
+    if (b.tables) {
+        b.vplace = (uint16_t *)dvr__alloc_array(al, scene->vertex_count, 6 * sizeof(uint16_t));
+        if (!b.vplace) goto oom;
+        dvr__parallel(W, dvr__kd_place_task, &b);
+    }
     b.fill = 1;
     dvr__parallel(W, dvr__kd_share, &b);                   /* fill, with the keys */
     dvr__free(al, b.vplace);
@@ -2132,6 +2135,7 @@ oom:
 done:
     dvr__free(al, b.at);
     dvr__free(al, b.key);
+    dvr__free(al, b.vplace);
     for (int a = 0; a < 3; a++) dvr__free(al, b.split[a]);
     return r;
 }
