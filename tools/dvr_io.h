@@ -1,5 +1,6 @@
 /* dvr_io.h - file readers for dvr.h: Plot3D grids, solutions and function
-   files; VTK legacy, tet OFF, OFF surfaces and AFLR3 UGRID meshes. A
+   files; VTK legacy, tet OFF, OFF surfaces and AFLR3 UGRID meshes; ParaView
+   colour-map presets (JSON) as transfer functions. A
    companion header with dvr.h's conventions: a dvr_result and the caller's
    dvr_error, the caller's dvr_allocator, dvr.h's enums, no global state,
    nothing printed.
@@ -19,17 +20,19 @@
        DVR_MALLOC(n), DVR_FREE(p)   what a zero dvr_allocator uses
 
    CONTENTS   (search for the marker)
-       >>io-api-mesh >>io-api-plot3d
+       >>io-api-mesh >>io-api-plot3d >>io-api-preset
        >>io-impl-common >>io-impl-text >>io-impl-mesh-build >>io-impl-tet-off
        >>io-impl-off >>io-impl-ugrid >>io-impl-vtk >>io-impl-mesh-api
        >>io-impl-plot3d (1 failures and candidates .. 7 blocks as dvr grids)
+       >>io-impl-json >>io-impl-preset
 
    MEMORY
        Every reader allocates what it returns, and its scratch memory, with
        the caller's allocator: dvr_io_options.allocator for the mesh
-       readers, dvr_plot3d_options.allocator for Plot3D (zero: DVR_MALLOC /
-       DVR_FREE). The result keeps a copy: dvr_io_mesh_free and
-       dvr_plot3d_free free with it. A *_parse function does not keep the
+       readers, dvr_plot3d_options.allocator for Plot3D,
+       dvr_io_preset_options.allocator for presets (zero: DVR_MALLOC /
+       DVR_FREE). The result keeps a copy: dvr_io_mesh_free,
+       dvr_plot3d_free and dvr_io_preset_free free with it. A *_parse function does not keep the
        data it is given.
 
    NUMBERS
@@ -123,7 +126,9 @@
    file (it starts "# vtk") or an OFF surface. Surfaces get the colour
    0.8, 0.8, 0.8, 1; change grid.color.
 
-   THE PLOT3D FORMATS   >>io-api-plot3d   (below, before dvr_plot3d_kind) */
+   THE PLOT3D FORMATS   >>io-api-plot3d   (below, before dvr_plot3d_kind)
+
+   PARAVIEW PRESETS   >>io-api-preset   (below, before dvr_io_preset_options) */
 #ifndef DVR_IO_H
 #define DVR_IO_H
 
@@ -440,6 +445,121 @@ DVR_API dvr_result dvr_plot3d_function_from_name(const char *name, dvr_plot3d_fu
 DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_function f,
                                      double gamma, dvr_type out_type, void *out,
                                      dvr_error *err);
+
+/* ---- >>io-api-preset ---------------------------------------------------- */
+/* ParaView colour-map presets (the JSON that ParaView's "Export" of a colour map writes, and the
+   presets it ships) as a dvr transfer function.
+
+   The file is one JSON object or an array of them; from an array the reader takes the first,
+   or the one whose "Name" equals options.name. The JSON reader is strict (RFC 8259: no comments,
+   no trailing commas, no single quotes, nothing after the value) with one addition: the words
+   NaN, Infinity and -Infinity, which some JSON writers emit for non-finite numbers, are read so
+   that the error can say which number it was. Keys read (any other is ignored, "NanColor"
+   included: dvr skips non-finite values instead of colouring them):
+     "RGBPoints"   x, r, g, b quadruples, x non-decreasing (a repeated x is a step), r, g, b in
+                   0..1. Required; a categorical preset ("IndexedColors" only) is refused
+                   (DVR_ERROR_UNSUPPORTED).
+     "ColorSpace"  how the colour is interpolated between two points, as vtkColorTransferFunction
+                   does (VTK, Rendering/Core/vtkColorTransferFunction.cxx, GetTable): "RGB"
+                   (linear in r, g, b), "HSV" (linear in hue, saturation, value; with "HSVWrap"
+                   true the hue goes the short way round the circle, otherwise not: ParaView
+                   applies a preset without "HSVWrap" as HSVWrap 0), "Lab" or "CIELAB" (linear
+                   in CIE L*a*b*, with vtkMath's sRGB and D65 white 0.9505, 1, 1.089),
+                   "Diverging" (Moreland's Msh interpolation, a white of M = max(88, M1, M2)
+                   put between two saturated colours more than 0.33 pi apart in hue), "Step"
+                   (each point's colour from the previous point's value on: x in (x[i-1], x[i]]
+                   has colour i). "Lab/CIEDE2000" is read as "Lab" (ParaView's path of even
+                   CIEDE2000 steps is not reproduced). Any case; missing: "RGB". Any other
+                   name is an error that lists these.
+     "Points"      the opacity function: x, a, midpoint, sharpness quadruples (a, midpoint and
+                   sharpness in 0..1, x non-decreasing), interpolated as vtkPiecewiseFunction
+                   does (VTK, Common/DataModel/vtkPiecewiseFunction.cxx, GetTable): on the
+                   segment from point i to i+1, with t in 0..1 across it and m, h point i's
+                   midpoint (kept within 1e-5 .. 1 - 1e-5) and sharpness, t is first bent
+                   so that the midpoint lands half way: u = t/(2m) below m, else
+                   1/2 + (t - m)/(2(1 - m)); then sharpness > 0.99 gives a step at u = 1/2,
+                   sharpness < 0.01 the line a1 + u (a2 - a1); in between u is pushed
+                   towards the ends, u' = (2u)^p / 2 below 1/2 and 1 - (2 - 2u)^p / 2 above,
+                   p = 1 + 10h, and the opacity is the cubic Hermite curve from a1 to a2 whose
+                   end slopes are both (1 - h)(a2 - a1), clamped to [min, max] of a1, a2.
+                   Without "Points": opacity 0 at the first colour point's value, rising
+                   linearly to 1 at the last (after the rescaling below).
+     "UseLogScale" true is refused (DVR_ERROR_UNSUPPORTED); "HSVWrap" true/false or a number.
+
+   Rescaling: with options.range lo < hi the preset is applied as ParaView applies one by
+   default (vtkSMTransferFunctionProxy::ApplyPreset with rescale on: each array's first..last x
+   is mapped linearly onto the current range, the colour and the opacity arrays each from its
+   own span; a span of zero lands on the middle of the range). Range 0, 0: the values as the
+   file gives them.
+
+   Opacity to extinction: ParaView's opacity a is per "scalar opacity unit distance" U: a
+   segment of length L has alpha = 1 - (1 - a)^(L/U), which is dvr's extinction
+   tau = -ln(1 - a)/U. The opacity is first clamped to at most DVR_IO_PRESET_MAX_OPACITY
+   (an opacity of 1 would be an infinite tau): tau <= ln(10^6)/U, about 13.8/U.
+   dvr_io_preset_unit gives ParaView's own default U for a scene.
+
+   Accuracy: the curves above are not linear in x (every colour space but RGB and Step, the
+   midpoint and sharpness, and -ln(1 - a) itself), so they are resampled. Between consecutive
+   breaks (every point of both arrays, every opacity midpoint, every Diverging segment's
+   middle) the segment is bisected until the linear interpolation of its ends is within
+   tolerance/2 of the exact curve at 7 evenly spaced points inside it; steps (repeated values,
+   sharpness > 0.99, Step) stay exact steps. The result is within the tolerance (options, 0:
+   DVR_IO_PRESET_TOLERANCE = 1e-3) of the exact curves: |r, g, b - exact| <= tolerance and
+   |tau - exact| <= tolerance * (exact + 1/U) (relative where tau is large, 1e-3 of opacity
+   per unit distance where it is small). tests/test_presets.c checks this on 20000 values.
+
+   Errors: DVR_ERROR_FORMAT with "<name>: line L, column C: ..." naming what is wrong: bad JSON
+   (and what was expected), a missing "RGBPoints", an array of the wrong length (not a
+   multiple of 4, or empty), a value that is not a number, NaN or infinite, a decreasing x,
+   a colour, opacity, midpoint or sharpness outside 0..1, an unknown "ColorSpace"; no preset
+   of the asked name (the names are listed); DVR_ERROR_UNSUPPORTED (above),
+   DVR_ERROR_LIMIT (JSON nested deeper than 256, more than DVR_IO_PRESET_MAX_POINTS points),
+   DVR_ERROR_INVALID_ARGUMENT (options), DVR_ERROR_IO, DVR_ERROR_OUT_OF_MEMORY. */
+#define DVR_IO_PRESET_TOLERANCE 1e-3
+#define DVR_IO_PRESET_MAX_OPACITY (1.0 - 1e-6)
+#define DVR_IO_PRESET_MAX_POINTS 1000000
+
+typedef struct dvr_io_preset_options {   /* all zero: the defaults */
+    dvr_allocator allocator;     /* the result and the scratch memory; zero: DVR_MALLOC / DVR_FREE */
+    const char *name;            /* in an array: the preset of this "Name"; NULL or "": the first */
+    double opacity_unit;         /* U > 0 in world units; 0: 1 (VTK's default) */
+    double range[2];             /* lo < hi: rescale onto it; 0, 0: keep the file's values */
+    double tolerance;            /* > 0; 0: DVR_IO_PRESET_TOLERANCE */
+} dvr_io_preset_options;
+
+typedef struct dvr_io_preset {
+    dvr_tf_point *points;        /* point_count points, ready for dvr_transfer_function */
+    size_t point_count;
+    char name[128];              /* the preset's "Name" ("" if it has none) */
+    char color_space[16];        /* as interpreted: "RGB", "HSV", "Lab", "Diverging", "Step" */
+    int hsv_wrap;                /* HSV: the hue took the short way */
+    int has_opacity;             /* 1: from "Points"; 0: the default ramp */
+    size_t index;                /* which preset of an array (0 for an object) */
+    double opacity_unit;         /* U used */
+    size_t color_count, opacity_count;   /* points of "RGBPoints" and "Points" in the file */
+    dvr_allocator allocator;     /* what points was allocated with */
+} dvr_io_preset;
+
+/* Parses a preset held in memory (size bytes; name is what the messages call it) into *out,
+   which need not be initialised; options may be NULL. On failure *out is all zero. */
+DVR_API dvr_result dvr_io_preset_parse(const void *data, size_t size, const char *name,
+                                       const dvr_io_preset_options *options,
+                                       dvr_io_preset *out, dvr_error *err);
+#ifndef DVR_NO_STDIO
+/* The same from the file at path (the messages start with the path). */
+DVR_API dvr_result dvr_io_preset_read(const char *path, const dvr_io_preset_options *options,
+                                      dvr_io_preset *out, dvr_error *err);
+#endif
+/* Frees the points and zeroes *p; NULL or an all-zero preset is allowed. */
+DVR_API void dvr_io_preset_free(dvr_io_preset *p);
+
+/* ParaView's default scalar opacity unit distance for a scene: the diagonal of its bounding
+   box over the cube root of its cell count (the diagonal alone without cells; 1 without
+   bounds or for a box of no size). This is the rule of ParaView's vtkSMBoundsDomain in its approximate_cell_length
+   mode (Remoting/ServerManager/vtkSMBoundsDomain.cxx, SetDefaultValues), the domain from
+   which ParaView's volume representation takes its ScalarOpacityUnitDistance; dvr's
+   info.cell_count stands for ParaView's number of cells. */
+DVR_API double dvr_io_preset_unit(const dvr_scene_info *info);
 
 #ifdef __cplusplus
 }
@@ -4240,4 +4360,1109 @@ DVR_DEF dvr_result dvr_plot3d_grid(const dvr_plot3d *xyz, int block, const void 
     out->scalar = scalar;
     return dvr__ok(err);
 }
+/* ---- >>io-impl-json: a strict JSON reader (RFC 8259) ----------------------- */
+/* The whole text becomes an array of nodes in document order; a container's children follow
+   it, linked by `next` (an object's children alternate key, value). Strings stay in the text
+   and are decoded when compared. */
+enum {
+    DVR_IO__J_NULL = 0, DVR_IO__J_FALSE, DVR_IO__J_TRUE, DVR_IO__J_NUMBER, DVR_IO__J_STRING,
+    DVR_IO__J_ARRAY, DVR_IO__J_OBJECT
+};
+#define DVR_IO__J_MAX_DEPTH 256
+
+typedef struct dvr_io__jnode {
+    int type;
+    int word;                    /* NUMBER: 1 if written NaN, Infinity or -Infinity */
+    size_t pos, len;             /* the value's text (STRING: between the quotes) */
+    double num;
+    size_t count;                /* ARRAY: elements; OBJECT: members */
+    size_t first, next;          /* first child, next sibling (0: none; node 0 is the root) */
+} dvr_io__jnode;
+
+typedef struct dvr_io__json {
+    const unsigned char *p;
+    size_t n, pos;
+    const char *name;
+    dvr_error *err;
+    const dvr_allocator *alloc;
+    dvr_io__jnode *nodes;
+    size_t count, cap;
+} dvr_io__json;
+
+/* "line L, column C" of a byte offset (columns count bytes, from 1). */
+static void dvr_io__jplace(const dvr_io__json *J, size_t pos, char *buf, size_t cap)
+{
+    size_t i, line = 1, col = 1;
+    for (i = 0; i < pos && i < J->n; i++) {
+        if (J->p[i] == '\n') {
+            line++;
+            col = 1;
+        } else {
+            col++;
+        }
+    }
+    snprintf(buf, cap, "line %zu, column %zu", line, col);
+}
+
+static dvr_result dvr_io__jfail(const dvr_io__json *J, size_t pos, dvr_result code,
+                                const char *fmt, ...)
+{
+    char place[64], msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    dvr_io__jplace(J, pos, place, sizeof place);
+    return dvr__fail(J->err, code, "%s: %s: %s", J->name, place, msg);
+}
+
+/* What is at pos, for "found ...": a quoted character or "the end of the file". */
+static void dvr_io__jfound(const dvr_io__json *J, size_t pos, char *buf, size_t cap)
+{
+    unsigned char ch;
+    if (pos >= J->n) {
+        snprintf(buf, cap, "the end of the file");
+        return;
+    }
+    ch = J->p[pos];
+    if (ch >= 0x20 && ch < 0x7f) snprintf(buf, cap, "'%c'", ch);
+    else snprintf(buf, cap, "byte 0x%02x", ch);
+}
+
+static void dvr_io__jspace(dvr_io__json *J)
+{
+    while (J->pos < J->n && (J->p[J->pos] == ' ' || J->p[J->pos] == '\t'
+                             || J->p[J->pos] == '\n' || J->p[J->pos] == '\r'))
+        J->pos++;
+}
+
+/* A new node (its index in *out), all zero but type and pos. */
+static dvr_result dvr_io__jnew(dvr_io__json *J, int type, size_t pos, size_t *out)
+{
+    if (J->count == J->cap) {
+        size_t cap = J->cap ? 2 * J->cap : 64;
+        dvr_io__jnode *grown = cap > ((size_t)-1) / sizeof *grown ? NULL
+            : (dvr_io__jnode *)dvr__alloc(J->alloc, cap * sizeof *grown);
+        if (!grown)
+            return dvr__fail(J->err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory for %zu JSON "
+                             "values", J->name, cap);
+        if (J->count) memcpy(grown, J->nodes, J->count * sizeof *grown);
+        dvr__free(J->alloc, J->nodes);
+        J->nodes = grown;
+        J->cap = cap;
+    }
+    memset(&J->nodes[J->count], 0, sizeof J->nodes[J->count]);
+    J->nodes[J->count].type = type;
+    J->nodes[J->count].pos = pos;
+    *out = J->count++;
+    return DVR_OK;
+}
+
+static int dvr_io__jhex(int ch)
+{
+    if (ch >= '0' && ch <= '9') return ch - '0';
+    ch = dvr_io__lower(ch);
+    return ch >= 'a' && ch <= 'f' ? ch - 'a' + 10 : -1;
+}
+
+/* A string, J->pos at its opening quote. */
+static dvr_result dvr_io__jstring(dvr_io__json *J, size_t *out)
+{
+    size_t start = J->pos, i;
+    dvr_result r = dvr_io__jnew(J, DVR_IO__J_STRING, start, out);
+    if (r) return r;
+    J->pos++;
+    while (J->pos < J->n && J->p[J->pos] != '"') {
+        unsigned char ch = J->p[J->pos];
+        if (ch < 0x20)
+            return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "a control character (byte 0x%02x) "
+                                 "inside a string (write it as an escape)", ch);
+        if (ch == '\\') {
+            unsigned char e = J->pos + 1 < J->n ? J->p[J->pos + 1] : 0;
+            if (e == 'u') {
+                for (i = 0; i < 4; i++)
+                    if (J->pos + 2 + i >= J->n || dvr_io__jhex(J->p[J->pos + 2 + i]) < 0)
+                        return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "\\u must be followed "
+                                             "by 4 hexadecimal digits");
+                J->pos += 6;
+                continue;
+            }
+            if (!e || !strchr("\"\\/bfnrt", e))
+                return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "a bad escape in a string "
+                                     "(\\\", \\\\, \\/, \\b, \\f, \\n, \\r, \\t or \\uXXXX)");
+            J->pos += 2;
+            continue;
+        }
+        J->pos++;
+    }
+    if (J->pos >= J->n)
+        return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "a string that is never closed (no "
+                             "closing '\"')");
+    J->nodes[*out].pos = start + 1;
+    J->nodes[*out].len = J->pos - start - 1;
+    J->pos++;
+    return DVR_OK;
+}
+
+/* A number (strict JSON grammar), or one of the words NaN, Infinity, -Infinity. */
+static dvr_result dvr_io__jnumber(dvr_io__json *J, size_t *out)
+{
+    static const char *const words[3] = { "NaN", "Infinity", "-Infinity" };
+    size_t start = J->pos, i = J->pos, w;
+    char buf[512];
+    const char *end;
+    dvr_result r = dvr_io__jnew(J, DVR_IO__J_NUMBER, start, out);
+    if (r) return r;
+    for (w = 0; w < 3; w++) {
+        size_t len = strlen(words[w]);
+        if (J->n - start >= len && !memcmp(J->p + start, words[w], len)) {
+            J->nodes[*out].word = 1;
+            J->nodes[*out].num = w == 0 ? NAN : w == 1 ? HUGE_VAL : -HUGE_VAL;
+            J->nodes[*out].len = len;
+            J->pos = start + len;
+            return DVR_OK;
+        }
+    }
+    if (i < J->n && J->p[i] == '-') i++;
+    if (i < J->n && J->p[i] == '0') {
+        i++;
+    } else if (i < J->n && J->p[i] >= '1' && J->p[i] <= '9') {
+        while (i < J->n && J->p[i] >= '0' && J->p[i] <= '9') i++;
+    } else {
+        return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "a malformed number (a digit must "
+                             "follow '-')");
+    }
+    if (i < J->n && J->p[i] == '.') {
+        i++;
+        if (!(i < J->n && J->p[i] >= '0' && J->p[i] <= '9'))
+            return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "a malformed number (a digit must "
+                                 "follow '.')");
+        while (i < J->n && J->p[i] >= '0' && J->p[i] <= '9') i++;
+    }
+    if (i < J->n && (J->p[i] == 'e' || J->p[i] == 'E')) {
+        i++;
+        if (i < J->n && (J->p[i] == '+' || J->p[i] == '-')) i++;
+        if (!(i < J->n && J->p[i] >= '0' && J->p[i] <= '9'))
+            return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "a malformed number (digits must "
+                                 "follow the exponent's 'e')");
+        while (i < J->n && J->p[i] >= '0' && J->p[i] <= '9') i++;
+    }
+    if (i < J->n && ((J->p[i] >= '0' && J->p[i] <= '9') || J->p[i] == '.'))
+        return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "a malformed number (JSON allows no "
+                             "leading zeros)");
+    if (i - start >= sizeof buf)
+        return dvr_io__jfail(J, start, DVR_ERROR_LIMIT, "a number of %zu characters (at most "
+                             "%zu)", i - start, sizeof buf - 1);
+    memcpy(buf, J->p + start, i - start);
+    buf[i - start] = '\0';
+    J->nodes[*out].num = dvr_parse_number(buf, &end);
+    J->nodes[*out].len = i - start;
+    J->pos = i;
+    return DVR_OK;
+}
+
+static dvr_result dvr_io__jvalue(dvr_io__json *J, int depth, size_t *out);
+
+/* An array or an object, J->pos at '[' or '{'. */
+static dvr_result dvr_io__jcontainer(dvr_io__json *J, int depth, size_t *out)
+{
+    int is_obj = J->p[J->pos] == '{';
+    char close = is_obj ? '}' : ']', found[32];
+    size_t self, prev = 0, child;
+    dvr_result r = dvr_io__jnew(J, is_obj ? DVR_IO__J_OBJECT : DVR_IO__J_ARRAY, J->pos, &self);
+    if (r) return r;
+    *out = self;
+    if (depth >= DVR_IO__J_MAX_DEPTH)
+        return dvr_io__jfail(J, J->pos, DVR_ERROR_LIMIT, "arrays and objects nested more than %d "
+                             "deep", DVR_IO__J_MAX_DEPTH);
+    J->pos++;
+    dvr_io__jspace(J);
+    if (J->pos < J->n && J->p[J->pos] == close) {
+        J->pos++;
+        return DVR_OK;
+    }
+    for (;;) {
+        dvr_io__jspace(J);
+        if (is_obj) {
+            size_t key;
+            if (J->pos >= J->n || J->p[J->pos] != '"') {
+                dvr_io__jfound(J, J->pos, found, sizeof found);
+                return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "expected a key (a string in "
+                                     "double quotes), found %s", found);
+            }
+            if ((r = dvr_io__jstring(J, &key))) return r;
+            if (prev) J->nodes[prev].next = key;
+            else J->nodes[self].first = key;
+            prev = key;
+            dvr_io__jspace(J);
+            if (J->pos >= J->n || J->p[J->pos] != ':') {
+                dvr_io__jfound(J, J->pos, found, sizeof found);
+                return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "expected ':' after the key, "
+                                     "found %s", found);
+            }
+            J->pos++;
+        }
+        if ((r = dvr_io__jvalue(J, depth + 1, &child))) return r;
+        if (prev) J->nodes[prev].next = child;
+        else J->nodes[self].first = child;
+        prev = child;
+        J->nodes[self].count++;
+        dvr_io__jspace(J);
+        if (J->pos < J->n && J->p[J->pos] == ',') {
+            J->pos++;
+            continue;
+        }
+        if (J->pos < J->n && J->p[J->pos] == close) {
+            J->pos++;
+            return DVR_OK;
+        }
+        dvr_io__jfound(J, J->pos, found, sizeof found);
+        return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "expected ',' or '%c' %s, found %s",
+                             close, is_obj ? "after a member of the object" : "after an element "
+                             "of the array", found);
+    }
+}
+
+static dvr_result dvr_io__jvalue(dvr_io__json *J, int depth, size_t *out)
+{
+    static const char *const words[3] = { "null", "false", "true" };
+    char found[32];
+    unsigned char ch;
+    size_t w;
+    dvr_io__jspace(J);
+    if (J->pos >= J->n)
+        return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "expected a value, found the end of "
+                             "the file (truncated?)");
+    ch = J->p[J->pos];
+    if (ch == '{' || ch == '[') return dvr_io__jcontainer(J, depth, out);
+    if (ch == '"') return dvr_io__jstring(J, out);
+    if (ch == '-' || (ch >= '0' && ch <= '9') || ch == 'N' || ch == 'I')
+        return dvr_io__jnumber(J, out);
+    for (w = 0; w < 3; w++) {
+        size_t len = strlen(words[w]);
+        if (J->n - J->pos >= len && !memcmp(J->p + J->pos, words[w], len)) {
+            dvr_result r = dvr_io__jnew(J, DVR_IO__J_NULL + (int)w, J->pos, out);
+            J->nodes[*out].len = len;
+            J->pos += len;
+            return r;
+        }
+    }
+    dvr_io__jfound(J, J->pos, found, sizeof found);
+    return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "expected a value (an object, array, "
+                         "string, number, true, false or null), found %s", found);
+}
+
+/* The whole text: one value and nothing after it but blanks (a UTF-8 byte-order mark before
+   it is skipped). */
+static dvr_result dvr_io__jparse(dvr_io__json *J)
+{
+    size_t root;
+    dvr_result r;
+    if (J->n >= 3 && J->p[0] == 0xef && J->p[1] == 0xbb && J->p[2] == 0xbf) J->pos = 3;
+    if ((r = dvr_io__jvalue(J, 0, &root))) return r;
+    dvr_io__jspace(J);
+    if (J->pos < J->n) {
+        char found[32];
+        dvr_io__jfound(J, J->pos, found, sizeof found);
+        return dvr_io__jfail(J, J->pos, DVR_ERROR_FORMAT, "text after the end of the JSON value "
+                             "(found %s)", found);
+    }
+    return DVR_OK;
+}
+
+static void dvr_io__jput_utf8(char *buf, size_t cap, size_t *o, unsigned long u)
+{
+    unsigned char b[4];
+    int k, n;
+    if (u < 0x80) { b[0] = (unsigned char)u; n = 1; }
+    else if (u < 0x800) { b[0] = (unsigned char)(0xc0 | (u >> 6)); b[1] = (unsigned char)(0x80 | (u & 0x3f)); n = 2; }
+    else if (u < 0x10000) {
+        b[0] = (unsigned char)(0xe0 | (u >> 12)); b[1] = (unsigned char)(0x80 | ((u >> 6) & 0x3f));
+        b[2] = (unsigned char)(0x80 | (u & 0x3f)); n = 3;
+    } else {
+        b[0] = (unsigned char)(0xf0 | (u >> 18)); b[1] = (unsigned char)(0x80 | ((u >> 12) & 0x3f));
+        b[2] = (unsigned char)(0x80 | ((u >> 6) & 0x3f)); b[3] = (unsigned char)(0x80 | (u & 0x3f));
+        n = 4;
+    }
+    for (k = 0; k < n; k++) {
+        if (*o + 1 < cap) buf[*o] = (char)b[k];
+        (*o)++;
+    }
+}
+
+static unsigned long dvr_io__jhex4(const unsigned char *s)
+{
+    return (unsigned long)(dvr_io__jhex(s[0]) << 12 | dvr_io__jhex(s[1]) << 8
+                           | dvr_io__jhex(s[2]) << 4 | dvr_io__jhex(s[3]));
+}
+
+/* A STRING node decoded into buf (UTF-8, NUL-terminated, cut to cap - 1 bytes); 1 if it fit.
+   A lone surrogate becomes U+FFFD. */
+static int dvr_io__jstr(const dvr_io__json *J, size_t node, char *buf, size_t cap)
+{
+    const dvr_io__jnode *s = &J->nodes[node];
+    const unsigned char *p = J->p + s->pos;
+    size_t i = 0, o = 0;
+    while (i < s->len) {
+        if (p[i] != '\\') {
+            if (o + 1 < cap) buf[o] = (char)p[i];
+            o++;
+            i++;
+            continue;
+        }
+        if (p[i + 1] == 'u') {
+            unsigned long u = dvr_io__jhex4(p + i + 2);
+            i += 6;
+            if (u >= 0xd800 && u < 0xdc00 && i + 6 <= s->len && p[i] == '\\' && p[i + 1] == 'u') {
+                unsigned long lo = dvr_io__jhex4(p + i + 2);
+                if (lo >= 0xdc00 && lo < 0xe000) {
+                    u = 0x10000 + ((u - 0xd800) << 10) + (lo - 0xdc00);
+                    i += 6;
+                }
+            }
+            if (u >= 0xd800 && u < 0xe000) u = 0xfffd;
+            dvr_io__jput_utf8(buf, cap, &o, u);
+            continue;
+        }
+        {
+            static const char from[] = "\"\\/bfnrt", to[] = "\"\\/\b\f\n\r\t";
+            const char *k = strchr(from, p[i + 1]);
+            if (o + 1 < cap) buf[o] = k ? to[k - from] : '?';
+            o++;
+            i += 2;
+        }
+    }
+    buf[o < cap ? o : cap - 1] = '\0';
+    return o < cap;
+}
+
+static const char *dvr_io__jtype_name(int type)
+{
+    static const char *const names[7] = { "null", "false", "true", "a number", "a string",
+                                          "an array", "an object" };
+    return type >= 0 && type < 7 ? names[type] : "?";
+}
+
+/* The value of member `key` of an OBJECT node: 1 and *out, 0 if absent; an error (returned in
+   *r) if the key appears twice. */
+static int dvr_io__jget(const dvr_io__json *J, size_t obj, const char *key, size_t *out,
+                        dvr_result *r)
+{
+    size_t k, found = 0;
+    char buf[64];
+    *r = DVR_OK;
+    for (k = J->nodes[obj].first; k; k = J->nodes[J->nodes[k].next].next) {
+        if (dvr_io__jstr(J, k, buf, sizeof buf) && !strcmp(buf, key)) {
+            if (found) {
+                *r = dvr_io__jfail(J, J->nodes[k].pos - 1, DVR_ERROR_FORMAT, "\"%s\" appears "
+                                   "twice in the object", key);
+                return 0;
+            }
+            found = J->nodes[k].next;
+        }
+    }
+    *out = found;
+    return found != 0;
+}
+
+/* ---- >>io-impl-preset: ParaView presets as dvr transfer functions ----------- */
+enum { DVR_IO__CS_RGB = 0, DVR_IO__CS_HSV, DVR_IO__CS_LAB, DVR_IO__CS_DIVERGING, DVR_IO__CS_STEP };
+static const char *const dvr_io__cs_names[5] = { "RGB", "HSV", "Lab", "Diverging", "Step" };
+
+/* The two curves of a preset, after rescaling: colour nodes x r g b, opacity nodes x a m h. */
+typedef struct dvr_io__pv {
+    int space, hsv_wrap;
+    const double *c, *o;
+    size_t nc, no;
+    double unit, tol;
+} dvr_io__pv;
+
+/* vtkMath's conversions (Common/Core/vtkMath.cxx: RGBToHSV, HSVToRGB, RGBToXYZ, XYZToLab,
+   LabToXYZ, XYZToRGB), the same formulas and constants: sRGB transfer curve, the sRGB/D65
+   matrices to 4 digits, white 0.9505, 1, 1.089, CIE's 0.008856 and 7.787 linear toe. */
+static void dvr_io__rgb_to_hsv(const double c[3], double hsv[3])
+{
+    double mx = c[0], mn = c[0];
+    int k;
+    for (k = 1; k < 3; k++) {
+        if (c[k] > mx) mx = c[k];
+        if (c[k] < mn) mn = c[k];
+    }
+    hsv[2] = mx;
+    hsv[1] = mx > 0 ? (mx - mn) / mx : 0;
+    if (hsv[1] > 0) {
+        double d = mx - mn, h;
+        if (c[0] == mx) h = (c[1] - c[2]) / d / 6;
+        else if (c[1] == mx) h = 1.0 / 3 + (c[2] - c[0]) / d / 6;
+        else h = 2.0 / 3 + (c[0] - c[1]) / d / 6;
+        hsv[0] = h < 0 ? h + 1 : h;
+    } else {
+        hsv[0] = 0;
+    }
+}
+
+static void dvr_io__hsv_to_rgb(const double hsv[3], double c[3])
+{
+    double h = hsv[0], s = hsv[1], v = hsv[2], f, p, q, t;
+    int sector;
+    h = (h - floor(h)) * 6;                 /* 0 .. 6, hue 1 is hue 0 */
+    sector = (int)h;
+    if (sector > 5) sector = 5;
+    f = h - sector;
+    p = v * (1 - s);
+    q = v * (1 - s * f);
+    t = v * (1 - s * (1 - f));
+    switch (sector) {
+    case 0: c[0] = v; c[1] = t; c[2] = p; break;
+    case 1: c[0] = q; c[1] = v; c[2] = p; break;
+    case 2: c[0] = p; c[1] = v; c[2] = t; break;
+    case 3: c[0] = p; c[1] = q; c[2] = v; break;
+    case 4: c[0] = t; c[1] = p; c[2] = v; break;
+    default: c[0] = v; c[1] = p; c[2] = q; break;
+    }
+}
+
+static const double dvr_io__white[3] = { 0.9505, 1.0, 1.089 };
+
+static void dvr_io__rgb_to_lab(const double c[3], double lab[3])
+{
+    double l[3], f[3];
+    int k;
+    for (k = 0; k < 3; k++) l[k] = c[k] > 0.04045 ? pow((c[k] + 0.055) / 1.055, 2.4) : c[k] / 12.92;
+    f[0] = (0.4124 * l[0] + 0.3576 * l[1] + 0.1805 * l[2]) / dvr_io__white[0];
+    f[1] = (0.2126 * l[0] + 0.7152 * l[1] + 0.0722 * l[2]) / dvr_io__white[1];
+    f[2] = (0.0193 * l[0] + 0.1192 * l[1] + 0.9505 * l[2]) / dvr_io__white[2];
+    for (k = 0; k < 3; k++) f[k] = f[k] > 0.008856 ? cbrt(f[k]) : 7.787 * f[k] + 16.0 / 116;
+    lab[0] = 116 * f[1] - 16;
+    lab[1] = 500 * (f[0] - f[1]);
+    lab[2] = 200 * (f[1] - f[2]);
+}
+
+static void dvr_io__lab_to_rgb(const double lab[3], double c[3])
+{
+    double f[3], xyz[3], mx;
+    int k;
+    f[1] = (lab[0] + 16) / 116;
+    f[0] = lab[1] / 500 + f[1];
+    f[2] = f[1] - lab[2] / 200;
+    for (k = 0; k < 3; k++) {
+        double cube = f[k] * f[k] * f[k];
+        xyz[k] = dvr_io__white[k] * (cube > 0.008856 ? cube : (f[k] - 16.0 / 116) / 7.787);
+    }
+    c[0] = 3.2406 * xyz[0] - 1.5372 * xyz[1] - 0.4986 * xyz[2];
+    c[1] = -0.9689 * xyz[0] + 1.8758 * xyz[1] + 0.0415 * xyz[2];
+    c[2] = 0.0557 * xyz[0] - 0.2040 * xyz[1] + 1.0570 * xyz[2];
+    for (k = 0; k < 3; k++) c[k] = c[k] > 0.0031308 ? 1.055 * pow(c[k], 1 / 2.4) - 0.055 : 12.92 * c[k];
+    mx = c[0] > c[1] ? c[0] : c[1];       /* out of gamut: scaled down, then clipped at 0 */
+    if (c[2] > mx) mx = c[2];
+    for (k = 0; k < 3; k++) {
+        if (mx > 1) c[k] /= mx;
+        if (c[k] < 0) c[k] = 0;
+    }
+}
+
+/* Moreland's diverging interpolation as vtkColorTransferFunction does it
+   (vtkColorTransferFunctionInterpolateDiverging): Msh is L*a*b* in polar form (M the length,
+   s the angle from the L axis, h the hue angle). upper: the side of the inserted white that
+   the interval being sampled lies on (t is in 0..1 across the whole segment). */
+static void dvr_io__lab_to_msh(const double lab[3], double msh[3])
+{
+    msh[0] = sqrt(lab[0] * lab[0] + lab[1] * lab[1] + lab[2] * lab[2]);
+    msh[1] = msh[0] > 0.001 ? acos(lab[0] / msh[0]) : 0;
+    msh[2] = msh[1] > 0.001 ? atan2(lab[2], lab[1]) : 0;
+}
+
+/* A hue for an unsaturated end that keeps the perceived change even (Moreland 2009). */
+static double dvr_io__spin_hue(const double msh[3], double m_unsat)
+{
+    const double pi = 3.14159265358979323846;
+    double spin;
+    if (msh[0] >= m_unsat - 0.1) return msh[2];
+    spin = msh[1] * sqrt(m_unsat * m_unsat - msh[0] * msh[0]) / (msh[0] * sin(msh[1]));
+    return msh[2] > -0.3 * pi ? msh[2] + spin : msh[2] - spin;
+}
+
+static void dvr_io__diverging(const double c1[3], const double c2[3], double t, int upper,
+                              double out[3])
+{
+    const double pi = 3.14159265358979323846;
+    double lab[3], m1[3], m2[3], m[3], dh;
+    int k;
+    dvr_io__rgb_to_lab(c1, lab);
+    dvr_io__lab_to_msh(lab, m1);
+    dvr_io__rgb_to_lab(c2, lab);
+    dvr_io__lab_to_msh(lab, m2);
+    dh = fabs(m1[2] - m2[2]);
+    while (dh >= 2 * pi) dh -= 2 * pi;
+    if (dh > pi) dh = 2 * pi - dh;
+    if (m1[1] > 0.05 && m2[1] > 0.05 && dh > 0.33 * pi) {
+        double mid = m1[0] > m2[0] ? m1[0] : m2[0];
+        if (mid < 88) mid = 88;
+        if (!upper) {
+            m2[0] = mid; m2[1] = 0; m2[2] = 0;
+            t = 2 * t;
+        } else {
+            m1[0] = mid; m1[1] = 0; m1[2] = 0;
+            t = 2 * t - 1;
+        }
+    }
+    if (m1[1] < 0.05 && m2[1] > 0.05) m1[2] = dvr_io__spin_hue(m2, m1[0]);
+    else if (m2[1] < 0.05 && m1[1] > 0.05) m2[2] = dvr_io__spin_hue(m1, m2[0]);
+    for (k = 0; k < 3; k++) m[k] = (1 - t) * m1[k] + t * m2[k];
+    lab[0] = m[0] * cos(m[1]);
+    lab[1] = m[0] * sin(m[1]) * cos(m[2]);
+    lab[2] = m[0] * sin(m[1]) * sin(m[2]);
+    dvr_io__lab_to_rgb(lab, out);
+}
+
+/* The node interval of n nodes of `stride` doubles (x first) that holds ctx, which is never a
+   node's value: -1 before the first, n - 1 after the last, else i with x[i] < ctx < x[i+1]. */
+static long dvr_io__pv_find(const double *nodes, size_t n, size_t stride, double ctx)
+{
+    size_t lo = 0, hi = n - 1;
+    if (ctx < nodes[0]) return -1;
+    if (ctx > nodes[(n - 1) * stride]) return (long)n - 1;
+    while (hi - lo > 1) {                  /* nodes[lo] < ctx < nodes[hi] */
+        size_t mid = lo + (hi - lo) / 2;
+        if (nodes[mid * stride] < ctx) lo = mid;
+        else hi = mid;
+    }
+    return (long)lo;
+}
+
+/* The colour at x, on the interval of breaks around ctx (ctx decides the segment and the side of
+   every break, x where on it: the ends of an interval get their one-sided values). */
+static void dvr_io__pv_color(const dvr_io__pv *pv, double x, double ctx, double out[3])
+{
+    long i = dvr_io__pv_find(pv->c, pv->nc, 4, ctx);
+    const double *a, *b;
+    double t, t_ctx;
+    int k;
+    if (i < 0 || i >= (long)pv->nc - 1) {
+        memcpy(out, pv->c + 4 * (i < 0 ? 0 : pv->nc - 1) + 1, 3 * sizeof(double));
+        return;
+    }
+    a = pv->c + 4 * i;
+    b = a + 4;
+    t = (x - a[0]) / (b[0] - a[0]);
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    t_ctx = (ctx - a[0]) / (b[0] - a[0]);
+    switch (pv->space) {
+    case DVR_IO__CS_STEP:
+        memcpy(out, b + 1, 3 * sizeof(double));
+        break;
+    case DVR_IO__CS_HSV: {
+        double h1[3], h2[3], h[3];
+        dvr_io__rgb_to_hsv(a + 1, h1);
+        dvr_io__rgb_to_hsv(b + 1, h2);
+        if (pv->hsv_wrap && fabs(h1[0] - h2[0]) > 0.5) {
+            if (h1[0] > h2[0]) h1[0] -= 1;
+            else h2[0] -= 1;
+        }
+        for (k = 0; k < 3; k++) h[k] = (1 - t) * h1[k] + t * h2[k];
+        if (h[0] < 0) h[0] += 1;
+        dvr_io__hsv_to_rgb(h, out);
+        break;
+    }
+    case DVR_IO__CS_LAB: {
+        double l1[3], l2[3], l[3];
+        dvr_io__rgb_to_lab(a + 1, l1);
+        dvr_io__rgb_to_lab(b + 1, l2);
+        for (k = 0; k < 3; k++) l[k] = (1 - t) * l1[k] + t * l2[k];
+        dvr_io__lab_to_rgb(l, out);
+        break;
+    }
+    case DVR_IO__CS_DIVERGING:
+        dvr_io__diverging(a + 1, b + 1, t, t_ctx >= 0.5, out);
+        break;
+    default:
+        for (k = 0; k < 3; k++) out[k] = (1 - t) * a[1 + k] + t * b[1 + k];
+        break;
+    }
+}
+
+/* The midpoint of opacity segment i, kept off its ends as VTK keeps it. */
+static double dvr_io__pv_mid(const double *seg)
+{
+    double m = seg[2];
+    return m < 0.00001 ? 0.00001 : m > 0.99999 ? 0.99999 : m;
+}
+
+/* The opacity at x (ctx as for the colour): vtkPiecewiseFunction's curve (see >>io-api-preset). */
+static double dvr_io__pv_alpha(const dvr_io__pv *pv, double x, double ctx)
+{
+    long i = dvr_io__pv_find(pv->o, pv->no, 4, ctx);
+    const double *a;
+    double t, m, h, y1, y2, v, lo, hi;
+    int below;
+    if (i < 0 || i >= (long)pv->no - 1) return pv->o[4 * (i < 0 ? 0 : pv->no - 1) + 1];
+    a = pv->o + 4 * i;
+    y1 = a[1];
+    y2 = a[5];
+    m = dvr_io__pv_mid(a);
+    h = a[3];
+    t = (x - a[0]) / (a[4] - a[0]);
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    below = (ctx - a[0]) / (a[4] - a[0]) < m;
+    t = below ? 0.5 * t / m : 0.5 + 0.5 * (t - m) / (1 - m);
+    if (h > 0.99) return below ? y1 : y2;
+    if (h < 0.01) return (1 - t) * y1 + t * y2;
+    if (t < 0.5) t = 0.5 * pow(2 * t, 1 + 10 * h);
+    else if (t > 0.5) t = 1 - 0.5 * pow(2 * (1 - t), 1 + 10 * h);
+    {
+        double t2 = t * t, t3 = t2 * t, slope = (1 - h) * (y2 - y1);
+        v = (2 * t3 - 3 * t2 + 1) * y1 + (-2 * t3 + 3 * t2) * y2 + (t3 - 2 * t2 + t) * slope
+            + (t3 - t2) * slope;
+    }
+    lo = y1 < y2 ? y1 : y2;
+    hi = y1 < y2 ? y2 : y1;
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* r, g, b, tau at x on the interval around ctx. */
+static void dvr_io__pv_eval(const dvr_io__pv *pv, double x, double ctx, double v[4])
+{
+    double a = dvr_io__pv_alpha(pv, x, ctx);
+    dvr_io__pv_color(pv, x, ctx, v);
+    if (a > DVR_IO_PRESET_MAX_OPACITY) a = DVR_IO_PRESET_MAX_OPACITY;
+    v[3] = -log1p(-a) / pv->unit;
+}
+
+/* v approximates w within the tolerance times `scale` (1: the check of the bisection; tiny: the
+   same point twice). */
+static int dvr_io__pv_close(const dvr_io__pv *pv, const double v[4], const double w[4], double scale)
+{
+    double tol = pv->tol * scale;
+    return fabs(v[0] - w[0]) <= tol && fabs(v[1] - w[1]) <= tol && fabs(v[2] - w[2]) <= tol
+        && fabs(v[3] - w[3]) <= tol * (w[3] + 1 / pv->unit);
+}
+
+typedef struct dvr_io__pv_out {
+    dvr_tf_point *p;
+    size_t n, cap;
+    const dvr_allocator *alloc;
+} dvr_io__pv_out;
+
+/* Appends (x, v), unless the last point is the same point (one-sided values that agree). */
+static dvr_result dvr_io__pv_push(const dvr_io__pv *pv, dvr_io__pv_out *o, double x,
+                                  const double v[4], dvr_error *err, const char *name)
+{
+    if (o->n) {
+        const dvr_tf_point *q = &o->p[o->n - 1];
+        double w[4];
+        w[0] = q->r; w[1] = q->g; w[2] = q->b; w[3] = q->tau;
+        if (q->value == x && dvr_io__pv_close(pv, v, w, 1e-9)) return DVR_OK;
+    }
+    if (o->n == o->cap) {
+        size_t cap = o->cap ? 2 * o->cap : 256;
+        dvr_tf_point *grown;
+        if (o->n >= DVR_IO_PRESET_MAX_POINTS)
+            return dvr__fail(err, DVR_ERROR_LIMIT, "%s: the transfer function needs more than %d "
+                             "points at this tolerance", name, DVR_IO_PRESET_MAX_POINTS);
+        grown = (dvr_tf_point *)dvr__alloc(o->alloc, cap * sizeof *grown);
+        if (!grown)
+            return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory for %zu transfer "
+                             "function points", name, cap);
+        if (o->n) memcpy(grown, o->p, o->n * sizeof *grown);
+        dvr__free(o->alloc, o->p);
+        o->p = grown;
+        o->cap = cap;
+    }
+    o->p[o->n].value = x;
+    o->p[o->n].r = v[0];
+    o->p[o->n].g = v[1];
+    o->p[o->n].b = v[2];
+    o->p[o->n].tau = v[3];
+    o->n++;
+    return DVR_OK;
+}
+
+/* The points strictly inside (a, b) that bring the line from (a, va) to (b, vb) within the
+   tolerance of the curve, in order. */
+static dvr_result dvr_io__pv_refine(const dvr_io__pv *pv, dvr_io__pv_out *o, double a,
+                                    const double va[4], double b, const double vb[4], double ctx,
+                                    int depth, dvr_error *err, const char *name)
+{
+    double m = 0.5 * (a + b), vm[4];
+    int j, k, fits = 1;
+    dvr_result r;
+    for (j = 1; j < 8 && fits; j++) {
+        double x = a + (b - a) * j / 8, v[4], line[4];
+        dvr_io__pv_eval(pv, x, ctx, v);
+        for (k = 0; k < 4; k++) line[k] = va[k] + (vb[k] - va[k]) * j / 8;
+        fits = dvr_io__pv_close(pv, line, v, 0.5);
+    }
+    if (fits || depth >= 48 || !(m > a && m < b)) return DVR_OK;
+    dvr_io__pv_eval(pv, m, ctx, vm);
+    if ((r = dvr_io__pv_refine(pv, o, a, va, m, vm, ctx, depth + 1, err, name))
+        || (r = dvr_io__pv_push(pv, o, m, vm, err, name)))
+        return r;
+    return dvr_io__pv_refine(pv, o, m, vm, b, vb, ctx, depth + 1, err, name);
+}
+
+static int dvr_io__cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The whole function: constant before the first break, every interval between breaks with its
+   one-sided ends and the points inside, constant after the last. */
+static dvr_result dvr_io__pv_build(const dvr_io__pv *pv, dvr_io__pv_out *o, dvr_error *err,
+                                   const char *name)
+{
+    size_t nb = 0, i, cap = pv->nc + 2 * pv->no + (pv->space == DVR_IO__CS_DIVERGING ? pv->nc : 0);
+    double *brk = (double *)dvr__alloc_array(o->alloc, cap, sizeof(double)), v[4], w[4];
+    dvr_result r = DVR_OK;
+    if (!brk) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory", name);
+    for (i = 0; i < pv->nc; i++) {
+        brk[nb++] = pv->c[4 * i];
+        if (pv->space == DVR_IO__CS_DIVERGING && i + 1 < pv->nc && pv->c[4 * i + 4] > pv->c[4 * i])
+            brk[nb++] = 0.5 * (pv->c[4 * i] + pv->c[4 * i + 4]);
+    }
+    for (i = 0; i < pv->no; i++) {
+        brk[nb++] = pv->o[4 * i];
+        if (i + 1 < pv->no && pv->o[4 * i + 4] > pv->o[4 * i])
+            brk[nb++] = pv->o[4 * i] + dvr_io__pv_mid(pv->o + 4 * i) * (pv->o[4 * i + 4] - pv->o[4 * i]);
+    }
+    qsort(brk, nb, sizeof *brk, dvr_io__cmp_double);
+    for (i = 1, cap = 1; i < nb; i++)
+        if (brk[i] > brk[cap - 1]) brk[cap++] = brk[i];
+    nb = cap;
+    dvr_io__pv_eval(pv, brk[0], brk[0] - 1, v);         /* before everything */
+    r = dvr_io__pv_push(pv, o, brk[0], v, err, name);
+    for (i = 0; !r && i + 1 < nb; i++) {
+        double a = brk[i], b = brk[i + 1], ctx = 0.5 * (a + b);
+        dvr_io__pv_eval(pv, a, ctx, v);
+        dvr_io__pv_eval(pv, b, ctx, w);
+        if (!(r = dvr_io__pv_push(pv, o, a, v, err, name))
+            && !(r = dvr_io__pv_refine(pv, o, a, v, b, w, ctx, 0, err, name)))
+            r = dvr_io__pv_push(pv, o, b, w, err, name);
+    }
+    if (!r) {
+        dvr_io__pv_eval(pv, brk[nb - 1], brk[nb - 1] + 1, v);   /* after everything */
+        r = dvr_io__pv_push(pv, o, brk[nb - 1], v, err, name);
+    }
+    dvr__free(o->alloc, brk);
+    return r;
+}
+
+/* A numeric array member of the preset: *vals (count numbers, allocated), checked to be numbers,
+   finite, a multiple of 4 long and not empty; *at their places. 0 and *vals NULL if absent. */
+static dvr_result dvr_io__preset_array(const dvr_io__json *J, size_t obj, const char *key,
+                                       const char *layout, double **vals, size_t **at,
+                                       size_t *count)
+{
+    size_t node, e, k = 0;
+    dvr_result r;
+    *vals = NULL;
+    *at = NULL;
+    *count = 0;
+    if (!dvr_io__jget(J, obj, key, &node, &r)) return r;
+    if (J->nodes[node].type != DVR_IO__J_ARRAY)
+        return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"%s\" must be an array of "
+                             "numbers (%s per point), found %s", key, layout,
+                             dvr_io__jtype_name(J->nodes[node].type));
+    if (J->nodes[node].count == 0)
+        return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"%s\" is empty (%s per "
+                             "point)", key, layout);
+    if (J->nodes[node].count % 4)
+        return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"%s\" has %zu numbers, "
+                             "not a multiple of 4 (%s per point)", key, J->nodes[node].count,
+                             layout);
+    *vals = (double *)dvr__alloc_array(J->alloc, J->nodes[node].count, sizeof(double));
+    *at = (size_t *)dvr__alloc_array(J->alloc, J->nodes[node].count, sizeof(size_t));
+    if (!*vals || !*at)
+        return dvr__fail(J->err, DVR_ERROR_OUT_OF_MEMORY, "%s: out of memory for \"%s\"", J->name,
+                         key);
+    for (e = J->nodes[node].first; e; e = J->nodes[e].next, k++) {
+        const dvr_io__jnode *v = &J->nodes[e];
+        if (v->type != DVR_IO__J_NUMBER)
+            return dvr_io__jfail(J, v->pos - (v->type == DVR_IO__J_STRING), DVR_ERROR_FORMAT,
+                                 "\"%s\"[%zu] (point %zu): expected a number, found %s", key, k,
+                                 k / 4 + 1, dvr_io__jtype_name(v->type));
+        if (!isfinite(v->num))
+            return dvr_io__jfail(J, v->pos, DVR_ERROR_FORMAT, "\"%s\"[%zu] (point %zu) is %s", key,
+                                 k, k / 4 + 1, v->num != v->num ? "NaN" : v->word ? "infinite"
+                                 : "too large (infinite as a double)");
+        (*vals)[k] = v->num;
+        (*at)[k] = v->pos;
+    }
+    *count = k;
+    return DVR_OK;
+}
+
+/* Values non-decreasing, the others of each point in 0..1. */
+static dvr_result dvr_io__preset_check(const dvr_io__json *J, const char *key, const double *v,
+                                       const size_t *at, size_t n, const char *const what[4])
+{
+    size_t i;
+    int k;
+    for (i = 0; i < n; i += 4) {
+        if (i && v[i] < v[i - 4])
+            return dvr_io__jfail(J, at[i], DVR_ERROR_FORMAT, "\"%s\" point %zu: x = %.17g is below "
+                                 "the previous point's %.17g (the values must not decrease)", key,
+                                 i / 4 + 1, v[i], v[i - 4]);
+        for (k = 1; k < 4; k++)
+            if (v[i + k] < 0 || v[i + k] > 1)
+                return dvr_io__jfail(J, at[i + k], DVR_ERROR_FORMAT, "\"%s\" point %zu: %s = %.17g is "
+                                     "outside 0..1", key, i / 4 + 1, what[k], v[i + k]);
+    }
+    return DVR_OK;
+}
+
+/* The x of n points mapped from their first..last onto [lo, hi] (ParaView's rescaling). */
+static void dvr_io__preset_rescale(double *v, size_t n, double lo, double hi)
+{
+    double x0 = v[0], x1 = v[n - 4];
+    size_t i;
+    for (i = 0; i < n; i += 4)
+        v[i] = x1 > x0 ? lo + (v[i] - x0) / (x1 - x0) * (hi - lo) : 0.5 * (lo + hi);
+    if (x1 > x0) {
+        v[0] = lo;
+        v[n - 4] = hi;
+    }
+}
+
+/* The preset object of the document: the root object, or an element of the root array. */
+static dvr_result dvr_io__preset_pick(const dvr_io__json *J, const char *want, size_t *obj,
+                                      size_t *index)
+{
+    size_t e, k = 0, used = 0;
+    char names[240], buf[128];
+    dvr_result r;
+    *index = 0;
+    if (J->nodes[0].type == DVR_IO__J_OBJECT) {
+        *obj = 0;
+        if (want && *want) {
+            size_t nm = 0;
+            int named = dvr_io__jget(J, 0, "Name", &nm, &r) && J->nodes[nm].type == DVR_IO__J_STRING;
+            if (r) return r;
+            if (!named)
+                return dvr_io__jfail(J, 0, DVR_ERROR_INVALID_ARGUMENT, "no preset named '%s' (the "
+                                     "file holds one preset, without a \"Name\")", want);
+            dvr_io__jstr(J, nm, buf, sizeof buf);
+            if (strcmp(buf, want))
+                return dvr_io__jfail(J, 0, DVR_ERROR_INVALID_ARGUMENT, "no preset named '%s' (the "
+                                     "file holds one preset, '%s')", want, buf);
+        }
+        return DVR_OK;
+    }
+    if (J->nodes[0].type != DVR_IO__J_ARRAY)
+        return dvr_io__jfail(J, J->nodes[0].pos, DVR_ERROR_FORMAT, "expected a preset (an object) "
+                             "or an array of presets, found %s", dvr_io__jtype_name(J->nodes[0].type));
+    if (!J->nodes[0].count)
+        return dvr_io__jfail(J, 0, DVR_ERROR_FORMAT, "an empty array: no preset");
+    names[0] = '\0';
+    for (e = J->nodes[0].first; e; e = J->nodes[e].next, k++) {
+        size_t nm;
+        if (J->nodes[e].type != DVR_IO__J_OBJECT)
+            return dvr_io__jfail(J, J->nodes[e].pos, DVR_ERROR_FORMAT, "element %zu of the array "
+                                 "is %s, not a preset (an object)", k, dvr_io__jtype_name(J->nodes[e].type));
+        if (!want || !*want) {
+            *obj = e;
+            return DVR_OK;
+        }
+        if (dvr_io__jget(J, e, "Name", &nm, &r) && J->nodes[nm].type == DVR_IO__J_STRING) {
+            int fit = dvr_io__jstr(J, nm, buf, sizeof buf);
+            if (fit && !strcmp(buf, want)) {
+                *obj = e;
+                *index = k;
+                return DVR_OK;
+            }
+            if (used + strlen(buf) + 8 < sizeof names)
+                used += (size_t)snprintf(names + used, sizeof names - used, "%s'%s'",
+                                         used ? ", " : "", buf);
+            else if (used + 5 < sizeof names && !strstr(names, "..."))
+                used += (size_t)snprintf(names + used, sizeof names - used, ", ...");
+        } else if (r) {
+            return r;
+        }
+    }
+    return dvr_io__jfail(J, 0, DVR_ERROR_INVALID_ARGUMENT, "no preset named '%s' among the %zu "
+                         "of the array (%s)", want, k, used ? names : "none has a \"Name\"");
+}
+
+DVR_DEF void dvr_io_preset_free(dvr_io_preset *p)
+{
+    dvr_allocator a;
+    if (!p) return;
+    a = p->allocator;
+    dvr__free(&a, p->points);
+    memset(p, 0, sizeof *p);
+}
+
+static dvr_result dvr_io__preset(dvr_io__json *J, const dvr_io_preset_options *o, dvr_io_preset *out)
+{
+    static const char *const rgb_what[4] = { "x", "r", "g", "b" };
+    static const char *const op_what[4] = { "x", "opacity", "midpoint", "sharpness" };
+    size_t obj, node, nat, rgb_n = 0, op_n = 0;
+    double *rgb = NULL, *op = NULL, ramp[8];
+    size_t *rgb_at = NULL, *op_at = NULL;
+    dvr_io__pv pv;
+    dvr_io__pv_out po;
+    dvr_result r;
+    char buf[64];
+    memset(&pv, 0, sizeof pv);
+    memset(&po, 0, sizeof po);
+    po.alloc = J->alloc;
+    if ((r = dvr_io__jparse(J)) || (r = dvr_io__preset_pick(J, o->name, &obj, &out->index)))
+        return r;
+    nat = J->nodes[obj].pos;
+    if (dvr_io__jget(J, obj, "Name", &node, &r) && J->nodes[node].type == DVR_IO__J_STRING)
+        dvr_io__jstr(J, node, out->name, sizeof out->name);
+    if (r) return r;
+    pv.space = DVR_IO__CS_RGB;
+    if (dvr_io__jget(J, obj, "ColorSpace", &node, &r)) {
+        static const struct { const char *name; int space; } spaces[] = {
+            { "RGB", DVR_IO__CS_RGB }, { "HSV", DVR_IO__CS_HSV }, { "Lab", DVR_IO__CS_LAB },
+            { "CIELAB", DVR_IO__CS_LAB }, { "Lab/CIEDE2000", DVR_IO__CS_LAB },
+            { "Diverging", DVR_IO__CS_DIVERGING }, { "Step", DVR_IO__CS_STEP } };
+        size_t s, found = 0;
+        if (J->nodes[node].type != DVR_IO__J_STRING)
+            return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"ColorSpace\" must be "
+                                 "a string, found %s", dvr_io__jtype_name(J->nodes[node].type));
+        dvr_io__jstr(J, node, buf, sizeof buf);
+        for (s = 0; s < sizeof spaces / sizeof spaces[0] && !found; s++)
+            if (dvr_io__same_nocase(buf, strlen(buf), spaces[s].name)) {
+                pv.space = spaces[s].space;
+                found = 1;
+            }
+        if (!found)
+            return dvr_io__jfail(J, J->nodes[node].pos - 1, DVR_ERROR_FORMAT, "unknown \"ColorSpace\" "
+                                 "'%s' (expected RGB, HSV, Lab, CIELAB, Lab/CIEDE2000, Diverging or "
+                                 "Step)", buf);
+    }
+    if (r) return r;
+    if (dvr_io__jget(J, obj, "HSVWrap", &node, &r)) {
+        int t = J->nodes[node].type;
+        if (t != DVR_IO__J_TRUE && t != DVR_IO__J_FALSE && !(t == DVR_IO__J_NUMBER && isfinite(J->nodes[node].num)))
+            return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"HSVWrap\" must be true, "
+                                 "false or a number, found %s", dvr_io__jtype_name(t));
+        pv.hsv_wrap = t == DVR_IO__J_TRUE || (t == DVR_IO__J_NUMBER && J->nodes[node].num != 0);
+    }
+    if (r) return r;
+    if (dvr_io__jget(J, obj, "UseLogScale", &node, &r)
+        && (J->nodes[node].type == DVR_IO__J_TRUE
+            || (J->nodes[node].type == DVR_IO__J_NUMBER && J->nodes[node].num != 0)))
+        return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_UNSUPPORTED, "\"UseLogScale\": log-"
+                             "scaled presets are not supported");
+    if (r) return r;
+    r = dvr_io__preset_array(J, obj, "RGBPoints", "x, r, g, b", &rgb, &rgb_at, &rgb_n);
+    if (!r && !rgb) {
+        int indexed = dvr_io__jget(J, obj, "IndexedColors", &node, &r);
+        if (!r && indexed)
+            r = dvr_io__jfail(J, nat, DVR_ERROR_UNSUPPORTED, "a categorical preset "
+                              "(\"IndexedColors\"): only presets with \"RGBPoints\" are read");
+        else if (!r)
+            r = dvr_io__jfail(J, nat, DVR_ERROR_FORMAT, "the preset has no \"RGBPoints\" (x, r, "
+                              "g, b per point)");
+    }
+    if (!r) r = dvr_io__preset_check(J, "RGBPoints", rgb, rgb_at, rgb_n, rgb_what);
+    if (!r) r = dvr_io__preset_array(J, obj, "Points", "x, opacity, midpoint, sharpness", &op,
+                                     &op_at, &op_n);
+    if (!r && op) r = dvr_io__preset_check(J, "Points", op, op_at, op_n, op_what);
+    if (!r) {
+        double lo = o->range[0], hi = o->range[1];
+        int rescale = lo < hi;
+        out->has_opacity = op != NULL;
+        out->color_count = rgb_n / 4;
+        out->opacity_count = op_n / 4;
+        if (rescale) {
+            dvr_io__preset_rescale(rgb, rgb_n, lo, hi);
+            if (op) dvr_io__preset_rescale(op, op_n, lo, hi);
+        }
+        if (!op) {             /* the default: a ramp 0 .. 1 over the colours' span */
+            ramp[0] = rgb[0]; ramp[1] = 0; ramp[2] = 0.5; ramp[3] = 0;
+            ramp[4] = rgb[rgb_n - 4]; ramp[5] = 1; ramp[6] = 0.5; ramp[7] = 0;
+        }
+        pv.c = rgb;
+        pv.nc = rgb_n / 4;
+        pv.o = op ? op : ramp;
+        pv.no = op ? op_n / 4 : 2;
+        pv.unit = o->opacity_unit > 0 ? o->opacity_unit : 1;
+        pv.tol = o->tolerance > 0 ? o->tolerance : DVR_IO_PRESET_TOLERANCE;
+        r = dvr_io__pv_build(&pv, &po, J->err, J->name);
+    }
+    dvr__free(J->alloc, rgb);
+    dvr__free(J->alloc, rgb_at);
+    dvr__free(J->alloc, op);
+    dvr__free(J->alloc, op_at);
+    if (r) {
+        dvr__free(J->alloc, po.p);
+        return r;
+    }
+    out->points = po.p;
+    out->point_count = po.n;
+    out->opacity_unit = pv.unit;
+    out->hsv_wrap = pv.hsv_wrap;
+    dvr_io__copy_name(out->color_space, sizeof out->color_space, dvr_io__cs_names[pv.space]);
+    return dvr__ok(J->err);
+}
+
+DVR_DEF dvr_result dvr_io_preset_parse(const void *data, size_t size, const char *name,
+                                       const dvr_io_preset_options *options,
+                                       dvr_io_preset *out, dvr_error *err)
+{
+    static const dvr_io_preset_options defaults = { { NULL, NULL, NULL }, NULL, 0, { 0, 0 }, 0 };
+    const dvr_io_preset_options *o = options ? options : &defaults;
+    dvr_io__json J;
+    dvr_result r;
+    if (!out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output preset given");
+    memset(out, 0, sizeof *out);
+    if ((r = dvr_io__check_allocator(&o->allocator, "dvr_io_preset_options.allocator", err)))
+        return r;
+    if (!data && size) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "preset: data is NULL");
+    if (!(o->opacity_unit >= 0) || !isfinite(o->opacity_unit) || !(o->tolerance >= 0)
+        || !isfinite(o->tolerance) || !isfinite(o->range[0]) || !isfinite(o->range[1])
+        || o->range[0] > o->range[1] || (o->range[0] == o->range[1] && o->range[0] != 0))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_io_preset_options: opacity_unit "
+                         "and tolerance must be >= 0 and finite, range lo < hi (or 0, 0)");
+    out->allocator = o->allocator;
+    memset(&J, 0, sizeof J);
+    J.p = (const unsigned char *)data;
+    J.n = data ? size : 0;
+    J.name = name ? name : "(memory)";
+    J.err = err;
+    J.alloc = &out->allocator;
+    r = dvr_io__preset(&J, o, out);
+    dvr__free(J.alloc, J.nodes);
+    if (r) dvr_io_preset_free(out);
+    return r;
+}
+
+#ifndef DVR_NO_STDIO
+DVR_DEF dvr_result dvr_io_preset_read(const char *path, const dvr_io_preset_options *options,
+                                      dvr_io_preset *out, dvr_error *err)
+{
+    static const dvr_allocator none = { NULL, NULL, NULL };
+    const dvr_allocator *a = options ? &options->allocator : &none;
+    unsigned char *data;
+    size_t size;
+    dvr_result r;
+    if (!out) return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "no output preset given");
+    memset(out, 0, sizeof *out);
+    if ((r = dvr_io__check_allocator(a, "dvr_io_preset_options.allocator", err))
+        || (r = dvr_io__read_whole(path, a, &data, &size, err)))
+        return r;
+    r = dvr_io_preset_parse(data, size, path, options, out, err);
+    dvr__free(a, data);
+    return r;
+}
+#endif
+
+DVR_DEF double dvr_io_preset_unit(const dvr_scene_info *info)
+{
+    double d2 = 0, n;
+    int k;
+    if (!info || !(info->bounds[0] <= info->bounds[3]) || !(info->bounds[1] <= info->bounds[4])
+        || !(info->bounds[2] <= info->bounds[5]))
+        return 1;
+    for (k = 0; k < 3; k++) d2 += (info->bounds[k + 3] - info->bounds[k]) * (info->bounds[k + 3] - info->bounds[k]);
+    if (!isfinite(d2)) return 1;
+    if (!(d2 > 0)) return 1;          /* a point: ParaView would give 0, which is no unit */
+    n = cbrt((double)info->cell_count);
+    return n > 0 ? sqrt(d2) / n : sqrt(d2);
+}
+
 #endif /* DVR_IMPLEMENTATION */
