@@ -10,7 +10,7 @@ LDLIBS   = -lm -lpthread
 SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 B        = build
 
-TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update
+TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update test_presets
 TOOLS    = $(B)/dvr $(B)/make_overset
 EXAMPLES = $(B)/01_cube $(B)/02_plot3d $(B)/03_overset $(B)/04_tetra $(B)/05_preview $(B)/06_insitu
 # The Fortran module and its examples, built when there is a Fortran compiler (make's own

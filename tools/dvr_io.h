@@ -5296,7 +5296,7 @@ static dvr_result dvr_io__preset(dvr_io__json *J, const dvr_io_preset_options *o
 {
     static const char *const rgb_what[4] = { "x", "r", "g", "b" };
     static const char *const op_what[4] = { "x", "opacity", "midpoint", "sharpness" };
-    size_t obj, node, nat, rgb_n = 0, op_n = 0;
+    size_t obj = 0, node, nat, rgb_n = 0, op_n = 0;
     double *rgb = NULL, *op = NULL, ramp[8];
     size_t *rgb_at = NULL, *op_at = NULL;
     dvr_io__pv pv;

@@ -147,6 +147,8 @@ typedef struct cli_options {
     int has_range;                  /* --range LO,HI */
     double range[2];
     const char *tf_out_path;        /* --tf-out FILE */
+    double opacity_unit;            /* --opacity-unit U (0: ParaView's default for the scene) */
+    const char *tf_preset;          /* --tf-preset NAME */
     const char *out_path, *rgba_path, *stats_path;
     int quiet, demo, info;
     int preview, refine;            /* --preview ERR, --refine */
@@ -581,7 +583,19 @@ static const cli_option cli_option_table[] = {
     { "--tf", "FILE", CLI_PATH, CLI_FIELD(tf_path),
       .help = "control points, one \"value r g b tau\" per line, values\n"
               "non-decreasing, '#' comments (default: a blue-cyan-green-\n"
-              "yellow-red ramp over the scalar range)" },
+              "yellow-red ramp over the scalar range); or a ParaView\n"
+              "colour-map preset (FILE.json, or a file that starts with\n"
+              "'{' or '['): RGBPoints in its ColorSpace, the opacity\n"
+              "Points, rescaled onto --range (default: the scalar range)" },
+    { "--opacity-unit", "U", CLI_NUMBER, CLI_FIELD(opacity_unit), .lo = 0,
+      .expect = "a number > 0 (world units)",
+      .help = "with a --tf preset: ParaView's scalar opacity unit distance,\n"
+              "> 0: opacity a over a length L gives 1 - (1 - a)^(L/U)\n"
+              "(default: ParaView's, the bounding box diagonal over the\n"
+              "cube root of the cell count)" },
+    { "--tf-preset", "NAME", CLI_PATH, CLI_FIELD(tf_preset),
+      .help = "with a --tf preset file of several: the one of this Name\n"
+              "(default: the first)" },
     { "--opacity", "F", CLI_NUMBER, CLI_FIELD(opacity), .lo = 0, .closed = 1,
       .expect = "a number >= 0", .help = ">= 0, multiplies every tau (default 1)" },
     { "--colormap", "NAME", CLI_PATH, CLI_FIELD(colormap),
@@ -590,8 +604,8 @@ static const cli_option cli_option_table[] = {
               "scalar range); the extinction from --tf if given, else the\n"
               "default's ramp" },
     { "--range", "LO,HI", CLI_CUSTOM, .handle = cli_opt_range,
-      .help = "the values --colormap spans, LO < HI (fixed: frames of a\n"
-              "time series share their colours)" },
+      .help = "the values --colormap and a --tf preset span, LO < HI\n"
+              "(fixed: frames of a time series share their colours)" },
     { "--tf-out", "FILE", CLI_PATH, CLI_FIELD(tf_out_path),
       .help = "write the transfer function used, in the --tf format" },
     { "--background", "R,G,B", CLI_CUSTOM, .handle = cli_opt_background,
@@ -1218,9 +1232,45 @@ static int cli_write_tf(const char *path, const dvr_tf_point *p, size_t n)
     return cli_close(fp, path, failed);
 }
 
+/* --tf FILE.json, or a file whose first non-blank character is '{' or '[': a ParaView preset
+   (a text transfer function starts with a number or '#'). */
+static int cli_is_preset(const char *path, const char *text, size_t size)
+{
+    size_t n = strlen(path), i = 0;
+    if (n >= 5 && (path[n - 5] == '.') && (path[n - 4] | 32) == 'j' && (path[n - 3] | 32) == 's'
+        && (path[n - 2] | 32) == 'o' && (path[n - 1] | 32) == 'n')
+        return 1;
+    while (i < size && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) i++;
+    return i < size && (text[i] == '{' || text[i] == '[');
+}
+
+/* A ParaView preset over --range (or the scene's scalar range), with --opacity-unit or
+   ParaView's default unit for the scene. */
+static int cli_load_preset(const cli_options *o, cli_state *s, const char *text, size_t size)
+{
+    dvr_io_preset_options po;
+    dvr_io_preset p;
+    dvr_scene_info in;
+    dvr_error err;
+    dvr_scene_get_info(s->scene, &in);
+    memset(&po, 0, sizeof po);
+    po.name = o->tf_preset;
+    po.opacity_unit = o->opacity_unit > 0 ? o->opacity_unit : dvr_io_preset_unit(&in);
+    po.range[0] = o->has_range ? o->range[0] : in.scalar_range[0];
+    po.range[1] = o->has_range ? o->range[1] : in.scalar_range[1];
+    if (!(po.range[1] > po.range[0])) po.range[1] = po.range[0] + 1;
+    if (dvr_io_preset_parse(text, size, o->tf_path, &po, &p, &err) != DVR_OK)
+        return cli_error("%s", err.message);
+    s->tf = p.points;          /* the default allocator: malloc, freed with free */
+    s->tf_count = p.point_count;
+    return 0;
+}
+
 static int cli_load_tf(const cli_options *o, cli_state *s)
 {
     dvr_error err;
+    if ((o->opacity_unit > 0 || o->tf_preset) && !o->tf_path)
+        return cli_usage_error("--opacity-unit and --tf-preset need --tf FILE.json (a ParaView preset)");
     if (!o->tf_path && o->demo) {
         s->tf = (dvr_tf_point *)malloc(DEMO_SCENE_TF_POINT_COUNT * sizeof *s->tf);
         if (!s->tf) return cli_error("out of memory");
@@ -1236,6 +1286,18 @@ static int cli_load_tf(const cli_options *o, cli_state *s)
         size_t size = 0, count = 0;
         int rc = cli_read_text(o->tf_path, &text, &size);
         if (rc) return rc;
+        if (cli_is_preset(o->tf_path, text, size)) {
+            rc = cli_load_preset(o, s, text, size);
+            free(text);
+            if (rc) return rc;
+            goto loaded;
+        }
+        if (o->opacity_unit > 0 || o->tf_preset) {
+            free(text);
+            return cli_usage_error("--opacity-unit and --tf-preset need a ParaView preset; %s is a "
+                                   "text transfer function (its tau is per world unit already)",
+                                   o->tf_path);
+        }
         if (dvr_tf_parse(text, size, NULL, 0, &count, &err) != DVR_OK) {
             free(text);
             return cli_error("%s: %s", o->tf_path, cli_strip_prefix(err.message, "tf: "));
@@ -1257,6 +1319,7 @@ static int cli_load_tf(const cli_options *o, cli_state *s)
         free(text);
         if (s->tf_count > count) s->tf_count = count;
     }
+loaded:
     if (o->colormap) {
         int rc = cli_apply_colormap(o, s);
         if (rc) return rc;
