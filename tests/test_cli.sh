@@ -432,5 +432,60 @@ if run 0 --demo --size 64x48 --quiet --background none --out "$T/t.png"; then
     if [ "$(od -An -tu1 -j25 -N1 "$T/t.png" | tr -d ' ')" = 6 ]; then ok; else bad "--background none: not an RGBA PNG"; fi
 fi
 
+# ---- ParaView presets: --tf FILE.json, --opacity-unit, --tf-preset, --tf-out ------------------
+PRESETS=$(cd "$(dirname "$0")" && pwd)/presets.json
+# the written function renders the image of the preset; it spans --range, ends at the last colour,
+# and its last tau is -ln(1 - 0.5)/U for the last opacity 0.5
+if run 0 --demo --size 64x48 --quiet --tf "$PRESETS" --range 2,6 --opacity-unit 0.25 --tf-out "$T/p.tf" --rgba "$T/p.rgba"; then
+    if run 0 --demo --size 64x48 --quiet --tf "$T/p.tf" --rgba "$T/p2.rgba" && cmp -s "$T/p.rgba" "$T/p2.rgba"; then ok
+    else bad "--tf-out of a preset: rendering the written function gives another image"; fi
+    if grep -v '^#' "$T/p.tf" | head -1 | awk '{ exit !($1 == 2 && $2 == 0.23 && $3 == 0.299 && $4 == 0.754 && $5 == 0) }'; then ok
+    else bad "--tf preset --range 2,6: first point '$(grep -v '^#' "$T/p.tf" | head -1)'"; fi
+    if tail -1 "$T/p.tf" | awk '{ t = -log(0.5) / 0.25; exit !($1 == 6 && $2 == 0.706 && $4 == 0.15 && ($5 - t)^2 < 1e-20) }'; then ok
+    else bad "--tf preset --opacity-unit 0.25: last point '$(tail -1 "$T/p.tf")'"; fi
+    if [ "$(grep -vc '^#' "$T/p.tf")" -gt 20 ]; then ok; else bad "--tf preset: only $(grep -vc '^#' "$T/p.tf") points (not resampled?)"; fi
+fi
+# --opacity-unit U: tau is proportional to 1/U
+if run 0 --demo --size 8x8 --quiet --tf "$PRESETS" --opacity-unit 0.5 --tf-out "$T/u.tf" --rgba "$T/x.rgba"; then
+    if paste "$T/u.tf" "$T/p.tf" | grep -v '^#' | awk '{ if ($10 > 0 && ($5 * 2 - $10)^2 > 1e-20 * $10^2) bad = 1 } END { exit bad }'; then ok
+    else bad "--opacity-unit 0.5 against 0.25: tau not halved"; fi
+fi
+# without --opacity-unit: ParaView's default, the bounding box diagonal over the cube root of the cells
+if run 0 --demo --info && grep -q 'bounds:' "$T/out"; then
+    unit=$(awk '/ cells /{ for (i = 1; i <= NF; i++) if ($(i + 1) ~ /^cells/) c = $i } /bounds:/{ gsub(/[\[\],]/, " "); d = ($4 - $3)^2 + ($7 - $6)^2 + ($10 - $9)^2 } END { printf "%.17g", sqrt(d) / exp(log(c) / 3) }' "$T/out")
+    if run 0 --demo --size 8x8 --quiet --tf "$PRESETS" --tf-out "$T/d.tf" --rgba "$T/x.rgba"; then
+        if tail -1 "$T/d.tf" | awk -v u="$unit" '{ t = -log(0.5) / u; exit !(u > 0 && ($5 - t)^2 < 1e-8 * t^2) }'; then ok
+        else bad "default --opacity-unit: last tau $(tail -1 "$T/d.tf" | awk '{print $5}'), expected -ln(0.5)/$unit"; fi
+    fi
+fi
+# --tf-preset picks by Name; a preset recognised by its first character whatever the file is called
+if run 0 --demo --size 8x8 --quiet --tf "$PRESETS" --tf-preset Rainbow --range 0,1 --tf-out "$T/r.tf" --rgba "$T/x.rgba"; then
+    if grep -v '^#' "$T/r.tf" | head -1 | awk '{ exit !($1 == 0 && $2 == 0 && $3 == 0 && $4 == 1) }'; then ok
+    else bad "--tf-preset Rainbow: first point '$(grep -v '^#' "$T/r.tf" | head -1)'"; fi
+fi
+cp "$PRESETS" "$T/presets.txt"
+if run 0 --demo --size 8x8 --quiet --tf "$T/presets.txt" --range 2,6 --opacity-unit 0.25 --tf-out "$T/c.tf" --rgba "$T/x.rgba"; then
+    if cmp -s "$T/c.tf" "$T/p.tf"; then ok; else bad "a preset named .txt: not read as the same preset"; fi
+fi
+run 1 --demo --tf "$PRESETS" --tf-preset Jet --rgba "$T/x.rgba" && err_is "no preset named 'Jet'" "--tf-preset Jet"
+# errors: one line naming the file, the place and what is wrong
+printf '[{"RGBPoints": [0, 0, 0, 1,\n  1, NaN, 0, 0]}]\n' >"$T/nan.json"
+run 1 --demo --tf "$T/nan.json" --rgba "$T/x.rgba" && err_is "nan.json: line 2, column 6: \"RGBPoints\"[5] (point 2) is NaN" "preset with NaN"
+printf '{"RGBPoints": [0, 0, 0, 1, 1, 1]}' >"$T/odd.json"
+run 1 --demo --tf "$T/odd.json" --rgba "$T/x.rgba" && err_is "odd.json: line 1, column 15: \"RGBPoints\" has 6 numbers, not a multiple of 4" "preset of odd length"
+printf '{"Points": [0, 0, 0.5, 0]}' >"$T/none.json"
+run 1 --demo --tf "$T/none.json" --rgba "$T/x.rgba" && err_is "none.json: line 1, column 1: the preset has no \"RGBPoints\"" "preset without RGBPoints"
+printf '{"RGBPoints": [1, 0, 0, 1, 0, 1, 0, 0]}' >"$T/dec.json"
+run 1 --demo --tf "$T/dec.json" --rgba "$T/x.rgba" && err_is "dec.json: line 1, column 28: \"RGBPoints\" point 2: x = 0 is below the previous point's 1" "decreasing preset"
+printf '{"ColorSpace": "Rainbow", "RGBPoints": [0, 0, 0, 1]}' >"$T/cs.json"
+run 1 --demo --tf "$T/cs.json" --rgba "$T/x.rgba" && err_is "cs.json: line 1, column 16: unknown \"ColorSpace\" 'Rainbow'" "unknown colour space"
+printf '{"RGBPoints": [0, 0, 0, 1],}' >"$T/comma.json"
+run 1 --demo --tf "$T/comma.json" --rgba "$T/x.rgba" && err_is "comma.json: line 1, column 28: expected a key" "bad JSON"
+# --opacity-unit and --tf-preset belong to presets
+run 2 --demo --opacity-unit 0 && err_is "--opacity-unit: expected a number > 0" "--opacity-unit 0"
+run 2 --demo --opacity-unit 0.5 --rgba "$T/x.rgba" && err_is "--opacity-unit and --tf-preset need --tf FILE.json" "--opacity-unit without --tf"
+run 2 --demo --tf "$T/p.tf" --opacity-unit 0.5 --rgba "$T/x.rgba" && err_is "is a text transfer function" "--opacity-unit with a text --tf"
+run 2 --demo --tf "$T/p.tf" --tf-preset X --rgba "$T/x.rgba" && err_is "need a ParaView preset" "--tf-preset with a text --tf"
+
 echo "$pass passed, $fail failed, $skipped skipped"
 [ "$fail" -eq 0 ]
