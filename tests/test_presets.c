@@ -153,9 +153,35 @@ static void ref_diverging(const double c1[3], const double c2[3], double t, doub
     ref_from_lab(lab, out);
 }
 
+/* HSV by its definition (hue in turns): value the largest channel, saturation the spread over
+   it, hue from the sextant of the largest channel; back through chroma C = VS. */
+static void ref_to_hsv(const double c[3], double hsv[3])
+{
+    double mx = fmax(c[0], fmax(c[1], c[2])), mn = fmin(c[0], fmin(c[1], c[2])), d = mx - mn;
+    hsv[2] = mx;
+    hsv[1] = mx > 0 ? d / mx : 0;
+    if (d <= 0) hsv[0] = 0;
+    else if (mx == c[0]) hsv[0] = fmod((c[1] - c[2]) / d + 6, 6) / 6;
+    else if (mx == c[1]) hsv[0] = ((c[2] - c[0]) / d + 2) / 6;
+    else hsv[0] = ((c[0] - c[1]) / d + 4) / 6;
+}
+
+static void ref_from_hsv(const double hsv[3], double c[3])
+{
+    double C = hsv[2] * hsv[1], H = fmod(hsv[0] * 6, 6), X = C * (1 - fabs(fmod(H, 2) - 1));
+    double m = hsv[2] - C, r = 0, g = 0, b = 0;
+    if (H < 1) { r = C; g = X; }
+    else if (H < 2) { r = X; g = C; }
+    else if (H < 3) { g = C; b = X; }
+    else if (H < 4) { g = X; b = C; }
+    else if (H < 5) { r = X; b = C; }
+    else { r = C; b = X; }
+    c[0] = r + m; c[1] = g + m; c[2] = b + m;
+}
+
 /* A preset's curves, already over their final values: colour nodes x r g b, opacity x a m h. */
 typedef struct ref_preset {
-    int space;                   /* 0 RGB, 1 Lab, 2 Diverging */
+    int space;                   /* 0 RGB, 1 Lab, 2 Diverging, 3 HSV (no wrap) */
     const double *c, *o;
     int nc, no;
 } ref_preset;
@@ -170,6 +196,12 @@ static void ref_color(const ref_preset *P, double x, double out[3])
     t = (x - P->c[4 * i]) / (P->c[4 * i + 4] - P->c[4 * i]);
     if (P->space == 2) {
         ref_diverging(P->c + 4 * i + 1, P->c + 4 * i + 5, t, out);
+    } else if (P->space == 3) {
+        double h1[3], h2[3], h[3];
+        ref_to_hsv(P->c + 4 * i + 1, h1);
+        ref_to_hsv(P->c + 4 * i + 5, h2);
+        for (k = 0; k < 3; k++) h[k] = h1[k] + t * (h2[k] - h1[k]);
+        ref_from_hsv(h, out);
     } else if (P->space == 1) {
         double l1[3], l2[3], l[3];
         ref_to_lab(P->c + 4 * i + 1, l1);
@@ -495,6 +527,12 @@ static const char lab_ramp[] =
 static const double lab_ramp_c[] = { 0, 0.05, 0.05, 0.4, 0.5, 0.1, 0.8, 0.3, 1, 1, 0.9, 0.1 };
 static const double lab_ramp_o[] = { 0, 0, 0.5, 0, 0.35, 0.1, 0.6, 0.2, 0.7, 0.5, 0.4, 0.6,
                                      1, 0.8, 0.5, 0 };
+static const char hsv_rainbow[] =
+    "{\"Name\": \"HSV rainbow\", \"ColorSpace\": \"HSV\",\n"
+    "  \"RGBPoints\": [-1, 0, 0, 1, 0.5, 0.2, 0.9, 0.4, 1, 1, 0, 0],\n"
+    "  \"Points\": [-1, 0.02, 0.5, 0, 1, 0.98, 0.2, 0.9]}";
+static const double hsv_rainbow_c[] = { -1, 0, 0, 1, 0.5, 0.2, 0.9, 0.4, 1, 1, 0, 0 };
+static const double hsv_rainbow_o[] = { -1, 0.02, 0.5, 0, 1, 0.98, 0.2, 0.9 };
 
 /* src mapped from its own span onto [lo, hi], as ParaView rescales. */
 static void rescale(const double *src, int n, double lo, double hi, double *dst)
@@ -728,6 +766,7 @@ int main(void)
     test_bound(cool_warm, cool_warm_c, 3, cool_warm_o, 4, 2, 1e-3);
     test_bound(cool_warm, cool_warm_c, 3, cool_warm_o, 4, 2, 1e-4);
     test_bound(lab_ramp, lab_ramp_c, 3, lab_ramp_o, 4, 1, 1e-3);
+    test_bound(hsv_rainbow, hsv_rainbow_c, 3, hsv_rainbow_o, 2, 3, 1e-3);
     test_render_generated();
     test_render_bluntfin();
     return test_summary();
