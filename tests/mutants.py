@@ -197,6 +197,20 @@ mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb 
 mutant("colormap-knot", "the colour maps follow their published tables", "dvr.h",
        ("{ 4314, 1519, 5007, 5576 }", "{ 4314, 1619, 5007, 5576 }"))
 
+# ParaView presets (tools/dvr_io.h, >>io-impl-preset)
+mutant("preset-diverging-white", "Diverging puts white between saturated ends over 0.33 pi apart", "tools/dvr_io.h",
+       ("dh > 0.33 * pi", "dh > 3.3 * pi"))
+mutant("preset-midpoint", "vtkPiecewiseFunction's midpoint bends the segment", "tools/dvr_io.h",
+       ("t = below ? 0.5 * t / m : 0.5 + 0.5 * (t - m) / (1 - m);", "t = t;"))
+mutant("preset-tau-unit", "tau = -ln(1 - a)/U", "tools/dvr_io.h",
+       ("v[3] = -log1p(-a) / pv->unit;", "v[3] = -log1p(-a) / pv->unit * 1.5;"))
+mutant("preset-refine", "the preset is resampled to within the tolerance", "tools/dvr_io.h",
+       ("fits = dvr_io__pv_close(pv, line, v, 0.5);", "fits = dvr_io__pv_close(pv, line, v, 8);"))
+mutant("preset-decreasing", "a preset's x must not decrease", "tools/dvr_io.h",
+       ("if (i && v[i] < v[i - 4])", "if (0 && v[i] < v[i - 4])"))
+mutant("preset-unit", "ParaView's default unit: the diagonal over the cube root of the cells", "tools/dvr_io.h",
+       ("n = cbrt((double)info->cell_count);", "n = sqrt((double)info->cell_count);"))
+
 
 # ---- the runner ---------------------------------------------------------------
 

@@ -42,7 +42,8 @@ trap 'rm -rf "$T"' EXIT
 if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
     P3D="--xyz $D/multi-bin.xyz --q $D/multi-bin.q"
     for v in "$P3D --rotate -90,-10,0" "$P3D --rotate 30,40,0 --ortho" "$P3D --rotate -60,20,0 --restrict -1,0,0,4,6,4" \
-             "--vtk $DATA/post_tetra_vtk/post.vtk --rotate 30,20,0" "--ugrid $DATA/bullet_ugrid/bullet-inviscid.ugrid --rotate 0,60,0"; do
+             "--vtk $DATA/post_tetra_vtk/post.vtk --rotate 30,20,0" "--ugrid $DATA/bullet_ugrid/bullet-inviscid.ugrid --rotate 0,60,0" \
+             "$P3D --rotate -90,-10,0 --tf $(cd "$(dirname "$0")" && pwd)/presets.json"; do
         "$B/dvr" $v --size 160x140 --transparency-epsilon -1 --rgba "$T/one" --quiet
         for n in 1 2 3 4; do
             timeout 120 mpirun $root --oversubscribe -n $n "$B/dvr_mpi" $v --size 160x140 --transparency-epsilon -1 \
@@ -57,7 +58,7 @@ if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
     if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q "none.xyz" "$T/out"; then pass=$((pass + 1))
     else fail=$((fail + 1)); echo "FAIL: dvr_mpi with a missing file: status $rc: $(head -c 300 "$T/out")"; fi
 else
-    skipped=$((skipped + 21)); echo "skip: 21 checks: no $B/dvr_mpi or no $D"
+    skipped=$((skipped + 25)); echo "skip: 25 checks: no $B/dvr_mpi or no $D"
 fi
 # the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr
 if [ -x "$B/dvr_mpi" ] && [ -x "$B/make_overset" ] && "$B/make_overset" --preset shuttle --out "$T/sh" >/dev/null 2>&1; then
