@@ -520,7 +520,7 @@ DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
 #define DVR_IO_PRESET_MAX_POINTS 1000000
 
 typedef struct dvr_io_preset_options {   /* all zero: the defaults */
-    dvr_allocator allocator;     /* the result and the scratch memory; zero: DVR_MALLOC / DVR_FREE */
+    dvr_allocator allocator;     /* the result and the scratch memory; zero: DVR_MALLOC, DVR_FREE */
     const char *name;            /* in an array: the preset of this "Name"; NULL or "": the first */
     double opacity_unit;         /* U > 0 in world units; 0: 1 (VTK's default) */
     double range[2];             /* lo < hi: rescale onto it; 0, 0: keep the file's values */
@@ -555,10 +555,10 @@ DVR_API void dvr_io_preset_free(dvr_io_preset *p);
 
 /* ParaView's default scalar opacity unit distance for a scene: the diagonal of its bounding
    box over the cube root of its cell count (the diagonal alone without cells; 1 without
-   bounds or for a box of no size). This is the rule of ParaView's vtkSMBoundsDomain in its approximate_cell_length
-   mode (Remoting/ServerManager/vtkSMBoundsDomain.cxx, SetDefaultValues), the domain from
-   which ParaView's volume representation takes its ScalarOpacityUnitDistance; dvr's
-   info.cell_count stands for ParaView's number of cells. */
+   bounds or for a box of no size). This is the rule of ParaView's vtkSMBoundsDomain in its
+   approximate_cell_length mode (Remoting/ServerManager/vtkSMBoundsDomain.cxx,
+   SetDefaultValues), the domain from which ParaView's volume representation takes its
+   ScalarOpacityUnitDistance; dvr's info.cell_count stands for ParaView's number of cells. */
 DVR_API double dvr_io_preset_unit(const dvr_scene_info *info);
 
 #ifdef __cplusplus
@@ -4675,7 +4675,9 @@ static void dvr_io__jput_utf8(char *buf, size_t cap, size_t *o, unsigned long u)
     unsigned char b[4];
     int k, n;
     if (u < 0x80) { b[0] = (unsigned char)u; n = 1; }
-    else if (u < 0x800) { b[0] = (unsigned char)(0xc0 | (u >> 6)); b[1] = (unsigned char)(0x80 | (u & 0x3f)); n = 2; }
+    else if (u < 0x800) {
+        b[0] = (unsigned char)(0xc0 | (u >> 6)); b[1] = (unsigned char)(0x80 | (u & 0x3f)); n = 2;
+    }
     else if (u < 0x10000) {
         b[0] = (unsigned char)(0xe0 | (u >> 12)); b[1] = (unsigned char)(0x80 | ((u >> 6) & 0x3f));
         b[2] = (unsigned char)(0x80 | (u & 0x3f)); n = 3;
@@ -4852,7 +4854,8 @@ static void dvr_io__lab_to_rgb(const double lab[3], double c[3])
     c[0] = 3.2406 * xyz[0] - 1.5372 * xyz[1] - 0.4986 * xyz[2];
     c[1] = -0.9689 * xyz[0] + 1.8758 * xyz[1] + 0.0415 * xyz[2];
     c[2] = 0.0557 * xyz[0] - 0.2040 * xyz[1] + 1.0570 * xyz[2];
-    for (k = 0; k < 3; k++) c[k] = c[k] > 0.0031308 ? 1.055 * pow(c[k], 1 / 2.4) - 0.055 : 12.92 * c[k];
+    for (k = 0; k < 3; k++)
+        c[k] = c[k] > 0.0031308 ? 1.055 * pow(c[k], 1 / 2.4) - 0.055 : 12.92 * c[k];
     mx = c[0] > c[1] ? c[0] : c[1];       /* out of gamut: scaled down, then clipped at 0 */
     if (c[2] > mx) mx = c[2];
     for (k = 0; k < 3; k++) {
@@ -5030,7 +5033,8 @@ static void dvr_io__pv_eval(const dvr_io__pv *pv, double x, double ctx, double v
 
 /* v approximates w within the tolerance times `scale` (1: the check of the bisection; tiny: the
    same point twice). */
-static int dvr_io__pv_close(const dvr_io__pv *pv, const double v[4], const double w[4], double scale)
+static int dvr_io__pv_close(const dvr_io__pv *pv, const double v[4], const double w[4],
+                            double scale)
 {
     double tol = pv->tol * scale;
     return fabs(v[0] - w[0]) <= tol && fabs(v[1] - w[1]) <= tol && fabs(v[2] - w[2]) <= tol
@@ -5123,7 +5127,8 @@ static dvr_result dvr_io__pv_build(const dvr_io__pv *pv, dvr_io__pv_out *o, dvr_
     for (i = 0; i < pv->no; i++) {
         brk[nb++] = pv->o[4 * i];
         if (i + 1 < pv->no && pv->o[4 * i + 4] > pv->o[4 * i])
-            brk[nb++] = pv->o[4 * i] + dvr_io__pv_mid(pv->o + 4 * i) * (pv->o[4 * i + 4] - pv->o[4 * i]);
+            brk[nb++] = pv->o[4 * i]
+                        + dvr_io__pv_mid(pv->o + 4 * i) * (pv->o[4 * i + 4] - pv->o[4 * i]);
     }
     qsort(brk, nb, sizeof *brk, dvr_io__cmp_double);
     for (i = 1, cap = 1; i < nb; i++)
@@ -5205,8 +5210,8 @@ static dvr_result dvr_io__preset_check(const dvr_io__json *J, const char *key, c
                                  i / 4 + 1, v[i], v[i - 4]);
         for (k = 1; k < 4; k++)
             if (v[i + k] < 0 || v[i + k] > 1)
-                return dvr_io__jfail(J, at[i + k], DVR_ERROR_FORMAT, "\"%s\" point %zu: %s = %.17g is "
-                                     "outside 0..1", key, i / 4 + 1, what[k], v[i + k]);
+                return dvr_io__jfail(J, at[i + k], DVR_ERROR_FORMAT, "\"%s\" point %zu: %s = "
+                                     "%.17g is outside 0..1", key, i / 4 + 1, what[k], v[i + k]);
     }
     return DVR_OK;
 }
@@ -5236,7 +5241,8 @@ static dvr_result dvr_io__preset_pick(const dvr_io__json *J, const char *want, s
         *obj = 0;
         if (want && *want) {
             size_t nm = 0;
-            int named = dvr_io__jget(J, 0, "Name", &nm, &r) && J->nodes[nm].type == DVR_IO__J_STRING;
+            int named = dvr_io__jget(J, 0, "Name", &nm, &r)
+                        && J->nodes[nm].type == DVR_IO__J_STRING;
             if (r) return r;
             if (!named)
                 return dvr_io__jfail(J, 0, DVR_ERROR_INVALID_ARGUMENT, "no preset named '%s' (the "
@@ -5250,7 +5256,8 @@ static dvr_result dvr_io__preset_pick(const dvr_io__json *J, const char *want, s
     }
     if (J->nodes[0].type != DVR_IO__J_ARRAY)
         return dvr_io__jfail(J, J->nodes[0].pos, DVR_ERROR_FORMAT, "expected a preset (an object) "
-                             "or an array of presets, found %s", dvr_io__jtype_name(J->nodes[0].type));
+                             "or an array of presets, found %s",
+                             dvr_io__jtype_name(J->nodes[0].type));
     if (!J->nodes[0].count)
         return dvr_io__jfail(J, 0, DVR_ERROR_FORMAT, "an empty array: no preset");
     names[0] = '\0';
@@ -5258,7 +5265,8 @@ static dvr_result dvr_io__preset_pick(const dvr_io__json *J, const char *want, s
         size_t nm;
         if (J->nodes[e].type != DVR_IO__J_OBJECT)
             return dvr_io__jfail(J, J->nodes[e].pos, DVR_ERROR_FORMAT, "element %zu of the array "
-                                 "is %s, not a preset (an object)", k, dvr_io__jtype_name(J->nodes[e].type));
+                                 "is %s, not a preset (an object)", k,
+                                 dvr_io__jtype_name(J->nodes[e].type));
         if (!want || !*want) {
             *obj = e;
             return DVR_OK;
@@ -5292,7 +5300,8 @@ DVR_DEF void dvr_io_preset_free(dvr_io_preset *p)
     memset(p, 0, sizeof *p);
 }
 
-static dvr_result dvr_io__preset(dvr_io__json *J, const dvr_io_preset_options *o, dvr_io_preset *out)
+static dvr_result dvr_io__preset(dvr_io__json *J, const dvr_io_preset_options *o,
+                                 dvr_io_preset *out)
 {
     static const char *const rgb_what[4] = { "x", "r", "g", "b" };
     static const char *const op_what[4] = { "x", "opacity", "midpoint", "sharpness" };
@@ -5329,16 +5338,17 @@ static dvr_result dvr_io__preset(dvr_io__json *J, const dvr_io_preset_options *o
                 found = 1;
             }
         if (!found)
-            return dvr_io__jfail(J, J->nodes[node].pos - 1, DVR_ERROR_FORMAT, "unknown \"ColorSpace\" "
-                                 "'%s' (expected RGB, HSV, Lab, CIELAB, Lab/CIEDE2000, Diverging or "
-                                 "Step)", buf);
+            return dvr_io__jfail(J, J->nodes[node].pos - 1, DVR_ERROR_FORMAT, "unknown "
+                                 "\"ColorSpace\" '%s' (expected RGB, HSV, Lab, CIELAB, "
+                                 "Lab/CIEDE2000, Diverging or Step)", buf);
     }
     if (r) return r;
     if (dvr_io__jget(J, obj, "HSVWrap", &node, &r)) {
         int t = J->nodes[node].type;
-        if (t != DVR_IO__J_TRUE && t != DVR_IO__J_FALSE && !(t == DVR_IO__J_NUMBER && isfinite(J->nodes[node].num)))
-            return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"HSVWrap\" must be true, "
-                                 "false or a number, found %s", dvr_io__jtype_name(t));
+        if (t != DVR_IO__J_TRUE && t != DVR_IO__J_FALSE
+            && !(t == DVR_IO__J_NUMBER && isfinite(J->nodes[node].num)))
+            return dvr_io__jfail(J, J->nodes[node].pos, DVR_ERROR_FORMAT, "\"HSVWrap\" must be "
+                                 "true, false or a number, found %s", dvr_io__jtype_name(t));
         pv.hsv_wrap = t == DVR_IO__J_TRUE || (t == DVR_IO__J_NUMBER && J->nodes[node].num != 0);
     }
     if (r) return r;
@@ -5458,7 +5468,8 @@ DVR_DEF double dvr_io_preset_unit(const dvr_scene_info *info)
     if (!info || !(info->bounds[0] <= info->bounds[3]) || !(info->bounds[1] <= info->bounds[4])
         || !(info->bounds[2] <= info->bounds[5]))
         return 1;
-    for (k = 0; k < 3; k++) d2 += (info->bounds[k + 3] - info->bounds[k]) * (info->bounds[k + 3] - info->bounds[k]);
+    for (k = 0; k < 3; k++)
+        d2 += (info->bounds[k + 3] - info->bounds[k]) * (info->bounds[k + 3] - info->bounds[k]);
     if (!isfinite(d2)) return 1;
     if (!(d2 > 0)) return 1;          /* a point: ParaView would give 0, which is no unit */
     n = cbrt((double)info->cell_count);

@@ -3,7 +3,8 @@
    Reads a Plot3D grid (and a solution or function file), VTK legacy files,
    tet OFF volumes, AFLR3 UGRID meshes and OFF/VTK surfaces (tools/dvr_io.h),
    builds one scene of every grid and surface of all of them, renders it
-   with dvr.h and writes a PNG, a raw float image and/or statistics.
+   with dvr.h (its transfer function from a text file, a ParaView preset
+   or the default) and writes a PNG, a raw float image and/or statistics.
    `dvr --help` lists the options: each is one row of cli_option_table,
    from which the parser, its checks and the help text all come.
 
