@@ -262,6 +262,8 @@ static void test_errors(void)
                  NULL);
     expect_error("{\"RGBPoints\": [01, 0, 0, 0]}", F, "leading zero", "line 1, column 16",
                  "leading zeros", NULL);
+    expect_error("{\"RGBPoints\": [Nan, 0, 0, 0]}", F, "a word that is not NaN", "line 1, column 16",
+                 "expected a value", "found 'N'", NULL);
     expect_error("{\"RGBPoints\": [-, 0, 0, 0]}", F, "lone minus", "line 1, column 16",
                  "malformed number", NULL);
     expect_error("{\"RGBPoints\": [0.e1, 0, 0, 0]}", F, "dot without digits", "line 1, column 16",

@@ -4523,6 +4523,9 @@ static dvr_result dvr_io__jnumber(dvr_io__json *J, size_t *out)
             return DVR_OK;
         }
     }
+    if (J->p[start] == 'N' || J->p[start] == 'I')
+        return dvr_io__jfail(J, start, DVR_ERROR_FORMAT, "expected a value (an object, array, "
+                             "string, number, true, false or null), found '%c'", J->p[start]);
     if (i < J->n && J->p[i] == '-') i++;
     if (i < J->n && J->p[i] == '0') {
         i++;
