@@ -511,10 +511,11 @@ DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
    Errors: DVR_ERROR_FORMAT with "<name>: line L, column C: ..." naming what is wrong: bad JSON
    (and what was expected), a missing "RGBPoints", an array of the wrong length (not a
    multiple of 4, or empty), a value that is not a number, NaN or infinite, a decreasing x,
-   a colour, opacity, midpoint or sharpness outside 0..1, an unknown "ColorSpace"; no preset
-   of the asked name (the names are listed); DVR_ERROR_UNSUPPORTED (above),
-   DVR_ERROR_LIMIT (JSON nested deeper than 256, more than DVR_IO_PRESET_MAX_POINTS points),
-   DVR_ERROR_INVALID_ARGUMENT (options), DVR_ERROR_IO, DVR_ERROR_OUT_OF_MEMORY. */
+   a colour, opacity, midpoint or sharpness outside 0..1, an unknown "ColorSpace";
+   DVR_ERROR_UNSUPPORTED (above); DVR_ERROR_LIMIT (JSON nested deeper than 256, a number of
+   more than 511 characters, more than DVR_IO_PRESET_MAX_POINTS points);
+   DVR_ERROR_INVALID_ARGUMENT (bad options, or no preset of options.name: the message lists
+   the names there); DVR_ERROR_IO; DVR_ERROR_OUT_OF_MEMORY. */
 #define DVR_IO_PRESET_TOLERANCE 1e-3
 #define DVR_IO_PRESET_MAX_OPACITY (1.0 - 1e-6)
 #define DVR_IO_PRESET_MAX_POINTS 1000000
