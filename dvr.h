@@ -3161,8 +3161,9 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     int li = (int)((lo - P[0]) / 3);                         /* the planes start at the lowest */
     a->zl = P[li][2];
     a->ql = q[li];
-    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
-    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
+    /* clamped in double: a vertex near the eye or an extreme zoom puts hi[1] past int's range */
+    double ylast = ceil(hi[1] - 0.5) - 1;
+    a->ylast = ylast > f->H - 1 ? f->H - 1 : ylast >= -1 ? (int)ylast : -1;
     dvr__yactive_kind(f, a, &p, mb, W, P, e1, e2, det);
     return 1;
 }

@@ -17,7 +17,10 @@
    same options; every rank reads the input files and keeps a contiguous run of the grids (the
    Plot3D blocks, then the meshes); the grids are redistributed and rendered by tools/dvr_mpi.h,
    and rank 0 writes --out, --rgba and --stats. Not distributed yet: surfaces, --preview, --info,
-   --demo. */
+   --demo.
+
+   Compiled with -DDVR_CLI_NO_MAIN it has no main(): a program that includes this file can call
+   the option parser, cli_parse_args, on an argv of its own (tests/fuzz/fuzz_cli.c does). */
 #ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L   /* clock_gettime */
 #endif
@@ -1843,6 +1846,7 @@ static int cli_run(const cli_options *o, cli_state *s)
     return cli_write_outputs(o, s, &image, &stats, 0, 0);
 }
 
+#ifndef DVR_CLI_NO_MAIN   /* defined: the program without main, for tests/fuzz/fuzz_cli.c */
 int main(int argc, char **argv)
 {
     cli_options opts;
@@ -1872,3 +1876,4 @@ int main(int argc, char **argv)
         rc = cli_error("cannot write to standard output");
     return rc;
 }
+#endif
