@@ -29,7 +29,19 @@ HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo yes)
 HAVE_MPIFC := $(shell command -v $(MPIFC) >/dev/null 2>&1 && echo yes)
 FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fortran/layout_c $(B)/fortran/errors
 
-.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran
+# Fuzzing (tests/fuzz/): one libFuzzer harness per input surface. A new harness is one file,
+# tests/fuzz/fuzz_NAME.c, and NAME in this list; its seeds go in tests/fuzz/corpus/NAME/.
+FUZZERS = plot3d vtk tet_off off ugrid tf cli scene
+FUZZ_SECONDS ?= 60
+FUZZ_CC ?= clang
+FUZZ_DEPS = tests/fuzz/fuzz.h tests/fuzz/fuzz_mesh.h $(HDR) tools/dvr_io.h tools/dvr_render.c tools/demo_scene.h
+FUZZ_INC = -I. -Itools -Itests/fuzz -I$(dir $(STB_DIR))
+# gcc's -fsanitize=undefined leaves out float-to-int overflow, which clang's includes
+FUZZ_UB = -fsanitize=float-cast-overflow -fno-sanitize-recover=float-cast-overflow
+FUZZ_REPLAYS = $(addprefix $(B)/asan/fuzz_,$(FUZZERS))
+FUZZ_RUNS = $(foreach f,$(FUZZERS),"$(B)/asan/fuzz_$(f) tests/fuzz/corpus/$(f)")
+
+.PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran fuzz corpus
 all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu) $(if $(and $(HAVE_MPIFC),$(HAVE_FC)),$(B)/fortran/test_mpi_f)
 fortran: $(FORTRAN)
 
@@ -119,10 +131,37 @@ check-header: | $(B)
 	  clang $(DVR_CFLAGS) -Werror -I. $(B)/hdr_impl.c -o $(B)/hdr_impl_clang $(LDLIBS) && echo "clang: header ok"; fi
 
 # make test: every test, then every test again under ASan+UBSan, the
-# threads and preview tests under TSan, the command line, and a check that
-# every mutation of make mutants still applies to the code.
-test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
-	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
+# threads and preview tests under TSan, every fuzz corpus replayed under
+# ASan+UBSan, the command line, and a check that every mutation of make
+# mutants still applies to the code.
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update $(FUZZ_REPLAYS)
+	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update $(FUZZ_RUNS) "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
+
+# the replay programs (gcc is enough): every seed through the harness under ASan and UBSan
+$(B)/asan/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS) | $(B) stb
+	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) $(FUZZ_UB) -DDVR_FUZZ_REPLAY $(FUZZ_INC) $< -o $@ $(LDFLAGS) $(LDLIBS)
+# libFuzzer's, and the replay with clang's source-based coverage (make fuzz)
+$(B)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS) | $(B) stb
+	@mkdir -p $(B)/fuzz
+	$(FUZZ_CC) $(DVR_CFLAGS) -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(FUZZ_INC) $< -o $@ $(LDLIBS)
+$(B)/fuzz/cov/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS) | $(B) stb
+	@mkdir -p $(B)/fuzz/cov
+	$(FUZZ_CC) $(DVR_CFLAGS) -O0 -g -fprofile-instr-generate -fcoverage-mapping -DDVR_FUZZ_REPLAY $(FUZZ_INC) $< -o $@ $(LDLIBS)
+
+# make fuzz: each harness for FUZZ_SECONDS, from its seeds (the grown corpus stays in
+# build/fuzz/corpus/NAME, the findings go to build/fuzz/findings/), then a table of executions,
+# executions per second, edges, line coverage and findings. FUZZERS="tf cli" runs some.
+fuzz:
+	@command -v $(FUZZ_CC) >/dev/null 2>&1 || { echo "make fuzz: '$(FUZZ_CC)' not found: the harnesses need clang with libFuzzer (Debian: apt-get install clang), or FUZZ_CC=..."; exit 1; }
+	@$(MAKE) --no-print-directory $(addprefix $(B)/fuzz/fuzz_,$(FUZZERS)) $(addprefix $(B)/fuzz/cov/fuzz_,$(FUZZERS))
+	@B=$(B) FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZERS)
+
+# make corpus: the seeds of tests/fuzz/corpus/ written again by the project's writers (the scene
+# harness's seeds and every input that ever crashed are files kept there as they are)
+corpus: $(B)/make_corpus
+	$(B)/make_corpus tests/fuzz/corpus
+$(B)/make_corpus: tests/fuzz/make_corpus.c tests/test_readers.c tests/p3d_write.h tools/demo_scene.h $(HDR) tools/dvr_io.h | $(B)
+	$(CC) $(DVR_CFLAGS) -Wno-unused-function $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,
 # every suite rebuilt and run against each; each must be caught (the table:

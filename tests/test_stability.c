@@ -576,6 +576,55 @@ static void test_near_coincident(void)
     }
 }
 
+/* Screen coordinates beyond int's range: the unit cube at scale 3e9 in a 16 x 16 image (so its
+   corners project some 1.4e10 pixels from the centre), orthographic down -z. Every sight line
+   crosses the whole cube, a chord of exactly 1, so with one control point of extinction tau every
+   pixel has alpha 1 - exp(-tau) and colour rgb times that. Found by tests/fuzz/fuzz_scene.c: the
+   y-actives' last row was converted to int unclamped (undefined; INT_MIN on x86, so the polygons
+   ended before they began and the image stayed empty). The same with the perspective eye so near
+   the cube's face that its corners project beyond int's range too. */
+static void test_extreme_zoom(void)
+{
+    static double x[8], y[8], z[8], s[8];
+    static const dvr_tf_point tf[1] = { { 0, 1, 0.5, 0.25, 0.75 } };
+    dvr_grid g;
+    dvr_scene *sc;
+    dvr_scene_desc d;
+    dvr_error err;
+    dvr_view v;
+    double a = 1 - exp(-0.75);
+    for (int k = 0; k < 8; k++) {
+        x[k] = k & 1; y[k] = (k >> 1) & 1; z[k] = (k >> 2) & 1; s[k] = 0;
+    }
+    memset(&g, 0, sizeof g);
+    g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT64;
+    g.ni = g.nj = g.nk = 2; g.x = x; g.y = y; g.z = z; g.scalar = s;
+    memset(&d, 0, sizeof d);
+    d.grids = &g; d.grid_count = 1;
+    CHECK(dvr_scene_create(&d, &sc, &err) == DVR_OK);
+    for (int r = 0; r < 2; r++) {
+        memset(&v, 0, sizeof v);
+        if (r == 0) {
+            v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+            v.scale = 3e9;
+        } else {
+            v.scale = 1e9;            /* perspective: a chord of 1 only near the axis, which is all
+                                         the image sees at this zoom */
+        }
+        float *img = render(sc, &v, tf, 1, 16, 16);
+        CHECK(img && sane(img, 256));
+        int off = 0;
+        for (int p = 0; img && p < 256; p++)
+            if (fabs(img[4 * p + 3] - a) > 1e-4 || fabs(img[4 * p] - a) > 1e-4
+                || fabs(img[4 * p + 1] - 0.5 * a) > 1e-4 || fabs(img[4 * p + 2] - 0.25 * a) > 1e-4)
+                off++;
+        CHECK_MSG(img && off == 0, "extreme zoom (%s): %d of 256 pixels are not 1 - exp(-tau)",
+                  r ? "perspective" : "orthographic", off);
+        free(img);
+    }
+    dvr_scene_destroy(sc);
+}
+
 int main(void)
 {
     test_extreme_exact();
@@ -583,5 +632,6 @@ int main(void)
     test_boundary_layer();
     test_degenerate();
     test_extreme_tf();
+    test_extreme_zoom();
     return test_summary();
 }

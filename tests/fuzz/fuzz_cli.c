@@ -4,7 +4,8 @@
    and renders nothing. It must end in 0 (go on), or 2 (bad usage) after one
    message; after 0 the options hold what the parser promises the rest of
    the program. Its messages and --help go to stderr and stdout (libFuzzer:
-   -close_fd_mask=3 silences them). */
+   -close_fd_mask=3 silences them).
+   FUZZ_COVERAGE: tools/dvr_render.c ^cli_(parse|opt_|apply|find_option|check_inputs|usage_error|choice_error|last_input|int_field) */
 #define DVR_CLI_NO_MAIN
 #include "tools/dvr_render.c"
 #include "fuzz.h"
@@ -16,6 +17,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static cli_options o;        /* large (every input slot): not on the stack */
     char *text = (char *)malloc(size + 1), *argv[FUZZ_MAX_ARGS + 2];
     int argc = 0, stop = 0;
+    (void)cli_run;               /* the rest of the program, not used here */
+    (void)cli_state_free;
     FUZZ_ASSERT(text);
     memcpy(text, data, size);
     text[size] = '\0';

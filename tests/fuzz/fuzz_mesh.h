@@ -25,7 +25,8 @@ static void fuzz_check_mesh(dvr_result r, const dvr_io_mesh *m, const dvr_error 
     switch (g->kind) {
     case DVR_GRID_CURVILINEAR:
         FUZZ_ASSERT(g->ni >= 2 && g->nj >= 2 && g->nk >= 2);
-        FUZZ_ASSERT(g->point_count == (size_t)g->ni * (size_t)g->nj * (size_t)g->nk);
+        FUZZ_ASSERT(g->point_count == 0   /* optional for the structured kinds */
+                    || g->point_count == (size_t)g->ni * (size_t)g->nj * (size_t)g->nk);
         FUZZ_ASSERT(g->x && g->y && g->z && g->scalar);
         break;
     case DVR_GRID_RECTILINEAR:

@@ -1,5 +1,6 @@
 /* fuzz_off.c - the OFF surface reader and the surface dispatcher (VTK
-   POLYDATA or OFF by the first bytes) of tools/dvr_io.h. */
+   POLYDATA or OFF by the first bytes) of tools/dvr_io.h.
+   FUZZ_COVERAGE: tools/dvr_io.h ^dvr_io__?(off|surface) */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "tools/dvr_io.h"

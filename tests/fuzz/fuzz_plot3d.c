@@ -2,13 +2,15 @@
    solution (Q) and function files, binary (C, Fortran 4- and 8-byte
    markers, both byte orders) and ASCII.
 
-   Input: byte 0 chooses the kind (XYZ, Q, function: byte 0 % 3); byte 1,
-   if its top bit is set, forces options from its other bits (encoding,
-   byte order, precision, multi-grid, IBLANK / OVERFLOW), else everything
-   is detected; the rest is the file. On success: every block's sizes are
+   Input: byte 0 chooses the kind (XYZ, Q, function: byte 0 % 3) and the
+   IBLANK and OVERFLOW options (byte 0 / 3 % 3: detect, no, yes); byte 1,
+   if its top bit is set, forces the layout from its other bits (bits 0-2
+   the encoding, 3-4 the byte order, 5 multi-grid, 6 double), else it is
+   detected; the rest is the file. On success: every block's sizes are
    consistent, the file matches itself, each XYZ block of 2+ points a way
    becomes a grid, and a Q block's density and stagnation energy (q1 and
-   q5 "as read") come out of dvr_plot3d_derive equal to the arrays read. */
+   q5 "as read") come out of dvr_plot3d_derive equal to the arrays read.
+   FUZZ_COVERAGE: tools/dvr_io.h ^dvr_(io__p3d|plot3d) */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "tools/dvr_io.h"
@@ -68,12 +70,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     dvr_plot3d_kind kind = (dvr_plot3d_kind)(data[0] % 3);
     unsigned f = data[1];
     memset(&o, 0, sizeof o);
+    o.iblank = o.overflow = (int)(data[0] / 3 % 3);   /* detect, no, yes */
     if (f & 0x80) {
-        o.encoding = (int)(f & 7) % 5;             /* detect, C, F4, F8, ASCII */
-        o.byte_order = (int)(f >> 3 & 3) % 3;
-        o.precision = (f & 0x20) ? ((f & 0x40) ? 8 : 4) : 0;
-        o.multi_grid = (int)(f >> 3 & 1) + 1;
-        o.iblank = o.overflow = (int)(f >> 6 & 1) + 1;
+        o.encoding = (int)(f & 7) % 5;                /* detect, C, F4, F8, ASCII */
+        o.byte_order = (int)(f >> 3 & 3) % 3;         /* detect, little, big */
+        o.multi_grid = (int)(f >> 5 & 1) + 1;         /* no, yes */
+        o.precision = (f & 0x40) ? 8 : 4;
     }
     dvr_result r = dvr_plot3d_parse(data + 2, size - 2, kind, &o, &p, &err);
     FUZZ_ASSERT_MESSAGE(r, err);

@@ -18,7 +18,8 @@
      the segment rule, culling, transparency epsilon, the preview (mode,
        error, box pixels, measure) and the image size (1 .. 16 a side)
    then creates the scene and renders the image. A failure must carry a
-   message; a success must give finite pixels with alpha in [0, 1]. */
+   message; a success must give finite pixels with alpha in [0, 1].
+   FUZZ_COVERAGE: dvr.h . */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "fuzz.h"

@@ -1,4 +1,5 @@
-/* fuzz_tet_off.c - the tet OFF reader (tools/dvr_io.h). */
+/* fuzz_tet_off.c - the tet OFF reader (tools/dvr_io.h).
+   FUZZ_COVERAGE: tools/dvr_io.h tet_off */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "tools/dvr_io.h"

@@ -6,7 +6,8 @@
    points that keep the format's rules (finite, r g b tau >= 0, values
    non-decreasing). dvr_parse_number is compared with strtod in the "C"
    locale (this program never calls setlocale) on every number the bytes
-   start with: strtod must read the same characters to the same value. */
+   start with: strtod must read the same characters to the same value.
+   FUZZ_COVERAGE: dvr.h ^(dvr_tf_parse|dvr__tf_parse_line|dvr_parse_number)$ */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "fuzz.h"

@@ -1,6 +1,7 @@
 /* fuzz_ugrid.c - the AFLR3 UGRID reader (tools/dvr_io.h). The last byte
    chooses the synthesised scalar (distance, x, y or z); it does not change
-   how the file is read. */
+   how the file is read.
+   FUZZ_COVERAGE: tools/dvr_io.h ugrid */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "tools/dvr_io.h"

@@ -1,7 +1,8 @@
 /* fuzz_vtk.c - the VTK legacy reader (tools/dvr_io.h), ASCII and BINARY,
    every dataset. The input's last byte chooses the array to read: the
    first one (NULL) or one called "s" (the seeds' name), so both paths of
-   the array lookup run. */
+   the array lookup run.
+   FUZZ_COVERAGE: tools/dvr_io.h ^dvr_io__?vtk */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
 #include "tools/dvr_io.h"
