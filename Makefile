@@ -7,7 +7,8 @@ LDFLAGS  ?=
 STB_DIR  ?= /usr/include/stb
 DVR_CFLAGS = -std=c99 -Wall -Wextra -Wpedantic -D_POSIX_C_SOURCE=200809L
 LDLIBS   = -lm -lpthread
-SAN_FLAGS = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+# float-cast-overflow: gcc's -fsanitize=undefined leaves out float-to-int overflow (clang's has it)
+SAN_FLAGS = -O1 -g -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow
 B        = build
 
 TESTS    = test_render test_unstructured test_overlap test_threads test_kdtree test_plot3d test_reference test_vs_reference test_make_overset test_stability test_readers test_integrate test_preview test_locale test_update
@@ -36,8 +37,6 @@ FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang
 FUZZ_DEPS = tests/fuzz/fuzz.h tests/fuzz/fuzz_mesh.h $(HDR) tools/dvr_io.h tools/dvr_render.c tools/demo_scene.h
 FUZZ_INC = -I. -Itools -Itests/fuzz -I$(dir $(STB_DIR))
-# gcc's -fsanitize=undefined leaves out float-to-int overflow, which clang's includes
-FUZZ_UB = -fsanitize=float-cast-overflow -fno-sanitize-recover=float-cast-overflow
 FUZZ_REPLAYS = $(addprefix $(B)/asan/fuzz_,$(FUZZERS))
 FUZZ_RUNS = $(foreach f,$(FUZZERS),"$(B)/asan/fuzz_$(f) tests/fuzz/corpus/$(f)")
 
@@ -139,7 +138,7 @@ test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test
 
 # the replay programs (gcc is enough): every seed through the harness under ASan and UBSan
 $(B)/asan/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS) | $(B) stb
-	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) $(FUZZ_UB) -DDVR_FUZZ_REPLAY $(FUZZ_INC) $< -o $@ $(LDFLAGS) $(LDLIBS)
+	$(CC) $(DVR_CFLAGS) $(SAN_FLAGS) -DDVR_FUZZ_REPLAY $(FUZZ_INC) $< -o $@ $(LDFLAGS) $(LDLIBS)
 # libFuzzer's, and the replay with clang's source-based coverage (make fuzz)
 $(B)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_DEPS) | $(B) stb
 	@mkdir -p $(B)/fuzz

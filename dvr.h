@@ -3614,8 +3614,10 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     tf->n = f->desc->tf.point_count;
     tf->v0 = tf->p[0].value;
     double span = tf->p[tf->n - 1].value - tf->v0;
-    tf->bins = tf->n > 1 && span > 0 ? 1024 : 1;
-    tf->inv_bin = span > 0 ? tf->bins / span : 0;
+    /* one bin when the span is 0, overflows (values near +-DBL_MAX) or is so small (denormal)
+       that 1024 / span does: then no product in dvr__tf_eval can be NaN or leave int's range */
+    tf->bins = tf->n > 1 && span > 0 && span <= DBL_MAX && 1024 / span <= DBL_MAX ? 1024 : 1;
+    tf->inv_bin = tf->bins > 1 ? tf->bins / span : 0;
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
     if (!tf->bin_first)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
@@ -3652,8 +3654,8 @@ static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
         out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
         return v < p[0].value ? 0 : n;
     }
-    b = (int)((v - tf->v0) * tf->inv_bin);
-    if (b >= tf->bins) b = tf->bins - 1;
+    t = (v - tf->v0) * tf->inv_bin;     /* >= 0; NaN only with one bin (an overflowed span) */
+    b = t < tf->bins ? (int)t : tf->bins - 1;
     if (b < 0) b = 0;
     i = (size_t)tf->bin_first[b];
     while (i > 0 && p[i].value > v) i--;

@@ -625,6 +625,49 @@ static void test_extreme_zoom(void)
     dvr_scene_destroy(sc);
 }
 
+/* Transfer functions whose span is denormal (0 .. 1e-310) or overflows (-1e308 .. 1e308): the
+   lookup's bins once came out as 1024 / span = inf, and (v - v0) * inf = NaN was converted to int
+   (undefined; caught with -fsanitize=float-cast-overflow). Both points have the same colour and
+   extinction, so whatever the interpolation the unit cube (scalar 0, orthographic down -z, chords
+   of exactly 1) has alpha 1 - exp(-tau) at every pixel, in every segment rule. */
+static void test_extreme_tf_span(void)
+{
+    static double x[8], y[8], z[8], s[8];
+    static const double spans[2][2] = { { 0, 1e-310 }, { -1e308, 1e308 } };
+    dvr_grid g;
+    dvr_scene *sc;
+    dvr_scene_desc d;
+    dvr_error err;
+    dvr_view v;
+    double a = 1 - exp(-0.5);
+    for (int k = 0; k < 8; k++) {
+        x[k] = k & 1; y[k] = (k >> 1) & 1; z[k] = (k >> 2) & 1; s[k] = 0;
+    }
+    memset(&g, 0, sizeof g);
+    g.kind = DVR_GRID_CURVILINEAR; g.type = DVR_TYPE_FLOAT64;
+    g.ni = g.nj = g.nk = 2; g.x = x; g.y = y; g.z = z; g.scalar = s;
+    memset(&d, 0, sizeof d);
+    d.grids = &g; d.grid_count = 1;
+    CHECK(dvr_scene_create(&d, &sc, &err) == DVR_OK);
+    memset(&v, 0, sizeof v);
+    v.projection = DVR_PROJECTION_ORTHOGRAPHIC;
+    for (int sp = 0; sp < 2; sp++)
+        for (int rule = DVR_SEGMENT_RULE_AVERAGE; rule <= DVR_SEGMENT_RULE_TABLE; rule++) {
+            dvr_tf_point tf[2] = { { spans[sp][0], 1, 0.5, 0.25, 0.5 }, { spans[sp][1], 1, 0.5, 0.25, 0.5 } };
+            float *img = render_rule(sc, &v, tf, 2, 12, 12, (dvr_segment_rule)rule);
+            int lit = 0, off = 0;
+            for (int p = 0; img && p < 144; p++) {
+                if (img[4 * p + 3] == 0) continue;      /* outside the cube's square */
+                lit++;
+                if (fabs(img[4 * p + 3] - a) > 1e-6 || fabs(img[4 * p] - a) > 1e-6) off++;
+            }
+            CHECK_MSG(img && lit >= 36 && off == 0, "transfer function over %g .. %g, rule %d: %d of "
+                      "%d lit pixels are not 1 - exp(-tau)", spans[sp][0], spans[sp][1], rule, off, lit);
+            free(img);
+        }
+    dvr_scene_destroy(sc);
+}
+
 int main(void)
 {
     test_extreme_exact();
@@ -633,5 +676,6 @@ int main(void)
     test_degenerate();
     test_extreme_tf();
     test_extreme_zoom();
+    test_extreme_tf_span();
     return test_summary();
 }

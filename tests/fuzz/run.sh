@@ -66,7 +66,7 @@ for h in "$@"; do
             lines_file=$(awk -v f="$file" '$1 ~ f"$" { if ($8) printf "%d/%d (%.1f%%)", $8 - $9, $8, 100 * ($8 - $9) / $8 }' "$B/fuzz/cov/$h.files.txt")
             # per function: Name Regions Miss Cover Lines Miss Cover ... (static ones: file.c:name)
             lines_fn=$(awk -v re="$regex" '{ name = $1; sub(/^[^:]*:/, "", name) }   # static: "file.c:name"
-                name ~ re && $5 ~ /^[0-9]+$/ { n += $5; m += $6 }
+                name ~ re && name != "TOTAL" && $5 ~ /^[0-9]+$/ { n += $5; m += $6 }
                 END { if (n) printf "%d/%d (%.1f%%)", n - m, n, 100 * (n - m) / n }' "$B/fuzz/cov/$h.functions.txt")
         fi
     fi
