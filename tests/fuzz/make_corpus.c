@@ -170,6 +170,24 @@ static void corpus_meshes(void)
     }
 }
 
+/* ---- one index just past the last point in each mesh format: the readers' bounds ---------- */
+static void corpus_bounds(void)
+{
+    static const char vtk[] = "# vtk DataFile Version 3.0\nan index one past the end\nASCII\n"
+                              "DATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\n"
+                              "CELLS 1 5\n4 0 1 2 4\nCELL_TYPES 1\n10\nPOINT_DATA 4\n"
+                              "SCALARS s float 1\nLOOKUP_TABLE default\n0 1 2 3\n";
+    static const char tet[] = "4 1\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n0 1 2 4\n";
+    static const char off[] = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n";
+    static const char ugrid[] = "4 0 0 1 0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 2 3 5\n";
+    static const char ugrid0[] = "4 0 0 1 0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2 3\n";
+    corpus_save("vtk", "index-past-end", "", 0, vtk, sizeof vtk - 1);
+    corpus_save("tet_off", "index-past-end", "", 0, tet, sizeof tet - 1);
+    corpus_save("off", "index-past-end", "", 0, off, sizeof off - 1);
+    corpus_save("ugrid", "index-past-end", "", 0, ugrid, sizeof ugrid - 1);
+    corpus_save("ugrid", "index-zero", "", 0, ugrid0, sizeof ugrid0 - 1);   /* 1-based */
+}
+
 /* ---- transfer functions, as dvr --tf-out writes them ------------------------------------- */
 static void corpus_tf_write(const char *name, const dvr_tf_point *p, size_t n)
 {
@@ -212,7 +230,13 @@ static void corpus_cli(void)
         "--demo --preview=0.05 --preview-mode=models --preview-box 64 --preview-measure optical",
         "--xyz g.xyz --function x --info",
         "--help",
-        "--version"
+        "--version",
+        /* bad usage just past each bound */
+        "--demo --restrict 0,0,1,1,1,0",
+        "--demo --size 32769x16",
+        "--demo --size 16x0",
+        "--surface s.off --surface-color 1,1,1,1.5",
+        "--demo --range 1,1 --background 0,0,-0.5"
     };
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         char buf[512], name[16];
@@ -231,6 +255,7 @@ int main(int argc, char **argv)
     mkdir(corpus_root, 0777);
     corpus_plot3d();
     corpus_meshes();
+    corpus_bounds();
     corpus_tf();
     corpus_cli();
     printf("make_corpus: %d seed files in %s\n", corpus_files, corpus_root);
