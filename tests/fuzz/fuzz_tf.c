@@ -5,8 +5,8 @@
    gives the same count with capacity 0 as with room for every point, and
    points that keep the format's rules (finite, r g b tau >= 0, values
    non-decreasing). dvr_parse_number is compared with strtod in the "C"
-   locale (this program never calls setlocale) on every number the bytes
-   start with: strtod must read the same characters to the same value.
+   locale (this program never calls setlocale) on every number that starts
+   in the bytes: strtod must read the same characters to the same value.
    FUZZ_COVERAGE: dvr.h ^(dvr_tf_parse|dvr__tf_parse_line|dvr_parse_number)$ */
 #define DVR_IMPLEMENTATION
 #include "dvr.h"
@@ -14,34 +14,41 @@
 
 #include <math.h>
 
-static void fuzz_number(const uint8_t *data, size_t size)
+/* Every number that starts somewhere in the input (at a character that does not continue one):
+   strtod, given just the characters dvr_parse_number read, must read all of them to the same
+   value, sign of zero included. */
+static void fuzz_numbers(const uint8_t *data, size_t size)
 {
-    char buf[128], *end2;
-    const char *end;
-    size_t n = size < sizeof buf - 1 ? size : sizeof buf - 1;
-    memcpy(buf, data, n);
-    buf[n] = '\0';
-    double v = dvr_parse_number(buf, &end);
-    FUZZ_ASSERT(end >= buf && end <= buf + n);
-    if (end == buf) {
-        FUZZ_ASSERT(v == 0);
-        return;
+    char *text = (char *)malloc(size + 1);
+    FUZZ_ASSERT(text);
+    memcpy(text, data, size);
+    text[size] = '\0';
+    for (size_t i = 0; i < size; i++) {
+        char prev = i ? text[i - 1] : ' ';
+        if ((prev >= '0' && prev <= '9') || prev == '.') continue;
+        const char *end;
+        char *end2;
+        double v = dvr_parse_number(text + i, &end);
+        FUZZ_ASSERT(end >= text + i && end <= text + size);
+        if (end == text + i) {
+            FUZZ_ASSERT(v == 0);
+            continue;
+        }
+        char *e = (char *)end, keep = *e;
+        *e = '\0';                        /* the characters it read, alone */
+        double w = strtod(text + i, &end2);
+        *e = keep;
+        FUZZ_ASSERT(end2 == e);
+        FUZZ_ASSERT(v == w && signbit(v) == signbit(w));
     }
-    /* the characters it read, alone: strtod must take all of them */
-    char num[128];
-    memcpy(num, buf, (size_t)(end - buf));
-    num[end - buf] = '\0';
-    double w = strtod(num, &end2);
-    FUZZ_ASSERT(*end2 == '\0');
-    FUZZ_ASSERT(v == w || (v != v && w != w));
-    FUZZ_ASSERT(signbit(v) == signbit(w));
+    free(text);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     dvr_error err;
     size_t count = 0, again = 0;
-    fuzz_number(data, size);
+    fuzz_numbers(data, size);
     dvr_result r = dvr_tf_parse((const char *)data, size, NULL, 0, &count, &err);
     FUZZ_ASSERT_MESSAGE(r, err);
     if (r != DVR_OK) {

@@ -214,6 +214,17 @@ static void corpus_tf(void)
     static const char step[] = "# a step, commas, CRLF\r\n0, 0, 0, 1, 0\r\n0.5 0 0 1 0 # two at 0.5\r\n"
                                "0.5 1 0 0 50\r\n\r\n1e0 1 0 0 5E+1\n";
     corpus_save("tf", "step", "", 0, step, sizeof step - 1);
+    /* numbers dvr_parse_number must read as strtod does: signed zeros, denormals, overflow, a
+       halfway case whose tie is broken by a digit past the 767 it keeps */
+    tbuf b;
+    memset(&b, 0, sizeof b);
+    tb_printf(&b, "-0 +0 -0.0e5 .5 5. 0.25 1e-320 4.9e-324 2e-324 1.7976931348623157e308 1e309 -1e-400 "
+                  "123456789012345678901234567890 0x1p3 1e 1e+ 2E-3\n9007199254740993");
+    for (int i = 0; i < 751; i++) tb_printf(&b, "0");
+    tb_printf(&b, "1e-752\n9007199254740993.");             /* the same, the digit in the fraction */
+    for (int i = 0; i < 751; i++) tb_printf(&b, "0");
+    tb_printf(&b, "1\n");
+    corpus_tbuf("tf", "numbers", &b);
 }
 
 /* ---- command lines: NUL-separated arguments ---------------------------------------------- */
