@@ -361,6 +361,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rd.tf.point_count = fz_tf(&b, tf);
     c = fz_u8(&b);
     rd.segment_rule = (dvr_segment_rule)(c & 3);
+    /* the table rule builds the same 256 x 256 table on every render, whatever the input: a
+       sixteenth of the inputs is enough for it, and the others run several times faster */
+    if (rd.segment_rule == DVR_SEGMENT_RULE_TABLE && (c >> 5 & 3) != 3) rd.segment_rule = DVR_SEGMENT_RULE_EXACT;
     rd.no_culling = (int)(c >> 2 & 3) % 3;
     rd.transparency_epsilon = (c >> 4 & 1) ? -1 : 0;
     rd.thread_count = 1;
