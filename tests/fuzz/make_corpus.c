@@ -3,8 +3,11 @@
    BINARY, the old and the 5.x cell layouts), tet OFF, OFF and UGRID by the generators of
    tests/test_readers.c (included here, its main renamed); transfer functions in dvr --tf-out's
    format from dvr_tf_colormap and the demo scene's; command lines from the README's examples.
-   The scene harness's seeds are not written here: they are inputs a fuzzing run found and
-   libFuzzer's -merge=1 minimised. Every file is small (a few KB at most).
+   Also inputs just past each bound (a mesh index one past the last point, bad option values) and
+   numbers dvr_parse_number must read as strtod does. Every file is small (a few KB at most). The
+   corpus holds besides these the inputs of fuzzing runs that add coverage (libFuzzer's
+   -merge=1 -use_counters=0 into tests/fuzz/corpus/NAME), which are all the scene harness's
+   seeds, and every input that ever crashed; make corpus rewrites only the seed-* files.
 
        make corpus        (build/make_corpus tests/fuzz/corpus) */
 #define main test_readers_main
