@@ -49,9 +49,32 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 #ifdef DVR_FUZZ_REPLAY
 #include <dirent.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static int fuzz_replay_passed, fuzz_replay_failed;
+
+/* One input. A harness whose code prints (the CLI's --help) defines FUZZ_REPLAY_QUIET_STDOUT
+   before including this header: its standard output then goes to /dev/null during the call
+   (standard error, where the sanitizers report, stays). */
+static void fuzz_replay_one(const uint8_t *data, size_t size)
+{
+#ifdef FUZZ_REPLAY_QUIET_STDOUT
+    int null = open("/dev/null", O_WRONLY), saved = -1;
+    fflush(stdout);
+    if (null >= 0 && (saved = dup(1)) >= 0) dup2(null, 1);
+    LLVMFuzzerTestOneInput(data, size);
+    fflush(stdout);
+    if (saved >= 0) {
+        dup2(saved, 1);
+        close(saved);
+    }
+    if (null >= 0) close(null);
+#else
+    LLVMFuzzerTestOneInput(data, size);
+#endif
+}
 
 static void fuzz_replay_file(const char *path)
 {
@@ -83,7 +106,7 @@ static void fuzz_replay_file(const char *path)
             fuzz_replay_failed++;
         } else {
             memcpy(exact, data, size);
-            LLVMFuzzerTestOneInput(exact, size);
+            fuzz_replay_one(exact, size);
             free(exact);
             fuzz_replay_passed++;
         }
@@ -107,7 +130,7 @@ static void fuzz_replay_dir(const char *dir)
     struct dirent *e;
     if (!d) {
         fprintf(stderr, "%s: no such directory: the empty input only\n", dir);
-        LLVMFuzzerTestOneInput((const uint8_t *)"", 0);
+        fuzz_replay_one((const uint8_t *)"", 0);
         fuzz_replay_passed++;
         return;
     }

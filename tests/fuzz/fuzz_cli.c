@@ -4,10 +4,11 @@
    and renders nothing. It must end in 0 (go on), or 2 (bad usage) after one
    message; after 0 the options hold what the parser promises the rest of
    the program. Its messages and --help go to stderr and stdout (libFuzzer:
-   -close_fd_mask=3 silences them).
+   -close_fd_mask=3 silences them; the replay keeps stdout quiet).
    FUZZ_COVERAGE: tools/dvr_render.c ^cli_(parse|opt_|apply|find_option|check_inputs|usage_error|choice_error|last_input|int_field) */
 #define DVR_CLI_NO_MAIN
 #include "tools/dvr_render.c"
+#define FUZZ_REPLAY_QUIET_STDOUT     /* --help and --version, many times over */
 #include "fuzz.h"
 
 #define FUZZ_MAX_ARGS 64
@@ -23,9 +24,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(text, data, size);
     text[size] = '\0';
     argv[argc++] = (char *)"dvr";
-    for (size_t at = 0; at <= size && argc <= FUZZ_MAX_ARGS; at += strlen(text + at) + 1)
-        if (at < size || size == 0) argv[argc++] = text + at;
-    if (size == 0) argc = 1;
+    for (size_t at = 0; at < size && argc <= FUZZ_MAX_ARGS; at += strlen(text + at) + 1)
+        argv[argc++] = text + at;
     argv[argc] = NULL;
     int rc = cli_parse_args(argc, argv, &o, &stop);
     FUZZ_ASSERT(rc == 0 || rc == CLI_EXIT_USAGE);
