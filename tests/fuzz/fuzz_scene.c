@@ -8,7 +8,8 @@
        coordinate and scalar a lattice value moved by up to a cell and a
        quarter (inverted, degenerate, folded cells, duplicate points), or a
        special value (NaN, infinities, the float and double limits,
-       denormals, 3e10, ...), or 8 raw bytes; an optional IBLANK; cells and
+       denormals, 3e10, ...), or 8 raw bytes, or a copy of the point before
+       (duplicate points); an optional IBLANK; cells and
        triangles whose indices are mostly in range, sometimes -1, one past
        the end or huge; cell-centred scalars; grids at one place overlap
      the scene's k-d tree leaf size, models and when the hierarchy is built
@@ -60,7 +61,8 @@ static const double fz_special[] = {
 };
 #define FZ_SPECIALS (sizeof fz_special / sizeof fz_special[0])
 
-/* A value near `base`: mostly base plus up to 1.25 either way, else a special or raw double. */
+/* A value near `base`: mostly base plus up to 1.25 either way, else a special or raw double
+   (byte 249 is a special too, -1; for a point's x it also makes the point a duplicate). */
 static double fz_value(fz_bytes *b, double base)
 {
     unsigned c = fz_u8(b);
@@ -90,6 +92,11 @@ static void fz_store(void *a, dvr_type t, size_t i, double v)
     if (v > FLT_MAX) v = INFINITY;
     if (v < -FLT_MAX) v = -INFINITY;
     ((float *)a)[i] = (float)v;
+}
+
+static double fz_real(const void *a, dvr_type t, size_t i)
+{
+    return t == DVR_TYPE_FLOAT64 ? ((const double *)a)[i] : (double)((const float *)a)[i];
 }
 
 static void fz_store_index(void *a, dvr_index_type t, size_t i, int64_t v)
@@ -142,9 +149,15 @@ static void fz_points(fz_bytes *b, fz_grid *a, dvr_type t, size_t n, double offs
     a->y = fz_alloc(n, es);
     a->z = fz_alloc(n, es);
     for (size_t i = 0; i < n; i++) {
+        int duplicate = i > 0 && b->n && b->p[0] == 249;   /* x's byte 249: point i - 1 again */
         fz_store(a->x, t, i, fz_value(b, offset + (double)(i & 1)));
         fz_store(a->y, t, i, fz_value(b, (double)(i >> 1 & 1)));
         fz_store(a->z, t, i, fz_value(b, (double)(i >> 2 & 1)));
+        if (duplicate) {
+            fz_store(a->x, t, i, fz_real(a->x, t, i - 1));
+            fz_store(a->y, t, i, fz_real(a->y, t, i - 1));
+            fz_store(a->z, t, i, fz_real(a->z, t, i - 1));
+        }
     }
 }
 
