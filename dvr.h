@@ -3254,8 +3254,9 @@ static int dvr__yactive_setup(const dvr__frame *f, uint64_t id, dvr__active *a)
     int li = (int)((lo - P[0]) / 3);                         /* the planes start at the lowest */
     a->zl = P[li][2];
     a->ql = q[li];
-    a->ylast = (int)(ceil(hi[1] - 0.5) - 1);
-    if (a->ylast > f->H - 1) a->ylast = f->H - 1;
+    /* clamped in double: a vertex near the eye or an extreme zoom puts hi[1] past int's range */
+    double ylast = ceil(hi[1] - 0.5) - 1;
+    a->ylast = ylast > f->H - 1 ? f->H - 1 : ylast >= -1 ? (int)ylast : -1;
     dvr__yactive_kind(f, a, &p, mb, W, P, e1, e2, det);
     return 1;
 }
@@ -3706,8 +3707,10 @@ static dvr_result dvr__tf_prepare(dvr__frame *f, dvr_error *err)
     tf->n = f->desc->tf.point_count;
     tf->v0 = tf->p[0].value;
     double span = tf->p[tf->n - 1].value - tf->v0;
-    tf->bins = tf->n > 1 && span > 0 ? 1024 : 1;
-    tf->inv_bin = span > 0 ? tf->bins / span : 0;
+    /* one bin when the span is 0, overflows (values near +-DBL_MAX) or is so small (denormal)
+       that 1024 / span does: then no product in dvr__tf_eval can be NaN or leave int's range */
+    tf->bins = tf->n > 1 && span > 0 && span <= DBL_MAX && 1024 / span <= DBL_MAX ? 1024 : 1;
+    tf->inv_bin = tf->bins > 1 ? tf->bins / span : 0;
     tf->bin_first = (int *)dvr__frame_alloc(f, (size_t)tf->bins, sizeof(int));
     if (!tf->bin_first)
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for the transfer function");
@@ -3744,8 +3747,8 @@ static size_t dvr__tf_eval(const dvr__tf *tf, double v, double out[4])
         out[0] = p[i].r; out[1] = p[i].g; out[2] = p[i].b; out[3] = p[i].tau;
         return v < p[0].value ? 0 : n;
     }
-    b = (int)((v - tf->v0) * tf->inv_bin);
-    if (b >= tf->bins) b = tf->bins - 1;
+    t = (v - tf->v0) * tf->inv_bin;     /* >= 0; NaN only with one bin (an overflowed span) */
+    b = t < tf->bins ? (int)t : tf->bins - 1;
     if (b < 0) b = 0;
     i = (size_t)tf->bin_first[b];
     while (i > 0 && p[i].value > v) i--;
