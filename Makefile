@@ -32,7 +32,7 @@ FORTRAN = $(B)/07_fortran $(B)/08_fortran_insitu $(B)/fortran/layout_f $(B)/fort
 
 # Fuzzing (tests/fuzz/): one libFuzzer harness per input surface. A new harness is one file,
 # tests/fuzz/fuzz_NAME.c, and NAME in this list; its seeds go in tests/fuzz/corpus/NAME/.
-FUZZERS = plot3d vtk tet_off off ugrid tf cli scene
+FUZZERS = plot3d vtk tet_off off ugrid tf preset cli scene
 FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang
 FUZZ_DEPS = tests/fuzz/fuzz.h tests/fuzz/fuzz_mesh.h $(HDR) tools/dvr_io.h tools/dvr_render.c tools/demo_scene.h
