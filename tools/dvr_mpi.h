@@ -76,6 +76,11 @@ extern "C" {
 
 typedef struct dvr_mpi_scene dvr_mpi_scene;
 
+typedef enum dvr_mpi_compositing {
+    DVR_MPI_BINARY_SWAP = 0,       /* pairs along the k-d tree, any rank count: the default */
+    DVR_MPI_DIRECT_SEND = 1        /* one band of rows per rank, from every rank */
+} dvr_mpi_compositing;
+
 typedef struct dvr_mpi_stats {
     double box[6];                 /* this rank's box */
     uint64_t cells_sent, cells_kept;   /* migration: cells sent to other ranks, kept here */
@@ -112,6 +117,10 @@ DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_des
    in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene. */
 DVR_MPI_API dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *scene, const void *const *scalars,
                                               dvr_mpi_stats *stats, dvr_error *err);
+
+/* How dvr_mpi_render composites: DVR_MPI_BINARY_SWAP (the default) or DVR_MPI_DIRECT_SEND. Not
+   collective, but every rank must choose the same before a render (checked there). */
+DVR_MPI_API void dvr_mpi_set_compositing(dvr_mpi_scene *scene, dvr_mpi_compositing how);
 
 DVR_MPI_API void dvr_mpi_scene_destroy(dvr_mpi_scene *scene);
 
@@ -157,6 +166,7 @@ struct dvr_mpi_scene {
     size_t local_count;
     int *range;                  /* per local grid and rank: the cells sent (dvr_mpi__ranges) */
     unsigned char **mask;        /* per local unstructured grid: per rank and cell, 1 if sent */
+    dvr_mpi_compositing compositing;
     dvr_mpi_stats stats;
 };
 
@@ -1112,6 +1122,221 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
     return r;
 }
 
+/* Step 5, binary swap along the k-d tree (the default). Every rank holds rows of the image: at a
+   leaf all of them, its own render. At each node, bottom up, the ranks of its two children pair
+   up: each child's composite is spread over its ranks as disjoint runs of rows that together
+   cover the image, and dvr_mpi__merge_rows cuts every rank's run into the part it keeps, so that
+   the kept parts of the node's ranks again cover the image once. A rank sends the rest of its run
+   to the ranks of the other child that keep it, and composites what it receives from them over or
+   under its own rows (the child on the eye's side of the split plane in front). A node of k and m
+   ranks (k != m when the rank count is no power of two) is handled by the same cut, so any rank
+   count works. Since a rank's run only shrinks, it sends at most its own rows once in all, and its
+   last run to the root: one image size at most, less the empty pixels (each message carries only
+   the bounding rectangle of the non-empty pixels in the rows it covers). */
+
+/* a: the runs of rows [a[2i], a[2i+1]) of the k ranks of one child (disjoint, covering [0, H),
+   some empty); b: the m runs of the other. Writes the run each rank keeps (inside its own) to oa,
+   ob, so that the kept runs cover [0, H) once. A sweep down the rows: at each row, of the two
+   ranks whose runs hold it, one that has kept nothing yet takes the rows from there, about H /
+   (k + m) of them, to the end of its run at most, and further (to the end of either run) when the
+   other rank has already kept its part, so that the next row again has a rank free to take it. */
+static void dvr_mpi__merge_rows(const int *a, int k, const int *b, int m, int H, int *oa, int *ob)
+{
+    int t = (H + k + m - 1) / (k + m), pos = 0, ua = -1, ub = -1;   /* ua, ub: the last rank used */
+    for (int i = 0; i < k; i++) oa[2 * i] = oa[2 * i + 1] = a[2 * i];
+    for (int j = 0; j < m; j++) ob[2 * j] = ob[2 * j + 1] = b[2 * j];
+    while (pos < H) {
+        int i = 0, j = 0;
+        while (i < k && !(a[2 * i] <= pos && pos < a[2 * i + 1])) i++;
+        while (j < m && !(b[2 * j] <= pos && pos < b[2 * j + 1])) j++;
+        if (i == k || j == m) return;            /* not a cover: cannot happen */
+        int fa = i != ua, fb = j != ub, ea = a[2 * i + 1], eb = b[2 * j + 1];
+        int take_a = fa && (!fb || ea <= eb);
+        int own = take_a ? ea : eb, other = take_a ? eb : ea, e = pos + t < own ? pos + t : own;
+        if (e < own && !(take_a ? fb : fa)) e = own < other ? own : other;
+        int *o = take_a ? oa + 2 * i : ob + 2 * j;
+        o[0] = pos, o[1] = e;
+        if (take_a) ua = i;
+        else ub = j;
+        pos = e;
+    }
+}
+
+/* The runs of rows each rank of node v holds once v is composited: pool + off[v], two ints per
+   rank, the ranks of v being first[v] .. first[v] + count[v] - 1 (left child's, then right's). */
+static void dvr_mpi__runs(const dvr_mpi_scene *ms, int v, int H, int *first, int *count, int *off, int *pool,
+                          int *used)
+{
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    off[v] = *used;
+    if (nd->rank >= 0) {
+        first[v] = nd->rank, count[v] = 1;
+        pool[*used] = 0, pool[*used + 1] = H;
+        *used += 2;
+        return;
+    }
+    dvr_mpi__runs(ms, nd->left, H, first, count, off, pool, used);
+    dvr_mpi__runs(ms, nd->right, H, first, count, off, pool, used);
+    first[v] = first[nd->left], count[v] = count[nd->left] + count[nd->right], off[v] = *used;
+    *used += 2 * count[v];
+    dvr_mpi__merge_rows(pool + off[nd->left], count[nd->left], pool + off[nd->right], count[nd->right], H,
+                        pool + off[v], pool + off[v] + 2 * count[nd->left]);
+}
+
+#define DVR_MPI__TAG 17408                   /* the compositing's messages */
+
+/* The bounding rectangle (x0 y0 x1 y1, inclusive) of the non-empty pixels of img in rows [y0, y1)
+   within the rectangle b; x0 > x1 if none. */
+static void dvr_mpi__bound(const float *img, int W, const int b[4], int y0, int y1, int out[4])
+{
+    out[0] = W, out[1] = y1, out[2] = -1, out[3] = -1;
+    int ya = b[1] > y0 ? b[1] : y0, yb = b[3] < y1 - 1 ? b[3] : y1 - 1;
+    for (int y = ya; y <= yb; y++)
+        for (int x = b[0]; x <= b[2]; x++) {
+            const float *c = img + 4 * ((size_t)y * (size_t)W + (size_t)x);
+            if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) continue;
+            if (x < out[0]) out[0] = x;
+            if (y < out[1]) out[1] = y;
+            if (x > out[2]) out[2] = x;
+            if (y > out[3]) out[3] = y;
+        }
+}
+
+/* A message: the rectangle (four floats, exact below 2^24), then its pixels, row by row. */
+static int dvr_mpi__pack_rect(const float *img, int W, const int r[4], float *out)
+{
+    out[0] = (float)r[0], out[1] = (float)r[1], out[2] = (float)r[2], out[3] = (float)r[3];
+    int n = 4, w = r[2] - r[0] + 1;
+    for (int y = r[1]; w > 0 && y <= r[3]; y++, n += 4 * w)
+        memcpy(out + n, img + 4 * ((size_t)y * (size_t)W + (size_t)r[0]), 4 * (size_t)w * sizeof(float));
+    return w > 0 && r[3] >= r[1] ? n : 4;
+}
+
+/* Receives a message from rank src into buf and composites it into img: over it (front = 1: the
+   message is in front) or under it; widens the bounding rectangle b by it. */
+static void dvr_mpi__take_rect(MPI_Comm comm, int src, float *buf, int cap, float *img, int W, int front, int b[4])
+{
+    MPI_Recv(buf, cap, MPI_FLOAT, src, DVR_MPI__TAG, comm, MPI_STATUS_IGNORE);
+    int r[4] = { (int)buf[0], (int)buf[1], (int)buf[2], (int)buf[3] }, w = r[2] - r[0] + 1;
+    if (w <= 0 || r[3] < r[1]) return;
+    const float *c = buf + 4;
+    for (int y = r[1]; y <= r[3]; y++)
+        for (int x = r[0]; x <= r[2]; x++, c += 4) {
+            float *d = img + 4 * ((size_t)y * (size_t)W + (size_t)x);
+            if (front) {
+                float t = 1 - c[3];
+                for (int m = 0; m < 4; m++) d[m] = c[m] + t * d[m];
+            } else {
+                float t = 1 - d[3];
+                for (int m = 0; m < 4; m++) d[m] += t * c[m];
+            }
+        }
+    for (int a = 0; a < 2; a++) {
+        if (r[a] < b[a]) b[a] = r[a];
+        if (r[a + 2] > b[a + 2]) b[a + 2] = r[a + 2];
+    }
+}
+
+static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2], int root, const dvr_render_desc *desc,
+                                const double vbb[6], dvr_result r, dvr_error *err)
+{
+    int P = ms->size, W = wh[0], H = wh[1], me = ms->rank, depth = 0, nodes = 2 * P - 1;
+    while ((1 << depth) < P) depth++;
+    if (r == DVR_OK && 4LL * W * H + 4 > INT32_MAX)
+        r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image of over 2^31 floats is not composited in this version");
+    int *first = (int *)malloc((size_t)nodes * 3 * sizeof(int)), *pool = (int *)malloc((size_t)P * 2 * (size_t)(depth + 2) * sizeof(int));
+    int *path = (int *)malloc((size_t)(depth + 2) * sizeof(int));
+    MPI_Request *req = (MPI_Request *)malloc((size_t)P * sizeof(MPI_Request));
+    float *sbuf = NULL, *rbuf = NULL;
+    long long scap = 4, rcap = 4;
+    int len = 0, used = 0, *count = first ? first + nodes : NULL, *off = first ? first + 2 * nodes : NULL;
+    if (r == DVR_OK && !(first && pool && path && req))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
+    if (r == DVR_OK) {
+        dvr_mpi__runs(ms, 0, H, first, count, off, pool, &used);
+        for (int v = 0; ms->nodes[v].rank < 0;) {   /* my leaf's ancestors, root first */
+            const dvr_mpi__node *nd = &ms->nodes[v];
+            path[len++] = v;
+            v = me < first[nd->right] ? nd->left : nd->right;
+        }
+        for (int l = 0; l < len; l++) {          /* the largest messages on my way up */
+            const dvr_mpi__node *nd = &ms->nodes[path[l]];
+            int c = me < first[nd->right] ? nd->left : nd->right, other = c == nd->left ? nd->right : nd->left;
+            const int *old = pool + off[c] + 2 * (me - first[c]), *now = pool + off[path[l]] + 2 * (me - first[path[l]]);
+            long long s = 4LL * W * (old[1] - old[0]) + 4LL * count[other], t = 4LL * W * (now[1] - now[0]) + 4;
+            if (s > scap) scap = s;
+            if (t > rcap) rcap = t;
+        }
+        const int *fin = pool + off[0];          /* the gather: my last run; at the root, the others' */
+        for (int q = 0; q < P; q++)
+            if (q == me || me == root) {
+                long long s = 4LL * W * (fin[2 * q + 1] - fin[2 * q]) + 4;
+                if (q == me && s > scap) scap = s;
+                if (me == root && s > rcap) rcap = s;
+            }
+        sbuf = (float *)malloc((size_t)scap * sizeof(float));
+        rbuf = (float *)malloc((size_t)rcap * sizeof(float));
+        if (!sbuf || !rbuf) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
+    }
+    r = dvr_mpi__agree(ms->comm, r, err);
+    if (r == DVR_OK) {
+        double eye[3], dir[3];
+        int ortho = desc->view.projection == DVR_PROJECTION_ORTHOGRAPHIC, full[4] = { 0, 0, W - 1, H - 1 }, b[4];
+        size_t sent = 0;
+        dvr_mpi__eye(&desc->view, vbb, eye, dir);
+        dvr_mpi__bound(mine, W, full, 0, H, b);
+        for (int l = len - 1; l >= 0; l--) {     /* bottom up */
+            int v = path[l];
+            const dvr_mpi__node *nd = &ms->nodes[v];
+            int c = me < first[nd->right] ? nd->left : nd->right, other = c == nd->left ? nd->right : nd->left;
+            int left_first = ortho ? dir[nd->axis] > 0 : eye[nd->axis] < nd->split;
+            int in_front = (c == nd->left) == left_first;
+            const int *old = pool + off[c] + 2 * (me - first[c]), *now = pool + off[v] + 2 * (me - first[v]);
+            const int *theirs = pool + off[other], *kept = pool + off[v] + 2 * (first[other] - first[v]);
+            int at = 0, n = 0;
+            for (int j = 0; j < count[other]; j++) {   /* my rows that rank first[other] + j keeps */
+                int y0 = old[0] > kept[2 * j] ? old[0] : kept[2 * j];
+                int y1 = old[1] < kept[2 * j + 1] ? old[1] : kept[2 * j + 1], rc[4];
+                if (y0 >= y1) continue;
+                dvr_mpi__bound(mine, W, b, y0, y1, rc);
+                int k = dvr_mpi__pack_rect(mine, W, rc, sbuf + at);
+                MPI_Isend(sbuf + at, k, MPI_FLOAT, first[other] + j, DVR_MPI__TAG, ms->comm, &req[n++]);
+                sent += (size_t)k * sizeof(float);
+                at += k;
+            }
+            if (b[1] < now[0]) b[1] = now[0];    /* what I hold is now my kept rows only */
+            if (b[3] > now[1] - 1) b[3] = now[1] - 1;
+            for (int j = 0; j < count[other]; j++) {   /* their rows that I keep */
+                int y0 = now[0] > theirs[2 * j] ? now[0] : theirs[2 * j];
+                int y1 = now[1] < theirs[2 * j + 1] ? now[1] : theirs[2 * j + 1];
+                if (y0 < y1) dvr_mpi__take_rect(ms->comm, first[other] + j, rbuf, (int)rcap, mine, W, !in_front, b);
+            }
+            MPI_Waitall(n, req, MPI_STATUSES_IGNORE);
+        }
+        const int *fin = pool + off[0];
+        if (me != root && fin[2 * me] < fin[2 * me + 1]) {
+            int rc[4];
+            dvr_mpi__bound(mine, W, b, fin[2 * me], fin[2 * me + 1], rc);
+            int k = dvr_mpi__pack_rect(mine, W, rc, sbuf);
+            MPI_Send(sbuf, k, MPI_FLOAT, root, DVR_MPI__TAG, ms->comm);
+            sent += (size_t)k * sizeof(float);
+        } else {
+            for (int y = 0; y < H; y++)          /* the rows the others hold, then theirs */
+                if (y < fin[2 * me] || y >= fin[2 * me + 1]) memset(mine + 4 * (size_t)y * (size_t)W, 0, 4 * (size_t)W * sizeof(float));
+            for (int q = 0; q < P; q++)
+                if (q != me && fin[2 * q] < fin[2 * q + 1]) dvr_mpi__take_rect(ms->comm, q, rbuf, (int)rcap, mine, W, 0, b);
+        }
+        ms->stats.composite_bytes_sent = sent;
+    }
+    free(first);
+    free(pool);
+    free(path);
+    free(req);
+    free(sbuf);
+    free(rbuf);
+    return r;
+}
+
 static uint64_t dvr_mpi__mix(uint64_t h, const void *p, size_t n)   /* FNV-1a */
 {
     for (size_t i = 0; i < n; i++) h = (h ^ ((const unsigned char *)p)[i]) * UINT64_C(1099511628211);
@@ -1141,6 +1366,11 @@ static uint64_t dvr_mpi__desc_hash(const dvr_render_desc *d, int root)
     return h;
 }
 
+DVR_MPI_DEF void dvr_mpi_set_compositing(dvr_mpi_scene *ms, dvr_mpi_compositing how)
+{
+    if (ms) ms->compositing = how == DVR_MPI_DIRECT_SEND ? DVR_MPI_DIRECT_SEND : DVR_MPI_BINARY_SWAP;
+}
+
 DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
                                       dvr_mpi_stats *stats, dvr_error *err)
 {
@@ -1154,11 +1384,13 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
     int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
     unsigned long long h = desc ? (unsigned long long)dvr_mpi__desc_hash(desc, root) : 0, lo = 0, hi = 0;
+    h = dvr_mpi__mix(h, &ms->compositing, sizeof ms->compositing);
     MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, ms->comm);
     MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, ms->comm);
     if (r == DVR_OK && lo != hi)
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different render "
-                          "descriptions (view, transfer function, segment rule, epsilon or root)");
+                          "descriptions (view, transfer function, segment rule, epsilon or root) "
+                          "or compositing methods");
     r = dvr_mpi__agree(ms->comm, r, err);
     if (r != DVR_OK) return r;
     MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
@@ -1192,7 +1424,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     ms->stats.seconds_render_mean = sum_t / ms->size;
 
     /* 5 */
-    r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
+    if (ms->compositing == DVR_MPI_DIRECT_SEND) r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
+    else r = dvr_mpi__swap(ms, mine, wh, root, desc, vbb, r, err);
     if (own) free(mine);
     ms->stats.seconds_render = t1 - t0;
     ms->stats.seconds_composite = dvr_mpi__now() - t1;
