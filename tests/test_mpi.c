@@ -83,6 +83,11 @@ static dvr_render_desc desc_for(int view)
         memcpy(rd.view.restrict_box, b, sizeof b);
     }
     if (view == 4) { rd.view.scale = 4; rd.view.translate[0] = 0.5; rd.view.rotate[1] = 70; }   /* part out of view */
+    if (view == 5) {    /* looking down -z with the eye moved to low x: at a split across x, the side of the
+                           eye (low x) is in front, though the view direction has no x component */
+        rd.view.rotate[0] = rd.view.rotate[1] = rd.view.rotate[2] = 0;
+        rd.view.translate[0] = 0.6; rd.view.translate[1] = 0.3;
+    }
     return rd;
 }
 
@@ -156,6 +161,41 @@ static void compare_views(const char *what, const dvr_grid *all, size_t n, int v
         for (size_t i = 0; i < W * H * 4; i++) sum += b[i];
         CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
                   v, size, d, sum);
+    }
+    if (ms) {                                /* the bytes of the binary swap, and direct send */
+        dvr_render_desc rd = desc_for(0);
+        dvr_mpi_stats st;
+        rd.view.scale = 0.5;                 /* the image's non-empty pixels in a smaller rectangle */
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        unsigned long long most = 0, sent = st.composite_bytes_sent, area = 0;
+        MPI_Allreduce(&sent, &most, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+        if (rank == 0) {                     /* the bounding rectangle of the image's non-empty pixels */
+            int x0 = W, y0 = H, x1 = -1, y1 = -1;
+            for (int p = 0; p < W * H; p++)
+                if (a[4 * p] != 0 || a[4 * p + 1] != 0 || a[4 * p + 2] != 0 || a[4 * p + 3] != 0) {
+                    x0 = p % W < x0 ? p % W : x0, x1 = p % W > x1 ? p % W : x1;
+                    y0 = p / W < y0 ? p / W : y0, y1 = p / W > y1 ? p / W : y1;
+                }
+            area = x1 >= x0 ? (unsigned long long)(x1 - x0 + 1) * (unsigned long long)(y1 - y0 + 1) : 0;
+        }
+        MPI_Bcast(&area, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+        /* a pixel of a rank's part is empty where the image is (premultiplied, "over" of non-negative
+           parts), so each message lies in that rectangle; each rank sends each row once at most (its
+           own, then its last rows to the root), plus a 16-byte rectangle per message (one per other
+           rank at most) */
+        unsigned long long bound = area * 16 + 16ull * (unsigned long long)size;
+        CHECK_MSG(r == DVR_OK && most <= bound && area < (unsigned long long)W * H / 2,
+                  "%s: binary swap: a rank sent %llu bytes, over %llu (a %llu-pixel rectangle of %d)", what, most,
+                  bound, area, W * H);
+        dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND);
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s: direct send: %s", what, err.message);
+        if (rank == 0) {
+            CHECK(dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+            double d = maxdiff(a, b, W * H * 4);
+            CHECK_MSG(d <= 1e-5, "%s: direct send, %d ranks: largest difference %.3g", what, size, d);
+        }
+        dvr_mpi_set_compositing(ms, DVR_MPI_BINARY_SWAP);
     }
     if (ms) {                                /* early termination: each rank stops its own pixels */
         dvr_render_desc rd = desc_for(0);
@@ -320,7 +360,7 @@ static void test_bluntfin_blocks(void)
     dvr_error err;
     FILE *f = fopen(px, "rb");
     if (!f) {                                    /* the checks below: 2 reads, compare()'s */
-        SKIP(rank == 0 ? 20 : 9, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
+        SKIP(rank == 0 ? 26 : 12, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -349,7 +389,7 @@ static void test_post_vtk(void)
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     FILE *f = fopen(path, "rb");
     if (!f) {                                    /* 1 read, then compare_views(3 views)'s */
-        SKIP(rank == 0 ? 11 : 5, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
+        SKIP(rank == 0 ? 19 : 8, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -369,7 +409,7 @@ int main(int argc, char **argv)
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     world w;
     world_make(&w);
-    compare("three overlapping grids", w.g, 3, 5);
+    compare("three overlapping grids", w.g, 3, 6);
     compare("one grid", w.g + 1, 1, 2);
     test_naive_differs(&w);
     test_errors(&w);
