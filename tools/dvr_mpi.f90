@@ -21,6 +21,9 @@ module dvr_mpi
         real(c_double) :: seconds_render_max = 0, seconds_render_mean = 0
     end type
 
+    ! how dvr_mpi_render composites (dvr_mpi_set_compositing): the same on every rank
+    integer(c_int), parameter :: DVR_MPI_BINARY_SWAP = 0, DVR_MPI_DIRECT_SEND = 1
+
     interface
         ! grids: c_loc of this rank's type(dvr_grid), target :: g(n) (any n, 0 too); desc:
         ! c_null_ptr or c_loc of a type(dvr_scene_desc) (its grids are ignored). Collective.
@@ -59,6 +62,12 @@ module dvr_mpi
             type(dvr_error), intent(inout) :: err
             integer(c_int) :: dvr_mpi_update_scalars
         end function
+
+        subroutine dvr_mpi_set_compositing(scene, how) bind(C, name="dvr_mpi_set_compositing")
+            import :: c_int, c_ptr
+            type(c_ptr), value :: scene
+            integer(c_int), value :: how
+        end subroutine
 
         subroutine dvr_mpi_scene_destroy(scene) bind(C, name="dvr_mpi_scene_destroy")
             import :: c_ptr

@@ -25,12 +25,18 @@
        4. Each rank renders its own scene with the restrict box set to its box and the view
           framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
           is drawn by exactly one rank and the screens line up.
-       5. Compositing, direct send: the image is cut into one band of rows per rank; each rank
-          sends every band the part of its rectangle of non-empty pixels that falls there, and
-          composites its own band, premultiplied, "over", front to back in the order of the k-d
-          tree for the view (at a split, the child on the eye's side of the plane is in front;
-          orthographic: the side the view direction comes from); the bands are gathered to the
-          root. A rank sends at most its rectangle and its band.
+       5. Compositing, premultiplied, "over", by binary swap along the k-d tree (the default):
+          bottom up, at each split the ranks of its two children pair up and exchange parts of the
+          rows they hold; the child on the eye's side of the split plane is in front (orthographic:
+          the side the view direction comes from). Any rank count: a split of k and m ranks (k !=
+          m when the count is no power of two) cuts every rank's rows into the part it keeps and
+          the parts the other side keeps (a sweep down the rows, dvr_mpi__merge_rows), so a rank
+          sends each row of its own render once at most, then its last rows to the root: one image
+          at most in all. Every message is the bounding rectangle of the non-empty pixels in the
+          rows it covers. dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND) composites by direct
+          send instead: the image is cut into one band of rows per rank; each rank sends every band
+          the part of its rectangle of non-empty pixels that falls there, composites its own band
+          front to back in the tree's order for the view, and the bands are gathered to the root.
        The decomposition and the migrated blocks are kept in the dvr_mpi_scene: a new view
        moves nothing but pixels.
 
@@ -52,8 +58,8 @@
    LIMITS OF THIS VERSION
        Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
        DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview; compositing by direct send
-       (no binary swap yet); dvr_mpi_update_scalars for structured grids only. Errors
+       order (so a quadrilateral face is split as on one node); no preview; dvr_mpi_update_scalars for
+       structured grids only. Errors
        are collective: a failure on any rank is returned by every rank, naming the rank. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
@@ -85,7 +91,8 @@ typedef struct dvr_mpi_stats {
     double box[6];                 /* this rank's box */
     uint64_t cells_sent, cells_kept;   /* migration: cells sent to other ranks, kept here */
     size_t bytes_sent, bytes_received; /* migration */
-    size_t composite_bytes_sent;   /* this rank's rectangle (at the root: what it received) */
+    size_t composite_bytes_sent;   /* compositing: what this rank sent (its messages and its part of
+                                      the gather to the root) */
     double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
     double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
     double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root): the
@@ -107,7 +114,8 @@ DVR_MPI_API dvr_result dvr_mpi_scene_create_f(MPI_Fint comm, const dvr_grid *gri
 
 /* Collective: renders and composites; the image (width x height as desc asks, premultiplied) is
    written on rank `root` only (the others may pass NULL, or an image of the same size, which is
-   left holding their own part). stats may be NULL. */
+   then used as working memory: it is left holding this rank's own render by direct send, and
+   partly composited rows by binary swap). stats may be NULL. */
 DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_desc *desc, dvr_image *image,
                                       int root, dvr_mpi_stats *stats, dvr_error *err);
 

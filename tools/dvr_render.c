@@ -1730,12 +1730,15 @@ static int cli_run_mpi(const cli_options *o, cli_state *s)
     if (dvr_mpi_render(ms, &rd, rank == 0 ? &image : NULL, 0, &ms_stats, &err) != DVR_OK)
         rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
     s->t_render = cli_seconds() - t0;
+    unsigned long long bytes[2] = { rc ? 0 : ms_stats.bytes_sent, rc ? 0 : ms_stats.composite_bytes_sent }, most[2];
+    MPI_Reduce(bytes, most, 2, MPI_UNSIGNED_LONG_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
     if (!rc && rank == 0 && !o->quiet)
-        fprintf(stderr, "dvr_mpi: %d ranks: scene %.3f s (migrated %zu bytes from rank 0); render %.3f s, per rank "
-                "%.3f s mean, %.3f s max (%.2f); compositing %.3f s\n", size, s->t_scene, ms_stats.bytes_sent,
-                s->t_render, ms_stats.seconds_render_mean, ms_stats.seconds_render_max,
+        fprintf(stderr, "dvr_mpi: %d ranks: scene %.3f s (migrated %zu bytes from rank 0, %llu at most from a rank); "
+                "render %.3f s, per rank %.3f s mean, %.3f s max (%.2f); compositing %.3f s (%llu bytes at most "
+                "from a rank)\n", size, s->t_scene, ms_stats.bytes_sent, most[0], s->t_render,
+                ms_stats.seconds_render_mean, ms_stats.seconds_render_max,
                 ms_stats.seconds_render_max / (ms_stats.seconds_render_mean > 0 ? ms_stats.seconds_render_mean : 1),
-                ms_stats.seconds_composite);
+                ms_stats.seconds_composite, most[1]);
     dvr_mpi_scene_destroy(ms);
     if (!rc && rank == 0) {
         dvr_render_stats st;

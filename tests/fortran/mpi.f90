@@ -1,6 +1,7 @@
 ! mpi.f90: the MPI module from Fortran. Each rank holds one small warped block (they overlap);
 ! the distributed image equals rank 0's render of all the blocks on one node to 1e-5, before and
-! after a scalar time step (dvr_mpi_update_scalars). Prints "N passed, M failed" on rank 0.
+! after a scalar time step (dvr_mpi_update_scalars), by binary swap and by direct send. Prints
+! "N passed, M failed" on rank 0.
 program fortran_mpi
     use, intrinsic :: iso_c_binding
     use dvr
@@ -44,7 +45,8 @@ program fortran_mpi
     im%width = W; im%height = H; im%rgba = c_loc(a)
     call check(dvr_mpi_scene_create(MPI_COMM_WORLD, c_loc(g(rank + 1)), 1_c_size_t, c_null_ptr, ms, err) &
                == DVR_OK, 'dvr_mpi_scene_create: ' // dvr_error_message(err))
-    do step = 0, 1
+    do step = 0, 2
+        if (step == 2) call dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND)
         if (step == 1) then                  ! a time step: every rank updates every block alike
             xyz(:, :, :, 4, :) = 0.7 * xyz(:, :, :, 4, :) + 0.2
             call check(dvr_mpi_update_scalars(ms, c_null_ptr, c_null_ptr, err) == DVR_OK, 'update')
