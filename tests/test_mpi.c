@@ -6,6 +6,7 @@
    naive sort-last (each rank renders its own grids, composited by rank) differs there. Errors on
    one rank reach every rank. Prints the summary of all ranks on rank 0. */
 #define DVR_IMPLEMENTATION
+#define DVR_MPI_TEST_HOOKS                       /* DVR_MPI_TEST_FAIL: a rank's stage fails */
 #include "../dvr.h"
 #include "../tools/dvr_io.h"
 #include "../tools/dvr_mpi.h"
@@ -302,7 +303,7 @@ static void test_errors(const world *w)
     if (rank == size - 1) bad.ni = 1;
     dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, &bad, 1, NULL, &ms, &err);
     char want[32];
-    snprintf(want, sizeof want, "rank %d: grid 0", size - 1);
+    snprintf(want, sizeof want, "rank %d, grids: grid 0", size - 1);
     CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, want), "%d: %s", (int)r, err.message);
     /* ranks that disagree on the view: refused on every rank, not a hang */
     dvr_mpi_scene *ok = NULL;
@@ -320,6 +321,73 @@ static void test_errors(const world *w)
     tet.kind = DVR_GRID_POLYHEDRAL;
     r = dvr_mpi_scene_create(MPI_COMM_WORLD, &tet, rank == 0 ? 1 : 0, NULL, &ms, &err);
     CHECK_MSG(r == DVR_ERROR_UNSUPPORTED && !ms && strstr(err.message, "rank 0"), "%d: %s", (int)r, err.message);
+}
+
+/* Whether every rank holds the same error message (a hash of it, compared over the ranks). */
+static int same_everywhere(const char *msg)
+{
+    unsigned long long h = 1469598103934665603ull, lo, hi;
+    for (const char *c = msg; *c; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+    return lo == hi;
+}
+
+static int alloc_fail;                           /* the allocator below fails while set */
+static void *test_alloc(size_t n, void *user) { (void)user; return alloc_fail ? NULL : malloc(n); }
+static void test_free(void *p, void *user) { (void)user; free(p); }
+
+/* One rank fails at each stage (its allocations there made to fail by DVR_MPI_TEST_FAIL; at the
+   scene and the render also through a failing dvr_allocator): every rank returns the same error,
+   naming that rank and the stage, none waits for ever (tests/test_mpi.sh runs it under timeout),
+   and after a failed render or update the scene still renders. */
+static void test_fail_stages(const world *w)
+{
+    static const char *stage[] = { "decompose", "migrate", "scene", "render", "composite", "composite", "update",
+                                   "scene", "render" };
+    dvr_grid my[3];
+    size_t m = mine(w->g, 3, my);
+    for (int s = 0; s < 9; s++) {
+        int bad = s % 2 ? 0 : size - 1, later = s >= 3 && s != 7, by_alloc = s >= 7;
+        char env[64], want[64];
+        snprintf(env, sizeof env, "%s %d", stage[s], bad);
+        snprintf(want, sizeof want, "rank %d, %s: ", bad, stage[s]);
+        dvr_scene_desc sd;
+        memset(&sd, 0, sizeof sd);
+        sd.allocator.alloc = test_alloc;
+        sd.allocator.free = test_free;
+        if (!later && !by_alloc) setenv("DVR_MPI_TEST_FAIL", env, 1);
+        alloc_fail = s == 7 && rank == bad;
+        dvr_mpi_scene *ms = NULL;
+        dvr_error err;
+        memset(&err, 0, sizeof err);
+        dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, &sd, &ms, &err);
+        alloc_fail = 0;
+        if (!later) {
+            unsetenv("DVR_MPI_TEST_FAIL");
+            CHECK_MSG(r == DVR_ERROR_OUT_OF_MEMORY && !ms && strstr(err.message, want) && same_everywhere(err.message),
+                      "%s on rank %d: %d: %s", stage[s], bad, (int)r, err.message);
+            continue;
+        }
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (!ms) continue;
+        if (s == 5) dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND);
+        float *img = rank == 0 ? (float *)calloc(W * H * 4, sizeof(float)) : NULL;
+        dvr_render_desc rd = desc_for(0);
+        dvr_image im = { W, H, img };
+        if (by_alloc) alloc_fail = rank == bad;
+        else setenv("DVR_MPI_TEST_FAIL", env, 1);
+        r = s == 6 ? dvr_mpi_update_scalars(ms, NULL, NULL, &err)
+                   : dvr_mpi_render(ms, &rd, rank == 0 ? &im : NULL, 0, NULL, &err);
+        alloc_fail = 0;
+        unsetenv("DVR_MPI_TEST_FAIL");
+        CHECK_MSG(r == DVR_ERROR_OUT_OF_MEMORY && strstr(err.message, want) && same_everywhere(err.message),
+                  "%s on rank %d: %d: %s", stage[s], bad, (int)r, err.message);
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &im : NULL, 0, NULL, &err);
+        CHECK_MSG(r == DVR_OK, "a render after a failed %s: %s", stage[s], err.message);
+        free(img);
+        dvr_mpi_scene_destroy(ms);
+    }
 }
 
 /* Grid 0 of the world as an unstructured mesh of hexahedra, with the other two grids. */
@@ -413,6 +481,7 @@ int main(int argc, char **argv)
     compare("one grid", w.g + 1, 1, 2);
     test_naive_differs(&w);
     test_errors(&w);
+    test_fail_stages(&w);
     test_unstructured(&w);
     test_bluntfin_blocks();
     test_post_vtk();

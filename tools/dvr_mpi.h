@@ -55,12 +55,20 @@
        which grid's value a segment takes, as on one node; to reproduce one node's render of
        grids g0, g1, ..., give each rank a contiguous run of them, in rank order.
 
+   ERRORS
+       Collective: a failure on any rank (a bad grid, an allocation, a rank's own dvr_scene_create
+       or dvr_render) is returned by every rank as the same dvr_error, the code and "rank R,
+       stage: what" with the stage one of grids, decompose, migrate, scene, render, composite,
+       update, options (render descriptions or compositing methods that differ between ranks);
+       every rank learns of it at the end of that stage, so none waits for another. Compiled
+       with DVR_MPI_TEST_HOOKS (tests only), DVR_MPI_TEST_FAIL="stage rank" in the environment
+       makes that rank's allocations at that stage fail.
+
    LIMITS OF THIS VERSION
        Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
        DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview; dvr_mpi_update_scalars for
-       structured grids only. Errors
-       are collective: a failure on any rank is returned by every rank, naming the rank. */
+       order (so a quadrilateral face is split as on one node); no preview; dvr_mpi_update_scalars
+       for structured grids only. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
 
@@ -190,8 +198,9 @@ static double dvr_mpi__real(const void *a, dvr_type t, size_t i)
     return t == DVR_TYPE_FLOAT64 ? ((const double *)a)[i] : (double)((const float *)a)[i];
 }
 
-/* Every rank's result and message: the first failing rank's error, on all (collective). */
-static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, dvr_error *err)
+/* Every rank's result and message: the first failing rank's error, on all (collective), as "rank
+   R, stage: what" (what without its "mpi: "); an error agreed before keeps its message. */
+static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, const char *stage, dvr_error *err)
 {
     int rank, mine = r == DVR_OK ? INT32_MAX : 0, first;
     MPI_Comm_rank(comm, &rank);
@@ -200,19 +209,34 @@ static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, dvr_error *err)
     if (first == INT32_MAX) return DVR_OK;
     dvr_error e;
     memset(&e, 0, sizeof e);
-    if (rank == first && err) e = *err;
-    e.code = r;
-    MPI_Bcast(&e, (int)sizeof e, MPI_BYTE, first, comm);
-    if (err) {
-        *err = e;
-        if (strncmp(err->message, "rank ", 5) != 0) {
+    if (rank == first) {
+        if (err) e = *err;
+        e.code = r;
+        if (strncmp(e.message, "rank ", 5) != 0) {
+            const char *what = strncmp(e.message, "mpi: ", 5) == 0 ? e.message + 5 : e.message;
             char m[sizeof e.message];
-            snprintf(m, sizeof m, "rank %d: %.480s", first, e.message);
-            memcpy(err->message, m, sizeof m);
+            snprintf(m, sizeof m, "rank %d, %s: %.400s", first, stage, what);
+            memcpy(e.message, m, sizeof m);
         }
     }
+    MPI_Bcast(&e, (int)sizeof e, MPI_BYTE, first, comm);
+    if (err) *err = e;
     return e.code;
 }
+
+#ifdef DVR_MPI_TEST_HOOKS
+/* Tests only: DVR_MPI_TEST_FAIL="stage rank" in the environment (e.g. "migrate 2") makes that
+   rank's allocations at that stage fail, as if out of memory. */
+static int dvr_mpi__inject(int rank, const char *stage)
+{
+    const char *e = getenv("DVR_MPI_TEST_FAIL");
+    char s[32];
+    int q;
+    return e && sscanf(e, "%31s %d", s, &q) == 2 && q == rank && strcmp(s, stage) == 0;
+}
+#else
+#define dvr_mpi__inject(rank, stage) 0
+#endif
 
 static dvr_result dvr_mpi__fail(dvr_error *err, dvr_result code, const char *what)
 {
@@ -336,7 +360,8 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
     for (size_t g = 0; g < n; g++) total += dvr_mpi__vertices(&grids[g]);
     size_t step = total / DVR_MPI__SAMPLES + 1, count = 0, v = 0;
     dvr_mpi__sample *mine = (dvr_mpi__sample *)malloc((total / step + n + 1) * sizeof *mine);
-    dvr_result r = mine ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    dvr_result r = mine && !dvr_mpi__inject(ms->rank, "decompose") ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++) {
         for (size_t u = 0, nv = dvr_mpi__vertices(&grids[g]); u < nv; u++, v++) {
             double p[3];
@@ -352,7 +377,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
             mine[count++].w = (double)step;
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "decompose", err);
     if (r != DVR_OK) {
         free(mine);
         return r;
@@ -366,7 +391,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
     ms->boxes = (double *)calloc((size_t)ms->size * 6, sizeof(double));
     int ok = counts && offs && ms->nodes && ms->boxes;
     r = dvr_mpi__agree(ms->comm, ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
-                       err);
+                       "decompose", err);
     long long all = 0;
     dvr_mpi__sample *s = NULL;
     if (r == DVR_OK) {
@@ -374,7 +399,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
         for (int q = 0; q < ms->size; q++) offs[q] = (int)all, all += counts[q];
         s = (dvr_mpi__sample *)malloc((size_t)(all / F + 1) * sizeof *s);
         r = dvr_mpi__agree(ms->comm, s ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
-                           err);
+                           "decompose", err);
     }
     if (r == DVR_OK) {
         MPI_Allgatherv(mine, c, MPI_DOUBLE, s, counts, offs, MPI_DOUBLE, ms->comm);
@@ -582,7 +607,8 @@ static dvr_result dvr_mpi__reaches(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     double *mine = (double *)calloc((size_t)ms->size, sizeof(double)), lo[3], hi[3];
     ms->reach = (double *)calloc((size_t)ms->size, sizeof(double));
     dvr_result r = dvr_mpi__agree(ms->comm, mine && ms->reach ? DVR_OK
-                                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"), err);
+                                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
+                                  "migrate", err);
     if (r != DVR_OK) {
         free(mine);
         return r;
@@ -716,7 +742,8 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     for (size_t g = 0; ms->mask && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
     int *map = (int *)malloc((most + 1) * sizeof(int));
-    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map;
+    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map
+             && !dvr_mpi__inject(ms->rank, "migrate");
     for (size_t g = 0; ok && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g])) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
@@ -759,7 +786,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
             } else if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "migrate", err);
     if (r == DVR_OK) {
         MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
         long long in = 0;
@@ -767,7 +794,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         if (in > INT32_MAX) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: more than 2 GiB of blocks to receive");
         else if (!(ms->storage = (unsigned char *)malloc((size_t)in + 8)))
             r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "migrate", err);
         if (r == DVR_OK) {
             MPI_Alltoallv(send, scount, soff, MPI_BYTE, ms->storage, rcount, roff, MPI_BYTE, ms->comm);
             ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
@@ -838,7 +865,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     }
     dvr_mpi_scene *ms = r == DVR_OK ? (dvr_mpi_scene *)calloc(1, sizeof *ms) : NULL;
     if (r == DVR_OK && !ms) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    r = dvr_mpi__agree(comm, r, err);
+    r = dvr_mpi__agree(comm, r, "grids", err);
     if (r != DVR_OK) {
         free(ms);
         return r;
@@ -852,6 +879,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     if (r == DVR_OK) r = dvr_mpi__reaches(ms, grids, grid_count, err);
     if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
     double t2 = dvr_mpi__now();
+    if (r == DVR_OK && dvr_mpi__inject(ms->rank, "scene"))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK && ms->grid_count) {
         dvr_scene_desc d;
         if (desc) d = *desc;
@@ -862,7 +891,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
         d.hierarchy = DVR_HIERARCHY_AT_CREATE;
         r = dvr_scene_create(&d, &ms->scene, err);
     }
-    r = dvr_mpi__agree(comm, r, err);
+    r = dvr_mpi__agree(comm, r, "scene", err);
     if (r != DVR_OK) {
         dvr_mpi_scene_destroy(ms);
         return r;
@@ -895,12 +924,13 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED)
             u = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: scalar updates of unstructured grids are not "
                               "distributed in this version: create a new dvr_mpi_scene");
-    if ((u = dvr_mpi__agree(ms->comm, u, err)) != DVR_OK) return u;
+    if ((u = dvr_mpi__agree(ms->comm, u, "update", err)) != DVR_OK) return u;
     int P = ms->size;
     int *scount = (int *)calloc((size_t)P, sizeof(int)), *rcount = (int *)calloc((size_t)P, sizeof(int));
     int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));
     size_t total = 0, in = 0;
-    dvr_result r = scount && rcount && soff && roff ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    dvr_result r = scount && rcount && soff && roff && !dvr_mpi__inject(ms->rank, "update") ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (int q = 0; r == DVR_OK && q < P; q++) {          /* the bytes per rank, as migrated */
         size_t b = 0;
         for (size_t g = 0; g < ms->local_count; g++) {
@@ -922,12 +952,12 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
             if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "update", err);
     if (r == DVR_OK) {
         MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
         for (int q = 0; q < P; q++) roff[q] = (int)in, in += (size_t)rcount[q];
         if (!(recv = (unsigned char *)malloc(in + 1))) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "update", err);
     }
     if (r == DVR_OK) {
         MPI_Alltoallv(send, scount, soff, MPI_BYTE, recv, rcount, roff, MPI_BYTE, ms->comm);
@@ -941,7 +971,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         }
         ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
         ms->stats.bytes_received = in - (size_t)rcount[ms->rank];
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "update", err);
     }
     for (size_t g = 0; r == DVR_OK && scalars && g < ms->local_count; g++)
         if (scalars[g]) ms->local[g].scalar = scalars[g];
@@ -1061,9 +1091,9 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
     int *rects = (int *)malloc((size_t)P * 4 * sizeof(int)), *order = (int *)malloc((size_t)P * sizeof(int));
     int *sc = (int *)calloc((size_t)P, sizeof(int)), *so = (int *)calloc((size_t)P, sizeof(int));
     int *rc = (int *)calloc((size_t)P, sizeof(int)), *ro = (int *)calloc((size_t)P, sizeof(int));
-    if (r == DVR_OK && (!rects || !order || !sc || !so || !rc || !ro))
+    if (r == DVR_OK && (!rects || !order || !sc || !so || !rc || !ro || dvr_mpi__inject(me, "composite")))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "composite", err);
     float *send = NULL, *recv = NULL, *band = NULL, *all = NULL;
     if (r == DVR_OK) {
         MPI_Allgather(rect, 4, MPI_INT, rects, 4, MPI_INT, ms->comm);
@@ -1090,7 +1120,7 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
                            4 * (size_t)(rect[2] - rect[0] + 1) * sizeof(float));
                     at += 4 * (rect[2] - rect[0] + 1);
                 }
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "composite", err);
         if (r == DVR_OK) {
             MPI_Alltoallv(send, sc, so, MPI_FLOAT, recv, rc, ro, MPI_FLOAT, ms->comm);
             ms->stats.composite_bytes_sent = (size_t)(st - sc[me]) * sizeof(float);
@@ -1258,7 +1288,7 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
     float *sbuf = NULL, *rbuf = NULL;
     long long scap = 4, rcap = 4;
     int len = 0, used = 0, *count = first ? first + nodes : NULL, *off = first ? first + 2 * nodes : NULL;
-    if (r == DVR_OK && !(first && pool && path && req))
+    if (r == DVR_OK && (!(first && pool && path && req) || dvr_mpi__inject(me, "composite")))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
     if (r == DVR_OK) {
         dvr_mpi__runs(ms, 0, H, first, count, off, pool, &used);
@@ -1286,7 +1316,7 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
         rbuf = (float *)malloc((size_t)rcap * sizeof(float));
         if (!sbuf || !rbuf) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "composite", err);
     if (r == DVR_OK) {
         double eye[3], dir[3];
         int ortho = desc->view.projection == DVR_PROJECTION_ORTHOGRAPHIC, full[4] = { 0, 0, W - 1, H - 1 }, b[4];
@@ -1399,7 +1429,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different render "
                           "descriptions (view, transfer function, segment rule, epsilon or root) "
                           "or compositing methods");
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "options", err);
     if (r != DVR_OK) return r;
     MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
     size_t np = (size_t)wh[0] * (size_t)wh[1];
@@ -1415,6 +1445,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     int own = mine == NULL;
     if (own && !(mine = (float *)malloc(np * 4 * sizeof(float) + 16)))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    if (r == DVR_OK && dvr_mpi__inject(ms->rank, "render"))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK) {
         dvr_image im = { wh[0], wh[1], mine };
         if (empty) memset(mine, 0, np * 4 * sizeof(float));
@@ -1424,7 +1456,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
             cpu = dvr_mpi__cpu() - c0;
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "render", err);
     double t1 = dvr_mpi__now(), mine_t = cpu, sum_t = 0, max_t = 0;
     MPI_Reduce(&mine_t, &max_t, 1, MPI_DOUBLE, MPI_MAX, root, ms->comm);
     MPI_Reduce(&mine_t, &sum_t, 1, MPI_DOUBLE, MPI_SUM, root, ms->comm);
