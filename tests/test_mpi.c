@@ -390,6 +390,52 @@ static void test_fail_stages(const world *w)
     }
 }
 
+/* The reach of the migration: a coarse grid (cells 0.5 long) and a one-cell grid inside one of its
+   cells, at x 0.55 to 0.7. On 2 ranks the boxes split at x = 0.85 (the samples' median), so the
+   small grid lies outside the box beyond it, yet a sight line crossing that face there has its
+   nearest polygon before the face on the small grid: that rank needs the small grid, though none
+   of its cells touches the box, because a cell of the coarse grid that does reaches it. */
+static void test_reach(void)
+{
+    static double cx[5] = { 0, 0.5, 1, 1.5, 2 }, cy[3] = { 0, 0.5, 1 }, cs[45];
+    static double fx[2] = { 0.55, 0.7 }, fy[2] = { 0.3, 0.7 }, fs[8];
+    for (int v = 0; v < 45; v++) cs[v] = 0.2 + 0.3 * cx[v % 5] + 0.1 * cy[v / 5 % 3];
+    for (int v = 0; v < 8; v++) fs[v] = 1.6;
+    dvr_grid g[2] = {
+        { .kind = DVR_GRID_RECTILINEAR, .type = DVR_TYPE_FLOAT64, .ni = 5, .nj = 3, .nk = 3, .x = cx, .y = cy,
+          .z = cy, .scalar = cs },
+        { .kind = DVR_GRID_RECTILINEAR, .type = DVR_TYPE_FLOAT64, .ni = 2, .nj = 2, .nk = 2, .x = fx, .y = fy,
+          .z = fy, .scalar = fs } };
+    dvr_grid my[2];
+    size_t m = mine(g, 2, my);
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    dvr_mpi_stats st;
+    CHECK_MSG(dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, NULL, &ms, &err) == DVR_OK, "%s", err.message);
+    dvr_scene *one = NULL;
+    dvr_scene_desc sd;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = g;
+    sd.grid_count = 2;
+    if (rank == 0) CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    static const double rot[4][2] = { { 10, 80 }, { -10, -80 }, { 0, 90 }, { 20, 60 } };
+    for (int v = 0; ms && v < 4; v++) {
+        dvr_render_desc rd = desc_for(0);
+        rd.view.rotate[0] = rot[v][0], rd.view.rotate[1] = rot[v][1], rd.view.rotate[2] = 0;
+        dvr_result r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (rank != 0) continue;
+        CHECK(dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, W * H * 4);
+        CHECK_MSG(d <= 1e-5, "a grid beyond the box, view %d, %d ranks: largest difference %.3g", v, size, d);
+    }
+    free(a);
+    free(b);
+    dvr_scene_destroy(one);
+    dvr_mpi_scene_destroy(ms);
+}
+
 /* Grid 0 of the world as an unstructured mesh of hexahedra, with the other two grids. */
 static void test_unstructured(const world *w)
 {
@@ -482,6 +528,7 @@ int main(int argc, char **argv)
     test_naive_differs(&w);
     test_errors(&w);
     test_fail_stages(&w);
+    test_reach();
     test_unstructured(&w);
     test_bluntfin_blocks();
     test_post_vtk();

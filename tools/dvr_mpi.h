@@ -15,13 +15,16 @@
           at the weighted quantile of the samples on the longest axis, down to one rank a box;
           every rank computes the same tree from the same samples. Neighbouring boxes share
           their split plane: the same double.
-       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of
-          the cells (of every grid) that touch it, its bounding box touches, never clipped: a structured block travels as
-          the index sub-block of those cells, with its IBLANK, so it stays structured. (The
-          widening brings the polygons nearest to a box face along a sight line, of every grid:
-          the value at the face is interpolated between them, as on one node.) All material of a box, of every
-          grid, is then on one rank, so grids that overlap in space are resolved there as on
-          one node (the segments between adjacent polygons partition each sight line).
+       3. A cell goes to every rank whose closed box its bounding box touches, and, of grid G, to
+          every rank R whose box widened by the cells of the other grids (holes aside) that touch
+          it, W(G, R), its bounding box touches; never clipped: a structured block travels as the
+          index sub-block of those cells, with its IBLANK, so it stays structured. (Where a sight
+          line crosses a face of R, the value there is interpolated between the nearest polygons
+          before and after, of every grid, as on one node; they lie in a cell of each grid that
+          holds the point, and a grid's own cells there touch R: dvr_mpi__widen.) All material of
+          a box, of every grid, is then on one rank, so grids that overlap in space are resolved
+          there as on one node (the segments between adjacent polygons partition each sight
+          line). This assumes, as the argument does, that no grid's cells overlap each other.
        4. Each rank renders its own scene with the restrict box set to its box and the view
           framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
           is drawn by exactly one rank and the screens line up.
@@ -170,8 +173,8 @@ struct dvr_mpi_scene {
     MPI_Comm comm;
     int rank, size;
     double bounds[6];            /* global */
-    double *reach;               /* per rank: the longest diagonal of the cells that touch its box */
-    double reach_max;
+    double *wide;                /* per local grid g and tree node: at a leaf, the box W(g, rank) that
+                                    g's cells are sent for (dvr_mpi__widen); above, their bounds */
     dvr_mpi__node *nodes;        /* 2 size - 1 */
     double *boxes;               /* 6 per rank */
     dvr_scene *scene;            /* this rank's (NULL: no cell touches its box) */
@@ -425,23 +428,14 @@ static int dvr_mpi__meets(const double *b, const double lo[3], const double hi[3
     return 1;
 }
 
-/* Whether the box of rank q, widened by its reach, meets the closed box [lo, hi]. */
-static int dvr_mpi__leaf_meets(const dvr_mpi_scene *ms, int q, const double lo[3], const double hi[3])
-{
-    const double *b = ms->boxes + 6 * q, w = ms->reach[q];
-    for (int a = 0; a < 3; a++)
-        if (hi[a] < b[a] - w || lo[a] > b[a + 3] + w) return 0;
-    return 1;
-}
-
-/* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every leaf box the
-   cell's bounding box [lo, hi] touches. */
-static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], int i, int j,
-                           int k, int *range)
+/* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every rank whose
+   box W(g, rank) (in wn, per node: dvr_mpi_scene.wide) the cell's bounding box [lo, hi] touches. */
+static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double *wn, const double lo[3], const double hi[3],
+                           int i, int j, int k, int *range)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
+    if (!dvr_mpi__meets(wn + 6 * v, lo, hi)) return;
     if (nd->rank >= 0) {
-        if (!dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) return;
         int *r = range + 6 * nd->rank, c[3] = { i, j, k };
         for (int a = 0; a < 3; a++) {
             if (c[a] < r[a]) r[a] = c[a];
@@ -449,8 +443,8 @@ static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], c
         }
         return;
     }
-    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch(ms, nd->left, lo, hi, i, j, k, range);
-    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch(ms, nd->right, lo, hi, i, j, k, range);
+    dvr_mpi__touch(ms, nd->left, wn, lo, hi, i, j, k, range);
+    dvr_mpi__touch(ms, nd->right, wn, lo, hi, i, j, k, range);
 }
 
 /* A sub-block as it travels: this header, then x, y, z (rectilinear: the axes), the scalar, and the
@@ -586,54 +580,119 @@ static int dvr_mpi__ucell_box(const dvr_grid *g, size_t c, size_t *at, double lo
     return finite;
 }
 
-/* Raises reach[q] to d for every leaf box q that the closed box [lo, hi] touches. */
-static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double d,
-                                  double *reach)
+/* Whether structured cell (i, j, k) is a hole: a vertex with IBLANK 0 (dvr.h's rule). */
+static int dvr_mpi__hole(const dvr_grid *G, int i, int j, int k)
+{
+    for (int c = 0; G->iblank && c < 8; c++)
+        if (!G->iblank[dvr_mpi__at(G, (size_t)(i + (c & 1)), (size_t)(j + (c >> 1 & 1)), (size_t)(k + (c >> 2)))])
+            return 1;
+    return 0;
+}
+
+/* Widens ext[rank] (6 doubles: -lo, hi) by the closed box [lo, hi] for every leaf box it touches. */
+static void dvr_mpi__extend(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double *ext)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
     if (nd->rank >= 0) {
-        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi) && d > reach[nd->rank]) reach[nd->rank] = d;
+        if (!dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) return;
+        double *x = ext + 6 * nd->rank;
+        for (int a = 0; a < 3; a++) {
+            if (-lo[a] > x[a]) x[a] = -lo[a];
+            if (hi[a] > x[a + 3]) x[a + 3] = hi[a];
+        }
         return;
     }
-    if (lo[nd->axis] <= nd->split) dvr_mpi__reach_leaves(ms, nd->left, lo, hi, d, reach);
-    if (hi[nd->axis] >= nd->split) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, d, reach);
+    if (lo[nd->axis] <= nd->split) dvr_mpi__extend(ms, nd->left, lo, hi, ext);
+    if (hi[nd->axis] >= nd->split) dvr_mpi__extend(ms, nd->right, lo, hi, ext);
 }
 
-/* Per box, the longest diagonal of the cells (of every rank's grids) that touch it: how far the box
-   is widened for the migration. A sight line through a box face lies, just before and after it,
-   in a cell that touches the box; the nearest polygons of other grids there lie in that cell. */
-static dvr_result dvr_mpi__reaches(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+/* The bounds of W(g, leaf) over the subtree of node v, for one grid: w (6 doubles a rank) to wn. */
+static void dvr_mpi__wide_nodes(const dvr_mpi_scene *ms, int v, const double *w, double *wn)
 {
-    double *mine = (double *)calloc((size_t)ms->size, sizeof(double)), lo[3], hi[3];
-    ms->reach = (double *)calloc((size_t)ms->size, sizeof(double));
-    dvr_result r = dvr_mpi__agree(ms->comm, mine && ms->reach ? DVR_OK
-                                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
-                                  "migrate", err);
-    if (r != DVR_OK) {
-        free(mine);
-        return r;
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    double *o = wn + 6 * v;
+    if (nd->rank >= 0) {
+        memcpy(o, w + 6 * nd->rank, 6 * sizeof(double));
+        return;
     }
-    for (size_t g = 0; g < n; g++) {
-        const dvr_grid *G = &grids[g];
-        size_t cells = G->kind == DVR_GRID_UNSTRUCTURED ? G->cell_count
-                     : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1), at = 0;
-        for (size_t c = 0; c < cells; c++) {
-            int ok = G->kind == DVR_GRID_UNSTRUCTURED ? dvr_mpi__ucell_box(G, c, &at, lo, hi)
-                   : dvr_mpi__cell_box(G, (int)(c % (size_t)(G->ni - 1)), (int)(c / (size_t)(G->ni - 1) % (size_t)(G->nj - 1)),
-                                       (int)(c / ((size_t)(G->ni - 1) * (size_t)(G->nj - 1))), lo, hi);
-            if (!ok) continue;
-            double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
-                            + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-            dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
+    dvr_mpi__wide_nodes(ms, nd->left, w, wn);
+    dvr_mpi__wide_nodes(ms, nd->right, w, wn);
+    const double *l = wn + 6 * nd->left, *r = wn + 6 * nd->right;
+    for (int a = 0; a < 3; a++) {
+        o[a] = l[a] < r[a] ? l[a] : r[a];
+        o[a + 3] = l[a + 3] > r[a + 3] ? l[a + 3] : r[a + 3];
+    }
+}
+
+/* Which cells each rank needs. Rank R draws the stretch of every sight line inside its box; where
+   a line crosses a face of the box, at p, the value at p is interpolated between the nearest
+   polygons before and after p of every grid (dvr.h), and they must be the ones of one node. For a
+   grid X that holds p in a cell C, C's faces bound the line's segment through p on both sides, so
+   those two polygons lie in C: within the bounding box of a cell of X that touches the box. No
+   polygon of X itself lies nearer to p than C's faces (a grid's cells do not overlap each other),
+   and where no grid holds p the line draws nothing there (a hole, a cell with an IBLANK 0 vertex,
+   holds nothing). So a cell of grid G goes to R when its bounding box meets R's box, or the
+   bounding box of a cell (not a hole) of another grid that touches R's box:
+   conservatively, when it meets W(G, R), the bounds of R's box and of those cells of every other
+   grid. Per rank and side, the farthest any grid's touching cells reach and the next farthest
+   (of another grid) give W(G, R) for every G without a table of all the grids. */
+static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+{
+    int P = ms->size, N = 2 * P - 1, base = 0, count = (int)n;
+    typedef struct { double v; int g; } dvr_mpi__far;   /* as MPI_DOUBLE_INT */
+    double *ext = (double *)malloc((n * (size_t)P + 1) * 6 * sizeof(double)), lo[3], hi[3];
+    double *w = (double *)malloc((size_t)P * 6 * sizeof(double)), *second = (double *)malloc((size_t)P * 6 * sizeof(double));
+    dvr_mpi__far *mine = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *mine);
+    dvr_mpi__far *best = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *best);
+    ms->wide = (double *)malloc((n * (size_t)N + 1) * 6 * sizeof(double));
+    dvr_result r = ext && w && second && mine && best && ms->wide ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    r = dvr_mpi__agree(ms->comm, r, "migrate", err);
+    if (r == DVR_OK) {
+        MPI_Exscan(&count, &base, 1, MPI_INT, MPI_SUM, ms->comm);
+        if (ms->rank == 0) base = 0;
+        for (size_t i = 0; i < n * (size_t)P * 6; i++) ext[i] = -HUGE_VAL;
+        for (size_t g = 0; g < n; g++) {         /* the bounds of each grid's cells that touch each box */
+            const dvr_grid *G = &grids[g];
+            size_t cells = G->kind == DVR_GRID_UNSTRUCTURED ? G->cell_count
+                         : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1), at = 0;
+            for (size_t c = 0; c < cells; c++) {
+                size_t ci = (size_t)(G->ni - 1), cj = (size_t)(G->nj - 1);
+                int ok = G->kind == DVR_GRID_UNSTRUCTURED ? dvr_mpi__ucell_box(G, c, &at, lo, hi)
+                       : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi)
+                         && !dvr_mpi__hole(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)));
+                if (ok) dvr_mpi__extend(ms, 0, lo, hi, ext + 6 * (size_t)P * g);
+            }
+        }
+        for (int i = 0; i < 6 * P; i++) {        /* per rank and side, the farthest: which grid */
+            mine[i].v = -HUGE_VAL, mine[i].g = -1;
+            for (size_t g = 0; g < n; g++)
+                if (ext[6 * (size_t)P * g + (size_t)i] > mine[i].v) mine[i].v = ext[6 * (size_t)P * g + (size_t)i], mine[i].g = base + (int)g;
+        }
+        MPI_Allreduce(mine, best, 6 * P, MPI_DOUBLE_INT, MPI_MAXLOC, ms->comm);
+        for (int i = 0; i < 6 * P; i++) {        /* and the farthest of the other grids */
+            w[i] = -HUGE_VAL;
+            for (size_t g = 0; g < n; g++)
+                if (base + (int)g != best[i].g && ext[6 * (size_t)P * g + (size_t)i] > w[i]) w[i] = ext[6 * (size_t)P * g + (size_t)i];
+        }
+        MPI_Allreduce(w, second, 6 * P, MPI_DOUBLE, MPI_MAX, ms->comm);
+        for (size_t g = 0; g < n; g++) {         /* W(g, q): q's box and the other grids' cells */
+            for (int q = 0; q < P; q++)
+                for (int a = 0; a < 6; a++) {
+                    int i = 6 * q + a;
+                    double far = best[i].g == base + (int)g ? second[i] : best[i].v, b = ms->boxes[i];
+                    w[i] = a < 3 ? (-far < b ? -far : b) : (far > b ? far : b);
+                }
+            dvr_mpi__wide_nodes(ms, 0, w, ms->wide + 6 * (size_t)N * g);
         }
     }
-    MPI_Allreduce(mine, ms->reach, ms->size, MPI_DOUBLE, MPI_MAX, ms->comm);
-    for (int q = 0; q < ms->size; q++)
-        if (ms->reach[q] > ms->reach_max) ms->reach_max = ms->reach[q];
+    free(ext);
+    free(w);
+    free(second);
     free(mine);
-    return DVR_OK;
+    free(best);
+    return r;
 }
-
 
 /* Cell ranges of every local grid for every rank (6 ints each; i0 > i1: none). */
 static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size_t n)
@@ -651,33 +710,35 @@ static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size
             for (int j = 0; j + 1 < G->nj; j++)
                 for (int i = 0; i + 1 < G->ni; i++) {
                     double lo[3], hi[3];
-                    if (dvr_mpi__cell_box(G, i, j, k, lo, hi)) dvr_mpi__touch(ms, 0, lo, hi, i, j, k, rg);
+                    if (dvr_mpi__cell_box(G, i, j, k, lo, hi))
+                        dvr_mpi__touch(ms, 0, ms->wide + 6 * (size_t)(2 * P - 1) * g, lo, hi, i, j, k, rg);
                 }
     }
     return range;
 }
 
-/* Leaf boxes that the (widened) box [lo, hi] touches: mask[rank * stride] = 1. */
-static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3],
-                                unsigned char *mask, size_t stride)
+/* Ranks whose box W(g, rank) (wn, per node) the box [lo, hi] touches: mask[rank * stride] = 1. */
+static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double *wn, const double lo[3],
+                                const double hi[3], unsigned char *mask, size_t stride)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
+    if (!dvr_mpi__meets(wn + 6 * v, lo, hi)) return;
     if (nd->rank >= 0) {
-        if (dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) mask[(size_t)nd->rank * stride] = 1;
+        mask[(size_t)nd->rank * stride] = 1;
         return;
     }
-    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch_mask(ms, nd->left, lo, hi, mask, stride);
-    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch_mask(ms, nd->right, lo, hi, mask, stride);
+    dvr_mpi__touch_mask(ms, nd->left, wn, lo, hi, mask, stride);
+    dvr_mpi__touch_mask(ms, nd->right, wn, lo, hi, mask, stride);
 }
 
 /* Per rank and cell of an unstructured grid, whether the cell goes there (P x cell_count bytes). */
-static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g)
+static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g, const double *wn)
 {
     size_t nc = g->cell_count, at = 0;
     unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
     for (size_t c = 0; m && c < nc; c++) {
         double lo[3], hi[3];
-        if (dvr_mpi__ucell_box(g, c, &at, lo, hi)) dvr_mpi__touch_mask(ms, 0, lo, hi, m + c, nc);
+        if (dvr_mpi__ucell_box(g, c, &at, lo, hi)) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
     }
     return m;
 }
@@ -745,7 +806,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map
              && !dvr_mpi__inject(ms->rank, "migrate");
     for (size_t g = 0; ok && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g])) != NULL;
+        if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g], ms->wide + 6 * (size_t)(2 * P - 1) * g)) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++)
         for (int q = 0; q < P; q++) {
@@ -831,7 +892,7 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     dvr_scene_destroy(ms->scene);
     free(ms->nodes);
     free(ms->boxes);
-    free(ms->reach);
+    free(ms->wide);
     free(ms->grids);
     free(ms->storage);
     for (size_t g = 0; ms->mask && g < ms->local_count; g++) free(ms->mask[g]);
@@ -876,7 +937,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     double t0 = dvr_mpi__now();
     r = dvr_mpi__decompose(ms, grids, grid_count, err);
     double t1 = dvr_mpi__now();
-    if (r == DVR_OK) r = dvr_mpi__reaches(ms, grids, grid_count, err);
+    if (r == DVR_OK) r = dvr_mpi__widen(ms, grids, grid_count, err);
     if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
     double t2 = dvr_mpi__now();
     if (r == DVR_OK && dvr_mpi__inject(ms->rank, "scene"))
