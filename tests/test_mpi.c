@@ -113,7 +113,8 @@ static size_t mine(const dvr_grid *all, size_t n, dvr_grid *out)
 static void step_scalars(const dvr_grid *all, size_t n)
 {
     for (size_t g = 0; g < n; g++) {
-        size_t nv = (size_t)all[g].ni * all[g].nj * all[g].nk;
+        size_t nv = all[g].kind != DVR_GRID_UNSTRUCTURED ? (size_t)all[g].ni * all[g].nj * all[g].nk
+                  : all[g].scalar_on_cells ? all[g].cell_count : all[g].point_count;
         for (size_t v = 0; v < nv; v++)
             if (all[g].type == DVR_TYPE_FLOAT64) ((double *)(uintptr_t)all[g].scalar)[v] = 0.8 * ((const double *)all[g].scalar)[v] + 0.1;
             else ((float *)(uintptr_t)all[g].scalar)[v] = 0.8f * ((const float *)all[g].scalar)[v] + 0.1f;
@@ -459,7 +460,13 @@ static void test_unstructured(const world *w)
     g[0].cell_count = nc;
     g[0].cells = cells;
     g[0].cell_types = types;
-    compare_views("hexahedra with two structured grids", g, 3, 4, 0);
+    compare_views("hexahedra with two structured grids", g, 3, 4, 1);
+    float *per_cell = (float *)malloc(nc * sizeof(float));   /* the same cells, a value per cell */
+    for (size_t c = 0; c < nc; c++) per_cell[c] = (float)(0.3 + 1.2 * (double)(c % m) / m + 0.2 * sin((double)c));
+    g[0].scalar = per_cell;
+    g[0].scalar_on_cells = 1;
+    compare_views("hexahedra with cell scalars", g, 3, 2, 1);
+    free(per_cell);
     free(cells);
     free(types);
 }
@@ -503,7 +510,7 @@ static void test_post_vtk(void)
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     FILE *f = fopen(path, "rb");
     if (!f) {                                    /* 1 read, then compare_views(3 views)'s */
-        SKIP(rank == 0 ? 19 : 8, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
+        SKIP(rank == 0 ? 25 : 11, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -512,7 +519,7 @@ static void test_post_vtk(void)
     dvr_result r = dvr_io_vtk_read(path, NULL, &mesh, &err);
     CHECK_MSG(r == DVR_OK, "%s", err.message);
     if (r != DVR_OK) return;
-    compare_views("post.vtk", &mesh.grid, 1, 3, 0);
+    compare_views("post.vtk", &mesh.grid, 1, 3, 1);
     dvr_io_mesh_free(&mesh);
 }
 

@@ -70,8 +70,7 @@
    LIMITS OF THIS VERSION
        Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
        DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview; dvr_mpi_update_scalars
-       for structured grids only. */
+       order (so a quadrilateral face is split as on one node); no preview. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
 
@@ -738,9 +737,34 @@ static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g, 
     unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
     for (size_t c = 0; m && c < nc; c++) {
         double lo[3], hi[3];
-        if (dvr_mpi__ucell_box(g, c, &at, lo, hi)) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
+        int ok = dvr_mpi__ucell_box(g, c, &at, lo, hi);  /* a cell without a finite value is left out, */
+        if (ok && g->scalar_on_cells && !isfinite(dvr_mpi__real(g->scalar, g->type, c))) ok = 0;   /* as on one node */
+        if (ok) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
     }
     return m;
+}
+
+/* Per-cell scalars as the points carry them on one node (dvr.h: the mean of the finite values of
+   the cells that use a point; NaN where there are none), in g's type: a new array, NULL if out of
+   memory. A sub-mesh does not hold every cell around its points, so its blocks carry these. */
+static void *dvr_mpi__point_means(const dvr_grid *g, const void *scalar)
+{
+    size_t np = g->point_count, e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
+    double *sum = (double *)calloc(2 * np + 1, sizeof(double)), *cnt = sum + np;
+    void *out = malloc(np * e + 1);
+    for (size_t c = 0; sum && out && c < g->cell_count; c++) {
+        int n = dvr_mpi__cell(g, c, &at, pts);
+        double s = dvr_mpi__real(scalar, g->type, c);
+        for (int k = 0; isfinite(s) && k < n; k++) sum[pts[k]] += s, cnt[pts[k]] += 1;
+    }
+    for (size_t v = 0; sum && out && v < np; v++) {
+        double m = cnt[v] > 0 ? sum[v] / cnt[v] : NAN;
+        if (e == 8) ((double *)out)[v] = m;
+        else ((float *)out)[v] = (float)m;
+    }
+    if (!sum) free(out);
+    free(sum);
+    return sum ? out : NULL;
 }
 
 /* The cells of unstructured grid g marked in m (cell_count bytes) as a block: its header (map:
@@ -803,8 +827,15 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     for (size_t g = 0; ms->mask && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
     int *map = (int *)malloc((most + 1) * sizeof(int));
-    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map
+    dvr_grid *travel = (dvr_grid *)malloc((n + 1) * sizeof(dvr_grid));  /* as they travel: cell scalars */
+    if (travel && n) memcpy(travel, grids, n * sizeof(dvr_grid));           /* as point means */
+    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map && travel
              && !dvr_mpi__inject(ms->rank, "migrate");
+    for (size_t g = 0; ok && g < n; g++)
+        if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].scalar_on_cells) {
+            travel[g].scalar_on_cells = 0;
+            ok = (travel[g].scalar = dvr_mpi__point_means(&grids[g], grids[g].scalar)) != NULL;
+        }
     for (size_t g = 0; ok && g < n; g++)
         if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g], ms->wide + 6 * (size_t)(2 * P - 1) * g)) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
@@ -812,7 +843,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         for (int q = 0; q < P; q++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
-                dvr_mpi__head h = dvr_mpi__upack(&grids[g], ms->mask[g] + (size_t)q * grids[g].cell_count, map, NULL);
+                dvr_mpi__head h = dvr_mpi__upack(&travel[g], ms->mask[g] + (size_t)q * grids[g].cell_count, map, NULL);
                 if (h.nj) bytes[q] += dvr_mpi__block_bytes(&h);
                 if (q == ms->rank) ms->stats.cells_kept += (uint64_t)h.nj;
                 else ms->stats.cells_sent += (uint64_t)h.nj;
@@ -840,9 +871,9 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
                 const unsigned char *m = ms->mask[g] + (size_t)q * grids[g].cell_count;
-                dvr_mpi__head h = dvr_mpi__upack(&grids[g], m, map, NULL);
+                dvr_mpi__head h = dvr_mpi__upack(&travel[g], m, map, NULL);
                 if (!h.nj) continue;
-                dvr_mpi__upack(&grids[g], m, map, send + at);
+                dvr_mpi__upack(&travel[g], m, map, send + at);
                 at += dvr_mpi__block_bytes(&h);
             } else if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
         }
@@ -883,6 +914,9 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     free(bytes);
     free(send);
     free(map);
+    for (size_t g = 0; travel && g < n; g++)
+        if (travel[g].scalar != grids[g].scalar) free((void *)(uintptr_t)travel[g].scalar);
+    free(travel);
     return r;
 }
 
@@ -976,27 +1010,58 @@ static size_t dvr_mpi__pack_scalars(const dvr_grid *g, const void *scalar, const
     return at;
 }
 
+/* The scalars of the cells of unstructured grid g marked in m, as their block holds them (per cell,
+   or per point in the order of the points' indices, as dvr_mpi__upack numbers them), at out unless
+   NULL; returns their bytes. used: point_count bytes of scratch. */
+static size_t dvr_mpi__upack_scalars(const dvr_grid *g, const void *scalar, const unsigned char *m,
+                                     unsigned char *used, unsigned char *out)
+{
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, n = 0, at = 0, pts[8];
+    const unsigned char *s = (const unsigned char *)scalar;
+    if (g->scalar_on_cells) {
+        for (size_t c = 0; c < g->cell_count; c++)
+            if (m[c]) {
+                if (out) memcpy(out + e * n, s + e * c, e);
+                n++;
+            }
+        return n * e;
+    }
+    memset(used, 0, g->point_count);
+    for (size_t c = 0; c < g->cell_count; c++) {
+        int k = dvr_mpi__cell(g, c, &at, pts);
+        while (m[c] && k-- > 0) used[pts[k]] = 1;
+    }
+    for (size_t v = 0; v < g->point_count; v++)
+        if (used[v]) {
+            if (out) memcpy(out + e * n, s + e * v, e);
+            n++;
+        }
+    return n * e;
+}
+
 DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *const *scalars, dvr_mpi_stats *stats,
                                               dvr_error *err)
 {
     if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
-    dvr_result u = DVR_OK;
-    for (size_t g = 0; g < ms->local_count; g++)
-        if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED)
-            u = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: scalar updates of unstructured grids are not "
-                              "distributed in this version: create a new dvr_mpi_scene");
-    if ((u = dvr_mpi__agree(ms->comm, u, "update", err)) != DVR_OK) return u;
     int P = ms->size;
     int *scount = (int *)calloc((size_t)P, sizeof(int)), *rcount = (int *)calloc((size_t)P, sizeof(int));
     int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));
-    size_t total = 0, in = 0;
-    dvr_result r = scount && rcount && soff && roff && !dvr_mpi__inject(ms->rank, "update") ? DVR_OK
+    size_t total = 0, in = 0, most = 0;
+    for (size_t g = 0; g < ms->local_count; g++)
+        if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED && ms->local[g].point_count > most) most = ms->local[g].point_count;
+    unsigned char *used = (unsigned char *)malloc(most + 1);
+    void **means = (void **)calloc(ms->local_count + 1, sizeof(void *));
+    dvr_result r = scount && rcount && soff && roff && used && means && !dvr_mpi__inject(ms->rank, "update") ? DVR_OK
                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (int q = 0; r == DVR_OK && q < P; q++) {          /* the bytes per rank, as migrated */
         size_t b = 0;
         for (size_t g = 0; g < ms->local_count; g++) {
             const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
-            if (c[0] <= c[3])
+            dvr_grid G = ms->local[g];
+            G.scalar_on_cells = 0;               /* cell scalars travel as point means */
+            if (ms->mask[g])
+                b += dvr_mpi__upack_scalars(&G, G.scalar, ms->mask[g] + (size_t)q * G.cell_count, used, NULL);
+            else if (c[0] <= c[3])
                 b += (size_t)(c[3] - c[0] + 2) * (size_t)(c[4] - c[1] + 2) * (size_t)(c[5] - c[2] + 2)
                      * (ms->local[g].type == DVR_TYPE_FLOAT64 ? 8 : 4);
         }
@@ -1010,7 +1075,18 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         for (size_t g = 0; g < ms->local_count; g++) {
             const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
             const void *sc = scalars && scalars[g] ? scalars[g] : ms->local[g].scalar;
-            if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
+            dvr_grid G = ms->local[g];
+            if (ms->mask[g] && G.scalar_on_cells) {            /* as they travelled: point means */
+                if (q == 0 && !(means[g] = dvr_mpi__point_means(&G, sc))) {
+                    r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+                    break;
+                }
+                G.scalar_on_cells = 0;
+                sc = means[g];
+            }
+            if (ms->mask[g])
+                at += dvr_mpi__upack_scalars(&G, sc, ms->mask[g] + (size_t)q * G.cell_count, used, send + at);
+            else if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
         }
     }
     r = dvr_mpi__agree(ms->comm, r, "update", err);
@@ -1025,7 +1101,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         size_t at = 0;                           /* the blocks arrive in the order they first did */
         for (size_t i = 0; i < ms->grid_count; i++) {
             const dvr_grid *g = &ms->grids[i];
-            size_t b = (size_t)g->ni * g->nj * g->nk * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
+            size_t b = (g->kind != DVR_GRID_UNSTRUCTURED ? (size_t)g->ni * g->nj * g->nk
+                        : g->scalar_on_cells ? g->cell_count : g->point_count) * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
             memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
             at += b;
             if (r == DVR_OK) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
@@ -1042,6 +1119,9 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
     free(roff);
     free(send);
     free(recv);
+    free(used);
+    for (size_t g = 0; means && g < ms->local_count; g++) free(means[g]);
+    free(means);
     if (stats) *stats = ms->stats;
     return r;
 }
