@@ -466,6 +466,39 @@ static void test_unstructured(const world *w)
     g[0].scalar = per_cell;
     g[0].scalar_on_cells = 1;
     compare_views("hexahedra with cell scalars", g, 3, 2, 1);
+    /* a time step in a new array (dvr_mpi_update_scalars' scalars[g]) */
+    float *next = (float *)malloc(nc * sizeof(float));
+    for (size_t c = 0; c < nc; c++) next[c] = (float)(1.8 - 1.1 * (double)(c / m % m) / m);
+    dvr_grid my[3];
+    size_t mn = mine(g, 3, my);
+    const void *sc[3] = { NULL, NULL, NULL };
+    for (size_t k = 0; k < mn; k++)
+        if (my[k].kind == DVR_GRID_UNSTRUCTURED) sc[k] = next;
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    CHECK_MSG(dvr_mpi_scene_create(MPI_COMM_WORLD, my, mn, NULL, &ms, &err) == DVR_OK, "%s", err.message);
+    CHECK_MSG(ms && dvr_mpi_update_scalars(ms, sc, NULL, &err) == DVR_OK, "%s", err.message);
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    dvr_render_desc rd = desc_for(0);
+    CHECK_MSG(ms && dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, NULL, &err) == DVR_OK,
+              "%s", err.message);
+    if (rank == 0) {
+        g[0].scalar = next;
+        dvr_scene_desc sd;
+        memset(&sd, 0, sizeof sd);
+        sd.grids = g;
+        sd.grid_count = 3;
+        dvr_scene *one = NULL;
+        CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+        CHECK(one && dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, W * H * 4);
+        CHECK_MSG(d <= 1e-5, "cell scalars in a new array, %d ranks: largest difference %.3g", size, d);
+        dvr_scene_destroy(one);
+    }
+    dvr_mpi_scene_destroy(ms);
+    free(a);
+    free(b);
+    free(next);
     free(per_cell);
     free(cells);
     free(types);
