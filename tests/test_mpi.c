@@ -113,7 +113,9 @@ static size_t mine(const dvr_grid *all, size_t n, dvr_grid *out)
 static void step_scalars(const dvr_grid *all, size_t n)
 {
     for (size_t g = 0; g < n; g++) {
-        size_t nv = all[g].kind != DVR_GRID_UNSTRUCTURED ? (size_t)all[g].ni * all[g].nj * all[g].nk
+        size_t nv = all[g].kind == DVR_GRID_SURFACE ? 0
+                  : all[g].kind != DVR_GRID_UNSTRUCTURED && all[g].kind != DVR_GRID_POLYHEDRAL
+                  ? (size_t)all[g].ni * all[g].nj * all[g].nk
                   : all[g].scalar_on_cells ? all[g].cell_count : all[g].point_count;
         for (size_t v = 0; v < nv; v++)
             if (all[g].type == DVR_TYPE_FLOAT64) ((double *)(uintptr_t)all[g].scalar)[v] = 0.8 * ((const double *)all[g].scalar)[v] + 0.1;
@@ -317,11 +319,12 @@ static void test_errors(const world *w)
               "%d: %s", (int)r, err.message);
     free(img);
     dvr_mpi_scene_destroy(ok);
-    dvr_grid tet;
-    memset(&tet, 0, sizeof tet);
-    tet.kind = DVR_GRID_POLYHEDRAL;
-    r = dvr_mpi_scene_create(MPI_COMM_WORLD, &tet, rank == 0 ? 1 : 0, NULL, &ms, &err);
-    CHECK_MSG(r == DVR_ERROR_UNSUPPORTED && !ms && strstr(err.message, "rank 0"), "%d: %s", (int)r, err.message);
+    dvr_grid poly;                               /* a polyhedral grid without its arrays */
+    memset(&poly, 0, sizeof poly);
+    poly.kind = DVR_GRID_POLYHEDRAL;
+    r = dvr_mpi_scene_create(MPI_COMM_WORLD, &poly, rank == 0 ? 1 : 0, NULL, &ms, &err);
+    CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, "rank 0, grids: "), "%d: %s", (int)r,
+              err.message);
 }
 
 /* Whether every rank holds the same error message (a hash of it, compared over the ranks). */
@@ -504,6 +507,101 @@ static void test_unstructured(const world *w)
     free(types);
 }
 
+/* Grid 0 of the world as a polyhedral grid (its hexahedra as faces, owners and neighbours: the
+   interior faces first), with the other two grids; then with a value per cell. */
+static void test_polyhedral(const world *w)
+{
+    const int n = w->g[0].ni, m = n - 1;
+    size_t nc = (size_t)m * m * m, nf = 3 * (size_t)n * m * m, at = 0, in = 0;
+    int *off = (int *)malloc((nf + 1) * sizeof(int)), *fp = (int *)malloc(4 * nf * sizeof(int));
+    int *own = (int *)malloc(nf * sizeof(int)), *nb = (int *)malloc(nf * sizeof(int));
+    for (int pass = 0; pass < 2; pass++)         /* interior faces, then the boundary's */
+        for (int a = 0; a < 3; a++)
+            for (int k = 0; k < (a == 2 ? n : m); k++)
+                for (int j = 0; j < (a == 1 ? n : m); j++)
+                    for (int i = 0; i < (a == 0 ? n : m); i++) {
+                        int c[3] = { i, j, k }, s = c[a], inner = s > 0 && s < m;
+                        if (inner != (pass == 0)) continue;
+                        int lo[3] = { i, j, k }, hi[3] = { i, j, k };
+                        lo[a] = s - 1;           /* the cells on either side, along axis a */
+                        int cl = s > 0 ? lo[0] + m * (lo[1] + m * lo[2]) : -1;
+                        int ch = s < m ? hi[0] + m * (hi[1] + m * hi[2]) : -1;
+                        int u = (a + 1) % 3, v = (a + 2) % 3, q[4][3];
+                        for (int r = 0; r < 4; r++) {
+                            q[r][0] = i, q[r][1] = j, q[r][2] = k;
+                            q[r][u] += r == 1 || r == 2;
+                            q[r][v] += r >= 2;
+                        }
+                        off[at] = (int)(4 * at);
+                        for (int r = 0; r < 4; r++) fp[4 * at + (size_t)r] = q[r][0] + n * (q[r][1] + n * q[r][2]);
+                        own[at] = cl >= 0 ? cl : ch;
+                        nb[at] = cl >= 0 && ch >= 0 ? ch : -1;
+                        in += pass == 0;
+                        at++;
+                    }
+    off[at] = (int)(4 * at);
+    dvr_grid g[3] = { w->g[0], w->g[1], w->g[2] };
+    memset(&g[0], 0, sizeof g[0]);
+    g[0].kind = DVR_GRID_POLYHEDRAL;
+    g[0].type = DVR_TYPE_FLOAT32;
+    g[0].point_count = (size_t)n * n * n;
+    g[0].x = w->f[0], g[0].y = w->f[1], g[0].z = w->f[2], g[0].scalar = w->f[3];
+    g[0].cell_count = nc;
+    g[0].face_count = at;
+    g[0].internal_face_count = in;
+    g[0].face_offsets = off, g[0].face_points = fp, g[0].owner = own, g[0].neighbour = nb;
+    compare_views("polyhedra with two structured grids", g, 3, 3, 1);
+    float *per_cell = (float *)malloc(nc * sizeof(float));
+    for (size_t c = 0; c < nc; c++) per_cell[c] = (float)(1.5 - 1.1 * (double)(c / m % m) / m + 0.1 * cos((double)c));
+    g[0].scalar = per_cell;
+    g[0].scalar_on_cells = 1;
+    compare_views("polyhedra with cell scalars", g, 3, 2, 1);
+    free(per_cell);
+    free(off);
+    free(fp);
+    free(own);
+    free(nb);
+}
+
+/* The three grids of the world with two surfaces: a tilted sheet across them, half transparent,
+   and a small opaque square inside them (it ends the sight lines). */
+static void test_surfaces(const world *w)
+{
+    enum { S = 9 };
+    static float sp[3][S * S + 4];
+    static int tri[3 * (2 * (S - 1) * (S - 1) + 2)];
+    int nt = 0;
+    for (int v = 0; v < S * S; v++) {
+        double u = (double)(v % S) / (S - 1), s = (double)(v / S) / (S - 1);
+        sp[0][v] = (float)(-0.1 + 1.3 * u), sp[1][v] = (float)(0.0 + 1.2 * s);
+        sp[2][v] = (float)(0.35 + 0.3 * u + 0.1 * sin(3 * s));
+    }
+    for (int j = 0; j + 1 < S; j++)
+        for (int i = 0; i + 1 < S; i++) {
+            int a = i + S * j;
+            int t6[6] = { a, a + 1, a + 1 + S, a, a + 1 + S, a + S };
+            memcpy(tri + 3 * nt, t6, sizeof t6);
+            nt += 2;
+        }
+    const float sq[4][3] = { { 0.5f, 0.45f, 0.75f }, { 0.8f, 0.45f, 0.75f }, { 0.8f, 0.7f, 0.8f }, { 0.5f, 0.7f, 0.8f } };
+    for (int v = 0; v < 4; v++)
+        for (int a = 0; a < 3; a++) sp[a][S * S + v] = sq[v][a];
+    int t2[6] = { S * S, S * S + 1, S * S + 2, S * S, S * S + 2, S * S + 3 };
+    memcpy(tri + 3 * nt, t2, sizeof t2);
+    dvr_grid g[5] = { w->g[0], w->g[1], w->g[2] };
+    memset(&g[3], 0, 2 * sizeof g[3]);
+    g[3].kind = g[4].kind = DVR_GRID_SURFACE;
+    g[3].type = g[4].type = DVR_TYPE_FLOAT32;
+    g[3].point_count = g[4].point_count = S * S + 4;
+    g[3].x = g[4].x = sp[0], g[3].y = g[4].y = sp[1], g[3].z = g[4].z = sp[2];
+    g[3].triangle_count = (size_t)nt, g[3].triangles = tri;
+    g[4].triangle_count = 2, g[4].triangles = tri + 3 * nt;
+    const float c3[4] = { 0.9f, 0.85f, 0.2f, 0.5f }, c4[4] = { 0.2f, 0.9f, 0.9f, 1.0f };
+    memcpy(g[3].color, c3, sizeof c3);
+    memcpy(g[4].color, c4, sizeof c4);
+    compare_views("two surfaces among the three grids", g, 5, 3, 1);
+}
+
 static void test_bluntfin_blocks(void)
 {
     const char *dir = test_data_dir();
@@ -570,6 +668,8 @@ int main(int argc, char **argv)
     test_fail_stages(&w);
     test_reach();
     test_unstructured(&w);
+    test_polyhedral(&w);
+    test_surfaces(&w);
     test_bluntfin_blocks();
     test_post_vtk();
     world_free(&w);

@@ -276,15 +276,21 @@ static int64_t dvr_mpi__index(const void *a, dvr_index_type t, size_t i)
     return t == DVR_INDEX_INT64 ? ((const int64_t *)a)[i] : (int64_t)((const int32_t *)a)[i];
 }
 
+/* Whether grid g is made of points (unstructured, polyhedral, surface), not of a lattice. */
+static int dvr_mpi__pointed(const dvr_grid *g)
+{
+    return g->kind == DVR_GRID_UNSTRUCTURED || g->kind == DVR_GRID_POLYHEDRAL || g->kind == DVR_GRID_SURFACE;
+}
+
 static size_t dvr_mpi__vertices(const dvr_grid *g)
 {
-    return g->kind == DVR_GRID_UNSTRUCTURED ? g->point_count : (size_t)g->ni * g->nj * g->nk;
+    return dvr_mpi__pointed(g) ? g->point_count : (size_t)g->ni * g->nj * g->nk;
 }
 
 /* Vertex v of any grid (structured: v = i + ni*(j + nj*k)). */
 static void dvr_mpi__vertex(const dvr_grid *g, size_t v, double p[3])
 {
-    if (g->kind != DVR_GRID_UNSTRUCTURED) {
+    if (!dvr_mpi__pointed(g)) {
         size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
         dvr_mpi__point(g, v % ni, v / ni % nj, v / (ni * nj), p);
         return;
@@ -447,8 +453,10 @@ static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double *wn, con
 }
 
 /* A sub-block as it travels: this header, then x, y, z (rectilinear: the axes), the scalar, and the
-   IBLANK if any, each padded to 8 bytes. */
-typedef struct { int kind, type, ni, nj, nk, has_iblank; } dvr_mpi__head;
+   IBLANK if any, each padded to 8 bytes. A sub-mesh: its points' x, y, z, the scalar, then its
+   cells (unstructured: indices and types; polyhedral: face offsets, face points, owners,
+   neighbours; surface: triangles and the colour), indices as int32. */
+typedef struct { int kind, type, ni, nj, nk, has_iblank, n4, n5; } dvr_mpi__head;
 
 static size_t dvr_mpi__pad(size_t n) { return (n + 7) & ~(size_t)7; }
 
@@ -459,6 +467,12 @@ static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
         return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e)
                + dvr_mpi__pad((size_t)(h->has_iblank ? h->nj : h->ni) * e) + dvr_mpi__pad((size_t)h->nk * 4)
                + dvr_mpi__pad((size_t)h->nj);
+    if (h->kind == DVR_GRID_POLYHEDRAL)      /* ni points, nj cells, nk faces, n4 internal, n5 face points */
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(4 * (size_t)h->ni * e) + dvr_mpi__pad(((size_t)h->nk + 1) * 4)
+               + dvr_mpi__pad((size_t)h->n5 * 4) + dvr_mpi__pad((size_t)h->nk * 4) + dvr_mpi__pad((size_t)h->n4 * 4);
+    if (h->kind == DVR_GRID_SURFACE)         /* ni points, nj triangles */
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e) + dvr_mpi__pad(3 * (size_t)h->nj * 4)
+               + dvr_mpi__pad(4 * sizeof(float));
     size_t nv = (size_t)h->ni * h->nj * h->nk;
     size_t axes = h->kind == DVR_GRID_RECTILINEAR ? (size_t)(h->ni + h->nj + h->nk) : 3 * nv;
     return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(axes * e) + dvr_mpi__pad(nv * e)
@@ -468,7 +482,7 @@ static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
 /* Writes the sub-block of cells r (i0 j0 k0 i1 j1 k1) of grid g at out; returns its size. */
 static size_t dvr_mpi__pack(const dvr_grid *g, const int *r, unsigned char *out)
 {
-    dvr_mpi__head h = { g->kind, g->type, r[3] - r[0] + 2, r[4] - r[1] + 2, r[5] - r[2] + 2, g->iblank != NULL };
+    dvr_mpi__head h = { g->kind, g->type, r[3] - r[0] + 2, r[4] - r[1] + 2, r[5] - r[2] + 2, g->iblank != NULL, 0, 0 };
     size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, nv = (size_t)h.ni * h.nj * h.nk, at = 0;
     memcpy(out, &h, sizeof h);
     at += dvr_mpi__pad(sizeof h);
@@ -532,6 +546,35 @@ static void dvr_mpi__unpack(const unsigned char *in, dvr_grid *g)
         g->cell_types = in + at;
         return;
     }
+    if (h.kind == DVR_GRID_POLYHEDRAL || h.kind == DVR_GRID_SURFACE) {
+        size_t np = (size_t)h.ni;
+        g->kind = (dvr_grid_kind)h.kind;
+        g->type = (dvr_type)h.type;
+        g->point_count = np;
+        g->index_type = DVR_INDEX_INT32;
+        g->x = in + at, g->y = in + at + e * np, g->z = in + at + 2 * e * np;
+        at += dvr_mpi__pad(3 * np * e);
+        if (h.kind == DVR_GRID_SURFACE) {
+            g->triangle_count = (size_t)h.nj;
+            g->triangles = in + at;
+            at += dvr_mpi__pad(3 * (size_t)h.nj * 4);
+            memcpy(g->color, in + at, sizeof g->color);
+            return;
+        }
+        g->scalar = in + at;
+        at += dvr_mpi__pad(np * e);
+        g->cell_count = (size_t)h.nj;
+        g->face_count = (size_t)h.nk;
+        g->internal_face_count = (size_t)h.n4;
+        g->face_offsets = in + at;
+        at += dvr_mpi__pad(((size_t)h.nk + 1) * 4);
+        g->face_points = in + at;
+        at += dvr_mpi__pad((size_t)h.n5 * 4);
+        g->owner = in + at;
+        at += dvr_mpi__pad((size_t)h.nk * 4);
+        g->neighbour = in + at;
+        return;
+    }
     g->kind = (dvr_grid_kind)h.kind;
     g->type = (dvr_type)h.type;
     g->ni = h.ni, g->nj = h.nj, g->nk = h.nk;
@@ -587,6 +630,9 @@ static int dvr_mpi__hole(const dvr_grid *G, int i, int j, int k)
             return 1;
     return 0;
 }
+
+static double *dvr_mpi__poly_boxes(const dvr_grid *g);
+static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3]);
 
 /* Widens ext[rank] (6 doubles: -lo, hi) by the closed box [lo, hi] for every leaf box it touches. */
 static void dvr_mpi__extend(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double *ext)
@@ -651,18 +697,25 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
         MPI_Exscan(&count, &base, 1, MPI_INT, MPI_SUM, ms->comm);
         if (ms->rank == 0) base = 0;
         for (size_t i = 0; i < n * (size_t)P * 6; i++) ext[i] = -HUGE_VAL;
-        for (size_t g = 0; g < n; g++) {         /* the bounds of each grid's cells that touch each box */
-            const dvr_grid *G = &grids[g];
-            size_t cells = G->kind == DVR_GRID_UNSTRUCTURED ? G->cell_count
-                         : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1), at = 0;
-            for (size_t c = 0; c < cells; c++) {
-                size_t ci = (size_t)(G->ni - 1), cj = (size_t)(G->nj - 1);
-                int ok = G->kind == DVR_GRID_UNSTRUCTURED ? dvr_mpi__ucell_box(G, c, &at, lo, hi)
+        for (size_t g = 0; r == DVR_OK && g < n; g++) {   /* the bounds of each grid's cells that touch */
+            const dvr_grid *G = &grids[g];                 /* each box (a surface holds no point) */
+            if (G->kind == DVR_GRID_SURFACE) continue;
+            int pointed = dvr_mpi__pointed(G);
+            size_t cells = pointed ? G->cell_count : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1);
+            size_t at = 0, ci = (size_t)(G->ni - 1), cj = (size_t)(G->nj - 1);
+            double *pb = G->kind == DVR_GRID_POLYHEDRAL ? dvr_mpi__poly_boxes(G) : NULL;
+            if (G->kind == DVR_GRID_POLYHEDRAL && !pb) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+            for (size_t c = 0; r == DVR_OK && c < cells; c++) {
+                int ok = pointed ? dvr_mpi__elem_box(G, c, &at, pb, lo, hi)
                        : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi)
                          && !dvr_mpi__hole(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)));
                 if (ok) dvr_mpi__extend(ms, 0, lo, hi, ext + 6 * (size_t)P * g);
             }
+            free(pb);
         }
+        r = dvr_mpi__agree(ms->comm, r, "migrate", err);
+    }
+    if (r == DVR_OK) {
         for (int i = 0; i < 6 * P; i++) {        /* per rank and side, the farthest: which grid */
             mine[i].v = -HUGE_VAL, mine[i].g = -1;
             for (size_t g = 0; g < n; g++)
@@ -730,32 +783,205 @@ static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double *wn
     dvr_mpi__touch_mask(ms, nd->right, wn, lo, hi, mask, stride);
 }
 
-/* Per rank and cell of an unstructured grid, whether the cell goes there (P x cell_count bytes). */
+/* The elements of a grid made of points: its cells, or a surface's triangles. */
+static size_t dvr_mpi__elems(const dvr_grid *g)
+{
+    return g->kind == DVR_GRID_SURFACE ? g->triangle_count : g->cell_count;
+}
+
+static size_t dvr_mpi__ix(const dvr_grid *g, const void *a, size_t i)
+{
+    return (size_t)dvr_mpi__index(a, g->index_type, i);
+}
+
+/* A polyhedral grid's cell bounding boxes from their faces' points (6 doubles a cell, lo then hi;
+   NaN where a point is not finite, so that the cell meets nothing): a new array, NULL if out of
+   memory. */
+static double *dvr_mpi__poly_boxes(const dvr_grid *g)
+{
+    double *b = (double *)malloc((g->cell_count + 1) * 6 * sizeof(double));
+    for (size_t c = 0; b && c < g->cell_count; c++)
+        for (int a = 0; a < 3; a++) b[6 * c + (size_t)a] = HUGE_VAL, b[6 * c + 3 + (size_t)a] = -HUGE_VAL;
+    for (size_t f = 0; b && f < g->face_count; f++) {
+        size_t cell[2] = { dvr_mpi__ix(g, g->owner, f), f < g->internal_face_count ? dvr_mpi__ix(g, g->neighbour, f)
+                                                                                   : (size_t)-1 };
+        for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++) {
+            double p[3];
+            dvr_mpi__vertex(g, dvr_mpi__ix(g, g->face_points, k), p);
+            for (int s = 0; s < 2 && cell[s] != (size_t)-1; s++)
+                for (int a = 0; a < 3; a++) {
+                    double *lo = b + 6 * cell[s] + a, *hi = lo + 3;
+                    if (!isfinite(p[a])) *lo = *hi = NAN;
+                    if (p[a] < *lo) *lo = p[a];
+                    if (p[a] > *hi) *hi = p[a];
+                }
+        }
+    }
+    return b;
+}
+
+/* The bounding box of element c of a grid made of points (unstructured: its first index at *at,
+   advanced; polyhedral: from pb, dvr_mpi__poly_boxes); 0 if it is not drawn on one node (a point
+   not finite, a cell's own value not finite). */
+static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3])
+{
+    int ok = 1;
+    if (g->kind == DVR_GRID_UNSTRUCTURED) ok = dvr_mpi__ucell_box(g, c, at, lo, hi);
+    else if (g->kind == DVR_GRID_POLYHEDRAL) {
+        memcpy(lo, pb + 6 * c, 3 * sizeof(double));
+        memcpy(hi, pb + 6 * c + 3, 3 * sizeof(double));
+        for (int a = 0; a < 3; a++) ok &= lo[a] <= hi[a];
+    } else
+        for (int k = 0; k < 3; k++) {
+            double p[3];
+            dvr_mpi__vertex(g, dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k), p);
+            for (int a = 0; a < 3; a++) {
+                ok &= isfinite(p[a]) != 0;
+                if (k == 0 || p[a] < lo[a]) lo[a] = p[a];
+                if (k == 0 || p[a] > hi[a]) hi[a] = p[a];
+            }
+        }
+    if (ok && g->kind != DVR_GRID_SURFACE && g->scalar_on_cells && !isfinite(dvr_mpi__real(g->scalar, g->type, c)))
+        ok = 0;
+    return ok;
+}
+
+/* Per rank and element of a grid made of points, whether it goes there (P x elements bytes). */
 static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g, const double *wn)
 {
-    size_t nc = g->cell_count, at = 0;
+    size_t nc = dvr_mpi__elems(g), at = 0;
     unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
+    double *pb = g->kind == DVR_GRID_POLYHEDRAL ? dvr_mpi__poly_boxes(g) : NULL;
+    if (g->kind == DVR_GRID_POLYHEDRAL && !pb) {
+        free(m);
+        return NULL;
+    }
     for (size_t c = 0; m && c < nc; c++) {
         double lo[3], hi[3];
-        int ok = dvr_mpi__ucell_box(g, c, &at, lo, hi);  /* a cell without a finite value is left out, */
-        if (ok && g->scalar_on_cells && !isfinite(dvr_mpi__real(g->scalar, g->type, c))) ok = 0;   /* as on one node */
-        if (ok) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
+        if (dvr_mpi__elem_box(g, c, &at, pb, lo, hi)) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
     }
+    free(pb);
     return m;
 }
 
+/* The points of grid g's elements marked in m: used[v] = 1 (point_count bytes). */
+static void dvr_mpi__used(const dvr_grid *g, const unsigned char *m, unsigned char *used)
+{
+    size_t at = 0, pts[8];
+    memset(used, 0, g->point_count);
+    if (g->kind == DVR_GRID_UNSTRUCTURED)
+        for (size_t c = 0; c < g->cell_count; c++) {
+            int k = dvr_mpi__cell(g, c, &at, pts);
+            while (m[c] && k-- > 0) used[pts[k]] = 1;
+        }
+    else if (g->kind == DVR_GRID_SURFACE)
+        for (size_t c = 0; c < g->triangle_count; c++)
+            for (int k = 0; m[c] && k < 3; k++) used[dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k)] = 1;
+    else
+        for (size_t f = 0; f < g->face_count; f++) {
+            if (!m[dvr_mpi__ix(g, g->owner, f)] && !(f < g->internal_face_count && m[dvr_mpi__ix(g, g->neighbour, f)]))
+                continue;
+            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+                used[dvr_mpi__ix(g, g->face_points, k)] = 1;
+        }
+}
+
+/* The cells of polyhedral grid g marked in m as a block (points numbered in their order; faces
+   between two cells that travel first, in their order, then the others, each owned by its cell
+   that travels; the first point of each face kept, so it is fanned as on one node): its header
+   (map: point_count ints, cmap: cell_count ints, used: point_count bytes, scratch), and, if out,
+   the block. */
+static dvr_mpi__head dvr_mpi__polypack(const dvr_grid *g, const unsigned char *m, int *map, int *cmap,
+                                       unsigned char *used, unsigned char *out)
+{
+    dvr_mpi__head h = { DVR_GRID_POLYHEDRAL, g->type, 0, 0, 0, 0, 0, 0 };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    dvr_mpi__used(g, m, used);
+    for (size_t v = 0; v < g->point_count; v++) map[v] = used[v] ? h.ni++ : -1;
+    for (size_t c = 0; c < g->cell_count; c++) cmap[c] = m[c] ? h.nj++ : -1;
+    for (int pass = 0; pass < 2; pass++)         /* the faces between two of them, then the others */
+        for (size_t f = 0; f < g->face_count; f++) {
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)], nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
+            h.nk++;
+            h.n4 += pass == 0;
+            h.n5 += (int)(dvr_mpi__ix(g, g->face_offsets, f + 1) - dvr_mpi__ix(g, g->face_offsets, f));
+        }
+    if (!out) return h;
+    memcpy(out, &h, sizeof h);
+    unsigned char *xyz = out + dvr_mpi__pad(sizeof h), *sc = xyz + dvr_mpi__pad(3 * (size_t)h.ni * e);
+    int32_t *off = (int32_t *)(void *)(sc + dvr_mpi__pad((size_t)h.ni * e));
+    int32_t *fp = (int32_t *)(void *)((unsigned char *)off + dvr_mpi__pad(((size_t)h.nk + 1) * 4));
+    int32_t *own = (int32_t *)(void *)((unsigned char *)fp + dvr_mpi__pad((size_t)h.n5 * 4));
+    int32_t *nbr = (int32_t *)(void *)((unsigned char *)own + dvr_mpi__pad((size_t)h.nk * 4));
+    const void *ax[3] = { g->x, g->y, g->z };
+    for (size_t v = 0; v < g->point_count; v++) {
+        if (map[v] < 0) continue;
+        for (int a = 0; a < 3; a++)
+            memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
+        memcpy(sc + e * (size_t)map[v], (const unsigned char *)g->scalar + e * v, e);
+    }
+    int nf = 0, np = 0;
+    off[0] = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t f = 0; f < g->face_count; f++) {
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)], nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
+            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+                fp[np++] = map[dvr_mpi__ix(g, g->face_points, k)];
+            own[nf] = o >= 0 ? o : nb;
+            if (pass == 0) nbr[nf] = nb;
+            off[++nf] = np;
+        }
+    return h;
+}
+
+/* The triangles of surface g marked in m as a block (points numbered in their order): its header
+   (used: point_count bytes, map: point_count ints, scratch), and, if out, the block. */
+static dvr_mpi__head dvr_mpi__surfpack(const dvr_grid *g, const unsigned char *m, int *map, unsigned char *used,
+                                       unsigned char *out)
+{
+    dvr_mpi__head h = { DVR_GRID_SURFACE, g->type, 0, 0, 0, 0, 0, 0 };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    dvr_mpi__used(g, m, used);
+    for (size_t v = 0; v < g->point_count; v++) map[v] = used[v] ? h.ni++ : -1;
+    for (size_t c = 0; c < g->triangle_count; c++) h.nj += m[c] != 0;
+    if (!out) return h;
+    memcpy(out, &h, sizeof h);
+    unsigned char *xyz = out + dvr_mpi__pad(sizeof h);
+    int32_t *tri = (int32_t *)(void *)(xyz + dvr_mpi__pad(3 * (size_t)h.ni * e));
+    const void *ax[3] = { g->x, g->y, g->z };
+    for (size_t v = 0; v < g->point_count; v++)
+        for (int a = 0; map[v] >= 0 && a < 3; a++)
+            memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
+    for (size_t c = 0; c < g->triangle_count; c++)
+        for (int k = 0; m[c] && k < 3; k++) *tri++ = map[dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k)];
+    memcpy((unsigned char *)tri + (dvr_mpi__pad(3 * (size_t)h.nj * 4) - 3 * (size_t)h.nj * 4), g->color, sizeof g->color);
+    return h;
+}
+
 /* Per-cell scalars as the points carry them on one node (dvr.h: the mean of the finite values of
-   the cells that use a point; NaN where there are none), in g's type: a new array, NULL if out of
+   the cells that use a point, polyhedral: of the cells on either side of each face around it, once
+   per face; NaN where there are none), in g's type: a new array, NULL if out of
    memory. A sub-mesh does not hold every cell around its points, so its blocks carry these. */
 static void *dvr_mpi__point_means(const dvr_grid *g, const void *scalar)
 {
     size_t np = g->point_count, e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
     double *sum = (double *)calloc(2 * np + 1, sizeof(double)), *cnt = sum + np;
     void *out = malloc(np * e + 1);
-    for (size_t c = 0; sum && out && c < g->cell_count; c++) {
+    for (size_t c = 0; g->kind == DVR_GRID_UNSTRUCTURED && sum && out && c < g->cell_count; c++) {
         int n = dvr_mpi__cell(g, c, &at, pts);
         double s = dvr_mpi__real(scalar, g->type, c);
         for (int k = 0; isfinite(s) && k < n; k++) sum[pts[k]] += s, cnt[pts[k]] += 1;
+    }
+    for (size_t f = 0; g->kind == DVR_GRID_POLYHEDRAL && sum && out && f < g->face_count; f++) {
+        size_t cell[2] = { dvr_mpi__ix(g, g->owner, f), f < g->internal_face_count ? dvr_mpi__ix(g, g->neighbour, f)
+                                                                                   : (size_t)-1 };
+        for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++) {   /* once per face and side */
+            double s = dvr_mpi__real(scalar, g->type, cell[side]);
+            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); isfinite(s) && k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+                sum[dvr_mpi__ix(g, g->face_points, k)] += s, cnt[dvr_mpi__ix(g, g->face_points, k)] += 1;
+        }
     }
     for (size_t v = 0; sum && out && v < np; v++) {
         double m = cnt[v] > 0 ? sum[v] / cnt[v] : NAN;
@@ -771,7 +997,7 @@ static void *dvr_mpi__point_means(const dvr_grid *g, const void *scalar)
    point_count ints, scratch), and, if out, the block itself. */
 static dvr_mpi__head dvr_mpi__upack(const dvr_grid *g, const unsigned char *m, int *map, unsigned char *out)
 {
-    dvr_mpi__head h = { DVR_GRID_UNSTRUCTURED, g->type, 0, 0, 0, g->scalar_on_cells != 0 };
+    dvr_mpi__head h = { DVR_GRID_UNSTRUCTURED, g->type, 0, 0, 0, g->scalar_on_cells != 0, 0, 0 };
     size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
     for (size_t v = 0; v < g->point_count; v++) map[v] = -1;
     for (size_t c = 0; c < g->cell_count; c++) {
@@ -808,6 +1034,16 @@ static dvr_mpi__head dvr_mpi__upack(const dvr_grid *g, const unsigned char *m, i
     return h;
 }
 
+/* The elements of a grid made of points marked in m as a block (dvr_mpi__upack, _polypack,
+   _surfpack; map: point_count ints, cmap: cell_count ints, used: point_count bytes). */
+static dvr_mpi__head dvr_mpi__ppack(const dvr_grid *g, const unsigned char *m, int *map, int *cmap,
+                                    unsigned char *used, unsigned char *out)
+{
+    if (g->kind == DVR_GRID_POLYHEDRAL) return dvr_mpi__polypack(g, m, map, cmap, used, out);
+    if (g->kind == DVR_GRID_SURFACE) return dvr_mpi__surfpack(g, m, map, used, out);
+    return dvr_mpi__upack(g, m, map, out);
+}
+
 /* Every local grid's sub-blocks to the ranks whose boxes they touch; the received ones become this
    rank's grids. */
 static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
@@ -823,27 +1059,32 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     if (ms->local && n) memcpy(ms->local, grids, n * sizeof(dvr_grid));
     ms->local_count = n;
     ms->mask = (unsigned char **)calloc(n + 1, sizeof *ms->mask);
-    size_t most = 0;                             /* the largest unstructured grid's points */
-    for (size_t g = 0; ms->mask && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
-    int *map = (int *)malloc((most + 1) * sizeof(int));
+    size_t most = 0, cells = 0;                  /* the most points of a grid made of points, cells of a */
+    for (size_t g = 0; g < n; g++) {             /* polyhedral grid */
+        if (dvr_mpi__pointed(&grids[g]) && grids[g].point_count > most) most = grids[g].point_count;
+        if (grids[g].kind == DVR_GRID_POLYHEDRAL && grids[g].cell_count > cells) cells = grids[g].cell_count;
+    }
+    int *map = (int *)malloc((most + cells + 1) * sizeof(int));
+    unsigned char *used = (unsigned char *)malloc(most + 1);
     dvr_grid *travel = (dvr_grid *)malloc((n + 1) * sizeof(dvr_grid));  /* as they travel: cell scalars */
     if (travel && n) memcpy(travel, grids, n * sizeof(dvr_grid));           /* as point means */
-    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map && travel
+    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map && used && travel
              && !dvr_mpi__inject(ms->rank, "migrate");
     for (size_t g = 0; ok && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].scalar_on_cells) {
+        if (dvr_mpi__pointed(&grids[g]) && grids[g].kind != DVR_GRID_SURFACE && grids[g].scalar_on_cells) {
             travel[g].scalar_on_cells = 0;
             ok = (travel[g].scalar = dvr_mpi__point_means(&grids[g], grids[g].scalar)) != NULL;
         }
     for (size_t g = 0; ok && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g], ms->wide + 6 * (size_t)(2 * P - 1) * g)) != NULL;
+        if (dvr_mpi__pointed(&grids[g]))
+            ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g], ms->wide + 6 * (size_t)(2 * P - 1) * g)) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++)
         for (int q = 0; q < P; q++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
-                dvr_mpi__head h = dvr_mpi__upack(&travel[g], ms->mask[g] + (size_t)q * grids[g].cell_count, map, NULL);
+                dvr_mpi__head h = dvr_mpi__ppack(&travel[g], ms->mask[g] + (size_t)q * dvr_mpi__elems(&grids[g]), map,
+                                                 map + most, used, NULL);
                 if (h.nj) bytes[q] += dvr_mpi__block_bytes(&h);
                 if (q == ms->rank) ms->stats.cells_kept += (uint64_t)h.nj;
                 else ms->stats.cells_sent += (uint64_t)h.nj;
@@ -851,7 +1092,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
             }
             if (c[0] > c[3]) continue;
             dvr_mpi__head h = { grids[g].kind, grids[g].type, c[3] - c[0] + 2, c[4] - c[1] + 2, c[5] - c[2] + 2,
-                                grids[g].iblank != NULL };
+                                grids[g].iblank != NULL, 0, 0 };
             bytes[q] += dvr_mpi__block_bytes(&h);
             uint64_t cells = (uint64_t)(c[3] - c[0] + 1) * (uint64_t)(c[4] - c[1] + 1) * (uint64_t)(c[5] - c[2] + 1);
             if (q == ms->rank) ms->stats.cells_kept += cells;
@@ -870,10 +1111,10 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         for (size_t g = 0; g < n; g++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
-                const unsigned char *m = ms->mask[g] + (size_t)q * grids[g].cell_count;
-                dvr_mpi__head h = dvr_mpi__upack(&travel[g], m, map, NULL);
+                const unsigned char *m = ms->mask[g] + (size_t)q * dvr_mpi__elems(&grids[g]);
+                dvr_mpi__head h = dvr_mpi__ppack(&travel[g], m, map, map + most, used, NULL);
                 if (!h.nj) continue;
-                dvr_mpi__upack(&travel[g], m, map, send + at);
+                dvr_mpi__ppack(&travel[g], m, map, map + most, used, send + at);
                 at += dvr_mpi__block_bytes(&h);
             } else if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
         }
@@ -914,6 +1155,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     free(bytes);
     free(send);
     free(map);
+    free(used);
     for (size_t g = 0; travel && g < n; g++)
         if (travel[g].scalar != grids[g].scalar) free((void *)(uintptr_t)travel[g].scalar);
     free(travel);
@@ -942,11 +1184,6 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     dvr_result r = DVR_OK;
     if (!out) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: out is NULL");
     else *out = NULL;
-    for (size_t g = 0; r == DVR_OK && g < grid_count; g++)
-        if (grids[g].kind != DVR_GRID_CURVILINEAR && grids[g].kind != DVR_GRID_RECTILINEAR
-            && grids[g].kind != DVR_GRID_UNSTRUCTURED)
-            r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: only curvilinear, rectilinear and unstructured "
-                              "grids are distributed in this version");
     if (r == DVR_OK && grid_count && !grids) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: grids is NULL");
     if (r == DVR_OK && grid_count) {         /* each grid checked as dvr_scene_create checks it */
         dvr_scene_desc d;
@@ -1010,27 +1247,16 @@ static size_t dvr_mpi__pack_scalars(const dvr_grid *g, const void *scalar, const
     return at;
 }
 
-/* The scalars of the cells of unstructured grid g marked in m, as their block holds them (per cell,
-   or per point in the order of the points' indices, as dvr_mpi__upack numbers them), at out unless
-   NULL; returns their bytes. used: point_count bytes of scratch. */
+/* The point scalars of grid g's elements marked in m, as their block holds them (in the order of
+   the points' indices, as dvr_mpi__ppack numbers them), at out unless NULL; returns their bytes
+   (none for a surface). used: point_count bytes of scratch. */
 static size_t dvr_mpi__upack_scalars(const dvr_grid *g, const void *scalar, const unsigned char *m,
                                      unsigned char *used, unsigned char *out)
 {
-    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, n = 0, at = 0, pts[8];
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, n = 0;
     const unsigned char *s = (const unsigned char *)scalar;
-    if (g->scalar_on_cells) {
-        for (size_t c = 0; c < g->cell_count; c++)
-            if (m[c]) {
-                if (out) memcpy(out + e * n, s + e * c, e);
-                n++;
-            }
-        return n * e;
-    }
-    memset(used, 0, g->point_count);
-    for (size_t c = 0; c < g->cell_count; c++) {
-        int k = dvr_mpi__cell(g, c, &at, pts);
-        while (m[c] && k-- > 0) used[pts[k]] = 1;
-    }
+    if (g->kind == DVR_GRID_SURFACE) return 0;
+    dvr_mpi__used(g, m, used);
     for (size_t v = 0; v < g->point_count; v++)
         if (used[v]) {
             if (out) memcpy(out + e * n, s + e * v, e);
@@ -1048,7 +1274,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
     int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));
     size_t total = 0, in = 0, most = 0;
     for (size_t g = 0; g < ms->local_count; g++)
-        if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED && ms->local[g].point_count > most) most = ms->local[g].point_count;
+        if (dvr_mpi__pointed(&ms->local[g]) && ms->local[g].point_count > most) most = ms->local[g].point_count;
     unsigned char *used = (unsigned char *)malloc(most + 1);
     void **means = (void **)calloc(ms->local_count + 1, sizeof(void *));
     dvr_result r = scount && rcount && soff && roff && used && means && !dvr_mpi__inject(ms->rank, "update") ? DVR_OK
@@ -1060,7 +1286,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
             dvr_grid G = ms->local[g];
             G.scalar_on_cells = 0;               /* cell scalars travel as point means */
             if (ms->mask[g])
-                b += dvr_mpi__upack_scalars(&G, G.scalar, ms->mask[g] + (size_t)q * G.cell_count, used, NULL);
+                b += dvr_mpi__upack_scalars(&G, G.scalar, ms->mask[g] + (size_t)q * dvr_mpi__elems(&G), used, NULL);
             else if (c[0] <= c[3])
                 b += (size_t)(c[3] - c[0] + 2) * (size_t)(c[4] - c[1] + 2) * (size_t)(c[5] - c[2] + 2)
                      * (ms->local[g].type == DVR_TYPE_FLOAT64 ? 8 : 4);
@@ -1076,16 +1302,16 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
             const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
             const void *sc = scalars && scalars[g] ? scalars[g] : ms->local[g].scalar;
             dvr_grid G = ms->local[g];
-            if (ms->mask[g] && G.scalar_on_cells) {            /* as they travelled: point means */
+            if (ms->mask[g] && G.kind != DVR_GRID_SURFACE && G.scalar_on_cells) {   /* as they travelled: */
                 if (q == 0 && !(means[g] = dvr_mpi__point_means(&G, sc))) {
                     r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
                     break;
                 }
-                G.scalar_on_cells = 0;
+                G.scalar_on_cells = 0;           /* point means */
                 sc = means[g];
             }
             if (ms->mask[g])
-                at += dvr_mpi__upack_scalars(&G, sc, ms->mask[g] + (size_t)q * G.cell_count, used, send + at);
+                at += dvr_mpi__upack_scalars(&G, sc, ms->mask[g] + (size_t)q * dvr_mpi__elems(&G), used, send + at);
             else if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
         }
     }
@@ -1101,11 +1327,11 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         size_t at = 0;                           /* the blocks arrive in the order they first did */
         for (size_t i = 0; i < ms->grid_count; i++) {
             const dvr_grid *g = &ms->grids[i];
-            size_t b = (g->kind != DVR_GRID_UNSTRUCTURED ? (size_t)g->ni * g->nj * g->nk
-                        : g->scalar_on_cells ? g->cell_count : g->point_count) * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
-            memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
+            size_t b = (!dvr_mpi__pointed(g) ? (size_t)g->ni * g->nj * g->nk : g->kind == DVR_GRID_SURFACE ? 0
+                        : g->point_count) * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
+            if (b) memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
             at += b;
-            if (r == DVR_OK) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
+            if (r == DVR_OK && g->kind != DVR_GRID_SURFACE) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
         }
         ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
         ms->stats.bytes_received = in - (size_t)rcount[ms->rank];
