@@ -67,10 +67,19 @@
        with DVR_MPI_TEST_HOOKS (tests only), DVR_MPI_TEST_FAIL="stage rank" in the environment
        makes that rank's allocations at that stage fail.
 
+   GRIDS MADE OF POINTS
+       Unstructured and polyhedral cells travel with their points, numbered in their order (so a
+       quadrilateral face is split, and a polygonal face fanned, as on one node); a polyhedral
+       sub-mesh lists the faces between two of its cells first, then the others, each owned by its
+       cell that travels. Per-cell scalars travel as the point values one node derives from them
+       (the means of dvr.h), since a sub-mesh lacks cells around its points; a cell whose value is
+       not finite, which one node leaves out, stays home (and a time step keeps the cells chosen
+       at creation). A surface's triangles go where cells would (no grid's value is taken there),
+       with its colour; it has no scalars to update.
+
    LIMITS OF THIS VERSION
-       Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
-       DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview. */
+       No preview (DVR_ERROR_UNSUPPORTED); the distributed image needs 4 x width x height floats
+       under 2^31. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
 
@@ -132,7 +141,8 @@ DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_des
 /* Collective, a scalar-only time step: each rank's grids take new scalars (scalars[g] for its grid
    g, same layout; NULL, or a NULL entry: the same array as at creation, new contents). Only the
    scalars of the sub-blocks travel (stats->bytes_sent: this step's), each rank's scene is updated
-   in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene. */
+   in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene.
+   Every kind of grid (a surface's entry is ignored). */
 DVR_MPI_API dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *scene, const void *const *scalars,
                                               dvr_mpi_stats *stats, dvr_error *err);
 
@@ -686,7 +696,8 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
     int P = ms->size, N = 2 * P - 1, base = 0, count = (int)n;
     typedef struct { double v; int g; } dvr_mpi__far;   /* as MPI_DOUBLE_INT */
     double *ext = (double *)malloc((n * (size_t)P + 1) * 6 * sizeof(double)), lo[3], hi[3];
-    double *w = (double *)malloc((size_t)P * 6 * sizeof(double)), *second = (double *)malloc((size_t)P * 6 * sizeof(double));
+    double *w = (double *)malloc((size_t)P * 6 * sizeof(double));
+    double *second = (double *)malloc((size_t)P * 6 * sizeof(double));
     dvr_mpi__far *mine = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *mine);
     dvr_mpi__far *best = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *best);
     ms->wide = (double *)malloc((n * (size_t)N + 1) * 6 * sizeof(double));
@@ -704,7 +715,8 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
             size_t cells = pointed ? G->cell_count : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1);
             size_t at = 0, ci = (size_t)(G->ni - 1), cj = (size_t)(G->nj - 1);
             double *pb = G->kind == DVR_GRID_POLYHEDRAL ? dvr_mpi__poly_boxes(G) : NULL;
-            if (G->kind == DVR_GRID_POLYHEDRAL && !pb) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+            if (G->kind == DVR_GRID_POLYHEDRAL && !pb)
+                r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
             for (size_t c = 0; r == DVR_OK && c < cells; c++) {
                 int ok = pointed ? dvr_mpi__elem_box(G, c, &at, pb, lo, hi)
                        : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi)
@@ -718,14 +730,18 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
     if (r == DVR_OK) {
         for (int i = 0; i < 6 * P; i++) {        /* per rank and side, the farthest: which grid */
             mine[i].v = -HUGE_VAL, mine[i].g = -1;
-            for (size_t g = 0; g < n; g++)
-                if (ext[6 * (size_t)P * g + (size_t)i] > mine[i].v) mine[i].v = ext[6 * (size_t)P * g + (size_t)i], mine[i].g = base + (int)g;
+            for (size_t g = 0; g < n; g++) {
+                double x = ext[6 * (size_t)P * g + (size_t)i];
+                if (x > mine[i].v) mine[i].v = x, mine[i].g = base + (int)g;
+            }
         }
         MPI_Allreduce(mine, best, 6 * P, MPI_DOUBLE_INT, MPI_MAXLOC, ms->comm);
         for (int i = 0; i < 6 * P; i++) {        /* and the farthest of the other grids */
             w[i] = -HUGE_VAL;
-            for (size_t g = 0; g < n; g++)
-                if (base + (int)g != best[i].g && ext[6 * (size_t)P * g + (size_t)i] > w[i]) w[i] = ext[6 * (size_t)P * g + (size_t)i];
+            for (size_t g = 0; g < n; g++) {
+                double x = ext[6 * (size_t)P * g + (size_t)i];
+                if (base + (int)g != best[i].g && x > w[i]) w[i] = x;
+            }
         }
         MPI_Allreduce(w, second, 6 * P, MPI_DOUBLE, MPI_MAX, ms->comm);
         for (size_t g = 0; g < n; g++) {         /* W(g, q): q's box and the other grids' cells */
@@ -901,7 +917,8 @@ static dvr_mpi__head dvr_mpi__polypack(const dvr_grid *g, const unsigned char *m
     for (size_t c = 0; c < g->cell_count; c++) cmap[c] = m[c] ? h.nj++ : -1;
     for (int pass = 0; pass < 2; pass++)         /* the faces between two of them, then the others */
         for (size_t f = 0; f < g->face_count; f++) {
-            int o = cmap[dvr_mpi__ix(g, g->owner, f)], nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)];
+            int nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
             if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
             h.nk++;
             h.n4 += pass == 0;
@@ -925,7 +942,8 @@ static dvr_mpi__head dvr_mpi__polypack(const dvr_grid *g, const unsigned char *m
     off[0] = 0;
     for (int pass = 0; pass < 2; pass++)
         for (size_t f = 0; f < g->face_count; f++) {
-            int o = cmap[dvr_mpi__ix(g, g->owner, f)], nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)];
+            int nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
             if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
             for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
                 fp[np++] = map[dvr_mpi__ix(g, g->face_points, k)];
@@ -956,7 +974,8 @@ static dvr_mpi__head dvr_mpi__surfpack(const dvr_grid *g, const unsigned char *m
             memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
     for (size_t c = 0; c < g->triangle_count; c++)
         for (int k = 0; m[c] && k < 3; k++) *tri++ = map[dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k)];
-    memcpy((unsigned char *)tri + (dvr_mpi__pad(3 * (size_t)h.nj * 4) - 3 * (size_t)h.nj * 4), g->color, sizeof g->color);
+    unsigned char *colour = (unsigned char *)tri + (dvr_mpi__pad(3 * (size_t)h.nj * 4) - 3 * (size_t)h.nj * 4);
+    memcpy(colour, g->color, sizeof g->color);
     return h;
 }
 
@@ -979,7 +998,8 @@ static void *dvr_mpi__point_means(const dvr_grid *g, const void *scalar)
                                                                                    : (size_t)-1 };
         for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++) {   /* once per face and side */
             double s = dvr_mpi__real(scalar, g->type, cell[side]);
-            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); isfinite(s) && k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+            size_t k0 = dvr_mpi__ix(g, g->face_offsets, f), k1 = dvr_mpi__ix(g, g->face_offsets, f + 1);
+            for (size_t k = k0; isfinite(s) && k < k1; k++)
                 sum[dvr_mpi__ix(g, g->face_points, k)] += s, cnt[dvr_mpi__ix(g, g->face_points, k)] += 1;
         }
     }
@@ -1649,7 +1669,8 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
     while ((1 << depth) < P) depth++;
     if (r == DVR_OK && 4LL * W * H + 4 > INT32_MAX)
         r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image of over 2^31 floats is not composited in this version");
-    int *first = (int *)malloc((size_t)nodes * 3 * sizeof(int)), *pool = (int *)malloc((size_t)P * 2 * (size_t)(depth + 2) * sizeof(int));
+    int *first = (int *)malloc((size_t)nodes * 3 * sizeof(int));
+    int *pool = (int *)malloc((size_t)P * 2 * (size_t)(depth + 2) * sizeof(int));
     int *path = (int *)malloc((size_t)(depth + 2) * sizeof(int));
     MPI_Request *req = (MPI_Request *)malloc((size_t)P * sizeof(MPI_Request));
     float *sbuf = NULL, *rbuf = NULL;
@@ -1667,7 +1688,8 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
         for (int l = 0; l < len; l++) {          /* the largest messages on my way up */
             const dvr_mpi__node *nd = &ms->nodes[path[l]];
             int c = me < first[nd->right] ? nd->left : nd->right, other = c == nd->left ? nd->right : nd->left;
-            const int *old = pool + off[c] + 2 * (me - first[c]), *now = pool + off[path[l]] + 2 * (me - first[path[l]]);
+            const int *old = pool + off[c] + 2 * (me - first[c]);
+            const int *now = pool + off[path[l]] + 2 * (me - first[path[l]]);
             long long s = 4LL * W * (old[1] - old[0]) + 4LL * count[other], t = 4LL * W * (now[1] - now[0]) + 4;
             if (s > scap) scap = s;
             if (t > rcap) rcap = t;
@@ -1727,9 +1749,11 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
             sent += (size_t)k * sizeof(float);
         } else {
             for (int y = 0; y < H; y++)          /* the rows the others hold, then theirs */
-                if (y < fin[2 * me] || y >= fin[2 * me + 1]) memset(mine + 4 * (size_t)y * (size_t)W, 0, 4 * (size_t)W * sizeof(float));
+                if (y < fin[2 * me] || y >= fin[2 * me + 1])
+                    memset(mine + 4 * (size_t)y * (size_t)W, 0, 4 * (size_t)W * sizeof(float));
             for (int q = 0; q < P; q++)
-                if (q != me && fin[2 * q] < fin[2 * q + 1]) dvr_mpi__take_rect(ms->comm, q, rbuf, (int)rcap, mine, W, 0, b);
+                if (q != me && fin[2 * q] < fin[2 * q + 1])
+                    dvr_mpi__take_rect(ms->comm, q, rbuf, (int)rcap, mine, W, 0, b);
         }
         ms->stats.composite_bytes_sent = sent;
     }
