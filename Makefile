@@ -73,6 +73,8 @@ $(B)/fortran/test_mpi_f: tests/fortran/mpi.f90 $(B)/fortran/dvr.o $(B)/fortran/d
 
 $(B)/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
 	$(MPICC) $(DVR_CFLAGS) $(CFLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
+$(B)/asan/test_mpi: tests/test_mpi.c tests/test.h $(HDR) tools/dvr_mpi.h tools/dvr_io.h | $(B)
+	$(MPICC) $(DVR_CFLAGS) $(SAN_FLAGS) -I. $< -o $@ $(LDFLAGS) $(LDLIBS)
 
 # Fortran: dvr.h compiled once as C (with its PNG writer), the module, then each program.
 $(B)/fortran/dvr_c.o: $(HDR) | $(B) stb
@@ -121,7 +123,7 @@ check-header: | $(B)
 # make test: every test, then every test again under ASan+UBSan, the
 # threads and preview tests under TSan, the command line, and a check that
 # every mutation of make mutants still applies to the code.
-test: all $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
+test: all $(addprefix $(B)/asan/,$(TESTS)) $(if $(HAVE_MPI),$(B)/asan/test_mpi) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update
 	@sh tests/run.sh $(addprefix $(B)/,$(TESTS)) $(addprefix $(B)/asan/,$(TESTS)) $(B)/tsan/test_threads $(B)/tsan/test_preview $(B)/tsan/test_update "sh tests/test_cli.sh $(B)/dvr" "sh tests/test_fortran.sh $(B)" "sh tests/test_mpi.sh $(B)" "python3 tests/mutants.py --check"
 
 # make mutants: small bugs put into dvr.h and tools/dvr_io.h one at a time,

@@ -1,6 +1,6 @@
 #!/bin/sh
 # test_mpi.sh - tools/dvr_mpi.h on 1, 2, 3, 4, 5 and 8 ranks (build/test_mpi under mpirun,
-# oversubscribed: more ranks than cores is fine for correctness).
+# oversubscribed: more ranks than cores is fine for correctness), then under AddressSanitizer on 3.
 #   sh tests/test_mpi.sh build
 # Prints each run's summary, then "N passed, M failed, K skipped" over all of them.
 B=${1:-build}
@@ -24,6 +24,16 @@ for n in 1 2 3 4 5 8; do
     [ "$rc" -ne 0 ] && [ "$f" -eq 0 ] && { echo "FAIL: $n ranks: status $rc"; f=1; }
     pass=$((pass + p)); fail=$((fail + f)); skipped=$((skipped + ${s:-0}))
 done
+# the same under AddressSanitizer and UBSan on 3 ranks (MPI's own allocations are not ours to free)
+if [ -x "$B/asan/test_mpi" ]; then
+    out=$(ASAN_OPTIONS=detect_leaks=0 timeout 600 mpirun $root --oversubscribe -n 3 "$B/asan/test_mpi" 2>&1); rc=$?
+    line=$(printf '%s\n' "$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -n 1)
+    if [ "$rc" -eq 0 ] && [ -n "$line" ] && ! printf '%s\n' "$out" | grep -q -E 'ERROR: AddressSanitizer|runtime error'; then
+        pass=$((pass + 1))
+    else fail=$((fail + 1)); echo "FAIL: $B/asan/test_mpi on 3 ranks: $(printf '%s\n' "$out" | grep -E 'ERROR|runtime error|FAIL' | head -3)"; fi
+else
+    skipped=$((skipped + 1)); echo "skip: 1 check: no $B/asan/test_mpi"
+fi
 # build/dvr_mpi against build/dvr (exact rule, no early termination) on 1 to 4 ranks: the two
 # overlapping blunt-fin blocks (perspective, orthographic, a restrict box), post.vtk, the bullet; then an error on every
 # rank (a missing file) ends the run with status 1 and no hang.

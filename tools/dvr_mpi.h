@@ -478,7 +478,8 @@ static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
                + dvr_mpi__pad((size_t)(h->has_iblank ? h->nj : h->ni) * e) + dvr_mpi__pad((size_t)h->nk * 4)
                + dvr_mpi__pad((size_t)h->nj);
     if (h->kind == DVR_GRID_POLYHEDRAL)      /* ni points, nj cells, nk faces, n4 internal, n5 face points */
-        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(4 * (size_t)h->ni * e) + dvr_mpi__pad(((size_t)h->nk + 1) * 4)
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e) + dvr_mpi__pad((size_t)h->ni * e)
+               + dvr_mpi__pad(((size_t)h->nk + 1) * 4)
                + dvr_mpi__pad((size_t)h->n5 * 4) + dvr_mpi__pad((size_t)h->nk * 4) + dvr_mpi__pad((size_t)h->n4 * 4);
     if (h->kind == DVR_GRID_SURFACE)         /* ni points, nj triangles */
         return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e) + dvr_mpi__pad(3 * (size_t)h->nj * 4)
