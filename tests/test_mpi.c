@@ -421,8 +421,20 @@ static void test_reach(void)
     memset(&sd, 0, sizeof sd);
     sd.grids = g;
     sd.grid_count = 2;
-    if (rank == 0) CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+    CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);   /* on every rank: any may be the root */
     float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    static const int sizes[2][3] = { { W, H, 1 }, { 5, 3, 0 } };   /* width, height, root: the last rank? */
+    for (int v = 0; ms && v < 2; v++) {         /* another root; an image of fewer rows than ranks */
+        int w = sizes[v][0], h = sizes[v][1], root = sizes[v][2] ? size - 1 : 0;
+        dvr_render_desc rd = desc_for(0);
+        rd.view.rotate[1] = 80;
+        dvr_result r = dvr_mpi_render(ms, &rd, rank == root ? &(dvr_image){ w, h, a } : NULL, root, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (rank != root) continue;
+        CHECK(dvr_render(one, &rd, &(dvr_image){ w, h, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, (size_t)w * h * 4);
+        CHECK_MSG(d <= 1e-5, "%d x %d on root %d, %d ranks: largest difference %.3g", w, h, root, size, d);
+    }
     static const double rot[4][2] = { { 10, 80 }, { -10, -80 }, { 0, 90 }, { 20, 60 } };
     for (int v = 0; ms && v < 4; v++) {
         dvr_render_desc rd = desc_for(0);

@@ -1742,12 +1742,14 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
             MPI_Waitall(n, req, MPI_STATUSES_IGNORE);
         }
         const int *fin = pool + off[0];
-        if (me != root && fin[2 * me] < fin[2 * me + 1]) {
-            int rc[4];
-            dvr_mpi__bound(mine, W, b, fin[2 * me], fin[2 * me + 1], rc);
-            int k = dvr_mpi__pack_rect(mine, W, rc, sbuf);
-            MPI_Send(sbuf, k, MPI_FLOAT, root, DVR_MPI__TAG, ms->comm);
-            sent += (size_t)k * sizeof(float);
+        if (me != root) {
+            if (fin[2 * me] < fin[2 * me + 1]) {     /* my last rows, if any, to the root */
+                int rc[4];
+                dvr_mpi__bound(mine, W, b, fin[2 * me], fin[2 * me + 1], rc);
+                int k = dvr_mpi__pack_rect(mine, W, rc, sbuf);
+                MPI_Send(sbuf, k, MPI_FLOAT, root, DVR_MPI__TAG, ms->comm);
+                sent += (size_t)k * sizeof(float);
+            }
         } else {
             for (int y = 0; y < H; y++)          /* the rows the others hold, then theirs */
                 if (y < fin[2 * me] || y >= fin[2 * me + 1])
