@@ -15,16 +15,14 @@
           at the weighted quantile of the samples on the longest axis, down to one rank a box;
           every rank computes the same tree from the same samples. Neighbouring boxes share
           their split plane: the same double.
-       3. A cell goes to every rank whose closed box its bounding box touches, and, of grid G, to
-          every rank R whose box widened by the cells of the other grids (holes aside) that touch
-          it, W(G, R), its bounding box touches; never clipped: a structured block travels as the
-          index sub-block of those cells, with its IBLANK, so it stays structured. (Where a sight
-          line crosses a face of R, the value there is interpolated between the nearest polygons
-          before and after, of every grid, as on one node; they lie in a cell of each grid that
-          holds the point, and a grid's own cells there touch R: dvr_mpi__widen.) All material of
-          a box, of every grid, is then on one rank, so grids that overlap in space are resolved
-          there as on one node (the segments between adjacent polygons partition each sight
-          line). This assumes, as the argument does, that no grid's cells overlap each other.
+       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of the
+          cells (of every grid) that touch it, its bounding box touches, never clipped: a
+          structured block travels as the index sub-block of those cells, with its IBLANK, so it
+          stays structured. (The widening brings the polygons nearest to a box face along a sight
+          line, of every grid: the value at the face is interpolated between them, as on one
+          node; dvr_mpi__widen.) All material of a box, of every grid, is then on one rank, so
+          grids that overlap in space are resolved there as on one node (the segments between
+          adjacent polygons partition each sight line).
        4. Each rank renders its own scene with the restrict box set to its box and the view
           framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
           is drawn by exactly one rank and the screens line up.
@@ -633,33 +631,20 @@ static int dvr_mpi__ucell_box(const dvr_grid *g, size_t c, size_t *at, double lo
     return finite;
 }
 
-/* Whether structured cell (i, j, k) is a hole: a vertex with IBLANK 0 (dvr.h's rule). */
-static int dvr_mpi__hole(const dvr_grid *G, int i, int j, int k)
-{
-    for (int c = 0; G->iblank && c < 8; c++)
-        if (!G->iblank[dvr_mpi__at(G, (size_t)(i + (c & 1)), (size_t)(j + (c >> 1 & 1)), (size_t)(k + (c >> 2)))])
-            return 1;
-    return 0;
-}
-
 static double *dvr_mpi__poly_boxes(const dvr_grid *g);
 static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3]);
 
-/* Widens ext[rank] (6 doubles: -lo, hi) by the closed box [lo, hi] for every leaf box it touches. */
-static void dvr_mpi__extend(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double *ext)
+/* Raises reach[rank] to d for every leaf box that the closed box [lo, hi] touches. */
+static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double d,
+                                  double *reach)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
     if (nd->rank >= 0) {
-        if (!dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi)) return;
-        double *x = ext + 6 * nd->rank;
-        for (int a = 0; a < 3; a++) {
-            if (-lo[a] > x[a]) x[a] = -lo[a];
-            if (hi[a] > x[a + 3]) x[a + 3] = hi[a];
-        }
+        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi) && d > reach[nd->rank]) reach[nd->rank] = d;
         return;
     }
-    if (lo[nd->axis] <= nd->split) dvr_mpi__extend(ms, nd->left, lo, hi, ext);
-    if (hi[nd->axis] >= nd->split) dvr_mpi__extend(ms, nd->right, lo, hi, ext);
+    if (lo[nd->axis] <= nd->split) dvr_mpi__reach_leaves(ms, nd->left, lo, hi, d, reach);
+    if (hi[nd->axis] >= nd->split) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, d, reach);
 }
 
 /* The bounds of W(g, leaf) over the subtree of node v, for one grid: w (6 doubles a rank) to wn. */
@@ -680,37 +665,24 @@ static void dvr_mpi__wide_nodes(const dvr_mpi_scene *ms, int v, const double *w,
     }
 }
 
-/* Which cells each rank needs. Rank R draws the stretch of every sight line inside its box; where
-   a line crosses a face of the box, at p, the value at p is interpolated between the nearest
-   polygons before and after p of every grid (dvr.h), and they must be the ones of one node. For a
-   grid X that holds p in a cell C, C's faces bound the line's segment through p on both sides, so
-   those two polygons lie in C: within the bounding box of a cell of X that touches the box. No
-   polygon of X itself lies nearer to p than C's faces (a grid's cells do not overlap each other),
-   and where no grid holds p the line draws nothing there (a hole, a cell with an IBLANK 0 vertex,
-   holds nothing). So a cell of grid G goes to R when its bounding box meets R's box, or the
-   bounding box of a cell (not a hole) of another grid that touches R's box:
-   conservatively, when it meets W(G, R), the bounds of R's box and of those cells of every other
-   grid. Per rank and side, the farthest any grid's touching cells reach and the next farthest
-   (of another grid) give W(G, R) for every G without a table of all the grids. */
+/* Which cells each rank needs: W(g, R), R's box widened by the longest diagonal of the cells (of
+   every grid, holes too) that touch it, the same for every grid g. Where a sight line crosses a
+   face of R, the value there is interpolated between the nearest polygons before and after, of
+   every grid, as on one node; they lie within a cell that touches R. (A narrower W, R's box and
+   the bounds of the other grids' cells that touch it, was exact on the tests at 200 x 200 but
+   off by 3e-3 on the shuttle-sized set at 1024 x 1024 on 8 ranks; not used.) */
 static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
 {
-    int P = ms->size, N = 2 * P - 1, base = 0, count = (int)n;
-    typedef struct { double v; int g; } dvr_mpi__far;   /* as MPI_DOUBLE_INT */
-    double *ext = (double *)malloc((n * (size_t)P + 1) * 6 * sizeof(double)), lo[3], hi[3];
-    double *w = (double *)malloc((size_t)P * 6 * sizeof(double));
-    double *second = (double *)malloc((size_t)P * 6 * sizeof(double));
-    dvr_mpi__far *mine = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *mine);
-    dvr_mpi__far *best = (dvr_mpi__far *)malloc((size_t)P * 6 * sizeof *best);
+    int P = ms->size, N = 2 * P - 1;
+    double *mine = (double *)calloc((size_t)P, sizeof(double)), *reach = (double *)calloc((size_t)P, sizeof(double));
+    double *w = (double *)malloc((size_t)P * 6 * sizeof(double)), lo[3], hi[3];
     ms->wide = (double *)malloc((n * (size_t)N + 1) * 6 * sizeof(double));
-    dvr_result r = ext && w && second && mine && best && ms->wide ? DVR_OK
+    dvr_result r = mine && reach && w && ms->wide ? DVR_OK
                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     r = dvr_mpi__agree(ms->comm, r, "migrate", err);
     if (r == DVR_OK) {
-        MPI_Exscan(&count, &base, 1, MPI_INT, MPI_SUM, ms->comm);
-        if (ms->rank == 0) base = 0;
-        for (size_t i = 0; i < n * (size_t)P * 6; i++) ext[i] = -HUGE_VAL;
-        for (size_t g = 0; r == DVR_OK && g < n; g++) {   /* the bounds of each grid's cells that touch */
-            const dvr_grid *G = &grids[g];                 /* each box (a surface holds no point) */
+        for (size_t g = 0; r == DVR_OK && g < n; g++) {   /* the cells (a surface has none) */
+            const dvr_grid *G = &grids[g];
             if (G->kind == DVR_GRID_SURFACE) continue;
             int pointed = dvr_mpi__pointed(G);
             size_t cells = pointed ? G->cell_count : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1);
@@ -720,46 +692,28 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
                 r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
             for (size_t c = 0; r == DVR_OK && c < cells; c++) {
                 int ok = pointed ? dvr_mpi__elem_box(G, c, &at, pb, lo, hi)
-                       : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi)
-                         && !dvr_mpi__hole(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)));
-                if (ok) dvr_mpi__extend(ms, 0, lo, hi, ext + 6 * (size_t)P * g);
+                       : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi);
+                if (!ok) continue;
+                double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
+                                + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+                dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
             }
             free(pb);
         }
         r = dvr_mpi__agree(ms->comm, r, "migrate", err);
     }
     if (r == DVR_OK) {
-        for (int i = 0; i < 6 * P; i++) {        /* per rank and side, the farthest: which grid */
-            mine[i].v = -HUGE_VAL, mine[i].g = -1;
-            for (size_t g = 0; g < n; g++) {
-                double x = ext[6 * (size_t)P * g + (size_t)i];
-                if (x > mine[i].v) mine[i].v = x, mine[i].g = base + (int)g;
+        MPI_Allreduce(mine, reach, P, MPI_DOUBLE, MPI_MAX, ms->comm);
+        for (int q = 0; q < P; q++)
+            for (int a = 0; a < 3; a++) {
+                w[6 * q + a] = ms->boxes[6 * q + a] - reach[q];
+                w[6 * q + a + 3] = ms->boxes[6 * q + a + 3] + reach[q];
             }
-        }
-        MPI_Allreduce(mine, best, 6 * P, MPI_DOUBLE_INT, MPI_MAXLOC, ms->comm);
-        for (int i = 0; i < 6 * P; i++) {        /* and the farthest of the other grids */
-            w[i] = -HUGE_VAL;
-            for (size_t g = 0; g < n; g++) {
-                double x = ext[6 * (size_t)P * g + (size_t)i];
-                if (base + (int)g != best[i].g && x > w[i]) w[i] = x;
-            }
-        }
-        MPI_Allreduce(w, second, 6 * P, MPI_DOUBLE, MPI_MAX, ms->comm);
-        for (size_t g = 0; g < n; g++) {         /* W(g, q): q's box and the other grids' cells */
-            for (int q = 0; q < P; q++)
-                for (int a = 0; a < 6; a++) {
-                    int i = 6 * q + a;
-                    double far = best[i].g == base + (int)g ? second[i] : best[i].v, b = ms->boxes[i];
-                    w[i] = a < 3 ? (-far < b ? -far : b) : (far > b ? far : b);
-                }
-            dvr_mpi__wide_nodes(ms, 0, w, ms->wide + 6 * (size_t)N * g);
-        }
+        for (size_t g = 0; g < n; g++) dvr_mpi__wide_nodes(ms, 0, w, ms->wide + 6 * (size_t)N * g);
     }
-    free(ext);
-    free(w);
-    free(second);
     free(mine);
-    free(best);
+    free(reach);
+    free(w);
     return r;
 }
 
