@@ -69,10 +69,11 @@ if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
 else
     skipped=$((skipped + 21)); echo "skip: 21 checks: no $B/dvr_mpi or no $D"
 fi
-# the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr
+# the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr, at
+# 1024 x 1024 (a migration that misses the polygons nearest a box face showed there, not at 200 x 200)
 if [ -x "$B/dvr_mpi" ] && [ -x "$B/make_overset" ] && "$B/make_overset" --preset shuttle --out "$T/sh" >/dev/null 2>&1; then
     printf '0.70 0.1 0.2 1.0 40\n0.97 0.0 0.7 1.0 4\n1.00 0.5 0.5 0.5 0\n1.03 1.0 0.8 0.1 4\n1.34 1.0 0.1 0.0 40\n' >"$T/sh.tf"
-    set -- --xyz "$T/sh.xyz" --q "$T/sh.q" --tf "$T/sh.tf" --rotate -90,-10,0 --size 200x200 --transparency-epsilon -1 --quiet
+    set -- --xyz "$T/sh.xyz" --q "$T/sh.q" --tf "$T/sh.tf" --rotate -90,-10,0 --size 1024x1024 --transparency-epsilon -1 --quiet
     "$B/dvr" "$@" --rgba "$T/one"
     timeout 300 mpirun $root --oversubscribe -n 8 "$B/dvr_mpi" "$@" --threads 1 --rgba "$T/many"
     d=$(maxdiff "$T/one" "$T/many")
