@@ -6,6 +6,7 @@
    naive sort-last (each rank renders its own grids, composited by rank) differs there. Errors on
    one rank reach every rank. Prints the summary of all ranks on rank 0. */
 #define DVR_IMPLEMENTATION
+#define DVR_MPI_TEST_HOOKS                       /* DVR_MPI_TEST_FAIL: a rank's stage fails */
 #include "../dvr.h"
 #include "../tools/dvr_io.h"
 #include "../tools/dvr_mpi.h"
@@ -83,6 +84,11 @@ static dvr_render_desc desc_for(int view)
         memcpy(rd.view.restrict_box, b, sizeof b);
     }
     if (view == 4) { rd.view.scale = 4; rd.view.translate[0] = 0.5; rd.view.rotate[1] = 70; }   /* part out of view */
+    if (view == 5) {    /* looking down -z with the eye moved to low x: at a split across x, the side of the
+                           eye (low x) is in front, though the view direction has no x component */
+        rd.view.rotate[0] = rd.view.rotate[1] = rd.view.rotate[2] = 0;
+        rd.view.translate[0] = 0.6; rd.view.translate[1] = 0.3;
+    }
     return rd;
 }
 
@@ -107,7 +113,10 @@ static size_t mine(const dvr_grid *all, size_t n, dvr_grid *out)
 static void step_scalars(const dvr_grid *all, size_t n)
 {
     for (size_t g = 0; g < n; g++) {
-        size_t nv = (size_t)all[g].ni * all[g].nj * all[g].nk;
+        size_t nv = all[g].kind == DVR_GRID_SURFACE ? 0
+                  : all[g].kind != DVR_GRID_UNSTRUCTURED && all[g].kind != DVR_GRID_POLYHEDRAL
+                  ? (size_t)all[g].ni * all[g].nj * all[g].nk
+                  : all[g].scalar_on_cells ? all[g].cell_count : all[g].point_count;
         for (size_t v = 0; v < nv; v++)
             if (all[g].type == DVR_TYPE_FLOAT64) ((double *)(uintptr_t)all[g].scalar)[v] = 0.8 * ((const double *)all[g].scalar)[v] + 0.1;
             else ((float *)(uintptr_t)all[g].scalar)[v] = 0.8f * ((const float *)all[g].scalar)[v] + 0.1f;
@@ -156,6 +165,41 @@ static void compare_views(const char *what, const dvr_grid *all, size_t n, int v
         for (size_t i = 0; i < W * H * 4; i++) sum += b[i];
         CHECK_MSG(d <= 1e-5 && sum > 1, "%s, view %d, %d ranks: largest difference %.3g (image sum %.3g)", what,
                   v, size, d, sum);
+    }
+    if (ms) {                                /* the bytes of the binary swap, and direct send */
+        dvr_render_desc rd = desc_for(0);
+        dvr_mpi_stats st;
+        rd.view.scale = 0.5;                 /* the image's non-empty pixels in a smaller rectangle */
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        unsigned long long most = 0, sent = st.composite_bytes_sent, area = 0;
+        MPI_Allreduce(&sent, &most, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+        if (rank == 0) {                     /* the bounding rectangle of the image's non-empty pixels */
+            int x0 = W, y0 = H, x1 = -1, y1 = -1;
+            for (int p = 0; p < W * H; p++)
+                if (a[4 * p] != 0 || a[4 * p + 1] != 0 || a[4 * p + 2] != 0 || a[4 * p + 3] != 0) {
+                    x0 = p % W < x0 ? p % W : x0, x1 = p % W > x1 ? p % W : x1;
+                    y0 = p / W < y0 ? p / W : y0, y1 = p / W > y1 ? p / W : y1;
+                }
+            area = x1 >= x0 ? (unsigned long long)(x1 - x0 + 1) * (unsigned long long)(y1 - y0 + 1) : 0;
+        }
+        MPI_Bcast(&area, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+        /* a pixel of a rank's part is empty where the image is (premultiplied, "over" of non-negative
+           parts), so each message lies in that rectangle; each rank sends each row once at most (its
+           own, then its last rows to the root), plus a 16-byte rectangle per message (one per other
+           rank at most) */
+        unsigned long long bound = area * 16 + 16ull * (unsigned long long)size;
+        CHECK_MSG(r == DVR_OK && most <= bound && area < (unsigned long long)W * H / 2,
+                  "%s: binary swap: a rank sent %llu bytes, over %llu (a %llu-pixel rectangle of %d)", what, most,
+                  bound, area, W * H);
+        dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND);
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s: direct send: %s", what, err.message);
+        if (rank == 0) {
+            CHECK(dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+            double d = maxdiff(a, b, W * H * 4);
+            CHECK_MSG(d <= 1e-5, "%s: direct send, %d ranks: largest difference %.3g", what, size, d);
+        }
+        dvr_mpi_set_compositing(ms, DVR_MPI_BINARY_SWAP);
     }
     if (ms) {                                /* early termination: each rank stops its own pixels */
         dvr_render_desc rd = desc_for(0);
@@ -262,7 +306,7 @@ static void test_errors(const world *w)
     if (rank == size - 1) bad.ni = 1;
     dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, &bad, 1, NULL, &ms, &err);
     char want[32];
-    snprintf(want, sizeof want, "rank %d: grid 0", size - 1);
+    snprintf(want, sizeof want, "rank %d, grids: grid 0", size - 1);
     CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, want), "%d: %s", (int)r, err.message);
     /* ranks that disagree on the view: refused on every rank, not a hang */
     dvr_mpi_scene *ok = NULL;
@@ -275,11 +319,137 @@ static void test_errors(const world *w)
               "%d: %s", (int)r, err.message);
     free(img);
     dvr_mpi_scene_destroy(ok);
-    dvr_grid tet;
-    memset(&tet, 0, sizeof tet);
-    tet.kind = DVR_GRID_POLYHEDRAL;
-    r = dvr_mpi_scene_create(MPI_COMM_WORLD, &tet, rank == 0 ? 1 : 0, NULL, &ms, &err);
-    CHECK_MSG(r == DVR_ERROR_UNSUPPORTED && !ms && strstr(err.message, "rank 0"), "%d: %s", (int)r, err.message);
+    dvr_grid poly;                               /* a polyhedral grid without its arrays */
+    memset(&poly, 0, sizeof poly);
+    poly.kind = DVR_GRID_POLYHEDRAL;
+    r = dvr_mpi_scene_create(MPI_COMM_WORLD, &poly, rank == 0 ? 1 : 0, NULL, &ms, &err);
+    CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && !ms && strstr(err.message, "rank 0, grids: "), "%d: %s", (int)r,
+              err.message);
+}
+
+/* Whether every rank holds the same error message (a hash of it, compared over the ranks). */
+static int same_everywhere(const char *msg)
+{
+    unsigned long long h = 1469598103934665603ull, lo, hi;
+    for (const char *c = msg; *c; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+    return lo == hi;
+}
+
+static int alloc_fail;                           /* the allocator below fails while set */
+static void *test_alloc(size_t n, void *user) { (void)user; return alloc_fail ? NULL : malloc(n); }
+static void test_free(void *p, void *user) { (void)user; free(p); }
+
+/* One rank fails at each stage (its allocations there made to fail by DVR_MPI_TEST_FAIL; at the
+   scene and the render also through a failing dvr_allocator): every rank returns the same error,
+   naming that rank and the stage, none waits for ever (tests/test_mpi.sh runs it under timeout),
+   and after a failed render or update the scene still renders. */
+static void test_fail_stages(const world *w)
+{
+    static const char *stage[] = { "decompose", "migrate", "scene", "render", "composite", "composite", "update",
+                                   "scene", "render" };
+    dvr_grid my[3];
+    size_t m = mine(w->g, 3, my);
+    for (int s = 0; s < 9; s++) {
+        int bad = s % 2 ? 0 : size - 1, later = s >= 3 && s != 7, by_alloc = s >= 7;
+        char env[64], want[64];
+        snprintf(env, sizeof env, "%s %d", stage[s], bad);
+        snprintf(want, sizeof want, "rank %d, %s: ", bad, stage[s]);
+        dvr_scene_desc sd;
+        memset(&sd, 0, sizeof sd);
+        sd.allocator.alloc = test_alloc;
+        sd.allocator.free = test_free;
+        if (!later && !by_alloc) setenv("DVR_MPI_TEST_FAIL", env, 1);
+        alloc_fail = s == 7 && rank == bad;
+        dvr_mpi_scene *ms = NULL;
+        dvr_error err;
+        memset(&err, 0, sizeof err);
+        dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, &sd, &ms, &err);
+        alloc_fail = 0;
+        if (!later) {
+            unsetenv("DVR_MPI_TEST_FAIL");
+            CHECK_MSG(r == DVR_ERROR_OUT_OF_MEMORY && !ms && strstr(err.message, want) && same_everywhere(err.message),
+                      "%s on rank %d: %d: %s", stage[s], bad, (int)r, err.message);
+            continue;
+        }
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (!ms) continue;
+        if (s == 5) dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND);
+        float *img = rank == 0 ? (float *)calloc(W * H * 4, sizeof(float)) : NULL;
+        dvr_render_desc rd = desc_for(0);
+        dvr_image im = { W, H, img };
+        if (by_alloc) alloc_fail = rank == bad;
+        else setenv("DVR_MPI_TEST_FAIL", env, 1);
+        r = s == 6 ? dvr_mpi_update_scalars(ms, NULL, NULL, &err)
+                   : dvr_mpi_render(ms, &rd, rank == 0 ? &im : NULL, 0, NULL, &err);
+        alloc_fail = 0;
+        unsetenv("DVR_MPI_TEST_FAIL");
+        CHECK_MSG(r == DVR_ERROR_OUT_OF_MEMORY && strstr(err.message, want) && same_everywhere(err.message),
+                  "%s on rank %d: %d: %s", stage[s], bad, (int)r, err.message);
+        r = dvr_mpi_render(ms, &rd, rank == 0 ? &im : NULL, 0, NULL, &err);
+        CHECK_MSG(r == DVR_OK, "a render after a failed %s: %s", stage[s], err.message);
+        free(img);
+        dvr_mpi_scene_destroy(ms);
+    }
+}
+
+/* The reach of the migration: a coarse grid (cells 0.5 long) and a one-cell grid inside one of its
+   cells, at x 0.55 to 0.7. On 2 ranks the boxes split at x = 0.85 (the samples' median), so the
+   small grid lies outside the box beyond it, yet a sight line crossing that face there has its
+   nearest polygon before the face on the small grid: that rank needs the small grid, though none
+   of its cells touches the box, because a cell of the coarse grid that does reaches it. */
+static void test_reach(void)
+{
+    static double cx[5] = { 0, 0.5, 1, 1.5, 2 }, cy[3] = { 0, 0.5, 1 }, cs[45];
+    static double fx[2] = { 0.55, 0.7 }, fy[2] = { 0.3, 0.7 }, fs[8];
+    for (int v = 0; v < 45; v++) cs[v] = 0.2 + 0.3 * cx[v % 5] + 0.1 * cy[v / 5 % 3];
+    for (int v = 0; v < 8; v++) fs[v] = 1.6;
+    dvr_grid g[2] = {
+        { .kind = DVR_GRID_RECTILINEAR, .type = DVR_TYPE_FLOAT64, .ni = 5, .nj = 3, .nk = 3, .x = cx, .y = cy,
+          .z = cy, .scalar = cs },
+        { .kind = DVR_GRID_RECTILINEAR, .type = DVR_TYPE_FLOAT64, .ni = 2, .nj = 2, .nk = 2, .x = fx, .y = fy,
+          .z = fy, .scalar = fs } };
+    dvr_grid my[2];
+    size_t m = mine(g, 2, my);
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    dvr_mpi_stats st;
+    CHECK_MSG(dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, NULL, &ms, &err) == DVR_OK, "%s", err.message);
+    dvr_scene *one = NULL;
+    dvr_scene_desc sd;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = g;
+    sd.grid_count = 2;
+    CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);   /* on every rank: any may be the root */
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    static const int sizes[2][3] = { { W, H, 1 }, { 5, 3, 0 } };   /* width, height, root: the last rank? */
+    for (int v = 0; ms && v < 2; v++) {         /* another root; an image of fewer rows than ranks */
+        int w = sizes[v][0], h = sizes[v][1], root = sizes[v][2] ? size - 1 : 0;
+        dvr_render_desc rd = desc_for(0);
+        rd.view.rotate[1] = 80;
+        dvr_result r = dvr_mpi_render(ms, &rd, rank == root ? &(dvr_image){ w, h, a } : NULL, root, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (rank != root) continue;
+        CHECK(dvr_render(one, &rd, &(dvr_image){ w, h, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, (size_t)w * h * 4);
+        CHECK_MSG(d <= 1e-5, "%d x %d on root %d, %d ranks: largest difference %.3g", w, h, root, size, d);
+    }
+    static const double rot[4][2] = { { 10, 80 }, { -10, -80 }, { 0, 90 }, { 20, 60 } };
+    for (int v = 0; ms && v < 4; v++) {
+        dvr_render_desc rd = desc_for(0);
+        rd.view.rotate[0] = rot[v][0], rd.view.rotate[1] = rot[v][1], rd.view.rotate[2] = 0;
+        dvr_result r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, &st, &err);
+        CHECK_MSG(r == DVR_OK, "%s", err.message);
+        if (rank != 0) continue;
+        CHECK(dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, W * H * 4);
+        CHECK_MSG(d <= 1e-5, "a grid beyond the box, view %d, %d ranks: largest difference %.3g", v, size, d);
+    }
+    free(a);
+    free(b);
+    dvr_scene_destroy(one);
+    dvr_mpi_scene_destroy(ms);
 }
 
 /* Grid 0 of the world as an unstructured mesh of hexahedra, with the other two grids. */
@@ -305,9 +475,143 @@ static void test_unstructured(const world *w)
     g[0].cell_count = nc;
     g[0].cells = cells;
     g[0].cell_types = types;
-    compare_views("hexahedra with two structured grids", g, 3, 4, 0);
+    compare_views("hexahedra with two structured grids", g, 3, 4, 1);
+    float *per_cell = (float *)malloc(nc * sizeof(float));   /* the same cells, a value per cell */
+    for (size_t c = 0; c < nc; c++) per_cell[c] = (float)(0.3 + 1.2 * (double)(c % m) / m + 0.2 * sin((double)c));
+    g[0].scalar = per_cell;
+    g[0].scalar_on_cells = 1;
+    compare_views("hexahedra with cell scalars", g, 3, 2, 1);
+    /* a time step in a new array (dvr_mpi_update_scalars' scalars[g]) */
+    float *next = (float *)malloc(nc * sizeof(float));
+    for (size_t c = 0; c < nc; c++) next[c] = (float)(1.8 - 1.1 * (double)(c / m % m) / m);
+    dvr_grid my[3];
+    size_t mn = mine(g, 3, my);
+    const void *sc[3] = { NULL, NULL, NULL };
+    for (size_t k = 0; k < mn; k++)
+        if (my[k].kind == DVR_GRID_UNSTRUCTURED) sc[k] = next;
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    CHECK_MSG(dvr_mpi_scene_create(MPI_COMM_WORLD, my, mn, NULL, &ms, &err) == DVR_OK, "%s", err.message);
+    CHECK_MSG(ms && dvr_mpi_update_scalars(ms, sc, NULL, &err) == DVR_OK, "%s", err.message);
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    dvr_render_desc rd = desc_for(0);
+    CHECK_MSG(ms && dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, NULL, &err) == DVR_OK,
+              "%s", err.message);
+    if (rank == 0) {
+        g[0].scalar = next;
+        dvr_scene_desc sd;
+        memset(&sd, 0, sizeof sd);
+        sd.grids = g;
+        sd.grid_count = 3;
+        dvr_scene *one = NULL;
+        CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+        CHECK(one && dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK);
+        double d = maxdiff(a, b, W * H * 4);
+        CHECK_MSG(d <= 1e-5, "cell scalars in a new array, %d ranks: largest difference %.3g", size, d);
+        dvr_scene_destroy(one);
+    }
+    dvr_mpi_scene_destroy(ms);
+    free(a);
+    free(b);
+    free(next);
+    free(per_cell);
     free(cells);
     free(types);
+}
+
+/* Grid 0 of the world as a polyhedral grid (its hexahedra as faces, owners and neighbours: the
+   interior faces first), with the other two grids; then with a value per cell. */
+static void test_polyhedral(const world *w)
+{
+    const int n = w->g[0].ni, m = n - 1;
+    size_t nc = (size_t)m * m * m, nf = 3 * (size_t)n * m * m, at = 0, in = 0;
+    int *off = (int *)malloc((nf + 1) * sizeof(int)), *fp = (int *)malloc(4 * nf * sizeof(int));
+    int *own = (int *)malloc(nf * sizeof(int)), *nb = (int *)malloc(nf * sizeof(int));
+    for (int pass = 0; pass < 2; pass++)         /* interior faces, then the boundary's */
+        for (int a = 0; a < 3; a++)
+            for (int k = 0; k < (a == 2 ? n : m); k++)
+                for (int j = 0; j < (a == 1 ? n : m); j++)
+                    for (int i = 0; i < (a == 0 ? n : m); i++) {
+                        int c[3] = { i, j, k }, s = c[a], inner = s > 0 && s < m;
+                        if (inner != (pass == 0)) continue;
+                        int lo[3] = { i, j, k }, hi[3] = { i, j, k };
+                        lo[a] = s - 1;           /* the cells on either side, along axis a */
+                        int cl = s > 0 ? lo[0] + m * (lo[1] + m * lo[2]) : -1;
+                        int ch = s < m ? hi[0] + m * (hi[1] + m * hi[2]) : -1;
+                        int u = (a + 1) % 3, v = (a + 2) % 3, q[4][3];
+                        for (int r = 0; r < 4; r++) {
+                            q[r][0] = i, q[r][1] = j, q[r][2] = k;
+                            q[r][u] += r == 1 || r == 2;
+                            q[r][v] += r >= 2;
+                        }
+                        off[at] = (int)(4 * at);
+                        for (int r = 0; r < 4; r++) fp[4 * at + (size_t)r] = q[r][0] + n * (q[r][1] + n * q[r][2]);
+                        own[at] = cl >= 0 ? cl : ch;
+                        nb[at] = cl >= 0 && ch >= 0 ? ch : -1;
+                        in += pass == 0;
+                        at++;
+                    }
+    off[at] = (int)(4 * at);
+    dvr_grid g[3] = { w->g[0], w->g[1], w->g[2] };
+    memset(&g[0], 0, sizeof g[0]);
+    g[0].kind = DVR_GRID_POLYHEDRAL;
+    g[0].type = DVR_TYPE_FLOAT32;
+    g[0].point_count = (size_t)n * n * n;
+    g[0].x = w->f[0], g[0].y = w->f[1], g[0].z = w->f[2], g[0].scalar = w->f[3];
+    g[0].cell_count = nc;
+    g[0].face_count = at;
+    g[0].internal_face_count = in;
+    g[0].face_offsets = off, g[0].face_points = fp, g[0].owner = own, g[0].neighbour = nb;
+    compare_views("polyhedra with two structured grids", g, 3, 3, 1);
+    float *per_cell = (float *)malloc(nc * sizeof(float));
+    for (size_t c = 0; c < nc; c++) per_cell[c] = (float)(1.5 - 1.1 * (double)(c / m % m) / m + 0.1 * cos((double)c));
+    g[0].scalar = per_cell;
+    g[0].scalar_on_cells = 1;
+    compare_views("polyhedra with cell scalars", g, 3, 2, 1);
+    free(per_cell);
+    free(off);
+    free(fp);
+    free(own);
+    free(nb);
+}
+
+/* The three grids of the world with two surfaces: a tilted sheet across them, half transparent,
+   and a small opaque square inside them (it ends the sight lines). */
+static void test_surfaces(const world *w)
+{
+    enum { S = 9 };
+    static float sp[3][S * S + 4];
+    static int tri[3 * (2 * (S - 1) * (S - 1) + 2)];
+    int nt = 0;
+    for (int v = 0; v < S * S; v++) {
+        double u = (double)(v % S) / (S - 1), s = (double)(v / S) / (S - 1);
+        sp[0][v] = (float)(-0.1 + 1.3 * u), sp[1][v] = (float)(0.0 + 1.2 * s);
+        sp[2][v] = (float)(0.35 + 0.3 * u + 0.1 * sin(3 * s));
+    }
+    for (int j = 0; j + 1 < S; j++)
+        for (int i = 0; i + 1 < S; i++) {
+            int a = i + S * j;
+            int t6[6] = { a, a + 1, a + 1 + S, a, a + 1 + S, a + S };
+            memcpy(tri + 3 * nt, t6, sizeof t6);
+            nt += 2;
+        }
+    const float sq[4][3] = { { 0.5f, 0.45f, 0.75f }, { 0.8f, 0.45f, 0.75f }, { 0.8f, 0.7f, 0.8f }, { 0.5f, 0.7f, 0.8f } };
+    for (int v = 0; v < 4; v++)
+        for (int a = 0; a < 3; a++) sp[a][S * S + v] = sq[v][a];
+    int t2[6] = { S * S, S * S + 1, S * S + 2, S * S, S * S + 2, S * S + 3 };
+    memcpy(tri + 3 * nt, t2, sizeof t2);
+    dvr_grid g[5] = { w->g[0], w->g[1], w->g[2] };
+    memset(&g[3], 0, 2 * sizeof g[3]);
+    g[3].kind = g[4].kind = DVR_GRID_SURFACE;
+    g[3].type = g[4].type = DVR_TYPE_FLOAT32;
+    g[3].point_count = g[4].point_count = S * S + 4;
+    g[3].x = g[4].x = sp[0], g[3].y = g[4].y = sp[1], g[3].z = g[4].z = sp[2];
+    g[3].triangle_count = (size_t)nt, g[3].triangles = tri;
+    g[4].triangle_count = 2, g[4].triangles = tri + 3 * nt;
+    const float c3[4] = { 0.9f, 0.85f, 0.2f, 0.5f }, c4[4] = { 0.2f, 0.9f, 0.9f, 1.0f };
+    memcpy(g[3].color, c3, sizeof c3);
+    memcpy(g[4].color, c4, sizeof c4);
+    compare_views("two surfaces among the three grids", g, 5, 3, 1);
 }
 
 static void test_bluntfin_blocks(void)
@@ -320,7 +624,7 @@ static void test_bluntfin_blocks(void)
     dvr_error err;
     FILE *f = fopen(px, "rb");
     if (!f) {                                    /* the checks below: 2 reads, compare()'s */
-        SKIP(rank == 0 ? 20 : 9, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
+        SKIP(rank == 0 ? 26 : 12, "no ../shared/data/plot3d_multiblock_bluntfin (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -349,7 +653,7 @@ static void test_post_vtk(void)
     snprintf(path, sizeof path, "%s/post_tetra_vtk/post.vtk", test_data_dir());
     FILE *f = fopen(path, "rb");
     if (!f) {                                    /* 1 read, then compare_views(3 views)'s */
-        SKIP(rank == 0 ? 11 : 5, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
+        SKIP(rank == 0 ? 25 : 11, "no ../shared/data/post_tetra_vtk (set DVR_DATA)");
         return;
     }
     fclose(f);
@@ -358,7 +662,7 @@ static void test_post_vtk(void)
     dvr_result r = dvr_io_vtk_read(path, NULL, &mesh, &err);
     CHECK_MSG(r == DVR_OK, "%s", err.message);
     if (r != DVR_OK) return;
-    compare_views("post.vtk", &mesh.grid, 1, 3, 0);
+    compare_views("post.vtk", &mesh.grid, 1, 3, 1);
     dvr_io_mesh_free(&mesh);
 }
 
@@ -369,11 +673,15 @@ int main(int argc, char **argv)
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     world w;
     world_make(&w);
-    compare("three overlapping grids", w.g, 3, 5);
+    compare("three overlapping grids", w.g, 3, 6);
     compare("one grid", w.g + 1, 1, 2);
     test_naive_differs(&w);
     test_errors(&w);
+    test_fail_stages(&w);
+    test_reach();
     test_unstructured(&w);
+    test_polyhedral(&w);
+    test_surfaces(&w);
     test_bluntfin_blocks();
     test_post_vtk();
     world_free(&w);

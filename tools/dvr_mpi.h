@@ -15,22 +15,29 @@
           at the weighted quantile of the samples on the longest axis, down to one rank a box;
           every rank computes the same tree from the same samples. Neighbouring boxes share
           their split plane: the same double.
-       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of
-          the cells (of every grid) that touch it, its bounding box touches, never clipped: a structured block travels as
-          the index sub-block of those cells, with its IBLANK, so it stays structured. (The
-          widening brings the polygons nearest to a box face along a sight line, of every grid:
-          the value at the face is interpolated between them, as on one node.) All material of a box, of every
-          grid, is then on one rank, so grids that overlap in space are resolved there as on
-          one node (the segments between adjacent polygons partition each sight line).
+       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of the
+          cells (of every grid) that touch it, its bounding box touches, never clipped: a
+          structured block travels as the index sub-block of those cells, with its IBLANK, so it
+          stays structured. (The widening brings the polygons nearest to a box face along a sight
+          line, of every grid: the value at the face is interpolated between them, as on one
+          node; dvr_mpi__widen.) All material of a box, of every grid, is then on one rank, so
+          grids that overlap in space are resolved there as on one node (the segments between
+          adjacent polygons partition each sight line).
        4. Each rank renders its own scene with the restrict box set to its box and the view
           framed on the global Vbb (dvr_view.view_box), so every stretch of every sight line
           is drawn by exactly one rank and the screens line up.
-       5. Compositing, direct send: the image is cut into one band of rows per rank; each rank
-          sends every band the part of its rectangle of non-empty pixels that falls there, and
-          composites its own band, premultiplied, "over", front to back in the order of the k-d
-          tree for the view (at a split, the child on the eye's side of the plane is in front;
-          orthographic: the side the view direction comes from); the bands are gathered to the
-          root. A rank sends at most its rectangle and its band.
+       5. Compositing, premultiplied, "over", by binary swap along the k-d tree (the default):
+          bottom up, at each split the ranks of its two children pair up and exchange parts of the
+          rows they hold; the child on the eye's side of the split plane is in front (orthographic:
+          the side the view direction comes from). Any rank count: a split of k and m ranks (k !=
+          m when the count is no power of two) cuts every rank's rows into the part it keeps and
+          the parts the other side keeps (a sweep down the rows, dvr_mpi__merge_rows), so a rank
+          sends each row of its own render once at most, then its last rows to the root: one image
+          at most in all. Every message is the bounding rectangle of the non-empty pixels in the
+          rows it covers. dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND) composites by direct
+          send instead: the image is cut into one band of rows per rank; each rank sends every band
+          the part of its rectangle of non-empty pixels that falls there, composites its own band
+          front to back in the tree's order for the view, and the bands are gathered to the root.
        The decomposition and the migrated blocks are kept in the dvr_mpi_scene: a new view
        moves nothing but pixels.
 
@@ -49,12 +56,28 @@
        which grid's value a segment takes, as on one node; to reproduce one node's render of
        grids g0, g1, ..., give each rank a contiguous run of them, in rank order.
 
+   ERRORS
+       Collective: a failure on any rank (a bad grid, an allocation, a rank's own dvr_scene_create
+       or dvr_render) is returned by every rank as the same dvr_error, the code and "rank R,
+       stage: what" with the stage one of grids, decompose, migrate, scene, render, composite,
+       update, options (render descriptions or compositing methods that differ between ranks);
+       every rank learns of it at the end of that stage, so none waits for another. Compiled
+       with DVR_MPI_TEST_HOOKS (tests only), DVR_MPI_TEST_FAIL="stage rank" in the environment
+       makes that rank's allocations at that stage fail.
+
+   GRIDS MADE OF POINTS
+       Unstructured and polyhedral cells travel with their points, numbered in their order (so a
+       quadrilateral face is split, and a polygonal face fanned, as on one node); a polyhedral
+       sub-mesh lists the faces between two of its cells first, then the others, each owned by its
+       cell that travels. Per-cell scalars travel as the point values one node derives from them
+       (the means of dvr.h), since a sub-mesh lacks cells around its points; a cell whose value is
+       not finite, which one node leaves out, stays home (and a time step keeps the cells chosen
+       at creation). A surface's triangles go where cells would (no grid's value is taken there),
+       with its colour; it has no scalars to update.
+
    LIMITS OF THIS VERSION
-       Curvilinear, rectilinear and unstructured grids (polyhedral grids and surfaces:
-       DVR_ERROR_UNSUPPORTED); unstructured cells travel with their points, numbered in their
-       order (so a quadrilateral face is split as on one node); no preview; compositing by direct send
-       (no binary swap yet); dvr_mpi_update_scalars for structured grids only. Errors
-       are collective: a failure on any rank is returned by every rank, naming the rank. */
+       No preview (DVR_ERROR_UNSUPPORTED); the distributed image needs 4 x width x height floats
+       under 2^31. */
 #ifndef DVR_MPI_H
 #define DVR_MPI_H
 
@@ -76,11 +99,17 @@ extern "C" {
 
 typedef struct dvr_mpi_scene dvr_mpi_scene;
 
+typedef enum dvr_mpi_compositing {
+    DVR_MPI_BINARY_SWAP = 0,       /* pairs along the k-d tree, any rank count: the default */
+    DVR_MPI_DIRECT_SEND = 1        /* one band of rows per rank, from every rank */
+} dvr_mpi_compositing;
+
 typedef struct dvr_mpi_stats {
     double box[6];                 /* this rank's box */
     uint64_t cells_sent, cells_kept;   /* migration: cells sent to other ranks, kept here */
     size_t bytes_sent, bytes_received; /* migration */
-    size_t composite_bytes_sent;   /* this rank's rectangle (at the root: what it received) */
+    size_t composite_bytes_sent;   /* compositing: what this rank sent (its messages and its part of
+                                      the gather to the root) */
     double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
     double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
     double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root): the
@@ -102,16 +131,22 @@ DVR_MPI_API dvr_result dvr_mpi_scene_create_f(MPI_Fint comm, const dvr_grid *gri
 
 /* Collective: renders and composites; the image (width x height as desc asks, premultiplied) is
    written on rank `root` only (the others may pass NULL, or an image of the same size, which is
-   left holding their own part). stats may be NULL. */
+   then used as working memory: it is left holding this rank's own render by direct send, and
+   partly composited rows by binary swap). stats may be NULL. */
 DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_desc *desc, dvr_image *image,
                                       int root, dvr_mpi_stats *stats, dvr_error *err);
 
 /* Collective, a scalar-only time step: each rank's grids take new scalars (scalars[g] for its grid
    g, same layout; NULL, or a NULL entry: the same array as at creation, new contents). Only the
    scalars of the sub-blocks travel (stats->bytes_sent: this step's), each rank's scene is updated
-   in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene. */
+   in place (dvr_scene_update_scalars), and renders after it equal those of a new dvr_mpi_scene.
+   Every kind of grid (a surface's entry is ignored). */
 DVR_MPI_API dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *scene, const void *const *scalars,
                                               dvr_mpi_stats *stats, dvr_error *err);
+
+/* How dvr_mpi_render composites: DVR_MPI_BINARY_SWAP (the default) or DVR_MPI_DIRECT_SEND. Not
+   collective, but every rank must choose the same before a render (checked there). */
+DVR_MPI_API void dvr_mpi_set_compositing(dvr_mpi_scene *scene, dvr_mpi_compositing how);
 
 DVR_MPI_API void dvr_mpi_scene_destroy(dvr_mpi_scene *scene);
 
@@ -145,8 +180,8 @@ struct dvr_mpi_scene {
     MPI_Comm comm;
     int rank, size;
     double bounds[6];            /* global */
-    double *reach;               /* per rank: the longest diagonal of the cells that touch its box */
-    double reach_max;
+    double *wide;                /* per local grid g and tree node: at a leaf, the box W(g, rank) that
+                                    g's cells are sent for (dvr_mpi__widen); above, their bounds */
     dvr_mpi__node *nodes;        /* 2 size - 1 */
     double *boxes;               /* 6 per rank */
     dvr_scene *scene;            /* this rank's (NULL: no cell touches its box) */
@@ -157,6 +192,7 @@ struct dvr_mpi_scene {
     size_t local_count;
     int *range;                  /* per local grid and rank: the cells sent (dvr_mpi__ranges) */
     unsigned char **mask;        /* per local unstructured grid: per rank and cell, 1 if sent */
+    dvr_mpi_compositing compositing;
     dvr_mpi_stats stats;
 };
 
@@ -172,8 +208,9 @@ static double dvr_mpi__real(const void *a, dvr_type t, size_t i)
     return t == DVR_TYPE_FLOAT64 ? ((const double *)a)[i] : (double)((const float *)a)[i];
 }
 
-/* Every rank's result and message: the first failing rank's error, on all (collective). */
-static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, dvr_error *err)
+/* Every rank's result and message: the first failing rank's error, on all (collective), as "rank
+   R, stage: what" (what without its "mpi: "); an error agreed before keeps its message. */
+static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, const char *stage, dvr_error *err)
 {
     int rank, mine = r == DVR_OK ? INT32_MAX : 0, first;
     MPI_Comm_rank(comm, &rank);
@@ -182,19 +219,34 @@ static dvr_result dvr_mpi__agree(MPI_Comm comm, dvr_result r, dvr_error *err)
     if (first == INT32_MAX) return DVR_OK;
     dvr_error e;
     memset(&e, 0, sizeof e);
-    if (rank == first && err) e = *err;
-    e.code = r;
-    MPI_Bcast(&e, (int)sizeof e, MPI_BYTE, first, comm);
-    if (err) {
-        *err = e;
-        if (strncmp(err->message, "rank ", 5) != 0) {
+    if (rank == first) {
+        if (err) e = *err;
+        e.code = r;
+        if (strncmp(e.message, "rank ", 5) != 0) {
+            const char *what = strncmp(e.message, "mpi: ", 5) == 0 ? e.message + 5 : e.message;
             char m[sizeof e.message];
-            snprintf(m, sizeof m, "rank %d: %.480s", first, e.message);
-            memcpy(err->message, m, sizeof m);
+            snprintf(m, sizeof m, "rank %d, %s: %.400s", first, stage, what);
+            memcpy(e.message, m, sizeof m);
         }
     }
+    MPI_Bcast(&e, (int)sizeof e, MPI_BYTE, first, comm);
+    if (err) *err = e;
     return e.code;
 }
+
+#ifdef DVR_MPI_TEST_HOOKS
+/* Tests only: DVR_MPI_TEST_FAIL="stage rank" in the environment (e.g. "migrate 2") makes that
+   rank's allocations at that stage fail, as if out of memory. */
+static int dvr_mpi__inject(int rank, const char *stage)
+{
+    const char *e = getenv("DVR_MPI_TEST_FAIL");
+    char s[32];
+    int q;
+    return e && sscanf(e, "%31s %d", s, &q) == 2 && q == rank && strcmp(s, stage) == 0;
+}
+#else
+#define dvr_mpi__inject(rank, stage) 0
+#endif
 
 static dvr_result dvr_mpi__fail(dvr_error *err, dvr_result code, const char *what)
 {
@@ -232,15 +284,21 @@ static int64_t dvr_mpi__index(const void *a, dvr_index_type t, size_t i)
     return t == DVR_INDEX_INT64 ? ((const int64_t *)a)[i] : (int64_t)((const int32_t *)a)[i];
 }
 
+/* Whether grid g is made of points (unstructured, polyhedral, surface), not of a lattice. */
+static int dvr_mpi__pointed(const dvr_grid *g)
+{
+    return g->kind == DVR_GRID_UNSTRUCTURED || g->kind == DVR_GRID_POLYHEDRAL || g->kind == DVR_GRID_SURFACE;
+}
+
 static size_t dvr_mpi__vertices(const dvr_grid *g)
 {
-    return g->kind == DVR_GRID_UNSTRUCTURED ? g->point_count : (size_t)g->ni * g->nj * g->nk;
+    return dvr_mpi__pointed(g) ? g->point_count : (size_t)g->ni * g->nj * g->nk;
 }
 
 /* Vertex v of any grid (structured: v = i + ni*(j + nj*k)). */
 static void dvr_mpi__vertex(const dvr_grid *g, size_t v, double p[3])
 {
-    if (g->kind != DVR_GRID_UNSTRUCTURED) {
+    if (!dvr_mpi__pointed(g)) {
         size_t ni = (size_t)g->ni, nj = (size_t)g->nj;
         dvr_mpi__point(g, v % ni, v / ni % nj, v / (ni * nj), p);
         return;
@@ -318,7 +376,8 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
     for (size_t g = 0; g < n; g++) total += dvr_mpi__vertices(&grids[g]);
     size_t step = total / DVR_MPI__SAMPLES + 1, count = 0, v = 0;
     dvr_mpi__sample *mine = (dvr_mpi__sample *)malloc((total / step + n + 1) * sizeof *mine);
-    dvr_result r = mine ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    dvr_result r = mine && !dvr_mpi__inject(ms->rank, "decompose") ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++) {
         for (size_t u = 0, nv = dvr_mpi__vertices(&grids[g]); u < nv; u++, v++) {
             double p[3];
@@ -334,7 +393,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
             mine[count++].w = (double)step;
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "decompose", err);
     if (r != DVR_OK) {
         free(mine);
         return r;
@@ -348,7 +407,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
     ms->boxes = (double *)calloc((size_t)ms->size * 6, sizeof(double));
     int ok = counts && offs && ms->nodes && ms->boxes;
     r = dvr_mpi__agree(ms->comm, ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
-                       err);
+                       "decompose", err);
     long long all = 0;
     dvr_mpi__sample *s = NULL;
     if (r == DVR_OK) {
@@ -356,7 +415,7 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
         for (int q = 0; q < ms->size; q++) offs[q] = (int)all, all += counts[q];
         s = (dvr_mpi__sample *)malloc((size_t)(all / F + 1) * sizeof *s);
         r = dvr_mpi__agree(ms->comm, s ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"),
-                           err);
+                           "decompose", err);
     }
     if (r == DVR_OK) {
         MPI_Allgatherv(mine, c, MPI_DOUBLE, s, counts, offs, MPI_DOUBLE, ms->comm);
@@ -382,23 +441,14 @@ static int dvr_mpi__meets(const double *b, const double lo[3], const double hi[3
     return 1;
 }
 
-/* Whether the box of rank q, widened by its reach, meets the closed box [lo, hi]. */
-static int dvr_mpi__leaf_meets(const dvr_mpi_scene *ms, int q, const double lo[3], const double hi[3])
-{
-    const double *b = ms->boxes + 6 * q, w = ms->reach[q];
-    for (int a = 0; a < 3; a++)
-        if (hi[a] < b[a] - w || lo[a] > b[a + 3] + w) return 0;
-    return 1;
-}
-
-/* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every leaf box the
-   cell's bounding box [lo, hi] touches. */
-static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], int i, int j,
-                           int k, int *range)
+/* Widens range[rank] (6 ints: i0 j0 k0 i1 j1 k1 of cells) by cell (i, j, k) for every rank whose
+   box W(g, rank) (in wn, per node: dvr_mpi_scene.wide) the cell's bounding box [lo, hi] touches. */
+static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double *wn, const double lo[3], const double hi[3],
+                           int i, int j, int k, int *range)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
+    if (!dvr_mpi__meets(wn + 6 * v, lo, hi)) return;
     if (nd->rank >= 0) {
-        if (!dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) return;
         int *r = range + 6 * nd->rank, c[3] = { i, j, k };
         for (int a = 0; a < 3; a++) {
             if (c[a] < r[a]) r[a] = c[a];
@@ -406,13 +456,15 @@ static void dvr_mpi__touch(const dvr_mpi_scene *ms, int v, const double lo[3], c
         }
         return;
     }
-    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch(ms, nd->left, lo, hi, i, j, k, range);
-    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch(ms, nd->right, lo, hi, i, j, k, range);
+    dvr_mpi__touch(ms, nd->left, wn, lo, hi, i, j, k, range);
+    dvr_mpi__touch(ms, nd->right, wn, lo, hi, i, j, k, range);
 }
 
 /* A sub-block as it travels: this header, then x, y, z (rectilinear: the axes), the scalar, and the
-   IBLANK if any, each padded to 8 bytes. */
-typedef struct { int kind, type, ni, nj, nk, has_iblank; } dvr_mpi__head;
+   IBLANK if any, each padded to 8 bytes. A sub-mesh: its points' x, y, z, the scalar, then its
+   cells (unstructured: indices and types; polyhedral: face offsets, face points, owners,
+   neighbours; surface: triangles and the colour), indices as int32. */
+typedef struct { int kind, type, ni, nj, nk, has_iblank, n4, n5; } dvr_mpi__head;
 
 static size_t dvr_mpi__pad(size_t n) { return (n + 7) & ~(size_t)7; }
 
@@ -423,6 +475,13 @@ static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
         return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e)
                + dvr_mpi__pad((size_t)(h->has_iblank ? h->nj : h->ni) * e) + dvr_mpi__pad((size_t)h->nk * 4)
                + dvr_mpi__pad((size_t)h->nj);
+    if (h->kind == DVR_GRID_POLYHEDRAL)      /* ni points, nj cells, nk faces, n4 internal, n5 face points */
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e) + dvr_mpi__pad((size_t)h->ni * e)
+               + dvr_mpi__pad(((size_t)h->nk + 1) * 4)
+               + dvr_mpi__pad((size_t)h->n5 * 4) + dvr_mpi__pad((size_t)h->nk * 4) + dvr_mpi__pad((size_t)h->n4 * 4);
+    if (h->kind == DVR_GRID_SURFACE)         /* ni points, nj triangles */
+        return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(3 * (size_t)h->ni * e) + dvr_mpi__pad(3 * (size_t)h->nj * 4)
+               + dvr_mpi__pad(4 * sizeof(float));
     size_t nv = (size_t)h->ni * h->nj * h->nk;
     size_t axes = h->kind == DVR_GRID_RECTILINEAR ? (size_t)(h->ni + h->nj + h->nk) : 3 * nv;
     return dvr_mpi__pad(sizeof *h) + dvr_mpi__pad(axes * e) + dvr_mpi__pad(nv * e)
@@ -432,7 +491,7 @@ static size_t dvr_mpi__block_bytes(const dvr_mpi__head *h)
 /* Writes the sub-block of cells r (i0 j0 k0 i1 j1 k1) of grid g at out; returns its size. */
 static size_t dvr_mpi__pack(const dvr_grid *g, const int *r, unsigned char *out)
 {
-    dvr_mpi__head h = { g->kind, g->type, r[3] - r[0] + 2, r[4] - r[1] + 2, r[5] - r[2] + 2, g->iblank != NULL };
+    dvr_mpi__head h = { g->kind, g->type, r[3] - r[0] + 2, r[4] - r[1] + 2, r[5] - r[2] + 2, g->iblank != NULL, 0, 0 };
     size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, nv = (size_t)h.ni * h.nj * h.nk, at = 0;
     memcpy(out, &h, sizeof h);
     at += dvr_mpi__pad(sizeof h);
@@ -496,6 +555,35 @@ static void dvr_mpi__unpack(const unsigned char *in, dvr_grid *g)
         g->cell_types = in + at;
         return;
     }
+    if (h.kind == DVR_GRID_POLYHEDRAL || h.kind == DVR_GRID_SURFACE) {
+        size_t np = (size_t)h.ni;
+        g->kind = (dvr_grid_kind)h.kind;
+        g->type = (dvr_type)h.type;
+        g->point_count = np;
+        g->index_type = DVR_INDEX_INT32;
+        g->x = in + at, g->y = in + at + e * np, g->z = in + at + 2 * e * np;
+        at += dvr_mpi__pad(3 * np * e);
+        if (h.kind == DVR_GRID_SURFACE) {
+            g->triangle_count = (size_t)h.nj;
+            g->triangles = in + at;
+            at += dvr_mpi__pad(3 * (size_t)h.nj * 4);
+            memcpy(g->color, in + at, sizeof g->color);
+            return;
+        }
+        g->scalar = in + at;
+        at += dvr_mpi__pad(np * e);
+        g->cell_count = (size_t)h.nj;
+        g->face_count = (size_t)h.nk;
+        g->internal_face_count = (size_t)h.n4;
+        g->face_offsets = in + at;
+        at += dvr_mpi__pad(((size_t)h.nk + 1) * 4);
+        g->face_points = in + at;
+        at += dvr_mpi__pad((size_t)h.n5 * 4);
+        g->owner = in + at;
+        at += dvr_mpi__pad((size_t)h.nk * 4);
+        g->neighbour = in + at;
+        return;
+    }
     g->kind = (dvr_grid_kind)h.kind;
     g->type = (dvr_type)h.type;
     g->ni = h.ni, g->nj = h.nj, g->nk = h.nk;
@@ -543,7 +631,10 @@ static int dvr_mpi__ucell_box(const dvr_grid *g, size_t c, size_t *at, double lo
     return finite;
 }
 
-/* Raises reach[q] to d for every leaf box q that the closed box [lo, hi] touches. */
+static double *dvr_mpi__poly_boxes(const dvr_grid *g);
+static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3]);
+
+/* Raises reach[rank] to d for every leaf box that the closed box [lo, hi] touches. */
 static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double d,
                                   double *reach)
 {
@@ -556,40 +647,75 @@ static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double l
     if (hi[nd->axis] >= nd->split) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, d, reach);
 }
 
-/* Per box, the longest diagonal of the cells (of every rank's grids) that touch it: how far the box
-   is widened for the migration. A sight line through a box face lies, just before and after it,
-   in a cell that touches the box; the nearest polygons of other grids there lie in that cell. */
-static dvr_result dvr_mpi__reaches(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+/* The bounds of W(g, leaf) over the subtree of node v, for one grid: w (6 doubles a rank) to wn. */
+static void dvr_mpi__wide_nodes(const dvr_mpi_scene *ms, int v, const double *w, double *wn)
 {
-    double *mine = (double *)calloc((size_t)ms->size, sizeof(double)), lo[3], hi[3];
-    ms->reach = (double *)calloc((size_t)ms->size, sizeof(double));
-    dvr_result r = dvr_mpi__agree(ms->comm, mine && ms->reach ? DVR_OK
-                                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory"), err);
-    if (r != DVR_OK) {
-        free(mine);
-        return r;
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    double *o = wn + 6 * v;
+    if (nd->rank >= 0) {
+        memcpy(o, w + 6 * nd->rank, 6 * sizeof(double));
+        return;
     }
-    for (size_t g = 0; g < n; g++) {
-        const dvr_grid *G = &grids[g];
-        size_t cells = G->kind == DVR_GRID_UNSTRUCTURED ? G->cell_count
-                     : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1), at = 0;
-        for (size_t c = 0; c < cells; c++) {
-            int ok = G->kind == DVR_GRID_UNSTRUCTURED ? dvr_mpi__ucell_box(G, c, &at, lo, hi)
-                   : dvr_mpi__cell_box(G, (int)(c % (size_t)(G->ni - 1)), (int)(c / (size_t)(G->ni - 1) % (size_t)(G->nj - 1)),
-                                       (int)(c / ((size_t)(G->ni - 1) * (size_t)(G->nj - 1))), lo, hi);
-            if (!ok) continue;
-            double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
-                            + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-            dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
-        }
+    dvr_mpi__wide_nodes(ms, nd->left, w, wn);
+    dvr_mpi__wide_nodes(ms, nd->right, w, wn);
+    const double *l = wn + 6 * nd->left, *r = wn + 6 * nd->right;
+    for (int a = 0; a < 3; a++) {
+        o[a] = l[a] < r[a] ? l[a] : r[a];
+        o[a + 3] = l[a + 3] > r[a + 3] ? l[a + 3] : r[a + 3];
     }
-    MPI_Allreduce(mine, ms->reach, ms->size, MPI_DOUBLE, MPI_MAX, ms->comm);
-    for (int q = 0; q < ms->size; q++)
-        if (ms->reach[q] > ms->reach_max) ms->reach_max = ms->reach[q];
-    free(mine);
-    return DVR_OK;
 }
 
+/* Which cells each rank needs: W(g, R), R's box widened by the longest diagonal of the cells (of
+   every grid, holes too) that touch it, the same for every grid g. Where a sight line crosses a
+   face of R, the value there is interpolated between the nearest polygons before and after, of
+   every grid, as on one node; they lie within a cell that touches R. (A narrower W, R's box and
+   the bounds of the other grids' cells that touch it, was exact on the tests at 200 x 200 but
+   off by 3e-3 on the shuttle-sized set at 1024 x 1024 on 8 ranks; not used.) */
+static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+{
+    int P = ms->size, N = 2 * P - 1;
+    double *mine = (double *)calloc((size_t)P, sizeof(double)), *reach = (double *)calloc((size_t)P, sizeof(double));
+    double *w = (double *)malloc((size_t)P * 6 * sizeof(double)), lo[3], hi[3];
+    ms->wide = (double *)malloc((n * (size_t)N + 1) * 6 * sizeof(double));
+    dvr_result r = mine && reach && w && ms->wide ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    r = dvr_mpi__agree(ms->comm, r, "migrate", err);
+    if (r == DVR_OK) {
+        for (size_t g = 0; r == DVR_OK && g < n; g++) {   /* the cells (a surface has none) */
+            const dvr_grid *G = &grids[g];
+            if (G->kind == DVR_GRID_SURFACE) continue;
+            int pointed = dvr_mpi__pointed(G);
+            size_t cells = pointed ? G->cell_count : (size_t)(G->ni - 1) * (size_t)(G->nj - 1) * (size_t)(G->nk - 1);
+            size_t at = 0, ci = (size_t)(G->ni - 1), cj = (size_t)(G->nj - 1);
+            double *pb = G->kind == DVR_GRID_POLYHEDRAL ? dvr_mpi__poly_boxes(G) : NULL;
+            if (G->kind == DVR_GRID_POLYHEDRAL && !pb)
+                r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+            for (size_t c = 0; r == DVR_OK && c < cells; c++) {
+                int ok = pointed ? dvr_mpi__elem_box(G, c, &at, pb, lo, hi)
+                       : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi);
+                if (!ok) continue;
+                double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
+                                + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+                dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
+            }
+            free(pb);
+        }
+        r = dvr_mpi__agree(ms->comm, r, "migrate", err);
+    }
+    if (r == DVR_OK) {
+        MPI_Allreduce(mine, reach, P, MPI_DOUBLE, MPI_MAX, ms->comm);
+        for (int q = 0; q < P; q++)
+            for (int a = 0; a < 3; a++) {
+                w[6 * q + a] = ms->boxes[6 * q + a] - reach[q];
+                w[6 * q + a + 3] = ms->boxes[6 * q + a + 3] + reach[q];
+            }
+        for (size_t g = 0; g < n; g++) dvr_mpi__wide_nodes(ms, 0, w, ms->wide + 6 * (size_t)N * g);
+    }
+    free(mine);
+    free(reach);
+    free(w);
+    return r;
+}
 
 /* Cell ranges of every local grid for every rank (6 ints each; i0 > i1: none). */
 static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size_t n)
@@ -607,42 +733,246 @@ static int *dvr_mpi__ranges(const dvr_mpi_scene *ms, const dvr_grid *grids, size
             for (int j = 0; j + 1 < G->nj; j++)
                 for (int i = 0; i + 1 < G->ni; i++) {
                     double lo[3], hi[3];
-                    if (dvr_mpi__cell_box(G, i, j, k, lo, hi)) dvr_mpi__touch(ms, 0, lo, hi, i, j, k, rg);
+                    if (dvr_mpi__cell_box(G, i, j, k, lo, hi))
+                        dvr_mpi__touch(ms, 0, ms->wide + 6 * (size_t)(2 * P - 1) * g, lo, hi, i, j, k, rg);
                 }
     }
     return range;
 }
 
-/* Leaf boxes that the (widened) box [lo, hi] touches: mask[rank * stride] = 1. */
-static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3],
-                                unsigned char *mask, size_t stride)
+/* Ranks whose box W(g, rank) (wn, per node) the box [lo, hi] touches: mask[rank * stride] = 1. */
+static void dvr_mpi__touch_mask(const dvr_mpi_scene *ms, int v, const double *wn, const double lo[3],
+                                const double hi[3], unsigned char *mask, size_t stride)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
+    if (!dvr_mpi__meets(wn + 6 * v, lo, hi)) return;
     if (nd->rank >= 0) {
-        if (dvr_mpi__leaf_meets(ms, nd->rank, lo, hi)) mask[(size_t)nd->rank * stride] = 1;
+        mask[(size_t)nd->rank * stride] = 1;
         return;
     }
-    if (lo[nd->axis] <= nd->split + ms->reach_max) dvr_mpi__touch_mask(ms, nd->left, lo, hi, mask, stride);
-    if (hi[nd->axis] >= nd->split - ms->reach_max) dvr_mpi__touch_mask(ms, nd->right, lo, hi, mask, stride);
+    dvr_mpi__touch_mask(ms, nd->left, wn, lo, hi, mask, stride);
+    dvr_mpi__touch_mask(ms, nd->right, wn, lo, hi, mask, stride);
 }
 
-/* Per rank and cell of an unstructured grid, whether the cell goes there (P x cell_count bytes). */
-static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g)
+/* The elements of a grid made of points: its cells, or a surface's triangles. */
+static size_t dvr_mpi__elems(const dvr_grid *g)
 {
-    size_t nc = g->cell_count, at = 0;
+    return g->kind == DVR_GRID_SURFACE ? g->triangle_count : g->cell_count;
+}
+
+static size_t dvr_mpi__ix(const dvr_grid *g, const void *a, size_t i)
+{
+    return (size_t)dvr_mpi__index(a, g->index_type, i);
+}
+
+/* A polyhedral grid's cell bounding boxes from their faces' points (6 doubles a cell, lo then hi;
+   NaN where a point is not finite, so that the cell meets nothing): a new array, NULL if out of
+   memory. */
+static double *dvr_mpi__poly_boxes(const dvr_grid *g)
+{
+    double *b = (double *)malloc((g->cell_count + 1) * 6 * sizeof(double));
+    for (size_t c = 0; b && c < g->cell_count; c++)
+        for (int a = 0; a < 3; a++) b[6 * c + (size_t)a] = HUGE_VAL, b[6 * c + 3 + (size_t)a] = -HUGE_VAL;
+    for (size_t f = 0; b && f < g->face_count; f++) {
+        size_t cell[2] = { dvr_mpi__ix(g, g->owner, f), f < g->internal_face_count ? dvr_mpi__ix(g, g->neighbour, f)
+                                                                                   : (size_t)-1 };
+        for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++) {
+            double p[3];
+            dvr_mpi__vertex(g, dvr_mpi__ix(g, g->face_points, k), p);
+            for (int s = 0; s < 2 && cell[s] != (size_t)-1; s++)
+                for (int a = 0; a < 3; a++) {
+                    double *lo = b + 6 * cell[s] + a, *hi = lo + 3;
+                    if (!isfinite(p[a])) *lo = *hi = NAN;
+                    if (p[a] < *lo) *lo = p[a];
+                    if (p[a] > *hi) *hi = p[a];
+                }
+        }
+    }
+    return b;
+}
+
+/* The bounding box of element c of a grid made of points (unstructured: its first index at *at,
+   advanced; polyhedral: from pb, dvr_mpi__poly_boxes); 0 if it is not drawn on one node (a point
+   not finite, a cell's own value not finite). */
+static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3])
+{
+    int ok = 1;
+    if (g->kind == DVR_GRID_UNSTRUCTURED) ok = dvr_mpi__ucell_box(g, c, at, lo, hi);
+    else if (g->kind == DVR_GRID_POLYHEDRAL) {
+        memcpy(lo, pb + 6 * c, 3 * sizeof(double));
+        memcpy(hi, pb + 6 * c + 3, 3 * sizeof(double));
+        for (int a = 0; a < 3; a++) ok &= lo[a] <= hi[a];
+    } else
+        for (int k = 0; k < 3; k++) {
+            double p[3];
+            dvr_mpi__vertex(g, dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k), p);
+            for (int a = 0; a < 3; a++) {
+                ok &= isfinite(p[a]) != 0;
+                if (k == 0 || p[a] < lo[a]) lo[a] = p[a];
+                if (k == 0 || p[a] > hi[a]) hi[a] = p[a];
+            }
+        }
+    if (ok && g->kind != DVR_GRID_SURFACE && g->scalar_on_cells && !isfinite(dvr_mpi__real(g->scalar, g->type, c)))
+        ok = 0;
+    return ok;
+}
+
+/* Per rank and element of a grid made of points, whether it goes there (P x elements bytes). */
+static unsigned char *dvr_mpi__mask(const dvr_mpi_scene *ms, const dvr_grid *g, const double *wn)
+{
+    size_t nc = dvr_mpi__elems(g), at = 0;
     unsigned char *m = (unsigned char *)calloc((size_t)ms->size * nc + 1, 1);
+    double *pb = g->kind == DVR_GRID_POLYHEDRAL ? dvr_mpi__poly_boxes(g) : NULL;
+    if (g->kind == DVR_GRID_POLYHEDRAL && !pb) {
+        free(m);
+        return NULL;
+    }
     for (size_t c = 0; m && c < nc; c++) {
         double lo[3], hi[3];
-        if (dvr_mpi__ucell_box(g, c, &at, lo, hi)) dvr_mpi__touch_mask(ms, 0, lo, hi, m + c, nc);
+        if (dvr_mpi__elem_box(g, c, &at, pb, lo, hi)) dvr_mpi__touch_mask(ms, 0, wn, lo, hi, m + c, nc);
     }
+    free(pb);
     return m;
+}
+
+/* The points of grid g's elements marked in m: used[v] = 1 (point_count bytes). */
+static void dvr_mpi__used(const dvr_grid *g, const unsigned char *m, unsigned char *used)
+{
+    size_t at = 0, pts[8];
+    memset(used, 0, g->point_count);
+    if (g->kind == DVR_GRID_UNSTRUCTURED)
+        for (size_t c = 0; c < g->cell_count; c++) {
+            int k = dvr_mpi__cell(g, c, &at, pts);
+            while (m[c] && k-- > 0) used[pts[k]] = 1;
+        }
+    else if (g->kind == DVR_GRID_SURFACE)
+        for (size_t c = 0; c < g->triangle_count; c++)
+            for (int k = 0; m[c] && k < 3; k++) used[dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k)] = 1;
+    else
+        for (size_t f = 0; f < g->face_count; f++) {
+            if (!m[dvr_mpi__ix(g, g->owner, f)] && !(f < g->internal_face_count && m[dvr_mpi__ix(g, g->neighbour, f)]))
+                continue;
+            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+                used[dvr_mpi__ix(g, g->face_points, k)] = 1;
+        }
+}
+
+/* The cells of polyhedral grid g marked in m as a block (points numbered in their order; faces
+   between two cells that travel first, in their order, then the others, each owned by its cell
+   that travels; the first point of each face kept, so it is fanned as on one node): its header
+   (map: point_count ints, cmap: cell_count ints, used: point_count bytes, scratch), and, if out,
+   the block. */
+static dvr_mpi__head dvr_mpi__polypack(const dvr_grid *g, const unsigned char *m, int *map, int *cmap,
+                                       unsigned char *used, unsigned char *out)
+{
+    dvr_mpi__head h = { DVR_GRID_POLYHEDRAL, g->type, 0, 0, 0, 0, 0, 0 };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    dvr_mpi__used(g, m, used);
+    for (size_t v = 0; v < g->point_count; v++) map[v] = used[v] ? h.ni++ : -1;
+    for (size_t c = 0; c < g->cell_count; c++) cmap[c] = m[c] ? h.nj++ : -1;
+    for (int pass = 0; pass < 2; pass++)         /* the faces between two of them, then the others */
+        for (size_t f = 0; f < g->face_count; f++) {
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)];
+            int nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
+            h.nk++;
+            h.n4 += pass == 0;
+            h.n5 += (int)(dvr_mpi__ix(g, g->face_offsets, f + 1) - dvr_mpi__ix(g, g->face_offsets, f));
+        }
+    if (!out) return h;
+    memcpy(out, &h, sizeof h);
+    unsigned char *xyz = out + dvr_mpi__pad(sizeof h), *sc = xyz + dvr_mpi__pad(3 * (size_t)h.ni * e);
+    int32_t *off = (int32_t *)(void *)(sc + dvr_mpi__pad((size_t)h.ni * e));
+    int32_t *fp = (int32_t *)(void *)((unsigned char *)off + dvr_mpi__pad(((size_t)h.nk + 1) * 4));
+    int32_t *own = (int32_t *)(void *)((unsigned char *)fp + dvr_mpi__pad((size_t)h.n5 * 4));
+    int32_t *nbr = (int32_t *)(void *)((unsigned char *)own + dvr_mpi__pad((size_t)h.nk * 4));
+    const void *ax[3] = { g->x, g->y, g->z };
+    for (size_t v = 0; v < g->point_count; v++) {
+        if (map[v] < 0) continue;
+        for (int a = 0; a < 3; a++)
+            memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
+        memcpy(sc + e * (size_t)map[v], (const unsigned char *)g->scalar + e * v, e);
+    }
+    int nf = 0, np = 0;
+    off[0] = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t f = 0; f < g->face_count; f++) {
+            int o = cmap[dvr_mpi__ix(g, g->owner, f)];
+            int nb = f < g->internal_face_count ? cmap[dvr_mpi__ix(g, g->neighbour, f)] : -1;
+            if ((o >= 0 && nb >= 0) != (pass == 0) || (o < 0 && nb < 0)) continue;
+            for (size_t k = dvr_mpi__ix(g, g->face_offsets, f); k < dvr_mpi__ix(g, g->face_offsets, f + 1); k++)
+                fp[np++] = map[dvr_mpi__ix(g, g->face_points, k)];
+            own[nf] = o >= 0 ? o : nb;
+            if (pass == 0) nbr[nf] = nb;
+            off[++nf] = np;
+        }
+    return h;
+}
+
+/* The triangles of surface g marked in m as a block (points numbered in their order): its header
+   (used: point_count bytes, map: point_count ints, scratch), and, if out, the block. */
+static dvr_mpi__head dvr_mpi__surfpack(const dvr_grid *g, const unsigned char *m, int *map, unsigned char *used,
+                                       unsigned char *out)
+{
+    dvr_mpi__head h = { DVR_GRID_SURFACE, g->type, 0, 0, 0, 0, 0, 0 };
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4;
+    dvr_mpi__used(g, m, used);
+    for (size_t v = 0; v < g->point_count; v++) map[v] = used[v] ? h.ni++ : -1;
+    for (size_t c = 0; c < g->triangle_count; c++) h.nj += m[c] != 0;
+    if (!out) return h;
+    memcpy(out, &h, sizeof h);
+    unsigned char *xyz = out + dvr_mpi__pad(sizeof h);
+    int32_t *tri = (int32_t *)(void *)(xyz + dvr_mpi__pad(3 * (size_t)h.ni * e));
+    const void *ax[3] = { g->x, g->y, g->z };
+    for (size_t v = 0; v < g->point_count; v++)
+        for (int a = 0; map[v] >= 0 && a < 3; a++)
+            memcpy(xyz + e * ((size_t)a * (size_t)h.ni + (size_t)map[v]), (const unsigned char *)ax[a] + e * v, e);
+    for (size_t c = 0; c < g->triangle_count; c++)
+        for (int k = 0; m[c] && k < 3; k++) *tri++ = map[dvr_mpi__ix(g, g->triangles, 3 * c + (size_t)k)];
+    unsigned char *colour = (unsigned char *)tri + (dvr_mpi__pad(3 * (size_t)h.nj * 4) - 3 * (size_t)h.nj * 4);
+    memcpy(colour, g->color, sizeof g->color);
+    return h;
+}
+
+/* Per-cell scalars as the points carry them on one node (dvr.h: the mean of the finite values of
+   the cells that use a point, polyhedral: of the cells on either side of each face around it, once
+   per face; NaN where there are none), in g's type: a new array, NULL if out of
+   memory. A sub-mesh does not hold every cell around its points, so its blocks carry these. */
+static void *dvr_mpi__point_means(const dvr_grid *g, const void *scalar)
+{
+    size_t np = g->point_count, e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
+    double *sum = (double *)calloc(2 * np + 1, sizeof(double)), *cnt = sum + np;
+    void *out = malloc(np * e + 1);
+    for (size_t c = 0; g->kind == DVR_GRID_UNSTRUCTURED && sum && out && c < g->cell_count; c++) {
+        int n = dvr_mpi__cell(g, c, &at, pts);
+        double s = dvr_mpi__real(scalar, g->type, c);
+        for (int k = 0; isfinite(s) && k < n; k++) sum[pts[k]] += s, cnt[pts[k]] += 1;
+    }
+    for (size_t f = 0; g->kind == DVR_GRID_POLYHEDRAL && sum && out && f < g->face_count; f++) {
+        size_t cell[2] = { dvr_mpi__ix(g, g->owner, f), f < g->internal_face_count ? dvr_mpi__ix(g, g->neighbour, f)
+                                                                                   : (size_t)-1 };
+        for (int side = 0; side < 2 && cell[side] != (size_t)-1; side++) {   /* once per face and side */
+            double s = dvr_mpi__real(scalar, g->type, cell[side]);
+            size_t k0 = dvr_mpi__ix(g, g->face_offsets, f), k1 = dvr_mpi__ix(g, g->face_offsets, f + 1);
+            for (size_t k = k0; isfinite(s) && k < k1; k++)
+                sum[dvr_mpi__ix(g, g->face_points, k)] += s, cnt[dvr_mpi__ix(g, g->face_points, k)] += 1;
+        }
+    }
+    for (size_t v = 0; sum && out && v < np; v++) {
+        double m = cnt[v] > 0 ? sum[v] / cnt[v] : NAN;
+        if (e == 8) ((double *)out)[v] = m;
+        else ((float *)out)[v] = (float)m;
+    }
+    if (!sum) free(out);
+    free(sum);
+    return sum ? out : NULL;
 }
 
 /* The cells of unstructured grid g marked in m (cell_count bytes) as a block: its header (map:
    point_count ints, scratch), and, if out, the block itself. */
 static dvr_mpi__head dvr_mpi__upack(const dvr_grid *g, const unsigned char *m, int *map, unsigned char *out)
 {
-    dvr_mpi__head h = { DVR_GRID_UNSTRUCTURED, g->type, 0, 0, 0, g->scalar_on_cells != 0 };
+    dvr_mpi__head h = { DVR_GRID_UNSTRUCTURED, g->type, 0, 0, 0, g->scalar_on_cells != 0, 0, 0 };
     size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, at = 0, pts[8];
     for (size_t v = 0; v < g->point_count; v++) map[v] = -1;
     for (size_t c = 0; c < g->cell_count; c++) {
@@ -679,6 +1009,16 @@ static dvr_mpi__head dvr_mpi__upack(const dvr_grid *g, const unsigned char *m, i
     return h;
 }
 
+/* The elements of a grid made of points marked in m as a block (dvr_mpi__upack, _polypack,
+   _surfpack; map: point_count ints, cmap: cell_count ints, used: point_count bytes). */
+static dvr_mpi__head dvr_mpi__ppack(const dvr_grid *g, const unsigned char *m, int *map, int *cmap,
+                                    unsigned char *used, unsigned char *out)
+{
+    if (g->kind == DVR_GRID_POLYHEDRAL) return dvr_mpi__polypack(g, m, map, cmap, used, out);
+    if (g->kind == DVR_GRID_SURFACE) return dvr_mpi__surfpack(g, m, map, used, out);
+    return dvr_mpi__upack(g, m, map, out);
+}
+
 /* Every local grid's sub-blocks to the ranks whose boxes they touch; the received ones become this
    rank's grids. */
 static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
@@ -694,19 +1034,32 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     if (ms->local && n) memcpy(ms->local, grids, n * sizeof(dvr_grid));
     ms->local_count = n;
     ms->mask = (unsigned char **)calloc(n + 1, sizeof *ms->mask);
-    size_t most = 0;                             /* the largest unstructured grid's points */
-    for (size_t g = 0; ms->mask && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED && grids[g].point_count > most) most = grids[g].point_count;
-    int *map = (int *)malloc((most + 1) * sizeof(int));
-    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map;
+    size_t most = 0, cells = 0;                  /* the most points of a grid made of points, cells of a */
+    for (size_t g = 0; g < n; g++) {             /* polyhedral grid */
+        if (dvr_mpi__pointed(&grids[g]) && grids[g].point_count > most) most = grids[g].point_count;
+        if (grids[g].kind == DVR_GRID_POLYHEDRAL && grids[g].cell_count > cells) cells = grids[g].cell_count;
+    }
+    int *map = (int *)malloc((most + cells + 1) * sizeof(int));
+    unsigned char *used = (unsigned char *)malloc(most + 1);
+    dvr_grid *travel = (dvr_grid *)malloc((n + 1) * sizeof(dvr_grid));  /* as they travel: cell scalars */
+    if (travel && n) memcpy(travel, grids, n * sizeof(dvr_grid));           /* as point means */
+    int ok = range && scount && rcount && soff && roff && bytes && ms->local && ms->mask && map && used && travel
+             && !dvr_mpi__inject(ms->rank, "migrate");
     for (size_t g = 0; ok && g < n; g++)
-        if (grids[g].kind == DVR_GRID_UNSTRUCTURED) ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g])) != NULL;
+        if (dvr_mpi__pointed(&grids[g]) && grids[g].kind != DVR_GRID_SURFACE && grids[g].scalar_on_cells) {
+            travel[g].scalar_on_cells = 0;
+            ok = (travel[g].scalar = dvr_mpi__point_means(&grids[g], grids[g].scalar)) != NULL;
+        }
+    for (size_t g = 0; ok && g < n; g++)
+        if (dvr_mpi__pointed(&grids[g]))
+            ok = (ms->mask[g] = dvr_mpi__mask(ms, &grids[g], ms->wide + 6 * (size_t)(2 * P - 1) * g)) != NULL;
     dvr_result r = ok ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (size_t g = 0; r == DVR_OK && g < n; g++)
         for (int q = 0; q < P; q++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
-                dvr_mpi__head h = dvr_mpi__upack(&grids[g], ms->mask[g] + (size_t)q * grids[g].cell_count, map, NULL);
+                dvr_mpi__head h = dvr_mpi__ppack(&travel[g], ms->mask[g] + (size_t)q * dvr_mpi__elems(&grids[g]), map,
+                                                 map + most, used, NULL);
                 if (h.nj) bytes[q] += dvr_mpi__block_bytes(&h);
                 if (q == ms->rank) ms->stats.cells_kept += (uint64_t)h.nj;
                 else ms->stats.cells_sent += (uint64_t)h.nj;
@@ -714,7 +1067,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
             }
             if (c[0] > c[3]) continue;
             dvr_mpi__head h = { grids[g].kind, grids[g].type, c[3] - c[0] + 2, c[4] - c[1] + 2, c[5] - c[2] + 2,
-                                grids[g].iblank != NULL };
+                                grids[g].iblank != NULL, 0, 0 };
             bytes[q] += dvr_mpi__block_bytes(&h);
             uint64_t cells = (uint64_t)(c[3] - c[0] + 1) * (uint64_t)(c[4] - c[1] + 1) * (uint64_t)(c[5] - c[2] + 1);
             if (q == ms->rank) ms->stats.cells_kept += cells;
@@ -733,15 +1086,15 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         for (size_t g = 0; g < n; g++) {
             const int *c = range + 6 * ((size_t)P * g + (size_t)q);
             if (ms->mask[g]) {
-                const unsigned char *m = ms->mask[g] + (size_t)q * grids[g].cell_count;
-                dvr_mpi__head h = dvr_mpi__upack(&grids[g], m, map, NULL);
+                const unsigned char *m = ms->mask[g] + (size_t)q * dvr_mpi__elems(&grids[g]);
+                dvr_mpi__head h = dvr_mpi__ppack(&travel[g], m, map, map + most, used, NULL);
                 if (!h.nj) continue;
-                dvr_mpi__upack(&grids[g], m, map, send + at);
+                dvr_mpi__ppack(&travel[g], m, map, map + most, used, send + at);
                 at += dvr_mpi__block_bytes(&h);
             } else if (c[0] <= c[3]) at += dvr_mpi__pack(&grids[g], c, send + at);
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "migrate", err);
     if (r == DVR_OK) {
         MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
         long long in = 0;
@@ -749,7 +1102,7 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
         if (in > INT32_MAX) r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: more than 2 GiB of blocks to receive");
         else if (!(ms->storage = (unsigned char *)malloc((size_t)in + 8)))
             r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "migrate", err);
         if (r == DVR_OK) {
             MPI_Alltoallv(send, scount, soff, MPI_BYTE, ms->storage, rcount, roff, MPI_BYTE, ms->comm);
             ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
@@ -777,6 +1130,10 @@ static dvr_result dvr_mpi__migrate(dvr_mpi_scene *ms, const dvr_grid *grids, siz
     free(bytes);
     free(send);
     free(map);
+    free(used);
+    for (size_t g = 0; travel && g < n; g++)
+        if (travel[g].scalar != grids[g].scalar) free((void *)(uintptr_t)travel[g].scalar);
+    free(travel);
     return r;
 }
 
@@ -786,7 +1143,7 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     dvr_scene_destroy(ms->scene);
     free(ms->nodes);
     free(ms->boxes);
-    free(ms->reach);
+    free(ms->wide);
     free(ms->grids);
     free(ms->storage);
     for (size_t g = 0; ms->mask && g < ms->local_count; g++) free(ms->mask[g]);
@@ -802,11 +1159,6 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     dvr_result r = DVR_OK;
     if (!out) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: out is NULL");
     else *out = NULL;
-    for (size_t g = 0; r == DVR_OK && g < grid_count; g++)
-        if (grids[g].kind != DVR_GRID_CURVILINEAR && grids[g].kind != DVR_GRID_RECTILINEAR
-            && grids[g].kind != DVR_GRID_UNSTRUCTURED)
-            r = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: only curvilinear, rectilinear and unstructured "
-                              "grids are distributed in this version");
     if (r == DVR_OK && grid_count && !grids) r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: grids is NULL");
     if (r == DVR_OK && grid_count) {         /* each grid checked as dvr_scene_create checks it */
         dvr_scene_desc d;
@@ -820,7 +1172,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     }
     dvr_mpi_scene *ms = r == DVR_OK ? (dvr_mpi_scene *)calloc(1, sizeof *ms) : NULL;
     if (r == DVR_OK && !ms) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    r = dvr_mpi__agree(comm, r, err);
+    r = dvr_mpi__agree(comm, r, "grids", err);
     if (r != DVR_OK) {
         free(ms);
         return r;
@@ -831,9 +1183,11 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     double t0 = dvr_mpi__now();
     r = dvr_mpi__decompose(ms, grids, grid_count, err);
     double t1 = dvr_mpi__now();
-    if (r == DVR_OK) r = dvr_mpi__reaches(ms, grids, grid_count, err);
+    if (r == DVR_OK) r = dvr_mpi__widen(ms, grids, grid_count, err);
     if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
     double t2 = dvr_mpi__now();
+    if (r == DVR_OK && dvr_mpi__inject(ms->rank, "scene"))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK && ms->grid_count) {
         dvr_scene_desc d;
         if (desc) d = *desc;
@@ -844,7 +1198,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
         d.hierarchy = DVR_HIERARCHY_AT_CREATE;
         r = dvr_scene_create(&d, &ms->scene, err);
     }
-    r = dvr_mpi__agree(comm, r, err);
+    r = dvr_mpi__agree(comm, r, "scene", err);
     if (r != DVR_OK) {
         dvr_mpi_scene_destroy(ms);
         return r;
@@ -868,26 +1222,47 @@ static size_t dvr_mpi__pack_scalars(const dvr_grid *g, const void *scalar, const
     return at;
 }
 
+/* The point scalars of grid g's elements marked in m, as their block holds them (in the order of
+   the points' indices, as dvr_mpi__ppack numbers them), at out unless NULL; returns their bytes
+   (none for a surface). used: point_count bytes of scratch. */
+static size_t dvr_mpi__upack_scalars(const dvr_grid *g, const void *scalar, const unsigned char *m,
+                                     unsigned char *used, unsigned char *out)
+{
+    size_t e = g->type == DVR_TYPE_FLOAT64 ? 8 : 4, n = 0;
+    const unsigned char *s = (const unsigned char *)scalar;
+    if (g->kind == DVR_GRID_SURFACE) return 0;
+    dvr_mpi__used(g, m, used);
+    for (size_t v = 0; v < g->point_count; v++)
+        if (used[v]) {
+            if (out) memcpy(out + e * n, s + e * v, e);
+            n++;
+        }
+    return n * e;
+}
+
 DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *const *scalars, dvr_mpi_stats *stats,
                                               dvr_error *err)
 {
     if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
-    dvr_result u = DVR_OK;
-    for (size_t g = 0; g < ms->local_count; g++)
-        if (ms->local[g].kind == DVR_GRID_UNSTRUCTURED)
-            u = dvr_mpi__fail(err, DVR_ERROR_UNSUPPORTED, "mpi: scalar updates of unstructured grids are not "
-                              "distributed in this version: create a new dvr_mpi_scene");
-    if ((u = dvr_mpi__agree(ms->comm, u, err)) != DVR_OK) return u;
     int P = ms->size;
     int *scount = (int *)calloc((size_t)P, sizeof(int)), *rcount = (int *)calloc((size_t)P, sizeof(int));
     int *soff = (int *)calloc((size_t)P, sizeof(int)), *roff = (int *)calloc((size_t)P, sizeof(int));
-    size_t total = 0, in = 0;
-    dvr_result r = scount && rcount && soff && roff ? DVR_OK : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    size_t total = 0, in = 0, most = 0;
+    for (size_t g = 0; g < ms->local_count; g++)
+        if (dvr_mpi__pointed(&ms->local[g]) && ms->local[g].point_count > most) most = ms->local[g].point_count;
+    unsigned char *used = (unsigned char *)malloc(most + 1);
+    void **means = (void **)calloc(ms->local_count + 1, sizeof(void *));
+    dvr_result r = scount && rcount && soff && roff && used && means && !dvr_mpi__inject(ms->rank, "update") ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     for (int q = 0; r == DVR_OK && q < P; q++) {          /* the bytes per rank, as migrated */
         size_t b = 0;
         for (size_t g = 0; g < ms->local_count; g++) {
             const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
-            if (c[0] <= c[3])
+            dvr_grid G = ms->local[g];
+            G.scalar_on_cells = 0;               /* cell scalars travel as point means */
+            if (ms->mask[g])
+                b += dvr_mpi__upack_scalars(&G, G.scalar, ms->mask[g] + (size_t)q * dvr_mpi__elems(&G), used, NULL);
+            else if (c[0] <= c[3])
                 b += (size_t)(c[3] - c[0] + 2) * (size_t)(c[4] - c[1] + 2) * (size_t)(c[5] - c[2] + 2)
                      * (ms->local[g].type == DVR_TYPE_FLOAT64 ? 8 : 4);
         }
@@ -901,29 +1276,41 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
         for (size_t g = 0; g < ms->local_count; g++) {
             const int *c = ms->range + 6 * ((size_t)P * g + (size_t)q);
             const void *sc = scalars && scalars[g] ? scalars[g] : ms->local[g].scalar;
-            if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
+            dvr_grid G = ms->local[g];
+            if (ms->mask[g] && G.kind != DVR_GRID_SURFACE && G.scalar_on_cells) {   /* as they travelled: */
+                if (q == 0 && !(means[g] = dvr_mpi__point_means(&G, sc))) {
+                    r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+                    break;
+                }
+                G.scalar_on_cells = 0;           /* point means */
+                sc = means[g];
+            }
+            if (ms->mask[g])
+                at += dvr_mpi__upack_scalars(&G, sc, ms->mask[g] + (size_t)q * dvr_mpi__elems(&G), used, send + at);
+            else if (c[0] <= c[3]) at += dvr_mpi__pack_scalars(&ms->local[g], sc, c, send + at);
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "update", err);
     if (r == DVR_OK) {
         MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, ms->comm);
         for (int q = 0; q < P; q++) roff[q] = (int)in, in += (size_t)rcount[q];
         if (!(recv = (unsigned char *)malloc(in + 1))) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "update", err);
     }
     if (r == DVR_OK) {
         MPI_Alltoallv(send, scount, soff, MPI_BYTE, recv, rcount, roff, MPI_BYTE, ms->comm);
         size_t at = 0;                           /* the blocks arrive in the order they first did */
         for (size_t i = 0; i < ms->grid_count; i++) {
             const dvr_grid *g = &ms->grids[i];
-            size_t b = (size_t)g->ni * g->nj * g->nk * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
-            memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
+            size_t b = (!dvr_mpi__pointed(g) ? (size_t)g->ni * g->nj * g->nk : g->kind == DVR_GRID_SURFACE ? 0
+                        : g->point_count) * (g->type == DVR_TYPE_FLOAT64 ? 8 : 4);
+            if (b) memcpy((void *)(uintptr_t)g->scalar, recv + at, b);
             at += b;
-            if (r == DVR_OK) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
+            if (r == DVR_OK && g->kind != DVR_GRID_SURFACE) r = dvr_scene_update_scalars(ms->scene, i, NULL, err);
         }
         ms->stats.bytes_sent = total - (size_t)scount[ms->rank];
         ms->stats.bytes_received = in - (size_t)rcount[ms->rank];
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "update", err);
     }
     for (size_t g = 0; r == DVR_OK && scalars && g < ms->local_count; g++)
         if (scalars[g]) ms->local[g].scalar = scalars[g];
@@ -933,6 +1320,9 @@ DVR_MPI_DEF dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *ms, const void *con
     free(roff);
     free(send);
     free(recv);
+    free(used);
+    for (size_t g = 0; means && g < ms->local_count; g++) free(means[g]);
+    free(means);
     if (stats) *stats = ms->stats;
     return r;
 }
@@ -1043,9 +1433,9 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
     int *rects = (int *)malloc((size_t)P * 4 * sizeof(int)), *order = (int *)malloc((size_t)P * sizeof(int));
     int *sc = (int *)calloc((size_t)P, sizeof(int)), *so = (int *)calloc((size_t)P, sizeof(int));
     int *rc = (int *)calloc((size_t)P, sizeof(int)), *ro = (int *)calloc((size_t)P, sizeof(int));
-    if (r == DVR_OK && (!rects || !order || !sc || !so || !rc || !ro))
+    if (r == DVR_OK && (!rects || !order || !sc || !so || !rc || !ro || dvr_mpi__inject(me, "composite")))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "composite", err);
     float *send = NULL, *recv = NULL, *band = NULL, *all = NULL;
     if (r == DVR_OK) {
         MPI_Allgather(rect, 4, MPI_INT, rects, 4, MPI_INT, ms->comm);
@@ -1072,7 +1462,7 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
                            4 * (size_t)(rect[2] - rect[0] + 1) * sizeof(float));
                     at += 4 * (rect[2] - rect[0] + 1);
                 }
-        r = dvr_mpi__agree(ms->comm, r, err);
+        r = dvr_mpi__agree(ms->comm, r, "composite", err);
         if (r == DVR_OK) {
             MPI_Alltoallv(send, sc, so, MPI_FLOAT, recv, rc, ro, MPI_FLOAT, ms->comm);
             ms->stats.composite_bytes_sent = (size_t)(st - sc[me]) * sizeof(float);
@@ -1112,6 +1502,227 @@ static dvr_result dvr_mpi__composite(dvr_mpi_scene *ms, const float *mine, const
     return r;
 }
 
+/* Step 5, binary swap along the k-d tree (the default). Every rank holds rows of the image: at a
+   leaf all of them, its own render. At each node, bottom up, the ranks of its two children pair
+   up: each child's composite is spread over its ranks as disjoint runs of rows that together
+   cover the image, and dvr_mpi__merge_rows cuts every rank's run into the part it keeps, so that
+   the kept parts of the node's ranks again cover the image once. A rank sends the rest of its run
+   to the ranks of the other child that keep it, and composites what it receives from them over or
+   under its own rows (the child on the eye's side of the split plane in front). A node of k and m
+   ranks (k != m when the rank count is no power of two) is handled by the same cut, so any rank
+   count works. Since a rank's run only shrinks, it sends at most its own rows once in all, and its
+   last run to the root: one image size at most, less the empty pixels (each message carries only
+   the bounding rectangle of the non-empty pixels in the rows it covers). */
+
+/* a: the runs of rows [a[2i], a[2i+1]) of the k ranks of one child (disjoint, covering [0, H),
+   some empty); b: the m runs of the other. Writes the run each rank keeps (inside its own) to oa,
+   ob, so that the kept runs cover [0, H) once. A sweep down the rows: at each row, of the two
+   ranks whose runs hold it, one that has kept nothing yet takes the rows from there, about H /
+   (k + m) of them, to the end of its run at most, and further (to the end of either run) when the
+   other rank has already kept its part, so that the next row again has a rank free to take it. */
+static void dvr_mpi__merge_rows(const int *a, int k, const int *b, int m, int H, int *oa, int *ob)
+{
+    int t = (H + k + m - 1) / (k + m), pos = 0, ua = -1, ub = -1;   /* ua, ub: the last rank used */
+    for (int i = 0; i < k; i++) oa[2 * i] = oa[2 * i + 1] = a[2 * i];
+    for (int j = 0; j < m; j++) ob[2 * j] = ob[2 * j + 1] = b[2 * j];
+    while (pos < H) {
+        int i = 0, j = 0;
+        while (i < k && !(a[2 * i] <= pos && pos < a[2 * i + 1])) i++;
+        while (j < m && !(b[2 * j] <= pos && pos < b[2 * j + 1])) j++;
+        if (i == k || j == m) return;            /* not a cover: cannot happen */
+        int fa = i != ua, fb = j != ub, ea = a[2 * i + 1], eb = b[2 * j + 1];
+        int take_a = fa && (!fb || ea <= eb);
+        int own = take_a ? ea : eb, other = take_a ? eb : ea, e = pos + t < own ? pos + t : own;
+        if (e < own && !(take_a ? fb : fa)) e = own < other ? own : other;
+        int *o = take_a ? oa + 2 * i : ob + 2 * j;
+        o[0] = pos, o[1] = e;
+        if (take_a) ua = i;
+        else ub = j;
+        pos = e;
+    }
+}
+
+/* The runs of rows each rank of node v holds once v is composited: pool + off[v], two ints per
+   rank, the ranks of v being first[v] .. first[v] + count[v] - 1 (left child's, then right's). */
+static void dvr_mpi__runs(const dvr_mpi_scene *ms, int v, int H, int *first, int *count, int *off, int *pool,
+                          int *used)
+{
+    const dvr_mpi__node *nd = &ms->nodes[v];
+    off[v] = *used;
+    if (nd->rank >= 0) {
+        first[v] = nd->rank, count[v] = 1;
+        pool[*used] = 0, pool[*used + 1] = H;
+        *used += 2;
+        return;
+    }
+    dvr_mpi__runs(ms, nd->left, H, first, count, off, pool, used);
+    dvr_mpi__runs(ms, nd->right, H, first, count, off, pool, used);
+    first[v] = first[nd->left], count[v] = count[nd->left] + count[nd->right], off[v] = *used;
+    *used += 2 * count[v];
+    dvr_mpi__merge_rows(pool + off[nd->left], count[nd->left], pool + off[nd->right], count[nd->right], H,
+                        pool + off[v], pool + off[v] + 2 * count[nd->left]);
+}
+
+#define DVR_MPI__TAG 17408                   /* the compositing's messages */
+
+/* The bounding rectangle (x0 y0 x1 y1, inclusive) of the non-empty pixels of img in rows [y0, y1)
+   within the rectangle b; x0 > x1 if none. */
+static void dvr_mpi__bound(const float *img, int W, const int b[4], int y0, int y1, int out[4])
+{
+    out[0] = W, out[1] = y1, out[2] = -1, out[3] = -1;
+    int ya = b[1] > y0 ? b[1] : y0, yb = b[3] < y1 - 1 ? b[3] : y1 - 1;
+    for (int y = ya; y <= yb; y++)
+        for (int x = b[0]; x <= b[2]; x++) {
+            const float *c = img + 4 * ((size_t)y * (size_t)W + (size_t)x);
+            if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) continue;
+            if (x < out[0]) out[0] = x;
+            if (y < out[1]) out[1] = y;
+            if (x > out[2]) out[2] = x;
+            if (y > out[3]) out[3] = y;
+        }
+}
+
+/* A message: the rectangle (four floats, exact below 2^24), then its pixels, row by row. */
+static int dvr_mpi__pack_rect(const float *img, int W, const int r[4], float *out)
+{
+    out[0] = (float)r[0], out[1] = (float)r[1], out[2] = (float)r[2], out[3] = (float)r[3];
+    int n = 4, w = r[2] - r[0] + 1;
+    for (int y = r[1]; w > 0 && y <= r[3]; y++, n += 4 * w)
+        memcpy(out + n, img + 4 * ((size_t)y * (size_t)W + (size_t)r[0]), 4 * (size_t)w * sizeof(float));
+    return w > 0 && r[3] >= r[1] ? n : 4;
+}
+
+/* Receives a message from rank src into buf and composites it into img: over it (front = 1: the
+   message is in front) or under it; widens the bounding rectangle b by it. */
+static void dvr_mpi__take_rect(MPI_Comm comm, int src, float *buf, int cap, float *img, int W, int front, int b[4])
+{
+    MPI_Recv(buf, cap, MPI_FLOAT, src, DVR_MPI__TAG, comm, MPI_STATUS_IGNORE);
+    int r[4] = { (int)buf[0], (int)buf[1], (int)buf[2], (int)buf[3] }, w = r[2] - r[0] + 1;
+    if (w <= 0 || r[3] < r[1]) return;
+    const float *c = buf + 4;
+    for (int y = r[1]; y <= r[3]; y++)
+        for (int x = r[0]; x <= r[2]; x++, c += 4) {
+            float *d = img + 4 * ((size_t)y * (size_t)W + (size_t)x);
+            if (front) {
+                float t = 1 - c[3];
+                for (int m = 0; m < 4; m++) d[m] = c[m] + t * d[m];
+            } else {
+                float t = 1 - d[3];
+                for (int m = 0; m < 4; m++) d[m] += t * c[m];
+            }
+        }
+    for (int a = 0; a < 2; a++) {
+        if (r[a] < b[a]) b[a] = r[a];
+        if (r[a + 2] > b[a + 2]) b[a + 2] = r[a + 2];
+    }
+}
+
+static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2], int root, const dvr_render_desc *desc,
+                                const double vbb[6], dvr_result r, dvr_error *err)
+{
+    int P = ms->size, W = wh[0], H = wh[1], me = ms->rank, depth = 0, nodes = 2 * P - 1;
+    while ((1 << depth) < P) depth++;
+    if (r == DVR_OK && 4LL * W * H + 4 > INT32_MAX)
+        r = dvr_mpi__fail(err, DVR_ERROR_LIMIT, "mpi: an image of over 2^31 floats is not composited in this version");
+    int *first = (int *)malloc((size_t)nodes * 3 * sizeof(int));
+    int *pool = (int *)malloc((size_t)P * 2 * (size_t)(depth + 2) * sizeof(int));
+    int *path = (int *)malloc((size_t)(depth + 2) * sizeof(int));
+    MPI_Request *req = (MPI_Request *)malloc((size_t)P * sizeof(MPI_Request));
+    float *sbuf = NULL, *rbuf = NULL;
+    long long scap = 4, rcap = 4;
+    int len = 0, used = 0, *count = first ? first + nodes : NULL, *off = first ? first + 2 * nodes : NULL;
+    if (r == DVR_OK && (!(first && pool && path && req) || dvr_mpi__inject(me, "composite")))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
+    if (r == DVR_OK) {
+        dvr_mpi__runs(ms, 0, H, first, count, off, pool, &used);
+        for (int v = 0; ms->nodes[v].rank < 0;) {   /* my leaf's ancestors, root first */
+            const dvr_mpi__node *nd = &ms->nodes[v];
+            path[len++] = v;
+            v = me < first[nd->right] ? nd->left : nd->right;
+        }
+        for (int l = 0; l < len; l++) {          /* the largest messages on my way up */
+            const dvr_mpi__node *nd = &ms->nodes[path[l]];
+            int c = me < first[nd->right] ? nd->left : nd->right, other = c == nd->left ? nd->right : nd->left;
+            const int *old = pool + off[c] + 2 * (me - first[c]);
+            const int *now = pool + off[path[l]] + 2 * (me - first[path[l]]);
+            long long s = 4LL * W * (old[1] - old[0]) + 4LL * count[other], t = 4LL * W * (now[1] - now[0]) + 4;
+            if (s > scap) scap = s;
+            if (t > rcap) rcap = t;
+        }
+        const int *fin = pool + off[0];          /* the gather: my last run; at the root, the others' */
+        for (int q = 0; q < P; q++)
+            if (q == me || me == root) {
+                long long s = 4LL * W * (fin[2 * q + 1] - fin[2 * q]) + 4;
+                if (q == me && s > scap) scap = s;
+                if (me == root && s > rcap) rcap = s;
+            }
+        sbuf = (float *)malloc((size_t)scap * sizeof(float));
+        rbuf = (float *)malloc((size_t)rcap * sizeof(float));
+        if (!sbuf || !rbuf) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory for the compositing");
+    }
+    r = dvr_mpi__agree(ms->comm, r, "composite", err);
+    if (r == DVR_OK) {
+        double eye[3], dir[3];
+        int ortho = desc->view.projection == DVR_PROJECTION_ORTHOGRAPHIC, full[4] = { 0, 0, W - 1, H - 1 }, b[4];
+        size_t sent = 0;
+        dvr_mpi__eye(&desc->view, vbb, eye, dir);
+        dvr_mpi__bound(mine, W, full, 0, H, b);
+        for (int l = len - 1; l >= 0; l--) {     /* bottom up */
+            int v = path[l];
+            const dvr_mpi__node *nd = &ms->nodes[v];
+            int c = me < first[nd->right] ? nd->left : nd->right, other = c == nd->left ? nd->right : nd->left;
+            int left_first = ortho ? dir[nd->axis] > 0 : eye[nd->axis] < nd->split;
+            int in_front = (c == nd->left) == left_first;
+            const int *old = pool + off[c] + 2 * (me - first[c]), *now = pool + off[v] + 2 * (me - first[v]);
+            const int *theirs = pool + off[other], *kept = pool + off[v] + 2 * (first[other] - first[v]);
+            int at = 0, n = 0;
+            for (int j = 0; j < count[other]; j++) {   /* my rows that rank first[other] + j keeps */
+                int y0 = old[0] > kept[2 * j] ? old[0] : kept[2 * j];
+                int y1 = old[1] < kept[2 * j + 1] ? old[1] : kept[2 * j + 1], rc[4];
+                if (y0 >= y1) continue;
+                dvr_mpi__bound(mine, W, b, y0, y1, rc);
+                int k = dvr_mpi__pack_rect(mine, W, rc, sbuf + at);
+                MPI_Isend(sbuf + at, k, MPI_FLOAT, first[other] + j, DVR_MPI__TAG, ms->comm, &req[n++]);
+                sent += (size_t)k * sizeof(float);
+                at += k;
+            }
+            if (b[1] < now[0]) b[1] = now[0];    /* what I hold is now my kept rows only */
+            if (b[3] > now[1] - 1) b[3] = now[1] - 1;
+            for (int j = 0; j < count[other]; j++) {   /* their rows that I keep */
+                int y0 = now[0] > theirs[2 * j] ? now[0] : theirs[2 * j];
+                int y1 = now[1] < theirs[2 * j + 1] ? now[1] : theirs[2 * j + 1];
+                if (y0 < y1) dvr_mpi__take_rect(ms->comm, first[other] + j, rbuf, (int)rcap, mine, W, !in_front, b);
+            }
+            MPI_Waitall(n, req, MPI_STATUSES_IGNORE);
+        }
+        const int *fin = pool + off[0];
+        if (me != root) {
+            if (fin[2 * me] < fin[2 * me + 1]) {     /* my last rows, if any, to the root */
+                int rc[4];
+                dvr_mpi__bound(mine, W, b, fin[2 * me], fin[2 * me + 1], rc);
+                int k = dvr_mpi__pack_rect(mine, W, rc, sbuf);
+                MPI_Send(sbuf, k, MPI_FLOAT, root, DVR_MPI__TAG, ms->comm);
+                sent += (size_t)k * sizeof(float);
+            }
+        } else {
+            for (int y = 0; y < H; y++)          /* the rows the others hold, then theirs */
+                if (y < fin[2 * me] || y >= fin[2 * me + 1])
+                    memset(mine + 4 * (size_t)y * (size_t)W, 0, 4 * (size_t)W * sizeof(float));
+            for (int q = 0; q < P; q++)
+                if (q != me && fin[2 * q] < fin[2 * q + 1])
+                    dvr_mpi__take_rect(ms->comm, q, rbuf, (int)rcap, mine, W, 0, b);
+        }
+        ms->stats.composite_bytes_sent = sent;
+    }
+    free(first);
+    free(pool);
+    free(path);
+    free(req);
+    free(sbuf);
+    free(rbuf);
+    return r;
+}
+
 static uint64_t dvr_mpi__mix(uint64_t h, const void *p, size_t n)   /* FNV-1a */
 {
     for (size_t i = 0; i < n; i++) h = (h ^ ((const unsigned char *)p)[i]) * UINT64_C(1099511628211);
@@ -1141,6 +1752,11 @@ static uint64_t dvr_mpi__desc_hash(const dvr_render_desc *d, int root)
     return h;
 }
 
+DVR_MPI_DEF void dvr_mpi_set_compositing(dvr_mpi_scene *ms, dvr_mpi_compositing how)
+{
+    if (ms) ms->compositing = how == DVR_MPI_DIRECT_SEND ? DVR_MPI_DIRECT_SEND : DVR_MPI_BINARY_SWAP;
+}
+
 DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *desc, dvr_image *image, int root,
                                       dvr_mpi_stats *stats, dvr_error *err)
 {
@@ -1154,12 +1770,14 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the root needs an image");
     int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
     unsigned long long h = desc ? (unsigned long long)dvr_mpi__desc_hash(desc, root) : 0, lo = 0, hi = 0;
+    h = dvr_mpi__mix(h, &ms->compositing, sizeof ms->compositing);
     MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, ms->comm);
     MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, ms->comm);
     if (r == DVR_OK && lo != hi)
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different render "
-                          "descriptions (view, transfer function, segment rule, epsilon or root)");
-    r = dvr_mpi__agree(ms->comm, r, err);
+                          "descriptions (view, transfer function, segment rule, epsilon or root) "
+                          "or compositing methods");
+    r = dvr_mpi__agree(ms->comm, r, "options", err);
     if (r != DVR_OK) return r;
     MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
     size_t np = (size_t)wh[0] * (size_t)wh[1];
@@ -1175,6 +1793,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     int own = mine == NULL;
     if (own && !(mine = (float *)malloc(np * 4 * sizeof(float) + 16)))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    if (r == DVR_OK && dvr_mpi__inject(ms->rank, "render"))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK) {
         dvr_image im = { wh[0], wh[1], mine };
         if (empty) memset(mine, 0, np * 4 * sizeof(float));
@@ -1184,7 +1804,7 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
             cpu = dvr_mpi__cpu() - c0;
         }
     }
-    r = dvr_mpi__agree(ms->comm, r, err);
+    r = dvr_mpi__agree(ms->comm, r, "render", err);
     double t1 = dvr_mpi__now(), mine_t = cpu, sum_t = 0, max_t = 0;
     MPI_Reduce(&mine_t, &max_t, 1, MPI_DOUBLE, MPI_MAX, root, ms->comm);
     MPI_Reduce(&mine_t, &sum_t, 1, MPI_DOUBLE, MPI_SUM, root, ms->comm);
@@ -1192,7 +1812,8 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     ms->stats.seconds_render_mean = sum_t / ms->size;
 
     /* 5 */
-    r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
+    if (ms->compositing == DVR_MPI_DIRECT_SEND) r = dvr_mpi__composite(ms, mine, wh, root, desc, vbb, image, r, err);
+    else r = dvr_mpi__swap(ms, mine, wh, root, desc, vbb, r, err);
     if (own) free(mine);
     ms->stats.seconds_render = t1 - t0;
     ms->stats.seconds_composite = dvr_mpi__now() - t1;
