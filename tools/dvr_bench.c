@@ -382,7 +382,7 @@ static void insitu_section(const dataset *shuttle, const char *exe, int ncpu, in
 }
 
 /* ---- beyond one node: build/dvr_mpi measured here, then a model ---- */
-typedef struct { double render, mean, max, composite; int ok; } mpi_row;
+typedef struct { double render, mean, max, composite; unsigned long long migrated, composited; int ok; } mpi_row;
 
 static int mpi_run(const char *exe, int ranks, const char *xyz, const char *q, mpi_row *out)
 {
@@ -393,11 +393,12 @@ static int mpi_run(const char *exe, int ranks, const char *xyz, const char *q, m
     FILE *p = popen(cmd, "r");
     out->ok = 0;
     while (p && fgets(line, sizeof line, p)) {
-        const char *m = strstr(line, "render ");
+        const char *m = strstr(line, "render "), *g = strstr(line, "bytes from rank 0, ");
         if (strstr(line, "dvr_mpi:") && m && sscanf(m, "render %lf s, per rank %lf s mean, %lf s max", &out->render,
                                                     &out->mean, &out->max) == 3) {
             const char *c = strstr(line, "compositing ");
-            out->ok = c && sscanf(c, "compositing %lf", &out->composite) == 1;
+            out->ok = c && sscanf(c, "compositing %lf s (%llu bytes", &out->composite, &out->composited) == 2
+                      && g && sscanf(g, "bytes from rank 0, %llu at most", &out->migrated) == 1;
         }
     }
     return p && pclose(p) == 0 && out->ok;
@@ -424,14 +425,16 @@ static void mpi_section(const dataset *shuttle, const char *exe, const timing *o
         FILE *o = f ? sum : md;
         fprintf(o, "%sbuild/dvr_mpi on this machine (the shuttle-sized set, 500 x 500, exact rule, one thread a rank; "
                    "the ranks share the cores, so the wall time does not fall; each rank's own render is processor "
-                   "time):\n\n| ranks | render (wall) | per rank, mean | per rank, max | max / mean | compositing |\n"
-                   "|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
+                   "time; bytes: the most any rank sent, migrating and compositing by binary swap):\n\n| ranks | render (wall) "
+                   "| per rank, mean | per rank, max | max / mean | compositing | migrated, MB | composited, MB |\n"
+                   "|---:|---:|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
     }
     for (int k = 0; k < 4; k++) {
         if (!mpi_run(exe, ranks[k], "build/bench_shuttle.xyz", "build/bench_shuttle.q", &rows[k])) continue;
         for (int f = 0; f < 2; f++)
-            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f |\n", ranks[k], rows[k].render, rows[k].mean,
-                    rows[k].max, rows[k].max / rows[k].mean, rows[k].composite);
+            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f | %.1f | %.2f |\n", ranks[k], rows[k].render,
+                    rows[k].mean, rows[k].max, rows[k].max / rows[k].mean, rows[k].composite, rows[k].migrated / 1e6,
+                    rows[k].composited / 1e6);
     }
     /* the model */
     double cf = one->st.fragments ? one->scanlines / (double)one->st.fragments : 0;   /* s per fragment */

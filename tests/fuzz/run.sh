@@ -77,13 +77,14 @@ run_one() {
         "${edges:--}" "$file" "${lines_file:--}" "${lines_fn:--}" "$found" > "$B/fuzz/rows/$h"
 }
 
-# FUZZ_JOBS=N: the harnesses in N lanes at once, each lane one harness at a time, each harness
-# in turn given to the lane with the fewest seconds so far. FUZZ_SECONDS_NAME sets one
-# harness's seconds.
+# FUZZ_JOBS=N: the harnesses in N lanes at once, each lane one harness at a time; the longest
+# first, each to the lane with the fewest seconds so far. FUZZ_SECONDS_NAME sets one harness's
+# seconds.
 rm -rf "$B/fuzz/rows"
 mkdir -p "$B/fuzz/rows"
 jobs=${FUZZ_JOBS:-1}
-for h in "$@"; do
+longest_first=$(for h in "$@"; do eval "echo \${FUZZ_SECONDS_$h:-$SECONDS_EACH} $h"; done | sort -s -k1,1nr | awk '{print $2}')
+for h in $longest_first; do
     eval "secs=\${FUZZ_SECONDS_$h:-$SECONDS_EACH}"
     best=0; l=0
     while [ "$l" -lt "$jobs" ]; do
