@@ -5007,6 +5007,7 @@ static double dvr_io__pv_alpha(const dvr_io__pv *pv, double x, double ctx)
     a = pv->o + 4 * i;
     y1 = a[1];
     y2 = a[5];
+    if (!(a[4] - a[0] > 0)) return ctx < a[0] ? y1 : y2;    /* no length (a step; or one value, huge) */
     m = dvr_io__pv_mid(a);
     h = a[3];
     t = (x - a[0]) / (a[4] - a[0]);
