@@ -4952,6 +4952,10 @@ static void dvr_io__pv_color(const dvr_io__pv *pv, double x, double ctx, double 
     }
     a = pv->c + 4 * i;
     b = a + 4;
+    if (!(b[0] - a[0] > 0)) {              /* no length (a step; or x values rescaled together) */
+        memcpy(out, (ctx < a[0] ? a : b) + 1, 3 * sizeof(double));
+        return;
+    }
     t = (x - a[0]) / (b[0] - a[0]);
     t = t < 0 ? 0 : t > 1 ? 1 : t;
     t_ctx = (ctx - a[0]) / (b[0] - a[0]);
@@ -5007,7 +5011,8 @@ static double dvr_io__pv_alpha(const dvr_io__pv *pv, double x, double ctx)
     a = pv->o + 4 * i;
     y1 = a[1];
     y2 = a[5];
-    if (!(a[4] - a[0] > 0)) return ctx < a[0] ? y1 : y2;    /* no length (a step; or one value, huge) */
+    if (!(a[4] - a[0] > 0)) return ctx < a[0] ? y1 : y2;    /* no length: a step (also where x values,
+                                                               far apart in the file, rescale to one) */
     m = dvr_io__pv_mid(a);
     h = a[3];
     t = (x - a[0]) / (a[4] - a[0]);
