@@ -41,7 +41,7 @@ FUZZ_REPLAYS = $(addprefix $(B)/asan/fuzz_,$(FUZZERS))
 FUZZ_RUNS = $(foreach f,$(FUZZERS),"$(B)/asan/fuzz_$(f) tests/fuzz/corpus/$(f)")
 
 .PHONY: all test test-asan check-header demo bench chart pictures clean stb mutants fortran soak fuzz corpus
-all: $(TOOLS) $(EXAMPLES) $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu) $(if $(and $(HAVE_MPIFC),$(HAVE_FC)),$(B)/fortran/test_mpi_f)
+all: $(TOOLS) $(EXAMPLES) $(B)/dvr_bench $(B)/dvr_accuracy $(addprefix $(B)/,$(TESTS)) check-header $(if $(HAVE_FC),$(FORTRAN)) $(if $(HAVE_MPI),$(B)/test_mpi $(B)/dvr_mpi $(B)/09_mpi_insitu) $(if $(and $(HAVE_MPIFC),$(HAVE_FC)),$(B)/fortran/test_mpi_f)
 fortran: $(FORTRAN)
 
 $(B):

@@ -244,7 +244,7 @@ typedef struct scene {
     const char *key;             /* short name for the CSV */
     const char *title;           /* for the chart */
     dvr_grid grid;
-    dvr_tf_point tf[8];
+    dvr_tf_point tf[DVR_TF_DEFAULT_POINT_COUNT > 8 ? DVR_TF_DEFAULT_POINT_COUNT : 8];
     size_t ntf;
     dvr_view view;
     int ok;
