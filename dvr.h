@@ -835,6 +835,16 @@ static void dvr__grid_point(const dvr_grid *g, size_t v, double p[3])
     }
 }
 
+/* The part of the scene's vertices [v0, v1) (numbered grid after grid) that is grid G's, as its
+   own vertices [*lo, *hi); 0 if none is. */
+static int dvr__grid_share(const dvr__grid *G, size_t v0, size_t v1, size_t *lo, size_t *hi)
+{
+    if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) return 0;
+    *lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
+    *hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+    return 1;
+}
+
 /* Corner c of box r (xmin, ymin, zmin, xmax, ymax, zmax): bit 0 of c is x max, bit 1 y, bit 2 z. */
 static void dvr__box_corner(const double r[6], int c, double p[3])
 {
@@ -1699,6 +1709,14 @@ static void dvr__kd_halves(const double r[6], int axis, double lo[6], double hi[
     hi[axis] = mid;
 }
 
+/* The floats next below and above x (x itself where it is a float). */
+static void dvr__float_out(double x, float *lo, float *hi)
+{
+    *lo = *hi = (float)x;
+    if ((double)*lo > x) *lo = nextafterf(*lo, -HUGE_VALF);
+    if ((double)*hi < x) *hi = nextafterf(*hi, HUGE_VALF);
+}
+
 /* The float box of a triangle's vertices v of grid g, rounded outwards. */
 static void dvr__tri_box(const dvr_grid *g, const size_t v[3], float box[6])
 {
@@ -1706,9 +1724,8 @@ static void dvr__tri_box(const dvr_grid *g, const size_t v[3], float box[6])
         double q[3];
         dvr__grid_point(g, v[k], q);
         for (int a = 0; a < 3; a++) {
-            float lo = (float)q[a], hi = (float)q[a];
-            if ((double)lo > q[a]) lo = nextafterf(lo, -HUGE_VALF);   /* round outwards */
-            if ((double)hi < q[a]) hi = nextafterf(hi, HUGE_VALF);
+            float lo, hi;
+            dvr__float_out(q[a], &lo, &hi);
             if (k == 0 || lo < box[a]) box[a] = lo;
             if (k == 0 || hi > box[a + 3]) box[a + 3] = hi;
         }
@@ -1864,11 +1881,9 @@ static void dvr__kd_place_task(void *ctx, int t)
     dvr__kd_build *b = (dvr__kd_build *)ctx;
     const dvr_scene *scene = b->scene;
     size_t n = scene->vertex_count, v0 = n * (size_t)t / (size_t)b->workers, v1 = n * (size_t)(t + 1) / (size_t)b->workers;
-    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+    for (size_t gi = 0, lo, hi; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
-        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
-        size_t lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
-        size_t hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+        if (!dvr__grid_share(G, v0, v1, &lo, &hi)) continue;
         for (size_t v = lo; v < hi; v++) {
             uint16_t *P = b->vplace + 6 * (G->vertex_offset + v);
             double q[3];
@@ -1878,9 +1893,8 @@ static void dvr__kd_place_task(void *ctx, int t)
                 continue;
             }
             for (int a = 0; a < 3; a++) {
-                float l = (float)q[a], h = l;
-                if ((double)l > q[a]) l = nextafterf(l, -HUGE_VALF);
-                if ((double)h < q[a]) h = nextafterf(h, HUGE_VALF);
+                float l, h;
+                dvr__float_out(q[a], &l, &h);
                 P[a] = (uint16_t)dvr__kd_place(b, a, l, 0);
                 P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);
             }
@@ -2658,12 +2672,10 @@ static void dvr__view_transform_task(void *frame, int t)
     const dvr_scene *scene = f->scene;
     size_t n = scene->vertex_count, v0 = n * (size_t)w->index / (size_t)w->count,
            v1 = n * (size_t)(w->index + 1) / (size_t)w->count;
-    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+    for (size_t gi = 0, lo, hi; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         float *out = f->screen + 3 * G->vertex_offset;
-        if (v1 <= G->vertex_offset || v0 >= G->vertex_offset + G->vertex_count) continue;
-        size_t lo = v0 > G->vertex_offset ? v0 - G->vertex_offset : 0;
-        size_t hi = v1 - G->vertex_offset < G->vertex_count ? v1 - G->vertex_offset : G->vertex_count;
+        if (!dvr__grid_share(G, v0, v1, &lo, &hi)) continue;
         for (size_t v = lo; v < hi; v++) {
             double p[3];
             dvr__grid_point(&G->g, v, p);
@@ -5877,10 +5889,6 @@ static void dvr__tf_at(const dvr_tf_point *p, size_t n, double v, double out[4])
    i, j and k; unstructured and polyhedral, the cube of the longest edge of each unique triangle
    given to its corners. At most about 2^18 samples: every stride-th. */
 enum { DVR__HIST_BINS = 256 };
-static double dvr__dist(const double a[3], const double b[3])
-{
-    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-}
 static void dvr__hist_add(double hist[DVR__HIST_BINS], double lo, double w, double s, double weight, double *total)
 {
     if (!(s >= lo) || !(weight > 0) || !isfinite(weight)) return;
@@ -5914,7 +5922,7 @@ static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, do
                 dvr__grid_point(g, v, p);
                 for (int a = 0; a < 3; a++) {
                     dvr__grid_point(g, n[a], q);
-                    vol2 *= (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+                    vol2 *= dvr__diag2(p, q);
                 }
                 dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);
             }
@@ -5946,7 +5954,7 @@ static double dvr__tf_histogram(const dvr_scene *scene, double lo, double hi, do
             for (size_t t = 0; t < G->tri_count; t += stride) {
                 double p[3][3], e = 0;
                 for (int c = 0; c < 3; c++) dvr__grid_point(g, G->tri[3 * t + c], p[c]);
-                for (int c = 0; c < 3; c++) e = fmax(e, dvr__dist(p[c], p[(c + 1) % 3]));
+                for (int c = 0; c < 3; c++) e = fmax(e, sqrt(dvr__diag2(p[c], p[(c + 1) % 3])));
                 for (int c = 0; c < 3; c++) dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, G->tri[3 * t + c]), e * e * e, &total);
             }
         }
@@ -5983,9 +5991,7 @@ DVR_DEF void dvr_tf_default(const dvr_scene *scene, dvr_tf_point out[DVR_TF_DEFA
         const dvr_scene_info *in = &scene->info;
         lo = in->scalar_range[0];
         hi = in->scalar_range[1];
-        diag = sqrt((in->bounds[3] - in->bounds[0]) * (in->bounds[3] - in->bounds[0])
-                    + (in->bounds[4] - in->bounds[1]) * (in->bounds[4] - in->bounds[1])
-                    + (in->bounds[5] - in->bounds[2]) * (in->bounds[5] - in->bounds[2]));
+        diag = sqrt(dvr__diag2(in->bounds, in->bounds + 3));
         if (!(diag > 0) || !isfinite(diag)) diag = 1;
     }
     if (!(hi > lo) || !isfinite(hi - lo)) hi = lo + 1;
