@@ -394,6 +394,143 @@ static void test_fail_stages(const world *w)
     }
 }
 
+/* The points of all the grids inside the closed box b (rank 0's count of the world, by itself). */
+static size_t points_in(const dvr_grid *all, size_t n, const double b[6])
+{
+    size_t c = 0;
+    for (size_t g = 0; g < n; g++) {
+        const dvr_grid *G = &all[g];
+        for (int k = 0; k < G->nk; k++)
+            for (int j = 0; j < G->nj; j++)
+                for (int i = 0; i < G->ni; i++) {
+                    size_t v = (size_t)i + (size_t)G->ni * ((size_t)j + (size_t)G->nj * (size_t)k);
+                    double p[3];
+                    if (G->kind == DVR_GRID_RECTILINEAR) {
+                        p[0] = ((const double *)G->x)[i], p[1] = ((const double *)G->y)[j], p[2] = ((const double *)G->z)[k];
+                    } else
+                        for (int a = 0; a < 3; a++) {
+                            const void *x = a == 0 ? G->x : a == 1 ? G->y : G->z;
+                            p[a] = G->type == DVR_TYPE_FLOAT64 ? ((const double *)x)[v] : ((const float *)x)[v];
+                        }
+                    c += p[0] >= b[0] && p[0] <= b[3] && p[1] >= b[1] && p[1] <= b[4] && p[2] >= b[2] && p[2] <= b[5];
+                }
+    }
+    return c;
+}
+
+/* The distributed image of view `view` against one node's (one) on rank 0: the largest difference. */
+static double against_one(dvr_mpi_scene *ms, dvr_scene *one, int view, float *a, float *b, dvr_mpi_stats *st,
+                          dvr_result *r)
+{
+    dvr_render_desc rd = desc_for(view);
+    dvr_error err;
+    *r = dvr_mpi_render(ms, &rd, rank == 0 ? &(dvr_image){ W, H, a } : NULL, 0, st, &err);
+    double d = 0;
+    if (rank == 0 && *r == DVR_OK && dvr_render(one, &rd, &(dvr_image){ W, H, b }, NULL, &err) == DVR_OK)
+        d = maxdiff(a, b, W * H * 4);
+    MPI_Bcast(&d, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    return d;
+}
+
+/* Rebalancing: by given costs (rank 0 eight times dearer than the others: its box must lose most
+   of its points), then by the measured times when over a threshold; every image still one node's,
+   and a scalar step after it still exact. A failed rebalancing leaves the scene as it was. */
+static void test_rebalance(void)
+{
+    world w;
+    world_make(&w);                              /* its own: the scalar step below changes it */
+    dvr_grid my[3];
+    size_t m = mine(w.g, 3, my);
+    dvr_mpi_scene *ms = NULL;
+    dvr_error err;
+    dvr_result r = dvr_mpi_scene_create(MPI_COMM_WORLD, my, m, NULL, &ms, &err);
+    CHECK_MSG(r == DVR_OK, "%s", err.message);
+    dvr_scene *one = NULL;
+    dvr_scene_desc sd;
+    memset(&sd, 0, sizeof sd);
+    sd.grids = w.g;
+    sd.grid_count = 3;
+    CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+    float *a = (float *)calloc(W * H * 4, sizeof(float)), *b = (float *)calloc(W * H * 4, sizeof(float));
+    double *cost = (double *)malloc((size_t)size * sizeof(double));
+    for (int q = 0; q < size; q++) cost[q] = q == 0 ? 8 : 1;
+    dvr_mpi_stats st, st2;
+    memset(&st, 0, sizeof st);
+    double d = ms ? against_one(ms, one, 0, a, b, &st, &r) : 1;
+    size_t before = points_in(w.g, 3, st.box);
+    unsigned long long hold[2] = { before, 0 };
+    if (ms) r = dvr_mpi_rebalance(ms, cost, &st, &err);
+    CHECK_MSG(r == DVR_OK && st.rebalances == 1, "rebalance by given costs: %s", err.message);
+    hold[1] = points_in(w.g, 3, st.box);
+    MPI_Bcast(hold, 2, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+    /* equal costs would leave it (8 + size - 1) / size of its 8, a fraction of its points; the floor and the
+       samples' steps move that a little */
+    double ideal = (8.0 + size - 1) / (8.0 * size);
+    if (size > 1)
+        CHECK_MSG(hold[1] < (ideal + 0.15) * hold[0], "rank 0, eight times as dear, keeps %llu of its %llu points "
+                  "(ideally %.2f of them)", hold[1], hold[0], ideal);
+    else CHECK_MSG(hold[1] == hold[0], "one rank: its box holds every point (%llu, %llu)", hold[1], hold[0]);
+    for (int v = 0; ms && v < 6; v++) {
+        d = against_one(ms, one, v, a, b, &st, &r);
+        CHECK_MSG(r == DVR_OK && d <= 1e-5, "after rebalancing, view %d, %d ranks: %d, largest difference %.3g", v,
+                  size, (int)r, d);
+    }
+    /* on its own: a zoomed view, then the next render rebalances when the last was over 1.0 (for ranks
+       that share nothing, that is all but certain); then off */
+    if (ms) dvr_mpi_set_rebalance(ms, 1.0);
+    d = ms ? against_one(ms, one, 4, a, b, &st, &r) : 1;
+    int due = r == DVR_OK && st.seconds_render_max > st.seconds_render_mean;
+    d = ms ? against_one(ms, one, 4, a, b, &st2, &r) : 1;
+    CHECK_MSG(r == DVR_OK && d <= 1e-5 && st2.rebalances == st.rebalances + (uint64_t)due && (size == 1 || due),
+              "threshold 1.0: %d, %.3g, rebalances %llu then %llu (max %.4g, mean %.4g)", (int)r, d,
+              (unsigned long long)st.rebalances, (unsigned long long)st2.rebalances, st.seconds_render_max,
+              st.seconds_render_mean);
+    if (ms) dvr_mpi_set_rebalance(ms, 0);
+    d = ms ? against_one(ms, one, 4, a, b, &st, &r) : 1;
+    CHECK_MSG(r == DVR_OK && st.rebalances == st2.rebalances, "threshold 0: rebalanced (%llu, %llu)",
+              (unsigned long long)st.rebalances, (unsigned long long)st2.rebalances);
+    /* failures: bad costs, costs that differ between ranks, a rank failing to migrate; the scene renders
+       as before each */
+    uint64_t n0 = st.rebalances;
+    cost[0] = rank == size - 1 ? NAN : 8;
+    r = ms ? dvr_mpi_rebalance(ms, cost, NULL, &err) : DVR_OK;
+    CHECK_MSG(r == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "rebalance: ") && same_everywhere(err.message),
+              "a NaN cost: %d: %s", (int)r, err.message);
+    cost[0] = rank == size - 1 ? 7 : 8;
+    r = ms ? dvr_mpi_rebalance(ms, cost, NULL, &err) : DVR_OK;
+    CHECK_MSG(size == 1 ? r == DVR_OK : r == DVR_ERROR_INVALID_ARGUMENT && strstr(err.message, "different costs"),
+              "costs that differ: %d: %s", (int)r, err.message);
+    if (size == 1) n0++;
+    cost[0] = 8;
+    char env[32];
+    snprintf(env, sizeof env, "migrate %d", size - 1);
+    setenv("DVR_MPI_TEST_FAIL", env, 1);
+    r = ms ? dvr_mpi_rebalance(ms, cost, NULL, &err) : DVR_OK;
+    unsetenv("DVR_MPI_TEST_FAIL");
+    char want[32];
+    snprintf(want, sizeof want, "rank %d, migrate: ", size - 1);
+    CHECK_MSG(r == DVR_ERROR_OUT_OF_MEMORY && strstr(err.message, want) && same_everywhere(err.message),
+              "a rank failing to migrate: %d: %s", (int)r, err.message);
+    d = ms ? against_one(ms, one, 2, a, b, &st, &r) : 1;
+    CHECK_MSG(r == DVR_OK && d <= 1e-5 && st.rebalances == n0, "after failed rebalancings: %d, %.3g, %llu rebalances",
+              (int)r, d, (unsigned long long)st.rebalances);
+    /* a scalar step after rebalancing: the new decomposition's sub-blocks travel */
+    step_scalars(w.g, 3);
+    r = ms ? dvr_mpi_update_scalars(ms, NULL, NULL, &err) : DVR_OK;
+    CHECK_MSG(r == DVR_OK, "update after rebalancing: %s", err.message);
+    dvr_scene_destroy(one);
+    one = NULL;
+    CHECK(dvr_scene_create(&sd, &one, &err) == DVR_OK);
+    d = ms ? against_one(ms, one, 0, a, b, &st, &r) : 1;
+    CHECK_MSG(r == DVR_OK && d <= 1e-5, "a scalar step after rebalancing, %d ranks: %.3g", size, d);
+    free(cost);
+    free(a);
+    free(b);
+    dvr_scene_destroy(one);
+    dvr_mpi_scene_destroy(ms);
+    world_free(&w);
+}
+
 /* The reach of the migration: a coarse grid (cells 0.5 long) and a one-cell grid inside one of its
    cells, at x 0.55 to 0.7. On 2 ranks the boxes split at x = 0.85 (the samples' median), so the
    small grid lies outside the box beyond it, yet a sight line crossing that face there has its
@@ -678,6 +815,7 @@ int main(int argc, char **argv)
     test_naive_differs(&w);
     test_errors(&w);
     test_fail_stages(&w);
+    test_rebalance();
     test_reach();
     test_unstructured(&w);
     test_polyhedral(&w);

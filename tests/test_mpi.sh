@@ -63,12 +63,20 @@ if [ -x "$B/dvr_mpi" ] && [ -f "$D/multi-bin.xyz" ]; then
             else fail=$((fail + 1)); echo "FAIL: dvr_mpi on $n ranks ($v) differs from dvr by $d"; fi
         done
     done
+    # rebalanced twice by the measured times (a restrict box on one side: the ranks elsewhere idle),
+    # still build/dvr's image
+    v="$P3D --rotate -60,20,0 --restrict -1,0,0,4,6,4 --size 160x140 --transparency-epsilon -1"
+    "$B/dvr" $v --rgba "$T/one" --quiet
+    timeout 120 mpirun $root --oversubscribe -n 3 "$B/dvr_mpi" $v --rebalance 2 --rgba "$T/many" 2>"$T/out"
+    d=$(maxdiff "$T/one" "$T/many")
+    if close "$d" && [ "$(grep -c 'dvr_mpi: 3 ranks: rebalanced' "$T/out")" = 2 ]; then pass=$((pass + 1))
+    else fail=$((fail + 1)); echo "FAIL: dvr_mpi --rebalance 2 on 3 ranks differs from dvr by $d: $(head -c 300 "$T/out")"; fi
     timeout 60 mpirun $root --oversubscribe -n 3 "$B/dvr_mpi" --xyz "$T/none.xyz" --function x --rgba "$T/x" >"$T/out" 2>&1
     rc=$?
     if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q "none.xyz" "$T/out"; then pass=$((pass + 1))
     else fail=$((fail + 1)); echo "FAIL: dvr_mpi with a missing file: status $rc: $(head -c 300 "$T/out")"; fi
 else
-    skipped=$((skipped + 25)); echo "skip: 25 checks: no $B/dvr_mpi or no $D"
+    skipped=$((skipped + 26)); echo "skip: 26 checks: no $B/dvr_mpi or no $D"
 fi
 # the shuttle-sized set (9 overset grids, made by build/make_overset) on 8 ranks, against build/dvr, at
 # 1024 x 1024 (a migration that misses the polygons nearest a box face showed there, not at 200 x 200)

@@ -384,24 +384,29 @@ static void insitu_section(const dataset *shuttle, const char *exe, int ncpu, in
 /* ---- beyond one node: build/dvr_mpi measured here, then a model ---- */
 typedef struct { double render, mean, max, composite; unsigned long long migrated, composited; int ok; } mpi_row;
 
-static int mpi_run(const char *exe, int ranks, const char *xyz, const char *q, mpi_row *out)
+/* build/dvr_mpi on `ranks` ranks with the options `extra`: its first render's line into out[0],
+   its last one's (after --rebalance N) into out[1]. */
+static int mpi_run(const char *exe, int ranks, const char *xyz, const char *q, const char *extra, mpi_row out[2])
 {
     char cmd[3000], line[1024];
     snprintf(cmd, sizeof cmd, "mpirun %s --oversubscribe -n %d %s --xyz %s --q %s --tf build/bench_mpi.tf "
-             "--rotate -90,-10,0 --threads 1 --rgba build/bench_mpi.rgba 2>&1", getuid() == 0 ? "--allow-run-as-root" : "",
-             ranks, exe, xyz, q);
+             "--rotate -90,-10,0 --threads 1 %s --rgba build/bench_mpi.rgba 2>&1", getuid() == 0 ? "--allow-run-as-root" : "",
+             ranks, exe, xyz, q, extra);
     FILE *p = popen(cmd, "r");
-    out->ok = 0;
+    int n = 0;
+    out[0].ok = out[1].ok = 0;
     while (p && fgets(line, sizeof line, p)) {
         const char *m = strstr(line, "render "), *g = strstr(line, "bytes from rank 0, ");
-        if (strstr(line, "dvr_mpi:") && m && sscanf(m, "render %lf s, per rank %lf s mean, %lf s max", &out->render,
-                                                    &out->mean, &out->max) == 3) {
+        mpi_row *o = &out[n ? 1 : 0];
+        if (strstr(line, "dvr_mpi:") && m && sscanf(m, "render %lf s, per rank %lf s mean, %lf s max", &o->render,
+                                                    &o->mean, &o->max) == 3) {
             const char *c = strstr(line, "compositing ");
-            out->ok = c && sscanf(c, "compositing %lf s (%llu bytes", &out->composite, &out->composited) == 2
-                      && g && sscanf(g, "bytes from rank 0, %llu at most", &out->migrated) == 1;
+            o->ok = c && sscanf(c, "compositing %lf s (%llu bytes", &o->composite, &o->composited) == 2
+                    && g && sscanf(g, "bytes from rank 0, %llu at most", &o->migrated) == 1;
+            if (n++ == 0) out[1] = out[0];
         }
     }
-    return p && pclose(p) == 0 && out->ok;
+    return p && pclose(p) == 0 && out[0].ok && out[1].ok;
 }
 
 /* Measured on 1, 2, 4, 8 ranks (the shuttle-sized set, 500 x 500, exact rule): the render (wall: on
@@ -420,7 +425,7 @@ static void mpi_section(const dataset *shuttle, const char *exe, const timing *o
                 shuttle_tf[i].b, shuttle_tf[i].tau);
     if (tf) fclose(tf);
     static const int ranks[4] = { 1, 2, 4, 8 };
-    mpi_row rows[4];
+    mpi_row rows[4][2];
     for (int f = 0; f < 2; f++) {
         FILE *o = f ? sum : md;
         fprintf(o, "%sbuild/dvr_mpi on this machine (the shuttle-sized set, 500 x 500, exact rule, one thread a rank; "
@@ -430,11 +435,29 @@ static void mpi_section(const dataset *shuttle, const char *exe, const timing *o
                    "|---:|---:|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
     }
     for (int k = 0; k < 4; k++) {
-        if (!mpi_run(exe, ranks[k], "build/bench_shuttle.xyz", "build/bench_shuttle.q", &rows[k])) continue;
+        if (!mpi_run(exe, ranks[k], "build/bench_shuttle.xyz", "build/bench_shuttle.q", "", rows[k])) continue;
+        const mpi_row *w = &rows[k][0];
         for (int f = 0; f < 2; f++)
-            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f | %.1f | %.2f |\n", ranks[k], rows[k].render,
-                    rows[k].mean, rows[k].max, rows[k].max / rows[k].mean, rows[k].composite, rows[k].migrated / 1e6,
-                    rows[k].composited / 1e6);
+            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f | %.1f | %.2f |\n", ranks[k], w->render,
+                    w->mean, w->max, w->max / w->mean, w->composite, w->migrated / 1e6, w->composited / 1e6);
+    }
+    /* balance on 8 ranks, views the decomposition by points did not foresee, before and after rebalancing */
+    static const char *const bview[3][2] = { { "--scale 4", "scale 4" },
+                                              { "--scale 16 --translate 0.3,0.2,0", "scale 16, off centre" },
+                                              { "--restrict 1,-6,-6,8,6,6", "restrict box x >= 1 (the wake side)" } };
+    for (int f = 0; f < 2; f++)
+        fprintf(f ? sum : md, "\nBalance on 8 ranks (per-rank processor time of the render, seconds), as decomposed by "
+                "points, then after `--rebalance 2` (dvr_mpi_rebalance twice, by the measured times):\n\n| view | max / mean "
+                "| slowest rank | max / mean, rebalanced | slowest rank, rebalanced | migrated, MB, rebalanced |\n"
+                "|---|---:|---:|---:|---:|---:|\n");
+    for (int k = 0; k < 3; k++) {
+        mpi_row b[2];
+        char extra[200];
+        snprintf(extra, sizeof extra, "%s --rebalance 2", bview[k][0]);
+        if (!mpi_run(exe, 8, "build/bench_shuttle.xyz", "build/bench_shuttle.q", extra, b)) continue;
+        for (int f = 0; f < 2; f++)
+            fprintf(f ? sum : md, "| %s | %.2f | %.3f | %.2f | %.3f | %.1f |\n", bview[k][1], b[0].max / b[0].mean, b[0].max,
+                    b[1].max / b[1].mean, b[1].max, b[1].migrated / 1e6);
     }
     /* the model */
     double cf = one->st.fragments ? one->scanlines / (double)one->st.fragments : 0;   /* s per fragment */

@@ -19,6 +19,8 @@ module dvr_mpi
         real(c_double) :: seconds_decompose = 0, seconds_migrate = 0, seconds_scene = 0
         real(c_double) :: seconds_render = 0, seconds_composite = 0
         real(c_double) :: seconds_render_max = 0, seconds_render_mean = 0
+        real(c_double) :: seconds_rebalance = 0
+        integer(c_int64_t) :: rebalances = 0
     end type
 
     ! how dvr_mpi_render composites (dvr_mpi_set_compositing): the same on every rank
@@ -67,6 +69,26 @@ module dvr_mpi
             import :: c_int, c_ptr
             type(c_ptr), value :: scene
             integer(c_int), value :: how
+        end subroutine
+
+        ! cost: c_null_ptr (each rank's processor time in the last render) or c_loc of a
+        ! real(c_double), target :: cost(P), the same on every rank; stats: c_null_ptr or c_loc
+        ! of a type(dvr_mpi_stats). Collective; the grids' arrays must still be valid.
+        function dvr_mpi_rebalance(scene, cost, stats, err) bind(C, name="dvr_mpi_rebalance")
+            import :: c_int, c_ptr, dvr_error
+            type(c_ptr), value :: scene
+            type(c_ptr), value :: cost
+            type(c_ptr), value :: stats
+            type(dvr_error), intent(inout) :: err
+            integer(c_int) :: dvr_mpi_rebalance
+        end function
+
+        ! rebalance before a render when the last one's slowest rank took over threshold times
+        ! the mean (0: never); the same on every rank
+        subroutine dvr_mpi_set_rebalance(scene, threshold) bind(C, name="dvr_mpi_set_rebalance")
+            import :: c_ptr, c_double
+            type(c_ptr), value :: scene
+            real(c_double), value :: threshold
         end subroutine
 
         subroutine dvr_mpi_scene_destroy(scene) bind(C, name="dvr_mpi_scene_destroy")

@@ -40,6 +40,14 @@
           front to back in the tree's order for the view, and the bands are gathered to the root.
        The decomposition and the migrated blocks are kept in the dvr_mpi_scene: a new view
        moves nothing but pixels.
+       6. Rebalancing, on request (dvr_mpi_rebalance) or when a render's slowest rank took more
+          than a threshold times the mean (dvr_mpi_set_rebalance): steps 2 and 3 again, the
+          samples weighted by the cost each rank measured in its box (the processor time of its
+          last render), spread evenly over the samples there that it drew (inside the last
+          render's restrict box, if it had one), with a floor
+          (DVR_MPI__COST_FLOOR), so the new boxes split the measured cost where the old ones
+          split points. A zoomed view, in which a few boxes hold all that is seen, is the case
+          it is for.
 
    EXACTNESS
        With the exact segment rule and no early termination, the result equals one node's render
@@ -60,7 +68,9 @@
        Collective: a failure on any rank (a bad grid, an allocation, a rank's own dvr_scene_create
        or dvr_render) is returned by every rank as the same dvr_error, the code and "rank R,
        stage: what" with the stage one of grids, decompose, migrate, scene, render, composite,
-       update, options (render descriptions or compositing methods that differ between ranks);
+       update, rebalance (costs that differ between ranks; a rebalancing's own steps report as
+       decompose, migrate and scene), options (render descriptions, compositing methods or
+       rebalancing thresholds that differ between ranks);
        every rank learns of it at the end of that stage, so none waits for another. Compiled
        with DVR_MPI_TEST_HOOKS (tests only), DVR_MPI_TEST_FAIL="stage rank" in the environment
        makes that rank's allocations at that stage fail.
@@ -112,10 +122,12 @@ typedef struct dvr_mpi_stats {
                                       the gather to the root) */
     double seconds_decompose, seconds_migrate, seconds_scene; /* at creation */
     double seconds_render, seconds_composite;                  /* the last dvr_mpi_render */
-    double seconds_render_max, seconds_render_mean;            /* over the ranks (at the root): the
-                                                                  processor time of each rank's own
-                                                                  dvr_render, so ranks sharing cores
-                                                                  still show the balance */
+    double seconds_render_max, seconds_render_mean;            /* over the ranks (on every rank):
+                                                                  the processor time of each rank's
+                                                                  own dvr_render, so ranks sharing
+                                                                  cores still show the balance */
+    double seconds_rebalance;      /* the last rebalancing (dvr_mpi_rebalance), all of it */
+    uint64_t rebalances;           /* how many times this scene was rebalanced */
 } dvr_mpi_stats;
 
 /* Collective. Each rank passes the grids it holds (any number, 0 too; they may overlap other
@@ -143,6 +155,22 @@ DVR_MPI_API dvr_result dvr_mpi_render(dvr_mpi_scene *scene, const dvr_render_des
    Every kind of grid (a surface's entry is ignored). */
 DVR_MPI_API dvr_result dvr_mpi_update_scalars(dvr_mpi_scene *scene, const void *const *scalars,
                                               dvr_mpi_stats *stats, dvr_error *err);
+
+/* Collective: decomposes space again, weighted by each rank's cost in its present box, migrates
+   again and builds the ranks' scenes again (the cost of a new dvr_mpi_scene, without the checks of
+   the grids). cost: P doubles, the same on every rank (seconds, say, of rank q's share in cost[q]);
+   NULL: the processor time of each rank's render in the last dvr_mpi_render. The grids passed at
+   creation are read again, so their arrays (with the scalars of the last dvr_mpi_update_scalars)
+   must still be valid. On failure the scene is as it was and renders as before. stats may be
+   NULL. */
+DVR_MPI_API dvr_result dvr_mpi_rebalance(dvr_mpi_scene *scene, const double *cost, dvr_mpi_stats *stats,
+                                         dvr_error *err);
+
+/* Rebalance on its own: when, in a dvr_mpi_render, the slowest rank's render took more than
+   `threshold` times the mean over the ranks (processor time), the next dvr_mpi_render first calls
+   dvr_mpi_rebalance(scene, NULL, ...) (the arrays must then stay valid, as there). 0 (the
+   default) or less: never. Not collective, but every rank must set the same (checked at render). */
+DVR_MPI_API void dvr_mpi_set_rebalance(dvr_mpi_scene *scene, double threshold);
 
 /* How dvr_mpi_render composites: DVR_MPI_BINARY_SWAP (the default) or DVR_MPI_DIRECT_SEND. Not
    collective, but every rank must choose the same before a render (checked there). */
@@ -194,6 +222,11 @@ struct dvr_mpi_scene {
     unsigned char **mask;        /* per local unstructured grid: per rank and cell, 1 if sent */
     dvr_mpi_compositing compositing;
     dvr_mpi_stats stats;
+    dvr_scene_desc desc;         /* the ranks' scenes' options (grids unset) */
+    double *cost;                /* per rank: processor time of its last render (dvr_mpi_render) */
+    double rebalance_at;         /* dvr_mpi_set_rebalance; 0: never */
+    double drawn[6];             /* the last render's restrict box, if has_drawn */
+    int has_drawn;
 };
 
 static double dvr_mpi__now(void) { return MPI_Wtime(); }
@@ -255,6 +288,12 @@ static dvr_result dvr_mpi__fail(dvr_error *err, dvr_result code, const char *wha
         snprintf(err->message, sizeof err->message, "%s", what);
     }
     return code;
+}
+
+static uint64_t dvr_mpi__mix(uint64_t h, const void *p, size_t n)   /* FNV-1a */
+{
+    for (size_t i = 0; i < n; i++) h = (h ^ ((const unsigned char *)p)[i]) * UINT64_C(1099511628211);
+    return h;
 }
 
 /* Vertex (i, j, k) of a structured grid, through its window. */
@@ -368,8 +407,52 @@ static int dvr_mpi__split(dvr_mpi_scene *ms, int *at, int r0, int r1, const doub
     return me;
 }
 
-/* The global bounds and the tree of boxes (the same on every rank). */
-static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
+/* The rank whose box holds point p (a point on a split plane goes to the side above it, as the
+   samples do in dvr_mpi__split). */
+static int dvr_mpi__leaf(const dvr_mpi_scene *ms, const double p[3])
+{
+    int v = 0;
+    while (ms->nodes[v].rank < 0) v = p[ms->nodes[v].axis] < ms->nodes[v].split ? ms->nodes[v].left : ms->nodes[v].right;
+    return ms->nodes[v].rank;
+}
+
+/* Rebalancing (dvr_mpi_rebalance): rank q's cost spread evenly over the samples in its old box
+   that the last render drew (inside its restrict box, if it had one; all of them if none is), so
+   the new splits cut the measured cost in halves. Every sample keeps this share of the mean cost
+   per point: a region that cost nothing in the last view (out of it, say) must not grow without
+   bound for the next one. */
+#define DVR_MPI__COST_FLOOR 0.1
+
+static void dvr_mpi__cost_weights(const dvr_mpi_scene *old, const double *cost, dvr_mpi__sample *s, size_t n,
+                                  int *box, double *w)
+{
+    int P = old->size;
+    double c = 0, t = 0, *all = w + 2 * P, *drawn = w + 3 * P;   /* w: 4 P doubles, zeros */
+    const double *rb = old->drawn;
+    for (size_t i = 0; i < n; i++) {
+        const double *p = s[i].p;
+        int q = box[i] = dvr_mpi__leaf(old, p);
+        w[q] += s[i].w;
+        if (!old->has_drawn || (p[0] >= rb[0] && p[1] >= rb[1] && p[2] >= rb[2] && p[0] <= rb[3] && p[1] <= rb[4]
+                                && p[2] <= rb[5])) {
+            w[P + q] += s[i].w;
+            box[i] += P;                         /* drawn */
+        }
+    }
+    MPI_Allreduce(w, all, 2 * P, MPI_DOUBLE, MPI_SUM, old->comm);
+    for (int q = 0; q < P; q++) c += cost[q] > 0 ? cost[q] : 0, t += all[q];
+    if (!(c > 0) || !(t > 0)) return;
+    for (size_t i = 0; i < n; i++) {
+        int q = box[i] % P, in = box[i] >= P || !(drawn[q] > 0);   /* none drawn: spread over them all */
+        double k = cost[q] > 0 && in ? cost[q] / (drawn[q] > 0 ? drawn[q] : all[q]) : 0;
+        s[i].w *= (1 - DVR_MPI__COST_FLOOR) * k / (c / t) + DVR_MPI__COST_FLOOR;
+    }
+}
+
+/* The global bounds and the tree of boxes (the same on every rank); weighted by the cost per rank
+   in the boxes of `old` when rebalancing (cost: P doubles), by points at creation (old NULL). */
+static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, const dvr_mpi_scene *old,
+                                     const double *cost, dvr_error *err)
 {
     double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
     size_t total = 0;
@@ -393,7 +476,17 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
             mine[count++].w = (double)step;
         }
     }
+    int *box = NULL;
+    double *w = NULL;
+    if (r == DVR_OK && old && cost) {
+        box = (int *)malloc((count + 1) * sizeof(int));
+        w = (double *)calloc(4 * (size_t)ms->size, sizeof(double));
+        if (!box || !w) r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    }
     r = dvr_mpi__agree(ms->comm, r, "decompose", err);
+    if (r == DVR_OK && old && cost) dvr_mpi__cost_weights(old, cost, mine, count, box, w);
+    free(box);
+    free(w);
     if (r != DVR_OK) {
         free(mine);
         return r;
@@ -1150,8 +1243,12 @@ DVR_MPI_DEF void dvr_mpi_scene_destroy(dvr_mpi_scene *ms)
     free(ms->mask);
     free(ms->local);
     free(ms->range);
+    free(ms->cost);
     free(ms);
 }
+
+static dvr_result dvr_mpi__build(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, const dvr_mpi_scene *old,
+                                 const double *cost, dvr_error *err);
 
 DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids, size_t grid_count,
                                             const dvr_scene_desc *desc, dvr_mpi_scene **out, dvr_error *err)
@@ -1180,35 +1277,93 @@ DVR_MPI_DEF dvr_result dvr_mpi_scene_create(MPI_Comm comm, const dvr_grid *grids
     ms->comm = comm;
     MPI_Comm_rank(comm, &ms->rank);
     MPI_Comm_size(comm, &ms->size);
+    if (desc) ms->desc = *desc;
+    ms->desc.grids = NULL;
+    ms->desc.grid_count = 0;
+    r = dvr_mpi__build(ms, grids, grid_count, NULL, NULL, err);
+    if (r != DVR_OK) {
+        dvr_mpi_scene_destroy(ms);
+        return r;
+    }
+    *out = ms;
+    return DVR_OK;
+}
+
+/* Steps 1 to 3 and the ranks' scenes, into ms (comm, rank, size and desc set): weighted by points,
+   or (rebalancing) by the cost per rank in the boxes of old. */
+static dvr_result dvr_mpi__build(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, const dvr_mpi_scene *old,
+                                 const double *cost, dvr_error *err)
+{
     double t0 = dvr_mpi__now();
-    r = dvr_mpi__decompose(ms, grids, grid_count, err);
+    dvr_result r = dvr_mpi__decompose(ms, grids, n, old, cost, err);
     double t1 = dvr_mpi__now();
-    if (r == DVR_OK) r = dvr_mpi__widen(ms, grids, grid_count, err);
-    if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, grid_count, err);
+    if (r == DVR_OK) r = dvr_mpi__widen(ms, grids, n, err);
+    if (r == DVR_OK) r = dvr_mpi__migrate(ms, grids, n, err);
     double t2 = dvr_mpi__now();
+    if (r == DVR_OK && !(ms->cost = (double *)calloc((size_t)ms->size, sizeof(double))))
+        r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK && dvr_mpi__inject(ms->rank, "scene"))
         r = dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     if (r == DVR_OK && ms->grid_count) {
-        dvr_scene_desc d;
-        if (desc) d = *desc;
-        else memset(&d, 0, sizeof d);
+        dvr_scene_desc d = ms->desc;
         d.grids = ms->grids;
         d.grid_count = ms->grid_count;
         d.no_models = 1;                     /* no previews here; the tree is used by every render */
         d.hierarchy = DVR_HIERARCHY_AT_CREATE;
         r = dvr_scene_create(&d, &ms->scene, err);
     }
-    r = dvr_mpi__agree(comm, r, "scene", err);
-    if (r != DVR_OK) {
-        dvr_mpi_scene_destroy(ms);
-        return r;
-    }
+    r = dvr_mpi__agree(ms->comm, r, "scene", err);
+    if (r != DVR_OK) return r;
     memcpy(ms->stats.box, ms->boxes + 6 * ms->rank, sizeof ms->stats.box);
     ms->stats.seconds_decompose = t1 - t0;
     ms->stats.seconds_migrate = t2 - t1;
     ms->stats.seconds_scene = dvr_mpi__now() - t2;
-    *out = ms;
     return DVR_OK;
+}
+
+DVR_MPI_DEF dvr_result dvr_mpi_rebalance(dvr_mpi_scene *ms, const double *cost, dvr_mpi_stats *stats, dvr_error *err)
+{
+    if (!ms) return dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: scene is NULL");
+    double t0 = dvr_mpi__now();
+    dvr_mpi_scene *fresh = (dvr_mpi_scene *)calloc(1, sizeof *fresh);
+    dvr_result r = fresh && !dvr_mpi__inject(ms->rank, "rebalance") ? DVR_OK
+                 : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
+    for (int q = 0; r == DVR_OK && cost && q < ms->size; q++)
+        if (!(cost[q] >= 0) || !isfinite(cost[q]))
+            r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: a rank's cost is negative or not finite");
+    unsigned long long h = cost ? dvr_mpi__mix(UINT64_C(14695981039346656037), cost, (size_t)ms->size * sizeof *cost)
+                         : 0, lo = 0, hi = 0;
+    MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, ms->comm);
+    MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, ms->comm);
+    if (r == DVR_OK && lo != hi)
+        r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different costs (or NULL on some)");
+    r = dvr_mpi__agree(ms->comm, r, "rebalance", err);
+    if (r == DVR_OK) {
+        fresh->comm = ms->comm;
+        fresh->rank = ms->rank;
+        fresh->size = ms->size;
+        fresh->desc = ms->desc;
+        fresh->compositing = ms->compositing;
+        fresh->rebalance_at = ms->rebalance_at;   /* its cost: zeros until it renders */
+        fresh->has_drawn = ms->has_drawn;
+        memcpy(fresh->drawn, ms->drawn, sizeof fresh->drawn);
+        fresh->stats.rebalances = ms->stats.rebalances + 1;
+        r = dvr_mpi__build(fresh, ms->local, ms->local_count, ms, cost ? cost : ms->cost, err);
+    }
+    if (r == DVR_OK) {                       /* the new state in place; the old one freed */
+        dvr_mpi_scene old = *ms;
+        *ms = *fresh;
+        *fresh = old;
+        ms->stats.seconds_rebalance = dvr_mpi__now() - t0;
+    }
+    dvr_mpi_scene_destroy(fresh);
+    if (stats) *stats = ms->stats;
+    return r;
+}
+
+DVR_MPI_DEF void dvr_mpi_set_rebalance(dvr_mpi_scene *ms, double threshold)
+{
+    if (ms) ms->rebalance_at = threshold > 0 && isfinite(threshold) ? threshold : 0;
 }
 
 /* The scalars of sub-block c of grid g, packed at out; returns their bytes. */
@@ -1723,11 +1878,6 @@ static dvr_result dvr_mpi__swap(dvr_mpi_scene *ms, float *mine, const int wh[2],
     return r;
 }
 
-static uint64_t dvr_mpi__mix(uint64_t h, const void *p, size_t n)   /* FNV-1a */
-{
-    for (size_t i = 0; i < n; i++) h = (h ^ ((const unsigned char *)p)[i]) * UINT64_C(1099511628211);
-    return h;
-}
 
 /* What every rank must agree on: the view, the transfer function, the rule, epsilon, the root
    (field by field: no padding bytes). */
@@ -1771,13 +1921,20 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
     int wh[2] = { image ? image->width : 0, image ? image->height : 0 };
     unsigned long long h = desc ? (unsigned long long)dvr_mpi__desc_hash(desc, root) : 0, lo = 0, hi = 0;
     h = dvr_mpi__mix(h, &ms->compositing, sizeof ms->compositing);
+    h = dvr_mpi__mix(h, &ms->rebalance_at, sizeof ms->rebalance_at);
     MPI_Allreduce(&h, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, ms->comm);
     MPI_Allreduce(&h, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, ms->comm);
     if (r == DVR_OK && lo != hi)
         r = dvr_mpi__fail(err, DVR_ERROR_INVALID_ARGUMENT, "mpi: the ranks were given different render "
-                          "descriptions (view, transfer function, segment rule, epsilon or root) "
-                          "or compositing methods");
+                          "descriptions (view, transfer function, segment rule, epsilon or root), "
+                          "compositing methods or rebalancing thresholds");
     r = dvr_mpi__agree(ms->comm, r, "options", err);
+    if (r == DVR_OK && ms->rebalance_at > 0) {   /* the last render's times, the same on every rank */
+        double sum = 0, most = 0;
+        for (int q = 0; q < ms->size; q++) sum += ms->cost[q], most = ms->cost[q] > most ? ms->cost[q] : most;
+        if (most > ms->rebalance_at * (sum / ms->size) && (r = dvr_mpi_rebalance(ms, NULL, NULL, err)) != DVR_OK)
+            memset(ms->cost, 0, (size_t)ms->size * sizeof *ms->cost);   /* tried once for those times */
+    }
     if (r != DVR_OK) return r;
     MPI_Bcast(wh, 2, MPI_INT, root, ms->comm);
     size_t np = (size_t)wh[0] * (size_t)wh[1];
@@ -1805,9 +1962,12 @@ DVR_MPI_DEF dvr_result dvr_mpi_render(dvr_mpi_scene *ms, const dvr_render_desc *
         }
     }
     r = dvr_mpi__agree(ms->comm, r, "render", err);
-    double t1 = dvr_mpi__now(), mine_t = cpu, sum_t = 0, max_t = 0;
-    MPI_Reduce(&mine_t, &max_t, 1, MPI_DOUBLE, MPI_MAX, root, ms->comm);
-    MPI_Reduce(&mine_t, &sum_t, 1, MPI_DOUBLE, MPI_SUM, root, ms->comm);
+    double t1 = dvr_mpi__now(), sum_t = 0, max_t = 0;
+    if (r != DVR_OK) cpu = 0;                /* no times to rebalance by */
+    else if ((ms->has_drawn = desc->view.has_restrict_box) != 0)   /* where they were spent */
+        memcpy(ms->drawn, desc->view.restrict_box, sizeof ms->drawn);
+    MPI_Allgather(&cpu, 1, MPI_DOUBLE, ms->cost, 1, MPI_DOUBLE, ms->comm);
+    for (int q = 0; q < ms->size; q++) sum_t += ms->cost[q], max_t = ms->cost[q] > max_t ? ms->cost[q] : max_t;
     ms->stats.seconds_render_max = max_t;
     ms->stats.seconds_render_mean = sum_t / ms->size;
 

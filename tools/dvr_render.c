@@ -134,6 +134,7 @@ typedef struct cli_options {
     int threads;                    /* 1 .. 256 (resolved from the CPUs if not given) */
     int rule;                       /* --integrate: a dvr_segment_rule */
     double epsilon;                 /* --transparency-epsilon (0: the default) */
+    int rebalance;                  /* --rebalance (build/dvr_mpi) */
     int transform;                  /* --transform: a dvr_transform */
     const char *function_name;      /* as given, or the default's name */
     cli_scalar_kind scalar_kind;
@@ -668,6 +669,12 @@ static const cli_option cli_option_table[] = {
       .expect = "a whole number",
       .help = "render with N threads, 1..256 (default: the number of\n"
               "online CPUs, at most 256); the image does not depend on N" },
+#ifdef DVR_CLI_MPI
+    { "--rebalance", "N", CLI_INT, CLI_FIELD(rebalance), .lo = 0, .hi = 100, .expect = "a whole number",
+      .help = "render, then N times: rebalance the ranks' boxes by the\n"
+              "processor time each rank's render took, and render again;\n"
+              "the last image is written (default 0)" },
+#endif
     { "--quiet", NULL, CLI_FLAG, CLI_FIELD(quiet), .help = "no progress line on stderr" },
     { "--help", NULL, CLI_CUSTOM, .handle = cli_opt_help, .help = "this text" },
     { "--version", NULL, CLI_CUSTOM, .handle = cli_opt_version,
@@ -1794,19 +1801,26 @@ static int cli_run_mpi(const cli_options *o, cli_state *s)
     rd.segment_rule = (dvr_segment_rule)o->rule;
     rd.transparency_epsilon = o->epsilon;
     dvr_mpi_stats ms_stats;
-    t0 = cli_seconds();
-    if (dvr_mpi_render(ms, &rd, rank == 0 ? &image : NULL, 0, &ms_stats, &err) != DVR_OK)
-        rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
-    s->t_render = cli_seconds() - t0;
-    unsigned long long bytes[2] = { rc ? 0 : ms_stats.bytes_sent, rc ? 0 : ms_stats.composite_bytes_sent }, most[2];
-    MPI_Reduce(bytes, most, 2, MPI_UNSIGNED_LONG_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
-    if (!rc && rank == 0 && !o->quiet)
-        fprintf(stderr, "dvr_mpi: %d ranks: scene %.3f s (migrated %zu bytes from rank 0, %llu at most from a rank); "
-                "render %.3f s, per rank %.3f s mean, %.3f s max (%.2f); compositing %.3f s (%llu bytes at most "
-                "from a rank)\n", size, s->t_scene, ms_stats.bytes_sent, most[0], s->t_render,
-                ms_stats.seconds_render_mean, ms_stats.seconds_render_max,
-                ms_stats.seconds_render_max / (ms_stats.seconds_render_mean > 0 ? ms_stats.seconds_render_mean : 1),
-                ms_stats.seconds_composite, most[1]);
+    for (int pass = 0; !rc && pass <= o->rebalance; pass++) {   /* --rebalance: again on new boxes */
+        if (pass && dvr_mpi_rebalance(ms, NULL, &ms_stats, &err) != DVR_OK) {
+            rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
+            break;
+        }
+        if (pass) s->t_scene = ms_stats.seconds_rebalance;
+        t0 = cli_seconds();
+        if (dvr_mpi_render(ms, &rd, rank == 0 ? &image : NULL, 0, &ms_stats, &err) != DVR_OK)
+            rc = rank == 0 ? cli_error("%s", err.message) : CLI_EXIT_ERROR;
+        s->t_render = cli_seconds() - t0;
+        unsigned long long bytes[2] = { rc ? 0 : ms_stats.bytes_sent, rc ? 0 : ms_stats.composite_bytes_sent }, most[2];
+        MPI_Reduce(bytes, most, 2, MPI_UNSIGNED_LONG_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
+        if (!rc && rank == 0 && !o->quiet)
+            fprintf(stderr, "dvr_mpi: %d ranks: %s %.3f s (migrated %zu bytes from rank 0, %llu at most from a rank); "
+                    "render %.3f s, per rank %.3f s mean, %.3f s max (%.2f); compositing %.3f s (%llu bytes at most "
+                    "from a rank)\n", size, pass ? "rebalanced" : "scene", s->t_scene, ms_stats.bytes_sent, most[0],
+                    s->t_render, ms_stats.seconds_render_mean, ms_stats.seconds_render_max,
+                    ms_stats.seconds_render_max / (ms_stats.seconds_render_mean > 0 ? ms_stats.seconds_render_mean : 1),
+                    ms_stats.seconds_composite, most[1]);
+    }
     dvr_mpi_scene_destroy(ms);
     if (!rc && rank == 0) {
         dvr_render_stats st;

@@ -1,6 +1,7 @@
 ! mpi.f90: the MPI module from Fortran. Each rank holds one small warped block (they overlap);
 ! the distributed image equals rank 0's render of all the blocks on one node to 1e-5, before and
-! after a scalar time step (dvr_mpi_update_scalars), by binary swap and by direct send. Prints
+! after a scalar time step (dvr_mpi_update_scalars), by binary swap and by direct send, and after
+! rebalancing (dvr_mpi_rebalance). Prints
 ! "N passed, M failed" on rank 0.
 program fortran_mpi
     use, intrinsic :: iso_c_binding
@@ -18,6 +19,8 @@ program fortran_mpi
     type(dvr_error) :: err
     type(c_ptr) :: ms, one
     real(c_float), target :: a(4 * W * H), b(4 * W * H)
+    real(c_double), allocatable, target :: cost(:)
+    type(dvr_mpi_stats), target :: st
     integer :: rank, size, ierr, i, j, k, q, pass = 0, fail = 0, step
 
     call MPI_Init(ierr)
@@ -45,8 +48,15 @@ program fortran_mpi
     im%width = W; im%height = H; im%rgba = c_loc(a)
     call check(dvr_mpi_scene_create(MPI_COMM_WORLD, c_loc(g(rank + 1)), 1_c_size_t, c_null_ptr, ms, err) &
                == DVR_OK, 'dvr_mpi_scene_create: ' // dvr_error_message(err))
-    do step = 0, 2
+    do step = 0, 3
         if (step == 2) call dvr_mpi_set_compositing(ms, DVR_MPI_DIRECT_SEND)
+        if (step == 3) then                  ! rebalanced by given costs: rank 0 four times dearer
+            allocate(cost(size))
+            cost = 1
+            cost(1) = 4
+            call check(dvr_mpi_rebalance(ms, c_loc(cost), c_loc(st), err) == DVR_OK .and. st%rebalances == 1, &
+                       'dvr_mpi_rebalance: ' // dvr_error_message(err))
+        end if
         if (step == 1) then                  ! a time step: every rank updates every block alike
             xyz(:, :, :, 4, :) = 0.7 * xyz(:, :, :, 4, :) + 0.2
             call check(dvr_mpi_update_scalars(ms, c_null_ptr, c_null_ptr, err) == DVR_OK, 'update')
