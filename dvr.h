@@ -2303,6 +2303,8 @@ typedef struct dvr__frame {
     float box_screen[8][3];      /* the restrict box's corners on screen */
     double box_rect[4];          /* their screen rectangle: xmin, ymin, xmax, ymax */
     float *screen;               /* 3 per vertex: x, y in pixels, z_s */
+    unsigned char *outcode;      /* with a restrict box, per vertex: bit a set where its coordinate a is
+                                    below the Vbb, bit a + 3 where above (dvr__face_outside_box) */
     int boundary_behind_eye;     /* a boundary polygon crossed the near plane */
     /* threads (>>impl-threads) */
     int threads;                 /* workers, the calling thread included */
@@ -2431,7 +2433,7 @@ static void dvr__frame_release(dvr__frame *f, void *ptr)
 
 static void dvr__frame_free(dvr__frame *f)
 {
-    void *own[] = { f->screen, f->tf.bin_first, f->psi_table, f->ybucket_start, f->ybucket_ids,
+    void *own[] = { f->screen, f->outcode, f->tf.bin_first, f->psi_table, f->ybucket_start, f->ybucket_ids,
                     f->ybucket_last, f->ranges, f->modelled, f->mcorner, f->mbox, f->row_cost,
                     f->row_width, f->band_start };
     for (size_t i = 0; i < sizeof own / sizeof *own; i++) dvr__frame_release(f, own[i]);
@@ -2466,10 +2468,12 @@ static dvr_result dvr__frame_init(dvr__frame *f, const dvr_scene *scene, const d
     for (int t = 0; f->work && t < f->threads; t++)
         f->work[t] = (dvr__work){ .f = f, .index = t, .count = f->threads, .band.f = f };
     f->screen = (float *)dvr__frame_alloc(f, scene->vertex_count, 3 * sizeof(float));
-    if (!f->work || !f->screen)
+    if (desc->view.has_restrict_box)
+        f->outcode = (unsigned char *)dvr__frame_alloc(f, scene->vertex_count + 1, 1);
+    if (!f->work || !f->screen || (desc->view.has_restrict_box && !f->outcode))
         return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "render: out of memory for %zu screen vertices",
                          scene->vertex_count);
-    f->stats.bytes_vertices = scene->vertex_count * 3 * sizeof(float);
+    f->stats.bytes_vertices = scene->vertex_count * (3 * sizeof(float) + (f->outcode ? 1 : 0));
     f->stats.threads = f->threads;
     return DVR_OK;
 }
@@ -2675,6 +2679,7 @@ static void dvr__view_transform_task(void *frame, int t)
     for (size_t gi = 0, lo, hi; gi < scene->grid_count; gi++) {
         const dvr__grid *G = &scene->grids[gi];
         float *out = f->screen + 3 * G->vertex_offset;
+        unsigned char *code = f->outcode ? f->outcode + G->vertex_offset : NULL;
         if (!dvr__grid_share(G, v0, v1, &lo, &hi)) continue;
         for (size_t v = lo; v < hi; v++) {
             double p[3];
@@ -2683,6 +2688,11 @@ static void dvr__view_transform_task(void *frame, int t)
                 out[3 * v] = out[3 * v + 1] = out[3 * v + 2] = (float)NAN;
             else
                 dvr__view_project_f(f, p, out + 3 * v);
+            if (code) {                      /* (a coordinate that is not finite sets neither bit) */
+                unsigned c = 0;
+                for (int a = 0; a < 3; a++) c |= (p[a] < f->vbb[a] ? 1u : 0u) << a | (p[a] > f->vbb[a + 3] ? 8u : 0u) << a;
+                code[v] = (unsigned char)c;
+            }
         }
     }
 }
@@ -2821,28 +2831,21 @@ static size_t dvr__kdtree_visible(dvr__frame *f, dvr__range **out)
 
 /* With a restrict box, an interior face can be dropped when neither of its cells reaches into the
    Vbb: no sight line needs it, to be inside the box or for the value where it enters the box. The
-   test: the bounding box of the face and of the far faces of its two cells. */
-static int dvr__face_outside_box(const dvr__frame *f, const dvr_grid *g, int a, size_t base)
+   test: the bounding box of the face and of the far faces of its two cells misses the Vbb, that
+   is, all 12 points lie beyond one side of it (their outcodes, from step 1, share a bit). */
+static int dvr__face_outside_box(const dvr__frame *f, const dvr__grid *G, int a, size_t base)
 {
     size_t stride[3];
-    dvr__strides(g, stride);
+    dvr__strides(&G->g, stride);
     size_t su = stride[dvr__axis_u[a]], sv = stride[dvr__axis_v[a]];
-    double lo[3], hi[3], p[3];
-    for (int k = 0; k < 12; k++) {            /* the face, and the far faces of its two cells */
+    const unsigned char *code = f->outcode + G->vertex_offset;
+    unsigned out = 0x3f;                      /* the sides of the Vbb all its points lie beyond */
+    for (int k = 0; k < 12 && out; k++) {     /* the face, and the far faces of its two cells */
         size_t b = k < 4 ? base : k < 8 ? base + stride[a] : base - stride[a];
         int q = k & 3;
-        dvr__grid_point(g, b + (q == 1 || q == 2 ? su : 0) + (q >= 2 ? sv : 0), p);
-        if (!k && p[0] >= f->vbb[0] && p[0] <= f->vbb[3] && p[1] >= f->vbb[1] && p[1] <= f->vbb[4]
-            && p[2] >= f->vbb[2] && p[2] <= f->vbb[5])
-            return 0;                         /* a corner in the Vbb: the common case, decided */
-        for (int i = 0; i < 3; i++) {
-            if (!k || p[i] < lo[i]) lo[i] = p[i];
-            if (!k || p[i] > hi[i]) hi[i] = p[i];
-        }
+        out &= code[b + (q == 1 || q == 2 ? su : 0) + (q >= 2 ? sv : 0)];
     }
-    for (int i = 0; i < 3; i++)
-        if (hi[i] < f->vbb[i] || lo[i] > f->vbb[i + 3]) return 1;
-    return 0;
+    return out != 0;
 }
 
 /* 1 if a quad's four (finite) screen vertices bound no pixel centre, so neither of its triangles
@@ -2905,7 +2908,7 @@ static void dvr__ybucket_face(void *user, const dvr__grid *G, int gi, int a, siz
     /* most faces of a fine grid cover no pixel centre: test the quad once before its two triangles */
     dvr__face_triangle(&G->g, base, a, 0, q);               /* v00, v10, v11 */
     q[3] = q[0] + q[2] - q[1];                               /* v01 */
-    if ((f->has_box && sides == 3 && dvr__face_outside_box(f, &G->g, a, base))
+    if ((f->has_box && sides == 3 && dvr__face_outside_box(f, G, a, base))
         || dvr__quad_misses(f, sv + 3 * q[0], sv + 3 * q[1], sv + 3 * q[2], sv + 3 * q[3])) {
         if (y->pass == 1) y->w->polygons_total += 2;
         return;
@@ -2940,7 +2943,7 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
         size_t base = (size_t)((local >> 1) / 3), v[3];
         if (!dvr__is_structured(&G->g)) {
             dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
-        } else if (f->has_box && !boundary && dvr__face_outside_box(f, &G->g, a, base)) {
+        } else if (f->has_box && !boundary && dvr__face_outside_box(f, G, a, base)) {
             if (pass == 1) w->polygons_total++;
         } else {
             const float *sv = f->screen + 3 * G->vertex_offset;

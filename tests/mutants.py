@@ -192,8 +192,9 @@ mutant("window", "a grid inside a larger array is read through its window", "dvr
 mutant("sum-polygons", "the scene's polygon count adds every grid's", "dvr.h",
        ("        in->polygon_count += p->polygon_count;", "        in->polygon_count += i ? 0 : p->polygon_count;"))
 mutant("box-face-inside", "with a restrict box, a face with a corner in the Vbb is kept", "dvr.h",
-       ("            return 0;                         /* a corner in the Vbb: the common case, decided */",
-        "            return 1;                         /* a corner in the Vbb: the common case, decided */"))
+       ("c |= (p[a] < f->vbb[a] ? 1u : 0u) << a", "c |= (p[a] < f->vbb[a + 3] ? 1u : 0u) << a"))
+mutant("box-face-cells", "with a restrict box, a face is kept while either of its cells reaches into the Vbb", "dvr.h",
+       ("    for (int k = 0; k < 12 && out; k++) {", "    for (int k = 0; k < 8 && out; k++) {"))
 mutant("kd-vertex-place", "a vertex's high place among the splits counts the splits at it", "dvr.h",
        ("                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);",
         "                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 0);"))
