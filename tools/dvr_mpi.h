@@ -15,12 +15,12 @@
           at the weighted quantile of the samples on the longest axis, down to one rank a box;
           every rank computes the same tree from the same samples. Neighbouring boxes share
           their split plane: the same double.
-       3. Every cell goes to every rank whose closed box, widened by the longest diagonal of the
-          cells (of every grid) that touch it, its bounding box touches, never clipped: a
-          structured block travels as the index sub-block of those cells, with its IBLANK, so it
-          stays structured. (The widening brings the polygons nearest to a box face along a sight
-          line, of every grid: the value at the face is interpolated between them, as on one
-          node; dvr_mpi__widen.) All material of a box, of every grid, is then on one rank, so
+       3. Every cell goes to every rank whose closed box, grown to the bounds of the cells (of
+          every grid) that touch it, its bounding box touches, never clipped: a structured block
+          travels as the index sub-block of those cells, with its IBLANK, so it stays structured.
+          (The growth brings the polygons nearest to a box face along a sight line, of every grid:
+          the value at the face is interpolated between them, as on one node; dvr_mpi__widen.)
+          All material of a box, of every grid, is then on one rank, so
           grids that overlap in space are resolved there as on one node (the segments between
           adjacent polygons partition each sight line).
        4. Each rank renders its own scene with the restrict box set to its box and the view
@@ -526,6 +526,14 @@ static dvr_result dvr_mpi__decompose(dvr_mpi_scene *ms, const dvr_grid *grids, s
 
 /* ---- 3: migration --------------------------------------------------------- */
 
+/* The square of the diagonal of box b (6 doubles). */
+static double dvr_mpi__diag2(const double *b)
+{
+    double d = 0;
+    for (int a = 0; a < 3; a++) d += (b[a + 3] - b[a]) * (b[a + 3] - b[a]);
+    return d;
+}
+
 /* The closed box b meets the closed box [lo, hi]. */
 static int dvr_mpi__meets(const double *b, const double lo[3], const double hi[3])
 {
@@ -728,16 +736,23 @@ static double *dvr_mpi__poly_boxes(const dvr_grid *g);
 static int dvr_mpi__elem_box(const dvr_grid *g, size_t c, size_t *at, const double *pb, double lo[3], double hi[3]);
 
 /* Raises reach[rank] to d for every leaf box that the closed box [lo, hi] touches. */
-static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double d,
+static void dvr_mpi__reach_leaves(const dvr_mpi_scene *ms, int v, const double lo[3], const double hi[3], double eps,
                                   double *reach)
 {
     const dvr_mpi__node *nd = &ms->nodes[v];
     if (nd->rank >= 0) {
-        if (dvr_mpi__meets(ms->boxes + 6 * nd->rank, lo, hi) && d > reach[nd->rank]) reach[nd->rank] = d;
+        const double *b = ms->boxes + 6 * nd->rank;
+        double *u = reach + 6 * nd->rank;
+        for (int a = 0; a < 3; a++)
+            if (hi[a] < b[a] - eps || lo[a] > b[a + 3] + eps) return;
+        for (int a = 0; a < 3; a++) {
+            if (lo[a] < u[a]) u[a] = lo[a];
+            if (hi[a] > u[a + 3]) u[a + 3] = hi[a];
+        }
         return;
     }
-    if (lo[nd->axis] <= nd->split) dvr_mpi__reach_leaves(ms, nd->left, lo, hi, d, reach);
-    if (hi[nd->axis] >= nd->split) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, d, reach);
+    if (lo[nd->axis] <= nd->split + eps) dvr_mpi__reach_leaves(ms, nd->left, lo, hi, eps, reach);
+    if (hi[nd->axis] >= nd->split - eps) dvr_mpi__reach_leaves(ms, nd->right, lo, hi, eps, reach);
 }
 
 /* The bounds of W(g, leaf) over the subtree of node v, for one grid: w (6 doubles a rank) to wn. */
@@ -758,21 +773,29 @@ static void dvr_mpi__wide_nodes(const dvr_mpi_scene *ms, int v, const double *w,
     }
 }
 
-/* Which cells each rank needs: W(g, R), R's box widened by the longest diagonal of the cells (of
-   every grid, holes too) that touch it, the same for every grid g. Where a sight line crosses a
-   face of R, the value there is interpolated between the nearest polygons before and after, of
-   every grid, as on one node; they lie within a cell that touches R. (A narrower W, R's box and
-   the bounds of the other grids' cells that touch it, was exact on the tests at 200 x 200 but
-   off by 3e-3 on the shuttle-sized set at 1024 x 1024 on 8 ranks; not used.) */
+/* Which cells each rank needs: W(g, R), the bounding box of R's box and of every cell (of every
+   grid, holes too) that touches it, the same for every grid g. Where a sight line crosses a face
+   of R at P, the value there is interpolated between the nearest polygons before and after P, of
+   every grid, as on one node. The nearest one before P lies between P and the entry face of the
+   cell C (of some grid) that holds P, so inside C's box, and likewise after: a cell of any grid
+   that has such a polygon meets the box of a cell that touches R. (A polygon of a grid whose cell
+   lies inside C but outside R, a fine grid within one coarse cell, is one: tests/test_mpi.c
+   test_reach.) The boxes touch within DVR_MPI__ROUNDING of the global diagonal, and W grows by
+   as much: the renderer places P in float, and a cell that touches R only within that rounding
+   (once, on the shuttle-sized set at 1024 x 1024) must come too. */
+#define DVR_MPI__ROUNDING 1e-5
 static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_t n, dvr_error *err)
 {
     int P = ms->size, N = 2 * P - 1;
-    double *mine = (double *)calloc((size_t)P, sizeof(double)), *reach = (double *)calloc((size_t)P, sizeof(double));
+    double *mine = (double *)malloc((size_t)P * 6 * sizeof(double)), *reach = (double *)malloc((size_t)P * 6 * sizeof(double));
+    double eps = DVR_MPI__ROUNDING * sqrt(dvr_mpi__diag2(ms->bounds));
     double *w = (double *)malloc((size_t)P * 6 * sizeof(double)), lo[3], hi[3];
     ms->wide = (double *)malloc((n * (size_t)N + 1) * 6 * sizeof(double));
     dvr_result r = mine && reach && w && ms->wide ? DVR_OK
                  : dvr_mpi__fail(err, DVR_ERROR_OUT_OF_MEMORY, "mpi: out of memory");
     r = dvr_mpi__agree(ms->comm, r, "migrate", err);
+    for (int q = 0; r == DVR_OK && q < P; q++)           /* empty unions */
+        for (int a = 0; a < 3; a++) mine[6 * q + a] = HUGE_VAL, mine[6 * q + a + 3] = -HUGE_VAL;
     if (r == DVR_OK) {
         for (size_t g = 0; r == DVR_OK && g < n; g++) {   /* the cells (a surface has none) */
             const dvr_grid *G = &grids[g];
@@ -786,21 +809,21 @@ static dvr_result dvr_mpi__widen(dvr_mpi_scene *ms, const dvr_grid *grids, size_
             for (size_t c = 0; r == DVR_OK && c < cells; c++) {
                 int ok = pointed ? dvr_mpi__elem_box(G, c, &at, pb, lo, hi)
                        : dvr_mpi__cell_box(G, (int)(c % ci), (int)(c / ci % cj), (int)(c / (ci * cj)), lo, hi);
-                if (!ok) continue;
-                double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1])
-                                + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-                dvr_mpi__reach_leaves(ms, 0, lo, hi, d, mine);
+                if (ok) dvr_mpi__reach_leaves(ms, 0, lo, hi, eps, mine);
             }
             free(pb);
         }
         r = dvr_mpi__agree(ms->comm, r, "migrate", err);
     }
     if (r == DVR_OK) {
-        MPI_Allreduce(mine, reach, P, MPI_DOUBLE, MPI_MAX, ms->comm);
+        for (int q = 0; q < P; q++)                       /* maxima of the negated minima */
+            for (int a = 0; a < 3; a++) mine[6 * q + a] = -mine[6 * q + a];
+        MPI_Allreduce(mine, reach, 6 * P, MPI_DOUBLE, MPI_MAX, ms->comm);
         for (int q = 0; q < P; q++)
             for (int a = 0; a < 3; a++) {
-                w[6 * q + a] = ms->boxes[6 * q + a] - reach[q];
-                w[6 * q + a + 3] = ms->boxes[6 * q + a + 3] + reach[q];
+                double lo_u = -reach[6 * q + a], hi_u = reach[6 * q + a + 3], *b = ms->boxes + 6 * q;
+                w[6 * q + a] = (lo_u < b[a] ? lo_u : b[a]) - eps;
+                w[6 * q + a + 3] = (hi_u > b[a + 3] ? hi_u : b[a + 3]) + eps;
             }
         for (size_t g = 0; g < n; g++) dvr_mpi__wide_nodes(ms, 0, w, ms->wide + 6 * (size_t)N * g);
     }
