@@ -147,7 +147,7 @@
                           no view box (the Vbb frames the view)
        dvr_render_desc    segment_rule exact; transparency_epsilon 1/1024 (< 0: never stop
                           early); thread_count 1 (no thread is created); no culling limit;
-                          preview off; preview_measure scalar; preview_box_pixels 128
+                          preview off; preview_measure scalar; preview_box_pixels 512
 
    THREADS   >>doc-threads
        dvr.h keeps no mutable global or static state. A scene changes only in the update
@@ -559,7 +559,7 @@ typedef struct dvr_render_desc {
     dvr_preview preview;
     double preview_error;          /* >= 0: a node is drawn by its model when its measure is below
                                       this (by default: its model error over the scalar range) */
-    int preview_box_pixels;        /* a model box wider or taller on screen is split in 8; 0: 128 */
+    int preview_box_pixels;        /* a model box wider or taller on screen is split in 8; 0: 512 */
     dvr_preview_measure preview_measure;
 } dvr_render_desc;
 
@@ -6198,7 +6198,7 @@ DVR_DEF dvr_result dvr_image_write_png(const dvr_image *image, const float backg
 /* ---- the defaults, resolved in one place (the table at the top: DEFAULTS) */
 #define DVR__DEFAULT_EPSILON (1.0 / 1024)
 #define DVR__DEFAULT_EYE 2.0               /* eye_distance: Vbb diagonals */
-#define DVR__DEFAULT_BOX_PIXELS 128
+#define DVR__DEFAULT_BOX_PIXELS 512
 
 /* The view checked against the scene, its zero fields resolved. */
 static dvr_result dvr__view_resolve(const dvr_scene *scene, dvr_view *v, dvr_error *err)

@@ -568,7 +568,7 @@ static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_
     /* the on-the-fly split of large model boxes (paper §5.3, last
        paragraph): what it changes, at one acceptable error */
     {
-        static const int px[3] = { 16, 128, 4096 };
+        static const int px[3] = { 16, 512, 4096 };
         double se[3], tt[3];
         int j;
         rd.preview = DVR_PREVIEW_MIXED;
@@ -585,7 +585,7 @@ static int preview_sweep(const char *name, const dvr_scene *scene, const dvr_tf_
             se[j] = sqrt(e2 / (500.0 * 500 * 4));
             tt[j] = tm.total;
         }
-        fprintf(md, "Model boxes split above 16, 128 (the default) and 4096 pixels, mixed preview at 0.1: %.4f, %.4f, "
+        fprintf(md, "Model boxes split above 16, 512 (the default) and 4096 pixels, mixed preview at 0.1: %.4f, %.4f, "
                     "%.4f s on %d threads; RMSE against the full render %.2e, %.2e, %.2e.\n\n", tt[0], tt[1], tt[2],
                 ncpu, se[0], se[1], se[2]);
         rd.preview_box_pixels = 0;

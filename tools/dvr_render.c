@@ -664,7 +664,7 @@ static const cli_option cli_option_table[] = {
     { "--preview-box", "N", CLI_INT, CLI_FIELD(preview_box), .lo = 1, .hi = CLI_MAX_SIZE,
       .expect = "pixels",
       .help = "split a model box larger than N pixels on screen\n"
-              "(default 128)" },
+              "(default 512)" },
     { "--threads", "N", CLI_INT, CLI_FIELD(threads), .lo = 1, .hi = CLI_MAX_THREADS,
       .expect = "a whole number",
       .help = "render with N threads, 1..256 (default: the number of\n"
