@@ -4430,46 +4430,94 @@ static size_t dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int d
     return m->end[v] = e;
 }
 
+/* Entry e's point and value. */
+static double dvr__model_entry(const dvr__mbuild *m, size_t e, double p[3])
+{
+    uint64_t x = m->entry[e];
+    const dvr__grid *G = &m->scene->grids[(x >> 40) & 0xffff];
+    if (G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar) {     /* the entries' copy is exact */
+        const float *q = m->cache + 4 * e;
+        for (int a = 0; a < 3; a++) p[a] = q[a];
+        return q[3];
+    }
+    size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
+    dvr__grid_point(&G->g, k, p);
+    return dvr__grid_scalar(G, k);
+}
+
+/* Point p with value s into the least-squares sums L (14) of the node of region r. */
+static void dvr__model_lsq_add(double *L, const double r[6], const double p[3], double s)
+{
+    double b[4] = { 1 };
+    dvr__model_local(r, p, b + 1);
+    for (int a = 0, n = 0; a < 4; a++)
+        for (int c = a; c < 4; c++) L[n++] += b[a] * b[c];
+    for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
+}
+
 /* The data vertices of node v's closed region (its entries, each vertex once: a copy made where a
-   descent split on a plane counts only below that plane's node) into its least squares (pass 0) or
-   its error and data range (pass 1). */
+   descent split on a plane counts only below that plane's node) into its error and data range. */
 static void dvr__model_node(dvr__mbuild *m, size_t v)
 {
-    const dvr_scene *scene = m->scene;
     const double *r = m->reg + 6 * v;
-    float *md = dvr__model_of(scene, v);
-    double *L = m->lsq + 14 * v, err = md[8], smin = md[9], smax = md[10];
+    float *md = dvr__model_of(m->scene, v);
+    double err = md[8], smin = md[9], smax = md[10];
     for (size_t e = m->start[v]; e < m->start[m->end[v]]; e++) {
-        uint64_t x = m->entry[e];
-        if ((x >> 56) > m->depth[v]) continue;               /* the copy below a split: not here */
-        const dvr__grid *G = &scene->grids[(x >> 40) & 0xffff];
-        double p[3], s;
-        if (G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar) {   /* the entries' copy is exact */
-            const float *q = m->cache + 4 * e;
-            for (int a = 0; a < 3; a++) p[a] = q[a];
-            s = q[3];
-        } else {
-            size_t k = (size_t)(x & ((UINT64_C(1) << 40) - 1));
-            dvr__grid_point(&G->g, k, p);
-            s = dvr__grid_scalar(G, k);
-        }
-        if (m->pass == 0) {
-            double b[4] = { 1 };
-            dvr__model_local(r, p, b + 1);
-            for (int a = 0, n = 0; a < 4; a++)
-                for (int c = a; c < 4; c++) L[n++] += b[a] * b[c];
-            for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
-            continue;
-        }
+        if ((m->entry[e] >> 56) > m->depth[v]) continue;    /* the copy below a split: not here */
+        double p[3], s = dvr__model_entry(m, e, p);
         double d = fabs(dvr__model_eval(md, r, p) - s);
         if (d > err) err = d;
         if (s < smin) smin = s;
         if (s > smax) smax = s;
     }
-    if (m->pass == 0) return;
     md[8] = dvr__float_up(err);
     md[9] = smin < HUGE_VAL ? dvr__float_down(smin) : HUGE_VALF;
     md[10] = smax > -HUGE_VAL ? dvr__float_up(smax) : -HUGE_VALF;
+}
+
+/* The least-squares sums of every node, bottom up: each entry once, into the node where its
+   descent ended, in that node's coordinates; a node's sums then go into its parent's, moved to the
+   parent's coordinates (b = (1, u) is affine in the child's: u_parent = beta + alpha u_child, per
+   axis), less those of the copies made at the parent's split, which count only below it (each is
+   also put, in its own coordinates, into the node at the depth its mark names: sub). */
+static void dvr__model_sums(dvr__mbuild *m, double *sub)
+{
+    size_t n = m->scene->node_count;
+    for (size_t i = 0; i < 14 * n; i++) sub[i] = 0;
+    for (size_t v = 0; v < n; v++)
+        for (size_t e = m->start[v]; e < m->start[v + 1]; e++) {
+            double p[3], s = dvr__model_entry(m, e, p);
+            unsigned mark = (unsigned)(m->entry[e] >> 56);
+            dvr__model_lsq_add(m->lsq + 14 * v, m->reg + 6 * v, p, s);
+            if (!mark) continue;
+            size_t x = v;
+            while (m->depth[x] > mark) x = m->parent[x];
+            dvr__model_lsq_add(sub + 14 * x, m->reg + 6 * x, p, s);
+        }
+    for (size_t v = n; v-- > 1;) {
+        const double *rc = m->reg + 6 * v, *rp = m->reg + 6 * m->parent[v];
+        double A[4][4] = { { 1 } }, M[4][4], t[4], *L = m->lsq + 14 * v, *Lp = m->lsq + 14 * m->parent[v];
+        for (int a = 0; a < 3; a++) {
+            double hp = 0.5 * (rp[a + 3] - rp[a]), hc = 0.5 * (rc[a + 3] - rc[a]);
+            A[a + 1][0] = hp > 0 ? (0.5 * (rc[a] + rc[a + 3]) - 0.5 * (rp[a] + rp[a + 3])) / hp : 0.0;
+            A[a + 1][a + 1] = hp > 0 ? hc / hp : 0.0;
+        }
+        for (int a = 0, k = 0; a < 4; a++)
+            for (int c = a; c < 4; c++, k++) M[a][c] = M[c][a] = L[k] - sub[14 * v + (size_t)k];
+        for (int a = 0; a < 4; a++) t[a] = L[10 + a] - sub[14 * v + 10 + (size_t)a];
+        for (int i = 0, k = 0; i < 4; i++)
+            for (int j = i; j < 4; j++, k++) {
+                double acc = 0;
+                for (int a = 0; a < 4; a++)
+                    for (int c = 0; c < 4; c++) acc += A[i][a] * M[a][c] * A[j][c];
+                Lp[k] += acc;
+            }
+        for (int i = 0; i < 4; i++) {
+            double acc = 0;
+            for (int a = 0; a < 4; a++) acc += A[i][a] * t[a];
+            Lp[10 + i] += acc;
+        }
+    }
 }
 
 /* The determinant of the rows a, b, c. */
@@ -4761,7 +4809,7 @@ static int dvr__model_need(dvr__mbuild *m)
     return m->need[0];
 }
 
-/* The fits (their sums made by pass 0), and from them the corners inside no cell. The fits are
+/* The fits (their sums made by dvr__model_sums), and from them the corners inside no cell. The fits are
    solved in prefix order (parents first), and a node whose own is singular takes its parent's.
    The errors start at 0. */
 static void dvr__model_fits(dvr__mbuild *m)
@@ -4790,7 +4838,7 @@ static void dvr__model_fits(dvr__mbuild *m)
 }
 
 /* What a worker does in each pass (m->pass): -1 its cells; 2 its vertices counted where their
-   descents end, 3 filled there; 0 and 1 its nodes' sums or errors. */
+   descents end, 3 filled there; 1 its nodes' errors. */
 static void dvr__models_share(void *ctx, int t)
 {
     dvr__mbuild *m = (dvr__mbuild *)ctx + t;
@@ -4810,15 +4858,14 @@ static void dvr__models_share(void *ctx, int t)
         if (!total) total = 1;
         for (size_t v = 0; v < n; v++) {
             size_t w = m->start[m->end[v]] - m->start[v];
-            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t && (m->pass == 1 || m->need[v]))
-                dvr__model_node(m, v);
+            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t) dvr__model_node(m, v);
             before += w;
         }
     }
 }
 
-/* One pass on the workers: -1 and 2, 3 over the cells or vertices shared out in order; 0 and 1 over
-   the nodes, shared out by their work (their entries, the entries of each subtree being contiguous). */
+/* One pass on the workers: -1 and 2, 3 over the cells or vertices shared out in order; 1 over the
+   nodes, shared out by their work (their entries, the entries of each subtree being contiguous). */
 static void dvr__models_pass(dvr__mbuild *w, int pass)
 {
     const dvr_scene *scene = w[0].scene;
@@ -4895,6 +4942,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.lsq = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
+    double *sub = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
     m.fit = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
     m.fit_node = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.best = (double *)dvr__alloc_array(al, n, 8 * sizeof(double));
@@ -4902,7 +4950,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.depth = (unsigned char *)dvr__alloc_array(al, n, 1);
     m.end = (size_t *)dvr__alloc_array(al, n, sizeof(size_t));
     m.start = (size_t *)dvr__alloc_array(al, n + 1, sizeof(size_t));
-    int ok = scene->model && m.reg && m.parent && m.lsq && m.fit && m.fit_node && m.best && m.need && m.depth
+    int ok = scene->model && m.reg && m.parent && m.lsq && sub && m.fit && m.fit_node && m.best && m.need && m.depth
              && m.end && m.start && w && my_best && my_item && my_corner && at;
     if (ok) {
         dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
@@ -4920,7 +4968,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         ok = dvr__models_buckets(w);
     }
     if (ok) {
-        if (dvr__model_need(&m)) dvr__models_pass(w, 0);    /* the least squares */
+        if (dvr__model_need(&m)) dvr__model_sums(&w[0], sub);   /* the least squares */
         dvr__model_fits(&m);
         dvr__models_pass(w, 1);                          /* errors, data ranges */
         scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
@@ -4933,7 +4981,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__free(al, scene->model);
         scene->model = NULL;
     }
-    void *tmp[] = { m.reg, m.parent, m.lsq, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+    void *tmp[] = { m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
                     w ? w[0].entry : NULL, w ? w[0].cache : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;
