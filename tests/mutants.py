@@ -149,8 +149,8 @@ mutant("hierarchy-always", "a render that shows the whole scene builds no tree",
        ("dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
         "dvr__hierarchy_on_image(f) * 10 >= 11)\n        return 0;"))
 mutant("model-node-shares", "the models do not depend on the number of workers that build them", "dvr.h",
-       ("            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t && (m->pass == 1 || m->need[v]))",
-        "            if ((before + w / 2) * (size_t)m->workers / total == 0 && (m->pass == 1 || m->need[v]))"))
+       ("            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t) dvr__model_node(m, v);",
+        "            if ((before + w / 2) * (size_t)m->workers / total == 0) dvr__model_node(m, v);"))
 mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons than the leaf size", "dvr.h",
        ("    if (e - b < (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;",
         "    if (e - b <= (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;"))
@@ -198,6 +198,10 @@ mutant("box-face-cells", "with a restrict box, a face is kept while either of it
 mutant("kd-vertex-place", "a vertex's high place among the splits counts the splits at it", "dvr.h",
        ("                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 1);",
         "                P[a + 3] = (uint16_t)dvr__kd_place(b, a, h, 0);"))
+mutant("map-byte-order", "a mapped Plot3D file's arrays are used in place only in this machine's byte order", "tools/dvr_io.h",
+       ("|| in->big_endian == *(const unsigned char *)&one", "|| 0"))
+mutant("map-read", "dvr_plot3d_read maps a file and uses its arrays in place where it can", "tools/dvr_io.h",
+       ("#define DVR_IO__MMAP 1", "#define DVR_IO__MMAP 0"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
        ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);",
         "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol2, &total);"))

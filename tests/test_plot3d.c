@@ -543,8 +543,65 @@ static void describe_layout(const p3dw_layout *l, dvr_plot3d_kind kind, char *s,
              l->max_subrecord, l->ascii_repeats, l->ascii_d, l->ascii_commas);
 }
 
+/* Whether x lies in p's file mapping. */
+static int in_mapping(const dvr_plot3d *p, const void *x)
+{
+    const char *m = (const char *)p->mapping, *a = (const char *)x;
+    return m && a >= m && a < m + p->mapping_size;
+}
+
+static size_t mapped_files, mapped_arrays;     /* what mapped_read saw */
+
+/* The file as dvr_plot3d_read reads it from disk: mapped, with arrays in the mapping where the
+   file is binary in this machine's byte order and aligned (with the default allocator); the same
+   values as parsed from memory either way; an array written to leaves the file as it was (copy on
+   write); a file in the other byte order keeps no mapping. */
+static void mapped_read(const void *data, size_t size, const p3dw_layout *l, dvr_plot3d_kind kind,
+                        const char *label)
+{
+    char path[] = "/tmp/dvr_p3d_XXXXXX";
+    int fd = mkstemp(path);
+    FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    dvr_plot3d *p = NULL;
+    dvr_error err;
+    const uint16_t one = 1;
+    int native = l->encoding != P3DW_ASCII && l->big_endian == !*(const unsigned char *)&one;
+    if (!fp || fwrite(data, 1, size, fp) != size) {
+        CHECK_MSG(0, "%s: cannot write %s", label, path);
+        if (fp) fclose(fp);
+        remove(path);
+        return;
+    }
+    fclose(fp);
+    dvr_result r = dvr_plot3d_read(path, kind, NULL, &p, &err);
+    CHECK_MSG(r == DVR_OK, "%s, from a file: %s", label, err.message);
+    if (r == DVR_OK) {
+        check_synth(p, l, kind, label);
+        size_t in = 0;
+        for (int b = 0; b < p->block_count; b++) {
+            const dvr_plot3d_block *k = &p->blocks[b];
+            in += in_mapping(p, k->x) + in_mapping(p, k->y) + in_mapping(p, k->z) + in_mapping(p, k->iblank)
+                  + in_mapping(p, k->q) + in_mapping(p, k->f);
+        }
+        CHECK_MSG(native || (!p->mapping && !in), "%s: not in this byte order, yet %zu arrays mapped", label, in);
+        mapped_files += p->mapping != NULL;
+        mapped_arrays += in;
+        void *arr = kind == DVR_PLOT3D_XYZ ? p->blocks[0].x : kind == DVR_PLOT3D_Q ? p->blocks[0].q : p->blocks[0].f;
+        if (in_mapping(p, arr)) {                    /* copy on write: the file stays */
+            dvr_plot3d *again = NULL;
+            if (p->blocks[0].type == DVR_TYPE_FLOAT32) ((float *)arr)[0] += 1;
+            else ((double *)arr)[0] += 1;
+            CHECK(dvr_plot3d_read(path, kind, NULL, &again, &err) == DVR_OK);
+            if (again) check_synth(again, l, kind, label);
+            dvr_plot3d_free(again);
+        }
+    }
+    dvr_plot3d_free(p);
+    remove(path);
+}
+
 /* One file: written, read back with detection, and again with every
-   property forced. */
+   property forced; then from a file. */
 static void roundtrip(const p3dw_layout *l, dvr_plot3d_kind kind)
 {
     p3dw_buf buf = { NULL, 0, 0, 0 };
@@ -580,6 +637,7 @@ static void roundtrip(const p3dw_layout *l, dvr_plot3d_kind kind)
     CHECK_MSG(r == DVR_OK, "%s, forced: %s", label, err.message);
     if (r == DVR_OK) check_synth(p, l, kind, label);
     dvr_plot3d_free(p);
+    mapped_read(copy, buf.size, l, kind, label);
     free(copy);
     p3dw_free(&buf);
 }
@@ -587,6 +645,7 @@ static void roundtrip(const p3dw_layout *l, dvr_plot3d_kind kind)
 static void test_roundtrips(void)
 {
     int enc, be, multi, prec, sub, kind, flavour;
+    mapped_files = mapped_arrays = 0;
     for (enc = P3DW_C_BINARY; enc <= P3DW_ASCII; enc++)
         for (be = 0; be <= (enc == P3DW_ASCII ? 0 : 1); be++)
             for (multi = 0; multi <= 1; multi++)
@@ -613,6 +672,13 @@ static void test_roundtrips(void)
                                 roundtrip(&l, kind <= 1 ? DVR_PLOT3D_XYZ
                                               : kind <= 3 ? DVR_PLOT3D_Q : DVR_PLOT3D_FUNCTION);
                             }
+#if defined(__unix__) && !defined(DVR_IO_NO_MMAP)
+    /* the C-binary and Fortran files in this byte order, float or double, XYZ, Q and functions: many
+       arrays land aligned in one subrecord */
+    CHECK_MSG(mapped_files > 20 && mapped_arrays > 100, "mapped reads: %zu files kept a mapping, %zu arrays in them",
+              mapped_files, mapped_arrays);
+    printf("mapped reads: %zu files kept their mapping, %zu arrays in it\n", mapped_files, mapped_arrays);
+#endif
 }
 
 /* Zero padding, exact fits preferred, ambiguity, options. */

@@ -364,6 +364,11 @@ typedef struct dvr_plot3d {
     dvr_plot3d_block *blocks;
     dvr_plot3d_format format;
     dvr_allocator allocator;   /* what it was allocated with (dvr_plot3d_free uses it) */
+    /* dvr_plot3d_read's mapping of the file, which arrays may point into (NULL: none;
+       dvr_plot3d_free unmaps it) */
+    void *mapping;
+    size_t mapping_size;
+    int mapping_owned;
 } dvr_plot3d;
 
 /* Parses a whole Plot3D file held in memory (size bytes). options may be
@@ -374,7 +379,11 @@ DVR_API dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_ki
                                     dvr_error *err);
 #ifndef DVR_NO_STDIO
 /* Reads the file at path into memory and parses it (messages start with
-   the path). DVR_ERROR_IO if it cannot be opened or read. */
+   the path). DVR_ERROR_IO if it cannot be opened or read. With the default
+   allocator on a POSIX system the file is mapped (copy on write) rather than
+   read, and the arrays of a binary file in this machine's byte order point
+   into the mapping, aligned as their type needs: nothing is copied, and the
+   file's pages are the arrays (DVR_IO_NO_MMAP turns this off). */
 DVR_API dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
                                    const dvr_plot3d_options *options, dvr_plot3d **out,
                                    dvr_error *err);
@@ -586,6 +595,18 @@ DVR_API double dvr_io_preset_unit(const dvr_scene_info *info);
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* dvr_plot3d_read maps files where it can (a POSIX system, not DVR_NO_STDIO or DVR_IO_NO_MMAP). */
+#if !defined(DVR_IO_NO_MMAP) && !defined(DVR_NO_STDIO) && defined(_POSIX_C_SOURCE) \
+    && _POSIX_C_SOURCE >= 200112L && (defined(__unix__) || defined(__APPLE__))
+#define DVR_IO__MMAP 1
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#else
+#define DVR_IO__MMAP 0
+#endif
 
 /* ---- >>io-impl-common --------------------------------------------------- */
 /* dst = src, cut to cap - 1 characters. */
@@ -3292,6 +3313,7 @@ typedef struct dvr_io__p3d_in {
     dvr_io__p3d_tok tok;
     size_t numbers;      /* numbers in the file (the pre-pass count) */
     size_t numbers_left; /* not yet consumed */
+    int borrow;          /* arrays may point into data (dvr_io__p3d_borrow) */
 } dvr_io__p3d_in;
 
 static void dvr_io__p3d_in_init(dvr_io__p3d_in *in, const void *data, size_t size,
@@ -3669,6 +3691,24 @@ static void *dvr_io__p3d_alloc_values(const dvr_allocator *a, size_t count, dvr_
     return dvr__alloc_array(a, count, type == DVR_TYPE_FLOAT64 ? sizeof(double) : sizeof(float));
 }
 
+/* n values of `size` bytes (the file's reals, or 4-byte integers) where they lie in the data,
+   consumed, if the data may be kept (in->borrow), is binary in this machine's byte order, holds
+   them in one subrecord and is aligned for them; else NULL (and nothing consumed). */
+static void *dvr_io__p3d_borrow(dvr_io__p3d_in *in, size_t n, size_t size)
+{
+    const uint16_t one = 1;
+    size_t bytes;
+    const unsigned char *p = in->data + in->pos;
+    if (!in->borrow || in->encoding == DVR_P3D_ASCII || in->big_endian == *(const unsigned char *)&one
+        || !dvr__mul_size(n, size, &bytes) || bytes > in->piece_left || bytes > in->rec_left
+        || (uintptr_t)p % size != 0)
+        return NULL;
+    in->pos += bytes;
+    in->piece_left -= bytes;
+    in->rec_left -= bytes;
+    return (void *)(uintptr_t)p;
+}
+
 /* The dimensions of one block from the dimensions record: ni, nj, nk (nk =
    1 in 2D) and, for a function file, nvar. Checks they are >= 1 and that
    the point count fits in size_t. */
@@ -3767,19 +3807,24 @@ static int dvr_io__p3d_walk_xyz(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c,
     if (!dvr_io__p3d_begin(in, c->iblank ? points : 0, n_reals, "coordinates", b, nb, f))
         return 0;
     if (blk) {
-        blk->x = dvr_io__p3d_alloc_values(a, points, type);
-        blk->y = dvr_io__p3d_alloc_values(a, points, type);
-        if (c->nd == 3) blk->z = dvr_io__p3d_alloc_values(a, points, type);
-        if (c->iblank) blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int));
-        if (!blk->x || !blk->y || (c->nd == 3 && !blk->z) || (c->iblank && !blk->iblank))
-            return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
-                                      "out of memory for block %d (%zu points)", b + 1,
-                                      points);
-        if (!dvr_io__p3d_get_reals(in, points, type, blk->x, "x", f) ||
-            !dvr_io__p3d_get_reals(in, points, type, blk->y, "y", f) ||
-            (c->nd == 3 && !dvr_io__p3d_get_reals(in, points, type, blk->z, "z", f)) ||
-            (c->iblank && !dvr_io__p3d_get_ints(in, points, blk->iblank, "IBLANK", f)))
-            return 0;
+        void **xyz[3] = { &blk->x, &blk->y, &blk->z };
+        static const char *const name[3] = { "x", "y", "z" };
+        for (int k = 0; k < c->nd; k++) {           /* in the file's order: x, y, z, IBLANK */
+            if ((*xyz[k] = dvr_io__p3d_borrow(in, points, (size_t)c->precision))) continue;
+            if (!(*xyz[k] = dvr_io__p3d_alloc_values(a, points, type)))
+                return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                          "out of memory for block %d (%zu points)", b + 1,
+                                          points);
+            if (!dvr_io__p3d_get_reals(in, points, type, *xyz[k], name[k], f)) return 0;
+        }
+        if (c->iblank && sizeof(int) == 4 && (blk->iblank = (int *)dvr_io__p3d_borrow(in, points, 4))) {
+        } else if (c->iblank) {
+            if (!(blk->iblank = (int *)dvr__alloc_array(a, points, sizeof(int))))
+                return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
+                                          "out of memory for block %d (%zu points)", b + 1,
+                                          points);
+            if (!dvr_io__p3d_get_ints(in, points, blk->iblank, "IBLANK", f)) return 0;
+        }
     } else if (c->iblank && c->encoding == DVR_P3D_ASCII) {
         /* ASCII IBLANK values must be written as integers: part of the
            check, it tells IBLANK from coordinates */
@@ -3804,7 +3849,8 @@ static int dvr_io__p3d_walk_values(dvr_io__p3d_in *in, const dvr_io__p3d_cand *c
                                   "block %d: %ld variables of %zu points overflow size_t",
                                   b + 1, (long)nvar, points);
     if (!dvr_io__p3d_begin(in, 0, n_reals, what, b, nb, f)) return 0;
-    if (dst) {
+    if (dst && (*dst = dvr_io__p3d_borrow(in, n_reals, (size_t)c->precision))) {
+    } else if (dst) {
         *dst = dvr_io__p3d_alloc_values(a, n_reals, type);
         if (!*dst)
             return dvr_io__p3d_reject(f, 0, 0, 0, DVR_ERROR_OUT_OF_MEMORY,
@@ -4045,7 +4091,7 @@ static dvr_result dvr_io__p3d_detect(const void *data, size_t size, dvr_plot3d_k
 /* Step 4: the chosen candidate walked again, filling a new dvr_plot3d. */
 static dvr_result dvr_io__p3d_read_chosen(const void *data, size_t size, dvr_plot3d_kind kind,
                                           const dvr_io__p3d_cand *c, const dvr_io__p3d_fit *fit,
-                                          size_t numbers, const dvr_allocator *a,
+                                          size_t numbers, const dvr_allocator *a, int borrow,
                                           dvr_plot3d **out, dvr_error *err)
 {
     dvr_io__p3d_fail fail;
@@ -4064,6 +4110,10 @@ static dvr_result dvr_io__p3d_read_chosen(const void *data, size_t size, dvr_plo
     p->kind = kind;
     p->allocator = *a;
     dvr_io__p3d_in_init(&in, data, size, c, numbers);
+    if ((in.borrow = borrow) != 0) {        /* the caller's mapping, which it unmaps on failure */
+        p->mapping = (void *)(uintptr_t)data;
+        p->mapping_size = size;
+    }
     if (!dvr_io__p3d_walk(&in, c, kind, p, &p->format.trailing_zero_bytes, &fail)) {
         dvr_plot3d_free(p);
         dvr_io__p3d_describe(c, kind, fail.block_count, desc, sizeof desc);
@@ -4079,9 +4129,21 @@ static dvr_result dvr_io__p3d_read_chosen(const void *data, size_t size, dvr_plo
     return DVR_OK;
 }
 
+static dvr_result dvr_io__plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
+                                       const dvr_plot3d_options *options, int borrow,
+                                       dvr_plot3d **out, dvr_error *err);
+
 DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
                                     const dvr_plot3d_options *options, dvr_plot3d **out,
                                     dvr_error *err)
+{
+    return dvr_io__plot3d_parse(data, size, kind, options, 0, out, err);
+}
+
+/* dvr_plot3d_parse; borrow: the arrays may point into data (dvr_plot3d_read's mapping). */
+static dvr_result dvr_io__plot3d_parse(const void *data, size_t size, dvr_plot3d_kind kind,
+                                       const dvr_plot3d_options *options, int borrow,
+                                       dvr_plot3d **out, dvr_error *err)
 {
     dvr_io__p3d_cand cands[96];
     dvr_io__p3d_fit fit;
@@ -4117,10 +4179,53 @@ DVR_DEF dvr_result dvr_plot3d_parse(const void *data, size_t size, dvr_plot3d_ki
 
     /* 4. Read it: the same walk, now filling the output. */
     if ((r = dvr_io__p3d_read_chosen(data, size, kind, &cands[fit.cand], &fit, numbers,
-                                     &o.allocator, out, err)))
+                                     &o.allocator, borrow, out, err)))
         return r;
     return dvr__ok(err);
 }
+
+/* Whether array x lies in p's file mapping. */
+static int dvr_io__p3d_in_mapping(const dvr_plot3d *p, const void *x)
+{
+    uintptr_t m = (uintptr_t)p->mapping, a = (uintptr_t)x;
+    return x && p->mapping && a >= m && a < m + p->mapping_size;
+}
+
+/* Whether any array of p lies in its file mapping. */
+static int dvr_io__p3d_borrowed(const dvr_plot3d *p)
+{
+    for (int b = 0; p->blocks && b < p->block_count; b++) {
+        const dvr_plot3d_block *k = &p->blocks[b];
+        const void *arr[6] = { k->x, k->y, k->z, k->iblank, k->q, k->f };
+        for (int i = 0; i < 6; i++)
+            if (dvr_io__p3d_in_mapping(p, arr[i])) return 1;
+    }
+    return 0;
+}
+
+#if DVR_IO__MMAP
+/* The file at path mapped copy-on-write, its size in *size; NULL where it cannot be (then the
+   file is read instead, which reports why it fails), and for an empty file or one whose size is a
+   whole number of pages (a text file is parsed up to a NUL, which the rest of its last page
+   gives). */
+static void *dvr_io__map(const char *path, size_t *size)
+{
+    struct stat st;
+    void *m = NULL;
+    long page = sysconf(_SC_PAGESIZE);
+    int fd = path ? open(path, O_RDONLY) : -1;
+    if (fd < 0) return NULL;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 && page > 0
+        && (unsigned long long)st.st_size < (unsigned long long)((size_t)-1 / 2)
+        && st.st_size % page != 0) {
+        m = mmap(NULL, (size_t)st.st_size, PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, 0);
+        if (m == MAP_FAILED) m = NULL;
+        else *size = (size_t)st.st_size;
+    }
+    close(fd);
+    return m;
+}
+#endif
 
 #ifndef DVR_NO_STDIO
 DVR_DEF dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
@@ -4136,11 +4241,22 @@ DVR_DEF dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
     if (!path || !out)
         return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "dvr_plot3d_read: %s is NULL",
                          path ? "out" : "path");
-    if ((r = dvr_io__check_allocator(a, "dvr_plot3d_options.allocator", err))
-        || (r = dvr_io__read_whole(path, a, &data, &size, err)))
-        return r;
-    r = dvr_plot3d_parse(data, size, kind, options, out, err);
-    dvr__free(a, data);
+    if ((r = dvr_io__check_allocator(a, "dvr_plot3d_options.allocator", err))) return r;
+#if DVR_IO__MMAP
+    if (!a->alloc && (data = (unsigned char *)dvr_io__map(path, &size)) != NULL) {
+        r = dvr_io__plot3d_parse(data, size, kind, options, 1, out, err);
+        if (r == DVR_OK && dvr_io__p3d_borrowed(*out)) (*out)->mapping_owned = 1;
+        else {                                  /* nothing kept in it */
+            if (r == DVR_OK) (*out)->mapping = NULL, (*out)->mapping_size = 0;
+            munmap(data, size);
+        }
+    } else
+#endif
+    {
+        if ((r = dvr_io__read_whole(path, a, &data, &size, err))) return r;
+        r = dvr_plot3d_parse(data, size, kind, options, out, err);
+        dvr__free(a, data);
+    }
     if (r != DVR_OK && err) {
         char message[sizeof err->message];
         memcpy(message, err->message, sizeof message);
@@ -4150,7 +4266,8 @@ DVR_DEF dvr_result dvr_plot3d_read(const char *path, dvr_plot3d_kind kind,
 }
 #endif
 
-/* Frees every array, the blocks and p, with the allocator p was made with. */
+/* Frees every array (but those in the file's mapping), the blocks and p, with the allocator p
+   was made with; unmaps the file. */
 DVR_DEF void dvr_plot3d_free(dvr_plot3d *p)
 {
     int b;
@@ -4159,14 +4276,14 @@ DVR_DEF void dvr_plot3d_free(dvr_plot3d *p)
     a = p->allocator;
     for (b = 0; p->blocks && b < p->block_count; b++) {
         dvr_plot3d_block *blk = &p->blocks[b];
-        dvr__free(&a, blk->x);
-        dvr__free(&a, blk->y);
-        dvr__free(&a, blk->z);
-        dvr__free(&a, blk->iblank);
-        dvr__free(&a, blk->q);
-        dvr__free(&a, blk->f);
+        void *arr[6] = { blk->x, blk->y, blk->z, blk->iblank, blk->q, blk->f };
+        for (int k = 0; k < 6; k++)
+            if (!dvr_io__p3d_in_mapping(p, arr[k])) dvr__free(&a, arr[k]);
     }
     dvr__free(&a, p->blocks);
+#if DVR_IO__MMAP
+    if (p->mapping && p->mapping_owned) munmap(p->mapping, p->mapping_size);
+#endif
     dvr__free(&a, p);
 }
 
