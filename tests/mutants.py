@@ -202,6 +202,10 @@ mutant("map-byte-order", "a mapped Plot3D file's arrays are used in place only i
        ("|| in->big_endian == *(const unsigned char *)&one", "|| 0"))
 mutant("map-read", "dvr_plot3d_read maps a file and uses its arrays in place where it can", "tools/dvr_io.h",
        ("#define DVR_IO__MMAP 1", "#define DVR_IO__MMAP 0"))
+mutant("png-stored-block", "the PNG's deflate pieces are joined by empty stored blocks", "tools/dvr_io.h",
+       ("        dvr_io__bits_put(b, 0xffff, 16);", "        dvr_io__bits_put(b, 0xfffe, 16);"))
+mutant("png-paeth", "the PNG rows are filtered by the specification's Paeth predictor", "tools/dvr_io.h",
+       ("? a : pb <= pc ? b : d;", "? a : pb < pc ? b : d;"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
        ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);",
         "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol2, &total);"))

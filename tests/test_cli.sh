@@ -127,6 +127,18 @@ if run 0 --demo --size 64x48 --rgba "$T/demo.rgba" --quiet; then
     n=$(size_of "$T/demo.rgba")
     if [ "$n" -eq $((64 * 48 * 16)) ]; then ok; else bad "--rgba wrote $n bytes, expected $((64 * 48 * 16))"; fi
 fi
+# the PNG encoder: decoded by the standard library (tests/png_check.py: zlib's inflate, the PNG row
+# filters, the chunk CRCs) into exactly the bytes the raw float image converts to, in one deflate
+# piece or several joined (threads), RGB and RGBA
+for t in 1 3 7; do
+    if run 0 --demo --size 300x200 --threads $t --out "$T/enc.png" --rgba "$T/enc.rgba" --quiet \
+        && python3 "$(dirname "$0")/png_check.py" "$T/enc.png" "$T/enc.rgba" 300 200 >"$T/enc_out" 2>&1; then ok
+    else bad "PNG on $t threads does not decode to the image: $(cat "$T/enc_out")"; fi
+done
+if run 0 --demo --size 257x190 --threads 4 --background none --out "$T/enc.png" --rgba "$T/enc.rgba" --quiet \
+    && python3 "$(dirname "$0")/png_check.py" "$T/enc.png" "$T/enc.rgba" 257 190 --alpha >"$T/enc_out" 2>&1; then ok
+else bad "RGBA PNG does not decode to the image: $(cat "$T/enc_out")"; fi
+
 # the default output: dvr.png in the current directory, unless --rgba alone
 mkdir "$T/cwd"
 if (cd "$T/cwd" && "$DVR" --demo --size 16x16 --rgba x.rgba --quiet) && [ ! -e "$T/cwd/dvr.png" ]; then

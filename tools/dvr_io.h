@@ -456,6 +456,15 @@ DVR_API dvr_result dvr_plot3d_derive(const dvr_plot3d *q, int block, dvr_plot3d_
                                      double gamma, dvr_type out_type, void *out,
                                      dvr_error *err);
 
+/* ---- >>io-api-png ------------------------------------------------------- */
+/* A PNG of width x height pixels of `channels` 8-bit values (3: RGB, 4: RGBA), rows top first,
+   packed, into *out (malloc'd, *size bytes; free it with free()). Every row is filtered with
+   Paeth; the rows are cut into `threads` runs (1 or less: one) deflated at once, each with the
+   fixed Huffman codes and matches within its run (RFC 1951), joined by empty stored blocks, in
+   one zlib stream (RFC 1950) in one IDAT chunk. */
+DVR_API dvr_result dvr_io_png_encode(const unsigned char *pixels, int width, int height, int channels,
+                                     int threads, unsigned char **out, size_t *size, dvr_error *err);
+
 /* ---- >>io-api-preset ---------------------------------------------------- */
 /* ParaView colour-map presets (the JSON that ParaView's "Export" of a colour map writes, and the
    presets it ships) as a dvr transfer function.
@@ -5602,6 +5611,247 @@ DVR_DEF double dvr_io_preset_unit(const dvr_scene_info *info)
     if (!(d2 > 0)) return 1;          /* a point: ParaView would give 0, which is no unit */
     n = cbrt((double)info->cell_count);
     return n > 0 ? sqrt(d2) / n : sqrt(d2);
+}
+
+/* ---- >>io-impl-png ------------------------------------------------------ */
+/* dvr_io_png_encode: a bit writer (deflate's bits go least significant first; a Huffman code
+   most significant first), the fixed codes of RFC 1951 3.2.6, a greedy LZ77 with one candidate
+   per 3-byte hash, and the chunks of the PNG specification. */
+typedef struct dvr_io__bits {
+    unsigned char *buf;
+    size_t n, cap;
+    uint64_t acc;
+    int nacc, failed;
+} dvr_io__bits;
+
+static void dvr_io__bits_put(dvr_io__bits *b, uint32_t v, int n)
+{
+    b->acc |= (uint64_t)v << b->nacc;
+    b->nacc += n;
+    while (b->nacc >= 8) {
+        if (b->n == b->cap) {
+            size_t cap = b->cap ? 2 * b->cap : 4096;
+            unsigned char *g = b->failed ? NULL : (unsigned char *)realloc(b->buf, cap);
+            if (!g) {
+                b->failed = 1;
+                b->n = 0;             /* keep going, writing nothing */
+            } else {
+                b->buf = g;
+                b->cap = cap;
+            }
+        }
+        if (!b->failed) b->buf[b->n++] = (unsigned char)(b->acc & 255);
+        b->acc >>= 8;
+        b->nacc -= 8;
+    }
+}
+
+static uint32_t dvr_io__reverse(uint32_t code, int len)
+{
+    uint32_t r = 0;
+    for (int i = 0; i < len; i++) r |= ((code >> i) & 1u) << (len - 1 - i);
+    return r;
+}
+
+static const unsigned short dvr_io__len_base[29] = { 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31,
+                                                     35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258 };
+static const unsigned char dvr_io__len_extra[29] = { 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2,
+                                                     3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0 };
+static const unsigned short dvr_io__dist_base[30] = { 1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129,
+                                                      193, 257, 385, 513, 769, 1025, 1537, 2049, 3073,
+                                                      4097, 6145, 8193, 12289, 16385, 24577 };
+static const unsigned char dvr_io__dist_extra[30] = { 0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6,
+                                                      7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13 };
+
+typedef struct dvr_io__png_job {
+    const unsigned char *pixels;
+    unsigned char *filtered;     /* rows of 1 + width * channels bytes */
+    size_t row, stride;          /* filtered row bytes, pixel row bytes */
+    int width, height, channels, pieces;
+    uint32_t code[288];          /* fixed literal/length codes, reversed, and their lengths */
+    unsigned char clen[288];
+    dvr_io__bits *out;           /* one per piece */
+} dvr_io__png_job;
+
+static void dvr_io__png_literal(dvr_io__bits *b, const dvr_io__png_job *j, int v)
+{
+    dvr_io__bits_put(b, j->code[v], j->clen[v]);
+}
+
+/* Piece t: its rows filtered, then deflated (the last piece's block final, the others followed by
+   an empty stored block, which ends them on a byte). */
+static void dvr_io__png_piece(void *ctx, int t)
+{
+    dvr_io__png_job *j = (dvr_io__png_job *)ctx;
+    int y0 = (int)((long long)j->height * t / j->pieces), y1 = (int)((long long)j->height * (t + 1) / j->pieces);
+    size_t c = (size_t)j->channels;
+    for (int y = y0; y < y1; y++) {               /* Paeth: predicted from left, up, up-left */
+        const unsigned char *cur = j->pixels + (size_t)y * j->stride, *up = y ? cur - j->stride : NULL;
+        unsigned char *o = j->filtered + (size_t)y * j->row;
+        o[0] = 4;
+        for (size_t i = 0; i < j->stride; i++) {
+            int a = i >= c ? cur[i - c] : 0, b = up ? up[i] : 0, d = up && i >= c ? up[i - c] : 0;
+            int p = a + b - d, pa = abs(p - a), pb = abs(p - b), pc = abs(p - d);
+            int pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : d;
+            o[1 + i] = (unsigned char)(cur[i] - pred);
+        }
+    }
+    dvr_io__bits *b = &j->out[t];
+    const unsigned char *d = j->filtered + (size_t)y0 * j->row;
+    size_t n = (size_t)(y1 - y0) * j->row;
+    int32_t *head = (int32_t *)malloc(((size_t)1 << 15) * sizeof(int32_t));
+    if (!head) {
+        b->failed = 1;
+        return;
+    }
+    for (size_t i = 0; i < ((size_t)1 << 15); i++) head[i] = -1;
+    dvr_io__bits_put(b, t == j->pieces - 1 ? 1u : 0u, 1);    /* BFINAL */
+    dvr_io__bits_put(b, 1, 2);                                 /* fixed Huffman codes */
+    for (size_t i = 0; i < n;) {
+        size_t len = 0, dist = 0;
+        if (i + 3 <= n) {
+            uint32_t h = ((uint32_t)d[i] << 16 | (uint32_t)d[i + 1] << 8 | d[i + 2]) * 2654435761u >> 17;
+            int32_t k = head[h];
+            head[h] = (int32_t)i;
+            if (k >= 0 && i - (size_t)k <= 32768 && d[k] == d[i] && d[k + 1] == d[i + 1] && d[k + 2] == d[i + 2]) {
+                size_t most = n - i < 258 ? n - i : 258;
+                for (len = 3; len < most && d[(size_t)k + len] == d[i + len]; len++) {}
+                dist = i - (size_t)k;
+            }
+        }
+        if (len < 3) {
+            dvr_io__png_literal(b, j, d[i++]);
+            continue;
+        }
+        int lc = 28, dc = 29;
+        while (dvr_io__len_base[lc] > len) lc--;
+        while (dvr_io__dist_base[dc] > dist) dc--;
+        dvr_io__png_literal(b, j, 257 + lc);
+        dvr_io__bits_put(b, (uint32_t)(len - dvr_io__len_base[lc]), dvr_io__len_extra[lc]);
+        dvr_io__bits_put(b, dvr_io__reverse((uint32_t)dc, 5), 5);
+        dvr_io__bits_put(b, (uint32_t)(dist - dvr_io__dist_base[dc]), dvr_io__dist_extra[dc]);
+        for (size_t e = i + len, q = i + 1; q < e && q + 3 <= n; q++)   /* the matched bytes' hashes */
+            head[((uint32_t)d[q] << 16 | (uint32_t)d[q + 1] << 8 | d[q + 2]) * 2654435761u >> 17] = (int32_t)q;
+        i += len;
+    }
+    dvr_io__png_literal(b, j, 256);                            /* end of block */
+    if (t != j->pieces - 1) {                                  /* an empty stored block: on a byte */
+        dvr_io__bits_put(b, 0, 3);
+        if (b->nacc) dvr_io__bits_put(b, 0, 8 - b->nacc);
+        dvr_io__bits_put(b, 0x0000, 16);
+        dvr_io__bits_put(b, 0xffff, 16);
+    } else if (b->nacc) {
+        dvr_io__bits_put(b, 0, 8 - b->nacc);
+    }
+    free(head);
+}
+
+static uint32_t dvr_io__crc(uint32_t crc, const unsigned char *p, size_t n, const uint32_t *table)
+{
+    for (size_t i = 0; i < n; i++) crc = table[(crc ^ p[i]) & 255] ^ (crc >> 8);
+    return crc;
+}
+
+static void dvr_io__be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24), p[1] = (unsigned char)(v >> 16), p[2] = (unsigned char)(v >> 8);
+    p[3] = (unsigned char)v;
+}
+
+DVR_DEF dvr_result dvr_io_png_encode(const unsigned char *pixels, int width, int height, int channels,
+                                     int threads, unsigned char **out, size_t *size, dvr_error *err)
+{
+    dvr_io__png_job j;
+    size_t row, total, zsize = 0;
+    if (out) *out = NULL;
+    if (size) *size = 0;
+    if (!pixels || !out || !size)
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "png: pixels, out and size must be given");
+    if (width < 1 || height < 1 || (channels != 3 && channels != 4))
+        return dvr__fail(err, DVR_ERROR_INVALID_ARGUMENT, "png: %d x %d pixels of %d channels (want >= 1 x 1, "
+                         "3 or 4 channels)", width, height, channels);
+    if (!dvr__mul_size((size_t)width, (size_t)channels, &row) || row >= ((size_t)1 << 30)
+        || !dvr__mul_size(row + 1, (size_t)height, &total) || total >= ((size_t)1 << 31))
+        return dvr__fail(err, DVR_ERROR_LIMIT, "png: %d x %d pixels are too many for one IDAT chunk", width, height);
+    memset(&j, 0, sizeof j);
+    j.pixels = pixels;
+    j.width = width;
+    j.height = height;
+    j.channels = channels;
+    j.stride = row;
+    j.row = row + 1;
+    j.pieces = threads < 1 ? 1 : threads > height ? height : threads;
+    if (j.pieces > DVR_MAX_THREADS) j.pieces = DVR_MAX_THREADS;
+    if (total < ((size_t)1 << 16)) j.pieces = 1;              /* too small to share */
+    for (int v = 0; v < 288; v++) {
+        uint32_t code = v < 144 ? 0x30u + (uint32_t)v : v < 256 ? 0x190u + (uint32_t)(v - 144)
+                      : v < 280 ? (uint32_t)(v - 256) : 0xc0u + (uint32_t)(v - 280);
+        j.clen[v] = (unsigned char)(v < 144 ? 8 : v < 256 ? 9 : v < 280 ? 7 : 8);
+        j.code[v] = dvr_io__reverse(code, j.clen[v]);
+    }
+    j.filtered = (unsigned char *)malloc(total);
+    j.out = (dvr_io__bits *)calloc((size_t)j.pieces, sizeof *j.out);
+    dvr_result r = j.filtered && j.out ? DVR_OK : dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "png: out of memory");
+    if (r == DVR_OK) dvr__parallel(j.pieces, dvr_io__png_piece, &j);
+    for (int t = 0; r == DVR_OK && t < j.pieces; t++) {
+        if (j.out[t].failed) r = dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "png: out of memory");
+        zsize += j.out[t].n;
+    }
+    unsigned char *png = NULL;
+    size_t idat = 2 + zsize + 4, n = 8 + 25 + 12 + idat + 12;
+    if (r == DVR_OK && (idat >= ((size_t)1 << 31) || !(png = (unsigned char *)malloc(n))))
+        r = dvr__fail(err, idat >= ((size_t)1 << 31) ? DVR_ERROR_LIMIT : DVR_ERROR_OUT_OF_MEMORY,
+                      "png: the compressed image does not fit");
+    if (r == DVR_OK) {
+        uint32_t table[256], a = 1, b = 0;
+        for (uint32_t k = 0; k < 256; k++) {
+            uint32_t c = k;
+            for (int i = 0; i < 8; i++) c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            table[k] = c;
+        }
+        static const unsigned char sig[8] = { 137, 80, 78, 71, 13, 10, 26, 10 };
+        unsigned char *p = png;
+        memcpy(p, sig, 8);
+        p += 8;
+        dvr_io__be32(p, 13);
+        memcpy(p + 4, "IHDR", 4);
+        dvr_io__be32(p + 8, (uint32_t)width);
+        dvr_io__be32(p + 12, (uint32_t)height);
+        p[16] = 8;                                  /* bits per channel */
+        p[17] = channels == 4 ? 6 : 2;              /* RGBA or RGB */
+        p[18] = p[19] = p[20] = 0;                  /* deflate, adaptive filters, no interlace */
+        dvr_io__be32(p + 21, dvr_io__crc(0xffffffffu, p + 4, 17, table) ^ 0xffffffffu);
+        p += 25;
+        unsigned char *chunk = p;
+        dvr_io__be32(p, (uint32_t)idat);
+        memcpy(p + 4, "IDAT", 4);
+        p += 8;
+        *p++ = 0x78;                                /* zlib: deflate, 32 KB window */
+        *p++ = 0x01;
+        for (int t = 0; t < j.pieces; t++) {
+            memcpy(p, j.out[t].buf, j.out[t].n);
+            p += j.out[t].n;
+        }
+        for (size_t i = 0; i < total;) {            /* Adler-32, summed in runs that cannot overflow */
+            size_t e = total - i < 5552 ? total : i + 5552;
+            for (; i < e; i++) a += j.filtered[i], b += a;
+            a %= 65521u;
+            b %= 65521u;
+        }
+        dvr_io__be32(p, b << 16 | a);
+        p += 4;
+        dvr_io__be32(p, dvr_io__crc(0xffffffffu, chunk + 4, (size_t)(p - chunk - 4), table) ^ 0xffffffffu);
+        p += 4;
+        dvr_io__be32(p, 0);
+        memcpy(p + 4, "IEND", 4);
+        dvr_io__be32(p + 8, dvr_io__crc(0xffffffffu, p + 4, 4, table) ^ 0xffffffffu);
+        *out = png;
+        *size = n;
+    }
+    for (int t = 0; j.out && t < j.pieces; t++) free(j.out[t].buf);
+    free(j.out);
+    free(j.filtered);
+    return r == DVR_OK ? dvr__ok(err) : r;
 }
 
 #endif /* DVR_IMPLEMENTATION */

@@ -12,7 +12,7 @@
    "dvr: ..." on stderr), 2 bad usage (the same, for the command line).
 
    cc -std=c99 -O2 -I. tools/dvr_render.c -o build/dvr -lm -lpthread
-   (stb_image_write.h from /usr/include/stb, Debian package libstb-dev)
+   (PNGs are written by tools/dvr_io.h's dvr_io_png_encode, on --threads threads)
 
    Built with mpicc and -DDVR_CLI_MPI it is build/dvr_mpi: `mpirun -n N build/dvr_mpi` takes the
    same options; every rank reads the input files and keeps a contiguous run of the grids (the
@@ -34,18 +34,6 @@
 #include "dvr_mpi.h"
 #endif
 
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wsign-compare"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#endif
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STBI_WRITE_NO_STDIO       /* we write through our own FILE, for the errors */
-#include <stb/stb_image_write.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 #include <errno.h>
 #include <inttypes.h>
@@ -1459,18 +1447,6 @@ static int cli_on_progress(double fraction_done, void *user)
 }
 
 /* ---- output -------------------------------------------------------------- */
-typedef struct cli_file_sink {
-    FILE *fp;
-    int failed;
-} cli_file_sink;
-
-static void cli_sink_write(void *context, void *data, int size)
-{
-    cli_file_sink *sink = (cli_file_sink *)context;
-    if (!sink->failed && size > 0 && fwrite(data, 1, (size_t)size, sink->fp) != (size_t)size)
-        sink->failed = 1;
-}
-
 /* Closes fp and reports a write error, if any. */
 static int cli_close(FILE *fp, const char *path, int failed)
 {
@@ -1486,8 +1462,6 @@ static int cli_close(FILE *fp, const char *path, int failed)
 static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *image, const char *path)
 {
     size_t n = (size_t)image->width * (size_t)image->height;
-    cli_file_sink sink;
-    int ok;
     free(s->rgb8);
     s->rgb8 = (unsigned char *)malloc(n * 4);
     if (!s->rgb8) return cli_error("out of memory converting the image");
@@ -1512,18 +1486,21 @@ static int cli_write_png(const cli_options *o, cli_state *s, const dvr_image *im
             s->rgb8[3 * i + 2] = s->rgb8[4 * i + 2];
         }
     }
-    sink.fp = fopen(path, "wb");
-    sink.failed = 0;
-    if (!sink.fp) return cli_error("cannot create '%s': %s", path, strerror(errno));
-    errno = 0;
-    stbi_write_force_png_filter = 4;   /* Paeth on every row: 2% larger than trying all five, 20% faster */
-    ok = stbi_write_png_to_func(cli_sink_write, &sink, image->width, image->height, channels, s->rgb8,
-                                image->width * channels);
-    if (!ok && !sink.failed) {
-        fclose(sink.fp);
-        return cli_error("cannot encode the PNG for '%s' (out of memory?)", path);
+    unsigned char *png;
+    size_t bytes;
+    dvr_error err;
+    if (dvr_io_png_encode(s->rgb8, image->width, image->height, channels, o->threads, &png, &bytes, &err)
+        != DVR_OK)
+        return cli_error("cannot encode the PNG for '%s': %s", path, err.message);
+    FILE *fp = fopen(path, "wb");
+    if (!fp) {
+        free(png);
+        return cli_error("cannot create '%s': %s", path, strerror(errno));
     }
-    return cli_close(sink.fp, path, sink.failed);
+    errno = 0;
+    int failed = fwrite(png, 1, bytes, fp) != bytes;
+    free(png);
+    return cli_close(fp, path, failed);
 }
 
 /* The bytes of the arrays a grid refers to. */
