@@ -1622,34 +1622,108 @@ static dvr_result dvr__grid_prepare_points(dvr_scene *scene, dvr__grid *G, size_
 
 /* Structured: G->bad_cell, a bit for every cell with a flagged vertex,
    counted as a hole if any vertex is a hole, else as invalid. */
-static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const unsigned char *vflag, dvr_error *err)
+/* A share of a grid's cells, whole bytes of bad_cell (dvr__grid_mark_cells), or of its polygon
+   units (the drawn faces counted). */
+typedef struct dvr__mark {
+    dvr__grid *G;
+    const unsigned char *vflag;
+    int workers;
+    size_t holes, invalid;
+    uint64_t faces;
+} dvr__mark;
+
+static void dvr__mark_task(void *ctx, int t)
 {
-    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, nk = (size_t)G->g.nk, sj = ni, sk = ni * nj;
-    size_t bytes = (G->cell_count + 7) / 8, c = 0;
+    dvr__mark *w = (dvr__mark *)ctx + t;
+    dvr__grid *G = w->G;
+    const unsigned char *vflag = w->vflag;
+    size_t ni = (size_t)G->g.ni, nj = (size_t)G->g.nj, sj = ni, sk = ni * nj, bytes = (G->cell_count + 7) / 8;
+    size_t c = 8 * (bytes * (size_t)t / (size_t)w->workers), c1 = 8 * (bytes * (size_t)(t + 1) / (size_t)w->workers);
+    if (c1 > G->cell_count) c1 = G->cell_count;
+    if (c >= c1) return;
+    size_t i = c % (ni - 1), j = c / (ni - 1) % (nj - 1), k = c / ((ni - 1) * (nj - 1));
+    for (; c < c1; c++) {
+        size_t b = i + ni * (j + nj * k);
+        int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
+              | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj] | vflag[b + sk + sj + 1];
+        if (f) {
+            G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
+            if (f & 1) w->holes++;
+            else w->invalid++;
+        }
+        if (++i + 1 == ni) {
+            i = 0;
+            if (++j + 1 == nj) j = 0, k++;
+        }
+    }
+}
+
+static dvr_result dvr__grid_mark_cells(dvr_scene *scene, dvr__grid *G, const unsigned char *vflag, dvr__mark *w,
+                                       int W, dvr_error *err)
+{
+    size_t bytes = (G->cell_count + 7) / 8;
     dvr_scene_info *in = &G->part;
     G->bad_cell = (unsigned char *)dvr__alloc(&scene->allocator, bytes);
     if (!G->bad_cell) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
     memset(G->bad_cell, 0, bytes);
-    for (size_t k = 0; k + 1 < nk; k++)
-        for (size_t j = 0; j + 1 < nj; j++)
-            for (size_t i = 0; i + 1 < ni; i++, c++) {
-                size_t b = i + ni * (j + nj * k);
-                int f = vflag[b] | vflag[b + 1] | vflag[b + sj] | vflag[b + sj + 1]
-                      | vflag[b + sk] | vflag[b + sk + 1] | vflag[b + sk + sj] | vflag[b + sk + sj + 1];
-                if (!f) continue;
-                G->bad_cell[c >> 3] |= (unsigned char)(1u << (c & 7));
-                if (f & 1) in->hole_cell_count++;
-                else in->invalid_cell_count++;
-            }
+    for (int t = 0; t < W; t++) w[t] = (dvr__mark){ .G = G, .vflag = vflag, .workers = W };
+    dvr__parallel(W, dvr__mark_task, w);
+    for (int t = 0; t < W; t++) {
+        in->hole_cell_count += w[t].holes;
+        in->invalid_cell_count += w[t].invalid;
+    }
     in->bytes += bytes;
     return DVR_OK;
 }
+
 
 static void dvr__count_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
 {
     (void)G, (void)gi, (void)axis, (void)base, (void)sides;
     ++*(uint64_t *)user;
 }
+
+static void dvr__face_count_task(void *ctx, int t)
+{
+    dvr__mark *w = (dvr__mark *)ctx + t;
+    size_t n = dvr__grid_units(w->G);
+    dvr__grid_polygons(w->G, 0, n * (size_t)t / (size_t)w->workers, n * (size_t)(t + 1) / (size_t)w->workers,
+                       dvr__count_face, NULL, &w->faces);
+}
+
+/* A share of a structured grid's vertices (dvr__grid_prepare): flags, bounds, scalar range, counts. */
+typedef struct dvr__prep {
+    const dvr__grid *G;
+    unsigned char *vflag;
+    int workers;
+    double bounds[6], range[2];
+    size_t bad, nonfinite;
+} dvr__prep;
+
+static void dvr__prep_task(void *ctx, int t)
+{
+    dvr__prep *w = (dvr__prep *)ctx + t;
+    const dvr__grid *G = w->G;
+    const dvr_grid *g = &G->g;
+    size_t n = G->vertex_count, v0 = n * (size_t)t / (size_t)w->workers, v1 = n * (size_t)(t + 1) / (size_t)w->workers;
+    for (int a = 0; a < 3; a++) w->bounds[a] = HUGE_VAL, w->bounds[a + 3] = -HUGE_VAL;
+    w->range[0] = HUGE_VAL;
+    w->range[1] = -HUGE_VAL;
+    for (size_t v = v0; v < v1; v++) {
+        double p[3];
+        dvr__grid_point(g, v, p);
+        double s = dvr__grid_scalar(G, v);
+        int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+        unsigned char f = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
+        w->vflag[v] = f;
+        w->bad += f != 0;
+        w->nonfinite += !finite_p;
+        if (finite_p) dvr__widen(w->bounds, 3, p);
+        if (!f) dvr__widen(w->range, 1, &s);
+    }
+}
+
+#define DVR__PREP_SHARE 65536     /* vertices a worker of the scene's creation takes at least */
 
 /* CURVILINEAR, RECTILINEAR: vflag[v] = 1 for an IBLANK hole, 2 for a non-finite position or scalar. */
 static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *err)
@@ -1658,24 +1732,41 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
     size_t ni = (size_t)g->ni, nj = (size_t)g->nj, nk = (size_t)g->nk, bad_vertices = 0;
     dvr_scene_info *in = &G->part;
     unsigned char *vflag = (unsigned char *)dvr__alloc(&scene->allocator, G->vertex_count);
-    if (!vflag) return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
-    for (size_t v = 0; v < G->vertex_count; v++) {
-        double p[3];
-        dvr__grid_point(g, v, p);
-        double s = dvr__grid_scalar(G, v);
-        int finite_p = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
-        vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 : !finite_p || !isfinite(s) ? 2 : 0;
-        bad_vertices += vflag[v] != 0;
-        G->nonfinite_points += !finite_p;
-        if (finite_p) dvr__widen(in->bounds, 3, p);
-        if (!vflag[v]) dvr__widen(in->scalar_range, 1, &s);
+    int W = scene->threads;
+    if ((size_t)W > G->vertex_count / DVR__PREP_SHARE) W = (int)(G->vertex_count / DVR__PREP_SHARE);
+    if (W < 1) W = 1;
+    dvr__prep *w = vflag ? (dvr__prep *)dvr__alloc_array(&scene->allocator, (size_t)W, sizeof(dvr__prep)) : NULL;
+    if (!w) {
+        dvr__free(&scene->allocator, vflag);
+        return dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory");
     }
-    dvr_result r = bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, err) : DVR_OK;
+    for (int t = 0; t < W; t++) w[t] = (dvr__prep){ .G = G, .vflag = vflag, .workers = W };
+    dvr__parallel(W, dvr__prep_task, w);
+    for (int t = 0; t < W; t++) {            /* minima and maxima: the same for any number of shares */
+        bad_vertices += w[t].bad;
+        G->nonfinite_points += w[t].nonfinite;
+        if (w[t].bounds[0] <= w[t].bounds[3]) {
+            dvr__widen(in->bounds, 3, w[t].bounds);
+            dvr__widen(in->bounds, 3, w[t].bounds + 3);
+        }
+        if (w[t].range[0] <= w[t].range[1]) {
+            dvr__widen(in->scalar_range, 1, w[t].range);
+            dvr__widen(in->scalar_range, 1, w[t].range + 1);
+        }
+    }
+    dvr__mark *mk = (dvr__mark *)dvr__alloc_array(&scene->allocator, (size_t)W, sizeof(dvr__mark));
+    dvr_result r = !mk ? dvr__fail(err, DVR_ERROR_OUT_OF_MEMORY, "scene: out of memory")
+                 : bad_vertices ? dvr__grid_mark_cells(scene, G, vflag, mk, W, err) : DVR_OK;
     dvr__free(&scene->allocator, vflag);
-    if (r != DVR_OK) return r;
     uint64_t faces = 0;                          /* drawn faces, two polygons each */
-    if (G->bad_cell) dvr__grid_polygons(G, 0, 0, dvr__grid_units(G), dvr__count_face, NULL, &faces);
-    else faces = ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk;
+    if (r == DVR_OK && G->bad_cell) {
+        for (int t = 0; t < W; t++) mk[t] = (dvr__mark){ .G = G, .workers = W };
+        dvr__parallel(W, dvr__face_count_task, mk);
+        for (int t = 0; t < W; t++) faces += mk[t].faces;
+    } else faces = ni * (nj - 1) * (nk - 1) + (ni - 1) * nj * (nk - 1) + (ni - 1) * (nj - 1) * nk;
+    dvr__free(&scene->allocator, w);
+    dvr__free(&scene->allocator, mk);
+    if (r != DVR_OK) return r;
     in->polygon_count += 2 * faces;
     in->vertex_count += G->vertex_count;
     in->cell_count += G->cell_count;

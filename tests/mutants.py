@@ -202,6 +202,8 @@ mutant("map-byte-order", "a mapped Plot3D file's arrays are used in place only i
        ("|| in->big_endian == *(const unsigned char *)&one", "|| 0"))
 mutant("map-read", "dvr_plot3d_read maps a file and uses its arrays in place where it can", "tools/dvr_io.h",
        ("#define DVR_IO__MMAP 1", "#define DVR_IO__MMAP 0"))
+mutant("scene-shares", "a scene made on several threads is the one made on one", "dvr.h",
+       ("    for (int t = 0; t < W; t++) {            /* minima and maxima", "    for (int t = 0; t < 1; t++) {            /* minima and maxima"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
        ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);",
         "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol2, &total);"))

@@ -274,9 +274,69 @@ static void test_progress(const dvr_scene *s)
     }
 }
 
+/* A scene's creation on several threads: the same info (bounds, scalar range, hole and invalid
+   cells, polygons) and the same images as on one, for a grid of 70^3 points (shares of 65536
+   points or more) with IBLANK holes, a NaN scalar and an infinite point, against counts made here. */
+static void test_creation_threads(void)
+{
+    cube c;
+    make_cube(&c, 70);
+    size_t n = (size_t)70 * 70 * 70, holes = 0, expect_invalid = 0;
+    int *ib = (int *)malloc(n * sizeof(int));
+    for (size_t v = 0; v < n; v++) ib[v] = (v * 2654435761u) % 97 != 0;
+    c.s[12345] = NAN;
+    c.x[200000] = HUGE_VAL;
+    c.g.iblank = ib;
+    for (size_t k = 0; k + 1 < 70; k++)      /* the cells, counted by their corners */
+        for (size_t j = 0; j + 1 < 70; j++)
+            for (size_t i = 0; i + 1 < 70; i++) {
+                int hole = 0, bad = 0;
+                for (int q = 0; q < 8; q++) {
+                    size_t v = (i + (q & 1)) + 70 * ((j + (q >> 1 & 1)) + 70 * (k + (q >> 2)));
+                    if (!ib[v]) hole = 1;
+                    else if (v == 12345 || v == 200000) bad = 1;
+                }
+                holes += hole;
+                expect_invalid += !hole && bad;
+            }
+    dvr_scene_info in[2];
+    float *img[2] = { (float *)malloc(64 * 48 * 4 * sizeof(float)), (float *)malloc(64 * 48 * 4 * sizeof(float)) };
+    for (int k = 0; k < 2; k++) {
+        dvr_scene_desc d;
+        dvr_scene *s = NULL;
+        dvr_error err;
+        memset(&d, 0, sizeof d);
+        d.grids = &c.g;
+        d.grid_count = 1;
+        d.thread_count = k ? 3 : 1;
+        CHECK_MSG(dvr_scene_create(&d, &s, &err) == DVR_OK, "%s", err.message);
+        dvr_scene_get_info(s, &in[k]);
+        dvr_view v;
+        memset(&v, 0, sizeof v);
+        v.rotate[0] = 20;
+        v.rotate[1] = 30;
+        CHECK(s && render(s, &v, 2, 64, 48, img[k], NULL) == DVR_OK);
+        dvr_scene_destroy(s);
+    }
+    CHECK_MSG(in[0].hole_cell_count == holes && in[0].invalid_cell_count == expect_invalid,
+              "one thread: %zu holes, %zu invalid cells; counted %zu, %zu", (size_t)in[0].hole_cell_count,
+              (size_t)in[0].invalid_cell_count, holes, expect_invalid);
+    CHECK_MSG(memcmp(in[0].bounds, in[1].bounds, sizeof in[0].bounds) == 0
+              && memcmp(in[0].scalar_range, in[1].scalar_range, sizeof in[0].scalar_range) == 0
+              && in[0].hole_cell_count == in[1].hole_cell_count && in[0].invalid_cell_count == in[1].invalid_cell_count
+              && in[0].polygon_count == in[1].polygon_count && in[0].vertex_count == in[1].vertex_count,
+              "the scene made on 3 threads differs from one made on 1");
+    CHECK_MSG(memcmp(img[0], img[1], 64 * 48 * 4 * sizeof(float)) == 0, "images of scenes made on 1 and 3 threads differ");
+    free(img[0]);
+    free(img[1]);
+    free(ib);
+    cube_free(&c);
+}
+
 int main(void)
 {
     cube c;
+    test_creation_threads();
     dvr_scene *s;
     dvr_scene_desc d;
     dvr_error err;

@@ -1858,6 +1858,7 @@ static int cli_run(const cli_options *o, cli_state *s)
     sd.grids = s->grids;
     sd.grid_count = s->grid_count;
     sd.no_models = !o->preview && !o->info;    /* only previews use the nodal models */
+    sd.thread_count = o->threads;               /* the scene's creation, and --info's hierarchy */
     double t0 = cli_seconds();
     if (dvr_scene_create(&sd, &s->scene, &err) != DVR_OK) {
         s->scene = NULL;
