@@ -112,8 +112,8 @@ mutant("overlap-twice", "where grids overlap no stretch is counted twice", "dvr.
        ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va",
         "double L = px->grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va"))
 mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
-       ("vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 :",
-        "vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 && 0 ? 1 :"))
+       ("unsigned char f = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 :",
+        "unsigned char f = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 && 0 ? 1 :"))
 mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
        (".in_box = !f->has_box };", ".in_box = 1 };"))
 mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
