@@ -112,8 +112,8 @@ mutant("overlap-twice", "where grids overlap no stretch is counted twice", "dvr.
        ("double L = dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va",
         "double L = px->grids_inside * dvr__segment_length(f, xa[k - 1].z, xa[k].z, px->secant), va"))
 mutant("iblank-ignored", "a cell with an IBLANK 0 vertex is a hole", "dvr.h",
-       ("vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 :",
-        "vflag[v] = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 && 0 ? 1 :"))
+       ("unsigned char f = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 ? 1 :",
+        "unsigned char f = g->iblank && g->iblank[dvr__grid_at(g, v)] == 0 && 0 ? 1 :"))
 mutant("box-start", "the restrict box's first face starts the accumulation", "dvr.h",
        (".in_box = !f->has_box };", ".in_box = 1 };"))
 mutant("box-stop", "the restrict box's second face stops the accumulation", "dvr.h",
@@ -206,6 +206,8 @@ mutant("png-stored-block", "the PNG's deflate pieces are joined by empty stored 
        ("        dvr_io__bits_put(b, 0xffff, 16);", "        dvr_io__bits_put(b, 0xfffe, 16);"))
 mutant("png-paeth", "the PNG rows are filtered by the specification's Paeth predictor", "tools/dvr_io.h",
        ("? a : pb <= pc ? b : d;", "? a : pb < pc ? b : d;"))
+mutant("scene-shares", "a scene made on several threads is the one made on one", "dvr.h",
+       ("    for (int t = 0; t < W; t++) {            /* minima and maxima", "    for (int t = 0; t < 1; t++) {            /* minima and maxima"))
 mutant("tf-volume-weight", "the default transfer function weighs each vertex by its volume", "dvr.h",
        ("dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), sqrt(vol2), &total);",
         "dvr__hist_add(hist, lo, w, dvr__grid_scalar(G, v), 1 + 0 * vol2, &total);"))
