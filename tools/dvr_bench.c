@@ -430,16 +430,18 @@ static void mpi_section(const dataset *shuttle, const char *exe, const timing *o
         FILE *o = f ? sum : md;
         fprintf(o, "%sbuild/dvr_mpi on this machine (the shuttle-sized set, 500 x 500, exact rule, one thread a rank; "
                    "the ranks share the cores, so the wall time does not fall; each rank's own render is processor "
-                   "time; bytes: the most any rank sent, migrating and compositing by binary swap):\n\n| ranks | render (wall) "
-                   "| per rank, mean | per rank, max | max / mean | compositing | migrated, MB | composited, MB |\n"
-                   "|---:|---:|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
+                   "time; bytes: the most any rank sent, migrating and compositing by binary swap; efficiency: one rank's "
+                   "render over P times the slowest rank's, what a machine with a core per rank would give):\n\n"
+                   "| ranks | render (wall) | per rank, mean | per rank, max | max / mean | efficiency | compositing "
+                   "| migrated, MB | composited, MB |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n", f ? "" : "## Beyond one node (MPI)\n\n");
     }
     for (int k = 0; k < 4; k++) {
         if (!mpi_run(exe, ranks[k], "build/bench_shuttle.xyz", "build/bench_shuttle.q", "", rows[k])) continue;
         const mpi_row *w = &rows[k][0];
+        double eff = rows[0][0].ok && w->max > 0 ? rows[0][0].max / (ranks[k] * w->max) : 0;
         for (int f = 0; f < 2; f++)
-            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.4f | %.1f | %.2f |\n", ranks[k], w->render,
-                    w->mean, w->max, w->max / w->mean, w->composite, w->migrated / 1e6, w->composited / 1e6);
+            fprintf(f ? sum : md, "| %d | %.3f | %.3f | %.3f | %.2f | %.2f | %.4f | %.1f | %.2f |\n", ranks[k], w->render,
+                    w->mean, w->max, w->max / w->mean, eff, w->composite, w->migrated / 1e6, w->composited / 1e6);
     }
     /* balance on 8 ranks, views the decomposition by points did not foresee, before and after rebalancing */
     static const char *const bview[3][2] = { { "--scale 4", "scale 4" },
@@ -466,7 +468,8 @@ static void mpi_section(const dataset *shuttle, const char *exe, const timing *o
     for (int f = 0; f < 2; f++) {
         FILE *o = f ? sum : md;
         fprintf(o, "\nModel, 10^9 cells at 2048 x 2048: about %.2g fragments (a sight line crosses cells^(1/3) cells, "
-                   "half the pixels covered), %.3g s per fragment (measured above, one thread), perfect balance; "
+                   "half the pixels covered), %.3g s per fragment (measured above, one thread), perfect balance and "
+                   "no cell drawn twice (the efficiency measured above shows what that leaves out); "
                    "binary swap moves %.0f MiB per rank in all, over a network of %.0f us latency and %.0f GB/s "
                    "(stated, not measured). IceT's radix-k composites 64 Mpixel in about 0.08 s on 32K processes "
                    "(Kendall et al. 2010).\n\n| ranks | render | compositing | total | parallel efficiency |\n"
