@@ -5678,6 +5678,12 @@ static void dvr_io__png_literal(dvr_io__bits *b, const dvr_io__png_job *j, int v
     dvr_io__bits_put(b, j->code[v], j->clen[v]);
 }
 
+/* The match table's slot for the 3 bytes at p (15 bits of a multiplicative hash). */
+static uint32_t dvr_io__png_hash(const unsigned char *p)
+{
+    return ((uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]) * 2654435761u >> 17;
+}
+
 /* Piece t: its rows filtered, then deflated (the last piece's block final, the others followed by
    an empty stored block, which ends them on a byte). */
 static void dvr_io__png_piece(void *ctx, int t)
@@ -5710,7 +5716,7 @@ static void dvr_io__png_piece(void *ctx, int t)
     for (size_t i = 0; i < n;) {
         size_t len = 0, dist = 0;
         if (i + 3 <= n) {
-            uint32_t h = ((uint32_t)d[i] << 16 | (uint32_t)d[i + 1] << 8 | d[i + 2]) * 2654435761u >> 17;
+            uint32_t h = dvr_io__png_hash(d + i);
             int32_t k = head[h];
             head[h] = (int32_t)i;
             if (k >= 0 && i - (size_t)k <= 32768 && d[k] == d[i] && d[k + 1] == d[i + 1] && d[k + 2] == d[i + 2]) {
@@ -5731,7 +5737,7 @@ static void dvr_io__png_piece(void *ctx, int t)
         dvr_io__bits_put(b, dvr_io__reverse((uint32_t)dc, 5), 5);
         dvr_io__bits_put(b, (uint32_t)(dist - dvr_io__dist_base[dc]), dvr_io__dist_extra[dc]);
         for (size_t e = i + len, q = i + 1; q < e && q + 3 <= n; q++)   /* the matched bytes' hashes */
-            head[((uint32_t)d[q] << 16 | (uint32_t)d[q + 1] << 8 | d[q + 2]) * 2654435761u >> 17] = (int32_t)q;
+            head[dvr_io__png_hash(d + q)] = (int32_t)q;
         i += len;
     }
     dvr_io__png_literal(b, j, 256);                            /* end of block */
