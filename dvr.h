@@ -2221,7 +2221,7 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     dvr__kd_sort_all(b.key, scene->tid, in, W);
     dvr__kd_shape sh = { NULL, 0, b.key, leaf };
     dvr__kd_node(&sh, 0, in, 0, 0);                        /* count the nodes */
-    if (sh.n > UINT32_MAX) goto oom;
+    if (sh.n >= UINT32_MAX - 1) goto oom;               /* node indices leave two marks free */
     scene->nodes = (dvr__node *)dvr__alloc_array(al, sh.n, sizeof(dvr__node));
     if (!scene->nodes) goto oom;
     scene->node_count = sh.n;
@@ -4423,9 +4423,11 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
    points. Kept with it: the data vertices' range in the region, for the optical measure
    (>>impl-preview).
 
-   Cost: one descent per cell and per data vertex (the vertices listed by node, a subtree's in one
-   run, with a float copy of each beside it to read in order), then per node one pass over its run
-   for its sums and one for its error. */
+   Cost: one descent per cell whose box holds, on every axis, an end of some node's region (the
+   others can hold no corner), and one per data vertex (the vertices listed by the node where it
+   ended, a subtree's in one run, with a float copy of each beside it to read in order); the
+   least-squares sums bottom up; the errors bottom up by branch and bound (dvr__model_search), which
+   passes over a subtree whose residuals, bounded from its own, cannot raise the error found. */
 
 #define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
 static float *dvr__model_of(const dvr_scene *scene, size_t v)
@@ -4464,6 +4466,13 @@ typedef struct dvr__mbuild {
     uint64_t *entry;             /* (copy << 56) | (grid << 40) | vertex */
     float *cache;                /* 4 per entry: x, y, z, scalar, where the grid's are floats */
     size_t *start;               /* per node + 1: where its entries begin */
+    uint32_t *vend;              /* per vertex item: the node its descent ended at when counted */
+    unsigned char *exact;        /* per grid: its entries' float copies are exact */
+    double *range;               /* 4 per node: a bound of its residuals to its model, its data range */
+    size_t *at_extreme;          /* 2 per node: the entries of its least and greatest residual found */
+    double margin;               /* what rounding can add to a residual's bound (dvr__model_search) */
+    double *ends[3];             /* per axis: the ends of the nodes' regions, sorted, each once */
+    size_t end_count[3];
     int pass;                    /* what the workers do (dvr__models_share) */
     int worker, workers;
     /* per worker: */
@@ -4526,7 +4535,7 @@ static double dvr__model_entry(const dvr__mbuild *m, size_t e, double p[3])
 {
     uint64_t x = m->entry[e];
     const dvr__grid *G = &m->scene->grids[(x >> 40) & 0xffff];
-    if (G->g.type == DVR_TYPE_FLOAT32 && !G->point_scalar) {     /* the entries' copy is exact */
+    if (m->exact[(x >> 40) & 0xffff]) {                          /* the entries' copy is exact */
         const float *q = m->cache + 4 * e;
         for (int a = 0; a < 3; a++) p[a] = q[a];
         return q[3];
@@ -4546,25 +4555,123 @@ static void dvr__model_lsq_add(double *L, const double r[6], const double p[3], 
     for (int a = 0; a < 4; a++) L[10 + a] += s * b[a];
 }
 
-/* The data vertices of node v's closed region (its entries, each vertex once: a copy made where a
-   descent split on a plane counts only below that plane's node) into its error and data range. */
-static void dvr__model_node(dvr__mbuild *m, size_t v)
+/* Entry e's value less the model mc (region rc) at its point, as dvr__model_eval computes it. */
+static double dvr__model_residual(const dvr__mbuild *m, size_t e, const float *mc, const double rc[6])
 {
-    const double *r = m->reg + 6 * v;
+    uint64_t x = m->entry[e];
+    double p[3], s;
+    if (m->exact[(x >> 40) & 0xffff]) {
+        const float *q = m->cache + 4 * e;
+        p[0] = q[0], p[1] = q[1], p[2] = q[2], s = q[3];
+    } else
+        s = dvr__model_entry(m, e, p);
+    return s - dvr__model_eval(mc, rc, p);
+}
+
+/* The errors by branch and bound. Into [lo[0], hi[0]]: the least and greatest residual (value
+   less model) to node v's model over the data vertices of node g's subtree that are visited, g in
+   v's subtree and a bound of each child's residuals to its own model known (m->range); into
+   [lo[1], hi[1]], a bound of those of the vertices not visited. Below g, a child's residuals to v's
+   model lie within its own bound plus the range of (its model - v's model) over its region, a
+   trilinear function whose range is that of its 8 corner values; a child whose bound, widened by
+   `margin` (rounding), lies within +-(the largest |residual| visited) cannot raise that and is not
+   visited. So the error comes out exact. Vertices are visited twice where they lie on a split
+   plane, which a largest value does not see. */
+#define DVR__MODEL_SCAN 32           /* a subtree with no more entries is visited whole */
+
+/* Entries [e0, e1) visited: into lo[0], hi[0], and where they are (at[0], at[1]). */
+static void dvr__model_scan(const dvr__mbuild *m, const float *mv, const double rv[6], size_t e0, size_t e1,
+                            double lo[2], double hi[2], size_t at[2])
+{
+    for (size_t e = e0; e < e1; e++) {
+        double d = dvr__model_residual(m, e, mv, rv);
+        if (d < lo[0]) lo[0] = d, at[0] = e;
+        if (d > hi[0]) hi[0] = d, at[1] = e;
+    }
+}
+
+static void dvr__model_search(const dvr__mbuild *m, const float *mv, const double rv[6], size_t g, double margin,
+                              double lo[2], double hi[2], size_t at[2])
+{
+    const dvr__node *nd = &m->scene->nodes[g];
+    size_t ch[2];
+    double blo[2], bhi[2];
+    int nc = 0;
+    if (m->start[m->end[g]] - m->start[g] <= DVR__MODEL_SCAN) {
+        dvr__model_scan(m, mv, rv, m->start[g], m->start[m->end[g]], lo, hi, at);
+        return;
+    }
+    dvr__model_scan(m, mv, rv, m->start[g], m->start[g + 1], lo, hi, at);
+    if (nd->has_left && m->range[4 * (g + 1)] <= m->range[4 * (g + 1) + 1]) ch[nc++] = g + 1;   /* with vertices */
+    if (nd->right && m->range[4 * nd->right] <= m->range[4 * nd->right + 1]) ch[nc++] = nd->right;
+    for (int i = 0; i < nc; i++) {
+        const double *rc = m->reg + 6 * ch[i], *R = m->range + 4 * ch[i];
+        const float *mc = dvr__model_of(m->scene, ch[i]);
+        double dmin = HUGE_VAL, dmax = -HUGE_VAL;
+        for (int k = 0; k < 8; k++) {
+            double q[3], d;
+            dvr__box_corner(rc, k, q);
+            d = dvr__model_eval(mc, rc, q) - dvr__model_eval(mv, rv, q);
+            if (d < dmin) dmin = d;
+            if (d > dmax) dmax = d;
+        }
+        blo[i] = R[0] + dmin - margin;
+        bhi[i] = R[1] + dmax + margin;
+    }
+    if (nc == 2 && fmax(bhi[1], -blo[1]) > fmax(bhi[0], -blo[0])) {       /* the wider first */
+        size_t c = ch[0];
+        double l = blo[0], h = bhi[0];
+        ch[0] = ch[1], blo[0] = blo[1], bhi[0] = bhi[1];
+        ch[1] = c, blo[1] = l, bhi[1] = h;
+    }
+    for (int i = 0; i < nc; i++) {
+        double err = fmax(hi[0], -lo[0]);
+        if (!(blo[i] >= -err && bhi[i] <= err)) dvr__model_search(m, mv, rv, ch[i], margin, lo, hi, at);
+        else {
+            lo[1] = fmin(lo[1], blo[i]);
+            hi[1] = fmax(hi[1], bhi[i]);
+        }
+    }
+}
+
+/* Node v's error (the greatest |residual| over the data vertices of its closed region) and data
+   range, its children's known. */
+static void dvr__model_node(const dvr__mbuild *m, size_t v)
+{
+    const dvr__node *nd = &m->scene->nodes[v];
     float *md = dvr__model_of(m->scene, v);
-    double err = md[8], smin = md[9], smax = md[10];
-    for (size_t e = m->start[v]; e < m->start[m->end[v]]; e++) {
-        if ((m->entry[e] >> 56) > m->depth[v]) continue;    /* the copy below a split: not here */
+    double *R = m->range + 4 * v, lo[2] = { HUGE_VAL, HUGE_VAL }, hi[2] = { -HUGE_VAL, -HUGE_VAL };
+    double smin = HUGE_VAL, smax = -HUGE_VAL;
+    for (size_t e = m->start[v]; e < m->start[v + 1]; e++) {
         double p[3], s = dvr__model_entry(m, e, p);
-        double d = fabs(dvr__model_eval(md, r, p) - s);
-        if (d > err) err = d;
         if (s < smin) smin = s;
         if (s > smax) smax = s;
     }
-    md[8] = dvr__float_up(err);
+    for (int i = 0; i < 2; i++) {
+        size_t c = i ? nd->right : nd->has_left ? v + 1 : 0;
+        if (!c) continue;
+        if (m->range[4 * c + 2] < smin) smin = m->range[4 * c + 2];
+        if (m->range[4 * c + 3] > smax) smax = m->range[4 * c + 3];
+    }
+    size_t at[2] = { 0, 0 };
+    for (int i = 0; i < 2; i++) {                       /* first the children's extremes */
+        size_t c = i ? nd->right : nd->has_left ? v + 1 : 0;
+        if (c && m->range[4 * c] <= m->range[4 * c + 1])
+            for (int k = 0; k < 2; k++)
+                dvr__model_scan(m, md, m->reg + 6 * v, m->at_extreme[2 * c + (size_t)k],
+                                m->at_extreme[2 * c + (size_t)k] + 1, lo, hi, at);
+    }
+    dvr__model_search(m, md, m->reg + 6 * v, v, m->margin, lo, hi, at);
+    m->at_extreme[2 * v] = at[0], m->at_extreme[2 * v + 1] = at[1];
+    R[0] = fmin(lo[0], lo[1]), R[1] = fmax(hi[0], hi[1]), R[2] = smin, R[3] = smax;
+    md[8] = dvr__float_up(lo[0] <= hi[0] ? fmax(md[8], fmax(hi[0], -lo[0])) : md[8]);
     md[9] = smin < HUGE_VAL ? dvr__float_down(smin) : HUGE_VALF;
     md[10] = smax > -HUGE_VAL ? dvr__float_up(smax) : -HUGE_VALF;
 }
+
+/* The subtrees whose errors a pass shares out: rooted at this depth (the nodes above it follow
+   on one worker, their subtrees done). */
+#define DVR__MODEL_SHARE_DEPTH 6
 
 /* The least-squares sums of every node, bottom up: each entry once, into the node where its
    descent ended, in that node's coordinates; a node's sums then go into its parent's, moved to the
@@ -4643,16 +4750,16 @@ static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
     return 0;
 }
 
-/* The descent of the cell being located (m->cell) through node v and, left first, each child whose
-   closed region meets the cell's box: at each node, its corners inside the box and not yet found in
-   a smaller cell are tried against the cell's tetrahedra. */
+/* The descent of the cell being located (m->cell) through node v, whose closed region meets the
+   cell's box, and, left first, each child whose region does (the parent's did: the child's need
+   only be compared on the split axis): at each node, its corners inside the box and not yet found
+   in a smaller cell are tried against the cell's tetrahedra. */
 static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth)
 {
     const dvr__mcell *c = m->cell;
     const dvr__node *nd = &m->scene->nodes[v];
     const double *r = m->reg + 6 * v, *lo = c->box, *hi = c->box + 3;
     int in[3][2], a = 0;         /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
-    if (!dvr__region_meets(r, lo, hi)) return;
     for (; a < 3; a++) {
         in[a][0] = lo[a] <= r[a] && r[a] <= hi[a];
         in[a][1] = lo[a] <= r[a + 3] && r[a + 3] <= hi[a];
@@ -4692,10 +4799,48 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
             if (!k || c->p[k][a] > c->box[a + 3]) c->box[a + 3] = c->p[k][a];
         }
     }
+    for (int a = 0; a < 3; a++) {                       /* a corner in the box needs an end on each axis */
+        const double *x = m->ends[a];
+        size_t b = 0, e = m->end_count[a];
+        while (b < e) {
+            size_t h = b + (e - b) / 2;
+            if (x[h] < c->box[a]) b = h + 1;
+            else e = h;
+        }
+        if (b == m->end_count[a] || x[b] > c->box[a + 3]) return;
+    }
     c->size = dvr__diag2(c->box, c->box + 3);
+    if (!dvr__region_meets(m->reg, c->box, c->box + 3)) return;
     m->cell = c;
     dvr__model_descend(m, 0, 0);
     m->cell = NULL;
+}
+
+static int dvr__double_order(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The ends of the nodes' regions on each axis, sorted and each once (m->ends): a cell's box holds a
+   corner of some node only if it holds one of them on every axis. 0 when out of memory. */
+static int dvr__model_ends(dvr__mbuild *m)
+{
+    size_t n = m->scene->node_count;
+    for (int a = 0; a < 3; a++) {
+        double *x = (double *)dvr__alloc_array(&m->scene->allocator, n, 2 * sizeof(double));
+        size_t k = 0;
+        if (!(m->ends[a] = x)) return 0;
+        for (size_t v = 0; v < n; v++) {
+            x[2 * v] = m->reg[6 * v + (size_t)a];
+            x[2 * v + 1] = m->reg[6 * v + 3 + (size_t)a];
+        }
+        qsort(x, 2 * n, sizeof(double), dvr__double_order);
+        for (size_t i = 0; i < 2 * n; i++)
+            if (!k || x[i] != x[k - 1]) x[k++] = x[i];
+        m->end_count[a] = k;
+    }
+    return 1;
 }
 
 /* The cuts into tetrahedra, by point index in VTK order, but a hexahedron's in lattice order
@@ -4758,16 +4903,13 @@ static size_t dvr__model_items(const dvr__grid *G, int cells)
     return G->g.kind == DVR_GRID_POLYHEDRAL ? 1 : G->cell_count;
 }
 
-/* Whether item `it` is the worker's: cells in chunks dealt round (their costs vary over the
-   grids), vertices in one run (their order matters, dvr__models_buckets). */
+/* Whether cell item `it` is the worker's: cells in chunks dealt round (their costs vary over the
+   grids; vertices go in one run, [item0, item1), as their order matters: dvr__models_buckets). */
 #define DVR__MODEL_CHUNK 1024
 static int dvr__model_mine(dvr__mbuild *m, size_t it)
 {
-    if (m->pass < 0) {
-        m->item = it;
-        return (it / DVR__MODEL_CHUNK) % (size_t)m->workers == (size_t)m->worker;
-    }
-    return it >= m->item0 && it < m->item1;
+    m->item = it;
+    return (it / DVR__MODEL_CHUNK) % (size_t)m->workers == (size_t)m->worker;
 }
 
 /* The corners, located cell by cell in grid G, whose first item is `it`. */
@@ -4809,46 +4951,71 @@ static void dvr__model_locate_grid(dvr__mbuild *m, const dvr__grid *G, size_t it
         dvr__model_locate_fans(m, G);
 }
 
-/* Where the descent of data vertex p (x, y, z, value) ends (a node without the child it would go
-   on to), into m->at: counted (fill 0), or filled with id and the vertex as floats. On a split
-   plane the descent goes both ways: the right one is a copy, marked with the depth of that split
-   plus 1 (it counts only below it). */
-static void dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[4], uint64_t copy, uint64_t id,
-                           int fill)
+/* Data vertex p (x, y, z, value) as an entry of node v: counted (fill 0), or filled with id and
+   the vertex as floats. */
+static void dvr__model_put(dvr__mbuild *m, size_t v, const double p[4], uint64_t copy, uint64_t id, int fill)
 {
-    const dvr__node *nd = &m->scene->nodes[v];
-    const double *r = m->reg + 6 * v;
-    int axis = depth % 3;
-    double mid = 0.5 * (r[axis] + r[axis + 3]);
-    int left = nd->has_left && p[axis] <= mid, right = nd->right && p[axis] >= mid;
-    if (!left && !right) {
-        if (fill) {
-            float *q = m->cache + 4 * m->at[v];
-            m->entry[m->at[v]] = copy << 56 | id;
-            for (int k = 0; k < 4; k++) q[k] = (float)p[k];
-        }
-        m->at[v]++;
-        return;
+    if (fill) {
+        float *q = m->cache + 4 * m->at[v];
+        m->entry[m->at[v]] = copy << 56 | id;
+        for (int k = 0; k < 4; k++) q[k] = (float)p[k];
     }
-    if (left) dvr__model_end(m, v + 1, depth + 1, p, copy, id, fill);
-    if (right) dvr__model_end(m, nd->right, depth + 1, p, left ? (uint64_t)depth + 1 : copy, id, fill);
+    m->at[v]++;
+}
+
+/* Where the descent of data vertex p ends (a node without the child it would go on to), into m->at
+   (dvr__model_put). On a split plane the descent goes both ways: the right one is a copy, marked
+   with the depth of that split plus 1 (it counts only below it). Returns the node it ended at, or
+   UINT32_MAX where it went both ways. */
+static uint32_t dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double p[4], uint64_t copy, uint64_t id,
+                               int fill)
+{
+    for (;;) {
+        const dvr__node *nd = &m->scene->nodes[v];
+        const double *r = m->reg + 6 * v;
+        int axis = depth % 3;
+        double mid = 0.5 * (r[axis] + r[axis + 3]);
+        int left = nd->has_left && p[axis] <= mid, right = nd->right && p[axis] >= mid;
+        if (left && right) {
+            dvr__model_end(m, v + 1, depth + 1, p, copy, id, fill);
+            dvr__model_end(m, nd->right, depth + 1, p, (uint64_t)depth + 1, id, fill);
+            return UINT32_MAX;
+        }
+        if (!left && !right) {
+            dvr__model_put(m, v, p, copy, id, fill);
+            return (uint32_t)v;
+        }
+        v = left ? v + 1 : nd->right;
+        depth++;
+    }
 }
 
 /* The worker's data vertices (of every grid but surfaces, drawn, finite) to where their descents
-   end: counted, or filled. */
+   end: counted, each end kept in m->vend (UINT32_MAX - 1: the vertex is left out), or filled
+   there (a descent made again only where it went both ways). */
 static void dvr__model_bucket(dvr__mbuild *m, int fill)
 {
     const dvr_scene *scene = m->scene;
     for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 0), gi++) {
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
-        for (size_t v = 0; v < G->vertex_count; v++) {
+        if (m->item1 <= it) break;
+        size_t lo = it > m->item0 ? 0 : m->item0 - it, hi = m->item1 - it < G->vertex_count ? m->item1 - it : G->vertex_count;
+        for (size_t v = lo; v < hi; v++) {
             double p[4];
-            if (!dvr__model_mine(m, it + v)) continue;
-            if (G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[dvr__grid_at(&G->g, v)] == 0) continue;
-            if (!dvr__point_finite(G, v, 1) || !isfinite(p[3] = dvr__grid_scalar(G, v))) continue;
+            uint32_t *end = m->vend + it + v;
+            uint64_t id = (uint64_t)gi << 40 | v;
+            if (fill && *end == UINT32_MAX - 1) continue;
+            if (!fill && ((G->g.iblank && dvr__is_structured(&G->g) && G->g.iblank[dvr__grid_at(&G->g, v)] == 0)
+                          || !dvr__point_finite(G, v, 1) || !isfinite(dvr__grid_scalar(G, v)))) {
+                *end = UINT32_MAX - 1;
+                continue;
+            }
+            p[3] = dvr__grid_scalar(G, v);
             dvr__grid_point(&G->g, v, p);
-            dvr__model_end(m, 0, 0, p, 0, (uint64_t)gi << 40 | v, fill);
+            if (!fill) *end = dvr__model_end(m, 0, 0, p, 0, id, 0);
+            else if (*end == UINT32_MAX) dvr__model_end(m, 0, 0, p, 0, id, 1);
+            else dvr__model_put(m, *end, p, 0, id, 1);
         }
     }
 }
@@ -4943,14 +5110,12 @@ static void dvr__models_share(void *ctx, int t)
         if (m->pass == 2)
             for (size_t v = 0; v < n; v++) m->at[v] = 0;
         dvr__model_bucket(m, m->pass == 3);
-    } else {                                 /* the nodes whose work is centred in this worker's share */
-        size_t total = 0, before = 0;
-        for (size_t v = 0; v < n; v++) total += m->start[m->end[v]] - m->start[v];
-        if (!total) total = 1;
+    } else {                      /* the subtrees at the share depth centred in this worker's share */
+        size_t total = m->start[n] ? m->start[n] : 1;
         for (size_t v = 0; v < n; v++) {
-            size_t w = m->start[m->end[v]] - m->start[v];
-            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t) dvr__model_node(m, v);
-            before += w;
+            if (m->depth[v] != DVR__MODEL_SHARE_DEPTH) continue;
+            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == (size_t)t)
+                for (size_t u = m->end[v]; u-- > v;) dvr__model_node(m, u);
         }
     }
 }
@@ -4993,7 +5158,11 @@ static void dvr__models_merge(dvr__mbuild *w)
 static int dvr__models_buckets(dvr__mbuild *w)
 {
     const dvr_scene *scene = w[0].scene;
-    size_t n = scene->node_count, pos = 0;
+    size_t n = scene->node_count, pos = 0, items = 0;
+    for (size_t gi = 0; gi < scene->grid_count; gi++) items += dvr__model_items(&scene->grids[gi], 0);
+    w[0].vend = (uint32_t *)dvr__alloc_array(&scene->allocator, items, sizeof(uint32_t));
+    if (!w[0].vend) return 0;
+    for (int t = 1; t < w[0].workers; t++) w[t].vend = w[0].vend;
     dvr__models_pass(w, 2);
     for (size_t v = 0; v < n; v++) {
         w[0].start[v] = pos;
@@ -5041,10 +5210,16 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.depth = (unsigned char *)dvr__alloc_array(al, n, 1);
     m.end = (size_t *)dvr__alloc_array(al, n, sizeof(size_t));
     m.start = (size_t *)dvr__alloc_array(al, n + 1, sizeof(size_t));
+    m.exact = (unsigned char *)dvr__alloc_array(al, scene->grid_count, 1);
+    m.range = (double *)dvr__alloc_array(al, n, 4 * sizeof(double));
+    m.at_extreme = (size_t *)dvr__alloc_array(al, n, 2 * sizeof(size_t));
+    for (size_t gi = 0; m.exact && gi < scene->grid_count; gi++)
+        m.exact[gi] = scene->grids[gi].g.type == DVR_TYPE_FLOAT32 && !scene->grids[gi].point_scalar;
     int ok = scene->model && m.reg && m.parent && m.lsq && sub && m.fit && m.fit_node && m.best && m.need && m.depth
-             && m.end && m.start && w && my_best && my_item && my_corner && at;
+             && m.end && m.start && m.exact && m.range && m.at_extreme && w && my_best && my_item && my_corner && at;
+    if (ok) dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
+    ok = ok && dvr__model_ends(&m);
     if (ok) {
-        dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
         for (int t = 0; t < workers; t++) {
             w[t] = m;
             w[t].worker = t;
@@ -5061,7 +5236,17 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     if (ok) {
         if (dvr__model_need(&m)) dvr__model_sums(&w[0], sub);   /* the least squares */
         dvr__model_fits(&m);
-        dvr__models_pass(w, 1);                          /* errors, data ranges */
+        double scale = 0;                                /* the margin: from the largest magnitude */
+        for (size_t v = 0; v < n; v++)
+            for (int k = 0; k < 8; k++) scale = fmax(scale, fabs(dvr__model_of(scene, v)[k]));
+        for (size_t e = 0; e < m.start[n]; e++) {
+            double p[3];
+            scale = fmax(scale, fabs(dvr__model_entry(&w[0], e, p)));
+        }
+        for (int t = 0; t < workers; t++) w[t].margin = 1e-10 * scale;
+        dvr__models_pass(w, 1);                          /* errors, data ranges: the subtrees */
+        for (size_t v = n; v-- > 0;)                     /* and above them */
+            if (m.depth[v] < DVR__MODEL_SHARE_DEPTH) dvr__model_node(&w[0], v);
         scene->info.models_bytes = n * DVR__MODEL_FLOATS * sizeof(float);
         scene->info.bytes += scene->info.models_bytes;
         for (size_t v = 0; v < n; v++)
@@ -5072,8 +5257,8 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__free(al, scene->model);
         scene->model = NULL;
     }
-    void *tmp[] = { m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
-                    w ? w[0].entry : NULL, w ? w[0].cache : NULL, my_best, my_item, my_corner, at, w };
+    void *tmp[] = { m.ends[0], m.ends[1], m.ends[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+                    w ? w[0].entry : NULL, w ? w[0].cache : NULL, w ? w[0].vend : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;
 }

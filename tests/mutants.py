@@ -149,8 +149,14 @@ mutant("hierarchy-always", "a render that shows the whole scene builds no tree",
        ("dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
         "dvr__hierarchy_on_image(f) * 10 >= 11)\n        return 0;"))
 mutant("model-node-shares", "the models do not depend on the number of workers that build them", "dvr.h",
-       ("            if ((before + w / 2) * (size_t)m->workers / total == (size_t)t) dvr__model_node(m, v);",
-        "            if ((before + w / 2) * (size_t)m->workers / total == 0) dvr__model_node(m, v);"))
+       ("            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == (size_t)t)",
+        "            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == 0)"))
+mutant("model-corner-ends", "a cell is passed over in locating corners only when no node's corner can lie in its box", "dvr.h",
+       ("        if (b == m->end_count[a] || x[b] > c->box[a + 3]) return;",
+        "        if (b == m->end_count[a] || x[b] >= c->box[a + 3]) return;"))
+mutant("model-error-bound", "a node's error is the largest |model - data| over its vertices (a subtree is passed over only when its bound shows it cannot raise that)", "dvr.h",
+       ("        blo[i] = R[0] + dmin - margin;\n        bhi[i] = R[1] + dmax + margin;",
+        "        blo[i] = R[0] - margin;\n        bhi[i] = R[1] + margin;"))
 mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons than the leaf size", "dvr.h",
        ("    if (e - b < (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;",
         "    if (e - b <= (size_t)s->leaf || depth >= DVR__KD_MAX_DEPTH) return;"))
