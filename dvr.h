@@ -317,7 +317,9 @@ typedef struct dvr_scene_desc {
     size_t grid_count;           /* 1 .. DVR_MAX_GRIDS */
     dvr_allocator allocator;     /* zero: malloc/free */
     int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf; 0: 128; < 0: no tree
-                                    (saves 8 bytes a polygon; nothing is culled, no preview) */
+                                    (saves 8 bytes a polygon; nothing is culled, no preview). The
+                                    tree's polygons are cell faces: a structured grid's face counts
+                                    once (its two triangles go together), other faces are triangles */
     int no_models;               /* 1: no nodal models, so no previews (saves their build time) */
     dvr_hierarchy hierarchy;     /* when the tree and the models are built; 0: on demand */
     int thread_count;            /* workers that build them at creation or in dvr_scene_build_hierarchy
@@ -335,7 +337,8 @@ typedef struct dvr_scene_info {
     uint64_t invalid_cell_count; /* cells skipped for a NaN or Inf */
     uint64_t polygon_count;      /* triangles the renderer considers */
     uint64_t kdtree_nodes;       /* 0: the scene has no k-d tree (not yet, with DVR_HIERARCHY_ON_DEMAND) */
-    uint64_t kdtree_polygons;    /* polygons in the tree; the rest (boundary) are never culled */
+    uint64_t kdtree_polygons;    /* polygons (faces, as kdtree_leaf_size counts them) in the tree; the
+                                    rest (boundary) are never culled */
     size_t kdtree_bytes;         /* Tid, nodes and the boundary list */
     size_t models_bytes;         /* the nodal models (8 corner values and an error per node); 0: none */
     double model_error_max;      /* the largest node error (scalar units) */
@@ -380,7 +383,7 @@ typedef struct dvr_node_info {
     size_t index;                /* in prefix order; 0 is the root */
     int depth;                   /* the root is 0; the split axis is depth % 3 */
     double region[6];            /* xmin, ymin, zmin, xmax, ymax, zmax */
-    uint64_t polygons;           /* in its subtree */
+    uint64_t polygons;           /* in its subtree (faces, as kdtree_leaf_size counts them) */
     int is_leaf;
     int has_model;               /* 0: the scene was built with no_models */
     float corner[8];
@@ -1784,7 +1787,11 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
    Interior faces only: boundary faces go to a list that is never culled (>>impl-cull), as they
    decide whether a sight line is inside its grid, also where it meets the restrict box. Surface
    triangles join that list: a preview (>>impl-preview) draws a region by its model but must still
-   draw the surfaces in it. */
+   draw the surfaces in it.
+   The tree's polygons are the cells' faces as the paper has them: a structured grid's face is one
+   entry (a quad: the ID of its first triangle stands for both, dvr__entry_decode), drawn as its two
+   triangles; unstructured faces and surfaces are triangles. So Tid holds half the IDs it would for
+   triangles, and both triangles of a face are culled, and filed, together. */
 
 #define DVR__KD_DEFAULT_LEAF 128
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
@@ -1808,10 +1815,10 @@ static void dvr__float_out(double x, float *lo, float *hi)
     if ((double)*hi < x) *hi = nextafterf(*hi, HUGE_VALF);
 }
 
-/* The float box of a triangle's vertices v of grid g, rounded outwards. */
-static void dvr__tri_box(const dvr_grid *g, const size_t v[3], float box[6])
+/* The float box of n vertices v of grid g, rounded outwards. */
+static void dvr__points_box(const dvr_grid *g, const size_t *v, int n, float box[6])
 {
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < n; k++) {
         double q[3];
         dvr__grid_point(g, v[k], q);
         for (int a = 0; a < 3; a++) {
@@ -1827,8 +1834,24 @@ static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
 {
     dvr__polygon p;
     dvr__polygon_decode(scene, id, &p);
-    dvr__tri_box(&scene->grids[p.grid].g, p.v, box);
+    dvr__points_box(&scene->grids[p.grid].g, p.v, 3, box);
 }
+
+/* An entry of the tree (Tid or the boundary list): a cell face, a structured grid's quad (the ID of
+   its first triangle stands for both) or a triangle. Its grid and vertices; returns their count. */
+static int dvr__entry_decode(const dvr_scene *scene, uint64_t id, int *grid, size_t v[4])
+{
+    const dvr__grid *G = &scene->grids[*grid = (int)(id >> DVR__GRID_SHIFT)];
+    uint64_t local = id & DVR__LOCAL_MASK;
+    if (!dvr__is_structured(&G->g)) {
+        for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, (size_t)local, k);
+        return 3;
+    }
+    dvr__face_triangle(&G->g, (size_t)((local >> 1) / 3), (int)((local >> 1) % 3), 0, v);   /* v00, v10, v11 */
+    v[3] = v[0] + v[2] - v[1];                                                               /* v01 */
+    return 4;
+}
+
 
 /* Building the tree. A polygon's node follows from its box alone (the descent: left while below the
    split, right while above, to the split that cuts it or to depth DVR__KD_MAX_DEPTH); the node's
@@ -1963,9 +1986,9 @@ static uint64_t dvr__kd_key(const dvr__kd_build *b, const float box[6])
 
 /* The places of every vertex of the scene (at vertex_offset + v), 6 each: on each axis, of its
    coordinate rounded down to a float as a box's low end, and rounded up as its high end, as
-   dvr__tri_box rounds. Places grow with the value, so a triangle's box has the least of its
+   dvr__points_box rounds. Places grow with the value, so a face's box has the least of its
    corners' low places and the greatest of their high ones: the places are found once a vertex
-   instead of once a corner. A vertex not finite: 0xffff and 0 on x (its triangles' keys come from
+   instead of once a corner. A vertex not finite: 0xffff and 0 on x (its faces' keys come from
    their boxes). */
 static void dvr__kd_place_task(void *ctx, int t)
 {
@@ -1993,30 +2016,34 @@ static void dvr__kd_place_task(void *ctx, int t)
     }
 }
 
-/* The key of the triangle of grid G with vertices v: from its corners' places, or from its box. */
-static uint64_t dvr__kd_key_of(const dvr__kd_build *b, const dvr__grid *G, const size_t v[3])
+/* The key of the face of grid G with n vertices v: from its corners' places, or from its box. */
+static uint64_t dvr__kd_key_of(const dvr__kd_build *b, const dvr__grid *G, const size_t *v, int n)
 {
-    const uint16_t *P[3];
+    const uint16_t *P[4];
     int placed = b->vplace != NULL;
-    for (int k = 0; placed && k < 3; k++) {
+    for (int k = 0; placed && k < n; k++) {
         P[k] = b->vplace + 6 * (G->vertex_offset + v[k]);
         placed = P[k][0] != 0xffff || P[k][3] != 0;
     }
     if (!placed) {
         float box[6];
-        dvr__tri_box(&G->g, v, box);
+        dvr__points_box(&G->g, v, n, box);
         return dvr__kd_key(b, box);
     }
     long place[6];
     for (int a = 0; a < 3; a++) {
-        unsigned l = P[0][a] < P[1][a] ? P[0][a] : P[1][a], h = P[0][a + 3] > P[1][a + 3] ? P[0][a + 3] : P[1][a + 3];
-        place[a] = P[2][a] < l ? P[2][a] : l;
-        place[a + 3] = P[2][a + 3] > h ? P[2][a + 3] : h;
+        unsigned l = P[0][a], h = P[0][a + 3];
+        for (int k = 1; k < n; k++) {
+            if (P[k][a] < l) l = P[k][a];
+            if (P[k][a + 3] > h) h = P[k][a + 3];
+        }
+        place[a] = l;
+        place[a + 3] = h;
     }
     return dvr__kd_key_placed(place);
 }
 
-static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr__grid *G, const size_t v[3])
+static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr__grid *G, const size_t *v, int n)
 {
     dvr__kd_build *b = w->b;
     if (boundary) {
@@ -2026,25 +2053,25 @@ static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dv
     }
     if (b->fill) {
         b->scene->tid[w->in] = id;
-        b->key[w->in] = dvr__kd_key_of(b, G, v);
+        b->key[w->in] = dvr__kd_key_of(b, G, v, n);
     }
     w->in++;
 }
 
 static void dvr__kd_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
 {
-    for (int half = 0; half < 2; half++) {
-        size_t v[3];
-        dvr__face_triangle(&G->g, base, axis, half, v);
-        dvr__kd_collect((dvr__kd_work *)user, dvr__polygon_id(gi, base, axis, half), sides != 3, G, v);
-    }
+    dvr__kd_work *w = (dvr__kd_work *)user;
+    uint64_t id = dvr__polygon_id(gi, base, axis, 0);
+    size_t v[4];
+    int n = dvr__entry_decode(w->b->scene, id, &gi, v);
+    dvr__kd_collect(w, id, sides != 3, G, v, n);
 }
 
 static void dvr__kd_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
 {
     size_t v[3];
     for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
-    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, G, v);
+    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, G, v, 3);
 }
 
 /* Worker t's units of the scene's polygons: counted (pass 1), then filled with their keys. */
@@ -3029,19 +3056,12 @@ static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_
     dvr__yb y = { w, pass };
     for (size_t i = 0; i < n; i++) {
         uint64_t local = ids[i] & DVR__LOCAL_MASK;
-        int gi = (int)(ids[i] >> DVR__GRID_SHIFT), a = (int)((local >> 1) % 3);
+        int gi = (int)(ids[i] >> DVR__GRID_SHIFT);
         const dvr__grid *G = &f->scene->grids[gi];
-        size_t base = (size_t)((local >> 1) / 3), v[3];
-        if (!dvr__is_structured(&G->g)) {
+        if (dvr__is_structured(&G->g))       /* a face: both its triangles (dvr__entry_decode) */
+            dvr__ybucket_face(&y, G, gi, (int)((local >> 1) % 3), (size_t)((local >> 1) / 3), boundary ? 0 : 3);
+        else
             dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
-        } else if (f->has_box && !boundary && dvr__face_outside_box(f, G, a, base)) {
-            if (pass == 1) w->polygons_total++;
-        } else {
-            const float *sv = f->screen + 3 * G->vertex_offset;
-            dvr__face_triangle(&G->g, base, a, (int)(local & 1), v);
-            dvr__ybucket_put(w, pass, sv + 3 * v[0], sv + 3 * v[1], sv + 3 * v[2], ids[i],
-                             boundary);
-        }
     }
 }
 

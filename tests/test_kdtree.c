@@ -89,7 +89,8 @@ static dvr_scene *scene_of(const dvr_grid *g, size_t n, int leaf)
 typedef struct { const dvr_scene *s; int bad_region, bad_smallest, bad_order, bad_leaf; size_t visited; } walk;
 
 /* Walks node v over Tid[begin_expected .. end), checking that the node's
-   own polygons lie in its region and in neither child's region. */
+   own polygons (cell faces: a structured grid's quad is one, its two
+   triangles together) lie in its region and in neither child's region. */
 static void walk_node(walk *w, size_t v, size_t end, const double r[6], int depth, size_t expect_begin)
 {
     const dvr__node *nd = &w->s->nodes[v];
@@ -103,14 +104,14 @@ static void walk_node(walk *w, size_t v, size_t end, const double r[6], int dept
     for (i = nd->begin; i < own_end; i++) {
         float b[6];
         double e[6];
-        dvr__polygon p;
-        int c, a;
-        dvr__polygon_box(w->s, w->s->tid[i], b);
+        size_t pv[4];
+        int c, a, grid, nv;
+        nv = dvr__entry_decode(w->s, w->s->tid[i], &grid, pv);
+        dvr__points_box(&w->s->grids[grid].g, pv, nv, b);
         /* the exact box (the stored one is rounded outwards) inside the region */
-        dvr__polygon_decode(w->s, w->s->tid[i], &p);
-        for (c = 0; c < 3; c++) {
+        for (c = 0; c < nv; c++) {
             double q[3];
-            dvr__grid_point(&w->s->grids[p.grid].g, p.v[c], q);
+            dvr__grid_point(&w->s->grids[grid].g, pv[c], q);
             for (a = 0; a < 3; a++) {
                 if (!c || q[a] < e[a]) e[a] = q[a];
                 if (!c || q[a] > e[a + 3]) e[a + 3] = q[a];
@@ -158,12 +159,13 @@ static void test_keys(const dvr_scene *s, const char *name)
     dvr__kd_place_task(&b, 0);
     for (size_t i = 0; i < s->tid_count; i++, n++) {
         float box[6];
-        dvr__polygon p;
-        dvr__polygon_box(s, s->tid[i], box);
+        size_t pv[4];
+        int grid, nv;
+        nv = dvr__entry_decode(s, s->tid[i], &grid, pv);
+        dvr__points_box(&s->grids[grid].g, pv, nv, box);
         uint64_t want = dvr__kd_key_descend(s->info.bounds, box);
-        if (dvr__kd_key(&b, box) != want) bad++;
-        dvr__polygon_decode(s, s->tid[i], &p);      /* the key from the corners' places, as the build makes it */
-        if (dvr__kd_key_of(&b, &s->grids[p.grid], p.v) != want) bad_placed++;
+        if (dvr__kd_key(&b, box) != want) bad++;          /* and from the corners' places, as the build makes it: */
+        if (dvr__kd_key_of(&b, &s->grids[grid], pv, nv) != want) bad_placed++;
     }
     free(b.vplace);
     b.vplace = NULL;
@@ -218,22 +220,31 @@ static void test_layout_min(const dvr_scene *s, const char *name, size_t min_nod
               "%s: %d outside their node, %d not at the smallest node, %d order faults", name,
               w.bad_region, w.bad_smallest, w.bad_order);
     CHECK(w.visited == s->tid_count);
-    /* every polygon once: Tid + the boundary list = all polygons */
+    /* every polygon once: Tid + the boundary list = all polygons, a face
+       entry being two triangles, each face by its first triangle's ID */
     all = (uint64_t *)malloc(sizeof(uint64_t) * (s->tid_count + s->always_count));
     memcpy(all, s->tid, s->tid_count * sizeof(uint64_t));
     memcpy(all + s->tid_count, s->always, s->always_count * sizeof(uint64_t));
     n = s->tid_count + s->always_count;
     qsort(all, n, sizeof *all, cmp_u64);
     for (i = 1; i < n; i++) dup += all[i] == all[i - 1];
-    CHECK_MSG(dup == 0 && n == in.polygon_count, "%s: %zu duplicates, %zu in the tree and list, %llu polygons",
-              name, dup, n, (unsigned long long)in.polygon_count);
-    /* and every entry decodes to a polygon of a grid of the scene */
     ids = NULL;
+    size_t triangles = 0, odd = 0;
     for (i = 0; i < n; i++) {
-        dvr__polygon p;
-        dvr__polygon_decode(s, all[i], &p);
-        if ((size_t)p.grid >= s->grid_count) missing++;
+        size_t pv[4];
+        int grid = (int)(all[i] >> DVR__GRID_SHIFT);
+        if ((size_t)grid >= s->grid_count) {
+            missing++;
+            continue;
+        }
+        int nv = dvr__entry_decode(s, all[i], &grid, pv);
+        triangles += nv == 4 ? 2 : 1;
+        if (nv == 4 && (all[i] & 1)) odd++;               /* a face stands as its first triangle */
     }
+    CHECK_MSG(dup == 0 && triangles == in.polygon_count && odd == 0,
+              "%s: %zu duplicates, %zu triangles in the tree and list (%zu entries, %zu faces by a second "
+              "triangle), %llu polygons", name, dup, triangles, n, odd, (unsigned long long)in.polygon_count);
+    /* and every entry decodes to a polygon of a grid of the scene */
     CHECK(missing == 0);
     free(all);
 }
@@ -637,16 +648,16 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
            rule may drop it with its region: the small views do, so merely
            meeting the image cannot be the requirement.) */
         for (i = 0; i < s->tid_count; i++) {
-            dvr__polygon p;
             const mesh *m;
             double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
             double slo[2] = { HUGE_VAL, HUGE_VAL }, shi[2] = { -HUGE_VAL, -HUGE_VAL };
-            int c, meets = 1, behind = 0, centre;
-            dvr__polygon_decode(s, s->tid[i], &p);       /* which vertices: the ID's meaning */
-            m = meshes[p.grid];
-            for (c = 0; c < 3; c++) {
+            size_t pv[4];
+            int c, meets = 1, behind = 0, centre, grid;
+            int nv = dvr__entry_decode(s, s->tid[i], &grid, pv);   /* which vertices: the ID's meaning */
+            m = meshes[grid];
+            for (c = 0; c < nv; c++) {
                 double q[3], sc[2];
-                q[0] = m->x[p.v[c]]; q[1] = m->y[p.v[c]]; q[2] = m->z[p.v[c]];
+                q[0] = m->x[pv[c]]; q[1] = m->y[pv[c]]; q[2] = m->z[pv[c]];
                 for (a = 0; a < 3; a++) {
                     if (q[a] < lo[a]) lo[a] = q[a];
                     if (q[a] > hi[a]) hi[a] = q[a];

@@ -1835,7 +1835,7 @@ static void test_optical(void)
     size_t k, n = (size_t)W * H * 4;
     make_box_grid(&b, 17, 0.5, 5);
     set_field(&b, f_smooth);
-    s = scene_make(&b.g, 1, 16, 0);
+    s = scene_make(&b.g, 1, 8, 0);          /* leaves of 8 faces: small enough for error 0.003 to model some */
     CHECK(s != NULL);
     if (!s) {
         grid_free(&b);

@@ -1400,7 +1400,7 @@ static void cli_print_info(const cli_options *o, const cli_state *s)
     else
         printf("  scalar: none (surfaces only)\n");
     if (info.kdtree_nodes) {
-        printf("  k-d tree: %" PRIu64 " nodes over %" PRIu64 " polygons, ", info.kdtree_nodes, info.kdtree_polygons);
+        printf("  k-d tree: %" PRIu64 " nodes over %" PRIu64 " faces, ", info.kdtree_nodes, info.kdtree_polygons);
         cli_print_bytes(info.kdtree_bytes);
         printf(", %.3f s", info.seconds_kdtree);
         if (info.models_bytes) {
