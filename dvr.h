@@ -4469,6 +4469,8 @@ typedef struct dvr__mcell {
     const int (*tet)[4];
     int ntet;
     double box[6], size;         /* bounding box, and its diagonal squared */
+    int edges;                   /* 1 once e and det are set (the first corner tried in the cell) */
+    double e[6][3][3], det[6];   /* per tetrahedron: its edges from its first point, their determinant */
 } dvr__mcell;
 
 typedef struct dvr__mbuild {
@@ -4492,6 +4494,7 @@ typedef struct dvr__mbuild {
     size_t *at_extreme;          /* 2 per node: the entries of its least and greatest residual found */
     double margin;               /* what rounding can add to a residual's bound (dvr__model_search) */
     double *ends[3];             /* per axis: the ends of the nodes' regions, sorted, each once */
+    uint32_t *end_bin[3];        /* per axis: where a search among them starts (dvr__model_ends) */
     size_t end_count[3];
     int pass;                    /* what the workers do (dvr__models_share) */
     int worker, workers;
@@ -4502,7 +4505,7 @@ typedef struct dvr__mbuild {
     size_t *my_item;             /* 8 per node: the cell (its item) that gave it */
     size_t item;                 /* the cell being located, as an item */
     float *my_corner;            /* 8 per node: the corner values found there */
-    const dvr__mcell *cell;      /* the cell being located */
+    dvr__mcell *cell;            /* the cell being located */
 } dvr__mbuild;
 
 /* Point p in the node's own coordinates: its region mapped to [-1, 1]^3. */
@@ -4738,6 +4741,60 @@ static void dvr__model_sums(dvr__mbuild *m, double *sub)
     }
 }
 
+static int dvr__double_order(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The ends of the nodes' regions on each axis, sorted and each once (m->ends): a cell's box holds a
+   corner of some node only if it holds one of them on every axis. They are the scene's bounds and
+   the splits of the nodes that have a child (a region's end is its own bound or an ancestor's
+   split). m->end_bin[a][b]: the first end at or above the start of bin b of DVR__MODEL_END_BINS
+   over the bounds, where a search starts. 0 when out of memory. */
+#define DVR__MODEL_END_BINS 4096
+static int dvr__model_ends(dvr__mbuild *m)
+{
+    const dvr_scene *scene = m->scene;
+    size_t n = scene->node_count;
+    const double *R = scene->info.bounds;
+    for (int a = 0; a < 3; a++) {
+        double *x = (double *)dvr__alloc_array(&scene->allocator, n + 2, sizeof(double));
+        uint32_t *bin = (uint32_t *)dvr__alloc_array(&scene->allocator, DVR__MODEL_END_BINS + 1, sizeof(uint32_t));
+        size_t k = 0, c = 0;
+        m->ends[a] = x;
+        m->end_bin[a] = bin;
+        if (!x || !bin) return 0;
+        x[c++] = R[a];
+        x[c++] = R[a + 3];
+        for (size_t v = 0; v < n; v++)
+            if (m->depth[v] % 3 == a && (scene->nodes[v].has_left || scene->nodes[v].right))
+                x[c++] = 0.5 * (m->reg[6 * v + (size_t)a] + m->reg[6 * v + 3 + (size_t)a]);
+        qsort(x, c, sizeof(double), dvr__double_order);
+        for (size_t i = 0; i < c; i++)
+            if (!k || x[i] != x[k - 1]) x[k++] = x[i];
+        m->end_count[a] = k;
+        for (size_t b = 0, i = 0; b <= DVR__MODEL_END_BINS; b++) {
+            double at = R[a] + (R[a + 3] - R[a]) * (double)b / DVR__MODEL_END_BINS;
+            while (i < k && x[i] < at) i++;
+            bin[b] = (uint32_t)i;
+        }
+    }
+    return 1;
+}
+
+/* The first end on axis a at or above q (m->end_count[a] if none). */
+static size_t dvr__model_end_at(const dvr__mbuild *m, int a, double q)
+{
+    const double *x = m->ends[a], *R = m->scene->info.bounds;
+    size_t k = m->end_count[a];
+    double g = (q - R[a]) / (R[a + 3] - R[a]) * DVR__MODEL_END_BINS;
+    size_t i = m->end_bin[a][g > 0 ? (g < DVR__MODEL_END_BINS ? (size_t)g : DVR__MODEL_END_BINS) : 0];
+    while (i > 0 && x[i - 1] >= q) i--;                  /* whatever the bin's rounding */
+    while (i < k && x[i] < q) i++;
+    return i;
+}
+
 /* The determinant of the rows a, b, c. */
 static double dvr__model_det3(const double a[3], const double b[3], const double c[3])
 {
@@ -4747,17 +4804,22 @@ static double dvr__model_det3(const double a[3], const double b[3], const double
 
 /* The value at q of the first of the cell's tetrahedra that holds it (its barycentric coordinates
    within 1e-9), into *out; 0 if none holds it. */
-static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
+static int dvr__mcell_value(dvr__mcell *c, const double q[3], float *out)
 {
+    if (!c->edges)
+        for (int t = 0; t < c->ntet; t++) {
+            const int *T = c->tet[t];
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++) c->e[t][j][i] = c->p[T[j + 1]][i] - c->p[T[0]][i];
+            c->det[t] = dvr__model_det3(c->e[t][0], c->e[t][1], c->e[t][2]);
+        }
+    c->edges = 1;
     for (int t = 0; t < c->ntet; t++) {
         const int *T = c->tet[t];
-        const double *A = c->p[T[0]], *s = c->s;
-        double e[3][3], d[3], l[3], tol = 1e-9;             /* edges from A, and q - A */
-        for (int i = 0; i < 3; i++) {
-            for (int j = 0; j < 3; j++) e[j][i] = c->p[T[j + 1]][i] - A[i];
-            d[i] = q[i] - A[i];
-        }
-        double det = dvr__model_det3(e[0], e[1], e[2]);
+        const double *A = c->p[T[0]], *s = c->s, det = c->det[t];
+        double (*e)[3] = c->e[t];
+        double d[3], l[3], tol = 1e-9;                      /* q - A */
+        for (int i = 0; i < 3; i++) d[i] = q[i] - A[i];
         if (det == 0 || !isfinite(det)) continue;
         l[0] = dvr__model_det3(d, e[1], e[2]) / det;
         l[1] = dvr__model_det3(e[0], d, e[2]) / det;
@@ -4776,7 +4838,7 @@ static int dvr__mcell_value(const dvr__mcell *c, const double q[3], float *out)
    in a smaller cell are tried against the cell's tetrahedra. */
 static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth)
 {
-    const dvr__mcell *c = m->cell;
+    dvr__mcell *c = m->cell;
     const dvr__node *nd = &m->scene->nodes[v];
     const double *r = m->reg + 6 * v, *lo = c->box, *hi = c->box + 3;
     int in[3][2], a = 0;         /* in[a][h]: r's low (h 0) or high end on axis a is in the box */
@@ -4820,47 +4882,49 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
         }
     }
     for (int a = 0; a < 3; a++) {                       /* a corner in the box needs an end on each axis */
-        const double *x = m->ends[a];
-        size_t b = 0, e = m->end_count[a];
-        while (b < e) {
-            size_t h = b + (e - b) / 2;
-            if (x[h] < c->box[a]) b = h + 1;
-            else e = h;
-        }
-        if (b == m->end_count[a] || x[b] > c->box[a + 3]) return;
+        size_t b = dvr__model_end_at(m, a, c->box[a]);
+        if (b == m->end_count[a] || m->ends[a][b] > c->box[a + 3]) return;
     }
     c->size = dvr__diag2(c->box, c->box + 3);
     if (!dvr__region_meets(m->reg, c->box, c->box + 3)) return;
+    size_t v = 0;                /* from the deepest node whose region holds the box (dvr__models_share_corners) */
+    int depth = 0;
+    for (;;) {
+        const dvr__node *nd = &m->scene->nodes[v];
+        const double *r = m->reg + 6 * v;
+        int a = depth % 3;
+        double mid = 0.5 * (r[a] + r[a + 3]);
+        if (!(r[a] <= c->box[a] && c->box[a + 3] <= r[a + 3])) break;    /* the root's may not */
+        if (nd->has_left && c->box[a + 3] < mid) v = v + 1;
+        else if (nd->right && c->box[a] > mid) v = nd->right;
+        else break;
+        depth++;
+    }
     m->cell = c;
-    dvr__model_descend(m, 0, 0);
+    c->edges = 0;
+    dvr__model_descend(m, v, depth);
     m->cell = NULL;
 }
 
-static int dvr__double_order(const void *a, const void *b)
+/* The corners located from the deepest node whose region holds a cell's box: a corner of an
+   ancestor that lies in the box is a corner of that node too (an extreme point of a region that
+   lies in a smaller one is one of the smaller's), and a corner point's value is the point's alone.
+   Every cell whose box holds a point reaches the deepest node that has the point as a corner, so
+   that node's find is the point's: each node's corner k takes its child's corner k where the child
+   on that corner's side of the split exists (bottom up). */
+static void dvr__models_share_corners(dvr__mbuild *m)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* The ends of the nodes' regions on each axis, sorted and each once (m->ends): a cell's box holds a
-   corner of some node only if it holds one of them on every axis. 0 when out of memory. */
-static int dvr__model_ends(dvr__mbuild *m)
-{
-    size_t n = m->scene->node_count;
-    for (int a = 0; a < 3; a++) {
-        double *x = (double *)dvr__alloc_array(&m->scene->allocator, n, 2 * sizeof(double));
-        size_t k = 0;
-        if (!(m->ends[a] = x)) return 0;
-        for (size_t v = 0; v < n; v++) {
-            x[2 * v] = m->reg[6 * v + (size_t)a];
-            x[2 * v + 1] = m->reg[6 * v + 3 + (size_t)a];
+    dvr_scene *scene = m->scene;
+    for (size_t v = scene->node_count; v-- > 0;) {
+        const dvr__node *nd = &scene->nodes[v];
+        int a = m->depth[v] % 3;
+        for (int k = 0; k < 8; k++) {
+            size_t c = (k >> a) & 1 ? nd->right : nd->has_left ? v + 1 : 0;
+            if (!c) continue;
+            m->best[8 * v + (size_t)k] = m->best[8 * c + (size_t)k];
+            dvr__model_of(scene, v)[k] = dvr__model_of(scene, c)[k];
         }
-        qsort(x, 2 * n, sizeof(double), dvr__double_order);
-        for (size_t i = 0; i < 2 * n; i++)
-            if (!k || x[i] != x[k - 1]) x[k++] = x[i];
-        m->end_count[a] = k;
     }
-    return 1;
 }
 
 /* The cuts into tetrahedra, by point index in VTK order, but a hexahedron's in lattice order
@@ -5251,6 +5315,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         }
         dvr__models_pass(w, -1);                         /* the corners, cell by cell */
         dvr__models_merge(w);
+        dvr__models_share_corners(&m);
         ok = dvr__models_buckets(w);
     }
     if (ok) {
@@ -5277,7 +5342,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__free(al, scene->model);
         scene->model = NULL;
     }
-    void *tmp[] = { m.ends[0], m.ends[1], m.ends[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+    void *tmp[] = { m.ends[0], m.ends[1], m.ends[2], m.end_bin[0], m.end_bin[1], m.end_bin[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
                     w ? w[0].entry : NULL, w ? w[0].cache : NULL, w ? w[0].vend : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;

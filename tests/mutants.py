@@ -152,8 +152,11 @@ mutant("model-node-shares", "the models do not depend on the number of workers t
        ("            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == (size_t)t)",
         "            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == 0)"))
 mutant("model-corner-ends", "a cell is passed over in locating corners only when no node's corner can lie in its box", "dvr.h",
-       ("        if (b == m->end_count[a] || x[b] > c->box[a + 3]) return;",
-        "        if (b == m->end_count[a] || x[b] >= c->box[a + 3]) return;"))
+       ("        if (b == m->end_count[a] || m->ends[a][b] > c->box[a + 3]) return;",
+        "        if (b == m->end_count[a] || m->ends[a][b] >= c->box[a + 3]) return;"))
+mutant("model-end-search", "the search among the region ends finds the first at or above a value, whatever the bin", "dvr.h",
+       ("    while (i > 0 && x[i - 1] >= q) i--;                  /* whatever the bin's rounding */",
+        "    while (i > 0 && x[i - 1] > q) i--;                   /* whatever the bin's rounding */"))
 mutant("model-error-bound", "a node's error is the largest |model - data| over its vertices (a subtree is passed over only when its bound shows it cannot raise that)", "dvr.h",
        ("        blo[i] = R[0] + dmin - margin;\n        bhi[i] = R[1] + dmax + margin;",
         "        blo[i] = R[0] - margin;\n        bhi[i] = R[1] + margin;"))

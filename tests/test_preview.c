@@ -2032,9 +2032,61 @@ static void test_continuity(void)
     grid_free(&b);
 }
 
+/* 1d. The search among the region ends that decides which cells are located
+   (dvr__model_end_at) finds the first end at or above a value, against a
+   linear scan, whatever its bins say: exact, too far on, or too far back. */
+static void test_end_search(void)
+{
+    dvr_scene sc;
+    dvr__mbuild m;
+    double x[64];
+    uint32_t bin[DVR__MODEL_END_BINS + 1];
+    size_t bad = 0, tried = 0, k = 0, i, b;
+    unsigned lcg = 7;
+    int mode;
+    memset(&sc, 0, sizeof sc);
+    memset(&m, 0, sizeof m);
+    sc.info.bounds[0] = -1.3; sc.info.bounds[3] = 2.9;
+    for (i = 0; i < 64; i++) {                   /* splits of the bounds, some repeated as the tree's are not */
+        double t = (double)((i * 37) % 61) / 61;
+        x[k++] = i == 0 ? -1.3 : i == 63 ? 2.9 : -1.3 + 4.2 * t * t;
+    }
+    for (i = 1; i < k; i++)                       /* sorted, each once */
+        for (b = i; b > 0 && x[b] < x[b - 1]; b--) { double z = x[b]; x[b] = x[b - 1]; x[b - 1] = z; }
+    for (i = b = 1; i < k; i++) if (x[i] != x[b - 1]) x[b++] = x[i];
+    k = b;
+    m.scene = &sc;
+    m.ends[0] = x;
+    m.end_count[0] = k;
+    m.end_bin[0] = bin;
+    for (mode = 0; mode < 3; mode++) {
+        for (b = 0; b <= DVR__MODEL_END_BINS; b++) {
+            double at = -1.3 + 4.2 * (double)b / DVR__MODEL_END_BINS;
+            for (i = 0; i < k && x[i] < at; i++) {}
+            bin[b] = (uint32_t)(mode == 0 ? i : mode == 1 ? (i + 3 < k ? i + 3 : k) : (i > 5 ? i - 5 : 0));
+        }
+        for (i = 0; i < 4000; i++) {             /* at each end, just below and above it, then anywhere */
+            double q;
+            if (i < 3 * k) q = i % 3 == 0 ? x[i / 3] : nextafter(x[i / 3], i % 3 == 1 ? -HUGE_VAL : HUGE_VAL);
+            else {
+                lcg = lcg * 1103515245u + 12345u;
+                q = -1.5 + 4.6 * (double)((lcg >> 8) & 0xffffff) / 16777216.0;
+            }
+            size_t want = 0, got;
+            while (want < k && x[want] < q) want++;
+            got = dvr__model_end_at(&m, 0, q);
+            bad += got != want;
+            tried++;
+        }
+    }
+    printf("end search: %zu ends, %zu queries with exact, late and early bins, %zu wrong\n", k, tried, bad);
+    CHECK_MSG(bad == 0, "the search among the region ends gave %zu wrong answers of %zu", bad, tried);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);      /* the report lines in order with the failures */
+    test_end_search();
     test_linear_field();
     test_error_definition();
     test_rectilinear_corners();
