@@ -157,6 +157,8 @@ mutant("model-corner-ends", "a cell is passed over in locating corners only when
 mutant("model-end-search", "the search among the region ends finds the first at or above a value, whatever the bin", "dvr.h",
        ("    while (i > 0 && x[i - 1] >= q) i--;                  /* whatever the bin's rounding */",
         "    while (i > 0 && x[i - 1] > q) i--;                   /* whatever the bin's rounding */"))
+mutant("model-corners-up", "a node's corner takes the value found at the deepest node with that corner", "dvr.h",
+       ("        dvr__models_share_corners(&m);\n", "\n"))
 mutant("model-error-bound", "a node's error is the largest |model - data| over its vertices (a subtree is passed over only when its bound shows it cannot raise that)", "dvr.h",
        ("        blo[i] = R[0] + dmin - margin;\n        bhi[i] = R[1] + dmax + margin;",
         "        blo[i] = R[0] - margin;\n        bhi[i] = R[1] + margin;"))
