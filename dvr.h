@@ -5316,7 +5316,14 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__models_pass(w, -1);                         /* the corners, cell by cell */
         dvr__models_merge(w);
         dvr__models_share_corners(&m);
+        dvr__free(al, my_best);                          /* the workers' corners: done with */
+        dvr__free(al, my_item);
+        dvr__free(al, my_corner);
+        my_best = NULL, my_item = NULL, my_corner = NULL;
         ok = dvr__models_buckets(w);
+        dvr__free(al, at);
+        dvr__free(al, w[0].vend);
+        at = NULL, w[0].vend = NULL;
     }
     if (ok) {
         if (dvr__model_need(&m)) dvr__model_sums(&w[0], sub);   /* the least squares */

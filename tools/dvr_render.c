@@ -46,6 +46,9 @@
 #include <time.h>
 #include <unistd.h>
 #include <sys/resource.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #define CLI_EXIT_ERROR 1
 #define CLI_EXIT_USAGE 2
@@ -1909,6 +1912,9 @@ static int cli_run(const cli_options *o, cli_state *s)
 #ifndef DVR_CLI_NO_MAIN   /* defined: the program without main, for tests/fuzz/fuzz_cli.c */
 int main(int argc, char **argv)
 {
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
     cli_options opts;
     cli_state state;
     int stop, rc;
