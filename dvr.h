@@ -317,7 +317,7 @@ typedef struct dvr_scene_desc {
     size_t grid_count;           /* 1 .. DVR_MAX_GRIDS */
     dvr_allocator allocator;     /* zero: malloc/free */
     int kdtree_leaf_size;        /* k-d tree: a node with fewer polygons is a leaf; 0: 128; < 0: no tree
-                                    (saves 8 bytes a polygon; nothing is culled, no preview). The
+                                    (saves 4 bytes a face; nothing is culled, no preview). The
                                     tree's polygons are cell faces: a structured grid's face counts
                                     once (its two triangles go together), other faces are triangles */
     int no_models;               /* 1: no nodal models, so no previews (saves their build time) */
@@ -772,6 +772,7 @@ typedef struct dvr__grid {
     double *point_scalar;        /* scalar_on_cells: the per-point means */
     dvr_scene_info part;         /* this grid's share of the scene's info (dvr__scene_sum) */
     size_t nonfinite_points;     /* vertices with a non-finite coordinate */
+    uint32_t entry_offset;       /* its faces' first entry number in the k-d tree (dvr__entry_grid) */
 } dvr__grid;
 
 static int dvr__is_structured(const dvr_grid *g)
@@ -793,11 +794,11 @@ struct dvr_scene {
     size_t vertex_count;         /* all grids */
     dvr_scene_info info;
     /* k-d tree (>>impl-kdtree) */
-    uint64_t *tid;               /* interior polygons, in prefix order of the tree */
+    uint32_t *tid;               /* interior polygons (entry numbers, dvr__entry_grid), in prefix order of the tree */
     size_t tid_count;
     dvr__node *nodes;
     size_t node_count;
-    uint64_t *always;            /* boundary polygons and surface triangles: never culled by the tree */
+    uint32_t *always;            /* boundary polygons and surface triangles: never culled by the tree */
     size_t always_count;
     float *model;                /* the nodal models, DVR__MODEL_FLOATS a node; NULL: none */
     double max_cell;             /* the longest cell diagonal of any grid (with the tree) */
@@ -1789,9 +1790,10 @@ static dvr_result dvr__grid_prepare(dvr_scene *scene, dvr__grid *G, dvr_error *e
    triangles join that list: a preview (>>impl-preview) draws a region by its model but must still
    draw the surfaces in it.
    The tree's polygons are the cells' faces as the paper has them: a structured grid's face is one
-   entry (a quad: the ID of its first triangle stands for both, dvr__entry_decode), drawn as its two
-   triangles; unstructured faces and surfaces are triangles. So Tid holds half the IDs it would for
-   triangles, and both triangles of a face are culled, and filed, together. */
+   entry (a quad, drawn as its two triangles); unstructured faces and surfaces are triangles. An
+   entry is a 32-bit number (dvr__entry_grid), not a 64-bit polygon ID. So Tid holds a quarter of
+   the bytes it would for the triangles' IDs, and both triangles of a face are culled, and filed,
+   together. */
 
 #define DVR__KD_DEFAULT_LEAF 128
 #define DVR__KD_CUTOFF 512        /* subtrees smaller than this are not examined */
@@ -1837,21 +1839,28 @@ static void dvr__polygon_box(const dvr_scene *scene, uint64_t id, float box[6])
     dvr__points_box(&scene->grids[p.grid].g, p.v, 3, box);
 }
 
-/* An entry of the tree (Tid or the boundary list): a cell face, a structured grid's quad (the ID of
-   its first triangle stands for both) or a triangle. Its grid and vertices; returns their count. */
-static int dvr__entry_decode(const dvr_scene *scene, uint64_t id, int *grid, size_t v[4])
+/* An entry of the tree (Tid or the boundary list) is a cell face: a structured grid's quad (drawn
+   as its two triangles) or a triangle, numbered in 32 bits: grid g's faces from its entry_offset
+   on, a structured grid's face (base, axis a) as base * 3 + a, another grid's triangle t as t. The
+   grid of entry e, and its number within it. */
+static int dvr__entry_grid(const dvr_scene *scene, uint32_t e, size_t *local)
 {
-    const dvr__grid *G = &scene->grids[*grid = (int)(id >> DVR__GRID_SHIFT)];
-    uint64_t local = id & DVR__LOCAL_MASK;
-    if (!dvr__is_structured(&G->g)) {
-        for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, (size_t)local, k);
-        return 3;
+    size_t lo = 0, hi = scene->grid_count;                   /* the last grid whose first entry <= e */
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (scene->grids[mid].entry_offset <= e) lo = mid;
+        else hi = mid;
     }
-    dvr__face_triangle(&G->g, (size_t)((local >> 1) / 3), (int)((local >> 1) % 3), 0, v);   /* v00, v10, v11 */
-    v[3] = v[0] + v[2] - v[1];                                                               /* v01 */
-    return 4;
+    *local = e - scene->grids[lo].entry_offset;
+    return (int)lo;
 }
 
+/* The 4 vertices of a structured grid's face (base, axis a): v00, v10, v11, v01. */
+static void dvr__face_quad(const dvr_grid *g, size_t base, int a, size_t v[4])
+{
+    dvr__face_triangle(g, base, a, 0, v);
+    v[3] = v[0] + v[2] - v[1];
+}
 
 /* Building the tree. A polygon's node follows from its box alone (the descent: left while below the
    split, right while above, to the split that cuts it or to depth DVR__KD_MAX_DEPTH); the node's
@@ -1896,7 +1905,7 @@ typedef struct dvr__kd_build {
     double *split[3];            /* per axis DVR__KD_SPLITS + 1 values: -inf, the splits in order, +inf */
     double lo[3], scale[3];      /* a value x lies near split (x - lo) * scale */
     int tables;                  /* 0: keys by descending */
-    uint64_t *key;               /* per polygon of scene->tid */
+    uint64_t *key;               /* per entry of scene->tid */
     uint16_t *vplace;            /* 6 per vertex of the scene (dvr__kd_place_task); NULL: none */
     size_t *at;                  /* per worker: interior and boundary counts, then where it fills */
     int workers, fill;
@@ -2043,7 +2052,7 @@ static uint64_t dvr__kd_key_of(const dvr__kd_build *b, const dvr__grid *G, const
     return dvr__kd_key_placed(place);
 }
 
-static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dvr__grid *G, const size_t *v, int n)
+static void dvr__kd_collect(dvr__kd_work *w, uint32_t id, int boundary, const dvr__grid *G, const size_t *v, int n)
 {
     dvr__kd_build *b = w->b;
     if (boundary) {
@@ -2060,18 +2069,18 @@ static void dvr__kd_collect(dvr__kd_work *w, uint64_t id, int boundary, const dv
 
 static void dvr__kd_face(void *user, const dvr__grid *G, int gi, int axis, size_t base, int sides)
 {
-    dvr__kd_work *w = (dvr__kd_work *)user;
-    uint64_t id = dvr__polygon_id(gi, base, axis, 0);
     size_t v[4];
-    int n = dvr__entry_decode(w->b->scene, id, &gi, v);
-    dvr__kd_collect(w, id, sides != 3, G, v, n);
+    (void)gi;
+    dvr__face_quad(&G->g, base, axis, v);
+    dvr__kd_collect((dvr__kd_work *)user, G->entry_offset + (uint32_t)(base * 3 + (size_t)axis), sides != 3, G, v, 4);
 }
 
 static void dvr__kd_tri(void *user, const dvr__grid *G, int gi, size_t t, int boundary)
 {
     size_t v[3];
     for (int k = 0; k < 3; k++) v[k] = dvr__tri_vertex(G, t, k);
-    dvr__kd_collect((dvr__kd_work *)user, ((uint64_t)gi << DVR__GRID_SHIFT) | t, boundary, G, v, 3);
+    (void)gi;
+    dvr__kd_collect((dvr__kd_work *)user, G->entry_offset + (uint32_t)t, boundary, G, v, 3);
 }
 
 /* Worker t's units of the scene's polygons: counted (pass 1), then filled with their keys. */
@@ -2090,7 +2099,7 @@ static void dvr__kd_share(void *ctx, int t)
 
 /* One pass of an in-place most-significant-byte-first radix sort (American flag sort) of key[0, n),
    id with it, on the byte at `shift`; count[256] and start[257] are filled. */
-static void dvr__kd_sort_byte(uint64_t *key, uint64_t *id, size_t n, int shift, size_t *count, size_t *start)
+static void dvr__kd_sort_byte(uint64_t *key, uint32_t *id, size_t n, int shift, size_t *count, size_t *start)
 {
     size_t next[256];
     for (int d = 0; d < 256; d++) count[d] = 0;
@@ -2100,9 +2109,11 @@ static void dvr__kd_sort_byte(uint64_t *key, uint64_t *id, size_t n, int shift, 
     for (int d = 0; d < 256; d++) next[d] = start[d];
     for (int d = 0; d < 256; d++)
         while (next[d] < start[d + 1]) {
-            uint64_t k = key[next[d]], v = id[next[d]];
+            uint64_t k = key[next[d]];
+            uint32_t v = id[next[d]];
             for (int e = (int)((k >> shift) & 255); e != d; e = (int)((k >> shift) & 255)) {
-                uint64_t k2 = key[next[e]], v2 = id[next[e]];
+                uint64_t k2 = key[next[e]];
+                uint32_t v2 = id[next[e]];
                 key[next[e]] = k;
                 id[next[e]] = v;
                 next[e]++;
@@ -2116,12 +2127,13 @@ static void dvr__kd_sort_byte(uint64_t *key, uint64_t *id, size_t n, int shift, 
 }
 
 /* Sorts key[0, n) (id with it) on the bytes at `shift` and below; small ranges by insertion. */
-static void dvr__kd_sort(uint64_t *key, uint64_t *id, size_t n, int shift)
+static void dvr__kd_sort(uint64_t *key, uint32_t *id, size_t n, int shift)
 {
     if (n < 32) {
         for (size_t i = 1; i < n; i++)
             for (size_t j = i; j > 0 && key[j] < key[j - 1]; j--) {
-                uint64_t k = key[j], v = id[j];
+                uint64_t k = key[j];
+                uint32_t v = id[j];
                 key[j] = key[j - 1];
                 id[j] = id[j - 1];
                 key[j - 1] = k;
@@ -2138,7 +2150,7 @@ static void dvr__kd_sort(uint64_t *key, uint64_t *id, size_t n, int shift)
 #define DVR__KD_TOP_SHIFT 41     /* keys are < 2^49: their top byte */
 
 /* After the top byte, worker t sorts the buckets whose middle lies in the t-th share of Tid. */
-typedef struct dvr__kd_sorting { uint64_t *key, *id; size_t n, count[256], start[257]; int workers; } dvr__kd_sorting;
+typedef struct dvr__kd_sorting { uint64_t *key; uint32_t *id; size_t n, count[256], start[257]; int workers; } dvr__kd_sorting;
 
 static void dvr__kd_sort_share(void *ctx, int t)
 {
@@ -2150,7 +2162,7 @@ static void dvr__kd_sort_share(void *ctx, int t)
     }
 }
 
-static void dvr__kd_sort_all(uint64_t *key, uint64_t *id, size_t n, int workers)
+static void dvr__kd_sort_all(uint64_t *key, uint32_t *id, size_t n, int workers)
 {
     dvr__kd_sorting s = { .key = key, .id = id, .n = n, .workers = workers };
     if (n < 32 || workers < 2) {
@@ -2218,6 +2230,18 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     dvr__kd_build b = { .scene = scene, .workers = W };
     dvr_result r = DVR_OK;
     size_t n[2] = { 0, 0 }, in;                            /* interior, boundary */
+    uint64_t entries = 0;                                  /* the faces' numbering (dvr__entry_grid) */
+    for (size_t gi = 0; gi < scene->grid_count; gi++) {
+        const dvr__grid *G = &scene->grids[gi];
+        scene->grids[gi].entry_offset = (uint32_t)entries;
+        entries += dvr__is_structured(&G->g) ? 3 * (uint64_t)G->vertex_count
+                 : G->g.kind == DVR_GRID_SURFACE ? (uint64_t)G->g.triangle_count : (uint64_t)G->tri_count;
+        if (entries > UINT32_MAX)
+            return dvr__fail(err, DVR_ERROR_LIMIT, "scene: the k-d tree numbers at most %lu faces "
+                             "(a structured grid's 3 per vertex); grids 0 .. %zu have %.0f (the scene "
+                             "renders without the tree: nothing culled, no previews)",
+                             (unsigned long)UINT32_MAX, gi, (double)entries);
+    }
     b.at = (size_t *)dvr__alloc_array(al, 2 * (size_t)W, sizeof(size_t));
     for (int a = 0; a < 3; a++) b.split[a] = (double *)dvr__alloc_array(al, DVR__KD_SPLITS + 1, sizeof(double));
     if (!b.at || !b.split[0] || !b.split[1] || !b.split[2]) goto oom;
@@ -2229,8 +2253,8 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
         n[t & 1] += c;
     }
     in = n[0];
-    scene->tid = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
-    scene->always = (uint64_t *)dvr__alloc_array(al, n[1], sizeof(uint64_t));
+    scene->tid = (uint32_t *)dvr__alloc_array(al, in, sizeof(uint32_t));
+    scene->always = (uint32_t *)dvr__alloc_array(al, n[1], sizeof(uint32_t));
     b.key = (uint64_t *)dvr__alloc_array(al, in, sizeof(uint64_t));
     if (!scene->tid || !scene->always || !b.key) goto oom;
     b.tables = dvr__kd_tables(&b);
@@ -2257,7 +2281,7 @@ static dvr_result dvr__kdtree_build(dvr_scene *scene, int leaf, int threads, dvr
     dvr__kd_node(&sh, 0, in, 0, 0);
     scene->info.kdtree_nodes = scene->node_count;
     scene->info.kdtree_polygons = scene->tid_count;
-    scene->info.kdtree_bytes = (scene->tid_count + scene->always_count) * sizeof(uint64_t)
+    scene->info.kdtree_bytes = (scene->tid_count + scene->always_count) * sizeof(uint32_t)
                              + scene->node_count * sizeof(dvr__node);
     scene->info.bytes += scene->info.kdtree_bytes;
     goto done;
@@ -2846,7 +2870,7 @@ static const float *dvr__screen_vertex(const dvr__frame *f, int grid, size_t v)
    and is never culled. */
 
 /* A range of Tid, or of the boundary list, to be bucketed. */
-typedef struct dvr__range { const uint64_t *ids; size_t count; int boundary; } dvr__range;
+typedef struct dvr__range { const uint32_t *ids; size_t count; int boundary; } dvr__range;
 
 typedef struct dvr__cull {
     const dvr__frame *f;
@@ -2882,7 +2906,7 @@ static int dvr__cull_test(const dvr__cull *c, const double r[6])
 }
 
 /* Appends a range, merged with the last one when adjacent; 0 when the list is full. */
-static int dvr__cull_add(dvr__cull *c, const uint64_t *ids, size_t count)
+static int dvr__cull_add(dvr__cull *c, const uint32_t *ids, size_t count)
 {
     const dvr_scene *scene = c->f->scene;
     int boundary = ids >= scene->always && ids < scene->always + scene->always_count;
@@ -3050,18 +3074,18 @@ static void dvr__ybucket_tri(void *user, const dvr__grid *G, int gi, size_t t, i
 
 /* Files the polygons of a list of IDs, all boundary polygons (and surfaces) or all interior ones:
    only their vertices are decoded. */
-static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint64_t *ids, size_t n, int boundary)
+static void dvr__ybuckets_ids(dvr__work *w, int pass, const uint32_t *ids, size_t n, int boundary)
 {
     const dvr__frame *f = w->f;
     dvr__yb y = { w, pass };
     for (size_t i = 0; i < n; i++) {
-        uint64_t local = ids[i] & DVR__LOCAL_MASK;
-        int gi = (int)(ids[i] >> DVR__GRID_SHIFT);
+        size_t local;
+        int gi = dvr__entry_grid(f->scene, ids[i], &local);
         const dvr__grid *G = &f->scene->grids[gi];
-        if (dvr__is_structured(&G->g))       /* a face: both its triangles (dvr__entry_decode) */
-            dvr__ybucket_face(&y, G, gi, (int)((local >> 1) % 3), (size_t)((local >> 1) / 3), boundary ? 0 : 3);
+        if (dvr__is_structured(&G->g))       /* a face: both its triangles */
+            dvr__ybucket_face(&y, G, gi, (int)(local % 3), local / 3, boundary ? 0 : 3);
         else
-            dvr__ybucket_tri(&y, G, gi, (size_t)local, boundary);
+            dvr__ybucket_tri(&y, G, gi, local, boundary);
     }
 }
 

@@ -168,7 +168,9 @@ mutant("kd-leaf-rule", "a node is a leaf when its subtree holds fewer polygons t
 mutant("kd-key-straddle", "a polygon's key from the split tables is its node's (the descent's)", "dvr.h",
        ("                s = p == i0 ? p : p | (1L << k);", "                s = p | (1L << k);"))
 mutant("kd-face-box", "a face goes to the smallest node that holds both its triangles", "dvr.h",
-       ("    dvr__kd_collect(w, id, sides != 3, G, v, n);", "    dvr__kd_collect(w, id, sides != 3, G, v, 3);"))
+       ("base * 3 + (size_t)axis), sides != 3, G, v, 4);", "base * 3 + (size_t)axis), sides != 3, G, v, 3);"))
+mutant("entry-grid", "a tree entry's number names its grid: the last whose first number is at or below it", "dvr.h",
+       ("        if (scene->grids[mid].entry_offset <= e) lo = mid;", "        if (scene->grids[mid].entry_offset < e) lo = mid;"))
 mutant("kd-key-flat", "a scene of zero extent on an axis gets its keys by the descent", "dvr.h",
        ("    if (!b->tables) return dvr__kd_key_descend(b->scene->info.bounds, box);",
         "    if (!b->tables) return 0;"))

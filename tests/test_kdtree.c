@@ -86,6 +86,34 @@ static dvr_scene *scene_of(const dvr_grid *g, size_t n, int leaf)
 
 /* ---- 1. the layout ---------------------------------------------------- */
 
+/* A tree entry's grid, its number there and its vertices, from the
+   documented numbering: grid g's faces come after those of the grids before
+   it, a structured grid having 3 numbers a vertex (face (base, axis a) is
+   3 base + a), another grid one a triangle. Returns the vertex count (4 for
+   a structured face, 3 for a triangle), 0 for a number past every grid. */
+static int entry_vertices(const dvr_scene *s, uint32_t e, int *grid, size_t *local, size_t pv[4])
+{
+    size_t first = 0, g;
+    for (g = 0; g < s->grid_count; g++) {
+        const dvr__grid *G = &s->grids[g];
+        size_t span = dvr__is_structured(&G->g) ? 3 * G->vertex_count
+                    : G->g.kind == DVR_GRID_SURFACE ? G->g.triangle_count : G->tri_count;
+        if (e < first + span) {
+            int k;
+            *grid = (int)g;
+            *local = e - first;
+            if (dvr__is_structured(&G->g)) {
+                dvr__face_quad(&G->g, *local / 3, (int)(*local % 3), pv);
+                return 4;
+            }
+            for (k = 0; k < 3; k++) pv[k] = dvr__tri_vertex(G, *local, k);
+            return 3;
+        }
+        first += span;
+    }
+    return 0;
+}
+
 typedef struct { const dvr_scene *s; int bad_region, bad_smallest, bad_order, bad_leaf; size_t visited; } walk;
 
 /* Walks node v over Tid[begin_expected .. end), checking that the node's
@@ -104,9 +132,9 @@ static void walk_node(walk *w, size_t v, size_t end, const double r[6], int dept
     for (i = nd->begin; i < own_end; i++) {
         float b[6];
         double e[6];
-        size_t pv[4];
+        size_t pv[4], local;
         int c, a, grid, nv;
-        nv = dvr__entry_decode(w->s, w->s->tid[i], &grid, pv);
+        nv = entry_vertices(w->s, w->s->tid[i], &grid, &local, pv);
         dvr__points_box(&w->s->grids[grid].g, pv, nv, b);
         /* the exact box (the stored one is rounded outwards) inside the region */
         for (c = 0; c < nv; c++) {
@@ -133,9 +161,9 @@ static void walk_node(walk *w, size_t v, size_t end, const double r[6], int dept
     if (right) walk_node(w, right, end, rr, depth + 1, left_end);
 }
 
-static int cmp_u64(const void *a, const void *b)
+static int cmp_u32(const void *a, const void *b)
 {
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
     return x < y ? -1 : x > y;
 }
 
@@ -159,9 +187,9 @@ static void test_keys(const dvr_scene *s, const char *name)
     dvr__kd_place_task(&b, 0);
     for (size_t i = 0; i < s->tid_count; i++, n++) {
         float box[6];
-        size_t pv[4];
+        size_t pv[4], local;
         int grid, nv;
-        nv = dvr__entry_decode(s, s->tid[i], &grid, pv);
+        nv = entry_vertices(s, s->tid[i], &grid, &local, pv);
         dvr__points_box(&s->grids[grid].g, pv, nv, box);
         uint64_t want = dvr__kd_key_descend(s->info.bounds, box);
         if (dvr__kd_key(&b, box) != want) bad++;          /* and from the corners' places, as the build makes it: */
@@ -205,7 +233,7 @@ static void test_layout(const dvr_scene *s, const char *name)
 static void test_layout_min(const dvr_scene *s, const char *name, size_t min_nodes)
 {
     walk w;
-    uint64_t *all, *ids;
+    uint32_t *all, *ids;
     (void)ids;
     size_t n = 0, i, dup = 0, missing = 0;
     dvr_scene_info in;
@@ -222,28 +250,26 @@ static void test_layout_min(const dvr_scene *s, const char *name, size_t min_nod
     CHECK(w.visited == s->tid_count);
     /* every polygon once: Tid + the boundary list = all polygons, a face
        entry being two triangles, each face by its first triangle's ID */
-    all = (uint64_t *)malloc(sizeof(uint64_t) * (s->tid_count + s->always_count));
-    memcpy(all, s->tid, s->tid_count * sizeof(uint64_t));
-    memcpy(all + s->tid_count, s->always, s->always_count * sizeof(uint64_t));
+    all = (uint32_t *)malloc(sizeof(uint32_t) * (s->tid_count + s->always_count));
+    memcpy(all, s->tid, s->tid_count * sizeof(uint32_t));
+    memcpy(all + s->tid_count, s->always, s->always_count * sizeof(uint32_t));
     n = s->tid_count + s->always_count;
-    qsort(all, n, sizeof *all, cmp_u64);
+    qsort(all, n, sizeof *all, cmp_u32);
     for (i = 1; i < n; i++) dup += all[i] == all[i - 1];
     ids = NULL;
-    size_t triangles = 0, odd = 0;
+    size_t triangles = 0, beyond = 0;
     for (i = 0; i < n; i++) {
-        size_t pv[4];
-        int grid = (int)(all[i] >> DVR__GRID_SHIFT);
-        if ((size_t)grid >= s->grid_count) {
-            missing++;
+        size_t pv[4], local;
+        int grid, nv = entry_vertices(s, all[i], &grid, &local, pv);
+        if (!nv) {                                          /* past every grid's numbers */
+            beyond++;
             continue;
         }
-        int nv = dvr__entry_decode(s, all[i], &grid, pv);
         triangles += nv == 4 ? 2 : 1;
-        if (nv == 4 && (all[i] & 1)) odd++;               /* a face stands as its first triangle */
     }
-    CHECK_MSG(dup == 0 && triangles == in.polygon_count && odd == 0,
-              "%s: %zu duplicates, %zu triangles in the tree and list (%zu entries, %zu faces by a second "
-              "triangle), %llu polygons", name, dup, triangles, n, odd, (unsigned long long)in.polygon_count);
+    CHECK_MSG(dup == 0 && triangles == in.polygon_count && beyond == 0,
+              "%s: %zu duplicates, %zu triangles in the tree and list (%zu entries, %zu beyond their grid's "
+              "faces), %llu polygons", name, dup, triangles, n, beyond, (unsigned long long)in.polygon_count);
     /* and every entry decodes to a polygon of a grid of the scene */
     CHECK(missing == 0);
     free(all);
@@ -651,9 +677,9 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
             const mesh *m;
             double lo[3] = { HUGE_VAL, HUGE_VAL, HUGE_VAL }, hi[3] = { -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
             double slo[2] = { HUGE_VAL, HUGE_VAL }, shi[2] = { -HUGE_VAL, -HUGE_VAL };
-            size_t pv[4];
+            size_t pv[4], local;
             int c, meets = 1, behind = 0, centre, grid;
-            int nv = dvr__entry_decode(s, s->tid[i], &grid, pv);   /* which vertices: the ID's meaning */
+            int nv = entry_vertices(s, s->tid[i], &grid, &local, pv);   /* which vertices: the number's meaning */
             m = meshes[grid];
             for (c = 0; c < nv; c++) {
                 double q[3], sc[2];
