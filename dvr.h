@@ -4467,8 +4467,9 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
    points. Kept with it: the data vertices' range in the region, for the optical measure
    (>>impl-preview).
 
-   Cost: one descent per cell whose box holds, on every axis, an end of some node's region (the
-   others can hold no corner), and one per data vertex (the vertices listed by the node where it
+   Cost: per cell whose box holds, on every axis, an end of some node's region (the others can hold
+   no corner), a look-up of the points those ends make among the nodes' corners (a large cell
+   descends the tree instead), and one descent per data vertex (the vertices listed by the node where it
    ended, a subtree's in one run, with a float copy of each beside it to read in order); the
    least-squares sums bottom up; the errors bottom up by branch and bound (dvr__model_search), which
    passes over a subtree whose residuals, bounded from its own, cannot raise the error found. */
@@ -4519,16 +4520,21 @@ typedef struct dvr__mbuild {
     double margin;               /* what rounding can add to a residual's bound (dvr__model_search) */
     double *ends[3];             /* per axis: the ends of the nodes' regions, sorted, each once */
     uint32_t *end_bin[3];        /* per axis: where a search among them starts (dvr__model_ends) */
+    double *point;               /* 3 per corner point: the nodes' corners, each once (dvr__model_points) */
+    size_t point_count;
+    uint32_t *slot_point;        /* 8 per node: its corners' points */
+    uint32_t *point_hash;        /* open addressing over the points; UINT32_MAX: empty */
+    size_t hash_mask;
     size_t end_count[3];
     int pass;                    /* what the workers do (dvr__models_share) */
     int worker, workers;
     /* per worker: */
     size_t item0, item1;         /* its cells or vertices (dvr__model_items) */
     size_t *at;                  /* per node: its entries counted, then where it fills them */
-    double *my_best;             /* 8 per node: as best, for its cells */
-    size_t *my_item;             /* 8 per node: the cell (its item) that gave it */
+    double *my_best;             /* per corner point: the size of the cell it was found in, for its cells */
+    size_t *my_item;             /* per corner point: the cell (its item) that gave it */
     size_t item;                 /* the cell being located, as an item */
-    float *my_corner;            /* 8 per node: the corner values found there */
+    float *my_corner;            /* per corner point: the value found there */
     dvr__mcell *cell;            /* the cell being located */
 } dvr__mbuild;
 
@@ -4765,6 +4771,62 @@ static void dvr__model_sums(dvr__mbuild *m, double *sub)
     }
 }
 
+/* The corner points. A corner's value is its point's alone: every cell whose box holds the point is
+   tried at it, whichever nodes share it. So the cells are tried at each point once, and a node's
+   corners take their points' values (dvr__models_merge). */
+static size_t dvr__model_point_slot(const dvr__mbuild *m, const double q[3])
+{
+    uint64_t h = UINT64_C(0x9e3779b97f4a7c15);
+    for (int a = 0; a < 3; a++) {
+        double x = q[a] + 0.0;                               /* -0 as 0: points are equal by value */
+        uint64_t b;
+        memcpy(&b, &x, sizeof b);
+        h = (h ^ b) * UINT64_C(0xff51afd7ed558ccd);
+        h ^= h >> 32;
+    }
+    return (size_t)h & m->hash_mask;
+}
+
+/* The point at q, or UINT32_MAX when no node has a corner there. */
+static uint32_t dvr__model_point_find(const dvr__mbuild *m, const double q[3])
+{
+    for (size_t i = dvr__model_point_slot(m, q);; i = (i + 1) & m->hash_mask) {
+        uint32_t id = m->point_hash[i];
+        if (id == UINT32_MAX) return id;
+        const double *p = m->point + 3 * (size_t)id;
+        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) return id;
+    }
+}
+
+/* Every node's corners as points, each once. 0 when out of memory. */
+static int dvr__model_points(dvr__mbuild *m)
+{
+    const dvr_allocator *al = &m->scene->allocator;
+    size_t n = m->scene->node_count, cap = 16;
+    while (cap < 16 * n) cap <<= 1;                          /* at most half full */
+    m->point_hash = (uint32_t *)dvr__alloc_array(al, cap, sizeof(uint32_t));
+    m->point = (double *)dvr__alloc_array(al, n, 24 * sizeof(double));
+    m->slot_point = (uint32_t *)dvr__alloc_array(al, n, 8 * sizeof(uint32_t));
+    if (!m->point_hash || !m->point || !m->slot_point) return 0;
+    m->hash_mask = cap - 1;
+    for (size_t i = 0; i < cap; i++) m->point_hash[i] = UINT32_MAX;
+    m->point_count = 0;
+    for (size_t v = 0; v < n; v++)
+        for (int k = 0; k < 8; k++) {
+            double q[3];
+            dvr__box_corner(m->reg + 6 * v, k, q);
+            uint32_t id = dvr__model_point_find(m, q);
+            if (id == UINT32_MAX) {                          /* a new point: into the first free place */
+                size_t i = dvr__model_point_slot(m, q);
+                while (m->point_hash[i] != UINT32_MAX) i = (i + 1) & m->hash_mask;
+                id = m->point_hash[i] = (uint32_t)m->point_count++;
+                memcpy(m->point + 3 * (size_t)id, q, sizeof q);
+            }
+            m->slot_point[8 * v + (size_t)k] = id;
+        }
+    return 1;
+}
+
 static int dvr__double_order(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -4777,6 +4839,7 @@ static int dvr__double_order(const void *a, const void *b)
    split). m->end_bin[a][b]: the first end at or above the start of bin b of DVR__MODEL_END_BINS
    over the bounds, where a search starts. 0 when out of memory. */
 #define DVR__MODEL_END_BINS 4096
+#define DVR__MODEL_CANDIDATES 64   /* a cell whose box holds more ends' points than this goes down the tree */
 static int dvr__model_ends(dvr__mbuild *m)
 {
     const dvr_scene *scene = m->scene;
@@ -4856,10 +4919,21 @@ static int dvr__mcell_value(dvr__mcell *c, const double q[3], float *out)
     return 0;
 }
 
+/* The cell being located (m->cell) tried at corner point id, unless it was found in a smaller cell:
+   the cell's tetrahedra against the point. */
+static void dvr__model_try(dvr__mbuild *m, uint32_t id)
+{
+    dvr__mcell *c = m->cell;
+    double *best = m->my_best + id;
+    if (c->size < *best && dvr__mcell_value(c, m->point + 3 * (size_t)id, m->my_corner + id)) {
+        *best = c->size;
+        m->my_item[id] = m->item;
+    }
+}
+
 /* The descent of the cell being located (m->cell) through node v, whose closed region meets the
    cell's box, and, left first, each child whose region does (the parent's did: the child's need
-   only be compared on the split axis): at each node, its corners inside the box and not yet found
-   in a smaller cell are tried against the cell's tetrahedra. */
+   only be compared on the split axis): at each node, its corners inside the box are tried. */
 static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth)
 {
     dvr__mcell *c = m->cell;
@@ -4871,15 +4945,8 @@ static void dvr__model_descend(dvr__mbuild *m, size_t v, int depth)
         in[a][1] = lo[a] <= r[a + 3] && r[a + 3] <= hi[a];
         if (!in[a][0] && !in[a][1]) break;                  /* no corner in the box */
     }
-    for (int k = 0; a == 3 && k < 8; k++) {
-        double *best = m->my_best + 8 * v + (size_t)k, q[3];
-        if (!in[0][k & 1] || !in[1][(k >> 1) & 1] || !in[2][(k >> 2) & 1] || !(c->size < *best)) continue;
-        dvr__box_corner(r, k, q);
-        if (dvr__mcell_value(c, q, m->my_corner + 8 * v + k)) {
-            *best = c->size;
-            m->my_item[8 * v + (size_t)k] = m->item;
-        }
-    }
+    for (int k = 0; a == 3 && k < 8; k++)
+        if (in[0][k & 1] && in[1][(k >> 1) & 1] && in[2][(k >> 2) & 1]) dvr__model_try(m, m->slot_point[8 * v + (size_t)k]);
     int axis = depth % 3;
     double mid = 0.5 * (r[axis] + r[axis + 3]);
     if (nd->has_left && lo[axis] <= mid) dvr__model_descend(m, v + 1, depth + 1);
@@ -4905,13 +4972,30 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
             if (!k || c->p[k][a] > c->box[a + 3]) c->box[a + 3] = c->p[k][a];
         }
     }
+    size_t e0[3], e1[3], candidates = 1;
     for (int a = 0; a < 3; a++) {                       /* a corner in the box needs an end on each axis */
-        size_t b = dvr__model_end_at(m, a, c->box[a]);
-        if (b == m->end_count[a] || m->ends[a][b] > c->box[a + 3]) return;
+        e0[a] = e1[a] = dvr__model_end_at(m, a, c->box[a]);
+        while (e1[a] < m->end_count[a] && m->ends[a][e1[a]] <= c->box[a + 3] && e1[a] - e0[a] <= DVR__MODEL_CANDIDATES)
+            e1[a]++;
+        if (e1[a] == e0[a]) return;
+        candidates *= e1[a] - e0[a];
     }
     c->size = dvr__diag2(c->box, c->box + 3);
     if (!dvr__region_meets(m->reg, c->box, c->box + 3)) return;
-    size_t v = 0;                /* from the deepest node whose region holds the box (dvr__models_share_corners) */
+    c->edges = 0;
+    m->cell = c;
+    if (candidates <= DVR__MODEL_CANDIDATES) {          /* the points their ends make, where they are corners */
+        for (size_t i = e0[0]; i < e1[0]; i++)
+            for (size_t j = e0[1]; j < e1[1]; j++)
+                for (size_t k = e0[2]; k < e1[2]; k++) {
+                    double q[3] = { m->ends[0][i], m->ends[1][j], m->ends[2][k] };
+                    uint32_t id = dvr__model_point_find(m, q);
+                    if (id != UINT32_MAX) dvr__model_try(m, id);
+                }
+        m->cell = NULL;
+        return;
+    }
+    size_t v = 0;                /* a large cell: down the tree from the deepest node that holds its box */
     int depth = 0;
     for (;;) {
         const dvr__node *nd = &m->scene->nodes[v];
@@ -4924,31 +5008,8 @@ static void dvr__model_cell(dvr__mbuild *m, dvr__mcell *c, int np)
         else break;
         depth++;
     }
-    m->cell = c;
-    c->edges = 0;
     dvr__model_descend(m, v, depth);
     m->cell = NULL;
-}
-
-/* The corners located from the deepest node whose region holds a cell's box: a corner of an
-   ancestor that lies in the box is a corner of that node too (an extreme point of a region that
-   lies in a smaller one is one of the smaller's), and a corner point's value is the point's alone.
-   Every cell whose box holds a point reaches the deepest node that has the point as a corner, so
-   that node's find is the point's: each node's corner k takes its child's corner k where the child
-   on that corner's side of the split exists (bottom up). */
-static void dvr__models_share_corners(dvr__mbuild *m)
-{
-    dvr_scene *scene = m->scene;
-    for (size_t v = scene->node_count; v-- > 0;) {
-        const dvr__node *nd = &scene->nodes[v];
-        int a = m->depth[v] % 3;
-        for (int k = 0; k < 8; k++) {
-            size_t c = (k >> a) & 1 ? nd->right : nd->has_left ? v + 1 : 0;
-            if (!c) continue;
-            m->best[8 * v + (size_t)k] = m->best[8 * c + (size_t)k];
-            dvr__model_of(scene, v)[k] = dvr__model_of(scene, c)[k];
-        }
-    }
 }
 
 /* The cuts into tetrahedra, by point index in VTK order, but a hexahedron's in lattice order
@@ -5211,7 +5272,7 @@ static void dvr__models_share(void *ctx, int t)
     const dvr_scene *scene = m->scene;
     size_t n = scene->node_count;
     if (m->pass < 0) {
-        for (size_t i = 0; i < 8 * n; i++) m->my_best[i] = HUGE_VAL;
+        for (size_t i = 0; i < m->point_count; i++) m->my_best[i] = HUGE_VAL;
         for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 1), gi++)
             dvr__model_locate_grid(m, &scene->grids[gi], it);
     } else if (m->pass >= 2) {
@@ -5249,14 +5310,19 @@ static void dvr__models_pass(dvr__mbuild *w, int pass)
 static void dvr__models_merge(dvr__mbuild *w)
 {
     const dvr_scene *scene = w[0].scene;
-    for (size_t c = 0; c < 8 * scene->node_count; c++) {
+    for (size_t c = 0; c < w[0].point_count; c++) {       /* per point, into worker 0's */
         int best = 0;
         for (int t = 1; t < w[0].workers; t++)
             if (w[t].my_best[c] < w[best].my_best[c]
                 || (w[t].my_best[c] == w[best].my_best[c] && w[t].my_item[c] < w[best].my_item[c]))
                 best = t;
-        w[0].best[c] = w[best].my_best[c];
-        if (w[best].my_best[c] < HUGE_VAL) dvr__model_of(scene, c / 8)[c % 8] = w[best].my_corner[c];
+        w[0].my_best[c] = w[best].my_best[c];
+        w[0].my_corner[c] = w[best].my_corner[c];
+    }
+    for (size_t c = 0; c < 8 * scene->node_count; c++) {  /* each node's corners: their points' */
+        uint32_t id = w[0].slot_point[c];
+        w[0].best[c] = w[0].my_best[id];
+        if (w[0].my_best[id] < HUGE_VAL) dvr__model_of(scene, c / 8)[c % 8] = w[0].my_corner[id];
     }
 }
 
@@ -5302,9 +5368,9 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     size_t W = (size_t)workers;
     dvr__mbuild *w = (dvr__mbuild *)dvr__alloc_array(al, W, sizeof(dvr__mbuild));
     if (w) memset(w, 0, W * sizeof *w);               /* freed below even when nothing was built */
-    double *my_best = (double *)dvr__alloc_array(al, W * n, 8 * sizeof(double));
-    size_t *my_item = (size_t *)dvr__alloc_array(al, W * n, 8 * sizeof(size_t));
-    float *my_corner = (float *)dvr__alloc_array(al, W * n, 8 * sizeof(float));
+    double *my_best = NULL;                           /* per worker and corner point, once the points are known */
+    size_t *my_item = NULL;
+    float *my_corner = NULL;
     size_t *at = (size_t *)dvr__alloc_array(al, W * n, sizeof(size_t));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
@@ -5324,22 +5390,27 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     for (size_t gi = 0; m.exact && gi < scene->grid_count; gi++)
         m.exact[gi] = scene->grids[gi].g.type == DVR_TYPE_FLOAT32 && !scene->grids[gi].point_scalar;
     int ok = scene->model && m.reg && m.parent && m.lsq && sub && m.fit && m.fit_node && m.best && m.need && m.depth
-             && m.end && m.start && m.exact && m.range && m.at_extreme && w && my_best && my_item && my_corner && at;
+             && m.end && m.start && m.exact && m.range && m.at_extreme && w && at;
     if (ok) dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
-    ok = ok && dvr__model_ends(&m);
+    ok = ok && dvr__model_ends(&m) && dvr__model_points(&m);
+    if (ok) {
+        my_best = (double *)dvr__alloc_array(al, W, m.point_count * sizeof(double));
+        my_item = (size_t *)dvr__alloc_array(al, W, m.point_count * sizeof(size_t));
+        my_corner = (float *)dvr__alloc_array(al, W, m.point_count * sizeof(float));
+        ok = my_best && my_item && my_corner;
+    }
     if (ok) {
         for (int t = 0; t < workers; t++) {
             w[t] = m;
             w[t].worker = t;
             w[t].workers = workers;
-            w[t].my_best = my_best + 8 * n * (size_t)t;
-            w[t].my_item = my_item + 8 * n * (size_t)t;
-            w[t].my_corner = my_corner + 8 * n * (size_t)t;
+            w[t].my_best = my_best + m.point_count * (size_t)t;
+            w[t].my_item = my_item + m.point_count * (size_t)t;
+            w[t].my_corner = my_corner + m.point_count * (size_t)t;
             w[t].at = at + n * (size_t)t;
         }
         dvr__models_pass(w, -1);                         /* the corners, cell by cell */
         dvr__models_merge(w);
-        dvr__models_share_corners(&m);
         dvr__free(al, my_best);                          /* the workers' corners: done with */
         dvr__free(al, my_item);
         dvr__free(al, my_corner);
@@ -5373,7 +5444,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__free(al, scene->model);
         scene->model = NULL;
     }
-    void *tmp[] = { m.ends[0], m.ends[1], m.ends[2], m.end_bin[0], m.end_bin[1], m.end_bin[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+    void *tmp[] = { m.point, m.slot_point, m.point_hash, m.ends[0], m.ends[1], m.ends[2], m.end_bin[0], m.end_bin[1], m.end_bin[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
                     w ? w[0].entry : NULL, w ? w[0].cache : NULL, w ? w[0].vend : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;

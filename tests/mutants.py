@@ -152,13 +152,16 @@ mutant("model-node-shares", "the models do not depend on the number of workers t
        ("            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == (size_t)t)",
         "            if ((m->start[v] + m->start[m->end[v]]) / 2 * (size_t)m->workers / total == 0)"))
 mutant("model-corner-ends", "a cell is passed over in locating corners only when no node's corner can lie in its box", "dvr.h",
-       ("        if (b == m->end_count[a] || m->ends[a][b] > c->box[a + 3]) return;",
-        "        if (b == m->end_count[a] || m->ends[a][b] >= c->box[a + 3]) return;"))
+       ("m->ends[a][e1[a]] <= c->box[a + 3] && e1[a] - e0[a]", "m->ends[a][e1[a]] < c->box[a + 3] && e1[a] - e0[a]"))
 mutant("model-end-search", "the search among the region ends finds the first at or above a value, whatever the bin", "dvr.h",
        ("    while (i > 0 && x[i - 1] >= q) i--;                  /* whatever the bin's rounding */",
         "    while (i > 0 && x[i - 1] > q) i--;                   /* whatever the bin's rounding */"))
-mutant("model-corners-up", "a node's corner takes the value found at the deepest node with that corner", "dvr.h",
-       ("        dvr__models_share_corners(&m);\n", "\n"))
+mutant("model-candidates", "a cell is tried at every corner point its box holds", "dvr.h",
+       ("        for (size_t i = e0[0]; i < e1[0]; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)",
+        "        for (size_t i = e0[0]; i < e0[0] + 1; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)"))
+mutant("model-point-equal", "a corner point is found by all three of its coordinates", "dvr.h",
+       ("        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) return id;",
+        "        if (p[0] == q[0] && p[1] == q[1]) return id;"))
 mutant("model-error-bound", "a node's error is the largest |model - data| over its vertices (a subtree is passed over only when its bound shows it cannot raise that)", "dvr.h",
        ("        blo[i] = R[0] + dmin - margin;\n        bhi[i] = R[1] + dmax + margin;",
         "        blo[i] = R[0] - margin;\n        bhi[i] = R[1] + margin;"))
