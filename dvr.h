@@ -2327,9 +2327,35 @@ static double dvr__polyhedral_max_cell(const dvr_scene *scene, const dvr_grid *g
     return sqrt(best);
 }
 
+/* A structured grid's longest drawn cell diagonal, squared, over a worker's share of its cells. */
+typedef struct dvr__max_cell_work { const dvr__grid *G; int workers; double best[DVR_MAX_THREADS]; } dvr__max_cell_work;
+static void dvr__max_cell_task(void *ctx, int t)
+{
+    dvr__max_cell_work *w = (dvr__max_cell_work *)ctx;
+    const dvr__grid *G = w->G;
+    const dvr_grid *g = &G->g;
+    size_t stride[3], n = G->cell_count, c0 = n * (size_t)t / (size_t)w->workers, c1 = n * (size_t)(t + 1) / (size_t)w->workers;
+    size_t ci = (size_t)g->ni - 1, cj = (size_t)g->nj - 1;
+    double best = 0;
+    dvr__strides(g, stride);
+    for (size_t c = c0; c < c1; c++) {
+        size_t i = c % ci, j = c / ci % cj, k = c / (ci * cj), b = i + stride[1] * j + stride[2] * k;
+        double r[6] = { HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
+        if (dvr__cell_is_bad(G, c)) continue;
+        for (int corner = 0; corner < 8; corner++) {       /* a drawn cell's are finite */
+            double q[3];
+            dvr__grid_point(g, b + (corner & 1) + ((corner & 2) ? stride[1] : 0) + ((corner & 4) ? stride[2] : 0), q);
+            dvr__widen(r, 3, q);
+        }
+        double d = dvr__diag2(r, r + 3);
+        if (d > best) best = d;
+    }
+    w->best[t] = best;
+}
+
 /* The longest cell diagonal of a grid (an upper bound for unstructured cells: twice the longest
-   face, each face at most twice its longest triangle). */
-static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
+   face, each face at most twice its longest triangle), a structured grid's on `threads` workers. */
+static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G, int threads)
 {
     const dvr_grid *g = &G->g;
     double best = 0;
@@ -2343,23 +2369,11 @@ static double dvr__grid_max_cell(const dvr_scene *scene, const dvr__grid *G)
         }
         return 4 * sqrt(best);
     }
-    if (!dvr__is_structured(g)) return 0;        /* surfaces have no cells */
-    size_t stride[3], c = 0;
-    dvr__strides(g, stride);
-    for (long k = 0; k + 1 < g->nk; k++)
-        for (long j = 0; j + 1 < g->nj; j++)
-            for (long i = 0; i + 1 < g->ni; i++, c++) {
-                size_t b = (size_t)i + stride[1] * (size_t)j + stride[2] * (size_t)k;
-                double r[6] = { HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL };
-                if (dvr__cell_is_bad(G, c)) continue;
-                for (int corner = 0; corner < 8; corner++) {       /* a drawn cell's are finite */
-                    double q[3];
-                    dvr__grid_point(g, b + (corner & 1) + ((corner & 2) ? stride[1] : 0) + ((corner & 4) ? stride[2] : 0), q);
-                    dvr__widen(r, 3, q);
-                }
-                double d = dvr__diag2(r, r + 3);
-                if (d > best) best = d;
-            }
+    if (!dvr__is_structured(g) || !G->cell_count) return 0;     /* surfaces have no cells */
+    dvr__max_cell_work w = { G, threads < 1 ? 1 : threads > DVR_MAX_THREADS ? DVR_MAX_THREADS : threads, { 0 } };
+    dvr__parallel(w.workers, dvr__max_cell_task, &w);
+    for (int t = 0; t < w.workers; t++)
+        if (w.best[t] > best) best = w.best[t];
     return sqrt(best);
 }
 
@@ -6045,7 +6059,7 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, int threads
             return r;
         }
         for (size_t i = 0; i < scene->grid_count; i++) {      /* for culling with a restrict box */
-            double m = dvr__grid_max_cell(scene, &scene->grids[i]);
+            double m = dvr__grid_max_cell(scene, &scene->grids[i], threads);
             if (m > scene->max_cell) scene->max_cell = m;
         }
         scene->tree_built = 1;
