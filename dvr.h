@@ -4515,6 +4515,7 @@ typedef struct dvr__mcell {
 typedef struct dvr__mbuild {
     dvr_scene *scene;
     double *reg;                 /* 6 per node: its region */
+    double *mid;                 /* per node: its split, 0.5 (lo + hi) on axis depth % 3 */
     uint32_t *parent;
     double *lsq;                 /* 14 per node: sums of b b^T (10) and s b (4), b = (1, u, v, w) */
     double *fit;                 /* 4 per node: the linear fit in the node's coordinates */
@@ -4584,6 +4585,7 @@ static size_t dvr__model_init(dvr__mbuild *m, size_t v, const double r[6], int d
     float *md = dvr__model_of(m->scene, v);
     double rl[6], rr[6];
     memcpy(m->reg + 6 * v, r, 6 * sizeof(double));
+    m->mid[v] = 0.5 * (r[depth % 3] + r[depth % 3 + 3]);
     m->parent[v] = parent;
     m->depth[v] = (unsigned char)depth;
     for (int i = 0; i < 14; i++) m->lsq[14 * v + (size_t)i] = 0;
@@ -5155,9 +5157,8 @@ static uint32_t dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double
 {
     for (;;) {
         const dvr__node *nd = &m->scene->nodes[v];
-        const double *r = m->reg + 6 * v;
         int axis = depth % 3;
-        double mid = 0.5 * (r[axis] + r[axis + 3]);
+        double mid = m->mid[v];
         int left = nd->has_left && p[axis] <= mid, right = nd->right && p[axis] >= mid;
         if (left && right) {
             dvr__model_end(m, v + 1, depth + 1, p, copy, id, fill);
@@ -5388,6 +5389,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     size_t *at = (size_t *)dvr__alloc_array(al, W * n, sizeof(size_t));
     scene->model = (float *)dvr__alloc_array(al, n, DVR__MODEL_FLOATS * sizeof(float));
     m.reg = (double *)dvr__alloc_array(al, n, 6 * sizeof(double));
+    m.mid = (double *)dvr__alloc_array(al, n, sizeof(double));
     m.parent = (uint32_t *)dvr__alloc_array(al, n, sizeof(uint32_t));
     m.lsq = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
     double *sub = (double *)dvr__alloc_array(al, n, 14 * sizeof(double));
@@ -5403,7 +5405,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
     m.at_extreme = (size_t *)dvr__alloc_array(al, n, 2 * sizeof(size_t));
     for (size_t gi = 0; m.exact && gi < scene->grid_count; gi++)
         m.exact[gi] = scene->grids[gi].g.type == DVR_TYPE_FLOAT32 && !scene->grids[gi].point_scalar;
-    int ok = scene->model && m.reg && m.parent && m.lsq && sub && m.fit && m.fit_node && m.best && m.need && m.depth
+    int ok = scene->model && m.reg && m.mid && m.parent && m.lsq && sub && m.fit && m.fit_node && m.best && m.need && m.depth
              && m.end && m.start && m.exact && m.range && m.at_extreme && w && at;
     if (ok) dvr__model_init(&m, 0, scene->info.bounds, 0, 0);
     ok = ok && dvr__model_ends(&m) && dvr__model_points(&m);
@@ -5458,7 +5460,7 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         dvr__free(al, scene->model);
         scene->model = NULL;
     }
-    void *tmp[] = { m.point, m.slot_point, m.point_hash, m.ends[0], m.ends[1], m.ends[2], m.end_bin[0], m.end_bin[1], m.end_bin[2], m.exact, m.range, m.at_extreme, m.reg, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
+    void *tmp[] = { m.point, m.slot_point, m.point_hash, m.ends[0], m.ends[1], m.ends[2], m.end_bin[0], m.end_bin[1], m.end_bin[2], m.exact, m.range, m.at_extreme, m.reg, m.mid, m.parent, m.lsq, sub, m.fit, m.fit_node, m.best, m.need, m.depth, m.end, m.start,
                     w ? w[0].entry : NULL, w ? w[0].cache : NULL, w ? w[0].vend : NULL, my_best, my_item, my_corner, at, w };
     for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) dvr__free(al, tmp[i]);
     return r;
