@@ -733,7 +733,7 @@ static void job_section(const char *cli, const char *dir, int quick, int runs, i
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", runs);
     fprintf(sum, "The whole job, `build/dvr` from files to PNG, 500 x 500, its default (exact) segment rule "
                  "(wall seconds; render alone; peak resident MiB against the files):\n\n| set | threads | full render: wall | render | peak / files | "
-                 "preview 0.3 --refine: preview written | full written |\n|---|---|---|---|---|---|---|\n");
+                 "preview 0.3 --refine: preview written | full written | peak / files |\n|---|---|---|---|---|---|---|---|\n");
     for (int d = 0; d < 3; d++) {
         struct stat sa, sb;
         if (stat(files[d][0], &sa) != 0 || stat(files[d][1], &sb) != 0) {
@@ -759,8 +759,8 @@ static void job_section(const char *cli, const char *dir, int quick, int runs, i
                 for (int k = 0; k < JOB_KEYS; k++) fprintf(csv, ",%.6f", r->v[k]);
                 fprintf(csv, ",%.6f,%.0f,%.0f\n", r->wall, r->rss, mb * 1048576.0);
             }
-            fprintf(sum, "| %s | %d | %.3f | %.3f | %.0f / %.0f | %.3f | %.3f |\n", names[d], t, full.wall,
-                    full.v[7], full.rss / 1048576.0, mb, prev.v[6], prev.wall);
+            fprintf(sum, "| %s | %d | %.3f | %.3f | %.0f / %.0f | %.3f | %.3f | %.0f / %.0f |\n", names[d], t, full.wall,
+                    full.v[7], full.rss / 1048576.0, mb, prev.v[6], prev.wall, prev.rss / 1048576.0, mb);
         }
     }
     fprintf(md, "\n");
