@@ -4637,15 +4637,6 @@ static double dvr__model_residual(const dvr__mbuild *m, size_t e, const float *m
     return s - dvr__model_eval(mc, rc, p);
 }
 
-/* The errors by branch and bound. Into [lo[0], hi[0]]: the least and greatest residual (value
-   less model) to node v's model over the data vertices of node g's subtree that are visited, g in
-   v's subtree and a bound of each child's residuals to its own model known (m->range); into
-   [lo[1], hi[1]], a bound of those of the vertices not visited. Below g, a child's residuals to v's
-   model lie within its own bound plus the range of (its model - v's model) over its region, a
-   trilinear function whose range is that of its 8 corner values; a child whose bound, widened by
-   `margin` (rounding), lies within +-(the largest |residual| visited) cannot raise that and is not
-   visited. So the error comes out exact. Vertices are visited twice where they lie on a split
-   plane, which a largest value does not see. */
 #define DVR__MODEL_SCAN 32           /* a subtree with no more entries is visited whole */
 
 /* Entries [e0, e1) visited: into lo[0], hi[0], and where they are (at[0], at[1]). */
@@ -4659,6 +4650,15 @@ static void dvr__model_scan(const dvr__mbuild *m, const float *mv, const double 
     }
 }
 
+/* The errors by branch and bound. Into [lo[0], hi[0]]: the least and greatest residual (value
+   less model) to node v's model over the data vertices of node g's subtree that are visited, g in
+   v's subtree and a bound of each child's residuals to its own model known (m->range); into
+   [lo[1], hi[1]], a bound of those of the vertices not visited. Below g, a child's residuals to v's
+   model lie within its own bound plus the range of (its model - v's model) over its region, a
+   trilinear function whose range is that of its 8 corner values; a child whose bound, widened by
+   `margin` (rounding), lies within +-(the largest |residual| visited) cannot raise that and is not
+   visited. So the error comes out exact. Vertices are visited twice where they lie on a split
+   plane, which a largest value does not see. */
 static void dvr__model_search(const dvr__mbuild *m, const float *mv, const double rv[6], size_t g, double margin,
                               double lo[2], double hi[2], size_t at[2])
 {
