@@ -4627,13 +4627,7 @@ static void dvr__model_lsq_add(double *L, const double r[6], const double p[3], 
 /* Entry e's value less the model mc (region rc) at its point, as dvr__model_eval computes it. */
 static double dvr__model_residual(const dvr__mbuild *m, size_t e, const float *mc, const double rc[6])
 {
-    uint64_t x = m->entry[e];
-    double p[3], s;
-    if (m->exact[(x >> 40) & 0xffff]) {
-        const float *q = m->cache + 4 * e;
-        p[0] = q[0], p[1] = q[1], p[2] = q[2], s = q[3];
-    } else
-        s = dvr__model_entry(m, e, p);
+    double p[3], s = dvr__model_entry(m, e, p);
     return s - dvr__model_eval(mc, rc, p);
 }
 
