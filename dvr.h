@@ -801,11 +801,11 @@ struct dvr_scene {
     uint32_t *always;            /* boundary polygons and surface triangles: never culled by the tree */
     size_t always_count;
     float *model;                /* the nodal models, DVR__MODEL_FLOATS a node; NULL: none */
-    double max_cell;             /* the longest cell diagonal of any grid (with the tree) */
+    double max_cell;             /* the longest cell diagonal of any grid, once max_cell_known */
     /* what is built on demand (>>impl-api); the flags are read and written under the lock */
     int leaf;                    /* the tree's leaf size; < 0: no tree */
     int no_models;
-    int tree_built, models_built;
+    int tree_built, models_built, max_cell_known;
     int threads;                 /* workers for building them at creation or by dvr_scene_build_hierarchy */
 #ifndef DVR_NO_THREADS
     pthread_mutex_t lock;
@@ -6054,10 +6054,6 @@ static dvr_result dvr__hierarchy_build(dvr_scene *scene, int models, int threads
             scene->tid_count = scene->always_count = scene->node_count = 0;
             return r;
         }
-        for (size_t i = 0; i < scene->grid_count; i++) {      /* for culling with a restrict box */
-            double m = dvr__grid_max_cell(scene, &scene->grids[i], threads);
-            if (m > scene->max_cell) scene->max_cell = m;
-        }
         scene->tree_built = 1;
     }
     if (models && scene->tree_built && !scene->models_built && !scene->no_models && scene->node_count) {
@@ -6101,21 +6097,45 @@ static double dvr__hierarchy_on_image(const dvr__frame *f)
     return w > 0 && h > 0 && area > 0 ? w * h / area : 0;
 }
 
+/* The longest cell diagonal, which only culling with a restrict box uses (>>impl-cull): found
+   under the lock by the first such render after the tree is built, and kept with the tree; 1 if
+   this call found it. */
+static int dvr__hierarchy_max_cell(const dvr_scene *scene, int threads)
+{
+    dvr_scene *s = (dvr_scene *)scene;
+    int found = 0;
+    dvr__scene_lock(scene, 1);
+    if (s->tree_built && !s->max_cell_known) {
+        found = 1;
+        s->max_cell = 0;
+        for (size_t i = 0; i < s->grid_count; i++) {
+            double m = dvr__grid_max_cell(s, &s->grids[i], threads);
+            if (m > s->max_cell) s->max_cell = m;
+        }
+        s->max_cell_known = 1;
+    }
+    dvr__scene_lock(scene, 0);
+    return found;
+}
+
 /* Whether the render culls with the tree: not when asked not to, nor when the tree is not built
    and, with no restrict box, DVR__CULL_KEEP in 10 of the scene's screen rectangle or more lies on
    the image (culling would keep about as much: walking the polygons costs less than building the
-   tree); else the tree, built now if need be (without it if that fails: the image is the same). */
+   tree); else the tree, built now if need be (without it if that fails: the image is the same),
+   and with a restrict box the longest cell diagonal. */
 static int dvr__hierarchy_for(dvr__frame *f)
 {
     const dvr_scene *scene = f->scene;
     if (f->desc->no_culling == 1 && !f->preview) return 0;
-    if (dvr__hierarchy(scene, 0, 0, 1, NULL, NULL)) return 1;
-    if (scene->leaf < 0) return 0;
-    if (!f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)
+    int have = dvr__hierarchy(scene, 0, 0, 1, NULL, NULL);
+    if (!have && scene->leaf < 0) return 0;
+    if (!have && !f->preview && !f->has_box && f->desc->no_culling != 2 && dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)
         return 0;
     double t0 = dvr__seconds();
-    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
-    f->stats.seconds_hierarchy += dvr__seconds() - t0;
+    int built = !have;
+    if (!have) have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);
+    if (have && f->has_box) built |= dvr__hierarchy_max_cell(scene, f->threads);
+    if (built) f->stats.seconds_hierarchy += dvr__seconds() - t0;
     return have;
 }
 
@@ -6202,6 +6222,7 @@ static void dvr__hierarchy_drop(dvr_scene *s, int tree)
     s->nodes = NULL;
     s->tid_count = s->always_count = s->node_count = 0;
     s->max_cell = 0;
+    s->max_cell_known = 0;
     s->tree_built = 0;
     s->info.kdtree_nodes = s->info.kdtree_polygons = 0;
     s->info.kdtree_bytes = 0;

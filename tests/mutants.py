@@ -144,7 +144,9 @@ mutant("cull-near-box", "culling keeps faces of cells that reach into the restri
        ("c.near_box[k] = f->has_box ? f->vbb[k] - scene->max_cell : -HUGE_VAL;",
         "c.near_box[k] = f->has_box ? f->vbb[k] : -HUGE_VAL;"))
 mutant("hierarchy-never", "a render that can cull builds the tree it needs (on demand)", "dvr.h",
-       ("    int have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);", "    int have = 0;"))
+       ("    if (!have) have = dvr__hierarchy(scene, 0, 1, f->threads, NULL, NULL);", "    if (!have) have = 0;"))
+mutant("max-cell-late", "a render culling with a restrict box finds the longest cell diagonal first", "dvr.h",
+       ("    if (have && f->has_box) built |= dvr__hierarchy_max_cell(scene, f->threads);", ""))
 mutant("hierarchy-always", "a render that shows the whole scene builds no tree", "dvr.h",
        ("dvr__hierarchy_on_image(f) * 10 >= DVR__CULL_KEEP)\n        return 0;",
         "dvr__hierarchy_on_image(f) * 10 >= 11)\n        return 0;"))

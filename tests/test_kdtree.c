@@ -607,6 +607,9 @@ static void test_visible(const dvr_scene *s, const mesh *const *meshes, int nmes
         if (td > true_diag) true_diag = td;
     }
     for (a = 0; a < 3; a++) extent = fmax(extent, in.bounds[a + 3] - in.bounds[a]);
+    /* found late: by the first render that culls with a restrict box (here, as one would) */
+    CHECK_MSG(!s->max_cell_known, "%s: the longest cell diagonal is found before a render needs it", name);
+    CHECK(dvr__hierarchy_max_cell(s, 2) == 1 && s->max_cell_known && dvr__hierarchy_max_cell(s, 2) == 0);
     /* the library's own number, from float boxes: equal to rounding */
     CHECK_MSG(fabs(mc - s->max_cell) <= 1e-6 * mc && s->max_cell >= true_diag,
               "%s: the longest cell diagonal (the bound for unstructured grids) is %.9g, the scene uses %.9g "
