@@ -5168,12 +5168,27 @@ static uint32_t dvr__model_end(dvr__mbuild *m, size_t v, int depth, const double
     }
 }
 
+/* Where the descent of p can start: the lowest node at or above `near` (where a nearby vertex's
+   descent ended) whose region holds p strictly inside, or the root. The descent from the root
+   passes through any such node: each split above it is a side of its region, and p lies strictly
+   on the node's side of each. So `near` may be any node; a near one saves the climb. */
+static size_t dvr__model_start(const dvr__mbuild *m, size_t v, const double p[3])
+{
+    for (; v > 0; v = m->parent[v]) {
+        const double *r = m->reg + 6 * v;
+        if (r[0] < p[0] && p[0] < r[3] && r[1] < p[1] && p[1] < r[4] && r[2] < p[2] && p[2] < r[5]) break;
+    }
+    return v;
+}
+
 /* The worker's data vertices (of every grid but surfaces, drawn, finite) to where their descents
    end: counted, each end kept in m->vend (UINT32_MAX - 1: the vertex is left out), or filled
-   there (a descent made again only where it went both ways). */
+   there (a descent made again only where it went both ways). A vertex's descent starts near the
+   end of the one before it (dvr__model_start), as the vertices of a grid come in lattice order. */
 static void dvr__model_bucket(dvr__mbuild *m, int fill)
 {
     const dvr_scene *scene = m->scene;
+    size_t near = 0;
     for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 0), gi++) {
         const dvr__grid *G = &scene->grids[gi];
         if (G->g.kind == DVR_GRID_SURFACE) continue;
@@ -5191,8 +5206,11 @@ static void dvr__model_bucket(dvr__mbuild *m, int fill)
             }
             p[3] = dvr__grid_scalar(G, v);
             dvr__grid_point(&G->g, v, p);
-            if (!fill) *end = dvr__model_end(m, 0, 0, p, 0, id, 0);
-            else if (*end == UINT32_MAX) dvr__model_end(m, 0, 0, p, 0, id, 1);
+            if (!fill) {
+                size_t v0 = dvr__model_start(m, near, p);
+                *end = dvr__model_end(m, v0, m->depth[v0], p, 0, id, 0);
+                if (*end != UINT32_MAX) near = *end;
+            } else if (*end == UINT32_MAX) dvr__model_end(m, 0, 0, p, 0, id, 1);
             else dvr__model_put(m, *end, p, 0, id, 1);
         }
     }

@@ -158,6 +158,9 @@ mutant("model-corner-ends", "a cell is passed over in locating corners only when
 mutant("model-end-search", "the search among the region ends finds the first at or above a value, whatever the bin", "dvr.h",
        ("    while (i > 0 && x[i - 1] >= q) i--;                  /* whatever the bin's rounding */",
         "    while (i > 0 && x[i - 1] > q) i--;                   /* whatever the bin's rounding */"))
+mutant("model-start-strict", "a vertex's descent starts only where the descent from the root passes", "dvr.h",
+       ("if (r[0] < p[0] && p[0] < r[3] && r[1] < p[1] && p[1] < r[4] && r[2] < p[2] && p[2] < r[5]) break;",
+        "if (r[0] <= p[0] && p[0] <= r[3] && r[1] <= p[1] && p[1] <= r[4] && r[2] <= p[2] && p[2] <= r[5]) break;"))
 mutant("model-candidates", "a cell is tried at every corner point its box holds", "dvr.h",
        ("        for (size_t i = e0[0]; i < e1[0]; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)",
         "        for (size_t i = e0[0]; i < e0[0] + 1; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)"))
