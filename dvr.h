@@ -4550,6 +4550,7 @@ typedef struct dvr__mbuild {
     size_t *my_item;             /* per corner point: the cell (its item) that gave it */
     size_t item;                 /* the cell being located, as an item */
     float *my_corner;            /* per corner point: the value found there */
+    double value_max;            /* the largest |value| among the entries it filled */
     dvr__mcell *cell;            /* the cell being located */
 } dvr__mbuild;
 
@@ -4740,17 +4741,34 @@ static void dvr__model_node(const dvr__mbuild *m, size_t v)
    descent ended, in that node's coordinates; a node's sums then go into its parent's, moved to the
    parent's coordinates (b = (1, u) is affine in the child's: u_parent = beta + alpha u_child, per
    axis), less those of the copies made at the parent's split, which count only below it (each is
-   also put, in its own coordinates, into the node at the depth its mark names: sub). */
-static void dvr__model_sums(dvr__mbuild *m, double *sub)
+   also put, in its own coordinates, into the node at the depth its mark names: sub). The nodes'
+   own entries are summed on the workers (dvr__model_own_sums), each node's by one in entry order;
+   the rest follows on one. */
+static void dvr__model_own_sums(dvr__mbuild *m, int t)
 {
-    size_t n = m->scene->node_count;
-    for (size_t i = 0; i < 14 * n; i++) sub[i] = 0;
-    for (size_t v = 0; v < n; v++)
+    size_t n = m->scene->node_count, total = m->start[n] ? m->start[n] : 1;
+    for (size_t v = 0; v < n; v++) {
+        if ((m->start[v] + m->start[v + 1]) / 2 * (size_t)m->workers / total != (size_t)t) continue;
         for (size_t e = m->start[v]; e < m->start[v + 1]; e++) {
             double p[3], s = dvr__model_entry(m, e, p);
-            unsigned mark = (unsigned)(m->entry[e] >> 56);
             dvr__model_lsq_add(m->lsq + 14 * v, m->reg + 6 * v, p, s);
+        }
+    }
+}
+
+static void dvr__models_pass(dvr__mbuild *w, int pass);
+
+static void dvr__model_sums(dvr__mbuild *w, double *sub)
+{
+    dvr__mbuild *m = &w[0];
+    size_t n = m->scene->node_count;
+    for (size_t i = 0; i < 14 * n; i++) sub[i] = 0;
+    dvr__models_pass(w, 4);
+    for (size_t v = 0; v < n; v++)
+        for (size_t e = m->start[v]; e < m->start[v + 1]; e++) {
+            unsigned mark = (unsigned)(m->entry[e] >> 56);
             if (!mark) continue;
+            double p[3], s = dvr__model_entry(m, e, p);
             size_t x = v;
             while (m->depth[x] > mark) x = m->parent[x];
             dvr__model_lsq_add(sub + 14 * x, m->reg + 6 * x, p, s);
@@ -5138,6 +5156,7 @@ static void dvr__model_put(dvr__mbuild *m, size_t v, const double p[4], uint64_t
         float *q = m->cache + 4 * m->at[v];
         m->entry[m->at[v]] = copy << 56 | id;
         for (int k = 0; k < 4; k++) q[k] = (float)p[k];
+        if (fabs(p[3]) > m->value_max) m->value_max = fabs(p[3]);
     }
     m->at[v]++;
 }
@@ -5302,9 +5321,12 @@ static void dvr__models_share(void *ctx, int t)
         for (size_t i = 0; i < m->point_count; i++) m->my_best[i] = HUGE_VAL;
         for (size_t gi = 0, it = 0; gi < scene->grid_count; it += dvr__model_items(&scene->grids[gi], 1), gi++)
             dvr__model_locate_grid(m, &scene->grids[gi], it);
+    } else if (m->pass == 4) {
+        dvr__model_own_sums(m, t);
     } else if (m->pass >= 2) {
         if (m->pass == 2)
             for (size_t v = 0; v < n; v++) m->at[v] = 0;
+        m->value_max = 0;
         dvr__model_bucket(m, m->pass == 3);
     } else {                      /* the subtrees at the share depth centred in this worker's share */
         size_t total = m->start[n] ? m->start[n] : 1;
@@ -5449,15 +5471,12 @@ static dvr_result dvr__models_build(dvr_scene *scene, int threads, dvr_error *er
         at = NULL, w[0].vend = NULL;
     }
     if (ok) {
-        if (dvr__model_need(&m)) dvr__model_sums(&w[0], sub);   /* the least squares */
+        if (dvr__model_need(&m)) dvr__model_sums(w, sub);       /* the least squares */
         dvr__model_fits(&m);
         double scale = 0;                                /* the margin: from the largest magnitude */
         for (size_t v = 0; v < n; v++)
             for (int k = 0; k < 8; k++) scale = fmax(scale, fabs(dvr__model_of(scene, v)[k]));
-        for (size_t e = 0; e < m.start[n]; e++) {
-            double p[3];
-            scale = fmax(scale, fabs(dvr__model_entry(&w[0], e, p)));
-        }
+        for (int t = 0; t < workers; t++) scale = fmax(scale, w[t].value_max);   /* the entries' */
         for (int t = 0; t < workers; t++) w[t].margin = 1e-10 * scale;
         dvr__models_pass(w, 1);                          /* errors, data ranges: the subtrees */
         for (size_t v = n; v-- > 0;)                     /* and above them */
