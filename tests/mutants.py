@@ -161,6 +161,9 @@ mutant("model-end-search", "the search among the region ends finds the first at 
 mutant("model-start-strict", "a vertex's descent starts only where the descent from the root passes", "dvr.h",
        ("if (r[0] < p[0] && p[0] < r[3] && r[1] < p[1] && p[1] < r[4] && r[2] < p[2] && p[2] < r[5]) break;",
         "if (r[0] <= p[0] && p[0] <= r[3] && r[1] <= p[1] && p[1] <= r[4] && r[2] <= p[2] && p[2] <= r[5]) break;"))
+mutant("model-own-sums", "every node's least-squares sums hold all its entries, on any number of workers", "dvr.h",
+       ("if ((m->start[v] + m->start[v + 1]) / 2 * (size_t)m->workers / total != (size_t)t) continue;",
+        "if ((m->start[v] + m->start[v + 1]) * (size_t)m->workers / total != (size_t)t) continue;"))
 mutant("model-candidates", "a cell is tried at every corner point its box holds", "dvr.h",
        ("        for (size_t i = e0[0]; i < e1[0]; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)",
         "        for (size_t i = e0[0]; i < e0[0] + 1; i++)\n            for (size_t j = e0[1]; j < e1[1]; j++)"))
