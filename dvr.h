@@ -4483,10 +4483,11 @@ static void dvr__transform_standard(const dvr__frame *f, const double p[3], floa
 
    Cost: per cell whose box holds, on every axis, an end of some node's region (the others can hold
    no corner), a look-up of the points those ends make among the nodes' corners (a large cell
-   descends the tree instead), and one descent per data vertex (the vertices listed by the node where it
-   ended, a subtree's in one run, with a float copy of each beside it to read in order); the
-   least-squares sums bottom up; the errors bottom up by branch and bound (dvr__model_search), which
-   passes over a subtree whose residuals, bounded from its own, cannot raise the error found. */
+   descends the tree instead), and one descent per data vertex, from near where the one before it
+   ended (the vertices listed by the node where it ended, a subtree's in one run, with a float copy
+   of each beside it to read in order); the least-squares sums bottom up; the errors bottom up by
+   branch and bound (dvr__model_search), which passes over a subtree whose residuals, bounded from
+   its own, cannot raise the error found. */
 
 #define DVR__MODEL_FLOATS 11      /* per node: corners 0..7, error, data min, data max */
 static float *dvr__model_of(const dvr_scene *scene, size_t v)
